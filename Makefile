@@ -1,0 +1,114 @@
+# crashpulse - build, test, run.  Plain GNU make; objects under build/.
+#   make run    install missing packages, build, start the daemon on 127.0.0.1:8080
+#   make test   install missing packages, build, run every test
+#   make bench  benchmarks (figures and ratios against peers; never fail)
+#   make asan   the test suite under AddressSanitizer + UBSan
+
+CC      ?= cc
+BUILD   ?= build
+PKGS    := jansson sqlite3 libmicrohttpd nlopt nettle
+CFLAGS  ?= -O2 -g
+CFLAGS  += -std=c11 -D_GNU_SOURCE -Wall -Wextra -Wpedantic -MMD -MP -pthread
+CPPFLAGS += $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+LDLIBS  += -lsundials_cvodes -lsundials_nvecserial \
+	   $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
+
+# Debian packages the build, the tests and the benchmarks need.
+DEB_BUILD := build-essential pkg-config libsundials-dev libjansson-dev \
+	     libsqlite3-dev sqlite3 libmicrohttpd-dev libnlopt-dev nettle-dev curl
+DEB_TEST  := nodejs npm chromium python3 python3-scipy python3-numpy
+DEB_BENCH := wrk python3-deap
+
+LIB_SRC  := $(wildcard common/*.c models/*.c api/*.c optim/*.c db/*.c)
+CLI_SRC  := $(wildcard cli/*.c)
+SRV_SRC  := $(wildcard server/*.c)
+TEST_SRC := $(wildcard tests/test_*.c)
+BENCH_SRC := $(wildcard bench/*.c)
+
+LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o)
+CLI_OBJ  := $(CLI_SRC:%.c=$(BUILD)/%.o)
+SRV_OBJ  := $(SRV_SRC:%.c=$(BUILD)/%.o)
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
+LIBA     := $(BUILD)/libcrashpulse.a
+
+.PHONY: all deps deps-test deps-bench build run test bench asan clean install lint
+
+all: build
+
+# Install only what is missing (root: apt-get; else through sudo).
+define apt_install
+	@missing=""; for p in $(1); do \
+		dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+		echo "deps: installing$$missing"; \
+		SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+		$$SUDO apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+endef
+
+deps:
+	$(call apt_install,$(DEB_BUILD))
+
+deps-test: deps
+	$(call apt_install,$(DEB_TEST))
+
+deps-bench: deps
+	$(call apt_install,$(DEB_BENCH) $(DEB_TEST))
+
+build: deps
+	@$(MAKE) --no-print-directory binaries
+
+binaries: $(BUILD)/crashpulse $(if $(SRV_SRC),$(BUILD)/crashpulsed) $(TEST_BIN) $(BENCH_BIN)
+
+$(LIBA): $(LIB_OBJ)
+	@mkdir -p $(@D)
+	$(AR) rcs $@ $^
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/crashpulse: $(CLI_OBJ) $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/crashpulsed: $(SRV_OBJ) $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+run: build
+	@echo "crashpulsed: http://127.0.0.1:8080/  (database ./crashpulse.db)"
+	./$(BUILD)/crashpulsed --listen 127.0.0.1:8080 --db crashpulse.db
+
+test: deps-test build
+	@BUILD=$(BUILD) tests/run.sh
+
+bench: deps-bench build
+	@BUILD=$(BUILD) bench/run.sh
+
+asan:
+	@$(MAKE) --no-print-directory deps-test
+	@$(MAKE) --no-print-directory BUILD=build-asan CC=gcc \
+		CFLAGS="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+		binaries
+	@BUILD=build-asan ASAN=1 tests/run.sh
+
+install: build
+	install -d $(DESTDIR)/usr/local/bin
+	install -m 755 $(BUILD)/crashpulse $(BUILD)/crashpulsed $(DESTDIR)/usr/local/bin/
+
+lint:
+	clang-format --dry-run $(LIB_SRC) $(CLI_SRC) $(SRV_SRC) $(TEST_SRC)
+	cppcheck --quiet --enable=warning,performance --std=c11 -I. $(LIB_SRC) $(CLI_SRC) $(SRV_SRC)
+
+clean:
+	rm -rf build build-asan
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,222 @@
+/*
+ * This file contains the frontal chain (chain.h): the equations of motion
+ * shared by the lumped models of SPEC 3, their switching functions and
+ * their outputs.
+ *
+ *   m_o x_o'' = -F_rest
+ *   2-DOF: m_v x_v'' = -sum F_front(x_v) + F_rest
+ *   3-DOF: m_b x_b'' = sum F_rear(x_v - x_b) - sum F_front(x_b)
+ *          m_v x_v'' = -sum F_rear(x_v - x_b) + F_rest
+ *   F_rest = k_o (x_o - x_v - delta_oc) + c_o (v_o - v_v) once the slack
+ *            is taken up, else 0 (SPEC 3, exactly as written)
+ */
+#include <math.h>
+#include <string.h>
+#include "chain.h"
+
+struct chain_state {
+	struct elem_eval front[CHAIN_MAX_MEMBERS];
+	struct elem_eval rear[CHAIN_MAX_MEMBERS];
+	double f_rest, w_rest, rel, relv;
+	double a_v, a_o, a_b;
+};
+
+static const struct chain *chain_of(const struct model_inst *mi)
+{
+	return (const struct chain *)(const void *)mi->priv;
+}
+
+static int free_index(const struct chain *c, int j)
+{
+	return 4 + 2 * c->three_dof + j;
+}
+
+/* Mass the front members bear on: the bumper (3-DOF) or the vehicle. */
+static void front_mass(const struct chain *c, const double *y, double *x,
+		       double *v)
+{
+	*x = c->three_dof ? y[4] : y[0];
+	*v = c->three_dof ? y[5] : y[1];
+}
+
+static void chain_eval(const struct chain *c, const struct model_mode *md,
+		       const double *y, struct chain_state *st)
+{
+	double xf, vf, sum_front = 0, sum_rear = 0;
+
+	front_mass(c, y, &xf, &vf);
+	for (int j = 0; j < c->n_front; j++) {
+		elem_barrier_eval(&c->front[j].e, md->s[1 + j], xf, vf,
+				  y[free_index(c, j)], &st->front[j]);
+		sum_front += st->front[j].f;
+	}
+	for (int j = 0; j < c->n_rear; j++) {
+		elem_voigt_eval(&c->rear[j].e, y[0] - y[4], y[1] - y[5],
+				&st->rear[j]);
+		sum_rear += st->rear[j].f;
+	}
+	st->rel = y[2] - y[0];
+	st->relv = y[3] - y[1];
+	st->f_rest = elem_restraint_force(md->s[0], st->rel, st->relv, c->k_o,
+					  c->c_o, c->slack, &st->w_rest);
+	st->a_o = -st->f_rest / c->m_o;
+	if (c->three_dof) {
+		st->a_b = (sum_rear - sum_front) / c->m_b;
+		st->a_v = (-sum_rear + st->f_rest) / c->m_v;
+	} else {
+		st->a_b = 0;
+		st->a_v = (-sum_front + st->f_rest) / c->m_v;
+	}
+}
+
+int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
+		struct model_mode *md)
+{
+	_Static_assert(sizeof(struct chain) <= sizeof(mi->priv),
+		       "chain must fit the model workspace");
+	if (c->m_v <= 0 || c->m_o <= 0 || (c->three_dof && c->m_b <= 0))
+		return -1;
+	memcpy(mi->priv, c, sizeof(*c));
+	mi->mass[0] = c->m_v;
+	mi->mass[1] = c->m_o;
+	if (c->three_dof)
+		mi->mass[2] = c->m_b;
+	memset(y, 0, sizeof(double) * (size_t)mi->m->n_state);
+	y[1] = y[3] = mi->v0;
+	if (c->three_dof)
+		y[5] = mi->v0;
+	memset(md, 0, sizeof(*md));
+	md->s[0] = c->slack <= 0; /* no slack: engaged from the start */
+	for (int j = 0; j < c->n_front; j++)
+		md->s[1 + j] = 1;
+	return 0;
+}
+
+int chain_rhs(const struct model_inst *mi, const struct model_mode *md,
+	      double t, const double *y, double *ydot)
+{
+	const struct chain *c = chain_of(mi);
+	struct chain_state st;
+
+	(void)t;
+	chain_eval(c, md, y, &st);
+	ydot[0] = y[1];
+	ydot[1] = st.a_v;
+	ydot[2] = y[3];
+	ydot[3] = st.a_o;
+	if (c->three_dof) {
+		ydot[4] = y[5];
+		ydot[5] = st.a_b;
+	}
+	for (int j = 0; j < c->n_front; j++)
+		ydot[free_index(c, j)] = md->s[1 + j] ? 0 : st.front[j].sd;
+	for (int i = 0; i < mi->m->n_state; i++)
+		if (!isfinite(ydot[i]))
+			return 1;
+	return 0;
+}
+
+static void stop_roots(const struct chain_member *mb, const struct elem_eval *r,
+		       double *g, int *k)
+{
+	if (!mb->e.stop)
+		return;
+	g[(*k)++] = r->s - mb->e.s0;
+	g[(*k)++] = r->s - mb->e.s1;
+}
+
+void chain_roots(const struct model_inst *mi, const struct model_mode *md,
+		 double t, const double *y, double *g)
+{
+	const struct chain *c = chain_of(mi);
+	struct chain_state st;
+	double xf, vf;
+	int k = 0;
+
+	(void)t;
+	chain_eval(c, md, y, &st);
+	front_mass(c, y, &xf, &vf);
+	g[k++] = st.rel - c->slack;
+	for (int j = 0; j < c->n_front; j++)
+		g[k++] = elem_barrier_root(md->s[1 + j], &st.front[j], xf);
+	for (int j = 0; j < c->n_front; j++)
+		stop_roots(&c->front[j], &st.front[j], g, &k);
+	for (int j = 0; j < c->n_rear; j++)
+		stop_roots(&c->rear[j], &st.rear[j], g, &k);
+}
+
+void chain_on_root(const struct model_inst *mi, struct model_mode *md,
+		   double t, double *y, const int *found)
+{
+	const struct chain *c = chain_of(mi);
+	double xf, vf;
+
+	(void)t;
+	front_mass(c, y, &xf, &vf);
+	if (found[0] > 0)
+		md->s[0] = 1;
+	else if (found[0] < 0)
+		md->s[0] = 0;
+	for (int j = 0; j < c->n_front; j++) {
+		if (found[1 + j] >= 0)
+			continue;
+		if (md->s[1 + j]) {
+			/* separation: the member keeps its compression */
+			md->s[1 + j] = 0;
+			y[free_index(c, j)] = xf;
+		} else {
+			md->s[1 + j] = 1;
+		}
+	}
+	/* stop roots change no mode: the solver restarts at them */
+}
+
+static void put_elem(struct model_out *o, int i, const struct elem_eval *r)
+{
+	o->force[i] = r->f;
+	o->stroke[i] = r->s;
+	o->stored[i] = r->stored;
+	o->pvisc[i] = r->pvisc;
+	o->pdiss[i] = r->pvisc;
+}
+
+static unsigned stop_flag(const struct chain_member *mb,
+			  const struct elem_eval *r)
+{
+	if (mb->flag < 0 || !mb->e.stop || r->s < mb->e.s0)
+		return 0;
+	return 1u << mb->flag;
+}
+
+void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
+		   double t, const double *y, struct model_out *o)
+{
+	const struct chain *c = chain_of(mi);
+	struct chain_state st;
+
+	(void)t;
+	chain_eval(c, md, y, &st);
+	memset(o, 0, sizeof(*o));
+	o->acc[0] = st.a_v;
+	o->acc[1] = st.a_o;
+	if (c->three_dof)
+		o->acc[2] = st.a_b;
+	o->deformation = c->three_dof ? y[0] - y[4] : y[0];
+	o->excursion = st.rel;
+	for (int j = 0; j < c->n_front; j++) {
+		put_elem(o, c->front[j].elem, &st.front[j]);
+		o->flags |= stop_flag(&c->front[j], &st.front[j]);
+	}
+	for (int j = 0; j < c->n_rear; j++) {
+		put_elem(o, c->rear[j].elem, &st.rear[j]);
+		o->flags |= stop_flag(&c->rear[j], &st.rear[j]);
+	}
+	int r = c->restraint_elem;
+	o->force[r] = st.f_rest;
+	o->stroke[r] = st.rel;
+	o->stored[r] = st.w_rest;
+	if (md->s[0]) {
+		o->pvisc[r] = c->c_o * st.relv * st.relv;
+		o->pdiss[r] = o->pvisc[r];
+	}
+}

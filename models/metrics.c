@@ -1,0 +1,267 @@
+/*
+ * This file contains the metrics of SPEC 4: HIC15/HIC36, peaks, deformation,
+ * occupant excursion, the energy account, the add-on energy ratio, the
+ * error against a target pulse and the AIS3+ risk.
+ *
+ * Default target pulses (delta_err_g).  The source defines its target as a
+ * three-phase pulse and gives only some of its levels: 9 g and 23 g for the
+ * later phases at 64 km/h and a 57 g initial peak above 64 km/h over an
+ * 85 ms pulse.  We ship one documented shape for every band -- an initial
+ * triangular peak (0-15 ms, apex at 7.5 ms), a low ride-down plateau
+ * (15-35 ms), a main plateau (40-80 ms, ramps of 5 ms) ending at 85 ms --
+ * with these levels (initial peak, plateau 2, plateau 3, g):
+ *   < 48 km/h: 35, 6, 15      48-56: 45, 7, 18
+ *   56-64:     50, 9, 23      >= 64: 57, 9, 23
+ * The >= 64 and 56-64 later levels are the source's; the lower bands are
+ * our scaling (peak levels roughly with speed).  Phases for the error sum:
+ * [0, 15), [15, 35), [35, 85] ms.  A scenario can supply its own target.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+#include "metrics.h"
+
+void target_pulse_default(double speed_kmh, struct target_pulse *tp)
+{
+	static const struct { double lo, peak, p2, p3; const char *name; } band[] = {
+		{0, 35, 6, 15, "default <48 km/h"},
+		{48, 45, 7, 18, "default 48-56 km/h"},
+		{56, 50, 9, 23, "default 56-64 km/h"},
+		{64, 57, 9, 23, "default >=64 km/h"},
+	};
+	int b = 0;
+
+	for (int i = 0; i < 4; i++)
+		if (speed_kmh >= band[i].lo)
+			b = i;
+	const double t[] = {0, 7.5, 15, 35, 40, 80, 85};
+	const double g[] = {0, band[b].peak, band[b].p2, band[b].p2,
+			    band[b].p3, band[b].p3, 0};
+	memset(tp, 0, sizeof(*tp));
+	snprintf(tp->name, sizeof(tp->name), "%s", band[b].name);
+	tp->n = 7;
+	for (int i = 0; i < 7; i++) {
+		tp->t_s[i] = t[i] * 1e-3;
+		tp->decel_g[i] = g[i];
+	}
+	tp->n_phases = 3;
+	tp->phase_s[0] = 0;
+	tp->phase_s[1] = 0.015;
+	tp->phase_s[2] = 0.035;
+	tp->phase_s[3] = 0.085;
+}
+
+double target_pulse_at(const struct target_pulse *tp, double t)
+{
+	if (tp->n == 0 || t < tp->t_s[0] || t > tp->t_s[tp->n - 1])
+		return 0;
+	for (int i = 1; i < tp->n; i++) {
+		if (t <= tp->t_s[i]) {
+			double dt = tp->t_s[i] - tp->t_s[i - 1];
+			double w = dt > 0 ? (t - tp->t_s[i - 1]) / dt : 1;
+			return tp->decel_g[i - 1] + w * (tp->decel_g[i] - tp->decel_g[i - 1]);
+		}
+	}
+	return tp->decel_g[tp->n - 1];
+}
+
+static void hic_scan_start(const double *t, const double *c, int n, int i,
+			   double wmax, struct hic *best)
+{
+	for (int j = i + 1; j < n; j++) {
+		double T = t[j] - t[i];
+		if (T > wmax)
+			break;
+		double area = c[j] - c[i];
+		if (area <= 0)
+			continue;
+		double mean = area / T;
+		double v = T * mean * mean * sqrt(mean);
+		if (v > best->value) {
+			best->value = v;
+			best->t1_s = t[i];
+			best->t2_s = t[j];
+		}
+	}
+}
+
+void hic_compute(const double *t, const double *a_g, int n,
+		 double max_window_s, struct hic *r)
+{
+	double wmax = max_window_s * (1 + 1e-9);
+	double cbuf[4096], *c = n <= 4096 ? cbuf : xmalloc(sizeof(double) * (size_t)n);
+	double mbuf[4096], *amax = n <= 4096 ? mbuf : xmalloc(sizeof(double) * (size_t)n);
+	int ipk = 0;
+
+	r->value = r->t1_s = r->t2_s = 0;
+	if (n < 2)
+		goto out;
+	c[0] = 0;
+	for (int i = 1; i < n; i++) {
+		c[i] = c[i - 1] + 0.5 * (a_g[i] + a_g[i - 1]) * (t[i] - t[i - 1]);
+		if (a_g[i] > a_g[ipk])
+			ipk = i;
+	}
+	/* amax[i]: the largest deceleration in [t_i, t_i + wmax], from the
+	 * right with a two-pointer sweep over a monotone deque. */
+	{
+		int *dq = xmalloc(sizeof(int) * (size_t)n), h = 0, tl = 0, j = n - 1;
+		for (int i = n - 1; i >= 0; i--) {
+			while (tl > h && a_g[dq[tl - 1]] <= a_g[i])
+				tl--;
+			dq[tl++] = i;
+			while (j > i && t[j] - t[i] > wmax)
+				j--;
+			while (dq[h] > j)
+				h++;
+			amax[i] = a_g[dq[h]];
+		}
+		free(dq);
+	}
+	/* Windows around the peak first, to set a high bar; then every other
+	 * start whose bound wmax * amax^2.5 can still beat it. */
+	for (int i = ipk; i >= 0 && t[ipk] - t[i] <= wmax; i--)
+		hic_scan_start(t, c, n, i, wmax, r);
+	for (int i = 0; i < n - 1; i++) {
+		if (i <= ipk && t[ipk] - t[i] <= wmax)
+			continue;
+		double m = amax[i];
+		if (m <= 0)
+			continue;
+		double span = fmin(wmax, t[n - 1] - t[i]);
+		if (span * m * m * sqrt(m) <= r->value)
+			continue;
+		hic_scan_start(t, c, n, i, wmax, r);
+	}
+out:
+	if (c != cbuf)
+		free(c);
+	if (amax != mbuf)
+		free(amax);
+}
+
+double ais3_risk(double hic15)
+{
+	if (!(hic15 > 0))
+		return 0;
+	double z = (log(hic15) - 7.45231) / 0.73998;
+	return 0.5 * erfc(-z / sqrt(2.0));
+}
+
+static void peak(const double *v, int stride, int k, const double *t, int n,
+		 double sign, double *val, double *at)
+{
+	*val = -INFINITY;
+	*at = 0;
+	for (int i = 0; i < n; i++) {
+		double x = sign * v[i * stride + k];
+		if (x > *val) {
+			*val = x;
+			*at = t[i];
+		}
+	}
+}
+
+void metrics_compute(const struct model_inst *mi, const struct trace *tr,
+		     const struct target_pulse *tp, struct metrics *mx)
+{
+	const struct model *m = mi->m;
+	int n = tr->n, nm = tr->n_masses, ne = tr->n_elems, ipk = 0;
+	double abuf[4096] = {0}, *ao = n <= 4096 ? abuf : xmalloc(sizeof(double) * (size_t)n);
+
+	memset(mx, 0, sizeof(*mx));
+	for (int i = 0; i < n; i++)
+		ao[i] = -tr->a[i * nm + 1] / G_ACCEL;
+	hic_compute(tr->t, ao, n, 0.015, &mx->hic15);
+	hic_compute(tr->t, ao, n, 0.036, &mx->hic36);
+	mx->ais3_risk = ais3_risk(mx->hic15.value);
+
+	peak(tr->a, nm, 0, tr->t, n, -1 / G_ACCEL, &mx->peak_vehicle_decel_g,
+	     &mx->peak_vehicle_decel_t_s);
+	peak(tr->a, nm, 1, tr->t, n, -1 / G_ACCEL, &mx->peak_occupant_decel_g,
+	     &mx->peak_occupant_decel_t_s);
+	peak(tr->deformation, 1, 0, tr->t, n, 1, &mx->max_deformation_m,
+	     &mx->max_deformation_t_s);
+	peak(tr->excursion, 1, 0, tr->t, n, 1, &mx->max_occupant_excursion_m,
+	     &mx->max_occupant_excursion_t_s);
+	double vmin;
+	peak(tr->v, nm, 0, tr->t, n, -1, &vmin, &(double){0});
+	mx->rebound_velocity_kmh = vmin > 0 ? vmin * 3.6 : 0;
+	for (int i = 0; i < n; i++)
+		if (tr->t[i] == mx->max_deformation_t_s)
+			ipk = i;
+
+	/* energy account at the end of the run */
+	int last = n - 1;
+	double e_end = 0;
+	for (int k = 0; k < nm; k++) {
+		double v = tr->v[last * nm + k];
+		mx->energy_kinetic_end_j += 0.5 * mi->mass[k] * v * v;
+	}
+	e_end = mx->energy_kinetic_end_j;
+	double visc_pk = 0, visc_end = 0;
+	for (int k = 0; k < ne; k++) {
+		mx->elem[k].stored_j = tr->stored[last * ne + k];
+		mx->elem[k].dissipated_j = tr->diss[last * ne + k];
+		e_end += mx->elem[k].stored_j + mx->elem[k].dissipated_j;
+		if (m->elems[k].addon) {
+			visc_pk += tr->visc[ipk * ne + k];
+			visc_end += tr->visc[last * ne + k];
+		}
+	}
+	mx->energy_initial_j = tr->ke0;
+	mx->energy_balance_error = tr->ke0 > 0 ? (e_end - tr->ke0) / tr->ke0 : 0;
+	double ke_v = 0.5 * mi->mass[0] * mi->v0 * mi->v0;
+	if (ke_v > 0) {
+		mx->addon_energy_ratio = 100 * visc_pk / ke_v;
+		mx->addon_energy_ratio_total = 100 * visc_end / ke_v;
+	}
+	mx->stops_reached = tr->flags_any;
+
+	/* delta_err_g: sum over phases of the RMS error of the vehicle pulse */
+	if (tp) {
+		for (int p = 0; p < tp->n_phases; p++) {
+			double lo = tp->phase_s[p], hi = tp->phase_s[p + 1], s2 = 0;
+			int cnt = 0;
+			for (int i = 0; i < n; i++) {
+				double t = tr->t[i];
+				int last_phase = p == tp->n_phases - 1;
+				if (t < lo || t > hi || (t == hi && !last_phase))
+					continue;
+				double d = -tr->a[i * nm] / G_ACCEL - target_pulse_at(tp, t);
+				s2 += d * d;
+				cnt++;
+			}
+			if (cnt)
+				mx->delta_err_g += sqrt(s2 / cnt);
+		}
+	}
+	if (ao != abuf)
+		free(ao);
+}
+
+const char *const metric_names[] = {
+	"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
+	"max_deformation_m", "max_occupant_excursion_m", "rebound_velocity_kmh",
+	"addon_energy_ratio", "addon_energy_ratio_total", "delta_err_g",
+	"ais3_risk", "energy_balance_error", NULL,
+};
+
+int metric_get(const struct metrics *mx, const char *name, double *out)
+{
+	const double v[] = {
+		mx->hic15.value, mx->hic36.value, mx->peak_vehicle_decel_g,
+		mx->peak_occupant_decel_g, mx->max_deformation_m,
+		mx->max_occupant_excursion_m, mx->rebound_velocity_kmh,
+		mx->addon_energy_ratio, mx->addon_energy_ratio_total,
+		mx->delta_err_g, mx->ais3_risk, mx->energy_balance_error,
+	};
+	for (int i = 0; metric_names[i]; i++) {
+		if (strcmp(metric_names[i], name) == 0) {
+			*out = v[i];
+			return 0;
+		}
+	}
+	return -1;
+}

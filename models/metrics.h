@@ -1,0 +1,76 @@
+/*
+ * metrics.h - injury and design metrics of a sampled crash pulse (SPEC 4).
+ */
+#ifndef CRASHPULSE_METRICS_H
+#define CRASHPULSE_METRICS_H
+
+#include "model.h"
+#include "solve.h"
+
+enum { TARGET_MAX_POINTS = 64, TARGET_MAX_PHASES = 8 };
+
+/* A piecewise-linear target pulse (t_s, decel_g) with phase boundaries:
+ * phase k covers [phase_s[k], phase_s[k + 1]). */
+struct target_pulse {
+	char name[64];
+	int n;
+	double t_s[TARGET_MAX_POINTS];
+	double decel_g[TARGET_MAX_POINTS];
+	int n_phases;
+	double phase_s[TARGET_MAX_PHASES + 1];
+};
+
+/* The shipped default target for an impact speed (bands < 48, 48-56,
+ * 56-64, >= 64 km/h); see metrics.c for the values and their source. */
+void target_pulse_default(double speed_kmh, struct target_pulse *tp);
+/* Target deceleration at t (0 outside the pulse), g. */
+double target_pulse_at(const struct target_pulse *tp, double t);
+
+struct hic {
+	double value, t1_s, t2_s;
+};
+
+/* HIC over windows of at most max_window_s on samples t[] (increasing),
+ * a_g[] in g: max (t2 - t1) [mean a over the window]^2.5 over all sample
+ * pairs, with the exact trapezoid integral; windows with a non-positive
+ * mean are excluded.  Returns the value 0 with t1 = t2 = 0 for a pulse
+ * that never decelerates. */
+void hic_compute(const double *t, const double *a_g, int n,
+		 double max_window_s, struct hic *r);
+
+/* AIS3+ head injury probability from HIC15 (NHTSA lognormal). */
+double ais3_risk(double hic15);
+
+struct elem_energy {
+	double stored_j, dissipated_j;
+};
+
+struct metrics {
+	struct hic hic15, hic36;
+	double peak_vehicle_decel_g, peak_vehicle_decel_t_s;
+	double peak_occupant_decel_g, peak_occupant_decel_t_s;
+	double max_deformation_m, max_deformation_t_s;
+	double max_occupant_excursion_m, max_occupant_excursion_t_s;
+	double rebound_velocity_kmh;   /* max rearward vehicle speed */
+	double energy_initial_j;       /* kinetic energy of all masses */
+	double energy_kinetic_end_j;
+	struct elem_energy elem[MODEL_MAX_ELEMS];
+	double energy_balance_error;   /* (E_end - E_in) / E_in */
+	double addon_energy_ratio;     /* %, up to peak deformation */
+	double addon_energy_ratio_total; /* %, whole run */
+	double delta_err_g;
+	double ais3_risk;
+	unsigned stops_reached;        /* bit per model flag */
+};
+
+/* Compute every metric of a run.  tp: the target for delta_err_g. */
+void metrics_compute(const struct model_inst *mi, const struct trace *tr,
+		     const struct target_pulse *tp, struct metrics *mx);
+
+/* Scalar metrics by name (the names of SPEC 4 used in results and by the
+ * optimiser).  NULL-terminated. */
+extern const char *const metric_names[];
+/* Look up a scalar metric; 0 ok, -1 unknown name. */
+int metric_get(const struct metrics *mx, const char *name, double *out);
+
+#endif

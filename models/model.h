@@ -1,0 +1,235 @@
+/*
+ * model.h - the contract every crash model implements.
+ *
+ * A model is data (id, parameter table, design factors, element names) plus
+ * pure callbacks over plain arrays.  The solver (solve.c) owns CVODE; a model
+ * never sees it.  A model file includes only <math.h> and this header.
+ *
+ * State layout: masses first, y[2i] = x_i (m), y[2i+1] = v_i (m/s), positive
+ * in the direction of travel; mass 0 is the vehicle body, mass 1 the
+ * occupant.  Any further states (e.g. the compression of a massless element
+ * whose front has left the barrier) follow the masses.
+ *
+ * Hybrid dynamics: the discrete state `struct model_mode` (which side of each
+ * switch the system is on, plus history such as a member's maximum crush)
+ * is held constant while CVODE integrates.  `roots` returns switching
+ * functions whose sign change marks a switch; the solver locates it with
+ * CVODE's root finding, calls `on_root` to update the mode and restarts the
+ * integrator there.  So the right-hand side is smooth on every integration
+ * interval and results do not depend on a step size.
+ */
+#ifndef CRASHPULSE_MODEL_H
+#define CRASHPULSE_MODEL_H
+
+#include <stddef.h>
+
+#define G_ACCEL 9.81 /* m/s^2, SPEC 1: exactly */
+
+enum {
+	MODEL_MAX_MASSES = 6,
+	MODEL_MAX_STATE = 32,
+	MODEL_MAX_ELEMS = 16,
+	MODEL_MAX_ROOTS = 64,
+	MODEL_MAX_MODES = 64,
+	MODEL_MAX_PARAMS = 256,
+	MODEL_MAX_DESIGN = 8,
+	MODEL_MAX_FLAGS = 8
+};
+
+/* How a parameter scales with the vehicle-mass factor B = (m/M)^(1/3)
+ * (SPEC 7): the value is multiplied by B^bexp.  mass 3, length 1,
+ * stiffness 1, linear/quadratic/cubic damping 2, cubic stiffness -1,
+ * force 2, occupant and restraint 0. */
+struct model_param {
+	const char *name;
+	const char *unit;
+	const char *doc;
+	double def;
+	double min;
+	double max;
+	double bexp;
+};
+
+struct model_elem {
+	const char *name; /* e.g. "structure", "integrated", "restraint" */
+	const char *doc;
+	int addon;        /* 1: an add-on absorber (counts in addon_energy_ratio) */
+};
+
+/* Discrete state, constant between switches. */
+struct model_mode {
+	int s[MODEL_MAX_MODES];
+	double h[MODEL_MAX_MODES];
+};
+
+/* A model with its parameter values fixed for one run. */
+struct model_inst {
+	const struct model *m;
+	double p[MODEL_MAX_PARAMS];      /* parameter values, SI, after scaling */
+	double d[MODEL_MAX_DESIGN];      /* design factor values */
+	double mass[MODEL_MAX_MASSES];   /* filled by init, kg */
+	double v0;                       /* impact speed, m/s */
+	double scale_b;                  /* B of SPEC 7 (1 = unscaled) */
+	const void *data;                /* model-specific data, owned by caller */
+	char why[160];                   /* init's reason for rejecting */
+	/* model-private workspace filled by init (e.g. the element set-up) */
+	_Alignas(double) unsigned char priv[4096];
+};
+
+/* What a model reports at one instant (outputs callback). */
+struct model_out {
+	double acc[MODEL_MAX_MASSES];    /* x'' of each mass, m/s^2 */
+	double deformation;              /* structural crush, m */
+	double excursion;                /* occupant excursion x_o - x_v, m */
+	double force[MODEL_MAX_ELEMS];   /* element force, N, compression > 0 */
+	double stroke[MODEL_MAX_ELEMS];  /* element compression, m */
+	double stored[MODEL_MAX_ELEMS];  /* elastic energy stored now, J */
+	double pdiss[MODEL_MAX_ELEMS];   /* dissipated power, W (>= 0) */
+	double pvisc[MODEL_MAX_ELEMS];   /* viscous part of pdiss, W */
+	unsigned flags;                  /* bit i: flag_names[i] holds now */
+};
+
+struct model {
+	const char *id;
+	const char *title;
+	const char *doc;
+	const char *version;             /* bump on any physics change */
+	int n_masses;
+	const char *const *mass_names;
+	int n_state;
+	int n_elems;
+	const struct model_elem *elems;
+	int n_params;
+	const struct model_param *params;
+	int n_design;
+	const struct model_param *design; /* bexp unused; min/max = allowed */
+	int n_roots;
+	int n_flags;
+	const char *const *flag_names;   /* e.g. "integrated_stop_reached" */
+	/* indices into params[] of the masses that make up the model's own
+	 * vehicle mass M of SPEC 7 (occupant and add-on bumper excluded);
+	 * terminated by -1 */
+	const int *vehicle_mass_params;
+
+	/* Fill mi->mass[], the initial state y (all masses at x = 0 moving
+	 * at mi->v0) and the initial mode.  0 ok, -1 bad parameters (reason
+	 * in mi->why, naming the parameters). */
+	int (*init)(struct model_inst *mi, double *y, struct model_mode *md);
+	/* CVODE convention: 0 ok, > 0 recoverable, < 0 fatal. */
+	int (*rhs)(const struct model_inst *mi, const struct model_mode *md,
+		   double t, const double *y, double *ydot);
+	/* n_roots switching functions for the current mode. */
+	void (*roots)(const struct model_inst *mi, const struct model_mode *md,
+		      double t, const double *y, double *g);
+	/* A switch happened: found[i] is +1 / -1 where g_i crossed zero
+	 * rising / falling, else 0.  Update md (and y, for an element whose
+	 * state is re-initialised at the switch). */
+	void (*on_root)(const struct model_inst *mi, struct model_mode *md,
+			double t, double *y, const int *found);
+	void (*outputs)(const struct model_inst *mi,
+			const struct model_mode *md, double t, const double *y,
+			struct model_out *o);
+};
+
+/* ---- shared element laws (models/element.c) ---- */
+
+/* Elastic end stop of SPEC 1: free travel s0, second stage from s1.
+ * Returns the force (N) and its stored energy in *energy. */
+double elem_stop_force(double s, double s0, double s1, double k1, double k2,
+		       double *energy);
+/* Number of stop thresholds passed: 0 (< s0), 1 (< s1) or 2. */
+int elem_stop_stage(double s, double s0, double s1);
+
+/* Viscous force c_L v + c_2 v|v| + c_NL v^3 (N). */
+double elem_visc_force(double v, double cl, double c2, double cnl);
+
+/* Relaxation rate of a massless element whose front is free:
+ * solves cl v + c2 v|v| + cnl v^3 = -fk for v (unique: monotone).
+ * Returns 0 when the element has no damping. */
+double elem_visc_rate(double fk, double cl, double c2, double cnl);
+
+/* Occupant restraint with slack (SPEC 3): engaged (md flag) when
+ * x_o - x_v >= slack.  Force positive in tension of the belt (pulls
+ * the occupant back, the vehicle forward). */
+double elem_restraint_force(int engaged, double rel, double relv, double k,
+			    double c, double slack, double *energy);
+
+/* A Voigt element (SPEC 1): spring k s + knl s^3 (+ end stop) in
+ * parallel with a damper cl v + c2 v|v| + cnl v^3.  The structure is one
+ * with no damper and no stop; a pure damper has k = knl = 0. */
+struct elem_voigt {
+	double k, knl;          /* N/m, N/m^3 */
+	double cl, c2, cnl;     /* N s/m, N s^2/m^2, N s^3/m^3 */
+	int stop;               /* 1: has an elastic end stop */
+	double s0, s1, kr1, kr2;
+};
+
+/* The element evaluated at compression s and rate sd. */
+struct elem_eval {
+	double fk;      /* spring + stop force, N */
+	double fv;      /* viscous force, N */
+	double f;       /* total force carried, N (compression > 0) */
+	double s, sd;   /* compression (m) and its rate (m/s) */
+	double stored;  /* elastic energy, J */
+	double pvisc;   /* viscous power fv * sd, W */
+};
+
+void elem_voigt_eval(const struct elem_voigt *e, double s, double sd,
+		     struct elem_eval *r);
+
+/* A member between the barrier and a mass at x moving at v.  The barrier
+ * can only push (SPEC 1): in contact (contact = 1) the compression is x;
+ * once the force would turn to tension the front leaves the barrier and
+ * the massless member relaxes on its own (contact = 0) with compression
+ * s_free, a state of its own, at rate r->sd (its derivative). */
+void elem_barrier_eval(const struct elem_voigt *e, int contact, double x,
+		       double v, double s_free, struct elem_eval *r);
+/* Switching function of a barrier member: its force in contact (falls
+ * through 0 at separation), the gap x - s_free when free (falls through
+ * 0 at renewed contact). */
+double elem_barrier_root(int contact, const struct elem_eval *r, double x);
+
+/* Parameter rows shared by several models (SPEC 2).  Add-on elements are
+ * "two of" the single-absorber values quoted in the source. */
+#define PARAM_M_V   {"m_v", "kg", "vehicle body mass", 1500, 100, 10000, 3}
+#define PARAM_M_O   {"m_o", "kg", "occupant mass", 65.7, 1, 300, 0}
+#define PARAM_M_B   {"m_b", "kg", "bumper mass (add-on)", 50, 1, 1000, 3}
+#define PARAM_K_O   {"k_o", "N/m", "restraint stiffness", 98.1e3, 1e3, 1e7, 0}
+#define PARAM_C_O   {"c_o", "N*s/m", "restraint damping", 2.54e3, 0, 1e6, 0}
+#define PARAM_D_OC  {"delta_oc", "m", "restraint slack", 0.005, 0, 0.5, 0}
+#define PARAM_K_L   {"k_L", "N/m", "structure linear stiffness (two rails)", 100e3, 0, 1e8, 1}
+#define PARAM_K_NL  {"k_NL", "N/m^3", "structure cubic stiffness (two rails)", 2000e3, 0, 1e10, -1}
+#define PARAM_K_EQV {"k_eqv", "N/m", "nominal add-on stiffness (two elements)", 441.2e3, 0, 1e8, 1}
+#define PARAM_D_L   {"d_L", "N*s/m", "nominal add-on linear damping (two elements)", 16000, 0, 1e7, 2}
+#define PARAM_D_2   {"d_2", "N*s^2/m^2", "nominal add-on quadratic damping (two elements)", 200, 0, 1e7, 2}
+#define PARAM_D_NL  {"d_NL", "N*s^3/m^3", "nominal add-on cubic damping (two elements)", 40, 0, 1e7, 2}
+#define PARAM_K_R1  {"k_r1", "N/m", "end stop first stage stiffness", 1500e3, 0, 1e10, 1}
+#define PARAM_K_R2  {"k_r2", "N/m", "end stop second stage stiffness", 15e6, 0, 1e11, 1}
+#define PARAM_S0_I  {"s0_int", "m", "integrated stop free travel", 0.65, 0, 5, 1}
+#define PARAM_S1_I  {"s1_int", "m", "integrated stop second stage", 0.70, 0, 5, 1}
+#define PARAM_S0_E  {"s0_ext", "m", "extended stop free travel", 0.35, 0, 5, 1}
+#define PARAM_S1_E  {"s1_ext", "m", "extended stop second stage", 0.40, 0, 5, 1}
+
+/* Record why init rejects the parameters; returns -1. */
+int model_why(struct model_inst *mi, const char *msg);
+
+/* ---- the registry (models/registry.c) ---- */
+extern const struct model *const model_table[];
+int model_count(void);
+const struct model *model_find(const char *id);
+int model_param_index(const struct model *m, const char *name);
+int model_design_index(const struct model *m, const char *name);
+
+/* The model's own vehicle mass M (SPEC 7), kg. */
+double model_own_mass(const struct model *m);
+
+/* Fill mi for one run: parameter defaults scaled by B = (m/M)^(1/3) when
+ * vehicle_mass_kg > 0 (0: the model's own mass), then the parameters
+ * flagged in params_set taken as given (unscaled), then the design
+ * factors (NULL: defaults).  data is model-specific and borrowed. */
+void model_inst_prepare(struct model_inst *mi, const struct model *m,
+			double speed_kmh, double vehicle_mass_kg,
+			const double *params, const unsigned char *params_set,
+			const double *design, const void *data);
+
+#endif

@@ -1,0 +1,347 @@
+/*
+ * This file contains the CVODE driver (SUNDIALS CVODES, for its
+ * quadratures).
+ *
+ * Method: variable-order Adams-Moulton with fixed-point iteration -- the
+ * models are small and mildly stiff at most (an end stop of 15 MN/m on a
+ * 50 kg bumper: omega ~ 550 rad/s, far below 1/h), so no Jacobian is
+ * needed.  The integrator runs in one-step mode with a stop time at
+ * end_time_s; after each step every output sample in the step is taken
+ * from CVODE's dense output (CVodeGetDky), element dissipation is carried
+ * as quadratures (CVodeGetQuadDky).  At every root of the model's
+ * switching functions the mode is updated and CVODE is re-initialised, so
+ * no step straddles a switch.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include "solve.h"
+
+struct solver {
+	SUNContext ctx;
+	void *cv;
+	N_Vector y, q, ytmp, qtmp;
+	SUNNonlinearSolver nls;
+	int n, nq;
+	/* the run in progress, for the callbacks */
+	struct model_inst *mi;
+	struct model_mode md;
+	int rhs_failed;
+};
+
+void solve_opts_default(struct solve_opts *o)
+{
+	o->end_time_s = 0.2;
+	o->sample_rate_hz = 10000;
+	o->rtol = 1e-8;
+	o->atol = 1e-10;
+	o->max_steps = 2000000;
+	o->max_switches = 10000;
+}
+
+void trace_init(struct trace *tr)
+{
+	memset(tr, 0, sizeof(*tr));
+}
+
+void trace_release(struct trace *tr)
+{
+	free(tr->t);
+	free(tr->x);
+	free(tr->v);
+	free(tr->a);
+	free(tr->deformation);
+	free(tr->excursion);
+	free(tr->force);
+	free(tr->stroke);
+	free(tr->stored);
+	free(tr->diss);
+	free(tr->visc);
+	free(tr->flags);
+	trace_init(tr);
+}
+
+static void trace_reserve(struct trace *tr, int n, int nm, int ne)
+{
+	size_t N = (size_t)n;
+
+	if (n <= tr->cap && nm <= tr->n_masses && ne <= tr->n_elems) {
+		tr->n_masses = nm;
+		tr->n_elems = ne;
+		return;
+	}
+	trace_release(tr);
+	tr->cap = n;
+	tr->t = xmalloc(N * sizeof(double));
+	tr->x = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	tr->v = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	tr->a = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	tr->deformation = xmalloc(N * sizeof(double));
+	tr->excursion = xmalloc(N * sizeof(double));
+	tr->force = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	tr->stroke = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	tr->stored = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	tr->diss = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	tr->visc = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	tr->flags = xmalloc(N * sizeof(unsigned));
+	tr->n_masses = nm;
+	tr->n_elems = ne;
+}
+
+static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
+{
+	struct solver *s = ud;
+	const struct model *m = s->mi->m;
+	int rc = m->rhs(s->mi, &s->md, t, N_VGetArrayPointer(y),
+			N_VGetArrayPointer(ydot));
+	if (rc < 0)
+		s->rhs_failed = 1;
+	return rc;
+}
+
+static int cv_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *ud)
+{
+	struct solver *s = ud;
+	s->mi->m->roots(s->mi, &s->md, t, N_VGetArrayPointer(y), g);
+	return 0;
+}
+
+static int cv_quad(sunrealtype t, N_Vector y, N_Vector qdot, void *ud)
+{
+	struct solver *s = ud;
+	const struct model *m = s->mi->m;
+	struct model_out o;
+	double *qd = N_VGetArrayPointer(qdot);
+
+	m->outputs(s->mi, &s->md, t, N_VGetArrayPointer(y), &o);
+	for (int k = 0; k < m->n_elems; k++) {
+		qd[k] = o.pdiss[k];
+		qd[m->n_elems + k] = o.pvisc[k];
+	}
+	return 0;
+}
+
+/* Failures are reported through solve_run's struct err; CVODE's own
+ * warnings (e.g. a switching function identically zero at rest) are not
+ * for the user. */
+static void cv_quiet(int code, const char *module, const char *fn, char *msg,
+		     void *ud)
+{
+	(void)code, (void)module, (void)fn, (void)msg, (void)ud;
+}
+
+static void solver_drop(struct solver *s)
+{
+	if (s->cv)
+		CVodeFree(&s->cv);
+	if (s->nls)
+		SUNNonlinSolFree(s->nls);
+	if (s->y)
+		N_VDestroy(s->y);
+	if (s->q)
+		N_VDestroy(s->q);
+	if (s->ytmp)
+		N_VDestroy(s->ytmp);
+	if (s->qtmp)
+		N_VDestroy(s->qtmp);
+	s->cv = NULL;
+	s->nls = NULL;
+	s->y = s->q = s->ytmp = s->qtmp = NULL;
+	s->n = s->nq = 0;
+}
+
+struct solver *solver_new(void)
+{
+	struct solver *s = xcalloc(1, sizeof(*s));
+	if (SUNContext_Create(NULL, &s->ctx) != 0) {
+		free(s);
+		return NULL;
+	}
+	return s;
+}
+
+void solver_free(struct solver *s)
+{
+	if (!s)
+		return;
+	solver_drop(s);
+	SUNContext_Free(&s->ctx);
+	free(s);
+}
+
+/* (Re)build the CVODE memory for a state of n and nq quadratures, or
+ * re-initialise the existing one.  0 ok, -1 failure. */
+static int solver_start(struct solver *s, int n, int nq, double t0,
+			const struct solve_opts *o, int nroots)
+{
+	if (s->cv && (s->n != n || s->nq != nq))
+		solver_drop(s);
+	if (!s->cv) {
+		s->y = N_VNew_Serial(n, s->ctx);
+		s->ytmp = N_VNew_Serial(n, s->ctx);
+		s->q = N_VNew_Serial(nq, s->ctx);
+		s->qtmp = N_VNew_Serial(nq, s->ctx);
+		s->cv = CVodeCreate(CV_ADAMS, s->ctx);
+		if (!s->y || !s->q || !s->cv)
+			return -1;
+		N_VConst(0, s->y);
+		N_VConst(0, s->q);
+		if (CVodeInit(s->cv, cv_rhs, t0, s->y) != CV_SUCCESS)
+			return -1;
+		s->nls = SUNNonlinSol_FixedPoint(s->y, 0, s->ctx);
+		if (!s->nls || CVodeSetNonlinearSolver(s->cv, s->nls))
+			return -1;
+		if (CVodeQuadInit(s->cv, cv_quad, s->q) != CV_SUCCESS)
+			return -1;
+		CVodeSetQuadErrCon(s->cv, SUNFALSE);
+		CVodeSetUserData(s->cv, s);
+		CVodeSetErrHandlerFn(s->cv, cv_quiet, NULL);
+		s->n = n;
+		s->nq = nq;
+	}
+	CVodeSStolerances(s->cv, o->rtol, o->atol);
+	CVodeSetMaxNumSteps(s->cv, o->max_steps);
+	CVodeSetStopTime(s->cv, o->end_time_s);
+	/* a switch must not hide inside one step: bound the step */
+	CVodeSetMaxStep(s->cv, 1e-3);
+	if (CVodeRootInit(s->cv, nroots, nroots ? cv_roots : NULL))
+		return -1;
+	return 0;
+}
+
+static double now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void record(struct solver *s, struct trace *tr, int i, double t,
+		   const double *y, const double *q)
+{
+	const struct model *m = s->mi->m;
+	struct model_out o;
+	int nm = m->n_masses, ne = m->n_elems;
+
+	m->outputs(s->mi, &s->md, t, y, &o);
+	tr->t[i] = t;
+	for (int k = 0; k < nm; k++) {
+		tr->x[i * nm + k] = y[2 * k];
+		tr->v[i * nm + k] = y[2 * k + 1];
+		tr->a[i * nm + k] = o.acc[k];
+	}
+	tr->deformation[i] = o.deformation;
+	tr->excursion[i] = o.excursion;
+	for (int k = 0; k < ne; k++) {
+		tr->force[i * ne + k] = o.force[k];
+		tr->stroke[i * ne + k] = o.stroke[k];
+		tr->stored[i * ne + k] = o.stored[k];
+		tr->diss[i * ne + k] = q[k];
+		tr->visc[i * ne + k] = q[ne + k];
+	}
+	tr->flags[i] = o.flags;
+	tr->flags_any |= o.flags;
+}
+
+static void add_stats(struct solver *s, struct trace *tr)
+{
+	long nst = 0, nfe = 0;
+	CVodeGetNumSteps(s->cv, &nst);
+	CVodeGetNumRhsEvals(s->cv, &nfe);
+	tr->steps += nst;
+	tr->rhs_evals += nfe;
+}
+
+int solve_run(struct solver *s, struct model_inst *mi,
+	      const struct solve_opts *o, struct trace *tr, struct err *e)
+{
+	const struct model *m = mi->m;
+	double t0 = now_s(), t = 0, T = o->end_time_s, y0[MODEL_MAX_STATE];
+	int n = m->n_state, nq = 2 * m->n_elems, ns, i = 0, rc = -1;
+	int found[MODEL_MAX_ROOTS];
+
+	if (!(T > 0) || !(o->sample_rate_hz > 0))
+		return err_set(e, 400, "end time and sample rate must be > 0");
+	ns = (int)floor(T * o->sample_rate_hz + 1e-9) + 1;
+	mi->why[0] = 0;
+	memset(&s->md, 0, sizeof(s->md));
+	if (m->init(mi, y0, &s->md) != 0)
+		return err_set(e, 400, "%s", mi->why[0] ? mi->why
+				: "parameters rejected by the model");
+	s->mi = mi;
+	s->rhs_failed = 0;
+	trace_reserve(tr, ns, m->n_masses, m->n_elems);
+	tr->n = ns;
+	tr->flags_any = 0;
+	tr->steps = tr->rhs_evals = tr->switches = 0;
+	tr->ke0 = 0;
+	for (int k = 0; k < m->n_masses; k++)
+		tr->ke0 += 0.5 * mi->mass[k] * y0[2 * k + 1] * y0[2 * k + 1];
+
+	if (solver_start(s, n, nq, 0, o, m->n_roots))
+		return err_set(e, 500, "solver: cannot set up CVODE");
+	double *y = N_VGetArrayPointer(s->y), *q = N_VGetArrayPointer(s->q);
+	double *yt = N_VGetArrayPointer(s->ytmp), *qt = N_VGetArrayPointer(s->qtmp);
+	memcpy(y, y0, sizeof(double) * n);
+	N_VConst(0, s->q);
+	if (CVodeReInit(s->cv, 0, s->y) || CVodeQuadReInit(s->cv, s->q))
+		return err_set(e, 500, "solver: cannot initialise CVODE");
+	record(s, tr, i++, 0, y, q);
+
+	while (i < ns) {
+		int flag = CVode(s->cv, T, s->y, &t, CV_ONE_STEP);
+		if (flag < 0) {
+			err_set(e, 500, "solver: CVODE failed at t = %.6g s (flag %d%s)",
+				t, flag, s->rhs_failed ? ", model rhs" : "");
+			goto out;
+		}
+		/* samples up to the step end (or the root) */
+		for (; i < ns; i++) {
+			double ti = i / o->sample_rate_hz;
+			if (ti > t)
+				break;
+			if (CVodeGetDky(s->cv, ti, 0, s->ytmp) ||
+			    CVodeGetQuadDky(s->cv, ti, 0, s->qtmp)) {
+				err_set(e, 500, "solver: dense output failed at t = %.6g s", ti);
+				goto out;
+			}
+			record(s, tr, i, ti, yt, qt);
+		}
+		if (flag == CV_ROOT_RETURN) {
+			if (++tr->switches > o->max_switches) {
+				err_set(e, 500, "solver: more than %d switches "
+					"(chattering) by t = %.6g s",
+					o->max_switches, t);
+				goto out;
+			}
+			CVodeGetRootInfo(s->cv, found);
+			CVodeGetQuad(s->cv, &t, s->q);
+			m->on_root(mi, &s->md, t, y, found);
+			struct model_out mo;
+			m->outputs(mi, &s->md, t, y, &mo);
+			tr->flags_any |= mo.flags;
+			add_stats(s, tr);
+			if (CVodeReInit(s->cv, t, s->y) ||
+			    CVodeQuadReInit(s->cv, s->q)) {
+				err_set(e, 500, "solver: cannot restart at t = %.6g s", t);
+				goto out;
+			}
+		} else if (flag == CV_TSTOP_RETURN && i < ns) {
+			/* rounding of the last sample time */
+			CVodeGetQuad(s->cv, &t, s->q);
+			record(s, tr, i++, T, y, q);
+		}
+	}
+	rc = 0;
+out:
+	add_stats(s, tr);
+	tr->wall_s = now_s() - t0;
+	s->mi = NULL;
+	return rc;
+}
