@@ -281,6 +281,8 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	tr->flags_any = 0;
 	tr->steps = tr->rhs_evals = tr->switches = 0;
 	tr->ke0 = 0;
+	tr->rtol = o->rtol;
+	tr->atol = o->atol;
 	for (int k = 0; k < m->n_masses; k++)
 		tr->ke0 += 0.5 * mi->mass[k] * y0[2 * k + 1] * y0[2 * k + 1];
 

@@ -40,6 +40,7 @@ struct trace {
 	double ke0;                   /* initial kinetic energy of all masses, J */
 	long steps, rhs_evals, switches;
 	double wall_s;
+	double rtol, atol;            /* the tolerances of the run */
 };
 
 void trace_init(struct trace *tr);

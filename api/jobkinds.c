@@ -1,0 +1,21 @@
+/*
+ * This file contains the table of job kinds (api/job.h): one line per
+ * kind; the daemon's /api/v1/jobs and the CLI learn about kinds from it.
+ */
+#include <string.h>
+#include "job.h"
+
+extern const struct job_kind job_kind_sweep;
+
+const struct job_kind *const job_kinds[] = {
+	&job_kind_sweep,
+	NULL,
+};
+
+const struct job_kind *job_kind_find(const char *kind)
+{
+	for (int i = 0; job_kinds[i]; i++)
+		if (strcmp(job_kinds[i]->kind, kind) == 0)
+			return job_kinds[i];
+	return NULL;
+}

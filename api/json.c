@@ -1,0 +1,209 @@
+/*
+ * This file contains the JSON helpers every API path shares: a bounded
+ * parser (nesting depth checked before jansson sees the text) and an exact
+ * dumper (sorted keys, reals in the shortest form that reads back to the
+ * same double), so canonical texts -- and the ids hashed from them -- are
+ * stable and human-readable.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "scenario.h"
+
+json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
+			   struct err *e)
+{
+	json_error_t je;
+	int depth = 0, in_str = 0;
+
+	for (size_t i = 0; i < len; i++) {
+		char c = text[i];
+		if (in_str) {
+			if (c == '\\')
+				i++;
+			else if (c == '"')
+				in_str = 0;
+			continue;
+		}
+		if (c == '"') {
+			in_str = 1;
+		} else if (c == '{' || c == '[') {
+			if (++depth > max_depth) {
+				err_field(e, 400, "", "document nested deeper than %d levels",
+					  max_depth);
+				return NULL;
+			}
+		} else if (c == '}' || c == ']') {
+			depth--;
+		}
+	}
+	json_t *j = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
+	if (!j) {
+		err_field(e, 400, "", "malformed JSON at line %d, column %d: %s",
+			  je.line, je.column, je.text);
+		return NULL;
+	}
+	return j;
+}
+
+struct sbuf {
+	char *p;
+	size_t n, cap;
+};
+
+static void sb_put(struct sbuf *b, const char *s, size_t n)
+{
+	if (b->n + n + 1 > b->cap) {
+		while (b->n + n + 1 > b->cap)
+			b->cap = b->cap ? 2 * b->cap : 256;
+		b->p = xrealloc(b->p, b->cap);
+	}
+	memcpy(b->p + b->n, s, n);
+	b->n += n;
+	b->p[b->n] = 0;
+}
+
+static void sb_str(struct sbuf *b, const char *s)
+{
+	sb_put(b, s, strlen(s));
+}
+
+static void put_real(struct sbuf *b, double x)
+{
+	char tmp[40];
+
+	if (!isfinite(x)) {
+		sb_str(b, "null"); /* JSON has no NaN/Inf */
+		return;
+	}
+	/* %.15g already drops trailing zeros, so it is the shortest form of
+	 * any value with up to 15 significant digits. */
+	for (int prec = 15; prec <= 17; prec++) {
+		snprintf(tmp, sizeof(tmp), "%.*g", prec, x);
+		if (strtod(tmp, NULL) == x)
+			break;
+	}
+	/* keep it a real when read back: 50 -> 50.0 */
+	if (!strpbrk(tmp, ".eEn"))
+		strcat(tmp, ".0");
+	sb_str(b, tmp);
+}
+
+static void put_string(struct sbuf *b, const char *s)
+{
+	static const char hex[] = "0123456789abcdef";
+
+	sb_put(b, "\"", 1);
+	for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+		char esc[7] = {'\\', 0};
+		switch (*p) {
+		case '"': esc[1] = '"'; break;
+		case '\\': esc[1] = '\\'; break;
+		case '\n': esc[1] = 'n'; break;
+		case '\r': esc[1] = 'r'; break;
+		case '\t': esc[1] = 't'; break;
+		case '\b': esc[1] = 'b'; break;
+		case '\f': esc[1] = 'f'; break;
+		default:
+			if (*p < 0x20) {
+				esc[1] = 'u';
+				esc[2] = esc[3] = '0';
+				esc[4] = hex[*p >> 4];
+				esc[5] = hex[*p & 15];
+				sb_put(b, esc, 6);
+			} else {
+				sb_put(b, (const char *)p, 1);
+			}
+			continue;
+		}
+		sb_put(b, esc, 2);
+	}
+	sb_put(b, "\"", 1);
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+	return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+static void put_indent(struct sbuf *b, size_t flags, int level)
+{
+	int ind = (int)(flags & 0x1F);
+	if (!ind)
+		return;
+	sb_put(b, "\n", 1);
+	for (int i = 0; i < ind * level; i++)
+		sb_put(b, " ", 1);
+}
+
+static void dump(struct sbuf *b, const json_t *j, size_t flags, int level)
+{
+	char tmp[32];
+	const char *sep = (flags & 0x1F) ? ": " : ":";
+
+	switch (json_typeof(j)) {
+	case JSON_OBJECT: {
+		size_t n = json_object_size(j), k = 0;
+		const char **keys = xmalloc(sizeof(char *) * (n ? n : 1));
+		const char *key;
+		json_t *v;
+		json_object_foreach((json_t *)j, key, v)
+			keys[k++] = key;
+		qsort(keys, n, sizeof(char *), cmp_str);
+		sb_put(b, "{", 1);
+		for (k = 0; k < n; k++) {
+			if (k)
+				sb_put(b, ",", 1);
+			put_indent(b, flags, level + 1);
+			put_string(b, keys[k]);
+			sb_str(b, sep);
+			dump(b, json_object_get(j, keys[k]), flags, level + 1);
+		}
+		if (n)
+			put_indent(b, flags, level);
+		sb_put(b, "}", 1);
+		free(keys);
+		break;
+	}
+	case JSON_ARRAY: {
+		size_t n = json_array_size(j);
+		sb_put(b, "[", 1);
+		for (size_t i = 0; i < n; i++) {
+			if (i)
+				sb_put(b, ",", 1);
+			dump(b, json_array_get(j, i), flags, level + 1);
+		}
+		sb_put(b, "]", 1);
+		break;
+	}
+	case JSON_STRING:
+		put_string(b, json_string_value(j));
+		break;
+	case JSON_INTEGER:
+		snprintf(tmp, sizeof(tmp), "%" JSON_INTEGER_FORMAT, json_integer_value(j));
+		sb_str(b, tmp);
+		break;
+	case JSON_REAL:
+		put_real(b, json_real_value(j));
+		break;
+	case JSON_TRUE:
+		sb_str(b, "true");
+		break;
+	case JSON_FALSE:
+		sb_str(b, "false");
+		break;
+	case JSON_NULL:
+		sb_str(b, "null");
+		break;
+	}
+}
+
+char *json_dump_exact(const json_t *j, size_t flags)
+{
+	struct sbuf b = {0};
+	dump(&b, j, flags, 0);
+	if (!b.p)
+		return xstrdup("");
+	return b.p;
+}

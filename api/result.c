@@ -1,0 +1,240 @@
+/*
+ * This file contains the encoders of SPEC 5: metrics, the whole result,
+ * the pulse as JSON arrays or CSV (one column table serves both, so the
+ * two can never disagree), and the model catalogue.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "scenario.h"
+
+json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx)
+{
+	const struct model *m = mi->m;
+	json_t *o = json_object(), *en = json_object(), *el = json_object();
+	json_t *st = json_object();
+
+	json_object_set_new(o, "hic15", json_real(mx->hic15.value));
+	json_object_set_new(o, "hic15_t1_s", json_real(mx->hic15.t1_s));
+	json_object_set_new(o, "hic15_t2_s", json_real(mx->hic15.t2_s));
+	json_object_set_new(o, "hic36", json_real(mx->hic36.value));
+	json_object_set_new(o, "hic36_t1_s", json_real(mx->hic36.t1_s));
+	json_object_set_new(o, "hic36_t2_s", json_real(mx->hic36.t2_s));
+	json_object_set_new(o, "ais3_risk", json_real(mx->ais3_risk));
+	json_object_set_new(o, "peak_vehicle_decel_g", json_real(mx->peak_vehicle_decel_g));
+	json_object_set_new(o, "peak_vehicle_decel_t_s", json_real(mx->peak_vehicle_decel_t_s));
+	json_object_set_new(o, "peak_occupant_decel_g", json_real(mx->peak_occupant_decel_g));
+	json_object_set_new(o, "peak_occupant_decel_t_s", json_real(mx->peak_occupant_decel_t_s));
+	json_object_set_new(o, "max_deformation_m", json_real(mx->max_deformation_m));
+	json_object_set_new(o, "max_deformation_t_s", json_real(mx->max_deformation_t_s));
+	json_object_set_new(o, "max_occupant_excursion_m", json_real(mx->max_occupant_excursion_m));
+	json_object_set_new(o, "max_occupant_excursion_t_s", json_real(mx->max_occupant_excursion_t_s));
+	json_object_set_new(o, "rebound_velocity_kmh", json_real(mx->rebound_velocity_kmh));
+	json_object_set_new(o, "addon_energy_ratio", json_real(mx->addon_energy_ratio));
+	json_object_set_new(o, "addon_energy_ratio_total", json_real(mx->addon_energy_ratio_total));
+	json_object_set_new(o, "delta_err_g", json_real(mx->delta_err_g));
+	json_object_set_new(o, "energy_balance_error", json_real(mx->energy_balance_error));
+
+	json_object_set_new(en, "initial", json_real(mx->energy_initial_j));
+	json_object_set_new(en, "kinetic_end", json_real(mx->energy_kinetic_end_j));
+	json_object_set_new(en, "balance_error", json_real(mx->energy_balance_error));
+	for (int k = 0; k < m->n_elems; k++) {
+		double e0 = mx->energy_initial_j;
+		json_t *x = json_object();
+		json_object_set_new(x, "stored", json_real(mx->elem[k].stored_j));
+		json_object_set_new(x, "dissipated", json_real(mx->elem[k].dissipated_j));
+		json_object_set_new(x, "dissipated_pct",
+				    json_real(e0 > 0 ? 100 * mx->elem[k].dissipated_j / e0 : 0));
+		json_object_set_new(el, m->elems[k].name, x);
+	}
+	json_object_set_new(en, "elements", el);
+	json_object_set_new(o, "energy_j", en);
+	for (int f = 0; f < m->n_flags; f++)
+		json_object_set_new(st, m->flag_names[f],
+				    json_boolean(mx->stops_reached & (1u << f)));
+	json_object_set_new(o, "stops_reached", st);
+	return o;
+}
+
+/* One pulse column: values v[i * stride + off] * scale. */
+struct column {
+	char name[80];
+	const double *v;
+	int stride, off;
+	double scale;
+};
+
+static int pulse_columns(const struct sim *r, struct column *c, int max)
+{
+	const struct model *m = r->mi.m;
+	const struct trace *tr = &r->tr;
+	int n = 0, nm = tr->n_masses, ne = tr->n_elems;
+
+#define COL(nm_, v_, s_, o_, k_)                                            \
+	do {                                                                \
+		if (n < max) {                                              \
+			snprintf(c[n].name, sizeof(c[n].name), "%s", nm_);  \
+			c[n].v = (v_);                                      \
+			c[n].stride = (s_);                                 \
+			c[n].off = (o_);                                    \
+			c[n].scale = (k_);                                  \
+			n++;                                                \
+		}                                                           \
+	} while (0)
+	COL("t_s", tr->t, 1, 0, 1);
+	COL("vehicle_decel_g", tr->a, nm, 0, -1 / G_ACCEL);
+	COL("occupant_decel_g", tr->a, nm, 1, -1 / G_ACCEL);
+	COL("deformation_m", tr->deformation, 1, 0, 1);
+	COL("occupant_excursion_m", tr->excursion, 1, 0, 1);
+	for (int k = 0; k < m->n_masses; k++) {
+		char b[80];
+		snprintf(b, sizeof(b), "%s_x_m", m->mass_names[k]);
+		COL(b, tr->x, nm, k, 1);
+		snprintf(b, sizeof(b), "%s_v_ms", m->mass_names[k]);
+		COL(b, tr->v, nm, k, 1);
+		snprintf(b, sizeof(b), "%s_decel_g", m->mass_names[k]);
+		if (k >= 2)
+			COL(b, tr->a, nm, k, -1 / G_ACCEL);
+	}
+	for (int k = 0; k < m->n_elems; k++) {
+		char b[80];
+		const char *en = m->elems[k].name;
+		snprintf(b, sizeof(b), "%s_force_n", en);
+		COL(b, tr->force, ne, k, 1);
+		snprintf(b, sizeof(b), "%s_stroke_m", en);
+		COL(b, tr->stroke, ne, k, 1);
+		snprintf(b, sizeof(b), "%s_stored_j", en);
+		COL(b, tr->stored, ne, k, 1);
+		snprintf(b, sizeof(b), "%s_dissipated_j", en);
+		COL(b, tr->diss, ne, k, 1);
+	}
+#undef COL
+	return n;
+}
+
+/* Pulse values carry 7 significant digits: far below any physical
+ * uncertainty, and short to print.  round(x * 10^k) / 10^k with an exact
+ * power of ten is the double nearest the decimal, so it prints short. */
+static double round7(double x)
+{
+	if (x == 0 || !isfinite(x))
+		return x;
+	int k = 6 - (int)floor(log10(fabs(x)));
+	if (k >= 0 && k <= 22) {
+		double s = pow(10, k);
+		return round(x * s) / s;
+	}
+	if (k < 0 && k >= -22) {
+		double s = pow(10, -k);
+		return round(x / s) * s;
+	}
+	return x;
+}
+
+enum { MAX_COLS = 6 + 3 * MODEL_MAX_MASSES + 4 * MODEL_MAX_ELEMS };
+
+json_t *result_encode(const struct scenario *sc, const struct sim *r)
+{
+	char id[65];
+	json_t *o = json_object(), *sv = json_object();
+
+	scenario_id(sc, id);
+	json_object_set_new(o, "id", json_string(id));
+	json_object_set_new(o, "version", json_string(CRASHPULSE_VERSION));
+	json_object_set_new(o, "model_version", json_string(sc->model->version));
+	json_object_set_new(o, "scenario", scenario_canonical(sc));
+	json_object_set_new(o, "metrics", metrics_encode(&r->mi, &r->mx));
+	if (sc->pulse) {
+		struct column c[MAX_COLS];
+		int nc = pulse_columns(r, c, MAX_COLS);
+		json_t *p = json_object();
+		for (int k = 0; k < nc; k++) {
+			json_t *a = json_array();
+			for (int i = 0; i < r->tr.n; i++)
+				json_array_append_new(a, json_real(round7(
+					c[k].v[i * c[k].stride + c[k].off] * c[k].scale)));
+			json_object_set_new(p, c[k].name, a);
+		}
+		json_object_set_new(o, "pulse", p);
+	}
+	json_object_set_new(sv, "integrator", json_string("CVODES Adams-Moulton, fixed-point"));
+	json_object_set_new(sv, "rtol", json_real(r->tr.rtol));
+	json_object_set_new(sv, "atol", json_real(r->tr.atol));
+	json_object_set_new(sv, "steps", json_integer(r->tr.steps));
+	json_object_set_new(sv, "rhs_evals", json_integer(r->tr.rhs_evals));
+	json_object_set_new(sv, "switches", json_integer(r->tr.switches));
+	json_object_set_new(sv, "samples", json_integer(r->tr.n));
+	json_object_set_new(sv, "wall_s", json_real(r->tr.wall_s));
+	json_object_set_new(o, "solver", sv);
+	return o;
+}
+
+char *pulse_csv(const struct sim *r)
+{
+	struct column c[MAX_COLS];
+	int nc = pulse_columns(r, c, MAX_COLS);
+	size_t cap = (size_t)(r->tr.n + 1) * (size_t)nc * 18 + 1024, len = 0;
+	char *out = xmalloc(cap);
+
+	for (int k = 0; k < nc; k++)
+		len += (size_t)snprintf(out + len, cap - len, "%s%s", k ? "," : "",
+					c[k].name);
+	len += (size_t)snprintf(out + len, cap - len, "\n");
+	for (int i = 0; i < r->tr.n; i++) {
+		for (int k = 0; k < nc; k++) {
+			if (cap - len < 64) {
+				cap *= 2;
+				out = xrealloc(out, cap);
+			}
+			len += (size_t)snprintf(out + len, cap - len, "%s%.7g", k ? "," : "",
+						c[k].v[i * c[k].stride + c[k].off] * c[k].scale);
+		}
+		len += (size_t)snprintf(out + len, cap - len, "\n");
+	}
+	return out;
+}
+
+static json_t *param_table(const struct model_param *t, int n)
+{
+	json_t *a = json_array();
+	for (int i = 0; i < n; i++)
+		json_array_append_new(a, json_pack("{s:s, s:s, s:s, s:f, s:f, s:f}",
+			"name", t[i].name, "unit", t[i].unit, "doc", t[i].doc,
+			"default", t[i].def, "min", t[i].min, "max", t[i].max));
+	return a;
+}
+
+json_t *models_encode(void)
+{
+	json_t *a = json_array();
+
+	for (int i = 0; model_table[i]; i++) {
+		const struct model *m = model_table[i];
+		json_t *o = json_object(), *ms = json_array(), *el = json_array();
+		json_t *fl = json_array();
+		json_object_set_new(o, "id", json_string(m->id));
+		json_object_set_new(o, "title", json_string(m->title));
+		json_object_set_new(o, "doc", json_string(m->doc));
+		json_object_set_new(o, "version", json_string(m->version));
+		json_object_set_new(o, "vehicle_mass_kg", json_real(model_own_mass(m)));
+		for (int k = 0; k < m->n_masses; k++)
+			json_array_append_new(ms, json_string(m->mass_names[k]));
+		for (int k = 0; k < m->n_elems; k++)
+			json_array_append_new(el, json_pack("{s:s, s:s, s:b}",
+				"name", m->elems[k].name, "doc", m->elems[k].doc,
+				"addon", m->elems[k].addon));
+		for (int k = 0; k < m->n_flags; k++)
+			json_array_append_new(fl, json_string(m->flag_names[k]));
+		json_object_set_new(o, "masses", ms);
+		json_object_set_new(o, "elements", el);
+		json_object_set_new(o, "flags", fl);
+		json_object_set_new(o, "params", param_table(m->params, m->n_params));
+		json_object_set_new(o, "design", param_table(m->design, m->n_design));
+		json_array_append_new(a, o);
+	}
+	json_t *r = json_object();
+	json_object_set_new(r, "models", a);
+	json_object_set_new(r, "version", json_string(CRASHPULSE_VERSION));
+	return r;
+}

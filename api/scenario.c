@@ -1,0 +1,461 @@
+/*
+ * This file contains the scenario contract of SPEC 5: parsing and
+ * validation (every error names the field, the value and the allowed
+ * range; unknown keys are errors), defaults, the canonical form and its
+ * SHA-256 id, and running a scenario.
+ *
+ * Canonical form: every field present with the value actually used --
+ * all parameters (after mass scaling) and all design factors, the target
+ * pulse -- printed by json_dump_exact (sorted keys, shortest exact reals).
+ * Re-parsing a canonical scenario gives the same canonical text, so the
+ * id of a stored result is stable.  Numbers given as integers or reals
+ * are the same number.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <nettle/sha2.h>
+#include "scenario.h"
+
+static const char *const scenario_keys[] = {
+	"model", "speed_kmh", "vehicle_mass_kg", "design", "params",
+	"end_time_s", "sample_rate_hz", "pulse", "target", NULL,
+};
+
+void scenario_init(struct scenario *sc)
+{
+	memset(sc, 0, sizeof(*sc));
+	sc->end_time_s = 0.2;
+	sc->sample_rate_hz = 10000;
+}
+
+void scenario_release(struct scenario *sc)
+{
+	if (sc->model_data && sc->model_data_free)
+		sc->model_data_free(sc->model_data);
+	json_decref(sc->model_data_json);
+	sc->model_data = NULL;
+	sc->model_data_json = NULL;
+}
+
+int scenario_copy(struct scenario *dst, const struct scenario *src,
+		  struct err *e)
+{
+	*dst = *src;
+	dst->model_data = NULL;
+	dst->model_data_free = NULL;
+	dst->model_data_json = NULL;
+	if (src->model_data_json) {
+		json_t *o = json_object();
+		json_object_set_new(o, "model", json_string(src->model->id));
+		json_object_set_new(o, "speed_kmh", json_real(src->speed_kmh));
+		json_object_set(o, "vehicle", src->model_data_json);
+		struct scenario tmp;
+		int rc = scenario_from_json(o, NULL, &tmp, e);
+		json_decref(o);
+		if (rc)
+			return -1;
+		dst->model_data = tmp.model_data;
+		dst->model_data_free = tmp.model_data_free;
+		dst->model_data_json = tmp.model_data_json;
+	}
+	return 0;
+}
+
+static int in_list(const char *const *list, const char *key)
+{
+	for (int i = 0; list && list[i]; i++)
+		if (strcmp(list[i], key) == 0)
+			return 1;
+	return 0;
+}
+
+/* A number field within [lo, hi]; 0 ok, -1 with e naming it. */
+static int get_number(json_t *v, const char *field, double lo, double hi,
+		      double *out, struct err *e)
+{
+	if (!json_is_number(v))
+		return err_field(e, 400, field, "'%s' must be a number, got %s",
+				 field, json_is_string(v) ? "a string"
+				 : json_is_boolean(v) ? "a boolean"
+				 : json_is_null(v) ? "null"
+				 : json_is_object(v) ? "an object" : "an array");
+	double x = json_number_value(v);
+	if (!isfinite(x))
+		return err_field(e, 400, field, "'%s' must be finite", field);
+	if (x < lo || x > hi)
+		return err_field(e, 400, field, "'%s' must be in [%g, %g], got %g",
+				 field, lo, hi, x);
+	*out = x;
+	return 0;
+}
+
+static int parse_map(json_t *obj, const char *what, const struct model *m,
+		     const struct model_param *table, int n, double *vals,
+		     unsigned char *set, struct err *e)
+{
+	const char *key;
+	json_t *v;
+	char field[96];
+
+	if (!json_is_object(obj))
+		return err_field(e, 400, what, "'%s' must be an object", what);
+	json_object_foreach(obj, key, v) {
+		int i;
+		for (i = 0; i < n; i++)
+			if (strcmp(table[i].name, key) == 0)
+				break;
+		snprintf(field, sizeof(field), "%s.%s", what, key);
+		if (i == n) {
+			char names[256] = "";
+			for (int k = 0; k < n; k++) {
+				if (strlen(names) + strlen(table[k].name) + 3 >= sizeof(names))
+					break;
+				if (k)
+					strcat(names, ", ");
+				strcat(names, table[k].name);
+			}
+			return err_field(e, 400, field,
+					 "'%s': model '%s' has no %s '%s' (it has: %s)",
+					 field, m->id, strcmp(what, "design") ? "parameter"
+					 : "design factor", key, n ? names : "none");
+		}
+		if (get_number(v, field, table[i].min, table[i].max, &vals[i], e))
+			return -1;
+		if (set)
+			set[i] = 1;
+	}
+	return 0;
+}
+
+static int parse_target(json_t *t, struct scenario *sc, struct err *e)
+{
+	json_t *pts, *ph;
+	const char *key;
+	json_t *v;
+	struct target_pulse *tp = &sc->target;
+
+	if (!json_is_object(t))
+		return err_field(e, 400, "target", "'target' must be an object "
+				 "{\"points\": [[t_s, decel_g], ...], \"phases_s\": [...]}");
+	json_object_foreach(t, key, v) {
+		if (strcmp(key, "points") && strcmp(key, "phases_s") &&
+		    strcmp(key, "name"))
+			return err_field(e, 400, "target", "'target.%s' is not a "
+					 "field (points, phases_s, name)", key);
+	}
+	memset(tp, 0, sizeof(*tp));
+	json_t *name = json_object_get(t, "name");
+	if (name && !json_is_string(name))
+		return err_field(e, 400, "target.name", "'target.name' must be a string");
+	snprintf(tp->name, sizeof(tp->name), "%s", name ? json_string_value(name) : "user");
+	pts = json_object_get(t, "points");
+	if (!json_is_array(pts) || json_array_size(pts) < 2 ||
+	    json_array_size(pts) > TARGET_MAX_POINTS)
+		return err_field(e, 400, "target.points", "'target.points' must be "
+				 "an array of 2 to %d [t_s, decel_g] pairs", TARGET_MAX_POINTS);
+	for (size_t i = 0; i < json_array_size(pts); i++) {
+		json_t *p = json_array_get(pts, i);
+		char f[64];
+		snprintf(f, sizeof(f), "target.points[%zu]", i);
+		if (!json_is_array(p) || json_array_size(p) != 2)
+			return err_field(e, 400, f, "'%s' must be a pair [t_s, decel_g]", f);
+		if (get_number(json_array_get(p, 0), f, 0, SCENARIO_MAX_END_TIME_S,
+			       &tp->t_s[i], e) ||
+		    get_number(json_array_get(p, 1), f, -500, 500, &tp->decel_g[i], e))
+			return -1;
+		if (i && tp->t_s[i] < tp->t_s[i - 1])
+			return err_field(e, 400, f, "'%s': times must not decrease", f);
+	}
+	tp->n = (int)json_array_size(pts);
+	ph = json_object_get(t, "phases_s");
+	if (!ph) {
+		tp->n_phases = 1;
+		tp->phase_s[0] = tp->t_s[0];
+		tp->phase_s[1] = tp->t_s[tp->n - 1];
+		return 0;
+	}
+	if (!json_is_array(ph) || json_array_size(ph) < 2 ||
+	    json_array_size(ph) > TARGET_MAX_PHASES + 1)
+		return err_field(e, 400, "target.phases_s", "'target.phases_s' must be "
+				 "an array of 2 to %d increasing boundary times",
+				 TARGET_MAX_PHASES + 1);
+	for (size_t i = 0; i < json_array_size(ph); i++) {
+		char f[64];
+		snprintf(f, sizeof(f), "target.phases_s[%zu]", i);
+		if (get_number(json_array_get(ph, i), f, 0, SCENARIO_MAX_END_TIME_S,
+			       &tp->phase_s[i], e))
+			return -1;
+		if (i && tp->phase_s[i] <= tp->phase_s[i - 1])
+			return err_field(e, 400, f, "'%s': boundaries must increase", f);
+	}
+	tp->n_phases = (int)json_array_size(ph) - 1;
+	return 0;
+}
+
+int scenario_from_json(json_t *obj, const char *const *allow_extra,
+		       struct scenario *sc, struct err *e)
+{
+	const char *key;
+	json_t *v;
+	const struct model *m;
+
+	scenario_init(sc);
+	if (!json_is_object(obj))
+		return err_field(e, 400, "", "a scenario must be a JSON object");
+	json_object_foreach(obj, key, v) {
+		if (!in_list(scenario_keys, key) && !in_list(allow_extra, key) &&
+		    strcmp(key, "vehicle"))
+			return err_field(e, 400, key, "'%s' is not a scenario field "
+					 "(model, speed_kmh, vehicle_mass_kg, design, params, "
+					 "end_time_s, sample_rate_hz, pulse, target)", key);
+	}
+	v = json_object_get(obj, "model");
+	if (!v)
+		return err_field(e, 400, "model", "'model' is required");
+	if (!json_is_string(v))
+		return err_field(e, 400, "model", "'model' must be a string");
+	m = model_find(json_string_value(v));
+	if (!m) {
+		char ids[256] = "";
+		for (int i = 0; model_table[i]; i++) {
+			if (i)
+				strcat(ids, ", ");
+			strncat(ids, model_table[i]->id, sizeof(ids) - strlen(ids) - 3);
+		}
+		return err_field(e, 400, "model", "'model': unknown model '%.40s' "
+				 "(known: %s)", json_string_value(v), ids);
+	}
+	sc->model = m;
+	for (int i = 0; i < m->n_params; i++)
+		sc->params[i] = m->params[i].def;
+	for (int i = 0; i < m->n_design; i++)
+		sc->design[i] = m->design[i].def;
+	sc->vehicle_mass_kg = model_own_mass(m);
+
+	v = json_object_get(obj, "speed_kmh");
+	if (!v)
+		return err_field(e, 400, "speed_kmh", "'speed_kmh' is required");
+	if (get_number(v, "speed_kmh", 0, SCENARIO_MAX_SPEED_KMH, &sc->speed_kmh, e))
+		return -1;
+	if ((v = json_object_get(obj, "vehicle_mass_kg")) &&
+	    get_number(v, "vehicle_mass_kg", 100, 10000, &sc->vehicle_mass_kg, e))
+		return -1;
+	if ((v = json_object_get(obj, "end_time_s")) &&
+	    get_number(v, "end_time_s", 1e-3, SCENARIO_MAX_END_TIME_S, &sc->end_time_s, e))
+		return -1;
+	if ((v = json_object_get(obj, "sample_rate_hz")) &&
+	    get_number(v, "sample_rate_hz", SCENARIO_MIN_RATE_HZ,
+		       SCENARIO_MAX_RATE_HZ, &sc->sample_rate_hz, e))
+		return -1;
+	if (sc->end_time_s * sc->sample_rate_hz + 1 > SCENARIO_MAX_SAMPLES)
+		return err_field(e, 400, "sample_rate_hz", "end_time_s x sample_rate_hz "
+				 "must give at most %d samples, got %.0f",
+				 SCENARIO_MAX_SAMPLES - 1, sc->end_time_s * sc->sample_rate_hz);
+	if ((v = json_object_get(obj, "pulse"))) {
+		if (!json_is_boolean(v))
+			return err_field(e, 400, "pulse", "'pulse' must be true or false");
+		sc->pulse = json_is_true(v);
+	}
+	if ((v = json_object_get(obj, "design")) &&
+	    parse_map(v, "design", m, m->design, m->n_design, sc->design, NULL, e))
+		return -1;
+	if ((v = json_object_get(obj, "params")) &&
+	    parse_map(v, "params", m, m->params, m->n_params, sc->params,
+		      sc->params_set, e))
+		return -1;
+	if ((v = json_object_get(obj, "target"))) {
+		if (parse_target(v, sc, e))
+			return -1;
+		sc->target_set = 1;
+	} else {
+		target_pulse_default(sc->speed_kmh, &sc->target);
+	}
+	if ((v = json_object_get(obj, "vehicle")))
+		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
+				 "vehicle data", m->id);
+	return 0;
+}
+
+int scenario_parse(const char *text, size_t len, struct scenario *sc,
+		   struct err *e)
+{
+	json_t *j = json_parse_bounded(text, len, JSON_MAX_DEPTH, e);
+	if (!j)
+		return -1;
+	int rc = scenario_from_json(j, NULL, sc, e);
+	json_decref(j);
+	if (rc)
+		scenario_release(sc);
+	return rc;
+}
+
+int scenario_set(struct scenario *sc, const char *name, double value,
+		 struct err *e)
+{
+	const struct model *m = sc->model;
+	const char *n = name;
+	int i;
+
+	if (strcmp(n, "speed_kmh") == 0) {
+		if (!(value >= 0 && value <= SCENARIO_MAX_SPEED_KMH))
+			return err_field(e, 400, name, "'%s' must be in [0, %g], got %g",
+					 name, SCENARIO_MAX_SPEED_KMH, value);
+		sc->speed_kmh = value;
+		if (!sc->target_set)
+			target_pulse_default(value, &sc->target);
+		return 0;
+	}
+	if (strcmp(n, "vehicle_mass_kg") == 0) {
+		if (!(value >= 100 && value <= 10000))
+			return err_field(e, 400, name, "'%s' must be in [100, 10000], got %g",
+					 name, value);
+		sc->vehicle_mass_kg = value;
+		return 0;
+	}
+	if (strcmp(n, "end_time_s") == 0) {
+		if (!(value >= 1e-3 && value <= SCENARIO_MAX_END_TIME_S) ||
+		    value * sc->sample_rate_hz + 1 > SCENARIO_MAX_SAMPLES)
+			return err_field(e, 400, name, "'%s' must be in [0.001, %g], got %g",
+					 name, SCENARIO_MAX_END_TIME_S, value);
+		sc->end_time_s = value;
+		return 0;
+	}
+	int want_design = strncmp(n, "design.", 7) == 0;
+	int want_param = strncmp(n, "params.", 7) == 0;
+	if (want_design || want_param)
+		n += 7;
+	if (!want_param && (i = model_design_index(m, n)) >= 0) {
+		const struct model_param *p = &m->design[i];
+		if (!(value >= p->min && value <= p->max))
+			return err_field(e, 400, name, "'%s' must be in [%g, %g], got %g",
+					 name, p->min, p->max, value);
+		sc->design[i] = value;
+		return 0;
+	}
+	if (!want_design && (i = model_param_index(m, n)) >= 0) {
+		const struct model_param *p = &m->params[i];
+		if (!(value >= p->min && value <= p->max))
+			return err_field(e, 400, name, "'%s' must be in [%g, %g] %s, got %g",
+					 name, p->min, p->max, p->unit, value);
+		sc->params[i] = value;
+		sc->params_set[i] = 1;
+		return 0;
+	}
+	return err_field(e, 400, name, "'%s' is not a field of model '%s' "
+			 "(speed_kmh, vehicle_mass_kg, end_time_s, a design factor "
+			 "or a parameter)", name, m->id);
+}
+
+int scenario_get(const struct scenario *sc, const char *name, double *value)
+{
+	const struct model *m = sc->model;
+	int i;
+
+	if (strcmp(name, "speed_kmh") == 0)
+		*value = sc->speed_kmh;
+	else if (strcmp(name, "vehicle_mass_kg") == 0)
+		*value = sc->vehicle_mass_kg;
+	else if (strcmp(name, "end_time_s") == 0)
+		*value = sc->end_time_s;
+	else if ((i = model_design_index(m, strncmp(name, "design.", 7) ? name : name + 7)) >= 0)
+		*value = sc->design[i];
+	else if ((i = model_param_index(m, strncmp(name, "params.", 7) ? name : name + 7)) >= 0)
+		*value = sc->params[i];
+	else
+		return -1;
+	return 0;
+}
+
+/* Values the run uses: defaults scaled, user overrides as given. */
+static void effective_params(const struct scenario *sc, struct model_inst *mi)
+{
+	model_inst_prepare(mi, sc->model, sc->speed_kmh, sc->vehicle_mass_kg,
+			   sc->params, sc->params_set, sc->design, sc->model_data);
+}
+
+json_t *scenario_canonical(const struct scenario *sc)
+{
+	const struct model *m = sc->model;
+	struct model_inst *mi = xmalloc(sizeof(*mi));
+	json_t *o = json_object(), *d = json_object(), *p = json_object();
+	json_t *t = json_object(), *pts = json_array(), *ph = json_array();
+
+	effective_params(sc, mi);
+	json_object_set_new(o, "model", json_string(m->id));
+	json_object_set_new(o, "speed_kmh", json_real(sc->speed_kmh));
+	json_object_set_new(o, "vehicle_mass_kg", json_real(sc->vehicle_mass_kg));
+	json_object_set_new(o, "end_time_s", json_real(sc->end_time_s));
+	json_object_set_new(o, "sample_rate_hz", json_real(sc->sample_rate_hz));
+	json_object_set_new(o, "pulse", json_boolean(sc->pulse));
+	for (int i = 0; i < m->n_design; i++)
+		json_object_set_new(d, m->design[i].name, json_real(sc->design[i]));
+	for (int i = 0; i < m->n_params; i++)
+		json_object_set_new(p, m->params[i].name, json_real(mi->p[i]));
+	json_object_set_new(o, "design", d);
+	json_object_set_new(o, "params", p);
+	for (int i = 0; i < sc->target.n; i++)
+		json_array_append_new(pts, json_pack("[ff]", sc->target.t_s[i],
+						     sc->target.decel_g[i]));
+	for (int i = 0; i <= sc->target.n_phases; i++)
+		json_array_append_new(ph, json_real(sc->target.phase_s[i]));
+	json_object_set_new(t, "name", json_string(sc->target.name));
+	json_object_set_new(t, "points", pts);
+	json_object_set_new(t, "phases_s", ph);
+	json_object_set_new(o, "target", t);
+	if (sc->model_data_json)
+		json_object_set(o, "vehicle", sc->model_data_json);
+	free(mi);
+	return o;
+}
+
+void scenario_id(const struct scenario *sc, char hex[65])
+{
+	struct sha256_ctx ctx;
+	uint8_t digest[SHA256_DIGEST_SIZE];
+	json_t *c = scenario_canonical(sc);
+	char *text = json_dump_exact(c, 0);
+
+	sha256_init(&ctx);
+	sha256_update(&ctx, strlen(CRASHPULSE_VERSION), (const uint8_t *)CRASHPULSE_VERSION);
+	sha256_update(&ctx, 1, (const uint8_t *)"\n");
+	sha256_update(&ctx, strlen(sc->model->version), (const uint8_t *)sc->model->version);
+	sha256_update(&ctx, 1, (const uint8_t *)"\n");
+	sha256_update(&ctx, strlen(text), (const uint8_t *)text);
+	sha256_digest(&ctx, SHA256_DIGEST_SIZE, digest);
+	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+		snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+	free(text);
+	json_decref(c);
+}
+
+void sim_init(struct sim *r)
+{
+	memset(&r->mi, 0, offsetof(struct model_inst, priv));
+	trace_init(&r->tr);
+	memset(&r->mx, 0, sizeof(r->mx));
+}
+
+void sim_release(struct sim *r)
+{
+	trace_release(&r->tr);
+}
+
+int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
+	    struct err *e)
+{
+	struct solve_opts o;
+
+	solve_opts_default(&o);
+	o.end_time_s = sc->end_time_s;
+	o.sample_rate_hz = sc->sample_rate_hz;
+	effective_params(sc, &r->mi);
+	if (solve_run(s, &r->mi, &o, &r->tr, e)) {
+		if (e->status == 400 && !e->field[0])
+			snprintf(e->field, sizeof(e->field), "params");
+		return -1;
+	}
+	metrics_compute(&r->mi, &r->tr, &sc->target, &r->mx);
+	return 0;
+}

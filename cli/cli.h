@@ -1,0 +1,36 @@
+/*
+ * cli.h - the `crashpulse` subcommands and their shared helpers.
+ *
+ * Exit codes (SPEC 6): 0 ok, 2 bad input, 1 failure.  JSON on stdout,
+ * errors and progress on stderr.
+ */
+#ifndef CRASHPULSE_CLI_H
+#define CRASHPULSE_CLI_H
+
+#include <stddef.h>
+#include <jansson.h>
+#include "../common/err.h"
+
+enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2 };
+
+/* Largest input document the CLI reads. */
+#define CLI_MAX_INPUT (64u << 20)
+
+int cmd_run(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_models(int argc, char **argv);
+
+/* Read a whole file, or stdin for "-"; malloc'd, NUL-terminated.
+ * NULL with e set (status 400) on error. */
+char *cli_read_input(const char *path, size_t *len, struct err *e);
+/* Read and parse a JSON document (bounded depth). */
+json_t *cli_read_json(const char *path, struct err *e);
+/* Print "crashpulse: error: MSG" and return the exit code for e. */
+int cli_fail(const struct err *e);
+/* Print a JSON value to stdout (exact numbers, pretty with indent 2 when
+ * pretty, else one line), with a newline. */
+void cli_print_json(const json_t *j, int pretty);
+/* Number of online cores. */
+int cli_cores(void);
+
+#endif

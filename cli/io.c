@@ -1,0 +1,84 @@
+/*
+ * This file contains the CLI's input and output helpers.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "cli.h"
+#include "../api/scenario.h"
+
+char *cli_read_input(const char *path, size_t *len, struct err *e)
+{
+	FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+	size_t cap = 65536, n = 0;
+	char *buf;
+
+	if (!f) {
+		err_set(e, 400, "cannot open '%s': %s", path, strerror(errno));
+		return NULL;
+	}
+	buf = xmalloc(cap);
+	for (;;) {
+		if (n + 1 >= cap) {
+			if (cap >= CLI_MAX_INPUT) {
+				err_set(e, 400, "'%s' is larger than %u bytes", path,
+					CLI_MAX_INPUT);
+				goto fail;
+			}
+			cap *= 2;
+			buf = xrealloc(buf, cap);
+		}
+		size_t got = fread(buf + n, 1, cap - n - 1, f);
+		n += got;
+		if (got == 0) {
+			if (ferror(f)) {
+				err_set(e, 400, "cannot read '%s': %s", path, strerror(errno));
+				goto fail;
+			}
+			break;
+		}
+	}
+	buf[n] = 0;
+	if (f != stdin)
+		fclose(f);
+	*len = n;
+	return buf;
+fail:
+	free(buf);
+	if (f != stdin)
+		fclose(f);
+	return NULL;
+}
+
+json_t *cli_read_json(const char *path, struct err *e)
+{
+	size_t len;
+	char *text = cli_read_input(path, &len, e);
+	if (!text)
+		return NULL;
+	json_t *j = json_parse_bounded(text, len, JSON_MAX_DEPTH, e);
+	free(text);
+	return j;
+}
+
+int cli_fail(const struct err *e)
+{
+	fprintf(stderr, "crashpulse: error: %s\n", e->msg);
+	return e->status >= 400 && e->status < 500 ? EXIT_BAD_INPUT : EXIT_FAIL;
+}
+
+void cli_print_json(const json_t *j, int pretty)
+{
+	char *t = json_dump_exact(j, pretty ? JSON_INDENT(2) : 0);
+	fputs(t, stdout);
+	fputc('\n', stdout);
+	free(t);
+}
+
+int cli_cores(void)
+{
+	long n = sysconf(_SC_NPROCESSORS_ONLN);
+	return n > 0 ? (int)n : 1;
+}

@@ -1,0 +1,45 @@
+/*
+ * crashpulse - the command-line tool: one table of subcommands.
+ */
+#include <stdio.h>
+#include <string.h>
+#include "cli.h"
+#include "../api/scenario.h"
+
+static const struct command {
+	const char *name;
+	int (*fn)(int argc, char **argv);
+	const char *usage;
+} commands[] = {
+	{"run", cmd_run, "run SCENARIO [--csv] [--pretty]   one simulation (file or - for stdin)"},
+	{"sweep", cmd_sweep, "sweep SPEC [-o OUT.jsonl [--resume]] [--workers N]   grid of runs, JSON Lines"},
+	{"models", cmd_models, "models [--pretty]   models, parameters, defaults, units, ranges"},
+	{NULL, NULL, NULL},
+};
+
+static int usage(FILE *f)
+{
+	fprintf(f, "crashpulse %s - crash pulse simulation for adaptive crash energy management\n\n"
+		"usage: crashpulse COMMAND [ARGS]\n", CRASHPULSE_VERSION);
+	for (const struct command *c = commands; c->name; c++)
+		fprintf(f, "  crashpulse %s\n", c->usage);
+	fprintf(f, "\nexit status: 0 ok, 2 bad input, 1 failure\n");
+	return f == stderr ? EXIT_BAD_INPUT : EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+	if (argc < 2)
+		return usage(stderr);
+	if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help"))
+		return usage(stdout);
+	if (!strcmp(argv[1], "--version")) {
+		printf("crashpulse %s\n", CRASHPULSE_VERSION);
+		return EXIT_OK;
+	}
+	for (const struct command *c = commands; c->name; c++)
+		if (!strcmp(argv[1], c->name))
+			return c->fn(argc - 1, argv + 1);
+	fprintf(stderr, "crashpulse: error: unknown command '%s'\n", argv[1]);
+	return usage(stderr);
+}

@@ -1,0 +1,182 @@
+/*
+ * This file contains `crashpulse sweep`: a grid of runs on a thread pool,
+ * streamed as JSON Lines in grid order, with progress on stderr when it is
+ * a terminal, and resumable after an interrupt (-o FILE --resume keeps the
+ * complete lines already written and continues after them).
+ */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include "cli.h"
+#include "../api/sweep.h"
+
+static volatile sig_atomic_t interrupted;
+static volatile int stop_flag;
+
+static void on_signal(int sig)
+{
+	(void)sig;
+	interrupted = 1;
+	stop_flag = 1;
+}
+
+struct out {
+	FILE *f;
+	int tty;
+	double t0, last;
+	long start;
+};
+
+static double mono_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int emit(void *ud, long idx, const char *line)
+{
+	struct out *o = ud;
+	(void)idx;
+	if (fputs(line, o->f) < 0 || fputc('\n', o->f) < 0)
+		return 1;
+	return 0;
+}
+
+static void progress(void *ud, long done, long total)
+{
+	struct out *o = ud;
+	double now = mono_s();
+
+	if (!o->tty || (now - o->last < 0.2 && done < total))
+		return;
+	o->last = now;
+	double el = now - o->t0, rate = el > 0 ? (done - o->start) / el : 0;
+	double eta = rate > 0 ? (total - done) / rate : 0;
+	fprintf(stderr, "\rsweep: %ld/%ld runs  %.0f runs/s  ETA %d:%02d   ",
+		done, total, rate, (int)eta / 60, (int)eta % 60);
+	if (done == total)
+		fputc('\n', stderr);
+}
+
+/* Count the complete, in-order lines of a previous run and cut off a
+ * partial last line.  Returns the index to continue from, -1 on error. */
+static long resume_point(const char *path, struct err *e)
+{
+	FILE *f = fopen(path, "r+");
+	char *line = NULL;
+	size_t cap = 0;
+	long n = 0, good_end = 0;
+	ssize_t len;
+
+	if (!f)
+		return 0; /* nothing to resume */
+	while ((len = getline(&line, &cap, f)) > 0) {
+		json_error_t je;
+		json_t *j;
+		if (line[len - 1] != '\n')
+			break;
+		j = json_loads(line, 0, &je);
+		json_t *ix = j ? json_object_get(j, "index") : NULL;
+		int ok = json_is_integer(ix) && json_integer_value(ix) == n;
+		json_decref(j);
+		if (!ok)
+			break;
+		n++;
+		good_end = ftell(f);
+	}
+	free(line);
+	if (ftruncate(fileno(f), good_end) != 0) {
+		fclose(f);
+		err_set(e, 500, "cannot truncate '%s' for resuming", path);
+		return -1;
+	}
+	fclose(f);
+	return n;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+	const char *path = NULL, *out_path = NULL;
+	int workers = cli_cores(), resume = 0, rc = EXIT_OK;
+	struct err e;
+	struct sweep sw;
+	struct out o = {0};
+	json_t *j;
+
+	err_clear(&e);
+	for (int i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "--workers") && i + 1 < argc) {
+			char *end;
+			long w = strtol(argv[++i], &end, 10);
+			if (*end || w < 1 || w > 64) {
+				fprintf(stderr, "crashpulse: error: '--workers' must be in [1, 64], got '%s'\n", argv[i]);
+				return EXIT_BAD_INPUT;
+			}
+			workers = (int)w;
+		} else if (!strcmp(argv[i], "-o") && i + 1 < argc) {
+			out_path = argv[++i];
+		} else if (!strcmp(argv[i], "--resume")) {
+			resume = 1;
+		} else if (!path && (argv[i][0] != '-' || !strcmp(argv[i], "-"))) {
+			path = argv[i];
+		} else {
+			fprintf(stderr, "crashpulse: error: sweep: unknown option '%s'\n", argv[i]);
+			return EXIT_BAD_INPUT;
+		}
+	}
+	if (!path) {
+		fprintf(stderr, "usage: crashpulse sweep SPEC [-o OUT.jsonl [--resume]] [--workers N]\n");
+		return EXIT_BAD_INPUT;
+	}
+	if (resume && !out_path) {
+		fprintf(stderr, "crashpulse: error: '--resume' needs '-o FILE'\n");
+		return EXIT_BAD_INPUT;
+	}
+	if (!(j = cli_read_json(path, &e)))
+		return cli_fail(&e);
+	if (sweep_from_json(j, SWEEP_MAX_POINTS, &sw, &e)) {
+		json_decref(j);
+		sweep_release(&sw);
+		return cli_fail(&e);
+	}
+	json_decref(j);
+	if (resume && (o.start = resume_point(out_path, &e)) < 0) {
+		sweep_release(&sw);
+		return cli_fail(&e);
+	}
+	o.f = out_path ? fopen(out_path, resume ? "a" : "w") : stdout;
+	if (!o.f) {
+		err_set(&e, 400, "cannot write '%s'", out_path);
+		sweep_release(&sw);
+		return cli_fail(&e);
+	}
+	o.tty = isatty(2);
+	o.t0 = mono_s();
+	struct sigaction sa = {.sa_handler = on_signal};
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	if (resume && o.start)
+		fprintf(stderr, "sweep: resuming after %ld of %ld runs\n", o.start, sw.total);
+	long n = o.start < sw.total
+		 ? sweep_run(&sw, o.start, workers, emit, progress, &o, &stop_flag) : 0;
+	long done = o.start + n;
+	if (fflush(o.f) != 0 || ferror(o.f)) {
+		err_set(&e, 500, "write error on %s", out_path ? out_path : "stdout");
+		rc = cli_fail(&e);
+	} else if (interrupted || done < sw.total) {
+		fprintf(stderr, "\nsweep: interrupted after %ld of %ld runs%s%s%s\n", done,
+			sw.total, out_path ? "; continue with: crashpulse sweep SPEC -o " : "",
+			out_path ? out_path : "", out_path ? " --resume" : "");
+		rc = 130;
+	} else if (o.tty) {
+		fprintf(stderr, "sweep: %ld runs in %.2f s\n", sw.total, mono_s() - o.t0);
+	}
+	if (out_path)
+		fclose(o.f);
+	sweep_release(&sw);
+	return rc;
+}

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Runs every test program (build/tests/test_*) and every test script
+# (tests/*/run_*.sh), adds up their "N passed, N failed" lines and ends
+# with the total.  Exits non-zero on any failure.
+set -u
+BUILD=${BUILD:-build}
+cd "$(dirname "$0")/.."
+total_p=0 total_f=0 bad=0
+log=$(mktemp)
+for t in "$BUILD"/tests/test_* tests/*/run_*.sh; do
+	[ -x "$t" ] || continue
+	case "$t" in *.d|*.o) continue ;; esac
+	name=${t#"$BUILD"/tests/}
+	start=$(date +%s.%N)
+	if [ "${ASAN:-0}" = 1 ] && [[ "$t" == *.sh ]] && [ "${ASAN_SCRIPTS:-1}" = 0 ]; then continue; fi
+	BUILD="$BUILD" timeout 900 "$t" >"$log" 2>&1
+	rc=$?
+	line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
+	p=$(echo "$line" | sed -nE 's/^([0-9]+) passed.*/\1/p')
+	f=$(echo "$line" | sed -nE 's/.* ([0-9]+) failed.*/\1/p')
+	p=${p:-0} f=${f:-0}
+	if [ $rc -ne 0 ] && [ "$f" = 0 ]; then f=1; fi
+	total_p=$((total_p + p)); total_f=$((total_f + f))
+	dur=$(echo "$(date +%s.%N) - $start" | bc 2>/dev/null || echo "?")
+	if [ $rc -ne 0 ] || [ "$f" != 0 ]; then
+		bad=1
+		echo "FAIL $name (exit $rc, $p passed, $f failed, ${dur}s)"
+		grep -E 'FAIL|error|ERROR|Assert|Sanitizer' "$log" | head -n 40
+	else
+		echo "ok   $name ($p passed, ${dur}s)"
+	fi
+done
+rm -f "$log"
+echo "$total_p passed, $total_f failed"
+exit $bad
