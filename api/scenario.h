@@ -17,7 +17,7 @@
 #define SCENARIO_MAX_END_TIME_S 2.0
 #define SCENARIO_MIN_RATE_HZ 100.0
 #define SCENARIO_MAX_RATE_HZ 100000.0
-#define SCENARIO_MAX_SAMPLES 200001
+#define SCENARIO_MAX_SAMPLES 100001
 
 /* Version of the result format and physics as a whole; the model's own
  * version string is hashed too, so a physics change invalidates cached

@@ -94,8 +94,9 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 		struct scenario probe = sw->base;
 		for (int i = 0; i < ax->n; i++) {
 			if (scenario_set(&probe, key, ax->v[i], e)) {
-				snprintf(e->field, sizeof(e->field), "%s", field);
-				return -1;
+				char msg[sizeof(e->msg)];
+				snprintf(msg, sizeof(msg), "%s", e->msg);
+				return err_field(e, 400, field, "'%s[%d]': %s", field, i, msg);
 			}
 		}
 		if ((double)sw->total * ax->n > (double)max_points)
