@@ -10,6 +10,7 @@
 
 extern const struct model model_bl, model_id, model_iv, model_ed,
 	model_eidv, model_evis;
+extern const struct model model_kamal, model_kamal_iv, model_kamal_eidv;
 
 const struct model *const model_table[] = {
 	&model_bl,
@@ -18,6 +19,9 @@ const struct model *const model_table[] = {
 	&model_ed,
 	&model_eidv,
 	&model_evis,
+	&model_kamal,
+	&model_kamal_iv,
+	&model_kamal_eidv,
 	NULL,
 };
 
