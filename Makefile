@@ -16,7 +16,7 @@ LDLIBS  += -lsundials_cvodes -lsundials_nvecserial \
 # Debian packages the build, the tests and the benchmarks need.
 DEB_BUILD := build-essential pkg-config libsundials-dev libjansson-dev \
 	     libsqlite3-dev sqlite3 libmicrohttpd-dev libnlopt-dev nettle-dev curl
-DEB_TEST  := nodejs npm chromium python3 python3-scipy python3-numpy
+DEB_TEST  := nodejs chromium python3 python3-scipy python3-numpy
 DEB_BENCH := wrk python3-deap
 
 LIB_SRC  := $(wildcard common/*.c models/*.c api/*.c optim/*.c db/*.c)
@@ -110,5 +110,22 @@ lint:
 
 clean:
 	rm -rf build build-asan
+
+# Web front end: uPlot from the committed npm lockfile into web/vendor/
+# (served by crashpulsed from its own origin; no CDN).  npm comes with
+# NodeSource's nodejs but is a separate, conflicting Debian package, so it
+# is installed only when missing.
+WEB_VENDOR := web/vendor/uPlot.esm.js web/vendor/uPlot.min.css
+.PHONY: web-assets deps-npm
+web-assets: $(WEB_VENDOR)
+
+$(WEB_VENDOR) &: package-lock.json
+	@command -v npm >/dev/null 2>&1 || $(MAKE) --no-print-directory deps-npm
+	@[ node_modules/.package-lock.json -nt package-lock.json ] || npm ci --no-audit --no-fund --loglevel=error
+	@mkdir -p web/vendor
+	cp node_modules/uplot/dist/uPlot.esm.js node_modules/uplot/dist/uPlot.min.css web/vendor/
+
+deps-npm:
+	$(call apt_install,nodejs npm)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

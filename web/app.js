@@ -1,0 +1,37 @@
+// app.js - the router: one view per hash route (#/run, #/results,
+// #/optimise, #/speeds), each view's state in the hash's query so a URL
+// can be shared.
+import { parseHash } from './ui.js';
+import * as run from './view_run.js';
+import * as results from './view_results.js';
+import * as optimise from './view_optimise.js';
+import * as speeds from './view_speeds.js';
+
+const VIEWS = { run, results, optimise, speeds };
+const TITLES = { run: 'Run', results: 'Results', optimise: 'Optimise', speeds: 'Speeds' };
+let current = null;
+
+function route() {
+	const { view } = parseHash();
+	const name = VIEWS[view] ? view : 'run';
+	if (current) current.unmount();
+	const main = document.getElementById('main');
+	main.replaceChildren();
+	main.dataset.view = name;
+	for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === name);
+	document.title = `${TITLES[name]} · crashpulse`;
+	current = VIEWS[name].mount(main);
+}
+
+window.addEventListener('hashchange', route);
+route();
+
+fetch('/healthz').then(r => {
+	const el = document.getElementById('health');
+	el.textContent = r.ok ? 'daemon ok' : `daemon ${r.status}`;
+	el.className = r.ok ? 'health ok' : 'health bad';
+}).catch(() => {
+	const el = document.getElementById('health');
+	el.textContent = 'daemon unreachable';
+	el.className = 'health bad';
+});

@@ -1,0 +1,73 @@
+// jobs.js - submit a job (optimisation, sweep) and follow its resource
+// with a progress bar until it is done, failed or cancelled.
+import { api, ApiError } from './api.js';
+import { h, fmt } from './ui.js';
+
+export function progressBar(label) {
+	const bar = h('div', { class: 'bar' });
+	const text = h('span', { class: 'progress-text' }, label || 'waiting');
+	const el = h('div', { class: 'progress', role: 'progressbar', 'aria-valuemin': '0', 'aria-valuemax': '100', 'aria-valuenow': '0', dataset: { status: 'idle' } }, bar, text);
+	el.set = (pct, status, msg) => {
+		const p = Math.max(0, Math.min(100, pct));
+		bar.style.width = p.toFixed(1) + '%';
+		el.setAttribute('aria-valuenow', String(Math.round(p)));
+		el.dataset.status = status;
+		el.className = `progress ${status}`;
+		text.textContent = msg;
+	};
+	return el;
+}
+
+function progressOf(job) {
+	const p = job.progress || {};
+	const done = p.done ?? p.evaluations ?? 0, planned = p.planned ?? 0;
+	return { done, planned, generation: p.generation, elapsed: p.elapsed_s, eta: p.eta_s, snapshot: p.snapshot };
+}
+
+function jobError(job) {
+	const e = job.error;
+	if (!e) return new ApiError(500, { title: 'job failed', detail: `job ${job.status}` });
+	if (typeof e === 'string') return new ApiError(500, { title: 'job failed', detail: e });
+	return new ApiError(e.status || 500, e);
+}
+
+const sleep = ms => new Promise(r => setTimeout(r, ms));
+
+// Follow job id until it ends; bar: a progressBar.  Returns the job's
+// result.  `signal.stop` set to true stops the polling (view left).
+export async function follow(id, bar, { onProgress, signal = {}, interval = 400 } = {}) {
+	for (;;) {
+		if (signal.stop) throw new ApiError(0, { title: 'stopped', detail: 'stopped following the job' });
+		const job = await api.job(id);
+		const p = progressOf(job);
+		const st = job.status || 'queued';
+		if (st === 'done') {
+			bar.set(100, 'done', `done · ${p.planned || p.done || ''} evaluations${p.elapsed != null ? ` · ${fmt(p.elapsed, 3)} s` : ''}`.replace(' ·  evaluations', ''));
+			return job.result;
+		}
+		if (st === 'failed' || st === 'cancelled') {
+			bar.set(p.planned ? 100 * p.done / p.planned : 0, st, st);
+			throw jobError(job);
+		}
+		const pct = p.planned ? 100 * p.done / p.planned : 0;
+		let msg = st === 'queued' ? 'queued' : `${p.done}/${p.planned} evaluations`;
+		if (p.generation) msg += ` · generation ${p.generation}`;
+		if (p.eta != null && p.eta >= 0) msg += ` · ETA ${fmt(p.eta, 2)} s`;
+		bar.set(pct, st, msg);
+		onProgress && onProgress(p, job);
+		await sleep(interval);
+	}
+}
+
+// POST the problem, then follow the job.  Returns {id, result}.
+export async function runJob(kind, problem, bar, opts = {}) {
+	bar.set(0, 'queued', 'submitting');
+	const r = await api.submit(kind, problem);
+	opts.onSubmitted && opts.onSubmitted(r.job);
+	if (r.status === 200 && r.body && (r.body.result || r.body.front || r.body.best || r.body.speeds)) {
+		// stored result of the same problem
+		bar.set(100, 'done', 'done · stored result');
+		return { id: r.job, result: r.body.result || r.body };
+	}
+	return { id: r.job, result: await follow(r.job, bar, opts) };
+}

@@ -1,0 +1,106 @@
+// scatter.js - an SVG scatter plot for Pareto fronts: few hundred points,
+// each one hoverable and clickable, linear or log y axis.
+
+const NS = 'http://www.w3.org/2000/svg';
+
+function s(tag, attrs, parent) {
+	const el = document.createElementNS(NS, tag);
+	for (const [k, v] of Object.entries(attrs || {})) el.setAttribute(k, v);
+	if (parent) parent.append(el);
+	return el;
+}
+
+function niceStep(span, n) {
+	const raw = span / Math.max(1, n);
+	const p = 10 ** Math.floor(Math.log10(raw));
+	const f = raw / p;
+	return (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * p;
+}
+
+function linTicks(lo, hi, n) {
+	const st = niceStep(hi - lo || Math.abs(hi) || 1, n);
+	const out = [];
+	for (let v = Math.ceil(lo / st) * st; v <= hi + st * 1e-9; v += st) out.push(+v.toPrecision(12));
+	return out;
+}
+
+function logTicks(lo, hi) {
+	const out = [];
+	for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++)
+		for (const m of [1, 2, 5]) {
+			const v = m * 10 ** e;
+			if (v >= lo * 0.999 && v <= hi * 1.001) out.push(v);
+		}
+	return out;
+}
+
+function tickLabel(v) {
+	const a = Math.abs(v);
+	if (a >= 1e5 || (a > 0 && a < 1e-3)) return v.toExponential(0);
+	return String(+v.toPrecision(4));
+}
+
+// Extent of several point sets along key, padded by 5 %.
+export function extent(sets, key, log) {
+	let lo = Infinity, hi = -Infinity;
+	for (const set of sets) for (const p of set.points) {
+		const v = p[key];
+		if (!Number.isFinite(v) || (log && v <= 0)) continue;
+		lo = Math.min(lo, v); hi = Math.max(hi, v);
+	}
+	if (!Number.isFinite(lo)) return log ? [1, 10] : [0, 1];
+	if (log) return [lo / 1.15, hi * 1.15];
+	const pad = (hi - lo) * 0.06 || Math.abs(hi) * 0.1 || 1;
+	return [lo - pad, hi + pad];
+}
+
+// el: container.  sets: [{label, color, points: [{x, y, ...}]}]
+// opts: {xLabel, yLabel, logY, xDomain, yDomain, onHover(p|null, evt), onClick(p)}
+export function scatter(el, sets, opts) {
+	el.replaceChildren();
+	const W = Math.max(320, el.clientWidth || 520), H = opts.height || 360;
+	const m = { l: 64, r: 16, t: 28, b: 46 };
+	const svg = s('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}`, class: 'scatter', role: 'img' }, el);
+	const logY = !!opts.logY;
+	const [x0, x1] = opts.xDomain || extent(sets, 'x', false);
+	const [y0, y1] = opts.yDomain || extent(sets, 'y', logY);
+	const px = v => m.l + (v - x0) / (x1 - x0) * (W - m.l - m.r);
+	const fy = logY ? v => Math.log10(v) : v => v;
+	const py = v => H - m.b - (fy(v) - fy(y0)) / (fy(y1) - fy(y0)) * (H - m.t - m.b);
+
+	if (opts.title) s('text', { x: m.l, y: 18, class: 'sc-title' }, svg).textContent = opts.title;
+	const grid = s('g', { class: 'sc-grid' }, svg);
+	for (const v of linTicks(x0, x1, Math.max(3, Math.floor(W / 90)))) {
+		s('line', { x1: px(v), x2: px(v), y1: m.t, y2: H - m.b }, grid);
+		s('text', { x: px(v), y: H - m.b + 16, class: 'sc-tick', 'text-anchor': 'middle' }, svg).textContent = tickLabel(v);
+	}
+	const yt = logY ? logTicks(y0, y1) : linTicks(y0, y1, Math.max(3, Math.floor(H / 60)));
+	for (const v of yt) {
+		s('line', { x1: m.l, x2: W - m.r, y1: py(v), y2: py(v) }, grid);
+		s('text', { x: m.l - 6, y: py(v) + 4, class: 'sc-tick', 'text-anchor': 'end' }, svg).textContent = tickLabel(v);
+	}
+	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, class: 'sc-frame' }, svg);
+	s('text', { x: (m.l + W - m.r) / 2, y: H - 8, class: 'sc-label', 'text-anchor': 'middle' }, svg).textContent = opts.xLabel;
+	s('text', { x: 14, y: (m.t + H - m.b) / 2, class: 'sc-label', 'text-anchor': 'middle',
+		transform: `rotate(-90 14 ${(m.t + H - m.b) / 2})` }, svg).textContent = opts.yLabel + (logY ? ' (log)' : '');
+
+	let n = 0;
+	for (const set of sets) {
+		const pts = set.points.filter(p => Number.isFinite(p.x) && Number.isFinite(p.y) && (!logY || p.y > 0));
+		const sorted = pts.slice().sort((a, b) => a.x - b.x);
+		if (sorted.length > 1)
+			s('polyline', { points: sorted.map(p => `${px(p.x)},${py(p.y)}`).join(' '), class: 'sc-line', stroke: set.color }, svg);
+		const g = s('g', { class: 'sc-points', 'data-set': set.label }, svg);
+		for (const p of pts) {
+			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: set.color, class: 'sc-pt', tabindex: 0 }, g);
+			c.addEventListener('mouseenter', e => { c.setAttribute('r', 7); opts.onHover && opts.onHover(p, e, set); });
+			c.addEventListener('mouseleave', e => { c.setAttribute('r', 4.5); opts.onHover && opts.onHover(null, e, set); });
+			c.addEventListener('click', () => opts.onClick && opts.onClick(p, set));
+			c.addEventListener('keydown', e => { if (e.key === 'Enter') opts.onClick && opts.onClick(p, set); });
+			n++;
+		}
+	}
+	if (!n) s('text', { x: W / 2, y: H / 2, class: 'sc-empty', 'text-anchor': 'middle' }, svg).textContent = 'no points';
+	el.dataset.points = String(n);
+	return svg;
+}

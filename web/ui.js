@@ -1,0 +1,110 @@
+// ui.js - small DOM, formatting and URL-state helpers shared by the views.
+
+// h('div', {class: 'x', onclick: f}, child, 'text', [more]) -> element
+export function h(tag, attrs, ...kids) {
+	const el = document.createElement(tag);
+	for (const [k, v] of Object.entries(attrs || {})) {
+		if (v == null || v === false) continue;
+		if (k.startsWith('on') && typeof v === 'function') el.addEventListener(k.slice(2), v);
+		else if (k === 'class') el.className = v;
+		else if (k === 'style' && typeof v === 'object') Object.assign(el.style, v);
+		else if (k === 'dataset') Object.assign(el.dataset, v);
+		else if (k in el && typeof v !== 'string') el[k] = v;
+		else el.setAttribute(k, v === true ? '' : v);
+	}
+	append(el, kids);
+	return el;
+}
+
+function append(el, kids) {
+	for (const k of kids) {
+		if (k == null || k === false) continue;
+		if (Array.isArray(k)) append(el, k);
+		else el.append(k instanceof Node ? k : document.createTextNode(String(k)));
+	}
+}
+
+// Numbers for people: significant digits, no exponent for everyday sizes.
+export function fmt(v, digits = 4) {
+	if (v == null || !Number.isFinite(v)) return '–';
+	if (v === 0) return '0';
+	const a = Math.abs(v);
+	if (a >= 1e6 || a < 1e-3) return v.toExponential(2);
+	return Number(v.toPrecision(digits)).toString();
+}
+
+export function fmtFixed(v, d) {
+	return v == null || !Number.isFinite(v) ? '–' : v.toFixed(d);
+}
+
+// ---- URL state: "#/view?key=value&..." ----
+export function parseHash() {
+	const raw = location.hash.replace(/^#\/?/, '');
+	const q = raw.indexOf('?');
+	const view = (q < 0 ? raw : raw.slice(0, q)) || 'run';
+	const params = new URLSearchParams(q < 0 ? '' : raw.slice(q + 1));
+	return { view, params };
+}
+
+// Rewrite the hash without adding history or re-rendering the view.
+export function setHash(view, params) {
+	const q = new URLSearchParams();
+	for (const [k, v] of Object.entries(params)) if (v !== '' && v != null) q.set(k, v);
+	const s = q.toString();
+	const hash = `#/${view}${s ? '?' + s : ''}`;
+	if (location.hash !== hash) {
+		history.replaceState(null, '', hash);
+	}
+}
+
+// ---- API errors next to the field they name ----
+// Inputs carry data-field="speed_kmh" / "design.mu1"; the problem's field
+// may be written "design.mu1", "/design/mu1" or "design/mu1".
+export function normField(f) {
+	return String(f || '').replace(/^\/+/, '').replace(/\//g, '.').replace(/\[(\d+)\]/g, '.$1');
+}
+
+export function clearErrors(root) {
+	for (const el of root.querySelectorAll('.field-error')) el.remove();
+	for (const el of root.querySelectorAll('.has-error')) el.classList.remove('has-error');
+	const b = root.querySelector('.form-error');
+	if (b) { b.textContent = ''; b.hidden = true; }
+}
+
+// Show err (an ApiError or Error) at its field inside root; falls back to
+// the form's banner.  Returns the element holding the message.
+export function showError(root, err) {
+	const field = normField(err.field);
+	const msg = err.message || String(err);
+	let target = null;
+	if (field) {
+		const parts = field.split('.');
+		// the longest prefix that names an input: "variables.mu2.0" -> "variables.mu2"
+		for (let n = parts.length; n > 0 && !target; n--) {
+			const key = parts.slice(0, n).join('.');
+			target = root.querySelector(`[data-field="${CSS.escape(key)}"]`);
+		}
+	}
+	if (target) {
+		const row = target.closest('.field') || target.parentElement;
+		row.classList.add('has-error');
+		const m = h('div', { class: 'field-error', role: 'alert', dataset: { for: field } }, msg);
+		row.append(m);
+		return m;
+	}
+	const b = root.querySelector('.form-error');
+	if (b) {
+		b.textContent = (field ? `${field}: ` : '') + msg;
+		b.hidden = false;
+		return b;
+	}
+	console.error(err);
+	return null;
+}
+
+export function debounce(f, ms) {
+	let t = 0;
+	return (...a) => { clearTimeout(t); t = setTimeout(() => f(...a), ms); };
+}
+
+export const PALETTE = ['#2563eb', '#dc2626', '#059669', '#d97706', '#7c3aed', '#db2777', '#0891b2', '#65a30d'];

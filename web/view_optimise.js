@@ -1,0 +1,171 @@
+// view_optimise.js - an optimisation job from a form: its progress, the
+// Pareto front (and the anti-Pareto front beside it), hover for the
+// design, click to plot that design's pulse.
+import { api } from './api.js';
+import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { runJob, follow, progressBar } from './jobs.js';
+import { scatter, extent } from './scatter.js';
+import { timeChart, destroy } from './plots.js';
+import { problemFields, objValue, designText } from './optform.js';
+import * as R from './result.js';
+
+export function mount(root) {
+	let models = [], model = null, read = null;
+	const signal = { stop: false };
+	let fronts = { pareto: null, anti: null };  // {problem, result}
+	let busy = false;
+
+	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'opt-form' });
+	const fields = h('div');
+	const antiCb = h('input', { type: 'checkbox', id: 'opt-anti', checked: true });
+	const logCb = h('input', { type: 'checkbox', id: 'opt-log', onchange: () => draw() });
+	const barP = progressBar('idle'), barA = progressBar('idle');
+	barP.id = 'opt-progress'; barA.id = 'opt-progress-anti';
+	const plotP = h('div', { class: 'scatter-box', id: 'front-pareto' });
+	const plotA = h('div', { class: 'scatter-box', id: 'front-anti' });
+	const tip = h('div', { class: 'tooltip', hidden: true, id: 'opt-tooltip' });
+	const stats = h('div', { class: 'stats', id: 'opt-stats' });
+	const pulseBox = h('div', { class: 'chart', id: 'opt-pulse' });
+	const pulseHead = h('div', { class: 'sub', id: 'opt-pulse-head' }, 'click a point of a front to plot its pulse');
+
+	root.append(h('section', { class: 'view view-opt' }, form,
+		h('div', { class: 'results-col' },
+			h('div', { class: 'card' }, h('h3', {}, 'Progress'),
+				h('div', { class: 'prow' }, h('span', { class: 'plabel' }, 'Pareto'), barP),
+				h('div', { class: 'prow' }, h('span', { class: 'plabel' }, 'anti-Pareto'), barA), stats),
+			h('div', { class: 'card' }, h('h3', {}, 'Fronts', h('label', { class: 'inline sub' }, logCb, ' log HIC axis')),
+				h('div', { class: 'fronts' },
+					h('div', {}, h('h4', {}, 'Pareto front — best trade-offs'), plotP),
+					h('div', {}, h('h4', {}, 'anti-Pareto front — designs to avoid'), plotA)), tip),
+			h('div', { class: 'card' }, h('h3', {}, 'Pulse of the chosen design'), pulseHead, pulseBox))));
+
+	function build(values) {
+		read = problemFields(fields, models, model, {}, values);
+		fields.querySelector('.model-select').addEventListener('change', e => {
+			model = models.find(m => m.id === e.target.value);
+			build({});
+		});
+	}
+
+	function axisNames(problem) {
+		const o = problem.objectives || ['hic15', 'max_deformation_m'];
+		return { y: o[0], x: o[1] || o[0] };
+	}
+
+	function pointsOf(fr) {
+		if (!fr || !fr.result) return [];
+		const res = fr.result;
+		const list = res.front || (res.best ? [res.best] : []);
+		const { x, y } = axisNames(fr.problem);
+		return list.map(pt => ({ x: objValue(pt, x), y: objValue(pt, y), pt }));
+	}
+
+	function draw() {
+		const log = logCb.checked;
+		const p = fronts.pareto || fronts.anti;
+		if (!p) return;
+		const { x, y } = axisNames(p.problem);
+		const sets = { pareto: [{ label: 'pareto', color: '#2563eb', points: pointsOf(fronts.pareto) }],
+			anti: [{ label: 'anti-pareto', color: '#dc2626', points: pointsOf(fronts.anti) }] };
+		// shared axes, so the two fronts compare at a glance
+		const all = [...sets.pareto, ...sets.anti];
+		const common = { xLabel: label(x), yLabel: label(y), logY: log && /hic/.test(y), xDomain: extent(all, 'x', false),
+			yDomain: extent(all, 'y', log && /hic/.test(y)), onHover: hover, onClick: pick };
+		scatter(plotP, sets.pareto, common);
+		scatter(plotA, sets.anti, common);
+	}
+
+	function label(obj) {
+		const n = obj.replace(/^-/, '');
+		const unit = R.METRIC_UNITS[n];
+		return `${n === 'hic15' ? 'HIC15' : n}${unit ? ` (${unit})` : ''}`;
+	}
+
+	function hover(p, evt) {
+		if (!p) { tip.hidden = true; return; }
+		const fr = fronts.pareto || fronts.anti, { x, y } = axisNames(fr.problem);
+		tip.textContent = `${label(y)} ${fmt(p.y)}\n${label(x)} ${fmt(p.x)}\n${designText(p.pt.design)}`;
+		tip.hidden = false;
+		const box = tip.parentElement.getBoundingClientRect();
+		tip.style.left = `${evt.clientX - box.left + 14}px`;
+		tip.style.top = `${evt.clientY - box.top + 10}px`;
+	}
+
+	async function pick(p, set) {
+		const fr = set.label === 'pareto' ? fronts.pareto : fronts.anti;
+		const pr = fr.problem;
+		const sc = { model: pr.model, speed_kmh: pr.speed_kmh, design: { ...(pr.design || {}), ...p.pt.design }, pulse: true };
+		if (pr.vehicle_mass_kg) sc.vehicle_mass_kg = pr.vehicle_mass_kg;
+		pulseHead.textContent = 'simulating…';
+		try {
+			const res = await api.simulate(sc);
+			const pl = R.pulse(res), hc = R.hic(res);
+			const q = new URLSearchParams({ model: sc.model, speed_kmh: sc.speed_kmh, ...sc.design });
+			pulseHead.replaceChildren(`${set.label} point: HIC15 ${fmt(hc.value)}, deformation ${fmt(R.metric(res, 'max_deformation_m'))} m · ${designText(sc.design).replace(/\n/g, ', ')} · `,
+				h('a', { href: `#/run?${q}` }, 'open in Run'));
+			timeChart(pulseBox, { yLabel: 'deceleration (g)', height: 260, runs: [{ t_s: pl.t_s, curves: [
+				{ label: 'vehicle', values: pl.vehicle_decel_g, color: '#2563eb' },
+				{ label: 'occupant', values: pl.occupant_decel_g, color: '#dc2626', dash: [6, 3], hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } }] }] });
+		} catch (e) {
+			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
+		}
+	}
+
+	function showStats() {
+		const parts = [];
+		for (const [k, fr] of Object.entries(fronts)) {
+			if (!fr || !fr.result) continue;
+			const r = fr.result;
+			parts.push(h('div', {}, h('b', {}, k === 'pareto' ? 'Pareto: ' : 'anti-Pareto: '),
+				`${(r.front || []).length} points`, r.hypervolume != null ? ` · hypervolume ${fmt(r.hypervolume)}` : '',
+				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : ''));
+		}
+		stats.replaceChildren(...parts);
+	}
+
+	async function start(problem, ids) {
+		if (busy) return;
+		busy = true;
+		clearErrors(form);
+		fronts = { pareto: null, anti: null };
+		const hashQ = {};
+		const one = async (key, bar, pr, id) => {
+			try {
+				const r = id ? { id, result: await follow(id, bar, { signal }) }
+					: await runJob('optimizations', pr, bar, { signal, onSubmitted: jid => { hashQ[key === 'pareto' ? 'job' : 'anti'] = jid; setHash('optimise', hashQ); } });
+				fronts[key] = { problem: pr, result: r.result };
+				draw();
+				showStats();
+			} catch (e) {
+				if (!signal.stop) { showError(form, e); bar.set(0, 'failed', e.message); }
+			}
+		};
+		const jobs = [one('pareto', barP, problem, ids && ids.job)];
+		if (antiCb.checked || (ids && ids.anti)) jobs.push(one('anti', barA, { ...problem, front: 'anti-pareto' }, ids && ids.anti));
+		else barA.set(0, 'idle', 'not requested');
+		await Promise.all(jobs);
+		busy = false;
+	}
+
+	(async () => {
+		try { models = await api.models(); } catch (e) { form.append(h('div', { class: 'form-error' }, e.message)); return; }
+		const { params } = parseHash();
+		let values = {};
+		const ids = { job: params.get('job'), anti: params.get('anti') };
+		if (ids.job) {
+			try {
+				const job = await api.job(ids.job);
+				values = job.problem || job.canonical || {};
+			} catch (e) { ids.job = null; }
+		}
+		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);
+		form.append(h('h2', {}, 'Optimisation problem'), fields,
+			h('label', { class: 'inline' }, antiCb, ' also map the anti-Pareto front'),
+			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'opt-start' }, 'Start')));
+		build(values);
+		form.addEventListener('submit', e => { e.preventDefault(); start(read()); });
+		if (ids.job) start(read(), ids);
+	})();
+
+	return { unmount() { signal.stop = true; destroy(pulseBox); } };
+}

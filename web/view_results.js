@@ -1,0 +1,105 @@
+// view_results.js - the stored simulations, newest first, paginated and
+// filterable by model and speed; each row links to its plot, JSON and CSV.
+import { api } from './api.js';
+import { h, fmt, fmtFixed, parseHash, setHash, clearErrors, showError } from './ui.js';
+import * as R from './result.js';
+
+const PAGE = 20;
+
+// The list resource's envelope: {items|simulations|results, total}.
+function itemsOf(body) {
+	if (Array.isArray(body)) return { items: body, total: null };
+	const items = body.items || body.simulations || body.results || body.data || [];
+	return { items, total: body.total ?? body.count ?? null };
+}
+
+export function mount(root) {
+	const { params } = parseHash();
+	const state = { model: params.get('model') || '', speed_kmh: params.get('speed_kmh') || '', offset: +params.get('offset') || 0 };
+	const form = h('form', { class: 'panel filters', novalidate: true, id: 'results-form' });
+	const table = h('div', { class: 'table-wrap', id: 'results-table' });
+	const pager = h('div', { class: 'pager', id: 'results-pager' });
+
+	root.append(h('section', { class: 'view view-results' },
+		h('div', { class: 'card wide' }, h('h2', {}, 'Stored simulations'), form, table, pager)));
+
+	async function load() {
+		clearErrors(form);
+		setHash('results', { model: state.model, speed_kmh: state.speed_kmh, offset: state.offset || '' });
+		table.classList.add('loading');
+		try {
+			const body = await api.simulations({ model: state.model, speed_kmh: state.speed_kmh, limit: PAGE, offset: state.offset });
+			const { items, total } = itemsOf(body);
+			renderTable(items);
+			renderPager(items.length, total);
+		} catch (e) {
+			showError(form, e);
+			table.replaceChildren();
+			pager.replaceChildren();
+		} finally {
+			table.classList.remove('loading');
+		}
+	}
+
+	function renderTable(items) {
+		if (!items.length) {
+			table.replaceChildren(h('div', { class: 'placeholder' }, 'No stored simulations match. Run one in the Run view, or POST a scenario to /api/v1/simulations.'));
+			return;
+		}
+		const row = it => {
+			const sc = it.scenario || {};
+			const m = it.metrics ? it : { metrics: it };
+			const id = it.id;
+			const d = sc.design || {};
+			const created = it.created || it.created_at || it.created_s;
+			return h('tr', {},
+				h('td', { class: 'mono', title: id }, id.slice(0, 12)),
+				h('td', {}, sc.model || it.model),
+				h('td', { class: 'num' }, fmt(sc.speed_kmh ?? it.speed_kmh, 4)),
+				h('td', { class: 'design' }, Object.entries(d).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ')),
+				h('td', { class: 'num' }, fmt(R.metric(m, 'hic15'))),
+				h('td', { class: 'num' }, fmt(R.metric(m, 'max_deformation_m'), 3)),
+				h('td', { class: 'num' }, fmt(R.metric(m, 'peak_occupant_decel_g'), 3)),
+				h('td', { class: 'muted' }, created ? fmtDate(created) : ''),
+				h('td', { class: 'links' },
+					h('a', { href: `#/run?id=${id}` }, 'plot'),
+					h('a', { href: `/api/v1/simulations/${id}`, target: '_blank' }, 'JSON'),
+					h('a', { href: `/api/v1/simulations/${id}/pulse.csv` }, 'CSV')));
+		};
+		table.replaceChildren(h('table', { class: 'list' },
+			h('thead', {}, h('tr', {}, ['id', 'model', 'speed km/h', 'design', 'HIC15', 'deformation m', 'occupant g', 'stored', ''].map(t => h('th', {}, t)))),
+			h('tbody', {}, items.map(row))));
+	}
+
+	function renderPager(n, total) {
+		const from = n ? state.offset + 1 : 0, to = state.offset + n;
+		pager.replaceChildren(
+			h('button', { type: 'button', disabled: state.offset <= 0, onclick: () => { state.offset = Math.max(0, state.offset - PAGE); load(); } }, '← newer'),
+			h('span', { class: 'muted', id: 'results-count' }, total != null ? `${from}–${to} of ${total}` : `${from}–${to}`),
+			h('button', { type: 'button', disabled: total != null ? to >= total : n < PAGE, onclick: () => { state.offset += PAGE; load(); } }, 'older →'));
+	}
+
+	(async () => {
+		let models = [];
+		try { models = await api.models(); } catch { /* the list still works */ }
+		const sel = h('select', { dataset: { field: 'model' }, id: 'results-model' },
+			h('option', { value: '' }, 'all models'), models.map(m => h('option', { value: m.id, selected: m.id === state.model }, m.id)));
+		const spd = h('input', { type: 'number', step: 'any', placeholder: 'any', class: 'num', value: state.speed_kmh, dataset: { field: 'speed_kmh' }, id: 'results-speed' });
+		form.replaceChildren(
+			h('div', { class: 'form-error', role: 'alert', hidden: true }),
+			h('div', { class: 'filter-row' },
+				h('div', { class: 'field' }, h('label', {}, 'Model'), sel),
+				h('div', { class: 'field' }, h('label', {}, 'Speed', h('span', { class: 'unit' }, 'km/h')), spd),
+				h('button', { type: 'submit', class: 'primary' }, 'Filter')));
+		form.addEventListener('submit', e => { e.preventDefault(); state.model = sel.value; state.speed_kmh = spd.value; state.offset = 0; load(); });
+		sel.addEventListener('change', () => { state.model = sel.value; state.offset = 0; load(); });
+		load();
+	})();
+
+	return { unmount() {} };
+}
+
+function fmtDate(v) {
+	const d = typeof v === 'number' ? new Date(v < 1e11 ? v * 1000 : v) : new Date(v);
+	return Number.isNaN(+d) ? String(v) : d.toISOString().replace('T', ' ').slice(0, 19);
+}

@@ -1,0 +1,309 @@
+// view_run.js - the Run view: one scenario from a form, its pulse and
+// metrics, and several runs overlaid for comparison.
+import { api } from './api.js';
+import { h, fmt, fmtFixed, parseHash, setHash, clearErrors, showError, PALETTE } from './ui.js';
+import { timeChart, destroy } from './plots.js';
+import * as R from './result.js';
+
+const MAX_RUNS = 6;
+const ELEM_COLORS = { structure: '#64748b', integrated: '#2563eb', extended: '#059669', restraint: '#d97706' };
+
+// Value of an input as the user typed it: a number when it reads as one,
+// else the raw text, so the API (not the browser) judges it.
+function inputValue(el) {
+	const v = el.value.trim();
+	const n = Number(v);
+	return v !== '' && Number.isFinite(n) ? n : v;
+}
+
+// A number input with a slider beside it (both edit the same value).
+function slider(field, p, value, onChange) {
+	const num = h('input', { type: 'number', step: 'any', value: String(value), dataset: { field }, 'aria-label': p.name, class: 'num' });
+	const rng = h('input', { type: 'range', min: String(p.min), max: String(p.max), step: String((p.max - p.min) / 200 || 0.01), value: String(value), tabindex: -1 });
+	num.addEventListener('input', () => { if (num.value !== '') rng.value = num.value; onChange && onChange(); });
+	rng.addEventListener('input', () => { num.value = String(+(+rng.value).toPrecision(4)); onChange && onChange(); });
+	const unit = p.unit && p.unit !== '1' ? p.unit : '';
+	return h('div', { class: 'field slider' },
+		h('label', { title: p.doc || '' }, h('span', { class: p.label ? 'flabel' : 'fname' }, p.label || p.name), unit && h('span', { class: 'unit' }, unit)),
+		h('div', { class: 'slider-row' }, rng, num),
+		h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)}${unit ? ' ' + unit : ''}${p.doc ? ' · ' + p.doc : ''}`));
+}
+
+export function mount(root) {
+	let models = [];
+	let runs = [];          // [{res, model}]
+	let model = null;
+	let busy = false;
+
+	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'run-form' });
+	const chips = h('div', { class: 'chips', id: 'run-chips' });
+	const decel = h('div', { class: 'chart', id: 'chart-decel' });
+	const deform = h('div', { class: 'chart', id: 'chart-deform' });
+	const metricsEl = h('div', { class: 'metrics', id: 'run-metrics' });
+	const energyEl = h('div', { class: 'energy', id: 'run-energy' });
+	const status = h('div', { class: 'status', id: 'run-status' });
+	const placeholder = h('div', { class: 'placeholder' }, 'Pick a model, speed and design, then Run. Overlay adds a run beside the ones shown, e.g. bl vs eidv at 56 km/h.');
+
+	root.append(h('section', { class: 'view view-run' },
+		form,
+		h('div', { class: 'results-col' },
+			h('div', { class: 'toolbar' }, chips, status),
+			placeholder,
+			h('div', { class: 'card' }, h('h3', {}, 'Deceleration', h('span', { class: 'sub' }, 'vehicle solid, occupant dashed; HIC15 window shaded')), decel),
+			h('div', { class: 'card' }, h('h3', {}, 'Structural deformation'), deform),
+			h('div', { class: 'card' }, h('h3', {}, 'Metrics'), metricsEl),
+			h('div', { class: 'card' }, h('h3', {}, 'Energy', h('span', { class: 'sub' }, 'share of the initial kinetic energy at the end of the run')), energyEl))));
+
+	function buildForm(values) {
+		const v = values || {};
+		const sel = h('select', { dataset: { field: 'model' }, id: 'run-model' },
+			models.map(m => h('option', { value: m.id, selected: m.id === model.id }, `${m.id} — ${m.title || ''}`)));
+		sel.addEventListener('change', () => {
+			model = models.find(m => m.id === sel.value);
+			buildForm({ speed_kmh: inputValue(form.querySelector('[data-field="speed_kmh"]')) });
+		});
+		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: 10, max: 120, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56);
+		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model (SPEC 7)' }, v.vehicle_mass_kg ?? model.vehicle_mass_kg ?? 1500);
+		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default));
+		const params = model.params.map(p => h('div', { class: 'field param' },
+			h('label', { title: p.doc }, h('span', { class: 'fname' }, p.name), p.unit && p.unit !== '1' && h('span', { class: 'unit' }, p.unit)),
+			h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(v.params?.[p.name] ?? p.default) }),
+			h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)} · ${p.doc || ''}`)));
+		const nChanged = Object.keys(v.params || {}).length;
+		form.replaceChildren(
+			h('h2', {}, 'Scenario'),
+			h('div', { class: 'form-error', role: 'alert', hidden: true }),
+			h('div', { class: 'field' }, h('label', {}, 'Model'), sel, h('div', { class: 'range-hint' }, model.doc || '')),
+			speed, mass,
+			model.design.length ? h('fieldset', {}, h('legend', {}, 'Design factors'), design) : '',
+			h('details', { open: nChanged > 0 }, h('summary', {}, `Model parameters (${model.params.length})`), h('div', { class: 'params' }, params)),
+			h('details', {}, h('summary', {}, 'Simulation'),
+				h('div', { class: 'field' }, h('label', {}, 'End time', h('span', { class: 'unit' }, 's')),
+					h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: 'end_time_s' }, value: String(v.end_time_s ?? 0.2) })),
+				h('div', { class: 'field' }, h('label', {}, 'Sample rate', h('span', { class: 'unit' }, 'Hz')),
+					h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: 'sample_rate_hz' }, value: String(v.sample_rate_hz ?? 10000) }))),
+			h('div', { class: 'buttons' },
+				h('button', { type: 'submit', class: 'primary', id: 'run-btn' }, 'Run'),
+				h('button', { type: 'button', id: 'overlay-btn', onclick: () => run(true), title: 'run and keep the runs already shown' }, 'Overlay'),
+				h('button', { type: 'button', class: 'ghost', onclick: () => { runs = []; render(); } }, 'Clear')));
+	}
+
+	// The scenario the form describes (numbers as typed; the API checks).
+	function scenario() {
+		const get = f => form.querySelector(`[data-field="${f}"]`);
+		const sc = { model: model.id, speed_kmh: inputValue(get('speed_kmh')) };
+		const mass = inputValue(get('vehicle_mass_kg'));
+		if (mass !== (model.vehicle_mass_kg ?? mass)) sc.vehicle_mass_kg = mass;
+		if (model.design.length) {
+			sc.design = {};
+			for (const p of model.design) sc.design[p.name] = inputValue(get(`design.${p.name}`));
+		}
+		const params = {};
+		for (const p of model.params) {
+			const el = get(`params.${p.name}`), val = inputValue(el);
+			if (val !== p.default) params[p.name] = val;
+		}
+		if (Object.keys(params).length) sc.params = params;
+		const et = inputValue(get('end_time_s')), sr = inputValue(get('sample_rate_hz'));
+		if (et !== 0.2) sc.end_time_s = et;
+		if (sr !== 10000) sc.sample_rate_hz = sr;
+		return sc;
+	}
+
+	function syncHash() {
+		const sc = scenario(), q = { model: sc.model, speed_kmh: sc.speed_kmh, vehicle_mass_kg: sc.vehicle_mass_kg,
+			end_time_s: sc.end_time_s, sample_rate_hz: sc.sample_rate_hz };
+		for (const [k, v] of Object.entries(sc.design || {})) q[k] = v;
+		for (const [k, v] of Object.entries(sc.params || {})) q[`p.${k}`] = v;
+		const others = runs.slice(0, -1).map(r => r.res.id);
+		if (others.length) q.with = others.join(',');
+		setHash('run', q);
+	}
+
+	async function run(overlay) {
+		if (busy) return;
+		busy = true;
+		clearErrors(form);
+		status.textContent = 'running…';
+		status.className = 'status busy';
+		const t0 = performance.now();
+		try {
+			const res = await api.simulate({ ...scenario(), pulse: true });
+			const entry = { res, model };
+			if (overlay || !runs.length) runs.push(entry);
+			else runs[runs.length - 1] = entry;
+			if (runs.length > MAX_RUNS) runs.shift();
+			const ms = performance.now() - t0;
+			status.textContent = `${res.cached ? 'cached' : 'simulated'} · ${fmt(res.solver?.wall_s * 1000, 3)} ms solver · ${ms.toFixed(0)} ms round trip`;
+			status.className = 'status ok';
+			syncHash();
+			render();
+		} catch (e) {
+			status.textContent = 'error';
+			status.className = 'status bad';
+			showError(form, e);
+		} finally {
+			busy = false;
+		}
+	}
+
+	function colours(i, n) {
+		if (n === 1) return { vehicle: '#2563eb', occupant: '#dc2626', deform: '#0f766e' };
+		const c = PALETTE[i % PALETTE.length];
+		return { vehicle: c, occupant: c, deform: c };
+	}
+
+	function render() {
+		placeholder.hidden = runs.length > 0;
+		chips.replaceChildren(...runs.map((r, i) => {
+			const c = colours(i, runs.length).vehicle;
+			return h('span', { class: 'chip', style: { borderColor: c } },
+				h('span', { class: 'swatch', style: { background: c } }),
+				R.label(r.res.scenario, r.model),
+				h('a', { href: `/api/v1/simulations/${r.res.id}`, target: '_blank', title: 'result JSON' }, 'JSON'),
+				h('a', { href: `/api/v1/simulations/${r.res.id}/pulse.csv`, title: 'pulse CSV' }, 'CSV'),
+				h('button', { type: 'button', class: 'x', title: 'remove', onclick: () => { runs.splice(i, 1); syncHash(); render(); } }, '×'));
+		}));
+		const n = runs.length;
+		const single = n === 1;
+		timeChart(decel, {
+			yLabel: 'deceleration (g)',
+			runs: runs.map((r, i) => {
+				const p = R.pulse(r.res), c = colours(i, n), hc = R.hic(r.res);
+				const tag = single ? '' : `${R.label(r.res.scenario, r.model)} · `;
+				return { t_s: p.t_s, curves: [
+					{ label: `${tag}vehicle`, values: p.vehicle_decel_g, color: c.vehicle },
+					{ label: `${tag}occupant`, values: p.occupant_decel_g, color: c.occupant, dash: [6, 3],
+						hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } },
+				] };
+			}),
+		});
+		timeChart(deform, {
+			yLabel: 'deformation (m)', height: 240,
+			runs: runs.map((r, i) => {
+				const p = R.pulse(r.res);
+				return { t_s: p.t_s, curves: [{ label: single ? 'deformation' : R.label(r.res.scenario, r.model), values: p.deformation_m, color: colours(i, n).deform }] };
+			}),
+		});
+		renderMetrics();
+		renderEnergy();
+	}
+
+	function renderMetrics() {
+		if (!runs.length) { metricsEl.replaceChildren(); return; }
+		const last = runs[runs.length - 1].res;
+		const hc = R.hic(last);
+		const card = (name, title, value, unit, sub, extra) => h('div', { class: `mcard ${extra || ''}`, dataset: { metric: name, value: String(R.metric(last, name)) } },
+			h('div', { class: 'mtitle' }, title), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, value), unit && h('span', { class: 'unit' }, unit)), sub && h('div', { class: 'msub' }, sub));
+		const risk = R.metric(last, 'ais3_risk');
+		const cards = h('div', { class: 'mcards' },
+			card('hic15', 'HIC15', fmt(hc.value), '', `window ${fmtFixed(hc.t1_s * 1000, 1)}–${fmtFixed(hc.t2_s * 1000, 1)} ms`, 'big'),
+			card('ais3_risk', 'AIS3+ head risk', fmtFixed(risk * 100, 1), '%', 'NHTSA lognormal from HIC15', `big ${risk > 0.2 ? 'warn' : ''}`),
+			card('peak_occupant_decel_g', 'Peak occupant decel.', fmt(R.metric(last, 'peak_occupant_decel_g')), 'g', `at ${fmtFixed(R.metric(last, 'peak_occupant_decel_t_s') * 1000, 1)} ms`),
+			card('peak_vehicle_decel_g', 'Peak vehicle decel.', fmt(R.metric(last, 'peak_vehicle_decel_g')), 'g', `at ${fmtFixed(R.metric(last, 'peak_vehicle_decel_t_s') * 1000, 1)} ms`),
+			card('max_deformation_m', 'Max deformation', fmt(R.metric(last, 'max_deformation_m')), 'm', `at ${fmtFixed(R.metric(last, 'max_deformation_t_s') * 1000, 1)} ms`),
+			card('max_occupant_excursion_m', 'Occupant excursion', fmt(R.metric(last, 'max_occupant_excursion_m')), 'm'),
+			card('addon_energy_ratio', 'Add-on energy μE', fmt(R.metric(last, 'addon_energy_ratio'), 3), '%', `whole run ${fmt(R.metric(last, 'addon_energy_ratio_total'), 3)} %`),
+			card('delta_err_g', 'ΔErr vs target pulse', fmt(R.metric(last, 'delta_err_g'), 3), 'g'));
+		const st = R.stops(last);
+		const notes = h('div', { class: 'mnotes' }, st.length ? `End stops reached: ${st.join(', ')}.` : 'No end stop reached.',
+			` Energy balance error ${fmt(R.metric(last, 'energy_balance_error') * 100, 2)} %.`);
+		let table = null;
+		if (runs.length > 1) {
+			table = h('table', { class: 'compare' },
+				h('thead', {}, h('tr', {}, h('th', {}, 'metric'), runs.map((r, i) => h('th', {}, h('span', { class: 'swatch', style: { background: colours(i, runs.length).vehicle } }), R.label(r.res.scenario, r.model))))),
+				h('tbody', {}, R.METRICS.map(([name, title, unit, digits, scale]) => h('tr', {},
+					h('td', {}, title, unit && h('span', { class: 'unit' }, ` ${unit}`)),
+					runs.map(r => { const v = R.metric(r.res, name); return h('td', { class: 'num' }, v == null ? '–' : fmt(v * scale, digits)); })))));
+		}
+		metricsEl.replaceChildren(cards, notes, table || '');
+	}
+
+	function renderEnergy() {
+		energyEl.replaceChildren(...runs.map((r, i) => {
+			const e = R.energy(r.res);
+			if (!e.initial) return '';
+			const segs = [];
+			e.elements.forEach((el, k) => {
+				const c = ELEM_COLORS[el.name] || PALETTE[(k + 3) % PALETTE.length];
+				segs.push({ label: `${el.name} dissipated`, v: el.dissipated, c, cls: '' });
+				if (el.stored > e.initial * 1e-4) segs.push({ label: `${el.name} stored`, v: el.stored, c, cls: 'stored' });
+			});
+			segs.push({ label: 'kinetic at end', v: e.kinetic_end, c: '#cbd5e1', cls: 'kin' });
+			const bar = h('div', { class: 'ebar' }, segs.filter(s => s.v > 0).map(s => {
+				const pct = 100 * s.v / e.initial;
+				return h('div', { class: `eseg ${s.cls}`, style: { width: `${pct}%`, background: s.c }, title: `${s.label}: ${fmt(s.v / 1000, 4)} kJ (${pct.toFixed(1)} %)` },
+					pct > 7 ? `${pct.toFixed(0)}%` : '');
+			}));
+			const legend = h('div', { class: 'elegend' }, e.elements.map((el, k) => h('span', {},
+				h('span', { class: 'swatch', style: { background: ELEM_COLORS[el.name] || PALETTE[(k + 3) % PALETTE.length] } }),
+				`${el.name} ${(100 * (el.dissipated + el.stored) / e.initial).toFixed(1)} %`)),
+				h('span', {}, h('span', { class: 'swatch', style: { background: '#cbd5e1' } }), `kinetic at end ${(100 * e.kinetic_end / e.initial).toFixed(1)} %`),
+				h('span', {}, h('span', { class: 'swatch stored' }), 'hatched: stored elastically'));
+			return h('div', { class: 'erow' },
+				h('div', { class: 'elabel' }, runs.length > 1 && h('span', { class: 'swatch', style: { background: colours(i, runs.length).vehicle } }),
+					`${R.label(r.res.scenario, r.model)} · ${fmt(e.initial / 1000, 4)} kJ initial`),
+				bar, legend);
+		}));
+	}
+
+	async function loadRun(id) {
+		const stored = await api.simulation(id);
+		const sc = stored.scenario;
+		return api.simulate({ ...sc, pulse: true });
+	}
+
+	(async () => {
+		try {
+			models = await api.models();
+		} catch (e) {
+			form.replaceChildren(h('div', { class: 'form-error', role: 'alert' }, `cannot load models: ${e.message}`));
+			return;
+		}
+		const { params } = parseHash();
+		const get = k => params.get(k);
+		const num = k => { const v = get(k); return v == null || v === '' || !Number.isFinite(+v) ? undefined : +v; };
+		let values = {};
+		let fromId = null;
+		if (get('id')) {
+			try {
+				fromId = await loadRun(get('id'));
+				values = fromId.scenario;
+				model = models.find(m => m.id === values.model);
+				const changed = {};
+				for (const p of model.params) if (values.params && values.params[p.name] !== p.default) changed[p.name] = values.params[p.name];
+				values = { ...values, params: changed };
+			} catch (e) {
+				status.textContent = `cannot load ${get('id')}: ${e.message}`;
+				status.className = 'status bad';
+			}
+		}
+		if (!model) {
+			model = models.find(m => m.id === get('model')) || models.find(m => m.id === 'bl') || models[0];
+			values = { speed_kmh: num('speed_kmh'), vehicle_mass_kg: num('vehicle_mass_kg'), end_time_s: num('end_time_s'), sample_rate_hz: num('sample_rate_hz'), design: {}, params: {} };
+			for (const p of model.design) if (num(p.name) !== undefined) values.design[p.name] = num(p.name);
+			for (const p of model.params) if (num(`p.${p.name}`) !== undefined) values.params[p.name] = num(`p.${p.name}`);
+		}
+		buildForm(values);
+		form.addEventListener('submit', e => { e.preventDefault(); run(false); });
+		for (const id of (get('with') || '').split(',').filter(Boolean).slice(0, MAX_RUNS - 1)) {
+			try {
+				const res = await loadRun(id);
+				runs.push({ res, model: models.find(m => m.id === res.scenario.model) });
+			} catch (e) {
+				status.textContent = `cannot load run ${id.slice(0, 12)}: ${e.message}`;
+			}
+		}
+		if (fromId) {
+			runs.push({ res: fromId, model });
+			syncHash();
+			render();
+		} else if (get('model')) {
+			run(runs.length > 0);
+		} else {
+			render();
+		}
+	})();
+
+	return { unmount() { destroy(decel); destroy(deform); } };
+}

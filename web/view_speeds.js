@@ -1,0 +1,92 @@
+// view_speeds.js - the optimum design per impact speed (an optimisation
+// with speeds_kmh): a table and line plots of the design factors and of
+// the resulting HIC15 and deformation over speed.
+import { api } from './api.js';
+import { h, fmt, parseHash, setHash, clearErrors, showError, PALETTE } from './ui.js';
+import { runJob, follow, progressBar } from './jobs.js';
+import { linePlot, destroy } from './plots.js';
+import { problemFields, perSpeed } from './optform.js';
+
+export function mount(root) {
+	let models = [], model = null, read = null, busy = false;
+	const signal = { stop: false };
+	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'speeds-form' });
+	const fields = h('div');
+	const bar = progressBar('idle');
+	bar.id = 'speeds-progress';
+	const table = h('div', { class: 'table-wrap', id: 'speeds-table' });
+	const plotD = h('div', { class: 'chart', id: 'speeds-design' });
+	const plotM = h('div', { class: 'chart', id: 'speeds-metrics' });
+
+	root.append(h('section', { class: 'view view-speeds' }, form,
+		h('div', { class: 'results-col' },
+			h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar),
+			h('div', { class: 'card' }, h('h3', {}, 'Optimum design per speed', h('span', { class: 'sub' }, 'the table an adaptive absorber is programmed from')), table),
+			h('div', { class: 'card' }, h('h3', {}, 'Design factors over speed'), plotD),
+			h('div', { class: 'card' }, h('h3', {}, 'HIC15 and deformation at the optimum'), plotM))));
+
+	function build(values) {
+		read = problemFields(fields, models, model, { speeds: true, single: true }, values);
+		fields.querySelector('.model-select').addEventListener('change', e => {
+			model = models.find(m => m.id === e.target.value);
+			build({});
+		});
+	}
+
+	function show(result) {
+		const rows = perSpeed(result);
+		if (!rows.length) {
+			table.replaceChildren(h('div', { class: 'placeholder' }, 'The result holds no per-speed optimum.'));
+			return;
+		}
+		const names = [...new Set(rows.flatMap(r => Object.keys(r.design)))];
+		table.replaceChildren(h('table', { class: 'list' },
+			h('thead', {}, h('tr', {}, h('th', {}, 'speed km/h'), names.map(n => h('th', {}, n)), h('th', {}, 'HIC15'), h('th', {}, 'deformation m'), h('th', {}, 'occupant g'), h('th', {}, ''))),
+			h('tbody', {}, rows.map(r => {
+				const q = new URLSearchParams({ model: model.id, speed_kmh: r.speed_kmh, ...r.design });
+				return h('tr', {}, h('td', { class: 'num' }, fmt(r.speed_kmh)), names.map(n => h('td', { class: 'num' }, fmt(r.design[n], 4))),
+					h('td', { class: 'num' }, fmt(r.metrics.hic15)), h('td', { class: 'num' }, fmt(r.metrics.max_deformation_m, 3)),
+					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: `#/run?${q}` }, 'plot')));
+			}))));
+		const x = rows.map(r => r.speed_kmh);
+		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
+			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: PALETTE[i % PALETTE.length] })) });
+		linePlot(plotM, { xLabel: 'impact speed (km/h)', yLabel: 'HIC15', y2Label: 'deformation (m)', x,
+			series: [{ label: 'HIC15', values: rows.map(r => r.metrics.hic15 ?? null), color: '#dc2626' },
+				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: '#0f766e', scale: 'y2', dash: [6, 3] }] });
+	}
+
+	async function start(problem, id) {
+		if (busy) return;
+		busy = true;
+		clearErrors(form);
+		try {
+			const r = id ? { result: await follow(id, bar, { signal }) }
+				: await runJob('optimizations', problem, bar, { signal, onSubmitted: jid => setHash('speeds', { job: jid }) });
+			show(r.result);
+		} catch (e) {
+			if (!signal.stop) { showError(form, e); bar.set(0, 'failed', e.message); }
+		} finally {
+			busy = false;
+		}
+	}
+
+	(async () => {
+		try { models = await api.models(); } catch (e) { form.append(h('div', { class: 'form-error' }, e.message)); return; }
+		const { params } = parseHash();
+		let values = {};
+		const id = params.get('job');
+		if (id) {
+			try { const job = await api.job(id); values = job.problem || job.canonical || {}; } catch { /* a fresh form */ }
+		}
+		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);
+		form.append(h('h2', {}, 'Optimum per speed'), fields,
+			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'speeds-start' }, 'Start')));
+		if (!values.model) values = { objectives: ['hic15'], constraints: [{ metric: 'max_deformation_m', max: 0.75 }], algorithm: 'hybrid' };
+		build(values);
+		form.addEventListener('submit', e => { e.preventDefault(); start(read()); });
+		if (id) start(read(), id);
+	})();
+
+	return { unmount() { signal.stop = true; destroy(plotD); destroy(plotM); } };
+}
