@@ -1,0 +1,292 @@
+/*
+ * This file contains the dispatcher over the route table and the helpers
+ * every handler shares: problem+json errors, JSON bodies, query
+ * parameters and ETags.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "api.h"
+#include "scenario.h"
+#include "job.h"
+
+const struct job_kind *(*api_job_kind_find)(const char *kind) = job_kind_find;
+void (*api_jobs_notify)(void);
+
+void api_resp_init(struct api_resp *rs)
+{
+	memset(rs, 0, sizeof *rs);
+	rs->cache = -1;
+}
+
+void api_resp_release(struct api_resp *rs)
+{
+	free(rs->body);
+	rs->body = NULL;
+}
+
+/* Segment-wise match; {name} takes one non-empty segment. */
+static int match(const char *pat, const char *path, struct api_req *rq)
+{
+	int np = 0;
+	while (*pat && *path) {
+		if (*pat != '/' || *path != '/')
+			return 0;
+		pat++;
+		path++;
+		const char *pe = strchr(pat, '/'), *se = strchr(path, '/');
+		size_t pl = pe ? (size_t)(pe - pat) : strlen(pat);
+		size_t sl = se ? (size_t)(se - path) : strlen(path);
+		if (pl > 1 && pat[0] == '{') {
+			if (sl == 0 || sl >= sizeof rq->params[0] || np == API_MAX_PARAMS)
+				return 0;
+			memcpy(rq->params[np], path, sl);
+			rq->params[np][sl] = 0;
+			np++;
+		} else if (pl != sl || memcmp(pat, path, pl) != 0) {
+			return 0;
+		}
+		pat += pl;
+		path += sl;
+	}
+	if (*pat || *path)
+		return 0;
+	rq->n_params = np;
+	return 1;
+}
+
+int api_dispatch(struct api_req *rq, struct api_resp *rs, const char **route)
+{
+	const char *m = strcmp(rq->method, "HEAD") == 0 ? "GET" : rq->method;
+	int any = 0;
+
+	*route = NULL;
+	rs->allow[0] = 0;
+	for (const struct api_route *r = api_routes; r->method; r++) {
+		if (!match(r->pattern, rq->path, rq))
+			continue;
+		if (strcmp(r->method, m) == 0) {
+			*route = r->pattern;
+			r->handler(rq, rs);
+			return 1;
+		}
+		if (!any)
+			*route = r->pattern;
+		any = 1;
+		size_t l = strlen(rs->allow);
+		snprintf(rs->allow + l, sizeof rs->allow - l, "%s%s", l ? ", " : "",
+			 r->method);
+		if (strcmp(r->method, "GET") == 0 && l + 12 < sizeof rs->allow) {
+			l = strlen(rs->allow);
+			snprintf(rs->allow + l, sizeof rs->allow - l, ", HEAD");
+		}
+	}
+	if (any) {
+		api_problem(rs, 405, NULL, "method %s is not allowed on '%s'",
+			    rq->method, rq->path);
+		return 1;
+	}
+	if (strncmp(rq->path, "/api/", 5) == 0 || strcmp(rq->path, "/api") == 0) {
+		api_problem(rs, 404, NULL, "no such resource: '%s'", rq->path);
+		return 1;
+	}
+	return 0;
+}
+
+static const char *status_title(int status)
+{
+	switch (status) {
+	case 400: return "Bad Request";
+	case 404: return "Not Found";
+	case 405: return "Method Not Allowed";
+	case 409: return "Conflict";
+	case 413: return "Content Too Large";
+	case 415: return "Unsupported Media Type";
+	case 422: return "Unprocessable Content";
+	case 429: return "Too Many Requests";
+	case 501: return "Not Implemented";
+	case 503: return "Service Unavailable";
+	default: return status >= 500 ? "Internal Server Error" : "Error";
+	}
+}
+
+static void problem(struct api_resp *rs, int status, const char *field,
+		    const char *detail)
+{
+	json_t *j = json_object();
+	char type[64];
+	snprintf(type, sizeof type, "https://crashpulse.invalid/problems/%d", status);
+	json_object_set_new(j, "type", json_string(type));
+	json_object_set_new(j, "title", json_string(status_title(status)));
+	json_object_set_new(j, "status", json_integer(status));
+	/* detail may hold bytes from the request: keep it valid UTF-8. */
+	json_t *dj = json_string(detail);
+	if (!dj)
+		dj = json_string("(the detail held invalid UTF-8)");
+	json_object_set_new(j, "detail", dj);
+	if (field && *field) {
+		json_t *fj = json_string(field);
+		json_object_set_new(j, "field", fj ? fj : json_string("?"));
+	}
+	api_json(rs, status, j);
+	rs->content_type = "application/problem+json";
+	rs->cache_control = "no-store";
+}
+
+void api_problem(struct api_resp *rs, int status, const char *field,
+		 const char *fmt, ...)
+{
+	char detail[512];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(detail, sizeof detail, fmt, ap);
+	va_end(ap);
+	problem(rs, status, field, detail);
+}
+
+void api_problem_err(struct api_resp *rs, const struct err *e)
+{
+	int st = e->status >= 400 && e->status <= 599 ? e->status : 500;
+	problem(rs, st, e->field, e->msg[0] ? e->msg : status_title(st));
+}
+
+void api_json(struct api_resp *rs, int status, json_t *j)
+{
+	char *s = json_dump_exact(j, JSON_COMPACT);
+	json_decref(j);
+	api_text(rs, status, "application/json", s, strlen(s));
+}
+
+void api_text(struct api_resp *rs, int status, const char *type, char *text,
+	      size_t len)
+{
+	free(rs->body);
+	rs->status = status;
+	rs->body = text;
+	rs->len = len;
+	rs->content_type = type;
+}
+
+int api_require_json(const struct api_req *rq, struct api_resp *rs)
+{
+	const char *ct = rq->content_type;
+	size_t n = strlen("application/json");
+	if (ct) {
+		while (*ct == ' ')
+			ct++;
+		if (strncasecmp(ct, "application/json", n) == 0 &&
+		    (ct[n] == 0 || ct[n] == ';' || ct[n] == ' '))
+			return 0;
+	}
+	api_problem(rs, 415, "Content-Type", "the body must be application/json, "
+		    "got '%s'", rq->content_type ? rq->content_type : "(none)");
+	return -1;
+}
+
+json_t *api_body_object(const struct api_req *rq, struct api_resp *rs)
+{
+	struct err e;
+	err_clear(&e);
+	if (rq->body_len == 0) {
+		api_problem(rs, 400, "body", "the request body is empty");
+		return NULL;
+	}
+	if (memchr(rq->body, 0, rq->body_len)) {
+		api_problem(rs, 400, "body", "the body contains a NUL byte");
+		return NULL;
+	}
+	json_t *j = json_parse_bounded(rq->body, rq->body_len, JSON_MAX_DEPTH, &e);
+	if (!j) {
+		if (!e.field[0])
+			snprintf(e.field, sizeof e.field, "body");
+		if (e.status != 413)
+			e.status = 400;
+		api_problem_err(rs, &e);
+		return NULL;
+	}
+	if (!json_is_object(j)) {
+		json_decref(j);
+		api_problem(rs, 400, "body", "the body must be a JSON object");
+		return NULL;
+	}
+	return j;
+}
+
+const char *api_query(const struct api_req *rq, const char *key)
+{
+	for (int i = 0; i < rq->n_query; i++)
+		if (strcmp(rq->query[i].key, key) == 0)
+			return rq->query[i].value ? rq->query[i].value : "";
+	return NULL;
+}
+
+int api_query_long(const struct api_req *rq, struct api_resp *rs,
+		   const char *key, long def, long lo, long hi, long *out)
+{
+	const char *v = api_query(rq, key);
+	char *end;
+	if (!v) {
+		*out = def;
+		return 0;
+	}
+	errno = 0;
+	long x = strtol(v, &end, 10);
+	if (!*v || *end || errno || x < lo || x > hi) {
+		api_problem(rs, 400, key, "'%s' must be an integer in [%ld, %ld]",
+			    key, lo, hi);
+		return -1;
+	}
+	*out = x;
+	return 0;
+}
+
+int api_query_only(const struct api_req *rq, struct api_resp *rs,
+		   const char *const *allowed)
+{
+	for (int i = 0; i < rq->n_query; i++) {
+		int ok = 0;
+		for (int k = 0; allowed && allowed[k]; k++)
+			if (strcmp(rq->query[i].key, allowed[k]) == 0)
+				ok = 1;
+		if (!ok) {
+			api_problem(rs, 400, rq->query[i].key,
+				    "unknown query parameter '%s'", rq->query[i].key);
+			return -1;
+		}
+	}
+	return 0;
+}
+
+int api_etag_match(const struct api_req *rq, const char *etag)
+{
+	const char *h = rq->if_none_match;
+	size_t n = strlen(etag);
+	if (!h || !n)
+		return 0;
+	while (*h) {
+		while (*h == ' ' || *h == ',')
+			h++;
+		if (*h == '*')
+			return 1;
+		if (strncmp(h, "W/", 2) == 0)
+			h += 2;
+		if (strncmp(h, etag, n) == 0 && (h[n] == 0 || h[n] == ',' ||
+						 h[n] == ' '))
+			return 1;
+		while (*h && *h != ',')
+			h++;
+	}
+	return 0;
+}
+
+int api_is_id(const char *s)
+{
+	int n = 0;
+	for (; s[n]; n++)
+		if (!isdigit((unsigned char)s[n]) && !(s[n] >= 'a' && s[n] <= 'f'))
+			return 0;
+	return n == 64;
+}

@@ -1,0 +1,114 @@
+/*
+ * api.h - the HTTP-free side of the daemon.  server/http.c turns each
+ * request into a `struct api_req`, calls api_dispatch(), and sends the
+ * `struct api_resp` it gets back; nothing under api/ knows libmicrohttpd.
+ * Handlers live one file per resource (models_api.c, simulations.c,
+ * jobs_api.c, ops.c); the table mapping routes to them is routes.c.
+ */
+#ifndef CRASHPULSE_API_H
+#define CRASHPULSE_API_H
+
+#include <stddef.h>
+#include <jansson.h>
+#include "../common/err.h"
+
+struct api_kv {
+	const char *key, *value;
+};
+
+#define API_MAX_QUERY 16
+#define API_MAX_PARAMS 2
+
+struct api_req {
+	const char *method;        /* HEAD is routed as GET */
+	const char *path;          /* decoded, without the query */
+	struct api_kv query[API_MAX_QUERY];
+	int n_query;
+	const char *body;          /* NUL-terminated, body_len bytes */
+	size_t body_len;
+	const char *content_type;  /* NULL if absent */
+	const char *if_none_match; /* NULL if absent */
+	/* Filled by api_dispatch: the {id} segments of the route. */
+	char params[API_MAX_PARAMS][80];
+	int n_params;
+};
+
+struct api_resp {
+	int status;
+	char *body;                /* malloc'd, sent and freed by the server */
+	size_t len;
+	const char *content_type;  /* static string */
+	const char *cache_control; /* static string or NULL */
+	char location[160];
+	char etag[96];             /* with its quotes */
+	char allow[64];            /* for 405 */
+	int retry_after;           /* seconds, 0: none */
+	int cache;                 /* -1 not a cached resource, 0 miss, 1 hit */
+};
+
+typedef void api_handler(const struct api_req *rq, struct api_resp *rs);
+
+struct api_route {
+	const char *method;
+	const char *pattern;       /* "/api/v1/simulations/{id}" */
+	api_handler *handler;
+};
+
+/* routes.c: the table, NULL-terminated. */
+extern const struct api_route api_routes[];
+
+/* Find the route for rq and run it.  A path no route matches is 404, a
+ * path matched with another method 405 with Allow.  *route is set to the
+ * matched pattern (for metrics labels) or NULL.  Returns 1 if a route
+ * matched or the path is under /api/ (the caller need not serve static
+ * files), 0 if nothing matched outside /api/. */
+int api_dispatch(struct api_req *rq, struct api_resp *rs, const char **route);
+
+void api_resp_init(struct api_resp *rs);
+void api_resp_release(struct api_resp *rs);
+
+/* An RFC 9457 problem+json body: type, title, status, detail and the
+ * offending field (omitted when field is NULL or ""). */
+void api_problem(struct api_resp *rs, int status, const char *field,
+		 const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+/* As api_problem from an err (status 0 is taken as 500). */
+void api_problem_err(struct api_resp *rs, const struct err *e);
+/* Body from JSON (dumped exactly, compact); steals j. */
+void api_json(struct api_resp *rs, int status, json_t *j);
+/* Body from malloc'd text; steals text. */
+void api_text(struct api_resp *rs, int status, const char *type, char *text,
+	      size_t len);
+
+/* Shared checks.  Each returns 0, or -1 after filling rs. */
+int api_require_json(const struct api_req *rq, struct api_resp *rs);
+/* Parse the body as a JSON object (depth bounded); new reference or NULL
+ * after filling rs with a 400 naming the field. */
+json_t *api_body_object(const struct api_req *rq, struct api_resp *rs);
+const char *api_query(const struct api_req *rq, const char *key);
+/* Integer query parameter in [lo, hi] (default def when absent). */
+int api_query_long(const struct api_req *rq, struct api_resp *rs,
+		   const char *key, long def, long lo, long hi, long *out);
+/* Unknown query parameters are errors too: every key must be listed. */
+int api_query_only(const struct api_req *rq, struct api_resp *rs,
+		   const char *const *allowed);
+/* 1 if If-None-Match matches etag (so the answer is 304), else 0. */
+int api_etag_match(const struct api_req *rq, const char *etag);
+/* 64 lowercase hex digits. */
+int api_is_id(const char *s);
+
+/* Handlers. */
+api_handler models_list, sims_post, sims_list, sims_get, sims_pulse;
+api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
+	jobs_post_sensitivity, jobs_list, jobs_get, jobs_delete,
+	jobs_result_csv, jobs_result_jsonl;
+api_handler ops_healthz, ops_metrics, ops_openapi;
+
+/* The OpenAPI 3.1 document (api/openapi.c), new reference. */
+json_t *openapi_doc(void);
+
+/* Job submission hooks, set by the daemon: how to find a kind (the
+ * registered table by default) and how to wake the job workers. */
+extern const struct job_kind *(*api_job_kind_find)(const char *kind);
+extern void (*api_jobs_notify)(void);
+
+#endif

@@ -1,0 +1,93 @@
+/*
+ * This file contains the operations endpoints: /healthz (the database
+ * answers), /metrics (Prometheus text) and /openapi.json.
+ */
+#include <pthread.h>
+#include <stdio.h>
+#include <string.h>
+#include "api.h"
+#include "scenario.h"
+#include "simpool.h"
+#include "stats.h"
+#include "../db/db.h"
+
+void ops_healthz(const struct api_req *rq, struct api_resp *rs)
+{
+	struct err e;
+	struct db *d;
+	(void)rq;
+	err_clear(&e);
+	rs->cache_control = "no-store";
+	if (!(d = db_thread(&e)) || db_ping(d, &e) < 0) {
+		api_problem(rs, 503, "database", "database unreachable: %s", e.msg);
+		return;
+	}
+	static const char ok[] = "{\"status\":\"ok\",\"database\":\"ok\","
+		"\"version\":\"" CRASHPULSE_VERSION "\"}";
+	api_text(rs, 200, "application/json", xstrdup(ok), sizeof ok - 1);
+}
+
+void ops_metrics(const struct api_req *rq, struct api_resp *rs)
+{
+	char *buf = NULL;
+	size_t len = 0, cap = 0;
+	long counts[5];
+	struct err e;
+	struct db *d;
+	(void)rq;
+
+	err_clear(&e);
+	stats_render(&buf, &len, &cap);
+	stats_appendf(&buf, &len, &cap,
+		      "# HELP crashpulse_simulations_computed_total Simulations run "
+		      "by the worker pool.\n"
+		      "# TYPE crashpulse_simulations_computed_total counter\n"
+		      "crashpulse_simulations_computed_total %ld\n"
+		      "# HELP crashpulse_simulation_queue_depth Simulations waiting "
+		      "or running.\n"
+		      "# TYPE crashpulse_simulation_queue_depth gauge\n"
+		      "crashpulse_simulation_queue_depth %d\n"
+		      "# HELP crashpulse_simulation_workers Simulation worker threads.\n"
+		      "# TYPE crashpulse_simulation_workers gauge\n"
+		      "crashpulse_simulation_workers %d\n",
+		      simpool_computed(), simpool_depth(), simpool_workers());
+	if ((d = db_thread(&e)) && db_job_counts(d, counts, &e) == 0) {
+		stats_appendf(&buf, &len, &cap,
+			      "# HELP crashpulse_jobs Jobs in the store by status.\n"
+			      "# TYPE crashpulse_jobs gauge\n");
+		for (int i = 0; i < 5; i++)
+			stats_appendf(&buf, &len, &cap,
+				      "crashpulse_jobs{status=\"%s\"} %ld\n",
+				      db_job_statuses[i], counts[i]);
+		stats_appendf(&buf, &len, &cap,
+			      "# HELP crashpulse_job_queue_depth Jobs waiting.\n"
+			      "# TYPE crashpulse_job_queue_depth gauge\n"
+			      "crashpulse_job_queue_depth %ld\n"
+			      "# HELP crashpulse_simulations_stored Results in the store.\n"
+			      "# TYPE crashpulse_simulations_stored gauge\n"
+			      "crashpulse_simulations_stored %ld\n",
+			      counts[0], db_sim_count(d));
+	}
+	api_text(rs, 200, "text/plain; version=0.0.4; charset=utf-8", buf, len);
+	rs->cache_control = "no-store";
+}
+
+static char *oa_text;
+static size_t oa_len;
+static pthread_once_t oa_once = PTHREAD_ONCE_INIT;
+
+static void oa_build(void)
+{
+	json_t *j = openapi_doc();
+	oa_text = json_dumps(j, JSON_INDENT(1) | JSON_SORT_KEYS);
+	oa_len = strlen(oa_text);
+	json_decref(j);
+}
+
+void ops_openapi(const struct api_req *rq, struct api_resp *rs)
+{
+	(void)rq;
+	pthread_once(&oa_once, oa_build);
+	api_text(rs, 200, "application/json", xstrdup(oa_text), oa_len);
+	rs->cache_control = "public, max-age=300";
+}

@@ -1,0 +1,217 @@
+/*
+ * This file contains the simulation worker pool (simpool.h).  A task
+ * lives on the waiting caller's stack; the queue is a ring of pointers
+ * to tasks, bounded so that a burst is answered 429 rather than
+ * buffered without limit.
+ */
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/time.h>
+#include "simpool.h"
+#include "../db/db.h"
+
+struct task {
+	const struct scenario *sc;
+	int what;
+	struct simpool_out *out;
+	int done;
+	pthread_cond_t cv;
+};
+
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t work_cv = PTHREAD_COND_INITIALIZER;
+static struct task **ring;
+static int ring_cap, ring_head, ring_n, running, stopping, n_workers;
+static pthread_t *threads;
+static long computed;
+
+static char *dump_member(json_t *obj, const char *key)
+{
+	json_t *m = json_object_get(obj, key);
+	return m ? json_dump_exact(m, JSON_COMPACT) : xstrdup("null");
+}
+
+static double now_s(void)
+{
+	struct timeval tv;
+	gettimeofday(&tv, NULL);
+	return tv.tv_sec + tv.tv_usec / 1e6;
+}
+
+static int run_result(const struct scenario *sc, struct sim *r,
+		      struct simpool_out *out)
+{
+	struct db_sim row;
+	json_t *res = result_encode(sc, r);
+	struct db *d;
+
+	if (!res)
+		return err_set(&out->e, 500, "encoding the result failed");
+	memset(&row, 0, sizeof row);
+	scenario_id(sc, row.id);
+	row.model = (char *)sc->model->id;
+	row.speed_kmh = sc->speed_kmh;
+	row.scenario = dump_member(res, "scenario");
+	row.metrics = dump_member(res, "metrics");
+	row.result = json_dump_exact(res, JSON_COMPACT);
+	row.result_len = strlen(row.result);
+	row.version = (char *)(sc->model->version ? sc->model->version : "");
+	row.created_at = now_s();
+	json_decref(res);
+	int rc = -1;
+	if ((d = db_thread(&out->e)) &&
+	    db_sim_put(d, &row, &out->inserted, &out->e) == 0) {
+		out->text = row.result;
+		out->len = row.result_len;
+		row.result = NULL;
+		rc = 0;
+	}
+	free(row.scenario);
+	free(row.metrics);
+	free(row.result);
+	return rc;
+}
+
+static void run_task(struct solver *s, struct task *t)
+{
+	struct sim r;
+	struct simpool_out *out = t->out;
+
+	sim_init(&r);
+	if (sim_run(t->sc, s, &r, &out->e) == 0) {
+		if (t->what == SIMPOOL_RESULT) {
+			run_result(t->sc, &r, out);
+		} else {
+			out->text = pulse_csv(&r);
+			out->len = out->text ? strlen(out->text) : 0;
+			if (!out->text)
+				err_set(&out->e, 500, "encoding the pulse failed");
+		}
+	}
+	sim_release(&r);
+}
+
+static void *worker(void *arg)
+{
+	struct solver *s = solver_new();
+	(void)arg;
+	pthread_mutex_lock(&lock);
+	for (;;) {
+		while (!ring_n && !stopping)
+			pthread_cond_wait(&work_cv, &lock);
+		if (!ring_n && stopping)
+			break;
+		struct task *t = ring[ring_head];
+		ring_head = (ring_head + 1) % ring_cap;
+		ring_n--;
+		running++;
+		pthread_mutex_unlock(&lock);
+
+		run_task(s, t);
+
+		pthread_mutex_lock(&lock);
+		running--;
+		computed++;
+		t->done = 1;
+		pthread_cond_signal(&t->cv);
+	}
+	pthread_mutex_unlock(&lock);
+	solver_free(s);
+	return NULL;
+}
+
+int simpool_start(int workers, int queue_cap, struct err *e)
+{
+	if (workers < 1 || queue_cap < 1)
+		return err_set(e, 500, "simpool: need at least one worker and one slot");
+	ring_cap = queue_cap;
+	ring = xcalloc(ring_cap, sizeof *ring);
+	threads = xcalloc(workers, sizeof *threads);
+	for (n_workers = 0; n_workers < workers; n_workers++)
+		if (pthread_create(&threads[n_workers], NULL, worker, NULL) != 0) {
+			simpool_stop();
+			return err_set(e, 500, "simpool: cannot start a thread");
+		}
+	return 0;
+}
+
+void simpool_stop(void)
+{
+	pthread_mutex_lock(&lock);
+	stopping = 1;
+	/* Queued tasks are refused; running ones finish. */
+	while (ring_n) {
+		struct task *t = ring[ring_head];
+		ring_head = (ring_head + 1) % ring_cap;
+		ring_n--;
+		err_set(&t->out->e, 503, "the server is shutting down");
+		t->done = -1;
+		pthread_cond_signal(&t->cv);
+	}
+	pthread_cond_broadcast(&work_cv);
+	pthread_mutex_unlock(&lock);
+	for (int i = 0; i < n_workers; i++)
+		pthread_join(threads[i], NULL);
+	free(threads);
+	free(ring);
+	threads = NULL;
+	ring = NULL;
+	n_workers = 0;
+}
+
+int simpool_run(const struct scenario *sc, int what, struct simpool_out *out)
+{
+	struct task t = { .sc = sc, .what = what, .out = out };
+
+	memset(out, 0, sizeof *out);
+	err_clear(&out->e);
+	pthread_cond_init(&t.cv, NULL);
+	pthread_mutex_lock(&lock);
+	if (stopping || !ring) {
+		pthread_mutex_unlock(&lock);
+		pthread_cond_destroy(&t.cv);
+		return err_set(&out->e, 503, "the server is shutting down");
+	}
+	if (ring_n == ring_cap) {
+		pthread_mutex_unlock(&lock);
+		pthread_cond_destroy(&t.cv);
+		return err_set(&out->e, 429, "too many simulations queued, retry later");
+	}
+	ring[(ring_head + ring_n) % ring_cap] = &t;
+	ring_n++;
+	pthread_cond_signal(&work_cv);
+	while (!t.done)
+		pthread_cond_wait(&t.cv, &lock);
+	pthread_mutex_unlock(&lock);
+	pthread_cond_destroy(&t.cv);
+	if (t.done < 0 || out->e.status) {
+		free(out->text);
+		out->text = NULL;
+		if (!out->e.status)
+			err_set(&out->e, 500, "simulation failed");
+		return -1;
+	}
+	return 0;
+}
+
+int simpool_depth(void)
+{
+	pthread_mutex_lock(&lock);
+	int n = ring_n + running;
+	pthread_mutex_unlock(&lock);
+	return n;
+}
+
+long simpool_computed(void)
+{
+	pthread_mutex_lock(&lock);
+	long n = computed;
+	pthread_mutex_unlock(&lock);
+	return n;
+}
+
+int simpool_workers(void)
+{
+	return n_workers;
+}

@@ -1,0 +1,282 @@
+/*
+ * This file contains the /api/v1/simulations handlers.  The store is the
+ * cache: a POSTed scenario is canonicalised and hashed (scenario_id) and
+ * a stored result is answered as it is, without simulating; otherwise
+ * the scenario goes to the worker pool, which runs, encodes and stores
+ * it.  Stored results are served from their JSON text, never re-encoded.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "api.h"
+#include "scenario.h"
+#include "simpool.h"
+#include "../db/db.h"
+
+/* Splice "cached" in front of the stored object's members. */
+static char *with_cached(const char *text, size_t len, int cached, size_t *out_len)
+{
+	const char *tag = cached ? "{\"cached\":true" : "{\"cached\":false";
+	size_t tl = strlen(tag);
+	/* text is "{...}" as json_dump_exact wrote it */
+	int empty = len < 3;
+	char *s = xmalloc(tl + len + 2);
+	memcpy(s, tag, tl);
+	if (empty) {
+		s[tl] = '}';
+		*out_len = tl + 1;
+	} else {
+		s[tl] = ',';
+		memcpy(s + tl + 1, text + 1, len - 1);
+		*out_len = tl + len;
+	}
+	s[*out_len] = 0;
+	return s;
+}
+
+static void set_result_headers(struct api_resp *rs, const char *id)
+{
+	snprintf(rs->location, sizeof rs->location, "/api/v1/simulations/%s", id);
+	snprintf(rs->etag, sizeof rs->etag, "\"%s\"", id);
+	/* Content-addressed: the same id always names the same result. */
+	rs->cache_control = "public, max-age=86400";
+}
+
+void sims_post(const struct api_req *rq, struct api_resp *rs)
+{
+	struct scenario sc;
+	struct err e;
+	struct db_sim row;
+	struct simpool_out out;
+	json_t *body = NULL;
+	struct db *d;
+	char id[65];
+	size_t n;
+
+	scenario_init(&sc);
+	err_clear(&e);
+	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
+		goto out;
+	if (!(body = api_body_object(rq, rs)))
+		goto out;
+	if (scenario_from_json(body, NULL, &sc, &e) < 0) {
+		if (e.status < 400 || e.status >= 500)
+			e.status = 400;
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	scenario_id(&sc, id);
+	if (!(d = db_thread(&e))) {
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	int found = db_sim_get(d, id, DB_SIM_RESULT, &row, &e);
+	if (found < 0) {
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	if (found) {
+		char *s = with_cached(row.result, row.result_len, 1, &n);
+		db_sim_release(&row);
+		api_text(rs, 200, "application/json", s, n);
+		rs->cache = 1;
+		set_result_headers(rs, id);
+		goto out;
+	}
+	if (simpool_run(&sc, SIMPOOL_RESULT, &out) < 0) {
+		api_problem_err(rs, &out.e);
+		if (out.e.status == 429 || out.e.status == 503)
+			rs->retry_after = 1;
+		goto out;
+	}
+	/* A concurrent identical POST may have stored it first: the text is
+	 * the same either way, and this request did simulate. */
+	char *s = with_cached(out.text, out.len, 0, &n);
+	free(out.text);
+	api_text(rs, 200, "application/json", s, n);
+	rs->cache = 0;
+	set_result_headers(rs, id);
+out:
+	json_decref(body);
+	scenario_release(&sc);
+}
+
+void sims_get(const struct api_req *rq, struct api_resp *rs)
+{
+	const char *id = rq->params[0];
+	struct db_sim row;
+	struct err e;
+	struct db *d;
+
+	err_clear(&e);
+	if (!api_is_id(id)) {
+		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
+		return;
+	}
+	set_result_headers(rs, id);
+	if (api_etag_match(rq, rs->etag)) {
+		rs->status = 304;
+		rs->cache = 1;
+		return;
+	}
+	if (!(d = db_thread(&e))) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	int found = db_sim_get(d, id, DB_SIM_RESULT, &row, &e);
+	if (found < 0) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	if (!found) {
+		rs->location[0] = rs->etag[0] = 0;
+		rs->cache_control = NULL;
+		api_problem(rs, 404, "id", "no simulation '%s'", id);
+		return;
+	}
+	api_text(rs, 200, "application/json", row.result, row.result_len);
+	row.result = NULL;
+	db_sim_release(&row);
+	rs->cache = 1;
+}
+
+void sims_pulse(const struct api_req *rq, struct api_resp *rs)
+{
+	const char *id = rq->params[0];
+	struct db_sim row;
+	struct scenario sc;
+	struct simpool_out out;
+	struct err e;
+	json_t *j = NULL;
+	struct db *d;
+
+	err_clear(&e);
+	memset(&row, 0, sizeof row);
+	scenario_init(&sc);
+	if (!api_is_id(id)) {
+		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
+		goto out;
+	}
+	snprintf(rs->etag, sizeof rs->etag, "\"%s.csv\"", id);
+	if (api_etag_match(rq, rs->etag)) {
+		rs->status = 304;
+		rs->cache = 1;
+		goto out;
+	}
+	if (!(d = db_thread(&e))) {
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	int found = db_sim_get(d, id, DB_SIM_ALL, &row, &e);
+	if (found <= 0) {
+		rs->etag[0] = 0;
+		if (found < 0)
+			api_problem_err(rs, &e);
+		else
+			api_problem(rs, 404, "id", "no simulation '%s'", id);
+		goto out;
+	}
+	rs->cache_control = "public, max-age=86400";
+	if (row.pulse_csv) {
+		api_text(rs, 200, "text/csv; charset=utf-8", row.pulse_csv, row.pulse_len);
+		row.pulse_csv = NULL;
+		rs->cache = 1;
+		goto out;
+	}
+	/* The pulse is not stored with the result (it is 100x larger); run
+	 * the stored canonical scenario again once and keep its CSV. */
+	if (!(j = json_parse_bounded(row.scenario, strlen(row.scenario),
+				     JSON_MAX_DEPTH, &e)) ||
+	    scenario_from_json(j, NULL, &sc, &e) < 0) {
+		e.status = 500;
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	if (simpool_run(&sc, SIMPOOL_PULSE, &out) < 0) {
+		api_problem_err(rs, &out.e);
+		if (out.e.status == 429 || out.e.status == 503)
+			rs->retry_after = 1;
+		goto out;
+	}
+	if (db_sim_set_pulse(d, id, out.text, out.len, &e) < 0) {
+		free(out.text);
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	api_text(rs, 200, "text/csv; charset=utf-8", out.text, out.len);
+	rs->cache = 0;
+out:
+	json_decref(j);
+	scenario_release(&sc);
+	db_sim_release(&row);
+}
+
+static json_t *iso_time(double t)
+{
+	char buf[40];
+	time_t s = (time_t)t;
+	struct tm tm;
+	gmtime_r(&s, &tm);
+	size_t n = strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+	snprintf(buf + n, sizeof buf - n, ".%06dZ", (int)((t - floor(t)) * 1e6));
+	return json_string(buf);
+}
+
+void sims_list(const struct api_req *rq, struct api_resp *rs)
+{
+	static const char *const allowed[] = {"model", "speed_kmh", "limit",
+		"offset", NULL};
+	const char *model = api_query(rq, "model");
+	const char *sp = api_query(rq, "speed_kmh");
+	double speed = -1;
+	long limit, offset, total;
+	struct db_sim *rows;
+	int n;
+	struct err e;
+	struct db *d;
+
+	err_clear(&e);
+	if (api_query_only(rq, rs, allowed) < 0 ||
+	    api_query_long(rq, rs, "limit", 50, 1, 1000, &limit) < 0 ||
+	    api_query_long(rq, rs, "offset", 0, 0, 1000000000L, &offset) < 0)
+		return;
+	if (model && !model_find(model)) {
+		api_problem(rs, 400, "model", "unknown model '%s'", model);
+		return;
+	}
+	if (sp) {
+		char *end;
+		speed = strtod(sp, &end);
+		if (!*sp || *end || !isfinite(speed) || speed < 0 ||
+		    speed > SCENARIO_MAX_SPEED_KMH) {
+			api_problem(rs, 400, "speed_kmh", "'speed_kmh' must be a number "
+				    "in [0, %g]", SCENARIO_MAX_SPEED_KMH);
+			return;
+		}
+	}
+	if (!(d = db_thread(&e)) ||
+	    db_sim_list(d, model, speed, limit, offset, &rows, &n, &total, &e) < 0) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	json_t *items = json_array();
+	for (int i = 0; i < n; i++) {
+		char href[120];
+		json_t *m = json_loads(rows[i].metrics, JSON_DECODE_ANY, NULL);
+		snprintf(href, sizeof href, "/api/v1/simulations/%s", rows[i].id);
+		json_array_append_new(items, json_pack("{s:s, s:s, s:f, s:o, s:s, s:s, s:o}",
+			"id", rows[i].id, "model", rows[i].model,
+			"speed_kmh", rows[i].speed_kmh,
+			"created_at", iso_time(rows[i].created_at),
+			"model_version", rows[i].version ? rows[i].version : "",
+			"href", href, "metrics", m ? m : json_null()));
+	}
+	db_sim_list_free(rows, n);
+	api_json(rs, 200, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
+				    "total", (json_int_t)total,
+				    "limit", (json_int_t)limit,
+				    "offset", (json_int_t)offset));
+	rs->cache_control = "no-cache";
+}

@@ -1,0 +1,126 @@
+/*
+ * db.h - the SQLite store: simulations (the content-addressed cache of
+ * results) and jobs (the queue of long computations and their results).
+ *
+ * One `struct db` is one connection with its prepared statements; it must
+ * be used by one thread only.  db_thread() hands each thread its own
+ * connection to the path set with db_global_init(), opened on first use
+ * and closed by db_global_close().  Every write is one transaction, so a
+ * crash never leaves half a row.  Functions return 0 / -1 with e set
+ * (status 500 for SQLite failures, 404 for a missing row) unless noted.
+ */
+#ifndef CRASHPULSE_DB_H
+#define CRASHPULSE_DB_H
+
+#include <stddef.h>
+#include "../common/err.h"
+
+struct db;
+
+/* Open path (created if missing) in WAL mode with busy_timeout and
+ * foreign keys on, migrate the schema to the newest version.  NULL with e
+ * set on failure. */
+struct db *db_open(const char *path, struct err *e);
+void db_close(struct db *d);
+
+/* The per-thread connection to the global path; NULL with e set. */
+int db_global_init(const char *path, struct err *e);
+struct db *db_thread(struct err *e);
+/* Close every connection db_thread opened (at shutdown, after the
+ * threads that used them have stopped). */
+void db_global_close(void);
+
+/* 0 when the database answers a trivial query. */
+int db_ping(struct db *d, struct err *e);
+/* PRAGMA integrity_check; 0 when "ok". */
+int db_integrity(struct db *d, struct err *e);
+
+/* A stored simulation.  Strings are malloc'd and owned by the struct. */
+struct db_sim {
+	char id[65];
+	char *model;
+	double speed_kmh;
+	char *scenario;     /* canonical scenario JSON */
+	char *metrics;      /* metrics JSON */
+	char *result;       /* the whole result JSON (SPEC 5) */
+	char *pulse_csv;    /* NULL until first asked for */
+	size_t result_len, pulse_len;
+	char *version;
+	double created_at;  /* unix seconds */
+};
+void db_sim_release(struct db_sim *s);
+
+/* Insert unless the id exists (then nothing changes).  *inserted is 1 if
+ * this call stored the row. */
+int db_sim_put(struct db *d, const struct db_sim *s, int *inserted,
+	       struct err *e);
+/* Look up by id.  want: DB_SIM_RESULT for the result text only (the
+ * fast path), DB_SIM_ALL for every column.  1 found, 0 not found, -1. */
+enum { DB_SIM_RESULT = 1, DB_SIM_ALL = 2 };
+int db_sim_get(struct db *d, const char *id, int want, struct db_sim *s,
+	       struct err *e);
+/* Store the pulse CSV of an existing row. */
+int db_sim_set_pulse(struct db *d, const char *id, const char *csv,
+		     size_t len, struct err *e);
+/* Rows newest first, filtered by model (NULL: any) and speed (speed < 0:
+ * any); *total is the filtered count.  *out is an array of *n rows
+ * (result and pulse not loaded), free with db_sim_list_free. */
+int db_sim_list(struct db *d, const char *model, double speed_kmh,
+		long limit, long offset, struct db_sim **out, int *n,
+		long *total, struct err *e);
+void db_sim_list_free(struct db_sim *rows, int n);
+long db_sim_count(struct db *d);
+
+/* Jobs.  status is one of "queued", "running", "done", "failed",
+ * "cancelled". */
+struct db_job {
+	char id[65];
+	char kind[32];
+	char status[16];
+	char *problem;      /* canonical problem JSON */
+	char *progress;     /* JSON or NULL */
+	char *checkpoint;   /* JSON or NULL */
+	char *result;       /* JSON or NULL */
+	char *error;        /* problem+json text or NULL */
+	int cancel;
+	double created_at, started_at, finished_at, updated_at;
+};
+void db_job_release(struct db_job *j);
+
+/* Insert a queued job, or re-queue a failed/cancelled one with the same
+ * id.  *state is set to the status the row has afterwards. */
+int db_job_submit(struct db *d, const char *id, const char *kind,
+		  const char *problem, char state[16], struct err *e);
+/* want_heavy: load problem, checkpoint and result too.  1 / 0 / -1. */
+int db_job_get(struct db *d, const char *id, int want_heavy,
+	       struct db_job *j, struct err *e);
+int db_job_list(struct db *d, const char *status, long limit, long offset,
+		struct db_job **out, int *n, long *total, struct err *e);
+void db_job_list_free(struct db_job *rows, int n);
+/* Ask a job to stop: a queued job becomes cancelled at once, a running
+ * one gets its cancel flag.  1 changed, 0 no such job or already
+ * finished, -1. */
+int db_job_cancel(struct db *d, const char *id, struct err *e);
+/* Take the oldest queued job and mark it running.  1 claimed (j filled,
+ * heavy fields loaded), 0 none, -1. */
+int db_job_claim(struct db *d, struct db_job *j, struct err *e);
+/* Jobs left running by a previous process go back to the queue with
+ * their checkpoint; returns how many, or -1. */
+int db_job_requeue_running(struct db *d, struct err *e);
+int db_job_progress(struct db *d, const char *id, const char *progress,
+		    const char *checkpoint, struct err *e);
+/* 1 if the job's cancel flag is set, 0 if not, -1. */
+int db_job_cancel_requested(struct db *d, const char *id, struct err *e);
+/* Final state: status "done" with result, or "failed"/"cancelled" with
+ * error (either may be NULL). */
+int db_job_finish(struct db *d, const char *id, const char *status,
+		  const char *result, const char *error, struct err *e);
+/* Counts by status for /metrics, in the order of db_job_statuses. */
+extern const char *const db_job_statuses[5];
+int db_job_counts(struct db *d, long counts[5], struct err *e);
+
+/* Internal: schema migrations (db/migrate.c). */
+struct sqlite3;
+int db_migrate(struct sqlite3 *h, struct err *e);
+
+#endif

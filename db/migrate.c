@@ -1,0 +1,103 @@
+/*
+ * This file contains the schema migrations of the store.  The schema
+ * version is PRAGMA user_version; migration i brings version i to i + 1
+ * and runs in one transaction with the version bump, so a crash leaves
+ * either the old or the new schema.  Append new migrations at the end;
+ * never edit one that has shipped.
+ */
+#include <stdio.h>
+#include <sqlite3.h>
+#include "db.h"
+
+static const char *const migrations[] = {
+	/* 0 -> 1: simulations (the cache) and jobs (the queue). */
+	"CREATE TABLE simulations ("
+	" id TEXT PRIMARY KEY,"            /* hex SHA-256 of the scenario */
+	" model TEXT NOT NULL,"
+	" speed_kmh REAL NOT NULL,"
+	" scenario TEXT NOT NULL,"         /* canonical scenario JSON */
+	" metrics TEXT NOT NULL,"
+	" result TEXT NOT NULL,"           /* the whole result, served as is */
+	" pulse_csv BLOB,"                 /* filled on first pulse.csv */
+	" model_version TEXT NOT NULL,"
+	" created_at REAL NOT NULL"
+	") WITHOUT ROWID;"
+	"CREATE INDEX simulations_created ON simulations(created_at DESC, id);"
+	"CREATE INDEX simulations_model ON simulations(model, speed_kmh,"
+	" created_at DESC);"
+	"CREATE TABLE jobs ("
+	" id TEXT PRIMARY KEY,"
+	" kind TEXT NOT NULL,"
+	" problem TEXT NOT NULL,"
+	" status TEXT NOT NULL CHECK (status IN"
+	"  ('queued','running','done','failed','cancelled')),"
+	" progress TEXT,"
+	" checkpoint TEXT,"
+	" result TEXT,"
+	" error TEXT,"
+	" cancel INTEGER NOT NULL DEFAULT 0,"
+	" created_at REAL NOT NULL,"
+	" started_at REAL,"
+	" finished_at REAL,"
+	" updated_at REAL NOT NULL"
+	");"
+	"CREATE INDEX jobs_status ON jobs(status, created_at);"
+	"CREATE INDEX jobs_created ON jobs(created_at DESC);",
+};
+
+#define N_MIGRATIONS ((int)(sizeof(migrations) / sizeof(migrations[0])))
+
+static int user_version(sqlite3 *h, int *v, struct err *e)
+{
+	sqlite3_stmt *st = NULL;
+	int rc = sqlite3_prepare_v2(h, "PRAGMA user_version", -1, &st, NULL);
+	if (rc != SQLITE_OK || sqlite3_step(st) != SQLITE_ROW) {
+		sqlite3_finalize(st);
+		return err_set(e, 500, "db: reading user_version: %s",
+			       sqlite3_errmsg(h));
+	}
+	*v = sqlite3_column_int(st, 0);
+	sqlite3_finalize(st);
+	return 0;
+}
+
+int db_migrate(struct sqlite3 *h, struct err *e)
+{
+	int v;
+	char *msg = NULL;
+
+	if (user_version(h, &v, e) < 0)
+		return -1;
+	if (v > N_MIGRATIONS)
+		return err_set(e, 500, "db: schema version %d is newer than this "
+			       "program (%d)", v, N_MIGRATIONS);
+	for (; v < N_MIGRATIONS; v++) {
+		char bump[64];
+		/* IMMEDIATE: two processes opening a fresh file at once must
+		 * not both run the same migration. */
+		if (sqlite3_exec(h, "BEGIN IMMEDIATE", NULL, NULL, &msg) != SQLITE_OK)
+			goto fail;
+		int now;
+		if (user_version(h, &now, e) < 0) {
+			sqlite3_exec(h, "ROLLBACK", NULL, NULL, NULL);
+			return -1;
+		}
+		if (now != v) {         /* someone else migrated meanwhile */
+			sqlite3_exec(h, "COMMIT", NULL, NULL, NULL);
+			v = now - 1;
+			continue;
+		}
+		snprintf(bump, sizeof bump, "PRAGMA user_version = %d", v + 1);
+		if (sqlite3_exec(h, migrations[v], NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(h, bump, NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(h, "COMMIT", NULL, NULL, &msg) != SQLITE_OK) {
+			sqlite3_exec(h, "ROLLBACK", NULL, NULL, NULL);
+			goto fail;
+		}
+	}
+	return 0;
+fail:
+	err_set(e, 500, "db: migration %d: %s", v + 1, msg ? msg : sqlite3_errmsg(h));
+	sqlite3_free(msg);
+	return -1;
+}

@@ -1,0 +1,336 @@
+/*
+ * This file contains the libmicrohttpd front of the daemon; it is the
+ * only file that includes microhttpd.h.  The access handler follows
+ * doc/examples/simplepost.c: the first call for a request allocates its
+ * state, later calls append upload data, the last one answers; the
+ * completion callback frees the state.  libmicrohttpd runs its own pool
+ * of network threads over epoll; handlers only parse, look up and wait
+ * for the simulation pool, never simulate.
+ */
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+#include <microhttpd.h>
+#include "http.h"
+#include "static.h"
+#include "../api/api.h"
+#include "../api/stats.h"
+
+struct http_server {
+	struct MHD_Daemon *d;
+	struct http_opts o;
+	int port;
+};
+
+struct request {
+	char *body;
+	size_t len, cap;
+	int too_big;
+	int answered;
+	struct timespec t0;
+};
+
+static double since(const struct timespec *t0)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (t.tv_sec - t0->tv_sec) + (t.tv_nsec - t0->tv_nsec) / 1e9;
+}
+
+/* Paths and methods come from the client: escape them for the log. */
+static void log_escaped(FILE *f, const char *s, int json)
+{
+	for (; *s; s++) {
+		unsigned char c = *s;
+		if (c < 0x20 || c == 0x7f || c == '"' || c == '\\' || (!json && c == ' '))
+			fprintf(f, json ? "\\u%04x" : "%%%02X", c);
+		else
+			fputc(c, f);
+	}
+}
+
+static void access_log(const struct http_server *h, const char *method,
+		       const char *path, int status, double secs, int cache)
+{
+	if (!h->o.access_log)
+		return;
+	char ts[32];
+	time_t now = time(NULL);
+	struct tm tm;
+	gmtime_r(&now, &tm);
+	strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	const char *c = cache == 1 ? "hit" : cache == 0 ? "miss" : "-";
+	flockfile(stderr);
+	if (h->o.log_json) {
+		fprintf(stderr, "{\"ts\":\"%s\",\"method\":\"", ts);
+		log_escaped(stderr, method, 1);
+		fprintf(stderr, "\",\"path\":\"");
+		log_escaped(stderr, path, 1);
+		fprintf(stderr, "\",\"status\":%d,\"duration_ms\":%.3f,\"cache\":\"%s\"}\n",
+			status, secs * 1e3, c);
+	} else {
+		fprintf(stderr, "%s ", ts);
+		log_escaped(stderr, method, 0);
+		fputc(' ', stderr);
+		log_escaped(stderr, path, 0);
+		fprintf(stderr, " %d %.3fms cache=%s\n", status, secs * 1e3, c);
+	}
+	funlockfile(stderr);
+}
+
+static enum MHD_Result add_query(void *cls, enum MHD_ValueKind kind,
+				 const char *key, const char *value)
+{
+	struct api_req *rq = cls;
+	(void)kind;
+	if (rq->n_query == API_MAX_QUERY) {
+		rq->n_query++;          /* marks "too many" */
+		return MHD_NO;
+	}
+	rq->query[rq->n_query].key = key;
+	rq->query[rq->n_query].value = value;
+	rq->n_query++;
+	return MHD_YES;
+}
+
+static enum MHD_Result respond(struct MHD_Connection *c, struct api_resp *rs)
+{
+	struct MHD_Response *r;
+	char num[24];
+
+	if (rs->status == 304 || !rs->body)
+		r = MHD_create_response_from_buffer(0, NULL, MHD_RESPMEM_PERSISTENT);
+	else
+		r = MHD_create_response_from_buffer(rs->len, rs->body,
+						    MHD_RESPMEM_MUST_FREE);
+	if (!r)
+		return MHD_NO;
+	if (rs->status != 304 && rs->body) {
+		rs->body = NULL;        /* owned by the response now */
+		MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE,
+					rs->content_type ? rs->content_type
+					: "application/octet-stream");
+	}
+	if (rs->location[0])
+		MHD_add_response_header(r, MHD_HTTP_HEADER_LOCATION, rs->location);
+	if (rs->etag[0])
+		MHD_add_response_header(r, MHD_HTTP_HEADER_ETAG, rs->etag);
+	if (rs->cache_control)
+		MHD_add_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL, rs->cache_control);
+	if (rs->allow[0])
+		MHD_add_response_header(r, MHD_HTTP_HEADER_ALLOW, rs->allow);
+	if (rs->retry_after > 0) {
+		snprintf(num, sizeof num, "%d", rs->retry_after);
+		MHD_add_response_header(r, MHD_HTTP_HEADER_RETRY_AFTER, num);
+	}
+	if (rs->cache >= 0)
+		MHD_add_response_header(r, "X-Cache", rs->cache ? "hit" : "miss");
+	MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
+	enum MHD_Result ret = MHD_queue_response(c, rs->status, r);
+	MHD_destroy_response(r);
+	return ret;
+}
+
+static enum MHD_Result finish(struct http_server *h, struct MHD_Connection *c,
+			      struct request *q, const char *method,
+			      const char *path, struct api_resp *rs,
+			      const char *route)
+{
+	if (!rs->status)
+		api_problem(rs, 500, NULL, "the handler gave no answer");
+	int status = rs->status, cache = rs->cache;
+	enum MHD_Result ret = respond(c, rs);
+	api_resp_release(rs);
+	q->answered = 1;
+	double secs = since(&q->t0);
+	stats_observe(route, method, status, secs, cache);
+	access_log(h, method, path, status, secs, cache);
+	return ret;
+}
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
+				  const char *url, const char *method,
+				  const char *version, const char *upload,
+				  size_t *upload_size, void **con_cls)
+{
+	struct http_server *h = cls;
+	struct request *q = *con_cls;
+	struct api_resp rs;
+	struct api_req rq;
+	const char *route = NULL;
+	(void)version;
+
+	if (!q) {
+		q = xcalloc(1, sizeof *q);
+		clock_gettime(CLOCK_MONOTONIC, &q->t0);
+		*con_cls = q;
+		const char *cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+			MHD_HTTP_HEADER_CONTENT_LENGTH);
+		if (cl && strtoull(cl, NULL, 10) > h->o.max_body) {
+			/* Refuse before reading a byte of it. */
+			api_resp_init(&rs);
+			api_problem(&rs, 413, "body", "the body is larger than %zu bytes",
+				    h->o.max_body);
+			return finish(h, c, q, method, url, &rs, NULL);
+		}
+		return MHD_YES;
+	}
+	if (q->answered) {
+		*upload_size = 0;       /* discard what follows a 413 */
+		return MHD_YES;
+	}
+	if (*upload_size) {
+		size_t n = *upload_size;
+		if (q->too_big || q->len + n > h->o.max_body) {
+			q->too_big = 1;
+		} else {
+			if (q->len + n + 1 > q->cap) {
+				q->cap = (q->len + n + 1) * 2;
+				if (q->cap > h->o.max_body + 1)
+					q->cap = h->o.max_body + 1;
+				q->body = xrealloc(q->body, q->cap);
+			}
+			memcpy(q->body + q->len, upload, n);
+			q->len += n;
+		}
+		*upload_size = 0;
+		return MHD_YES;
+	}
+
+	api_resp_init(&rs);
+	if (q->too_big) {
+		api_problem(&rs, 413, "body", "the body is larger than %zu bytes",
+			    h->o.max_body);
+		return finish(h, c, q, method, url, &rs, NULL);
+	}
+	memset(&rq, 0, sizeof rq);
+	rq.method = method;
+	rq.path = url;
+	rq.body = q->body ? q->body : "";
+	rq.body_len = q->len;
+	if (q->body)
+		q->body[q->len] = 0;
+	rq.content_type = MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+						      MHD_HTTP_HEADER_CONTENT_TYPE);
+	rq.if_none_match = MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+						       MHD_HTTP_HEADER_IF_NONE_MATCH);
+	MHD_get_connection_values(c, MHD_GET_ARGUMENT_KIND, add_query, &rq);
+	if (rq.n_query > API_MAX_QUERY) {
+		api_problem(&rs, 400, "query", "more than %d query parameters",
+			    API_MAX_QUERY);
+		return finish(h, c, q, method, url, &rs, NULL);
+	}
+	if (!api_dispatch(&rq, &rs, &route))
+		static_serve(h->o.web_dir, &rq, &rs);
+	return finish(h, c, q, method, url, &rs, route);
+}
+
+static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
+			 enum MHD_RequestTerminationCode toe)
+{
+	struct request *q = *con_cls;
+	(void)cls;
+	(void)c;
+	(void)toe;
+	if (q) {
+		free(q->body);
+		free(q);
+	}
+	*con_cls = NULL;
+}
+
+static int parse_listen(const char *s, struct sockaddr_storage *ss, int *v6,
+			struct err *e)
+{
+	char host[128];
+	const char *colon;
+	memset(ss, 0, sizeof *ss);
+	if (s[0] == '[') {
+		const char *end = strchr(s, ']');
+		if (!end || end[1] != ':' || (size_t)(end - s - 1) >= sizeof host)
+			return err_set(e, 2, "--listen: expected [ADDR]:PORT, got '%s'", s);
+		memcpy(host, s + 1, end - s - 1);
+		host[end - s - 1] = 0;
+		colon = end + 1;
+	} else {
+		colon = strrchr(s, ':');
+		if (!colon || (size_t)(colon - s) >= sizeof host)
+			return err_set(e, 2, "--listen: expected ADDR:PORT, got '%s'", s);
+		memcpy(host, s, colon - s);
+		host[colon - s] = 0;
+	}
+	char *end;
+	long port = strtol(colon + 1, &end, 10);
+	if (!colon[1] || *end || port < 0 || port > 65535)
+		return err_set(e, 2, "--listen: bad port in '%s'", s);
+	struct sockaddr_in *a4 = (struct sockaddr_in *)ss;
+	struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)ss;
+	if (inet_pton(AF_INET, host[0] ? host : "127.0.0.1", &a4->sin_addr) == 1) {
+		a4->sin_family = AF_INET;
+		a4->sin_port = htons((unsigned short)port);
+		*v6 = 0;
+	} else if (inet_pton(AF_INET6, host, &a6->sin6_addr) == 1) {
+		a6->sin6_family = AF_INET6;
+		a6->sin6_port = htons((unsigned short)port);
+		*v6 = 1;
+	} else {
+		return err_set(e, 2, "--listen: '%s' is not a numeric address", host);
+	}
+	return 0;
+}
+
+struct http_server *http_start(const struct http_opts *o, struct err *e)
+{
+	struct sockaddr_storage ss;
+	int v6 = 0;
+
+	if (parse_listen(o->listen, &ss, &v6, e) < 0)
+		return NULL;
+	struct http_server *h = xcalloc(1, sizeof *h);
+	h->o = *o;
+	unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL |
+		MHD_USE_ITC | MHD_USE_ERROR_LOG | (v6 ? MHD_USE_IPv6 : 0);
+	h->d = MHD_start_daemon(flags, 0, NULL, NULL, on_request, h,
+		MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss,
+		MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)(o->threads > 0 ? o->threads : 1),
+		MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)o->timeout_s,
+		MHD_OPTION_CONNECTION_LIMIT, (unsigned int)4096,
+		MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned int)1024,
+		MHD_OPTION_NOTIFY_COMPLETED, on_completed, h,
+		MHD_OPTION_END);
+	if (!h->d) {
+		err_set(e, 1, "cannot listen on %s (address in use or not local?)",
+			o->listen);
+		free(h);
+		return NULL;
+	}
+	const union MHD_DaemonInfo *info =
+		MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
+	h->port = info ? info->port : 0;
+	return h;
+}
+
+int http_port(const struct http_server *h)
+{
+	return h->port;
+}
+
+void http_quiesce(struct http_server *h)
+{
+	MHD_socket s = MHD_quiesce_daemon(h->d);
+	if (s != MHD_INVALID_SOCKET)
+		close(s);
+}
+
+void http_stop(struct http_server *h)
+{
+	if (!h)
+		return;
+	MHD_stop_daemon(h->d);
+	free(h);
+}

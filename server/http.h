@@ -1,0 +1,33 @@
+/*
+ * http.h - the HTTP front of crashpulsed over libmicrohttpd (http.c is
+ * the only file that includes microhttpd.h).  Each request body is
+ * gathered up to a limit, turned into a struct api_req and answered from
+ * api_dispatch() or the static files.
+ */
+#ifndef CRASHPULSE_HTTP_H
+#define CRASHPULSE_HTTP_H
+
+#include <stddef.h>
+#include "../common/err.h"
+
+struct http_opts {
+	const char *listen;      /* "127.0.0.1:8080", "[::1]:8080", port 0: any */
+	size_t max_body;         /* bytes; larger bodies get 413 */
+	int threads;             /* network threads */
+	int timeout_s;           /* idle connection timeout */
+	int log_json;            /* access log as JSON lines */
+	int access_log;          /* 0: no access log */
+	const char *web_dir;     /* static files, NULL: none */
+};
+
+struct http_server;
+
+/* Bind and start serving.  NULL with e set. */
+struct http_server *http_start(const struct http_opts *o, struct err *e);
+int http_port(const struct http_server *h);
+/* Stop accepting new connections; running requests go on. */
+void http_quiesce(struct http_server *h);
+/* Finish the running requests, close every connection, free h. */
+void http_stop(struct http_server *h);
+
+#endif
