@@ -1,0 +1,210 @@
+/*
+ * This file contains the real-coded GA of ga.h.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "../common/err.h"
+#include "ga.h"
+#include "rng.h"
+
+void ga_opts_default(struct ga_opts *o)
+{
+	o->pop = 50;
+	o->generations = 100;
+	o->stall_generations = 30;
+	o->tolerance = 1e-6;
+	o->crossover_fraction = 0.8;
+	o->elite = -1;
+	o->tournament = 2;
+	o->mutation_scale = 0.2;
+	o->seed = 1;
+	o->stream = 0;
+}
+
+const char *ga_state_name(int state)
+{
+	static const char *const names[] = {"running", "generations", "stall",
+					    "stopped"};
+	return state >= 0 && state <= GA_STOPPED ? names[state] : "?";
+}
+
+void ga_init(struct ga *s, struct optim_eval *ev, const struct ga_opts *o)
+{
+	memset(s, 0, sizeof(*s));
+	s->o = *o;
+	s->ev = ev;
+	s->n = o->pop;
+	s->nv = optim_eval_problem(ev)->n_var;
+	if (s->o.elite < 0)
+		s->o.elite = (int)(0.05 * s->n + 0.5) < 1 ? 1 : (int)(0.05 * s->n + 0.5);
+	if (s->o.elite >= s->n)
+		s->o.elite = s->n - 1;
+	if (s->o.tournament < 1)
+		s->o.tournament = 2;
+	s->x = xcalloc((size_t)s->n * s->nv, sizeof(double));
+	s->f = xcalloc(s->n, sizeof(double));
+	s->cv = xcalloc(s->n, sizeof(double));
+}
+
+void ga_release(struct ga *s)
+{
+	free(s->x);
+	free(s->f);
+	free(s->cv);
+	memset(s, 0, sizeof(*s));
+}
+
+int ga_best(const struct ga *s)
+{
+	int b = 0;
+	for (int i = 1; i < s->n; i++)
+		if (optim_better(s->f[i], s->cv[i], s->f[b], s->cv[b]) < 0)
+			b = i;
+	return b;
+}
+
+static void set_ref(struct ga *s)
+{
+	int b = ga_best(s);
+	s->ref_f = s->f[b];
+	s->ref_cv = s->cv[b];
+}
+
+void ga_start(struct ga *s)
+{
+	const struct optim_problem *p = optim_eval_problem(s->ev);
+	struct rng r;
+
+	rng_init(&r, s->o.seed, s->o.stream, 0);
+	for (int i = 0; i < s->n; i++)
+		for (int k = 0; k < s->nv; k++)
+			s->x[(size_t)i * s->nv + k] =
+				p->lo[k] + rng_uniform(&r) * (p->hi[k] - p->lo[k]);
+	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	s->gen = 0;
+	s->stall = 0;
+	s->state = optim_eval_stopped(s->ev) ? GA_STOPPED : GA_RUNNING;
+	set_ref(s);
+}
+
+void ga_restore(struct ga *s, int gen, const double *x, int stall,
+		double ref_f, double ref_cv)
+{
+	memcpy(s->x, x, (size_t)s->n * s->nv * sizeof(double));
+	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	s->gen = gen;
+	s->stall = stall;
+	s->ref_f = ref_f;
+	s->ref_cv = ref_cv;
+	s->state = GA_RUNNING;
+	if (gen >= s->o.generations)
+		s->state = GA_GENERATIONS;
+	else if (stall >= s->o.stall_generations)
+		s->state = GA_STALL;
+}
+
+int ga_done(const struct ga *s)
+{
+	return s->state != GA_RUNNING;
+}
+
+static int tournament(const struct ga *s, struct rng *r)
+{
+	int b = rng_int(r, s->n);
+	for (int k = 1; k < s->o.tournament; k++) {
+		int c = rng_int(r, s->n);
+		int cmp = optim_better(s->f[c], s->cv[c], s->f[b], s->cv[b]);
+		if (cmp < 0 || (cmp == 0 && c < b))
+			b = c;
+	}
+	return b;
+}
+
+
+/* Keep v inside [lo, hi]: reflect once off the violated bound, clip. */
+static double keep(double v, double lo, double hi)
+{
+	if (v < lo)
+		v = lo + (lo - v);
+	else if (v > hi)
+		v = hi - (v - hi);
+	return optim_clamp(v, lo, hi);
+}
+
+void ga_step(struct ga *s)
+{
+	const struct optim_problem *p = optim_eval_problem(s->ev);
+	int n = s->n, nv = s->nv, e = s->o.elite;
+	int n_cross = (int)(s->o.crossover_fraction * (n - e) + 0.5);
+	double *X = xmalloc((size_t)n * nv * sizeof(double));
+	int *order = xmalloc(n * sizeof(int));
+	double shrink;
+	struct rng r;
+
+	if (ga_done(s))
+		goto out;
+	rng_init(&r, s->o.seed, s->o.stream, (uint64_t)s->gen + 1);
+	/* the e best, by repeated scans: e is small, and no qsort comparator
+	 * needs the population through a global (jobs run concurrently) */
+	for (int i = 0; i < n; i++)
+		order[i] = 0;
+	for (int i = 0; i < e; i++) {
+		int b = -1;
+		for (int j = 0; j < n; j++)
+			if (!order[j] && (b < 0 || optim_better(s->f[j], s->cv[j],
+								 s->f[b], s->cv[b]) < 0))
+				b = j;
+		order[b] = 1;
+		memcpy(X + (size_t)i * nv, s->x + (size_t)b * nv,
+		       nv * sizeof(double));
+	}
+	shrink = 1.0 - (double)s->gen / (s->o.generations > 0 ? s->o.generations : 1);
+	for (int i = e; i < n; i++) {
+		double *c = X + (size_t)i * nv;
+		if (i < e + n_cross) {
+			const double *a = s->x + (size_t)tournament(s, &r) * nv;
+			const double *b = s->x + (size_t)tournament(s, &r) * nv;
+			for (int k = 0; k < nv; k++) {
+				double u = -0.25 + 1.5 * rng_uniform(&r);
+				c[k] = keep(a[k] + u * (b[k] - a[k]), p->lo[k], p->hi[k]);
+			}
+		} else {
+			const double *a = s->x + (size_t)tournament(s, &r) * nv;
+			for (int k = 0; k < nv; k++) {
+				double sd = s->o.mutation_scale * shrink *
+					    (p->hi[k] - p->lo[k]);
+				c[k] = keep(a[k] + sd * rng_normal(&r), p->lo[k],
+					    p->hi[k]);
+			}
+		}
+	}
+	memcpy(s->x, X, (size_t)n * nv * sizeof(double));
+	optim_eval_points(s->ev, n, s->x, NULL, s->f, NULL, s->cv);
+	s->gen++;
+
+	int b = ga_best(s);
+	double tol = s->o.tolerance;
+	int improved;
+	if (s->ref_cv > 0)
+		improved = s->cv[b] < s->ref_cv - tol * (s->ref_cv > 1 ? s->ref_cv : 1);
+	else
+		improved = s->cv[b] <= 0 &&
+			   s->ref_f - s->f[b] > tol * (fabs(s->ref_f) > 1 ? fabs(s->ref_f) : 1);
+	if (improved) {
+		s->stall = 0;
+		s->ref_f = s->f[b];
+		s->ref_cv = s->cv[b];
+	} else {
+		s->stall++;
+	}
+	if (optim_eval_stopped(s->ev))
+		s->state = GA_STOPPED;
+	else if (s->gen >= s->o.generations)
+		s->state = GA_GENERATIONS;
+	else if (s->stall >= s->o.stall_generations)
+		s->state = GA_STALL;
+out:
+	free(X);
+	free(order);
+}

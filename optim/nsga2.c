@@ -1,0 +1,274 @@
+/*
+ * This file contains NSGA-II.  Variation operators follow Deb's reference
+ * implementation (nsga2-v1.1): bounded SBX applied per variable with
+ * probability 0.5, bounded polynomial mutation.  Random draws only happen
+ * here, on the driving thread, from the generation's own stream.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "../common/err.h"
+#include "front.h"
+#include "nsga2.h"
+#include "rng.h"
+
+void nsga2_opts_default(struct nsga2_opts *o)
+{
+	o->pop = 100;
+	o->generations = 100;
+	o->seed = 1;
+	o->stream = 0;
+	o->pc = 0.9;
+	o->eta_c = 15;
+	o->pm = -1;
+	o->eta_m = 20;
+}
+
+void nsga2_init(struct nsga2 *s, struct optim_eval *ev,
+		const struct nsga2_opts *o)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+
+	memset(s, 0, sizeof(*s));
+	s->o = *o;
+	s->ev = ev;
+	s->n = o->pop;
+	s->nv = p->n_var;
+	s->nf = optim_nf(p);
+	if (s->o.pm <= 0)
+		s->o.pm = 1.0 / s->nv;
+	s->x = xcalloc((size_t)s->n * s->nv, sizeof(double));
+	s->f = xcalloc((size_t)s->n * s->nf, sizeof(double));
+	s->cv = xcalloc(s->n, sizeof(double));
+	s->rank = xcalloc(s->n, sizeof(int));
+	s->crowd = xcalloc(s->n, sizeof(double));
+}
+
+void nsga2_release(struct nsga2 *s)
+{
+	free(s->x);
+	free(s->f);
+	free(s->cv);
+	free(s->rank);
+	free(s->crowd);
+	memset(s, 0, sizeof(*s));
+}
+
+/* Rank and crowding of the current population. */
+static void assess(struct nsga2 *s)
+{
+	int *idx = xmalloc(s->n * sizeof(int));
+	double *d = xmalloc(s->n * sizeof(double));
+	int nr = front_sort(s->f, s->cv, s->n, s->nf, s->rank);
+
+	for (int r = 0; r < nr; r++) {
+		int k = 0;
+		for (int i = 0; i < s->n; i++)
+			if (s->rank[i] == r)
+				idx[k++] = i;
+		front_crowding(s->f, s->nf, idx, k, d);
+		for (int j = 0; j < k; j++)
+			s->crowd[idx[j]] = d[j];
+	}
+	free(idx);
+	free(d);
+}
+
+void nsga2_start(struct nsga2 *s)
+{
+	const struct optim_problem *p = optim_eval_problem(s->ev);
+	struct rng r;
+
+	rng_init(&r, s->o.seed, s->o.stream, 0);
+	for (int i = 0; i < s->n; i++)
+		for (int k = 0; k < s->nv; k++)
+			s->x[(size_t)i * s->nv + k] =
+				p->lo[k] + rng_uniform(&r) * (p->hi[k] - p->lo[k]);
+	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	s->gen = 0;
+	assess(s);
+}
+
+void nsga2_restore(struct nsga2 *s, int gen, const double *x)
+{
+	memcpy(s->x, x, (size_t)s->n * s->nv * sizeof(double));
+	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	s->gen = gen;
+	assess(s);
+}
+
+int nsga2_done(const struct nsga2 *s)
+{
+	return s->gen >= s->o.generations || optim_eval_stopped(s->ev);
+}
+
+static int tournament(const struct nsga2 *s, struct rng *r)
+{
+	int a = rng_int(r, s->n), b = rng_int(r, s->n);
+	if (s->rank[a] != s->rank[b])
+		return s->rank[a] < s->rank[b] ? a : b;
+	if (s->crowd[a] != s->crowd[b])
+		return s->crowd[a] > s->crowd[b] ? a : b;
+	return a < b ? a : b;
+}
+
+static void sbx(const struct nsga2 *s, const struct optim_problem *p,
+		struct rng *r, const double *p1, const double *p2, double *c1,
+		double *c2)
+{
+	double eta = s->o.eta_c;
+
+	memcpy(c1, p1, s->nv * sizeof(double));
+	memcpy(c2, p2, s->nv * sizeof(double));
+	if (rng_uniform(r) > s->o.pc)
+		return;
+	for (int k = 0; k < s->nv; k++) {
+		double y1 = p1[k], y2 = p2[k], yl = p->lo[k], yu = p->hi[k];
+		if (rng_uniform(r) > 0.5 || fabs(y1 - y2) <= 1e-14) {
+			rng_uniform(r); /* keep the draw count fixed per gene */
+			continue;
+		}
+		if (y1 > y2) {
+			double t = y1;
+			y1 = y2;
+			y2 = t;
+		}
+		double u = rng_uniform(r), beta, alpha, betaq, a, b;
+		beta = 1.0 + 2.0 * (y1 - yl) / (y2 - y1);
+		alpha = 2.0 - pow(beta, -(eta + 1.0));
+		betaq = u <= 1.0 / alpha ? pow(u * alpha, 1.0 / (eta + 1.0))
+			: pow(1.0 / (2.0 - u * alpha), 1.0 / (eta + 1.0));
+		a = 0.5 * ((y1 + y2) - betaq * (y2 - y1));
+		beta = 1.0 + 2.0 * (yu - y2) / (y2 - y1);
+		alpha = 2.0 - pow(beta, -(eta + 1.0));
+		betaq = u <= 1.0 / alpha ? pow(u * alpha, 1.0 / (eta + 1.0))
+			: pow(1.0 / (2.0 - u * alpha), 1.0 / (eta + 1.0));
+		b = 0.5 * ((y1 + y2) + betaq * (y2 - y1));
+		a = optim_clamp(a, yl, yu);
+		b = optim_clamp(b, yl, yu);
+		/* swap children at random, as the reference code does */
+		if (rng_uniform(r) <= 0.5) {
+			c1[k] = b;
+			c2[k] = a;
+		} else {
+			c1[k] = a;
+			c2[k] = b;
+		}
+	}
+}
+
+static void mutate(const struct nsga2 *s, const struct optim_problem *p,
+		   struct rng *r, double *c)
+{
+	double eta = s->o.eta_m, mpow = 1.0 / (eta + 1.0);
+
+	for (int k = 0; k < s->nv; k++) {
+		double u = rng_uniform(r), rnd = rng_uniform(r);
+		double yl = p->lo[k], yu = p->hi[k], y = c[k], dq;
+		if (u > s->o.pm || !(yu > yl))
+			continue;
+		double d1 = (y - yl) / (yu - yl), d2 = (yu - y) / (yu - yl);
+		if (rnd <= 0.5) {
+			double val = 2.0 * rnd +
+				     (1.0 - 2.0 * rnd) * pow(1.0 - d1, eta + 1.0);
+			dq = pow(val, mpow) - 1.0;
+		} else {
+			double val = 2.0 * (1.0 - rnd) +
+				     2.0 * (rnd - 0.5) * pow(1.0 - d2, eta + 1.0);
+			dq = 1.0 - pow(val, mpow);
+		}
+		c[k] = optim_clamp(y + dq * (yu - yl), yl, yu);
+	}
+}
+
+struct cd {
+	double d;
+	int i;
+};
+
+static int cd_desc(const void *a, const void *b)
+{
+	const struct cd *x = a, *y = b;
+	if (x->d > y->d)
+		return -1;
+	if (x->d < y->d)
+		return 1;
+	return x->i - y->i;
+}
+
+void nsga2_step(struct nsga2 *s)
+{
+	const struct optim_problem *p = optim_eval_problem(s->ev);
+	int n = s->n, nv = s->nv, nf = s->nf, m2 = 2 * n;
+	double *X = xmalloc((size_t)m2 * nv * sizeof(double));
+	double *F = xmalloc((size_t)m2 * nf * sizeof(double));
+	double *CV = xmalloc(m2 * sizeof(double));
+	int *rank = xmalloc(m2 * sizeof(int));
+	int *idx = xmalloc(m2 * sizeof(int));
+	double *d = xmalloc(m2 * sizeof(double));
+	struct cd *cd = xmalloc(m2 * sizeof(*cd));
+	double *c2 = xmalloc(nv * sizeof(double));
+	struct rng r;
+	int nr, k = 0;
+
+	if (nsga2_done(s))
+		goto out;
+	rng_init(&r, s->o.seed, s->o.stream, (uint64_t)s->gen + 1);
+	memcpy(X, s->x, (size_t)n * nv * sizeof(double));
+	memcpy(F, s->f, (size_t)n * nf * sizeof(double));
+	memcpy(CV, s->cv, n * sizeof(double));
+	for (int i = 0; i < n; i += 2) {
+		double *c1 = X + (size_t)(n + i) * nv;
+		int a = tournament(s, &r), b = tournament(s, &r);
+		sbx(s, p, &r, s->x + (size_t)a * nv, s->x + (size_t)b * nv, c1, c2);
+		mutate(s, p, &r, c1);
+		mutate(s, p, &r, c2);
+		if (i + 1 < n)
+			memcpy(c1 + nv, c2, nv * sizeof(double));
+	}
+	optim_eval_points(s->ev, n, X + (size_t)n * nv, NULL,
+			  F + (size_t)n * nf, NULL, CV + n);
+
+	/* environmental selection: whole fronts, the cut one by crowding */
+	nr = front_sort(F, CV, m2, nf, rank);
+	for (int f = 0; f < nr && k < n; f++) {
+		int kk = 0;
+		for (int i = 0; i < m2; i++)
+			if (rank[i] == f)
+				idx[kk++] = i;
+		if (k + kk <= n) {
+			for (int j = 0; j < kk; j++, k++) {
+				memcpy(s->x + (size_t)k * nv, X + (size_t)idx[j] * nv,
+				       nv * sizeof(double));
+				memcpy(s->f + (size_t)k * nf, F + (size_t)idx[j] * nf,
+				       nf * sizeof(double));
+				s->cv[k] = CV[idx[j]];
+			}
+			continue;
+		}
+		front_crowding(F, nf, idx, kk, d);
+		for (int j = 0; j < kk; j++) {
+			cd[j].d = d[j];
+			cd[j].i = idx[j];
+		}
+		qsort(cd, kk, sizeof(*cd), cd_desc);
+		for (int j = 0; k < n; j++, k++) {
+			memcpy(s->x + (size_t)k * nv, X + (size_t)cd[j].i * nv,
+			       nv * sizeof(double));
+			memcpy(s->f + (size_t)k * nf, F + (size_t)cd[j].i * nf,
+			       nf * sizeof(double));
+			s->cv[k] = CV[cd[j].i];
+		}
+	}
+	s->gen++;
+	assess(s);
+out:
+	free(X);
+	free(F);
+	free(CV);
+	free(rank);
+	free(idx);
+	free(d);
+	free(cd);
+	free(c2);
+}

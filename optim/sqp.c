@@ -1,0 +1,217 @@
+/*
+ * This file contains the SLSQP driver of sqp.h; it is the only file that
+ * includes NLopt.
+ */
+#include <math.h>
+#include <nlopt.h>
+#include <string.h>
+#include "../common/err.h"
+#include "rng.h"
+#include "sqp.h"
+
+void sqp_opts_default(struct sqp_opts *o)
+{
+	o->starts = 8;
+	o->max_iter = 100;
+	o->xtol = 1e-6;
+	o->ftol_rel = 1e-10;
+	o->fd_step = 1e-4;
+	o->seed = 1;
+	o->stream = 0;
+}
+
+const char *sqp_status_name(int status)
+{
+	switch (status) {
+	case NLOPT_SUCCESS: return "success";
+	case NLOPT_STOPVAL_REACHED: return "stopval_reached";
+	case NLOPT_FTOL_REACHED: return "ftol_reached";
+	case NLOPT_XTOL_REACHED: return "xtol_reached";
+	case NLOPT_MAXEVAL_REACHED: return "maxeval";
+	case NLOPT_MAXTIME_REACHED: return "maxtime";
+	case NLOPT_FAILURE: return "failure";
+	case NLOPT_INVALID_ARGS: return "invalid_args";
+	case NLOPT_OUT_OF_MEMORY: return "out_of_memory";
+	case NLOPT_ROUNDOFF_LIMITED: return "roundoff_limited";
+	case NLOPT_FORCED_STOP: return "forced_stop";
+	default: return "unknown";
+	}
+}
+
+struct ctx {
+	struct optim_eval *ev;
+	const struct optim_problem *p;
+	const struct sqp_opts *o;
+	nlopt_opt opt;
+	int nv, nc;
+	/* the last point asked for, in u, with what is known there */
+	double u[OPTIM_MAX_VAR];
+	int have, have_grad;
+	double f, g[OPTIM_MAX_CON], cv;
+	double df[OPTIM_MAX_VAR], dg[OPTIM_MAX_CON * OPTIM_MAX_VAR];
+	/* best point seen, feasibility first: SLSQP may end on a worse
+	 * point than one it passed through */
+	double bu[OPTIM_MAX_VAR], bf, bcv;
+	int bset;
+};
+
+static void to_x(const struct ctx *c, const double *u, double *x)
+{
+	for (int i = 0; i < c->nv; i++)
+		x[i] = optim_clamp(c->p->lo[i] + u[i] * (c->p->hi[i] - c->p->lo[i]),
+				   c->p->lo[i], c->p->hi[i]);
+}
+
+/* Evaluate at u (and the finite-difference stencil when grad is needed). */
+static void compute(struct ctx *c, const double *u, int grad)
+{
+	int nv = c->nv, nc = c->nc, np = 1;
+	double X[(2 * OPTIM_MAX_VAR + 1) * OPTIM_MAX_VAR];
+	double F[2 * OPTIM_MAX_VAR + 1], CV[2 * OPTIM_MAX_VAR + 1];
+	double G[(2 * OPTIM_MAX_VAR + 1) * OPTIM_MAX_CON];
+	double up[OPTIM_MAX_VAR], hp[OPTIM_MAX_VAR], hm[OPTIM_MAX_VAR];
+	double h = c->o->fd_step;
+
+	if (c->have && memcmp(u, c->u, nv * sizeof(double)) == 0 &&
+	    (c->have_grad || !grad))
+		return;
+	to_x(c, u, X);
+	if (grad) {
+		for (int i = 0; i < nv; i++) {
+			/* central inside, one-sided at a bound */
+			hp[i] = u[i] + h <= 1 ? h : 0;
+			hm[i] = u[i] - h >= 0 ? h : 0;
+			if (hp[i] == 0 && hm[i] == 0)
+				hm[i] = u[i];
+			memcpy(up, u, nv * sizeof(double));
+			up[i] = u[i] + hp[i];
+			to_x(c, up, X + (size_t)np++ * nv);
+			up[i] = u[i] - hm[i];
+			to_x(c, up, X + (size_t)np++ * nv);
+		}
+	}
+	optim_eval_points(c->ev, np, X, NULL, F, G, CV);
+	memcpy(c->u, u, nv * sizeof(double));
+	c->have = 1;
+	c->have_grad = grad;
+	c->f = F[0];
+	c->cv = CV[0];
+	memcpy(c->g, G, nc * sizeof(double));
+	for (int i = 0; grad && i < nv; i++) {
+		int a = 1 + 2 * i, b = 2 + 2 * i;
+		double span = hp[i] + hm[i];
+		int bad = !(span > 0) || F[a] >= OPTIM_FAILED || F[b] >= OPTIM_FAILED;
+		c->df[i] = bad ? 0 : (F[a] - F[b]) / span;
+		for (int j = 0; j < nc; j++)
+			c->dg[(size_t)j * nv + i] = bad ? 0 :
+				(G[(size_t)a * nc + j] - G[(size_t)b * nc + j]) / span;
+	}
+	if (!c->bset || optim_better(c->f, c->cv, c->bf, c->bcv) < 0) {
+		memcpy(c->bu, u, nv * sizeof(double));
+		c->bf = c->f;
+		c->bcv = c->cv;
+		c->bset = 1;
+	}
+	if (optim_eval_stopped(c->ev))
+		nlopt_force_stop(c->opt);
+}
+
+static double objective(unsigned n, const double *u, double *grad, void *ud)
+{
+	struct ctx *c = ud;
+	compute(c, u, grad != NULL);
+	if (grad)
+		memcpy(grad, c->df, n * sizeof(double));
+	return c->f;
+}
+
+static void constraints(unsigned m, double *res, unsigned n, const double *u,
+			double *grad, void *ud)
+{
+	struct ctx *c = ud;
+	compute(c, u, grad != NULL);
+	memcpy(res, c->g, m * sizeof(double));
+	if (grad)
+		memcpy(grad, c->dg, (size_t)m * n * sizeof(double));
+}
+
+int sqp_local(struct optim_eval *ev, const struct sqp_opts *o,
+	      const double *x0, struct sqp_point *out)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	struct ctx c;
+	double u[OPTIM_MAX_VAR], tol[OPTIM_MAX_CON], fmin = 0;
+	int rc = 0;
+
+	memset(&c, 0, sizeof(c));
+	memset(out, 0, sizeof(*out));
+	c.ev = ev;
+	c.p = p;
+	c.o = o;
+	c.nv = p->n_var;
+	c.nc = p->n_con;
+	memcpy(out->x0, x0, c.nv * sizeof(double));
+	for (int i = 0; i < c.nv; i++) {
+		double w = p->hi[i] - p->lo[i];
+		u[i] = w > 0 ? optim_clamp((x0[i] - p->lo[i]) / w, 0, 1) : 0;
+	}
+	c.opt = nlopt_create(NLOPT_LD_SLSQP, c.nv);
+	if (!c.opt) {
+		out->status = NLOPT_OUT_OF_MEMORY;
+		return -1;
+	}
+	nlopt_set_lower_bounds1(c.opt, 0);
+	nlopt_set_upper_bounds1(c.opt, 1);
+	nlopt_set_min_objective(c.opt, objective, &c);
+	for (int j = 0; j < c.nc; j++)
+		tol[j] = OPTIM_CV_TOL / (c.nc ? c.nc : 1);
+	if (c.nc)
+		nlopt_add_inequality_mconstraint(c.opt, c.nc, constraints, &c, tol);
+	nlopt_set_xtol_abs1(c.opt, o->xtol);
+	nlopt_set_ftol_rel(c.opt, o->ftol_rel);
+	nlopt_set_maxeval(c.opt, o->max_iter);
+	out->status = nlopt_optimize(c.opt, u, &fmin);
+	out->iterations = nlopt_get_numevals(c.opt);
+	if (!c.bset) {
+		compute(&c, u, 0);
+		rc = out->status < 0 && out->status != NLOPT_FORCED_STOP &&
+		     out->status != NLOPT_ROUNDOFF_LIMITED ? -1 : 0;
+	}
+	to_x(&c, c.bu, out->x);
+	out->f = c.bf;
+	out->cv = c.bcv;
+	nlopt_destroy(c.opt);
+	return rc;
+}
+
+void sqp_start_point(const struct optim_problem *p, const struct sqp_opts *o,
+		     int k, double *x0)
+{
+	struct rng r;
+	rng_init(&r, o->seed, o->stream, (uint64_t)k);
+	for (int i = 0; i < p->n_var; i++)
+		x0[i] = p->lo[i] + rng_uniform(&r) * (p->hi[i] - p->lo[i]);
+}
+
+int sqp_best(const struct sqp_point *pts, int n)
+{
+	int b = 0;
+	for (int i = 1; i < n; i++)
+		if (optim_better(pts[i].f, pts[i].cv, pts[b].f, pts[b].cv) < 0)
+			b = i;
+	return b;
+}
+
+int sqp_multistart(struct optim_eval *ev, const struct sqp_opts *o,
+		   struct sqp_point *pts)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	double x0[OPTIM_MAX_VAR];
+	int k;
+
+	for (k = 0; k < o->starts && !optim_eval_stopped(ev); k++) {
+		sqp_start_point(p, o, k, x0);
+		sqp_local(ev, o, x0, &pts[k]);
+	}
+	return sqp_best(pts, k > 0 ? k : 1);
+}
