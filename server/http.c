@@ -25,7 +25,13 @@ struct http_server {
 	struct MHD_Daemon *d;
 	struct http_opts o;
 	int port;
+	int active;              /* requests begun and not completed (atomic) */
 };
+
+/* Bodies declared up to this many times the limit are read and dropped
+ * before the 413, so clients that only read the answer after sending
+ * see it; larger ones are refused at once and the connection closed. */
+#define HTTP_DRAIN_FACTOR 16
 
 struct request {
 	char *body;
@@ -169,9 +175,13 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 		q = xcalloc(1, sizeof *q);
 		clock_gettime(CLOCK_MONOTONIC, &q->t0);
 		*con_cls = q;
+		__atomic_add_fetch(&h->active, 1, __ATOMIC_SEQ_CST);
 		const char *cl = MHD_lookup_connection_value(c, MHD_HEADER_KIND,
 			MHD_HTTP_HEADER_CONTENT_LENGTH);
-		if (cl && strtoull(cl, NULL, 10) > h->o.max_body) {
+		unsigned long long n = cl ? strtoull(cl, NULL, 10) : 0;
+		if (n > h->o.max_body)
+			q->too_big = 1;
+		if (n > (unsigned long long)h->o.max_body * HTTP_DRAIN_FACTOR) {
 			/* Refuse before reading a byte of it. */
 			api_resp_init(&rs);
 			api_problem(&rs, 413, "body", "the body is larger than %zu bytes",
@@ -233,15 +243,48 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 			 enum MHD_RequestTerminationCode toe)
 {
+	struct http_server *h = cls;
 	struct request *q = *con_cls;
-	(void)cls;
 	(void)c;
 	(void)toe;
 	if (q) {
 		free(q->body);
 		free(q);
+		__atomic_sub_fetch(&h->active, 1, __ATOMIC_SEQ_CST);
 	}
 	*con_cls = NULL;
+}
+
+static int hexval(char c)
+{
+	if (c >= '0' && c <= '9')
+		return c - '0';
+	if (c >= 'a' && c <= 'f')
+		return c - 'a' + 10;
+	if (c >= 'A' && c <= 'F')
+		return c - 'A' + 10;
+	return -1;
+}
+
+/* Percent-decoding as libmicrohttpd's own, except that %00 stays as it is:
+ * a NUL would silently cut the path ("/index.html%00.png"). */
+static size_t unescape(void *cls, struct MHD_Connection *c, char *s)
+{
+	char *w = s;
+	(void)cls;
+	(void)c;
+	for (char *r = s; *r; r++) {
+		int hi, lo;
+		if (r[0] == '%' && (hi = hexval(r[1])) >= 0 && (lo = hexval(r[2])) >= 0 &&
+		    (hi || lo)) {
+			*w++ = (char)(hi * 16 + lo);
+			r += 2;
+		} else {
+			*w++ = *r;
+		}
+	}
+	*w = 0;
+	return w - s;
 }
 
 static int parse_listen(const char *s, struct sockaddr_storage *ss, int *v6,
@@ -302,6 +345,7 @@ struct http_server *http_start(const struct http_opts *o, struct err *e)
 		MHD_OPTION_CONNECTION_LIMIT, (unsigned int)4096,
 		MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned int)1024,
 		MHD_OPTION_NOTIFY_COMPLETED, on_completed, h,
+		MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL,
 		MHD_OPTION_END);
 	if (!h->d) {
 		err_set(e, 1, "cannot listen on %s (address in use or not local?)",
@@ -331,6 +375,12 @@ void http_stop(struct http_server *h)
 {
 	if (!h)
 		return;
+	/* MHD_stop_daemon closes every connection, answered or not: wait
+	 * (bounded) for the requests already begun to be sent first. */
+	for (int i = 0; i < 3000 && __atomic_load_n(&h->active, __ATOMIC_SEQ_CST) > 0; i++) {
+		struct timespec t = {0, 10000000L};
+		nanosleep(&t, NULL);
+	}
 	MHD_stop_daemon(h->d);
 	free(h);
 }
