@@ -50,13 +50,15 @@ export function mount(root) {
 			const sc = it.scenario || {};
 			const m = it.metrics ? it : { metrics: it };
 			const id = it.id;
-			const d = sc.design || {};
 			const created = it.created || it.created_at || it.created_s;
+			const designCell = h('td', { class: 'design' }, designText(sc.design));
+			// the list carries no scenario: fetch the design of the row
+			if (!it.scenario) api.simulation(id).then(full => { designCell.textContent = designText(full.scenario && full.scenario.design) || '–'; }).catch(() => {});
 			return h('tr', {},
 				h('td', { class: 'mono', title: id }, id.slice(0, 12)),
 				h('td', {}, sc.model || it.model),
 				h('td', { class: 'num' }, fmt(sc.speed_kmh ?? it.speed_kmh, 4)),
-				h('td', { class: 'design' }, Object.entries(d).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ')),
+				designCell,
 				h('td', { class: 'num' }, fmt(R.metric(m, 'hic15'))),
 				h('td', { class: 'num' }, fmt(R.metric(m, 'max_deformation_m'), 3)),
 				h('td', { class: 'num' }, fmt(R.metric(m, 'peak_occupant_decel_g'), 3)),
@@ -97,6 +99,10 @@ export function mount(root) {
 	})();
 
 	return { unmount() {} };
+}
+
+function designText(d) {
+	return Object.entries(d || {}).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ');
 }
 
 function fmtDate(v) {

@@ -1,0 +1,314 @@
+// browser.mjs - the web views in real Chromium (Debian's package) driven by
+// playwright-core, against a running crashpulsed.
+//   node tests/web/browser.mjs http://127.0.0.1:PORT/ SCREENSHOT_DIR
+// Prints "ok NAME" / "FAIL NAME: why" per test and "N passed, N failed".
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const base = process.argv[2];
+const shots = process.argv[3] || 'tests/web/screenshots';
+const origin = new URL(base).origin;
+const chrome = process.env.CHROMIUM || '/usr/bin/chromium';
+fs.mkdirSync(shots, { recursive: true });
+
+let passed = 0, failed = 0, skipped = 0;
+const requests = [];      // every URL the browser asked for
+const pageErrors = [];    // uncaught exceptions and console errors
+
+function assert(cond, msg) { if (!cond) throw new Error(msg); }
+function near(a, b, rel, msg) {
+	assert(Number.isFinite(a) && Number.isFinite(b) && Math.abs(a - b) <= rel * Math.max(Math.abs(a), Math.abs(b)), `${msg}: ${a} vs ${b} (rel ${rel})`);
+}
+
+class Skip extends Error {}
+
+async function test(name, fn) {
+	const t0 = Date.now();
+	try {
+		await fn();
+		passed++;
+		console.log(`ok   ${name} (${Date.now() - t0} ms)`);
+	} catch (e) {
+		if (e instanceof Skip) { skipped++; console.log(`SKIP ${name}: ${e.message}`); return; }
+		failed++;
+		console.log(`FAIL ${name}: ${e.message.split('\n')[0]}`);
+	}
+}
+
+// The API straight from node (same origin as the page), to compare what
+// the page shows with what the daemon says.
+async function api(method, p, body) {
+	const r = await fetch(new URL(p, base), { method, headers: body ? { 'Content-Type': 'application/json' } : {}, body: body ? JSON.stringify(body) : undefined });
+	const text = await r.text();
+	return { status: r.status, headers: r.headers, body: text ? JSON.parse(text) : null };
+}
+
+// The page's number formatting (web/ui.js fmt) for the HIC shown.
+function fmt(v, digits = 4) {
+	if (v === 0) return '0';
+	const a = Math.abs(v);
+	if (a >= 1e6 || a < 1e-3) return v.toExponential(2);
+	return Number(v.toPrecision(digits)).toString();
+}
+
+const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'crashpulse-chromium-'));
+const ctx = await chromium.launchPersistentContext(userDir, {
+	executablePath: chrome,
+	headless: true,
+	viewport: { width: 1400, height: 1000 },
+	args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+		'--disable-component-update', '--disable-sync', '--disable-default-apps', '--no-default-browser-check'],
+});
+ctx.on('request', r => requests.push(r.url()));
+const page = ctx.pages()[0] || await ctx.newPage();
+page.setDefaultTimeout(20000);
+page.on('pageerror', e => pageErrors.push(`pageerror: ${e.message}`));
+page.on('console', m => {
+	// a 4xx answer the test provoked is logged by Chromium as an error: not the page's fault
+	if (m.type() === 'error' && !/status of 4\d\d/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
+});
+
+async function go(hash) {
+	await page.goto(new URL(hash, base).href);
+}
+async function shot(name) {
+	await page.waitForTimeout(150);
+	await page.screenshot({ path: path.join(shots, `${name}.png`), fullPage: true });
+}
+const hicText = () => page.textContent('[data-metric="hic15"] .v');
+
+try {
+	const models = (await api('GET', '/api/v1/models')).body.models;
+
+	await test('load / shows the Run view with every model', async () => {
+		const r = await page.goto(base);
+		assert(r.status() === 200, `GET / -> ${r.status()}`);
+		await page.waitForSelector('#run-model option', { state: 'attached' });
+		const opts = await page.$$eval('#run-model option', o => o.map(x => x.value));
+		assert(opts.length === models.length, `${opts.length} models in the picker, API has ${models.length}`);
+		assert(await page.getAttribute('nav a.active', 'data-view') === 'run', 'Run tab not active');
+		assert(await page.title() === 'Run · crashpulse', `title ${await page.title()}`);
+		await page.waitForSelector('#health.ok');
+	});
+
+	const sc56 = { model: 'bl', speed_kmh: 56 };
+	let apiBl = null;
+	await test('run a scenario through the form: points drawn and HIC equal the API\'s', async () => {
+		await go('/#/run');
+		await page.waitForSelector('#run-model option', { state: 'attached' });
+		await page.selectOption('#run-model', 'bl');
+		await page.fill('[data-field="speed_kmh"]', '56');
+		await page.click('#run-btn');
+		await page.waitForSelector('.chip');
+		await page.waitForFunction(() => document.querySelector('#chart-decel')?._uplot);
+		apiBl = (await api('POST', '/api/v1/simulations', { ...sc56, pulse: true })).body;
+		const n = apiBl.pulse.t_s.length;
+		const drawn = await page.evaluate(() => {
+			const u = document.querySelector('#chart-decel')._uplot, d = document.querySelector('#chart-deform')._uplot;
+			return { x: u.data[0].length, series: u.data.slice(1).map(s => s.length), attr: +document.querySelector('#chart-decel').dataset.points, dx: d.data[0].length,
+				labels: u.axes.map(a => a.label), canvas: u.ctx.canvas.width };
+		});
+		assert(n === 2001, `API pulse has ${n} samples, expected 0.2 s x 10 kHz + 1 = 2001`);
+		assert(drawn.x === n && drawn.attr === n && drawn.dx === n, `chart x has ${drawn.x} points (attr ${drawn.attr}, deformation ${drawn.dx}), API ${n}`);
+		assert(drawn.series.length === 2 && drawn.series.every(l => l === n), `series lengths ${drawn.series}`);
+		assert(drawn.labels[0] === 'time (ms)' && drawn.labels[1] === 'deceleration (g)', `axis labels ${drawn.labels}`);
+		assert(drawn.canvas > 300, 'canvas not sized');
+		const shown = await hicText();
+		assert(shown === fmt(apiBl.metrics.hic15), `HIC shown ${shown}, API ${apiBl.metrics.hic15}`);
+		const exact = +(await page.getAttribute('[data-metric="hic15"]', 'data-value'));
+		assert(exact === apiBl.metrics.hic15, `HIC data-value ${exact} != API ${apiBl.metrics.hic15}`);
+		const win = await page.textContent('[data-metric="hic15"] .msub');
+		assert(win.includes((apiBl.metrics.hic15_t1_s * 1000).toFixed(1)) && win.includes((apiBl.metrics.hic15_t2_s * 1000).toFixed(1)), `HIC window text '${win}'`);
+		const hash = await page.evaluate(() => location.hash);
+		assert(/model=bl/.test(hash) && /speed_kmh=56/.test(hash), `URL does not hold the scenario: ${hash}`);
+	});
+
+	await test('the HIC15 window is shaded on the occupant curve', async () => {
+		const r = await page.evaluate(() => {
+			const u = document.querySelector('#chart-decel')._uplot;
+			const s = u.series.find(x => x._hic);
+			if (!s) return null;
+			// sample a pixel inside the window just above the zero line
+			const x = Math.round(u.valToPos((s._hic.t1 + s._hic.t2) / 2, 'x', true));
+			const y = Math.round(u.valToPos(1, 'y', true));
+			const px = u.ctx.getImageData(x, y, 1, 1).data;
+			return { label: s.label, t1: s._hic.t1, t2: s._hic.t2, px: Array.from(px) };
+		});
+		assert(r, 'no series carries the HIC window');
+		assert(/occupant/.test(r.label), `window on series '${r.label}'`);
+		near(r.t1, apiBl.metrics.hic15_t1_s * 1000, 1e-9, 'window t1');
+		near(r.t2, apiBl.metrics.hic15_t2_s * 1000, 1e-9, 'window t2');
+		// shaded: reddish tint, not the white plot background
+		assert(r.px[3] > 0 && r.px[0] > r.px[2] + 10, `pixel inside the window is ${r.px}`);
+	});
+
+	await test('overlay bl vs eidv at 56 km/h, URL restores both', async () => {
+		await page.selectOption('#run-model', 'eidv');
+		await page.fill('[data-field="speed_kmh"]', '56');
+		await page.click('#overlay-btn');
+		await page.waitForFunction(() => document.querySelectorAll('.chip').length === 2);
+		await page.waitForFunction(() => document.querySelector('#chart-decel')._uplot.series.length === 5);
+		const eidv = (await api('POST', '/api/v1/simulations', { model: 'eidv', speed_kmh: 56 })).body;
+		const cols = await page.$$eval('table.compare thead th', t => t.length);
+		assert(cols === 3, `comparison table has ${cols - 1} run columns`);
+		assert(await hicText() === fmt(eidv.metrics.hic15), `HIC shown ${await hicText()}, eidv API ${eidv.metrics.hic15}`);
+		assert(eidv.metrics.hic15 < apiBl.metrics.hic15, 'eidv should lower HIC15 against bl at 56 km/h');
+		const bars = await page.$$eval('.ebar', b => b.length);
+		assert(bars === 2, `${bars} energy bars`);
+		await shot('run');
+		const url = page.url();
+		await page.goto('about:blank');
+		await page.goto(url);
+		await page.waitForFunction(() => document.querySelectorAll('.chip').length === 2, null, { timeout: 20000 });
+		const labels = await page.$$eval('.chip', c => c.map(x => x.textContent));
+		assert(labels[0].startsWith('bl 56') && labels[1].startsWith('eidv 56'), `restored runs ${labels}`);
+	});
+
+	await test('invalid input shows the API\'s message at the field', async () => {
+		await go('/#/run?model=bl&speed_kmh=50');
+		await page.waitForSelector('.chip');
+		await page.fill('[data-field="speed_kmh"]', '500');
+		await page.click('#run-btn');
+		await page.waitForSelector('.field-error');
+		const want = await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 500 });
+		assert(want.status === 400 && want.body.field === 'speed_kmh', `API said ${want.status} ${JSON.stringify(want.body)}`);
+		const at = await page.$eval('.field-error', e => ({ text: e.textContent, field: e.closest('.field').querySelector('[data-field]').dataset.field }));
+		assert(at.text === want.body.detail, `shown '${at.text}', API '${want.body.detail}'`);
+		assert(at.field === 'speed_kmh', `message beside ${at.field}`);
+		await shot('run-error');
+		// a nested field: a design factor out of its range
+		await page.fill('[data-field="speed_kmh"]', '50');
+		await page.selectOption('#run-model', 'eidv');
+		await page.fill('[data-field="design.mu1"]', '99');
+		await page.click('#run-btn');
+		await page.waitForSelector('.has-error [data-field="design.mu1"]');
+		const want2 = await api('POST', '/api/v1/simulations', { model: 'eidv', speed_kmh: 50, design: { lambda1: 0.3, lambda2: 0.1, mu1: 99, mu2: 3 } });
+		const t2 = await page.$eval('.field-error', e => e.textContent);
+		assert(want2.body.field === 'design.mu1' && t2 === want2.body.detail, `shown '${t2}', API ${JSON.stringify(want2.body)}`);
+		assert(await page.$$eval('.field-error', e => e.length) === 1, 'stale error left');
+	});
+
+	await test('results: paginated, filterable, links to plot/JSON/CSV', async () => {
+		// enough stored runs for two pages
+		for (let s = 30; s < 52; s++) await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: s });
+		const all = (await api('GET', '/api/v1/simulations?limit=20')).body;
+		await go('/#/results');
+		await page.waitForSelector('#results-table table');
+		let rows = await page.$$eval('#results-table tbody tr', r => r.length);
+		assert(rows === 20, `${rows} rows on page 1`);
+		assert((await page.textContent('#results-count')) === `1–20 of ${all.total}`, `count '${await page.textContent('#results-count')}', total ${all.total}`);
+		const ids = await page.$$eval('#results-table tbody tr td.mono', t => t.map(x => x.title));
+		assert(ids.join() === all.items.map(i => i.id).join(), 'rows not in the API\'s order');
+		const firstHic = await page.textContent('#results-table tbody tr td:nth-child(5)');
+		assert(firstHic === fmt(all.items[0].metrics.hic15), `first row HIC ${firstHic} vs ${all.items[0].metrics.hic15}`);
+		await shot('results');
+		await page.click('text=older →');
+		await page.waitForFunction(() => document.querySelector('#results-count').textContent.startsWith('21–'));
+		assert(/offset=20/.test(page.url()), `page 2 not in URL: ${page.url()}`);
+		await page.selectOption('#results-model', 'eidv');
+		await page.waitForFunction(() => document.querySelector('#results-count').textContent.startsWith('1–'));
+		const models2 = await page.$$eval('#results-table tbody tr td:nth-child(2)', t => t.map(x => x.textContent));
+		assert(models2.length > 0 && models2.every(m => m === 'eidv'), `filtered rows ${models2}`);
+		const links = await page.$$eval('#results-table tbody tr:first-child td.links a', a => a.map(x => x.getAttribute('href')));
+		const id = await page.getAttribute('#results-table tbody tr:first-child td.mono', 'title');
+		assert(links[0] === `#/run?id=${id}` && links[1] === `/api/v1/simulations/${id}` && links[2] === `/api/v1/simulations/${id}/pulse.csv`, `links ${links}`);
+		const csv = await fetch(new URL(links[2], base));
+		assert(csv.status === 200 && /^t_s,/.test(await csv.text()), 'CSV link does not serve the pulse');
+		await page.click('#results-table tbody tr:first-child td.links a:first-child');
+		await page.waitForSelector('.chip');
+		assert(await page.getAttribute('nav a.active', 'data-view') === 'run', 'plot link did not open Run');
+		const stored = (await api('GET', `/api/v1/simulations/${id}`)).body;
+		assert(await hicText() === fmt(stored.metrics.hic15), 'plotted run is not the stored one');
+	});
+
+	const optAvailable = (await api('POST', '/api/v1/optimizations', {})).status !== 501;
+
+	await test('optimise: a small NSGA-II job, progress completes, both fronts drawn', async () => {
+		if (!optAvailable) throw new Skip('the daemon answers 501: job kind \'optimization\' not available in this build');
+		await go('/#/optimise');
+		await page.waitForSelector('#opt-pop');
+		await page.selectOption('[data-field="model"]', 'eidv');
+		await page.fill('#opt-speed', '50');
+		await page.fill('#opt-pop', '12');
+		await page.fill('#opt-gen', '4');
+		await page.fill('#opt-seed', String(1 + (Date.now() % 1000)));
+		await page.click('#opt-start');
+		await page.waitForSelector('#opt-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#opt-progress-anti[data-status="done"]', { timeout: 120000 });
+		assert(await page.getAttribute('#opt-progress', 'aria-valuenow') === '100', 'progress not at 100');
+		const jobId = new URLSearchParams(page.url().split('?')[1]).get('job');
+		assert(jobId, `no job in the URL ${page.url()}`);
+		const job = (await api('GET', `/api/v1/jobs/${jobId}`)).body;
+		assert(job.status === 'done', `job ${job.status}`);
+		const n = (job.result.front || []).length;
+		assert(n > 0, 'empty front');
+		await page.waitForFunction(() => +document.querySelector('#front-pareto').dataset.points > 0);
+		const drawn = +(await page.getAttribute('#front-pareto', 'data-points'));
+		assert(drawn === n, `${drawn} points drawn, front has ${n}`);
+		assert(+(await page.getAttribute('#front-anti', 'data-points')) > 0, 'anti-Pareto front not drawn');
+		await page.hover('#front-pareto circle');
+		const tip = await page.textContent('#opt-tooltip');
+		assert(/HIC15/.test(tip) && /mu2 = /.test(tip), `tooltip '${tip}'`);
+		await shot('optimise');
+		await page.click('#opt-log');
+		assert(/\(log\)/.test(await page.textContent('#front-pareto .sc-label:last-of-type')), 'log axis not labelled');
+		await page.click('#front-pareto circle');
+		await page.waitForFunction(() => document.querySelector('#opt-pulse')._uplot);
+		const pts = +(await page.getAttribute('#opt-pulse', 'data-points'));
+		assert(pts === 2001, `clicked design's pulse has ${pts} points`);
+		await shot('optimise-pulse');
+	});
+
+	await test('optimise: a bad problem shows the API\'s message at the field', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		await go('/#/optimise');
+		await page.waitForSelector('#opt-pop');
+		await page.fill('#opt-pop', '0');
+		await page.click('#opt-start');
+		await page.waitForSelector('.field-error');
+		const t = await page.$eval('.field-error', e => ({ text: e.textContent, field: e.closest('.field').querySelector('[data-field]')?.dataset.field }));
+		assert(t.field === 'population', `error shown at ${t.field}: ${t.text}`);
+	});
+
+	await test('speeds: optimum per speed as table and line plot', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		await go('/#/speeds');
+		await page.waitForSelector('#speeds-start');
+		await page.fill('#opt-speeds', '40, 56, 64');
+		await page.fill('#opt-pop', '10');
+		await page.fill('#opt-gen', '3');
+		await page.click('#speeds-start');
+		await page.waitForSelector('#speeds-progress[data-status="done"]', { timeout: 180000 });
+		await page.waitForSelector('#speeds-table tbody tr');
+		const rows = await page.$$eval('#speeds-table tbody tr', r => r.length);
+		assert(rows === 3, `${rows} rows for 3 speeds`);
+		assert(+(await page.getAttribute('#speeds-design', 'data-points')) === 3, 'design plot not drawn with 3 speeds');
+		await shot('speeds');
+	});
+	if (!optAvailable) {
+		// still look at the empty views
+		await go('/#/optimise'); await page.waitForSelector('#opt-start'); await shot('optimise');
+		await go('/#/speeds'); await page.waitForSelector('#speeds-start'); await shot('speeds');
+	}
+
+	await test('no request goes to another origin', async () => {
+		const foreign = requests.filter(u => !u.startsWith(origin + '/') && !/^(data|blob|about):/.test(u));
+		assert(requests.length > 20, `only ${requests.length} requests seen`);
+		assert(!foreign.length, `requests elsewhere: ${foreign.slice(0, 5).join(' ')}`);
+	});
+
+	await test('no uncaught errors in the page', async () => {
+		assert(!pageErrors.length, pageErrors.slice(0, 3).join(' | '));
+	});
+} catch (e) {
+	failed++;
+	console.log(`FAIL harness: ${e.stack}`);
+} finally {
+	await ctx.close();
+	fs.rmSync(userDir, { recursive: true, force: true });
+}
+if (skipped) console.log(`${skipped} skipped`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Web front end tests: static-file safety with curl, then the views in real
+# Chromium (Debian's package) through playwright-core.  Starts its own
+# crashpulsed on a free loopback port with a temporary database, stops it
+# at the end, prints "N passed, N failed".  Screenshots of every view go
+# to tests/web/screenshots/ (not committed).
+set -u
+cd "$(dirname "$0")/../.."
+ROOT=$PWD
+BUILD=${BUILD:-build}
+DAEMON=$BUILD/crashpulsed
+pass=0 fail=0
+ok() { pass=$((pass + 1)); echo "ok   $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+finish() { echo "$pass passed, $fail failed"; [ "$fail" = 0 ]; exit $?; }
+
+[ -x "$DAEMON" ] || { bad "no $DAEMON (make binaries)"; finish; }
+command -v node >/dev/null || { bad "node is missing (make deps-test)"; finish; }
+CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
+[ -x "$CHROMIUM" ] || { bad "no $CHROMIUM (make deps-test)"; finish; }
+# npm ci from the lockfile when node_modules is missing or stale, and
+# uPlot into web/vendor/
+if ! make -s --no-print-directory web-assets >/dev/null; then
+	bad "make web-assets"; finish
+fi
+
+tmp=$(mktemp -d)
+pid=
+cleanup() {
+	if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
+		kill -TERM "$pid"
+		for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+		kill -0 "$pid" 2>/dev/null && kill -KILL "$pid"
+	fi
+	rm -rf "$tmp"
+}
+trap cleanup EXIT
+"$DAEMON" --listen 127.0.0.1:0 --db "$tmp/web.db" --web "$ROOT/web" --workers 2 \
+	--quiet 2>"$tmp/daemon.log" &
+pid=$!
+port=
+for _ in $(seq 100); do
+	port=$(sed -nE 's#.*listening on http://127\.0\.0\.1:([0-9]+)/.*#\1#p' "$tmp/daemon.log")
+	[ -n "$port" ] && break
+	kill -0 "$pid" 2>/dev/null || break
+	sleep 0.1
+done
+if [ -z "$port" ]; then
+	bad "crashpulsed did not start: $(head -c 400 "$tmp/daemon.log")"; finish
+fi
+URL=http://127.0.0.1:$port
+
+# ---- static files: content types, caching, no way out of web/ ----
+# status and headers of one request; curl --path-as-is keeps ".." as sent
+get() { rm -f "$tmp/body"; curl -s -o "$tmp/body" -D "$tmp/hdr" -w '%{http_code}' --path-as-is "$@"; }
+hdr() { sed -nE "s/^$1: *(.*)\r?$/\1/Ip" "$tmp/hdr" | tr -d '\r' | head -n 1; }
+
+check_type() {
+	local path=$1 want=$2 st ct
+	st=$(get "$URL$path")
+	ct=$(hdr Content-Type)
+	if [ "$st" = 200 ] && [[ "$ct" == "$want"* ]] && [ -n "$(hdr Cache-Control)" ]; then
+		ok "GET $path: 200 $ct, Cache-Control $(hdr Cache-Control)"
+	else
+		bad "GET $path: $st '$ct' Cache-Control '$(hdr Cache-Control)' (want 200 $want)"
+	fi
+}
+check_type / "text/html"
+check_type /index.html "text/html"
+check_type /app.js "text/javascript"
+check_type /view_run.js "text/javascript"
+check_type /style.css "text/css"
+check_type /favicon.svg "image/svg+xml"
+check_type /vendor/uPlot.esm.js "text/javascript"
+check_type /vendor/uPlot.min.css "text/css"
+
+st=$(get "$URL/app.js"); etag=$(hdr ETag)
+st2=$(get -H "If-None-Match: $etag" "$URL/app.js")
+if [ -n "$etag" ] && [ "$st2" = 304 ] && [ ! -s "$tmp/body" ]; then ok "ETag $etag -> 304 on If-None-Match"
+else bad "ETag '$etag', If-None-Match -> $st2"; fi
+[ "$(hdr X-Content-Type-Options)" = nosniff ] && ok "static: X-Content-Type-Options nosniff" \
+	|| bad "static: no X-Content-Type-Options nosniff"
+
+st=$(get "$URL/no-such-file.js")
+[ "$st" = 404 ] && ok "missing file -> 404" || bad "missing file -> $st"
+
+# Every escape attempt must fail and never show a file from outside web/
+# (the repo's Makefile, /etc/passwd).
+for p in /../Makefile /web/../Makefile /%2e%2e/Makefile /%2E%2E/Makefile \
+	/..%2fMakefile /..%2FMakefile /vendor/..%2f..%2fMakefile /vendor%2f..%2f..%2fMakefile \
+	/%2e%2e%2f%2e%2e%2fetc%2fpasswd /..%5cMakefile /..\\Makefile /vendor/../../Makefile \
+	/%252e%252e/Makefile /.%2e/Makefile /./../Makefile \
+	//etc/passwd /%2fetc%2fpasswd /.gitignore /vendor/.. /../../../../../../etc/passwd; do
+	st=$(get "$URL$p")
+	if [ "$st" != 200 ] && ! grep -qE '^root:|^# crashpulse - build' "$tmp/body" 2>/dev/null; then
+		ok "traversal $p -> $st"
+	else
+		bad "traversal $p -> $st: $(head -c 80 "$tmp/body")"
+	fi
+done
+# A NUL byte must not cut the path short (index.html%00.js is not index.html).
+st=$(get "$URL/index.html%00.js")
+[ "$st" != 200 ] && ok "NUL in path /index.html%00.js -> $st" || bad "/index.html%00.js -> 200"
+st=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/json' -d '{}' "$URL/index.html")
+case "$st" in 405|404) ok "POST /index.html -> $st" ;; *) bad "POST /index.html -> $st" ;; esac
+
+# ---- the views in Chromium ----
+mkdir -p tests/web/screenshots
+node tests/web/browser.mjs "$URL/" tests/web/screenshots >"$tmp/browser.log" 2>&1
+brc=$?
+grep -vE '^[0-9]+ passed, [0-9]+ failed' "$tmp/browser.log"
+line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$tmp/browser.log" | tail -n 1)
+bp=$(echo "$line" | sed -nE 's/^([0-9]+) passed.*/\1/p')
+bf=$(echo "$line" | sed -nE 's/.* ([0-9]+) failed.*/\1/p')
+bp=${bp:-0} bf=${bf:-0}
+[ $brc -ne 0 ] && [ "$bf" = 0 ] && bf=1
+pass=$((pass + bp)); fail=$((fail + bf))
+
+if ! kill -0 "$pid" 2>/dev/null; then bad "crashpulsed died during the tests"; fi
+finish
