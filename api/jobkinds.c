@@ -6,9 +6,11 @@
 #include "job.h"
 
 extern const struct job_kind job_kind_sweep;
+extern const struct job_kind job_kind_optimization;
 
 const struct job_kind *const job_kinds[] = {
 	&job_kind_sweep,
+	&job_kind_optimization,
 	NULL,
 };
 

@@ -1,11 +1,224 @@
 /*
- * This file contains the OpenAPI 3.1 document of the daemon, built from
- * the route table's resources and the model registry.
+ * This file contains the OpenAPI 3.1 document of the daemon (GET
+ * /openapi.json).  The document is written below as JSON with single
+ * quotes so that it reads as JSON rather than as a wall of escapes; it
+ * is turned into real JSON once, at first request, and the model ids are
+ * filled in from the registry.  tests/api checks it with an OpenAPI
+ * validator and checks that every route of routes.c is in it.
  */
+#include <stdlib.h>
+#include <string.h>
 #include "api.h"
+#include "scenario.h"
+
+/* In pieces: ISO C only promises string literals of 4095 bytes. */
+static const char *const doc[] = {
+"{'openapi': '3.1.0',"
+" 'info': {'title': 'crashpulse', 'version': '" CRASHPULSE_VERSION "',"
+"  'description': 'Crash pulse simulation of vehicles with add-on energy absorbers: run scenarios (cached by content), list stored results, run optimisations and sweeps as jobs.',"
+"  'license': {'name': 'proprietary', 'identifier': 'LicenseRef-proprietary'}},"
+" 'servers': [{'url': 'http://127.0.0.1:8080'}],"
+" 'tags': [{'name': 'simulations'}, {'name': 'jobs'}, {'name': 'models'}, {'name': 'operations'}],"
+" 'paths': {"
+"  '/api/v1/models': {'get': {'tags': ['models'], 'operationId': 'listModels',"
+"    'summary': 'Models with their parameters, design factors, defaults, units and ranges',"
+"    'responses': {'200': {'description': 'The model registry', 'headers': {'ETag': {'$ref': '#/components/headers/ETag'}},"
+"      'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Models'}}}},"
+"     '304': {'description': 'Not modified'}}}},"
+"  '/api/v1/simulations': {"
+"   'post': {'tags': ['simulations'], 'operationId': 'runSimulation',"
+"    'summary': 'Run a scenario, or return the stored result of the same canonical scenario',"
+"    'requestBody': {'required': true, 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Scenario'}}}},"
+"    'responses': {'200': {'description': 'The result (cached true when it was stored before)',"
+"      'headers': {'Location': {'$ref': '#/components/headers/Location'}, 'ETag': {'$ref': '#/components/headers/ETag'}},"
+"      'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Result'}}}},"
+"     '400': {'$ref': '#/components/responses/Problem'}, '413': {'$ref': '#/components/responses/Problem'},"
+"     '415': {'$ref': '#/components/responses/Problem'}, '429': {'$ref': '#/components/responses/Busy'}}},"
+"   'get': {'tags': ['simulations'], 'operationId': 'listSimulations', 'summary': 'Stored results, newest first',"
+"    'parameters': [{'name': 'model', 'in': 'query', 'schema': {'$ref': '#/components/schemas/ModelId'}},"
+"     {'name': 'speed_kmh', 'in': 'query', 'schema': {'type': 'number', 'minimum': 0, 'maximum': 120}},"
+"     {'$ref': '#/components/parameters/limit'}, {'$ref': '#/components/parameters/offset'}],"
+"    'responses': {'200': {'description': 'One page and the filtered total',"
+"      'content': {'application/json': {'schema': {'$ref': '#/components/schemas/SimulationList'}}}},"
+"     '400': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/simulations/{id}': {'get': {'tags': ['simulations'], 'operationId': 'getSimulation',"
+"    'summary': 'One stored result', 'parameters': [{'$ref': '#/components/parameters/id'}, {'$ref': '#/components/parameters/ifNoneMatch'}],"
+"    'responses': {'200': {'description': 'The result', 'headers': {'ETag': {'$ref': '#/components/headers/ETag'}},"
+"      'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Result'}}}},",
+"     '304': {'description': 'Not modified'}, '404': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/simulations/{id}/pulse.csv': {'get': {'tags': ['simulations'], 'operationId': 'getPulseCsv',"
+"    'summary': 'The sampled time histories as CSV; the header names each column with its unit',"
+"    'parameters': [{'$ref': '#/components/parameters/id'}, {'$ref': '#/components/parameters/ifNoneMatch'}],"
+"    'responses': {'200': {'description': 'CSV', 'content': {'text/csv': {'schema': {'type': 'string'}}}},"
+"     '304': {'description': 'Not modified'}, '404': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/optimizations': {'post': {'tags': ['jobs'], 'operationId': 'submitOptimization',"
+"    'summary': 'Start an optimisation (SPEC 6) as a job', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
+"    'responses': {'$ref': '#/components/x-job-responses'}}},"
+"  '/api/v1/sweeps': {'post': {'tags': ['jobs'], 'operationId': 'submitSweep',"
+"    'summary': 'Start a sweep: a scenario with a grid of swept fields', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
+"    'responses': {'$ref': '#/components/x-job-responses'}}},"
+"  '/api/v1/calibrations': {'post': {'tags': ['jobs'], 'operationId': 'submitCalibration',"
+"    'summary': 'Start a calibration against published responses', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
+"    'responses': {'$ref': '#/components/x-job-responses'}}},"
+"  '/api/v1/sensitivities': {'post': {'tags': ['jobs'], 'operationId': 'submitSensitivity',"
+"    'summary': 'Start a sensitivity study of the design factors', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
+"    'responses': {'$ref': '#/components/x-job-responses'}}},"
+"  '/api/v1/jobs': {'get': {'tags': ['jobs'], 'operationId': 'listJobs', 'summary': 'Jobs, newest first',"
+"    'parameters': [{'name': 'status', 'in': 'query', 'schema': {'$ref': '#/components/schemas/JobStatus'}},"
+"     {'$ref': '#/components/parameters/limit'}, {'$ref': '#/components/parameters/offset'}],"
+"    'responses': {'200': {'description': 'One page', 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/JobList'}}}},"
+"     '400': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/jobs/{id}': {"
+"   'get': {'tags': ['jobs'], 'operationId': 'getJob', 'summary': 'Status, progress and result of a job',"
+"    'parameters': [{'$ref': '#/components/parameters/id'}],"
+"    'responses': {'200': {'description': 'The job', 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Job'}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}}},"
+"   'delete': {'tags': ['jobs'], 'operationId': 'cancelJob', 'summary': 'Cancel a job',"
+"    'parameters': [{'$ref': '#/components/parameters/id'}],"
+"    'responses': {'200': {'description': 'Cancelled or already finished', 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Job'}}}},",
+"     '202': {'description': 'Running: it stops at its next check', 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Job'}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/jobs/{id}/result.csv': {'get': {'tags': ['jobs'], 'operationId': 'getJobResultCsv',"
+"    'summary': 'The rows of a finished job (a sweep) as CSV, nested fields as dotted columns',"
+"    'parameters': [{'$ref': '#/components/parameters/id'}],"
+"    'responses': {'200': {'description': 'CSV', 'content': {'text/csv': {'schema': {'type': 'string'}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}, '409': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/api/v1/jobs/{id}/result.jsonl': {'get': {'tags': ['jobs'], 'operationId': 'getJobResultJsonl',"
+"    'summary': 'The rows of a finished job as JSON Lines', 'parameters': [{'$ref': '#/components/parameters/id'}],"
+"    'responses': {'200': {'description': 'One JSON object a line', 'content': {'application/jsonl': {'schema': {'type': 'string'}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}, '409': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/healthz': {'get': {'tags': ['operations'], 'operationId': 'health', 'summary': 'The daemon and its database answer',"
+"    'responses': {'200': {'description': 'Healthy', 'content': {'application/json': {'schema': {'type': 'object',"
+"      'properties': {'status': {'const': 'ok'}, 'database': {'type': 'string'}, 'version': {'type': 'string'}}}}}},"
+"     '503': {'$ref': '#/components/responses/Problem'}}}},"
+"  '/metrics': {'get': {'tags': ['operations'], 'operationId': 'metrics',"
+"    'summary': 'Prometheus text: requests by route and status, latency histogram, simulations computed, cache hits, queue depth, jobs by status',"
+"    'responses': {'200': {'description': 'Prometheus text format 0.0.4', 'content': {'text/plain': {'schema': {'type': 'string'}}}}}}},"
+"  '/openapi.json': {'get': {'tags': ['operations'], 'operationId': 'openapi', 'summary': 'This document',"
+"    'responses': {'200': {'description': 'OpenAPI 3.1', 'content': {'application/json': {'schema': {'type': 'object'}}}}}}},"
+"  '/': {'get': {'tags': ['operations'], 'operationId': 'webApp', 'summary': 'The web front end (static files of web/)',"
+"    'responses': {'200': {'description': 'index.html', 'content': {'text/html': {'schema': {'type': 'string'}}}}}}}"
+" },"
+" 'components': {"
+"  'headers': {"
+"   'ETag': {'description': 'Entity tag; send it back in If-None-Match for a 304', 'schema': {'type': 'string'}},"
+"   'Location': {'description': 'Where the resource lives', 'schema': {'type': 'string'}},"
+"   'RetryAfter': {'description': 'Seconds to wait before retrying', 'schema': {'type': 'integer'}}},"
+"  'parameters': {"
+"   'id': {'name': 'id', 'in': 'path', 'required': true, 'description': 'Hex SHA-256 content id',"
+"    'schema': {'type': 'string', 'pattern': '^[0-9a-f]{64}$'}},",
+"   'limit': {'name': 'limit', 'in': 'query', 'schema': {'type': 'integer', 'minimum': 1, 'maximum': 1000, 'default': 50}},"
+"   'offset': {'name': 'offset', 'in': 'query', 'schema': {'type': 'integer', 'minimum': 0, 'default': 0}},"
+"   'ifNoneMatch': {'name': 'If-None-Match', 'in': 'header', 'schema': {'type': 'string'}}},"
+"  'requestBodies': {'JobProblem': {'required': true, 'description': 'The problem of the job kind; its canonical form names the job',"
+"   'content': {'application/json': {'schema': {'$ref': '#/components/schemas/JobProblem'}}}}},"
+"  'responses': {"
+"   'Problem': {'description': 'RFC 9457 problem details', 'content': {'application/problem+json': {'schema': {'$ref': '#/components/schemas/Problem'}}}},"
+"   'Busy': {'description': 'The simulation queue is full', 'headers': {'Retry-After': {'$ref': '#/components/headers/RetryAfter'}},"
+"    'content': {'application/problem+json': {'schema': {'$ref': '#/components/schemas/Problem'}}}},"
+"   'JobAccepted': {'description': 'Queued or running', 'headers': {'Location': {'$ref': '#/components/headers/Location'}},"
+"    'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Job'}}}},"
+"   'JobDone': {'description': 'The same problem was solved before: the stored job with its result',"
+"    'headers': {'Location': {'$ref': '#/components/headers/Location'}},"
+"    'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Job'}}}}},"
+"  'schemas': {"
+"   'ModelId': {'type': 'string', 'enum': []},"
+"   'Scenario': {'type': 'object', 'required': ['model', 'speed_kmh'], 'additionalProperties': false,"
+"    'properties': {'model': {'$ref': '#/components/schemas/ModelId'},"
+"     'speed_kmh': {'type': 'number', 'minimum': 0, 'maximum': 120},"
+"     'vehicle_mass_kg': {'type': 'number', 'exclusiveMinimum': 0},"
+"     'design': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Design factors of the model (lambda1, mu1, ...)'},"
+"     'params': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Parameter overrides, range-checked'},"
+"     'end_time_s': {'type': 'number', 'exclusiveMinimum': 0, 'maximum': 2},"
+"     'sample_rate_hz': {'type': 'number', 'minimum': 100, 'maximum': 100000},"
+"     'pulse': {'type': 'boolean', 'description': 'Include the sampled pulse arrays in the result'},"
+"     'target': {'type': 'object', 'description': 'A target pulse for delta_err_g',"
+"      'properties': {'name': {'type': 'string'}, 'points': {'type': 'array', 'items': {'type': 'array', 'items': {'type': 'number'}, 'minItems': 2, 'maxItems': 2}},"
+"       'phases_s': {'type': 'array', 'items': {'type': 'number'}}}},"
+"     'vehicle': {'type': 'object', 'description': 'A user vehicle for the kamal models'}}},"
+"   'Metrics': {'type': 'object', 'description': 'SPEC 4 metrics', 'properties': {"
+"     'hic15': {'type': 'number'}, 'hic36': {'type': 'number'}, 'peak_vehicle_decel_g': {'type': 'number'},",
+"     'peak_occupant_decel_g': {'type': 'number'}, 'max_deformation_m': {'type': 'number'},"
+"     'max_occupant_excursion_m': {'type': 'number'}, 'addon_energy_ratio': {'type': 'number'},"
+"     'delta_err_g': {'type': 'number'}, 'ais3_risk': {'type': 'number'}}, 'additionalProperties': true},"
+"   'Result': {'type': 'object', 'required': ['id', 'scenario', 'metrics', 'version'], 'properties': {"
+"     'cached': {'type': 'boolean', 'description': 'Present on POST: true when served from the store'},"
+"     'id': {'type': 'string', 'pattern': '^[0-9a-f]{64}$'}, 'scenario': {'type': 'object', 'description': 'The canonical scenario'},"
+"     'metrics': {'$ref': '#/components/schemas/Metrics'},"
+"     'pulse': {'type': 'object', 'additionalProperties': {'type': 'array', 'items': {'type': 'number'}}},"
+"     'solver': {'type': 'object'}, 'version': {'type': 'string'}}},"
+"   'SimulationSummary': {'type': 'object', 'properties': {'id': {'type': 'string'}, 'model': {'type': 'string'},"
+"     'speed_kmh': {'type': 'number'}, 'created_at': {'type': 'string', 'format': 'date-time'},"
+"     'model_version': {'type': 'string'}, 'href': {'type': 'string'}, 'metrics': {'$ref': '#/components/schemas/Metrics'}}},"
+"   'SimulationList': {'type': 'object', 'required': ['items', 'total', 'limit', 'offset'], 'properties': {"
+"     'items': {'type': 'array', 'items': {'$ref': '#/components/schemas/SimulationSummary'}},"
+"     'total': {'type': 'integer'}, 'limit': {'type': 'integer'}, 'offset': {'type': 'integer'}}},"
+"   'Models': {'type': 'object', 'properties': {'models': {'type': 'array', 'items': {'type': 'object',"
+"     'properties': {'id': {'$ref': '#/components/schemas/ModelId'}}}}}},"
+"   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6)', 'additionalProperties': true},"
+"   'JobStatus': {'type': 'string', 'enum': ['queued', 'running', 'done', 'failed', 'cancelled']},"
+"   'JobProgress': {'type': ['object', 'null'], 'properties': {'done': {'type': 'integer'}, 'planned': {'type': 'integer'},"
+"     'generation': {'type': 'integer'}, 'elapsed_s': {'type': 'number'}, 'eta_s': {'type': ['number', 'null']}, 'snapshot': {}}},"
+"   'Job': {'type': 'object', 'required': ['id', 'kind', 'status', 'href'], 'properties': {"
+"     'id': {'type': 'string', 'pattern': '^[0-9a-f]{64}$'}, 'kind': {'type': 'string'},"
+"     'status': {'$ref': '#/components/schemas/JobStatus'}, 'href': {'type': 'string'},"
+"     'cancel_requested': {'type': 'boolean'}, 'progress': {'$ref': '#/components/schemas/JobProgress'},"
+"     'created_at': {'type': ['string', 'null'], 'format': 'date-time'}, 'started_at': {'type': ['string', 'null'], 'format': 'date-time'},"
+"     'finished_at': {'type': ['string', 'null'], 'format': 'date-time'}, 'updated_at': {'type': ['string', 'null'], 'format': 'date-time'},"
+"     'problem': {'type': 'object'}, 'result': {}, 'error': {'$ref': '#/components/schemas/Problem'}}},",
+"   'JobList': {'type': 'object', 'required': ['items', 'total', 'limit', 'offset'], 'properties': {"
+"     'items': {'type': 'array', 'items': {'$ref': '#/components/schemas/Job'}},"
+"     'total': {'type': 'integer'}, 'limit': {'type': 'integer'}, 'offset': {'type': 'integer'}}},"
+"   'Problem': {'type': 'object', 'required': ['title', 'status'], 'properties': {"
+"     'type': {'type': 'string'}, 'title': {'type': 'string'}, 'status': {'type': 'integer'},"
+"     'detail': {'type': 'string'}, 'field': {'type': 'string', 'description': 'The offending field, e.g. design.mu1'}}}}}}",
+NULL,
+};
+
+/* The job POST routes share one set of responses. */
+static json_t *job_responses(void)
+{
+	return json_pack("{s:{s:s}, s:{s:s}, s:{s:s}, s:{s:s}, s:{s:s}, s:{s:s}}",
+			 "200", "$ref", "#/components/responses/JobDone",
+			 "202", "$ref", "#/components/responses/JobAccepted",
+			 "400", "$ref", "#/components/responses/Problem",
+			 "413", "$ref", "#/components/responses/Problem",
+			 "415", "$ref", "#/components/responses/Problem",
+			 "501", "$ref", "#/components/responses/Problem");
+}
 
 json_t *openapi_doc(void)
 {
-	return json_pack("{s:s, s:{s:s, s:s}, s:{}}", "openapi", "3.1.0", "info",
-			 "title", "crashpulse", "version", "0.1.0", "paths");
+	size_t len = 0, n = 0;
+	json_error_t je;
+	const char *path;
+	json_t *item, *op;
+
+	for (int i = 0; doc[i]; i++)
+		len += strlen(doc[i]);
+	char *text = xmalloc(len + 1);
+	for (int i = 0; doc[i]; i++) {
+		memcpy(text + n, doc[i], strlen(doc[i]));
+		n += strlen(doc[i]);
+	}
+	text[n] = 0;
+	for (char *p = text; *p; p++)
+		if (*p == '\'')
+			*p = '"';
+	json_t *j = json_loads(text, 0, &je);
+	free(text);
+	if (!j)
+		return json_pack("{s:s, s:s}", "error", "openapi document", "detail", je.text);
+	json_t *ids = json_object_get(json_object_get(json_object_get(json_object_get(
+		j, "components"), "schemas"), "ModelId"), "enum");
+	for (int i = 0; model_table[i]; i++)
+		json_array_append_new(ids, json_string(model_table[i]->id));
+	json_object_foreach(json_object_get(j, "paths"), path, item) {
+		op = json_object_get(item, "post");
+		json_t *r = op ? json_object_get(op, "responses") : NULL;
+		if (r && json_object_get(r, "$ref"))
+			json_object_set_new(op, "responses", job_responses());
+	}
+	json_object_del(json_object_get(j, "components"), "x-job-responses");
+	return j;
 }

@@ -19,6 +19,7 @@ enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2 };
 int cmd_run(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_models(int argc, char **argv);
+int cmd_optimize(int argc, char **argv);
 
 /* Read a whole file, or stdin for "-"; malloc'd, NUL-terminated.
  * NULL with e set (status 400) on error. */

@@ -14,6 +14,7 @@ static const struct command {
 	{"run", cmd_run, "run SCENARIO [--csv] [--pretty]   one simulation (file or - for stdin)"},
 	{"sweep", cmd_sweep, "sweep SPEC [-o OUT.jsonl [--resume]] [--workers N]   grid of runs, JSON Lines"},
 	{"models", cmd_models, "models [--pretty]   models, parameters, defaults, units, ranges"},
+	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]]   optimisation (sqp, ga, hybrid, weighted, nsga2)"},
 	{NULL, NULL, NULL},
 };
 

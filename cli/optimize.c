@@ -1,0 +1,155 @@
+/*
+ * This file contains `crashpulse optimize PROBLEM`: the "optimization" job
+ * kind run in the foreground, with progress on stderr, the result as JSON
+ * on stdout (or the front as CSV with --csv).  --checkpoint FILE keeps the
+ * last checkpoint there and --resume continues from it, as the daemon's
+ * job runner does after a restart.
+ */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "cli.h"
+#include "../api/optimization.h"
+#include "../api/scenario.h"
+
+static volatile sig_atomic_t interrupted;
+
+static void on_signal(int sig)
+{
+	(void)sig;
+	interrupted = 1;
+}
+
+struct cli_job {
+	struct job_ctx c;
+	int quiet;
+	const char *ckpt_path;
+};
+
+static void progress(struct job_ctx *c, const struct job_progress *p)
+{
+	struct cli_job *j = (struct cli_job *)c;
+	if (j->quiet)
+		return;
+	fprintf(stderr, "optimize: generation %d  evaluations %ld/%ld  %.1f s",
+		p->generation, p->done, p->planned, p->elapsed_s);
+	if (p->eta_s >= 0)
+		fprintf(stderr, "  ETA %.0f s", p->eta_s);
+	fputc('\n', stderr);
+}
+
+static int cancelled(struct job_ctx *c)
+{
+	(void)c;
+	return interrupted;
+}
+
+static void checkpoint(struct job_ctx *c, json_t *state)
+{
+	struct cli_job *j = (struct cli_job *)c;
+	char tmp[4096];
+	char *text;
+	FILE *f;
+
+	if (!j->ckpt_path)
+		return;
+	/* written aside and renamed: a kill mid-write leaves the last
+	 * complete checkpoint */
+	snprintf(tmp, sizeof(tmp), "%s.tmp", j->ckpt_path);
+	f = fopen(tmp, "w");
+	if (!f)
+		return;
+	text = json_dump_exact(state, 0);
+	fputs(text, f);
+	free(text);
+	if (fclose(f) == 0)
+		rename(tmp, j->ckpt_path);
+}
+
+int cmd_optimize(int argc, char **argv)
+{
+	struct cli_job j;
+	struct err e;
+	const char *path = NULL;
+	const struct job_kind *k = &job_kind_optimization;
+	json_t *body = NULL, *canon = NULL, *res = NULL, *resume = NULL;
+	int csv = 0, pretty = 0, want_resume = 0, rc = EXIT_OK;
+
+	memset(&j, 0, sizeof(j));
+	err_clear(&e);
+	j.c.workers = cli_cores();
+	for (int i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "--workers") && i + 1 < argc) {
+			char *end;
+			long w = strtol(argv[++i], &end, 10);
+			if (*end || w < 1 || w > 64) {
+				fprintf(stderr, "crashpulse: error: '--workers' must be in [1, 64], got '%s'\n", argv[i]);
+				return EXIT_BAD_INPUT;
+			}
+			j.c.workers = (int)w;
+		} else if (!strcmp(argv[i], "--csv")) {
+			csv = 1;
+		} else if (!strcmp(argv[i], "--pretty")) {
+			pretty = 1;
+		} else if (!strcmp(argv[i], "--quiet")) {
+			j.quiet = 1;
+		} else if (!strcmp(argv[i], "--checkpoint") && i + 1 < argc) {
+			j.ckpt_path = argv[++i];
+		} else if (!strcmp(argv[i], "--resume")) {
+			want_resume = 1;
+		} else if (!path && (argv[i][0] != '-' || !strcmp(argv[i], "-"))) {
+			path = argv[i];
+		} else {
+			fprintf(stderr, "crashpulse: error: optimize: unknown option '%s'\n", argv[i]);
+			return EXIT_BAD_INPUT;
+		}
+	}
+	if (!path || (want_resume && !j.ckpt_path)) {
+		fprintf(stderr, "usage: crashpulse optimize PROBLEM [--csv] [--workers N] "
+			"[--pretty] [--quiet] [--checkpoint FILE [--resume]]\n");
+		return EXIT_BAD_INPUT;
+	}
+	body = cli_read_json(path, &e);
+	if (!body)
+		return cli_fail(&e);
+	canon = k->validate(body, &e);
+	if (!canon) {
+		if (e.field[0])
+			fprintf(stderr, "crashpulse: error: %s (field '%s')\n", e.msg, e.field);
+		else
+			fprintf(stderr, "crashpulse: error: %s\n", e.msg);
+		rc = EXIT_BAD_INPUT;
+		goto out;
+	}
+	if (want_resume && access(j.ckpt_path, R_OK) == 0) {
+		resume = cli_read_json(j.ckpt_path, &e);
+		if (!resume)
+			fprintf(stderr, "crashpulse: warning: ignoring checkpoint: %s\n", e.msg);
+	}
+	j.c.resume = resume;
+	j.c.progress = progress;
+	j.c.cancelled = cancelled;
+	j.c.checkpoint = checkpoint;
+	signal(SIGINT, on_signal);
+	signal(SIGTERM, on_signal);
+	res = k->run(canon, &j.c, &e);
+	if (!res) {
+		rc = cli_fail(&e);
+		goto out;
+	}
+	if (csv) {
+		char *t = optimization_result_csv(res);
+		fputs(t, stdout);
+		free(t);
+	} else {
+		cli_print_json(res, pretty);
+	}
+out:
+	json_decref(body);
+	json_decref(canon);
+	json_decref(res);
+	json_decref(resume);
+	return rc;
+}
