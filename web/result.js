@@ -71,3 +71,17 @@ export const METRIC_UNITS = {
 	max_deformation_m: 'm', max_occupant_excursion_m: 'm', rebound_velocity_kmh: 'km/h',
 	addon_energy_ratio: '%', addon_energy_ratio_total: '%', delta_err_g: 'g', energy_balance_error: '',
 };
+
+const METRIC_LABELS = {
+	hic15: 'HIC15', hic36: 'HIC36', ais3_risk: 'AIS3+ risk', peak_vehicle_decel_g: 'peak vehicle decel.',
+	peak_occupant_decel_g: 'peak occupant decel.', max_deformation_m: 'max deformation',
+	max_occupant_excursion_m: 'occupant excursion', rebound_velocity_kmh: 'rebound velocity',
+	addon_energy_ratio: 'add-on energy ratio μE', addon_energy_ratio_total: 'add-on energy (whole run)',
+	delta_err_g: 'ΔErr vs target', energy_balance_error: 'energy balance error',
+};
+
+// "max deformation (m)": a metric's name for an axis, with its unit.
+export function metricLabel(name) {
+	const unit = METRIC_UNITS[name];
+	return `${METRIC_LABELS[name] || name}${unit ? ` (${unit})` : ''}`;
+}

@@ -24,14 +24,22 @@ function linTicks(lo, hi, n) {
 	return out;
 }
 
+// Decades with 1-2-5 steps; every integer mantissa when that gives too
+// few; a linear set (placed on the log scale) inside a short range.
 function logTicks(lo, hi) {
-	const out = [];
-	for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++)
-		for (const m of [1, 2, 5]) {
-			const v = m * 10 ** e;
-			if (v >= lo * 0.999 && v <= hi * 1.001) out.push(v);
-		}
-	return out;
+	const pick = ms => {
+		const out = [];
+		for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++)
+			for (const m of ms) {
+				const v = m * 10 ** e;
+				if (v >= lo * 0.999 && v <= hi * 1.001) out.push(+v.toPrecision(12));
+			}
+		return out;
+	};
+	let t = pick([1, 2, 5]);
+	if (t.length < 3) t = pick([1, 2, 3, 4, 5, 6, 7, 8, 9]);
+	if (t.length < 3) t = linTicks(lo, hi, 5).filter(v => v > 0);
+	return t;
 }
 
 function tickLabel(v) {
@@ -84,7 +92,9 @@ export function scatter(el, sets, opts) {
 	s('text', { x: 14, y: (m.t + H - m.b) / 2, class: 'sc-label', 'text-anchor': 'middle',
 		transform: `rotate(-90 14 ${(m.t + H - m.b) / 2})` }, svg).textContent = opts.yLabel + (logY ? ' (log)' : '');
 
-	let n = 0;
+	// Points are found by the nearest one to the pointer (within 14 px), so
+	// close or overlapping points stay reachable.
+	const hits = [];
 	for (const set of sets) {
 		const pts = set.points.filter(p => Number.isFinite(p.x) && Number.isFinite(p.y) && (!logY || p.y > 0));
 		const sorted = pts.slice().sort((a, b) => a.x - b.x);
@@ -93,13 +103,45 @@ export function scatter(el, sets, opts) {
 		const g = s('g', { class: 'sc-points', 'data-set': set.label }, svg);
 		for (const p of pts) {
 			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: set.color, class: 'sc-pt', tabindex: 0 }, g);
-			c.addEventListener('mouseenter', e => { c.setAttribute('r', 7); opts.onHover && opts.onHover(p, e, set); });
-			c.addEventListener('mouseleave', e => { c.setAttribute('r', 4.5); opts.onHover && opts.onHover(null, e, set); });
-			c.addEventListener('click', () => opts.onClick && opts.onClick(p, set));
+			c.addEventListener('focus', e => opts.onHover && opts.onHover(p, { clientX: c.getBoundingClientRect().x, clientY: c.getBoundingClientRect().y }, set));
 			c.addEventListener('keydown', e => { if (e.key === 'Enter') opts.onClick && opts.onClick(p, set); });
-			n++;
+			hits.push({ p, set, c, x: px(p.x), y: py(p.y) });
 		}
 	}
+	const n = hits.length;
+	let cur = null;
+	const nearest = e => {
+		const r = svg.getBoundingClientRect(), mx = e.clientX - r.left, my = e.clientY - r.top;
+		let best = null, bd = 14 * 14;
+		for (const hp of hits) {
+			const d = (hp.x - mx) ** 2 + (hp.y - my) ** 2;
+			if (d <= bd) { bd = d; best = hp; }
+		}
+		return best;
+	};
+	svg.addEventListener('mousemove', e => {
+		const hp = nearest(e);
+		if (hp !== cur) {
+			if (cur) cur.c.classList.remove('hot');
+			cur = hp;
+			if (cur) { cur.c.classList.add('hot'); cur.c.parentNode.append(cur.c); }
+		}
+		svg.style.cursor = hp ? 'pointer' : 'default';
+		opts.onHover && opts.onHover(hp ? hp.p : null, e, hp && hp.set);
+	});
+	svg.addEventListener('mouseleave', e => {
+		if (cur) cur.c.classList.remove('hot');
+		cur = null;
+		opts.onHover && opts.onHover(null, e);
+	});
+	svg.addEventListener('click', e => {
+		const hp = nearest(e);
+		if (hp) {
+			for (const o of el.querySelectorAll('.sc-pt.picked')) o.classList.remove('picked');
+			hp.c.classList.add('picked');
+			opts.onClick && opts.onClick(hp.p, hp.set);
+		}
+	});
 	if (!n) s('text', { x: W / 2, y: H / 2, class: 'sc-empty', 'text-anchor': 'middle' }, svg).textContent = 'no points';
 	el.dataset.points = String(n);
 	return svg;

@@ -19,6 +19,7 @@ export function mount(root) {
 	const fields = h('div');
 	const antiCb = h('input', { type: 'checkbox', id: 'opt-anti', checked: true });
 	const logCb = h('input', { type: 'checkbox', id: 'opt-log', onchange: () => draw() });
+	const sharedCb = h('input', { type: 'checkbox', id: 'opt-shared', onchange: () => draw() });
 	const barP = progressBar('idle'), barA = progressBar('idle');
 	barP.id = 'opt-progress'; barA.id = 'opt-progress-anti';
 	const plotP = h('div', { class: 'scatter-box', id: 'front-pareto' });
@@ -33,7 +34,7 @@ export function mount(root) {
 			h('div', { class: 'card' }, h('h3', {}, 'Progress'),
 				h('div', { class: 'prow' }, h('span', { class: 'plabel' }, 'Pareto'), barP),
 				h('div', { class: 'prow' }, h('span', { class: 'plabel' }, 'anti-Pareto'), barA), stats),
-			h('div', { class: 'card' }, h('h3', {}, 'Fronts', h('label', { class: 'inline sub' }, logCb, ' log HIC axis')),
+			h('div', { class: 'card' }, h('h3', {}, 'Fronts', h('label', { class: 'inline sub' }, logCb, ' log HIC axis'), h('label', { class: 'inline sub' }, sharedCb, ' same axes for both')),
 				h('div', { class: 'fronts' },
 					h('div', {}, h('h4', {}, 'Pareto front — best trade-offs'), plotP),
 					h('div', {}, h('h4', {}, 'anti-Pareto front — designs to avoid'), plotA)), tip),
@@ -67,18 +68,18 @@ export function mount(root) {
 		const { x, y } = axisNames(p.problem);
 		const sets = { pareto: [{ label: 'pareto', color: '#2563eb', points: pointsOf(fronts.pareto) }],
 			anti: [{ label: 'anti-pareto', color: '#dc2626', points: pointsOf(fronts.anti) }] };
-		// shared axes, so the two fronts compare at a glance
+		// each front on its own axes (they usually lie far apart), or both
+		// on the same ones to compare them at a glance
+		const logY = log && /hic/.test(y);
 		const all = [...sets.pareto, ...sets.anti];
-		const common = { xLabel: label(x), yLabel: label(y), logY: log && /hic/.test(y), xDomain: extent(all, 'x', false),
-			yDomain: extent(all, 'y', log && /hic/.test(y)), onHover: hover, onClick: pick };
+		const common = { xLabel: label(x), yLabel: label(y), logY, onHover: hover, onClick: pick };
+		if (sharedCb.checked) Object.assign(common, { xDomain: extent(all, 'x', false), yDomain: extent(all, 'y', logY) });
 		scatter(plotP, sets.pareto, common);
 		scatter(plotA, sets.anti, common);
 	}
 
 	function label(obj) {
-		const n = obj.replace(/^-/, '');
-		const unit = R.METRIC_UNITS[n];
-		return `${n === 'hic15' ? 'HIC15' : n}${unit ? ` (${unit})` : ''}`;
+		return R.metricLabel(obj.replace(/^-/, '')) + (obj.startsWith('-') ? ' (maximised)' : '');
 	}
 
 	function hover(p, evt) {
@@ -117,7 +118,7 @@ export function mount(root) {
 			if (!fr || !fr.result) continue;
 			const r = fr.result;
 			parts.push(h('div', {}, h('b', {}, k === 'pareto' ? 'Pareto: ' : 'anti-Pareto: '),
-				`${(r.front || []).length} points`, r.hypervolume != null ? ` · hypervolume ${fmt(r.hypervolume)}` : '',
+				`${(r.front || []).length} point${(r.front || []).length === 1 ? '' : 's'}`, r.hypervolume != null ? ` · hypervolume ${fmt(r.hypervolume)}` : '',
 				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : ''));
 		}
 		stats.replaceChildren(...parts);

@@ -248,13 +248,13 @@ try {
 		const drawn = +(await page.getAttribute('#front-pareto', 'data-points'));
 		assert(drawn === n, `${drawn} points drawn, front has ${n}`);
 		assert(+(await page.getAttribute('#front-anti', 'data-points')) > 0, 'anti-Pareto front not drawn');
-		await page.hover('#front-pareto circle');
+		await page.hover('#front-pareto circle >> nth=-1');
 		const tip = await page.textContent('#opt-tooltip');
 		assert(/HIC15/.test(tip) && /mu2 = /.test(tip), `tooltip '${tip}'`);
 		await shot('optimise');
 		await page.click('#opt-log');
 		assert(/\(log\)/.test(await page.textContent('#front-pareto .sc-label:last-of-type')), 'log axis not labelled');
-		await page.click('#front-pareto circle');
+		await page.click('#front-pareto circle >> nth=-1');
 		await page.waitForFunction(() => document.querySelector('#opt-pulse')._uplot);
 		const pts = +(await page.getAttribute('#opt-pulse', 'data-points'));
 		assert(pts === 2001, `clicked design's pulse has ${pts} points`);
