@@ -196,11 +196,12 @@ void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 
 	(void)t;
 	chain_eval(c, md, y, &st);
-	memset(o, 0, sizeof(*o));
+	/* every element of a chain model is set below: no memset here, this
+	 * runs at every sample and every quadrature evaluation */
+	o->flags = 0;
 	o->acc[0] = st.a_v;
 	o->acc[1] = st.a_o;
-	if (c->three_dof)
-		o->acc[2] = st.a_b;
+	o->acc[2] = st.a_b;
 	o->deformation = c->three_dof ? y[0] - y[4] : y[0];
 	o->excursion = st.rel;
 	for (int j = 0; j < c->n_front; j++) {
@@ -215,8 +216,6 @@ void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 	o->force[r] = st.f_rest;
 	o->stroke[r] = st.rel;
 	o->stored[r] = st.w_rest;
-	if (md->s[0]) {
-		o->pvisc[r] = c->c_o * st.relv * st.relv;
-		o->pdiss[r] = o->pvisc[r];
-	}
+	o->pvisc[r] = md->s[0] ? c->c_o * st.relv * st.relv : 0;
+	o->pdiss[r] = o->pvisc[r];
 }

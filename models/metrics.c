@@ -66,79 +66,147 @@ double target_pulse_at(const struct target_pulse *tp, double t)
 	return tp->decel_g[tp->n - 1];
 }
 
-static void hic_scan_start(const double *t, const double *c, int n, int i,
-			   double wmax, struct hic *best)
+enum { HIC_BLOCK = 16 };
+
+/* Scan windows (i, j) for j with t_j - t_i in [tlo, thi], skipping blocks
+ * of HIC_BLOCK ends whose bound (largest area in the block)^2.5 /
+ * (shortest length)^1.5 cannot beat the best so far.  bmax[b] is the
+ * largest cumulative integral c over block b. */
+static void hic_scan_start(const double *t, const double *c,
+			   const double *bmax, int n, int i, double tlo,
+			   double thi, struct hic *best)
 {
-	for (int j = i + 1; j < n; j++) {
-		double T = t[j] - t[i];
-		if (T > wmax)
+	int j = i + 1;
+
+	while (j < n) {
+		int blk = j / HIC_BLOCK, jend = (blk + 1) * HIC_BLOCK;
+		double T0 = t[j] - t[i];
+		if (T0 > thi)
 			break;
-		double area = c[j] - c[i];
-		if (area <= 0)
+		if (jend > n)
+			jend = n;
+		double A = bmax[blk] - c[i];
+		if (A <= 0 || (best->value > 0 &&
+			       A * A * sqrt(A) <= best->value * T0 * sqrt(T0)) ||
+		    t[jend - 1] - t[i] < tlo) {
+			j = jend;
 			continue;
-		double mean = area / T;
-		double v = T * mean * mean * sqrt(mean);
-		if (v > best->value) {
-			best->value = v;
-			best->t1_s = t[i];
-			best->t2_s = t[j];
+		}
+		for (; j < jend; j++) {
+			double T = t[j] - t[i];
+			if (T > thi)
+				return;
+			if (T < tlo)
+				continue;
+			double area = c[j] - c[i];
+			if (area <= 0)
+				continue;
+			double mean = area / T;
+			double v = T * mean * mean * sqrt(mean);
+			if (v > best->value) {
+				best->value = v;
+				best->t1_s = t[i];
+				best->t2_s = t[j];
+			}
 		}
 	}
+}
+
+/* out[i] = max of v[i + 1 .. j] over j with t_j - t_i <= w (from the
+ * right, with a monotone deque); -INF when the range is empty.  With
+ * self = 1 the range starts at i itself. */
+static void window_max(const double *t, const double *v, int n, double w,
+		       int self, double *out, int *dq)
+{
+	int h = 0, tl = 0, j = n - 1;
+
+	for (int i = n - 1; i >= 0; i--) {
+		if (self) {
+			while (tl > h && v[dq[tl - 1]] <= v[i])
+				tl--;
+			dq[tl++] = i;
+		}
+		while (j > i && t[j] - t[i] > w)
+			j--;
+		while (tl > h && dq[h] > j)
+			h++;
+		out[i] = tl > h ? v[dq[h]] : -INFINITY;
+		if (!self) {
+			while (tl > h && v[dq[tl - 1]] <= v[i])
+				tl--;
+			dq[tl++] = i;
+		}
+	}
+}
+
+/*
+ * Exact HIC with pruning.  For windows starting at t_i with area A and
+ * length T, HIC = A^2.5 / T^1.5.  With a_max the largest deceleration
+ * within W after t_i and A_max the largest area reachable within W:
+ *   A <= T a_max        =>  HIC <= T a_max^2.5
+ *   A <= A_max          =>  HIC <= A_max^2.5 / T^1.5
+ * so no window from t_i beats the best so far unless
+ *   best / a_max^2.5 < T < (A_max^2.5 / best)^(2/3),
+ * and none at all unless A_max a_max^1.5 (the two bounds' crossing) does.
+ * The start with the largest bound is scanned first to set a high bar;
+ * then every start whose bound can still beat it.
+ */
+static void hic_try_start(const double *t, const double *c,
+			  const double *bmax, int n, int i, double A, double m,
+			  double wmax, struct hic *r)
+{
+	double tlo = 0, thi = wmax;
+
+	if (r->value > 0) {
+		tlo = r->value / (m * m * sqrt(m)) * (1 - 1e-12);
+		thi = fmin(wmax, cbrt(pow(A * A * sqrt(A) / r->value, 2)) * (1 + 1e-12));
+	}
+	hic_scan_start(t, c, bmax, n, i, tlo, thi, r);
 }
 
 void hic_compute(const double *t, const double *a_g, int n,
 		 double max_window_s, struct hic *r)
 {
 	double wmax = max_window_s * (1 + 1e-9);
-	double cbuf[4096], *c = n <= 4096 ? cbuf : xmalloc(sizeof(double) * (size_t)n);
-	double mbuf[4096], *amax = n <= 4096 ? mbuf : xmalloc(sizeof(double) * (size_t)n);
-	int ipk = 0;
+	double *c, *amax, *cmax, *bound, *bmax, top = 0;
+	int *dq, itop = -1, nb = (n + HIC_BLOCK - 1) / HIC_BLOCK;
 
 	r->value = r->t1_s = r->t2_s = 0;
 	if (n < 2)
-		goto out;
+		return;
+	c = xmalloc(sizeof(double) * ((size_t)n * 4 + (size_t)nb));
+	amax = c + n;
+	cmax = amax + n;
+	bound = cmax + n;
+	bmax = bound + n;
+	dq = xmalloc(sizeof(int) * (size_t)n);
 	c[0] = 0;
-	for (int i = 1; i < n; i++) {
+	for (int i = 1; i < n; i++)
 		c[i] = c[i - 1] + 0.5 * (a_g[i] + a_g[i - 1]) * (t[i] - t[i - 1]);
-		if (a_g[i] > a_g[ipk])
-			ipk = i;
+	for (int b = 0; b < nb; b++) {
+		bmax[b] = -INFINITY;
+		for (int j = b * HIC_BLOCK; j < n && j < (b + 1) * HIC_BLOCK; j++)
+			bmax[b] = fmax(bmax[b], c[j]);
 	}
-	/* amax[i]: the largest deceleration in [t_i, t_i + wmax], from the
-	 * right with a two-pointer sweep over a monotone deque. */
-	{
-		int *dq = xmalloc(sizeof(int) * (size_t)n), h = 0, tl = 0, j = n - 1;
-		for (int i = n - 1; i >= 0; i--) {
-			while (tl > h && a_g[dq[tl - 1]] <= a_g[i])
-				tl--;
-			dq[tl++] = i;
-			while (j > i && t[j] - t[i] > wmax)
-				j--;
-			while (dq[h] > j)
-				h++;
-			amax[i] = a_g[dq[h]];
-		}
-		free(dq);
-	}
-	/* Windows around the peak first, to set a high bar; then every other
-	 * start whose bound wmax * amax^2.5 can still beat it. */
-	for (int i = ipk; i >= 0 && t[ipk] - t[i] <= wmax; i--)
-		hic_scan_start(t, c, n, i, wmax, r);
+	window_max(t, a_g, n, wmax, 1, amax, dq);
+	window_max(t, c, n, wmax, 0, cmax, dq);
 	for (int i = 0; i < n - 1; i++) {
-		if (i <= ipk && t[ipk] - t[i] <= wmax)
-			continue;
-		double m = amax[i];
-		if (m <= 0)
-			continue;
-		double span = fmin(wmax, t[n - 1] - t[i]);
-		if (span * m * m * sqrt(m) <= r->value)
-			continue;
-		hic_scan_start(t, c, n, i, wmax, r);
+		double A = cmax[i] - c[i], m = amax[i];
+		bound[i] = A > 0 && m > 0 ? A * m * sqrt(m) : 0;
+		if (bound[i] > top) {
+			top = bound[i];
+			itop = i;
+		}
 	}
-out:
-	if (c != cbuf)
-		free(c);
-	if (amax != mbuf)
-		free(amax);
+	if (itop >= 0)
+		hic_try_start(t, c, bmax, n, itop, cmax[itop] - c[itop], amax[itop],
+			      wmax, r);
+	for (int i = 0; i < n - 1; i++)
+		if (bound[i] > r->value && i != itop)
+			hic_try_start(t, c, bmax, n, i, cmax[i] - c[i], amax[i],
+				      wmax, r);
+	free(dq);
+	free(c);
 }
 
 double ais3_risk(double hic15)

@@ -23,10 +23,16 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include "solve.h"
 
+/* Adams' largest order. */
+#define SOLVE_MAX_ORDER 12
+
 struct solver {
 	SUNContext ctx;
 	void *cv;
 	N_Vector y, q, ytmp, qtmp;
+	/* derivatives of the interpolant at the step end, k = 0..order */
+	N_Vector dy[SOLVE_MAX_ORDER + 1], dq[SOLVE_MAX_ORDER + 1];
+	double *py[SOLVE_MAX_ORDER + 1], *pq[SOLVE_MAX_ORDER + 1];
 	SUNNonlinearSolver nls;
 	int n, nq;
 	/* the run in progress, for the callbacks */
@@ -39,8 +45,9 @@ void solve_opts_default(struct solve_opts *o)
 {
 	o->end_time_s = 0.2;
 	o->sample_rate_hz = 10000;
-	o->rtol = 1e-8;
-	o->atol = 1e-10;
+	o->rtol = 1e-7;
+	o->atol = 1e-9;
+	o->max_step_s = 2e-3;
 	o->max_steps = 2000000;
 	o->max_switches = 10000;
 }
@@ -150,6 +157,13 @@ static void solver_drop(struct solver *s)
 		N_VDestroy(s->ytmp);
 	if (s->qtmp)
 		N_VDestroy(s->qtmp);
+	for (int k = 0; k <= SOLVE_MAX_ORDER; k++) {
+		if (s->dy[k])
+			N_VDestroy(s->dy[k]);
+		if (s->dq[k])
+			N_VDestroy(s->dq[k]);
+		s->dy[k] = s->dq[k] = NULL;
+	}
 	s->cv = NULL;
 	s->nls = NULL;
 	s->y = s->q = s->ytmp = s->qtmp = NULL;
@@ -187,6 +201,19 @@ static int solver_start(struct solver *s, int n, int nq, double t0,
 		s->ytmp = N_VNew_Serial(n, s->ctx);
 		s->q = N_VNew_Serial(nq, s->ctx);
 		s->qtmp = N_VNew_Serial(nq, s->ctx);
+		if (!s->y || !s->q || !s->ytmp || !s->qtmp)
+			return -1;
+		/* fused vector operations: far fewer calls on tiny vectors */
+		N_VEnableFusedOps_Serial(s->y, SUNTRUE);
+		N_VEnableFusedOps_Serial(s->q, SUNTRUE);
+		for (int k = 0; k <= SOLVE_MAX_ORDER; k++) {
+			s->dy[k] = N_VNew_Serial(n, s->ctx);
+			s->dq[k] = N_VNew_Serial(nq, s->ctx);
+			if (!s->dy[k] || !s->dq[k])
+				return -1;
+			s->py[k] = N_VGetArrayPointer(s->dy[k]);
+			s->pq[k] = N_VGetArrayPointer(s->dq[k]);
+		}
 		s->cv = CVodeCreate(CV_ADAMS, s->ctx);
 		if (!s->y || !s->q || !s->cv)
 			return -1;
@@ -208,8 +235,8 @@ static int solver_start(struct solver *s, int n, int nq, double t0,
 	CVodeSStolerances(s->cv, o->rtol, o->atol);
 	CVodeSetMaxNumSteps(s->cv, o->max_steps);
 	CVodeSetStopTime(s->cv, o->end_time_s);
-	/* a switch must not hide inside one step: bound the step */
-	CVodeSetMaxStep(s->cv, 1e-3);
+	/* two switches must not hide inside one step: bound the step */
+	CVodeSetMaxStep(s->cv, o->max_step_s);
 	if (CVodeRootInit(s->cv, nroots, nroots ? cv_roots : NULL))
 		return -1;
 	return 0;
@@ -249,6 +276,44 @@ static void record(struct solver *s, struct trace *tr, int i, double t,
 	tr->flags_any |= o.flags;
 }
 
+/*
+ * CVODE's dense output is the Nordsieck interpolating polynomial of the
+ * last step.  Rather than evaluating it through CVodeGetDky once per
+ * sample (several N_Vector operations each), take its derivatives at the
+ * step end once per step and evaluate the same polynomial as a Taylor sum:
+ *   y(t) = sum_k y^(k)(t_n) (t - t_n)^k / k!
+ * Identical to CVodeGetDky(t, 0) up to rounding.
+ */
+static int taylor_load(struct solver *s, int *order, double *tn)
+{
+	if (CVodeGetCurrentTime(s->cv, tn) || CVodeGetLastOrder(s->cv, order))
+		return -1;
+	if (*order > SOLVE_MAX_ORDER)
+		return -1;
+	for (int k = 0; k <= *order; k++)
+		if (CVodeGetDky(s->cv, *tn, k, s->dy[k]) ||
+		    CVodeGetQuadDky(s->cv, *tn, k, s->dq[k]))
+			return -1;
+	return 0;
+}
+
+static void taylor_eval(struct solver *s, int order, double dt, double *y,
+			double *q)
+{
+	for (int i = 0; i < s->n; i++)
+		y[i] = s->py[order][i];
+	for (int i = 0; i < s->nq; i++)
+		q[i] = s->pq[order][i];
+	for (int k = order; k > 0; k--) {
+		double f = dt / k;
+		const double *a = s->py[k - 1], *b = s->pq[k - 1];
+		for (int i = 0; i < s->n; i++)
+			y[i] = a[i] + f * y[i];
+		for (int i = 0; i < s->nq; i++)
+			q[i] = b[i] + f * q[i];
+	}
+}
+
 static void add_stats(struct solver *s, struct trace *tr)
 {
 	long nst = 0, nfe = 0;
@@ -264,7 +329,8 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	const struct model *m = mi->m;
 	double t0 = now_s(), t = 0, T = o->end_time_s, y0[MODEL_MAX_STATE];
 	int n = m->n_state, nq = 2 * m->n_elems, ns, i = 0, rc = -1;
-	int found[MODEL_MAX_ROOTS];
+	int found[MODEL_MAX_ROOTS], order = 0;
+	double tn = 0;
 
 	if (!(T > 0) || !(o->sample_rate_hz > 0))
 		return err_set(e, 400, "end time and sample rate must be > 0");
@@ -304,15 +370,17 @@ int solve_run(struct solver *s, struct model_inst *mi,
 			goto out;
 		}
 		/* samples up to the step end (or the root) */
+		if (i < ns && i / o->sample_rate_hz <= t) {
+			if (taylor_load(s, &order, &tn)) {
+				err_set(e, 500, "solver: dense output failed at t = %.6g s", t);
+				goto out;
+			}
+		}
 		for (; i < ns; i++) {
 			double ti = i / o->sample_rate_hz;
 			if (ti > t)
 				break;
-			if (CVodeGetDky(s->cv, ti, 0, s->ytmp) ||
-			    CVodeGetQuadDky(s->cv, ti, 0, s->qtmp)) {
-				err_set(e, 500, "solver: dense output failed at t = %.6g s", ti);
-				goto out;
-			}
+			taylor_eval(s, order, ti - tn, yt, qt);
 			record(s, tr, i, ti, yt, qt);
 		}
 		if (flag == CV_ROOT_RETURN) {

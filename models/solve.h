@@ -15,11 +15,14 @@ struct solve_opts {
 	double end_time_s;       /* simulated duration */
 	double sample_rate_hz;   /* output sampling from CVODE's dense output */
 	double rtol, atol;       /* CVODE tolerances */
+	double max_step_s;       /* bound on CVODE's step (0: none) */
 	long max_steps;          /* total internal steps before giving up */
 	int max_switches;        /* guard against chattering switches */
 };
 
-/* Defaults: 0.2 s, 10 kHz, rtol 1e-8, atol 1e-10. */
+/* Defaults: 0.2 s, 10 kHz, rtol 1e-7, atol 1e-9 (m, m/s, J), steps of at
+ * most 2 ms.  tests/test_models.c checks that tightening both by 100x
+ * moves no metric by more than 0.1 %. */
 void solve_opts_default(struct solve_opts *o);
 
 /* Sampled histories of one run.  Arrays are owned by the trace and reused
