@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# make bench: figures, and ratios against peers run on the same machine in
+# the same run.  Never fails the build: a missing peer is reported.
+set -u
+cd "$(dirname "$0")/.."
+B=${BUILD:-build}
+SECS=${BENCH_SECONDS:-5}
+CORES=$(nproc)
+echo "== crashpulse benchmarks ($(date -u +%FT%TZ), $CORES cores, $(uname -m)) =="
+echo
+echo "-- simulations/s (full run: CVODE, 10 kHz sampling, every metric) --"
+res=$(mktemp)
+for m in bl eidv; do
+	"$B"/bench/sims "$m" 56 "$SECS" 1 | tee -a "$res"
+	"$B"/bench/sims "$m" 56 "$SECS" "$CORES" | tee -a "$res"
+done
+ours=$(awk '/^bl threads=1 /{for(i=1;i<=NF;i++) if($i ~ /^us_per_run=/){split($i,a,"="); print a[2]}}' "$res")
+echo
+echo "-- peer: the same bl model in SciPy solve_ivp (rtol 1e-6, 10 kHz t_eval, same HIC) --"
+if peer=$(/usr/bin/python3 bench/peer_scipy_bl.py "$SECS" 2>&1); then
+	echo "$peer"
+	theirs=$(echo "$peer" | sed -nE 's/.*us_per_run=([0-9.]+).*/\1/p')
+	awk -v a="$theirs" -v b="$ours" 'BEGIN{printf "ratio: crashpulse bl is %.1fx faster than SciPy per simulation on one core (target 100x)\n", a/b}'
+else
+	echo "peer unavailable: $peer"
+fi
+echo
+echo "-- damping study: id model, alpha, beta, gamma each 1..25 step 0.5 (117,649 runs), $CORES workers --"
+spec=$(mktemp)
+cat >"$spec" <<'J'
+{"model":"id","speed_kmh":56,"grid":{"alpha":{"from":1,"to":25,"step":0.5},"beta":{"from":1,"to":25,"step":0.5},"gamma":{"from":1,"to":25,"step":0.5}}}
+J
+start=$(date +%s.%N)
+"$B"/crashpulse sweep "$spec" --workers "$CORES" >/dev/null 2>&1
+end=$(date +%s.%N)
+awk -v s="$start" -v e="$end" 'BEGIN{printf "damping study: 117649 runs in %.1f s (%.0f runs/s; target < 12 s)\n", e-s, 117649/(e-s)}'
+rm -f "$spec" "$res"
+for extra in bench/http.sh bench/optim.sh bench/kamal.sh; do
+	if [ -x "$extra" ]; then echo; BUILD="$B" "$extra" || echo "($extra did not complete)"; fi
+done
+exit 0
