@@ -31,6 +31,7 @@ SRV_OBJ  := $(SRV_SRC:%.c=$(BUILD)/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 LIBA     := $(BUILD)/libcrashpulse.a
+GEN_OBJ  := $(BUILD)/gen/kamal_json.o
 
 .PHONY: all deps deps-test deps-bench build run test bench asan clean install lint
 
@@ -52,20 +53,35 @@ endef
 deps:
 	$(call apt_install,$(DEB_BUILD))
 
+# Node.js and npm may come from elsewhere (NodeSource's nodejs bundles npm
+# and conflicts with Debian's npm package): install only what is missing.
 deps-test: deps
 	$(call apt_install,$(DEB_TEST))
+	@command -v node >/dev/null 2>&1 || $(MAKE) --no-print-directory deps-node
+	@command -v npm >/dev/null 2>&1 || $(MAKE) --no-print-directory deps-npm
 
 deps-bench: deps
 	$(call apt_install,$(DEB_BENCH) $(DEB_TEST))
 
 build: deps
-	@$(MAKE) --no-print-directory binaries
+	@$(MAKE) --no-print-directory binaries web-assets
 
 binaries: $(BUILD)/crashpulse $(if $(SRV_SRC),$(BUILD)/crashpulsed) $(TEST_BIN) $(BENCH_BIN)
 
-$(LIBA): $(LIB_OBJ)
+$(LIBA): $(LIB_OBJ) $(GEN_OBJ)
 	@mkdir -p $(@D)
 	$(AR) rcs $@ $^
+
+# kamal: the default vehicle file compiled into the library as the
+# NUL-terminated kamal_default_json[] (api/kamal_data.c), so no binary
+# depends on the working directory.  od is in coreutils.
+$(BUILD)/gen/kamal_json.c: models/data/kamal.json
+	@mkdir -p $(@D)
+	{ echo 'const char kamal_default_json[] = {'; \
+	  od -An -v -tx1 $< | sed -E 's/ ([0-9a-f]{2})/0x\1,/g'; echo '0};'; } >$@
+
+$(GEN_OBJ): $(BUILD)/gen/kamal_json.c
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
@@ -125,7 +141,11 @@ $(WEB_VENDOR) &: package-lock.json
 	@mkdir -p web/vendor
 	cp node_modules/uplot/dist/uPlot.esm.js node_modules/uplot/dist/uPlot.min.css web/vendor/
 
+.PHONY: deps-node
+deps-node:
+	$(call apt_install,nodejs)
+
 deps-npm:
-	$(call apt_install,nodejs npm)
+	$(call apt_install,npm)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -11,8 +11,12 @@ for t in "$BUILD"/tests/test_* tests/*/run_*.sh; do
 	[ -x "$t" ] || continue
 	case "$t" in *.d|*.o) continue ;; esac
 	name=${t#"$BUILD"/tests/}
-	start=$(date +%s.%N)
-	if [ "${ASAN:-0}" = 1 ] && [[ "$t" == *.sh ]] && [ "${ASAN_SCRIPTS:-1}" = 0 ]; then continue; fi
+	start=$(date +%s%N)
+	# under the sanitizers: the C programs and the CLI/fuzz scripts (the
+	# daemon and browser suites run once, in the normal build)
+	if [ "${ASAN:-0}" = 1 ]; then
+		case "$t" in tests/api/*|tests/web/*) continue ;; esac
+	fi
 	BUILD="$BUILD" timeout 900 "$t" >"$log" 2>&1
 	rc=$?
 	line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
@@ -21,13 +25,13 @@ for t in "$BUILD"/tests/test_* tests/*/run_*.sh; do
 	p=${p:-0} f=${f:-0}
 	if [ $rc -ne 0 ] && [ "$f" = 0 ]; then f=1; fi
 	total_p=$((total_p + p)); total_f=$((total_f + f))
-	dur=$(echo "$(date +%s.%N) - $start" | bc 2>/dev/null || echo "?")
+	dur=$(( ($(date +%s%N) - start) / 1000000 ))
 	if [ $rc -ne 0 ] || [ "$f" != 0 ]; then
 		bad=1
-		echo "FAIL $name (exit $rc, $p passed, $f failed, ${dur}s)"
+		echo "FAIL $name (exit $rc, $p passed, $f failed, ${dur} ms)"
 		grep -E 'FAIL|error|ERROR|Assert|Sanitizer' "$log" | head -n 40
 	else
-		echo "ok   $name ($p passed, ${dur}s)"
+		echo "ok   $name ($p passed, ${dur} ms)"
 	fi
 done
 rm -f "$log"
