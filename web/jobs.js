@@ -46,8 +46,12 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 			return job.result;
 		}
 		if (st === 'failed' || st === 'cancelled') {
-			bar.set(p.planned ? 100 * p.done / p.planned : 0, st, st);
-			throw jobError(job);
+			const err = jobError(job);
+			bar.set(p.planned ? 100 * p.done / p.planned : 0, st,
+				st === 'cancelled' ? (p.done ? `cancelled after ${p.done}/${p.planned} evaluations` : 'cancelled before it started') : `failed: ${err.message}`);
+			err.reported = true;              // the bar says it already
+			err.cancelled = st === 'cancelled';
+			throw err;
 		}
 		const pct = p.planned ? 100 * p.done / p.planned : 0;
 		let msg = st === 'queued' ? 'queued' : `${p.done}/${p.planned} evaluations`;

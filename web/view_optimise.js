@@ -124,27 +124,37 @@ export function mount(root) {
 		stats.replaceChildren(...parts);
 	}
 
+	const running = new Set();   // job ids being followed
+	const cancelBtn = h('button', { type: 'button', id: 'opt-cancel', hidden: true, onclick: async () => {
+		for (const id of running) { try { await api.cancel(id); } catch { /* already over */ } }
+	} }, 'Cancel');
+
 	async function start(problem, ids) {
 		if (busy) return;
 		busy = true;
+		cancelBtn.hidden = false;
 		clearErrors(form);
 		fronts = { pareto: null, anti: null };
 		const hashQ = {};
 		const one = async (key, bar, pr, id) => {
 			try {
+				if (id) running.add(id);
 				const r = id ? { id, result: await follow(id, bar, { signal }) }
-					: await runJob('optimizations', pr, bar, { signal, onSubmitted: jid => { hashQ[key === 'pareto' ? 'job' : 'anti'] = jid; setHash('optimise', hashQ); } });
+					: await runJob('optimizations', pr, bar, { signal, onSubmitted: jid => { running.add(jid); hashQ[key === 'pareto' ? 'job' : 'anti'] = jid; setHash('optimise', hashQ); } });
 				fronts[key] = { problem: pr, result: r.result };
 				draw();
 				showStats();
 			} catch (e) {
-				if (!signal.stop) { showError(form, e); bar.set(0, 'failed', e.message); }
+				if (!signal.stop && !e.cancelled) showError(form, e);
+				if (!signal.stop && !e.reported) bar.set(0, 'failed', e.message);
 			}
 		};
 		const jobs = [one('pareto', barP, problem, ids && ids.job)];
 		if (antiCb.checked || (ids && ids.anti)) jobs.push(one('anti', barA, { ...problem, front: 'anti-pareto' }, ids && ids.anti));
 		else barA.set(0, 'idle', 'not requested');
 		await Promise.all(jobs);
+		running.clear();
+		cancelBtn.hidden = true;
 		busy = false;
 	}
 
@@ -162,7 +172,7 @@ export function mount(root) {
 		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);
 		form.append(h('h2', {}, 'Optimisation problem'), fields,
 			h('label', { class: 'inline' }, antiCb, ' also map the anti-Pareto front'),
-			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'opt-start' }, 'Start')));
+			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'opt-start' }, 'Start'), cancelBtn));
 		build(values);
 		form.addEventListener('submit', e => { e.preventDefault(); start(read()); });
 		if (ids.job) start(read(), ids);

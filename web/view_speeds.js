@@ -56,18 +56,26 @@ export function mount(root) {
 				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: '#0f766e', scale: 'y2', dash: [6, 3] }] });
 	}
 
+	let jobId = null;
+	const cancelBtn = h('button', { type: 'button', id: 'speeds-cancel', hidden: true,
+		onclick: () => jobId && api.cancel(jobId).catch(() => {}) }, 'Cancel');
+
 	async function start(problem, id) {
 		if (busy) return;
 		busy = true;
+		jobId = id || null;
+		cancelBtn.hidden = false;
 		clearErrors(form);
 		try {
 			const r = id ? { result: await follow(id, bar, { signal }) }
-				: await runJob('optimizations', problem, bar, { signal, onSubmitted: jid => setHash('speeds', { job: jid }) });
+				: await runJob('optimizations', problem, bar, { signal, onSubmitted: jid => { jobId = jid; setHash('speeds', { job: jid }); } });
 			show(r.result);
 		} catch (e) {
-			if (!signal.stop) { showError(form, e); bar.set(0, 'failed', e.message); }
+			if (!signal.stop && !e.cancelled) showError(form, e);
+				if (!signal.stop && !e.reported) bar.set(0, 'failed', e.message);
 		} finally {
 			busy = false;
+			cancelBtn.hidden = true;
 		}
 	}
 
@@ -81,7 +89,7 @@ export function mount(root) {
 		}
 		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);
 		form.append(h('h2', {}, 'Optimum per speed'), fields,
-			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'speeds-start' }, 'Start')));
+			h('div', { class: 'buttons' }, h('button', { type: 'submit', class: 'primary', id: 'speeds-start' }, 'Start'), cancelBtn));
 		if (!values.model) values = { objectives: ['hic15'], constraints: [{ metric: 'max_deformation_m', max: 0.75 }], algorithm: 'hybrid' };
 		build(values);
 		form.addEventListener('submit', e => { e.preventDefault(); start(read()); });

@@ -231,13 +231,26 @@ try {
 		await page.waitForSelector('#opt-pop');
 		await page.selectOption('[data-field="model"]', 'eidv');
 		await page.fill('#opt-speed', '50');
-		await page.fill('#opt-pop', '12');
-		await page.fill('#opt-gen', '4');
+		await page.fill('#opt-pop', '24');
+		await page.fill('#opt-gen', '12');
 		await page.fill('#opt-seed', String(1 + (Date.now() % 1000)));
+		// every state the bar passes through
+		await page.evaluate(() => {
+			const el = document.querySelector('#opt-progress');
+			window.__bar = [];
+			new MutationObserver(() => window.__bar.push([el.dataset.status, +el.getAttribute('aria-valuenow')]))
+				.observe(el, { attributes: true, attributeFilter: ['aria-valuenow', 'data-status'] });
+		});
 		await page.click('#opt-start');
 		await page.waitForSelector('#opt-progress[data-status="done"]', { timeout: 120000 });
 		await page.waitForSelector('#opt-progress-anti[data-status="done"]', { timeout: 120000 });
 		assert(await page.getAttribute('#opt-progress', 'aria-valuenow') === '100', 'progress not at 100');
+		const seen = await page.evaluate(() => window.__bar);
+		const vals = seen.map(x => x[1]);
+		assert(vals.every((v, i) => !i || v >= vals[i - 1]), `progress went backwards: ${vals}`);
+		assert(seen.some(x => x[0] === 'running' && x[1] > 0 && x[1] < 100), `no partial progress seen: ${JSON.stringify(seen)}`);
+		assert(seen[seen.length - 1][0] === 'done', 'last state not done');
+		assert(await page.isHidden('#opt-cancel'), 'cancel button still shown');
 		const jobId = new URLSearchParams(page.url().split('?')[1]).get('job');
 		assert(jobId, `no job in the URL ${page.url()}`);
 		const job = (await api('GET', `/api/v1/jobs/${jobId}`)).body;
@@ -259,6 +272,13 @@ try {
 		const pts = +(await page.getAttribute('#opt-pulse', 'data-points'));
 		assert(pts === 2001, `clicked design's pulse has ${pts} points`);
 		await shot('optimise-pulse');
+		// the URL names both jobs: a reload draws the same fronts
+		const url = page.url();
+		assert(/anti=/.test(url), `anti job not in URL ${url}`);
+		await page.goto('about:blank');
+		await page.goto(url);
+		await page.waitForSelector('#opt-progress-anti[data-status="done"]');
+		await page.waitForFunction(n => +document.querySelector('#front-pareto').dataset.points === n, n);
 	});
 
 	await test('optimise: a bad problem shows the API\'s message at the field', async () => {
