@@ -66,7 +66,8 @@ deps-bench: deps
 build: deps
 	@$(MAKE) --no-print-directory binaries web-assets
 
-binaries: $(BUILD)/crashpulse $(if $(SRV_SRC),$(BUILD)/crashpulsed) $(TEST_BIN) $(BENCH_BIN)
+binaries: $(BUILD)/crashpulse $(if $(SRV_SRC),$(BUILD)/crashpulsed) $(TEST_BIN) $(BENCH_BIN) \
+	  $(BUILD)/tests/fuzz_driver
 
 $(LIBA): $(LIB_OBJ) $(GEN_OBJ)
 	@mkdir -p $(@D)
@@ -95,6 +96,21 @@ $(BUILD)/crashpulsed: $(SRV_OBJ) $(LIBA)
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+# the input fuzz target, with a corpus-replay driver (make test) or with
+# libFuzzer (make fuzz, clang)
+$(BUILD)/tests/fuzz_driver: $(BUILD)/tests/fuzz/fuzz_scenario.o $(BUILD)/tests/fuzz/driver.o $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+FUZZ_SECONDS ?= 60
+.PHONY: fuzz
+fuzz: deps
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang \
+		CFLAGS="-O1 -g -fsanitize=fuzzer-no-link,address,undefined" build-fuzz/libcrashpulse.a
+	clang -O1 -g -std=c11 -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined $(CPPFLAGS) \
+		tests/fuzz/fuzz_scenario.c build-fuzz/libcrashpulse.a $(LDLIBS) -o build-fuzz/fuzz_scenario
+	mkdir -p build-fuzz/corpus && cp tests/fuzz/corpus/* build-fuzz/corpus/
+	build-fuzz/fuzz_scenario -max_total_time=$(FUZZ_SECONDS) -max_len=4096 build-fuzz/corpus
 
 $(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
@@ -125,7 +141,7 @@ lint:
 	cppcheck --quiet --enable=warning,performance --std=c11 -I. $(LIB_SRC) $(CLI_SRC) $(SRV_SRC)
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz
 
 # Web front end: uPlot from the committed npm lockfile into web/vendor/
 # (served by crashpulsed from its own origin; no CDN).  npm comes with
