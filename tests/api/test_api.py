@@ -345,6 +345,36 @@ def test_bad_bodies(d):
     check(len(BAD_BODIES) >= 30, "at least 30 bad bodies (%d)" % len(BAD_BODIES))
 
 
+def test_fuzz(d):
+    """Seeded random mutations of valid bodies: every answer is 200 or a
+    400 problem naming a field, and the daemon never goes down."""
+    import random
+    rng = random.Random(1234)
+    seeds = [b'{"model":"bl","speed_kmh":50}',
+             b'{"model":"eidv","speed_kmh":48,"design":{"lambda1":0.3,"mu2":3}}',
+             b'{"model":"id","speed_kmh":40,"params":{"k_L":100000},"end_time_s":0.15}']
+    alphabet = b'{}[]",:0123456789.eE+-tfnul \\\x00\xff'
+    bad = []
+    for i in range(300):
+        b = bytearray(rng.choice(seeds))
+        for _ in range(rng.randint(1, 4)):
+            op, k = rng.randint(0, 2), rng.randrange(len(b) + 1)
+            if op == 0 and b:
+                del b[min(k, len(b) - 1)]
+            elif op == 1:
+                b.insert(k, rng.choice(alphabet))
+            elif b:
+                b[min(k, len(b) - 1)] = rng.choice(alphabet)
+        st, h, j = d.json("POST", "/api/v1/simulations", bytes(b))
+        if not (st == 200 or (is_problem(st, h, j, 400) and j.get("field"))):
+            bad.append((bytes(b), st))
+        if i % 50 == 49 and not d.alive():
+            bad.append(("daemon down", i))
+            break
+    check(not bad, "300 fuzzed bodies -> 200 or 400 naming a field %r" % bad[:3])
+    check(d.alive(), "daemon alive after the fuzzed bodies")
+
+
 def test_concurrent(d):
     body = json.dumps({"model": "eidv", "speed_kmh": 47.25})
     n = 16
@@ -623,7 +653,7 @@ def main():
         d = Daemon(os.path.join(tmp, "api.db"), "--workers", "2")
         try:
             for t in (test_simulations, test_pagination, test_errors, test_bad_bodies,
-                      test_concurrent, test_jobs, test_static, test_ops):
+                      test_fuzz, test_concurrent, test_jobs, test_static, test_ops):
                 try:
                     t(d)
                 except Exception as e:  # a crash of the test is a failure, not an abort
