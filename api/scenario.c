@@ -17,6 +17,7 @@
 #include <string.h>
 #include <nettle/sha2.h>
 #include "scenario.h"
+#include "kamal_data.h"
 
 static const char *const scenario_keys[] = {
 	"model", "speed_kmh", "vehicle_mass_kg", "design", "params",
@@ -272,9 +273,13 @@ int scenario_from_json(json_t *obj, const char *const *allow_extra,
 	} else {
 		target_pulse_default(sc->speed_kmh, &sc->target);
 	}
-	if ((v = json_object_get(obj, "vehicle")))
-		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
-				 "vehicle data", m->id);
+	if ((v = json_object_get(obj, "vehicle"))) {
+		if (!kamal_is_model(m))
+			return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes "
+					 "no vehicle data (only the kamal models do)", m->id);
+		if (kamal_vehicle_from_json(v, sc, e))
+			return -1;
+	}
 	return 0;
 }
 
