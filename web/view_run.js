@@ -7,6 +7,16 @@ import * as R from './result.js';
 
 const MAX_RUNS = 6;
 const ELEM_COLORS = { structure: '#64748b', integrated: '#2563eb', extended: '#059669', restraint: '#d97706' };
+const ELEM_MORE = ['#7c3aed', '#0891b2', '#db2777', '#65a30d', '#ea580c', '#4f46e5', '#0d9488', '#be123c', '#a16207', '#9333ea', '#15803d', '#c2410c'];
+
+// A distinct colour per element of one model: the fixed ones for the
+// elements every model shares, the others in turn.
+function elemColours(elements) {
+	const out = {};
+	let k = 0;
+	for (const el of elements) out[el.name] = ELEM_COLORS[el.name] || ELEM_MORE[k++ % ELEM_MORE.length];
+	return out;
+}
 
 // Value of an input as the user typed it: a number when it reads as one,
 // else the raw text, so the API (not the browser) judges it.
@@ -40,6 +50,7 @@ export function mount(root) {
 	const decel = h('div', { class: 'chart', id: 'chart-decel' });
 	const deform = h('div', { class: 'chart', id: 'chart-deform' });
 	const metricsEl = h('div', { class: 'metrics', id: 'run-metrics' });
+	const metricsOf = h('span', { class: 'sub' });
 	const energyEl = h('div', { class: 'energy', id: 'run-energy' });
 	const status = h('div', { class: 'status', id: 'run-status' });
 	const placeholder = h('div', { class: 'placeholder' }, 'Pick a model, speed and design, then Run. Overlay adds a run beside the ones shown, e.g. bl vs eidv at 56 km/h.');
@@ -51,7 +62,7 @@ export function mount(root) {
 			placeholder,
 			h('div', { class: 'card' }, h('h3', {}, 'Deceleration', h('span', { class: 'sub' }, 'vehicle solid, occupant dashed; HIC15 window shaded')), decel),
 			h('div', { class: 'card' }, h('h3', {}, 'Structural deformation'), deform),
-			h('div', { class: 'card' }, h('h3', {}, 'Metrics'), metricsEl),
+			h('div', { class: 'card' }, h('h3', {}, 'Metrics', metricsOf), metricsEl),
 			h('div', { class: 'card' }, h('h3', {}, 'Energy', h('span', { class: 'sub' }, 'share of the initial kinetic energy at the end of the run')), energyEl))));
 
 	function buildForm(values) {
@@ -190,8 +201,9 @@ export function mount(root) {
 	}
 
 	function renderMetrics() {
-		if (!runs.length) { metricsEl.replaceChildren(); return; }
+		if (!runs.length) { metricsEl.replaceChildren(); metricsOf.textContent = ''; return; }
 		const last = runs[runs.length - 1].res;
+		metricsOf.textContent = runs.length > 1 ? `cards: ${R.label(last.scenario, runs[runs.length - 1].model)}; table: every run` : R.label(last.scenario, runs[0].model);
 		const hc = R.hic(last);
 		const card = (name, title, value, unit, sub, extra) => h('div', { class: `mcard ${extra || ''}`, dataset: { metric: name, value: String(R.metric(last, name)) } },
 			h('div', { class: 'mtitle' }, title), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, value), unit && h('span', { class: 'unit' }, unit)), sub && h('div', { class: 'msub' }, sub));
@@ -224,10 +236,13 @@ export function mount(root) {
 			const e = R.energy(r.res);
 			if (!e.initial) return '';
 			const segs = [];
-			e.elements.forEach((el, k) => {
-				const c = ELEM_COLORS[el.name] || PALETTE[(k + 3) % PALETTE.length];
-				segs.push({ label: `${el.name} dissipated`, v: el.dissipated, c, cls: '' });
-				if (el.stored > e.initial * 1e-4) segs.push({ label: `${el.name} stored`, v: el.stored, c, cls: 'stored' });
+			const col = elemColours(e.elements);
+			const docs = Object.fromEntries(((r.model && r.model.elements) || []).map(x => [x.name, x.doc]));
+			e.elements.forEach(el => {
+				const c = col[el.name];
+				const what = docs[el.name] ? `${el.name} (${docs[el.name]})` : el.name;
+				segs.push({ label: `${what} dissipated`, v: el.dissipated, c, cls: '' });
+				if (el.stored > e.initial * 1e-4) segs.push({ label: `${what} stored`, v: el.stored, c, cls: 'stored' });
 			});
 			segs.push({ label: 'kinetic at end', v: e.kinetic_end, c: '#cbd5e1', cls: 'kin' });
 			const bar = h('div', { class: 'ebar' }, segs.filter(s => s.v > 0).map(s => {
@@ -235,8 +250,8 @@ export function mount(root) {
 				return h('div', { class: `eseg ${s.cls}`, style: { width: `${pct}%`, background: s.c }, title: `${s.label}: ${fmt(s.v / 1000, 4)} kJ (${pct.toFixed(1)} %)` },
 					pct > 7 ? `${pct.toFixed(0)}%` : '');
 			}));
-			const legend = h('div', { class: 'elegend' }, e.elements.map((el, k) => h('span', {},
-				h('span', { class: 'swatch', style: { background: ELEM_COLORS[el.name] || PALETTE[(k + 3) % PALETTE.length] } }),
+			const legend = h('div', { class: 'elegend' }, e.elements.map(el => h('span', { title: docs[el.name] || '' },
+				h('span', { class: 'swatch', style: { background: col[el.name] } }),
 				`${el.name} ${(100 * (el.dissipated + el.stored) / e.initial).toFixed(1)} %`)),
 				h('span', {}, h('span', { class: 'swatch', style: { background: '#cbd5e1' } }), `kinetic at end ${(100 * e.kinetic_end / e.initial).toFixed(1)} %`),
 				h('span', {}, h('span', { class: 'swatch stored' }), 'hatched: stored elastically'));
