@@ -17,13 +17,17 @@
 #include <math.h>
 #include "model.h"
 #include "chain.h"
+#include "eidv.h"
 
 enum {
 	P_M_V, P_M_O, P_M_B, P_K_O, P_C_O, P_D_OC, P_K_L, P_K_NL, P_K_EQV,
 	P_D_L, P_D_NL, P_K_R1, P_K_R2, P_S0_I, P_S1_I, P_S0_E, P_S1_E, P_N
 };
 
-static const struct model_param eidv_params[P_N] = {
+_Static_assert(P_N == EIDV_N_PARAMS, "eidv.h knows the table size");
+_Static_assert(CHAIN_N_STATE(1, 1) == EIDV_N_STATE, "eidv.h knows the state size");
+
+const struct model_param eidv_params[P_N] = {
 	PARAM_M_V, PARAM_M_O, PARAM_M_B, PARAM_K_O, PARAM_C_O, PARAM_D_OC,
 	PARAM_K_L, PARAM_K_NL, PARAM_K_EQV, PARAM_D_L, PARAM_D_NL, PARAM_K_R1,
 	PARAM_K_R2, PARAM_S0_I, PARAM_S1_I, PARAM_S0_E, PARAM_S1_E,
@@ -45,22 +49,23 @@ static const struct model_elem eidv_elems[] = {
 	{"restraint", "occupant restraint (belt) with slack", 0},
 };
 
-static const char *const eidv_masses[] = {"vehicle", "occupant", "bumper"};
-static const char *const eidv_flags[] = {"extended_stop", "integrated_stop"};
-static const int eidv_mass_params[] = {P_M_V, -1};
+const char *const eidv_masses[] = {"vehicle", "occupant", "bumper"};
+const char *const eidv_flags[] = {"extended_stop", "integrated_stop"};
+const int eidv_mass_params[] = {P_M_V, -1};
 
-static int eidv_init(struct model_inst *mi, double *y, struct model_mode *md)
+int eidv_setup(struct model_inst *mi, double lambda1, double lambda2,
+	       double mu1, double mu2, double *y, struct model_mode *md)
 {
-	const double *p = mi->p, *d = mi->d;
+	const double *p = mi->p;
 	struct chain c = {
 		.three_dof = 1,
 		.m_v = p[P_M_V], .m_o = p[P_M_O], .m_b = p[P_M_B],
 		.k_o = p[P_K_O], .c_o = p[P_C_O], .slack = p[P_D_OC],
 		.restraint_elem = 3,
 		.n_front = 1,
-		.front = {{.e = {.k = d[D_LAMBDA2] * p[P_K_EQV],
-				 .cl = d[D_MU2] * p[P_D_L],
-				 .cnl = d[D_MU2] * p[P_D_NL],
+		.front = {{.e = {.k = lambda2 * p[P_K_EQV],
+				 .cl = mu2 * p[P_D_L],
+				 .cnl = mu2 * p[P_D_NL],
 				 .stop = 1, .s0 = p[P_S0_E], .s1 = p[P_S1_E],
 				 .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]},
 			   .elem = 0, .flag = 0}},
@@ -68,9 +73,9 @@ static int eidv_init(struct model_inst *mi, double *y, struct model_mode *md)
 		.rear = {
 			{.e = {.k = p[P_K_L], .knl = p[P_K_NL]}, .elem = 1,
 			 .flag = -1},
-			{.e = {.k = d[D_LAMBDA1] * p[P_K_EQV],
-			       .cl = d[D_MU1] * p[P_D_L],
-			       .cnl = d[D_MU1] * p[P_D_NL],
+			{.e = {.k = lambda1 * p[P_K_EQV],
+			       .cl = mu1 * p[P_D_L],
+			       .cnl = mu1 * p[P_D_NL],
 			       .stop = 1, .s0 = p[P_S0_I], .s1 = p[P_S1_I],
 			       .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]},
 			 .elem = 2, .flag = 1},
@@ -83,6 +88,12 @@ static int eidv_init(struct model_inst *mi, double *y, struct model_mode *md)
 	return chain_setup(mi, &c, y, md);
 }
 
+static int eidv_init(struct model_inst *mi, double *y, struct model_mode *md)
+{
+	const double *d = mi->d;
+	return eidv_setup(mi, d[D_LAMBDA1], d[D_LAMBDA2], d[D_MU1], d[D_MU2], y, md);
+}
+
 const struct model model_eidv = {
 	.id = "eidv",
 	.title = "Extended + integrated dual Voigt (3-DOF)",
@@ -92,14 +103,14 @@ const struct model model_eidv = {
 	.version = "eidv-1",
 	.n_masses = 3,
 	.mass_names = eidv_masses,
-	.n_state = CHAIN_N_STATE(1, 1),
+	.n_state = EIDV_N_STATE,
 	.n_elems = 4,
 	.elems = eidv_elems,
-	.n_params = P_N,
+	.n_params = EIDV_N_PARAMS,
 	.params = eidv_params,
 	.n_design = D_N,
 	.design = eidv_design,
-	.n_roots = 6,
+	.n_roots = EIDV_N_ROOTS,
 	.n_flags = 2,
 	.flag_names = eidv_flags,
 	.vehicle_mass_params = eidv_mass_params,

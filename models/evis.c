@@ -4,30 +4,17 @@
  *   barrier -> extended Voigt (k2, c2, extended stop) -> bumper m_b
  *           -> [structure || integrated damper (c1, integrated stop)]
  *           -> vehicle m_v
- *   m_b x_b'' = F_str(d) + F_1(d, d') - F_2(x_b, v_b),   d = x_v - x_b
- *   m_v x_v'' = -F_str(d) - F_1(d, d') + F_rest
  *   F_2 = k2 s + c_L,2 s' + c_NL,2 s'^3 + F_stop,e(s),  k2 = lambda2 k_eqv
  *   F_1 = c_L,1 s' + c_NL,1 s'^3 + F_stop,i(s)  (no spring)
  *   c_i = mu_i (d_L, d_NL)
  *
- * Only the extended element touches the barrier (pushes only).
- * Deformation = x_v - x_b.  Design factors and ranges as eidv without
- * lambda1.
+ * That is eidv with lambda1 = 0: the equations, parameters and state are
+ * eidv's (eidv.c); only the design factors differ.
  */
 #include <math.h>
 #include "model.h"
 #include "chain.h"
-
-enum {
-	P_M_V, P_M_O, P_M_B, P_K_O, P_C_O, P_D_OC, P_K_L, P_K_NL, P_K_EQV,
-	P_D_L, P_D_NL, P_K_R1, P_K_R2, P_S0_I, P_S1_I, P_S0_E, P_S1_E, P_N
-};
-
-static const struct model_param evis_params[P_N] = {
-	PARAM_M_V, PARAM_M_O, PARAM_M_B, PARAM_K_O, PARAM_C_O, PARAM_D_OC,
-	PARAM_K_L, PARAM_K_NL, PARAM_K_EQV, PARAM_D_L, PARAM_D_NL, PARAM_K_R1,
-	PARAM_K_R2, PARAM_S0_I, PARAM_S1_I, PARAM_S0_E, PARAM_S1_E,
-};
+#include "eidv.h"
 
 enum { D_LAMBDA2, D_MU1, D_MU2, D_N };
 
@@ -44,41 +31,10 @@ static const struct model_elem evis_elems[] = {
 	{"restraint", "occupant restraint (belt) with slack", 0},
 };
 
-static const char *const evis_masses[] = {"vehicle", "occupant", "bumper"};
-static const char *const evis_flags[] = {"extended_stop", "integrated_stop"};
-static const int evis_mass_params[] = {P_M_V, -1};
-
 static int evis_init(struct model_inst *mi, double *y, struct model_mode *md)
 {
-	const double *p = mi->p, *d = mi->d;
-	struct chain c = {
-		.three_dof = 1,
-		.m_v = p[P_M_V], .m_o = p[P_M_O], .m_b = p[P_M_B],
-		.k_o = p[P_K_O], .c_o = p[P_C_O], .slack = p[P_D_OC],
-		.restraint_elem = 3,
-		.n_front = 1,
-		.front = {{.e = {.k = d[D_LAMBDA2] * p[P_K_EQV],
-				 .cl = d[D_MU2] * p[P_D_L],
-				 .cnl = d[D_MU2] * p[P_D_NL],
-				 .stop = 1, .s0 = p[P_S0_E], .s1 = p[P_S1_E],
-				 .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]},
-			   .elem = 0, .flag = 0}},
-		.n_rear = 2,
-		.rear = {
-			{.e = {.k = p[P_K_L], .knl = p[P_K_NL]}, .elem = 1,
-			 .flag = -1},
-			{.e = {.cl = d[D_MU1] * p[P_D_L],
-			       .cnl = d[D_MU1] * p[P_D_NL],
-			       .stop = 1, .s0 = p[P_S0_I], .s1 = p[P_S1_I],
-			       .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]},
-			 .elem = 2, .flag = 1},
-		},
-	};
-	if (p[P_S1_I] <= p[P_S0_I])
-		return model_why(mi, "'params.s1_int' must exceed 's0_int'");
-	if (p[P_S1_E] <= p[P_S0_E])
-		return model_why(mi, "'params.s1_ext' must exceed 's0_ext'");
-	return chain_setup(mi, &c, y, md);
+	const double *d = mi->d;
+	return eidv_setup(mi, 0, d[D_LAMBDA2], d[D_MU1], d[D_MU2], y, md);
 }
 
 const struct model model_evis = {
@@ -89,18 +45,18 @@ const struct model model_evis = {
 	       "with the structure.",
 	.version = "evis-1",
 	.n_masses = 3,
-	.mass_names = evis_masses,
-	.n_state = CHAIN_N_STATE(1, 1),
+	.mass_names = eidv_masses,
+	.n_state = EIDV_N_STATE,
 	.n_elems = 4,
 	.elems = evis_elems,
-	.n_params = P_N,
-	.params = evis_params,
+	.n_params = EIDV_N_PARAMS,
+	.params = eidv_params,
 	.n_design = D_N,
 	.design = evis_design,
-	.n_roots = 6,
+	.n_roots = EIDV_N_ROOTS,
 	.n_flags = 2,
-	.flag_names = evis_flags,
-	.vehicle_mass_params = evis_mass_params,
+	.flag_names = eidv_flags,
+	.vehicle_mass_params = eidv_mass_params,
 	.init = evis_init,
 	.rhs = chain_rhs,
 	.roots = chain_roots,
