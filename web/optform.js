@@ -63,8 +63,8 @@ export function problemFields(box, models, model, opts, values) {
 			? h('div', { class: 'field' }, h('label', {}, 'Speeds', h('span', { class: 'unit' }, 'km/h, comma-separated')),
 				h('input', { type: 'text', dataset: { field: 'speeds_kmh' }, id: 'opt-speeds', value: (v.speeds_kmh || [35, 40, 45, 50, 56, 60, 64, 70, 80]).join(', ') }))
 			: h('div', { class: 'field' }, h('label', {}, 'Impact speed', h('span', { class: 'unit' }, 'km/h')), numInput('speed_kmh', v.speed_kmh ?? 50, { id: 'opt-speed' })),
-		h('fieldset', {}, h('legend', {}, 'Variables (design factors)'),
-			h('table', { class: 'vars' }, h('thead', {}, h('tr', {}, h('th', {}, 'vary'), h('th', {}, 'min'), h('th', {}, 'max'), h('th', {}, 'else fixed at'))), h('tbody', {}, varRows))),
+		h('fieldset', { class: 'field' }, h('legend', {}, 'Variables (design factors)'),
+			h('table', { class: 'vars', dataset: { field: 'variables' } }, h('thead', {}, h('tr', {}, h('th', {}, 'vary'), h('th', {}, 'min'), h('th', {}, 'max'), h('th', {}, 'else fixed at'))), h('tbody', {}, varRows))),
 		h('fieldset', {}, h('legend', {}, 'Objectives'),
 			h('div', { class: 'field' }, objSel(0, objs[0])),
 			h('div', { class: 'field' }, objSel(1, objs[1] ?? ''))),
@@ -100,7 +100,9 @@ export function problemFields(box, models, model, opts, values) {
 		const cons = [];
 		for (const m of ['hic15', 'max_deformation_m']) {
 			const el = q(`constraints.${m}`);
-			if (el.value.trim() !== '') cons.push({ metric: m, max: num(el) });
+			delete el.dataset.alias;
+			// the API names a constraint by its index in the list sent
+			if (el.value.trim() !== '') { el.dataset.alias = `constraints.${cons.length}`; cons.push({ metric: m, max: num(el) }); }
 		}
 		if (cons.length) p.constraints = cons;
 		for (const k of ['population', 'generations', 'seed']) p[k] = num(q(k));

@@ -65,7 +65,7 @@ export function normField(f) {
 }
 
 export function clearErrors(root) {
-	for (const el of root.querySelectorAll('.field-error')) el.remove();
+	for (const el of root.querySelectorAll('.field-error-row, .field-error')) el.remove();
 	for (const el of root.querySelectorAll('.has-error')) el.classList.remove('has-error');
 	const b = root.querySelector('.form-error');
 	if (b) { b.textContent = ''; b.hidden = true; }
@@ -82,14 +82,24 @@ export function showError(root, err) {
 		// the longest prefix that names an input: "variables.mu2.0" -> "variables.mu2"
 		for (let n = parts.length; n > 0 && !target; n--) {
 			const key = parts.slice(0, n).join('.');
-			target = root.querySelector(`[data-field="${CSS.escape(key)}"]`);
+			target = root.querySelector(`[data-field="${CSS.escape(key)}"]`) ||
+				root.querySelector(`[data-alias="${CSS.escape(key)}"]`);
 		}
 	}
 	if (target) {
+		// two jobs of one form may fail alike: say it once
+		for (const old of root.querySelectorAll('.field-error'))
+			if (old.dataset.for === field && old.textContent === msg) return old;
 		const row = target.closest('.field') || target.parentElement;
 		row.classList.add('has-error');
 		const m = h('div', { class: 'field-error', role: 'alert', dataset: { for: field } }, msg);
-		row.append(m);
+		if (row.tagName === 'TR') {
+			// a table row takes the message as a row of its own below it
+			const tr = h('tr', { class: 'field-error-row' }, h('td', { colspan: String(row.children.length) }, m));
+			row.after(tr);
+		} else {
+			row.append(m);
+		}
 		return m;
 	}
 	const b = root.querySelector('.form-error');

@@ -146,7 +146,7 @@ export function mount(root) {
 				showStats();
 			} catch (e) {
 				if (!signal.stop && !e.cancelled) showError(form, e);
-				if (!signal.stop && !e.reported) bar.set(0, 'failed', e.message);
+				if (!signal.stop && !e.reported) bar.set(0, 'failed', `not started: ${e.message}`);
 			}
 		};
 		const jobs = [one('pareto', barP, problem, ids && ids.job)];

@@ -72,7 +72,7 @@ export function mount(root) {
 			show(r.result);
 		} catch (e) {
 			if (!signal.stop && !e.cancelled) showError(form, e);
-				if (!signal.stop && !e.reported) bar.set(0, 'failed', e.message);
+				if (!signal.stop && !e.reported) bar.set(0, 'failed', `not started: ${e.message}`);
 		} finally {
 			busy = false;
 			cancelBtn.hidden = true;

@@ -290,6 +290,19 @@ try {
 		await page.waitForSelector('.field-error');
 		const t = await page.$eval('.field-error', e => ({ text: e.textContent, field: e.closest('.field').querySelector('[data-field]')?.dataset.field }));
 		assert(t.field === 'population', `error shown at ${t.field}: ${t.text}`);
+		// inverted bounds: the message goes in a row under that variable
+		await page.fill('#opt-pop', '12');
+		await page.fill('[data-field="variables.mu2"]', '5');
+		await page.fill('[data-field="variables.mu2.1"]', '0.1');
+		await page.click('#opt-start');
+		await page.waitForSelector('.field-error-row');
+		const want = await api('POST', '/api/v1/optimizations', { model: 'eidv', speed_kmh: 50, algorithm: 'nsga2',
+			variables: { lambda1: [0.1, 0.3], lambda2: [0.1, 0.3], mu1: [0.1, 2], mu2: [5, 0.1] }, objectives: ['hic15', 'max_deformation_m'], population: 12, generations: 40, seed: 1 });
+		assert(want.body.field === 'variables.mu2', `API field ${want.body.field}`);
+		const r = await page.$eval('.field-error-row', e => ({ text: e.textContent, prev: e.previousElementSibling.querySelector('[data-var]').dataset.var }));
+		assert(r.text === want.body.detail && r.prev === 'mu2', `shown '${r.text}' under ${r.prev}; API '${want.body.detail}'`);
+		assert(await page.$$eval('.field-error', e => e.length) === 1, 'the population error was not cleared');
+		await shot('optimise-error');
 	});
 
 	await test('speeds: optimum per speed as table and line plot', async () => {
@@ -305,7 +318,18 @@ try {
 		const rows = await page.$$eval('#speeds-table tbody tr', r => r.length);
 		assert(rows === 3, `${rows} rows for 3 speeds`);
 		assert(+(await page.getAttribute('#speeds-design', 'data-points')) === 3, 'design plot not drawn with 3 speeds');
+		const job = (await api('GET', `/api/v1/jobs/${new URLSearchParams(page.url().split('?')[1]).get('job')}`)).body;
+		const first = job.result.speeds[0].best;
+		const cell = await page.textContent('#speeds-table tbody tr:first-child td:nth-child(2)');
+		const name = Object.keys(first.design)[0];
+		assert(cell === fmt(first.design[name], 4), `first row ${name} ${cell}, API ${first.design[name]}`);
 		await shot('speeds');
+		const url = page.url();
+		await page.goto('about:blank');
+		await page.goto(url);
+		await page.waitForSelector('#speeds-table tbody tr');
+		assert(await page.$$eval('#speeds-table tbody tr', r => r.length) === 3, 'URL did not restore the table');
+		assert(await page.inputValue('#opt-speeds') === '40, 56, 64', `speeds field ${await page.inputValue('#opt-speeds')}`);
 	});
 	if (!optAvailable) {
 		// still look at the empty views
