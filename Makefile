@@ -10,7 +10,7 @@ PKGS    := jansson sqlite3 libmicrohttpd nlopt nettle
 CFLAGS  ?= -O2 -g
 CFLAGS  += -std=c11 -D_GNU_SOURCE -Wall -Wextra -Wpedantic -MMD -MP -pthread
 CPPFLAGS += $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-LDLIBS  += -lsundials_cvodes -lsundials_nvecserial \
+LDLIBS  += -lsundials_cvode -lsundials_nvecserial \
 	   $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 
 # Debian packages the build, the tests and the benchmarks need.
@@ -165,3 +165,10 @@ deps-npm:
 	$(call apt_install,npm)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+
+# Docker: build the image on a local debootstrap'd bookworm base, run the
+# container on loopback and check /healthz and a POST (docker/test.sh;
+# exit 3 when dockerd cannot start here).
+.PHONY: docker-test
+docker-test: web-assets
+	@bash docker/test.sh

@@ -1,23 +1,31 @@
 /*
- * This file contains the CVODE driver (SUNDIALS CVODES, for its
- * quadratures).
+ * This file contains the CVODE driver (SUNDIALS CVODE).
  *
  * Method: variable-order Adams-Moulton with fixed-point iteration -- the
  * models are small and mildly stiff at most (an end stop of 15 MN/m on a
  * 50 kg bumper: omega ~ 550 rad/s, far below 1/h), so no Jacobian is
  * needed.  The integrator runs in one-step mode with a stop time at
- * end_time_s; after each step every output sample in the step is taken
- * from CVODE's dense output (CVodeGetDky), element dissipation is carried
- * as quadratures (CVodeGetQuadDky).  At every root of the model's
- * switching functions the mode is updated and CVODE is re-initialised, so
- * no step straddles a switch.
+ * end_time_s.
+ *
+ * Energies.  Each element's dissipated energy (and its viscous part) is a
+ * quadrature, E' = P(y).  They are carried as extra components of the one
+ * CVODE vector, [y | E], with an absolute tolerance so large that they take
+ * no part in step-size or convergence control: CVODE integrates them with
+ * the same Adams formulas on the steps the state chooses, exactly as its
+ * quadrature option does, at half the vector operations of a separate
+ * quadrature vector on these tiny systems.
+ *
+ * Sampling.  Every output sample is CVODE's own interpolating polynomial
+ * of the step that contains it (see taylor_load).  At every root of the
+ * model's switching functions the mode is updated and CVODE is
+ * re-initialised, so no step straddles a switch.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <cvodes/cvodes.h>
+#include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
@@ -25,16 +33,18 @@
 
 /* Adams' largest order. */
 #define SOLVE_MAX_ORDER 12
+/* absolute tolerance of the energy components: out of error control */
+#define ENERGY_ATOL 1e30
 
 struct solver {
 	SUNContext ctx;
 	void *cv;
-	N_Vector y, q, ytmp, qtmp;
+	N_Vector y, ytmp, atol;
 	/* derivatives of the interpolant at the step end, k = 0..order */
-	N_Vector dy[SOLVE_MAX_ORDER + 1], dq[SOLVE_MAX_ORDER + 1];
-	double *py[SOLVE_MAX_ORDER + 1], *pq[SOLVE_MAX_ORDER + 1];
+	N_Vector dy[SOLVE_MAX_ORDER + 1];
+	double *py[SOLVE_MAX_ORDER + 1];
 	SUNNonlinearSolver nls;
-	int n, nq;
+	int n, nq;          /* state size, energy components after it */
 	/* the run in progress, for the callbacks */
 	struct model_inst *mi;
 	struct model_mode md;
@@ -78,7 +88,7 @@ static void trace_reserve(struct trace *tr, int n, int nm, int ne)
 {
 	size_t N = (size_t)n;
 
-	if (n <= tr->cap && nm <= tr->n_masses && ne <= tr->n_elems) {
+	if (n <= tr->cap) {
 		tr->n_masses = nm;
 		tr->n_elems = ne;
 		return;
@@ -105,32 +115,28 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
 {
 	struct solver *s = ud;
 	const struct model *m = s->mi->m;
-	int rc = m->rhs(s->mi, &s->md, t, N_VGetArrayPointer(y),
-			N_VGetArrayPointer(ydot));
+	const double *yp = N_VGetArrayPointer(y);
+	double *dp = N_VGetArrayPointer(ydot);
+	struct model_out o;
+	int ne = m->n_elems;
+	int rc = m->rhs(s->mi, &s->md, t, yp, dp);
+
 	if (rc < 0)
 		s->rhs_failed = 1;
-	return rc;
+	if (rc)
+		return rc;
+	m->outputs(s->mi, &s->md, t, yp, &o);
+	for (int k = 0; k < ne; k++) {
+		dp[s->n + k] = o.pdiss[k];
+		dp[s->n + ne + k] = o.pvisc[k];
+	}
+	return 0;
 }
 
 static int cv_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *ud)
 {
 	struct solver *s = ud;
 	s->mi->m->roots(s->mi, &s->md, t, N_VGetArrayPointer(y), g);
-	return 0;
-}
-
-static int cv_quad(sunrealtype t, N_Vector y, N_Vector qdot, void *ud)
-{
-	struct solver *s = ud;
-	const struct model *m = s->mi->m;
-	struct model_out o;
-	double *qd = N_VGetArrayPointer(qdot);
-
-	m->outputs(s->mi, &s->md, t, N_VGetArrayPointer(y), &o);
-	for (int k = 0; k < m->n_elems; k++) {
-		qd[k] = o.pdiss[k];
-		qd[m->n_elems + k] = o.pvisc[k];
-	}
 	return 0;
 }
 
@@ -149,24 +155,19 @@ static void solver_drop(struct solver *s)
 		CVodeFree(&s->cv);
 	if (s->nls)
 		SUNNonlinSolFree(s->nls);
-	if (s->y)
-		N_VDestroy(s->y);
-	if (s->q)
-		N_VDestroy(s->q);
-	if (s->ytmp)
-		N_VDestroy(s->ytmp);
-	if (s->qtmp)
-		N_VDestroy(s->qtmp);
+	N_Vector *v[] = {&s->y, &s->ytmp, &s->atol};
+	for (size_t k = 0; k < sizeof(v) / sizeof(*v); k++) {
+		if (*v[k])
+			N_VDestroy(*v[k]);
+		*v[k] = NULL;
+	}
 	for (int k = 0; k <= SOLVE_MAX_ORDER; k++) {
 		if (s->dy[k])
 			N_VDestroy(s->dy[k]);
-		if (s->dq[k])
-			N_VDestroy(s->dq[k]);
-		s->dy[k] = s->dq[k] = NULL;
+		s->dy[k] = NULL;
 	}
 	s->cv = NULL;
 	s->nls = NULL;
-	s->y = s->q = s->ytmp = s->qtmp = NULL;
 	s->n = s->nq = 0;
 }
 
@@ -189,50 +190,46 @@ void solver_free(struct solver *s)
 	free(s);
 }
 
-/* (Re)build the CVODE memory for a state of n and nq quadratures, or
- * re-initialise the existing one.  0 ok, -1 failure. */
-static int solver_start(struct solver *s, int n, int nq, double t0,
+/* (Re)build the CVODE memory for a state of n plus nq energies, or keep
+ * the existing one.  0 ok, -1 failure. */
+static int solver_start(struct solver *s, int n, int nq,
 			const struct solve_opts *o, int nroots)
 {
+	int N = n + nq;
+
 	if (s->cv && (s->n != n || s->nq != nq))
 		solver_drop(s);
 	if (!s->cv) {
-		s->y = N_VNew_Serial(n, s->ctx);
-		s->ytmp = N_VNew_Serial(n, s->ctx);
-		s->q = N_VNew_Serial(nq, s->ctx);
-		s->qtmp = N_VNew_Serial(nq, s->ctx);
-		if (!s->y || !s->q || !s->ytmp || !s->qtmp)
+		s->y = N_VNew_Serial(N, s->ctx);
+		s->ytmp = N_VNew_Serial(N, s->ctx);
+		s->atol = N_VNew_Serial(N, s->ctx);
+		if (!s->y || !s->ytmp || !s->atol)
 			return -1;
 		/* fused vector operations: far fewer calls on tiny vectors */
 		N_VEnableFusedOps_Serial(s->y, SUNTRUE);
-		N_VEnableFusedOps_Serial(s->q, SUNTRUE);
 		for (int k = 0; k <= SOLVE_MAX_ORDER; k++) {
-			s->dy[k] = N_VNew_Serial(n, s->ctx);
-			s->dq[k] = N_VNew_Serial(nq, s->ctx);
-			if (!s->dy[k] || !s->dq[k])
+			if (!(s->dy[k] = N_VNew_Serial(N, s->ctx)))
 				return -1;
 			s->py[k] = N_VGetArrayPointer(s->dy[k]);
-			s->pq[k] = N_VGetArrayPointer(s->dq[k]);
 		}
 		s->cv = CVodeCreate(CV_ADAMS, s->ctx);
-		if (!s->y || !s->q || !s->cv)
+		if (!s->cv)
 			return -1;
 		N_VConst(0, s->y);
-		N_VConst(0, s->q);
-		if (CVodeInit(s->cv, cv_rhs, t0, s->y) != CV_SUCCESS)
+		if (CVodeInit(s->cv, cv_rhs, 0, s->y) != CV_SUCCESS)
 			return -1;
 		s->nls = SUNNonlinSol_FixedPoint(s->y, 0, s->ctx);
 		if (!s->nls || CVodeSetNonlinearSolver(s->cv, s->nls))
 			return -1;
-		if (CVodeQuadInit(s->cv, cv_quad, s->q) != CV_SUCCESS)
-			return -1;
-		CVodeSetQuadErrCon(s->cv, SUNFALSE);
 		CVodeSetUserData(s->cv, s);
 		CVodeSetErrHandlerFn(s->cv, cv_quiet, NULL);
 		s->n = n;
 		s->nq = nq;
 	}
-	CVodeSStolerances(s->cv, o->rtol, o->atol);
+	double *at = N_VGetArrayPointer(s->atol);
+	for (int i = 0; i < N; i++)
+		at[i] = i < n ? o->atol : ENERGY_ATOL;
+	CVodeSVtolerances(s->cv, o->rtol, s->atol);
 	CVodeSetMaxNumSteps(s->cv, o->max_steps);
 	CVodeSetStopTime(s->cv, o->end_time_s);
 	/* two switches must not hide inside one step: bound the step */
@@ -249,12 +246,14 @@ static double now_s(void)
 	return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* Store sample i from the full vector y = [state | energies]. */
 static void record(struct solver *s, struct trace *tr, int i, double t,
-		   const double *y, const double *q)
+		   const double *y)
 {
 	const struct model *m = s->mi->m;
 	struct model_out o;
 	int nm = m->n_masses, ne = m->n_elems;
+	const double *q = y + s->n;
 
 	m->outputs(s->mi, &s->md, t, y, &o);
 	tr->t[i] = t;
@@ -291,26 +290,22 @@ static int taylor_load(struct solver *s, int *order, double *tn)
 	if (*order > SOLVE_MAX_ORDER)
 		return -1;
 	for (int k = 0; k <= *order; k++)
-		if (CVodeGetDky(s->cv, *tn, k, s->dy[k]) ||
-		    CVodeGetQuadDky(s->cv, *tn, k, s->dq[k]))
+		if (CVodeGetDky(s->cv, *tn, k, s->dy[k]))
 			return -1;
 	return 0;
 }
 
-static void taylor_eval(struct solver *s, int order, double dt, double *y,
-			double *q)
+static void taylor_eval(const struct solver *s, int order, double dt,
+			double *y)
 {
-	for (int i = 0; i < s->n; i++)
-		y[i] = s->py[order][i];
-	for (int i = 0; i < s->nq; i++)
-		q[i] = s->pq[order][i];
+	int N = s->n + s->nq;
+
+	memcpy(y, s->py[order], sizeof(double) * (size_t)N);
 	for (int k = order; k > 0; k--) {
 		double f = dt / k;
-		const double *a = s->py[k - 1], *b = s->pq[k - 1];
-		for (int i = 0; i < s->n; i++)
+		const double *a = s->py[k - 1];
+		for (int i = 0; i < N; i++)
 			y[i] = a[i] + f * y[i];
-		for (int i = 0; i < s->nq; i++)
-			q[i] = b[i] + f * q[i];
 	}
 }
 
@@ -327,17 +322,20 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	      const struct solve_opts *o, struct trace *tr, struct err *e)
 {
 	const struct model *m = mi->m;
-	double t0 = now_s(), t = 0, T = o->end_time_s, y0[MODEL_MAX_STATE];
-	int n = m->n_state, nq = 2 * m->n_elems, ns, i = 0, rc = -1;
-	int found[MODEL_MAX_ROOTS], order = 0;
-	double tn = 0;
+	double t0 = now_s(), t = 0, T = o->end_time_s, tn = 0;
+	int n = m->n_state, nq = 2 * m->n_elems, ns, i = 0, rc = -1, order = 0;
+	int found[MODEL_MAX_ROOTS];
 
 	if (!(T > 0) || !(o->sample_rate_hz > 0))
 		return err_set(e, 400, "end time and sample rate must be > 0");
 	ns = (int)floor(T * o->sample_rate_hz + 1e-9) + 1;
 	mi->why[0] = 0;
 	memset(&s->md, 0, sizeof(s->md));
-	if (m->init(mi, y0, &s->md) != 0)
+	if (solver_start(s, n, nq, o, m->n_roots))
+		return err_set(e, 500, "solver: cannot set up CVODE");
+	double *y = N_VGetArrayPointer(s->y), *yt = N_VGetArrayPointer(s->ytmp);
+	memset(y, 0, sizeof(double) * (size_t)(n + nq));
+	if (m->init(mi, y, &s->md) != 0)
 		return err_set(e, 400, "%s", mi->why[0] ? mi->why
 				: "parameters rejected by the model");
 	s->mi = mi;
@@ -346,21 +344,14 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	tr->n = ns;
 	tr->flags_any = 0;
 	tr->steps = tr->rhs_evals = tr->switches = 0;
-	tr->ke0 = 0;
 	tr->rtol = o->rtol;
 	tr->atol = o->atol;
+	tr->ke0 = 0;
 	for (int k = 0; k < m->n_masses; k++)
-		tr->ke0 += 0.5 * mi->mass[k] * y0[2 * k + 1] * y0[2 * k + 1];
-
-	if (solver_start(s, n, nq, 0, o, m->n_roots))
-		return err_set(e, 500, "solver: cannot set up CVODE");
-	double *y = N_VGetArrayPointer(s->y), *q = N_VGetArrayPointer(s->q);
-	double *yt = N_VGetArrayPointer(s->ytmp), *qt = N_VGetArrayPointer(s->qtmp);
-	memcpy(y, y0, sizeof(double) * n);
-	N_VConst(0, s->q);
-	if (CVodeReInit(s->cv, 0, s->y) || CVodeQuadReInit(s->cv, s->q))
+		tr->ke0 += 0.5 * mi->mass[k] * y[2 * k + 1] * y[2 * k + 1];
+	if (CVodeReInit(s->cv, 0, s->y))
 		return err_set(e, 500, "solver: cannot initialise CVODE");
-	record(s, tr, i++, 0, y, q);
+	record(s, tr, i++, 0, y);
 
 	while (i < ns) {
 		int flag = CVode(s->cv, T, s->y, &t, CV_ONE_STEP);
@@ -370,18 +361,16 @@ int solve_run(struct solver *s, struct model_inst *mi,
 			goto out;
 		}
 		/* samples up to the step end (or the root) */
-		if (i < ns && i / o->sample_rate_hz <= t) {
-			if (taylor_load(s, &order, &tn)) {
-				err_set(e, 500, "solver: dense output failed at t = %.6g s", t);
-				goto out;
-			}
+		if (i < ns && i / o->sample_rate_hz <= t && taylor_load(s, &order, &tn)) {
+			err_set(e, 500, "solver: dense output failed at t = %.6g s", t);
+			goto out;
 		}
 		for (; i < ns; i++) {
 			double ti = i / o->sample_rate_hz;
 			if (ti > t)
 				break;
-			taylor_eval(s, order, ti - tn, yt, qt);
-			record(s, tr, i, ti, yt, qt);
+			taylor_eval(s, order, ti - tn, yt);
+			record(s, tr, i, ti, yt);
 		}
 		if (flag == CV_ROOT_RETURN) {
 			if (++tr->switches > o->max_switches) {
@@ -391,21 +380,18 @@ int solve_run(struct solver *s, struct model_inst *mi,
 				goto out;
 			}
 			CVodeGetRootInfo(s->cv, found);
-			CVodeGetQuad(s->cv, &t, s->q);
 			m->on_root(mi, &s->md, t, y, found);
 			struct model_out mo;
 			m->outputs(mi, &s->md, t, y, &mo);
 			tr->flags_any |= mo.flags;
 			add_stats(s, tr);
-			if (CVodeReInit(s->cv, t, s->y) ||
-			    CVodeQuadReInit(s->cv, s->q)) {
+			if (CVodeReInit(s->cv, t, s->y)) {
 				err_set(e, 500, "solver: cannot restart at t = %.6g s", t);
 				goto out;
 			}
 		} else if (flag == CV_TSTOP_RETURN && i < ns) {
 			/* rounding of the last sample time */
-			CVodeGetQuad(s->cv, &t, s->q);
-			record(s, tr, i++, T, y, q);
+			record(s, tr, i++, T, y);
 		}
 	}
 	rc = 0;
