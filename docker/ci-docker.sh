@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# CI step after make test (called by .ci/run): make docker-test, saying
+# plainly when this machine cannot run a Docker engine.  Ends with an
+# "N passed, N failed" line either way; exits non-zero only when the image
+# or the container failed a check.
+set -u
+cd "$(dirname "$0")/.."
+echo "== make docker-test: image on a local Debian base, container on loopback =="
+make --no-print-directory docker-test
+rc=$?
+if [ "$rc" -eq 3 ] || { [ "$rc" -ne 0 ] && ! docker info >/dev/null 2>&1; }; then
+	echo "docker-test: NOT RUN: the Docker engine (dockerd) cannot be started on this machine"
+	echo "0 passed, 0 failed"
+	exit 0
+fi
+exit "$rc"
