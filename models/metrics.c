@@ -112,6 +112,51 @@ static void hic_scan_start(const double *t, const double *c,
 	}
 }
 
+/* Samples in a window of length w when t is uniformly spaced, else 0. */
+static int uniform_span(const double *t, int n, double w)
+{
+	double dt = t[1] - t[0];
+	if (!(dt > 0))
+		return 0;
+	for (int i = 2; i < n; i++)
+		if (fabs(t[i] - t[i - 1] - dt) > 1e-9 * dt)
+			return 0;
+	int k = (int)floor(w / dt + 1e-9);
+	/* the same test as the scan's: t_j - t_i <= w, on the actual times */
+	while (k + 1 < n && t[k + 1] - t[0] <= w)
+		k++;
+	while (k > 0 && t[k] - t[0] > w)
+		k--;
+	return k;
+}
+
+/* out[i] >= max of v[i + lo .. i + k] (clipped to n), van Herk/Gil-Werman:
+ * blocks of the window's length, running maxima from each block's left and
+ * right end, two lookups per window -- exact when the window spans two
+ * blocks, an upper bound (all the pruning needs) when it lies in one.
+ * buf: 2 n doubles. */
+static void window_max_fixed(const double *v, int n, int k, int lo,
+			     double *out, double *buf)
+{
+	int b = k + 1 - lo;  /* window length in samples */
+	double *pre = buf, *suf = buf + n;
+
+	for (int i = 0; i < n; i++)
+		pre[i] = (i % b == 0) ? v[i] : fmax(pre[i - 1], v[i]);
+	for (int i = n - 1; i >= 0; i--)
+		suf[i] = (i % b == b - 1 || i == n - 1) ? v[i] : fmax(suf[i + 1], v[i]);
+	for (int i = 0; i < n; i++) {
+		int a = i + lo, z = i + k;
+		if (a >= n) {
+			out[i] = -INFINITY;
+			continue;
+		}
+		if (z >= n)
+			z = n - 1;
+		out[i] = fmax(suf[a], pre[z]);
+	}
+}
+
 /* out[i] = max of v[i + 1 .. j] over j with t_j - t_i <= w (from the
  * right, with a monotone deque); -INF when the range is empty.  With
  * self = 1 the range starts at i itself. */
@@ -188,8 +233,16 @@ void hic_compute(const double *t, const double *a_g, int n,
 		for (int j = b * HIC_BLOCK; j < n && j < (b + 1) * HIC_BLOCK; j++)
 			bmax[b] = fmax(bmax[b], c[j]);
 	}
-	window_max(t, a_g, n, wmax, 1, amax, dq);
-	window_max(t, c, n, wmax, 0, cmax, dq);
+	int k = uniform_span(t, n, wmax);
+	if (k > 0) {
+		double *buf = xmalloc(sizeof(double) * 2 * (size_t)n);
+		window_max_fixed(a_g, n, k, 0, amax, buf);
+		window_max_fixed(c, n, k, 1, cmax, buf);
+		free(buf);
+	} else {
+		window_max(t, a_g, n, wmax, 1, amax, dq);
+		window_max(t, c, n, wmax, 0, cmax, dq);
+	}
 	for (int i = 0; i < n - 1; i++) {
 		double A = cmax[i] - c[i], m = amax[i];
 		bound[i] = A > 0 && m > 0 ? A * m * sqrt(m) : 0;

@@ -101,6 +101,42 @@ int main(void)
 		}
 	CHECK_NEAR(h.value, best, 1e-12, "pruned HIC36 equals brute force");
 
+	/* random pulses (seeded): bumps, spikes, negative stretches */
+	unsigned seed = 7;
+	for (int trial = 0; trial < 30; trial++) {
+		n = 1201;
+		for (int i = 0; i < n; i++) {
+			t[i] = i / 10000.0;
+			a[i] = -3;
+		}
+		for (int b = 0; b < 4; b++) {
+			seed = seed * 1103515245u + 12345u;
+			double c0 = 0.12 * (seed % 1000) / 1000.0;
+			seed = seed * 1103515245u + 12345u;
+			double w = 0.0005 + 0.02 * (seed % 1000) / 1000.0;
+			seed = seed * 1103515245u + 12345u;
+			double amp = 10 + 120 * (seed % 1000) / 1000.0;
+			for (int i = 0; i < n; i++)
+				a[i] += amp * exp(-pow((t[i] - c0) / w, 2));
+		}
+		for (int w = 0; w < 2; w++) {
+			double win = w ? 0.036 : 0.015, bf = 0;
+			hic_compute(t, a, n, win, &h);
+			c[0] = 0;
+			for (int i = 1; i < n; i++)
+				c[i] = c[i - 1] + 0.5 * (a[i] + a[i - 1]) * 1e-4;
+			for (int i = 0; i < n; i++)
+				for (int j = i + 1; j < n && t[j] - t[i] <= win + 1e-12; j++) {
+					double m = (c[j] - c[i]) / (t[j] - t[i]);
+					if (m > 0)
+						bf = fmax(bf, (t[j] - t[i]) * pow(m, 2.5));
+				}
+			CHECK(fabs(h.value - bf) <= 1e-12 * bf,
+			      "random pulse %d, window %g: pruned %.12g, brute force %.12g",
+			      trial, win, h.value, bf);
+		}
+	}
+
 	/* never decelerating: zero */
 	for (int i = 0; i < n; i++)
 		a[i] = -10;
