@@ -6,9 +6,11 @@
 set -u
 cd "$(dirname "$0")/.."
 echo "== make docker-test: image on a local Debian base, container on loopback =="
-make --no-print-directory docker-test
+# What make docker-test runs, called directly to keep test.sh's exit code
+# (3: no engine), which make would turn into 2.
+make --no-print-directory web-assets && bash docker/test.sh
 rc=$?
-if [ "$rc" -eq 3 ] || { [ "$rc" -ne 0 ] && ! docker info >/dev/null 2>&1; }; then
+if [ "$rc" -eq 3 ]; then
 	echo "docker-test: NOT RUN: the Docker engine (dockerd) cannot be started on this machine"
 	echo "0 passed, 0 failed"
 	exit 0
