@@ -6,10 +6,13 @@
 #include "job.h"
 
 extern const struct job_kind job_kind_sweep;
+extern const struct job_kind job_kind_calibration, job_kind_sensitivity;
 extern const struct job_kind job_kind_optimization;
 
 const struct job_kind *const job_kinds[] = {
 	&job_kind_sweep,
+	&job_kind_calibration,
+	&job_kind_sensitivity,
 	&job_kind_optimization,
 	NULL,
 };

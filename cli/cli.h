@@ -19,7 +19,12 @@ enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2 };
 int cmd_run(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_models(int argc, char **argv);
+int cmd_calibrate(int argc, char **argv);
+int cmd_sensitivity(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
+/* Run job kind `kind` in this process on the problem named in argv (see
+ * cli/calibrate.c): progress on stderr, Ctrl-C cancels, JSON on stdout. */
+int cli_run_job(const char *kind, int argc, char **argv);
 
 /* Read a whole file, or stdin for "-"; malloc'd, NUL-terminated.
  * NULL with e set (status 400) on error. */

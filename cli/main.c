@@ -14,6 +14,8 @@ static const struct command {
 	{"run", cmd_run, "run SCENARIO [--csv] [--pretty]   one simulation (file or - for stdin)"},
 	{"sweep", cmd_sweep, "sweep SPEC [-o OUT.jsonl [--resume]] [--workers N]   grid of runs, JSON Lines"},
 	{"models", cmd_models, "models [--pretty]   models, parameters, defaults, units, ranges"},
+	{"calibrate", cmd_calibrate, "calibrate PROBLEM [-o OUT.json] [--pretty]   fit model parameters to published responses"},
+	{"sensitivity", cmd_sensitivity, "sensitivity STUDY [-o OUT.json] [--pretty]   each design factor +-15 % in 5 % steps"},
 	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]]   optimisation (sqp, ga, hybrid, weighted, nsga2)"},
 	{NULL, NULL, NULL},
 };

@@ -520,10 +520,10 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 	if (mi->data) {
 		const double *u = mi->data;
 		double mu = u[P_M1] + u[P_M2] + u[P_M3];
-		double vm = pow(mi->scale_b, 3) * model_own_mass(mi->m);
 		if (!(mu > 0))
 			return model_why(mi, "vehicle masses must be positive");
-		double B = cbrt(vm / mu);
+		/* B = (m / M_vehicle)^(1/3) = B_table (M_table / M_vehicle)^(1/3) */
+		double B = mi->scale_b * cbrt(model_own_mass(mi->m) / mu);
 		for (int i = 0; i < P_VEH_END; i++)
 			veh[i] = u[i] * pow(B, mi->m->params[i].bexp);
 	} else {

@@ -1,0 +1,370 @@
+/*
+ * This file contains the kamal vehicle file (kamal_data.h): the mapping
+ * between its JSON layout and the vehicle rows of the kamal models'
+ * parameter table, the scenario hook for a user's vehicle, the embedded
+ * default file and the per-member energy account.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "kamal_data.h"
+
+/* build/gen/kamal_json.c, generated from models/data/kamal.json */
+extern const char kamal_default_json[];
+
+enum { KD_NPT = 6, KD_NMEM = 8 };
+
+static const char *const member_ids[KD_NMEM] = {
+	"F1", "F2", "F3", "F4", "F5", "F6", "F7", "F8"};
+static const char *const member_names[KD_NMEM] = {
+	"torque box", "front frame", "driveline", "sheet metal", "firewall",
+	"radiator", "engine mount", "transmission mount"};
+static const char *const member_between[KD_NMEM][2] = {
+	{"body", "cross_member"}, {"barrier", "cross_member"},
+	{"body", "engine"}, {"barrier", "body"}, {"body", "engine"},
+	{"barrier", "engine"}, {"engine", "cross_member"}, {"engine", "body"}};
+static const char *const mass_keys[3] = {"body", "engine", "cross_member"};
+static const char *const mass_params[3] = {"m1", "m2", "m3"};
+
+int kamal_is_model(const struct model *m)
+{
+	return m && strncmp(m->id, "kamal", 5) == 0;
+}
+
+int kamal_vehicle_rows(const struct model *m)
+{
+	int i = kamal_is_model(m) ? model_param_index(m, "m_o") : -1;
+	return i > 0 ? i : 0;
+}
+
+void kamal_fold_scales(const struct model *m, double *vals)
+{
+	char name[32];
+
+	for (int j = 0; j < KD_NMEM; j++) {
+		snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
+		int is = model_param_index(m, name);
+		double s = vals[is];
+		for (int r = 0; r < (j >= 6 ? 2 : 1); r++) {
+			for (int k = 1; k <= KD_NPT; k++) {
+				snprintf(name, sizeof(name), "%s%s_f%d", member_ids[j],
+					 r ? "r" : "", k);
+				vals[model_param_index(m, name)] *= s;
+			}
+		}
+		vals[is] = 1;
+	}
+}
+
+/* Set parameter `name` from JSON number v (range-checked by the table). */
+static int put(const struct model *m, double *vals, const char *name, json_t *v,
+	       const char *field, struct err *e)
+{
+	int i = model_param_index(m, name);
+
+	if (i < 0)
+		return err_field(e, 500, field, "model '%s' has no parameter '%s'",
+				 m->id, name);
+	if (!json_is_number(v))
+		return err_field(e, 400, field, "'%s' must be a number", field);
+	double x = json_number_value(v);
+	const struct model_param *p = &m->params[i];
+	if (!isfinite(x) || x < p->min || x > p->max)
+		return err_field(e, 400, field, "'%s' must be in [%g, %g] %s, got %g",
+				 field, p->min, p->max, p->unit, x);
+	vals[i] = x;
+	return 0;
+}
+
+static int only_keys(json_t *o, const char *field, const char *const *keys,
+		     struct err *e)
+{
+	const char *k;
+	json_t *v;
+
+	if (!json_is_object(o))
+		return err_field(e, 400, field, "'%s' must be an object", field);
+	json_object_foreach(o, k, v) {
+		int ok = 0;
+		for (int i = 0; keys[i]; i++)
+			ok |= strcmp(keys[i], k) == 0;
+		if (!ok)
+			return err_field(e, 400, field, "'%s.%s' is not a field", field, k);
+	}
+	return 0;
+}
+
+static int parse_curve(json_t *c, const struct model *m, double *vals,
+		       const char *law, const char *field, struct err *e)
+{
+	static const char *const keys[] = {"deflection_m", "force_N", NULL};
+	char f[160], name[32];
+
+	if (only_keys(c, field, keys, e))
+		return -1;
+	json_t *d = json_object_get(c, "deflection_m"), *F = json_object_get(c, "force_N");
+	size_t n = json_array_size(d);
+	if (!json_is_array(d) || !json_is_array(F) || n < 1 || n > KD_NPT ||
+	    json_array_size(F) != n)
+		return err_field(e, 400, field, "'%s' needs arrays deflection_m and "
+				 "force_N of equal length 1 to %d", field, KD_NPT);
+	snprintf(name, sizeof(name), "%s_n", law);
+	json_t *jn = json_integer((json_int_t)n);
+	int rc = put(m, vals, name, jn, field, e);
+	json_decref(jn);
+	if (rc)
+		return -1;
+	for (size_t i = 0; i < KD_NPT; i++) {
+		snprintf(name, sizeof(name), "%s_d%zu", law, i + 1);
+		vals[model_param_index(m, name)] = 0;
+		snprintf(name, sizeof(name), "%s_f%zu", law, i + 1);
+		vals[model_param_index(m, name)] = 0;
+	}
+	for (size_t i = 0; i < n; i++) {
+		snprintf(name, sizeof(name), "%s_d%zu", law, i + 1);
+		snprintf(f, sizeof(f), "%s.deflection_m[%zu]", field, i);
+		if (put(m, vals, name, json_array_get(d, i), f, e))
+			return -1;
+		if (i && !(json_number_value(json_array_get(d, i)) >
+			   json_number_value(json_array_get(d, i - 1))))
+			return err_field(e, 400, f, "'%s': deflections must increase", f);
+		if (!(json_number_value(json_array_get(d, i)) > 0))
+			return err_field(e, 400, f, "'%s' must be > 0 (the curve "
+					 "starts at (0, 0))", f);
+		snprintf(name, sizeof(name), "%s_f%zu", law, i + 1);
+		snprintf(f, sizeof(f), "%s.force_N[%zu]", field, i);
+		if (put(m, vals, name, json_array_get(F, i), f, e))
+			return -1;
+	}
+	return 0;
+}
+
+int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
+			struct err *e)
+{
+	static const char *const top[] = {"masses_kg", "members",
+		"dynamic_load_factor_pct_per_kmh", "about", "calibration", NULL};
+	static const char *const mkeys[] = {"name", "between", "clearance_m",
+		"unloading_slope_N_per_m", "scale", "load_curve", "rearward_curve",
+		NULL};
+	char f[128], name[32];
+
+	if (!kamal_is_model(m))
+		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
+				 "vehicle data", m->id);
+	for (int i = 0; i < m->n_params; i++)
+		vals[i] = m->params[i].def;
+	if (only_keys(v, "vehicle", top, e))
+		return -1;
+	json_t *ms = json_object_get(v, "masses_kg");
+	static const char *const mass_list[] = {"body", "engine",
+		"cross_member", NULL};
+	static const char *const member_list[] = {"F1", "F2", "F3", "F4", "F5",
+		"F6", "F7", "F8", NULL};
+	if (only_keys(ms, "vehicle.masses_kg", mass_list, e))
+		return -1;
+	for (int i = 0; i < 3; i++) {
+		snprintf(f, sizeof(f), "vehicle.masses_kg.%s", mass_keys[i]);
+		json_t *x = json_object_get(ms, mass_keys[i]);
+		if (!x)
+			return err_field(e, 400, f, "'%s' is required", f);
+		if (put(m, vals, mass_params[i], x, f, e))
+			return -1;
+	}
+	json_t *k = json_object_get(v, "dynamic_load_factor_pct_per_kmh");
+	if (k && put(m, vals, "dlf_pct_per_kmh", k,
+		     "vehicle.dynamic_load_factor_pct_per_kmh", e))
+		return -1;
+	json_t *mem = json_object_get(v, "members");
+	if (only_keys(mem, "vehicle.members", member_list, e))
+		return -1;
+	for (int j = 0; j < KD_NMEM; j++) {
+		char base[64];
+		snprintf(base, sizeof(base), "vehicle.members.%s", member_ids[j]);
+		json_t *o = json_object_get(mem, member_ids[j]);
+		if (!o)
+			return err_field(e, 400, base, "'%s' is required", base);
+		if (only_keys(o, base, mkeys, e))
+			return -1;
+		static const char *const req[] = {"clearance_m",
+			"unloading_slope_N_per_m", "load_curve"};
+		for (int r = 0; r < 3; r++) {
+			if (!json_object_get(o, req[r])) {
+				snprintf(f, sizeof(f), "%s.%s", base, req[r]);
+				return err_field(e, 400, f, "'%s' is required", f);
+			}
+		}
+		snprintf(name, sizeof(name), "%s_clearance_m", member_ids[j]);
+		snprintf(f, sizeof(f), "%s.clearance_m", base);
+		if (put(m, vals, name, json_object_get(o, "clearance_m"), f, e))
+			return -1;
+		snprintf(name, sizeof(name), "%s_S", member_ids[j]);
+		snprintf(f, sizeof(f), "%s.unloading_slope_N_per_m", base);
+		if (put(m, vals, name, json_object_get(o, "unloading_slope_N_per_m"), f, e))
+			return -1;
+		if (json_object_get(o, "scale")) {
+			snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
+			snprintf(f, sizeof(f), "%s.scale", base);
+			if (put(m, vals, name, json_object_get(o, "scale"), f, e))
+				return -1;
+		}
+		snprintf(f, sizeof(f), "%s.load_curve", base);
+		if (parse_curve(json_object_get(o, "load_curve"), m, vals,
+				member_ids[j], f, e))
+			return -1;
+		json_t *rc = json_object_get(o, "rearward_curve");
+		snprintf(f, sizeof(f), "%s.rearward_curve", base);
+		if (j >= 6) {
+			if (!rc)
+				return err_field(e, 400, f, "'%s' is required (a mount "
+						 "carries load both ways)", f);
+			snprintf(name, sizeof(name), "%sr", member_ids[j]);
+			if (parse_curve(rc, m, vals, name, f, e))
+				return -1;
+		} else if (rc) {
+			return err_field(e, 400, f, "'%s': only the mounts F7 and F8 "
+					 "have a rearward curve", f);
+		}
+	}
+	return 0;
+}
+
+static double val(const struct model *m, const double *vals, const char *name)
+{
+	int i = model_param_index(m, name);
+	return i >= 0 ? vals[i] : NAN;
+}
+
+static json_t *curve_json(const struct model *m, const double *vals,
+			  const char *law)
+{
+	char name[32];
+	json_t *d = json_array(), *f = json_array();
+
+	snprintf(name, sizeof(name), "%s_n", law);
+	int n = (int)val(m, vals, name);
+	for (int i = 1; i <= n && i <= KD_NPT; i++) {
+		snprintf(name, sizeof(name), "%s_d%d", law, i);
+		json_array_append_new(d, json_real(val(m, vals, name)));
+		snprintf(name, sizeof(name), "%s_f%d", law, i);
+		json_array_append_new(f, json_real(val(m, vals, name)));
+	}
+	return json_pack("{s:o, s:o}", "deflection_m", d, "force_N", f);
+}
+
+json_t *kamal_vehicle_json(const struct model *m, const double *vals)
+{
+	json_t *v = json_object(), *ms = json_object(), *mem = json_object();
+	char name[32];
+
+	for (int i = 0; i < 3; i++)
+		json_object_set_new(ms, mass_keys[i],
+				    json_real(val(m, vals, mass_params[i])));
+	json_object_set_new(v, "masses_kg", ms);
+	json_object_set_new(v, "dynamic_load_factor_pct_per_kmh",
+			    json_real(val(m, vals, "dlf_pct_per_kmh")));
+	for (int j = 0; j < KD_NMEM; j++) {
+		json_t *o = json_object();
+		json_object_set_new(o, "name", json_string(member_names[j]));
+		json_object_set_new(o, "between", json_pack("[ss]", member_between[j][0],
+							  member_between[j][1]));
+		snprintf(name, sizeof(name), "%s_clearance_m", member_ids[j]);
+		json_object_set_new(o, "clearance_m", json_real(val(m, vals, name)));
+		snprintf(name, sizeof(name), "%s_S", member_ids[j]);
+		json_object_set_new(o, "unloading_slope_N_per_m",
+				    json_real(val(m, vals, name)));
+		snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
+		json_object_set_new(o, "scale", json_real(val(m, vals, name)));
+		json_object_set_new(o, "load_curve", curve_json(m, vals, member_ids[j]));
+		if (j >= 6) {
+			snprintf(name, sizeof(name), "%sr", member_ids[j]);
+			json_object_set_new(o, "rearward_curve", curve_json(m, vals, name));
+		}
+		json_object_set_new(mem, member_ids[j], o);
+	}
+	json_object_set_new(v, "members", mem);
+	return v;
+}
+
+static void vehicle_free(void *p)
+{
+	free(p);
+}
+
+int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e)
+{
+	const struct model *m = sc->model;
+	double *vals;
+
+	if (!kamal_is_model(m))
+		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
+				 "vehicle data", m ? m->id : "?");
+	vals = xcalloc((size_t)m->n_params, sizeof(double));
+	if (kamal_vehicle_parse(v, m, vals, e)) {
+		free(vals);
+		return -1;
+	}
+	/* the curves must also satisfy the model (slopes within S, ...) */
+	struct model_inst *mi = xmalloc(sizeof(*mi));
+	double y[MODEL_MAX_STATE];
+	struct model_mode md;
+	model_inst_prepare(mi, m, 0, 0, NULL, NULL, NULL, vals);
+	int bad = m->init(mi, y, &md);
+	if (bad)
+		err_field(e, 400, "vehicle", "'vehicle': %s", mi->why);
+	free(mi);
+	if (bad) {
+		free(vals);
+		return -1;
+	}
+	if (sc->model_data && sc->model_data_free)
+		sc->model_data_free(sc->model_data);
+	json_decref(sc->model_data_json);
+	sc->model_data = vals;
+	sc->model_data_free = vehicle_free;
+	sc->model_data_json = kamal_vehicle_json(m, vals);
+	if (sc->vehicle_mass_kg == model_own_mass(m))
+		sc->vehicle_mass_kg = val(m, vals, "m1") + val(m, vals, "m2") +
+				      val(m, vals, "m3");
+	return 0;
+}
+
+json_t *kamal_vehicle_default(void)
+{
+	json_error_t je;
+	return json_loads(kamal_default_json, 0, &je);
+}
+
+double kamal_absorbed_j(const struct trace *tr, int k)
+{
+	int ne = tr->n_elems;
+	double prev = 0, in = 0;
+
+	for (int i = 0; i < tr->n; i++) {
+		double w = tr->stored[i * ne + k] + tr->diss[i * ne + k];
+		if (w > prev)
+			in += w - prev;
+		prev = w;
+	}
+	return in;
+}
+
+json_t *kamal_energy_json(const struct model_inst *mi, const struct trace *tr)
+{
+	json_t *o = json_object();
+	int ne = tr->n_elems;
+
+	for (int k = 0; k < ne; k++) {
+		double in = kamal_absorbed_j(tr, k);
+		double end = tr->n ? tr->stored[(tr->n - 1) * ne + k] +
+				     tr->diss[(tr->n - 1) * ne + k] : 0;
+		double out = in - end;
+		double pct = tr->ke0 > 0 ? 100 / tr->ke0 : 0;
+		json_object_set_new(o, mi->m->elems[k].name,
+			json_pack("{s:f, s:f, s:f, s:f}", "absorbed_j", in,
+				  "recovered_j", out, "absorbed_pct", in * pct,
+				  "recovered_pct", out * pct));
+	}
+	return o;
+}

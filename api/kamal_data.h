@@ -1,0 +1,77 @@
+/*
+ * kamal_data.h - the kamal vehicle file (models/data/kamal.json layout):
+ * parse a user's vehicle into the values the kamal models take as
+ * mi->data, write a vehicle file back from parameter values (for the
+ * calibration), the embedded default file, and the per-member energy
+ * account (absorbed, recovered) of a run.
+ *
+ * Vehicle file layout (SI units in the keys):
+ *   { "masses_kg": {"body": .., "engine": .., "cross_member": ..},
+ *     "dynamic_load_factor_pct_per_kmh": 0.621,
+ *     "members": { "F1": { "clearance_m": 0, "unloading_slope_N_per_m": ..,
+ *                          "scale": 1 (optional),
+ *                          "load_curve": {"deflection_m": [..],
+ *                                         "force_N": [..]},
+ *                          "rearward_curve": {..} (F7 and F8 only),
+ *                          "name", "between" (optional, informative) },
+ *                  ... F8 },
+ *     "about", "calibration" (optional, free-form) }
+ * Curves: 1 to 6 points after the implied (0, 0), deflections increasing,
+ * measured after the clearance; the force holds past the last point.
+ */
+#ifndef CRASHPULSE_KAMAL_DATA_H
+#define CRASHPULSE_KAMAL_DATA_H
+
+#include <jansson.h>
+#include "../common/err.h"
+#include "../models/model.h"
+#include "../models/solve.h"
+#include "scenario.h"
+
+/* 1 for the models that take a kamal vehicle (kamal, kamal_iv,
+ * kamal_eidv). */
+int kamal_is_model(const struct model *m);
+
+/* Number of vehicle rows at the start of a kamal model's parameter table
+ * (masses, K, members: what a vehicle file holds), 0 for other models. */
+int kamal_vehicle_rows(const struct model *m);
+
+/* Fold each member's scale factor into its curve forces (scale := 1) in
+ * vals[m->n_params]. */
+void kamal_fold_scales(const struct model *m, double *vals);
+
+/* Parse vehicle object v for kamal model m into vals[m->n_params]: the
+ * vehicle rows from v, every other row the table default.  Errors name
+ * the field ("vehicle.members.F2.load_curve.force_N[3]"), status 400.
+ * 0 ok, -1 error. */
+int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
+			struct err *e);
+
+/* The scenario hook: a "vehicle" field on a kamal model.  Fills
+ * sc->model_data (a malloc'd double[n_params], the model's mi->data),
+ * sc->model_data_free and sc->model_data_json (the canonical vehicle,
+ * without "about"/"calibration").  When sc->vehicle_mass_kg is still the
+ * model's own mass (the default), it becomes the vehicle's own total
+ * mass, so a user's vehicle runs unscaled unless a mass is asked for.
+ * Call after vehicle_mass_kg is parsed.  0 ok, -1 with e set. */
+int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e);
+
+/* A vehicle file from parameter values vals[m->n_params] (full-size
+ * values of the vehicle rows), new reference. */
+json_t *kamal_vehicle_json(const struct model *m, const double *vals);
+
+/* The default vehicle file compiled into the library (models/data/
+ * kamal.json at build time), parsed; new reference, NULL on a broken
+ * build. */
+json_t *kamal_vehicle_default(void);
+
+/* Energy account of one run per element: absorbed (work put in) and
+ * recovered (work given back) in J and in % of the initial kinetic
+ * energy, from the sampled work W = stored + dissipated.  New reference:
+ * {"F1": {"absorbed_j", "recovered_j", "absorbed_pct", "recovered_pct"},
+ * ...}. */
+json_t *kamal_energy_json(const struct model_inst *mi, const struct trace *tr);
+/* Absorbed energy of element k, J (the same sum). */
+double kamal_absorbed_j(const struct trace *tr, int k);
+
+#endif
