@@ -119,7 +119,8 @@ export function mount(root) {
 			const r = fr.result;
 			parts.push(h('div', {}, h('b', {}, k === 'pareto' ? 'Pareto: ' : 'anti-Pareto: '),
 				`${(r.front || []).length} point${(r.front || []).length === 1 ? '' : 's'}`, r.hypervolume != null ? ` · hypervolume ${fmt(r.hypervolume)}` : '',
-				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : ''));
+				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : '',
+				fr.id ? [' · ', h('a', { href: `/api/v1/jobs/${fr.id}/result.csv` }, 'CSV'), ' ', h('a', { href: `/api/v1/jobs/${fr.id}`, target: '_blank' }, 'JSON')] : ''));
 		}
 		stats.replaceChildren(...parts);
 	}
@@ -141,7 +142,7 @@ export function mount(root) {
 				if (id) running.add(id);
 				const r = id ? { id, result: await follow(id, bar, { signal }) }
 					: await runJob('optimizations', pr, bar, { signal, onSubmitted: jid => { running.add(jid); hashQ[key === 'pareto' ? 'job' : 'anti'] = jid; setHash('optimise', hashQ); } });
-				fronts[key] = { problem: pr, result: r.result };
+				fronts[key] = { problem: pr, result: r.result, id: r.id };
 				draw();
 				showStats();
 			} catch (e) {

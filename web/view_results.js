@@ -19,6 +19,15 @@ export function mount(root) {
 	const form = h('form', { class: 'panel filters', novalidate: true, id: 'results-form' });
 	const table = h('div', { class: 'table-wrap', id: 'results-table' });
 	const pager = h('div', { class: 'pager', id: 'results-pager' });
+	const picked = new Set();   // ids ticked for comparison (kept across pages)
+	const compareBtn = h('button', { type: 'button', id: 'results-compare', disabled: true, onclick: () => {
+		const ids = [...picked];
+		location.hash = `#/run?id=${ids[ids.length - 1]}${ids.length > 1 ? `&with=${ids.slice(0, -1).join(',')}` : ''}`;
+	} }, 'Compare selected in Run');
+	const syncPick = () => {
+		compareBtn.disabled = !picked.size;
+		compareBtn.textContent = picked.size ? `Compare ${picked.size} in Run` : 'Compare selected in Run';
+	};
 
 	root.append(h('section', { class: 'view view-results' },
 		h('div', { class: 'card wide' }, h('h2', {}, 'Stored simulations'), form, table, pager)));
@@ -54,7 +63,12 @@ export function mount(root) {
 			const designCell = h('td', { class: 'design' }, designText(sc.design));
 			// the list carries no scenario: fetch the design of the row
 			if (!it.scenario) api.simulation(id).then(full => { designCell.textContent = designText(full.scenario && full.scenario.design) || '–'; }).catch(() => {});
+			const cb = h('input', { type: 'checkbox', checked: picked.has(id), 'aria-label': `select ${id.slice(0, 12)}`, onchange: e => {
+				if (e.target.checked) { if (picked.size >= 6) { e.target.checked = false; return; } picked.add(id); } else picked.delete(id);
+				syncPick();
+			} });
 			return h('tr', {},
+				h('td', {}, cb),
 				h('td', { class: 'mono', title: id }, id.slice(0, 12)),
 				h('td', {}, sc.model || it.model),
 				h('td', { class: 'num' }, fmt(sc.speed_kmh ?? it.speed_kmh, 4)),
@@ -69,7 +83,7 @@ export function mount(root) {
 					h('a', { href: `/api/v1/simulations/${id}/pulse.csv` }, 'CSV')));
 		};
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, ['id', 'model', 'speed km/h', 'design', 'HIC15', 'deformation m', 'occupant g', 'stored', ''].map(t => h('th', {}, t)))),
+			h('thead', {}, h('tr', {}, ['', 'id', 'model', 'speed km/h', 'design', 'HIC15', 'deformation m', 'occupant g', 'stored', ''].map(t => h('th', {}, t)))),
 			h('tbody', {}, items.map(row))));
 	}
 
@@ -92,7 +106,8 @@ export function mount(root) {
 			h('div', { class: 'filter-row' },
 				h('div', { class: 'field' }, h('label', {}, 'Model'), sel),
 				h('div', { class: 'field' }, h('label', {}, 'Speed', h('span', { class: 'unit' }, 'km/h')), spd),
-				h('button', { type: 'submit', class: 'primary' }, 'Filter')));
+				h('button', { type: 'submit', class: 'primary' }, 'Filter'),
+				h('span', { class: 'spacer' }), compareBtn));
 		form.addEventListener('submit', e => { e.preventDefault(); state.model = sel.value; state.speed_kmh = spd.value; state.offset = 0; load(); });
 		sel.addEventListener('change', () => { state.model = sel.value; state.offset = 0; load(); });
 		load();

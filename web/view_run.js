@@ -27,11 +27,22 @@ function inputValue(el) {
 }
 
 // A number input with a slider beside it (both edit the same value).
-function slider(field, p, value, onChange) {
+// A round slider step near 1/200 of the range (1, 2 or 5 x 10^k), so the
+// slider lands on values people type.
+function sliderStep(lo, hi) {
+	const raw = (hi - lo) / 200;
+	if (!(raw > 0)) return 0.01;
+	const p = 10 ** Math.floor(Math.log10(raw)), f = raw / p;
+	return +((f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p).toPrecision(3);
+}
+
+// onRelease: called when a slider is let go (live re-run).
+function slider(field, p, value, onRelease) {
 	const num = h('input', { type: 'number', step: 'any', value: String(value), dataset: { field }, 'aria-label': p.name, class: 'num' });
-	const rng = h('input', { type: 'range', min: String(p.min), max: String(p.max), step: String((p.max - p.min) / 200 || 0.01), value: String(value), tabindex: -1 });
-	num.addEventListener('input', () => { if (num.value !== '') rng.value = num.value; onChange && onChange(); });
-	rng.addEventListener('input', () => { num.value = String(+(+rng.value).toPrecision(4)); onChange && onChange(); });
+	const rng = h('input', { type: 'range', min: String(p.min), max: String(p.max), step: String(sliderStep(p.min, p.max)), value: String(value), tabindex: -1 });
+	num.addEventListener('input', () => { if (num.value !== '') rng.value = num.value; });
+	rng.addEventListener('input', () => { num.value = String(+(+rng.value).toPrecision(4)); });
+	rng.addEventListener('change', () => onRelease && onRelease());
 	const unit = p.unit && p.unit !== '1' ? p.unit : '';
 	return h('div', { class: 'field slider' },
 		h('label', { title: p.doc || '' }, h('span', { class: p.label ? 'flabel' : 'fname' }, p.label || p.name), unit && h('span', { class: 'unit' }, unit)),
@@ -44,6 +55,7 @@ export function mount(root) {
 	let runs = [];          // [{res, model}]
 	let model = null;
 	let busy = false;
+	const liveCb = h('input', { type: 'checkbox', id: 'run-live', checked: true });
 
 	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'run-form' });
 	const chips = h('div', { class: 'chips', id: 'run-chips' });
@@ -73,9 +85,11 @@ export function mount(root) {
 			model = models.find(m => m.id === sel.value);
 			buildForm({ speed_kmh: inputValue(form.querySelector('[data-field="speed_kmh"]')) });
 		});
-		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: 10, max: 120, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56);
-		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model (SPEC 7)' }, v.vehicle_mass_kg ?? model.vehicle_mass_kg ?? 1500);
-		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default));
+		// a slider let go re-runs the current scenario when Live is on
+		const live = () => { if (liveCb.checked && runs.length) run(false); };
+		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: 10, max: 120, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56, live);
+		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model (SPEC 7)' }, v.vehicle_mass_kg ?? model.vehicle_mass_kg ?? 1500, live);
+		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default, live));
 		const params = model.params.map(p => h('div', { class: 'field param' },
 			h('label', { title: p.doc }, h('span', { class: 'fname' }, p.name), p.unit && p.unit !== '1' && h('span', { class: 'unit' }, p.unit)),
 			h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(v.params?.[p.name] ?? p.default) }),
@@ -96,7 +110,8 @@ export function mount(root) {
 			h('div', { class: 'buttons' },
 				h('button', { type: 'submit', class: 'primary', id: 'run-btn' }, 'Run'),
 				h('button', { type: 'button', id: 'overlay-btn', onclick: () => run(true), title: 'run and keep the runs already shown' }, 'Overlay'),
-				h('button', { type: 'button', class: 'ghost', onclick: () => { runs = []; render(); } }, 'Clear')));
+				h('button', { type: 'button', class: 'ghost', onclick: () => { runs = []; syncHash(); render(); } }, 'Clear')),
+			h('label', { class: 'inline live', title: 'letting go of a slider re-runs the current scenario' }, liveCb, ' live: re-run when a slider is let go'));
 	}
 
 	// The scenario the form describes (numbers as typed; the API checks).

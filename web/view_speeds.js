@@ -8,7 +8,7 @@ import { linePlot, destroy } from './plots.js';
 import { problemFields, perSpeed } from './optform.js';
 
 export function mount(root) {
-	let models = [], model = null, read = null, busy = false;
+	let models = [], model = null, read = null, busy = false, csvUrl = null;
 	const signal = { stop: false };
 	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'speeds-form' });
 	const fields = h('div');
@@ -33,7 +33,7 @@ export function mount(root) {
 		});
 	}
 
-	function show(result) {
+	function show(result, jid) {
 		const rows = perSpeed(result);
 		if (!rows.length) {
 			table.replaceChildren(h('div', { class: 'placeholder' }, 'The result holds no per-speed optimum.'));
@@ -48,6 +48,15 @@ export function mount(root) {
 					h('td', { class: 'num' }, fmt(r.metrics.hic15)), h('td', { class: 'num' }, fmt(r.metrics.max_deformation_m, 3)),
 					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: `#/run?${q}` }, 'plot')));
 			}))));
+		// the table as CSV, made here: the per-speed result is one object per speed
+		const mnames = Object.keys(rows[0].metrics || {});
+		const csv = [['speed_kmh', ...names, ...mnames].join(','),
+			...rows.map(r => [r.speed_kmh, ...names.map(n => r.design[n] ?? ''), ...mnames.map(n => r.metrics[n] ?? '')].join(','))].join('\n') + '\n';
+		if (csvUrl) URL.revokeObjectURL(csvUrl);
+		csvUrl = URL.createObjectURL(new Blob([csv], { type: 'text/csv' }));
+		table.append(h('div', { class: 'links-row' }, 'Download: ',
+			h('a', { href: csvUrl, download: `optimum-per-speed-${model.id}.csv`, id: 'speeds-csv' }, 'CSV'),
+			jid ? [' · ', h('a', { href: `/api/v1/jobs/${jid}`, target: '_blank' }, 'job JSON')] : ''));
 		const x = rows.map(r => r.speed_kmh);
 		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
 			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: PALETTE[i % PALETTE.length] })) });
@@ -69,7 +78,7 @@ export function mount(root) {
 		try {
 			const r = id ? { result: await follow(id, bar, { signal }) }
 				: await runJob('optimizations', problem, bar, { signal, onSubmitted: jid => { jobId = jid; setHash('speeds', { job: jid }); } });
-			show(r.result);
+			show(r.result, r.id || id);
 		} catch (e) {
 			if (!signal.stop && !e.cancelled) showError(form, e);
 				if (!signal.stop && !e.reported) bar.set(0, 'failed', `not started: ${e.message}`);

@@ -144,6 +144,18 @@ try {
 		assert(r.px[3] > 0 && r.px[0] > r.px[2] + 10, `pixel inside the window is ${r.px}`);
 	});
 
+	await test('live: letting go of the speed slider re-runs the scenario', async () => {
+		const slid = '.slider:has([data-field="speed_kmh"]) input[type=range]';
+		await page.$eval(slid, el => { el.value = '40'; el.dispatchEvent(new Event('input')); el.dispatchEvent(new Event('change')); });
+		const want = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 40 })).body.metrics.hic15;
+		await page.waitForFunction(v => document.querySelector('[data-metric="hic15"]')?.dataset.value === String(v), want);
+		assert(await page.inputValue('[data-field="speed_kmh"]') === '40', 'number field not following the slider');
+		assert(await page.$$eval('.chip', c => c.length) === 1, 'live run added a run instead of replacing it');
+		await page.fill('[data-field="speed_kmh"]', '56');
+		await page.click('#run-btn');
+		await page.waitForFunction(v => document.querySelector('[data-metric="hic15"]')?.dataset.value === String(v), apiBl.metrics.hic15);
+	});
+
 	await test('overlay bl vs eidv at 56 km/h, URL restores both', async () => {
 		await page.selectOption('#run-model', 'eidv');
 		await page.fill('[data-field="speed_kmh"]', '56');
@@ -201,7 +213,7 @@ try {
 		assert((await page.textContent('#results-count')) === `1–20 of ${all.total}`, `count '${await page.textContent('#results-count')}', total ${all.total}`);
 		const ids = await page.$$eval('#results-table tbody tr td.mono', t => t.map(x => x.title));
 		assert(ids.join() === all.items.map(i => i.id).join(), 'rows not in the API\'s order');
-		const firstHic = await page.textContent('#results-table tbody tr td:nth-child(5)');
+		const firstHic = await page.textContent('#results-table tbody tr td:nth-child(6)');
 		assert(firstHic === fmt(all.items[0].metrics.hic15), `first row HIC ${firstHic} vs ${all.items[0].metrics.hic15}`);
 		await shot('results');
 		await page.click('text=older →');
@@ -209,18 +221,28 @@ try {
 		assert(/offset=20/.test(page.url()), `page 2 not in URL: ${page.url()}`);
 		await page.selectOption('#results-model', 'eidv');
 		await page.waitForFunction(() => document.querySelector('#results-count').textContent.startsWith('1–'));
-		const models2 = await page.$$eval('#results-table tbody tr td:nth-child(2)', t => t.map(x => x.textContent));
+		const models2 = await page.$$eval('#results-table tbody tr td:nth-child(3)', t => t.map(x => x.textContent));
 		assert(models2.length > 0 && models2.every(m => m === 'eidv'), `filtered rows ${models2}`);
 		const links = await page.$$eval('#results-table tbody tr:first-child td.links a', a => a.map(x => x.getAttribute('href')));
 		const id = await page.getAttribute('#results-table tbody tr:first-child td.mono', 'title');
 		assert(links[0] === `#/run?id=${id}` && links[1] === `/api/v1/simulations/${id}` && links[2] === `/api/v1/simulations/${id}/pulse.csv`, `links ${links}`);
 		const csv = await fetch(new URL(links[2], base));
 		assert(csv.status === 200 && /^t_s,/.test(await csv.text()), 'CSV link does not serve the pulse');
+		const json = await fetch(new URL(links[1], base));
+		assert(json.status === 200 && (await json.json()).id === id, 'JSON link does not serve the result');
 		await page.click('#results-table tbody tr:first-child td.links a:first-child');
 		await page.waitForSelector('.chip');
 		assert(await page.getAttribute('nav a.active', 'data-view') === 'run', 'plot link did not open Run');
 		const stored = (await api('GET', `/api/v1/simulations/${id}`)).body;
 		assert(await hicText() === fmt(stored.metrics.hic15), 'plotted run is not the stored one');
+		// tick two rows, compare them in Run
+		await go('/#/results?model=bl');
+		await page.waitForSelector('#results-table tbody tr');
+		await page.check('#results-table tbody tr:nth-child(1) input[type=checkbox]');
+		await page.check('#results-table tbody tr:nth-child(2) input[type=checkbox]');
+		await page.click('#results-compare');
+		await page.waitForFunction(() => document.querySelectorAll('.chip').length === 2);
+		assert(await page.$$eval('table.compare thead th', t => t.length) === 3, 'comparison table missing');
 	});
 
 	const optAvailable = (await api('POST', '/api/v1/optimizations', {})).status !== 501;
@@ -261,6 +283,10 @@ try {
 		const drawn = +(await page.getAttribute('#front-pareto', 'data-points'));
 		assert(drawn === n, `${drawn} points drawn, front has ${n}`);
 		assert(+(await page.getAttribute('#front-anti', 'data-points')) > 0, 'anti-Pareto front not drawn');
+		const csv = await fetch(new URL(`/api/v1/jobs/${jobId}/result.csv`, base));
+		const lines = (await csv.text()).trim().split('\n');
+		assert(csv.status === 200 && lines.length === n + 1, `front CSV: ${csv.status}, ${lines.length} lines for ${n} points`);
+		assert(await page.$eval('#opt-stats a', a => a.getAttribute('href')) === `/api/v1/jobs/${jobId}/result.csv`, 'no CSV link in the stats');
 		await page.hover('#front-pareto circle >> nth=-1');
 		const tip = await page.textContent('#opt-tooltip');
 		assert(/HIC15/.test(tip) && /mu2 = /.test(tip), `tooltip '${tip}'`);
@@ -318,7 +344,11 @@ try {
 		const rows = await page.$$eval('#speeds-table tbody tr', r => r.length);
 		assert(rows === 3, `${rows} rows for 3 speeds`);
 		assert(+(await page.getAttribute('#speeds-design', 'data-points')) === 3, 'design plot not drawn with 3 speeds');
-		const job = (await api('GET', `/api/v1/jobs/${new URLSearchParams(page.url().split('?')[1]).get('job')}`)).body;
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body;
+		const csv = await page.evaluate(async () => (await fetch(document.querySelector('#speeds-csv').href)).text());
+		const lines = csv.trim().split('\n');
+		assert(lines.length === 4 && lines[0].startsWith('speed_kmh,') && lines[1].startsWith('40,'), `table CSV: ${lines.slice(0, 2)}`);
 		const first = job.result.speeds[0].best;
 		const cell = await page.textContent('#speeds-table tbody tr:first-child td:nth-child(2)');
 		const name = Object.keys(first.design)[0];
