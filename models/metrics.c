@@ -141,10 +141,15 @@ static void window_max_fixed(const double *v, int n, int k, int lo,
 	int b = k + 1 - lo;  /* window length in samples */
 	double *pre = buf, *suf = buf + n;
 
-	for (int i = 0; i < n; i++)
-		pre[i] = (i % b == 0) ? v[i] : fmax(pre[i - 1], v[i]);
-	for (int i = n - 1; i >= 0; i--)
-		suf[i] = (i % b == b - 1 || i == n - 1) ? v[i] : fmax(suf[i + 1], v[i]);
+	for (int s0 = 0; s0 < n; s0 += b) {
+		int e = s0 + b < n ? s0 + b : n;
+		pre[s0] = v[s0];
+		for (int i = s0 + 1; i < e; i++)
+			pre[i] = v[i] > pre[i - 1] ? v[i] : pre[i - 1];
+		suf[e - 1] = v[e - 1];
+		for (int i = e - 2; i >= s0; i--)
+			suf[i] = v[i] > suf[i + 1] ? v[i] : suf[i + 1];
+	}
 	for (int i = 0; i < n; i++) {
 		int a = i + lo, z = i + k;
 		if (a >= n) {
@@ -153,7 +158,7 @@ static void window_max_fixed(const double *v, int n, int k, int lo,
 		}
 		if (z >= n)
 			z = n - 1;
-		out[i] = fmax(suf[a], pre[z]);
+		out[i] = suf[a] > pre[z] ? suf[a] : pre[z];
 	}
 }
 
@@ -209,14 +214,15 @@ static void hic_try_start(const double *t, const double *c,
 	hic_scan_start(t, c, bmax, n, i, tlo, thi, r);
 }
 
-void hic_compute(const double *t, const double *a_g, int n,
-		 double max_window_s, struct hic *r)
+/* As hic_compute, starting from a window *r already known (its value a
+ * lower bound: e.g. HIC15's window for HIC36). */
+static void hic_search(const double *t, const double *a_g, int n,
+		       double max_window_s, struct hic *r)
 {
 	double wmax = max_window_s * (1 + 1e-9);
 	double *c, *amax, *cmax, *bound, *bmax, top = 0;
 	int *dq, itop = -1, nb = (n + HIC_BLOCK - 1) / HIC_BLOCK;
 
-	r->value = r->t1_s = r->t2_s = 0;
 	if (n < 2)
 		return;
 	c = xmalloc(sizeof(double) * ((size_t)n * 4 + (size_t)nb));
@@ -262,6 +268,13 @@ void hic_compute(const double *t, const double *a_g, int n,
 	free(c);
 }
 
+void hic_compute(const double *t, const double *a_g, int n,
+		 double max_window_s, struct hic *r)
+{
+	r->value = r->t1_s = r->t2_s = 0;
+	hic_search(t, a_g, n, max_window_s, r);
+}
+
 double ais3_risk(double hic15)
 {
 	if (!(hic15 > 0))
@@ -295,7 +308,9 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	for (int i = 0; i < n; i++)
 		ao[i] = -tr->a[i * nm + 1] / G_ACCEL;
 	hic_compute(tr->t, ao, n, 0.015, &mx->hic15);
-	hic_compute(tr->t, ao, n, 0.036, &mx->hic36);
+	/* every 15 ms window is a 36 ms window: start HIC36 from HIC15's */
+	mx->hic36 = mx->hic15;
+	hic_search(tr->t, ao, n, 0.036, &mx->hic36);
 	mx->ais3_risk = ais3_risk(mx->hic15.value);
 
 	peak(tr->a, nm, 0, tr->t, n, -1 / G_ACCEL, &mx->peak_vehicle_decel_g,
