@@ -18,6 +18,9 @@
 #include "stats.h"
 #include "../db/db.h"
 
+/* Simulations one job may plan: about a day of one core for bl. */
+#define JOBS_MAX_EVALUATIONS 50000000L
+
 static void job_id(const char *kind, const char *canon, char hex[65])
 {
 	struct sha256_ctx h;
@@ -97,6 +100,12 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 		if (e.status < 400 || e.status >= 500)
 			e.status = 400;
 		api_problem_err(rs, &e);
+		goto out;
+	}
+	long cost = k->cost ? k->cost(canon) : 0;
+	if (cost > JOBS_MAX_EVALUATIONS) {
+		api_problem(rs, 413, "budget", "the problem plans %ld simulations, more "
+			    "than the %ld one job may run", cost, JOBS_MAX_EVALUATIONS);
 		goto out;
 	}
 	text = json_dump_exact(canon, JSON_COMPACT);
