@@ -43,7 +43,7 @@ id=$(curl -s "$url/api/v1/simulations" -H 'Content-Type: application/json' \
 
 cat >"$tmp/post.lua" <<'LUA'
 -- A distinct bl scenario per request: thread k, request n -> speed
--- 20 + (k * 10^6 + n) * 1e-6 km/h, never cached.
+-- 56 + (k * 10^6 + n) * 1e-6 km/h (as bench/sims), never cached.
 local counter = 0
 tid = 0
 local threads = {}
@@ -53,7 +53,7 @@ function setup(thread)
 end
 function request()
 	counter = counter + 1
-	local v = 20 + ((tid or 0) * 1000000 + counter) * 1e-6
+	local v = 56 + ((tid or 0) * 1000000 + counter) * 1e-6
 	local body = string.format('{"model":"bl","speed_kmh":%.6f}', v)
 	return wrk.format("POST", "/api/v1/simulations",
 		{["Content-Type"] = "application/json"}, body)
@@ -70,6 +70,7 @@ run() { # name, target, wrk args...
 	out=$(wrk -t"$THREADS" -c"$CONNS" -d"${SECS}s" --latency "$@" 2>&1)
 	after=$(rss)
 	rps=$(echo "$out" | awk '/^Requests\/sec/ {printf "%.0f", $2}')
+	last_rps=$rps
 	n=$(echo "$out" | awk '/requests in/ {print $1}')
 	p99=$(echo "$out" | awk '$1 == "99%" {print $2}')
 	errs=$(echo "$out" | sed -nE 's/^non2xx=([0-9]+)/\1/p')
@@ -82,6 +83,15 @@ echo "http: crashpulsed on $url, $(nproc) cores, wrk -t$THREADS -c$CONNS -d${SEC
 run "GET /healthz" "-" "$url/healthz"
 run "GET /api/v1/simulations/{id} cached" ">= 20000" "$url/api/v1/simulations/$id"
 run "POST /api/v1/simulations uncached bl" ">= 2000" -s "$tmp/post.lua" "$url"
+post_rps=$last_rps
 run "GET /api/v1/simulations/{id} again" "RSS flat" "$url/api/v1/simulations/$id"
+# The ceiling for uncached POSTs: the same simulations in-process on every
+# core with no HTTP or database (bench/sims), measured now, beside it.
+if [ -x "$BUILD/bench/sims" ]; then
+	raw=$("$BUILD/bench/sims" bl 56 "$SECS" "$(nproc)" | sed -nE 's/.*runs_per_s=([0-9.]+).*/\1/p')
+	post=$(echo "$post_rps" | tr -dc 0-9)
+	[ -n "$raw" ] && [ -n "$post" ] && awk -v r="$raw" -v p="$post" 'BEGIN {
+		printf "http: bl in-process on every core (bench/sims): %.0f sims/s; uncached POST reaches %.0f%% of it\n", r, 100 * p / r }'
+fi
 rows=$(curl -s "$url/api/v1/simulations?limit=1" | sed -nE 's/.*"total":([0-9]+).*/\1/p')
 echo "http: rows stored $rows, database $(du -h "$tmp/bench.db"* | awk '{s = s $1 " "} END {print s}')"

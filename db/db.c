@@ -105,7 +105,12 @@ struct db *db_open(const char *path, struct err *e)
 	sqlite3_busy_timeout(d->h, 5000);
 	if (sqlite3_exec(d->h, "PRAGMA journal_mode = WAL;"
 			 "PRAGMA synchronous = NORMAL;"
-			 "PRAGMA foreign_keys = ON;", NULL, NULL, &msg) != SQLITE_OK) {
+			 "PRAGMA foreign_keys = ON;"
+			 /* Readers never stop under load, so the WAL may not be
+			  * reset for a while: cap what stays on disk after each
+			  * checkpoint. */
+			 "PRAGMA journal_size_limit = 67108864;",
+			 NULL, NULL, &msg) != SQLITE_OK) {
 		err_set(e, 500, "db: '%s': %s", path, msg ? msg : "pragma failed");
 		sqlite3_free(msg);
 		goto bad;
