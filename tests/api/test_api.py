@@ -37,12 +37,13 @@ def check(cond, what):
 
 
 class Daemon:
-    def __init__(self, db, *args):
+    def __init__(self, db, *args, test_jobs=True):
         self.db = db
         self.log = tempfile.NamedTemporaryFile(prefix="crashpulsed-", suffix=".log",
                                                delete=False)
         self.proc = subprocess.Popen(
-            [DAEMON, "--listen", "127.0.0.1:0", "--db", db, "--test-jobs", *args],
+            [DAEMON, "--listen", "127.0.0.1:0", "--db", db,
+             *(["--test-jobs"] if test_jobs else []), *args],
             stdout=subprocess.DEVNULL, stderr=self.log)
         self.port = None
         deadline = time.time() + 15
@@ -630,6 +631,27 @@ def test_kill9(tmp):
     check(d3.proc.returncode == 0, "SIGINT exits 0")
 
 
+def test_real_jobs(tmp):
+    """The registered job kinds behind the job routes (no --test-jobs)."""
+    d = Daemon(os.path.join(tmp, "real.db"), "--quiet", test_jobs=False)
+    try:
+        spec = {"model": "bl", "speed_kmh": 50, "grid": {"speed_kmh": [40, 50]}}
+        st, h, j = d.json("POST", "/api/v1/sweeps", json.dumps(spec))
+        check(st == 202 and j["kind"] == "sweep", "real sweep -> 202 (%s)" % st)
+        j = wait_job(d, h.get("location", "/x"), timeout=60)
+        check(j and j["status"] == "done", "real sweep done (%s)" % (j or {}).get("status"))
+        st, _, data = d.req("GET", h.get("location", "/x") + "/result.jsonl")
+        rows = [json.loads(l) for l in data.decode().splitlines()] if st == 200 else []
+        check(len(rows) == 2 and all("hic15" in r.get("metrics", {}) for r in rows),
+              "real sweep result.jsonl has a row per grid point with metrics")
+        st, h, j = d.json("POST", "/api/v1/sweeps", json.dumps({"model": "bl", "speed_kmh": 50}))
+        check(is_problem(st, h, j, 400, "grid"), "sweep without a grid -> 400 naming grid")
+        st, h, j = d.json("POST", "/api/v1/optimizations", json.dumps({"model": "bl", "speed_kmh": 50}))
+        check(st in (400, 501) and is_problem(st, h, j, st), "optimisation without objectives -> problem")
+    finally:
+        d.stop()
+
+
 def test_log_json(tmp):
     d = Daemon(os.path.join(tmp, "log.db"), "--log-json")
     d.req("GET", "/healthz")
@@ -662,7 +684,7 @@ def main():
         finally:
             rc = d.stop()
         check(rc == 0, "daemon exits 0 on SIGTERM (%s)" % rc)
-        for t in (test_too_busy, test_kill9, test_log_json):
+        for t in (test_too_busy, test_kill9, test_real_jobs, test_log_json):
             try:
                 t(tmp)
             except Exception as e:
