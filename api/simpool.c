@@ -26,10 +26,58 @@ static int ring_cap, ring_head, ring_n, running, stopping, n_workers;
 static pthread_t *threads;
 static long computed;
 
-static char *dump_member(json_t *obj, const char *key)
+/* End of the JSON value starting at p (text as json_dump_exact wrote
+ * it: valid, compact), or NULL. */
+static const char *value_end(const char *p)
 {
-	json_t *m = json_object_get(obj, key);
-	return m ? json_dump_exact(m, JSON_COMPACT) : xstrdup("null");
+	int depth = 0, in_str = 0;
+	for (; *p; p++) {
+		if (in_str) {
+			if (*p == '\\' && p[1])
+				p++;
+			else if (*p == '"')
+				in_str = 0;
+			if (!in_str && depth == 0)
+				return p + 1;
+			continue;
+		}
+		if (*p == '"')
+			in_str = 1;
+		else if (*p == '{' || *p == '[')
+			depth++;
+		else if (*p == '}' || *p == ']') {
+			if (--depth == 0)
+				return p + 1;
+			if (depth < 0)
+				return p;
+		} else if (depth == 0 && *p == ',')
+			return p;
+	}
+	return depth == 0 ? p : NULL;
+}
+
+/* The text of a top-level member of the object text, cut out of the
+ * dump rather than dumped again (the result is large, this is per POST). */
+static char *member_text(const char *obj, const char *key)
+{
+	size_t kl = strlen(key);
+	const char *p = obj + 1;
+	while (*p == '"') {
+		const char *kend = value_end(p);
+		if (!kend || *kend != ':')
+			break;
+		const char *v = kend + 1, *vend = value_end(v);
+		if (!vend)
+			break;
+		if ((size_t)(kend - p) == kl + 2 && memcmp(p + 1, key, kl) == 0) {
+			char *s = xmalloc(vend - v + 1);
+			memcpy(s, v, vend - v);
+			s[vend - v] = 0;
+			return s;
+		}
+		p = *vend == ',' ? vend + 1 : vend;
+	}
+	return xstrdup("null");
 }
 
 static double now_s(void)
@@ -52,10 +100,10 @@ static int run_result(const struct scenario *sc, struct sim *r,
 	scenario_id(sc, row.id);
 	row.model = (char *)sc->model->id;
 	row.speed_kmh = sc->speed_kmh;
-	row.scenario = dump_member(res, "scenario");
-	row.metrics = dump_member(res, "metrics");
 	row.result = json_dump_exact(res, JSON_COMPACT);
 	row.result_len = strlen(row.result);
+	row.scenario = member_text(row.result, "scenario");
+	row.metrics = member_text(row.result, "metrics");
 	row.version = (char *)(sc->model->version ? sc->model->version : "");
 	row.created_at = now_s();
 	json_decref(res);
