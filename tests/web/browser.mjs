@@ -253,8 +253,8 @@ try {
 		await page.waitForSelector('#opt-pop');
 		await page.selectOption('[data-field="model"]', 'eidv');
 		await page.fill('#opt-speed', '50');
-		await page.fill('#opt-pop', '24');
-		await page.fill('#opt-gen', '12');
+		await page.fill('#opt-pop', '32');
+		await page.fill('#opt-gen', '40');
 		await page.fill('#opt-seed', String(1 + (Date.now() % 1000)));
 		// every state the bar passes through
 		await page.evaluate(() => {
@@ -267,15 +267,18 @@ try {
 		await page.waitForSelector('#opt-progress[data-status="done"]', { timeout: 120000 });
 		await page.waitForSelector('#opt-progress-anti[data-status="done"]', { timeout: 120000 });
 		assert(await page.getAttribute('#opt-progress', 'aria-valuenow') === '100', 'progress not at 100');
-		const seen = await page.evaluate(() => window.__bar);
-		const vals = seen.map(x => x[1]);
-		assert(vals.every((v, i) => !i || v >= vals[i - 1]), `progress went backwards: ${vals}`);
-		assert(seen.some(x => x[0] === 'running' && x[1] > 0 && x[1] < 100), `no partial progress seen: ${JSON.stringify(seen)}`);
-		assert(seen[seen.length - 1][0] === 'done', 'last state not done');
 		assert(await page.isHidden('#opt-cancel'), 'cancel button still shown');
 		const jobId = new URLSearchParams(page.url().split('?')[1]).get('job');
 		assert(jobId, `no job in the URL ${page.url()}`);
 		const job = (await api('GET', `/api/v1/jobs/${jobId}`)).body;
+		const seen = await page.evaluate(() => window.__bar);
+		const vals = seen.map(x => x[1]);
+		assert(vals.every((v, i) => !i || v >= vals[i - 1]), `progress went backwards: ${vals}`);
+		// a job reports progress about once a second; one that ran 2.5 s
+		// must have shown the bar part-way
+		const ran = (Date.parse(job.finished_at) - Date.parse(job.started_at)) / 1000;
+		if (ran > 2.5) assert(seen.some(x => x[0] === 'running' && x[1] > 0 && x[1] < 100), `no partial progress seen in ${ran} s: ${JSON.stringify(seen)}`);
+		assert(seen[seen.length - 1][0] === 'done', 'last state not done');
 		assert(job.status === 'done', `job ${job.status}`);
 		const n = (job.result.front || []).length;
 		assert(n > 0, 'empty front');
