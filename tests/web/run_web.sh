@@ -116,5 +116,17 @@ bp=${bp:-0} bf=${bf:-0}
 [ $brc -ne 0 ] && [ "$bf" = 0 ] && bf=1
 pass=$((pass + bp)); fail=$((fail + bf))
 
-if ! kill -0 "$pid" 2>/dev/null; then bad "crashpulsed died during the tests"; fi
+# stop the daemon: SIGTERM is a clean exit, and nothing from the sanitizers
+if ! kill -0 "$pid" 2>/dev/null; then
+	bad "crashpulsed died during the tests: $(tail -c 400 "$tmp/daemon.log")"
+else
+	kill -TERM "$pid"
+	wait "$pid"
+	rc=$?
+	pid=
+	[ $rc = 0 ] && ok "crashpulsed exits 0 on SIGTERM" || bad "crashpulsed exit $rc on SIGTERM"
+fi
+if grep -qE 'Sanitizer|runtime error' "$tmp/daemon.log"; then
+	bad "sanitizer report in the daemon log:"; grep -E -A8 'Sanitizer|runtime error' "$tmp/daemon.log" | head -n 30
+fi
 finish
