@@ -65,7 +65,12 @@ export function mount(root) {
 	const metricsOf = h('span', { class: 'sub' });
 	const energyEl = h('div', { class: 'energy', id: 'run-energy' });
 	const status = h('div', { class: 'status', id: 'run-status' });
-	const placeholder = h('div', { class: 'placeholder' }, 'Pick a model, speed and design, then Run. Overlay adds a run beside the ones shown, e.g. bl vs eidv at 56 km/h.');
+	const placeholder = h('div', { class: 'placeholder' },
+		h('p', {}, 'Pick a model, speed and design, then Run. Overlay adds a run beside the ones shown.'),
+		h('p', {}, 'Try: ',
+			h('a', { href: '#/run?model=eidv&speed_kmh=56&with=bl@56', id: 'try-compare' }, 'bl vs eidv at 56 km/h'), ' · ',
+			h('a', { href: '#/run?model=bl&speed_kmh=80&with=bl@35,bl@56' }, 'bl at 35, 56 and 80 km/h'), ' · ',
+			h('a', { href: '#/run?model=iv&speed_kmh=56&with=id@56,evis@56' }, 'id, evis and iv at 56 km/h')));
 
 	root.append(h('section', { class: 'view view-run' },
 		form,
@@ -277,7 +282,11 @@ export function mount(root) {
 		}));
 	}
 
+	// A run named in the URL: a stored simulation's id, or "model@speed"
+	// for that model's defaults.
 	async function loadRun(id) {
+		const short = /^([a-z][a-z0-9_]*)@([0-9.]+)$/.exec(id);
+		if (short) return api.simulate({ model: short[1], speed_kmh: +short[2], pulse: true });
 		const stored = await api.simulation(id);
 		const sc = stored.scenario;
 		return api.simulate({ ...sc, pulse: true });

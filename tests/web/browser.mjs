@@ -178,6 +178,16 @@ try {
 		assert(labels[0].startsWith('bl 56') && labels[1].startsWith('eidv 56'), `restored runs ${labels}`);
 	});
 
+	await test('the empty Run view offers ready comparisons (model@speed in the URL)', async () => {
+		await page.goto('about:blank');
+		await go('/#/run');
+		await page.click('#try-compare');
+		await page.waitForFunction(() => document.querySelectorAll('.chip').length === 2);
+		const labels = await page.$$eval('.chip', c => c.map(x => x.textContent));
+		assert(labels[0].startsWith('bl 56') && labels[1].startsWith('eidv 56'), `runs ${labels}`);
+		assert(/with=[0-9a-f]{64}/.test(page.url()), `URL not rewritten to ids: ${page.url()}`);
+	});
+
 	await test('invalid input shows the API\'s message at the field', async () => {
 		await go('/#/run?model=bl&speed_kmh=50');
 		await page.waitForSelector('.chip');
