@@ -26,6 +26,10 @@ function linTicks(lo, hi, n) {
 
 // Decades with 1-2-5 steps; every integer mantissa when that gives too
 // few; a linear set (placed on the log scale) inside a short range.
+function stepOf(t) {
+	return t.length > 1 ? t[1] - t[0] : Math.abs(t[0]) || 1;
+}
+
 function logTicks(lo, hi) {
 	const pick = ms => {
 		const out = [];
@@ -42,10 +46,14 @@ function logTicks(lo, hi) {
 	return t;
 }
 
-function tickLabel(v) {
+// As many decimals as the tick step needs (ticks 0.05 apart print 0.05,
+// 0.10, ...), exponent form for very large or small values.
+function tickLabel(v, step) {
 	const a = Math.abs(v);
-	if (a >= 1e5 || (a > 0 && a < 1e-3)) return v.toExponential(0);
-	return String(+v.toPrecision(4));
+	if (a >= 1e6 || (a > 0 && a < 1e-4)) return v.toExponential(2);
+	if (step == null) return String(+v.toPrecision(4));
+	const d = step > 0 ? Math.min(8, Math.max(0, -Math.floor(Math.log10(step) + 1e-9))) : 2;
+	return v.toFixed(d);
 }
 
 // Extent of several point sets along key, padded by 5 %.
@@ -58,7 +66,9 @@ export function extent(sets, key, log) {
 	}
 	if (!Number.isFinite(lo)) return log ? [1, 10] : [0, 1];
 	if (log) return [lo / 1.15, hi * 1.15];
-	const pad = (hi - lo) * 0.06 || Math.abs(hi) * 0.1 || 1;
+	// points that (nearly) coincide still get a readable span: 0.5 % of
+	// their magnitude at least
+	const pad = Math.max((hi - lo) * 0.06, Math.abs((hi + lo) / 2) * 0.0025) || 1;
 	return [lo - pad, hi + pad];
 }
 
@@ -78,14 +88,15 @@ export function scatter(el, sets, opts) {
 
 	if (opts.title) s('text', { x: m.l, y: 18, class: 'sc-title' }, svg).textContent = opts.title;
 	const grid = s('g', { class: 'sc-grid' }, svg);
-	for (const v of linTicks(x0, x1, Math.max(3, Math.floor(W / 90)))) {
+	const xt = linTicks(x0, x1, Math.max(3, Math.floor(W / 90)));
+	for (const v of xt) {
 		s('line', { x1: px(v), x2: px(v), y1: m.t, y2: H - m.b }, grid);
-		s('text', { x: px(v), y: H - m.b + 16, class: 'sc-tick', 'text-anchor': 'middle' }, svg).textContent = tickLabel(v);
+		s('text', { x: px(v), y: H - m.b + 16, class: 'sc-tick', 'text-anchor': 'middle' }, svg).textContent = tickLabel(v, stepOf(xt));
 	}
 	const yt = logY ? logTicks(y0, y1) : linTicks(y0, y1, Math.max(3, Math.floor(H / 60)));
 	for (const v of yt) {
 		s('line', { x1: m.l, x2: W - m.r, y1: py(v), y2: py(v) }, grid);
-		s('text', { x: m.l - 6, y: py(v) + 4, class: 'sc-tick', 'text-anchor': 'end' }, svg).textContent = tickLabel(v);
+		s('text', { x: m.l - 6, y: py(v) + 4, class: 'sc-tick', 'text-anchor': 'end' }, svg).textContent = tickLabel(v, logY ? null : stepOf(yt));
 	}
 	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, class: 'sc-frame' }, svg);
 	s('text', { x: (m.l + W - m.r) / 2, y: H - 8, class: 'sc-label', 'text-anchor': 'middle' }, svg).textContent = opts.xLabel;

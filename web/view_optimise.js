@@ -74,8 +74,15 @@ export function mount(root) {
 		const all = [...sets.pareto, ...sets.anti];
 		const common = { xLabel: label(x), yLabel: label(y), logY, onHover: hover, onClick: pick };
 		if (sharedCb.checked) Object.assign(common, { xDomain: extent(all, 'x', false), yDomain: extent(all, 'y', logY) });
-		scatter(plotP, sets.pareto, common);
-		scatter(plotA, sets.anti, common);
+		// a front still being computed (or not asked for) says so
+		const waiting = (el, fr, bar) => {
+			if (fr) return false;
+			el.replaceChildren(h('div', { class: 'placeholder' }, bar.dataset.status === 'idle' ? 'not requested' : `waiting for the job: ${bar.textContent}`));
+			el.dataset.points = '0';
+			return true;
+		};
+		if (!waiting(plotP, fronts.pareto, barP)) scatter(plotP, sets.pareto, common);
+		if (!waiting(plotA, fronts.anti, barA)) scatter(plotA, sets.anti, common);
 	}
 
 	function label(obj) {

@@ -296,6 +296,12 @@ try {
 		const drawn = +(await page.getAttribute('#front-pareto', 'data-points'));
 		assert(drawn === n, `${drawn} points drawn, front has ${n}`);
 		assert(+(await page.getAttribute('#front-anti', 'data-points')) > 0, 'anti-Pareto front not drawn');
+		// tick labels readable: no two alike on one axis, even for a tight cluster
+		for (const sel of ['#front-pareto', '#front-anti'])
+			for (const anchor of ['middle', 'end']) {
+				const t = await page.$$eval(`${sel} .sc-tick[text-anchor="${anchor}"]`, e => e.map(x => x.textContent));
+				assert(t.length >= 2 && new Set(t).size === t.length, `${sel} ticks ${t}`);
+			}
 		const csv = await fetch(new URL(`/api/v1/jobs/${jobId}/result.csv`, base));
 		const lines = (await csv.text()).trim().split('\n');
 		assert(csv.status === 200 && lines.length === n + 1, `front CSV: ${csv.status}, ${lines.length} lines for ${n} points`);
