@@ -25,6 +25,7 @@ function route() {
 
 window.addEventListener('hashchange', route);
 route();
+document.body.dataset.ready = '1';
 
 fetch('/healthz').then(r => {
 	const el = document.getElementById('health');

@@ -91,6 +91,7 @@ try {
 		assert(await page.getAttribute('nav a.active', 'data-view') === 'run', 'Run tab not active');
 		assert(await page.title() === 'Run · crashpulse', `title ${await page.title()}`);
 		await page.waitForSelector('#health.ok');
+		assert(await page.getAttribute('body', 'data-ready') === '1', 'the modules did not start');
 	});
 
 	const sc56 = { model: 'bl', speed_kmh: 56 };
