@@ -668,7 +668,8 @@ static double objective(unsigned n, const double *u, double *grad, void *ud)
 	double now = mono_s();
 	if (cr->ctx && cr->ctx->cancelled && cr->ctx->cancelled(cr->ctx)) {
 		cr->cancelled = 1;
-		nlopt_force_stop(cr->opt);
+		if (cr->opt)
+			nlopt_force_stop(cr->opt);
 	}
 	if (cr->ctx && cr->ctx->progress && now - cr->last_progress > 1.0) {
 		cr->last_progress = now;
@@ -783,18 +784,30 @@ json_t *calibration_run(json_t *canonical, struct job_ctx *c, struct err *e)
 		hi[i] = 1;
 		cr.best_x[i] = p->x0[i];
 	}
-	/* phases: the main run, restarts of the local method from the best
-	 * point (a fresh trust region), then an optional BOBYQA polish */
+	/* phases: the main run; then, for a local method, `restarts` more
+	 * runs of it from the best point (a fresh trust region), for the
+	 * global crs2 1 + `restarts` BOBYQA runs of polish_evaluations each;
+	 * for a local method an optional BOBYQA polish last */
+	/* the start itself is a candidate: BOBYQA moves a start lying
+	 * within its initial step of a bound before evaluating anything */
+	for (int i = 0; i < p->n_vars; i++)
+		u[i] = (p->x0[i] - p->lo[i]) / (p->hi[i] - p->lo[i]);
+	objective((unsigned)p->n_vars, u, NULL, &cr);
 	nlopt_result st = NLOPT_SUCCESS;
-	for (int ph = 0; ph <= p->restarts + 1 && !cr.cancelled; ph++) {
+	int global = p->algorithm == NLOPT_GN_CRS2_LM;
+	int phases = 1 + p->restarts + (global ? (p->polish_evals > 0) :
+					 (p->polish_evals > 0));
+	for (int ph = 0; ph < phases && !cr.cancelled; ph++) {
 		int alg = p->algorithm;
 		long budget = p->max_evals;
-		if (ph == p->restarts + 1) {
-			if (!p->polish_evals)
-				break;
-			alg = NLOPT_LN_BOBYQA;
-			budget = p->polish_evals;
+		if (ph > 0 && (global || ph == phases - 1)) {
+			if (global || p->polish_evals) {
+				alg = NLOPT_LN_BOBYQA;
+				budget = p->polish_evals;
+			}
 		}
+		if (budget <= 0)
+			continue;
 		for (int i = 0; i < p->n_vars; i++) {
 			u[i] = (cr.best_x[i] - p->lo[i]) / (p->hi[i] - p->lo[i]);
 			u[i] = fmin(1, fmax(0, u[i]));

@@ -16,10 +16,15 @@
  *       or 1 for a zero value); "tolerance" (relative to scale) only marks
  *       the reported residual as within or not;
  *       a target pulse: {"quantity": "pulse", "csv": "t_s,decel_g\n...",
- *       "weight", "scale" (g, default 1)}: one residual per CSV row, each
- *       divided by sqrt(rows), so the pulse weighs like one scalar;
- *   "algorithm": "bobyqa" (default) | "neldermead" | "sbplx",
- *   "max_evaluations" (default 2000), "xtol_rel" (default 1e-6).
+ *       "weight", "scale" (g, default 1)}: one residual, weight x the RMS
+ *       difference of the body deceleration at the CSV times / scale;
+ *   "algorithm": "bobyqa" (default) | "neldermead" | "sbplx" (local) |
+ *       "crs2" (NLopt's CRS2-LM, global, seeded: reproducible),
+ *   "max_evaluations" (default 2000) for the main run, "xtol_rel"
+ *       (default 1e-6), "restarts" (default 0): a local method runs that
+ *       many more times from the best point with a fresh trust region;
+ *       after crs2, 1 + restarts BOBYQA runs of "polish_evaluations" each
+ *       (default 0; after a local method one last BOBYQA run).
  * Result: the fitted variables, the objective (sum of squared residuals),
  * every residual of every case, evaluations, wall time, and for the kamal
  * models the fitted vehicle file ("vehicle", member scale factors folded

@@ -81,12 +81,12 @@ enum {
 	P_EIDV_N
 };
 
-#define MEMBER(nm, clear, S)                                                  \
+#define MEMBER(nm, clear, S, scale)                                           \
 	{nm "_clearance_m", "m", "clearance before the member bears", clear,   \
 	 0, 2, 1},                                                             \
 	{nm "_S", "N/m", "unloading/reloading slope", S, 1e3, 1e10, 1},        \
-	{nm "_scale", "1", "force factor on the curve (calibration knob)", 1,  \
-	 0, 10, 0}
+	{nm "_scale", "1", "force factor on the curve (calibration knob)",     \
+	 scale, 0, 10, 0}
 #define PT_D(nm, k, v)                                                        \
 	{nm "_d" #k, "m", "deflection of curve point " #k " (after the "       \
 	 "clearance)", v, 0, 3, 1}
@@ -113,10 +113,10 @@ enum {
 	{"m3", "kg", "cross-member/suspension mass", 154, 5, 2000, 3},         \
 	{"dlf_pct_per_kmh", "%/(km/h)", "dynamic load factor K: loading "      \
 	 "force x (1 + K x crush rate)", 0.621, 0, 5, 0},                      \
-	MEMBER("F1", 0, 8715e3), MEMBER("F2", 0, 8715e3),                      \
-	MEMBER("F3", 0, 8715e3), MEMBER("F4", 0.0762, 8715e3),                 \
-	MEMBER("F5", 0.1016, 8715e3), MEMBER("F6", 0.2032, 8715e3),            \
-	MEMBER("F7", 0, 2502e3), MEMBER("F8", 0, 2502e3),                      \
+	MEMBER("F1", 0, 8715e3, 1), MEMBER("F2", 0, 8715e3, 1),                      \
+	MEMBER("F3", 0, 8715e3, 1), MEMBER("F4", 0.0762, 8715e3, 1),                 \
+	MEMBER("F5", 0.1016, 8715e3, 1), MEMBER("F6", 0.2032, 8715e3, 1),            \
+	MEMBER("F7", 0, 2502e3, 1), MEMBER("F8", 0, 2502e3, 1),                      \
 	LAW("F1", 3, 0.025, 0.286, 0.386, 0, 0, 0,                             \
 	    201e3, 201e3, 579e3, 0, 0, 0),                                     \
 	LAW("F2", 5, 0.013, 0.313, 0.363, 0.630, 0.730, 0,                     \
