@@ -288,8 +288,9 @@ export function mount(root) {
 		const short = /^([a-z][a-z0-9_]*)@([0-9.]+)$/.exec(id);
 		if (short) return api.simulate({ model: short[1], speed_kmh: +short[2], pulse: true });
 		const stored = await api.simulation(id);
-		const sc = stored.scenario;
-		return api.simulate({ ...sc, pulse: true });
+		if (stored.pulse && stored.pulse.t_s) return stored;
+		// stored without its pulse: run it again asking for one
+		return api.simulate({ ...stored.scenario, pulse: true });
 	}
 
 	(async () => {
