@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "scenario.h"
+#include "kamal_data.h"
 
 json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx)
 {
@@ -144,7 +145,10 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 	json_object_set_new(o, "version", json_string(CRASHPULSE_VERSION));
 	json_object_set_new(o, "model_version", json_string(sc->model->version));
 	json_object_set_new(o, "scenario", scenario_canonical(sc));
-	json_object_set_new(o, "metrics", metrics_encode(&r->mi, &r->mx));
+	json_t *mx = metrics_encode(&r->mi, &r->mx);
+	if (kamal_is_model(sc->model))
+		json_object_set_new(mx, "energy_account", kamal_energy_json(&r->mi, &r->tr));
+	json_object_set_new(o, "metrics", mx);
 	if (sc->pulse) {
 		struct column c[MAX_COLS];
 		int nc = pulse_columns(r, c, MAX_COLS);

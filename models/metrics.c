@@ -348,7 +348,13 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	}
 	mx->energy_initial_j = tr->ke0;
 	mx->energy_balance_error = tr->ke0 > 0 ? (e_end - tr->ke0) / tr->ke0 : 0;
-	double ke_v = 0.5 * mi->mass[0] * mi->v0 * mi->v0;
+	double mv = 0;
+	if (m->vehicle_masses)
+		for (const int *k = m->vehicle_masses; *k >= 0; k++)
+			mv += mi->mass[*k];
+	else
+		mv = mi->mass[0];
+	double ke_v = 0.5 * mv * mi->v0 * mi->v0;
 	if (ke_v > 0) {
 		mx->addon_energy_ratio = 100 * visc_pk / ke_v;
 		mx->addon_energy_ratio_total = 100 * visc_end / ke_v;

@@ -110,6 +110,10 @@ struct model {
 	 * vehicle mass M of SPEC 7 (occupant and add-on bumper excluded);
 	 * terminated by -1 */
 	const int *vehicle_mass_params;
+	/* indices of the masses that make up the vehicle, -1 terminated
+	 * (the add-on energy ratio divides by their initial kinetic energy);
+	 * NULL: mass 0 alone */
+	const int *vehicle_masses;
 
 	/* Fill mi->mass[], the initial state y (all masses at x = 0 moving
 	 * at mi->v0) and the initial mode.  0 ok, -1 bad parameters (reason
