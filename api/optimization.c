@@ -1404,6 +1404,16 @@ const struct job_kind job_kind_optimization = {
 
 /* ---- CSV ---- */
 
+/* The shortest of %.15g..%.17g that reads back exactly. */
+static void fmt_exact(char *out, size_t n, double v)
+{
+	for (int prec = 15; prec <= 17; prec++) {
+		snprintf(out, n, "%.*g", prec, v);
+		if (strtod(out, NULL) == v)
+			return;
+	}
+}
+
 static void csv_points(char **buf, size_t *len, size_t *cap, json_t *pts,
 		       json_t *speed, const char *const *vars, int nv)
 {
@@ -1416,20 +1426,19 @@ static void csv_points(char **buf, size_t *len, size_t *cap, json_t *pts,
 			*cap = (*cap + need) * 2;
 			*buf = xrealloc(*buf, *cap);
 		}
-		*len += snprintf(*buf + *len, *cap - *len, "%.17g",
-				 speed ? json_number_value(speed) : NAN);
+		fmt_exact(cell, sizeof(cell), speed ? json_number_value(speed) : NAN);
+		*len += snprintf(*buf + *len, *cap - *len, "%s", cell);
 		for (int k = 0; k < nv; k++) {
-			snprintf(cell, sizeof(cell), ",%.17g",
-				 json_number_value(json_object_get(d, vars[k])));
-			*len += snprintf(*buf + *len, *cap - *len, "%s", cell);
+			fmt_exact(cell, sizeof(cell),
+				  json_number_value(json_object_get(d, vars[k])));
+			*len += snprintf(*buf + *len, *cap - *len, ",%s", cell);
 		}
 		for (int k = 0; metric_names[k]; k++) {
 			json_t *v = m ? json_object_get(m, metric_names[k]) : NULL;
+			cell[0] = 0;
 			if (v)
-				snprintf(cell, sizeof(cell), ",%.17g", json_number_value(v));
-			else
-				snprintf(cell, sizeof(cell), ",");
-			*len += snprintf(*buf + *len, *cap - *len, "%s", cell);
+				fmt_exact(cell, sizeof(cell), json_number_value(v));
+			*len += snprintf(*buf + *len, *cap - *len, ",%s", cell);
 		}
 		*len += snprintf(*buf + *len, *cap - *len, "\n");
 	}
