@@ -61,8 +61,12 @@ export function mount(root) {
 			const id = it.id;
 			const created = it.created || it.created_at || it.created_s;
 			const designCell = h('td', { class: 'design' }, designText(sc.design));
-			// the list carries no scenario: fetch the design of the row
-			if (!it.scenario) api.simulation(id).then(full => { designCell.textContent = designText(full.scenario && full.scenario.design) || '–'; }).catch(() => {});
+			// The list carries no scenario: fetch the row's design, only for
+			// models that have design factors (a stored result can hold its
+			// whole pulse, so this is not free).
+			const mdl = models.find(x => x.id === (sc.model || it.model));
+			if (!it.scenario && mdl && mdl.design.length)
+				api.simulation(id).then(full => { designCell.textContent = designText(full.scenario && full.scenario.design) || '–'; }).catch(() => {});
 			const cb = h('input', { type: 'checkbox', checked: picked.has(id), 'aria-label': `select ${id.slice(0, 12)}`, onchange: e => {
 				if (e.target.checked) { if (picked.size >= 6) { e.target.checked = false; return; } picked.add(id); } else picked.delete(id);
 				syncPick();
@@ -95,8 +99,8 @@ export function mount(root) {
 			h('button', { type: 'button', disabled: total != null ? to >= total : n < PAGE, onclick: () => { state.offset += PAGE; load(); } }, 'older →'));
 	}
 
+	let models = [];
 	(async () => {
-		let models = [];
 		try { models = await api.models(); } catch { /* the list still works */ }
 		const sel = h('select', { dataset: { field: 'model' }, id: 'results-model' },
 			h('option', { value: '' }, 'all models'), models.map(m => h('option', { value: m.id, selected: m.id === state.model }, m.id)));

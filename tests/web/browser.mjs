@@ -234,6 +234,7 @@ try {
 		await page.waitForFunction(() => document.querySelector('#results-count').textContent.startsWith('1–'));
 		const models2 = await page.$$eval('#results-table tbody tr td:nth-child(3)', t => t.map(x => x.textContent));
 		assert(models2.length > 0 && models2.every(m => m === 'eidv'), `filtered rows ${models2}`);
+		await page.waitForFunction(() => /lambda1=0\.3 lambda2=0\.1 mu1=2 mu2=3/.test(document.querySelector('#results-table tbody td.design').textContent));
 		const links = await page.$$eval('#results-table tbody tr:first-child td.links a', a => a.map(x => x.getAttribute('href')));
 		const id = await page.getAttribute('#results-table tbody tr:first-child td.mono', 'title');
 		assert(links[0] === `#/run?id=${id}` && links[1] === `/api/v1/simulations/${id}` && links[2] === `/api/v1/simulations/${id}/pulse.csv`, `links ${links}`);
