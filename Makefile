@@ -133,8 +133,10 @@ asan:
 	@BUILD=build-asan ASAN=1 tests/run.sh
 
 install: build
-	install -d $(DESTDIR)/usr/local/bin
+	install -d $(DESTDIR)/usr/local/bin $(DESTDIR)/usr/local/share/crashpulse
 	install -m 755 $(BUILD)/crashpulse $(BUILD)/crashpulsed $(DESTDIR)/usr/local/bin/
+	rm -rf $(DESTDIR)/usr/local/share/crashpulse/web
+	cp -r web $(DESTDIR)/usr/local/share/crashpulse/web
 
 lint:
 	clang-format --dry-run $(LIB_SRC) $(CLI_SRC) $(SRV_SRC) $(TEST_SRC)

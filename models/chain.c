@@ -202,7 +202,10 @@ void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 	o->acc[0] = st.a_v;
 	o->acc[1] = st.a_o;
 	o->acc[2] = st.a_b;
-	o->deformation = c->three_dof ? y[0] - y[4] : y[0];
+	/* 2-DOF: the crush of the structure (front member 0 in every chain
+	 * model), x_v while it touches the barrier, its own (relaxed)
+	 * compression once the vehicle has left it */
+	o->deformation = c->three_dof ? y[0] - y[4] : st.front[0].s;
 	o->excursion = st.rel;
 	for (int j = 0; j < c->n_front; j++) {
 		put_elem(o, c->front[j].elem, &st.front[j]);
