@@ -31,6 +31,11 @@ struct api_req {
 	/* Filled by api_dispatch: the {id} segments of the route. */
 	char params[API_MAX_PARAMS][80];
 	int n_params;
+	/* Set by a server that can park a request instead of blocking its
+	 * thread: wake(wake_ud) may be called from any thread, once, when a
+	 * pending answer (api_resp.pending) is ready.  NULL: handlers wait. */
+	void (*wake)(void *ud);
+	void *wake_ud;
 };
 
 struct api_resp {
@@ -44,6 +49,11 @@ struct api_resp {
 	char allow[64];            /* for 405 */
 	int retry_after;           /* seconds, 0: none */
 	int cache;                 /* -1 not a cached resource, 0 miss, 1 hit */
+	/* A handler that handed work to the pool leaves status 0 and sets
+	 * these; after rq->wake the server calls finish(pending, rs) on its
+	 * own thread to fill the answer (finish frees pending). */
+	void *pending;
+	void (*finish)(void *pending, struct api_resp *rs);
 };
 
 typedef void api_handler(const struct api_req *rq, struct api_resp *rs);

@@ -1,8 +1,11 @@
 /*
- * This file contains the simulation worker pool (simpool.h).  A task
- * lives on the waiting caller's stack; the queue is a ring of pointers
- * to tasks, bounded so that a burst is answered 429 rather than
- * buffered without limit.
+ * This file contains the simulation worker pool (simpool.h).  The queue
+ * is a ring of pointers to tasks, bounded so that a burst is answered 429
+ * rather than buffered without limit.  A task is either waited for
+ * (simpool_run: on the caller's stack) or submitted (simpool_submit: on
+ * the heap with its own copy of the scenario, the caller told by a
+ * callback); the worker touches a submitted task for the last time when
+ * it calls that callback.
  */
 #include <pthread.h>
 #include <stdlib.h>
@@ -11,13 +14,18 @@
 #include "simpool.h"
 #include "../db/db.h"
 
-struct task {
+struct simpool_task {
 	const struct scenario *sc;
 	int what;
 	struct simpool_out *out;
-	int done;
-	pthread_cond_t cv;
+	int done;                  /* 1 ran, -1 refused at shutdown */
+	pthread_cond_t cv;         /* simpool_run */
+	void (*cb)(void *ud);      /* simpool_submit */
+	void *ud;
+	struct scenario own;       /* simpool_submit's copy */
+	struct simpool_out own_out;
 };
+#define task simpool_task
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t work_cv = PTHREAD_COND_INITIALIZER;
@@ -162,7 +170,15 @@ static void *worker(void *arg)
 		running--;
 		computed++;
 		t->done = 1;
-		pthread_cond_signal(&t->cv);
+		if (t->cb) {
+			void (*cb)(void *) = t->cb;
+			void *ud = t->ud;
+			pthread_mutex_unlock(&lock);
+			cb(ud);         /* t may be gone after this */
+			pthread_mutex_lock(&lock);
+		} else {
+			pthread_cond_signal(&t->cv);
+		}
 	}
 	pthread_mutex_unlock(&lock);
 	solver_free(s);
@@ -195,7 +211,15 @@ void simpool_stop(void)
 		ring_n--;
 		err_set(&t->out->e, 503, "the server is shutting down");
 		t->done = -1;
-		pthread_cond_signal(&t->cv);
+		if (t->cb) {
+			void (*cb)(void *) = t->cb;
+			void *ud = t->ud;
+			pthread_mutex_unlock(&lock);
+			cb(ud);
+			pthread_mutex_lock(&lock);
+		} else {
+			pthread_cond_signal(&t->cv);
+		}
 	}
 	pthread_cond_broadcast(&work_cv);
 	pthread_mutex_unlock(&lock);
@@ -241,6 +265,63 @@ int simpool_run(const struct scenario *sc, int what, struct simpool_out *out)
 		return -1;
 	}
 	return 0;
+}
+
+struct simpool_task *simpool_submit(const struct scenario *sc, int what,
+				    void (*done)(void *ud), void *ud,
+				    struct err *e)
+{
+	struct task *t = xcalloc(1, sizeof *t);
+	scenario_init(&t->own);
+	if (scenario_copy(&t->own, sc, e) < 0) {
+		scenario_release(&t->own);
+		free(t);
+		return NULL;
+	}
+	t->sc = &t->own;
+	t->what = what;
+	t->out = &t->own_out;
+	err_clear(&t->out->e);
+	t->cb = done;
+	t->ud = ud;
+	pthread_mutex_lock(&lock);
+	if (stopping || !ring || ring_n == ring_cap) {
+		int full = !(stopping || !ring);
+		pthread_mutex_unlock(&lock);
+		scenario_release(&t->own);
+		free(t);
+		err_set(e, full ? 429 : 503, full ? "too many simulations queued, retry "
+			"later" : "the server is shutting down");
+		return NULL;
+	}
+	ring[(ring_head + ring_n) % ring_cap] = t;
+	ring_n++;
+	pthread_cond_signal(&work_cv);
+	pthread_mutex_unlock(&lock);
+	return t;
+}
+
+int simpool_task_result(struct simpool_task *t, struct simpool_out *out)
+{
+	*out = t->own_out;
+	memset(&t->own_out, 0, sizeof t->own_out);
+	if (t->done < 0 || out->e.status) {
+		free(out->text);
+		out->text = NULL;
+		if (!out->e.status)
+			err_set(&out->e, 500, "simulation failed");
+		return -1;
+	}
+	return 0;
+}
+
+void simpool_task_free(struct simpool_task *t)
+{
+	if (!t)
+		return;
+	free(t->own_out.text);
+	scenario_release(&t->own);
+	free(t);
 }
 
 int simpool_depth(void)

@@ -1,10 +1,12 @@
 /*
  * simpool.h - the bounded pool of simulation workers.  Network threads
- * never simulate: they hand a scenario to simpool_run(), which queues it
- * for a worker (each with its own struct solver and database connection)
- * and waits.  The worker runs it, encodes the result, stores it and hands
- * back the text.  When the queue is full the call fails at once with
- * status 429 so the client can retry later.
+ * never simulate: they hand a scenario to simpool_submit(), which queues
+ * it for a worker (each with its own struct solver and database
+ * connection) and calls back when it is done, so the network thread
+ * serves other connections meanwhile (simpool_run waits).  The worker
+ * runs it, encodes the result, stores it and hands back the text.  When
+ * the queue is full the call fails at once with status 429 so the client
+ * can retry later.
  */
 #ifndef CRASHPULSE_SIMPOOL_H
 #define CRASHPULSE_SIMPOOL_H
@@ -31,6 +33,18 @@ void simpool_stop(void);
 /* Run sc (borrowed until return).  0 ok, -1 with out->e set (429 queue
  * full, 503 shutting down, else sim_run's status). */
 int simpool_run(const struct scenario *sc, int what, struct simpool_out *out);
+
+/* Queue a copy of sc and return at once; done(ud) is called from a
+ * worker thread (or from simpool_stop) once the task has an outcome.
+ * NULL with e set (429 queue full, 503 shutting down). */
+struct simpool_task;
+struct simpool_task *simpool_submit(const struct scenario *sc, int what,
+				    void (*done)(void *ud), void *ud,
+				    struct err *e);
+/* After done(): move the outcome into out (the caller then owns
+ * out->text).  0 ok, -1 with out->e set. */
+int simpool_task_result(struct simpool_task *t, struct simpool_out *out);
+void simpool_task_free(struct simpool_task *t);
 
 int simpool_depth(void);       /* scenarios waiting or running */
 long simpool_computed(void);   /* simulations run since start */

@@ -44,6 +44,76 @@ static void set_result_headers(struct api_resp *rs, const char *id)
 	rs->cache_control = "public, max-age=86400";
 }
 
+/* The answer to a POST that simulated. */
+static void post_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
+{
+	size_t n;
+	if (out->e.status) {
+		api_problem_err(rs, &out->e);
+		if (out->e.status == 429 || out->e.status == 503)
+			rs->retry_after = 1;
+		return;
+	}
+	/* A concurrent identical POST may have stored it first: the text is
+	 * the same either way, and this request did simulate. */
+	char *s = with_cached(out->text, out->len, 0, &n);
+	free(out->text);
+	out->text = NULL;
+	api_text(rs, 200, "application/json", s, n);
+	rs->cache = 0;
+	set_result_headers(rs, id);
+}
+
+struct pending {
+	struct simpool_task *t;
+	char id[65];
+};
+
+static void post_finish(void *p, struct api_resp *rs)
+{
+	struct pending *pp = p;
+	struct simpool_out out;
+	simpool_task_result(pp->t, &out);
+	post_answer(rs, pp->id, &out);
+	free(out.text);
+	simpool_task_free(pp->t);
+	free(pp);
+}
+
+/* Run sc on the pool: parked (rs->pending) when the server can wait
+ * without blocking, else waiting here.  0 when rs->pending was set or the
+ * outcome is in *out, -1 with rs filled. */
+static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
+		       const struct scenario *sc, int what, const char *id,
+		       void (*finish)(void *, struct api_resp *),
+		       struct simpool_out *out)
+{
+	struct err e;
+	err_clear(&e);
+	if (rq->wake) {
+		struct pending *pp = xcalloc(1, sizeof *pp);
+		snprintf(pp->id, sizeof pp->id, "%s", id);
+		pp->t = simpool_submit(sc, what, rq->wake, rq->wake_ud, &e);
+		if (!pp->t) {
+			free(pp);
+			api_problem_err(rs, &e);
+			if (e.status == 429 || e.status == 503)
+				rs->retry_after = 1;
+			return -1;
+		}
+		rs->pending = pp;
+		rs->finish = finish;
+		return 0;
+	}
+	if (simpool_run(sc, what, out) < 0) {
+		api_problem_err(rs, &out->e);
+		if (out->e.status == 429 || out->e.status == 503)
+			rs->retry_after = 1;
+		return -1;
+	}
+	return 0;
+}
+
 void sims_post(const struct api_req *rq, struct api_resp *rs)
 {
 	struct scenario sc;
@@ -57,6 +127,7 @@ void sims_post(const struct api_req *rq, struct api_resp *rs)
 
 	scenario_init(&sc);
 	err_clear(&e);
+	memset(&out, 0, sizeof out);
 	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
 		goto out;
 	if (!(body = api_body_object(rq, rs)))
@@ -85,20 +156,11 @@ void sims_post(const struct api_req *rq, struct api_resp *rs)
 		set_result_headers(rs, id);
 		goto out;
 	}
-	if (simpool_run(&sc, SIMPOOL_RESULT, &out) < 0) {
-		api_problem_err(rs, &out.e);
-		if (out.e.status == 429 || out.e.status == 503)
-			rs->retry_after = 1;
-		goto out;
-	}
-	/* A concurrent identical POST may have stored it first: the text is
-	 * the same either way, and this request did simulate. */
-	char *s = with_cached(out.text, out.len, 0, &n);
-	free(out.text);
-	api_text(rs, 200, "application/json", s, n);
-	rs->cache = 0;
-	set_result_headers(rs, id);
+	if (run_on_pool(rq, rs, &sc, SIMPOOL_RESULT, id, post_finish, &out) == 0 &&
+	    !rs->pending)
+		post_answer(rs, id, &out);
 out:
+	free(out.text);
 	json_decref(body);
 	scenario_release(&sc);
 }
@@ -140,6 +202,40 @@ void sims_get(const struct api_req *rq, struct api_resp *rs)
 	row.result = NULL;
 	db_sim_release(&row);
 	rs->cache = 1;
+}
+
+static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
+{
+	struct err e;
+	struct db *d;
+	err_clear(&e);
+	rs->etag[0] = 0;
+	if (out->e.status) {
+		api_problem_err(rs, &out->e);
+		if (out->e.status == 429 || out->e.status == 503)
+			rs->retry_after = 1;
+		return;
+	}
+	if (!(d = db_thread(&e)) || db_sim_set_pulse(d, id, out->text, out->len, &e) < 0) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	api_text(rs, 200, "text/csv; charset=utf-8", out->text, out->len);
+	out->text = NULL;
+	rs->cache = 0;
+	snprintf(rs->etag, sizeof rs->etag, "\"%s.csv\"", id);
+	rs->cache_control = "public, max-age=86400";
+}
+
+static void pulse_finish(void *p, struct api_resp *rs)
+{
+	struct pending *pp = p;
+	struct simpool_out out;
+	simpool_task_result(pp->t, &out);
+	pulse_answer(rs, pp->id, &out);
+	free(out.text);
+	simpool_task_free(pp->t);
+	free(pp);
 }
 
 void sims_pulse(const struct api_req *rq, struct api_resp *rs)
@@ -194,19 +290,11 @@ void sims_pulse(const struct api_req *rq, struct api_resp *rs)
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	if (simpool_run(&sc, SIMPOOL_PULSE, &out) < 0) {
-		api_problem_err(rs, &out.e);
-		if (out.e.status == 429 || out.e.status == 503)
-			rs->retry_after = 1;
-		goto out;
-	}
-	if (db_sim_set_pulse(d, id, out.text, out.len, &e) < 0) {
-		free(out.text);
-		api_problem_err(rs, &e);
-		goto out;
-	}
-	api_text(rs, 200, "text/csv; charset=utf-8", out.text, out.len);
-	rs->cache = 0;
+	memset(&out, 0, sizeof out);
+	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, id, pulse_finish, &out) == 0 &&
+	    !rs->pending)
+		pulse_answer(rs, id, &out);
+	free(out.text);
 out:
 	json_decref(j);
 	scenario_release(&sc);

@@ -8,6 +8,7 @@
  * for the simulation pool, never simulate.
  */
 #include <arpa/inet.h>
+#include <pthread.h>
 #include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,6 +40,13 @@ struct request {
 	int too_big;
 	int answered;
 	struct timespec t0;
+	/* A request parked while the simulation pool works on it. */
+	struct MHD_Connection *c;
+	struct api_resp rs;
+	const char *route;
+	int parked;                /* rs.pending is set */
+	int suspended, woken;      /* under lock */
+	pthread_mutex_t lock;
 };
 
 static double since(const struct timespec *t0)
@@ -159,6 +167,24 @@ static enum MHD_Result finish(struct http_server *h, struct MHD_Connection *c,
 	return ret;
 }
 
+/* Called by a pool worker when a parked request's answer is ready.  The
+ * worker may finish before the network thread has suspended the
+ * connection: whichever comes second does the resume or the answer.
+ * Resume only after unlocking: once resumed, the request may be answered
+ * and freed at once by its network thread, lock and all. */
+static void wake(void *ud)
+{
+	struct request *q = ud;
+	struct MHD_Connection *c = q->c;
+	pthread_mutex_lock(&q->lock);
+	q->woken = 1;
+	int resume = q->suspended;
+	q->suspended = 0;
+	pthread_mutex_unlock(&q->lock);
+	if (resume)
+		MHD_resume_connection(c);
+}
+
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 				  const char *url, const char *method,
 				  const char *version, const char *upload,
@@ -173,6 +199,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 
 	if (!q) {
 		q = xcalloc(1, sizeof *q);
+		q->c = c;
+		pthread_mutex_init(&q->lock, NULL);
 		clock_gettime(CLOCK_MONOTONIC, &q->t0);
 		*con_cls = q;
 		__atomic_add_fetch(&h->active, 1, __ATOMIC_SEQ_CST);
@@ -193,6 +221,13 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 	if (q->answered) {
 		*upload_size = 0;       /* discard what follows a 413 */
 		return MHD_YES;
+	}
+	if (q->parked) {
+		/* Resumed: the pool is done with it. */
+		q->parked = 0;
+		q->rs.finish(q->rs.pending, &q->rs);
+		q->rs.pending = NULL;
+		return finish(h, c, q, method, url, &q->rs, q->route);
 	}
 	if (*upload_size) {
 		size_t n = *upload_size;
@@ -235,8 +270,28 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 			    API_MAX_QUERY);
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
+	rq.wake = wake;
+	rq.wake_ud = q;
 	if (!api_dispatch(&rq, &rs, &route))
 		static_serve(h->o.web_dir, &rq, &rs);
+	if (rs.pending) {
+		q->rs = rs;
+		q->route = route;
+		q->parked = 1;
+		pthread_mutex_lock(&q->lock);
+		if (!q->woken) {
+			MHD_suspend_connection(c);
+			q->suspended = 1;
+		}
+		int ready = q->woken;
+		pthread_mutex_unlock(&q->lock);
+		if (!ready)
+			return MHD_YES;
+		q->parked = 0;
+		q->rs.finish(q->rs.pending, &q->rs);
+		q->rs.pending = NULL;
+		return finish(h, c, q, method, url, &q->rs, route);
+	}
 	return finish(h, c, q, method, url, &rs, route);
 }
 
@@ -248,6 +303,12 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	(void)c;
 	(void)toe;
 	if (q) {
+		/* Never parked at this point: a suspended connection is not
+		 * completed until it has been resumed and answered. */
+		if (q->parked && q->rs.pending)
+			q->rs.finish(q->rs.pending, &q->rs);
+		api_resp_release(&q->rs);
+		pthread_mutex_destroy(&q->lock);
 		free(q->body);
 		free(q);
 		__atomic_sub_fetch(&h->active, 1, __ATOMIC_SEQ_CST);
@@ -337,7 +398,7 @@ struct http_server *http_start(const struct http_opts *o, struct err *e)
 	struct http_server *h = xcalloc(1, sizeof *h);
 	h->o = *o;
 	unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL |
-		MHD_USE_ITC | MHD_USE_ERROR_LOG | (v6 ? MHD_USE_IPv6 : 0);
+		MHD_ALLOW_SUSPEND_RESUME | MHD_USE_ERROR_LOG | (v6 ? MHD_USE_IPv6 : 0);
 	h->d = MHD_start_daemon(flags, 0, NULL, NULL, on_request, h,
 		MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss,
 		MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)(o->threads > 0 ? o->threads : 1),
@@ -371,16 +432,21 @@ void http_quiesce(struct http_server *h)
 		close(s);
 }
 
+int http_drain(struct http_server *h, double seconds)
+{
+	for (double w = 0; w < seconds; w += 0.01) {
+		if (__atomic_load_n(&h->active, __ATOMIC_SEQ_CST) <= 0)
+			return 0;
+		struct timespec t = {0, 10000000L};
+		nanosleep(&t, NULL);
+	}
+	return __atomic_load_n(&h->active, __ATOMIC_SEQ_CST);
+}
+
 void http_stop(struct http_server *h)
 {
 	if (!h)
 		return;
-	/* MHD_stop_daemon closes every connection, answered or not: wait
-	 * (bounded) for the requests already begun to be sent first. */
-	for (int i = 0; i < 3000 && __atomic_load_n(&h->active, __ATOMIC_SEQ_CST) > 0; i++) {
-		struct timespec t = {0, 10000000L};
-		nanosleep(&t, NULL);
-	}
 	MHD_stop_daemon(h->d);
 	free(h);
 }

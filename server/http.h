@@ -27,7 +27,11 @@ struct http_server *http_start(const struct http_opts *o, struct err *e);
 int http_port(const struct http_server *h);
 /* Stop accepting new connections; running requests go on. */
 void http_quiesce(struct http_server *h);
-/* Finish the running requests, close every connection, free h. */
+/* Wait up to seconds for the requests already begun to be answered;
+ * returns how many are still open (0: all done). */
+int http_drain(struct http_server *h, double seconds);
+/* Close every connection and free h.  No request may still be parked on
+ * the simulation pool: drain, stop the pool, drain again first. */
 void http_stop(struct http_server *h);
 
 #endif

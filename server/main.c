@@ -200,7 +200,12 @@ int main(int argc, char **argv)
 		;
 	fprintf(stderr, "crashpulsed: %s, shutting down\n",
 		sig == SIGTERM ? "SIGTERM" : "SIGINT");
+	/* Stop accepting; answer what has begun; then refuse what is still
+	 * queued for the pool (503) and answer those too. */
 	http_quiesce(h);
+	http_drain(h, 30);
+	simpool_stop();
+	http_drain(h, 5);
 	http_stop(h);
 	h = NULL;
 	rc = 0;

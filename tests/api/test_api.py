@@ -520,27 +520,41 @@ def test_ops(d):
 
 
 def test_too_busy(tmp):
-    """One worker, one queue slot: a burst of slow distinct scenarios gets 429s."""
+    """One worker, one queue slot, one network thread: while a slow
+    simulation runs the network thread still answers, and a burst beyond
+    the queue gets 429 + Retry-After."""
     d = Daemon(os.path.join(tmp, "busy.db"), "--workers", "1", "--queue", "1",
-               "--threads", "8", "--quiet")
+               "--threads", "1", "--quiet")
     res = []
     lock = threading.Lock()
 
-    def one(k):
-        body = json.dumps({"model": "eidv", "speed_kmh": 40 + k * 0.5, "end_time_s": 2.0,
-                           "sample_rate_hz": 50000})
+    def one(body):
         try:
-            st, h, j = d.json("POST", "/api/v1/simulations", body)
+            st, h, j = d.json("POST", "/api/v1/simulations", json.dumps(body))
         except OSError:
             st, h, j = 0, {}, None
         with lock:
             res.append((st, h, j))
 
-    th = [threading.Thread(target=one, args=(k,)) for k in range(8)]
+    # ~2 s of work: 100 000 samples, returned with the pulse arrays.
+    slow = threading.Thread(target=one, args=({"model": "eidv", "speed_kmh": 44.4,
+                                               "end_time_s": 2.0, "sample_rate_hz": 50000,
+                                               "pulse": True},))
+    slow.start()
+    time.sleep(0.3)
+    t0 = time.time()
+    st, _, _ = d.req("GET", "/healthz", timeout=10)
+    lat = time.time() - t0
+    open_ = slow.is_alive()
+    th = [threading.Thread(target=one, args=({"model": "bl", "speed_kmh": 40 + k * 0.5},))
+          for k in range(6)]
     for t in th:
         t.start()
-    for t in th:
+    for t in th + [slow]:
         t.join(120)
+    check(st == 200 and lat < 0.5,
+          "/healthz answered in %.3f s during a slow simulation on the one network "
+          "thread (still open: %s)" % (lat, open_))
     busy = [r for r in res if r[0] == 429]
     check(busy and all(is_problem(*r, 429) and r[1].get("retry-after") for r in busy),
           "full queue -> 429 with Retry-After (%s)" % sorted(r[0] for r in res))
