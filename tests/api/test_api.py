@@ -39,8 +39,9 @@ def check(cond, what):
 class Daemon:
     def __init__(self, db, *args, test_jobs=True):
         self.db = db
+        # The log lives beside the database, in the test's temporary folder.
         self.log = tempfile.NamedTemporaryFile(prefix="crashpulsed-", suffix=".log",
-                                               delete=False)
+                                               dir=os.path.dirname(db), delete=False)
         self.proc = subprocess.Popen(
             [DAEMON, "--listen", "127.0.0.1:0", "--db", db,
              *(["--test-jobs"] if test_jobs else []), *args],
