@@ -107,30 +107,40 @@ enum {
 
 /* The default vehicle: models/data/kamal.json (a calibration, see there
  * and docs/kamal.md); tests/test_kamal.c checks the two agree. */
-#define KAMAL_VEHICLE_ROWS                                                    \
-	{"m1", "kg", "body mass", 1451, 100, 10000, 3},                        \
-	{"m2", "kg", "engine mass", 340, 10, 3000, 3},                         \
-	{"m3", "kg", "cross-member/suspension mass", 154, 5, 2000, 3},         \
-	{"dlf_pct_per_kmh", "%/(km/h)", "dynamic load factor K: loading "      \
-	 "force x (1 + K x crush rate)", 0.621, 0, 5, 0},                      \
-	MEMBER("F1", 0, 8715e3, 1), MEMBER("F2", 0, 8715e3, 1),                      \
-	MEMBER("F3", 0, 8715e3, 1), MEMBER("F4", 0.0762, 8715e3, 1),                 \
-	MEMBER("F5", 0.1016, 8715e3, 1), MEMBER("F6", 0.2032, 8715e3, 1),            \
-	MEMBER("F7", 0, 2502e3, 1), MEMBER("F8", 0, 2502e3, 1),                      \
-	LAW("F1", 3, 0.025, 0.286, 0.386, 0, 0, 0,                             \
-	    201e3, 201e3, 579e3, 0, 0, 0),                                     \
-	LAW("F2", 5, 0.013, 0.313, 0.363, 0.630, 0.730, 0,                     \
-	    110e3, 280e3, 165e3, 165e3, 509e3, 0),                             \
-	LAW("F3", 2, 0.02, 0.30, 0, 0, 0, 0, 31.5e3, 31.5e3, 0, 0, 0, 0),      \
-	LAW("F4", 4, 0.02, 0.25, 0.50, 0.60, 0, 0,                             \
-	    54e3, 155e3, 110e3, 217e3, 0, 0),                                  \
-	LAW("F5", 2, 0.016, 0.05, 0, 0, 0, 0, 135e3, 405e3, 0, 0, 0, 0),       \
-	LAW("F6", 3, 0.02, 0.388, 0.438, 0, 0, 0,                              \
-	    7.1e3, 10.6e3, 190e3, 0, 0, 0),                                    \
-	LAW("F7", 2, 0.01, 0.1, 0, 0, 0, 0, 21.8e3, 32.7e3, 0, 0, 0, 0),       \
-	LAW("F8", 2, 0.01, 0.1, 0, 0, 0, 0, 15.5e3, 23.2e3, 0, 0, 0, 0),       \
-	LAW("F7r", 2, 0.01, 0.1, 0, 0, 0, 0, 7.0e3, 10.4e3, 0, 0, 0, 0),       \
-	LAW("F8r", 2, 0.02, 0.2, 0, 0, 0, 0, 31.3e3, 62.7e3, 0, 0, 0, 0)
+#define KAMAL_VEHICLE_ROWS	\
+	{"m1", "kg", "body mass", 1451, 100, 10000, 3},	\
+	{"m2", "kg", "engine mass", 340, 10, 3000, 3},	\
+	{"m3", "kg", "cross-member/suspension mass", 154, 5, 2000, 3},	\
+	{"dlf_pct_per_kmh", "%/(km/h)", "dynamic load factor K: loading "	\
+	 "force x (1 + K x crush rate)", 0.621, 0, 5, 0},	\
+	MEMBER("F1", 0, 14454085.942627696, 1),	\
+	MEMBER("F2", 0, 52672342.83474683, 1),	\
+	MEMBER("F3", 0, 8715000, 1),	\
+	MEMBER("F4", 0.0762, 11662976.856294662, 1),	\
+	MEMBER("F5", 0.1016, 8715000, 1),	\
+	MEMBER("F6", 0.2032, 8715000, 1),	\
+	MEMBER("F7", 0, 2502000, 1),	\
+	MEMBER("F8", 0, 2502000, 1),	\
+	LAW("F1", 3, 0.017628321539900484, 0.34141686363973944, 0.386, 0, 0, 0,	\
+	    200845.7363807551, 363974.68391436234, 316575.1180015862, 0, 0, 0),	\
+	LAW("F2", 5, 0.08946657540518982, 0.35, 0.3538805259791593, 0.47807343732566365, 0.73, 0,	\
+	    142015.03528428735, 190820.52117897267, 283063.66222262627, 160930.27122836444, 478638.7006495391, 0),	\
+	LAW("F3", 2, 0.02, 0.3, 0, 0, 0, 0,	\
+	    88439.73614044237, 24914.41241597037, 0, 0, 0, 0),	\
+	LAW("F4", 4, 0.139050446150488, 0.24006495914138012, 0.32178538781634347, 0.6, 0, 0,	\
+	    68283.41367329183, 174110.2498777341, 131831.07737385645, 100000, 0, 0),	\
+	LAW("F5", 2, 0.016, 0.05, 0, 0, 0, 0,	\
+	    124578.44623140235, 304960.4183147793, 0, 0, 0, 0),	\
+	LAW("F6", 3, 0.08507352277662492, 0.3998867899823283, 0.438, 0, 0, 0,	\
+	    10585.366852770836, 6013.8817011071715, 63323.3461385124, 0, 0, 0),	\
+	LAW("F7", 2, 0.01, 0.1, 0, 0, 0, 0,	\
+	    3136.7074989202947, 24869.855313220545, 0, 0, 0, 0),	\
+	LAW("F8", 2, 0.01, 0.1, 0, 0, 0, 0,	\
+	    16175.798513893316, 60000, 0, 0, 0, 0),	\
+	LAW("F7r", 2, 0.01, 0.1, 0, 0, 0, 0,	\
+	    3127.2261115561923, 9278.769733218875, 0, 0, 0, 0),	\
+	LAW("F8r", 2, 0.02, 0.2, 0, 0, 0, 0,	\
+	    18441.234486542075, 103113.35302592433, 0, 0, 0, 0)
 
 #define KAMAL_OCCUPANT_ROWS                                                   \
 	PARAM_M_O, PARAM_K_O, PARAM_C_O, PARAM_D_OC,                           \
@@ -778,7 +788,7 @@ const struct model model_kamal = {
 	       "load factor, occupant with restraint and optional seat.  "
 	       "Default curves: a calibration to the published 56 km/h "
 	       "responses (models/data/kamal.json).",
-	.version = "kamal-1",
+	.version = "kamal-2",
 	.n_masses = 4,
 	.mass_names = kamal_masses,
 	.n_state = 8,
@@ -800,7 +810,7 @@ const struct model model_kamal_iv = {
 	.title = "Kamal's vehicle with an integrated Voigt element",
 	.doc = "The kamal vehicle plus a Voigt absorber (spring lambda1 k_eqv, "
 	       "damper mu1 (d_L, d_NL), end stop) between barrier and body.",
-	.version = "kamal-1",
+	.version = "kamal-2",
 	.n_masses = 4,
 	.mass_names = kamal_masses,
 	.n_state = 9,
@@ -827,7 +837,7 @@ const struct model model_kamal_eidv = {
 	.doc = "The kamal vehicle behind a 50 kg bumper on an extended Voigt "
 	       "absorber; front frame, sheet metal and radiator bear on the "
 	       "bumper; an integrated Voigt absorber joins bumper and body.",
-	.version = "kamal-1",
+	.version = "kamal-2",
 	.n_masses = 5,
 	.mass_names = kamal_masses,
 	.n_state = 11,

@@ -122,7 +122,7 @@ static void test_default_file(struct solver *s)
 			{"members.F2.load_curve", "force_N", "[1e5, 2e5]", "vehicle.members.F2.load_curve"},
 			{"members.F1", "rearward_curve", "{\"deflection_m\": [0.1], \"force_N\": [1]}",
 			 "vehicle.members.F1.rearward_curve"},
-			{"members.F2.load_curve", "force_N", "[9e5, 280e3, 165e3, 165e3, 509e3]", "vehicle"},
+			{"members.F2", "unloading_slope_N_per_m", "1e4", "vehicle"},
 		};
 		for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); c++) {
 			json_t *v = json_deep_copy(def), *o = v;
