@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/time.h>
+#include <time.h>
 #include <sqlite3.h>
 #include "db.h"
 
@@ -34,7 +35,7 @@ static const char *const sql[ST_N] = {
 	[ST_SIM_LIST] = "SELECT id, model, speed_kmh, scenario, metrics,"
 		" model_version, created_at FROM simulations"
 		" WHERE (?1 IS NULL OR model = ?1) AND (?2 IS NULL OR speed_kmh = ?2)"
-		" ORDER BY created_at DESC, id LIMIT ?3 OFFSET ?4",
+		" ORDER BY seq DESC LIMIT ?3 OFFSET ?4",
 	[ST_SIM_COUNT] = "SELECT count(*) FROM simulations"
 		" WHERE (?1 IS NULL OR model = ?1) AND (?2 IS NULL OR speed_kmh = ?2)",
 	[ST_JOB_INSERT] = "INSERT OR IGNORE INTO jobs (id, kind, problem, status,"
@@ -91,6 +92,8 @@ static int fail(struct db *d, struct err *e, const char *what)
 	return err_set(e, 500, "db: %s: %s", what, sqlite3_errmsg(d->h));
 }
 
+static int g_manual_ckpt;
+
 struct db *db_open(const char *path, struct err *e)
 {
 	struct db *d = xcalloc(1, sizeof *d);
@@ -109,7 +112,9 @@ struct db *db_open(const char *path, struct err *e)
 			 /* Readers never stop under load, so the WAL may not be
 			  * reset for a while: cap what stays on disk after each
 			  * checkpoint. */
-			 "PRAGMA journal_size_limit = 67108864;",
+			 "PRAGMA journal_size_limit = 67108864;"
+			 /* Reads through the page cache, not a pread per page. */
+			 "PRAGMA mmap_size = 268435456;",
 			 NULL, NULL, &msg) != SQLITE_OK) {
 		err_set(e, 500, "db: '%s': %s", path, msg ? msg : "pragma failed");
 		sqlite3_free(msg);
@@ -117,6 +122,10 @@ struct db *db_open(const char *path, struct err *e)
 	}
 	if (db_migrate(d->h, e) < 0)
 		goto bad;
+	/* With the checkpointer thread running, writers never checkpoint:
+	 * copying the WAL back costs a request ~0.1 ms on average. */
+	if (__atomic_load_n(&g_manual_ckpt, __ATOMIC_SEQ_CST))
+		sqlite3_wal_autocheckpoint(d->h, 0);
 	for (int i = 0; i < ST_N; i++)
 		if (sqlite3_prepare_v3(d->h, sql[i], -1, SQLITE_PREPARE_PERSISTENT,
 				       &d->st[i], NULL) != SQLITE_OK) {
@@ -173,6 +182,66 @@ struct db *db_thread(struct err *e)
 	pthread_mutex_unlock(&g_lock);
 	t_db = d;
 	return d;
+}
+
+static pthread_t ckpt_thread;
+static pthread_mutex_t ckpt_lock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t ckpt_cv = PTHREAD_COND_INITIALIZER;
+static int ckpt_stop, ckpt_running;
+static double ckpt_interval;
+
+static void *checkpointer(void *arg)
+{
+	struct db *d = arg;
+	pthread_mutex_lock(&ckpt_lock);
+	while (!ckpt_stop) {
+		struct timespec until;
+		clock_gettime(CLOCK_REALTIME, &until);
+		long ns = until.tv_nsec + (long)(ckpt_interval * 1e9);
+		until.tv_sec += ns / 1000000000L;
+		until.tv_nsec = ns % 1000000000L;
+		pthread_cond_timedwait(&ckpt_cv, &ckpt_lock, &until);
+		if (ckpt_stop)
+			break;
+		pthread_mutex_unlock(&ckpt_lock);
+		/* PASSIVE: never waits for readers or blocks writers. */
+		sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_PASSIVE, NULL, NULL);
+		pthread_mutex_lock(&ckpt_lock);
+	}
+	pthread_mutex_unlock(&ckpt_lock);
+	sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+	db_close(d);
+	return NULL;
+}
+
+int db_checkpointer_start(double interval_s, struct err *e)
+{
+	if (!g_path)
+		return err_set(e, 500, "db: not initialised");
+	struct db *d = db_open(g_path, e);
+	if (!d)
+		return -1;
+	ckpt_interval = interval_s;
+	ckpt_stop = 0;
+	if (pthread_create(&ckpt_thread, NULL, checkpointer, d) != 0) {
+		db_close(d);
+		return err_set(e, 500, "db: cannot start the checkpointer");
+	}
+	ckpt_running = 1;
+	__atomic_store_n(&g_manual_ckpt, 1, __ATOMIC_SEQ_CST);
+	return 0;
+}
+
+void db_checkpointer_stop(void)
+{
+	if (!ckpt_running)
+		return;
+	pthread_mutex_lock(&ckpt_lock);
+	ckpt_stop = 1;
+	pthread_cond_signal(&ckpt_cv);
+	pthread_mutex_unlock(&ckpt_lock);
+	pthread_join(ckpt_thread, NULL);
+	ckpt_running = 0;
 }
 
 void db_global_close(void)

@@ -30,6 +30,13 @@ struct db *db_thread(struct err *e);
  * threads that used them have stopped). */
 void db_global_close(void);
 
+/* Checkpoint the WAL from a thread of its own every interval_s seconds
+ * instead of in whichever writer crosses the threshold; connections
+ * opened afterwards do not checkpoint.  Stop it after the writers (it
+ * ends with a TRUNCATE checkpoint). */
+int db_checkpointer_start(double interval_s, struct err *e);
+void db_checkpointer_stop(void);
+
 /* 0 when the database answers a trivial query. */
 int db_ping(struct db *d, struct err *e);
 /* PRAGMA integrity_check; 0 when "ok". */

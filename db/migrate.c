@@ -43,6 +43,29 @@ static const char *const migrations[] = {
 	");"
 	"CREATE INDEX jobs_status ON jobs(status, created_at);"
 	"CREATE INDEX jobs_created ON jobs(created_at DESC);",
+
+	/* 1 -> 2: simulations as a rowid table.  Results are kilobytes, too
+	 * large for WITHOUT ROWID; appending at the end of the rowid order
+	 * also gives "newest first" without an index on the time. */
+	"CREATE TABLE simulations_v2 ("
+	" seq INTEGER PRIMARY KEY,"        /* insertion order */
+	" id TEXT NOT NULL UNIQUE,"
+	" model TEXT NOT NULL,"
+	" speed_kmh REAL NOT NULL,"
+	" scenario TEXT NOT NULL,"
+	" metrics TEXT NOT NULL,"
+	" result TEXT NOT NULL,"
+	" pulse_csv BLOB,"
+	" model_version TEXT NOT NULL,"
+	" created_at REAL NOT NULL"
+	");"
+	"INSERT INTO simulations_v2 (id, model, speed_kmh, scenario, metrics,"
+	" result, pulse_csv, model_version, created_at)"
+	" SELECT id, model, speed_kmh, scenario, metrics, result, pulse_csv,"
+	" model_version, created_at FROM simulations ORDER BY created_at, id;"
+	"DROP TABLE simulations;"
+	"ALTER TABLE simulations_v2 RENAME TO simulations;"
+	"CREATE INDEX simulations_model ON simulations(model, speed_kmh);",
 };
 
 #define N_MIGRATIONS ((int)(sizeof(migrations) / sizeof(migrations[0])))

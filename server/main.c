@@ -180,7 +180,7 @@ int main(int argc, char **argv)
 	sigaddset(&sigs, SIGINT);
 	pthread_sigmask(SIG_BLOCK, &sigs, NULL);
 
-	if (db_global_init(db_path, &e) < 0)
+	if (db_global_init(db_path, &e) < 0 || db_checkpointer_start(0.5, &e) < 0)
 		goto out;
 	if (simpool_start(workers, queue, &e) < 0)
 		goto out;
@@ -216,6 +216,7 @@ out:
 	jobs_stop();
 	simpool_stop();
 	db_global_close();
+	db_checkpointer_stop();
 	free(web);
 	if (rc == 0)
 		fprintf(stderr, "crashpulsed: stopped cleanly\n");

@@ -667,6 +667,40 @@ def test_real_jobs(tmp):
         d.stop()
 
 
+def test_migrate(tmp):
+    """A database of schema version 1 is migrated on start, rows kept."""
+    db = os.path.join(tmp, "v1.db")
+    con = sqlite3.connect(db)
+    con.executescript("""
+        CREATE TABLE simulations (id TEXT PRIMARY KEY, model TEXT NOT NULL,
+          speed_kmh REAL NOT NULL, scenario TEXT NOT NULL, metrics TEXT NOT NULL,
+          result TEXT NOT NULL, pulse_csv BLOB, model_version TEXT NOT NULL,
+          created_at REAL NOT NULL) WITHOUT ROWID;
+        CREATE INDEX simulations_created ON simulations(created_at DESC, id);
+        CREATE INDEX simulations_model ON simulations(model, speed_kmh, created_at DESC);
+        CREATE TABLE jobs (id TEXT PRIMARY KEY, kind TEXT NOT NULL, problem TEXT NOT NULL,
+          status TEXT NOT NULL CHECK (status IN ('queued','running','done','failed','cancelled')),
+          progress TEXT, checkpoint TEXT, result TEXT, error TEXT,
+          cancel INTEGER NOT NULL DEFAULT 0, created_at REAL NOT NULL, started_at REAL,
+          finished_at REAL, updated_at REAL NOT NULL);
+        PRAGMA user_version = 1;""")
+    for k, (i, t) in enumerate((("a" * 64, 1.0), ("b" * 64, 2.0))):
+        con.execute("INSERT INTO simulations VALUES (?, 'bl', 50, '{}', '{\"hic15\": 1}', ?,"
+                    " NULL, 'bl-1', ?)", (i, '{"id":"%s","metrics":{}}' % i, t))
+    con.commit()
+    con.close()
+    d = Daemon(db, "--quiet")
+    st, _, j = d.json("GET", "/api/v1/simulations")
+    check(st == 200 and [x["id"] for x in j["items"]] == ["b" * 64, "a" * 64],
+          "v1 rows listed newest first after the migration")
+    st, _, data = d.req("GET", "/api/v1/simulations/" + "a" * 64)
+    check(st == 200 and json.loads(data)["id"] == "a" * 64, "v1 row served after the migration")
+    d.stop()
+    con = sqlite3.connect(db)
+    check(con.execute("PRAGMA user_version").fetchone()[0] == 2, "schema at version 2")
+    con.close()
+
+
 def test_log_json(tmp):
     d = Daemon(os.path.join(tmp, "log.db"), "--log-json")
     d.req("GET", "/healthz")
@@ -699,7 +733,7 @@ def main():
         finally:
             rc = d.stop()
         check(rc == 0, "daemon exits 0 on SIGTERM (%s)" % rc)
-        for t in (test_too_busy, test_kill9, test_real_jobs, test_log_json):
+        for t in (test_too_busy, test_kill9, test_real_jobs, test_migrate, test_log_json):
             try:
                 t(tmp)
             except Exception as e:
