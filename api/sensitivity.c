@@ -269,7 +269,7 @@ static json_t *sens_run(json_t *canonical, struct job_ctx *c, struct err *e)
 				snprintf(first, sizeof(first), "%g,%s,%g,%.10g", s->speed[si],
 					 s->factor[fi], pct, x);
 				csv_row(&csv, &len, &cap, mx, first);
-				json_array_append(xs, json_real(pct));
+				json_array_append_new(xs, json_real(pct));
 				const char *mk;
 				json_t *mv;
 				json_object_foreach(mx, mk, mv) {
