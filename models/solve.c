@@ -55,8 +55,8 @@ void solve_opts_default(struct solve_opts *o)
 {
 	o->end_time_s = 0.2;
 	o->sample_rate_hz = 10000;
-	o->rtol = 1e-7;
-	o->atol = 1e-9;
+	o->rtol = 1e-6;
+	o->atol = 1e-8;
 	o->max_step_s = 2e-3;
 	o->max_steps = 2000000;
 	o->max_switches = 10000;

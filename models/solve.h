@@ -20,7 +20,7 @@ struct solve_opts {
 	int max_switches;        /* guard against chattering switches */
 };
 
-/* Defaults: 0.2 s, 10 kHz, rtol 1e-7, atol 1e-9 (m, m/s, J), steps of at
+/* Defaults: 0.2 s, 10 kHz, rtol 1e-6, atol 1e-8 (m, m/s), steps of at
  * most 2 ms.  tests/test_models.c checks that tightening both by 100x
  * moves no metric by more than 0.1 %. */
 void solve_opts_default(struct solve_opts *o);
