@@ -14,13 +14,18 @@ COPY . .
 # Objects from the host must not leak in: build from clean.
 RUN rm -rf build build-asan && make deps && make build -j"$(nproc)" \
     && strip build/crashpulsed build/crashpulse
+# The runtime packages are whatever the binaries link against, found
+# here rather than listed by hand (the link line changes with the code).
+RUN for lib in $(ldd build/crashpulsed build/crashpulse | awk '$2 == "=>" && $3 ~ /^\// {print $3}' | sort -u); do \
+        dpkg -S "$lib" 2>/dev/null || dpkg -S "$(readlink -f "$lib")"; \
+    done | cut -d: -f1 | sort -u > /runtime-packages && cat /runtime-packages
 
 FROM ${BASE}
 ENV DEBIAN_FRONTEND=noninteractive
+COPY --from=build /runtime-packages /tmp/runtime-packages
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
-        libjansson4 libsqlite3-0 libmicrohttpd12 libnlopt0 libnettle8 \
-        libsundials-cvodes6 libsundials-nvecserial6 curl ca-certificates \
-    && rm -rf /var/lib/apt/lists/* \
+        $(cat /tmp/runtime-packages) curl ca-certificates \
+    && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages \
     && useradd --system --uid 10001 --user-group --home-dir /var/lib/crashpulse \
         --shell /usr/sbin/nologin crashpulse \
     && mkdir -p /var/lib/crashpulse && chown crashpulse:crashpulse /var/lib/crashpulse
