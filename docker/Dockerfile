@@ -6,6 +6,8 @@
 ARG BASE=debian:bookworm-slim
 
 FROM ${BASE} AS build
+# So docker/test.sh can prune the stage's leftover image.
+LABEL crashpulse-stage=build
 ENV DEBIAN_FRONTEND=noninteractive
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends make \
     && rm -rf /var/lib/apt/lists/*

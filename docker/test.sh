@@ -23,6 +23,7 @@ check() { # description, command...
 finish() {
 	docker rm -f "$NAME" >/dev/null 2>&1
 	docker volume rm "$VOLUME" >/dev/null 2>&1
+	docker image prune -f --filter label=crashpulse-stage=build >/dev/null 2>&1
 	echo "$passed passed, $failed failed"
 	[ "$failed" = 0 ] && exit 0 || exit 1
 }
