@@ -858,12 +858,24 @@ static double *population_load(struct run *r, json_t *o, int n)
 	return x;
 }
 
+/* Cancellation is also polled at every generation (and SQP start), not
+ * only from the evaluator's timed tick, so a cancel lands at the next
+ * boundary whatever the speed of the machine. */
+static void poll_cancel(struct run *r)
+{
+	if (r->ctx->cancelled && r->ctx->cancelled(r->ctx)) {
+		r->cancelled = 1;
+		optim_eval_stop(r->ev);
+	}
+}
+
 static void checkpoint(struct run *r, json_t *algo)
 {
 	json_t *st;
 
 	if (!r->ctx->checkpoint) {
 		json_decref(algo);
+		poll_cancel(r);
 		return;
 	}
 	st = json_object();
@@ -878,6 +890,7 @@ static void checkpoint(struct run *r, json_t *algo)
 	json_object_set_new(st, "algo", algo);
 	r->ctx->checkpoint(r->ctx, st);
 	json_decref(st);
+	poll_cancel(r);
 }
 
 /* The algorithm state of the checkpoint being resumed, if it is for

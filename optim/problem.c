@@ -335,6 +335,11 @@ int optim_eval_stopped(const struct optim_eval *ev)
 	return ev->stopped;
 }
 
+void optim_eval_stop(struct optim_eval *ev)
+{
+	ev->stopped = 1;
+}
+
 static void run_batch(struct optim_eval *ev, const int *todo, int n)
 {
 	ev->todo = todo;

@@ -85,6 +85,8 @@ const struct optim_problem *optim_eval_problem(const struct optim_eval *ev);
 void optim_eval_set_tick(struct optim_eval *ev, optim_tick_fn fn, void *ud,
 			 double tick_s);
 int optim_eval_stopped(const struct optim_eval *ev);
+/* Stop from the driving thread (as a tick returning nonzero does). */
+void optim_eval_stop(struct optim_eval *ev);
 
 /* Evaluate n points x[i * n_var]: raw[i * n_raw] (may be NULL), f[i * nf],
  * g[i * n_con] (may be NULL), cv[i] (may be NULL). */
