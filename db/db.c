@@ -184,6 +184,8 @@ struct db *db_thread(struct err *e)
 	return d;
 }
 
+#define DB_WAL_MAX_FRAMES 16384
+
 static pthread_t ckpt_thread;
 static pthread_mutex_t ckpt_lock = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t ckpt_cv = PTHREAD_COND_INITIALIZER;
@@ -204,8 +206,15 @@ static void *checkpointer(void *arg)
 		if (ckpt_stop)
 			break;
 		pthread_mutex_unlock(&ckpt_lock);
-		/* PASSIVE: never waits for readers or blocks writers. */
-		sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_PASSIVE, NULL, NULL);
+		/* PASSIVE never waits for readers or blocks writers, but under
+		 * a steady stream of writes the log never gets back to its
+		 * start; past ~64 MiB, wait for a moment with no readers and
+		 * truncate it. */
+		int log = 0;
+		sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_PASSIVE, &log, NULL);
+		if (log > DB_WAL_MAX_FRAMES)
+			sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_TRUNCATE,
+						  NULL, NULL);
 		pthread_mutex_lock(&ckpt_lock);
 	}
 	pthread_mutex_unlock(&ckpt_lock);
