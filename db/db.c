@@ -112,9 +112,7 @@ struct db *db_open(const char *path, struct err *e)
 			 /* Readers never stop under load, so the WAL may not be
 			  * reset for a while: cap what stays on disk after each
 			  * checkpoint. */
-			 "PRAGMA journal_size_limit = 67108864;"
-			 /* Reads through the page cache, not a pread per page. */
-			 "PRAGMA mmap_size = 268435456;",
+			 "PRAGMA journal_size_limit = 67108864;",
 			 NULL, NULL, &msg) != SQLITE_OK) {
 		err_set(e, 500, "db: '%s': %s", path, msg ? msg : "pragma failed");
 		sqlite3_free(msg);
