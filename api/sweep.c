@@ -11,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 #include "sweep.h"
+#include "../common/clock.h"
 
 static const char *const sweep_extra[] = {"grid", NULL};
 
@@ -444,13 +445,6 @@ struct job_emit {
 	long total;
 };
 
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static int job_emit_line(void *ud, long idx, const char *line)
 {
 	struct job_emit *je = ud;
@@ -463,7 +457,7 @@ static int job_emit_line(void *ud, long idx, const char *line)
 static void job_progress_cb(void *ud, long done, long total)
 {
 	struct job_emit *je = ud;
-	double now = mono_s();
+	double now = clock_mono_s();
 	if (!je->c->progress || (now - je->last < 0.5 && done < total))
 		return;
 	je->last = now;
@@ -477,7 +471,7 @@ static void job_progress_cb(void *ud, long done, long total)
 static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e)
 {
 	struct sweep sw;
-	struct job_emit je = {.c = c, .t0 = mono_s()};
+	struct job_emit je = {.c = c, .t0 = clock_mono_s()};
 	volatile int stop = 0;
 
 	if (sweep_from_canonical(canonical, &sw, e)) {
@@ -500,7 +494,7 @@ static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e
 		return NULL;
 	}
 	return json_pack("{s:I, s:o, s:o, s:f}", "count", (json_int_t)n, "fields",
-			 fields, "runs", je.runs, "wall_s", mono_s() - je.t0);
+			 fields, "runs", je.runs, "wall_s", clock_mono_s() - je.t0);
 }
 
 const struct job_kind job_kind_sweep = {

@@ -9,19 +9,13 @@
 #include <stdlib.h>
 #include <time.h>
 #include "../api/scenario.h"
+#include "../common/clock.h"
 
 struct job {
 	const char *model;
 	double speed, seconds;
 	long runs;
 };
-
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static void *bench(void *arg)
 {
@@ -38,8 +32,8 @@ static void *bench(void *arg)
 		exit(1);
 	}
 	json_decref(o);
-	double t0 = now_s();
-	while (now_s() - t0 < j->seconds) {
+	double t0 = clock_mono_s();
+	while (clock_mono_s() - t0 < j->seconds) {
 		for (int k = 0; k < 10; k++) {
 			/* vary the speed a little so no run is a repeat */
 			sc.speed_kmh = j->speed + 1e-3 * (double)(j->runs % 1000);
@@ -67,7 +61,7 @@ int main(int argc, char **argv)
 	pthread_t th[64];
 	if (nt < 1 || nt > 64)
 		return 2;
-	double t0 = now_s();
+	double t0 = clock_mono_s();
 	for (int i = 0; i < nt; i++) {
 		jobs[i] = (struct job){argv[1], atof(argv[2]), atof(argv[3]), 0};
 		pthread_create(&th[i], NULL, bench, &jobs[i]);
@@ -77,7 +71,7 @@ int main(int argc, char **argv)
 		pthread_join(th[i], NULL);
 		runs += jobs[i].runs;
 	}
-	double wall = now_s() - t0;
+	double wall = clock_mono_s() - t0;
 	printf("%s threads=%d runs=%ld wall_s=%.2f runs_per_s=%.0f us_per_run=%.1f\n",
 	       argv[1], nt, runs, wall, runs / wall, 1e6 * wall * nt / runs);
 	return 0;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include "cli.h"
 #include "../api/sweep.h"
+#include "../common/clock.h"
 
 static volatile sig_atomic_t interrupted;
 static volatile int stop_flag;
@@ -30,13 +31,6 @@ struct out {
 	long start;
 };
 
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static int emit(void *ud, long idx, const char *line)
 {
 	struct out *o = ud;
@@ -49,7 +43,7 @@ static int emit(void *ud, long idx, const char *line)
 static void progress(void *ud, long done, long total)
 {
 	struct out *o = ud;
-	double now = mono_s();
+	double now = clock_mono_s();
 
 	if (!o->tty || (now - o->last < 0.2 && done < total))
 		return;
@@ -155,7 +149,7 @@ int cmd_sweep(int argc, char **argv)
 		return cli_fail(&e);
 	}
 	o.tty = isatty(2);
-	o.t0 = mono_s();
+	o.t0 = clock_mono_s();
 	struct sigaction sa = {.sa_handler = on_signal};
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
@@ -173,7 +167,7 @@ int cmd_sweep(int argc, char **argv)
 			out_path ? out_path : "", out_path ? " --resume" : "");
 		rc = 130;
 	} else if (o.tty) {
-		fprintf(stderr, "sweep: %ld runs in %.2f s\n", sw.total, mono_s() - o.t0);
+		fprintf(stderr, "sweep: %ld runs in %.2f s\n", sw.total, clock_mono_s() - o.t0);
 	}
 	if (out_path)
 		fclose(o.f);

@@ -30,6 +30,7 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include "solve.h"
+#include "../common/clock.h"
 
 /* Adams' largest order. */
 #define SOLVE_MAX_ORDER 12
@@ -239,13 +240,6 @@ static int solver_start(struct solver *s, int n, int nq,
 	return 0;
 }
 
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* Store sample i from the full vector y = [state | energies]. */
 static void record(struct solver *s, struct trace *tr, int i, double t,
 		   const double *y)
@@ -322,7 +316,7 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	      const struct solve_opts *o, struct trace *tr, struct err *e)
 {
 	const struct model *m = mi->m;
-	double t0 = now_s(), t = 0, T = o->end_time_s, tn = 0;
+	double t0 = clock_mono_s(), t = 0, T = o->end_time_s, tn = 0;
 	int n = m->n_state, nq = 2 * m->n_elems, ns, i = 0, rc = -1, order = 0;
 	int found[MODEL_MAX_ROOTS];
 
@@ -397,7 +391,7 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	rc = 0;
 out:
 	add_stats(s, tr);
-	tr->wall_s = now_s() - t0;
+	tr->wall_s = clock_mono_s() - t0;
 	s->mi = NULL;
 	return rc;
 }

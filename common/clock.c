@@ -1,0 +1,12 @@
+/*
+ * This file contains the monotonic clock helper (clock.h).
+ */
+#include <time.h>
+#include "clock.h"
+
+double clock_mono_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
