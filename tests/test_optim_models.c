@@ -8,6 +8,10 @@
  *    by hybrid (GA + SLSQP) for each objective, and every point of the
  *    anti-Pareto front is dominated by (or equal to) a point of the front;
  *  - sqp with several starts reports every start and keeps the best;
+ *  - weighted with weights (1, 0) and (0, 1) lands on the HIC15 and the
+ *    deformation optimum of IV (within 3 % / 1 % of hybrid's);
+ *  - three objectives (HIC15, deformation, -addon_energy_ratio): a
+ *    non-empty front with a positive 3-D hypervolume;
  *  - same seed => same bytes on 1 and 2 threads (wall_s aside), and a job
  *    cancelled after a few generations and resumed from its last
  *    checkpoint ends with the same bytes as an uninterrupted one;
@@ -233,6 +237,50 @@ int main(void)
 			CHECK(best == lo, "sqp: best %g is the best start %g", best, lo);
 			json_decref(r);
 		}
+	}
+
+	/* weighted: the weights pick an end of the trade-off */
+	{
+		struct err e;
+		const char *fmt = "{\"model\": \"iv\", \"speed_kmh\": 50, \"variables\": "
+			"{\"mu1\": [0.1, 5], \"lambda1\": [0.1, 0.8]}, \"algorithm\": \"%s\", "
+			"\"objectives\": %s, %s \"population\": 30, \"generations\": 25, "
+			"\"seed\": 2}";
+		char b1[512];
+		double ref[2], got[2];
+		const char *objs[2] = {"hic15", "max_deformation_m"};
+		for (int k = 0; k < 2; k++) {
+			json_t *r;
+			snprintf(b1, sizeof(b1), fmt, "hybrid", k ? "[\"max_deformation_m\"]"
+				 : "[\"hic15\"]", "");
+			r = solve(b1, 2, &e);
+			ref[k] = r ? metric(json_object_get(r, "best"), objs[k]) : -1;
+			json_decref(r);
+			snprintf(b1, sizeof(b1), fmt, "weighted",
+				 "[\"hic15\", \"max_deformation_m\"]",
+				 k ? "\"weights\": [0, 1]," : "\"weights\": [1, 0],");
+			r = solve(b1, 2, &e);
+			CHECK(r && json_array_size(json_object_get(r, "scales")) == 2,
+			      "weighted reports its scales");
+			got[k] = r ? metric(json_object_get(r, "best"), objs[k]) : -1;
+			json_decref(r);
+		}
+		CHECK_NEAR(got[0], ref[0], 0.03, "weighted (1, 0) vs the HIC15 optimum");
+		CHECK_NEAR(got[1], ref[1], 0.01, "weighted (0, 1) vs the deformation optimum");
+	}
+
+	/* three objectives */
+	{
+		struct err e;
+		json_t *r = solve("{\"model\": \"iv\", \"speed_kmh\": 56, \"variables\": "
+				  "{\"mu1\": [0.1, 5], \"lambda1\": [0.1, 0.8]}, \"objectives\": "
+				  "[\"hic15\", \"max_deformation_m\", \"-addon_energy_ratio\"], "
+				  "\"population\": 24, \"generations\": 10}", 2, &e);
+		CHECK(r && json_array_size(json_object_get(r, "front")) > 3 &&
+		      json_number_value(json_object_get(r, "hypervolume")) > 0 &&
+		      json_object_get(json_object_get(r, "reference_point"), "-addon_energy_ratio"),
+		      "three objectives: front, 3-D hypervolume, reference point by objective");
+		json_decref(r);
 	}
 
 	/* same seed, 1 vs 2 threads: same bytes; and resume */
