@@ -642,8 +642,20 @@ def test_kill9(tmp):
     con.close()
     d3 = Daemon(db, "--quiet")
     check(d3.alive(), "restarts after SIGTERM")
+    # A running job is paused by SIGINT at its checkpoint and resumed.
+    st, h, _ = d3.json("POST", "/api/v1/sweeps", '{"steps": 40, "step_ms": 50}')
+    job2 = h.get("location", "/x")
+    time.sleep(1.5)
     d3.stop(signal.SIGINT)
-    check(d3.proc.returncode == 0, "SIGINT exits 0")
+    check(d3.proc.returncode == 0, "SIGINT exits 0 with a job running")
+    check("paused for shutdown" in d3.text(), "the running job was paused")
+    d4 = Daemon(db, "--quiet")
+    j = wait_job(d4, job2, timeout=30)
+    check(j and j["status"] == "done" and j["result"]["sum"] == sum(range(40))
+          and j["result"]["resumed_from"] > 0,
+          "paused job resumed from its checkpoint after restart (%s)"
+          % (j or {}).get("result"))
+    d4.stop()
 
 
 def test_real_jobs(tmp):
