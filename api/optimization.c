@@ -1402,6 +1402,8 @@ static json_t *opt_run(json_t *canonical, struct job_ctx *c, struct err *e)
 	json_object_set_new(res, "simulations", json_integer(r.comp_before));
 	json_object_set_new(res, "wall_s", json_real(r.wall_before + mono_s() - r.t0));
 	set_snapshot(&r, NULL);
+	/* a GA may stop on stall before its plan: the last report says done */
+	r.planned = r.req_before;
 	report(&r, 1);
 out:
 	json_decref(r.snapshot);
