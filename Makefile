@@ -8,7 +8,7 @@ CC      ?= cc
 BUILD   ?= build
 PKGS    := jansson sqlite3 libmicrohttpd nlopt nettle
 CFLAGS  ?= -O2 -g
-CFLAGS  += -std=c11 -D_GNU_SOURCE -Wall -Wextra -Wpedantic -MMD -MP -pthread
+override CFLAGS += -std=c11 -D_GNU_SOURCE -Wall -Wextra -Wpedantic -MMD -MP -pthread
 CPPFLAGS += $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 LDLIBS  += -lsundials_cvode -lsundials_nvecserial \
 	   $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
