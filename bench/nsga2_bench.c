@@ -8,6 +8,7 @@
  * DEAP's.  A benchmark: it never fails the suite.
  *
  * Usage: nsga2_bench [--speed 50] [--pop 100] [--gen 100] [--threads 1,2]
+ *                    [--seed 1]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,7 +19,7 @@
 int main(int argc, char **argv)
 {
 	double speed = 50;
-	int pop = 100, gen = 100;
+	int pop = 100, gen = 100, seed = 1;
 	const char *threads = "1,2";
 	char body[1024];
 
@@ -29,6 +30,8 @@ int main(int argc, char **argv)
 			pop = atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--gen"))
 			gen = atoi(argv[i + 1]);
+		else if (!strcmp(argv[i], "--seed"))
+			seed = atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--threads"))
 			threads = argv[i + 1];
 	}
@@ -40,7 +43,8 @@ int main(int argc, char **argv)
 		 "\"constraints\": [{\"metric\": \"hic15\", \"max\": 350}, "
 		 "{\"metric\": \"max_deformation_m\", \"max\": 0.55}], "
 		 "\"reference_point\": [350, 0.55], "
-		 "\"population\": %d, \"generations\": %d, \"seed\": 1}", speed, pop, gen);
+		 "\"population\": %d, \"generations\": %d, \"seed\": %d}", speed, pop, gen,
+		 seed);
 	json_t *b = json_loads(body, 0, NULL);
 	struct err e;
 	json_t *canon = job_kind_optimization.validate(b, &e);
