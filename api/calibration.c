@@ -18,6 +18,7 @@
 #include <nlopt.h>
 #include "calibration.h"
 #include "kamal_data.h"
+#include "../common/clock.h"
 
 enum { CAL_MAX_VARS = 64, CAL_MAX_CASES = 16, CAL_MAX_TARGETS = 64,
        CAL_MAX_PULSE_ROWS = 20000, CAL_MAX_SETS = 16 };
@@ -553,13 +554,6 @@ struct cal_run {
 	double *data;                    /* the vehicle copy varied (kamal) */
 };
 
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* Trace body deceleration at t (g), linear between samples. */
 static double decel_at(const struct trace *tr, double t)
 {
@@ -665,7 +659,7 @@ static double objective(unsigned n, const double *u, double *grad, void *ud)
 		cr->best_f = f;
 		memcpy(cr->best_x, x, sizeof(double) * n);
 	}
-	double now = mono_s();
+	double now = clock_mono_s();
 	if (cr->ctx && cr->ctx->cancelled && cr->ctx->cancelled(cr->ctx)) {
 		cr->cancelled = 1;
 		if (cr->opt)
@@ -770,7 +764,7 @@ json_t *calibration_run(json_t *canonical, struct job_ctx *c, struct err *e)
 	cr.ctx = c;
 	cr.s = solver_new();
 	sim_init(&cr.r);
-	cr.t0 = mono_s();
+	cr.t0 = clock_mono_s();
 	cr.best_f = INFINITY;
 	if (p->base.model_data && kamal_is_model(p->base.model))
 		cr.data = xmalloc(sizeof(double) * (size_t)p->base.model->n_params);
@@ -859,7 +853,7 @@ json_t *calibration_run(json_t *canonical, struct job_ctx *c, struct err *e)
 	json_t *veh = fitted_vehicle(&cr, cr.best_x);
 	if (veh)
 		json_object_set_new(out, "vehicle", veh);
-	json_object_set_new(out, "wall_s", json_real(mono_s() - cr.t0));
+	json_object_set_new(out, "wall_s", json_real(clock_mono_s() - cr.t0));
 out:
 	if (cr.opt)
 		nlopt_destroy(cr.opt);

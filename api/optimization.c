@@ -23,6 +23,7 @@
 #include "../optim/nsga2.h"
 #include "../optim/problem.h"
 #include "../optim/sqp.h"
+#include "../common/clock.h"
 
 enum { ALG_SQP, ALG_GA, ALG_HYBRID, ALG_WEIGHTED, ALG_NSGA2, ALG_N };
 
@@ -75,13 +76,6 @@ static int metric_index(const char *name)
 		if (strcmp(metric_names[i], name) == 0)
 			return i;
 	return -1;
-}
-
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 static long max_evaluations(void)
@@ -753,7 +747,7 @@ static json_t *point_json(struct run *r, const double *x)
 static void report(struct run *r, int force)
 {
 	struct job_progress pr;
-	double now = mono_s();
+	double now = clock_mono_s();
 
 	if (!r->ctx->progress || (!force && now - r->last_progress < 1.0))
 		return;
@@ -886,7 +880,7 @@ static void checkpoint(struct run *r, json_t *algo)
 		optim_eval_requested(r->ev)));
 	json_object_set_new(st, "computed", json_integer(r->comp_before +
 		optim_eval_computed(r->ev)));
-	json_object_set_new(st, "wall_s", json_real(r->wall_before + mono_s() - r->t0));
+	json_object_set_new(st, "wall_s", json_real(r->wall_before + clock_mono_s() - r->t0));
 	json_object_set_new(st, "algo", algo);
 	r->ctx->checkpoint(r->ctx, st);
 	json_decref(st);
@@ -1204,7 +1198,7 @@ static int run_nsga2(struct run *r, json_t *out)
 		}
 		/* the current first front as the progress snapshot, at most
 		 * about once a second (building it costs JSON) */
-		if (r->ctx->progress && mono_s() - r->last_progress >= 1.0) {
+		if (r->ctx->progress && clock_mono_s() - r->last_progress >= 1.0) {
 			json_t *cur = json_array();
 			for (int i = 0; i < g.n; i++)
 				if (g.rank[i] == 0 && g.cv[i] <= 0)
@@ -1358,7 +1352,7 @@ static json_t *opt_run(json_t *canonical, struct job_ctx *c, struct err *e)
 	}
 	r.s = s;
 	r.ctx = c;
-	r.t0 = mono_s();
+	r.t0 = clock_mono_s();
 	r.last_progress = r.t0 - 1; /* report the first generation at once */
 	r.planned = spec_cost(s);
 	r.done = json_array();
@@ -1400,7 +1394,7 @@ static json_t *opt_run(json_t *canonical, struct job_ctx *c, struct err *e)
 	json_object_set_new(res, "algorithm", json_string(alg_names[s->alg]));
 	json_object_set_new(res, "evaluations", json_integer(r.req_before));
 	json_object_set_new(res, "simulations", json_integer(r.comp_before));
-	json_object_set_new(res, "wall_s", json_real(r.wall_before + mono_s() - r.t0));
+	json_object_set_new(res, "wall_s", json_real(r.wall_before + clock_mono_s() - r.t0));
 	set_snapshot(&r, NULL);
 	/* a GA may stop on stall before its plan: the last report says done */
 	r.planned = r.req_before;

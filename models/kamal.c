@@ -227,6 +227,9 @@ static const struct model_elem kamal_eidv_elems[] = {
 
 static const char *const kamal_masses[] = {"body", "occupant", "engine",
 					   "cross_member", "bumper"};
+/* the vehicle: body, engine, cross-member (not the occupant, not the
+ * add-on bumper) -- the add-on energy ratio's denominator */
+static const int kamal_vehicle_masses[] = {0, 2, 3, -1};
 static const char *const kamal_iv_flags[] = {"integrated_stop"};
 static const char *const kamal_eidv_flags[] = {"extended_stop",
 					       "integrated_stop"};
@@ -798,6 +801,7 @@ const struct model model_kamal = {
 	.params = kamal_params,
 	.n_roots = 2 * NLAW + 3,
 	.vehicle_mass_params = kamal_mass_params,
+	.vehicle_masses = kamal_vehicle_masses,
 	.init = kamal_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -824,6 +828,7 @@ const struct model model_kamal_iv = {
 	.n_flags = 1,
 	.flag_names = kamal_iv_flags,
 	.vehicle_mass_params = kamal_mass_params,
+	.vehicle_masses = kamal_vehicle_masses,
 	.init = kamal_iv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -851,6 +856,7 @@ const struct model model_kamal_eidv = {
 	.n_flags = 2,
 	.flag_names = kamal_eidv_flags,
 	.vehicle_mass_params = kamal_mass_params,
+	.vehicle_masses = kamal_vehicle_masses,
 	.init = kamal_eidv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,

@@ -18,6 +18,7 @@
 #include <time.h>
 #include "../common/err.h"
 #include "problem.h"
+#include "../common/clock.h"
 
 enum { CACHE_MAX_ENTRIES = 1 << 20 };
 
@@ -47,13 +48,6 @@ struct optim_eval {
 	double tick_s, last_tick;
 	int stopped;
 };
-
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 int optim_nf(const struct optim_problem *p)
 {
@@ -231,8 +225,8 @@ static void work(struct optim_eval *ev, int tid)
 	int i;
 	while ((i = atomic_fetch_add(&ev->next, 1)) < ev->n_todo) {
 		run_entry(ev, tid, ev->todo[i]);
-		if (tid == 0 && ev->tick && now_s() - ev->last_tick >= ev->tick_s) {
-			ev->last_tick = now_s();
+		if (tid == 0 && ev->tick && clock_mono_s() - ev->last_tick >= ev->tick_s) {
+			ev->last_tick = clock_mono_s();
 			if (ev->tick(ev->tick_ud))
 				ev->stopped = 1;
 		}
@@ -288,7 +282,7 @@ struct optim_eval *optim_eval_new(const struct optim_problem *p, int workers)
 		pthread_create(&ev->th[i], NULL, helper, a);
 	}
 	ev->tick_s = 1.0;
-	ev->last_tick = now_s();
+	ev->last_tick = clock_mono_s();
 	return ev;
 }
 
@@ -401,8 +395,8 @@ void optim_eval_points(struct optim_eval *ev, int n, const double *x,
 	}
 	if (ev->stopped && n_todo)
 		cache_clear(ev);
-	if (ev->tick && !ev->stopped && now_s() - ev->last_tick >= ev->tick_s) {
-		ev->last_tick = now_s();
+	if (ev->tick && !ev->stopped && clock_mono_s() - ev->last_tick >= ev->tick_s) {
+		ev->last_tick = clock_mono_s();
 		if (ev->tick(ev->tick_ud))
 			ev->stopped = 1;
 	}

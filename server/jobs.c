@@ -13,6 +13,7 @@
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../db/db.h"
+#include "../common/clock.h"
 
 #define JOBS_WRITE_EVERY_S 1.0
 #define JOBS_CANCEL_EVERY_S 0.2
@@ -30,13 +31,6 @@ struct run {
 	char *progress, *checkpoint;   /* not yet written */
 };
 
-static double mono(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return t.tv_sec + t.tv_nsec / 1e9;
-}
-
 static int is_stopping(void)
 {
 	pthread_mutex_lock(&lock);
@@ -48,7 +42,7 @@ static int is_stopping(void)
 static void flush(struct run *r, int force)
 {
 	struct err e;
-	double t = mono();
+	double t = clock_mono_s();
 	if (!r->progress && !r->checkpoint)
 		return;
 	if (!force && t - r->t_write < JOBS_WRITE_EVERY_S)
@@ -90,7 +84,7 @@ static int ctx_cancelled(struct job_ctx *c)
 	struct err e;
 	if (r->cancel || is_stopping())
 		return 1;
-	double t = mono();
+	double t = clock_mono_s();
 	if (t - r->t_cancel >= JOBS_CANCEL_EVERY_S) {
 		r->t_cancel = t;
 		r->cancel = db_job_cancel_requested(r->d, r->id, &e) == 1;
@@ -123,7 +117,7 @@ static void run_job(struct db *d, struct db_job *j)
 	const char *status;
 
 	err_clear(&e);
-	r.t_write = r.t_cancel = mono();
+	r.t_write = r.t_cancel = clock_mono_s();
 	if (!k) {
 		err_set(&e, 501, "job kind '%s' is not available in this build", j->kind);
 		goto failed;
