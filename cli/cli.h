@@ -38,5 +38,8 @@ int cli_fail(const struct err *e);
 void cli_print_json(const json_t *j, int pretty);
 /* Number of online cores. */
 int cli_cores(void);
+/* Parse the value of --workers (1..64) into *out; on a bad value print
+ * the error and return -1 (the caller exits with EXIT_BAD_INPUT). */
+int cli_parse_workers(const char *arg, int *out);
 
 #endif

@@ -82,3 +82,16 @@ int cli_cores(void)
 	long n = sysconf(_SC_NPROCESSORS_ONLN);
 	return n > 0 ? (int)n : 1;
 }
+
+int cli_parse_workers(const char *arg, int *out)
+{
+	char *end;
+	long w = strtol(arg, &end, 10);
+
+	if (*arg == 0 || *end || w < 1 || w > 64) {
+		fprintf(stderr, "crashpulse: error: '--workers' must be in [1, 64], got '%s'\n", arg);
+		return -1;
+	}
+	*out = (int)w;
+	return 0;
+}

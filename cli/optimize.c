@@ -82,13 +82,8 @@ int cmd_optimize(int argc, char **argv)
 	j.c.workers = cli_cores();
 	for (int i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--workers") && i + 1 < argc) {
-			char *end;
-			long w = strtol(argv[++i], &end, 10);
-			if (*end || w < 1 || w > 64) {
-				fprintf(stderr, "crashpulse: error: '--workers' must be in [1, 64], got '%s'\n", argv[i]);
+			if (cli_parse_workers(argv[++i], &j.c.workers))
 				return EXIT_BAD_INPUT;
-			}
-			j.c.workers = (int)w;
 		} else if (!strcmp(argv[i], "--csv")) {
 			csv = 1;
 		} else if (!strcmp(argv[i], "--pretty")) {

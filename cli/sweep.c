@@ -104,13 +104,8 @@ int cmd_sweep(int argc, char **argv)
 	err_clear(&e);
 	for (int i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "--workers") && i + 1 < argc) {
-			char *end;
-			long w = strtol(argv[++i], &end, 10);
-			if (*end || w < 1 || w > 64) {
-				fprintf(stderr, "crashpulse: error: '--workers' must be in [1, 64], got '%s'\n", argv[i]);
+			if (cli_parse_workers(argv[++i], &workers))
 				return EXIT_BAD_INPUT;
-			}
-			workers = (int)w;
 		} else if (!strcmp(argv[i], "-o") && i + 1 < argc) {
 			out_path = argv[++i];
 		} else if (!strcmp(argv[i], "--resume")) {
