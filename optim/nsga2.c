@@ -76,14 +76,8 @@ static void assess(struct nsga2 *s)
 
 void nsga2_start(struct nsga2 *s)
 {
-	const struct optim_problem *p = optim_eval_problem(s->ev);
-	struct rng r;
-
-	rng_init(&r, s->o.seed, s->o.stream, 0);
-	for (int i = 0; i < s->n; i++)
-		for (int k = 0; k < s->nv; k++)
-			s->x[(size_t)i * s->nv + k] =
-				p->lo[k] + rng_uniform(&r) * (p->hi[k] - p->lo[k]);
+	optim_sample_uniform(optim_eval_problem(s->ev), s->o.seed, s->o.stream,
+			     s->n, s->x);
 	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
 	s->gen = 0;
 	assess(s);

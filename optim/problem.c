@@ -18,6 +18,7 @@
 #include <time.h>
 #include "../common/err.h"
 #include "problem.h"
+#include "rng.h"
 #include "../common/clock.h"
 
 enum { CACHE_MAX_ENTRIES = 1 << 20 };
@@ -48,6 +49,18 @@ struct optim_eval {
 	double tick_s, last_tick;
 	int stopped;
 };
+
+void optim_sample_uniform(const struct optim_problem *p, uint64_t seed,
+			  uint64_t stream, int n, double *x)
+{
+	struct rng r;
+
+	rng_init(&r, seed, stream, 0);
+	for (int i = 0; i < n; i++)
+		for (int k = 0; k < p->n_var; k++)
+			x[(size_t)i * p->n_var + k] =
+				p->lo[k] + rng_uniform(&r) * (p->hi[k] - p->lo[k]);
+}
 
 int optim_nf(const struct optim_problem *p)
 {

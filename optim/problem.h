@@ -25,6 +25,8 @@
 #ifndef CRASHPULSE_PROBLEM_H
 #define CRASHPULSE_PROBLEM_H
 
+#include <stdint.h>
+
 enum {
 	OPTIM_MAX_VAR = 32,
 	OPTIM_MAX_OBJ = 4,
@@ -64,6 +66,12 @@ struct optim_problem {
 
 /* Number of objectives the optimiser sees (1 when weighted). */
 int optim_nf(const struct optim_problem *p);
+
+/* n points drawn uniformly inside the bounds into x[n * n_var], from the
+ * random stream (seed, stream) -- the initial population of GA and
+ * NSGA-II. */
+void optim_sample_uniform(const struct optim_problem *p, uint64_t seed,
+			  uint64_t stream, int n, double *x);
 /* Map raw outputs to objectives f[optim_nf], constraint values g[n_con]
  * (<= 0 holds) and the total violation (sum of positive g).  A failed
  * point gets OPTIM_FAILED everywhere. */
