@@ -13,6 +13,7 @@
 #include <time.h>
 #include <nettle/sha2.h>
 #include "api.h"
+#include "optimization.h"
 #include "job.h"
 #include "scenario.h"
 #include "stats.h"
@@ -268,11 +269,15 @@ static json_t *result_rows(json_t *res)
 	return NULL;
 }
 
+/* The finished job's result; its rows unless kind_out is given and the
+ * job is an optimisation (its own CSV knows the front / best / per-speed
+ * layouts: *rows is then NULL). */
 static int load_result(const struct api_req *rq, struct api_resp *rs,
-		       json_t **res, json_t **rows)
+		       json_t **res, json_t **rows, char *kind_out, size_t kind_len)
 {
 	struct db_job j;
 	*res = NULL;
+	*rows = NULL;
 	if (!load(rq, rs, &j, 1))
 		return -1;
 	if (strcmp(j.status, "done") != 0 || !j.result) {
@@ -281,7 +286,11 @@ static int load_result(const struct api_req *rq, struct api_resp *rs,
 		return -1;
 	}
 	*res = json_loads(j.result, JSON_DECODE_ANY, NULL);
+	if (kind_out)
+		snprintf(kind_out, kind_len, "%s", j.kind);
 	db_job_release(&j);
+	if (*res && kind_out && strcmp(kind_out, "optimization") == 0)
+		return 0;
 	if (!*res || !(*rows = result_rows(*res))) {
 		api_problem(rs, 409, NULL, "this job's result has no rows to export");
 		json_decref(*res);
@@ -296,7 +305,7 @@ void jobs_result_jsonl(const struct api_req *rq, struct api_resp *rs)
 	json_t *res, *rows, *v;
 	size_t i, len = 0, cap = 0;
 	char *buf = NULL;
-	if (load_result(rq, rs, &res, &rows) < 0)
+	if (load_result(rq, rs, &res, &rows, NULL, 0) < 0)
 		return;
 	json_array_foreach(rows, i, v) {
 		char *line = json_dump_exact(v, JSON_COMPACT | JSON_ENCODE_ANY);
@@ -347,8 +356,16 @@ void jobs_result_csv(const struct api_req *rq, struct api_resp *rs)
 	char *buf = NULL;
 	const char *k;
 	json_t *x;
-	if (load_result(rq, rs, &res, &rows) < 0) {
+	char kind[32];
+	if (load_result(rq, rs, &res, &rows, kind, sizeof(kind)) < 0) {
 		json_decref(cols);
+		return;
+	}
+	if (!rows) { /* an optimisation: its own table */
+		char *csv = optimization_result_csv(res);
+		json_decref(res);
+		json_decref(cols);
+		api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
 		return;
 	}
 	/* Columns: the union of the rows' leaves, in first-seen order. */

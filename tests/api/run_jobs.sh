@@ -93,6 +93,17 @@ check '[ "$(jq_py "$tmp/job" "len(d[\"result\"][\"front\"]) > 0 and d[\"result\"
 check '[ "$(jq_py "$tmp/job" "all(not (b[\"metrics\"][\"hic15\"] <= a[\"metrics\"][\"hic15\"] and b[\"metrics\"][\"max_deformation_m\"] <= a[\"metrics\"][\"max_deformation_m\"] and a != b) for a in d[\"result\"][\"front\"] for b in d[\"result\"][\"front\"])")" = True ]' \
 	"job 1 front non-dominated"
 cp "$tmp/job" "$tmp/job1.json"
+# the front as CSV: a header with the design factors and metrics, one row per point
+curl -s --max-time 10 "$url$job1/result.csv" >"$tmp/front.csv"
+nfront=$(jq_py "$tmp/job1.json" "len(d[\"result\"][\"front\"])")
+check '[ "$(head -1 "$tmp/front.csv" | grep -c "hic15")" = 1 ] && [ "$(($(wc -l <"$tmp/front.csv") - 1))" = "$nfront" ]' \
+	"result.csv of the front: header and $nfront rows ($(head -c 200 "$tmp/front.csv"))"
+# single-objective optima per speed as CSV: one row per speed
+post '{"model":"iv","speed_kmh":50,"algorithm":"sqp","variables":{"mu1":[0.1,5],"lambda1":[0.1,0.8]},"objectives":["hic15"],"starts":2,"max_iterations":8,"speeds_kmh":[40,50],"end_time_s":0.12,"sample_rate_hz":5000}'
+poll "$loc" 60 '^(done|failed|cancelled)$'
+curl -s --max-time 10 "$url$loc/result.csv" >"$tmp/speeds.csv"
+check '[ "$status" = done ] && head -1 "$tmp/speeds.csv" | grep -q "^speed_kmh,lambda1,mu1,hic15" && [ "$(wc -l <"$tmp/speeds.csv")" = 3 ]' \
+	"result.csv of per-speed optima: $(head -c 200 "$tmp/speeds.csv")"
 
 post "$P1b"
 check '[ "$code" = 200 ]' "same problem re-POSTed: status $code, want 200 (cached)"
