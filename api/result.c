@@ -162,7 +162,7 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 		}
 		json_object_set_new(o, "pulse", p);
 	}
-	json_object_set_new(sv, "integrator", json_string("CVODES Adams-Moulton, fixed-point"));
+	json_object_set_new(sv, "integrator", json_string(r->tr.method ? r->tr.method : ""));
 	json_object_set_new(sv, "rtol", json_real(r->tr.rtol));
 	json_object_set_new(sv, "atol", json_real(r->tr.atol));
 	json_object_set_new(sv, "steps", json_integer(r->tr.steps));

@@ -28,6 +28,8 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include "solve.h"
 #include "../common/clock.h"
@@ -45,6 +47,9 @@ struct solver {
 	N_Vector dy[SOLVE_MAX_ORDER + 1];
 	double *py[SOLVE_MAX_ORDER + 1];
 	SUNNonlinearSolver nls;
+	SUNMatrix A;        /* BDF: dense Jacobian and its solver */
+	SUNLinearSolver ls;
+	int bdf;            /* the method of the CVODE memory */
 	int n, nq;          /* state size, energy components after it */
 	/* the run in progress, for the callbacks */
 	struct model_inst *mi;
@@ -59,7 +64,8 @@ void solve_opts_default(struct solve_opts *o)
 	o->rtol = 1e-6;
 	o->atol = 1e-8;
 	o->max_step_s = 2e-3;
-	o->max_steps = 2000000;
+	o->max_steps = 200000; /* ~1000x a crash's need: a bound on a pathological run */
+	o->stiff_steps = 20000; /* Adams past this: stiff, switch to BDF */
 	o->max_switches = 10000;
 }
 
@@ -156,6 +162,12 @@ static void solver_drop(struct solver *s)
 		CVodeFree(&s->cv);
 	if (s->nls)
 		SUNNonlinSolFree(s->nls);
+	if (s->ls)
+		SUNLinSolFree(s->ls);
+	if (s->A)
+		SUNMatDestroy(s->A);
+	s->ls = NULL;
+	s->A = NULL;
 	N_Vector *v[] = {&s->y, &s->ytmp, &s->atol};
 	for (size_t k = 0; k < sizeof(v) / sizeof(*v); k++) {
 		if (*v[k])
@@ -191,14 +203,15 @@ void solver_free(struct solver *s)
 	free(s);
 }
 
-/* (Re)build the CVODE memory for a state of n plus nq energies, or keep
- * the existing one.  0 ok, -1 failure. */
-static int solver_start(struct solver *s, int n, int nq,
+/* (Re)build the CVODE memory for a state of n plus nq energies and the
+ * method (Adams + fixed point, or BDF + Newton with a dense Jacobian), or
+ * keep the existing one.  0 ok, -1 failure. */
+static int solver_start(struct solver *s, int n, int nq, int bdf,
 			const struct solve_opts *o, int nroots)
 {
 	int N = n + nq;
 
-	if (s->cv && (s->n != n || s->nq != nq))
+	if (s->cv && (s->n != n || s->nq != nq || s->bdf != bdf))
 		solver_drop(s);
 	if (!s->cv) {
 		s->y = N_VNew_Serial(N, s->ctx);
@@ -213,15 +226,23 @@ static int solver_start(struct solver *s, int n, int nq,
 				return -1;
 			s->py[k] = N_VGetArrayPointer(s->dy[k]);
 		}
-		s->cv = CVodeCreate(CV_ADAMS, s->ctx);
+		s->cv = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, s->ctx);
 		if (!s->cv)
 			return -1;
 		N_VConst(0, s->y);
 		if (CVodeInit(s->cv, cv_rhs, 0, s->y) != CV_SUCCESS)
 			return -1;
-		s->nls = SUNNonlinSol_FixedPoint(s->y, 0, s->ctx);
-		if (!s->nls || CVodeSetNonlinearSolver(s->cv, s->nls))
-			return -1;
+		if (bdf) {
+			s->A = SUNDenseMatrix(N, N, s->ctx);
+			s->ls = s->A ? SUNLinSol_Dense(s->y, s->A, s->ctx) : NULL;
+			if (!s->ls || CVodeSetLinearSolver(s->cv, s->ls, s->A))
+				return -1;
+		} else {
+			s->nls = SUNNonlinSol_FixedPoint(s->y, 0, s->ctx);
+			if (!s->nls || CVodeSetNonlinearSolver(s->cv, s->nls))
+				return -1;
+		}
+		s->bdf = bdf;
 		CVodeSetUserData(s->cv, s);
 		CVodeSetErrHandlerFn(s->cv, cv_quiet, NULL);
 		s->n = n;
@@ -312,8 +333,13 @@ static void add_stats(struct solver *s, struct trace *tr)
 	tr->rhs_evals += nfe;
 }
 
-int solve_run(struct solver *s, struct model_inst *mi,
-	      const struct solve_opts *o, struct trace *tr, struct err *e)
+/* Returned by run_method when Adams spends more steps than a stiff
+ * method would need. */
+#define SOLVE_STIFF (-2)
+
+static int run_method(struct solver *s, struct model_inst *mi,
+		      const struct solve_opts *o, struct trace *tr,
+		      struct err *e, int bdf)
 {
 	const struct model *m = mi->m;
 	double t0 = clock_mono_s(), t = 0, T = o->end_time_s, tn = 0;
@@ -325,7 +351,7 @@ int solve_run(struct solver *s, struct model_inst *mi,
 	ns = (int)floor(T * o->sample_rate_hz + 1e-9) + 1;
 	mi->why[0] = 0;
 	memset(&s->md, 0, sizeof(s->md));
-	if (solver_start(s, n, nq, o, m->n_roots))
+	if (solver_start(s, n, nq, bdf, o, m->n_roots))
 		return err_set(e, 500, "solver: cannot set up CVODE");
 	double *y = N_VGetArrayPointer(s->y), *yt = N_VGetArrayPointer(s->ytmp);
 	memset(y, 0, sizeof(double) * (size_t)(n + nq));
@@ -347,7 +373,25 @@ int solve_run(struct solver *s, struct model_inst *mi,
 		return err_set(e, 500, "solver: cannot initialise CVODE");
 	record(s, tr, i++, 0, y);
 
+	tr->method = bdf ? "CVODE BDF, Newton with dense Jacobian"
+			 : "CVODE Adams-Moulton, fixed-point";
+	long iters = 0;
 	while (i < ns) {
+		if (++iters > o->max_steps) {
+			if (!bdf) {
+				rc = SOLVE_STIFF;
+				goto out;
+			}
+			err_set(e, 422, "solver: more than %ld steps by t = %.6g s "
+				"(a pathologically stiff or chattering parameter set)",
+				o->max_steps, t);
+			goto out;
+		}
+		if (!bdf && iters > o->stiff_steps) {
+			/* far more steps than accuracy needs: stiffness */
+			rc = SOLVE_STIFF;
+			goto out;
+		}
 		int flag = CVode(s->cv, T, s->y, &t, CV_ONE_STEP);
 		if (flag < 0) {
 			err_set(e, 500, "solver: CVODE failed at t = %.6g s (flag %d%s)",
@@ -393,5 +437,25 @@ out:
 	add_stats(s, tr);
 	tr->wall_s = clock_mono_s() - t0;
 	s->mi = NULL;
+	return rc;
+}
+
+/*
+ * Adams with fixed-point iteration is the fast method on these small,
+ * mildly stiff systems.  When a parameter set makes one stiff (a light
+ * bumper on heavy damping: c / m of 1e5 /s) its steps collapse to the
+ * stability limit; the run is then repeated with BDF, whose cost per step
+ * is higher but whose steps are set by accuracy alone.
+ */
+int solve_run(struct solver *s, struct model_inst *mi,
+	      const struct solve_opts *o, struct trace *tr, struct err *e)
+{
+	double t0 = clock_mono_s();
+	int rc = run_method(s, mi, o, tr, e, 0);
+
+	if (rc == SOLVE_STIFF) {
+		rc = run_method(s, mi, o, tr, e, 1);
+		tr->wall_s = clock_mono_s() - t0;
+	}
 	return rc;
 }

@@ -17,6 +17,7 @@ struct solve_opts {
 	double rtol, atol;       /* CVODE tolerances */
 	double max_step_s;       /* bound on CVODE's step (0: none) */
 	long max_steps;          /* total internal steps before giving up */
+	long stiff_steps;        /* Adams steps that mean stiffness (then BDF) */
 	int max_switches;        /* guard against chattering switches */
 };
 
@@ -44,6 +45,7 @@ struct trace {
 	long steps, rhs_evals, switches;
 	double wall_s;
 	double rtol, atol;            /* the tolerances of the run */
+	const char *method;           /* the integrator that produced it */
 };
 
 void trace_init(struct trace *tr);

@@ -104,6 +104,44 @@ int main(void)
 			CHECK(0, "%s runs at zero speed", m->id);
 		}
 	}
+	/* A stiff parameter set (1 kg bumper on 10x damping: c/m ~ 1e5 /s)
+	 * makes Adams crawl at its stability limit; the solver then repeats
+	 * the run with BDF.  Same answer as Adams forced all the way. */
+	{
+		const struct model *m = model_find("eidv");
+		double par[MODEL_MAX_PARAMS] = {0}, des[MODEL_MAX_DESIGN];
+		unsigned char set[MODEL_MAX_PARAMS] = {0};
+		struct solve_opts adams = o;
+		struct metrics ms;
+		struct target_pulse tp;
+		struct err e;
+		int ib = model_param_index(m, "m_b");
+		par[ib] = 1;
+		set[ib] = 1;
+		for (int k = 0; k < m->n_design; k++)
+			des[k] = 10;
+		des[model_design_index(m, "lambda1")] = 0.3;
+		des[model_design_index(m, "lambda2")] = 0.1;
+		target_pulse_default(80, &tp);
+		model_inst_prepare(&mi, m, 80, 0, par, set, des, NULL);
+		CHECK(solve_run(s, &mi, &o, &tr, &e) == 0, "stiff eidv: %s", e.msg);
+		CHECK(tr.method && strstr(tr.method, "BDF"), "stiff eidv ran with %s", tr.method);
+		metrics_compute(&mi, &tr, &tp, &ms);
+		long bdf_steps = tr.steps;
+		adams.stiff_steps = adams.max_steps = 5000000;
+		model_inst_prepare(&mi, m, 80, 0, par, set, des, NULL);
+		CHECK(solve_run(s, &mi, &adams, &tr, &e) == 0, "stiff eidv, Adams: %s", e.msg);
+		CHECK(tr.method && strstr(tr.method, "Adams"), "forced Adams ran with %s", tr.method);
+		metrics_compute(&mi, &tr, &tp, &mx);
+		printf("stiff eidv: BDF %ld steps, Adams %ld steps; def %.5f / %.5f m, HIC15 %.3f / %.3f\n",
+		       bdf_steps, tr.steps, ms.max_deformation_m, mx.max_deformation_m,
+		       ms.hic15.value, mx.hic15.value);
+		CHECK_NEAR(ms.max_deformation_m, mx.max_deformation_m, 1e-3, "stiff: deformation BDF vs Adams");
+		CHECK_NEAR(ms.hic15.value, mx.hic15.value, 1e-3, "stiff: HIC15 BDF vs Adams");
+		CHECK_NEAR(ms.peak_vehicle_decel_g, mx.peak_vehicle_decel_g, 1e-3, "stiff: vehicle peak BDF vs Adams");
+		CHECK(fabs(ms.energy_balance_error) <= 0.005, "stiff: BDF energy balance %g",
+		      ms.energy_balance_error);
+	}
 	trace_release(&tr);
 	solver_free(s);
 	TEST_MAIN_END();
