@@ -7,27 +7,10 @@
  */
 #include <string.h>
 #include "test.h"
+#include "test_sim.h"
 #include "../api/scenario.h"
 #include "../api/calibration.h"
 
-static int run_scenario(const char *text, struct scenario *sc, struct solver *s,
-			struct sim *r)
-{
-	struct err e;
-	json_t *j = json_loads(text, 0, NULL);
-
-	if (!j || scenario_from_json(j, NULL, sc, &e)) {
-		CHECK(0, "scenario parses: %s", text);
-		json_decref(j);
-		return -1;
-	}
-	json_decref(j);
-	if (sim_run(sc, s, r, &e)) {
-		CHECK(0, "runs: %s", e.msg);
-		return -1;
-	}
-	return 0;
-}
 
 /* The shipped curves against every target with a tolerance in the
  * committed calibration problem (the tolerance is written there, next to

@@ -6,27 +6,10 @@
  */
 #include <string.h>
 #include "test.h"
+#include "test_sim.h"
 #include "../api/scenario.h"
 #include "../api/kamal_data.h"
 
-static int run_scenario(const char *text, struct scenario *sc, struct solver *s,
-			struct sim *r)
-{
-	struct err e;
-	json_t *j = json_loads(text, 0, NULL);
-
-	if (!j || scenario_from_json(j, NULL, sc, &e)) {
-		CHECK(0, "scenario parses: %s", text);
-		json_decref(j);
-		return -1;
-	}
-	json_decref(j);
-	if (sim_run(sc, s, r, &e)) {
-		CHECK(0, "runs: %s", e.msg);
-		return -1;
-	}
-	return 0;
-}
 
 static void test_default_file(struct solver *s)
 {
