@@ -243,6 +243,26 @@ int api_query_long(const struct api_req *rq, struct api_resp *rs,
 	return 0;
 }
 
+int api_query_page(const struct api_req *rq, struct api_resp *rs,
+		   const char *const *allowed, long *limit, long *offset)
+{
+	if (api_query_only(rq, rs, allowed) < 0 ||
+	    api_query_long(rq, rs, "limit", 50, 1, 1000, limit) < 0 ||
+	    api_query_long(rq, rs, "offset", 0, 0, 1000000000L, offset) < 0)
+		return -1;
+	return 0;
+}
+
+void api_page(struct api_resp *rs, json_t *items, long total, long limit,
+	      long offset)
+{
+	api_json(rs, 200, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
+				    "total", (json_int_t)total,
+				    "limit", (json_int_t)limit,
+				    "offset", (json_int_t)offset));
+	rs->cache_control = "no-cache";
+}
+
 int api_query_only(const struct api_req *rq, struct api_resp *rs,
 		   const char *const *allowed)
 {

@@ -101,6 +101,14 @@ int api_query_long(const struct api_req *rq, struct api_resp *rs,
 /* Unknown query parameters are errors too: every key must be listed. */
 int api_query_only(const struct api_req *rq, struct api_resp *rs,
 		   const char *const *allowed);
+/* A list endpoint's paging: only the allowed keys, limit in [1, 1000]
+ * (default 50), offset >= 0 (default 0).  0 ok, -1 with rs filled. */
+int api_query_page(const struct api_req *rq, struct api_resp *rs,
+		   const char *const *allowed, long *limit, long *offset);
+/* Answer a page of a list: {"items", "total", "limit", "offset"};
+ * steals items. */
+void api_page(struct api_resp *rs, json_t *items, long total, long limit,
+	      long offset);
 /* 1 if If-None-Match matches etag (so the answer is 304), else 0. */
 int api_etag_match(const struct api_req *rq, const char *etag);
 /* 64 lowercase hex digits. */

@@ -172,9 +172,7 @@ void jobs_list(const struct api_req *rq, struct api_resp *rs)
 	struct db *d;
 
 	err_clear(&e);
-	if (api_query_only(rq, rs, allowed) < 0 ||
-	    api_query_long(rq, rs, "limit", 50, 1, 1000, &limit) < 0 ||
-	    api_query_long(rq, rs, "offset", 0, 0, 1000000000L, &offset) < 0)
+	if (api_query_page(rq, rs, allowed, &limit, &offset) < 0)
 		return;
 	if (status) {
 		int ok = 0;
@@ -195,11 +193,7 @@ void jobs_list(const struct api_req *rq, struct api_resp *rs)
 	for (int i = 0; i < n; i++)
 		json_array_append_new(items, job_json(&rows[i], 0));
 	db_job_list_free(rows, n);
-	api_json(rs, 200, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
-				    "total", (json_int_t)total,
-				    "limit", (json_int_t)limit,
-				    "offset", (json_int_t)offset));
-	rs->cache_control = "no-cache";
+	api_page(rs, items, total, limit, offset);
 }
 
 /* 1 found (j filled), else rs filled. */

@@ -326,9 +326,7 @@ void sims_list(const struct api_req *rq, struct api_resp *rs)
 	struct db *d;
 
 	err_clear(&e);
-	if (api_query_only(rq, rs, allowed) < 0 ||
-	    api_query_long(rq, rs, "limit", 50, 1, 1000, &limit) < 0 ||
-	    api_query_long(rq, rs, "offset", 0, 0, 1000000000L, &offset) < 0)
+	if (api_query_page(rq, rs, allowed, &limit, &offset) < 0)
 		return;
 	if (model && !model_find(model)) {
 		api_problem(rs, 400, "model", "unknown model '%s'", model);
@@ -362,9 +360,5 @@ void sims_list(const struct api_req *rq, struct api_resp *rs)
 			"href", href, "metrics", m ? m : json_null()));
 	}
 	db_sim_list_free(rows, n);
-	api_json(rs, 200, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
-				    "total", (json_int_t)total,
-				    "limit", (json_int_t)limit,
-				    "offset", (json_int_t)offset));
-	rs->cache_control = "no-cache";
+	api_page(rs, items, total, limit, offset);
 }
