@@ -38,6 +38,10 @@ struct hic {
  * that never decelerates. */
 void hic_compute(const double *t, const double *a_g, int n,
 		 double max_window_s, struct hic *r);
+/* HIC15 and HIC36 of one pulse (as hic_compute with 0.015 and 0.036 s),
+ * sharing the integral and starting HIC36 from HIC15's window. */
+void hic_compute_pair(const double *t, const double *a_g, int n,
+		      struct hic *hic15, struct hic *hic36);
 
 /* AIS3+ head injury probability from HIC15 (NHTSA lognormal). */
 double ais3_risk(double hic15);
