@@ -78,9 +78,14 @@ int solve_integrator_find(const char *name)
  * of a pulse peak) and leaves 3e-5 of energy unaccounted on an undamped
  * stop; CVODE at 1e-6 does the same (0.3 %, 1.5e-5).  CVODE's stay as they
  * were: its results must not change. */
-static const struct { double rtol, atol; } solve_tol[SOLVE_N_INTEGRATORS] = {
-	[SOLVE_DOPRI5] = {DOPRI_RTOL, DOPRI_ATOL},
-	[SOLVE_CVODE] = {1e-6, 1e-8},
+/* The step bound: CVODE keeps its 2 ms (its results must not change);
+ * DP5 has none, its steps are bounded by its error control alone (bl at
+ * 56 km/h: 72 steps instead of 107), which tests/test_integrators.c and
+ * tests/test_barrier.c check over every model's design box. */
+static const struct { double rtol, atol, max_step_s; }
+solve_tol[SOLVE_N_INTEGRATORS] = {
+	[SOLVE_DOPRI5] = {DOPRI_RTOL, DOPRI_ATOL, 0},
+	[SOLVE_CVODE] = {1e-6, 1e-8, 2e-3},
 };
 
 void solve_opts_set_integrator(struct solve_opts *o, int integrator)
@@ -89,6 +94,7 @@ void solve_opts_set_integrator(struct solve_opts *o, int integrator)
 	o->integrator = integrator;
 	o->rtol = solve_tol[integrator].rtol;
 	o->atol = solve_tol[integrator].atol;
+	o->max_step_s = solve_tol[integrator].max_step_s;
 }
 
 void solve_opts_default(struct solve_opts *o)
@@ -96,7 +102,6 @@ void solve_opts_default(struct solve_opts *o)
 	o->end_time_s = 0.2;
 	o->sample_rate_hz = 10000;
 	solve_opts_set_integrator(o, SOLVE_DOPRI5);
-	o->max_step_s = 2e-3;
 	o->max_steps = 200000; /* ~1000x a crash's need: a bound on a pathological run */
 	o->stiff_steps = 20000; /* Adams or DP5 past this: stiff, switch to BDF */
 	o->max_switches = 10000;
