@@ -74,20 +74,6 @@ double ais3_risk(double hic15)
 	return 0.5 * erfc(-z / sqrt(2.0));
 }
 
-static void peak(const double *v, int stride, int k, const double *t, int n,
-		 double sign, double *val, double *at)
-{
-	*val = -INFINITY;
-	*at = 0;
-	for (int i = 0; i < n; i++) {
-		double x = sign * v[i * stride + k];
-		if (x > *val) {
-			*val = x;
-			*at = t[i];
-		}
-	}
-}
-
 /* The energy account at the end of the run (kinetic, per element stored
  * and dissipated, the balance error) and the add-on energy ratios: the
  * add-on elements' viscous work at peak deformation (sample ipk) and at
@@ -129,23 +115,49 @@ static void energy_account(const struct model_inst *mi, const struct trace *tr,
 	}
 }
 
+/* The target at t, from segment *k on (t non-decreasing between calls):
+ * target_pulse_at with a cursor instead of a search. */
+static double target_at_cursor(const struct target_pulse *tp, double t, int *k)
+{
+	if (tp->n == 0 || t < tp->t_s[0] || t > tp->t_s[tp->n - 1])
+		return 0;
+	if (*k < 1)
+		*k = 1;
+	while (*k < tp->n - 1 && t > tp->t_s[*k])
+		(*k)++;
+	int i = *k;
+	double dt = tp->t_s[i] - tp->t_s[i - 1];
+	double w = dt > 0 ? (t - tp->t_s[i - 1]) / dt : 1;
+	return tp->decel_g[i - 1] + w * (tp->decel_g[i] - tp->decel_g[i - 1]);
+}
+
 /* delta_err_g: the sum over the target's phases of the RMS error of the
  * vehicle pulse (a phase's end sample belongs to the next phase, except
- * for the last). */
+ * for the last).  Samples and phases are both in time order, so one
+ * cursor walks each. */
 static double delta_err(const struct trace *tr, const struct target_pulse *tp)
 {
-	int n = tr->n, nm = tr->n_masses;
+	int n = tr->n, nm = tr->n_masses, i = 0, k = 1;
 	double sum = 0;
 
 	for (int p = 0; p < tp->n_phases; p++) {
 		double lo = tp->phase_s[p], hi = tp->phase_s[p + 1], s2 = 0;
-		int cnt = 0;
-		for (int i = 0; i < n; i++) {
+		int cnt = 0, last_phase = p == tp->n_phases - 1;
+		if (p > 0 && lo < tp->phase_s[p - 1]) {
+			i = 0;  /* phases out of order: start over */
+			k = 1;
+		}
+		while (i > 0 && tr->t[i - 1] >= lo)
+			i--;
+		while (i < n && tr->t[i] < lo)
+			i++;
+		if (k > 1 && i < n && tr->t[i] < tp->t_s[k - 1])
+			k = 1;
+		for (; i < n; i++) {
 			double t = tr->t[i];
-			int last_phase = p == tp->n_phases - 1;
-			if (t < lo || t > hi || (t == hi && !last_phase))
-				continue;
-			double d = -tr->a[i * nm] / G_ACCEL - target_pulse_at(tp, t);
+			if (t > hi || (t == hi && !last_phase))
+				break;
+			double d = -tr->a[i * nm] / G_ACCEL - target_at_cursor(tp, t, &k);
 			s2 += d * d;
 			cnt++;
 		}
@@ -155,11 +167,51 @@ static double delta_err(const struct trace *tr, const struct target_pulse *tp)
 	return sum;
 }
 
+/* Deceleration in g per m/s^2 of acceleration (the factor the peaks
+ * have always been scaled with, so their bits stay). */
+#define G_TO (-1 / G_ACCEL)
+
+/* The peaks of one pass: both decelerations, crush, excursion, and the
+ * vehicle's lowest velocity (rebound); *ipk the sample of peak crush.
+ * The first sample of a maximum wins, as in a scan with >. */
+static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
+		  int *ipk)
+{
+	int n = tr->n, nm = tr->n_masses;
+	double pv = -INFINITY, po = -INFINITY, pd = -INFINITY, pe = -INFINITY;
+	double vm = -INFINITY;
+	int iv = 0, io = 0, id = 0, ie = 0;
+
+	for (int i = 0; i < n; i++) {
+		double av = G_TO * tr->a[i * nm], ao = G_TO * tr->a[i * nm + 1];
+		double d = tr->deformation[i], x = tr->excursion[i], v = -tr->v[i * nm];
+		iv = av > pv ? i : iv;
+		pv = av > pv ? av : pv;
+		io = ao > po ? i : io;
+		po = ao > po ? ao : po;
+		id = d > pd ? i : id;
+		pd = d > pd ? d : pd;
+		ie = x > pe ? i : ie;
+		pe = x > pe ? x : pe;
+		vm = v > vm ? v : vm;
+	}
+	mx->peak_vehicle_decel_g = pv;
+	mx->peak_vehicle_decel_t_s = n ? tr->t[iv] : 0;
+	mx->peak_occupant_decel_g = po;
+	mx->peak_occupant_decel_t_s = n ? tr->t[io] : 0;
+	mx->max_deformation_m = pd;
+	mx->max_deformation_t_s = n ? tr->t[id] : 0;
+	mx->max_occupant_excursion_m = pe;
+	mx->max_occupant_excursion_t_s = n ? tr->t[ie] : 0;
+	*vmin = vm;
+	*ipk = id;
+}
+
 void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 		     const struct target_pulse *tp, struct metrics *mx)
 {
 	int n = tr->n, nm = tr->n_masses, ipk = 0;
-	double abuf[4096] = {0}, *ao = n <= 4096 ? abuf : xmalloc(sizeof(double) * (size_t)n);
+	double abuf[4096], *ao = n <= 4096 ? abuf : xmalloc(sizeof(double) * (size_t)n);
 
 	memset(mx, 0, sizeof(*mx));
 	for (int i = 0; i < n; i++)
@@ -167,20 +219,9 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	hic_compute_pair(tr->t, ao, n, &mx->hic15, &mx->hic36);
 	mx->ais3_risk = ais3_risk(mx->hic15.value);
 
-	peak(tr->a, nm, 0, tr->t, n, -1 / G_ACCEL, &mx->peak_vehicle_decel_g,
-	     &mx->peak_vehicle_decel_t_s);
-	peak(tr->a, nm, 1, tr->t, n, -1 / G_ACCEL, &mx->peak_occupant_decel_g,
-	     &mx->peak_occupant_decel_t_s);
-	peak(tr->deformation, 1, 0, tr->t, n, 1, &mx->max_deformation_m,
-	     &mx->max_deformation_t_s);
-	peak(tr->excursion, 1, 0, tr->t, n, 1, &mx->max_occupant_excursion_m,
-	     &mx->max_occupant_excursion_t_s);
 	double vmin;
-	peak(tr->v, nm, 0, tr->t, n, -1, &vmin, &(double){0});
+	peaks(tr, mx, &vmin, &ipk);
 	mx->rebound_velocity_kmh = vmin > 0 ? vmin * 3.6 : 0;
-	for (int i = 0; i < n; i++)
-		if (tr->t[i] == mx->max_deformation_t_s)
-			ipk = i;
 
 	energy_account(mi, tr, ipk, mx);
 	mx->stops_reached = tr->flags_any;

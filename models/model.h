@@ -146,70 +146,7 @@ struct model {
 			struct model_out *o);
 };
 
-/* ---- shared element laws (models/element.c) ---- */
-
-/* Elastic end stop of SPEC 1: free travel s0, second stage from s1.
- * Returns the force (N) and its stored energy in *energy. */
-double elem_stop_force(double s, double s0, double s1, double k1, double k2,
-		       double *energy);
-/* Number of stop thresholds passed: 0 (< s0), 1 (< s1) or 2. */
-int elem_stop_stage(double s, double s0, double s1);
-
-/* Viscous force c_L v + c_2 v|v| + c_NL v^3 (N). */
-double elem_visc_force(double v, double cl, double c2, double cnl);
-
-/* Relaxation rate of a massless element whose front is free:
- * solves cl v + c2 v|v| + cnl v^3 = -fk for v (unique: monotone).
- * Returns 0 when the element has no damping. */
-double elem_visc_rate(double fk, double cl, double c2, double cnl);
-
-/* Occupant restraint with slack (SPEC 3): engaged (md flag) when
- * x_o - x_v >= slack.  Force positive in tension of the belt (pulls
- * the occupant back, the vehicle forward). */
-double elem_restraint_force(int engaged, double rel, double relv, double k,
-			    double c, double slack, double *energy);
-
-/* A Voigt element (SPEC 1): spring k s + knl s^3 (+ end stop) in
- * parallel with a damper cl v + c2 v|v| + cnl v^3.  The structure is one
- * with no damper and no stop; a pure damper has k = knl = 0. */
-struct elem_voigt {
-	double k, knl;          /* N/m, N/m^3 */
-	double cl, c2, cnl;     /* N s/m, N s^2/m^2, N s^3/m^3 */
-	int stop;               /* 1: has an elastic end stop */
-	double s0, s1, kr1, kr2;
-};
-
-/* The element evaluated at compression s and rate sd. */
-struct elem_eval {
-	double fk;      /* spring + stop force, N */
-	double fv;      /* viscous force, N */
-	double f;       /* total force carried, N (compression > 0) */
-	double s, sd;   /* compression (m) and its rate (m/s) */
-	double stored;  /* elastic energy, J */
-	double pvisc;   /* viscous power fv * sd, W */
-};
-
-void elem_voigt_eval(const struct elem_voigt *e, double s, double sd,
-		     struct elem_eval *r);
-
-/* A member between the barrier and a mass at x moving at v.  The barrier
- * can only push (SPEC 1): in contact (contact = 1) the compression is x;
- * once the force would turn to tension the front leaves the barrier and
- * the massless member relaxes on its own (contact = 0) with compression
- * s_free, a state of its own, at rate r->sd (its derivative). */
-void elem_barrier_eval(const struct elem_voigt *e, int contact, double x,
-		       double v, double s_free, struct elem_eval *r);
-/* Switching function of a barrier member: its force in contact (falls
- * through 0 at separation), the gap x - s_free when free (negative while
- * the front is off the barrier, rises through 0 at renewed contact). */
-double elem_barrier_root(int contact, const struct elem_eval *r, double x);
-/* The contact state after the member's root fired in direction found
- * (+1 rising, -1 falling, 0 not this root): separation sets *s_free to
- * the compression it keeps; a free member whose gap closes is in contact
- * again, so the mass behind it can never pass the barrier.  Returns the
- * new contact state. */
-int elem_barrier_switch(const struct elem_voigt *e, int contact, int found,
-			double x, double v, double *s_free);
+#include "element.h"
 
 /* Parameter rows shared by several models (SPEC 2).  Add-on elements are
  * "two of" the single-absorber values quoted in the source. */
