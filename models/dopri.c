@@ -197,13 +197,12 @@ static int dp_stiff(struct dopri *d, double h)
 
 /* The first step (dopri5.f, HINIT): from the sizes of y and y' and a
  * finite-difference estimate of y''. */
-static double dp_hinit(struct dopri *d, const struct solve_opts *o,
-		       double hmax)
+static double dp_hinit(struct dopri *d, double hmax)
 {
 	double dnf = 0, dny = 0, der2 = 0, h;
 
 	for (int i = 0; i < d->n; i++) {
-		double sk = o->atol + o->rtol * fabs(d->y[i]);
+		double sk = d->atol + d->rtol * fabs(d->y[i]);
 		dnf += (d->k[0][i] / sk) * (d->k[0][i] / sk);
 		dny += (d->y[i] / sk) * (d->y[i] / sk);
 	}
@@ -214,7 +213,7 @@ static double dp_hinit(struct dopri *d, const struct solve_opts *o,
 	if (dp_f(d, d->t + h, d->yt, d->k[1], 0))
 		return fmin(1e-6, hmax);
 	for (int i = 0; i < d->n; i++) {
-		double sk = o->atol + o->rtol * fabs(d->y[i]);
+		double sk = d->atol + d->rtol * fabs(d->y[i]);
 		double q = (d->k[1][i] - d->k[0][i]) / sk;
 		der2 += q * q;
 	}
@@ -455,7 +454,7 @@ static int dp_trial(struct dopri *d, struct trace *tr,
 		*h = T - d->t;
 	t1 = last ? T : d->t + *h;
 	d->h = *h;
-	int rc = dp_attempt(d, *h, t1, o->rtol, o->atol, &err);
+	int rc = dp_attempt(d, *h, t1, d->rtol, d->atol, &err);
 	if (rc < 0)
 		return err_set(e, 500, "solver: model rhs failed at t = %.6g s",
 			       d->t);
@@ -466,8 +465,8 @@ static int dp_trial(struct dopri *d, struct trace *tr,
 		return 0;
 	}
 	double hnew = dp_next_h(d, *h, err, reject);
-	if (o->max_step_s > 0)
-		hnew = fmin(hnew, o->max_step_s);
+	if (d->hmax > 0)
+		hnew = fmin(hnew, d->hmax);
 	double hold = *h;
 	*h = hnew;
 	if (*reject) {
@@ -493,6 +492,9 @@ int dopri_run(struct dopri *d, struct model_inst *mi,
 	if (trace_begin(tr, mi, o, d->y, &d->md, e))
 		return -1;
 	tr->method = "dopri5";
+	double f = m->dopri_tol_factor > 0 ? m->dopri_tol_factor : 1;
+	d->rtol = tr->rtol = f * o->rtol;
+	d->atol = tr->atol = f * o->atol;
 	d->t = 0;
 	d->steps = d->rejected = d->nfe = 0;
 	d->facold = 1e-4;
@@ -502,8 +504,11 @@ int dopri_run(struct dopri *d, struct model_inst *mi,
 	trace_record(tr, mi, &d->md, i++, 0, d->y);
 	if (dp_slope(d, e))
 		return -1;
-	double hmax = o->max_step_s > 0 ? fmin(o->max_step_s, T) : T;
-	double h = dp_hinit(d, o, hmax);
+	d->hmax = o->max_step_s;
+	if (m->dopri_max_step_s > 0 && (!(d->hmax > 0) || m->dopri_max_step_s < d->hmax))
+		d->hmax = m->dopri_max_step_s;
+	double hmax = d->hmax > 0 ? fmin(d->hmax, T) : T;
+	double h = dp_hinit(d, hmax);
 	d->hnext = h;
 	dp_roots_start(d);
 	while (d->t < T && rc == 0)

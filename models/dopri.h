@@ -6,7 +6,8 @@
  * functions are located as roots on the dense output and the integration
  * restarts at each one, element energies are carried as extra states out
  * of error control, samples are evaluated from the dense output, steps are
- * bounded by o->max_step_s and counted against o->max_steps.  solve_run
+ * bounded by o->max_step_s (or the model's own, finer bound) and counted
+ * against o->max_steps.  solve_run
  * (solve.h) is the entry point; it calls dopri_run and repeats the run
  * with CVODE BDF when dopri_run reports stiffness.
  */
@@ -16,14 +17,20 @@
 #include "model.h"
 #include "solve.h"
 
-/* Default tolerances (m, m/s) of DP5 runs (solve_opts_set_integrator).
- * Measured by tests/test_integrators.c against CVODE at rtol 1e-9: at
- * 1e-8 the worst metric is 0.001 % off, the worst pulse sample 0.003 %
- * of its peak, the worst energy balance 5e-7; at 3e-8 one late elastic
- * reload of a kamal engine mount falls inside a step (0.18 % of that
- * member's stored-energy peak) and at 1e-7 an undamped stop leaves
- * 1.6e-5 of the energy unaccounted. */
-#define DOPRI_RTOL 1e-8
+/* Default tolerances (m, m/s) of DP5 runs (solve_opts_set_integrator),
+ * steps of at most 5 ms (solve.c).  Measured by
+ * tests/test_integrators.c against CVODE at rtol 1e-9 over every model's
+ * design corners and published designs at 35/56/80 km/h: at 1e-7 the
+ * worst metric is 0.0011 % off (limit 0.1 %), the worst sample of any
+ * history 0.029 % of its peak (limit 0.2 %), the worst energy balance
+ * 8.0e-6 (limit 1e-5: an undamped integrated stop at 80 km/h, which at
+ * 2e-7 reaches 2.1e-5); at 1e-8 the three are 0.0003 %, 0.007 % and
+ * 1.6e-6 for 1.5x the steps (eidv 551 instead of 362).  The kamal
+ * models keep 1e-8 and 2 ms steps (model.dopri_tol_factor 0.1,
+ * dopri_max_step_s): at 1e-7, or at 5 ms, a late elastic reload of an
+ * engine mount falls inside one step at 35 km/h (40 switches against
+ * CVODE's 42, 0.18 % of that member's stored-energy peak). */
+#define DOPRI_RTOL 1e-7
 #define DOPRI_ATOL 1e-10
 
 /* Returned by dopri_run for a stiff run: solve_run then uses CVODE BDF. */
@@ -56,6 +63,8 @@ struct dopri {
 	double g1[MODEL_MAX_ROOTS];     /* ... at the step end */
 	double gm[MODEL_MAX_ROOTS];     /* ... at a trial point */
 	int found[MODEL_MAX_ROOTS];
+	double rtol, atol;              /* o's, times the model's factor */
+	double hmax;                    /* the step bound (0: none) */
 	double facold;                  /* the PI controller's last error */
 	int stiff_hits, stiff_misses;   /* Hairer's stiffness test */
 	double t_switch;                /* the last switch */

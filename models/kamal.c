@@ -790,6 +790,8 @@ const struct model model_kamal = {
 	       "Default curves: a calibration to the published 56 km/h "
 	       "responses (models/data/kamal.json).",
 	.version = "kamal-3",
+	.dopri_tol_factor = 0.1,
+	.dopri_max_step_s = 2e-3,
 	.n_masses = 4,
 	.mass_names = kamal_masses,
 	.n_state = 8,
@@ -814,6 +816,8 @@ const struct model model_kamal_iv = {
 	.doc = "The kamal vehicle plus a Voigt absorber (spring lambda1 k_eqv, "
 	       "damper mu1 (d_L, d_NL), end stop) between barrier and body.",
 	.version = "kamal-4",
+	.dopri_tol_factor = 0.1,
+	.dopri_max_step_s = 2e-3,
 	.n_masses = 4,
 	.mass_names = kamal_masses,
 	.n_state = 9,
@@ -843,6 +847,8 @@ const struct model model_kamal_eidv = {
 	       "absorber; front frame, sheet metal and radiator bear on the "
 	       "bumper; an integrated Voigt absorber joins bumper and body.",
 	.version = "kamal-4",
+	.dopri_tol_factor = 0.1,
+	.dopri_max_step_s = 2e-3,
 	.n_masses = 5,
 	.mass_names = kamal_masses,
 	.n_state = 11,

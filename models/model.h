@@ -111,6 +111,10 @@ struct model {
 	const struct model_param *design; /* bexp unused; min/max = allowed */
 	int n_roots;
 	int n_flags;
+	/* A model whose switches come close together steps finer under
+	 * DP5 (dopri.h): its tolerances times dopri_tol_factor (0: 1), its
+	 * steps at most dopri_max_step_s (0: the integrator's bound). */
+	double dopri_tol_factor, dopri_max_step_s;
 	const char *const *flag_names;   /* e.g. "integrated_stop_reached" */
 	/* indices into params[] of the masses that make up the model's own
 	 * vehicle mass M of SPEC 7 (occupant and add-on bumper excluded);

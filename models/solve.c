@@ -78,13 +78,15 @@ int solve_integrator_find(const char *name)
  * of a pulse peak) and leaves 3e-5 of energy unaccounted on an undamped
  * stop; CVODE at 1e-6 does the same (0.3 %, 1.5e-5).  CVODE's stay as they
  * were: its results must not change. */
-/* The step bound: CVODE keeps its 2 ms (its results must not change);
- * DP5 has none, its steps are bounded by its error control alone (bl at
- * 56 km/h: 72 steps instead of 107), which tests/test_integrators.c and
- * tests/test_barrier.c check over every model's design box. */
+/* The step bound, so that two switches cannot hide in one step: CVODE
+ * keeps its 2 ms (its results must not change); DP5's 5 ms is wider than
+ * its error control lets a step grow while forces act (bl at 56 km/h: 55
+ * steps, 48 unbounded, 104 at 2 ms) and still short against a contact
+ * phase (tens of ms); tests/test_integrators.c and tests/test_barrier.c
+ * check it over every model's design box. */
 static const struct { double rtol, atol, max_step_s; }
 solve_tol[SOLVE_N_INTEGRATORS] = {
-	[SOLVE_DOPRI5] = {DOPRI_RTOL, DOPRI_ATOL, 0},
+	[SOLVE_DOPRI5] = {DOPRI_RTOL, DOPRI_ATOL, 5e-3},
 	[SOLVE_CVODE] = {1e-6, 1e-8, 2e-3},
 };
 

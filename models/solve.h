@@ -41,8 +41,7 @@ struct solve_opts {
 };
 
 /* Defaults: Dormand-Prince 5(4) at its tolerances (solve_opts_set_integrator),
- * 0.2 s, 10 kHz, steps bounded per integrator (CVODE 2 ms, DP5 by its
- * error control alone; solve.c).  tests/test_models.c checks that
+ * 0.2 s, 10 kHz, steps of at most 2 ms (CVODE) or 5 ms (DP5; solve.c).  tests/test_models.c checks that
  * tightening both tolerances by 100x moves no metric by more than 0.1 %;
  * tests/test_integrators.c that DP5 agrees with CVODE at rtol 1e-9. */
 void solve_opts_default(struct solve_opts *o);
