@@ -237,15 +237,35 @@ static void dp_dense(struct dopri *d, double h)
 		d->r[3][i] = dy - h * d->k[6][i] - bsp;
 		d->r[4][i] = h * acc;
 	}
+	if (d->N & 1)           /* the pad dp_interp reads */
+		for (int k = 0; k < 5; k++)
+			d->r[k][d->N] = 0;
+}
+
+/* Two components at a time (GCC/Clang vector extension, SSE2 on any
+ * x86-64): the continuous extension runs at every one of the 10 kHz
+ * samples, and the compiler does not vectorise this loop by itself at
+ * -O2.  The arrays hold an even count (dp_dense zeroes the pad). */
+typedef double dp_v2 __attribute__((vector_size(16)));
+
+static inline dp_v2 dp_load2(const double *p)
+{
+	dp_v2 v;
+	memcpy(&v, p, sizeof(v));
+	return v;
 }
 
 static void dp_interp(const struct dopri *d, double t, double *y)
 {
 	double th = (t - d->t) / d->h, th1 = 1 - th;
+	dp_v2 a = {th, th}, b = {th1, th1};
 
-	for (int i = 0; i < d->N; i++)
-		y[i] = d->r[0][i] + th * (d->r[1][i] + th1 * (d->r[2][i] +
-			th * (d->r[3][i] + th1 * d->r[4][i])));
+	for (int i = 0; i < d->N; i += 2) {
+		dp_v2 v = dp_load2(&d->r[0][i]) + a * (dp_load2(&d->r[1][i]) +
+			  b * (dp_load2(&d->r[2][i]) + a * (dp_load2(&d->r[3][i]) +
+			  b * dp_load2(&d->r[4][i]))));
+		memcpy(&y[i], &v, sizeof(v));
+	}
 }
 
 /* Does g cross zero from glo to ghi?  Zero at the left end: inactive. */
