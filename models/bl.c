@@ -59,6 +59,7 @@ const struct model model_bl = {
 	.vehicle_mass_params = bl_mass_params,
 	.init = bl_init,
 	.rhs = chain_rhs,
+	.rhs_power = chain_rhs_power,
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,

@@ -92,6 +92,27 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 	return 0;
 }
 
+/* The derivative from an evaluated state st; 1 if not finite. */
+static int chain_deriv(const struct model_inst *mi, const struct chain *c,
+		       const struct model_mode *md, const struct chain_state *st,
+		       const double *y, double *ydot)
+{
+	ydot[0] = y[1];
+	ydot[1] = st->a_v;
+	ydot[2] = y[3];
+	ydot[3] = st->a_o;
+	if (c->three_dof) {
+		ydot[4] = y[5];
+		ydot[5] = st->a_b;
+	}
+	for (int j = 0; j < c->n_front; j++)
+		ydot[free_index(c, j)] = md->s[1 + j] ? 0 : st->front[j].sd;
+	for (int i = 0; i < mi->m->n_state; i++)
+		if (!isfinite(ydot[i]))
+			return 1;
+	return 0;
+}
+
 int chain_rhs(const struct model_inst *mi, const struct model_mode *md,
 	      double t, const double *y, double *ydot)
 {
@@ -100,20 +121,34 @@ int chain_rhs(const struct model_inst *mi, const struct model_mode *md,
 
 	(void)t;
 	chain_eval(c, md, y, &st);
-	ydot[0] = y[1];
-	ydot[1] = st.a_v;
-	ydot[2] = y[3];
-	ydot[3] = st.a_o;
-	if (c->three_dof) {
-		ydot[4] = y[5];
-		ydot[5] = st.a_b;
-	}
+	return chain_deriv(mi, c, md, &st, y, ydot);
+}
+
+/* Every element's power, exactly as chain_outputs puts it. */
+static void chain_powers(const struct chain *c, const struct model_mode *md,
+			 const struct chain_state *st, double *pdiss,
+			 double *pvisc)
+{
 	for (int j = 0; j < c->n_front; j++)
-		ydot[free_index(c, j)] = md->s[1 + j] ? 0 : st.front[j].sd;
-	for (int i = 0; i < mi->m->n_state; i++)
-		if (!isfinite(ydot[i]))
-			return 1;
-	return 0;
+		pdiss[c->front[j].elem] = pvisc[c->front[j].elem] = st->front[j].pvisc;
+	for (int j = 0; j < c->n_rear; j++)
+		pdiss[c->rear[j].elem] = pvisc[c->rear[j].elem] = st->rear[j].pvisc;
+	int r = c->restraint_elem;
+	pvisc[r] = md->s[0] ? c->c_o * st->relv * st->relv : 0;
+	pdiss[r] = pvisc[r];
+}
+
+int chain_rhs_power(const struct model_inst *mi, const struct model_mode *md,
+		    double t, const double *y, double *ydot, double *pdiss,
+		    double *pvisc)
+{
+	const struct chain *c = chain_of(mi);
+	struct chain_state st;
+
+	(void)t;
+	chain_eval(c, md, y, &st);
+	chain_powers(c, md, &st, pdiss, pvisc);
+	return chain_deriv(mi, c, md, &st, y, ydot);
 }
 
 static void stop_roots(const struct chain_member *mb, const struct elem_eval *r,
@@ -169,8 +204,6 @@ static void put_elem(struct model_out *o, int i, const struct elem_eval *r)
 	o->force[i] = r->f;
 	o->stroke[i] = r->s;
 	o->stored[i] = r->stored;
-	o->pvisc[i] = r->pvisc;
-	o->pdiss[i] = r->pvisc;
 }
 
 static unsigned stop_flag(const struct chain_member *mb,
@@ -212,6 +245,5 @@ void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 	o->force[r] = st.f_rest;
 	o->stroke[r] = st.rel;
 	o->stored[r] = st.w_rest;
-	o->pvisc[r] = md->s[0] ? c->c_o * st.relv * st.relv : 0;
-	o->pdiss[r] = o->pvisc[r];
+	chain_powers(c, md, &st, o->pdiss, o->pvisc);
 }

@@ -53,6 +53,10 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 
 int chain_rhs(const struct model_inst *mi, const struct model_mode *md,
 	      double t, const double *y, double *ydot);
+/* chain_rhs with the element powers (model.rhs_power). */
+int chain_rhs_power(const struct model_inst *mi, const struct model_mode *md,
+		    double t, const double *y, double *ydot, double *pdiss,
+		    double *pvisc);
 void chain_roots(const struct model_inst *mi, const struct model_mode *md,
 		 double t, const double *y, double *g);
 void chain_on_root(const struct model_inst *mi, struct model_mode *md,

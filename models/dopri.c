@@ -76,9 +76,11 @@ static int dp_f(struct dopri *d, double t, const double *y, double *f,
 	const struct model *m = mi->m;
 	struct model_out o;
 	int ne = m->n_elems, n = d->n;
-	int rc = m->rhs(mi, &d->md, t, y, f);
 
 	d->nfe++;
+	if (power && m->rhs_power)
+		return m->rhs_power(mi, &d->md, t, y, f, f + n, f + n + ne);
+	int rc = m->rhs(mi, &d->md, t, y, f);
 	if (rc || !power)
 		return rc;
 	m->outputs(mi, &d->md, t, y, &o);

@@ -89,6 +89,7 @@ const struct model model_ed = {
 	.vehicle_mass_params = ed_mass_params,
 	.init = ed_init,
 	.rhs = chain_rhs,
+	.rhs_power = chain_rhs_power,
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,

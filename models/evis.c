@@ -59,6 +59,7 @@ const struct model model_evis = {
 	.vehicle_mass_params = eidv_mass_params,
 	.init = evis_init,
 	.rhs = chain_rhs,
+	.rhs_power = chain_rhs_power,
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,

@@ -88,6 +88,7 @@ const struct model model_id = {
 	.vehicle_mass_params = id_mass_params,
 	.init = id_init,
 	.rhs = chain_rhs,
+	.rhs_power = chain_rhs_power,
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,

@@ -137,6 +137,12 @@ struct model {
 	/* CVODE convention: 0 ok, > 0 recoverable, < 0 fatal. */
 	int (*rhs)(const struct model_inst *mi, const struct model_mode *md,
 		   double t, const double *y, double *ydot);
+	/* Optional: rhs and, in the same evaluation, each element's
+	 * dissipated and viscous power (pdiss, pvisc: n_elems each, as
+	 * outputs gives them); NULL: the integrators call rhs then outputs. */
+	int (*rhs_power)(const struct model_inst *mi, const struct model_mode *md,
+			 double t, const double *y, double *ydot, double *pdiss,
+			 double *pvisc);
 	/* n_roots switching functions for the current mode. */
 	void (*roots)(const struct model_inst *mi, const struct model_mode *md,
 		      double t, const double *y, double *g);

@@ -30,19 +30,22 @@ static void add(struct validity *v, const char *code, enum validity_kind kind,
 static int mass_behind(const struct trace *tr, int e)
 {
 	int nm = tr->n_masses, ne = tr->n_elems, best = -1, best_n = 0, loaded = 0;
+	int n[MODEL_MAX_MASSES] = {0};
 
-	for (int i = 1; i < tr->n; i++)
-		loaded += tr->force[i * ne + e] > 0;
-	for (int k = 0; k < nm; k++) {
-		int n = 0;
-		for (int i = 1; i < tr->n; i++)
-			n += tr->force[i * ne + e] > 0 &&
-			     fabs(tr->x[i * nm + k] - tr->stroke[i * ne + e]) <= 1e-9;
-		if (n > best_n) {
-			best_n = n;
+	/* one pass over the samples for every mass */
+	for (int i = 1; i < tr->n; i++) {
+		if (!(tr->force[i * ne + e] > 0))
+			continue;
+		loaded++;
+		double s = tr->stroke[i * ne + e];
+		for (int k = 0; k < nm; k++)
+			n[k] += fabs(tr->x[i * nm + k] - s) <= 1e-9;
+	}
+	for (int k = 0; k < nm; k++)
+		if (n[k] > best_n) {
+			best_n = n[k];
 			best = k;
 		}
-	}
 	return loaded && 2 * best_n >= loaded ? best : -1;
 }
 
