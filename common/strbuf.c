@@ -1,6 +1,6 @@
 /*
- * This file contains the string buffer (strbuf.h) and the project's one
- * number format, the shortest decimal that reads back exactly.
+ * This file contains the string buffer (strbuf.h); the project's one
+ * number format is numfmt.c's.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -102,20 +102,6 @@ void strbuf_addf(struct strbuf *sb, const char *fmt, ...)
 		va_end(ap);
 	}
 	sb->len += (size_t)n;
-}
-
-int fmt_double_exact(char *out, size_t n, double v)
-{
-	int len = 0;
-
-	/* %.15g already drops trailing zeros, so it is the shortest form of
-	 * any value with up to 15 significant digits */
-	for (int prec = 15; prec <= 17; prec++) {
-		len = snprintf(out, n, "%.*g", prec, v);
-		if (strtod(out, NULL) == v)
-			break;
-	}
-	return len;
 }
 
 void strbuf_add_double(struct strbuf *sb, double v)

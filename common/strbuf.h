@@ -49,6 +49,9 @@ void strbuf_addf(struct strbuf *sb, const char *fmt, ...)
  * has them; callers decide what a non-finite value becomes).  Returns
  * the length written into out (at least 32 bytes). */
 int fmt_double_exact(char *out, size_t n, double v);
+/* The same by its definition (printf and strtod at 15, 16, 17 digits):
+ * what tests/test_numfmt.c holds fmt_double_exact to. */
+int fmt_double_exact_reference(char *out, size_t n, double v);
 /* Append fmt_double_exact(v). */
 void strbuf_add_double(struct strbuf *sb, double v);
 

@@ -1,0 +1,138 @@
+/*
+ * This file contains the project's one number format (strbuf.h,
+ * fmt_double_exact): the shortest of printf's %.15g, %.16g and %.17g that
+ * reads back to exactly v.
+ *
+ * Why not the plain loop (snprintf then strtod at 15, 16, 17 digits): it
+ * cost ~9,500 instructions a number, and a simulation's JSON has 60,000
+ * of them (callgrind: a fifth of a sweep row, most of a pulse response).
+ * Here printf runs once, at 17 significant digits; the 15- and 16-digit
+ * forms are that string rounded half-up, which equals printf's own
+ * rounding of the exact binary value except when the dropped digits are
+ * exactly 5 or 50 (then the exact value may lie on either side of the
+ * half: printf is asked).  Each form is laid out as %g lays it out
+ * (exponent form when the exponent is below -4 or not below the
+ * precision, trailing zeros dropped) and read back with strtod as
+ * before.  tests/test_numfmt.c compares every output with the loop's on
+ * about 1.4 million doubles.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "strbuf.h"
+
+/* The plain definition, for what the fast path does not handle. */
+static int numfmt_loop(char *out, size_t n, double v)
+{
+	int len = 0;
+
+	/* %.15g already drops trailing zeros, so it is the shortest form of
+	 * any value with up to 15 significant digits */
+	for (int prec = 15; prec <= 17; prec++) {
+		len = snprintf(out, n, "%.*g", prec, v);
+		if (strtod(out, NULL) == v)
+			break;
+	}
+	return len;
+}
+
+/* Lay out digits d[0..p-1] (ASCII) with decimal exponent x as %.{p}g
+ * would; returns the length. */
+static int numfmt_layout(char *out, int neg, const char *d, int p, int x)
+{
+	int k = p, len = 0;
+
+	while (k > 1 && d[k - 1] == '0')
+		k--;                    /* %g drops trailing zeros */
+	if (neg)
+		out[len++] = '-';
+	if (x < -4 || x >= p) {
+		out[len++] = d[0];
+		if (k > 1) {
+			out[len++] = '.';
+			memcpy(out + len, d + 1, (size_t)(k - 1));
+			len += k - 1;
+		}
+		len += sprintf(out + len, "e%c%02d", x < 0 ? '-' : '+', abs(x));
+	} else if (x < 0) {
+		out[len++] = '0';
+		out[len++] = '.';
+		for (int i = 0; i < -x - 1; i++)
+			out[len++] = '0';
+		memcpy(out + len, d, (size_t)k);
+		len += k;
+	} else {
+		for (int i = 0; i <= x; i++)
+			out[len++] = i < k ? d[i] : '0';
+		if (k > x + 1) {
+			out[len++] = '.';
+			memcpy(out + len, d + x + 1, (size_t)(k - x - 1));
+			len += k - x - 1;
+		}
+	}
+	out[len] = 0;
+	return len;
+}
+
+/* The 17 digits rounded to p (half-up on the string), into r with the
+ * exponent in *x; 0 when the dropped part is exactly a half (ask
+ * printf). */
+static int numfmt_round(const char *d17, int p, char *r, int *x)
+{
+	const char *tail = d17 + p;
+	int half = tail[0] == '5';
+
+	for (const char *q = tail + 1; half && q < d17 + 17; q++)
+		half = *q == '0';
+	if (half)
+		return 0;
+	memcpy(r, d17, (size_t)p);
+	if (tail[0] >= '5') {
+		int i = p - 1;
+		while (i >= 0 && r[i] == '9')
+			r[i--] = '0';
+		if (i < 0) {            /* 99.9 -> 100: one more digit up front */
+			memmove(r + 1, r, (size_t)p - 1);
+			r[0] = '1';
+			(*x)++;
+		} else {
+			r[i]++;
+		}
+	}
+	return 1;
+}
+
+int fmt_double_exact(char *out, size_t n, double v)
+{
+	char e[40], d17[17], r[17];
+
+	if (!isfinite(v) || v == 0 || n < 32)
+		return numfmt_loop(out, n, v);
+	/* d.dddddddddddddddde[+-]XX: 17 significant digits */
+	snprintf(e, sizeof e, "%.16e", v);
+	int neg = e[0] == '-';
+	const char *m = e + neg;
+	d17[0] = m[0];
+	memcpy(d17 + 1, m + 2, 16);
+	int x17 = atoi(m + 19);
+	for (int p = 15; p <= 16; p++) {
+		int x = x17;
+		if (!numfmt_round(d17, p, r, &x)) {
+			int len = snprintf(out, n, "%.*g", p, v);
+			if (strtod(out, NULL) == v)
+				return len;
+			continue;
+		}
+		int len = numfmt_layout(out, neg, r, p, x);
+		if (strtod(out, NULL) == v)
+			return len;
+	}
+	/* 17 digits always read back */
+	return numfmt_layout(out, neg, d17, 17, x17);
+}
+
+int fmt_double_exact_reference(char *out, size_t n, double v)
+{
+	return numfmt_loop(out, n, v);
+}
