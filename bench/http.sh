@@ -82,6 +82,7 @@ run() { # name, target, wrk args...
 echo "http: crashpulsed on $url, $(nproc) cores, wrk -t$THREADS -c$CONNS -d${SECS}s"
 run "GET /healthz" "-" "$url/healthz"
 run "GET /api/v1/simulations/{id} cached" ">= 20000" "$url/api/v1/simulations/$id"
+quiet_rps=$last_rps
 run "POST /api/v1/simulations uncached bl" ">= 2000" -s "$tmp/post.lua" "$url"
 post_rps=$last_rps
 run "GET /api/v1/simulations/{id} again" "RSS flat" "$url/api/v1/simulations/$id"
@@ -95,3 +96,25 @@ if [ -x "$BUILD/bench/sims" ]; then
 fi
 rows=$(curl -s "$url/api/v1/simulations?limit=1" | sed -nE 's/.*"total":([0-9]+).*/\1/p')
 echo "http: rows stored $rows, database $(du -h "$tmp/bench.db"* | awk '{s = s $1 " "} END {print s}')"
+
+# The daemon as `make run` starts it (access log on, one line a request,
+# here to a file), on the same store: the cached GET again, and its ratio
+# to the --quiet figure above (issue 12: within 10 %).
+kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
+pid=
+"$BUILD/crashpulsed" --listen 127.0.0.1:0 --db "$tmp/bench.db" \
+	${BENCH_DAEMON_ARGS:-} 2>"$tmp/log2" &
+pid=$!
+port=
+for _ in $(seq 100); do
+	port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$tmp/log2")
+	[ -n "$port" ] && break
+	sleep 0.05
+done
+if [ -z "$port" ]; then
+	echo "http: default-flags daemon did not start"; exit 0
+fi
+url=http://127.0.0.1:$port
+run "GET cached, default flags (log on)" "within 10 % of --quiet" "$url/api/v1/simulations/$id"
+awk -v d="$last_rps" -v q="$quiet_rps" -v l="$(wc -l <"$tmp/log2")" 'BEGIN {
+	if (q > 0) printf "http: cached GET default flags / --quiet = %.2f (target >= 0.90); %d log lines written\n", d / q, l }'
