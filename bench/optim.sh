@@ -10,6 +10,9 @@
 # Never fails.
 #   OPTIM_BENCH_POP (100)  OPTIM_BENCH_GEN (100)  OPTIM_BENCH_SPEED (50)
 #   OPTIM_BENCH_DEAP (1; 0 skips the peer, which takes minutes)
+#   OPTIM_BENCH_DEAP_SAVE=FILE keeps the peer's result; OPTIM_BENCH_DEAP_JSON=FILE
+#   uses one kept earlier instead of running it (its front and hypervolume do
+#   not depend on the machine; its wall time is that earlier run's, said so)
 set -u
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
@@ -29,7 +32,10 @@ fi
 	--threads 1,2 >"$tmp/ours.jsonl" 2>"$tmp/ours.err" ||
 	echo "optim: nsga2_bench failed: $(tail -n 3 "$tmp/ours.err")"
 deap_ok=0
-if [ "${OPTIM_BENCH_DEAP:-1}" != 0 ] && $PY -c 'import deap, scipy' 2>/dev/null; then
+if [ -n "${OPTIM_BENCH_DEAP_JSON:-}" ] && [ -s "$OPTIM_BENCH_DEAP_JSON" ]; then
+	cp "$OPTIM_BENCH_DEAP_JSON" "$tmp/deap.json" && deap_ok=1
+	echo "optim: DEAP peer's result read from $OPTIM_BENCH_DEAP_JSON (run $(date -u -r "$OPTIM_BENCH_DEAP_JSON" +%FT%TZ); its wall time is that run's)"
+elif [ "${OPTIM_BENCH_DEAP:-1}" != 0 ] && $PY -c 'import deap, scipy' 2>/dev/null; then
 	$PY bench/optim_deap.py --speed "$SPEED" --pop "$POP" --gen "$GEN" \
 		--workers 2 >"$tmp/deap.json" 2>"$tmp/deap.err" && deap_ok=1 ||
 		echo "optim: DEAP peer failed: $(tail -n 3 "$tmp/deap.err")"
@@ -37,6 +43,7 @@ else
 	echo "optim: DEAP peer skipped (python3-deap/python3-scipy missing or OPTIM_BENCH_DEAP=0)"
 fi
 [ $deap_ok = 1 ] || : >"$tmp/deap.json"
+[ $deap_ok = 1 ] && [ -n "${OPTIM_BENCH_DEAP_SAVE:-}" ] && cp "$tmp/deap.json" "$OPTIM_BENCH_DEAP_SAVE"
 $PY - "$tmp/ours.jsonl" "$tmp/deap.json" <<'PY' || echo "optim: could not summarise"
 import json, sys
 ours = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
