@@ -39,8 +39,11 @@ static void front_mass(const struct chain *c, const double *y, double *x,
 	*v = c->three_dof ? y[5] : y[1];
 }
 
-static void chain_eval(const struct chain *c, const struct model_mode *md,
-		       const double *y, struct chain_state *st)
+/* Inlined into each caller (measured: 5 % of a run's instructions, the
+ * state no longer passed through memory). */
+static inline __attribute__((always_inline)) void
+chain_eval(const struct chain *c, const struct model_mode *md, const double *y,
+	   struct chain_state *st)
 {
 	double xf, vf, sum_front = 0, sum_rear = 0;
 
