@@ -202,11 +202,12 @@ void chain_on_root(const struct model_inst *mi, struct model_mode *md,
 	/* stop roots change no mode: the solver restarts at them */
 }
 
-static void put_elem(struct model_out *o, int i, const struct elem_eval *r)
+static void put_elem(const struct model_row *row, int i,
+		     const struct elem_eval *r)
 {
-	o->force[i] = r->f;
-	o->stroke[i] = r->s;
-	o->stored[i] = r->stored;
+	row->force[i] = r->f;
+	row->stroke[i] = r->s;
+	row->stored[i] = r->stored;
 }
 
 static unsigned stop_flag(const struct chain_member *mb,
@@ -217,36 +218,60 @@ static unsigned stop_flag(const struct chain_member *mb,
 	return 1u << mb->flag;
 }
 
+/* The outputs of an evaluated state but the powers (model.record). */
+static void chain_put(const struct chain *c, const double *y,
+		      const struct chain_state *st, const struct model_row *row)
+{
+	unsigned flags = 0;
+
+	row->acc[0] = st->a_v;
+	row->acc[1] = st->a_o;
+	if (c->three_dof)
+		row->acc[2] = st->a_b;
+	/* 2-DOF: the crush of the structure (front member 0 in every chain
+	 * model), x_v while it touches the barrier, its own (relaxed)
+	 * compression once the vehicle has left it */
+	*row->deformation = c->three_dof ? y[0] - y[4] : st->front[0].s;
+	*row->excursion = st->rel;
+	for (int j = 0; j < c->n_front; j++) {
+		put_elem(row, c->front[j].elem, &st->front[j]);
+		flags |= stop_flag(&c->front[j], &st->front[j]);
+	}
+	for (int j = 0; j < c->n_rear; j++) {
+		put_elem(row, c->rear[j].elem, &st->rear[j]);
+		flags |= stop_flag(&c->rear[j], &st->rear[j]);
+	}
+	int r = c->restraint_elem;
+	row->force[r] = st->f_rest;
+	row->stroke[r] = st->rel;
+	row->stored[r] = st->w_rest;
+	*row->flags = flags;
+}
+
 void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 		   double t, const double *y, struct model_out *o)
+{
+	const struct chain *c = chain_of(mi);
+	struct chain_state st;
+	struct model_row row = {o->acc, &o->deformation, &o->excursion,
+				o->force, o->stroke, o->stored, &o->flags};
+
+	(void)t;
+	chain_eval(c, md, y, &st);
+	/* every element of a chain model is set here: no memset, this runs
+	 * at every quadrature evaluation */
+	chain_put(c, y, &st, &row);
+	o->acc[2] = st.a_b;
+	chain_powers(c, md, &st, o->pdiss, o->pvisc);
+}
+
+void chain_record(const struct model_inst *mi, const struct model_mode *md,
+		  double t, const double *y, const struct model_row *row)
 {
 	const struct chain *c = chain_of(mi);
 	struct chain_state st;
 
 	(void)t;
 	chain_eval(c, md, y, &st);
-	/* every element of a chain model is set below: no memset here, this
-	 * runs at every sample and every quadrature evaluation */
-	o->flags = 0;
-	o->acc[0] = st.a_v;
-	o->acc[1] = st.a_o;
-	o->acc[2] = st.a_b;
-	/* 2-DOF: the crush of the structure (front member 0 in every chain
-	 * model), x_v while it touches the barrier, its own (relaxed)
-	 * compression once the vehicle has left it */
-	o->deformation = c->three_dof ? y[0] - y[4] : st.front[0].s;
-	o->excursion = st.rel;
-	for (int j = 0; j < c->n_front; j++) {
-		put_elem(o, c->front[j].elem, &st.front[j]);
-		o->flags |= stop_flag(&c->front[j], &st.front[j]);
-	}
-	for (int j = 0; j < c->n_rear; j++) {
-		put_elem(o, c->rear[j].elem, &st.rear[j]);
-		o->flags |= stop_flag(&c->rear[j], &st.rear[j]);
-	}
-	int r = c->restraint_elem;
-	o->force[r] = st.f_rest;
-	o->stroke[r] = st.rel;
-	o->stored[r] = st.w_rest;
-	chain_powers(c, md, &st, o->pdiss, o->pvisc);
+	chain_put(c, y, &st, row);
 }

@@ -63,5 +63,8 @@ void chain_on_root(const struct model_inst *mi, struct model_mode *md,
 		   double t, double *y, const int *found);
 void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 		   double t, const double *y, struct model_out *o);
+/* chain_outputs but the powers, into a trace row (model.record). */
+void chain_record(const struct model_inst *mi, const struct model_mode *md,
+		  double t, const double *y, const struct model_row *row);
 
 #endif

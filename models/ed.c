@@ -93,4 +93,5 @@ const struct model model_ed = {
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,
+	.record = chain_record,
 };

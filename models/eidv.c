@@ -120,4 +120,5 @@ const struct model model_eidv = {
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,
+	.record = chain_record,
 };

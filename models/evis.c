@@ -63,4 +63,5 @@ const struct model model_evis = {
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,
+	.record = chain_record,
 };

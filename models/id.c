@@ -92,4 +92,5 @@ const struct model model_id = {
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,
+	.record = chain_record,
 };

@@ -90,4 +90,5 @@ const struct model model_iv = {
 	.roots = chain_roots,
 	.on_root = chain_on_root,
 	.outputs = chain_outputs,
+	.record = chain_record,
 };

@@ -95,6 +95,14 @@ struct model_out {
 	unsigned flags;                  /* bit i: flag_names[i] holds now */
 };
 
+/* One sample's outputs, written in place into a trace (solve.h):
+ * acc n_masses entries, force / stroke / stored n_elems each. */
+struct model_row {
+	double *acc, *deformation, *excursion;
+	double *force, *stroke, *stored;
+	unsigned *flags;
+};
+
 struct model {
 	const char *id;
 	const char *title;
@@ -154,6 +162,11 @@ struct model {
 	void (*outputs)(const struct model_inst *mi,
 			const struct model_mode *md, double t, const double *y,
 			struct model_out *o);
+	/* Optional: what outputs gives but the powers, written straight
+	 * into a trace row (the same values, bit for bit); NULL:
+	 * trace_record calls outputs and copies. */
+	void (*record)(const struct model_inst *mi, const struct model_mode *md,
+		       double t, const double *y, const struct model_row *row);
 };
 
 #include "element.h"

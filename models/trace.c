@@ -87,6 +87,22 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 	return 0;
 }
 
+/* The states of sample i: positions, velocities, the element energies
+ * (which ride in y past the model's state). */
+static void trace_states(struct trace *tr, int nm, int ne, int i, double t,
+			 const double *y, const double *q)
+{
+	tr->t[i] = t;
+	for (int k = 0; k < nm; k++) {
+		tr->x[i * nm + k] = y[2 * k];
+		tr->v[i * nm + k] = y[2 * k + 1];
+	}
+	for (int k = 0; k < ne; k++) {
+		tr->diss[i * ne + k] = q[k];
+		tr->visc[i * ne + k] = q[ne + k];
+	}
+}
+
 void trace_record(struct trace *tr, const struct model_inst *mi,
 		  const struct model_mode *md, int i, double t, const double *y)
 {
@@ -95,21 +111,26 @@ void trace_record(struct trace *tr, const struct model_inst *mi,
 	int nm = m->n_masses, ne = m->n_elems;
 	const double *q = y + m->n_state;
 
-	m->outputs(mi, md, t, y, &o);
-	tr->t[i] = t;
-	for (int k = 0; k < nm; k++) {
-		tr->x[i * nm + k] = y[2 * k];
-		tr->v[i * nm + k] = y[2 * k + 1];
-		tr->a[i * nm + k] = o.acc[k];
+	trace_states(tr, nm, ne, i, t, y, q);
+	if (m->record) {
+		/* straight into the row: no model_out, no powers */
+		struct model_row row = {tr->a + i * nm, tr->deformation + i,
+					tr->excursion + i, tr->force + i * ne,
+					tr->stroke + i * ne, tr->stored + i * ne,
+					tr->flags + i};
+		m->record(mi, md, t, y, &row);
+		tr->flags_any |= tr->flags[i];
+		return;
 	}
+	m->outputs(mi, md, t, y, &o);
+	for (int k = 0; k < nm; k++)
+		tr->a[i * nm + k] = o.acc[k];
 	tr->deformation[i] = o.deformation;
 	tr->excursion[i] = o.excursion;
 	for (int k = 0; k < ne; k++) {
 		tr->force[i * ne + k] = o.force[k];
 		tr->stroke[i * ne + k] = o.stroke[k];
 		tr->stored[i * ne + k] = o.stored[k];
-		tr->diss[i * ne + k] = q[k];
-		tr->visc[i * ne + k] = q[ne + k];
 	}
 	tr->flags[i] = o.flags;
 	tr->flags_any |= o.flags;

@@ -59,6 +59,45 @@ static void check_table(const struct model *m)
 		      m->id, m->params[i].name);
 }
 
+/* The optional fast paths give outputs' values bit for bit: record its
+ * row, rhs_power rhs's derivative and outputs' powers. */
+static void check_fast_paths(const struct model_inst *mi,
+			     const struct model_mode *md, double t,
+			     const double *y, const struct model_out *o,
+			     const char *where)
+{
+	const struct model *m = mi->m;
+	int nm = m->n_masses, ne = m->n_elems, same = 1;
+
+	if (m->record) {
+		double acc[MODEL_MAX_MASSES], def, exc, f[MODEL_MAX_ELEMS];
+		double st[MODEL_MAX_ELEMS], sto[MODEL_MAX_ELEMS];
+		unsigned flags;
+		struct model_row row = {acc, &def, &exc, f, st, sto, &flags};
+		m->record(mi, md, t, y, &row);
+		for (int k = 0; k < nm; k++)
+			same &= acc[k] == o->acc[k];
+		for (int k = 0; k < ne; k++)
+			same &= f[k] == o->force[k] && st[k] == o->stroke[k] &&
+				sto[k] == o->stored[k];
+		same &= def == o->deformation && exc == o->excursion &&
+			flags == o->flags;
+		CHECK(same, "%s %s: record writes what outputs gives", m->id, where);
+	}
+	if (m->rhs_power) {
+		double a[MODEL_MAX_STATE], b[MODEL_MAX_STATE];
+		double pd[MODEL_MAX_ELEMS], pv[MODEL_MAX_ELEMS];
+		int ra = m->rhs(mi, md, t, y, a);
+		int rb = m->rhs_power(mi, md, t, y, b, pd, pv);
+		same = ra == rb;
+		for (int i = 0; i < m->n_state; i++)
+			same &= a[i] == b[i];
+		for (int k = 0; k < ne; k++)
+			same &= pd[k] == o->pdiss[k] && pv[k] == o->pvisc[k];
+		CHECK(same, "%s %s: rhs_power is rhs with outputs' powers", m->id, where);
+	}
+}
+
 /* The callbacks at one state: counts of what each writes. */
 static void check_callbacks(const struct model_inst *mi, struct model_mode *md,
 			    double t, const double *y, const char *where)
@@ -88,6 +127,7 @@ static void check_callbacks(const struct model_inst *mi, struct model_mode *md,
 	for (int k = m->n_elems; k < MODEL_MAX_ELEMS; k++)
 		extra |= o.force[k] != 0 || o.stored[k] != 0 || o.pdiss[k] != 0;
 	CHECK(!extra, "%s %s: no element output past n_elems %d", m->id, where, m->n_elems);
+	check_fast_paths(mi, md, t, y, &o, where);
 }
 
 static void check_model(const struct model *m, struct solver *s)
