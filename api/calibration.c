@@ -20,7 +20,7 @@
 
 static const char *const extra_keys[] = {
 	"variables", "cases", "algorithm", "max_evaluations", "xtol_rel",
-	"restarts", "polish_evaluations", "note", NULL};
+	"restarts", "polish_evaluations", "require_valid", "note", NULL};
 
 static int find_name(const char *const *names, int n, const char *s)
 {
@@ -494,6 +494,11 @@ static int parse_problem(json_t *body, struct cal_problem *p, struct err *e)
 	if (parse_variables(body, p, e) || parse_cases(body, p, e) ||
 	    parse_options(body, &p->opt, e))
 		return -1;
+	json_t *rv = json_object_get(body, "require_valid");
+	if (rv && !json_is_boolean(rv))
+		return err_field(e, 400, "require_valid", "'require_valid' must be "
+				 "true or false");
+	p->require_valid = !rv || json_is_true(rv);
 	const struct model_data_hooks *h = model_data_hooks(p->base.model);
 	p->has_data = h != NULL;
 	p->data_rows = h ? h->rows(p->base.model) : 0;
@@ -557,6 +562,9 @@ json_t *calibration_validate(json_t *body, struct err *e)
 	json_object_set_new(out, "restarts", json_integer(p->opt.restarts));
 	json_object_set_new(out, "polish_evaluations",
 			    json_integer(p->opt.polish_evals));
+	/* only when off, so the ids of the problems solved before stay */
+	if (!p->require_valid)
+		json_object_set_new(out, "require_valid", json_false());
 out:
 	problem_release(p);
 	free(p);
@@ -607,8 +615,9 @@ static json_t *case_json(const struct cal_problem *p, int c,
 			json_object_set_new(o, "within", json_boolean(r->within));
 		json_array_append_new(rows, o);
 	}
-	return json_pack("{s:f, s:o, s:o}", "speed_kmh", cs->speed_kmh,
-			 "residuals", rows, "metrics", metrics_encode(&cr->mi, &cr->mx));
+	return json_pack("{s:f, s:o, s:o, s:b}", "speed_kmh", cs->speed_kmh,
+			 "residuals", rows, "metrics", metrics_encode(&cr->mi, &cr->mx),
+			 "valid", cr->valid);
 }
 
 /* The fitted data document (e.g. the kamal vehicle: scales folded into
@@ -641,6 +650,11 @@ static json_t *result_json(const struct cal_problem *p, struct cal_result *r)
 	json_object_set_new(out, "objective", json_real(r->objective));
 	json_object_set_new(out, "objective_start", json_real(r->objective_start));
 	json_object_set_new(out, "evaluations", json_integer(r->evaluations));
+	/* a fit through invalid runs is no fit: say so (require_valid keeps
+	 * them out of the search; without it they only count) */
+	json_object_set_new(out, "valid", json_boolean(r->valid));
+	json_object_set_new(out, "invalid_runs", json_integer(r->invalid_runs));
+	json_object_set_new(out, "require_valid", json_boolean(p->require_valid));
 	json_object_set_new(out, "nlopt_status", json_integer(r->status));
 	json_object_set_new(out, "algorithm",
 			    json_string(lsq_algorithm_name(p->opt.algorithm)));

@@ -22,7 +22,7 @@ static const char *const opt_keys[] = {
 	"algorithm", "variables", "objectives", "front", "constraints",
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
-	"speeds_kmh", "reference_point", "version", NULL,
+	"speeds_kmh", "reference_point", "require_valid", "version", NULL,
 };
 
 static int metric_index(const char *name)
@@ -437,6 +437,11 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;
+	v = json_object_get(b, "require_valid");
+	if (v && !json_is_boolean(v))
+		return err_field(e, ERR_BAD_INPUT, "require_valid", "'require_valid' "
+				 "must be true or false");
+	s->require_valid = !v || json_is_true(v);
 	v = json_object_get(b, "seed");
 	s->seed = 1;
 	if (v && (!json_is_integer(v) || json_integer_value(v) < 0))

@@ -111,6 +111,9 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	canonical_algorithm(s, c);
 	if (s->has_ref)
 		json_object_set_new(c, "reference_point", reals(s->ref, s->n_obj));
+	/* only when off, so the ids of the problems solved before stay */
+	if (!s->require_valid)
+		json_object_set_new(c, "require_valid", json_false());
 	return c;
 }
 

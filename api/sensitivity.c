@@ -171,6 +171,7 @@ struct sens_out {
 	struct strbuf sb;
 	struct csv csv;
 	int header;
+	long invalid;                    /* runs that were not valid */
 };
 
 /* Metrics of one run plus, for the models with data (kamal), the share
@@ -281,6 +282,8 @@ static void sens_sink_json(void *ud, const struct sens_point *pt,
 	csv_line(o, pt, mx);
 	plot_step(o, pt, mx);
 	json_object_set_new(row, "metrics", mx);
+	json_object_set_new(row, "valid", json_boolean(r->val.valid));
+	o->invalid += !r->val.valid;
 	json_array_append_new(o->rows, row);
 }
 
@@ -310,6 +313,7 @@ static json_t *sens_run_json(json_t *canonical, struct job_ctx *c, struct err *e
 	json_object_set_new(out, "table_csv", json_string(o.sb.buf));
 	json_object_set(out, "plot", o.plot);
 	json_object_set_new(out, "runs", json_integer(runs));
+	json_object_set_new(out, "invalid_runs", json_integer(o.invalid));
 out:
 	json_decref(o.rows);
 	json_decref(o.plot);

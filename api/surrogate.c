@@ -521,6 +521,9 @@ static json_t *point_json(const struct surr_job *j, const struct surr_result *r,
 		json_object_set_new(o, "metrics", metrics_json(ver->raw, ver->ok));
 		json_object_set_new(o, "feasible", json_boolean(ver->ok &&
 								ver->feasible));
+		/* the raw outputs end with the run's validity */
+		json_object_set_new(o, "valid", json_boolean(ver->ok &&
+							     ver->raw[r->nr - 1] >= 0.5));
 	}
 	return o;
 }
@@ -551,6 +554,18 @@ static void optimum_json(const struct surr_job *j, const struct surr_result *r,
 	}
 }
 
+/* Design points and verification runs that ran but are not valid. */
+static long invalid_runs(const struct surr_result *r)
+{
+	long n = 0;
+
+	for (int k = 0; k < r->N; k++)
+		n += r->ok[k] && r->raw[(size_t)k * r->nr + r->nr - 1] < 0.5;
+	for (int i = 0; i < r->n_ver; i++)
+		n += r->ver[i].ok && r->ver[i].raw[r->nr - 1] < 0.5;
+	return n;
+}
+
 static json_t *result_json(const struct surr_job *j, const struct surr_result *r)
 {
 	json_t *o = doe_json(j, r), *failed = json_array();
@@ -570,6 +585,7 @@ static json_t *result_json(const struct surr_job *j, const struct surr_result *r
 	json_object_set_new(o, "failed", failed);
 	optimum_json(j, r, o);
 	json_object_set_new(o, "evaluations", json_integer(r->evaluations));
+	json_object_set_new(o, "invalid_runs", json_integer(invalid_runs(r)));
 	json_object_set_new(o, "wall_s", json_real(r->wall_s));
 	return o;
 }

@@ -11,6 +11,7 @@
  * steps back from.
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,6 +46,12 @@ void cal_result_release(struct cal_result *r)
 
 /* ---- one case at one point ---- */
 
+/* What every thread reads and counts (the least-squares ud). */
+struct cal_shared {
+	const struct cal_problem *p;
+	atomic_long invalid;             /* case runs that were not valid */
+};
+
 /* What one thread runs a case with. */
 struct cal_tctx {
 	struct solver *s;
@@ -54,7 +61,7 @@ struct cal_tctx {
 
 static void *tctx_new(void *ud)
 {
-	const struct cal_problem *p = ud;
+	const struct cal_problem *p = ((struct cal_shared *)ud)->p;
 	struct cal_tctx *t = xcalloc(1, sizeof(*t));
 
 	t->s = solver_new();
@@ -175,13 +182,21 @@ static void case_residuals(const struct cal_problem *p, int c,
 static int case_eval(void *ud, void *tctx, const double *x, int group,
 		     double *res)
 {
-	const struct cal_problem *p = ud;
+	struct cal_shared *sh = ud;
+	const struct cal_problem *p = sh->p;
 	struct cal_tctx *t = tctx;
 	struct scenario sc;
 	struct err e;
 
 	if (case_scenario(p, t, group, x, &sc) || sim_run(&sc, t->s, &t->r, &e))
 		return -1;
+	/* an invalid run (through the barrier, unfinished) can fit a
+	 * target by accident: with require_valid it scores as rejected */
+	if (!t->r.val.valid) {
+		atomic_fetch_add(&sh->invalid, 1);
+		if (p->require_valid)
+			return -1;
+	}
 	case_residuals(p, group, &t->r, res, NULL);
 	return 0;
 }
@@ -225,6 +240,7 @@ static int report(const struct cal_problem *p, struct cal_tctx *t,
 		cases[c].mi = t->r.mi;
 		cases[c].mi.data = NULL; /* the thread's copy, gone with it */
 		cases[c].mx = t->r.mx;
+		cases[c].valid = t->r.val.valid;
 	}
 	return 0;
 }
@@ -319,8 +335,10 @@ static void cal_resume(const struct cal_problem *p, const struct study_ctx *c,
 
 /* ---- the run ---- */
 
-static void lsq_bind(const struct cal_problem *p, struct lsq_problem *lp)
+static void lsq_bind(struct cal_shared *sh, struct lsq_problem *lp)
 {
+	const struct cal_problem *p = sh->p;
+
 	memset(lp, 0, sizeof(*lp));
 	lp->n_var = p->n_vars;
 	memcpy(lp->lo, p->lo, sizeof(p->lo));
@@ -332,7 +350,7 @@ static void lsq_bind(const struct cal_problem *p, struct lsq_problem *lp)
 	lp->eval = case_eval;
 	lp->tctx_new = tctx_new;
 	lp->tctx_free = tctx_free;
-	lp->ud = (void *)p;
+	lp->ud = sh;
 	lp->rejected = CAL_REJECTED;
 }
 
@@ -343,17 +361,19 @@ int cal_run(const struct cal_problem *p, const struct study_ctx *c,
 	struct lsq_hooks hooks = {.tick = cal_tick, .phase_done = cal_checkpoint, .ud = &cr};
 	struct lsq_problem lp;
 	struct lsq_state st;
-	struct cal_tctx *t = tctx_new((void *)p);
+	struct cal_shared sh = {.p = p};
+	struct cal_tctx *t = tctx_new(&sh);
 	int rc = -1;
 
 	res->cases = xcalloc((size_t)p->n_cases, sizeof(*res->cases));
 	if (report(p, t, p->x0, res->cases, &res->objective_start, e))
 		goto out;
-	lsq_bind(p, &lp);
+	lsq_bind(&sh, &lp);
 	lsq_state_init(&st, &lp);
 	cal_resume(p, c, &st);
 	int stopped = lsq_run(&lp, &p->opt, c->workers, &hooks, &st);
 	res->evaluations = st.evals;
+	res->invalid_runs = atomic_load(&sh.invalid);
 	res->status = st.status;
 	if (stopped) {
 		err_set(e, ERR_CANCELLED, "calibration cancelled after %ld evaluations",
@@ -367,6 +387,9 @@ int cal_run(const struct cal_problem *p, const struct study_ctx *c,
 	memcpy(res->x, st.best_x, sizeof(double) * (size_t)p->n_vars);
 	if (report(p, t, res->x, res->cases, &res->objective, e))
 		goto out;
+	res->valid = 1;
+	for (int c = 0; c < p->n_cases; c++)
+		res->valid &= res->cases[c].valid;
 	res->data = fitted_data(p, t, res->x);
 	res->wall_s = clock_mono_s() - cr.t0;
 	rc = 0;

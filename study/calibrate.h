@@ -11,7 +11,8 @@
  *     weight rms(body deceleration at the pulse's times - pulse) / scale,
  * one residual whatever the number of rows.  A point the model rejects
  * (a field out of range, curves that break the model's rules) scores
- * CAL_REJECTED.
+ * CAL_REJECTED, and so does a run that is not valid (models/validity.h)
+ * when the problem says require_valid.
  */
 #ifndef CRASHPULSE_CALIBRATE_H
 #define CRASHPULSE_CALIBRATE_H
@@ -58,6 +59,7 @@ struct cal_problem {
 	 * the data, and the result holds the fitted rows. */
 	int has_data;
 	int data_rows;
+	int require_valid;               /* 1: an invalid run is rejected */
 };
 
 /* Free the target pulses (not the base scenario, which api/ owns). */
@@ -81,6 +83,7 @@ struct cal_case_result {
 	struct cal_residual res[CAL_MAX_TARGETS];
 	struct model_inst mi;            /* the run at the fitted values */
 	struct metrics mx;
+	int valid;                       /* the run at the fitted values */
 };
 
 struct cal_result {
@@ -88,6 +91,8 @@ struct cal_result {
 	double objective;                /* sum of squared residuals there */
 	double objective_start;          /* ... at the start */
 	long evaluations;
+	long invalid_runs;               /* case runs that were not valid */
+	int valid;                       /* every case's run at the fit */
 	int status;                      /* NLopt's result of the last phase */
 	struct cal_case_result *cases;   /* [n_cases], owned */
 	/* has_data: the fitted parameter values (n_params, full size, scale

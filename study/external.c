@@ -442,6 +442,9 @@ static int ext_eval(void *ud, void *tctx, const double *x, double *raw)
 	int index = point_index(b, x);
 
 	(void)tctx;
+	/* the raw outputs end with the run's validity (study/optimize.h),
+	 * which an external solver does not report: its runs count valid */
+	raw[b->nr] = 1;
 	if (run_once(b, x, index, 0, raw, first) == 0)
 		return 0;
 	if (run_once(b, x, index, 1, raw, why) == 0)

@@ -10,6 +10,7 @@
  * wall time so far, then the algorithm's own state (its phase name first,
  * see optim/algo.h), which a resumed run hands back to the driver.
  */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,7 @@ void opt_problem_init(struct opt_problem *p)
 {
 	memset(p, 0, sizeof(*p));
 	scenario_init(&p->base);
+	p->require_valid = 1;
 }
 
 int opt_sign(const struct opt_problem *p, int i)
@@ -144,6 +146,16 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 		p->con_raw[j] = s->con_metric[j];
 		p->con_lo[j] = s->con_min[j];
 		p->con_hi[j] = s->con_max[j];
+	}
+	/* an invalid run (through the barrier, unfinished, energy not
+	 * closing) looks like a perfect design: it must not win.  The
+	 * validity is 1 or 0, so the violation is 0 or 1. */
+	if (s->require_valid) {
+		assert(p->n_con < OPTIM_MAX_CON); /* api/ keeps one slot free */
+		p->con_raw[p->n_con] = n_metrics();
+		p->con_lo[p->n_con] = 1;
+		p->con_hi[p->n_con] = NAN;
+		p->n_con++;
 	}
 	p->eval = bind_eval;
 	p->tctx_new = bind_tctx_new;

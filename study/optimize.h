@@ -41,13 +41,17 @@ struct opt_problem {
 	double speeds[OPT_MAX_SPEEDS];
 	int has_ref;
 	double ref[OPTIM_MAX_OBJ];        /* hypervolume reference, metric units */
+	int require_valid;                /* 1 (default): a run that is not
+					   * valid (models/validity.h) violates
+					   * an implicit constraint */
 	int hv_exact_max;                 /* exact hypervolume up to this many
 					   * objectives, Monte Carlo beyond; 0:
 					   * always exact (set from api/budget.h,
 					   * not part of the canonical problem) */
 };
 
-/* Zeroes p and sets the scenario's defaults (scenario_init). */
+/* Zeroes p, sets the scenario's defaults (scenario_init) and
+ * require_valid 1. */
 void opt_problem_init(struct opt_problem *p);
 /* Planned evaluations of the whole problem (every speed). */
 long opt_problem_cost(const struct opt_problem *p);
@@ -92,8 +96,10 @@ void opt_result_release(struct opt_result *res);
 /* Hooks for studies built on a problem (study/surrogate.c). */
 struct opt_binding;
 /* s at its scenario's own speed as an optim/ problem into p: bounds,
- * objectives, constraints, raw outputs = every metric of metric_names[],
- * and an eval that runs the model.  The binding holds what eval reads;
+ * objectives, constraints (with require_valid, one more after s's own:
+ * the validity raw output at least 1), raw outputs = every metric of
+ * metric_names[] then the run's validity (1 / 0), and an eval that runs
+ * the model.  The binding holds what eval reads;
  * free it (opt_binding_free) after the last evaluator on p. */
 struct opt_binding *opt_bind(const struct opt_problem *s,
 			     struct optim_problem *p);

@@ -31,7 +31,12 @@ FOUR = ["max_deformation_m", "peak_vehicle_decel_g", "hic15", "peak_occupant_dec
 
 
 def problem(**kw):
+    """CRASH_LOOP changed by kw.  Its runs end at 0.02 s on purpose (a
+    cheap run), before the crash is over, so every run is invalid:
+    require_valid off lets them count as feasible designs, as the budget
+    and hypervolume checks need."""
     p = dict(CRASH_LOOP)
+    p["require_valid"] = False
     p.update(kw)
     return p
 

@@ -7,7 +7,10 @@
 #  - the CSV of a result has valid and feasible columns;
 #  - a best point carries its canonical scenario, and `crashpulse run`
 #    takes the point itself, giving the metrics the optimiser reported;
-#  - per speed: the speeds without a feasible design are named.
+#  - per speed: the speeds without a feasible design are named;
+#  - require_valid (default true): an invalid run is infeasible in an
+#    optimisation and rejected in a calibration, which count the invalid
+#    runs; with "require_valid": false the short run wins again.
 # Ends with "N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
@@ -59,5 +62,40 @@ JSON
 rc=$?
 if [ $rc -eq 3 ] && grep -q "no feasible design at 60 km/h" "$tmp/speeds.err" &&
    ! grep -q "at 30 km/h" "$tmp/speeds.err"; then ok; else bad "per speed: exit $rc, $(cat "$tmp/speeds.err")"; fi
+
+# require_valid: the GA over end_time_s above, whose best is valid by
+# default (an unfinished run is infeasible), and whose best with the
+# switch off is the short, invalid run (HIC15 lower when the pulse is cut)
+python3 - "$tmp/short.out" <<'PY' && ok || bad "require_valid default: the best is valid and feasible"
+import json, sys
+b = json.load(open(sys.argv[1]))["best"]
+sys.exit(0 if b["valid"] is True and b["feasible"] is True and b["design"]["end_time_s"] > 0.1 else 1)
+PY
+python3 -c "import json; p=json.load(open('$tmp/short.json')); p['require_valid']=False; print(json.dumps(p))" >"$tmp/short_nv.json"
+"$B" optimize "$tmp/short_nv.json" --quiet >"$tmp/short_nv.out" 2>/dev/null
+python3 - "$tmp/short.out" "$tmp/short_nv.out" <<'PY' && ok || bad "require_valid false: the invalid short run wins, feasible"
+import json, sys
+on, off = (json.load(open(f))["best"] for f in sys.argv[1:])
+sys.exit(0 if off["valid"] is False and off["feasible"] is True and
+         off["design"]["end_time_s"] < 0.1 and
+         off["metrics"]["hic15"] < on["metrics"]["hic15"] else 1)
+PY
+cat >"$tmp/cal.json" <<'JSON'
+{"model": "bl", "speed_kmh": 50, "variables": {"end_time_s": {"min": 0.02, "max": 0.2, "start": 0.1}},
+ "cases": [{"speed_kmh": 50, "targets": [{"quantity": "hic15", "value": 1}]}], "max_evaluations": 60}
+JSON
+"$B" calibrate "$tmp/cal.json" >"$tmp/cal.out" 2>/dev/null
+python3 -c "import json; p=json.load(open('$tmp/cal.json')); p['require_valid']=False; print(json.dumps(p))" >"$tmp/cal_nv.json"
+"$B" calibrate "$tmp/cal_nv.json" >"$tmp/cal_nv.out" 2>/dev/null
+# HIC15 1 is reached only by cutting the pulse short (bl at 50 km/h
+# gives 332.58 over the whole crash, SPEC 8): the fit must refuse it
+python3 - "$tmp/cal.out" "$tmp/cal_nv.out" <<'PY' && ok || bad "calibration: require_valid rejects invalid runs and counts them"
+import json, sys
+on, off = (json.load(open(f)) for f in sys.argv[1:])
+sys.exit(0 if on["valid"] is True and on["cases"][0]["valid"] is True and
+         on["invalid_runs"] >= 1 and on["variables"]["end_time_s"] > 0.1 and
+         off["valid"] is False and off["cases"][0]["valid"] is False and
+         off["invalid_runs"] > on["invalid_runs"] and off["objective"] < on["objective"] else 1)
+PY
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
