@@ -168,6 +168,7 @@ static const char *const doc[] = {
 "    'properties': {'model': {'$ref': '#/components/schemas/ModelId'},"
 "     'speed_kmh': {'type': 'number', 'minimum': 0, 'maximum': 120},"
 "     'vehicle_mass_kg': {'type': 'number', 'exclusiveMinimum': 0},"
+"     'scale_with_mass': {'type': 'boolean'},"
 "     'design': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Design factors of the model (lambda1, mu1, ...)'},"
 "     'params': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Parameter overrides, range-checked'},"
 "     'end_time_s': {'type': 'number', 'exclusiveMinimum': 0, 'maximum': 2},"
@@ -242,6 +243,19 @@ static void metric_properties(json_t *props)
 	}
 }
 
+/* The Scenario schema's fields say what `crashpulse models` says. */
+static void scenario_descriptions(json_t *props)
+{
+	for (const struct scenario_field_doc *d = scenario_field_docs; d->name; d++) {
+		json_t *p = json_object_get(props, d->name);
+		char desc[600];
+		snprintf(desc, sizeof desc, "%s%s%s%s", d->doc, d->unit[0] ? " (" : "",
+			 d->unit, d->unit[0] ? ")" : "");
+		if (p)
+			json_object_set_new(p, "description", json_string(desc));
+	}
+}
+
 json_t *openapi_doc(void)
 {
 	struct strbuf sb = STRBUF_INIT;
@@ -264,6 +278,8 @@ json_t *openapi_doc(void)
 		json_array_append_new(ids, json_string(model_table[i]->id));
 	metric_properties(json_object_get(json_object_get(json_object_get(
 		json_object_get(j, "components"), "schemas"), "Metrics"), "properties"));
+	scenario_descriptions(json_object_get(json_object_get(json_object_get(
+		json_object_get(j, "components"), "schemas"), "Scenario"), "properties"));
 	json_object_foreach(json_object_get(j, "paths"), path, item) {
 		op = json_object_get(item, "post");
 		json_t *r = op ? json_object_get(op, "responses") : NULL;

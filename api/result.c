@@ -246,6 +246,11 @@ json_t *models_encode(void)
 	json_t *r = json_object();
 	json_object_set_new(r, "models", a);
 	json_object_set_new(r, "metrics", metrics_catalogue());
+	json_t *sf = json_array();
+	for (const struct scenario_field_doc *d = scenario_field_docs; d->name; d++)
+		json_array_append_new(sf, json_pack("{s:s, s:s, s:s}", "name", d->name,
+						    "unit", d->unit, "doc", d->doc));
+	json_object_set_new(r, "scenario_fields", sf);
 	json_object_set_new(r, "version", json_string(CRASHPULSE_VERSION));
 	return r;
 }

@@ -25,7 +25,31 @@
 
 static const char *const scenario_keys[] = {
 	"model", "speed_kmh", "vehicle_mass_kg", "design", "params",
-	"end_time_s", "sample_rate_hz", "pulse", "target", "solver", NULL,
+	"end_time_s", "sample_rate_hz", "pulse", "target", "solver",
+	"scale_with_mass", NULL,
+};
+
+const struct scenario_field_doc scenario_field_docs[] = {
+	{"model", "", "the model id (required)"},
+	{"speed_kmh", "km/h", "impact speed, 0 to 120 (required)"},
+	{"vehicle_mass_kg", "kg", "vehicle mass without occupant, 100 to 10000; default "
+	 "the model's own mass M. By default it scales the model (SPEC 7): with "
+	 "B = (m/M)^(1/3) masses x B^3, lengths, strokes and stiffness x B, cubic "
+	 "stiffness x 1/B, damping x B^2; occupant and restraint unscaled; "
+	 "parameters given in params are used as given"},
+	{"scale_with_mass", "", "default true. false: vehicle_mass_kg changes only the "
+	 "vehicle masses (each times m/M, so they keep their shares); stiffness, "
+	 "damping and strokes stay the model's own. Not with a kamal 'vehicle'"},
+	{"end_time_s", "s", "simulated duration, 0.001 to 2, default 0.2; a crash "
+	 "still moving toward the barrier at the end makes the result invalid"},
+	{"sample_rate_hz", "Hz", "output sampling rate, 100 to 100000, default 10000"},
+	{"pulse", "", "default false; true includes the sampled time histories"},
+	{"design", "", "design factors of the model (lambda1, mu1, ...)"},
+	{"params", "", "parameter overrides, each range-checked, used unscaled"},
+	{"target", "", "own target pulse for delta_err_g {name, points, phases_s}; "
+	 "default by speed band"},
+	{"solver", "", "{\"integrator\": \"dopri5\" (default) | \"cvode\"}"},
+	{NULL, NULL, NULL},
 };
 
 void scenario_release(struct scenario *sc)
@@ -269,8 +293,9 @@ static int check_keys(json_t *obj, const char *const *allow_extra, struct err *e
 		if (!in_list(scenario_keys, key) && !in_list(allow_extra, key) &&
 		    strcmp(key, "vehicle"))
 			return err_field(e, 400, key, "'%s' is not a scenario field "
-					 "(model, speed_kmh, vehicle_mass_kg, design, params, "
-					 "end_time_s, sample_rate_hz, pulse, target, solver)", key);
+					 "(model, speed_kmh, vehicle_mass_kg, scale_with_mass, "
+					 "design, params, end_time_s, sample_rate_hz, pulse, "
+					 "target, solver)", key);
 	}
 	return 0;
 }
@@ -359,6 +384,12 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 			return err_field(e, 400, "pulse", "'pulse' must be true or false");
 		sc->pulse = json_is_true(v);
 	}
+	if ((v = json_object_get(obj, "scale_with_mass"))) {
+		if (!json_is_boolean(v))
+			return err_field(e, 400, "scale_with_mass", "'scale_with_mass' "
+					 "must be true or false");
+		sc->scale_with_mass = json_is_true(v);
+	}
 	if ((v = json_object_get(obj, "design")) &&
 	    parse_map(v, "design", m, m->design, m->n_design, sc->design, NULL, e))
 		return -1;
@@ -380,6 +411,12 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 					 "no vehicle data (only the kamal models do)", m->id);
 		if (h->from_json(v, sc, e))
 			return -1;
+		/* a user's vehicle is scaled from its own mass (kamal_data.c),
+		 * which "only the masses" would undo */
+		if (!sc->scale_with_mass)
+			return err_field(e, 400, "scale_with_mass", "'scale_with_mass': "
+					 "false is not available with 'vehicle' (set its "
+					 "masses in the vehicle instead)");
 	}
 	return 0;
 }
@@ -439,6 +476,8 @@ json_t *scenario_canonical(const struct scenario *sc)
 	if (sc->model_data_json)
 		json_object_set(o, "vehicle", sc->model_data_json);
 	/* only when not the default, so the ids of default runs stay */
+	if (!sc->scale_with_mass)
+		json_object_set_new(o, "scale_with_mass", json_false());
 	if (sc->integrator != SOLVE_DOPRI5)
 		json_object_set_new(o, "solver", json_pack("{s:s}", "integrator",
 				    solve_integrator_names[sc->integrator]));

@@ -15,6 +15,15 @@
  * results. */
 #define CRASHPULSE_VERSION "0.1.0"
 
+/* One top-level scenario field as users read it (`crashpulse models`,
+ * GET /api/v1/models, the OpenAPI Scenario schema): name, unit ("" for
+ * none) and what it does, default included. */
+struct scenario_field_doc {
+	const char *name, *unit, *doc;
+};
+/* Terminated by a NULL name. */
+extern const struct scenario_field_doc scenario_field_docs[];
+
 void scenario_release(struct scenario *sc);
 /* Deep copy (model data re-parsed from its JSON). 0 ok, -1 with e set. */
 int scenario_copy(struct scenario *dst, const struct scenario *src,

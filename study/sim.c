@@ -15,6 +15,7 @@ void scenario_init(struct scenario *sc)
 	memset(sc, 0, sizeof(*sc));
 	sc->end_time_s = 0.2;
 	sc->sample_rate_hz = 10000;
+	sc->scale_with_mass = 1;
 }
 
 int scenario_set(struct scenario *sc, const char *name, double value,
@@ -96,11 +97,25 @@ int scenario_get(const struct scenario *sc, const char *name, double *value)
 	return 0;
 }
 
-/* Values the run uses: defaults scaled, user overrides as given. */
+/* Values the run uses: defaults scaled, user overrides as given.
+ * Without scale_with_mass the model keeps its own stiffness, damping and
+ * strokes, and each vehicle mass the user did not set is multiplied by
+ * m / M, so the vehicle weighs m and its masses keep their shares. */
 void scenario_prepare(const struct scenario *sc, struct model_inst *mi)
 {
-	model_inst_prepare(mi, sc->model, sc->speed_kmh, sc->vehicle_mass_kg,
-			   sc->params, sc->params_set, sc->design, sc->model_data);
+	const struct model *m = sc->model;
+	double ratio = sc->vehicle_mass_kg / model_own_mass(m);
+
+	if (sc->scale_with_mass || !(sc->vehicle_mass_kg > 0)) {
+		model_inst_prepare(mi, m, sc->speed_kmh, sc->vehicle_mass_kg,
+				   sc->params, sc->params_set, sc->design, sc->model_data);
+		return;
+	}
+	model_inst_prepare(mi, m, sc->speed_kmh, 0, sc->params, sc->params_set,
+			   sc->design, sc->model_data);
+	for (const int *i = m->vehicle_mass_params; *i >= 0; i++)
+		if (!sc->params_set[*i])
+			mi->p[*i] *= ratio;
 }
 
 void sim_init(struct sim *r)

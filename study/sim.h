@@ -26,6 +26,9 @@ struct scenario {
 	const struct model *model;
 	double speed_kmh;
 	double vehicle_mass_kg;        /* the model's own mass by default */
+	int scale_with_mass;           /* 1 (default): vehicle_mass_kg scales
+					* the model (SPEC 7); 0: only the
+					* vehicle masses change */
 	double end_time_s;
 	double sample_rate_hz;
 	int pulse;                     /* 1: include the pulse arrays */
@@ -43,7 +46,8 @@ struct scenario {
 	struct json_t *model_data_json;
 };
 
-/* Defaults (end 0.2 s, 10 kHz); the model is still to be set. */
+/* Defaults (end 0.2 s, 10 kHz, scale_with_mass); the model is still to
+ * be set. */
 void scenario_init(struct scenario *sc);
 
 /* Set one field by name as a sweep or an optimiser does: "speed_kmh",
@@ -54,8 +58,10 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 /* Read one such field; 0 / -1 unknown. */
 int scenario_get(const struct scenario *sc, const char *name, double *value);
 
-/* The model instance a run of sc uses: defaults scaled by mass, user
- * overrides as given, the design factors, the model data. */
+/* The model instance a run of sc uses: defaults scaled by mass (or,
+ * without scale_with_mass, the vehicle masses alone multiplied by
+ * vehicle_mass_kg / M), user overrides as given, the design factors, the
+ * model data. */
 void scenario_prepare(const struct scenario *sc, struct model_inst *mi);
 
 /* Everything one run produces. */
