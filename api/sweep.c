@@ -166,6 +166,10 @@ json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 	}
 	json_object_set_new(o, "scenario", s);
 	json_object_set_new(o, "metrics", metrics_encode(&r->mi, &r->mx));
+	/* a grid reaches the corners of the design box, where runs can be
+	 * invalid (models/validity.h): each row says so (a sweep has no
+	 * constraints, so no "feasible") */
+	json_object_set_new(o, "valid", json_boolean(r->val.valid));
 	return o;
 }
 

@@ -36,7 +36,7 @@ int sweep_from_canonical(json_t *c, struct sweep *sw, struct err *e);
 int sweep_from_any(json_t *spec, long max_points, struct sweep *sw, struct err *e);
 
 /* One run's line: {"index", "id", "scenario": {model, speed_kmh and the
- * swept fields}, "metrics"}.  New reference. */
+ * swept fields}, "metrics", "valid"}.  New reference. */
 json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 		   const struct sim *r);
 

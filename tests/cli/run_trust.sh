@@ -97,5 +97,14 @@ sys.exit(0 if on["valid"] is True and on["cases"][0]["valid"] is True and
          off["valid"] is False and off["cases"][0]["valid"] is False and
          off["invalid_runs"] > on["invalid_runs"] and off["objective"] < on["objective"] else 1)
 PY
+# a sweep's lines say whether each run is valid: bl at 50 km/h is still
+# crushing at 30 ms (crash_unfinished), done by 200 ms
+echo '{"model": "bl", "speed_kmh": 50, "grid": {"end_time_s": [0.03, 0.2]}}' |
+	"$B" sweep - --workers 1 >"$tmp/sweep.jsonl" 2>/dev/null
+python3 - "$tmp/sweep.jsonl" <<'PY' && ok || bad "sweep lines carry valid"
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+sys.exit(0 if [r["valid"] for r in rows] == [False, True] else 1)
+PY
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
