@@ -163,6 +163,13 @@ int api_is_id(const char *s);
 /* Handlers. */
 api_handler models_list, sims_post, sims_list, sims_get, sims_pulse,
 	sims_report;
+/* The stored simulation of sc (simulated on the pool and stored with
+ * source, a static string, when it is not there yet) answered as 303 See
+ * Other to /api/v1/simulations/{its id}: for routes that name a result
+ * point (jobs_api.c). */
+struct scenario;
+void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
+		       const struct scenario *sc, const char *source);
 api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
 	jobs_post_sensitivity, jobs_list, jobs_get, jobs_delete,
 	jobs_result_csv, jobs_result_jsonl;

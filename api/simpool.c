@@ -17,6 +17,7 @@
 struct simpool_task {
 	const struct scenario *sc;
 	int what;
+	const char *source;        /* static: stored with a new result */
 	struct simpool_out *out;
 	int done;                  /* 1 ran, -1 refused at shutdown */
 	pthread_cond_t cv;         /* simpool_run */
@@ -149,8 +150,8 @@ static double now_s(void)
 	return tv.tv_sec + tv.tv_usec / 1e6;
 }
 
-static int run_result(const struct scenario *sc, struct sim *r,
-		      struct simpool_out *out)
+static int run_result(const struct scenario *sc, const char *source,
+		      struct sim *r, struct simpool_out *out)
 {
 	struct db_sim row;
 	json_t *res = result_encode(sc, r);
@@ -168,6 +169,7 @@ static int run_result(const struct scenario *sc, struct sim *r,
 	row.metrics = member_text(row.result, "metrics");
 	row.version = (char *)(sc->model->version ? sc->model->version : "");
 	row.created_at = now_s();
+	row.source = (char *)source;
 	json_decref(res);
 	int rc = -1;
 	if ((d = db_thread(&out->e)) &&
@@ -191,7 +193,7 @@ static void run_task(struct solver *s, struct task *t)
 	sim_init(&r);
 	if (sim_run(t->sc, s, &r, &out->e) == 0) {
 		if (t->what == SIMPOOL_RESULT) {
-			run_result(t->sc, &r, out);
+			run_result(t->sc, t->source, &r, out);
 		} else {
 			out->text = pulse_csv(&r);
 			out->len = out->text ? strlen(out->text) : 0;
@@ -288,9 +290,10 @@ void simpool_stop(void)
 	n_workers = 0;
 }
 
-int simpool_run(const struct scenario *sc, int what, struct simpool_out *out)
+int simpool_run(const struct scenario *sc, int what, const char *source,
+		struct simpool_out *out)
 {
-	struct task t = { .sc = sc, .what = what, .out = out };
+	struct task t = { .sc = sc, .what = what, .source = source, .out = out };
 
 	memset(out, 0, sizeof *out);
 	err_clear(&out->e);
@@ -337,11 +340,15 @@ static int follow(struct task *t)
 }
 
 struct simpool_task *simpool_submit(const struct scenario *sc, int what,
-				    const char *id, void (*done)(void *ud),
-				    void *ud, struct err *e)
+				    const char *source, const char *id,
+				    void (*done)(void *ud), void *ud,
+				    struct err *e)
 {
 	struct task *t = xcalloc(1, sizeof *t);
 	snprintf(t->id, sizeof t->id, "%s", id ? id : "");
+	/* before follow(): a pulse must not follow a result of the same id */
+	t->what = what;
+	t->source = source;
 	pthread_mutex_lock(&lock);
 	if (!stopping && ring && t->id[0]) {
 		t->out = &t->own_out;

@@ -31,20 +31,24 @@ struct simpool_out {
 int simpool_start(int workers, int queue_cap, struct err *e);
 /* Finish the running simulations, fail the queued ones (503), join. */
 void simpool_stop(void);
-/* Run sc (borrowed until return).  0 ok, -1 with out->e set (429 queue
- * full, 503 shutting down, else sim_run's status). */
-int simpool_run(const struct scenario *sc, int what, struct simpool_out *out);
+/* Run sc (borrowed until return).  source (a static string, NULL: none)
+ * is stored with a new result (db_sim.source).  0 ok, -1 with out->e set
+ * (429 queue full, 503 shutting down, else sim_run's status). */
+int simpool_run(const struct scenario *sc, int what, const char *source,
+		struct simpool_out *out);
 
 /* Queue a copy of sc and return at once; done(ud) is called from a
  * worker thread (or from simpool_stop) once the task has an outcome.
  * With an id (the scenario's), a task identical to one queued or running
  * is not run again: it gets a copy of that one's outcome (out->shared),
- * so concurrent identical POSTs simulate once.  NULL with e set (429
+ * so concurrent identical POSTs simulate once (the leader's source is
+ * the one stored).  source as for simpool_run.  NULL with e set (429
  * queue full, 503 shutting down). */
 struct simpool_task;
 struct simpool_task *simpool_submit(const struct scenario *sc, int what,
-				    const char *id, void (*done)(void *ud),
-				    void *ud, struct err *e);
+				    const char *source, const char *id,
+				    void (*done)(void *ud), void *ud,
+				    struct err *e);
 /* After done(): move the outcome into out (the caller then owns
  * out->text).  0 ok, -1 with out->e set. */
 int simpool_task_result(struct simpool_task *t, struct simpool_out *out);

@@ -73,6 +73,24 @@ static void post_answer(struct api_resp *rs, const char *id, struct simpool_out 
 	set_result_headers(rs, id);
 }
 
+/* The answer to a request that wants the stored result's address: 303
+ * See Other to it (a client following it GETs the result). */
+static void see_other_answer(struct api_resp *rs, const char *id,
+			     struct simpool_out *out)
+{
+	char href[120];
+
+	if (out->e.status) {
+		pool_problem(rs, &out->e);
+		return;
+	}
+	snprintf(href, sizeof href, "/api/v1/simulations/%s", id);
+	api_json(rs, 303, json_pack("{s:s, s:s}", "id", id, "href", href));
+	snprintf(rs->location, sizeof rs->location, "%s", href);
+	rs->cache_control = "no-cache";
+	rs->cache = out->shared;
+}
+
 /* How a request answers once the pool has run its scenario. */
 typedef void pool_answer(struct api_resp *rs, const char *id, struct simpool_out *out);
 
@@ -98,8 +116,8 @@ static void pending_finish(void *p, struct api_resp *rs)
  * without blocking, else waiting here.  0 when rs->pending was set or the
  * outcome is in *out, -1 with rs filled. */
 static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
-		       const struct scenario *sc, int what, const char *id,
-		       pool_answer *answer, struct simpool_out *out)
+		       const struct scenario *sc, int what, const char *source,
+		       const char *id, pool_answer *answer, struct simpool_out *out)
 {
 	struct err e;
 	err_clear(&e);
@@ -107,7 +125,7 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		struct pending *pp = xcalloc(1, sizeof *pp);
 		snprintf(pp->id, sizeof pp->id, "%s", id);
 		pp->answer = answer;
-		pp->t = simpool_submit(sc, what, id, rq->wake, rq->wake_ud, &e);
+		pp->t = simpool_submit(sc, what, source, id, rq->wake, rq->wake_ud, &e);
 		if (!pp->t) {
 			free(pp);
 			pool_problem(rs, &e);
@@ -117,29 +135,85 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		rs->finish = pending_finish;
 		return 0;
 	}
-	if (simpool_run(sc, what, out) < 0) {
+	if (simpool_run(sc, what, source, out) < 0) {
 		pool_problem(rs, &out->e);
 		return -1;
 	}
 	return 0;
 }
 
-void sims_post(const struct api_req *rq, struct api_resp *rs)
+/* Who a stored simulation came from (db_sim.source): POST's ?source=
+ * takes one of these; a result point's route (jobs_api.c) says
+ * "optimizer". */
+static const char *const sim_sources[] = {"api", "web", "cli", "optimizer", NULL};
+
+/* The stored result of sc, or sc run on the pool and stored with source
+ * (a static string): answered as POST does (200 with the result), or
+ * with see_other as a 303 to it. */
+static void sims_answer(const struct api_req *rq, struct api_resp *rs,
+			const struct scenario *sc, const char *source, int see_other)
 {
-	struct scenario sc;
 	struct err e;
 	struct db_sim row;
 	struct simpool_out out;
-	json_t *body = NULL;
 	struct db *d;
 	char id[65];
 	size_t n;
 
-	scenario_init(&sc);
 	err_clear(&e);
 	memset(&out, 0, sizeof out);
-	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
+	scenario_id(sc, id);
+	int found = (d = db_thread(&e)) ? db_sim_get(d, id, DB_SIM_RESULT, &row, &e) : -1;
+	if (found < 0) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	if (found && see_other) {
+		db_sim_release(&row);
+		out.shared = 1;
+		see_other_answer(rs, id, &out);
+	} else if (found) {
+		char *s = with_cached(row.result, row.result_len, 1, &n);
+		db_sim_release(&row);
+		api_text(rs, 200, "application/json", s, n);
+		rs->cache = 1;
+		set_result_headers(rs, id);
+	} else {
+		pool_answer *answer = see_other ? see_other_answer : post_answer;
+		if (run_on_pool(rq, rs, sc, SIMPOOL_RESULT, source, id, answer, &out) == 0 &&
+		    !rs->pending)
+			answer(rs, id, &out);
+	}
+	free(out.text);
+}
+
+void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
+		       const struct scenario *sc, const char *source)
+{
+	sims_answer(rq, rs, sc, source, 1);
+}
+
+void sims_post(const struct api_req *rq, struct api_resp *rs)
+{
+	static const char *const allowed[] = {"source", NULL};
+	const char *src = api_query(rq, "source");
+	const char *source = sim_sources[0];
+	struct scenario sc;
+	struct err e;
+	json_t *body = NULL;
+
+	scenario_init(&sc);
+	err_clear(&e);
+	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, allowed) < 0)
 		goto out;
+	for (int i = 0; src && sim_sources[i]; i++)
+		if (!strcmp(src, sim_sources[i]))
+			source = sim_sources[i];
+	if (src && strcmp(src, source)) {
+		api_problem(rs, 400, "source", "'source' must be api, web, cli or "
+			    "optimizer, got '%.40s'", src);
+		goto out;
+	}
 	if (!(body = api_body_object(rq, rs)))
 		goto out;
 	if (scenario_from_json(body, NULL, &sc, &e) < 0) {
@@ -148,29 +222,8 @@ void sims_post(const struct api_req *rq, struct api_resp *rs)
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	scenario_id(&sc, id);
-	if (!(d = db_thread(&e))) {
-		api_problem_err(rs, &e);
-		goto out;
-	}
-	int found = db_sim_get(d, id, DB_SIM_RESULT, &row, &e);
-	if (found < 0) {
-		api_problem_err(rs, &e);
-		goto out;
-	}
-	if (found) {
-		char *s = with_cached(row.result, row.result_len, 1, &n);
-		db_sim_release(&row);
-		api_text(rs, 200, "application/json", s, n);
-		rs->cache = 1;
-		set_result_headers(rs, id);
-		goto out;
-	}
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_RESULT, id, post_answer, &out) == 0 &&
-	    !rs->pending)
-		post_answer(rs, id, &out);
+	sims_answer(rq, rs, &sc, source, 0);
 out:
-	free(out.text);
 	json_decref(body);
 	scenario_release(&sc);
 }
@@ -292,7 +345,7 @@ void sims_pulse(const struct api_req *rq, struct api_resp *rs)
 		goto out;
 	}
 	memset(&out, 0, sizeof out);
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, id, pulse_answer, &out) == 0 &&
+	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, pulse_answer, &out) == 0 &&
 	    !rs->pending)
 		pulse_answer(rs, id, &out);
 	free(out.text);
@@ -399,7 +452,7 @@ void sims_report(const struct api_req *rq, struct api_resp *rs)
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, id, report_pulsed, &out) == 0 &&
+	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, report_pulsed, &out) == 0 &&
 	    !rs->pending)
 		report_pulsed(rs, id, &out);
 out:
@@ -409,6 +462,63 @@ out:
 	db_sim_release(&row);
 }
 
+
+/* What sets a stored run apart from the model's defaults at its mass:
+ * {"params.NAME" | "design.NAME": value} of the values that differ. */
+static json_t *overrides_json(const struct scenario *sc)
+{
+	const struct model *m = sc->model;
+	struct scenario dflt = *sc;
+	struct model_inst *a = xmalloc(sizeof(*a)), *b = xmalloc(sizeof(*b));
+	json_t *o = json_object();
+	char name[96];
+
+	memset(dflt.params_set, 0, sizeof(dflt.params_set));
+	scenario_prepare(sc, a);
+	scenario_prepare(&dflt, b);
+	for (int k = 0; k < m->n_params; k++)
+		if (fabs(a->p[k] - b->p[k]) > 1e-12 * fabs(b->p[k])) {
+			snprintf(name, sizeof name, "params.%s", m->params[k].name);
+			json_object_set_new(o, name, json_real(a->p[k]));
+		}
+	for (int k = 0; k < m->n_design; k++)
+		if (sc->design[k] != m->design[k].def) {
+			snprintf(name, sizeof name, "design.%s", m->design[k].name);
+			json_object_set_new(o, name, json_real(sc->design[k]));
+		}
+	free(a);
+	free(b);
+	return o;
+}
+
+/* One row of the list: where it is, what it ran (mass, scaling and the
+ * values that differ from the defaults), who asked first, its metrics. */
+static json_t *list_item(const struct db_sim *row)
+{
+	char href[120];
+	struct scenario sc;
+	struct err e;
+	json_t *m = json_loads(row->metrics, JSON_DECODE_ANY, NULL);
+	json_t *scj = json_loads(row->scenario, 0, NULL);
+	json_t *o;
+
+	snprintf(href, sizeof href, "/api/v1/simulations/%s", row->id);
+	o = json_pack("{s:s, s:s, s:f, s:o, s:s, s:s, s:o, s:o}",
+		      "id", row->id, "model", row->model, "speed_kmh", row->speed_kmh,
+		      "created_at", api_time_json(row->created_at, 6),
+		      "model_version", row->version ? row->version : "",
+		      "href", href, "metrics", m ? m : json_null(),
+		      "source", row->source ? json_string(row->source) : json_null());
+	if (scj && scenario_from_json(scj, NULL, &sc, &e) == 0) {
+		json_object_set_new(o, "vehicle_mass_kg", json_real(sc.vehicle_mass_kg));
+		json_object_set_new(o, "scale_with_mass", json_boolean(sc.scale_with_mass));
+		json_object_set_new(o, "overrides", overrides_json(&sc));
+	}
+	if (scj)
+		scenario_release(&sc);
+	json_decref(scj);
+	return o;
+}
 
 void sims_list(const struct api_req *rq, struct api_resp *rs)
 {
@@ -446,17 +556,8 @@ void sims_list(const struct api_req *rq, struct api_resp *rs)
 		return;
 	}
 	json_t *items = json_array();
-	for (int i = 0; i < n; i++) {
-		char href[120];
-		json_t *m = json_loads(rows[i].metrics, JSON_DECODE_ANY, NULL);
-		snprintf(href, sizeof href, "/api/v1/simulations/%s", rows[i].id);
-		json_array_append_new(items, json_pack("{s:s, s:s, s:f, s:o, s:s, s:s, s:o}",
-			"id", rows[i].id, "model", rows[i].model,
-			"speed_kmh", rows[i].speed_kmh,
-			"created_at", api_time_json(rows[i].created_at, 6),
-			"model_version", rows[i].version ? rows[i].version : "",
-			"href", href, "metrics", m ? m : json_null()));
-	}
+	for (int i = 0; i < n; i++)
+		json_array_append_new(items, list_item(&rows[i]));
 	db_sim_list_free(rows, n);
 	api_page(rs, items, total, limit, offset);
 }

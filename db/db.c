@@ -34,10 +34,11 @@ static const char *const sql[ST_N] = {
 		" WHERE id = ?1",
 	[ST_SIM_PUT] = "INSERT OR IGNORE INTO simulations (id, model,"
 		" speed_kmh, scenario, metrics, result, pulse_csv,"
-		" model_version, created_at) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9)",
+		" model_version, created_at, source)"
+		" VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10)",
 	[ST_SIM_PULSE] = "UPDATE simulations SET pulse_csv = ?2 WHERE id = ?1",
 	[ST_SIM_LIST] = "SELECT id, model, speed_kmh, scenario, metrics,"
-		" model_version, created_at FROM simulations"
+		" model_version, created_at, source FROM simulations"
 		" WHERE (?1 IS NULL OR model = ?1) AND (?2 IS NULL OR speed_kmh = ?2)"
 		" ORDER BY seq DESC LIMIT ?3 OFFSET ?4",
 	[ST_SIM_COUNT] = "SELECT count(*) FROM simulations"
@@ -502,6 +503,7 @@ void db_sim_release(struct db_sim *s)
 	free(s->result);
 	free(s->pulse_csv);
 	free(s->version);
+	free(s->source);
 	memset(s, 0, sizeof *s);
 }
 
@@ -522,6 +524,8 @@ int db_sim_put(struct db *d, const struct db_sim *s, int *inserted,
 		sqlite3_bind_text(st, 7, s->pulse_csv, (int)s->pulse_len, SQLITE_STATIC);
 	sqlite3_bind_text(st, 8, s->version ? s->version : "", -1, SQLITE_STATIC);
 	sqlite3_bind_double(st, 9, s->created_at > 0 ? s->created_at : now_s());
+	if (s->source)
+		sqlite3_bind_text(st, 10, s->source, -1, SQLITE_STATIC);
 	int rc = sqlite3_step(st);
 	if (inserted)
 		*inserted = rc == SQLITE_DONE && sqlite3_changes(d->h) == 1;
@@ -618,6 +622,7 @@ int db_sim_list(struct db *d, const char *model, double speed_kmh,
 		s->metrics = col_dup(st, 4, NULL);
 		s->version = col_dup(st, 5, NULL);
 		s->created_at = sqlite3_column_double(st, 6);
+		s->source = col_dup(st, 7, NULL);
 	}
 	done(st);
 	if (rc != SQLITE_DONE) {

@@ -64,11 +64,15 @@ struct db_sim {
 	size_t result_len, pulse_len;
 	char *version;
 	double created_at;  /* unix seconds */
+	char *source;       /* who asked for it first ("api", "optimizer",
+			     * ...); NULL: not recorded (stored before
+			     * schema 5) */
 };
 void db_sim_release(struct db_sim *s);
 
-/* Insert unless the id exists (then nothing changes).  *inserted is 1 if
- * this call stored the row. */
+/* Insert unless the id exists (then nothing changes, the source too: a
+ * row keeps the source of its first request).  *inserted is 1 if this
+ * call stored the row. */
 int db_sim_put(struct db *d, const struct db_sim *s, int *inserted,
 	       struct err *e);
 /* Look up by id.  want: DB_SIM_RESULT for the result text only (the

@@ -89,6 +89,11 @@ static const char *const migrations[] = {
 	" data BLOB NOT NULL,"             /* the upload as received */
 	" created_at REAL NOT NULL"
 	");",
+
+	/* 4 -> 5: where a stored simulation came from (api, web, optimizer,
+	 * ...; api/simulations.c names them).  Rows stored before are NULL:
+	 * their source was not recorded. */
+	"ALTER TABLE simulations ADD COLUMN source TEXT;",
 };
 
 #define N_MIGRATIONS ((int)(sizeof(migrations) / sizeof(migrations[0])))

@@ -85,7 +85,8 @@ export const api = {
 		return modelsCache;
 	},
 	async simulate(scenario) {
-		const r = await request('POST', '/api/v1/simulations', scenario);
+		// stored with source "web" (the Results list shows who ran what)
+		const r = await request('POST', '/api/v1/simulations?source=web', scenario);
 		return r.body;
 	},
 	async simulation(id) {

@@ -64,10 +64,17 @@ export function mount(root) {
 			const massCell = h('td', { class: 'num mass' }, '…');
 			const overCell = h('td', { class: 'overrides' }, '…');
 			const validCell = h('td', { class: 'valid' }, '…');
+			// the list gives mass, overrides and source; the stored result
+			// adds the validity (and the same mass and overrides again)
+			if (it.vehicle_mass_kg != null) massCell.textContent = String(shortNum(it.vehicle_mass_kg));
+			const listed = it.overrides ? paramsOnly(it.overrides) : null;
+			if (listed) fillOverrides(overCell, listed);
+			const sourceCell = h('td', { class: 'source' }, it.source || '–');
+			if (!it.source) sourceCell.title = 'stored before sources were recorded';
 			// The list carries neither scenario nor validity: fetch each row's
 			// stored result (metrics and scenario, a few kB: no pulse).
 			const mdl = models.find(x => x.id === (sc.model || it.model));
-			api.simulation(id).then(full => fillRow(full, mdl, { designCell, massCell, overCell, validCell })).catch(() => {});
+			api.simulation(id).then(full => fillRow(full, mdl, { designCell, massCell, overCell: listed ? null : overCell, validCell })).catch(() => {});
 			const cb = h('input', { type: 'checkbox', checked: picked.has(id), 'aria-label': `select ${id.slice(0, 12)}`, onchange: e => {
 				if (e.target.checked) { if (picked.size >= 6) { e.target.checked = false; return; } picked.add(id); } else picked.delete(id);
 				syncPick();
@@ -81,7 +88,7 @@ export function mount(root) {
 				h('td', { class: 'num' }, fmt(R.metric(m, 'hic15'))),
 				h('td', { class: 'num' }, fmt(R.metric(m, 'max_deformation_m'), 3)),
 				h('td', { class: 'num' }, fmt(R.metric(m, 'peak_occupant_decel_g'), 3)),
-				validCell,
+				validCell, sourceCell,
 				h('td', { class: 'muted' }, created ? fmtDate(created) : ''),
 				h('td', { class: 'links' },
 					h('a', { href: `#/run?id=${id}` }, 'plot'),
@@ -90,7 +97,7 @@ export function mount(root) {
 					h('a', { href: `/api/v1/simulations/${id}/report.html`, target: '_blank' }, 'report')));
 		};
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, ['', 'id', 'model', 'speed km/h', 'mass kg', 'design', 'overrides', 'HIC15', 'deformation m', 'occupant g', 'valid', 'stored', ''].map(t => h('th', {}, t)))),
+			h('thead', {}, h('tr', {}, ['', 'id', 'model', 'speed km/h', 'mass kg', 'design', 'overrides', 'HIC15', 'deformation m', 'occupant g', 'valid', 'source', 'stored', ''].map(t => h('th', {}, t)))),
 			h('tbody', {}, items.map(row))));
 	}
 
@@ -129,14 +136,27 @@ function fillRow(full, mdl, cells) {
 	const sc = full.scenario || {};
 	cells.designCell.textContent = designText(sc.design) || '–';
 	cells.massCell.textContent = sc.vehicle_mass_kg != null ? String(shortNum(sc.vehicle_mass_kg)) : '–';
-	const ov = R.overrides(sc, mdl);
-	const names = Object.keys(ov);
-	cells.overCell.textContent = names.length ? names.slice(0, 4).map(k => `${k}=${fmt(ov[k], 3)}`).join(' ') + (names.length > 4 ? ` +${names.length - 4}` : '') : '–';
-	cells.overCell.title = names.map(k => `${k} = ${ov[k]}`).join('\n');
+	// the daemon's list knows the overrides exactly; older daemons do not
+	if (cells.overCell) fillOverrides(cells.overCell, R.overrides(sc, mdl));
 	const bad = (full.warnings || []).filter(w => w.invalid).map(w => w.code);
 	cells.validCell.replaceChildren(full.valid === false ? h('span', { class: 'badge bad', title: bad.join(', ') }, 'invalid')
 		: full.valid === true ? h('span', { class: 'badge ok' }, 'valid') : '–');
 	cells.validCell.dataset.valid = String(full.valid);
+}
+
+// The parameter overrides of the list's {"params.X" | "design.X": v}:
+// the design has its own column.
+function paramsOnly(ov) {
+	return Object.fromEntries(Object.entries(ov).filter(([k]) => k.startsWith('params.')));
+}
+
+// Overrides {name: value} (the list's "params.k_L" or the stored
+// scenario's "k_L"), the first four shown, all in the tooltip.
+function fillOverrides(cell, ov) {
+	const short = k => k.replace(/^(params|design)\./, '');
+	const names = Object.keys(ov);
+	cell.textContent = names.length ? names.slice(0, 4).map(k => `${short(k)}=${fmt(ov[k], 3)}`).join(' ') + (names.length > 4 ? ` +${names.length - 4}` : '') : '–';
+	cell.title = names.map(k => `${short(k)} = ${ov[k]}`).join('\n');
 }
 
 function designText(d) {

@@ -23,8 +23,8 @@ DAEMON = os.path.join(ROOT, BUILD, "crashpulsed")
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 # the newest schema (db/migrate.c): 2 the rowid simulations, 3 sweep rows,
-# 4 measured tests
-SCHEMA_VERSION = 4
+# 4 measured tests, 5 the simulations' source
+SCHEMA_VERSION = 5
 
 passed = 0
 failed = 0

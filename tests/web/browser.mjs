@@ -373,6 +373,25 @@ try {
 		await shot('results-valid');
 	});
 
+	await test('results: each row names its source (web for the Run view, api for a POST)', async () => {
+		const viaApi = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 27.5 })).body;
+		await go('/#/run');
+		await page.waitForSelector('#run-model option', { state: 'attached' });
+		await page.selectOption('#run-model', 'bl');
+		await page.fill('[data-field="speed_kmh"]', '28.5');
+		await page.click('#run-btn');
+		await page.waitForSelector('.chip');
+		const list = (await api('GET', '/api/v1/simulations?model=bl&speed_kmh=28.5')).body;
+		assert(list.items.length === 1, `one stored run at 28.5 km/h (${list.items.length})`);
+		const web = list.items[0];
+		assert(web.source === 'web' && web.vehicle_mass_kg === 1500, `the Run view's run: source ${web.source}, mass ${web.vehicle_mass_kg}`);
+		await go('/#/results?model=bl');
+		const cell = id => page.$eval(`#results-table tr:has(td.mono[title="${id}"]) td.source`, td => td.textContent);
+		await page.waitForSelector(`#results-table td.mono[title="${web.id}"]`);
+		const a = await cell(web.id), b = await cell(viaApi.id);
+		assert(a === 'web' && b === 'api', `source cells '${a}' '${b}'`);
+	});
+
 	await test('report: a self-contained page that prints to PDF', async () => {
 		const k = (await api('POST', '/api/v1/simulations', { model: 'kamal', speed_kmh: 56 })).body;
 		const before = requests.length;
