@@ -5,6 +5,14 @@
  * problem submitted twice is one job: answered 202 while it runs and 200
  * with the stored result once done.  The job workers (server/jobs.c)
  * take queued rows from the table.
+ *
+ * Result points: the points of a result that carry their canonical
+ * scenario (an optimisation's best and front points) are numbered in
+ * result order -- per speed in the order of "speeds" (or the one
+ * result), its "best", then its "front" in order -- and GET
+ * /api/v1/jobs/{id}/points/{k} re-simulates point k (with its pulse)
+ * through the simulation pool and answers 303 See Other to the stored
+ * simulation.  A served job names each such point's route in its "href".
  */
 #include <limits.h>
 #include <math.h>
@@ -49,6 +57,64 @@ static json_t *parse_or_null(const char *s)
 	return j ? j : json_null();
 }
 
+/* ---- result points ---- */
+
+/* Called for each point with a scenario, in the numbering above; a
+ * non-zero return stops the walk. */
+typedef int point_fn(void *ud, long k, json_t *pt);
+
+static int walk_one(json_t *r, long *k, point_fn *fn, void *ud)
+{
+	json_t *b = json_object_get(r, "best"), *f = json_object_get(r, "front"), *pt;
+	size_t i;
+
+	if (json_object_get(b, "scenario") && fn(ud, (*k)++, b))
+		return 1;
+	json_array_foreach(f, i, pt)
+		if (json_object_get(pt, "scenario") && fn(ud, (*k)++, pt))
+			return 1;
+	return 0;
+}
+
+static void walk_points(json_t *res, point_fn *fn, void *ud)
+{
+	json_t *speeds = json_object_get(res, "speeds"), *r;
+	long k = 0;
+	size_t i;
+
+	if (!json_is_array(speeds)) {
+		walk_one(res, &k, fn, ud);
+		return;
+	}
+	json_array_foreach(speeds, i, r)
+		if (walk_one(r, &k, fn, ud))
+			return;
+}
+
+static int set_href(void *ud, long k, json_t *pt)
+{
+	char href[160];
+
+	snprintf(href, sizeof href, "/api/v1/jobs/%s/points/%ld", (const char *)ud, k);
+	json_object_set_new(pt, "href", json_string(href));
+	return 0;
+}
+
+struct point_find {
+	long want;
+	json_t *pt;      /* borrowed */
+};
+
+static int find_point(void *ud, long k, json_t *pt)
+{
+	struct point_find *f = ud;
+
+	if (k != f->want)
+		return 0;
+	f->pt = pt;
+	return 1;
+}
+
 static json_t *job_json(const struct db_job *j, int heavy)
 {
 	char href[120];
@@ -65,7 +131,9 @@ static json_t *job_json(const struct db_job *j, int heavy)
 		json_object_set_new(o, "error", parse_or_null(j->error));
 	if (heavy) {
 		json_object_set_new(o, "problem", parse_or_null(j->problem));
-		json_object_set_new(o, "result", parse_or_null(j->result));
+		json_t *res = parse_or_null(j->result);
+		walk_points(res, set_href, (void *)j->id);
+		json_object_set_new(o, "result", res);
 	}
 	return o;
 }
@@ -231,6 +299,49 @@ void jobs_get(const struct api_req *rq, struct api_resp *rs)
 		return;
 	api_json(rs, 200, job_json(&j, 1));
 	rs->cache_control = "no-cache";
+	db_job_release(&j);
+}
+
+/* Point k of a finished job's result: its canonical scenario, run with
+ * the pulse (so the simulation one request reaches holds it), stored
+ * with source "optimizer", answered 303 to /api/v1/simulations/{id}. */
+void jobs_point(const struct api_req *rq, struct api_resp *rs)
+{
+	struct db_job j;
+	struct point_find f = {.want = -1, .pt = NULL};
+	struct scenario sc;
+	struct err e;
+	json_t *res = NULL, *scj = NULL;
+	char *end;
+
+	if (!load(rq, rs, &j, 1))
+		return;
+	scenario_init(&sc);
+	f.want = strtol(rq->params[1], &end, 10);
+	if (strcmp(j.status, "done") != 0 || !j.result) {
+		api_problem(rs, 409, "status", "job '%s' is %s, not done", j.id, j.status);
+		goto out;
+	}
+	res = json_loads(j.result, JSON_DECODE_ANY, NULL);
+	if (*rq->params[1] && !*end && f.want >= 0)
+		walk_points(res, find_point, &f);
+	if (!f.pt) {
+		api_problem(rs, 404, "k", "job '%.12s' has no result point '%.20s' "
+			    "(the points' \"href\" name them)", j.id, rq->params[1]);
+		goto out;
+	}
+	scj = json_deep_copy(json_object_get(f.pt, "scenario"));
+	json_object_set_new(scj, "pulse", json_true());
+	if (scenario_from_json(scj, NULL, &sc, &e) < 0) {
+		e.status = 500;
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	sims_see_scenario(rq, rs, &sc, "optimizer");
+out:
+	scenario_release(&sc);
+	json_decref(scj);
+	json_decref(res);
 	db_job_release(&j);
 }
 

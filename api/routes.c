@@ -25,6 +25,7 @@ const struct api_route api_routes[] = {
 	{"DELETE", "/api/v1/jobs/{id}",                    jobs_delete},
 	{"GET",    "/api/v1/jobs/{id}/result.csv",         jobs_result_csv},
 	{"GET",    "/api/v1/jobs/{id}/result.jsonl",       jobs_result_jsonl},
+	{"GET",    "/api/v1/jobs/{id}/points/{k}",         jobs_point},
 	{"GET",    "/healthz",                             ops_healthz},
 	{"GET",    "/metrics",                             ops_metrics},
 	{"GET",    "/openapi.json",                        ops_openapi},

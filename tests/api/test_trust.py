@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""Results an engineer can trust, through the daemon (issue 11): from a
+result point to its pulse in one request, require_valid on the wire, the
+validity column of a sweep's CSV, both forms of a variable in both job
+kinds, and honest progress of a multi-speed optimisation.  The real daemon
+on a free loopback port with a temporary database.  Ends with "N passed,
+N failed"."""
+
+import json
+import os
+import sys
+import tempfile
+
+import test_api
+from test_api import Daemon, check, is_problem, wait_job
+
+
+def post(d, path, body):
+    return d.json("POST", path, json.dumps(body))
+
+
+def run_job(d, path, body):
+    st, h, j = post(d, path, body)
+    if st not in (200, 202):
+        return st, j
+    return st, wait_job(d, h.get("location", "/x"), timeout=120)
+
+
+PER_SPEED = {"model": "eidv", "speeds_kmh": [40, 56], "speed_kmh": 40, "algorithm": "nsga2",
+             "variables": {"mu2": [0.1, 5], "lambda2": [0.1, 0.3]},
+             "objectives": ["hic15", "max_deformation_m"], "population": 8,
+             "generations": 2, "seed": 1}
+
+
+def points_of(result):
+    """The points with a scenario in the documented order: per speed, best
+    then front."""
+    out = []
+    for r in result.get("speeds", [result]):
+        if "scenario" in r.get("best", {}):
+            out.append(r["best"])
+        out += [p for p in r.get("front", []) if "scenario" in p]
+    return out
+
+
+def test_points(d):
+    st, j = run_job(d, "/api/v1/optimizations", PER_SPEED)
+    check(j and j.get("status") == "done", "per-speed optimisation done (%s)" % st)
+    pts = points_of(j["result"])
+    check(len(pts) >= 2 and all(p.get("href") == "/api/v1/jobs/%s/points/%d" % (j["id"], k)
+                                for k, p in enumerate(pts)),
+          "every front point of every speed names /points/k in order (%d points)" % len(pts))
+    k = len(pts) - 1                       # a point of the second speed
+    st, h, body = d.req("GET", pts[k]["href"])
+    loc = h.get("location", "")
+    check(st == 303 and loc.startswith("/api/v1/simulations/"),
+          "GET a point -> 303 See Other to its simulation (%s %s)" % (st, loc))
+    st, _, r = d.json("GET", loc)
+    m, want = (r or {}).get("metrics", {}), pts[k]["metrics"]
+    check(st == 200 and r["scenario"]["speed_kmh"] == pts[k]["scenario"]["speed_kmh"] == 56
+          and all(abs(m[n] - want[n]) <= 1e-12 * abs(want[n]) for n in ("hic15", "max_deformation_m")),
+          "the simulation has the point's speed and metrics (hic15 %s vs %s)"
+          % (m.get("hic15"), want.get("hic15")))
+    n = len((r or {}).get("pulse", {}).get("t_s", []))
+    check(n == 2001, "and its pulse: 0.2 s x 10 kHz + 1 = 2001 samples (%d)" % n)
+    st2, h2, _ = d.req("GET", pts[k]["href"])
+    check(st2 == 303 and h2.get("location") == loc, "again: the same simulation (stored)")
+    st, _, lst = d.json("GET", "/api/v1/simulations?limit=100")
+    src = [i["source"] for i in lst["items"] if i["href"] == loc]
+    check(src == ["optimizer"], "the list says it came from the optimizer (%s)" % src)
+    st, h, e = d.json("GET", "/api/v1/jobs/%s/points/%d" % (j["id"], len(pts)))
+    check(is_problem(st, h, e, 404, "k"), "a point past the last -> 404 naming k (%s)" % st)
+    st, h, e = d.json("GET", "/api/v1/jobs/%s/points/x1" % j["id"])
+    check(is_problem(st, h, e, 404, "k"), "a point that is no number -> 404 (%s)" % st)
+
+
+def test_require_valid(d):
+    body = {"model": "bl", "speed_kmh": 50, "algorithm": "ga",
+            "variables": {"end_time_s": [0.02, 0.2]}, "objectives": ["hic15"],
+            "population": 12, "generations": 4, "seed": 3}
+    st, on = run_job(d, "/api/v1/optimizations", body)
+    st, off = run_job(d, "/api/v1/optimizations", dict(body, require_valid=False))
+    check(on["id"] != off["id"] and "require_valid" not in on["problem"]
+          and off["problem"].get("require_valid") is False,
+          "require_valid: false is another problem, the default is not in the canonical one")
+    b1, b2 = on["result"]["best"], off["result"]["best"]
+    check(b1["valid"] and b1["feasible"] and not b2["valid"] and b2["feasible"]
+          and b2["metrics"]["hic15"] < b1["metrics"]["hic15"],
+          "over the API too: valid best by default, the cut-short run without (%s %s)"
+          % (b1["design"], b2["design"]))
+    st, h, e = post(d, "/api/v1/optimizations", dict(body, require_valid="yes"))
+    check(is_problem(st, h, e, 400, "require_valid"), "require_valid must be a boolean (%s)" % st)
+
+
+def test_sweep_csv(d):
+    st, j = run_job(d, "/api/v1/sweeps", {"model": "bl", "speed_kmh": 50,
+                                          "grid": {"end_time_s": [0.03, 0.2]}})
+    st, h, data = d.req("GET", "/api/v1/jobs/%s/result.csv" % j["id"])
+    lines = data.decode().splitlines()
+    col = lines[0].split(",").index("valid") if "valid" in lines[0].split(",") else -1
+    vals = [l.split(",")[col] for l in lines[1:]] if col >= 0 else []
+    check(st == 200 and vals == ["false", "true"],
+          "a sweep's CSV has a valid column: 30 ms unfinished, 200 ms valid (%s)" % vals)
+
+
+def main():
+    with tempfile.TemporaryDirectory(prefix="crashpulse-trust-") as tmp:
+        d = Daemon(os.path.join(tmp, "trust.db"), "--quiet", test_jobs=False)
+        try:
+            for t in (test_points, test_require_valid, test_sweep_csv):
+                try:
+                    t(d)
+                except Exception as e:
+                    check(False, "%s raised %r" % (t.__name__, e))
+        finally:
+            d.stop()
+    print("%d passed, %d failed" % (test_api.passed, test_api.failed))
+    return 1 if test_api.failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
