@@ -302,7 +302,7 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	if (!is_pulse && !quantity_known(m, t->quantity))
 		return err_field(e, 400, f, "'%s': unknown quantity '%s' for model '%s' "
 				 "(a metric, a *_t_s time, peak_decel_g.MASS, "
-				 "peak_force_N.ELEM, energy_absorbed_pct.ELEM, slack_t_s, "
+				 "peak_force_n.ELEM, energy_absorbed_pct.ELEM, slack_t_s, "
 				 "slack_relv_kmh, or pulse)", f, t->quantity, m->id);
 	snprintf(f, sizeof(f), "%s.weight", field);
 	if (get_num(o, "weight", 1, 0, 1e6, f, &t->weight, e))

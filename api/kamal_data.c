@@ -100,18 +100,24 @@ static int only_keys(json_t *o, const char *field, const char *const *keys,
 static int parse_curve(json_t *c, const struct model *m, double *vals,
 		       const char *law, const char *field, struct err *e)
 {
-	static const char *const keys[] = {"deflection_m", "force_N", NULL};
+	/* force_N: the spelling before newtons were _n everywhere, still
+	 * read (shipped and users' vehicle files use it) */
+	static const char *const keys[] = {"deflection_m", "force_n", "force_N", NULL};
 	char f[160], name[32];
 	int any_force = 0;
 
 	if (only_keys(c, field, keys, e))
 		return -1;
-	json_t *d = json_object_get(c, "deflection_m"), *F = json_object_get(c, "force_N");
+	const char *fk = json_object_get(c, "force_n") ? "force_n" : "force_N";
+	json_t *d = json_object_get(c, "deflection_m"), *F = json_object_get(c, fk);
 	size_t n = json_array_size(d);
+	if (json_object_get(c, "force_n") && json_object_get(c, "force_N"))
+		return err_field(e, 400, field, "'%s': force_n and its old spelling "
+				 "force_N both given", field);
 	if (!json_is_array(d) || !json_is_array(F) || n < 1 || n > KD_NPT ||
 	    json_array_size(F) != n)
 		return err_field(e, 400, field, "'%s' needs arrays deflection_m and "
-				 "force_N of equal length 1 to %d", field, KD_NPT);
+				 "force_n of equal length 1 to %d", field, KD_NPT);
 	snprintf(name, sizeof(name), "%s_n", law);
 	json_t *jn = json_integer((json_int_t)n);
 	int rc = put(m, vals, name, jn, field, e);
@@ -136,14 +142,14 @@ static int parse_curve(json_t *c, const struct model *m, double *vals,
 			return err_field(e, 400, f, "'%s' must be > 0 (the curve "
 					 "starts at (0, 0))", f);
 		snprintf(name, sizeof(name), "%s_f%zu", law, i + 1);
-		snprintf(f, sizeof(f), "%s.force_N[%zu]", field, i);
+		snprintf(f, sizeof(f), "%s.%s[%zu]", field, fk, i);
 		if (put(m, vals, name, json_array_get(F, i), f, e))
 			return -1;
 		if (json_number_value(json_array_get(F, i)) > 0)
 			any_force = 1;
 	}
 	if (!any_force) {
-		snprintf(f, sizeof(f), "%s.force_N", field);
+		snprintf(f, sizeof(f), "%s.%s", field, fk);
 		return err_field(e, 400, f, "'%s': every force is 0, a member that carries "
 				 "nothing (give it a real curve, or \"scale\": 0 to switch it off)",
 				 f);
@@ -303,7 +309,7 @@ static json_t *curve_json(const struct model *m, const double *vals,
 		snprintf(name, sizeof(name), "%s_f%d", law, i);
 		json_array_append_new(f, json_real(val(m, vals, name)));
 	}
-	return json_pack("{s:o, s:o}", "deflection_m", d, "force_N", f);
+	return json_pack("{s:o, s:o}", "deflection_m", d, "force_n", f);
 }
 
 json_t *kamal_vehicle_json(const struct model *m, const double *vals)

@@ -11,7 +11,7 @@
  *     "members": { "F1": { "clearance_m": 0, "unloading_slope_N_per_m": ..,
  *                          "scale": 1 (optional),
  *                          "load_curve": {"deflection_m": [..],
- *                                         "force_N": [..]},
+ *                                         "force_n": [..]},
  *                          "rearward_curve": {..} (F7 and F8 only),
  *                          "name", "between" (optional, informative) },
  *                  ... F8 },
@@ -38,7 +38,7 @@ void kamal_fold_scales(const struct model *m, double *vals);
 
 /* Parse vehicle object v for kamal model m into vals[m->n_params]: the
  * vehicle rows from v, every other row the table default.  Errors name
- * the field ("vehicle.members.F2.load_curve.force_N[3]"), status 400.
+ * the field ("vehicle.members.F2.load_curve.force_n[3]"), status 400.
  * 0 ok, -1 error. */
 int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 			struct err *e);

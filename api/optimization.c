@@ -128,11 +128,43 @@ static const char *plain_name(const char *n)
 	return n;
 }
 
+/* A variable's bounds, written [lo, hi] or {"min", "max", "start"?} as a
+ * calibration takes them.  The optimisers draw their starts from the
+ * seed, so a start is checked (a number inside the bounds) and not used;
+ * either form gives the same canonical problem.  0 / -1 with e set. */
+static int variable_bounds(json_t *v, const char *f, double *lo, double *hi,
+			   struct err *e)
+{
+	const char *k;
+	json_t *x, *st = json_object_get(v, "start");
+
+	if (json_is_array(v) && json_array_size(v) == 2 &&
+	    json_is_number(json_array_get(v, 0)) && json_is_number(json_array_get(v, 1))) {
+		*lo = json_number_value(json_array_get(v, 0));
+		*hi = json_number_value(json_array_get(v, 1));
+		return 0;
+	}
+	if (!json_is_object(v) || !json_is_number(json_object_get(v, "min")) ||
+	    !json_is_number(json_object_get(v, "max")) || (st && !json_is_number(st)))
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be [lo, hi] or "
+				 "{\"min\", \"max\", \"start\"} with numbers", f);
+	json_object_foreach(v, k, x)
+		if (strcmp(k, "min") && strcmp(k, "max") && strcmp(k, "start"))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a field "
+					 "(min, max, start)", f, k);
+	*lo = json_number_value(json_object_get(v, "min"));
+	*hi = json_number_value(json_object_get(v, "max"));
+	if (st && !(json_number_value(st) >= *lo && json_number_value(st) <= *hi))
+		return err_field(e, ERR_UNUSABLE, f, "'%s.start' %g outside [%g, %g]", f,
+				 json_number_value(st), *lo, *hi);
+	return 0;
+}
+
 static int parse_variable(const char *key, json_t *v, int i,
 			  struct opt_problem *s, struct err *e)
 {
 	const char *name = plain_name(key);
-	double cur, lo, hi;
+	double cur, lo = 0, hi = 0;
 	struct scenario t;
 	struct err e2;
 	char f[128];
@@ -147,12 +179,8 @@ static int parse_variable(const char *key, json_t *v, int i,
 	for (int j = 0; j < i; j++)
 		if (strcmp(s->var[j], name) == 0)
 			return err_field(e, ERR_UNUSABLE, f, "'%s' is given twice", f);
-	if (!json_is_array(v) || json_array_size(v) != 2 ||
-	    !json_is_number(json_array_get(v, 0)) ||
-	    !json_is_number(json_array_get(v, 1)))
-		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be [lo, hi]", f);
-	lo = json_number_value(json_array_get(v, 0));
-	hi = json_number_value(json_array_get(v, 1));
+	if (variable_bounds(v, f, &lo, &hi, e))
+		return -1;
 	if (!(lo < hi))
 		return err_field(e, ERR_UNUSABLE, f, "'%s': %s bounds [%g, %g] (need "
 				 "lo < hi)", f, lo == hi ? "empty" : "inverted", lo, hi);
@@ -175,7 +203,8 @@ static int parse_variables(json_t *vars, struct opt_problem *s, struct err *e)
 
 	if (!vars || !json_is_object(vars))
 		return err_field(e, ERR_BAD_INPUT, "variables", "'variables' %s "
-				 "{\"name\": [lo, hi], ...}", vars ? "must be an object"
+				 "{\"name\": [lo, hi] or {min, max, start}, ...}",
+				 vars ? "must be an object"
 				 : "is required:");
 	if (json_object_size(vars) == 0)
 		return err_field(e, ERR_UNUSABLE, "variables", "'variables' must name "

@@ -164,7 +164,8 @@ static const struct indexed {
 } indexed[] = {
 	{"peak_decel_g", 1, q_peak_decel},
 	{"peak_decel_t_s", 1, q_peak_decel_t},
-	{"peak_force_N", 0, q_peak_force},
+	{"peak_force_n", 0, q_peak_force},
+	{"peak_force_N", 0, q_peak_force},   /* the old spelling, still read */
 	{"peak_force_t_s", 0, q_peak_force_t},
 	{"energy_absorbed_pct", 0, q_absorbed},
 	{"energy_recovered_pct", 0, q_recovered},

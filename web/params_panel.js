@@ -131,7 +131,7 @@ function drawCurve(box, pts, S) {
 }
 
 // An API error about a member's curve, pointed at that member's group:
-// "params.F4_d2", "vehicle.members.F4.load_curve.force_N", or "params"
+// "params.F4_d2", "vehicle.members.F4.load_curve.force_n", or "params"
 // with a message that starts "member F4:".
 export function memberField(err, model) {
 	const names = memberGroups(model).map(g => g.name);
