@@ -199,17 +199,23 @@ static int check_informative(json_t *o, int j, const char *base, struct err *e)
 static int parse_member(json_t *o, const struct model *m, double *vals, int j,
 			const char *base, struct err *e)
 {
+	/* unloading_slope_N_per_m: the old spelling, still read */
 	static const char *const mkeys[] = {"name", "between", "clearance_m",
-		"unloading_slope_N_per_m", "scale", "load_curve", "rearward_curve",
-		NULL};
-	static const char *const req[] = {"clearance_m", "unloading_slope_N_per_m",
-		"load_curve"};
+		"unloading_slope_n_per_m", "unloading_slope_N_per_m", "scale",
+		"load_curve", "rearward_curve", NULL};
+	const char *sk = json_object_get(o, "unloading_slope_N_per_m") ?
+			 "unloading_slope_N_per_m" : "unloading_slope_n_per_m";
+	const char *req[] = {"clearance_m", sk, "load_curve"};
 	char f[128], name[32];
 
 	if (!o)
 		return err_field(e, 400, base, "'%s' is required", base);
 	if (only_keys(o, base, mkeys, e) || check_informative(o, j, base, e))
 		return -1;
+	if (json_object_get(o, "unloading_slope_n_per_m") &&
+	    json_object_get(o, "unloading_slope_N_per_m"))
+		return err_field(e, 400, base, "'%s': unloading_slope_n_per_m and its old "
+				 "spelling unloading_slope_N_per_m both given", base);
 	for (int r = 0; r < 3; r++) {
 		if (!json_object_get(o, req[r])) {
 			snprintf(f, sizeof(f), "%s.%s", base, req[r]);
@@ -217,7 +223,7 @@ static int parse_member(json_t *o, const struct model *m, double *vals, int j,
 		}
 	}
 	if (put_member(m, vals, o, j, "clearance_m", "clearance_m", base, e) ||
-	    put_member(m, vals, o, j, "unloading_slope_N_per_m", "S", base, e) ||
+	    put_member(m, vals, o, j, sk, "S", base, e) ||
 	    put_member(m, vals, o, j, "scale", "scale", base, e))
 		return -1;
 	snprintf(f, sizeof(f), "%s.load_curve", base);
@@ -331,7 +337,7 @@ json_t *kamal_vehicle_json(const struct model *m, const double *vals)
 		snprintf(name, sizeof(name), "%s_clearance_m", member_ids[j]);
 		json_object_set_new(o, "clearance_m", json_real(val(m, vals, name)));
 		snprintf(name, sizeof(name), "%s_S", member_ids[j]);
-		json_object_set_new(o, "unloading_slope_N_per_m",
+		json_object_set_new(o, "unloading_slope_n_per_m",
 				    json_real(val(m, vals, name)));
 		snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
 		json_object_set_new(o, "scale", json_real(val(m, vals, name)));

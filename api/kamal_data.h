@@ -8,7 +8,7 @@
  * Vehicle file layout (SI units in the keys):
  *   { "masses_kg": {"body": .., "engine": .., "cross_member": ..},
  *     "dynamic_load_factor_pct_per_kmh": 0.621,
- *     "members": { "F1": { "clearance_m": 0, "unloading_slope_N_per_m": ..,
+ *     "members": { "F1": { "clearance_m": 0, "unloading_slope_n_per_m": ..,
  *                          "scale": 1 (optional),
  *                          "load_curve": {"deflection_m": [..],
  *                                         "force_n": [..]},
