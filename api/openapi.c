@@ -244,12 +244,27 @@ static json_t *job_responses(void)
 			 "501", "$ref", "#/components/responses/Problem");
 }
 
+/* What a metric's one-line doc cannot say, added to its description. */
+static const struct {
+	const char *name, *more;
+} metric_more[] = {
+	{"max_deformation_m", "; models with a bumper (ed, eidv, evis, kamal_eidv): "
+	 "x_vehicle - x_bumper, the extended element stroke excluded; the others: "
+	 "x_vehicle (GET /api/v1/models, metric_notes)"},
+	{"addon_energy_ratio_total", "; addon_energy_ratio stops at the time of peak "
+	 "deformation (SPEC 4), this one at end_time_s"},
+};
+
 /* The scalar metrics of a result, from the one metric table. */
 static void metric_properties(json_t *props)
 {
 	for (const struct metric_def *d = metric_table; d->name; d++) {
-		char desc[400];
-		snprintf(desc, sizeof desc, "%s (%s)", d->doc, d->unit);
+		char desc[600];
+		const char *more = "";
+		for (size_t i = 0; i < sizeof metric_more / sizeof metric_more[0]; i++)
+			if (!strcmp(metric_more[i].name, d->name))
+				more = metric_more[i].more;
+		snprintf(desc, sizeof desc, "%s%s (%s)", d->doc, more, d->unit);
 		json_object_set_new(props, d->name, json_pack("{s:s, s:s}", "type",
 							      "number", "description", desc));
 	}

@@ -215,6 +215,28 @@ static json_t *param_table(const struct model_param *t, int n)
 	return a;
 }
 
+/* What max_deformation_m measures on m, from its mass table: behind a
+ * bumper (the extended element's carrier) the crush of the structure
+ * between bumper and vehicle, else the vehicle's travel into the
+ * barrier, which is the crush of the members in front of it. */
+static json_t *deformation_note(const struct model *m)
+{
+	const char *veh = m->mass_names[0];
+	char s[400];
+
+	for (int k = 0; k < m->n_masses; k++)
+		if (!strcmp(m->mass_names[k], "bumper")) {
+			snprintf(s, sizeof s, "the largest crush of the structure between "
+				 "bumper and %s, x_%s - x_bumper (m); the extended "
+				 "element's own stroke x_bumper is not vehicle "
+				 "deformation and is not included", veh, veh);
+			return json_string(s);
+		}
+	snprintf(s, sizeof s, "the largest travel of the %s into the barrier, x_%s "
+		 "(m): the crush of everything in front of it", veh, veh);
+	return json_string(s);
+}
+
 json_t *models_encode(void)
 {
 	json_t *a = json_array();
@@ -241,6 +263,8 @@ json_t *models_encode(void)
 		json_object_set_new(o, "flags", fl);
 		json_object_set_new(o, "params", param_table(m->params, m->n_params));
 		json_object_set_new(o, "design", param_table(m->design, m->n_design));
+		json_object_set_new(o, "metric_notes", json_pack("{s:o}",
+				    "max_deformation_m", deformation_note(m)));
 		json_array_append_new(a, o);
 	}
 	json_t *r = json_object();

@@ -106,5 +106,31 @@ import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 sys.exit(0 if [r["valid"] for r in rows] == [False, True] else 1)
 PY
+# max_deformation_m as documented per model (README, `crashpulse models`
+# metric_notes): on eidv x_v - x_b, the extended stroke excluded; on bl x_v.
+# Compared with the pulse arrays sample by sample, within 1e-6 relative:
+# the pulse arrays are printed to 7 significant digits (api/result.c)
+"$B" models >"$tmp/models.json"
+for m in eidv bl; do
+	echo "{\"model\": \"$m\", \"speed_kmh\": 56, \"pulse\": true}" | "$B" run - >"$tmp/def_$m.json" 2>/dev/null
+done
+python3 - "$tmp/models.json" "$tmp/def_eidv.json" "$tmp/def_bl.json" README.md <<'PY' && ok || bad "max_deformation_m per model as documented"
+import json, sys
+models = {m["id"]: m for m in json.load(open(sys.argv[1]))["models"]}
+e, b = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+pe, pb = e["pulse"], b["pulse"]
+xe = max(v - x for v, x in zip(pe["vehicle_x_m"], pe["bumper_x_m"]))
+near = lambda a, w: abs(a - w) <= 1e-6 * abs(w)
+ok = (near(e["metrics"]["max_deformation_m"], xe) and near(b["metrics"]["max_deformation_m"], max(pb["vehicle_x_m"]))
+      and max(pe["vehicle_x_m"]) > xe + 0.05        # the stroke is really left out
+      and "x_vehicle - x_bumper" in models["eidv"]["metric_notes"]["max_deformation_m"]
+      and "x_bumper" not in models["bl"]["metric_notes"]["max_deformation_m"])
+readme = open(sys.argv[4]).read()
+names = [m["name"] for m in json.load(open(sys.argv[1]))["metrics"]]
+missing = [n for n in names if not n.endswith(("_t_s", "_t1_s", "_t2_s")) and "`%s`" % n not in readme]
+if missing:
+    print("README metrics table misses", missing)
+sys.exit(0 if ok and not missing else 1)
+PY
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
