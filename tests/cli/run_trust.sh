@@ -132,5 +132,28 @@ if missing:
     print("README metrics table misses", missing)
 sys.exit(0 if ok and not missing else 1)
 PY
+# the sensitivity example reproduces docs/kamal.md's table: every cell
+# within 2e-3 relative (the table prints 4 significant digits)
+"$B" sensitivity docs/examples/sensitivity_kamal_eidv.json >"$tmp/sens.json" 2>/dev/null
+python3 - "$tmp/sens.json" docs/kamal.md <<'PY' && ok || bad "the sensitivity example gives docs/kamal.md's table"
+import json, re, sys
+r = json.load(open(sys.argv[1]))
+doc = open(sys.argv[2]).read()
+table = doc[doc.index("<!-- sens -->"):doc.index("<!-- /sens -->")]
+steps = [-15, -10, -5, 0, 5, 10, 15]
+got = {(x["factor"], x["step_pct"]): x["metrics"] for x in r["rows"]}
+cells = 0
+for line in table.splitlines():
+    m = re.match(r"\| (\w+) \| (\w+) \| (.*) \|$", line)
+    if not m or m.group(1) == "factor":
+        continue
+    for st, v in zip(steps, m.group(3).split(" | ")):
+        want, have = float(v), got[(m.group(1), float(st))][m.group(2)]
+        cells += 1
+        if abs(have - want) > 2e-3 * abs(want):
+            print("%s %s %+d%%: %g, table %g" % (m.group(1), m.group(2), st, have, want))
+            sys.exit(1)
+sys.exit(0 if cells == 84 and r["invalid_runs"] == 0 else 1)
+PY
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
