@@ -18,6 +18,8 @@ struct job_progress {
 	long done;          /* evaluations (simulations) done */
 	long planned;       /* evaluations planned */
 	int generation;     /* generation / iteration, 0 if none */
+	int stage;          /* e.g. the speed being solved, 0-based */
+	int n_stages;       /* e.g. the number of speeds; <= 1: one */
 	double elapsed_s;
 	double eta_s;       /* < 0 unknown */
 	json_t *snapshot;   /* borrowed: best so far or the current front */

@@ -22,6 +22,8 @@ static void js_progress(void *ud, const struct study_progress *p)
 	jp.done = p->done;
 	jp.planned = p->planned;
 	jp.generation = p->generation;
+	jp.stage = p->stage;
+	jp.n_stages = p->n_stages;
 	jp.elapsed_s = p->elapsed_s;
 	jp.eta_s = p->eta_s;
 	if (p->snapshot && js->snapshot_json)

@@ -62,6 +62,12 @@ static void ctx_progress(struct job_ctx *c, const struct job_progress *p)
 			      "planned", (json_int_t)p->planned,
 			      "generation", p->generation, "elapsed_s", p->elapsed_s,
 			      "eta_s", p->eta_s >= 0 ? json_real(p->eta_s) : json_null());
+	/* a study in stages (the speeds of an optimisation or a sensitivity
+	 * study, a surrogate study's phases) says which one runs */
+	if (p->n_stages > 1) {
+		json_object_set_new(j, "stage", json_integer(p->stage));
+		json_object_set_new(j, "n_stages", json_integer(p->n_stages));
+	}
 	if (p->snapshot)
 		json_object_set(j, "snapshot", p->snapshot);
 	free(r->progress);

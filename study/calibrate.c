@@ -276,6 +276,13 @@ struct cal_run {
 	double t0, last_progress;
 };
 
+/* Evaluations the options plan: every phase's budget (as
+ * api/calibration.c's cost, without the cases). */
+static long cal_planned(const struct cal_problem *p)
+{
+	return p->opt.max_evals * (1 + p->opt.restarts) + p->opt.polish_evals;
+}
+
 static int cal_tick(void *ud, const struct lsq_state *st)
 {
 	struct cal_run *cr = ud;
@@ -285,7 +292,7 @@ static int cal_tick(void *ud, const struct lsq_state *st)
 	if (cr->c->progress && now - cr->last_progress > 1.0) {
 		struct cal_snapshot snap = {.objective = st->best_f, .evaluations = st->evals};
 		struct study_progress pr = {.done = st->evals,
-			.planned = cr->p->opt.max_evals, .n_stages = 1,
+			.planned = cal_planned(cr->p), .n_stages = 1,
 			.elapsed_s = now - cr->t0, .eta_s = -1, .snapshot = &snap};
 		cr->last_progress = now;
 		study_report(cr->c, &pr);
@@ -384,6 +391,11 @@ int cal_run(const struct cal_problem *p, const struct study_ctx *c,
 		err_set(e, ERR_INTERNAL, "calibration failed (nlopt status %d)", st.status);
 		goto out;
 	}
+	/* the fit is over: what it took is what was planned */
+	struct cal_snapshot snap = {.objective = st.best_f, .evaluations = st.evals};
+	struct study_progress pr = {.done = st.evals, .planned = st.evals, .n_stages = 1,
+		.elapsed_s = clock_mono_s() - cr.t0, .eta_s = 0, .snapshot = &snap};
+	study_report(c, &pr);
 	memcpy(res->x, st.best_x, sizeof(double) * (size_t)p->n_vars);
 	if (report(p, t, res->x, res->cases, &res->objective, e))
 		goto out;

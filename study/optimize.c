@@ -60,12 +60,18 @@ static void algo_opts_of(const struct opt_problem *s, int speed_index,
 	o->hv_exact_max = s->hv_exact_max;
 }
 
-long opt_problem_cost(const struct opt_problem *p)
+/* Planned evaluations of one speed. */
+static long speed_cost(const struct opt_problem *p)
 {
 	struct algo_opts o;
 
 	algo_opts_of(p, 0, &o);
-	return p->algo->cost(&o, p->n_var) * (p->n_speed > 0 ? p->n_speed : 1);
+	return p->algo->cost(&o, p->n_var);
+}
+
+long opt_problem_cost(const struct opt_problem *p)
+{
+	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -171,7 +177,7 @@ struct run {
 	struct opt_result *res;        /* res->n_speed: the speeds done */
 	struct optim_eval *ev;
 	double t0, wall_before, last_progress;
-	long planned;
+	long planned;                  /* < 0: from the speeds still to solve */
 	long req_before, comp_before;  /* counters of the speeds done */
 	long done_at_start;            /* evaluations before this session */
 	int speed_index;
@@ -195,7 +201,10 @@ static void report(struct run *r, int force)
 	r->last_progress = now;
 	memset(&pr, 0, sizeof(pr));
 	pr.done = r->req_before + (r->ev ? optim_eval_requested(r->ev) : 0);
-	pr.planned = r->planned;
+	/* the speeds solved took what they took (a GA may stop on stall
+	 * before its plan); the rest plan what one speed does */
+	pr.planned = r->planned < 0 ? r->req_before + speed_cost(r->s) *
+		     ((r->s->n_speed > 0 ? r->s->n_speed : 1) - r->speed_index) : r->planned;
 	pr.generation = r->generation;
 	pr.stage = r->speed_index;
 	pr.n_stages = r->s->n_speed > 0 ? r->s->n_speed : 1;
@@ -391,7 +400,7 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	r.res = res;
 	r.t0 = clock_mono_s();
 	r.last_progress = r.t0 - 1; /* report the first generation at once */
-	r.planned = opt_problem_cost(s);
+	r.planned = -1;
 	start = load_resume(&r, n_speed);
 	res->resumed_from = r.resume ? start : -1;
 	for (int i = start; i < n_speed; i++) {

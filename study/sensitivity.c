@@ -21,9 +21,18 @@ struct sens_state {
 	struct sim r;
 	sens_sink sink;
 	void *ud;
-	long done;
+	long done;                       /* steps that ran */
+	long steps;                      /* steps tried (progress) */
 	double t0;
 };
+
+static void sens_report(struct sens_state *s, int si)
+{
+	struct study_progress pr = {.done = s->steps, .planned = sens_planned(s->p),
+		.stage = si, .n_stages = s->p->n_speeds, .eta_s = -1,
+		.elapsed_s = clock_mono_s() - s->t0};
+	study_report(s->c, &pr);
+}
 
 /* Every step of factor fi around base b.  0 / -1 cancelled (e set). */
 static int run_factor(struct sens_state *s, const struct scenario *b, int si,
@@ -40,6 +49,8 @@ static int run_factor(struct sens_state *s, const struct scenario *b, int si,
 			.speed_kmh = p->speed[si], .step_pct = pct, .value = x};
 		struct scenario sc = *b;
 		struct err e2;
+		if (++s->steps % 8 == 0)
+			sens_report(s, si);
 		if (scenario_set(&sc, p->factor[fi], x, &e2) ||
 		    sim_run(&sc, s->sv, &s->r, &e2)) {
 			pt.error = e2.msg;
@@ -47,13 +58,7 @@ static int run_factor(struct sens_state *s, const struct scenario *b, int si,
 			continue;
 		}
 		s->sink(s->ud, &pt, &s->r);
-		if (++s->done % 8 == 0) {
-			struct study_progress pr = {.done = s->done,
-				.planned = sens_planned(p), .stage = si,
-				.n_stages = p->n_speeds, .eta_s = -1,
-				.elapsed_s = clock_mono_s() - s->t0};
-			study_report(s->c, &pr);
-		}
+		s->done++;
 		if (study_cancelled(s->c))
 			return err_set(e, ERR_CANCELLED, "sensitivity cancelled after "
 				       "%ld runs", s->done);
@@ -90,6 +95,9 @@ int sens_run(const struct sens_problem *p, const struct study_ctx *c,
 	sim_init(&s.r);
 	for (int si = 0; si < p->n_speeds && rc == 0; si++)
 		rc = run_speed(&s, si, e);
+	/* a finished study says so: every step tried */
+	if (rc == 0)
+		sens_report(&s, p->n_speeds - 1);
 	*runs = s.done;
 	sim_release(&s.r);
 	solver_free(s.sv);

@@ -45,7 +45,8 @@ typedef void (*sens_sink)(void *ud, const struct sens_point *pt,
 			  const struct sim *r);
 
 /* Run p, handing every run to sink(ud, ...), reporting progress every 8
- * runs and polling cancellation after every run.  *runs gets the count
+ * steps (and once at the end: done = planned) and polling cancellation
+ * after every run.  *runs gets the count
  * of steps that ran.  0 / -1 with e set: ERR_CANCELLED, or the error of a
  * base run (the study stops: there is nothing to compare with). */
 int sens_run(const struct sens_problem *p, const struct study_ctx *c,
