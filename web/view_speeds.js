@@ -58,7 +58,8 @@ export function mount(root) {
 					h('td', { class: 'num' }, fmt(r.metrics.hic15)), h('td', { class: 'num' }, fmt(r.metrics.max_deformation_m, 3)),
 					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: `#/run?${q}` }, 'plot')));
 			}))));
-		// the table as CSV, made here: the per-speed result is one object per speed
+		// the table as shown, as CSV (the daemon's result.csv, linked
+		// beside it, has every metric and the valid / feasible columns)
 		const mnames = Object.keys(rows[0].metrics || {});
 		const csv = [['speed_kmh', ...names, ...mnames].join(','),
 			...rows.map(r => [r.speed_kmh, ...names.map(n => r.design[n] ?? ''), ...mnames.map(n => r.metrics[n] ?? '')].join(','))].join('\n') + '\n';
@@ -66,7 +67,8 @@ export function mount(root) {
 		csvUrl = URL.createObjectURL(new Blob([csv], { type: 'text/csv' }));
 		table.append(h('div', { class: 'links-row' }, 'Download: ',
 			h('a', { href: csvUrl, download: `optimum-per-speed-${model.id}.csv`, id: 'speeds-csv' }, 'CSV'),
-			jid ? [' · ', h('a', { href: `/api/v1/jobs/${jid}`, target: '_blank' }, 'job JSON')] : ''));
+			jid ? [' · ', h('a', { href: `/api/v1/jobs/${jid}/result.csv`, id: 'speeds-result-csv' }, 'result.csv'),
+				' · ', h('a', { href: `/api/v1/jobs/${jid}`, target: '_blank' }, 'job JSON')] : ''));
 		const x = rows.map(r => r.speed_kmh);
 		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
 			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: PALETTE[i % PALETTE.length] })) });

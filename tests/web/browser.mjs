@@ -526,6 +526,11 @@ try {
 		const csv = await page.evaluate(async () => (await fetch(document.querySelector('#speeds-csv').href)).text());
 		const lines = csv.trim().split('\n');
 		assert(lines.length === 4 && lines[0].startsWith('speed_kmh,') && lines[1].startsWith('40,'), `table CSV: ${lines.slice(0, 2)}`);
+		// the daemon's own result.csv serves the per-speed result too
+		const rcsv = await page.evaluate(async () => (await fetch(document.querySelector('#speeds-result-csv').href)).text());
+		const rl = rcsv.trim().split('\n');
+		assert(rl.length === 4 && rl[0].startsWith('speed_kmh,') && rl[0].endsWith(',valid,feasible') &&
+			rl.slice(1).map(l => +l.split(',')[0]).join() === '40,56,64', `result.csv: ${rl[0].slice(-40)} ${rl.length} lines`);
 		const first = job.result.speeds[0].best;
 		const cell = await page.textContent('#speeds-table tbody tr:first-child td:nth-child(2)');
 		const name = Object.keys(first.design)[0];
