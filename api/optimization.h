@@ -27,6 +27,11 @@ extern const struct job_kind job_kind_optimization;
 /* The canonical problem (defaults filled, only the fields its algorithm
  * reads; parsing it gives p again), new reference. */
 json_t *optimization_canonical(const struct opt_problem *p);
+/* The canonical scenario of design x at speed (so one POST, or the
+ * daemon's /points/{k}, gets its pulse), new reference; NULL when it
+ * does not set. */
+json_t *optimization_point_scenario(const struct opt_problem *p,
+				    const double *x, double speed);
 /* The result as JSON (the kind's result, docs/optim.md), new reference;
  * wall_s is the only field that differs between runs of one problem. */
 json_t *optimization_result_json(const struct opt_problem *p,

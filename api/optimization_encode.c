@@ -127,9 +127,8 @@ static json_t *design_json(const struct opt_problem *s, const double *x)
 	return d;
 }
 
-/* The canonical scenario of point x at speed (so one POST gets its
- * pulse), new reference; NULL when it does not set. */
-static json_t *point_scenario(const struct opt_problem *s, const double *x, double speed)
+json_t *optimization_point_scenario(const struct opt_problem *s,
+				    const double *x, double speed)
 {
 	struct scenario sc;
 	struct err e;
@@ -166,7 +165,7 @@ static json_t *point_json(const struct opt_problem *s,
 	json_object_set_new(o, "feasible", json_boolean(pt->feasible));
 	/* the raw outputs end with the run's validity (study/optimize.c) */
 	json_object_set_new(o, "valid", json_boolean(pt->ok && pt->raw[nm] >= 0.5));
-	if (isfinite(speed) && (sc = point_scenario(s, pt->x, speed)))
+	if (isfinite(speed) && (sc = optimization_point_scenario(s, pt->x, speed)))
 		json_object_set_new(o, "scenario", sc);
 	return o;
 }

@@ -515,6 +515,12 @@ static json_t *point_json(const struct surr_job *j, const struct surr_result *r,
 	json_t *o = json_object();
 
 	json_object_set_new(o, "design", design_json(&j->opt, pred->x));
+	/* the built-in model's run of the point (not an external solver's,
+	 * which no scenario describes): the daemon links it (href) */
+	json_t *sc = j->sp.ext ? NULL :
+		     optimization_point_scenario(&j->opt, pred->x, j->opt.base.speed_kmh);
+	if (sc)
+		json_object_set_new(o, "scenario", sc);
 	json_object_set_new(o, "predicted", responses_json(r, pred->raw, 1));
 	json_object_set_new(o, "predicted_feasible", json_boolean(pred->feasible));
 	if (ver) {

@@ -75,6 +75,25 @@ def test_points(d):
     check(is_problem(st, h, e, 404, "k"), "a point that is no number -> 404 (%s)" % st)
 
 
+def test_surrogate_points(d):
+    """A surrogate study's verified points link their runs too: the
+    simulation one GET reaches has the verified metrics."""
+    body = {"model": "eidv", "speed_kmh": 56, "algorithm": "ga", "strategy": "surrogate",
+            "variables": {"mu2": [0.5, 4], "lambda2": [0.1, 0.3]}, "objectives": ["hic15"],
+            "population": 8, "generations": 3, "seed": 1,
+            "surrogate": {"design": {"type": "d-optimal", "points": 12, "seed": 1},
+                          "surface": "quadratic", "verify": True}}
+    st, j = run_job(d, "/api/v1/optimizations", body)
+    b = ((j or {}).get("result") or {}).get("best", {})
+    check(b.get("href") == "/api/v1/jobs/%s/points/0" % (j or {}).get("id"),
+          "the surrogate best names /points/0 (%s)" % b.get("href"))
+    st, h, _ = d.req("GET", b.get("href", "/x"))
+    st2, _, r = d.json("GET", h.get("location", "/x"))
+    check(st == 303 and st2 == 200 and
+          abs(r["metrics"]["hic15"] - b["metrics"]["hic15"]) <= 1e-12 * b["metrics"]["hic15"],
+          "its simulation has the verified HIC15 (%s %s)" % (st, st2))
+
+
 def test_require_valid(d):
     body = {"model": "bl", "speed_kmh": 50, "algorithm": "ga",
             "variables": {"end_time_s": [0.02, 0.2]}, "objectives": ["hic15"],
@@ -197,7 +216,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="crashpulse-trust-") as tmp:
         d = Daemon(os.path.join(tmp, "trust.db"), "--quiet", test_jobs=False)
         try:
-            for t in (test_points, test_require_valid, test_sweep_csv, test_variables,
+            for t in (test_points, test_surrogate_points, test_require_valid, test_sweep_csv, test_variables,
                       test_newtons, test_progress):
                 try:
                     t(d)
