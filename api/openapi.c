@@ -212,7 +212,8 @@ static const char *const doc[] = {
 "     'name': {'type': 'string'}, 'unit': {'type': 'string', 'description': '1 for a plain number or ratio'},"
 "     'label': {'type': 'string'}, 'doc': {'type': 'string'},"
 "     'objective': {'type': 'boolean', 'description': 'An optimisation may minimise, maximise or constrain it'}}},",
-"   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6)', 'additionalProperties': true},"
+"   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6). Optimisations, surrogate studies and calibrations take require_valid (boolean, default true): a run that is not valid is then an infeasible design or a rejected calibration point', 'additionalProperties': true,"
+"    'properties': {'require_valid': {'type': 'boolean', 'default': true}}},"
 "   'JobStatus': {'type': 'string', 'enum': ['queued', 'running', 'done', 'failed', 'cancelled']},"
 "   'JobProgress': {'type': ['object', 'null'], 'properties': {'done': {'type': 'integer'}, 'planned': {'type': 'integer'},"
 "     'generation': {'type': 'integer'}, 'elapsed_s': {'type': 'number'}, 'eta_s': {'type': ['number', 'null']}, 'snapshot': {}}},"
