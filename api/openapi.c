@@ -30,6 +30,7 @@ static const char *const doc[] = {
 "  '/api/v1/simulations': {"
 "   'post': {'tags': ['simulations'], 'operationId': 'runSimulation',"
 "    'summary': 'Run a scenario, or return the stored result of the same canonical scenario',"
+"    'parameters': [{'name': 'source', 'in': 'query', 'description': 'Who asks, stored with a new result (default api; a stored result keeps the source of its first request)', 'schema': {'enum': ['api', 'web', 'cli', 'optimizer']}}],"
 "    'requestBody': {'required': true, 'content': {'application/json': {'schema': {'$ref': '#/components/schemas/Scenario'}}}},"
 "    'responses': {'200': {'description': 'The result (cached true when it was stored before)',"
 "      'headers': {'Location': {'$ref': '#/components/headers/Location'}, 'ETag': {'$ref': '#/components/headers/ETag'}},"
@@ -121,7 +122,15 @@ static const char *const doc[] = {
 "  '/api/v1/jobs/{id}/result.jsonl': {'get': {'tags': ['jobs'], 'operationId': 'getJobResultJsonl',"
 "    'summary': 'The rows of a finished job as JSON Lines', 'parameters': [{'$ref': '#/components/parameters/id'}],"
 "    'responses': {'200': {'description': 'One JSON object a line', 'content': {'application/jsonl': {'schema': {'type': 'string'}}}},"
-"     '404': {'$ref': '#/components/responses/Problem'}, '409': {'$ref': '#/components/responses/Problem'}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}, '409': {'$ref': '#/components/responses/Problem'}}}},",
+"  '/api/v1/jobs/{id}/points/{k}': {'get': {'tags': ['jobs'], 'operationId': 'getJobPoint',"
+"    'summary': 'Re-simulate point k of a finished job and go to its stored simulation (with the pulse)',"
+"    'description': 'The points of a result that carry a scenario (the best and the front points of an optimisation) are numbered in result order: per speed in the order of speeds (or the one result), its best, then its front in order. Each such point names its route in href. The point runs through the simulation pool like POST /api/v1/simulations (identical requests in flight simulate once), is stored with source optimizer and pulse true, and the answer is 303 See Other to it.',"
+"    'parameters': [{'$ref': '#/components/parameters/id'}, {'name': 'k', 'in': 'path', 'required': true, 'schema': {'type': 'integer', 'minimum': 0}}],"
+"    'responses': {'303': {'description': 'See the stored simulation', 'headers': {'Location': {'$ref': '#/components/headers/Location'}},"
+"      'content': {'application/json': {'schema': {'type': 'object', 'properties': {'id': {'type': 'string'}, 'href': {'type': 'string'}}}}}},"
+"     '404': {'$ref': '#/components/responses/Problem'}, '409': {'$ref': '#/components/responses/Problem'},"
+"     '429': {'$ref': '#/components/responses/Busy'}}}},"
 "  '/healthz': {'get': {'tags': ['operations'], 'operationId': 'health', 'summary': 'The daemon and its database answer',"
 "    'responses': {'200': {'description': 'Healthy', 'content': {'application/json': {'schema': {'type': 'object',"
 "      'properties': {'status': {'const': 'ok'}, 'database': {'type': 'string'}, 'version': {'type': 'string'}}}}}},"
@@ -168,6 +177,7 @@ static const char *const doc[] = {
 "    'properties': {'model': {'$ref': '#/components/schemas/ModelId'},"
 "     'speed_kmh': {'type': 'number', 'minimum': 0, 'maximum': 120},"
 "     'vehicle_mass_kg': {'type': 'number', 'exclusiveMinimum': 0},"
+"     'scale_with_mass': {'type': 'boolean'},"
 "     'design': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Design factors of the model (lambda1, mu1, ...)'},"
 "     'params': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'Parameter overrides, range-checked'},"
 "     'end_time_s': {'type': 'number', 'exclusiveMinimum': 0, 'maximum': 2},"
@@ -187,7 +197,10 @@ static const char *const doc[] = {
 "     'solver': {'type': 'object'}, 'version': {'type': 'string'}}},"
 "   'SimulationSummary': {'type': 'object', 'properties': {'id': {'type': 'string'}, 'model': {'type': 'string'},"
 "     'speed_kmh': {'type': 'number'}, 'created_at': {'type': 'string', 'format': 'date-time'},"
-"     'model_version': {'type': 'string'}, 'href': {'type': 'string'}, 'metrics': {'$ref': '#/components/schemas/Metrics'}}},"
+"     'model_version': {'type': 'string'}, 'href': {'type': 'string'}, 'metrics': {'$ref': '#/components/schemas/Metrics'},"
+"     'source': {'type': ['string', 'null'], 'description': 'Who stored it first: api, web, cli, optimizer (a result point re-simulated through its job); null when stored before sources were recorded'},"
+"     'vehicle_mass_kg': {'type': 'number'}, 'scale_with_mass': {'type': 'boolean'},"
+"     'overrides': {'type': 'object', 'additionalProperties': {'type': 'number'}, 'description': 'params.NAME and design.NAME values that differ from the model defaults at this mass'}}},"
 "   'SimulationList': {'type': 'object', 'required': ['items', 'total', 'limit', 'offset'], 'properties': {"
 "     'items': {'type': 'array', 'items': {'$ref': '#/components/schemas/SimulationSummary'}},"
 "     'total': {'type': 'integer'}, 'limit': {'type': 'integer'}, 'offset': {'type': 'integer'}}},"
@@ -199,7 +212,8 @@ static const char *const doc[] = {
 "     'name': {'type': 'string'}, 'unit': {'type': 'string', 'description': '1 for a plain number or ratio'},"
 "     'label': {'type': 'string'}, 'doc': {'type': 'string'},"
 "     'objective': {'type': 'boolean', 'description': 'An optimisation may minimise, maximise or constrain it'}}},",
-"   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6)', 'additionalProperties': true},"
+"   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6). Optimisations, surrogate studies and calibrations take require_valid (boolean, default true): a run that is not valid is then an infeasible design or a rejected calibration point', 'additionalProperties': true,"
+"    'properties': {'require_valid': {'type': 'boolean', 'default': true}}},"
 "   'JobStatus': {'type': 'string', 'enum': ['queued', 'running', 'done', 'failed', 'cancelled']},"
 "   'JobProgress': {'type': ['object', 'null'], 'properties': {'done': {'type': 'integer'}, 'planned': {'type': 'integer'},"
 "     'generation': {'type': 'integer'}, 'elapsed_s': {'type': 'number'}, 'eta_s': {'type': ['number', 'null']}, 'snapshot': {}}},"
@@ -231,14 +245,42 @@ static json_t *job_responses(void)
 			 "501", "$ref", "#/components/responses/Problem");
 }
 
+/* What a metric's one-line doc cannot say, added to its description. */
+static const struct {
+	const char *name, *more;
+} metric_more[] = {
+	{"max_deformation_m", "; models with a bumper (ed, eidv, evis, kamal_eidv): "
+	 "x_vehicle - x_bumper, the extended element stroke excluded; the others: "
+	 "x_vehicle (GET /api/v1/models, metric_notes)"},
+	{"addon_energy_ratio_total", "; addon_energy_ratio stops at the time of peak "
+	 "deformation (SPEC 4), this one at end_time_s"},
+};
+
 /* The scalar metrics of a result, from the one metric table. */
 static void metric_properties(json_t *props)
 {
 	for (const struct metric_def *d = metric_table; d->name; d++) {
-		char desc[400];
-		snprintf(desc, sizeof desc, "%s (%s)", d->doc, d->unit);
+		char desc[600];
+		const char *more = "";
+		for (size_t i = 0; i < sizeof metric_more / sizeof metric_more[0]; i++)
+			if (!strcmp(metric_more[i].name, d->name))
+				more = metric_more[i].more;
+		snprintf(desc, sizeof desc, "%s%s (%s)", d->doc, more, d->unit);
 		json_object_set_new(props, d->name, json_pack("{s:s, s:s}", "type",
 							      "number", "description", desc));
+	}
+}
+
+/* The Scenario schema's fields say what `crashpulse models` says. */
+static void scenario_descriptions(json_t *props)
+{
+	for (const struct scenario_field_doc *d = scenario_field_docs; d->name; d++) {
+		json_t *p = json_object_get(props, d->name);
+		char desc[600];
+		snprintf(desc, sizeof desc, "%s%s%s%s", d->doc, d->unit[0] ? " (" : "",
+			 d->unit, d->unit[0] ? ")" : "");
+		if (p)
+			json_object_set_new(p, "description", json_string(desc));
 	}
 }
 
@@ -264,6 +306,8 @@ json_t *openapi_doc(void)
 		json_array_append_new(ids, json_string(model_table[i]->id));
 	metric_properties(json_object_get(json_object_get(json_object_get(
 		json_object_get(j, "components"), "schemas"), "Metrics"), "properties"));
+	scenario_descriptions(json_object_get(json_object_get(json_object_get(
+		json_object_get(j, "components"), "schemas"), "Scenario"), "properties"));
 	json_object_foreach(json_object_get(j, "paths"), path, item) {
 		op = json_object_get(item, "post");
 		json_t *r = op ? json_object_get(op, "responses") : NULL;

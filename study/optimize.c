@@ -10,6 +10,7 @@
  * wall time so far, then the algorithm's own state (its phase name first,
  * see optim/algo.h), which a resumed run hands back to the driver.
  */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,7 @@ void opt_problem_init(struct opt_problem *p)
 {
 	memset(p, 0, sizeof(*p));
 	scenario_init(&p->base);
+	p->require_valid = 1;
 }
 
 int opt_sign(const struct opt_problem *p, int i)
@@ -58,12 +60,18 @@ static void algo_opts_of(const struct opt_problem *s, int speed_index,
 	o->hv_exact_max = s->hv_exact_max;
 }
 
-long opt_problem_cost(const struct opt_problem *p)
+/* Planned evaluations of one speed. */
+static long speed_cost(const struct opt_problem *p)
 {
 	struct algo_opts o;
 
 	algo_opts_of(p, 0, &o);
-	return p->algo->cost(&o, p->n_var) * (p->n_speed > 0 ? p->n_speed : 1);
+	return p->algo->cost(&o, p->n_var);
+}
+
+long opt_problem_cost(const struct opt_problem *p)
+{
+	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -145,6 +153,16 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 		p->con_lo[j] = s->con_min[j];
 		p->con_hi[j] = s->con_max[j];
 	}
+	/* an invalid run (through the barrier, unfinished, energy not
+	 * closing) looks like a perfect design: it must not win.  The
+	 * validity is 1 or 0, so the violation is 0 or 1. */
+	if (s->require_valid) {
+		assert(p->n_con < OPTIM_MAX_CON); /* api/ keeps one slot free */
+		p->con_raw[p->n_con] = n_metrics();
+		p->con_lo[p->n_con] = 1;
+		p->con_hi[p->n_con] = NAN;
+		p->n_con++;
+	}
 	p->eval = bind_eval;
 	p->tctx_new = bind_tctx_new;
 	p->tctx_free = bind_tctx_free;
@@ -159,7 +177,7 @@ struct run {
 	struct opt_result *res;        /* res->n_speed: the speeds done */
 	struct optim_eval *ev;
 	double t0, wall_before, last_progress;
-	long planned;
+	long planned;                  /* < 0: from the speeds still to solve */
 	long req_before, comp_before;  /* counters of the speeds done */
 	long done_at_start;            /* evaluations before this session */
 	int speed_index;
@@ -183,7 +201,10 @@ static void report(struct run *r, int force)
 	r->last_progress = now;
 	memset(&pr, 0, sizeof(pr));
 	pr.done = r->req_before + (r->ev ? optim_eval_requested(r->ev) : 0);
-	pr.planned = r->planned;
+	/* the speeds solved took what they took (a GA may stop on stall
+	 * before its plan); the rest plan what one speed does */
+	pr.planned = r->planned < 0 ? r->req_before + speed_cost(r->s) *
+		     ((r->s->n_speed > 0 ? r->s->n_speed : 1) - r->speed_index) : r->planned;
 	pr.generation = r->generation;
 	pr.stage = r->speed_index;
 	pr.n_stages = r->s->n_speed > 0 ? r->s->n_speed : 1;
@@ -379,7 +400,7 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	r.res = res;
 	r.t0 = clock_mono_s();
 	r.last_progress = r.t0 - 1; /* report the first generation at once */
-	r.planned = opt_problem_cost(s);
+	r.planned = -1;
 	start = load_resume(&r, n_speed);
 	res->resumed_from = r.resume ? start : -1;
 	for (int i = start; i < n_speed; i++) {
