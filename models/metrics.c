@@ -171,16 +171,17 @@ static double delta_err(const struct trace *tr, const struct target_pulse *tp)
  * have always been scaled with, so their bits stay). */
 #define G_TO (-1 / G_ACCEL)
 
-/* The peaks of one pass: both decelerations, crush, excursion, and the
- * vehicle's lowest velocity (rebound); *ipk the sample of peak crush.
+/* The peaks of one pass: both decelerations, crush, excursion, the
+ * vehicle's travel and lowest velocity (rebound); *ipk the sample of
+ * peak crush.
  * The first sample of a maximum wins, as in a scan with >. */
 static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
 		  int *ipk)
 {
 	int n = tr->n, nm = tr->n_masses;
 	double pv = -INFINITY, po = -INFINITY, pd = -INFINITY, pe = -INFINITY;
-	double vm = -INFINITY;
-	int iv = 0, io = 0, id = 0, ie = 0;
+	double vm = -INFINITY, px = -INFINITY;
+	int iv = 0, io = 0, id = 0, ie = 0, ix = 0;
 
 	for (int i = 0; i < n; i++) {
 		double av = G_TO * tr->a[i * nm], ao = G_TO * tr->a[i * nm + 1];
@@ -193,6 +194,9 @@ static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
 		pd = d > pd ? d : pd;
 		ie = x > pe ? i : ie;
 		pe = x > pe ? x : pe;
+		double xv = tr->x[i * nm];
+		ix = xv > px ? i : ix;
+		px = xv > px ? xv : px;
 		vm = v > vm ? v : vm;
 	}
 	mx->peak_vehicle_decel_g = pv;
@@ -203,6 +207,8 @@ static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
 	mx->max_deformation_t_s = n ? tr->t[id] : 0;
 	mx->max_occupant_excursion_m = pe;
 	mx->max_occupant_excursion_t_s = n ? tr->t[ie] : 0;
+	mx->max_vehicle_travel_m = px;
+	mx->max_vehicle_travel_t_s = n ? tr->t[ix] : 0;
 	*vmin = vm;
 	*ipk = id;
 }
@@ -291,7 +297,13 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	N(11, energy_balance_error, energy_balance_error, "1",              \
 	  "energy balance error",                                           \
 	  "(energy accounted for at the end - initial kinetic energy) / "   \
-	  "initial kinetic energy")
+	  "initial kinetic energy")                                         \
+	N(12, max_vehicle_travel_m, max_vehicle_travel_m, "m",              \
+	  "max vehicle travel",                                             \
+	  "largest travel of the vehicle body toward the barrier, x_v: "    \
+	  "the whole front's crush, the extended stroke included")          \
+	T(max_vehicle_travel_t_s, max_vehicle_travel_t_s, "s",              \
+	  "max vehicle travel time", "time of the largest vehicle travel")
 
 #define METRIC_DEF(name, field, unit, label, doc, named)                   \
 	{#name, unit, label, doc, offsetof(struct metrics, field), named},

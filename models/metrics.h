@@ -55,6 +55,7 @@ struct metrics {
 	double peak_vehicle_decel_g, peak_vehicle_decel_t_s;
 	double peak_occupant_decel_g, peak_occupant_decel_t_s;
 	double max_deformation_m, max_deformation_t_s;
+	double max_vehicle_travel_m, max_vehicle_travel_t_s; /* x_v */
 	double max_occupant_excursion_m, max_occupant_excursion_t_s;
 	double rebound_velocity_kmh;   /* max rearward vehicle speed */
 	double energy_initial_j;       /* kinetic energy of all masses */

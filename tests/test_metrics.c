@@ -8,6 +8,7 @@
 #include <string.h>
 #include "test.h"
 #include "../models/metrics.h"
+#include "../models/solve.h"
 #include "../api/scenario.h"
 
 /* metric_names as it has always been; new names go at the end. */
@@ -15,7 +16,7 @@ static const char *const want_names[] = {
 	"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
 	"max_deformation_m", "max_occupant_excursion_m", "rebound_velocity_kmh",
 	"addon_energy_ratio", "addon_energy_ratio_total", "delta_err_g",
-	"ais3_risk", "energy_balance_error", NULL,
+	"ais3_risk", "energy_balance_error", "max_vehicle_travel_m", NULL,
 };
 
 static int n_table(void)
@@ -62,7 +63,7 @@ static void test_entries(void)
 {
 	int n = n_table();
 
-	CHECK(n == 20, "the table has %d scalar metrics, want 20", n);
+	CHECK(n == 22, "the table has %d scalar metrics, want 22", n);
 	for (int i = 0; i < n; i++) {
 		const struct metric_def *d = &metric_table[i];
 		CHECK(d->unit[0] && d->label[0] && d->doc[0], "'%s' has unit, label, doc",
@@ -130,9 +131,52 @@ static void test_encode(void)
 	json_decref(o);
 }
 
+/* max_vehicle_travel_m is the largest x_v: on bl (the structure against
+ * the barrier) the same as the crush; behind a bumper (eidv) the crush
+ * plus the extended element's stroke at that instant, so at least the
+ * crush and at most crush + the largest bumper travel. */
+static void test_travel(void)
+{
+	struct solver *sv = solver_new();
+	struct solve_opts o;
+	struct trace tr;
+	struct metrics mx;
+	struct model_inst mi;
+	struct err e;
+
+	solve_opts_default(&o);
+	trace_init(&tr);
+	const char *ids[] = {"bl", "eidv"};
+	for (int k = 0; k < 2; k++) {
+		const struct model *m = model_find(ids[k]);
+		model_inst_prepare(&mi, m, 56, 0, NULL, NULL, NULL, NULL);
+		CHECK(solve_run(sv, &mi, &o, &tr, &e) == 0, "%s runs", ids[k]);
+		metrics_compute(&mi, &tr, NULL, &mx);
+		double xmax = -1, xb = 0;
+		for (int i = 0; i < tr.n; i++) {
+			xmax = fmax(xmax, tr.x[i * tr.n_masses]);
+			if (tr.n_masses > 2)
+				xb = fmax(xb, tr.x[i * tr.n_masses + 2]);
+		}
+		CHECK(mx.max_vehicle_travel_m == xmax, "%s: travel %.6g is the largest "
+		      "x_v %.6g", ids[k], mx.max_vehicle_travel_m, xmax);
+		if (k == 0)
+			CHECK_NEAR(mx.max_vehicle_travel_m, mx.max_deformation_m, 1e-12,
+				   "bl: the vehicle's travel is the structure's crush");
+		else
+			CHECK(mx.max_vehicle_travel_m > mx.max_deformation_m + 0.05 &&
+			      mx.max_vehicle_travel_m <= mx.max_deformation_m + xb + 1e-12,
+			      "eidv: crush %.4g < travel %.4g <= crush + bumper %.4g",
+			      mx.max_deformation_m, mx.max_vehicle_travel_m, xb);
+	}
+	trace_release(&tr);
+	solver_free(sv);
+}
+
 int main(void)
 {
 	test_names();
+	test_travel();
 	test_entries();
 	test_values();
 	test_encode();
