@@ -176,8 +176,8 @@ def test_progress(d):
     body = {"model": "eidv", "speeds_kmh": [40, 48, 56, 64], "speed_kmh": 40,
             "algorithm": "ga", "variables": {"mu2": [0.1, 5], "mu1": [0.1, 2],
                                              "lambda1": [0.1, 0.3], "lambda2": [0.1, 0.3]},
-            "objectives": ["hic15"], "population": 40, "generations": 300,
-            "stall_generations": 4, "seed": 1}
+            "objectives": ["hic15"], "population": 60, "generations": 300,
+            "stall_generations": 12, "seed": 1}
     st, h, j = post(d, "/api/v1/optimizations", body)
     loc, seen, deadline = h.get("location", "/x"), [], time.time() + 120
     while time.time() < deadline:
@@ -187,10 +187,10 @@ def test_progress(d):
         p = j.get("progress") or {}
         if "stage" in p:
             seen.append((p["stage"], p["done"], p["planned"], p["n_stages"]))
-        time.sleep(0.1)
+        time.sleep(0.02)
     check(j["status"] == "done", "the optimisation finished (%s)" % j["status"])
     per = [s["evaluations"] for s in j["result"]["speeds"]]
-    plan = 40 * 301                          # population x (generations + 1)
+    plan = 60 * 301                          # population x (generations + 1)
     want = lambda k: sum(per[:k]) + (4 - k) * plan
     bad = [x for x in seen if x[3] != 4 or x[2] != want(x[0]) or x[1] > x[2]]
     check(seen and not bad and max(x[0] for x in seen) >= 1,
