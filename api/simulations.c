@@ -292,69 +292,6 @@ static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out
 	rs->cache_control = "public, max-age=86400";
 }
 
-void sims_pulse(const struct api_req *rq, struct api_resp *rs)
-{
-	const char *id = rq->params[0];
-	struct db_sim row;
-	struct scenario sc;
-	struct simpool_out out;
-	struct err e;
-	json_t *j = NULL;
-	struct db *d;
-
-	err_clear(&e);
-	memset(&row, 0, sizeof row);
-	scenario_init(&sc);
-	if (!api_is_id(id)) {
-		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
-		goto out;
-	}
-	snprintf(rs->etag, sizeof rs->etag, "\"%s.csv\"", id);
-	if (api_etag_match(rq, rs->etag)) {
-		rs->status = 304;
-		rs->cache = 1;
-		goto out;
-	}
-	if (!(d = db_thread(&e))) {
-		api_problem_err(rs, &e);
-		goto out;
-	}
-	int found = db_sim_get(d, id, DB_SIM_ALL, &row, &e);
-	if (found <= 0) {
-		rs->etag[0] = 0;
-		if (found < 0)
-			api_problem_err(rs, &e);
-		else
-			api_problem(rs, 404, "id", "no simulation '%s'", id);
-		goto out;
-	}
-	rs->cache_control = "public, max-age=86400";
-	if (row.pulse_csv) {
-		api_text(rs, 200, "text/csv; charset=utf-8", row.pulse_csv, row.pulse_len);
-		row.pulse_csv = NULL;
-		rs->cache = 1;
-		goto out;
-	}
-	/* The pulse is not stored with the result (it is 100x larger); run
-	 * the stored canonical scenario again once and keep its CSV. */
-	if (!(j = json_parse_bounded(row.scenario, strlen(row.scenario),
-				     JSON_MAX_DEPTH, &e)) ||
-	    scenario_from_json(j, NULL, &sc, &e) < 0) {
-		e.status = 500;
-		api_problem_err(rs, &e);
-		goto out;
-	}
-	memset(&out, 0, sizeof out);
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, pulse_answer, &out) == 0 &&
-	    !rs->pending)
-		pulse_answer(rs, id, &out);
-	free(out.text);
-out:
-	json_decref(j);
-	scenario_release(&sc);
-	db_sim_release(&row);
-}
-
 /* The report page of stored result id with the pulse csv (borrowed). */
 static void report_answer(struct api_resp *rs, const char *id, const char *csv)
 {
@@ -403,7 +340,21 @@ static void report_pulsed(struct api_resp *rs, const char *id, struct simpool_ou
 	rs->cache = 0;
 }
 
-void sims_report(const struct api_req *rq, struct api_resp *rs)
+/* A route over a stored result's pulse: its etag suffix, what it answers
+ * with a stored pulse (the row's, borrowed), and with one simulated now
+ * (the pool's answer function, which also keeps it). */
+struct pulse_route {
+	const char *ext;
+	void (*stored)(struct api_resp *rs, const char *id, struct db_sim *row);
+	pool_answer *pulsed;
+};
+
+/* pulse.csv and report.html: the id, a conditional GET, the stored
+ * result, then its stored pulse or the stored canonical scenario run
+ * again on the pool (the pulse is not stored with the result: it is
+ * 100x larger). */
+static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
+			    const struct pulse_route *how)
 {
 	const char *id = rq->params[0];
 	struct db_sim row;
@@ -421,19 +372,19 @@ void sims_report(const struct api_req *rq, struct api_resp *rs)
 		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
 		goto out;
 	}
-	snprintf(rs->etag, sizeof rs->etag, "\"%s.html\"", id);
+	snprintf(rs->etag, sizeof rs->etag, "\"%s.%s\"", id, how->ext);
 	if (api_etag_match(rq, rs->etag)) {
 		rs->status = 304;
 		rs->cache = 1;
 		goto out;
 	}
-	rs->etag[0] = 0;
 	if (!(d = db_thread(&e))) {
 		api_problem_err(rs, &e);
 		goto out;
 	}
 	int found = db_sim_get(d, id, DB_SIM_ALL, &row, &e);
 	if (found <= 0) {
+		rs->etag[0] = 0;
 		if (found < 0)
 			api_problem_err(rs, &e);
 		else
@@ -441,25 +392,55 @@ void sims_report(const struct api_req *rq, struct api_resp *rs)
 		goto out;
 	}
 	if (row.pulse_csv) {
-		report_answer(rs, id, row.pulse_csv);
+		how->stored(rs, id, &row);
 		rs->cache = 1;
 		goto out;
 	}
-	/* no pulse stored yet: simulate it as pulse.csv does, and keep it */
-	if (!(j = json_parse_bounded(row.scenario, strlen(row.scenario), JSON_MAX_DEPTH, &e)) ||
+	if (!(j = json_parse_bounded(row.scenario, strlen(row.scenario),
+				     JSON_MAX_DEPTH, &e)) ||
 	    scenario_from_json(j, NULL, &sc, &e) < 0) {
 		e.status = 500;
+		rs->etag[0] = 0;
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, report_pulsed, &out) == 0 &&
+	rs->etag[0] = 0;        /* the answer sets it once it has a page */
+	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, how->pulsed, &out) == 0 &&
 	    !rs->pending)
-		report_pulsed(rs, id, &out);
+		how->pulsed(rs, id, &out);
 out:
 	free(out.text);
 	json_decref(j);
 	scenario_release(&sc);
 	db_sim_release(&row);
+}
+
+static void pulse_stored(struct api_resp *rs, const char *id, struct db_sim *row)
+{
+	(void)id;
+	rs->cache_control = "public, max-age=86400";
+	api_text(rs, 200, "text/csv; charset=utf-8", row->pulse_csv, row->pulse_len);
+	row->pulse_csv = NULL;
+}
+
+void sims_pulse(const struct api_req *rq, struct api_resp *rs)
+{
+	static const struct pulse_route how = {"csv", pulse_stored, pulse_answer};
+
+	sims_over_pulse(rq, rs, &how);
+}
+
+static void report_stored(struct api_resp *rs, const char *id, struct db_sim *row)
+{
+	rs->etag[0] = 0;        /* report_answer sets it on a page */
+	report_answer(rs, id, row->pulse_csv);
+}
+
+void sims_report(const struct api_req *rq, struct api_resp *rs)
+{
+	static const struct pulse_route how = {"html", report_stored, report_pulsed};
+
+	sims_over_pulse(rq, rs, &how);
 }
 
 
