@@ -113,7 +113,6 @@ static int target_test(json_t *o, const char *field, struct sig_test *t, struct 
 	const char *ref = json_string_value(json_object_get(o, "test"));
 	json_t *ch = json_object_get(o, "channel");
 	char f[256];
-	int i;
 
 	snprintf(f, sizeof f, "%s.test", field);
 	if (!ref)
@@ -125,13 +124,7 @@ static int target_test(json_t *o, const char *field, struct sig_test *t, struct 
 	snprintf(f, sizeof f, "%s.channel", field);
 	if (ch && !json_is_string(ch))
 		return err_field(e, 400, f, "'%s' must be a channel selector", f);
-	i = ch ? select_one(t, json_string_value(ch), f, e) : select_vehicle(t);
-	if (i < 0 && !ch)
-		return err_field(e, 400, f, "'%s': the test has no vehicle acceleration "
-				 "channel (give its code)", f);
-	if (i < 0)
-		snprintf(e->field, sizeof e->field, "%.95s", f);
-	return i;
+	return test_vehicle_channel(t, json_string_value(ch), f, e);
 }
 
 /* The CFC of a target from a test ("cfc", default 60) into t->cfc. */
@@ -165,10 +158,8 @@ static int test_pulse_csv(json_t *o, const char *field, int cfc, struct err *e)
 	if ((i = target_test(o, field, &t, e)) < 0)
 		goto out;
 	const struct sig_channel *c = &t.ch[i];
-	double *y = xmalloc(sizeof(double) * (size_t)(c->n ? c->n : 1));
-	if (!cfc)
-		memcpy(y, c->values, sizeof(double) * (size_t)c->n);
-	if (!cfc || j211_filter(cfc, c->dt_s, c->values, c->n, y, e) == 0) {
+	double *y = test_channel_filtered(c, cfc, e);
+	if (y) {
 		int i0 = 0, n = 0, step;
 		while (i0 < c->n && sig_time(c, i0) < 0)
 			i0++;

@@ -239,6 +239,34 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 	return 0;
 }
 
+int test_vehicle_channel(const struct sig_test *t, const char *sel,
+			 const char *field, struct err *e)
+{
+	int i = sel ? select_one(t, sel, field, e) : select_vehicle(t);
+
+	if (i < 0 && !sel)
+		return err_field(e, ERR_BAD_INPUT, field, "'%s': the test has no vehicle "
+				 "acceleration channel (give its code)", field);
+	if (i < 0 && !e->field[0])
+		snprintf(e->field, sizeof e->field, "%.95s", field);
+	return i;
+}
+
+double *test_channel_filtered(const struct sig_channel *c, int cfc,
+			      struct err *e)
+{
+	double *y = xmalloc(sizeof(double) * (size_t)(c->n ? c->n : 1));
+
+	if (!cfc) {
+		memcpy(y, c->values, sizeof(double) * (size_t)c->n);
+		return y;
+	}
+	if (j211_filter(cfc, c->dt_s, c->values, c->n, y, e) == 0)
+		return y;
+	free(y);
+	return NULL;
+}
+
 int test_pulse_points(const char *ref, const char *channel, int cfc, int max,
 		      double *t_s, double *decel_g, int *n, char *name, size_t name_len,
 		      struct err *e)
@@ -250,17 +278,10 @@ int test_pulse_points(const char *ref, const char *channel, int cfc, int max,
 	sig_test_init(&t);
 	if (test_load(ref, &t, e))
 		goto out;
-	i = channel ? select_one(&t, channel, "target.channel", e) : select_vehicle(&t);
-	if (i < 0) {
-		if (!channel)
-			err_set(e, ERR_BAD_INPUT, "test '%s' has no vehicle acceleration channel "
-				"(give target.channel)", ref);
+	if ((i = test_vehicle_channel(&t, channel, "target.channel", e)) < 0)
 		goto out;
-	}
 	const struct sig_channel *c = &t.ch[i];
-	y = xmalloc(sizeof(double) * (size_t)(c->n ? c->n : 1));
-	if (cfc ? j211_filter(cfc, c->dt_s, c->values, c->n, y, e)
-		: (memcpy(y, c->values, sizeof(double) * (size_t)c->n), 0))
+	if (!(y = test_channel_filtered(c, cfc, e)))
 		goto out;
 	int i0 = 0;
 	while (i0 < c->n && sig_time(c, i0) < 0)

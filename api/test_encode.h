@@ -42,6 +42,17 @@ int test_load(const char *ref, struct sig_test *t, struct err *e);
  * t must be initialised.  0, or -1 with e (no pulse in the result). */
 int test_from_result(json_t *result, struct sig_test *t, struct err *e);
 
+/* The channel of test t a target names: selector sel, or NULL: the
+ * vehicle channel found as analyze finds it.  Its index, or -1 with e
+ * set naming field. */
+int test_vehicle_channel(const struct sig_test *t, const char *sel,
+			 const char *field, struct err *e);
+
+/* Channel c's values filtered with class cfc (0: as recorded), in a new
+ * array of c->n (caller frees); NULL with e set. */
+double *test_channel_filtered(const struct sig_channel *c, int cfc,
+			      struct err *e);
+
 /* The vehicle pulse of a test (ref as test_load; channel a selector, or
  * NULL: found as analyze finds it) from time zero, filtered with class
  * cfc (0: none), as max points t_s[], decel_g[] evenly spread over it;
