@@ -91,14 +91,38 @@ static int dp_f(struct dopri *d, double t, const double *y, double *f,
 	return 0;
 }
 
+/* Two components at a time (GCC/Clang vector extension, SSE2 on any
+ * x86-64): the stages, the continuous extension and its evaluation at
+ * every one of the 10 kHz samples; the compiler does not vectorise these
+ * loops by itself at -O2.  dp_interp runs over an even count (dp_dense
+ * zeroes the pad); the others take the last odd component alone. */
+typedef double dp_v2 __attribute__((vector_size(16)));
+
+static inline dp_v2 dp_load2(const double *p)
+{
+	dp_v2 v;
+	memcpy(&v, p, sizeof(v));
+	return v;
+}
+
 /* Stage s's argument y + h sum_j a_sj k_j over the n model states only:
  * no rhs reads the energies, so their stage values are never needed.
  * Inlined with a constant s, the sum unrolls. */
 static inline void dp_stage_y(struct dopri *d, int s, double h, double *ys)
 {
 	const double *a = dp_a[s];
+	dp_v2 hv = {h, h};
+	int i = 0;
 
-	for (int i = 0; i < d->n; i++) {
+	for (; i + 1 < d->n; i += 2) {
+		dp_v2 acc = {0, 0};
+#pragma GCC unroll 7
+		for (int j = 0; j < s; j++)
+			acc += a[j] * dp_load2(&d->k[j][i]);
+		dp_v2 v = dp_load2(&d->y[i]) + hv * acc;
+		memcpy(&ys[i], &v, sizeof(v));
+	}
+	for (; i < d->n; i++) {
 		double acc = 0;
 #pragma GCC unroll 7
 		for (int j = 0; j < s; j++)
@@ -228,7 +252,23 @@ static double dp_hinit(struct dopri *d, double hmax)
 /* Coefficients of the continuous extension of the accepted step. */
 static void dp_dense(struct dopri *d, double h)
 {
-	for (int i = 0; i < d->N; i++) {
+	dp_v2 hv = {h, h};
+	int i = 0;
+
+	for (; i + 1 < d->N; i += 2) {
+		dp_v2 y0 = dp_load2(&d->y[i]), dy = dp_load2(&d->y1[i]) - y0;
+		dp_v2 bsp = hv * dp_load2(&d->k[0][i]) - dy, acc = {0, 0};
+#pragma GCC unroll 7
+		for (int j = 0; j < 7; j++)
+			acc += dp_d[j] * dp_load2(&d->k[j][i]);
+		dp_v2 r3 = dy - hv * dp_load2(&d->k[6][i]) - bsp, r4 = hv * acc;
+		memcpy(&d->r[0][i], &y0, sizeof(y0));
+		memcpy(&d->r[1][i], &dy, sizeof(dy));
+		memcpy(&d->r[2][i], &bsp, sizeof(bsp));
+		memcpy(&d->r[3][i], &r3, sizeof(r3));
+		memcpy(&d->r[4][i], &r4, sizeof(r4));
+	}
+	for (; i < d->N; i++) {
 		double dy = d->y1[i] - d->y[i], bsp = h * d->k[0][i] - dy, acc = 0;
 #pragma GCC unroll 7
 		for (int j = 0; j < 7; j++)
@@ -242,19 +282,6 @@ static void dp_dense(struct dopri *d, double h)
 	if (d->N & 1)           /* the pad dp_interp reads */
 		for (int k = 0; k < 5; k++)
 			d->r[k][d->N] = 0;
-}
-
-/* Two components at a time (GCC/Clang vector extension, SSE2 on any
- * x86-64): the continuous extension runs at every one of the 10 kHz
- * samples, and the compiler does not vectorise this loop by itself at
- * -O2.  The arrays hold an even count (dp_dense zeroes the pad). */
-typedef double dp_v2 __attribute__((vector_size(16)));
-
-static inline dp_v2 dp_load2(const double *p)
-{
-	dp_v2 v;
-	memcpy(&v, p, sizeof(v));
-	return v;
 }
 
 static void dp_interp(const struct dopri *d, double t, double *y)
