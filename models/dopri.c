@@ -142,7 +142,10 @@ static double dp_error(const struct dopri *d, double h, double rtol,
 #pragma GCC unroll 7
 		for (int j = 0; j < 7; j++)
 			ei += dp_e[j] * d->k[j][i];
-		double sk = atol + rtol * fmax(fabs(d->y[i]), fabs(d->y1[i]));
+		/* finite states (the rhs rejects others): a plain max, not
+		 * libm's fmax call */
+		double ya = fabs(d->y[i]), yb = fabs(d->y1[i]);
+		double sk = atol + rtol * (ya > yb ? ya : yb);
 		sum += (h * ei / sk) * (h * ei / sk);
 	}
 	return sqrt(sum / d->n);

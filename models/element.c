@@ -13,28 +13,33 @@ int elem_stop_stage(double s, double s0, double s1)
 
 double elem_visc_rate(double fk, double cl, double c2, double cnl)
 {
-	double target = -fk, lo, hi;
+	double target = -fk, f = fabs(target), hi = INFINITY;
 
 	if (cl <= 0 && c2 <= 0 && cnl <= 0)
 		return 0;
 	if (target == 0)
 		return 0;
-	/* The viscous law is odd and strictly increasing: bracket, then
-	 * Newton safeguarded by bisection. */
-	hi = 1;
-	while (elem_visc_force(hi, cl, c2, cnl) < fabs(target) && hi < 1e6)
-		hi *= 2;
-	lo = 0;
-	double v = 0.5 * hi;
+	/* The viscous law is odd, strictly increasing and convex for v > 0,
+	 * and each of its terms alone is at most f at the root: the root is
+	 * below f / cl, sqrt(f / c2) and cbrt(f / cnl).  Newton from the
+	 * least of these comes down to it monotonically (convexity), the
+	 * bisection guard kept for rounding. */
+	if (cl > 0)
+		hi = f / cl;
+	if (c2 > 0 && sqrt(f / c2) < hi)
+		hi = sqrt(f / c2);
+	if (cnl > 0 && cbrt(f / cnl) < hi)
+		hi = cbrt(f / cnl);
+	double lo = 0, v = hi;
 	for (int i = 0; i < 100; i++) {
-		double f = elem_visc_force(v, cl, c2, cnl) - fabs(target);
-		double df = cl + 2 * c2 * fabs(v) + 3 * cnl * v * v;
-		if (f > 0)
+		double g = elem_visc_force(v, cl, c2, cnl) - f;
+		double dg = cl + 2 * c2 * fabs(v) + 3 * cnl * v * v;
+		if (g > 0)
 			hi = v;
 		else
 			lo = v;
-		double nv = df > 0 ? v - f / df : 0.5 * (lo + hi);
-		if (nv <= lo || nv >= hi)
+		double nv = dg > 0 ? v - g / dg : 0.5 * (lo + hi);
+		if (nv < lo || nv > hi)
 			nv = 0.5 * (lo + hi);
 		if (fabs(nv - v) <= 1e-15 * (1 + fabs(v))) {
 			v = nv;

@@ -147,8 +147,34 @@ static void check(const struct ref *r, double v_kmh)
 	solver_free(s);
 }
 
+/* A free member's relaxation rate solves its viscous law: for laws with
+ * each term alone, all three and none, over forces of 1e-3 N to 1e6 N of
+ * both signs, visc(v) = -fk to 1e-12 relative and v has the sign of -fk. */
+static void check_visc_rate(void)
+{
+	const double law[][3] = {
+		{16000, 0, 0}, {0, 200, 0}, {0, 0, 40}, {16000, 200, 40},
+		{1, 1e6, 0}, {1e6, 0, 1e-3}, {0, 0, 0},
+	};
+	int bad = 0, n = 0;
+
+	for (size_t l = 0; l < sizeof law / sizeof *law; l++)
+		for (double f = 1e-3; f <= 1e6; f *= 3.7)
+			for (int sgn = -1; sgn <= 1; sgn += 2, n++) {
+				const double *c = law[l];
+				double fk = sgn * f, v = elem_visc_rate(fk, c[0], c[1], c[2]);
+				double got = elem_visc_force(v, c[0], c[1], c[2]);
+				int none = c[0] <= 0 && c[1] <= 0 && c[2] <= 0;
+				if (none ? v != 0 : (fabs(got + fk) > 1e-12 * f ||
+						    (v < 0) != (fk > 0)))
+					bad++;
+			}
+	CHECK(bad == 0, "elem_visc_rate solves the law: %d of %d wrong", bad, n);
+}
+
 int main(void)
 {
+	check_visc_rate();
 	const struct ref refs[] = {
 		{"id", {1, 0, 1}}, {"id", {8, 2.5, 14}},
 		{"iv", {0.1, 1.65}}, {"iv", {0.6, 4}},
