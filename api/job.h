@@ -51,6 +51,12 @@ struct job_kind {
 	json_t *(*run)(json_t *canonical, struct job_ctx *c, struct err *e);
 };
 
+/* The id of a job (api/jobs_api.c): the SHA-256, 64 hex digits, of
+ * this build's version, the kind and the canonical problem's compact
+ * exact JSON (json_dump_exact), so the same problem is the same job
+ * wherever it is stored from (POST, crashpulse merge --db). */
+void api_job_id(const char *kind, const char *canon, char hex[65]);
+
 /* The registered kinds (api/jobkinds.c), NULL-terminated. */
 extern const struct job_kind *const job_kinds[];
 const struct job_kind *job_kind_find(const char *kind);

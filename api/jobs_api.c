@@ -24,7 +24,7 @@
 /* Simulations one job may plan: about a day of one core for bl. */
 #define JOBS_MAX_EVALUATIONS 50000000L
 
-static void job_id(const char *kind, const char *canon, char hex[65])
+void api_job_id(const char *kind, const char *canon, char hex[65])
 {
 	struct sha256_ctx h;
 	unsigned char dg[SHA256_DIGEST_SIZE];
@@ -119,7 +119,7 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 		goto out;
 	}
 	text = json_dump_exact(canon, JSON_COMPACT);
-	job_id(kind_name, text, id);
+	api_job_id(kind_name, text, id);
 	if (!(d = db_thread(&e)) || queue_full(d, &e) ||
 	    db_job_submit(d, id, kind_name, text, state, &e) < 0) {
 		api_problem_err(rs, &e);

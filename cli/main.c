@@ -14,7 +14,7 @@ static const struct command {
 	{"run", cmd_run, "run SCENARIO [--csv] [--pretty]   one simulation (file or - for stdin)"},
 	{"sweep", cmd_sweep, "sweep SPEC [-o OUT.jsonl [--resume]] [--workers N] [--shard K/N] [--executor local|slurm --work-dir DIR [--shards N] [--partition P] [--account A] [--time T] [--cpus-per-task C]]   grid of runs, JSON Lines"},
 	{"shard", cmd_shard, "shard WORKDIR K   one task of a Slurm job array (written by sweep --executor slurm)"},
-	{"merge", cmd_merge, "merge [-o OUT.jsonl] SHARD.jsonl...   join sweep --shard K/N outputs in grid order"},
+	{"merge", cmd_merge, "merge [-o OUT.jsonl] [--db FILE --spec SPEC] SHARD.jsonl... | merge --canonical SPEC   join sweep --shard K/N outputs in grid order (--db: as a finished job in a daemon's store; --canonical: the job's problem to shard)"},
 	{"models", cmd_models, "models [--pretty]   models, parameters, defaults, units, ranges"},
 	{"calibrate", cmd_calibrate, "calibrate PROBLEM [-o OUT.json] [--pretty]   fit model parameters to published responses"},
 	{"sensitivity", cmd_sensitivity, "sensitivity STUDY [-o OUT.json] [--pretty]   each design factor +-15 % in 5 % steps"},

@@ -1,18 +1,36 @@
 /*
- * This file contains `crashpulse merge OUT...` (SPEC 11): shard outputs
- * of `crashpulse sweep --shard K/N`, given in any order, joined into the
- * one JSON Lines output a whole run gives.  Each file must be a run of
- * consecutive indices; together they must cover 0..n-1 exactly once, so a
- * missing, repeated or cut shard is an error, never a silent gap.
+ * This file contains `crashpulse merge [-o OUT] [--db FILE --spec SPEC]
+ * SHARD...` (SPEC 11): shard outputs of `crashpulse sweep --shard K/N`,
+ * given in any order, joined into the one JSON Lines output a whole run
+ * gives.  Each file must be a run of consecutive indices; together they
+ * must cover 0..n-1 exactly once, so a missing, repeated or cut shard is
+ * an error, never a silent gap.
+ *
+ * With --db the joined rows go into a daemon's store instead (or as
+ * well, with -o): a finished sweep job whose id is the one POST
+ * /api/v1/sweeps gives SPEC, with its rows in sweep_rows, so a daemon
+ * started on the file serves it (and answers a POST of SPEC with it).
+ * The rows must be the daemon's: each shard's first row is run again
+ * from the job's canonical problem and compared, and `--canonical SPEC`
+ * prints that problem for `crashpulse sweep CANON --shard K/N`.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "cli.h"
+#include "../api/sweep.h"
+#include "../common/clock.h"
+#include "../db/import.h"
 
 struct part {
 	const char *path;
 	long first, n;          /* indices first .. first+n-1 */
+	long ok;                /* lines with metrics (a failed run has none) */
+};
+
+struct merge_args {
+	const char *out, *db, *spec, *canonical;
 };
 
 /* Check that path holds consecutive indices; fill p.  0, or -1 with e. */
@@ -30,6 +48,7 @@ static int scan(const char *path, struct part *p, struct err *e)
 		json_t *j = line[len - 1] == '\n' ? json_loads(line, 0, NULL) : NULL;
 		json_t *ix = json_object_get(j, "index");
 		long idx = json_is_integer(ix) ? (long)json_integer_value(ix) : -1;
+		p->ok += json_object_get(j, "metrics") != NULL;
 		json_decref(j);
 		if (idx < 0 || (p->first >= 0 && idx != p->first + p->n)) {
 			free(line);
@@ -52,24 +71,231 @@ static int by_first(const void *a, const void *b)
 	return (x->first > y->first) - (x->first < y->first);
 }
 
+/* ---- --db: the merged rows as a daemon's finished sweep job ---- */
+
+/* The lines of the parts in order, for db_job_import. */
+struct line_reader {
+	const struct part *parts;
+	int n, i;
+	FILE *f;
+	char *line;
+	size_t cap;
+};
+
+static int next_line(void *ud, const char **line, struct err *e)
+{
+	struct line_reader *r = ud;
+	ssize_t len;
+
+	while (r->i < r->n) {
+		if (!r->f && !(r->f = fopen(r->parts[r->i].path, "r")))
+			return err_set(e, 400, "cannot read '%s'", r->parts[r->i].path);
+		if ((len = getline(&r->line, &r->cap, r->f)) > 0) {
+			if (r->line[len - 1] == '\n')
+				r->line[len - 1] = 0;
+			*line = r->line;
+			return 1;
+		}
+		fclose(r->f);
+		r->f = NULL;
+		r->i++;
+	}
+	return 0;
+}
+
+/* The job document's result as api/sweep.c's sweep job writes it (the
+ * test compares its keys with a daemon-run job's). */
+static json_t *summary(const struct sweep *sw, const char *id, long ok,
+		       long failed, double wall_s)
+{
+	char jsonl[120], csv[120];
+	json_t *fields = json_array();
+
+	for (int a = 0; a < sw->n_axes; a++)
+		json_array_append_new(fields, json_string(sw->axes[a].name));
+	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", id);
+	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", id);
+	return json_pack("{s:I, s:I, s:I, s:o, s:{s:s, s:s}, s:f}",
+			 "count", (json_int_t)(ok + failed), "done", (json_int_t)ok,
+			 "failed", (json_int_t)failed, "fields", fields,
+			 "links", "jsonl", jsonl, "csv", csv, "wall_s", wall_s);
+}
+
+/* The spec's canonical text and job id; sw filled.  0, or -1 with e. */
+static int job_of_spec(const char *spec_path, struct sweep *sw, char **canon_text,
+		       char id[65], struct err *e)
+{
+	json_t *body = cli_read_json(spec_path, e), *canon = NULL;
+	int rc = -1;
+
+	if (body && (canon = job_kind_sweep.validate(body, e)) &&
+	    sweep_from_canonical(canon, sw, e) == 0) {
+		*canon_text = json_dump_exact(canon, JSON_COMPACT);
+		api_job_id(job_kind_sweep.kind, *canon_text, id);
+		rc = 0;
+	}
+	json_decref(canon);
+	json_decref(body);
+	return rc;
+}
+
+/* The first line of part p as the daemon would compute it from the
+ * canonical spec sw equals the part's own: the shards are of this spec
+ * and were run with the job's semantics (a canonical problem fixes what
+ * a spec leaves to each run, e.g. the default ΔErr target that the CLI
+ * picks per run's speed).  One run per shard.  0, or -1 with e. */
+static int spot_check(const struct sweep *sw, const struct part *p, struct err *e)
+{
+	char *want = NULL, *have = NULL;
+	size_t wcap = 0, hcap = 0;
+	FILE *w = open_memstream(&want, &wcap), *f = fopen(p->path, "r");
+	int same = 0;
+
+	if (w && cli_sweep_write(sw, p->first, p->first + 1, 1, w) == EXIT_OK &&
+	    fflush(w) == 0 && f && getline(&have, &hcap, f) > 0)
+		same = strcmp(want, have) == 0;
+	if (w)
+		fclose(w);
+	if (f)
+		fclose(f);
+	free(want);
+	free(have);
+	if (same)
+		return 0;
+	return err_set(e, 400, "'%s' row %ld is not the daemon's run of the spec: "
+		       "run the shards from the job's canonical problem (crashpulse merge "
+		       "--canonical SPEC prints it)", p->path, p->first);
+}
+
+/* The single-writer rule of the store (db_lock_exclusive): merge takes
+ * the daemon's own lock, so it refuses while a daemon has the file and
+ * a daemon started meanwhile refuses until the merge is done. */
+static int import_db(const struct merge_args *a, const struct part *parts, int n,
+		     struct err *e)
+{
+	struct sweep sw;
+	struct line_reader lr = {.parts = parts, .n = n};
+	struct db *d = NULL;
+	char *canon = NULL, *res = NULL, id[65];
+	long ok = 0, failed = 0;
+	double t0 = clock_mono_s();
+	int rc = -1;
+
+	memset(&sw, 0, sizeof sw);
+	for (int i = 0; i < n; i++)
+		ok += parts[i].ok, failed += parts[i].n - parts[i].ok;
+	if (job_of_spec(a->spec, &sw, &canon, id, e) < 0)
+		goto out;
+	if (ok + failed != sw.total) {
+		err_set(e, 400, "the shards hold %ld rows, the spec's grid %ld: not the "
+			"shards of '%s'", ok + failed, sw.total, a->spec);
+		goto out;
+	}
+	for (int i = 0; i < n; i++)
+		if (spot_check(&sw, &parts[i], e) < 0)
+			goto out;
+	if (access(a->db, F_OK) != 0 && (d = db_open(a->db, e)))
+		db_close(d);
+	if (db_lock_exclusive(a->db, e) < 0) {
+		if (e->status == 409)
+			err_set(e, 409, "'%s' is in use by a running crashpulsed: stop it "
+				"first (one writer per store), or merge into another file", a->db);
+		goto out;
+	}
+	if (!(d = db_open(a->db, e)))
+		goto out;
+	json_t *s = summary(&sw, id, ok, failed, clock_mono_s() - t0);
+	res = json_dump_exact(s, JSON_COMPACT);
+	json_decref(s);
+	rc = db_job_import(d, id, job_kind_sweep.kind, canon, res, next_line, &lr, e);
+	if (rc == 0)
+		fprintf(stderr, "merge: %ld rows stored as job %s in '%s'\n", ok + failed,
+			id, a->db);
+out:
+	if (lr.f)
+		fclose(lr.f);
+	free(lr.line);
+	db_close(d);
+	free(canon);
+	free(res);
+	sweep_release(&sw);
+	return rc;
+}
+
+/* The options into a, the shards scanned into parts (*n of them). */
+static int parse_args(int argc, char **argv, struct merge_args *a,
+		      struct part *parts, int *n, struct err *e)
+{
+	for (int i = 1; i < argc; i++) {
+		const char **opt = !strcmp(argv[i], "-o") ? &a->out :
+				   !strcmp(argv[i], "--db") ? &a->db :
+				   !strcmp(argv[i], "--spec") ? &a->spec :
+				   !strcmp(argv[i], "--canonical") ? &a->canonical : NULL;
+		if (opt && i + 1 < argc)
+			*opt = argv[++i];
+		else if (opt || (argv[i][0] == '-' && argv[i][1]))
+			return err_set(e, 400, "merge: '%s' needs a value or is unknown",
+				       argv[i]);
+		else if (scan(argv[i], &parts[*n], e) < 0)
+			return -1;
+		else if (parts[*n].n > 0)
+			++*n;
+	}
+	if (!!a->db != !!a->spec)
+		return err_set(e, 400, "merge: --db FILE needs --spec SPEC (the sweep the "
+			       "shards are of: it names the job) and --spec needs --db");
+	return 0;
+}
+
+static int write_out(const struct merge_args *a, const struct part *parts, int n)
+{
+	int rc = EXIT_OK;
+	FILE *out = a->out ? fopen(a->out, "w") : stdout;
+
+	if (!out)
+		return cli_fail(&(struct err){.status = 400, .msg = "cannot write the output"});
+	for (int i = 0; rc == EXIT_OK && i < n; i++)
+		if (cli_copy_file(parts[i].path, out) < 0)
+			rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
+	if ((a->out ? fclose(out) : fflush(out)) != 0 && rc == EXIT_OK)
+		rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
+	return rc;
+}
+
+/* --canonical SPEC: the job's problem, to run the shards from. */
+static int print_canonical(const char *path)
+{
+	struct err e;
+	json_t *body = cli_read_json(path, &e), *canon;
+
+	err_clear(&e);
+	if (!body || !(canon = job_kind_sweep.validate(body, &e))) {
+		json_decref(body);
+		return cli_fail(&e);
+	}
+	cli_print_json(canon, 0);
+	json_decref(canon);
+	json_decref(body);
+	return fflush(stdout) == 0 ? EXIT_OK : EXIT_FAIL;
+}
+
 int cmd_merge(int argc, char **argv)
 {
-	const char *out_path = NULL;
+	struct merge_args a = {0};
 	struct part *parts = xcalloc((size_t)argc, sizeof *parts);
 	struct err e;
 	int n = 0, rc = EXIT_OK;
 
 	err_clear(&e);
-	for (int i = 1; i < argc && rc == EXIT_OK; i++) {
-		if (!strcmp(argv[i], "-o") && i + 1 < argc)
-			out_path = argv[++i];
-		else if (scan(argv[i], &parts[n], &e) < 0)
-			rc = cli_fail(&e);
-		else if (parts[n].n > 0)
-			n++;
+	if (parse_args(argc, argv, &a, parts, &n, &e) < 0)
+		rc = cli_fail(&e);
+	else if (a.canonical) {
+		free(parts);
+		return print_canonical(a.canonical);
 	}
 	if (rc == EXIT_OK && argc < 2) {
-		fprintf(stderr, "usage: crashpulse merge [-o OUT.jsonl] SHARD.jsonl...\n");
+		fprintf(stderr, "usage: crashpulse merge [-o OUT.jsonl] [--db FILE --spec "
+			"SPEC] SHARD.jsonl...   |   crashpulse merge --canonical SPEC\n");
 		rc = EXIT_BAD_INPUT;
 	}
 	qsort(parts, (size_t)n, sizeof *parts, by_first);
@@ -77,14 +303,10 @@ int cmd_merge(int argc, char **argv)
 		if (parts[i].first != next)
 			rc = cli_fail(&(struct err){.status = 400, .msg = "the shards do not "
 				"join up: an index is missing or repeated"});
-	FILE *out = rc == EXIT_OK ? (out_path ? fopen(out_path, "w") : stdout) : NULL;
-	if (rc == EXIT_OK && !out)
-		rc = cli_fail(&(struct err){.status = 400, .msg = "cannot write the output"});
-	for (int i = 0; rc == EXIT_OK && i < n; i++)
-		if (cli_copy_file(parts[i].path, out) < 0)
-			rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
-	if (out && out != stdout)
-		fclose(out);
+	if (rc == EXIT_OK && a.db && import_db(&a, parts, n, &e) < 0)
+		rc = cli_fail(&e);
+	if (rc == EXIT_OK && (!a.db || a.out))
+		rc = write_out(&a, parts, n);
 	free(parts);
 	return rc;
 }

@@ -237,7 +237,7 @@ int cmd_sweep(int argc, char **argv)
 		return EXIT_BAD_INPUT;
 	if (!(j = cli_read_json(a.path, &e)))
 		return cli_fail(&e);
-	rc = sweep_from_json(j, SWEEP_MAX_POINTS, &sw, &e);
+	rc = sweep_from_any(j, SWEEP_MAX_POINTS, &sw, &e);
 	if (rc == 0 && a.x.kind == EXECUTOR_SLURM) {
 		rc = cli_sweep_slurm(j, &sw, &a.x, a.out_path);
 		json_decref(j);
