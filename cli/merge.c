@@ -20,8 +20,7 @@
 #include <unistd.h>
 #include "cli.h"
 #include "../api/sweep.h"
-#include "../common/clock.h"
-#include "../db/import.h"
+#include "../api/sweep_import.h"
 
 struct part {
 	const char *path;
@@ -103,24 +102,6 @@ static int next_line(void *ud, const char **line, struct err *e)
 	return 0;
 }
 
-/* The job document's result as api/sweep.c's sweep job writes it (the
- * test compares its keys with a daemon-run job's). */
-static json_t *summary(const struct sweep *sw, const char *id, long ok,
-		       long failed, double wall_s)
-{
-	char jsonl[120], csv[120];
-	json_t *fields = json_array();
-
-	for (int a = 0; a < sw->n_axes; a++)
-		json_array_append_new(fields, json_string(sw->axes[a].name));
-	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", id);
-	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", id);
-	return json_pack("{s:I, s:I, s:I, s:o, s:{s:s, s:s}, s:f}",
-			 "count", (json_int_t)(ok + failed), "done", (json_int_t)ok,
-			 "failed", (json_int_t)failed, "fields", fields,
-			 "links", "jsonl", jsonl, "csv", csv, "wall_s", wall_s);
-}
-
 /* The spec's canonical text and job id; sw filled.  0, or -1 with e. */
 static int job_of_spec(const char *spec_path, struct sweep *sw, char **canon_text,
 		       char id[65], struct err *e)
@@ -167,18 +148,14 @@ static int spot_check(const struct sweep *sw, const struct part *p, struct err *
 		       "--canonical SPEC prints it)", p->path, p->first);
 }
 
-/* The single-writer rule of the store (db_lock_exclusive): merge takes
- * the daemon's own lock, so it refuses while a daemon has the file and
- * a daemon started meanwhile refuses until the merge is done. */
+/* The joined rows into a->db as the spec's finished job. */
 static int import_db(const struct merge_args *a, const struct part *parts, int n,
 		     struct err *e)
 {
 	struct sweep sw;
 	struct line_reader lr = {.parts = parts, .n = n};
-	struct db *d = NULL;
-	char *canon = NULL, *res = NULL, id[65];
+	char *canon = NULL, id[65];
 	long ok = 0, failed = 0;
-	double t0 = clock_mono_s();
 	int rc = -1;
 
 	memset(&sw, 0, sizeof sw);
@@ -194,20 +171,9 @@ static int import_db(const struct merge_args *a, const struct part *parts, int n
 	for (int i = 0; i < n; i++)
 		if (spot_check(&sw, &parts[i], e) < 0)
 			goto out;
-	if (access(a->db, F_OK) != 0 && (d = db_open(a->db, e)))
-		db_close(d);
-	if (db_lock_exclusive(a->db, e) < 0) {
-		if (e->status == 409)
-			err_set(e, 409, "'%s' is in use by a running crashpulsed: stop it "
-				"first (one writer per store), or merge into another file", a->db);
-		goto out;
-	}
-	if (!(d = db_open(a->db, e)))
-		goto out;
-	json_t *s = summary(&sw, id, ok, failed, clock_mono_s() - t0);
-	res = json_dump_exact(s, JSON_COMPACT);
-	json_decref(s);
-	rc = db_job_import(d, id, job_kind_sweep.kind, canon, res, next_line, &lr, e);
+	struct sweep_import im = {.sw = &sw, .canonical = canon, .id = id, .ok = ok,
+				  .failed = failed, .next = next_line, .ud = &lr};
+	rc = sweep_import_store(a->db, &im, e);
 	if (rc == 0)
 		fprintf(stderr, "merge: %ld rows stored as job %s in '%s'\n", ok + failed,
 			id, a->db);
@@ -215,9 +181,7 @@ out:
 	if (lr.f)
 		fclose(lr.f);
 	free(lr.line);
-	db_close(d);
 	free(canon);
-	free(res);
 	sweep_release(&sw);
 	return rc;
 }
