@@ -18,6 +18,7 @@
 #include "job_study.h"
 #include "optimization.h"
 #include "scenario.h"
+#include "surrogate_slurm.h"
 #include "../study/external.h"
 #include "../study/surrogate.h"
 
@@ -616,6 +617,8 @@ static json_t *run(json_t *canonical, struct job_ctx *c, int doe_only,
 		return NULL;
 	}
 	job_study_init(&js, c, doe_only ? "doe" : "surrogate", NULL, NULL);
+	struct surrogate_slurm sl;
+	surrogate_slurm_attach(&sl, &j->sp, canonical, c);
 	if (surr_run(&j->sp, &js.sc, &res, e) == 0) {
 		out = doe_only ? doe_json(j, &res) : result_json(j, &res);
 		surr_result_release(&res);
@@ -677,3 +680,28 @@ static json_t *doe_run(json_t *canonical, struct job_ctx *c, struct err *e)
 const struct job_kind job_kind_doe = {
 	"doe", doe_validate, doe_cost, doe_run,
 };
+
+/* ---- the problem for an executor's task (api/surrogate_slurm.c) ---- */
+
+struct surr_job *surrogate_problem_new(json_t *canonical, struct err *e)
+{
+	struct surr_job *j = xmalloc(sizeof(*j));
+
+	if (job_parse(canonical, j, 1, e) == 0)
+		return j;
+	free(j);
+	return NULL;
+}
+
+const struct surr_problem *surrogate_problem_of(const struct surr_job *j)
+{
+	return &j->sp;
+}
+
+void surrogate_problem_free(struct surr_job *j)
+{
+	if (!j)
+		return;
+	scenario_release(&j->opt.base);
+	free(j);
+}

@@ -2,7 +2,9 @@
  * This file contains `crashpulse doe PROBLEM`: the design of experiments
  * of a surrogate problem (SPEC 10) evaluated and fitted in this process,
  * printed as {"design", "responses", "d_efficiency", "fit"}; progress on
- * stderr (one line per design point), Ctrl-C cancels.  The problem's own
+ * stderr (one line per design point), Ctrl-C cancels.  With
+ * --executor slurm the design points run as one Slurm job array
+ * (api/surrogate_slurm.h; Ctrl-C scancels it).  The problem's own
  * external solver may run: the user named the command on their own
  * machine (api/surrogate.c).
  */
@@ -12,6 +14,7 @@
 #include <string.h>
 #include "cli.h"
 #include "../api/surrogate.h"
+#include "../study/executor.h"
 
 static volatile sig_atomic_t doe_stop;
 
@@ -42,6 +45,11 @@ struct doe_args {
 static int parse_args(int argc, char **argv, struct doe_args *a)
 {
 	for (int i = 1; i < argc; i++) {
+		int x = cli_executor_option(argc, argv, &i, &executor_default);
+		if (x < 0)
+			return EXIT_BAD_INPUT;
+		if (x > 0)
+			continue;
 		if (!strcmp(argv[i], "--pretty")) {
 			a->pretty = 1;
 		} else if (!strcmp(argv[i], "--quiet")) {
@@ -59,7 +67,13 @@ static int parse_args(int argc, char **argv, struct doe_args *a)
 	}
 	if (!a->path) {
 		fprintf(stderr, "usage: crashpulse doe PROBLEM [--workers N] "
-			"[--pretty] [--quiet]\n");
+			"[--pretty] [--quiet] [--executor local|slurm --work-dir DIR "
+			"[--shards N] ...]\n");
+		return EXIT_BAD_INPUT;
+	}
+	if (executor_default.kind == EXECUTOR_SLURM && !executor_default.work_dir[0]) {
+		fprintf(stderr, "crashpulse: error: --executor slurm needs --work-dir DIR "
+			"(a folder every node sees at the same path)\n");
 		return EXIT_BAD_INPUT;
 	}
 	return 0;
@@ -74,6 +88,7 @@ int cmd_doe(int argc, char **argv)
 	int rc;
 
 	err_clear(&e);
+	executor_init(&executor_default);
 	if ((rc = parse_args(argc, argv, &a)))
 		return rc;
 	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 0);

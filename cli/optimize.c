@@ -13,6 +13,8 @@
 #include "cli.h"
 #include "../api/optimization.h"
 #include "../api/scenario.h"
+#include "../api/surrogate.h"
+#include "../study/executor.h"
 
 static volatile sig_atomic_t interrupted;
 
@@ -78,6 +80,11 @@ static int parse_args(int argc, char **argv, struct opt_args *a,
 		      struct cli_job *j)
 {
 	for (int i = 1; i < argc; i++) {
+		int x = cli_executor_option(argc, argv, &i, &executor_default);
+		if (x < 0)
+			return EXIT_BAD_INPUT;
+		if (x > 0)
+			continue;
 		if (!strcmp(argv[i], "--workers") && i + 1 < argc) {
 			if (cli_parse_workers(argv[++i], &j->c.workers))
 				return EXIT_BAD_INPUT;
@@ -100,7 +107,8 @@ static int parse_args(int argc, char **argv, struct opt_args *a,
 	}
 	if (!a->path || (a->want_resume && !j->ckpt_path)) {
 		fprintf(stderr, "usage: crashpulse optimize PROBLEM [--csv] [--workers N] "
-			"[--pretty] [--quiet] [--checkpoint FILE [--resume]]\n");
+			"[--pretty] [--quiet] [--checkpoint FILE [--resume]] [--executor "
+			"local|slurm --work-dir DIR ...]\n");
 		return EXIT_BAD_INPUT;
 	}
 	return 0;
@@ -165,6 +173,7 @@ int cmd_optimize(int argc, char **argv)
 	memset(&a, 0, sizeof(a));
 	err_clear(&e);
 	j.c.workers = cli_cores();
+	executor_init(&executor_default);
 	if ((rc = parse_args(argc, argv, &a, &j)))
 		return rc;
 	rc = EXIT_OK;
@@ -177,6 +186,15 @@ int cmd_optimize(int argc, char **argv)
 			fprintf(stderr, "crashpulse: error: %s (field '%s')\n", e.msg, e.field);
 		else
 			fprintf(stderr, "crashpulse: error: %s\n", e.msg);
+		rc = EXIT_BAD_INPUT;
+		goto out;
+	}
+	/* the executor takes a surrogate study's design points (SPEC 11) */
+	if (executor_default.kind == EXECUTOR_SLURM && (!surrogate_requested(canon) ||
+						       !executor_default.work_dir[0])) {
+		fprintf(stderr, "crashpulse: error: --executor slurm runs the design points "
+			"of a surrogate study (\"strategy\": \"surrogate\") and needs "
+			"--work-dir DIR\n");
 		rc = EXIT_BAD_INPUT;
 		goto out;
 	}

@@ -2,7 +2,9 @@
  * This file contains the Slurm side of the CLI (SPEC 11): the executor
  * flags, `crashpulse sweep --executor slurm` (write the work folder,
  * drive the job array, join the shard outputs in grid order) and
- * `crashpulse shard WORKDIR K`, the command every array task runs.
+ * `crashpulse shard WORKDIR K`, the command every array task runs: a
+ * sweep's grid points, or a design's points (the built-in model or an
+ * external solver's runs, api/surrogate_slurm.h), as WORKDIR/kind says.
  *
  * A shard's output is written to out/K.jsonl.part and renamed to
  * out/K.jsonl only once complete: the executor takes a file there as a
@@ -17,6 +19,7 @@
 #include <unistd.h>
 #include "cli.h"
 #include "../api/sweep.h"
+#include "../api/surrogate_slurm.h"
 #include "../study/executor.h"
 #include "../common/clock.h"
 
@@ -228,13 +231,46 @@ static int task_workers(void)
 	return n >= 1 && n <= 64 ? n : cli_cores();
 }
 
+/* The shard's lines into path.part, renamed to path once complete. */
+static int write_shard(const char *dir, int k, int n, json_t *spec,
+		       const struct sweep *sw, struct err *e)
+{
+	char part[PATH_MAX + 48], final[PATH_MAX + 32];
+	long start = 0, stop_at = 0;
+	int rc;
+
+	executor_shard_path(dir, k, final, sizeof final);
+	snprintf(part, sizeof part, "%s.part", final);
+	FILE *f = fopen(part, "w");
+	if (!f)
+		return cli_fail(&(struct err){.status = 500, .msg = "cannot write the shard output"});
+	if (sw) {
+		sweep_shard_range(sw->total, k, n, &start, &stop_at);
+		rc = cli_sweep_write(sw, start, stop_at, task_workers(), f);
+	} else {
+		rc = surrogate_shard_write(spec, k, n, task_workers(), f, e) < 0 ?
+		     cli_fail(e) : EXIT_OK;
+	}
+	if (fflush(f) != 0 || fsync(fileno(f)) != 0)
+		rc = EXIT_FAIL;
+	fclose(f);
+	if (rc == EXIT_OK && rename(part, final) != 0)
+		rc = EXIT_FAIL;
+	if (sw)
+		fprintf(stderr, "shard %d/%d: runs %ld..%ld %s\n", k, n, start,
+			stop_at - 1, rc == EXIT_OK ? "done" : "failed");
+	else
+		fprintf(stderr, "shard %d/%d: design points %s\n", k, n,
+			rc == EXIT_OK ? "done" : "failed");
+	return rc;
+}
+
 int cmd_shard(int argc, char **argv)
 {
-	char path[PATH_MAX + 48], final[PATH_MAX + 32], *end;
+	char path[PATH_MAX + 48], *end;
 	struct sweep sw;
 	struct err e;
-	long start, stop_at;
-	int n, rc;
+	int n, kind, rc;
 
 	memset(&sw, 0, sizeof sw);
 	err_clear(&e);
@@ -243,34 +279,21 @@ int cmd_shard(int argc, char **argv)
 		return EXIT_BAD_INPUT;
 	}
 	int k = atoi(argv[2]);
-	if ((n = read_shards(argv[1], &e)) < 0)
+	if ((n = read_shards(argv[1], &e)) < 0 || (kind = executor_work_kind(argv[1], &e)) < 0)
 		return cli_fail(&e);
 	if (k >= n)
 		return cli_fail(&(struct err){.status = 400, .msg = "K is past the last shard"});
 	snprintf(path, sizeof path, "%s/spec.json", argv[1]);
 	json_t *j = cli_read_json(path, &e);
-	if (!j || sweep_from_any(j, SWEEP_MAX_POINTS, &sw, &e) < 0) {
+	if (!j || (kind == WORK_SWEEP && sweep_from_any(j, SWEEP_MAX_POINTS, &sw, &e) < 0)) {
 		json_decref(j);
 		sweep_release(&sw);
 		return cli_fail(&e);
 	}
+	/* an external solver's runs: the gate (CRASHPULSE_ALLOW_EXTERNAL) is
+	 * checked again here, by the problem's parse */
+	rc = write_shard(argv[1], k, n, j, kind == WORK_SWEEP ? &sw : NULL, &e);
 	json_decref(j);
-	sweep_shard_range(sw.total, k, n, &start, &stop_at);
-	executor_shard_path(argv[1], k, final, sizeof final);
-	snprintf(path, sizeof path, "%s.part", final);
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		sweep_release(&sw);
-		return cli_fail(&(struct err){.status = 500, .msg = "cannot write the shard output"});
-	}
-	rc = cli_sweep_write(&sw, start, stop_at, task_workers(), f);
-	if (fflush(f) != 0 || fsync(fileno(f)) != 0)
-		rc = EXIT_FAIL;
-	fclose(f);
-	if (rc == EXIT_OK && rename(path, final) != 0)
-		rc = EXIT_FAIL;
-	fprintf(stderr, "shard %d/%d: runs %ld..%ld %s\n", k, n, start, stop_at - 1,
-		rc == EXIT_OK ? "done" : "failed");
 	sweep_release(&sw);
 	return rc;
 }

@@ -22,6 +22,28 @@
 
 struct executor executor_default;
 
+const char *const executor_work_names[WORK_N_KINDS] = {
+	[WORK_SWEEP] = "sweep",
+	[WORK_DESIGN_POINTS] = "design-points",
+	[WORK_EXTERNAL_RUNS] = "external-runs",
+};
+
+int executor_work_kind(const char *dir, struct err *e)
+{
+	char path[PATH_MAX + 16], name[32] = "";
+	snprintf(path, sizeof path, "%s/kind", dir);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return WORK_SWEEP;
+	int got = fscanf(f, "%31s", name);
+	fclose(f);
+	for (int k = 0; got == 1 && k < WORK_N_KINDS; k++)
+		if (!strcmp(name, executor_work_names[k]))
+			return k;
+	return err_set(e, 400, "'%s' names no kind of work (sweep, design-points, "
+		       "external-runs)", path);
+}
+
 static void env_copy(char *dst, size_t cap, const char *name)
 {
 	const char *v = getenv(name);
@@ -130,7 +152,7 @@ static int write_file(const char *path, const char *text, mode_t mode,
 	return 0;
 }
 
-/* shards, task.sh and the out/ and log/ folders. */
+/* kind, shards, task.sh and the out/ and log/ folders. */
 static int prepare(const struct executor *x, int n, struct err *e)
 {
 	char path[PATH_MAX + 32], text[PATH_MAX * 3];
@@ -139,14 +161,27 @@ static int prepare(const struct executor *x, int n, struct err *e)
 	mkdir(path, 0777);
 	snprintf(path, sizeof path, "%s/log", x->work_dir);
 	mkdir(path, 0777);
+	/* a fresh array: an output left by an earlier run of the folder
+	 * would read as a finished shard */
+	for (int k = 0; k < n; k++) {
+		executor_shard_path(x->work_dir, k, path, sizeof path);
+		unlink(path);
+	}
 	snprintf(path, sizeof path, "%s/shards", x->work_dir);
 	snprintf(text, sizeof text, "%d\n", n);
 	if (write_file(path, text, 0644, e) < 0)
 		return -1;
+	snprintf(path, sizeof path, "%s/kind", x->work_dir);
+	snprintf(text, sizeof text, "%s\n", executor_work_names[x->work]);
+	if (write_file(path, text, 0644, e) < 0)
+		return -1;
+	/* sbatch's --export default (ALL) is a site setting (SBATCH_EXPORT):
+	 * the one variable that gates external commands is set here */
 	snprintf(path, sizeof path, "%s/task.sh", x->work_dir);
 	snprintf(text, sizeof text, "#!/bin/sh\n# one shard of a crashpulse study\n"
-		 "exec '%s' shard '%s' \"$SLURM_ARRAY_TASK_ID\"\n",
-		 x->slurm.binary, x->work_dir);
+		 "%sexec '%s' shard '%s' \"$SLURM_ARRAY_TASK_ID\"\n",
+		 x->pass_external ? "CRASHPULSE_ALLOW_EXTERNAL=1\nexport CRASHPULSE_ALLOW_EXTERNAL\n"
+		 : "unset CRASHPULSE_ALLOW_EXTERNAL\n", x->slurm.binary, x->work_dir);
 	return write_file(path, text, 0755, e);
 }
 

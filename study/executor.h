@@ -5,7 +5,8 @@
  *
  * Work is cut into n shards, numbered in grid order.  With Slurm, the
  * caller first writes the work folder's `spec.json` (what to run); the
- * executor writes `shards` (n) and `task.sh`, submits one
+ * executor writes `kind` (a sweep's grid points, a design's points, or
+ * an external solver's runs), `shards` (n) and `task.sh`, submits one
  * `sbatch --array=0-(n-1)`, and each task runs
  * `crashpulse shard WORKDIR K`, which writes `out/K.jsonl` whole (a
  * `.part` file renamed when complete, so a file there is a finished
@@ -37,10 +38,26 @@ struct slurm_opts {
 	double poll_s;          /* squeue interval, default 2 s */
 };
 
+/* What a work folder's shards are (WORKDIR/kind; a folder without it,
+ * written before kinds existed, holds a sweep). */
+enum executor_work { WORK_SWEEP, WORK_DESIGN_POINTS, WORK_EXTERNAL_RUNS,
+		     WORK_N_KINDS };
+/* The kind's name in WORKDIR/kind: "sweep", "design-points",
+ * "external-runs". */
+extern const char *const executor_work_names[WORK_N_KINDS];
+/* The kind of the work folder dir (WORK_SWEEP when it has no kind
+ * file); -1 with e set for an unknown one. */
+int executor_work_kind(const char *dir, struct err *e);
+
 struct executor {
 	enum executor_kind kind;
 	char work_dir[PATH_MAX];/* slurm: on a filesystem every node shares */
 	int shards;             /* 0: executor_shards() picks */
+	enum executor_work work;/* written to WORKDIR/kind */
+	/* 1: task.sh exports CRASHPULSE_ALLOW_EXTERNAL=1 (set only when the
+	 * submitting process has it: a task never runs commands its
+	 * submitter could not) */
+	int pass_external;
 	struct slurm_opts slurm;
 	/* When the run's cancellation poll says stop: 1 if that is only the
 	 * runner shutting down (the array is left to run and polled again

@@ -12,6 +12,7 @@
  * and everything after it are deterministic in the problem, so only the
  * responses need keeping.
  */
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -251,6 +252,29 @@ static int eval_design(struct srun *r, struct err *e)
 	return 0;
 }
 
+/* The design's points from p->remote: seeded into the evaluator's cache
+ * and counted as the real runs a local evaluation counts (one per point),
+ * so what follows -- fit, optimisation, verification, counters -- is
+ * that of a local run. */
+static int eval_design_remote(struct srun *r, struct err *e)
+{
+	struct surr_result *res = r->res;
+	int from = r->done;
+
+	if (r->done >= res->N)
+		return 0;
+	if (r->p->remote->run(r->p->remote->ud, r->p, res, r->ctx, e) < 0)
+		return -1;
+	for (int k = from; k < res->N; k++)
+		optim_eval_seed(r->ev, res->x + (size_t)k * res->n,
+				res->raw + (size_t)k * res->nr, res->ok[k]);
+	r->runs_before += res->N - from;
+	r->done = res->N;
+	save(r);
+	report(r, 1);
+	return 0;
+}
+
 /* One surface per fitted metric over the points that ran. */
 static int fit_surfaces(struct srun *r, struct err *e)
 {
@@ -470,7 +494,8 @@ static void keep_reasons(struct srun *r)
 
 static int run_stages(struct srun *r, struct err *e)
 {
-	if (eval_design(r, e) || fit_surfaces(r, e))
+	if ((r->p->remote ? eval_design_remote(r, e) : eval_design(r, e)) ||
+	    fit_surfaces(r, e))
 		return -1;
 	best_design_point(r);
 	if (r->p->doe_only)
@@ -538,4 +563,60 @@ void surr_result_release(struct surr_result *res)
 	free(res->ver);
 	algo_result_release(&res->r);
 	memset(res, 0, sizeof(*res));
+}
+
+/* ---- one shard of the design (an executor's task) ---- */
+
+int surr_n_raw(void)
+{
+	return n_metrics() + 1;
+}
+
+/* Reasons of the failed points of [first, end) from the solver. */
+static void range_reasons(const struct ext_binding *xb, int first, int end,
+			  char **why)
+{
+	for (int k = 0; xb && k < ext_n_failed(xb); k++) {
+		int i;
+		const char *w;
+		ext_failed(xb, k, &i, &w);
+		if (i >= first && i < end && !why[i - first])
+			why[i - first] = xstrdup(w);
+	}
+}
+
+int surr_eval_range(const struct surr_problem *p, int first, int end, int workers,
+		    double *raw, int *ok, char **why, struct err *e)
+{
+	struct surr_result res;
+	struct srun r = {.p = p, .res = &res};
+	double f[OPTIM_MAX_OBJ * EXT_MAX_PARALLEL];
+
+	alloc_result(p, &res);
+	assert(first >= 0 && first <= end && end <= res.N);
+	if (bind_real(&r, e)) {
+		surr_result_release(&res);
+		return -1;
+	}
+	workers = p->ext ? p->ext->parallel : workers > 0 ? workers : 1;
+	workers = workers < EXT_MAX_PARALLEL ? workers : EXT_MAX_PARALLEL;
+	r.ev = optim_eval_new(&r.real, workers);
+	if (r.xb)
+		ext_set_design(r.xb, res.x, res.N);
+	for (int k = first; k < end; k += workers) {
+		int m = end - k < workers ? end - k : workers;
+		optim_eval_points(r.ev, m, res.x + (size_t)k * res.n, NULL, f, NULL, NULL);
+	}
+	for (int k = first; k < end; k++) {
+		why[k - first] = NULL;
+		if (!optim_eval_lookup(r.ev, res.x + (size_t)k * res.n,
+				       raw + (size_t)(k - first) * res.nr, &ok[k - first]))
+			ok[k - first] = 0;
+	}
+	range_reasons(r.xb, first, end, why);
+	optim_eval_free(r.ev);
+	opt_binding_free(r.ob);
+	ext_binding_free(r.xb);
+	surr_result_release(&res);
+	return 0;
 }

@@ -39,12 +39,30 @@ struct surr_spec {
 };
 
 struct ext_spec;
+struct surr_remote;
+struct surr_result;
 
 struct surr_problem {
 	const struct opt_problem *opt;   /* borrowed; n_speed 0 */
 	struct surr_spec sp;
 	int doe_only;                    /* 1: design and fit only */
 	const struct ext_spec *ext;      /* NULL: the built-in model */
+	const struct surr_remote *remote;/* NULL: this process runs the
+					  * design points */
+};
+
+/* The design points run elsewhere (a Slurm job array, api/surrogate_
+ * slurm.c): run fills res->raw, res->ok and res->why (malloc'd reasons
+ * of failed points, or NULL) of every point 0..res->N-1 of res->x, as
+ * surr_eval_range gives them, reporting progress and honouring
+ * cancellation through c (its checkpoint too: surr_run checkpoints its
+ * own state only once the design is complete).  0, or -1 with e set.
+ * Only the design goes out: the surfaces, the optimisation on them and
+ * the verification run in the calling process. */
+struct surr_remote {
+	int (*run)(void *ud, const struct surr_problem *p, struct surr_result *res,
+		   const struct study_ctx *c, struct err *e);
+	void *ud;
 };
 
 /* Number of design points p plans (checked problem). */
@@ -86,6 +104,16 @@ struct surr_result {
 int surr_run(const struct surr_problem *p, const struct study_ctx *c,
 	     struct surr_result *res, struct err *e);
 void surr_result_release(struct surr_result *res);
+
+/* Raw outputs per design point: every metric, then the run's validity. */
+int surr_n_raw(void);
+/* Design points first..end-1 of p (the design surr_run makes) evaluated
+ * here, workers at a time (an external solver: its "parallel"), into
+ * raw[(k - first) * surr_n_raw()], ok[k - first] and why[k - first] (a
+ * failed point's reason, malloc'd, or NULL): one shard of a design on an
+ * executor (`crashpulse shard`).  0, or -1 with e set. */
+int surr_eval_range(const struct surr_problem *p, int first, int end, int workers,
+		    double *raw, int *ok, char **why, struct err *e);
 
 /* The design of p in coded units into u (surr_points(p) * n rows);
  * returns its D-efficiency for p's surface. */

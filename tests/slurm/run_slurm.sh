@@ -7,9 +7,16 @@
 #  - a task killed with SIGKILL is resubmitted once and the output is
 #    still the local one;
 #  - Ctrl-C of the CLI scancels the array (no task left in squeue);
+#  - the design points of a DoE (crashpulse doe) and an external
+#    solver's runs (crashpulse optimize, a surrogate study with a stand-in
+#    solver in the shared folder, one run failing) on a 3-task array give
+#    the local output (wall_s aside); task.sh passes the external gate on
+#    only when the submitter has it, and a task without it refuses;
+#  - a work folder without a kind file (older) is read as a sweep;
 #  - crashpulsed --executor slurm: a sweep job's rows equal a local
 #    daemon's; kill -9 of the daemon mid-array, restart: it polls the same
-#    array (no second sbatch) and finishes; DELETE scancels the array.
+#    array (no second sbatch) and finishes; a surrogate study's result
+#    equals a local daemon's; DELETE scancels the array.
 # The packages come from the Makefile (DEB_TEST: slurm-wlm munge); the
 # test skips, saying so, only when they are not installed (and cannot
 # be, e.g. not root).  Every process it starts is stopped on exit.
@@ -116,6 +123,60 @@ done
 check '[ $rc -eq 130 ] && grep -q "scancel" "$tmp/err3"' "Ctrl-C: exit $rc, $(tail -n 2 "$tmp/err3")"
 check '[ -z "$left" ]' "tasks left in squeue after the cancel: $left"
 
+# an old work folder (no kind file, written before kinds) is a sweep
+rm -f "$tmp/w1/kind" "$tmp/w1/out/0.jsonl"
+"$CP" shard "$tmp/w1" 0 2>/dev/null
+check '[ $? -eq 0 ] && cmp -s "$tmp/w1/out/0.jsonl" <(head -n 5 "$tmp/local.jsonl")' \
+	"a work folder without a kind file is not read as a sweep"
+
+# ---- a DoE's design points and an external solver's runs ----
+nowall() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))" "$1" 2>/dev/null; }
+cat >"$tmp/doe.json" <<'J'
+{"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
+ "variables": {"lambda2": [0.09, 0.11], "mu2": [2.75, 4.12], "lambda1": [0.27, 0.33], "mu1": [1.8, 2.2]},
+ "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+ "surrogate": {"design": {"type": "d-optimal", "points": 30, "seed": 1}, "surface": "quadratic"}}
+J
+"$CP" doe "$tmp/doe.json" --workers 2 --quiet >"$tmp/doe_local.json" 2>/dev/null
+"$CP" doe "$tmp/doe.json" --quiet --executor slurm --work-dir "$tmp/w4" --shards 3 \
+	>"$tmp/doe_slurm.json" 2>"$tmp/err4"
+rc=$?
+check '[ $rc -eq 0 ] && [ -s "$tmp/doe_local.json" ] && cmp -s "$tmp/doe_local.json" "$tmp/doe_slurm.json"' \
+	"doe on a 3-task array differs from the local doe (exit $rc): $(tail -n 2 "$tmp/err4")"
+check '[ "$(cat "$tmp/w4/kind")" = design-points ] && [ "$(ls "$tmp/w4/out" | wc -l)" -eq 3 ] && grep -q "^unset CRASHPULSE_ALLOW_EXTERNAL" "$tmp/w4/task.sh"' \
+	"doe work folder: kind, 3 shard outputs, no external gate passed on"
+
+# an external-solver surrogate study (9-point factorial, the stand-in
+# solver fails at index 2): the solver is a script in the shared folder
+mkdir -p "$tmp/shared"
+cp tests/external/solver.sh "$tmp/shared/solver.sh"
+python3 - "$tmp/shared/solver.sh" "$CP" >"$tmp/ext.json" <<'P'
+import json, sys
+s, b = sys.argv[1], sys.argv[2]
+print(json.dumps({"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
+    "variables": {"mu2": [2.75, 4.12], "lambda1": [0.27, 0.33]},
+    "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+    "constraints": [{"metric": "max_deformation_m", "max": 0.25}],
+    "surrogate": {"design": {"type": "full-factorial", "levels": 3}, "surface": "linear", "verify": True},
+    "evaluator": {"command": [s, b, "{design}", "{index}", "fail"], "timeout_s": 60, "parallel": 2}}))
+P
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet >"$tmp/ext_local.json" 2>/dev/null
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w5" --shards 3 >"$tmp/ext_slurm.json" 2>"$tmp/err5"
+rc=$?
+check '[ $rc -eq 0 ] && [ -n "$(nowall "$tmp/ext_local.json")" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_slurm.json")" ]' \
+	"external-solver study on the array differs from the local one (exit $rc): $(tail -n 2 "$tmp/err5")"
+check 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(d[\"failed\"] != [{\"index\": 2, \"reason\": \"exit status 3\"}])" "$tmp/ext_slurm.json"' \
+	"the failed external run (index 2) is not named in the array's result"
+check '[ "$(cat "$tmp/shared/w5/kind")" = external-runs ] && grep -q "^export CRASHPULSE_ALLOW_EXTERNAL" "$tmp/shared/w5/task.sh"' \
+	"external-runs folder: kind and the gate passed on explicitly in task.sh"
+# the gate still holds for a task run without it
+rm -f "$tmp/shared/w5/out/0.jsonl"
+env -u CRASHPULSE_ALLOW_EXTERNAL "$CP" shard "$tmp/shared/w5" 0 2>"$tmp/err6"
+rc=$?
+check '[ $rc -eq 2 ] && grep -q "external solvers are disabled" "$tmp/err6" && [ ! -e "$tmp/shared/w5/out/0.jsonl" ]' \
+	"a task without CRASHPULSE_ALLOW_EXTERNAL=1 ran the solver (exit $rc)"
+
 # ---- the daemon ----
 start_daemon() { # DB LOG [FLAGS...]
 	local db=$1 log=$2
@@ -133,7 +194,7 @@ start_daemon() { # DB LOG [FLAGS...]
 	url=http://127.0.0.1:$port
 }
 post() { curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
-	"$url/api/v1/sweeps" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
+	"$url/api/v1/${2:-sweeps}" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
 status() { curl -s "$url$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)["status"])' 2>/dev/null; }
 wait_end() { # LOC SECONDS
 	local s
@@ -149,6 +210,9 @@ start_daemon "$tmp/local.db" "$tmp/dlocal.log"
 loc=$(post "$tmp/long.json")
 check '[ "$(wait_end "$loc" 60)" = done ]' "local daemon sweep not done"
 curl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
+sloc=$(post "$tmp/doe.json" optimizations)
+check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
+curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
 kill "$dpid"; wait "$dpid" 2>/dev/null
 
 start_daemon "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
@@ -175,6 +239,13 @@ check '[ -n "$array" ] && [ "$again" = "$array" ] && grep -q "resumed from its c
 curl -s -o "$tmp/d_slurm.jsonl" "$url$loc/result.jsonl"
 check '[ -s "$tmp/d_local.jsonl" ] && cmp -s "$tmp/d_local.jsonl" "$tmp/d_slurm.jsonl"' \
 	"slurm daemon job rows differ from the local daemon's"
+
+# a surrogate study's design points on the daemon's executor
+sloc=$(post "$tmp/doe.json" optimizations)
+end=$(wait_end "$sloc" 90)
+curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
+check '[ "$end" = done ] && [ -s "$tmp/s_local.json" ] && cmp -s "$tmp/s_local.json" "$tmp/s_slurm.json" && [ "$(cat "$tmp/wd/${sloc##*/}/kind")" = design-points ]' \
+	"slurm daemon surrogate study ('$end') differs from the local daemon's"
 
 # DELETE of a running array job scancels it
 sed 's/"step":0.004/"step":0.0041/' "$tmp/long.json" >"$tmp/long2.json"
