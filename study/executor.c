@@ -6,9 +6,15 @@
  *
  * A shard is finished when its output file exists (the task renames it
  * into place as its last act), so the folder, not the scheduler's
- * accounting, is the record of what is done: sacct needs slurmdbd, which
- * small sites and the test cluster do not run.  squeue says which tasks
- * are still pending or running; a task neither live nor finished failed.
+ * accounting, is the record of what is done.  Which unfinished tasks
+ * failed: when sacct answers (accounting through slurmdbd), a task it
+ * says ended in any state but COMPLETED; one it says COMPLETED is given
+ * SLURM_OUTPUT_GRACE_POLLS polls for its output to show (a shared
+ * filesystem's attribute cache) instead of being run again; one it does
+ * not know yet goes by squeue.  Without accounting (small sites, the
+ * test cluster: "accounting storage is disabled"), squeue says which
+ * tasks are still pending or running and a task neither live nor
+ * finished failed.  The source in use is logged whenever it changes.
  */
 #include <errno.h>
 #include <stdio.h>
@@ -105,8 +111,9 @@ void executor_shard_path(const char *dir, int k, char *out, size_t cap)
 }
 
 /* Run argv, its stdout into out (cap bytes, NUL-terminated, may be
- * cut); the exit status, or -1 when it could not run. */
-static int run_cmd(char *const argv[], char *out, size_t cap)
+ * cut), its stderr to ours unless quiet; the exit status, or -1 when it
+ * could not run. */
+static int run_cmd(char *const argv[], char *out, size_t cap, int quiet)
 {
 	int fd[2];
 	if (pipe(fd) < 0)
@@ -119,6 +126,8 @@ static int run_cmd(char *const argv[], char *out, size_t cap)
 	}
 	if (pid == 0) {
 		dup2(fd[1], 1);
+		if (quiet)
+			freopen("/dev/null", "w", stderr);
 		close(fd[0]);
 		close(fd[1]);
 		execvp(argv[0], argv);
@@ -213,7 +222,7 @@ static int submit(const struct executor *x, const char *list, long *id,
 		snprintf(tm, sizeof tm, "--time=%s", o->time), argv[a++] = tm;
 	argv[a++] = task;
 	argv[a] = NULL;
-	int rc = run_cmd(argv, out, sizeof out);
+	int rc = run_cmd(argv, out, sizeof out, 0);
 	*id = atol(out);        /* "--parsable": "ID" or "ID;cluster" */
 	if (rc != 0 || *id <= 0)
 		return err_set(e, 502, "slurm: sbatch %s failed (exit %d)%s%s", arr, rc,
@@ -234,7 +243,7 @@ static void live_tasks(long a, long b, int n, char *live)
 		snprintf(ids, sizeof ids, "%ld,%ld", a, b);
 	else
 		snprintf(ids, sizeof ids, "%ld", a);
-	if (run_cmd(argv, out, sizeof out) != 0)
+	if (run_cmd(argv, out, sizeof out, 1) != 0)
 		return;         /* ended and purged: none live */
 	for (char *p = out; *p;) {
 		p += strspn(p, "[ \t\n,");
@@ -263,13 +272,17 @@ static int shard_done(const char *dir, int k)
 	return stat(path, &st) == 0;
 }
 
+
+
 /* The driver's state, checkpointed as text: "A R FLAGS" with the array
  * id, the resubmission's id (0: none yet) and one '0'/'1' per shard
  * (resubmitted once already). */
 struct slurm_run {
 	long array, retry;
-	char *retried, *live;
+	char *retried, *live, *acct;
+	int *grace;             /* polls a completed task's output is awaited */
 	int n;
+	int source;             /* -1 not probed, 0 squeue + folder, 1 sacct */
 };
 
 static void save(const struct slurm_run *s, const struct study_ctx *ctx)
@@ -306,9 +319,105 @@ static void cancel(const struct slurm_run *s)
 	char *argv[] = {"scancel", a, s->retry > 0 ? b : NULL, NULL};
 	snprintf(a, sizeof a, "%ld", s->array);
 	snprintf(b, sizeof b, "%ld", s->retry);
-	run_cmd(argv, out, sizeof out);
+	run_cmd(argv, out, sizeof out, 0);
 }
 
+/* ---- which tasks failed: sacct when it answers, else squeue + folder ---- */
+
+/* A task's state as sacct prints it, by the first word: live (still to
+ * end), completed, or ended otherwise (failed, cancelled, timeout, node
+ * failure, out of memory, preempted, ...). */
+static char state_class(const char *st)
+{
+	static const char *const live[] = {"PENDING", "RUNNING", "REQUEUED",
+		"RESIZING", "SUSPENDED", "CONFIGURING", "COMPLETING", "REQUEUE_HOLD",
+		"REQUEUE_FED", "SIGNALING", "STAGE_OUT", "STOPPED", NULL};
+	size_t len = strcspn(st, " |\n");
+
+	if (len == 9 && !strncmp(st, "COMPLETED", 9))
+		return 'C';
+	for (int i = 0; live[i]; i++)
+		if (strlen(live[i]) == len && !strncmp(st, live[i], len))
+			return 'L';
+	return 'F';
+}
+
+/* One line "ID_K|STATE" (or "ID_[0-3]|PENDING") of job id into state[]. */
+static void sacct_line(const char *p, long id, int n, char *state)
+{
+	char *end;
+	if (strtol(p, &end, 10) != id || *end != '_')
+		return;
+	p = end + 1 + (end[1] == '[');
+	long lo = strtol(p, &end, 10), hi = lo;
+	if (end == p)
+		return;
+	if (*end == '-')
+		hi = strtol(end + 1, &end, 10);
+	const char *bar = strchr(end, '|');
+	for (long k = lo; bar && k <= hi && k < n; k++)
+		if (k >= 0)
+			state[k] = state_class(bar + 1);
+}
+
+/* The states of the tasks of the array a and its resubmission b (0:
+ * none) from accounting, each 'L', 'C', 'F' or 0 (not known to it yet);
+ * a task resubmitted (retried[k] '1') goes by b's run only.  -1 when
+ * sacct does not answer (no slurmdbd: "accounting storage is
+ * disabled"). */
+static int sacct_states(long a, long b, int n, const char *retried, char *state)
+{
+	char ids[64], out[1 << 16];
+	char *argv[] = {"sacct", "-n", "-X", "-P", "-o", "JobID,State", "-j", ids, NULL};
+
+	memset(state, 0, (size_t)n);
+	snprintf(ids, sizeof ids, b > 0 ? "%ld,%ld" : "%ld", a, b);
+	if (run_cmd(argv, out, sizeof out, 1) != 0)
+		return -1;
+	for (int pass = 0; pass < (b > 0 ? 2 : 1); pass++) {
+		for (int k = 0; pass && k < n; k++)
+			if (retried[k] == '1')
+				state[k] = 0;
+		for (char *p = out; *p; p += strcspn(p, "\n"), p += *p == '\n')
+			sacct_line(p, pass ? b : a, n, state);
+	}
+	return 0;
+}
+
+
+/* Polls a task that sacct says COMPLETED may take to show its output
+ * (a shared filesystem's attribute cache), and that a task gone from
+ * squeue may take to reach accounting, before it counts as failed. */
+enum { SLURM_OUTPUT_GRACE_POLLS = 30, SLURM_ACCT_LAG_POLLS = 5 };
+
+static void say_source(struct slurm_run *s, int source)
+{
+	if (s->source == source)
+		return;
+	s->source = source;
+	fprintf(stderr, "slurm: failed tasks detected by %s\n", source ?
+		"sacct (accounting)" : "squeue and the work folder (sacct does not "
+		"answer: no accounting database)");
+}
+
+/* 1 if shard k (not finished) is to be resubmitted (why: the reason). */
+static int task_failed(struct slurm_run *s, int k, const char **why)
+{
+	*why = "neither pending, running nor finished";
+	if (s->source == 1 && s->acct[k] == 'L')
+		return 0;
+	if (s->source == 1 && s->acct[k] == 'F') {
+		*why = "sacct: ended without completing";
+		return 1;
+	}
+	if (s->source == 1 && s->acct[k] == 'C') {
+		*why = "sacct: COMPLETED, but its output never appeared";
+		return ++s->grace[k] > SLURM_OUTPUT_GRACE_POLLS;
+	}
+	if (s->live[k])
+		return 0;
+	return s->source != 1 || ++s->grace[k] > SLURM_ACCT_LAG_POLLS;
+}
 /* One poll: count the finished shards; resubmit (once) the failed ones.
  * Returns finished shards, or -1 with e set. */
 static int poll_once(const struct executor *x, struct slurm_run *s,
@@ -317,29 +426,34 @@ static int poll_once(const struct executor *x, struct slurm_run *s,
 	char list[4096];
 	size_t len = 0;
 	int done = 0, again = 0;
+	const char *why, *reason = "";
 
+	say_source(s, sacct_states(s->array, s->retry, s->n, s->retried, s->acct) == 0);
 	live_tasks(s->array, s->retry, s->n, s->live);
 	for (int k = 0; k < s->n; k++) {
 		if (shard_done(x->work_dir, k)) {
 			done++;
 			continue;
 		}
-		if (s->live[k])
+		if (!task_failed(s, k, &why))
 			continue;
 		if (s->retried[k] == '1')
-			return err_set(e, 502, "slurm: shard %d of job %ld failed twice "
-				       "(see %s/log/)", k, s->array, x->work_dir);
+			return err_set(e, 502, "slurm: shard %d of job %ld failed twice, "
+				       "%s (see %s/log/)", k, s->array, why, x->work_dir);
 		if (len + 16 < sizeof list) {
+			reason = why;
 			len += (size_t)snprintf(list + len, sizeof list - len, "%s%d",
 						again ? "," : "", k);
 			s->retried[k] = '1';
+			s->grace[k] = 0;
 			again++;
 		}
 	}
 	if (again) {
 		long id;
-		fprintf(stderr, "slurm: resubmitting %d failed task(s) of job %ld: %s\n",
-			again, s->array, list);
+		fprintf(stderr, "slurm: resubmitting %d failed task(s) of job %ld: %s "
+			"(%s%s)\n", again, s->array, list, again > 1 ? "the last: " : "",
+			reason);
 		if (submit(x, list, &id, e) < 0)
 			return -1;
 		s->retry = id;
@@ -351,7 +465,7 @@ static int poll_once(const struct executor *x, struct slurm_run *s,
 int executor_slurm_run(const struct executor *x, int n,
 		       const struct study_ctx *ctx, struct err *e)
 {
-	struct slurm_run s = {.n = n};
+	struct slurm_run s = {.n = n, .source = -1};
 	char range[32];
 	int rc = -1, done = 0;
 	struct timespec t0;
@@ -359,6 +473,8 @@ int executor_slurm_run(const struct executor *x, int n,
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	s.retried = xmalloc((size_t)n);
 	s.live = xmalloc((size_t)n);
+	s.acct = xmalloc((size_t)n);
+	s.grace = xcalloc((size_t)n, sizeof *s.grace);
 	memset(s.retried, '0', (size_t)n);
 	load(&s, ctx);
 	if (!s.array) {
@@ -397,5 +513,7 @@ int executor_slurm_run(const struct executor *x, int n,
 out:
 	free(s.retried);
 	free(s.live);
+	free(s.acct);
+	free(s.grace);
 	return rc;
 }

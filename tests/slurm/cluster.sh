@@ -3,7 +3,8 @@
 # root with everything (key, socket, state, spool, logs) under DIR and
 # exports SLURM_CONF; slurm_down stops every process it started.
 # This host is the only node, CPUs=2, partition "debug", no cgroups
-# (proctrack/linuxproc, task/none), no accounting database.
+# (proctrack/linuxproc, task/none), no accounting database: the job
+# completion log (jobcomp/filetxt) is what `sacct --completion` reads.
 
 slurm_pids=()
 
@@ -45,6 +46,8 @@ ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/filetxt
+JobCompLoc=$d/log/jobcomp.txt
 SwitchType=switch/none
 MpiDefault=none
 ReturnToService=2

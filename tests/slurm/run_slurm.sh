@@ -6,6 +6,9 @@
 #    output byte for byte; --shard K/N by hand + crashpulse merge too;
 #  - a task killed with SIGKILL is resubmitted once and the output is
 #    still the local one;
+#  - failed tasks: without accounting (this cluster: no slurmdbd) by
+#    squeue + the folder, the log says so; with sacct answering (a
+#    stand-in reading the cluster's completion log) by the task's state;
 #  - Ctrl-C of the CLI scancels the array (no task left in squeue);
 #  - the design points of a DoE (crashpulse doe) and an external
 #    solver's runs (crashpulse optimize, a surrogate study with a stand-in
@@ -70,6 +73,8 @@ J
 	>"$tmp/slurm.jsonl" 2>"$tmp/err1"
 check '[ $? -eq 0 ] && [ -s "$tmp/local.jsonl" ] && cmp -s "$tmp/local.jsonl" "$tmp/slurm.jsonl"' \
 	"4-shard array differs from the local run: $(tail -n 3 "$tmp/err1")"
+check 'grep -q "failed tasks detected by squeue and the work folder (sacct does not answer" "$tmp/err1"' \
+	"without accounting the fallback is not named: $(head -n 3 "$tmp/err1")"
 check '[ "$(ls "$tmp/w1/out" | wc -l)" -eq 4 ] && grep -q "shard 3/4: runs 15..19 done" "$tmp"/w1/log/*_3.out' \
 	"4 shard outputs and task logs: $(ls "$tmp/w1/out" "$tmp/w1/log" 2>&1 | tr '\n' ' ')"
 for k in 0 1 2; do "$CP" sweep "$tmp/small.json" --shard $k/3 >"$tmp/p$k.jsonl" 2>/dev/null; done
@@ -102,6 +107,28 @@ check '[ $rc -eq 0 ] && grep -q "resubmitting 1 failed task(s)" "$tmp/err2"' \
 	"killed task not resubmitted (exit $rc): $(tail -n 3 "$tmp/err2")"
 check 'cmp -s "$tmp/long_local.jsonl" "$tmp/long_slurm.jsonl"' \
 	"output after a killed, resubmitted task differs from the local run"
+
+# the same with sacct answering: a stand-in sacct on PATH reads the
+# cluster's real completion log (tests/slurm/sacct_jobcomp.sh says why);
+# the killed task is found by its state there
+mkdir -p "$tmp/acct"
+ln -s "$PWD/tests/slurm/sacct_jobcomp.sh" "$tmp/acct/sacct"
+PATH="$tmp/acct:$PATH" "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w2a" \
+	--shards 4 >"$tmp/long_acct.jsonl" 2>"$tmp/err2a" &
+cli=$!
+killed=
+for _ in $(seq 300); do
+	killed=$(pgrep -f "crashpulse shard $tmp/w2a 2\$" | head -n 1)
+	[ -n "$killed" ] && break
+	sleep 0.05
+done
+[ -n "$killed" ] && kill -9 "$killed"
+wait $cli
+rc=$?
+check '[ -n "$killed" ] && [ $rc -eq 0 ] && grep -q "failed tasks detected by sacct (accounting)" "$tmp/err2a" && grep -q "resubmitting 1 failed task(s) of job [0-9]*: 2 (sacct: ended without completing)" "$tmp/err2a"' \
+	"sacct path: killed task 2 not found by its state (exit $rc): $(tail -n 3 "$tmp/err2a")"
+check 'cmp -s "$tmp/long_local.jsonl" "$tmp/long_acct.jsonl"' \
+	"sacct path: output after the resubmission differs from the local run"
 
 # Ctrl-C of the CLI scancels the array
 "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w3" --shards 4 \
