@@ -15,6 +15,8 @@
 #    solver in the shared folder, one run failing) on a 3-task array give
 #    the local output (wall_s aside); task.sh passes the external gate on
 #    only when the submitter has it, and a task without it refuses;
+#  - optimize --checkpoint killed mid-array and run with --resume polls
+#    the same array and gives the same result;
 #  - a work folder without a kind file (older) is read as a sweep;
 #  - crashpulsed --executor slurm: a sweep job's rows equal a local
 #    daemon's; kill -9 of the daemon mid-array, restart: it polls the same
@@ -197,6 +199,25 @@ check 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(d[\
 	"the failed external run (index 2) is not named in the array's result"
 check '[ "$(cat "$tmp/shared/w5/kind")" = external-runs ] && grep -q "^export CRASHPULSE_ALLOW_EXTERNAL" "$tmp/shared/w5/task.sh"' \
 	"external-runs folder: kind and the gate passed on explicitly in task.sh"
+# killed mid-array with --checkpoint, run again with --resume: it polls
+# the same array (no second sbatch) and gives the same result
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w7" --shards 3 --checkpoint "$tmp/ck.json" >/dev/null 2>"$tmp/err7" &
+cli=$!
+for _ in $(seq 200); do
+	grep -q "job array" "$tmp/err7" && [ -s "$tmp/ck.json" ] && break
+	sleep 0.05
+done
+kill -9 $cli; wait $cli 2>/dev/null
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w7" --shards 3 --checkpoint "$tmp/ck.json" --resume \
+	>"$tmp/ext_resumed.json" 2>"$tmp/err8"
+rc=$?
+a7=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err7")
+a8=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err8")
+check '[ $rc -eq 0 ] && [ -n "$a7" ] && [ "$a7" = "$a8" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_resumed.json")" ]' \
+	"optimize --resume after kill -9: exit $rc, arrays '$a7' then '$a8'"
+
 # the gate still holds for a task run without it
 rm -f "$tmp/shared/w5/out/0.jsonl"
 env -u CRASHPULSE_ALLOW_EXTERNAL "$CP" shard "$tmp/shared/w5" 0 2>"$tmp/err6"
