@@ -6,7 +6,8 @@
 #  - runs/s per shard size: bl at 56 km/h (default end time), one task
 #    per CPU, shard sizes 1,000 / 10,000 / 40,000 runs, against the local
 #    run of the same grid on every core;
-#  - the speed-up of a 4-shard array against the local run (40,000 runs).
+#  - the speed-up of a 4-shard array against the local run (40,000 runs);
+#  - a 30-point design of experiments, local against a 3-task array.
 # Runs against the cluster sinfo answers for, else brings up the
 # single-node test cluster (tests/slurm/cluster.sh; root, slurm-wlm and
 # munge installed), else says it is skipped.
@@ -83,3 +84,23 @@ w=$(slurm_run "$tmp/s4.json" 4)
 cmp -s "$tmp/out" <("$CP" sweep "$tmp/s4.json" --workers "$CORES" 2>/dev/null) && same="byte-identical" || same="DIFFERENT"
 awk -v l="$l" -v w="$w" -v s="$same" \
 	'BEGIN{printf "speed-up: 40000 runs, local %.2f s, 4-shard array %.2f s -> %.2fx (output %s)\n", l, w, l / w, s}'
+
+# a design of experiments on the array: the 30-point D-optimal design of
+# tests/slurm/run_slurm.sh (4 variables, quadratic), 3 tasks against the
+# local doe; the design points are milliseconds of work, so this is the
+# fixed cost of sending a design to the scheduler
+cat >"$tmp/doe.json" <<'J'
+{"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
+ "variables": {"lambda2": [0.09, 0.11], "mu2": [2.75, 4.12], "lambda1": [0.27, 0.33], "mu1": [1.8, 2.2]},
+ "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+ "surrogate": {"design": {"type": "d-optimal", "points": 30, "seed": 1}, "surface": "quadratic"}}
+J
+t0=$(now)
+"$CP" doe "$tmp/doe.json" --workers "$CORES" --quiet >"$tmp/doe_local.json" 2>/dev/null
+t1=$(now)
+rm -rf "$tmp/wd"
+"$CP" doe "$tmp/doe.json" --quiet --executor slurm --work-dir "$tmp/wd" --shards 3 >"$tmp/doe_slurm.json" 2>/dev/null
+t2=$(now)
+cmp -s "$tmp/doe_local.json" "$tmp/doe_slurm.json" && same="byte-identical" || same="DIFFERENT"
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v s="$same" \
+	'BEGIN{printf "doe: 30 design points, local %.2f s, 3-task array %.2f s (output %s)\n", b - a, c - b, s}'

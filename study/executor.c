@@ -17,6 +17,7 @@
  * finished failed.  The source in use is logged whenever it changes.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -126,8 +127,9 @@ static int run_cmd(char *const argv[], char *out, size_t cap, int quiet)
 	}
 	if (pid == 0) {
 		dup2(fd[1], 1);
-		if (quiet)
-			freopen("/dev/null", "w", stderr);
+		int null = quiet ? open("/dev/null", O_WRONLY) : -1;
+		if (null >= 0)
+			dup2(null, 2);
 		close(fd[0]);
 		close(fd[1]);
 		execvp(argv[0], argv);
