@@ -6,10 +6,22 @@
 #    output byte for byte; --shard K/N by hand + crashpulse merge too;
 #  - a task killed with SIGKILL is resubmitted once and the output is
 #    still the local one;
+#  - failed tasks: without accounting (this cluster: no slurmdbd) by
+#    squeue + the folder, the log says so; with sacct answering (a
+#    stand-in reading the cluster's completion log) by the task's state;
 #  - Ctrl-C of the CLI scancels the array (no task left in squeue);
+#  - the design points of a DoE (crashpulse doe) and an external
+#    solver's runs (crashpulse optimize, a surrogate study with a stand-in
+#    solver in the shared folder, one run failing) on a 3-task array give
+#    the local output (wall_s aside); task.sh passes the external gate on
+#    only when the submitter has it, and a task without it refuses;
+#  - optimize --checkpoint killed mid-array and run with --resume polls
+#    the same array and gives the same result;
+#  - a work folder without a kind file (older) is read as a sweep;
 #  - crashpulsed --executor slurm: a sweep job's rows equal a local
 #    daemon's; kill -9 of the daemon mid-array, restart: it polls the same
-#    array (no second sbatch) and finishes; DELETE scancels the array.
+#    array (no second sbatch) and finishes; a surrogate study's result
+#    equals a local daemon's; DELETE scancels the array.
 # The packages come from the Makefile (DEB_TEST: slurm-wlm munge); the
 # test skips, saying so, only when they are not installed (and cannot
 # be, e.g. not root).  Every process it starts is stopped on exit.
@@ -63,6 +75,8 @@ J
 	>"$tmp/slurm.jsonl" 2>"$tmp/err1"
 check '[ $? -eq 0 ] && [ -s "$tmp/local.jsonl" ] && cmp -s "$tmp/local.jsonl" "$tmp/slurm.jsonl"' \
 	"4-shard array differs from the local run: $(tail -n 3 "$tmp/err1")"
+check 'grep -q "failed tasks detected by squeue and the work folder (sacct does not answer" "$tmp/err1"' \
+	"without accounting the fallback is not named: $(head -n 3 "$tmp/err1")"
 check '[ "$(ls "$tmp/w1/out" | wc -l)" -eq 4 ] && grep -q "shard 3/4: runs 15..19 done" "$tmp"/w1/log/*_3.out' \
 	"4 shard outputs and task logs: $(ls "$tmp/w1/out" "$tmp/w1/log" 2>&1 | tr '\n' ' ')"
 for k in 0 1 2; do "$CP" sweep "$tmp/small.json" --shard $k/3 >"$tmp/p$k.jsonl" 2>/dev/null; done
@@ -96,6 +110,28 @@ check '[ $rc -eq 0 ] && grep -q "resubmitting 1 failed task(s)" "$tmp/err2"' \
 check 'cmp -s "$tmp/long_local.jsonl" "$tmp/long_slurm.jsonl"' \
 	"output after a killed, resubmitted task differs from the local run"
 
+# the same with sacct answering: a stand-in sacct on PATH reads the
+# cluster's real completion log (tests/slurm/sacct_jobcomp.sh says why);
+# the killed task is found by its state there
+mkdir -p "$tmp/acct"
+ln -s "$PWD/tests/slurm/sacct_jobcomp.sh" "$tmp/acct/sacct"
+PATH="$tmp/acct:$PATH" "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w2a" \
+	--shards 4 >"$tmp/long_acct.jsonl" 2>"$tmp/err2a" &
+cli=$!
+killed=
+for _ in $(seq 300); do
+	killed=$(pgrep -f "crashpulse shard $tmp/w2a 2\$" | head -n 1)
+	[ -n "$killed" ] && break
+	sleep 0.05
+done
+[ -n "$killed" ] && kill -9 "$killed"
+wait $cli
+rc=$?
+check '[ -n "$killed" ] && [ $rc -eq 0 ] && grep -q "failed tasks detected by sacct (accounting)" "$tmp/err2a" && grep -q "resubmitting 1 failed task(s) of job [0-9]*: 2 (sacct: ended without completing)" "$tmp/err2a"' \
+	"sacct path: killed task 2 not found by its state (exit $rc): $(tail -n 3 "$tmp/err2a")"
+check 'cmp -s "$tmp/long_local.jsonl" "$tmp/long_acct.jsonl"' \
+	"sacct path: output after the resubmission differs from the local run"
+
 # Ctrl-C of the CLI scancels the array
 "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w3" --shards 4 \
 	>/dev/null 2>"$tmp/err3" &
@@ -116,6 +152,79 @@ done
 check '[ $rc -eq 130 ] && grep -q "scancel" "$tmp/err3"' "Ctrl-C: exit $rc, $(tail -n 2 "$tmp/err3")"
 check '[ -z "$left" ]' "tasks left in squeue after the cancel: $left"
 
+# an old work folder (no kind file, written before kinds) is a sweep
+rm -f "$tmp/w1/kind" "$tmp/w1/out/0.jsonl"
+"$CP" shard "$tmp/w1" 0 2>/dev/null
+check '[ $? -eq 0 ] && cmp -s "$tmp/w1/out/0.jsonl" <(head -n 5 "$tmp/local.jsonl")' \
+	"a work folder without a kind file is not read as a sweep"
+
+# ---- a DoE's design points and an external solver's runs ----
+nowall() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))" "$1" 2>/dev/null; }
+cat >"$tmp/doe.json" <<'J'
+{"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
+ "variables": {"lambda2": [0.09, 0.11], "mu2": [2.75, 4.12], "lambda1": [0.27, 0.33], "mu1": [1.8, 2.2]},
+ "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+ "surrogate": {"design": {"type": "d-optimal", "points": 30, "seed": 1}, "surface": "quadratic"}}
+J
+"$CP" doe "$tmp/doe.json" --workers 2 --quiet >"$tmp/doe_local.json" 2>/dev/null
+"$CP" doe "$tmp/doe.json" --quiet --executor slurm --work-dir "$tmp/w4" --shards 3 \
+	>"$tmp/doe_slurm.json" 2>"$tmp/err4"
+rc=$?
+check '[ $rc -eq 0 ] && [ -s "$tmp/doe_local.json" ] && cmp -s "$tmp/doe_local.json" "$tmp/doe_slurm.json"' \
+	"doe on a 3-task array differs from the local doe (exit $rc): $(tail -n 2 "$tmp/err4")"
+check '[ "$(cat "$tmp/w4/kind")" = design-points ] && [ "$(ls "$tmp/w4/out" | wc -l)" -eq 3 ] && grep -q "^unset CRASHPULSE_ALLOW_EXTERNAL" "$tmp/w4/task.sh"' \
+	"doe work folder: kind, 3 shard outputs, no external gate passed on"
+
+# an external-solver surrogate study (9-point factorial, the stand-in
+# solver fails at index 2): the solver is a script in the shared folder
+mkdir -p "$tmp/shared"
+cp tests/external/solver.sh "$tmp/shared/solver.sh"
+python3 - "$tmp/shared/solver.sh" "$CP" >"$tmp/ext.json" <<'P'
+import json, sys
+s, b = sys.argv[1], sys.argv[2]
+print(json.dumps({"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
+    "variables": {"mu2": [2.75, 4.12], "lambda1": [0.27, 0.33]},
+    "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+    "constraints": [{"metric": "max_deformation_m", "max": 0.25}],
+    "surrogate": {"design": {"type": "full-factorial", "levels": 3}, "surface": "linear", "verify": True},
+    "evaluator": {"command": [s, b, "{design}", "{index}", "fail"], "timeout_s": 60, "parallel": 2}}))
+P
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet >"$tmp/ext_local.json" 2>/dev/null
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w5" --shards 3 >"$tmp/ext_slurm.json" 2>"$tmp/err5"
+rc=$?
+check '[ $rc -eq 0 ] && [ -n "$(nowall "$tmp/ext_local.json")" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_slurm.json")" ]' \
+	"external-solver study on the array differs from the local one (exit $rc): $(tail -n 2 "$tmp/err5")"
+check 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(d[\"failed\"] != [{\"index\": 2, \"reason\": \"exit status 3\"}])" "$tmp/ext_slurm.json"' \
+	"the failed external run (index 2) is not named in the array's result"
+check '[ "$(cat "$tmp/shared/w5/kind")" = external-runs ] && grep -q "^export CRASHPULSE_ALLOW_EXTERNAL" "$tmp/shared/w5/task.sh"' \
+	"external-runs folder: kind and the gate passed on explicitly in task.sh"
+# killed mid-array with --checkpoint, run again with --resume: it polls
+# the same array (no second sbatch) and gives the same result
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w7" --shards 3 --checkpoint "$tmp/ck.json" >/dev/null 2>"$tmp/err7" &
+cli=$!
+for _ in $(seq 200); do
+	grep -q "job array" "$tmp/err7" && [ -s "$tmp/ck.json" ] && break
+	sleep 0.05
+done
+kill -9 $cli; wait $cli 2>/dev/null
+CRASHPULSE_ALLOW_EXTERNAL=1 "$CP" optimize "$tmp/ext.json" --quiet --executor slurm \
+	--work-dir "$tmp/shared/w7" --shards 3 --checkpoint "$tmp/ck.json" --resume \
+	>"$tmp/ext_resumed.json" 2>"$tmp/err8"
+rc=$?
+a7=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err7")
+a8=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err8")
+check '[ $rc -eq 0 ] && [ -n "$a7" ] && [ "$a7" = "$a8" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_resumed.json")" ]' \
+	"optimize --resume after kill -9: exit $rc, arrays '$a7' then '$a8'"
+
+# the gate still holds for a task run without it
+rm -f "$tmp/shared/w5/out/0.jsonl"
+env -u CRASHPULSE_ALLOW_EXTERNAL "$CP" shard "$tmp/shared/w5" 0 2>"$tmp/err6"
+rc=$?
+check '[ $rc -eq 2 ] && grep -q "external solvers are disabled" "$tmp/err6" && [ ! -e "$tmp/shared/w5/out/0.jsonl" ]' \
+	"a task without CRASHPULSE_ALLOW_EXTERNAL=1 ran the solver (exit $rc)"
+
 # ---- the daemon ----
 start_daemon() { # DB LOG [FLAGS...]
 	local db=$1 log=$2
@@ -133,7 +242,7 @@ start_daemon() { # DB LOG [FLAGS...]
 	url=http://127.0.0.1:$port
 }
 post() { curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
-	"$url/api/v1/sweeps" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
+	"$url/api/v1/${2:-sweeps}" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
 status() { curl -s "$url$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)["status"])' 2>/dev/null; }
 wait_end() { # LOC SECONDS
 	local s
@@ -149,6 +258,9 @@ start_daemon "$tmp/local.db" "$tmp/dlocal.log"
 loc=$(post "$tmp/long.json")
 check '[ "$(wait_end "$loc" 60)" = done ]' "local daemon sweep not done"
 curl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
+sloc=$(post "$tmp/doe.json" optimizations)
+check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
+curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
 kill "$dpid"; wait "$dpid" 2>/dev/null
 
 start_daemon "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
@@ -175,6 +287,13 @@ check '[ -n "$array" ] && [ "$again" = "$array" ] && grep -q "resumed from its c
 curl -s -o "$tmp/d_slurm.jsonl" "$url$loc/result.jsonl"
 check '[ -s "$tmp/d_local.jsonl" ] && cmp -s "$tmp/d_local.jsonl" "$tmp/d_slurm.jsonl"' \
 	"slurm daemon job rows differ from the local daemon's"
+
+# a surrogate study's design points on the daemon's executor
+sloc=$(post "$tmp/doe.json" optimizations)
+end=$(wait_end "$sloc" 90)
+curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
+check '[ "$end" = done ] && [ -s "$tmp/s_local.json" ] && cmp -s "$tmp/s_local.json" "$tmp/s_slurm.json" && [ "$(cat "$tmp/wd/${sloc##*/}/kind")" = design-points ]' \
+	"slurm daemon surrogate study ('$end') differs from the local daemon's"
 
 # DELETE of a running array job scancels it
 sed 's/"step":0.004/"step":0.0041/' "$tmp/long.json" >"$tmp/long2.json"
