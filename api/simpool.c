@@ -185,6 +185,32 @@ static int run_result(const struct scenario *sc, const char *source,
 	return rc;
 }
 
+/* A result stored since its caller looked in the store (a task with its
+ * id finished in between, after this one missed the flight): answered
+ * from the store, nothing simulated.  1 if so. */
+static int stored_since(struct task *t)
+{
+	struct db_sim row;
+	struct err e;
+	struct db *d;
+	int hit = 0;
+
+	if (t->what != SIMPOOL_RESULT || !t->id[0])
+		return 0;
+	err_clear(&e);
+	memset(&row, 0, sizeof row);
+	if ((d = db_thread(&e)) && db_sim_get(d, t->id, DB_SIM_RESULT, &row, &e) > 0 &&
+	    row.result) {
+		t->out->text = row.result;
+		t->out->len = row.result_len;
+		t->out->inserted = 0;
+		row.result = NULL;
+		hit = 1;
+	}
+	db_sim_release(&row);
+	return hit;
+}
+
 static void run_task(struct solver *s, struct task *t)
 {
 	struct sim r;
@@ -220,11 +246,13 @@ static void *worker(void *arg)
 		running++;
 		pthread_mutex_unlock(&lock);
 
-		run_task(s, t);
+		int ran = !stored_since(t);
+		if (ran)
+			run_task(s, t);
 
 		pthread_mutex_lock(&lock);
 		running--;
-		computed++;
+		computed += ran;
 		release_followers(t, 1);
 		t->done = 1;
 		if (t->cb) {
