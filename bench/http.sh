@@ -27,15 +27,11 @@ trap cleanup EXIT
 "$BUILD/crashpulsed" --listen 127.0.0.1:0 --db "$tmp/bench.db" --quiet \
 	${BENCH_DAEMON_ARGS:-} 2>"$tmp/log" &
 pid=$!
-for _ in $(seq 100); do
-	port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$tmp/log")
-	[ -n "$port" ] && break
-	sleep 0.05
-done
+. tests/lib/suite.sh    # wait_port
+wait_port "$tmp/log" 100
 if [ -z "${port:-}" ]; then
 	echo "http: daemon did not start"; cat "$tmp/log"; exit 0
 fi
-url=http://127.0.0.1:$port
 rss() { awk '/^VmRSS/ {print $2}' "/proc/$pid/status"; }
 id=$(curl -s "$url/api/v1/simulations" -H 'Content-Type: application/json' \
 	-d '{"model":"bl","speed_kmh":50}' | sed -nE 's/.*"id":"([0-9a-f]{64})".*/\1/p')
@@ -105,16 +101,10 @@ pid=
 "$BUILD/crashpulsed" --listen 127.0.0.1:0 --db "$tmp/bench.db" \
 	${BENCH_DAEMON_ARGS:-} 2>"$tmp/log2" &
 pid=$!
-port=
-for _ in $(seq 100); do
-	port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$tmp/log2")
-	[ -n "$port" ] && break
-	sleep 0.05
-done
+wait_port "$tmp/log2" 100
 if [ -z "$port" ]; then
 	echo "http: default-flags daemon did not start"; exit 0
 fi
-url=http://127.0.0.1:$port
 run "GET cached, default flags (log on)" "within 10 % of --quiet" "$url/api/v1/simulations/$id"
 awk -v d="$last_rps" -v q="$quiet_rps" -v l="$(wc -l <"$tmp/log2")" 'BEGIN {
 	if (q > 0) printf "http: cached GET default flags / --quiet = %.2f (target >= 0.90); %d log lines written\n", d / q, l }'

@@ -15,10 +15,7 @@ set -u
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
 D=$BUILD/crashpulsed
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-check() { if eval "$1"; then ok; else bad "$2"; fi; }
+. tests/lib/suite.sh
 
 if [ ! -x "$D" ] || ! command -v curl >/dev/null; then
 	echo "run_jobs: $D or curl missing"
@@ -38,14 +35,7 @@ start() {
 	"$D" --listen 127.0.0.1:0 --db "$tmp/jobs.db" --quiet --workers 2 \
 		--job-workers 1 2>>"$tmp/log" &
 	pid=$!
-	port=
-	for _ in $(seq 600); do
-		port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$tmp/log" | tail -n 1)
-		[ -n "$port" ] && break
-		sleep 0.05
-	done
-	url=http://127.0.0.1:$port
-	[ -n "$port" ]
+	wait_port "$tmp/log"
 }
 
 # post BODY -> $code, $loc, $ctype, body in $tmp/resp

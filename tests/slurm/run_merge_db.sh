@@ -17,10 +17,7 @@ cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
 CP=$PWD/$BUILD/crashpulse
 D=$PWD/$BUILD/crashpulsed
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-check() { if eval "$1"; then ok; else bad "$2"; fi; }
+. tests/lib/suite.sh
 tmp=$(mktemp -d /tmp/crashpulse-merge-db.XXXXXX)
 dpid=
 cleanup() {
@@ -32,13 +29,7 @@ start_daemon() { # DB LOG
 	: >"$2"
 	"$D" --listen 127.0.0.1:0 --db "$1" --quiet --workers 2 2>"$2" &
 	dpid=$!
-	port=
-	for _ in $(seq 200); do
-		port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$2" | tail -n 1)
-		[ -n "$port" ] && break
-		sleep 0.05
-	done
-	url=http://127.0.0.1:$port
+	wait_port "$2" 200
 }
 stop_daemon() { kill "$dpid" 2>/dev/null; wait "$dpid" 2>/dev/null; dpid=; }
 field() { python3 -c 'import json,sys; d=json.load(sys.stdin); print(eval(sys.argv[1]))' "$1" 2>/dev/null; }

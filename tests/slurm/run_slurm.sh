@@ -30,10 +30,7 @@ cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
 CP=$PWD/$BUILD/crashpulse
 D=$PWD/$BUILD/crashpulsed
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-check() { if eval "$1"; then ok; else bad "$2"; fi; }
+. tests/lib/suite.sh
 
 for c in munged slurmctld slurmd sbatch squeue scancel sinfo; do
 	if ! command -v "$c" >/dev/null; then
@@ -233,13 +230,7 @@ start_daemon() { # DB LOG [FLAGS...]
 	"$D" --listen 127.0.0.1:0 --db "$db" --quiet --workers 2 "$@" 2>"$log" &
 	dpid=$!
 	dpids+=("$dpid")
-	port=
-	for _ in $(seq 200); do
-		port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$log" | tail -n 1)
-		[ -n "$port" ] && break
-		sleep 0.05
-	done
-	url=http://127.0.0.1:$port
+	wait_port "$log" 200
 }
 post() { curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
 	"$url/api/v1/${2:-sweeps}" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }

@@ -19,10 +19,7 @@ BUILD=${BUILD:-build}
 D=$BUILD/crashpulsed
 CP=$BUILD/crashpulse
 RSS_BOUND_KB=150000
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-check() { if eval "$1"; then ok; else bad "$2"; fi; }
+. tests/lib/suite.sh
 
 if [ ! -x "$D" ] || ! command -v curl >/dev/null; then
 	echo "run_sweep_stream: $D or curl missing"
@@ -42,14 +39,7 @@ start() {
 	"$D" --listen 127.0.0.1:0 --db "$tmp/s.db" --quiet --workers 2 \
 		--job-workers 1 2>"$tmp/log" &
 	pid=$!
-	port=
-	for _ in $(seq 600); do
-		port=$(sed -nE 's|.*listening on http://127\.0\.0\.1:([0-9]+)/.*|\1|p' "$tmp/log" | tail -n 1)
-		[ -n "$port" ] && break
-		sleep 0.05
-	done
-	url=http://127.0.0.1:$port
-	[ -n "$port" ]
+	wait_port "$tmp/log"
 }
 
 hwm() { sed -nE 's/^VmHWM:[[:space:]]+([0-9]+) kB/\1/p' "/proc/$pid/status" 2>/dev/null || echo 0; }
