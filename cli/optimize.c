@@ -35,7 +35,10 @@ static void progress(struct job_ctx *c, const struct job_progress *p)
 	struct cli_job *j = (struct cli_job *)c;
 	if (j->quiet)
 		return;
-	fprintf(stderr, "optimize: generation %d  evaluations %ld/%ld  %.1f s",
+	fprintf(stderr, "optimize:");
+	if (p->n_stages > 1)
+		fprintf(stderr, " speed %d/%d ", p->stage + 1, p->n_stages);
+	fprintf(stderr, " generation %d  evaluations %ld/%ld  %.1f s",
 		p->generation, p->done, p->planned, p->elapsed_s);
 	if (p->eta_s >= 0)
 		fprintf(stderr, "  ETA %.0f s", p->eta_s);

@@ -62,6 +62,11 @@ JSON
 rc=$?
 if [ $rc -eq 3 ] && grep -q "no feasible design at 60 km/h" "$tmp/speeds.err" &&
    ! grep -q "at 30 km/h" "$tmp/speeds.err"; then ok; else bad "per speed: exit $rc, $(cat "$tmp/speeds.err")"; fi
+# the progress on stderr names the speed being solved (the first
+# generation is reported at once, the end always)
+"$B" optimize "$tmp/speeds.json" >/dev/null 2>"$tmp/speeds.prog"
+if grep -q "^optimize: speed 1/2  generation" "$tmp/speeds.prog" &&
+   grep -q "^optimize: speed 2/2  generation" "$tmp/speeds.prog"; then ok; else bad "progress per speed: $(head -c 400 "$tmp/speeds.prog")"; fi
 
 # require_valid: the GA over end_time_s above, whose best is valid by
 # default (an unfinished run is infeasible), and whose best with the
