@@ -8,29 +8,34 @@
  * c the cumulative trapezoid integral of the deceleration (g s).
  *
  * Branch and bound on blocks of HIC_BLOCK samples.  For the starts i of
- * a block S, every end lies in the blocks S..E (E the last one a window
+ * a block S every end lies in the blocks S..E (E the last one a window
  * from S can reach), so with cmax the largest c over those blocks and
  * amax their largest sample (a trapezoid never exceeds its largest
- * ordinate: A <= T amax):
+ * ordinate: A <= T amax), no window from S beats the best b unless
  *
- *   HIC <= min(A, T amax)^2.5 / T^1.5 <= A amax^1.5,  A = cmax - c_i,
+ *   (cmax - min_S c) amax^1.5 > b.
  *
- * and a window from i beats the best b only when its length lies in
- * (b / amax^2.5, (A^2.5 / b)^(2/3)).  Inside that range the ends are
- * walked block by block, a block skipped when (its largest c - c_i)^2.5 /
- * (its first length)^1.5 cannot beat b.  The start block with the largest
- * bound goes first, which sets a high bar; then every block whose bound
- * still beats it.  Bounds and windows are compared squared (A^5 / T^3:
- * no roots), and only a window within rounding of the best is valued,
- * with the one formula T mean^2 sqrt(mean).  Equal values keep the
- * earliest window (smallest t1, then t2), so the answer does not depend
- * on the order of the search.
+ * The start block with the largest such bound goes first, which sets a
+ * high bar; then every block whose bound still beats it.  Inside a block
+ * each start gets the same bound from its own window (the largest c and
+ * sample within W after it, from range maxima: running maxima within
+ * blocks and a sparse table over blocks), and only a length in
+ * (b / amax^2.5, (A^2.5 / b)^(2/3)) can win; there the ends are walked
+ * block by block, a block skipped when (its largest c - c_i)^2.5 / (its
+ * first length)^1.5 cannot beat b.  Bounds and windows are compared
+ * squared (A^5 / T^3: no roots), and only a window within rounding of the
+ * best is valued, with the one formula T mean^2 sqrt(mean).  Equal
+ * values keep the earliest window (smallest t1, then t2), so the answer
+ * does not depend on the order of the search.
  *
- * Cost, counted with callgrind on 2,001-sample crash pulses: everything
- * but the integral and one pass of block statistics is proportional to
- * the few hundred windows near the best; HIC15 and HIC36 together cost
- * about a tenth of the per-start search this replaced.  tests/test_hic.c
- * checks closed forms and brute force on 32 pulses.
+ * Cost, counted with callgrind on bl's 2,001-sample occupant pulse:
+ * HIC15 and HIC36 together 541 k instructions, against 972 k for the
+ * per-start search this replaced (which computed every start's window
+ * maxima and valued windows with roots).  About 380 starts and 4,000
+ * windows are looked at: the pruning is limited by the bounds, since on a
+ * broad pulse many windows lie within a few per cent of the best (a
+ * block-pair search and seed windows were tried and cost more).
+ * tests/test_hic.c checks closed forms and brute force on 32 pulses.
  */
 #include <math.h>
 #include <stdlib.h>
