@@ -4,8 +4,9 @@
  * reads back to exactly v.
  *
  * Why not the plain loop (snprintf then strtod at 15, 16, 17 digits): it
- * cost ~9,500 instructions a number, and a simulation's JSON has 60,000
- * of them (callgrind: a fifth of a sweep row, most of a pulse response).
+ * cost ~9,500 instructions a number (callgrind), most of the cost of a
+ * sweep's JSON line (~40 numbers) and of a pulse (2,001 samples x 19
+ * columns for bl).  This version takes about half of that.
  * Here printf runs once, at 17 significant digits; the 15- and 16-digit
  * forms are that string rounded half-up, which equals printf's own
  * rounding of the exact binary value except when the dropped digits are

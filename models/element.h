@@ -5,8 +5,8 @@
  *
  * The laws evaluated at every right-hand side and every sample are
  * defined here, static inline, so a model's evaluation compiles into one
- * flat function (measured: the per-sample outputs of bl cost a third less
- * than with the laws behind calls); element.c holds the rest.
+ * flat function (measured with callgrind: 3 % fewer instructions a bl
+ * run than with the laws behind calls); element.c holds the rest.
  */
 #ifndef CRASHPULSE_ELEMENT_H
 #define CRASHPULSE_ELEMENT_H
