@@ -21,11 +21,12 @@
  * steps of at most 5 ms (solve.c).  Measured by
  * tests/test_integrators.c against CVODE at rtol 1e-9 over every model's
  * design corners and published designs at 35/56/80 km/h: at 1e-7 the
- * worst metric is 0.0011 % off (limit 0.1 %), the worst sample of any
- * history 0.029 % of its peak (limit 0.2 %), the worst energy balance
- * 8.0e-6 (limit 1e-5: an undamped integrated stop at 80 km/h, which at
- * 2e-7 reaches 2.1e-5); at 1e-8 the three are 0.0003 %, 0.007 % and
- * 1.6e-6 for 1.5x the steps (eidv 551 instead of 362).  The kamal
+ * worst metric is 0.0017 % off (limit 0.1 %), the worst sample of any
+ * history 0.040 % of its peak (limit 0.2 %), the worst energy balance
+ * 5.6e-6 (limit 1e-5: an undamped integrated stop at 80 km/h, which at
+ * 2e-7 reaches 2.1e-5); at 1e-8 (with 2 ms steps) the three were
+ * 0.0003 %, 0.007 % and 1.6e-6 for 1.5x the steps (eidv 551 instead of
+ * 362).  The kamal
  * models keep 1e-8 and 2 ms steps (model.dopri_tol_factor 0.1,
  * dopri_max_step_s): at 1e-7, or at 5 ms, a late elastic reload of an
  * engine mount falls inside one step at 35 km/h (40 switches against
