@@ -13,37 +13,10 @@
 #include <sqlite3.h>
 #include "test.h"
 #include "../db/db.h"
+#include "test_sqlite.h"
 
 static const char job_id[] =
 	"00000000000000000000000000000000000000000000000000000000000000aa";
-
-static int exec(const char *path, const char *sql)
-{
-	sqlite3 *h;
-	char *msg = NULL;
-	int rc = sqlite3_open(path, &h);
-	if (rc == SQLITE_OK)
-		rc = sqlite3_exec(h, sql, NULL, NULL, &msg);
-	if (msg)
-		fprintf(stderr, "sqlite: %s\n", msg);
-	sqlite3_free(msg);
-	sqlite3_close(h);
-	return rc;
-}
-
-static int int_query(const char *path, const char *sql)
-{
-	sqlite3 *h;
-	sqlite3_stmt *st;
-	int v = -1;
-	sqlite3_open(path, &h);
-	if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK &&
-	    sqlite3_step(st) == SQLITE_ROW)
-		v = sqlite3_column_int(st, 0);
-	sqlite3_finalize(st);
-	sqlite3_close(h);
-	return v;
-}
 
 /* A version-2 file: the current schema without sweep_rows, as version 2
  * shipped it (simulations and jobs only), holding one job. */
