@@ -88,17 +88,23 @@ cat >"$tmp/long.json" <<'J'
 J
 "$CP" sweep "$tmp/long.json" --workers 2 >"$tmp/long_local.jsonl" 2>/dev/null
 
+# kill_task WORKDIR K: wait for task K of the array in WORKDIR to run
+# (15 s at most) and SIGKILL it; killed is its pid, empty if never seen
+kill_task() {
+	killed=
+	for _ in $(seq 300); do
+		killed=$(pgrep -f "crashpulse shard $1 $2\$" | head -n 1)
+		[ -n "$killed" ] && break
+		sleep 0.05
+	done
+	[ -n "$killed" ] && kill -9 "$killed"
+}
+
 # kill one task with SIGKILL: resubmitted once, output unchanged
 "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w2" --shards 4 \
 	>"$tmp/long_slurm.jsonl" 2>"$tmp/err2" &
 cli=$!
-killed=
-for _ in $(seq 300); do
-	killed=$(pgrep -f "crashpulse shard $tmp/w2 1\$" | head -n 1)
-	[ -n "$killed" ] && break
-	sleep 0.05
-done
-[ -n "$killed" ] && kill -9 "$killed"
+kill_task "$tmp/w2" 1
 wait $cli
 rc=$?
 check '[ -n "$killed" ]' "never saw task 1 running to kill it"
@@ -115,13 +121,7 @@ ln -s "$PWD/tests/slurm/sacct_jobcomp.sh" "$tmp/acct/sacct"
 PATH="$tmp/acct:$PATH" "$CP" sweep "$tmp/long.json" --executor slurm --work-dir "$tmp/w2a" \
 	--shards 4 >"$tmp/long_acct.jsonl" 2>"$tmp/err2a" &
 cli=$!
-killed=
-for _ in $(seq 300); do
-	killed=$(pgrep -f "crashpulse shard $tmp/w2a 2\$" | head -n 1)
-	[ -n "$killed" ] && break
-	sleep 0.05
-done
-[ -n "$killed" ] && kill -9 "$killed"
+kill_task "$tmp/w2a" 2
 wait $cli
 rc=$?
 check '[ -n "$killed" ] && [ $rc -eq 0 ] && grep -q "failed tasks detected by sacct (accounting)" "$tmp/err2a" && grep -q "resubmitting 1 failed task(s) of job [0-9]*: 2 (sacct: ended without completing)" "$tmp/err2a"' \
