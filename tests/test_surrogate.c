@@ -283,25 +283,27 @@ static void expect_error(const char *extra, int status, const char *field)
 
 static void test_errors(void)
 {
+	static const struct { const char *rest; int status; const char *field; } bad[] = {
+		{"\"surrogate\": {\"design\": {\"points\": 10}}", ERR_UNUSABLE,
+		 "surrogate.design.points"},
+		{"\"surrogate\": {\"design\": {\"type\": \"latin-hypercube\", "
+		 "\"levels\": 3}}", ERR_UNUSABLE, "surrogate.design.levels"},
+		{"\"surrogate\": {\"design\": {\"type\": \"box\"}}", ERR_BAD_INPUT,
+		 "surrogate.design.type"},
+		{"\"surrogate\": {\"surface\": \"cubic\"}", ERR_BAD_INPUT,
+		 "surrogate.surface"},
+		{"\"surrogate\": {\"design\": {\"type\": \"full-factorial\", "
+		 "\"levels\": 2}}", ERR_UNUSABLE, "surrogate.design.levels"},
+		{"\"surrogate\": {\"colour\": 1}", ERR_BAD_INPUT, "surrogate"},
+		{"\"speeds_kmh\": [40, 56]", ERR_UNUSABLE, "speeds_kmh"},
+	};
 	const char *o = "\"objectives\": [\"hic15\"]";
 	char t[512];
 
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"design\": {\"points\": 10}}", o);
-	expect_error(t, ERR_UNUSABLE, "surrogate.design.points");
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"design\": {\"type\": "
-		 "\"latin-hypercube\", \"levels\": 3}}", o);
-	expect_error(t, ERR_UNUSABLE, "surrogate.design.levels");
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"design\": {\"type\": \"box\"}}", o);
-	expect_error(t, ERR_BAD_INPUT, "surrogate.design.type");
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"surface\": \"cubic\"}", o);
-	expect_error(t, ERR_BAD_INPUT, "surrogate.surface");
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"design\": {\"type\": "
-		 "\"full-factorial\", \"levels\": 2}}", o);
-	expect_error(t, ERR_UNUSABLE, "surrogate.design.levels");
-	snprintf(t, sizeof(t), "%s, \"surrogate\": {\"colour\": 1}", o);
-	expect_error(t, ERR_BAD_INPUT, "surrogate");
-	snprintf(t, sizeof(t), "%s, \"speeds_kmh\": [40, 56]", o);
-	expect_error(t, ERR_UNUSABLE, "speeds_kmh");
+	for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+		snprintf(t, sizeof(t), "%s, %s", o, bad[k].rest);
+		expect_error(t, bad[k].status, bad[k].field);
+	}
 	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
 	snprintf(t, sizeof(t), "%s, \"evaluator\": {\"command\": [\"true\"]}", o);
 	expect_error(t, ERR_UNUSABLE, "evaluator");
