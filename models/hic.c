@@ -146,6 +146,16 @@ static void hic_scan_start(struct hic_ctx *x, int i, int eb, double tlo,
 /* An upper bound of max v[lo..hi] (lo <= hi): exact over whole blocks
  * and the partial ones at both ends, the block's suffix when both ends
  * share a block. */
+/* The exact max of v over whole blocks a..b (a <= b): two lookups. */
+static double hic_tab_max(const struct hic_rmq *q, int nb, int a, int b)
+{
+	int l = 31 - __builtin_clz((unsigned)(b - a + 1));  /* floor(log2 len) */
+	const double *row = q->tab + (size_t)l * (size_t)nb;
+	double u = row[a], w = row[b + 1 - (1 << l)];
+
+	return u > w ? u : w;
+}
+
 static double hic_rmq_max(const struct hic_rmq *q, int nb, int lo, int hi)
 {
 	int bl = lo / HIC_BLOCK, bh = hi / HIC_BLOCK;
@@ -154,13 +164,23 @@ static double hic_rmq_max(const struct hic_rmq *q, int nb, int lo, int hi)
 		return q->suf[lo];
 	double m = q->suf[lo] > q->pre[hi] ? q->suf[lo] : q->pre[hi];
 	if (bh - bl >= 2) {
-		int a = bl + 1, len = bh - bl - 1;
-		int l = 31 - __builtin_clz((unsigned)len);  /* floor(log2 len) */
-		const double *row = q->tab + (size_t)l * (size_t)nb;
-		double u = row[a] > row[bh - (1 << l)] ? row[a] : row[bh - (1 << l)];
+		double u = hic_tab_max(q, nb, bl + 1, bh - 1);
 		m = u > m ? u : m;
 	}
 	return m;
+}
+
+/* The last end a window from start i can reach (j: a lower bound, e.g.
+ * an earlier start's). */
+static int hic_reach(const struct hic_ctx *x, int i, int j)
+{
+	if (x->k > 0)
+		return i + x->k + 1 < x->n - 1 ? i + x->k + 1 : x->n - 1;
+	if (j < i + 1)
+		j = i + 1 < x->n - 1 ? i + 1 : x->n - 1;
+	while (j + 1 < x->n && x->t[j + 1] - x->t[i] <= x->wmax)
+		j++;
+	return j;
 }
 
 /* The starts of block s: each start's own bound (its window's largest
@@ -171,14 +191,7 @@ static void hic_scan_block(struct hic_ctx *x, int s, int eb)
 	int j = lo;
 
 	for (int i = lo; i < hi && i < x->n - 1; i++) {
-		if (x->k > 0) {
-			j = i + x->k + 1 < x->n - 1 ? i + x->k + 1 : x->n - 1;
-		} else {
-			if (j < i + 1)
-				j = i + 1;
-			while (j + 1 < x->n && x->t[j + 1] - x->t[i] <= x->wmax)
-				j++;
-		}
+		j = hic_reach(x, i, j);
 		double amax = hic_rmq_max(&x->d->ra, x->nb, i, j);
 		double A = hic_rmq_max(&x->d->rc, x->nb, i + 1, j) - x->c[i];
 		double b = x->r->value;
@@ -210,20 +223,10 @@ static void hic_start_bounds(const struct hic_ctx *x, struct hic_sblock *sb)
 	for (int s = 0; s < x->nb; s++) {
 		int last = (s + 1) * HIC_BLOCK < x->n ? (s + 1) * HIC_BLOCK - 1 : x->n - 1;
 		/* the last end any start of the block reaches */
-		if (x->k > 0) {
-			j = last + x->k + 1 < x->n - 1 ? last + x->k + 1 : x->n - 1;
-		} else {
-			if (j < last)
-				j = last;
-			while (j + 1 < x->n && x->t[j + 1] - x->t[last] <= x->wmax)
-				j++;
-		}
+		j = hic_reach(x, last, j);
 		int eb = j / HIC_BLOCK;
-		double cm = -INFINITY, am = -INFINITY;
-		for (int b = s; b <= eb; b++) {
-			cm = x->bk[b].cmax > cm ? x->bk[b].cmax : cm;
-			am = x->bk[b].amax > am ? x->bk[b].amax : am;
-		}
+		double cm = hic_tab_max(&x->d->rc, x->nb, s, eb);
+		double am = hic_tab_max(&x->d->ra, x->nb, s, eb);
 		double A = cm - x->bk[s].cmin;
 		sb[s] = (struct hic_sblock){eb,
 					    A > 0 && am > 0 ? A * A * am * am * am : 0};

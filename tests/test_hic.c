@@ -137,6 +137,36 @@ int main(void)
 		}
 	}
 
+	/* unevenly spaced samples (a measured channel with jitter): the search
+	 * without the uniform-grid shortcuts, against brute force */
+	for (int trial = 0; trial < 5; trial++) {
+		n = 1201;
+		double tt = 0;
+		for (int i = 0; i < n; i++) {
+			seed = seed * 1103515245u + 12345u;
+			t[i] = tt;
+			tt += 1e-4 * (0.5 + (seed % 1000) / 1000.0);
+			a[i] = 60 * exp(-pow((t[i] - 0.03 - 0.01 * trial) / 0.008, 2)) +
+			       25 * exp(-pow((t[i] - 0.07) / 0.003, 2)) - 2;
+		}
+		for (int w = 0; w < 2; w++) {
+			double win = w ? 0.036 : 0.015, bf = 0;
+			hic_compute(t, a, n, win, &h);
+			c[0] = 0;
+			for (int i = 1; i < n; i++)
+				c[i] = c[i - 1] + 0.5 * (a[i] + a[i - 1]) * (t[i] - t[i - 1]);
+			for (int i = 0; i < n; i++)
+				for (int j = i + 1; j < n && t[j] - t[i] <= win * (1 + 1e-9); j++) {
+					double m = (c[j] - c[i]) / (t[j] - t[i]);
+					if (m > 0)
+						bf = fmax(bf, (t[j] - t[i]) * pow(m, 2.5));
+				}
+			CHECK(fabs(h.value - bf) <= 1e-12 * bf,
+			      "uneven samples %d, window %g: %.12g, brute force %.12g",
+			      trial, win, h.value, bf);
+		}
+	}
+
 	/* never decelerating: zero */
 	for (int i = 0; i < n; i++)
 		a[i] = -10;
