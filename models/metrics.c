@@ -52,19 +52,6 @@ void target_pulse_default(double speed_kmh, struct target_pulse *tp)
 	tp->phase_s[3] = 0.085;
 }
 
-double target_pulse_at(const struct target_pulse *tp, double t)
-{
-	if (tp->n == 0 || t < tp->t_s[0] || t > tp->t_s[tp->n - 1])
-		return 0;
-	for (int i = 1; i < tp->n; i++) {
-		if (t <= tp->t_s[i]) {
-			double dt = tp->t_s[i] - tp->t_s[i - 1];
-			double w = dt > 0 ? (t - tp->t_s[i - 1]) / dt : 1;
-			return tp->decel_g[i - 1] + w * (tp->decel_g[i] - tp->decel_g[i - 1]);
-		}
-	}
-	return tp->decel_g[tp->n - 1];
-}
 
 double ais3_risk(double hic15)
 {
@@ -115,12 +102,14 @@ static void energy_account(const struct model_inst *mi, const struct trace *tr,
 	}
 }
 
-/* The target at t, from segment *k on (t non-decreasing between calls):
- * target_pulse_at with a cursor instead of a search. */
+/* The target at t, its segment searched from *k on (t non-decreasing
+ * between calls: delta_err walks the samples with one cursor). */
 static double target_at_cursor(const struct target_pulse *tp, double t, int *k)
 {
 	if (tp->n == 0 || t < tp->t_s[0] || t > tp->t_s[tp->n - 1])
 		return 0;
+	if (tp->n == 1)
+		return tp->decel_g[0];
 	if (*k < 1)
 		*k = 1;
 	while (*k < tp->n - 1 && t > tp->t_s[*k])
@@ -129,6 +118,13 @@ static double target_at_cursor(const struct target_pulse *tp, double t, int *k)
 	double dt = tp->t_s[i] - tp->t_s[i - 1];
 	double w = dt > 0 ? (t - tp->t_s[i - 1]) / dt : 1;
 	return tp->decel_g[i - 1] + w * (tp->decel_g[i] - tp->decel_g[i - 1]);
+}
+
+double target_pulse_at(const struct target_pulse *tp, double t)
+{
+	int k = 1;      /* a search from the first segment */
+
+	return target_at_cursor(tp, t, &k);
 }
 
 /* delta_err_g: the sum over the target's phases of the RMS error of the
