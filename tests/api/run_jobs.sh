@@ -17,18 +17,7 @@ BUILD=${BUILD:-build}
 D=$BUILD/crashpulsed
 . tests/lib/suite.sh
 
-if [ ! -x "$D" ] || ! command -v curl >/dev/null; then
-	echo "run_jobs: $D or curl missing"
-	echo "0 passed, 1 failed"
-	exit 1
-fi
-tmp=$(mktemp -d)
-pid=
-cleanup() {
-	[ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
+need_daemon run_jobs
 
 start() {
 	: >"$tmp/log"

@@ -1,6 +1,7 @@
 # tests/lib/suite.sh - sourced by the shell suites that drive crashpulsed:
-# the pass/fail counters (a failure named on stderr) and the wait for a
-# daemon started with --listen 127.0.0.1:0 to log the port it took.
+# the pass/fail counters (a failure named on stderr), the check for the
+# daemon and a temp folder cleaned up on exit, and the wait for a daemon
+# started with --listen 127.0.0.1:0 to log the port it took.
 
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }
@@ -19,4 +20,21 @@ wait_port() {
 	done
 	url=http://127.0.0.1:$port
 	[ -n "$port" ]
+}
+
+# need_daemon NAME: $D (crashpulsed) and curl, else a failed suite; then a
+# temp folder $tmp, removed on exit with the daemon $pid stopped.
+need_daemon() {
+	if [ ! -x "$D" ] || ! command -v curl >/dev/null; then
+		echo "$1: $D or curl missing"
+		echo "0 passed, 1 failed"
+		exit 1
+	fi
+	tmp=$(mktemp -d)
+	pid=
+	trap suite_cleanup EXIT
+}
+suite_cleanup() {
+	[ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
+	rm -rf "$tmp"
 }

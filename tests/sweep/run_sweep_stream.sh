@@ -21,18 +21,7 @@ CP=$BUILD/crashpulse
 RSS_BOUND_KB=150000
 . tests/lib/suite.sh
 
-if [ ! -x "$D" ] || ! command -v curl >/dev/null; then
-	echo "run_sweep_stream: $D or curl missing"
-	echo "0 passed, 1 failed"
-	exit 1
-fi
-tmp=$(mktemp -d)
-pid=
-cleanup() {
-	[ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
+need_daemon run_sweep_stream
 
 start() {
 	: >"$tmp/log"
