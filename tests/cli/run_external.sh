@@ -12,8 +12,7 @@ cd "$(dirname "$0")/../.."
 B=$(realpath "${BUILD:-build}/crashpulse")
 S=$(realpath tests/external/solver.sh)
 PY=/usr/bin/python3
-pass=0 fail=0
-check() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $2" >&2; fi; }
+. tests/lib/suite.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export CRASHPULSE_ALLOW_EXTERNAL=1 TMPDIR="$tmp"

@@ -7,11 +7,9 @@ set -u
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
-pass=0 fail=0
-check() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $2" >&2; fi; }
+. tests/lib/suite.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-nowall() { $PY -c "import json,sys; d=json.load(open('$1')); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))"; }
 
 cat >"$tmp/p.json" <<'J'
 {"model": "iv", "speed_kmh": 50, "algorithm": "nsga2", "variables": {"mu1": [0.1, 5], "lambda1": [0.1, 0.8]},

@@ -10,8 +10,7 @@ set -u
 cd "$(dirname "$0")/../.."
 CP=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
-pass=0 fail=0
-check() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $2" >&2; fi; }
+. tests/lib/suite.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 

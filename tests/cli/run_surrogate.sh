@@ -8,11 +8,9 @@ set -u
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
-pass=0 fail=0
-check() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $2" >&2; fi; }
+. tests/lib/suite.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-nowall() { $PY -c "import json,sys; d=json.load(open('$1')); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))"; }
 
 cat >"$tmp/p.json" <<'J'
 {"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,

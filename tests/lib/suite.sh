@@ -38,3 +38,12 @@ suite_cleanup() {
 	[ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
 	rm -rf "$tmp"
 }
+
+# nowall FILE: the JSON document in FILE with its wall_s dropped, keys
+# sorted: what two runs of one problem must agree on byte for byte.  A
+# file that does not read says so with its name, so two never compare
+# equal by both being unreadable.
+nowall() {
+	"${PY:-/usr/bin/python3}" -c "import json,sys; d=json.load(open(sys.argv[1])); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))" "$1" 2>/dev/null ||
+		echo "unreadable JSON: $1"
+}

@@ -156,7 +156,6 @@ check '[ $? -eq 0 ] && cmp -s "$tmp/w1/out/0.jsonl" <(head -n 5 "$tmp/local.json
 	"a work folder without a kind file is not read as a sweep"
 
 # ---- a DoE's design points and an external solver's runs ----
-nowall() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); d.pop('wall_s', None); print(json.dumps(d, sort_keys=True))" "$1" 2>/dev/null; }
 cat >"$tmp/doe.json" <<'J'
 {"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
  "variables": {"lambda2": [0.09, 0.11], "mu2": [2.75, 4.12], "lambda1": [0.27, 0.33], "mu1": [1.8, 2.2]},
