@@ -58,10 +58,5 @@ const struct model model_bl = {
 	.n_roots = CHAIN_N_ROOTS(1, 0),
 	.vehicle_mass_params = bl_mass_params,
 	.init = bl_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };

@@ -67,4 +67,11 @@ void chain_outputs(const struct model_inst *mi, const struct model_mode *md,
 void chain_record(const struct model_inst *mi, const struct model_mode *md,
 		  double t, const double *y, const struct model_row *row);
 
+/* The callbacks of every chain model's struct model, in one place:
+ * `.init = NAME_init, CHAIN_CALLBACKS,` */
+#define CHAIN_CALLBACKS                                                    \
+	.rhs = chain_rhs, .rhs_power = chain_rhs_power, .roots = chain_roots, \
+	.on_root = chain_on_root, .outputs = chain_outputs,                   \
+	.record = chain_record
+
 #endif

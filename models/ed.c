@@ -88,10 +88,5 @@ const struct model model_ed = {
 	.flag_names = ed_flags,
 	.vehicle_mass_params = ed_mass_params,
 	.init = ed_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };

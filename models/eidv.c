@@ -115,10 +115,5 @@ const struct model model_eidv = {
 	.flag_names = eidv_flags,
 	.vehicle_mass_params = eidv_mass_params,
 	.init = eidv_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };

@@ -58,10 +58,5 @@ const struct model model_evis = {
 	.flag_names = eidv_flags,
 	.vehicle_mass_params = eidv_mass_params,
 	.init = evis_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };

@@ -87,10 +87,5 @@ const struct model model_id = {
 	.flag_names = id_flags,
 	.vehicle_mass_params = id_mass_params,
 	.init = id_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };

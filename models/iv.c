@@ -85,10 +85,5 @@ const struct model model_iv = {
 	.flag_names = iv_flags,
 	.vehicle_mass_params = iv_mass_params,
 	.init = iv_init,
-	.rhs = chain_rhs,
-	.rhs_power = chain_rhs_power,
-	.roots = chain_roots,
-	.on_root = chain_on_root,
-	.outputs = chain_outputs,
-	.record = chain_record,
+	CHAIN_CALLBACKS,
 };
