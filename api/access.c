@@ -21,57 +21,100 @@ int api_token_equal(const char *a, const char *b)
 	return d == 0;
 }
 
-/* The host part of a Host header ("[::1]:8080" -> "::1"), in out. */
+/* The name part of a Host header, lower-cased, in out: "[::1]:8080" ->
+ * "::1", "Crash.Example.:80" -> "crash.example" (one trailing dot is the
+ * same name).  A port must be all digits; anything else after the name
+ * or the bracket ("[::1]evil.example", "a:b:c") is not a host. */
 static int host_name(const char *h, char *out, size_t n)
 {
-	const char *end;
+	const char *name = h, *end, *port;
 
 	if (h[0] == '[') {
-		end = strchr(h, ']');
-		if (!end || (size_t)(end - h - 1) >= n)
+		name = h + 1;
+		end = strchr(name, ']');
+		if (!end)
 			return -1;
-		memcpy(out, h + 1, end - h - 1);
-		out[end - h - 1] = 0;
-		return 0;
+		port = end + 1;
+	} else {
+		end = strchr(h, ':');
+		if (!end)
+			end = h + strlen(h);
+		port = end;
 	}
-	end = strchr(h, ':');
-	size_t l = end ? (size_t)(end - h) : strlen(h);
-	if (l >= n)
+	if (*port == ':') {
+		port++;
+		if (!*port || strlen(port) > 5)
+			return -1;
+		for (const char *c = port; *c; c++)
+			if (!isdigit((unsigned char)*c))
+				return -1;
+	} else if (*port) {
+		return -1;
+	}
+	size_t l = (size_t)(end - name);
+	if (h[0] != '[' && l > 1 && name[l - 1] == '.')
+		l--;
+	if (l == 0 || l >= n)
 		return -1;
 	for (size_t i = 0; i < l; i++)
-		out[i] = (char)tolower((unsigned char)h[i]);
+		out[i] = (char)tolower((unsigned char)name[i]);
 	out[l] = 0;
 	return 0;
 }
 
-static int is_ip_literal(const char *h)
+/* 4 or 6 for an IP literal (parsed as an address, never by its prefix:
+ * "127.evil.example" is a name), else 0; the address in addr. */
+static int ip_literal(const char *h, unsigned char addr[16])
 {
-	unsigned char buf[16];
-	return inet_pton(AF_INET, h, buf) == 1 || inet_pton(AF_INET6, h, buf) == 1;
+	if (inet_pton(AF_INET, h, addr) == 1)
+		return 4;
+	if (inet_pton(AF_INET6, h, addr) == 1)
+		return 6;
+	return 0;
 }
 
-static int is_loopback_name(const char *h)
+static int is_loopback_host(const char *h)
 {
-	return !strcmp(h, "localhost") || !strcmp(h, "::1") ||
-	       !strncmp(h, "127.", 4);
+	static const unsigned char v6_loop[16] = { [15] = 1 };
+	unsigned char a[16];
+	int v = ip_literal(h, a);
+
+	if (v == 4)
+		return a[0] == 127;
+	if (v == 6)
+		return !memcmp(a, v6_loop, 16);
+	return !strcmp(h, "localhost");
+}
+
+/* A Host name (host_name: its one trailing dot already dropped) equals a
+ * configured name: whole, case-insensitively, the name's one trailing dot
+ * ignored too. */
+static int same_host(const char *h, const char *name)
+{
+	size_t lh = strlen(h), ln = strlen(name);
+
+	if (ln > 1 && name[ln - 1] == '.')
+		ln--;
+	return lh == ln && !strncasecmp(h, name, lh);
 }
 
 static int host_allowed(const char *header)
 {
 	char h[256];
+	unsigned char a[16];
 
 	if (!header)            /* HTTP/1.0: no Host, no rebinding */
 		return 1;
 	if (host_name(header, h, sizeof h) < 0)
 		return 0;
-	for (const char *const *a = api_access.allow_hosts; a && *a; a++)
-		if (!strcasecmp(h, *a))
+	for (const char *const *n = api_access.allow_hosts; n && *n; n++)
+		if (same_host(h, *n))
 			return 1;
-	if (api_access.listen_host && !strcasecmp(h, api_access.listen_host))
+	if (api_access.listen_host && same_host(h, api_access.listen_host))
 		return 1;
-	if (api_access.listen_loopback && is_loopback_name(h))
+	if (api_access.listen_loopback && is_loopback_host(h))
 		return 1;
-	return api_access.listen_any && (is_ip_literal(h) || !strcmp(h, "localhost"));
+	return api_access.listen_any && (ip_literal(h, a) || !strcmp(h, "localhost"));
 }
 
 static int needs_token(const struct api_req *rq)

@@ -324,6 +324,16 @@ static int setup_access(struct daemon_opts *d)
 	api_access.token_reads = d->token_reads;
 	d->allow[d->n_allow] = NULL;
 	api_access.allow_hosts = d->allow;
+	const char *ext = getenv("CRASHPULSE_ALLOW_EXTERNAL");
+	if (ext && !strcmp(ext, "1") && !api_access.token) {
+		/* A job with an "evaluator" runs a command the request names:
+		 * only for a client that holds the token, never for whatever
+		 * page a browser on this machine opens. */
+		fprintf(stderr, "crashpulsed: CRASHPULSE_ALLOW_EXTERNAL=1 lets jobs run "
+			"commands: it needs a token (--token-file FILE or "
+			"CRASHPULSE_TOKEN_FILE)\n");
+		return -1;
+	}
 	if (!api_access.listen_loopback && !api_access.token)
 		fprintf(stderr, "crashpulsed: WARNING: listening on %s beyond loopback "
 			"WITHOUT A TOKEN: anyone who reaches the port can run and cancel "

@@ -76,13 +76,37 @@ def test_bad_token_file(tmp):
               % (what, r.returncode, r.stderr[-200:]))
 
 
+def test_external_needs_token(tmp):
+    """A daemon that may run external solvers (commands named in a job)
+    starts only with a token: a rebinding or cross-site page can then run
+    no process."""
+    import subprocess
+    env = dict(os.environ, CRASHPULSE_ALLOW_EXTERNAL="1")
+    env.pop("CRASHPULSE_TOKEN_FILE", None)
+    r = subprocess.run([test_api.DAEMON, "--listen", "127.0.0.1:0", "--db",
+                        os.path.join(tmp, "ext.db")], env=env,
+                       capture_output=True, text=True, timeout=10)
+    check(r.returncode == 2 and "token" in r.stderr,
+          "CRASHPULSE_ALLOW_EXTERNAL=1 without a token: exit 2 naming the token (%s %r)"
+          % (r.returncode, r.stderr[-200:]))
+
+
 def test_host(tmp):
     d = Daemon(os.path.join(tmp, "host.db"), "--allow-host", "crash.example")
     try:
         for host, want in (("evil.example", 421), ("evil.example:%d" % d.port, 421),
                            ("127.0.0.1:%d" % d.port, 200), ("localhost:%d" % d.port, 200),
                            ("LOCALHOST", 200), ("[::1]:%d" % d.port, 200),
-                           ("crash.example:%d" % d.port, 200), ("10.1.2.3", 421)):
+                           ("crash.example:%d" % d.port, 200), ("10.1.2.3", 421),
+                           # DNS rebinding: names that begin like a loopback address
+                           ("127.evil.example", 421), ("127.0.0.1.evil.example", 421),
+                           ("127.attacker.com:%d" % d.port, 421), ("[::1]evil.example", 421),
+                           ("localhost.evil.example", 421), ("127.0.0.1:80x", 421),
+                           ("127.0.0.1:", 421), ("[::1", 421), ("::1", 421), ("", 421),
+                           # loopback addresses parsed as addresses, one trailing dot
+                           ("127.0.0.2:%d" % d.port, 200), ("[0:0:0:0:0:0:0:1]", 200),
+                           ("crash.example.", 200), ("CRASH.example.:%d" % d.port, 200),
+                           ("localhost.", 200), ("crash.example..", 421)):
             st, h, j = d.json("GET", "/api/v1/models", headers={"Host": host})
             check(st == want and (want == 200 or is_problem(st, h, j, want, "Host")),
                   "Host %s -> %d (%s)" % (host, want, st))
@@ -489,7 +513,7 @@ def test_single_flight(tmp):
 
 def main():
     with tempfile.TemporaryDirectory(prefix="crashpulse-hard-") as tmp:
-        for t in (test_token, test_bad_token_file, test_host, test_wide_listen_warns,
+        for t in (test_token, test_bad_token_file, test_external_needs_token, test_host, test_wide_listen_warns,
                   test_web_headers, test_framing, test_slowloris, test_disk_full, test_read_only,
                   test_second_daemon, test_input_edges, test_single_flight):
             try:
