@@ -10,6 +10,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 #include "sig.h"
+#include "../common/file.h"
 #include "units.h"
 #include "text.h"
 #include "isomme.h"
@@ -150,16 +151,21 @@ char *sig_read_file(const char *path, const char *shown, size_t max,
 		    size_t *len, struct err *e)
 {
 	struct stat st;
-	FILE *f = fopen(path, "rb");
+	const char *why = "";
+	FILE *f = file_open_regular(path, &why);
 	char *buf;
 
-	if (!f) {
-		err_set(e, ERR_BAD_INPUT, "%s: cannot open: %s", shown, strerror(errno));
+	if (!f && (!strcmp(why, FILE_NOT_REGULAR) || !strcmp(why, "is a folder"))) {
+		err_set(e, ERR_BAD_INPUT, "%s: not a regular file", shown);
 		return NULL;
 	}
-	if (fstat(fileno(f), &st) || !S_ISREG(st.st_mode)) {
+	if (!f) {
+		err_set(e, ERR_BAD_INPUT, "%s: cannot open: %s", shown, why);
+		return NULL;
+	}
+	if (fstat(fileno(f), &st)) {
 		fclose(f);
-		err_set(e, ERR_BAD_INPUT, "%s: not a regular file", shown);
+		err_set(e, ERR_BAD_INPUT, "%s: cannot open: %s", shown, strerror(errno));
 		return NULL;
 	}
 	if ((unsigned long long)st.st_size > max) {
@@ -189,11 +195,12 @@ static int ends_with(const char *s, const char *suffix)
 
 int sig_test_open(const char *path, struct sig_test *t, struct err *e)
 {
-	struct stat st;
+	const char *why = "";
+	int kind = file_kind(path, &why);
 
-	if (stat(path, &st))
-		return err_set(e, ERR_BAD_INPUT, "'%s': %s", path, strerror(errno));
-	if (S_ISDIR(st.st_mode))
+	if (kind < 0)
+		return err_set(e, ERR_BAD_INPUT, "'%s': %s", path, why);
+	if (kind == 'd')
 		return isomme_read_dir(path, t, e);
 	if (ends_with(path, ".mme"))
 		return isomme_read_mme(path, t, e);

@@ -87,13 +87,16 @@ double sig_time(const struct sig_channel *c, int i);
 int sig_impact_speed(const struct sig_test *t, char object, double *kmh, struct err *e);
 
 /* Read a test from path: an ISO-MME folder (holding one .mme file), a
- * .mme file, or a .csv file.  0, or -1 with e (ERR_BAD_INPUT, the file,
+ * .mme file, or a .csv file; a FIFO, a device or a socket is refused at
+ * once, never opened.  0, or -1 with e (ERR_BAD_INPUT, the file,
  * line and field named; ERR_TOO_LARGE past a bound).  t must be
  * initialised; on failure it holds nothing. */
 int sig_test_open(const char *path, struct sig_test *t, struct err *e);
 
 /* Read a whole file of at most max bytes: malloc'd, NUL-terminated, length
- * in *len.  shown is the name errors use.  NULL with e on failure. */
+ * in *len.  shown is the name errors use.  Anything but a regular file (a
+ * FIFO, a device) is refused without blocking (common/file.h).  NULL with
+ * e on failure. */
 char *sig_read_file(const char *path, const char *shown, size_t max,
 		    size_t *len, struct err *e);
 
