@@ -16,7 +16,7 @@
 #include "../signal/figures.h"
 #include "../signal/j211.h"
 #include "../signal/select.h"
-#include "test_encode.h"
+#include "../study/testref.h"
 
 static const char *const extra_keys[] = {
 	"variables", "cases", "algorithm", "max_evaluations", "xtol_rel",
@@ -105,9 +105,25 @@ static int parse_pulse_csv(const char *csv, struct cal_target *t,
 	return 0;
 }
 
-/* The test a target names ("test": a path or a stored test's id) and its
- * vehicle channel ("channel", else found as analyze finds it); the index,
- * or -1 with e set. */
+/* A target's "test" reference refused by the installed test source
+ * (scenario_set_test_source), with the field named: the daemon takes a
+ * stored test's id only.  Does no I/O.  0, or -1 with e. */
+static int test_ref_check(const char *ref, const char *f, int need_source, struct err *e)
+{
+	const struct test_source *src = scenario_test_source();
+	char msg[sizeof e->msg];
+
+	if (!need_source && (!src || !src->check))
+		return 0;           /* measured already: nothing will be read */
+	if (testref_check(src, ref, e) == 0)
+		return 0;
+	snprintf(msg, sizeof msg, "%s", e->msg);
+	return err_field(e, ERR_BAD_INPUT, f, "'%s': %s", f, msg);
+}
+
+/* The test a target names ("test": a reference the test source resolves)
+ * and its vehicle channel ("channel", else found as analyze finds it);
+ * the index, or -1 with e set. */
 static int target_test(json_t *o, const char *field, struct sig_test *t, struct err *e)
 {
 	const char *ref = json_string_value(json_object_get(o, "test"));
@@ -117,14 +133,16 @@ static int target_test(json_t *o, const char *field, struct sig_test *t, struct 
 	snprintf(f, sizeof f, "%s.test", field);
 	if (!ref)
 		return err_field(e, 400, f, "'%s' must be a path or a stored test's id", f);
-	if (test_load(ref, t, e)) {
+	if (test_ref_check(ref, f, 1, e))
+		return -1;
+	if (scenario_test_source()->load(scenario_test_source()->ud, ref, t, e)) {
 		snprintf(e->field, sizeof e->field, "%.95s", f);
 		return -1;
 	}
 	snprintf(f, sizeof f, "%s.channel", field);
 	if (ch && !json_is_string(ch))
 		return err_field(e, 400, f, "'%s' must be a channel selector", f);
-	return test_vehicle_channel(t, json_string_value(ch), f, e);
+	return testref_vehicle_channel(t, json_string_value(ch), f, e);
 }
 
 /* The CFC of a target from a test ("cfc", default 60) into t->cfc. */
@@ -145,40 +163,36 @@ static int target_cfc(json_t *o, const char *field, int def, struct cal_target *
 }
 
 /* A test's vehicle pulse as the target's "csv" (t_s,decel_g from time
- * zero, filtered with its class): written into o, so the canonical
- * problem holds the pulse itself and a job never re-reads the file. */
+ * zero, filtered with its class, study/testref.h): written into o, so the
+ * canonical problem holds the pulse itself and a job never re-reads the
+ * test. */
 static int test_pulse_csv(json_t *o, const char *field, int cfc, struct err *e)
 {
 	struct sig_test t;
 	struct strbuf sb = STRBUF_INIT;
 	struct csv w;
-	int i, rc = -1;
+	double *ts = xmalloc(sizeof(double) * CAL_MAX_PULSE_ROWS);
+	double *g = xmalloc(sizeof(double) * CAL_MAX_PULSE_ROWS);
+	int i, n, rc = -1;
 
 	sig_test_init(&t);
-	if ((i = target_test(o, field, &t, e)) < 0)
+	if ((i = target_test(o, field, &t, e)) < 0 ||
+	    testref_pulse_rows(&t.ch[i], cfc, CAL_MAX_PULSE_ROWS, ts, g, &n, e))
 		goto out;
-	const struct sig_channel *c = &t.ch[i];
-	double *y = test_channel_filtered(c, cfc, e);
-	if (y) {
-		int i0 = 0, n = 0, step;
-		while (i0 < c->n && sig_time(c, i0) < 0)
-			i0++;
-		step = (c->n - i0 + CAL_MAX_PULSE_ROWS - 1) / CAL_MAX_PULSE_ROWS;
-		step = step < 1 ? 1 : step;
-		csv_init(&w, &sb);
-		csv_str(&w, "t_s");
-		csv_str(&w, "decel_g");
+	csv_init(&w, &sb);
+	csv_str(&w, "t_s");
+	csv_str(&w, "decel_g");
+	csv_end_row(&w);
+	for (int k = 0; k < n; k++) {
+		csv_num(&w, ts[k]);
+		csv_num(&w, g[k]);
 		csv_end_row(&w);
-		for (int k = i0; k < c->n && n < CAL_MAX_PULSE_ROWS; k += step, n++) {
-			csv_num(&w, sig_time(c, k));
-			csv_num(&w, -y[k] / G_ACCEL);
-			csv_end_row(&w);
-		}
-		json_object_set_new(o, "csv", json_string(sb.buf));
-		rc = 0;
 	}
-	free(y);
+	json_object_set_new(o, "csv", json_string(sb.buf));
+	rc = 0;
 out:
+	free(ts);
+	free(g);
 	strbuf_release(&sb);
 	sig_test_release(&t);
 	return rc;
@@ -287,6 +301,13 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 		return err_field(e, 400, f, "'%s' must be a string", f);
 	snprintf(t->quantity, sizeof(t->quantity), "%s", json_string_value(q));
 	int is_pulse = strcmp(t->quantity, "pulse") == 0;
+	json_t *ref = json_object_get(o, "test");
+	snprintf(f, sizeof(f), "%s.test", field);
+	/* a canonical problem holds its "csv" or "value" and reads nothing,
+	 * but the daemon takes no path even so */
+	if (json_is_string(ref) && test_ref_check(json_string_value(ref), f, 0, e))
+		return -1;
+	snprintf(f, sizeof(f), "%s.quantity", field);
 	if (!is_pulse && json_object_get(o, "test") &&
 	    test_figure_target(o, t, speed_kmh, field, e))
 		return -1;

@@ -20,7 +20,7 @@
 #include "budget.h"
 #include "scenario.h"
 #include "model_data.h"
-#include "test_encode.h"
+#include "../study/testref.h"
 #include "../signal/j211.h"
 
 static const char *const scenario_keys[] = {
@@ -178,14 +178,31 @@ static int target_phases(json_t *ph, struct target_pulse *tp, struct err *e)
 	return 0;
 }
 
-/* A target from a measured test: {"test": PATH|ID, "channel": SEL, "cfc":
- * 60 (default), "name", "phases_s"}: the test's vehicle pulse from time
- * zero, filtered, as TARGET_MAX_POINTS points (the canonical scenario
- * holds the points, so its id follows the test's content). */
+/* Where "test" references are resolved (scenario_set_test_source). */
+static const struct test_source *test_source;
+
+void scenario_set_test_source(const struct test_source *src)
+{
+	test_source = src;
+}
+
+const struct test_source *scenario_test_source(void)
+{
+	return test_source;
+}
+
+/* A target from a measured test: {"test": REF, "channel": SEL, "cfc": 60
+ * (default), "name", "phases_s"}: the test REF names (resolved by the
+ * installed test source: a stored test's id in the daemon, a path in the
+ * CLI), its vehicle pulse from time zero, filtered, as TARGET_MAX_POINTS
+ * points (the canonical scenario holds the points, so its id follows the
+ * test's content). */
 static int target_from_test(json_t *t, struct target_pulse *tp, struct err *e)
 {
 	json_t *ref = json_object_get(t, "test"), *ch = json_object_get(t, "channel");
+	struct sig_test st;
 	double cfc = 60;
+	int rc;
 
 	if (!json_is_string(ref))
 		return err_field(e, 400, "target.test", "'target.test' must be a path or a "
@@ -201,9 +218,14 @@ static int target_from_test(json_t *t, struct target_pulse *tp, struct err *e)
 	     (cfc != 0 && !j211_valid_cfc((int)cfc))))
 		return err_field(e, 400, "target.cfc", "'target.cfc' must be 60, 180, 600 or "
 				 "1000 (0: none)");
-	if (test_pulse_points(json_string_value(ref), ch ? json_string_value(ch) : NULL,
-			      (int)cfc, TARGET_MAX_POINTS, tp->t_s, tp->decel_g, &tp->n,
-			      tp->name, sizeof tp->name, e)) {
+	sig_test_init(&st);
+	rc = testref_load(test_source, json_string_value(ref), &st, e);
+	if (rc == 0)
+		rc = testref_pulse_points(&st, json_string_value(ref), ch ? json_string_value(ch)
+					  : NULL, (int)cfc, TARGET_MAX_POINTS, tp->t_s,
+					  tp->decel_g, &tp->n, tp->name, sizeof tp->name, e);
+	sig_test_release(&st);
+	if (rc) {
 		char msg[sizeof e->msg];
 		snprintf(msg, sizeof msg, "%s", e->msg);
 		return err_field(e, 400, e->field[0] ? e->field : "target.test", "'target.test': %s",

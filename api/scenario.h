@@ -40,6 +40,16 @@ int scenario_from_json(json_t *obj, const char *const *allow_extra,
 int scenario_parse(const char *text, size_t len, struct scenario *sc,
 		   struct err *e);
 
+/* The test source (study/testref.h) that "test" references of targets --
+ * a scenario's "target": {"test": REF}, a calibration target's "test" --
+ * are resolved with: the parser itself opens nothing.  Set once at start,
+ * before any thread parses: the daemon installs the store's (stored ids
+ * only, a path refused unseen), the CLI its own (paths).  NULL, the
+ * default: every reference is refused.  src is borrowed for good. */
+struct test_source;
+void scenario_set_test_source(const struct test_source *src);
+const struct test_source *scenario_test_source(void);
+
 /* The canonical scenario: every field with defaults filled (all
  * parameters and design factors), new reference. */
 json_t *scenario_canonical(const struct scenario *sc);

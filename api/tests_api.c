@@ -12,7 +12,8 @@
 #include <time.h>
 #include <nettle/sha2.h>
 #include "api.h"
-#include "test_encode.h"
+#include "test_json.h"
+#include "../study/testref.h"
 #include "../common/csv.h"
 #include "../db/db.h"
 #include "../signal/archive.h"

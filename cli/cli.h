@@ -62,6 +62,12 @@ int cli_executor_option(int argc, char **argv, int *i, struct executor *x);
 char *cli_read_input(const char *path, size_t *len, struct err *e);
 /* Read and parse a JSON document (bounded depth). */
 json_t *cli_read_json(const char *path, struct err *e);
+/* The CLI's test source (study/testref.h): a "test" reference is a path
+ * (an ISO-MME folder, a .mme or a .csv file; a FIFO or a device refused),
+ * read here before the parser sees its data; a stored test's id is
+ * refused (no store).  Installed by main for every command. */
+struct test_source;
+extern const struct test_source cli_test_source;
 /* Print "crashpulse: error: MSG" and return the exit code for e. */
 int cli_fail(const struct err *e);
 /* Print a JSON value to stdout (exact numbers, pretty with indent 2 when

@@ -6,7 +6,7 @@
  *   --lsdyna FILE   the add-on absorbers as LS-DYNA keyword cards
  *                   (study/lsdyna.h), scaled to the vehicle's mass
  *   --isomme DIR    the run's pulse as an ISO-MME test folder (vehicle and
- *                   occupant channels, api/test_encode.h), which
+ *                   occupant channels, api/test_json.h), which
  *                   `crashpulse analyze` and other ISO-MME tools read; a
  *                   result without its pulse, or a scenario, is run first
  */
@@ -14,7 +14,7 @@
 #include <string.h>
 #include "cli.h"
 #include "../api/scenario.h"
-#include "../api/test_encode.h"
+#include "../api/test_json.h"
 #include "../signal/isomme.h"
 #include "../study/lsdyna.h"
 

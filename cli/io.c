@@ -8,16 +8,19 @@
 #include <unistd.h>
 #include "cli.h"
 #include "../api/scenario.h"
+#include "../common/file.h"
 #include "../common/strbuf.h"
+#include "../study/testref.h"
 
 char *cli_read_input(const char *path, size_t *len, struct err *e)
 {
-	FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+	const char *why = "";
+	FILE *f = strcmp(path, "-") ? file_open_regular(path, &why) : stdin;
 	struct strbuf sb = STRBUF_INIT;
 	char *out = NULL;
 
 	if (!f) {
-		err_set(e, 400, "cannot open '%s': %s", path, strerror(errno));
+		err_set(e, 400, "cannot open '%s': %s", path, why);
 		return NULL;
 	}
 	strbuf_grow(&sb, 65535);
@@ -58,6 +61,17 @@ json_t *cli_read_json(const char *path, struct err *e)
 	free(text);
 	return j;
 }
+
+static int test_path_load(void *ud, const char *ref, struct sig_test *t, struct err *e)
+{
+	(void)ud;
+	if (testref_is_id(ref))
+		return err_set(e, ERR_BAD_INPUT, "test '%s': no store to look the id up in "
+			       "(a stored test's id works in the daemon; give a path here)", ref);
+	return sig_test_open(ref, t, e);
+}
+
+const struct test_source cli_test_source = {NULL, test_path_load, NULL};
 
 int cli_fail(const struct err *e)
 {
@@ -104,7 +118,8 @@ int cli_copy_file(const char *path, FILE *out)
 {
 	char buf[1 << 16];
 	size_t n;
-	FILE *f = fopen(path, "rb");
+	const char *why;
+	FILE *f = file_open_regular(path, &why);
 	if (!f)
 		return -1;
 	while ((n = fread(buf, 1, sizeof buf, f)) > 0)

@@ -47,6 +47,7 @@ int main(int argc, char **argv)
 		printf("crashpulse %s\n", CRASHPULSE_VERSION);
 		return EXIT_OK;
 	}
+	scenario_set_test_source(&cli_test_source);
 	for (const struct command *c = commands; c->name; c++)
 		if (!strcmp(argv[1], c->name))
 			return c->fn(argc - 1, argv + 1);

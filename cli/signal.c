@@ -16,7 +16,7 @@
 #include "../signal/j211.h"
 #include "../signal/select.h"
 #include "../signal/units.h"
-#include "../api/test_encode.h"
+#include "../api/test_json.h"
 
 struct sig_opts {
 	const char *test, *vehicle, *head, *channel, *unit;

@@ -23,6 +23,8 @@
 #include "../api/simpool.h"
 #include "../db/db.h"
 #include "../study/executor.h"
+#include "../study/testref.h"
+#include "store.h"
 
 static const char usage[] =
 	"usage: crashpulsed [options]\n"
@@ -447,6 +449,10 @@ int main(int argc, char **argv)
 	}
 	if (use_test_kind)
 		api_job_kind_find = test_kind_find;
+	/* a request's "test" reference is a stored test's id, never a path */
+	static struct test_source tests;
+	tests = testref_store_source(&server_store);
+	scenario_set_test_source(&tests);
 
 	/* Before any thread starts, so every thread inherits the mask. */
 	signal(SIGPIPE, SIG_IGN);

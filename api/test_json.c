@@ -1,20 +1,16 @@
 /*
  * This file contains the JSON of a measured test's analysis (SPEC 9): its
  * header, its channels, and the vehicle and head figures, shared by
- * `crashpulse analyze` and GET /api/v1/tests/{id}.
+ * `crashpulse analyze` and GET /api/v1/tests/{id}; and a simulated result
+ * (its JSON pulse) as a test.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include "test_encode.h"
+#include "test_json.h"
 #include "../signal/figures.h"
 #include "../signal/select.h"
-#include "../signal/archive.h"
-#include "../signal/csvtest.h"
-#include "../signal/j211.h"
-#include "../db/db.h"
-#include "api.h"
 #include "../models/model.h"
 
 #define G_ACCEL_EXPORT G_ACCEL
@@ -126,40 +122,6 @@ json_t *test_analyze_json(const struct sig_test *t, const struct test_analyze_op
 	return out;
 }
 
-int test_read_upload(const char *data, size_t len, const char **format,
-		     struct sig_test *t, struct err *e)
-{
-	if (archive_kind(data, len) != ARCHIVE_NONE) {
-		*format = "isomme";
-		return archive_read_test(data, len, t, e);
-	}
-	*format = "csv";
-	if (!len)
-		return err_field(e, ERR_BAD_INPUT, "body", "the body is empty (a CSV test, or a "
-				 "tar or zip of an ISO-MME folder)");
-	return csvtest_parse(data, len, "the CSV body", t, e);
-}
-
-int test_load(const char *ref, struct sig_test *t, struct err *e)
-{
-	struct db_test row;
-	const char *format;
-	struct db *d;
-	int rc;
-
-	if (!api_is_id(ref))
-		return sig_test_open(ref, t, e);
-	if (!(d = db_thread(e)))
-		return err_set(e, ERR_BAD_INPUT, "test '%s': no store to look the id up in "
-			       "(a stored test's id works in the daemon; give a path here)", ref);
-	rc = db_test_get(d, ref, 1, &row, e);
-	if (rc <= 0)
-		return rc < 0 ? -1 : err_set(e, ERR_BAD_INPUT, "no stored test '%s'", ref);
-	rc = test_read_upload(row.data, row.data_len, &format, t, e);
-	db_test_release(&row);
-	return rc;
-}
-
 /* The channels a simulated result is exported with: code, name, the
  * mass (0 the vehicle body, 1 the occupant) and quantity of the pulse
  * column, unit, factor from the column to the unit. */
@@ -237,73 +199,4 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 			return -1;
 		}
 	return 0;
-}
-
-int test_vehicle_channel(const struct sig_test *t, const char *sel,
-			 const char *field, struct err *e)
-{
-	int i = sel ? select_one(t, sel, field, e) : select_vehicle(t);
-
-	if (i < 0 && !sel)
-		return err_field(e, ERR_BAD_INPUT, field, "'%s': the test has no vehicle "
-				 "acceleration channel (give its code)", field);
-	if (i < 0 && !e->field[0])
-		snprintf(e->field, sizeof e->field, "%.95s", field);
-	return i;
-}
-
-double *test_channel_filtered(const struct sig_channel *c, int cfc,
-			      struct err *e)
-{
-	double *y = xmalloc(sizeof(double) * (size_t)(c->n ? c->n : 1));
-
-	if (!cfc) {
-		memcpy(y, c->values, sizeof(double) * (size_t)c->n);
-		return y;
-	}
-	if (j211_filter(cfc, c->dt_s, c->values, c->n, y, e) == 0)
-		return y;
-	free(y);
-	return NULL;
-}
-
-int test_pulse_points(const char *ref, const char *channel, int cfc, int max,
-		      double *t_s, double *decel_g, int *n, char *name, size_t name_len,
-		      struct err *e)
-{
-	struct sig_test t;
-	double *y = NULL;
-	int i, rc = -1;
-
-	sig_test_init(&t);
-	if (test_load(ref, &t, e))
-		goto out;
-	if ((i = test_vehicle_channel(&t, channel, "target.channel", e)) < 0)
-		goto out;
-	const struct sig_channel *c = &t.ch[i];
-	if (!(y = test_channel_filtered(c, cfc, e)))
-		goto out;
-	int i0 = 0;
-	while (i0 < c->n && sig_time(c, i0) < 0)
-		i0++;
-	if (c->n - i0 < 2) {
-		err_set(e, ERR_BAD_INPUT, "test '%s': fewer than 2 samples after time zero", ref);
-		goto out;
-	}
-	/* max points evenly over the samples from time zero (linear between) */
-	for (int k = 0; k < max; k++) {
-		double pos = i0 + (double)k * (c->n - 1 - i0) / (max - 1);
-		int j = (int)pos;
-		double w = pos - j;
-		double a = j + 1 < c->n ? y[j] + w * (y[j + 1] - y[j]) : y[j];
-		t_s[k] = sig_time(c, i0) + (pos - i0) * c->dt_s;
-		decel_g[k] = -a / G_ACCEL;
-	}
-	*n = max;
-	snprintf(name, name_len, "%s", t.name && *t.name ? t.name : ref);
-	rc = 0;
-out:
-	free(y);
-	sig_test_release(&t);
-	return rc;
 }
