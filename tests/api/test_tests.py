@@ -15,6 +15,7 @@ import subprocess
 import sys
 import tarfile
 import tempfile
+import time
 import zipfile
 
 import test_api
@@ -147,6 +148,86 @@ def test_uploads(d, tmp):
     check(is_problem(st, h, jj, 400, "target.test"), "an unknown test as target -> 400 (%s)" % st)
 
 
+def test_paths_refused(d, tmp):
+    """A test reference in a daemon request is a stored test's id, never a
+    path on the server: an existing file, a missing one, a FIFO, a readable
+    CSV (its secret first line), an ISO-MME folder -- each 400 naming the
+    field, one detail for all (nothing says whether the path exists or what
+    it holds), at once (a FIFO is never opened); a stored id works."""
+    src = folder(tmp, "iso3")
+    secret = "SECRET-FIRST-LINE-%d" % os.getpid()
+    with open(os.path.join(tmp, "secret.csv"), "w") as f:
+        f.write(secret + "\n0,1\n0.001,2\n")
+    with open(os.path.join(tmp, "plain.txt"), "w") as f:
+        f.write("not a test\n")
+    fifo = os.path.join(tmp, "block.mme")
+    os.mkfifo(fifo)
+    paths = [("an existing file", os.path.join(tmp, "plain.txt")),
+             ("/etc/passwd", "/etc/passwd"),
+             ("a missing path", os.path.join(tmp, "nope.csv")),
+             ("a missing folder", os.path.join(tmp, "nope")),
+             ("a FIFO", fifo),
+             ("a readable CSV", os.path.join(tmp, "secret.csv")),
+             ("an ISO-MME folder", src)]
+    sc = {"model": "bl", "speed_kmh": 50, "end_time_s": 0.15}
+
+    def calib(target):
+        return {"model": "bl", "speed_kmh": 50, "variables": {"k_L": [50000, 200000]},
+                "cases": [{"speed_kmh": 50, "targets": [target]}], "max_evaluations": 20}
+
+    kinds = [
+        ("simulation target", "/api/v1/simulations", "target.test",
+         lambda p: dict(sc, target={"test": p})),
+        ("calibration pulse target", "/api/v1/calibrations", "cases[0].targets[0].test",
+         lambda p: calib({"quantity": "pulse", "test": p})),
+        ("calibration figure target", "/api/v1/calibrations", "cases[0].targets[0].test",
+         lambda p: calib({"quantity": "dynamic_crush_m", "test": p})),
+        ("calibration target with its csv", "/api/v1/calibrations", "cases[0].targets[0].test",
+         lambda p: calib({"quantity": "pulse", "test": p, "csv": "t_s,decel_g\n0,1\n0.1,2\n"})),
+    ]
+    for kind, route, field, body in kinds:
+        details = {}
+        for what, p in paths:
+            t0 = time.time()
+            try:
+                st, h, raw = d.req("POST", route, json.dumps(body(p)), timeout=5)
+                j = json.loads(raw) if raw else None
+            except (OSError, ValueError) as e:
+                st, h, raw, j = None, {}, b"", None
+                check(False, "%s naming %s: no answer in 5 s (%r)" % (kind, what, e))
+                continue
+            dt = time.time() - t0
+            check(is_problem(st, h, j, 400, field) and j["field"] == field,
+                  "%s naming %s -> 400 naming '%s' (%s %s)" % (kind, what, field, st,
+                                                               (j or {}).get("field")))
+            check(dt < 2, "%s naming %s answered at once (%.2f s)" % (kind, what, dt))
+            check(secret.encode() not in raw and b"not a test" not in raw and b"ISO-MME" not in raw
+                  and p.encode() not in raw,
+                  "%s naming %s: the answer echoes neither the path nor its content" % (kind, what))
+            details[what] = (j or {}).get("detail")
+        check(len(set(details.values())) == 1,
+              "%s: one detail, byte-identical, for every path (%s)" % (kind, sorted(set(
+                  str(v) for v in details.values()))))
+        check(details.get("an existing file") == details.get("a missing path"),
+              "%s: existing and missing paths give the same detail" % kind)
+    check(d.alive(), "daemon alive after the paths (no thread stuck on the FIFO)")
+    # the same test by its stored id: a simulation target and a calibration
+    st, h, j = post(d, tar_of(src), "application/x-tar")
+    tid = j.get("id", "")
+    check(st in (200, 201) and len(tid) == 64, "the test uploaded (%s)" % st)
+    st, h, js = d.json("POST", "/api/v1/simulations", json.dumps(dict(sc, target={"test": tid})))
+    check(st == 200 and len(js["scenario"]["target"]["points"]) == 64,
+          "a stored id as a simulation target (%s %s)" % (st, js.get("detail")))
+    for target in ({"quantity": "pulse", "test": tid}, {"quantity": "dynamic_crush_m", "test": tid}):
+        st, h, jc = d.json("POST", "/api/v1/calibrations", json.dumps(calib(target)))
+        loc = h.get("location", "")
+        check(st in (200, 201, 202) and loc, "a stored id as a calibration %s target -> %s (%s)"
+              % (target["quantity"], st, (jc or {}).get("detail")))
+        jj = test_api.wait_job(d, loc, timeout=60) if loc else None
+        check(jj and jj["status"] == "done", "the calibration to the stored test ran (%s)"
+              % (jj or {}).get("status"))
+
+
 def test_bad_uploads(d, tmp):
     src = folder(tmp, "iso2")
     n0 = count(d)
@@ -209,6 +290,14 @@ def main():
                     t(d, tmp)
                 except Exception as e:
                     check(False, "%s raised %r" % (t.__name__, e))
+        finally:
+            d.stop()
+        # the real job kinds (a calibration names a test), not --test-jobs
+        d = Daemon(os.path.join(tmp, "paths.db"), "--quiet", "--workers", "2", test_jobs=False)
+        try:
+            test_paths_refused(d, tmp)
+        except Exception as e:
+            check(False, "test_paths_refused raised %r" % e)
         finally:
             d.stop()
         try:

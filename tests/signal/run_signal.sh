@@ -173,6 +173,34 @@ expect_bad "'--channel' 10VEHC000000ACZP matches no channel" filter "$tmp/T1" --
 expect_bad "matches 3 channels" filter "$tmp/T1" --channel 11HEAD0000H3AC?P --cfc 60
 expect_bad "'--unit' kN cannot express 10VEHC000000ACXP" filter "$tmp/T1" --channel 10VEHC000000ACXP --cfc 60 --unit kN
 expect_bad "'--unit' 'furlong' is not a known unit" filter "$tmp/T1" --channel 10VEHC000000ACXP --cfc 60 --unit furlong
+
+# A FIFO or a device named as a test (or as a file of one, or as a JSON
+# input) is refused at once: never opened, so no open(2) blocks waiting for
+# a writer.  Each within 2 s, exit 2, the file named.
+mkfifo "$tmp/fifo.mme" "$tmp/fifo.csv" "$tmp/fifo"
+broken; rm "$tmp/B/T1.mme"; mkfifo "$tmp/B/T1.mme"
+rm -rf "$tmp/C"; cp -r "$tmp/T1" "$tmp/C"; rm "$tmp/C/Channel/T1.002"; mkfifo "$tmp/C/Channel/T1.002"
+fast_bad() {  # fast_bad MSG CMD...: exit 2 naming MSG, within 2 s
+	local msg=$1 t0 ms rc
+	shift
+	t0=$(date +%s%N)
+	timeout 5 "$CP" "$@" >"$tmp/bout" 2>"$tmp/berr" </dev/null
+	rc=$?
+	ms=$((($(date +%s%N) - t0) / 1000000))
+	if [ $rc -eq 2 ] && [ $ms -lt 2000 ] && grep -qF -- "$msg" "$tmp/berr" && [ ! -s "$tmp/bout" ]; then ok
+	else bad "exit $rc in $ms ms (want 2 within 2 s, naming '$msg') for: $* : $(cat "$tmp/berr")"; fi
+}
+fast_bad "'$tmp/fifo.mme': not a regular file" analyze "$tmp/fifo.mme"
+fast_bad "'$tmp/fifo.csv': not a regular file" analyze "$tmp/fifo.csv"
+fast_bad "'$tmp/fifo': not a regular file" analyze "$tmp/fifo"
+fast_bad "'/dev/zero': not a regular file" analyze /dev/zero
+fast_bad "T1.mme: not a regular file" analyze "$tmp/B"
+fast_bad "Channel/T1.002: not a regular file" analyze "$tmp/C"
+fast_bad "'$tmp/fifo.csv': not a regular file" filter "$tmp/fifo.csv" --channel 10VEHC000000ACXP --cfc 60
+fast_bad "cannot open '$tmp/fifo': not a regular file" run "$tmp/fifo"
+fast_bad "cannot open '$tmp/fifo': not a regular file" calibrate "$tmp/fifo"
+echo '{"model": "bl", "speed_kmh": 50, "target": {"test": "'"$tmp/fifo.mme"'"}}' >"$tmp/fifo-target.json"
+fast_bad "'target.test': '$tmp/fifo.mme': not a regular file" run "$tmp/fifo-target.json"
 expect_bad "needs --channel and --cfc" filter "$tmp/T1" --cfc 60
 expect_bad "'--vehicle' 10SILL000000ACXP matches no channel" analyze "$tmp/T1" --vehicle 10SILL000000ACXP
 expect_bad "10SEAT000000FOXP is in 'kN', not an acceleration" analyze "$tmp/T1" --vehicle 10SEAT000000FOXP
