@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "cli.h"
+#include "../common/file.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
 
@@ -103,10 +104,15 @@ static int job_write(const char *kind, json_t *res, const struct job_args *a)
 		fputs(json_string_value(table), stdout);
 	} else if (a->out_path) {
 		char *t = json_dump_exact(res, JSON_INDENT(2));
-		FILE *f = fopen(a->out_path, "w");
+		const char *why = "";
+		FILE *f = file_create_regular(a->out_path, &why);
 		int bad = !f || fputs(t, f) < 0 || fputc('\n', f) < 0;
 		free(t);
-		if ((f && fclose(f) != 0) || bad) {
+		if (!f) {
+			err_set(&e, ERR_INTERNAL, "cannot write '%s': %s", a->out_path, why);
+			return cli_fail(&e);
+		}
+		if (fclose(f) != 0 || bad) {
 			err_set(&e, ERR_INTERNAL, "cannot write '%s'", a->out_path);
 			return cli_fail(&e);
 		}

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "cli.h"
+#include "../common/file.h"
 #include "../api/scenario.h"
 #include "../api/test_json.h"
 #include "../signal/isomme.h"
@@ -22,15 +23,16 @@ static int export_lsdyna(json_t *doc, const struct scenario *sc, const char *pat
 			 struct err *e)
 {
 	struct strbuf sb = STRBUF_INIT;
+	const char *why = "";
 	FILE *f;
 	int rc = -1;
 
 	(void)doc;
 	if (lsdyna_write(sc, &sb, e))
 		goto out;
-	f = strcmp(path, "-") ? fopen(path, "w") : stdout;
+	f = strcmp(path, "-") ? file_create_regular(path, &why) : stdout;
 	if (!f) {
-		err_set(e, ERR_BAD_INPUT, "cannot write '%s'", path);
+		err_set(e, ERR_BAD_INPUT, "cannot write '%s': %s", path, why);
 		goto out;
 	}
 	if (fwrite(sb.buf, 1, sb.len, f) != sb.len ||

@@ -34,6 +34,31 @@ FILE *file_open_regular(const char *path, const char **why)
 	return f;
 }
 
+FILE *file_create_regular(const char *path, const char **why)
+{
+	struct stat st = {0};
+	FILE *f;
+	int fd = open(path, O_WRONLY | O_CREAT | O_NONBLOCK | O_CLOEXEC | O_NOCTTY, 0666), flags;
+
+	if (fd < 0) {
+		*why = errno == EISDIR ? "is a folder" : strerror(errno);
+		return NULL;
+	}
+	/* truncated only once known to be a file */
+	if (fstat(fd, &st) || !S_ISREG(st.st_mode)) {
+		*why = FILE_NOT_REGULAR;
+		close(fd);
+		return NULL;
+	}
+	if (ftruncate(fd, 0) || (flags = fcntl(fd, F_GETFL)) < 0 ||
+	    fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0 || !(f = fdopen(fd, "w"))) {
+		*why = strerror(errno);
+		close(fd);
+		return NULL;
+	}
+	return f;
+}
+
 int file_kind(const char *path, const char **why)
 {
 	struct stat st;

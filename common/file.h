@@ -13,12 +13,18 @@
 
 /* The message file_open_regular and file_kind give for anything that is
  * neither a regular file nor a folder. */
-#define FILE_NOT_REGULAR "not a regular file (a FIFO, a device or a socket is not read)"
+#define FILE_NOT_REGULAR "not a regular file (a FIFO, a device or a socket is refused)"
 
 /* path opened for reading ("rb") if it is a regular file; NULL otherwise,
  * with *why (static text) the reason: strerror(errno), "is a folder", or
  * FILE_NOT_REGULAR.  Never blocks on the open. */
 FILE *file_open_regular(const char *path, const char **why);
+
+/* path opened for writing ("w": created 0666 less the umask, truncated) if
+ * it is, or becomes, a regular file; NULL otherwise, with *why as
+ * file_open_regular's (a FIFO without a reader fails at once, one with a
+ * reader and a device are refused, nothing is written to them). */
+FILE *file_create_regular(const char *path, const char **why);
 
 /* What path is, without opening it: 'f' a regular file, 'd' a folder, or
  * -1 with *why (static text): strerror(errno) or FILE_NOT_REGULAR. */

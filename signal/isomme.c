@@ -14,6 +14,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 #include "isomme.h"
+#include "../common/file.h"
 #include "text.h"
 #include "../common/strbuf.h"
 
@@ -575,14 +576,15 @@ static int write_latin1(const char *base, const char *rel, const struct strbuf *
 	char path[PATH_MAX_LEN * 2];
 	char *text = text_latin1(sb->buf);
 	size_t len = strlen(text);
+	const char *why = "";
 	FILE *f;
 	int bad;
 
 	snprintf(path, sizeof(path), "%s/%s", base, rel);
-	f = fopen(path, "wb");
+	f = file_create_regular(path, &why);
 	if (!f) {
 		free(text);
-		return err_set(e, ERR_INTERNAL, "cannot write '%s': %s", path, strerror(errno));
+		return err_set(e, ERR_INTERNAL, "cannot write '%s': %s", path, why);
 	}
 	bad = fwrite(text, 1, len, f) != len;
 	bad |= fclose(f) != 0;

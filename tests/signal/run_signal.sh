@@ -201,6 +201,9 @@ fast_bad "cannot open '$tmp/fifo': not a regular file" run "$tmp/fifo"
 fast_bad "cannot open '$tmp/fifo': not a regular file" calibrate "$tmp/fifo"
 echo '{"model": "bl", "speed_kmh": 50, "target": {"test": "'"$tmp/fifo.mme"'"}}' >"$tmp/fifo-target.json"
 fast_bad "'target.test': '$tmp/fifo.mme': not a regular file" run "$tmp/fifo-target.json"
+# nor is one written to: a FIFO without a reader fails at once
+echo '{"model": "eidv", "speed_kmh": 50}' >"$tmp/eidv.json"
+fast_bad "cannot write '$tmp/fifo'" export "$tmp/eidv.json" --lsdyna "$tmp/fifo"
 expect_bad "needs --channel and --cfc" filter "$tmp/T1" --cfc 60
 expect_bad "'--vehicle' 10SILL000000ACXP matches no channel" analyze "$tmp/T1" --vehicle 10SILL000000ACXP
 expect_bad "10SEAT000000FOXP is in 'kN', not an acceleration" analyze "$tmp/T1" --vehicle 10SEAT000000FOXP
