@@ -74,8 +74,8 @@ struct test_source testref_store_source(const struct study_store *s)
 int testref_check(const struct test_source *src, const char *ref, struct err *e)
 {
 	if (!src || !src->load)
-		return err_set(e, ERR_BAD_INPUT, "no test source here: give the target as "
-			       "points");
+		return err_set(e, ERR_BAD_INPUT, "no test can be named here (give the target's "
+			       "data itself)");
 	return src->check ? src->check(src->ud, ref, e) : 0;
 }
 
