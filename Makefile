@@ -78,7 +78,7 @@ binaries: $(BUILD)/crashpulse $(if $(SRV_SRC),$(BUILD)/crashpulsed) $(TEST_BIN) 
 
 $(LIBA): $(LIB_OBJ) $(GEN_OBJ)
 	@mkdir -p $(@D)
-	$(AR) rcs $@ $^
+	rm -f $@ && $(AR) rcs $@ $^
 
 # kamal: the default vehicle file compiled into the library as the
 # NUL-terminated kamal_default_json[] (api/kamal_data.c), so no binary
