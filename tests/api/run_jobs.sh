@@ -19,13 +19,7 @@ D=$BUILD/crashpulsed
 
 need_daemon run_jobs
 
-start() {
-	: >"$tmp/log"
-	"$D" --listen 127.0.0.1:0 --db "$tmp/jobs.db" --quiet --workers 2 \
-		--job-workers 1 2>>"$tmp/log" &
-	pid=$!
-	wait_port "$tmp/log"
-}
+start() { start_daemon "$tmp/jobs.db" "$tmp/log" --quiet --workers 2 --job-workers 1; }
 
 # post BODY -> $code, $loc, $ctype, body in $tmp/resp
 post() {
@@ -115,9 +109,7 @@ while [ $SECONDS -lt $end ]; do
 	sleep 0.2
 done
 check '[ "${gen:-0}" -ge 3 ]' "job 3 reached generation 3 before the kill (got '$gen')"
-kill -9 "$pid"
-wait "$pid" 2>/dev/null
-pid=
+stop_daemon KILL
 if start; then ok; else bad "daemon restarts on the same database: $(cat "$tmp/log")"; fi
 poll "$job3" 120 '^(done|failed|cancelled)$'
 check '[[ "$status" =~ ^(done|failed)$ ]]' "killed job 3 ends done or failed after the restart, not '$status'"
@@ -145,8 +137,5 @@ bad_case "{$B, \"variables\": {\"mu1\": [0.1, 2]}, \"population\": 0}" '^4(00|22
 bad_case "{$B, \"variables\": {\"mu1\": [0.1, 2]}, \"population\": 100000, \"generations\": 100000}" '^413$' '\(generations\|budget\)'
 
 curl -s -o /dev/null --max-time 5 "$url/healthz"
-kill "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
-pid=
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+stop_daemon
+finish

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Integration tests of crashpulsed: the real daemon on a free loopback
-port (port 0, read back from its start-up line) with a temporary database,
-spoken to over real HTTP.  Every request goes to 127.0.0.1 only; every
+port with a temporary database (tests/api/daemon.py), spoken to over real
+HTTP.  Every request goes to 127.0.0.1 only; every
 loop is bounded in count and time.  Ends with "N passed, N failed"."""
 
 import http.client
@@ -17,121 +17,12 @@ import tempfile
 import threading
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-BUILD = os.environ.get("BUILD", "build")
-DAEMON = os.path.join(ROOT, BUILD, "crashpulsed")
-HERE = os.path.dirname(os.path.abspath(__file__))
+import daemon
+from daemon import ROOT, BUILD, DAEMON, HERE, Daemon, check, db_count, is_problem, wait_job
 
 # the newest schema (db/migrate.c): 2 the rowid simulations, 3 sweep rows,
 # 4 measured tests, 5 the simulations' source
 SCHEMA_VERSION = 5
-
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL %s" % what, file=sys.stderr, flush=True)
-    return cond
-
-
-class Daemon:
-    def __init__(self, db, *args, test_jobs=True):
-        self.db = db
-        # The log lives beside the database, in the test's temporary folder.
-        self.log = tempfile.NamedTemporaryFile(prefix="crashpulsed-", suffix=".log",
-                                               dir=os.path.dirname(db), delete=False)
-        self.proc = subprocess.Popen(
-            [DAEMON, "--listen", "127.0.0.1:0", "--db", db,
-             *(["--test-jobs"] if test_jobs else []), *args],
-            stdout=subprocess.DEVNULL, stderr=self.log)
-        self.port = None
-        deadline = time.time() + 15
-        while time.time() < deadline and self.port is None:
-            m = re.search(r"listening on http://127\.0\.0\.1:(\d+)/", self.text())
-            if m:
-                self.port = int(m.group(1))
-            elif self.proc.poll() is not None:
-                break
-            else:
-                time.sleep(0.02)
-        if self.port is None:
-            raise RuntimeError("daemon did not start:\n" + self.text())
-
-    def text(self):
-        with open(self.log.name, errors="replace") as f:
-            return f.read()
-
-    def req(self, method, path, body=None, headers=None, timeout=60):
-        c = http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout)
-        h = dict(headers or {})
-        if body is not None and "Content-Type" not in h:
-            h["Content-Type"] = "application/json"
-        if isinstance(body, str):
-            body = body.encode()
-        c.request(method, path, body=body, headers=h)
-        r = c.getresponse()
-        data = r.read()
-        c.close()
-        return r.status, {k.lower(): v for k, v in r.getheaders()}, data
-
-    def json(self, method, path, body=None, headers=None):
-        st, h, data = self.req(method, path, body, headers)
-        try:
-            j = json.loads(data) if data else None
-        except ValueError:
-            j = None
-        return st, h, j
-
-    def alive(self):
-        try:
-            st, _, _ = self.req("GET", "/healthz", timeout=10)
-            return st == 200 and self.proc.poll() is None
-        except OSError:
-            return False
-
-    def stop(self, sig=signal.SIGTERM, timeout=20):
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        return self.proc.returncode
-
-
-def db_count(db, sql="SELECT count(*) FROM simulations", args=()):
-    con = sqlite3.connect(db, timeout=10)
-    try:
-        return con.execute(sql, args).fetchone()[0]
-    finally:
-        con.close()
-
-
-def is_problem(st, h, j, status, field=None):
-    ok = (st == status and h.get("content-type", "").startswith("application/problem+json")
-          and isinstance(j, dict) and j.get("status") == status
-          and isinstance(j.get("title"), str) and isinstance(j.get("detail"), str))
-    if field is not None:
-        ok = ok and isinstance(j.get("field"), str) and j["field"].startswith(field)
-    return ok
-
-
-def wait_job(d, loc, statuses=("done", "failed", "cancelled"), timeout=30):
-    deadline = time.time() + timeout
-    j = None
-    while time.time() < deadline:
-        st, _, j = d.json("GET", loc)
-        if st == 200 and j["status"] in statuses:
-            return j
-        time.sleep(0.05)
-    return j
 
 
 def test_simulations(d):
@@ -795,8 +686,7 @@ def main():
                 t(tmp)
             except Exception as e:
                 check(False, "%s raised %r" % (t.__name__, e))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return daemon.summary()
 
 
 if __name__ == "__main__":

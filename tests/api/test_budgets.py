@@ -6,7 +6,7 @@ move it; the issue's crash loop (population 100,000) is a 413, not an
 abort; the hypervolume says how it was computed; a DELETE during a long
 exact 4-objective hypervolume ends the job cancelled, and SIGTERM stops the
 daemon within 2 s.  The real daemon on a free loopback port with a
-temporary database (test_api.Daemon); loops are bounded.  Ends with
+temporary database (daemon.Daemon); loops are bounded.  Ends with
 "N passed, N failed"."""
 
 import json
@@ -16,10 +16,10 @@ import sys
 import tempfile
 import time
 
-import test_api
-from test_api import Daemon, check, is_problem, wait_job
+import daemon
+from daemon import Daemon, check, is_problem, wait_job
 
-CLI = os.path.join(os.path.dirname(test_api.DAEMON), "crashpulse")
+CLI = os.path.join(os.path.dirname(daemon.DAEMON), "crashpulse")
 
 # issue 10, item 1, verbatim
 CRASH_LOOP = {"model": "bl", "speed_kmh": 50, "end_time_s": 0.02, "sample_rate_hz": 1000,
@@ -71,7 +71,7 @@ def test_crash_loop(tmp):
         check(st == 202, "--max-population 50: population 40 -> 202 (%s)" % st)
     finally:
         d.stop()
-    r = subprocess.run([test_api.DAEMON, "--max-population", "2"], capture_output=True,
+    r = subprocess.run([daemon.DAEMON, "--max-population", "2"], capture_output=True,
                        text=True, timeout=10)
     check(r.returncode == 2 and "--max-population" in r.stderr,
           "--max-population 2 (below the row's range) -> exit 2 (%s)" % r.returncode)
@@ -113,7 +113,7 @@ def test_samples(tmp):
         st, h, data = d.req("GET", "/api/v1/simulations/%s/pulse.csv" % sid)
         check(st == 200 and len(data) > 2048 and data.startswith(b"t_s"),
               "--max-result-bytes 2048: a %d-byte pulse.csv is served" % len(data))
-        stored = test_api.db_count(d.db, "SELECT count(*) FROM simulations WHERE "
+        stored = daemon.db_count(d.db, "SELECT count(*) FROM simulations WHERE "
                                    "pulse_csv IS NOT NULL")
         check(stored == 0, "... but not stored (%d stored)" % stored)
         spec = dict(sim, grid={"speed_kmh": list(range(20, 40))})
@@ -275,8 +275,8 @@ def main():
                 t(tmp)
             except Exception as e:
                 check(False, "%s raised %r" % (t.__name__, e))
-    print("%d passed, %d failed" % (test_api.passed, test_api.failed))
-    return 1 if test_api.failed else 0
+    print("%d passed, %d failed" % (daemon.passed, daemon.failed))
+    return 1 if daemon.failed else 0
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 """Hardening tests of crashpulsed (issue "no small request may kill, stall
 or bloat the daemon"): access control, the Host check, security headers of
 the web files.  The real daemon on a free loopback port with a temporary
-database (the Daemon helper of test_api.py); every request goes to the
+database (the Daemon helper of daemon.py); every request goes to the
 loopback range only; loops are bounded.  Ends with "N passed, N failed"."""
 
 import http.client
@@ -11,8 +11,8 @@ import os
 import sys
 import tempfile
 
-import test_api
-from test_api import Daemon, check, is_problem
+import daemon
+from daemon import Daemon, check, is_problem
 
 SIM = '{"model":"bl","speed_kmh":50,"end_time_s":0.05}'
 TOKEN = "s3cret-token-0123456789"
@@ -59,7 +59,7 @@ def test_token(tmp):
 
 
 def db_rows(d):
-    return test_api.db_count(d.db)
+    return daemon.db_count(d.db)
 
 
 def test_bad_token_file(tmp):
@@ -69,7 +69,7 @@ def test_bad_token_file(tmp):
         f.write("abc\n")
     for args, what in ((["--token-file", short], "a short token"),
                        (["--token-file", os.path.join(tmp, "missing")], "a missing file")):
-        r = subprocess.run([test_api.DAEMON, "--listen", "127.0.0.1:0", "--db",
+        r = subprocess.run([daemon.DAEMON, "--listen", "127.0.0.1:0", "--db",
                             os.path.join(tmp, "x.db"), *args],
                            capture_output=True, text=True, timeout=10)
         check(r.returncode == 2 and "token" in r.stderr, "%s: exit 2 naming the token (%s %r)"
@@ -83,7 +83,7 @@ def test_external_needs_token(tmp):
     import subprocess
     env = dict(os.environ, CRASHPULSE_ALLOW_EXTERNAL="1")
     env.pop("CRASHPULSE_TOKEN_FILE", None)
-    r = subprocess.run([test_api.DAEMON, "--listen", "127.0.0.1:0", "--db",
+    r = subprocess.run([daemon.DAEMON, "--listen", "127.0.0.1:0", "--db",
                         os.path.join(tmp, "ext.db")], env=env,
                        capture_output=True, text=True, timeout=10)
     check(r.returncode == 2 and "token" in r.stderr,
@@ -118,20 +118,9 @@ def test_host(tmp):
 
 def test_wide_listen_warns(tmp):
     import re
-    import subprocess
-    import time
-    p = subprocess.Popen([test_api.DAEMON, "--listen", "0.0.0.0:0", "--db",
-                          os.path.join(tmp, "wide.db"), "--quiet"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    text = ""
-    deadline = time.time() + 10
-    while time.time() < deadline and "listening" not in text:
-        line = p.stderr.readline()
-        if not line:
-            break
-        text += line
-    p.terminate()
-    p.wait(timeout=10)
+    d = Daemon(os.path.join(tmp, "wide.db"), "--quiet", test_jobs=False, listen="0.0.0.0:0")
+    text = d.text()
+    d.stop()
     check(re.search(r"WARNING.*WITHOUT A TOKEN", text), "0.0.0.0 without a token warns (%r)"
           % text[:200])
 
@@ -401,7 +390,7 @@ def test_read_only(tmp):
             dd.stop()
             dd.log.close()
             check(fs.remount("ro"), "tmpfs remounted read-only")
-            r = subprocess.run([test_api.DAEMON, "--listen", "127.0.0.1:0", "--db",
+            r = subprocess.run([daemon.DAEMON, "--listen", "127.0.0.1:0", "--db",
                                 os.path.join(fs.path, "x.db")], capture_output=True,
                                text=True, timeout=20)
             check(r.returncode != 0 and "read-only" in r.stderr,
@@ -416,7 +405,7 @@ def test_second_daemon(tmp):
     db = os.path.join(tmp, "lock.db")
     d = Daemon(db, "--quiet")
     try:
-        r = subprocess.run([test_api.DAEMON, "--listen", "127.0.0.1:0", "--db", db],
+        r = subprocess.run([daemon.DAEMON, "--listen", "127.0.0.1:0", "--db", db],
                            capture_output=True, text=True, timeout=20)
         check(r.returncode != 0 and "in use by another crashpulsed" in r.stderr,
               "a second daemon on the same file refuses to start (%s %r)"
@@ -442,7 +431,7 @@ def test_input_edges(tmp):
               "-0.0 and 0 are one cache key (%s %s)" % (a[2].get("id", "")[:12],
                                                          b[2].get("id", "")[:12]))
         st, h, j = d.json("GET", "/api/v1/models")
-        v = json.load(open(os.path.join(test_api.ROOT, "models", "data", "kamal.json")))
+        v = json.load(open(os.path.join(daemon.ROOT, "models", "data", "kamal.json")))
         for mutate, field, what in (
                 (lambda v: v["members"]["F1"].__setitem__("between", ["barrier", "barrier"]),
                  "vehicle.members.F1.between", "a member between the barrier and itself"),
@@ -520,8 +509,8 @@ def main():
                 t(tmp)
             except Exception as e:
                 check(False, "%s raised %r" % (t.__name__, e))
-    print("%d passed, %d failed" % (test_api.passed, test_api.failed))
-    return 1 if test_api.failed else 0
+    print("%d passed, %d failed" % (daemon.passed, daemon.failed))
+    return 1 if daemon.failed else 0
 
 
 if __name__ == "__main__":

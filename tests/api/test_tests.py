@@ -17,8 +17,8 @@ import tarfile
 import tempfile
 import zipfile
 
-import test_api
-from test_api import Daemon, check, is_problem
+import daemon
+from daemon import Daemon, check, is_problem
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 GEN = os.path.join(HERE, "..", "signal", "gen_test.py")
@@ -135,7 +135,7 @@ def test_uploads(d, tmp):
     tg = (js.get("scenario") or {}).get("target", {})
     check(st == 200 and len(tg.get("points", [])) == 64 and js["metrics"]["delta_err_g"] > 0,
           "a stored test as the delta_err target: 64 points (%s %s)" % (st, js.get("detail")))
-    r = subprocess.run([os.path.join(test_api.ROOT, test_api.BUILD, "crashpulse"), "run", "-"],
+    r = subprocess.run([os.path.join(daemon.ROOT, daemon.BUILD, "crashpulse"), "run", "-"],
                        input=json.dumps(dict(sc, target={"test": src})), capture_output=True,
                        text=True)
     jc = json.loads(r.stdout or "{}")
@@ -215,8 +215,8 @@ def main():
             test_upload_limit(tmp)
         except Exception as e:
             check(False, "test_upload_limit raised %r" % e)
-    print("%d passed, %d failed" % (test_api.passed, test_api.failed))
-    return 1 if test_api.failed else 0
+    print("%d passed, %d failed" % (daemon.passed, daemon.failed))
+    return 1 if daemon.failed else 0
 
 
 if __name__ == "__main__":

@@ -5,10 +5,8 @@
 set -u
 cd "$(dirname "$0")/../.."
 CP=${BUILD:-build}/crashpulse
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+. tests/lib/suite.sh
+need_tmp
 
 # expect_bad JSON FIELD: exit 2, message on stderr mentions FIELD, stdout empty
 expect_bad() {
@@ -133,5 +131,4 @@ echo '{"model":"eidv","speed_kmh":50,"grid":{"mu2":[1, 20]}}' >"$tmp/bad.json"
 echo '{"model":"eidv","speed_kmh":50,"grid":{"mu2":{"from":0,"to":10,"step":1e-9}}}' >"$tmp/bad.json"
 timeout 10 "$CP" sweep "$tmp/bad.json" >/dev/null 2>"$tmp/err"; [ $? -eq 2 ] && ok || bad "sweep huge grid rejected up front"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -8,8 +8,7 @@ cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
 . tests/lib/suite.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+need_tmp
 
 cat >"$tmp/p.json" <<'J'
 {"model": "iv", "speed_kmh": 50, "algorithm": "nsga2", "variables": {"mu1": [0.1, 5], "lambda1": [0.1, 0.8]},
@@ -47,5 +46,4 @@ check '[ $rc = 1 ] || [ $rc = 0 ]' "interrupted run exits 1 (or 0 if it had fini
 timeout 300 "$B" optimize "$tmp/long.json" --workers 1 --quiet --checkpoint "$tmp/ck" --resume >"$tmp/res.json"
 check '[ $? = 0 ] && [ "$(nowall "$tmp/full.json")" = "$(nowall "$tmp/res.json")" ]' \
 	"resumed run gives the same bytes as an uninterrupted one"
-echo "$pass passed, $fail failed"
-[ $fail = 0 ]
+finish

@@ -11,8 +11,7 @@ cd "$(dirname "$0")/../.."
 CP=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
 . tests/lib/suite.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+need_tmp
 
 echo '{"model":"eidv","speed_kmh":56,"vehicle_mass_kg":1200}' | "$CP" run - >"$tmp/r.json"
 echo '{"model":"eidv","speed_kmh":56,"vehicle_mass_kg":1200,"pulse":true}' | "$CP" run - >"$tmp/rp.json"
@@ -67,5 +66,4 @@ check '[ $? -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "scenario" "$tmp/err"' "a 
 "$CP" report >"$tmp/out" 2>"$tmp/err"
 check '[ $? -eq 2 ] && grep -q usage "$tmp/err"' "no argument -> usage, exit 2"
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -9,8 +9,7 @@ cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
 PY=/usr/bin/python3
 . tests/lib/suite.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+need_tmp
 
 cat >"$tmp/p.json" <<'J'
 {"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56,
@@ -52,5 +51,4 @@ check '[ "$(grep -c "^\*ELEMENT_DISCRETE" "$tmp/out.k")" = 2 ] && grep -q "UNITS
 echo '{"model": "bl", "speed_kmh": 50}' | timeout 20 "$B" export - --lsdyna "$tmp/bl.k" 2>/dev/null
 check '[ $? = 2 ]' "export of a model without add-ons: exit 2"
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -6,16 +6,12 @@
 # Ends with "N passed, N failed": one check per target.
 set -u
 cd "$(dirname "$0")/../.."
-p=0 f=0
+SUITE_VERBOSE=1
+. tests/lib/suite.sh
 for t in scenario optimization sweep calibration vehicle route; do
-	if timeout 300 "${BUILD:-build}/tests/fuzz_${t}_driver" "tests/fuzz/corpus_$t" \
-		"${FUZZ_ITERATIONS:-20000}" 12345 >/dev/null; then
-		echo "ok   fuzz $t"
-		p=$((p + 1))
-	else
-		echo "FAIL fuzz $t (exit $?)"
-		f=$((f + 1))
-	fi
+	timeout 300 "${BUILD:-build}/tests/fuzz_${t}_driver" "tests/fuzz/corpus_$t" \
+		"${FUZZ_ITERATIONS:-20000}" 12345 >/dev/null
+	rc=$?
+	[ $rc -eq 0 ] && ok "fuzz $t" || bad "fuzz $t (exit $rc)"
 done
-echo "$p passed, $f failed"
-[ "$f" -eq 0 ]
+finish

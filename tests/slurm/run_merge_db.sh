@@ -18,20 +18,8 @@ BUILD=${BUILD:-build}
 CP=$PWD/$BUILD/crashpulse
 D=$PWD/$BUILD/crashpulsed
 . tests/lib/suite.sh
-tmp=$(mktemp -d /tmp/crashpulse-merge-db.XXXXXX)
-dpid=
-cleanup() {
-	[ -n "$dpid" ] && kill "$dpid" 2>/dev/null && wait "$dpid" 2>/dev/null
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
-start_daemon() { # DB LOG
-	: >"$2"
-	"$D" --listen 127.0.0.1:0 --db "$1" --quiet --workers 2 2>"$2" &
-	dpid=$!
-	wait_port "$2" 200
-}
-stop_daemon() { kill "$dpid" 2>/dev/null; wait "$dpid" 2>/dev/null; dpid=; }
+need_daemon run_merge_db
+start() { start_daemon "$1" "$2" --quiet --workers 2; } # DB LOG
 field() { python3 -c 'import json,sys; d=json.load(sys.stdin); print(eval(sys.argv[1]))' "$1" 2>/dev/null; }
 
 # 3 speeds x 5 lambda2 = 15 rows
@@ -40,7 +28,7 @@ cat >"$tmp/spec.json" <<'J'
 J
 
 # the reference: a daemon that ran the sweep itself
-start_daemon "$tmp/local.db" "$tmp/local.log"
+start "$tmp/local.db" "$tmp/local.log"
 loc=$(curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$tmp/spec.json" \
 	"$url/api/v1/sweeps" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p')
 for _ in $(seq 300); do
@@ -73,7 +61,7 @@ rc=$?
 check '[ $rc -eq 0 ] && [ ! -s "$tmp/merge.out" ] && grep -q "15 rows stored as job ${loc##*/}" "$tmp/merge.err"' \
 	"merge --db (exit $rc): $(cat "$tmp/merge.err")"
 
-start_daemon "$tmp/merged.db" "$tmp/merged.log"
+start "$tmp/merged.db" "$tmp/merged.log"
 curl -s "$url$loc" >"$tmp/merged_job.json"
 check '[ "$(field "d[\"status\"], d[\"kind\"], d[\"result\"][\"count\"], d[\"result\"][\"done\"], d[\"result\"][\"failed\"]" <"$tmp/merged_job.json")" = "$(field "d[\"status\"], d[\"kind\"], d[\"result\"][\"count\"], d[\"result\"][\"done\"], d[\"result\"][\"failed\"]" <"$tmp/local_job.json")" ]' \
 	"merged job document differs: $(head -c 300 "$tmp/merged_job.json")"
@@ -103,5 +91,4 @@ check '[ $rc -eq 2 ] && grep -q "not the shards of" "$tmp/bad.err" && [ "${n:-0}
 "$CP" merge --db "$tmp/bad.db" "$tmp/p0.jsonl" 2>/dev/null
 check '[ $? -eq 2 ]' "--db without --spec must exit 2"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -45,21 +45,16 @@ if [ "$(id -u)" != 0 ]; then
 	exit 0
 fi
 . tests/slurm/cluster.sh
-tmp=$(mktemp -d /tmp/crashpulse-slurm.XXXXXX)
-chmod 755 "$tmp"
-dpids=()
-cleanup() {
+need_daemon run_slurm
+suite_on_exit() {
 	local p
-	for p in "${dpids[@]}"; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done
+	for p in "${suite_pids[@]}"; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done
 	[ -n "${SLURM_CONF:-}" ] && scancel --name=crashpulse 2>/dev/null
 	slurm_down
-	rm -rf "$tmp"
 }
-trap cleanup EXIT
 if ! slurm_up "$tmp/cluster"; then
 	bad "the test cluster did not come up: $(tail -n 5 "$tmp"/cluster/log/*.log 2>/dev/null)"
-	echo "$pass passed, $fail failed"
-	exit 1
+	finish
 fi
 export CRASHPULSE_SLURM_POLL_S=0.3
 
@@ -222,14 +217,10 @@ check '[ $rc -eq 2 ] && grep -q "external solvers are disabled" "$tmp/err6" && [
 	"a task without CRASHPULSE_ALLOW_EXTERNAL=1 ran the solver (exit $rc)"
 
 # ---- the daemon ----
-start_daemon() { # DB LOG [FLAGS...]
+start() { # DB LOG [FLAGS...]
 	local db=$1 log=$2
 	shift 2
-	: >"$log"
-	"$D" --listen 127.0.0.1:0 --db "$db" --quiet --workers 2 "$@" 2>"$log" &
-	dpid=$!
-	dpids+=("$dpid")
-	wait_port "$log" 200
+	start_daemon "$db" "$log" --quiet --workers 2 "$@"
 }
 post() { curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
 	"$url/api/v1/${2:-sweeps}" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
@@ -244,16 +235,16 @@ wait_end() { # LOC SECONDS
 	echo "$s"
 }
 
-start_daemon "$tmp/local.db" "$tmp/dlocal.log"
+start "$tmp/local.db" "$tmp/dlocal.log"
 loc=$(post "$tmp/long.json")
 check '[ "$(wait_end "$loc" 60)" = done ]' "local daemon sweep not done"
 curl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
 sloc=$(post "$tmp/doe.json" optimizations)
 check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
 curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
-kill "$dpid"; wait "$dpid" 2>/dev/null
+stop_daemon
 
-start_daemon "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
+start "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
 loc=$(post "$tmp/long.json")
 array=
 for _ in $(seq 200); do
@@ -267,8 +258,8 @@ for _ in $(seq 100); do
 	curl -s "$url$loc" | grep -q '"planned":4' && break
 	sleep 0.1
 done
-kill -9 "$dpid"; wait "$dpid" 2>/dev/null
-start_daemon "$tmp/slurm.db" "$tmp/dslurm2.log" --executor slurm --work-dir "$tmp/wd" --shards 4
+stop_daemon KILL
+start "$tmp/slurm.db" "$tmp/dslurm2.log" --executor slurm --work-dir "$tmp/wd" --shards 4
 end=$(wait_end "$loc" 90)
 again=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/dslurm2.log" | head -n 1)
 check '[ "$end" = done ]' "slurm daemon sweep ended '$end' after the restart: $(tail -n 3 "$tmp/dslurm2.log")"
@@ -297,5 +288,4 @@ end=$(wait_end "$loc" 30)
 left=$(squeue -h -n crashpulse -o %i)
 check '[ "$end" = cancelled ] && [ -z "$left" ]' "DELETE: job '$end', tasks left: $left"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -23,18 +23,12 @@ RSS_BOUND_KB=150000
 
 need_daemon run_sweep_stream
 
-start() {
-	: >"$tmp/log"
-	"$D" --listen 127.0.0.1:0 --db "$tmp/s.db" --quiet --workers 2 \
-		--job-workers 1 2>"$tmp/log" &
-	pid=$!
-	wait_port "$tmp/log"
-}
+start() { start_daemon "$tmp/s.db" "$tmp/log" --quiet --workers 2 --job-workers 1; }
 
 hwm() { sed -nE 's/^VmHWM:[[:space:]]+([0-9]+) kB/\1/p' "/proc/$pid/status" 2>/dev/null || echo 0; }
 field() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@" 2>/dev/null; }
 
-start || { bad "daemon did not start: $(cat "$tmp/log")"; echo "$pass passed, $fail failed"; exit 1; }
+start || { bad "daemon did not start: $(cat "$tmp/log")"; finish; }
 spec='{"model":"bl","speed_kmh":50,"end_time_s":0.001,"grid":{"speed_kmh":{"from":0,"to":119.99,"step":0.0006}}}'
 loc=$(curl -s -o "$tmp/post" -D - -H 'Content-Type: application/json' --data-binary "$spec" \
 	"$url/api/v1/sweeps" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p')
@@ -50,7 +44,7 @@ for _ in $(seq 1200); do
 	[ "${done_before:-0}" -ge 60000 ] && break
 	sleep 0.1
 done
-kill -9 "$pid"; wait "$pid" 2>/dev/null; pid=
+stop_daemon KILL
 check '[ "${done_before:-0}" -ge 60000 ]' "sweep did not reach 60000 runs before the kill ($done_before)"
 start || bad "restart failed"
 # the lowest progress the restarted process reports in its first 2 s
@@ -143,5 +137,4 @@ done
 curl -s -o "$tmp/job.jsonl" "$url${loc2:-/x}/result.jsonl"
 check '[ -s "$tmp/cli.jsonl" ] && cmp -s "$tmp/cli.jsonl" "$tmp/job.jsonl"' "job rows differ from crashpulse sweep"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -8,13 +8,11 @@ set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
 BUILD=${BUILD:-build}
-DAEMON=$BUILD/crashpulsed
-pass=0 fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
-finish() { echo "$pass passed, $fail failed"; [ "$fail" = 0 ]; exit $?; }
+D=$BUILD/crashpulsed
+SUITE_VERBOSE=1
+. tests/lib/suite.sh
 
-[ -x "$DAEMON" ] || { bad "no $DAEMON (make binaries)"; finish; }
+need_daemon run_web
 command -v node >/dev/null || { bad "node is missing (make deps-test)"; finish; }
 CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 [ -x "$CHROMIUM" ] || { bad "no $CHROMIUM (make deps-test)"; finish; }
@@ -24,28 +22,7 @@ if ! make -s --no-print-directory web-assets >/dev/null; then
 	bad "make web-assets"; finish
 fi
 
-tmp=$(mktemp -d)
-pid=
-cleanup() {
-	if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
-		kill -TERM "$pid"
-		for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-		kill -0 "$pid" 2>/dev/null && kill -KILL "$pid"
-	fi
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
-"$DAEMON" --listen 127.0.0.1:0 --db "$tmp/web.db" --web "$ROOT/web" --workers 2 \
-	--quiet 2>"$tmp/daemon.log" &
-pid=$!
-port=
-for _ in $(seq 100); do
-	port=$(sed -nE 's#.*listening on http://127\.0\.0\.1:([0-9]+)/.*#\1#p' "$tmp/daemon.log")
-	[ -n "$port" ] && break
-	kill -0 "$pid" 2>/dev/null || break
-	sleep 0.1
-done
-if [ -z "$port" ]; then
+if ! start_daemon "$tmp/web.db" "$tmp/daemon.log" --web "$ROOT/web" --workers 2 --quiet; then
 	bad "crashpulsed did not start: $(head -c 400 "$tmp/daemon.log")"; finish
 fi
 URL=http://127.0.0.1:$port
@@ -120,11 +97,8 @@ pass=$((pass + bp)); fail=$((fail + bf))
 if ! kill -0 "$pid" 2>/dev/null; then
 	bad "crashpulsed died during the tests: $(tail -c 400 "$tmp/daemon.log")"
 else
-	kill -TERM "$pid"
-	wait "$pid"
-	rc=$?
-	pid=
-	[ $rc = 0 ] && ok "crashpulsed exits 0 on SIGTERM" || bad "crashpulsed exit $rc on SIGTERM"
+	stop_daemon TERM
+	[ "$rc" = 0 ] && ok "crashpulsed exits 0 on SIGTERM" || bad "crashpulsed exit $rc on SIGTERM"
 fi
 if grep -qE 'Sanitizer|runtime error' "$tmp/daemon.log"; then
 	bad "sanitizer report in the daemon log:"; grep -E -A8 'Sanitizer|runtime error' "$tmp/daemon.log" | head -n 30

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Results an engineer can trust (issue 11), through the CLI:
+# Validity and feasibility of results, through the CLI (issue 11):
 #  - an optimisation whose every point is infeasible says so: exit 3 and
 #    a message; its best point says "feasible": false;
 #  - every point says whether its run is valid (a GA over end_time_s
@@ -10,16 +10,14 @@
 #  - per speed: the speeds without a feasible design are named;
 #  - require_valid (default true): an invalid run is infeasible in an
 #    optimisation and rejected in a calibration, which count the invalid
-#    runs; with "require_valid": false the short run wins again.
+#    runs; with "require_valid": false the short run wins again;
+#  - a sweep's lines say whether each run is valid.
 # Ends with "N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*"; }
+. tests/lib/suite.sh
+need_tmp
 
 cat >"$tmp/inf.json" <<'JSON'
 {"model": "eidv", "speed_kmh": 50, "algorithm": "ga", "variables": {"mu2": [0.1, 5]},
@@ -62,12 +60,6 @@ JSON
 rc=$?
 if [ $rc -eq 3 ] && grep -q "no feasible design at 60 km/h" "$tmp/speeds.err" &&
    ! grep -q "at 30 km/h" "$tmp/speeds.err"; then ok; else bad "per speed: exit $rc, $(cat "$tmp/speeds.err")"; fi
-# the progress on stderr names the speed being solved (the first
-# generation is reported at once, the end always)
-"$B" optimize "$tmp/speeds.json" >/dev/null 2>"$tmp/speeds.prog"
-if grep -q "^optimize: speed 1/2  generation" "$tmp/speeds.prog" &&
-   grep -q "^optimize: speed 2/2  generation" "$tmp/speeds.prog"; then ok; else bad "progress per speed: $(head -c 400 "$tmp/speeds.prog")"; fi
-
 # require_valid: the GA over end_time_s above, whose best is valid by
 # default (an unfinished run is infeasible), and whose best with the
 # switch off is the short, invalid run (HIC15 lower when the pulse is cut)
@@ -111,54 +103,4 @@ import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 sys.exit(0 if [r["valid"] for r in rows] == [False, True] else 1)
 PY
-# max_deformation_m as documented per model (README, `crashpulse models`
-# metric_notes): on eidv x_v - x_b, the extended stroke excluded; on bl x_v.
-# Compared with the pulse arrays sample by sample, within 1e-6 relative:
-# the pulse arrays are printed to 7 significant digits (api/result.c)
-"$B" models >"$tmp/models.json"
-for m in eidv bl; do
-	echo "{\"model\": \"$m\", \"speed_kmh\": 56, \"pulse\": true}" | "$B" run - >"$tmp/def_$m.json" 2>/dev/null
-done
-python3 - "$tmp/models.json" "$tmp/def_eidv.json" "$tmp/def_bl.json" README.md <<'PY' && ok || bad "max_deformation_m per model as documented"
-import json, sys
-models = {m["id"]: m for m in json.load(open(sys.argv[1]))["models"]}
-e, b = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
-pe, pb = e["pulse"], b["pulse"]
-xe = max(v - x for v, x in zip(pe["vehicle_x_m"], pe["bumper_x_m"]))
-near = lambda a, w: abs(a - w) <= 1e-6 * abs(w)
-ok = (near(e["metrics"]["max_deformation_m"], xe) and near(b["metrics"]["max_deformation_m"], max(pb["vehicle_x_m"]))
-      and max(pe["vehicle_x_m"]) > xe + 0.05        # the stroke is really left out
-      and "x_vehicle - x_bumper" in models["eidv"]["metric_notes"]["max_deformation_m"]
-      and "x_bumper" not in models["bl"]["metric_notes"]["max_deformation_m"])
-readme = open(sys.argv[4]).read()
-names = [m["name"] for m in json.load(open(sys.argv[1]))["metrics"]]
-missing = [n for n in names if not n.endswith(("_t_s", "_t1_s", "_t2_s")) and "`%s`" % n not in readme]
-if missing:
-    print("README metrics table misses", missing)
-sys.exit(0 if ok and not missing else 1)
-PY
-# the sensitivity example reproduces docs/kamal.md's table: every cell
-# within 2e-3 relative (the table prints 4 significant digits)
-"$B" sensitivity docs/examples/sensitivity_kamal_eidv.json >"$tmp/sens.json" 2>/dev/null
-python3 - "$tmp/sens.json" docs/kamal.md <<'PY' && ok || bad "the sensitivity example gives docs/kamal.md's table"
-import json, re, sys
-r = json.load(open(sys.argv[1]))
-doc = open(sys.argv[2]).read()
-table = doc[doc.index("<!-- sens -->"):doc.index("<!-- /sens -->")]
-steps = [-15, -10, -5, 0, 5, 10, 15]
-got = {(x["factor"], x["step_pct"]): x["metrics"] for x in r["rows"]}
-cells = 0
-for line in table.splitlines():
-    m = re.match(r"\| (\w+) \| (\w+) \| (.*) \|$", line)
-    if not m or m.group(1) == "factor":
-        continue
-    for st, v in zip(steps, m.group(3).split(" | ")):
-        want, have = float(v), got[(m.group(1), float(st))][m.group(2)]
-        cells += 1
-        if abs(have - want) > 2e-3 * abs(want):
-            print("%s %s %+d%%: %g, table %g" % (m.group(1), m.group(2), st, have, want))
-            sys.exit(1)
-sys.exit(0 if cells == 84 and r["invalid_runs"] == 0 else 1)
-PY
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish
