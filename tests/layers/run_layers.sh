@@ -1,45 +1,42 @@
 #!/usr/bin/env bash
-# The layer rules of docs/architecture.md, checked on the tree: which
-# library headers may appear where, which layers may include which, and
-# no model-name tests in api/.  Ends with "N passed, N failed".
+# The layer rules of docs/architecture.md, checked on the tree, read from
+# the doc itself (tests/layers/layers.py) so the doc cannot drift:
+#  - its "Allowed directions" lists: a folder includes only the folders
+#    and headers its bullets name, and every source folder has a line;
+#  - its library-header rules (jansson.h, microhttpd.h, nlopt.h,
+#    SUNDIALS, sqlite3.h only where the doc allows);
+#  - with nm over the built objects ($BUILD/FOLDER/*.o): no link-level
+#    cycle spans more than two files of one folder (file A uses a symbol
+#    B defines and B, transitively, uses one A defines).  The cycles are
+#    printed; they count as failures only with LAYERS_CYCLES_STRICT=1;
+#  - a model file includes only <math.h>, <string.h>, <stddef.h>; no
+#    model-name tests in api/.
+# Ends with "N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
-pass=0 fail=0
+BUILD=${BUILD:-build}
+STRICT=${LAYERS_CYCLES_STRICT:-0}
+. tests/lib/suite.sh
 
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*"; }
-
-# only_in HEADER_REGEX ALLOWED_REGEX: files (non-test C) including the
-# header must match the allowed path pattern
-only_in() {
-	local hdr=$1 allowed=$2 found
-	found=$(grep -lE "#include <$hdr" common models study api optim signal db cli server \
-		-r --include='*.[ch]' 2>/dev/null | grep -vE "$allowed" || true)
-	if [ -z "$found" ]; then ok; else bad "<$hdr> outside $allowed: $found"; fi
+cycles=0
+verdicts() { # MODE: count layers.py's verdicts
+	local line
+	while IFS= read -r line; do
+		case "$line" in
+		"ok "*) ok ;;
+		"FAIL "*) bad "${line#FAIL }" ;;
+		"cycle "*)
+			cycles=$((cycles + 1))
+			if [ "$STRICT" = 1 ]; then bad "${line#cycle }"; else echo "cycle (not counted: LAYERS_CYCLES_STRICT=0) ${line#cycle }"; fi ;;
+		*) bad "layers.py $1: $line" ;;
+		esac
+	done < <(python3 tests/layers/layers.py "$1" "$BUILD" 2>&1; echo "exit $?" | grep -v '^exit 0$')
 }
-
-only_in 'jansson\.h' '^(api|cli|server)/'
-only_in 'microhttpd\.h' '^server/http\.c$'
-only_in 'nlopt\.h' '^optim/'
-only_in '(cvode|sundials|nvector|sunlinsol|sunmatrix)/' '^models/solve\.c$'
-only_in 'sqlite3\.h' '^db/'
-
-# no_include DIR TARGETS_REGEX: files under DIR include nothing of TARGETS
-no_include() {
-	local dir=$1 targets=$2 found
-	[ -d "$dir" ] || { ok; return; }
-	found=$(grep -nE "#include \"\.\./($targets)/" -r "$dir" --include='*.[ch]' || true)
-	if [ -z "$found" ]; then ok; else bad "$dir includes $targets: $found"; fi
-}
-
-no_include common 'models|optim|signal|study|db|api|server|cli'
-no_include models 'optim|signal|study|db|api|server|cli'
-no_include optim 'models|signal|study|db|api|server|cli'
-no_include signal 'optim|study|db|api|server|cli'
-no_include db 'models|optim|signal|study|api|server|cli'
-no_include study 'api|server|cli'
-no_include api 'server|cli'
-no_include server 'cli'
+verdicts selftest
+verdicts rules
+verdicts headers
+verdicts cycles
+[ "$STRICT" = 1 ] || [ "$cycles" = 0 ] || echo "layers: $cycles link cycle(s) over two files; LAYERS_CYCLES_STRICT=1 counts them"
 
 # a model file (one that defines a `struct model`) includes only <math.h>
 # (and <string.h>, <stddef.h>) and its family's headers
@@ -51,5 +48,4 @@ if [ -z "$found" ]; then ok; else bad "model files include more than math/string
 found=$(grep -nE 'str(n)?cmp\([^;]*(->id|model)[^;]*"(bl|id|iv|ed|eidv|evis|kamal|kamal_iv|kamal_eidv)"' api/*.c || true)
 if [ -z "$found" ]; then ok; else bad "model-name tests in api/: $found"; fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish
