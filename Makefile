@@ -1,6 +1,7 @@
 # crashpulse - build, test, run.  Plain GNU make; objects under build/.
 #   make run    install missing packages, build, start the daemon on 127.0.0.1:8080
 #   make test   install missing packages, build, run every test
+#   make check  the quick tier: the C unit tests, the CLI suites and the layers
 #   make bench  benchmarks (figures and ratios against peers; never fail)
 #   make asan   the test suite under AddressSanitizer + UBSan
 
@@ -40,7 +41,7 @@ DEB_FUZZ     := clang libclang-rt-14-dev
 LIBA     := $(BUILD)/libcrashpulse.a
 GEN_OBJ  := $(BUILD)/gen/kamal_json.o
 
-.PHONY: all deps deps-test deps-bench build run test bench asan clean install lint
+.PHONY: all deps deps-test deps-bench build run test check bench asan clean install lint
 
 all: build
 
@@ -153,6 +154,11 @@ run: build
 
 test: deps-test build
 	@BUILD=$(BUILD) tests/run.sh
+
+# the quick tier (no daemon, no browser, no cluster): every C unit test,
+# the CLI suites and the layer rules
+check: binaries
+	@BUILD=$(BUILD) tests/run.sh $(BUILD)/tests/test_* tests/cli/run_*.sh tests/layers/run_layers.sh
 
 bench: deps-bench build
 	@BUILD=$(BUILD) bench/run.sh

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Runs every test program (build/tests/test_*) and every test script
-# (tests/*/run_*.sh), adds up their "N passed, N failed" lines and ends
-# with the total.  Exits non-zero on any failure.
+# (tests/*/run_*.sh), or the ones named as arguments (make check: the C
+# unit tests and the CLI suites), adds up their "N passed, N failed" lines
+# and ends with the total.  Exits non-zero on any failure.
 set -u
 BUILD=${BUILD:-build}
 cd "$(dirname "$0")/.."
 total_p=0 total_f=0 bad=0
 log=$(mktemp)
-for t in "$BUILD"/tests/test_* tests/*/run_*.sh; do
+[ $# -gt 0 ] || set -- "$BUILD"/tests/test_* tests/*/run_*.sh
+for t in "$@"; do
 	[ -x "$t" ] || continue
 	case "$t" in *.d|*.o) continue ;; esac
 	name=${t#"$BUILD"/tests/}
