@@ -1,6 +1,8 @@
-// api.js - the only module that talks HTTP.  Every call goes to this
-// page's own origin (relative URLs); errors become ApiError carrying the
-// RFC 9457 problem document so views can show `detail` next to `field`.
+// api.js - the only module that talks HTTP (one fetch, call()).  Every
+// call goes to this page's own origin (relative URLs); errors become
+// ApiError carrying the RFC 9457 problem document so views can show
+// `detail` next to `field`.  The shapes are the daemon's encoders', read
+// as they are (api/*.c), never guessed.
 import { setMetricCatalogue } from './result.js';
 
 export class ApiError extends Error {
@@ -13,11 +15,16 @@ export class ApiError extends Error {
 	}
 }
 
-async function request(method, url, body) {
-	const init = { method, headers: { Accept: 'application/json' } };
+// The one fetch of the views: METHOD url with a body (an object sent as
+// JSON, or a File / text sent as `type`) and the Accept type.  A 4xx or
+// 5xx becomes an ApiError with the problem document; a network error an
+// ApiError with status 0.  Returns {status, location, text, res}.
+async function call(method, url, { body, type, accept = 'application/json' } = {}) {
+	const init = { method, headers: { Accept: accept } };
 	if (body !== undefined) {
-		init.headers['Content-Type'] = 'application/json';
-		init.body = JSON.stringify(body);
+		const raw = type !== undefined;
+		init.headers['Content-Type'] = raw ? type : 'application/json';
+		init.body = raw ? body : JSON.stringify(body);
 	}
 	let res;
 	try {
@@ -26,44 +33,30 @@ async function request(method, url, body) {
 		throw new ApiError(0, { title: 'network error', detail: `cannot reach the daemon: ${e.message}` });
 	}
 	const text = await res.text();
-	let doc = null;
-	if (text) {
-		try { doc = JSON.parse(text); } catch { doc = null; }
+	if (!res.ok) {
+		let doc = null;
+		try { doc = text ? JSON.parse(text) : null; } catch { doc = null; }
+		throw new ApiError(res.status, doc || { title: res.statusText, detail: text.slice(0, 300) });
 	}
-	if (!res.ok) throw new ApiError(res.status, doc || { title: res.statusText, detail: text.slice(0, 300) });
-	return { status: res.status, location: res.headers.get('Location'), body: doc };
+	return { status: res.status, location: res.headers.get('Location'), text, res };
+}
+
+// A JSON answer: {status, location, body}.
+async function request(method, url, body) {
+	const r = await call(method, url, { body });
+	return { status: r.status, location: r.location, body: r.text ? JSON.parse(r.text) : null };
 }
 
 // A raw body (a File or text) with its own content type; the answer is
 // JSON (a test document) or a problem.
 async function upload(url, body, type) {
-	let res;
-	try {
-		res = await fetch(url, { method: 'POST', headers: { Accept: 'application/json', 'Content-Type': type }, body });
-	} catch (e) {
-		throw new ApiError(0, { title: 'network error', detail: `cannot reach the daemon: ${e.message}` });
-	}
-	const text = await res.text();
-	let doc = null;
-	try { doc = text ? JSON.parse(text) : null; } catch { doc = null; }
-	if (!res.ok) throw new ApiError(res.status, doc || { title: res.statusText, detail: text.slice(0, 300) });
-	return { status: res.status, body: doc };
+	const r = await call('POST', url, { body, type });
+	return { status: r.status, body: r.text ? JSON.parse(r.text) : null };
 }
 
 // A CSV answer as its columns: {header: [...], cols: [[...], ...]}.
 async function csv(url) {
-	let res;
-	try {
-		res = await fetch(url, { headers: { Accept: 'text/csv' } });
-	} catch (e) {
-		throw new ApiError(0, { title: 'network error', detail: `cannot reach the daemon: ${e.message}` });
-	}
-	const text = await res.text();
-	if (!res.ok) {
-		let doc = null;
-		try { doc = JSON.parse(text); } catch { doc = null; }
-		throw new ApiError(res.status, doc || { title: res.statusText, detail: text.slice(0, 300) });
-	}
+	const { text } = await call('GET', url, { accept: 'text/csv' });
 	const lines = text.split(/\r?\n/).filter(l => l !== '');
 	const header = (lines.shift() || '').split(',');
 	const cols = header.map(() => new Array(lines.length));
@@ -74,15 +67,22 @@ async function csv(url) {
 let modelsCache = null;
 
 export const api = {
-	// [{id, title, doc, params: [...], design: [...]}] whatever the envelope;
-	// the metric list beside them goes to result.js.
+	// GET /api/v1/models (api/result.c models_encode): {models: [{id,
+	// title, doc, version, vehicle_mass_kg, masses, elements: [{name, doc,
+	// addon}], flags, params, design: [{name, unit, doc, default, min,
+	// max}], metric_notes}], metrics, scenario_fields, version}; the models
+	// here, the metric list to result.js.
 	async models() {
 		if (!modelsCache) {
 			const r = await request('GET', '/api/v1/models');
-			modelsCache = normaliseModels(r.body);
-			setMetricCatalogue(r.body && r.body.metrics);
+			modelsCache = r.body.models;
+			setMetricCatalogue(r.body.metrics);
 		}
 		return modelsCache;
+	},
+	// GET /healthz: true when the daemon answers 200.
+	async health() {
+		return (await call('GET', '/healthz')).status === 200;
 	},
 	async simulate(scenario) {
 		// stored with source "web" (the Results list shows who ran what)
@@ -97,14 +97,13 @@ export const api = {
 		for (const [k, v] of Object.entries(query)) if (v !== '' && v != null) q.set(k, v);
 		return (await request('GET', `/api/v1/simulations?${q}`)).body;
 	},
-	// POST a job; returns {job: id or null, location, result (when the
-	// daemon answered 200 with a stored result)}.
+	// POST a job (api/jobs_api.c job_post): 202 with the job document
+	// ({id, kind, status, href, progress, ...}) and its Location, or 200
+	// with the finished job of the same problem (its "result" too).
+	// Returns {status, job: the id, location, body: the job document}.
 	async submit(kind, problem) {
 		const r = await request('POST', `/api/v1/${kind}`, problem);
-		const loc = r.location || (r.body && r.body.location) || null;
-		let id = r.body && (r.body.job_id || (r.body.job && r.body.job.id) || r.body.id) || null;
-		if (loc) id = loc.replace(/\/+$/, '').split('/').pop();
-		return { status: r.status, job: id, location: loc, body: r.body };
+		return { status: r.status, job: r.body.id, location: r.location, body: r.body };
 	},
 	async job(id) {
 		return (await request('GET', `/api/v1/jobs/${encodeURIComponent(id)}`)).body;
@@ -131,22 +130,3 @@ export const api = {
 		return { t_s: r.cols[0] || [], values: r.cols[1] || [], unit: (r.header[1] || '').replace(/^value_/, '') };
 	},
 };
-
-// The models resource as a list; params and design factors as arrays of
-// {name, unit, default, min, max, doc}.
-export function normaliseModels(body) {
-	let list = body;
-	if (list && !Array.isArray(list)) list = list.models || list.items || Object.entries(list).map(([id, m]) => ({ id, ...m }));
-	return (list || []).map(m => ({
-		...m,
-		id: m.id || m.name,
-		params: asArray(m.params || m.parameters),
-		design: asArray(m.design || m.design_factors),
-	}));
-}
-
-function asArray(x) {
-	if (!x) return [];
-	if (Array.isArray(x)) return x;
-	return Object.entries(x).map(([name, p]) => ({ name, ...p }));
-}

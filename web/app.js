@@ -2,6 +2,7 @@
 // #/optimise, #/speeds, #/studies, #/tests), each view's state in the hash's query so a URL
 // can be shared.
 import { parseHash } from './ui.js';
+import { api } from './api.js';
 import * as run from './view_run.js';
 import * as results from './view_results.js';
 import * as optimise from './view_optimise.js';
@@ -29,12 +30,12 @@ window.addEventListener('hashchange', route);
 route();
 document.body.dataset.ready = '1';
 
-fetch('/healthz').then(r => {
+api.health().then(ok => {
 	const el = document.getElementById('health');
-	el.textContent = r.ok ? 'daemon ok' : `daemon ${r.status}`;
-	el.className = r.ok ? 'health ok' : 'health bad';
-}).catch(() => {
+	el.textContent = ok ? 'daemon ok' : 'daemon not ok';
+	el.className = ok ? 'health ok' : 'health bad';
+}).catch(e => {
 	const el = document.getElementById('health');
-	el.textContent = 'daemon unreachable';
+	el.textContent = e.status ? `daemon ${e.status}` : 'daemon unreachable';
 	el.className = 'health bad';
 });

@@ -18,17 +18,21 @@ export function progressBar(label) {
 	return el;
 }
 
+// A job's progress (server/jobs.c ctx_progress): null until its first
+// report, then {done, planned, generation, elapsed_s, eta_s (null when
+// unknown), stage and n_stages (a study in stages), snapshot}.
 function progressOf(job) {
-	const p = job.progress || {};
-	const done = p.done ?? p.evaluations ?? 0, planned = p.planned ?? 0;
-	return { done, planned, generation: p.generation, elapsed: p.elapsed_s, eta: p.eta_s, snapshot: p.snapshot };
+	const p = job.progress;
+	if (!p) return { done: 0, planned: 0, generation: 0, elapsed: null, eta: null, snapshot: null };
+	return { done: p.done, planned: p.planned, generation: p.generation, elapsed: p.elapsed_s, eta: p.eta_s, snapshot: p.snapshot };
 }
 
+// A failed or cancelled job's error: the problem document server/jobs.c
+// stored ({title, status, detail, field?}).
 function jobError(job) {
 	const e = job.error;
 	if (!e) return new ApiError(500, { title: 'job failed', detail: `job ${job.status}` });
-	if (typeof e === 'string') return new ApiError(500, { title: 'job failed', detail: e });
-	return new ApiError(e.status || 500, e);
+	return new ApiError(e.status, e);
 }
 
 const sleep = ms => new Promise(r => setTimeout(r, ms));
@@ -68,10 +72,10 @@ export async function runJob(kind, problem, bar, opts = {}) {
 	bar.set(0, 'queued', 'submitting');
 	const r = await api.submit(kind, problem);
 	opts.onSubmitted && opts.onSubmitted(r.job);
-	if (r.status === 200 && r.body && (r.body.result || r.body.front || r.body.best || r.body.speeds)) {
-		// stored result of the same problem
+	if (r.status === 200) {
+		// the finished job of the same problem, its result with it
 		bar.set(100, 'done', 'done · stored result');
-		return { id: r.job, result: r.body.result || r.body };
+		return { id: r.job, result: r.body.result };
 	}
 	return { id: r.job, result: await follow(r.job, bar, opts) };
 }

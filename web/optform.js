@@ -127,16 +127,15 @@ export function designText(d) {
 	return Object.entries(d || {}).map(([k, v]) => `${k} = ${fmt(v, 4)}`).join('\n');
 }
 
-// The optimum-per-speed entries of a result (tolerant of its envelope):
-// [{speed_kmh, design, metrics, front?}]
+// The optimum-per-speed entries of a result with speeds_kmh
+// (api/optimization_encode.c: {"speeds": [{speed_kmh, best, evaluations,
+// ...}]}, a front instead of best for several objectives):
+// [{speed_kmh, design, metrics, best, front?}]
 export function perSpeed(result) {
-	if (!result) return [];
-	const list = Array.isArray(result) ? result : result.speeds || result.per_speed || result.results || null;
-	if (!list) return [];
-	return list.map(it => {
-		const r = it.result || it;
-		const best = r.best || (r.front && r.front[0]) || r;
-		return { speed_kmh: it.speed_kmh ?? r.speed_kmh ?? best.scenario?.speed_kmh, design: best.design || {}, metrics: best.metrics || {}, best, front: r.front };
+	if (!result || !result.speeds) return [];
+	return result.speeds.map(sp => {
+		const best = sp.best || sp.front[0];
+		return { speed_kmh: sp.speed_kmh, design: best.design, metrics: best.metrics, best, front: sp.front };
 	}).sort((a, b) => a.speed_kmh - b.speed_kmh);
 }
 

@@ -1,13 +1,13 @@
 // params_panel.js - a model's parameter inputs for the Run view.  A model
 // whose parameters belong to its elements by name (kamal's "F4_d2" is
 // member F4's) gets one group per member with its force-deflection curve
-// drawn beside the inputs; the rest are grouped as masses, occupant and
-// seat, and the others.  Every input keeps data-field="params.NAME", so
-// reading the form and placing the API's errors work as for a flat list.
+// drawn beside the inputs; the rest are grouped as masses (unit kg), one
+// group per element or mass the parameter's doc names first (GET
+// /api/v1/models: kamal's "restraint stiffness" is the restraint's), and
+// the others.  Every input keeps data-field="params.NAME", so reading the
+// form and placing the API's errors work as for a flat list.
 import { h, fmt } from './ui.js';
-
-const NS = 'http://www.w3.org/2000/svg';
-const OCCUPANT = /^(m_o|k_o|c_o|delta_oc|seat|k_s\d|s_knee|c_s\d)$/;
+import { svg as s } from './svg.js';
 
 // A 0/1 parameter whose doc says what 1 means is a switch.
 function isSwitch(p) {
@@ -25,6 +25,22 @@ export function paramInput(p, value) {
 		h('label', { title: p.doc }, h('span', { class: 'fname' }, p.name), unit && h('span', { class: 'unit' }, unit)),
 		h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(value) }),
 		h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)} · ${p.doc || ''}`));
+}
+
+// The elements and masses of a model that are not members, as the API
+// lists them: [{name, doc}] (elements first, in the API's order).
+function partOwners(model) {
+	const members = new Set(memberGroups(model).map(g => g.name));
+	const els = (model.elements || []).filter(e => !members.has(e.name)).map(e => ({ name: e.name, doc: e.doc }));
+	const ms = (model.masses || []).filter(n => !els.some(e => e.name === n)).map(n => ({ name: n, doc: '' }));
+	return [...els, ...ms];
+}
+
+// The element or mass a parameter's doc names first ("restraint
+// stiffness", "1: occupant on the seat cushion"), or null.
+export function ownerOf(p, parts) {
+	const first = /^(?:1:\s*)?([A-Za-z_][A-Za-z0-9_-]*)/.exec(p.doc || '');
+	return first && parts.some(x => x.name === first[1]) ? first[1] : null;
 }
 
 // Members: elements that own parameters named "<element>_...".
@@ -46,11 +62,16 @@ export function paramsPanel(model, values) {
 		return { el: h('div', { class: 'params' }, model.params.map(p => paramInput(p, v[p.name] ?? p.default))), open() {} };
 	const owned = new Set(groups.flatMap(g => g.params.map(p => p.name)));
 	const rest = model.params.filter(p => !owned.has(p.name));
-	const sets = [
-		['Masses', rest.filter(p => p.unit === 'kg')],
-		['Occupant and seat', rest.filter(p => p.unit !== 'kg' && OCCUPANT.test(p.name))],
-		['Add-ons and others', rest.filter(p => p.unit !== 'kg' && !OCCUPANT.test(p.name))],
-	].filter(([, ps]) => ps.length);
+	let sets = [['Masses', rest.filter(p => p.unit === 'kg')]];
+	const parts = partOwners(model);
+	const byPart = new Map(parts.map(x => [x.name, []])), others = [];
+	for (const p of rest.filter(p => p.unit !== 'kg')) {
+		const o = ownerOf(p, parts);
+		(o ? byPart.get(o) : others).push(p);
+	}
+	for (const x of parts) sets.push([x.doc ? `${x.name}: ${x.doc}` : x.name, byPart.get(x.name)]);
+	sets.push(['Others', others]);
+	sets = sets.filter(([, ps]) => ps.length);
 	const members = groups.map(g => memberGroup(g, v));
 	const el = h('div', { class: 'param-groups', id: 'run-params' },
 		members.map(m => m.el),
@@ -97,13 +118,6 @@ function memberGroup(g, v) {
 	el.addEventListener('input', redraw);
 	redraw();
 	return { name: g.name, el };
-}
-
-function s(tag, attrs, parent) {
-	const e = document.createElementNS(NS, tag);
-	for (const [k, val] of Object.entries(attrs)) e.setAttribute(k, val);
-	if (parent) parent.append(e);
-	return e;
 }
 
 // The force-deflection plot (mm, kN): the loading curve through the

@@ -1,6 +1,7 @@
 // plots.js - uPlot charts: time histories (with the HIC window shaded on
 // the occupant curve) and line plots over a numeric x such as speed.
 import uPlot from './vendor/uPlot.esm.js';
+import { INK } from './palette.js';
 
 const charts = new WeakMap();
 
@@ -13,9 +14,9 @@ function axis(label, extra) {
 		label,
 		font: axisFont(),
 		labelFont: 'bold 12px system-ui, -apple-system, "Segoe UI", sans-serif',
-		stroke: '#475569',
-		grid: { stroke: '#e2e8f0', width: 1 },
-		ticks: { stroke: '#cbd5e1', width: 1 },
+		stroke: INK.muted,
+		grid: { stroke: INK.grid, width: 1 },
+		ticks: { stroke: INK.tick, width: 1 },
 		...extra,
 	};
 }

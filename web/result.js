@@ -1,20 +1,20 @@
 // result.js - reading a simulation result (api/result.c) in one
-// place, so a change of the result format touches only this file.
+// place, so a change of the result format touches only this file.  The
+// metrics are one object of numbers (a metric the run could not compute
+// is null), beside them "energy_j" and "stops_reached"; HIC's window is
+// hic15_t1_s and hic15_t2_s.
 
+// A scalar metric of a result (or of a list item, which carries the same
+// "metrics"), null when absent.
 export function metric(res, name) {
-	const m = res && res.metrics;
-	if (!m) return null;
-	const v = m[name];
-	if (v && typeof v === 'object' && 'value' in v) return v.value;
+	const v = res && res.metrics ? res.metrics[name] : null;
 	return typeof v === 'number' ? v : null;
 }
 
 // {value, t1_s, t2_s} of hic15 / hic36.
 export function hic(res, which = 'hic15') {
-	const m = (res && res.metrics) || {};
-	const v = m[which];
-	if (v && typeof v === 'object') return { value: v.value, t1_s: v.t1_s, t2_s: v.t2_s };
-	return { value: v, t1_s: m[`${which}_t1_s`], t2_s: m[`${which}_t2_s`] };
+	const m = res.metrics;
+	return { value: m[which], t1_s: m[`${which}_t1_s`], t2_s: m[`${which}_t2_s`] };
 }
 
 export function pulse(res) {

@@ -1,28 +1,9 @@
 // scatter.js - an SVG scatter plot for Pareto fronts: few hundred points,
 // each one hoverable and clickable, linear or log y axis.
 
-const NS = 'http://www.w3.org/2000/svg';
-
-function s(tag, attrs, parent) {
-	const el = document.createElementNS(NS, tag);
-	for (const [k, v] of Object.entries(attrs || {})) el.setAttribute(k, v);
-	if (parent) parent.append(el);
-	return el;
-}
-
-function niceStep(span, n) {
-	const raw = span / Math.max(1, n);
-	const p = 10 ** Math.floor(Math.log10(raw));
-	const f = raw / p;
-	return (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * p;
-}
-
-function linTicks(lo, hi, n) {
-	const st = niceStep(hi - lo || Math.abs(hi) || 1, n);
-	const out = [];
-	for (let v = Math.ceil(lo / st) * st; v <= hi + st * 1e-9; v += st) out.push(+v.toPrecision(12));
-	return out;
-}
+import { svg as s } from './svg.js';
+import { ticks as linTicks } from './ticks.js';
+import { INK } from './palette.js';
 
 // Decades with 1-2-5 steps; every integer mantissa when that gives too
 // few; a linear set (placed on the log scale) inside a short range.
@@ -114,7 +95,7 @@ export function scatter(el, sets, opts) {
 		const g = s('g', { class: 'sc-points', 'data-set': set.label }, svg);
 		for (const p of pts) {
 			// hollow: a point not to trust (infeasible or invalid)
-			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: p.hollow ? '#fff' : set.color, stroke: set.color,
+			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: p.hollow ? INK.paper : set.color, stroke: set.color,
 				class: p.hollow ? 'sc-pt hollow' : 'sc-pt', tabindex: 0 }, g);
 			if (p.hollow) c.style.stroke = set.color;
 			c.addEventListener('focus', e => opts.onHover && opts.onHover(p, { clientX: c.getBoundingClientRect().x, clientY: c.getBoundingClientRect().y }, set));
@@ -125,7 +106,7 @@ export function scatter(el, sets, opts) {
 	const nHollow = hits.filter(hp => hp.p.hollow).length;
 	if (nHollow) {
 		const lg = s('g', { class: 'sc-legend' }, svg);
-		s('circle', { cx: W - m.r - 196, cy: 14, r: 4.5, fill: '#fff', stroke: '#475569', class: 'hollow' }, lg);
+		s('circle', { cx: W - m.r - 196, cy: 14, r: 4.5, fill: INK.paper, stroke: INK.muted, class: 'hollow' }, lg);
 		s('text', { x: W - m.r - 186, y: 18, class: 'sc-tick' }, lg).textContent = `hollow: infeasible or invalid (${nHollow})`;
 	}
 	const n = hits.length;

@@ -4,30 +4,32 @@
 // surface over two factors.
 //
 // A surface is the API's "fit"[metric].coefficients, in coded units: each
-// variable u = 2 (x - lo) / (hi - lo) - 1 over its bounds, the terms in the
-// order of optim/doe.h: 1, u1 .. un, ui uj (i < j), u1^2 .. un^2 (linear:
-// the first 1 + n), named "1", "x", "x*y", "x^2" with the variables in the
-// problem's order.
+// variable u = 2 (x - lo) / (hi - lo) - 1 over its bounds; the terms are
+// the coefficients' names ("1", "x", "x*y", "x^2") in the daemon's order,
+// read from the result, never assumed here.
 
-const NS = 'http://www.w3.org/2000/svg';
+import { svg as s } from './svg.js';
+import { ticks } from './ticks.js';
+import { INK, ROLE, ramp } from './palette.js';
 
-function s(tag, attrs, parent) {
-	const el = document.createElementNS(NS, tag);
-	for (const [k, v] of Object.entries(attrs || {})) el.setAttribute(k, v);
-	if (parent) parent.append(el);
-	return el;
-}
-
-// The terms of the surface over vars, each {name, a, b} (variable indices,
-// -1 when absent; a == b for a square), in doe.h order.
-export function terms(vars, surface) {
-	const n = vars.length, t = [{ name: '1', a: -1, b: -1 }];
-	vars.forEach((v, i) => t.push({ name: v, a: i, b: -1 }));
-	if (surface === 'linear') return t;
-	for (let i = 0; i < n; i++)
-		for (let j = i + 1; j < n; j++) t.push({ name: `${vars[i]}*${vars[j]}`, a: i, b: j });
-	vars.forEach((v, i) => t.push({ name: `${v}^2`, a: i, b: i }));
-	return t;
+// The terms of a fit, in the order of its coefficients (the daemon writes
+// them in its own term order): each {name, a, b}, the indices in vars of
+// the variables it multiplies (-1 when absent; a == b for a square).
+// Throws when a term names a variable that is not one of vars.
+export function terms(vars, fit) {
+	const at = v => {
+		const i = vars.indexOf(v);
+		if (i < 0) throw new Error(`the surface's term '${v}' names no variable of the problem (${vars.join(', ')})`);
+		return i;
+	};
+	return Object.keys((fit && fit.coefficients) || {}).map(name => {
+		if (name === '1') return { name, a: -1, b: -1 };
+		const sq = /^(.+)\^2$/.exec(name);
+		if (sq) { const i = at(sq[1]); return { name, a: i, b: i }; }
+		const pr = name.split('*');
+		if (pr.length === 2) return { name, a: at(pr[0]), b: at(pr[1]) };
+		return { name, a: at(name), b: -1 };
+	});
 }
 
 export function coded(x, lo, hi) {
@@ -35,17 +37,12 @@ export function coded(x, lo, hi) {
 }
 
 // The surface fit (one metric's "fit" entry) as a function of a design
-// {name: value}.  bounds: {name: [lo, hi]}.  Throws when a term of the
-// model has no coefficient or a coefficient names no term: then the term
-// order or naming disagrees with the daemon's and every value would be
-// wrong.
-export function surfaceOf(fit, vars, bounds, surface) {
-	const c = fit.coefficients || {};
-	const t = terms(vars, surface);
-	const missing = t.filter(k => typeof c[k.name] !== 'number').map(k => k.name);
-	if (missing.length || Object.keys(c).length !== t.length)
-		throw new Error(`the coefficients do not match the ${surface} terms (missing: ${missing.join(', ') || 'none'})`);
-	const b = t.map(k => c[k.name]);
+// {name: value}.  bounds: {name: [lo, hi]}.  Throws when a term names no
+// variable of the problem: every value would be wrong.
+export function surfaceOf(fit, vars, bounds) {
+	const t = terms(vars, fit);
+	if (!t.length) throw new Error('the fit has no coefficients');
+	const b = t.map(k => fit.coefficients[k.name]);
 	return x => {
 		const u = vars.map(v => coded(x[v], bounds[v][0], bounds[v][1]));
 		let y = 0;
@@ -54,27 +51,7 @@ export function surfaceOf(fit, vars, bounds, surface) {
 	};
 }
 
-// ---- colours and ticks ----
-
-const VIRIDIS = [[68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141],
-	[39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]];
-
-// t in [0, 1] to a colour of the viridis ramp (dark: low, yellow: high).
-export function ramp(t) {
-	const f = Math.max(0, Math.min(1, Number.isFinite(t) ? t : 0)) * (VIRIDIS.length - 1);
-	const i = Math.min(VIRIDIS.length - 2, Math.floor(f)), w = f - i;
-	const c = VIRIDIS[i].map((v, k) => Math.round(v + (VIRIDIS[i + 1][k] - v) * w));
-	return `rgb(${c[0]},${c[1]},${c[2]})`;
-}
-
-export function ticks(lo, hi, n) {
-	const raw = (hi - lo || Math.abs(hi) || 1) / Math.max(1, n);
-	const p = 10 ** Math.floor(Math.log10(raw)), f = raw / p;
-	const st = (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * p;
-	const out = [];
-	for (let v = Math.ceil(lo / st - 1e-9) * st; v <= hi + st * 1e-9; v += st) out.push(+v.toPrecision(12));
-	return out;
-}
+// ---- labels ----
 
 export function label(v) {
 	const a = Math.abs(v);
@@ -83,7 +60,7 @@ export function label(v) {
 }
 
 function text(parent, x, y, str, attrs) {
-	const t = s('text', { x, y, 'font-size': 11, fill: '#475569', ...attrs }, parent);
+	const t = s('text', { x, y, 'font-size': 11, fill: INK.muted, ...attrs }, parent);
 	t.textContent = str;
 	return t;
 }
@@ -94,12 +71,12 @@ function colorBar(svg, x, y, h, lo, hi, title) {
 	const n = 32;
 	for (let i = 0; i < n; i++)
 		s('rect', { x, y: y + h - (i + 1) * h / n, width: 12, height: h / n + 0.5, fill: ramp((i + 0.5) / n) }, g);
-	s('rect', { x, y, width: 12, height: h, fill: 'none', stroke: '#cbd5e1' }, g);
+	s('rect', { x, y, width: 12, height: h, fill: 'none', stroke: INK.tick }, g);
 	const span = hi - lo || 1;
 	for (const v of ticks(lo, hi, 5)) text(g, x + 16, y + h - (v - lo) / span * h + 4, label(v));
 	if (title) {
 		const cy = y + h / 2;
-		text(g, x + 62, cy, title, { 'font-weight': 600, fill: '#0f172a', 'text-anchor': 'middle', transform: `rotate(-90 ${x + 62} ${cy})`, class: 'cb-title' });
+		text(g, x + 62, cy, title, { 'font-weight': 600, fill: INK.text, 'text-anchor': 'middle', transform: `rotate(-90 ${x + 62} ${cy})`, class: 'cb-title' });
 	}
 	return g;
 }
@@ -108,8 +85,8 @@ function colorBar(svg, x, y, h, lo, hi, title) {
 function optMark(parent, x, y, r, cls) {
 	const g = s('g', { class: cls }, parent);
 	const d = `M${x - r},${y}H${x + r}M${x},${y - r}V${y + r}`;
-	s('path', { d, stroke: '#fff', 'stroke-width': 5, 'stroke-linecap': 'round' }, g);
-	s('path', { d, stroke: '#dc2626', 'stroke-width': 2.5, 'stroke-linecap': 'round' }, g);
+	s('path', { d, stroke: INK.paper, 'stroke-width': 5, 'stroke-linecap': 'round' }, g);
+	s('path', { d, stroke: ROLE.optimum, 'stroke-width': 2.5, 'stroke-linecap': 'round' }, g);
 	s('title', {}, g).textContent = 'the optimum';
 	return g;
 }
@@ -142,13 +119,13 @@ export function spread(xy, gap) {
 // One off-diagonal panel at (x0, y0), size S: factor vx across, vy up.
 function matrixPanel(svg, o, vx, vy, x0, y0, S) {
 	const g = s('g', { class: 'sm-panel off', 'data-x': vx, 'data-y': vy }, svg);
-	s('rect', { x: x0, y: y0, width: S, height: S, fill: '#fff', stroke: '#cbd5e1' }, g);
+	s('rect', { x: x0, y: y0, width: S, height: S, fill: INK.paper, stroke: INK.tick }, g);
 	const pad = 14, px = v => x0 + pad + (v - o.bounds[vx][0]) / (o.bounds[vx][1] - o.bounds[vx][0]) * (S - 2 * pad);
 	const py = v => y0 + S - pad - (v - o.bounds[vy][0]) / (o.bounds[vy][1] - o.bounds[vy][0]) * (S - 2 * pad);
 	const xy = spread(o.points.map(p => [px(p.x[vx]), py(p.x[vy])]), 6);
 	o.points.forEach((p, k) => {
 		const c = s('circle', { cx: xy[k][0].toFixed(1), cy: xy[k][1].toFixed(1), r: 2.8, class: 'sm-pt',
-			fill: p.value == null ? '#fff' : o.color(p.value), stroke: p.value == null ? '#dc2626' : '#334155', 'stroke-width': 0.6 }, g);
+			fill: p.value == null ? INK.paper : o.color(p.value), stroke: p.value == null ? ROLE.failed : INK.point, 'stroke-width': 0.6 }, g);
 		s('title', {}, c).textContent = p.title || `#${k}`;
 	});
 	if (o.optimum) o.marks.push(() => optMark(svg, px(o.optimum[vx]), py(o.optimum[vy]), 5, 'sm-opt'));
@@ -158,15 +135,15 @@ function matrixPanel(svg, o, vx, vy, x0, y0, S) {
 // The diagonal panel of factor v: its name and a histogram of its values.
 function matrixDiag(svg, o, v, x0, y0, S) {
 	const g = s('g', { class: 'sm-panel diag', 'data-var': v }, svg);
-	s('rect', { x: x0, y: y0, width: S, height: S, fill: '#f8fafc', stroke: '#cbd5e1' }, g);
+	s('rect', { x: x0, y: y0, width: S, height: S, fill: INK.panel, stroke: INK.tick }, g);
 	const [lo, hi] = o.bounds[v], nb = 8, cnt = new Array(nb).fill(0);
 	for (const p of o.points) cnt[Math.min(nb - 1, Math.max(0, Math.floor((p.x[v] - lo) / (hi - lo) * nb)))]++;
 	const top = Math.max(1, ...cnt), bw = (S - 12) / nb;
 	cnt.forEach((c, i) => {
 		const hgt = c / top * (S - 34);
-		s('rect', { x: x0 + 6 + i * bw + 1, y: y0 + S - 6 - hgt, width: bw - 2, height: hgt, fill: '#94a3b8', class: 'sm-bar' }, g);
+		s('rect', { x: x0 + 6 + i * bw + 1, y: y0 + S - 6 - hgt, width: bw - 2, height: hgt, fill: INK.bar, class: 'sm-bar' }, g);
 	});
-	text(g, x0 + S / 2, y0 + 16, o.label(v), { 'text-anchor': 'middle', 'font-weight': 600, fill: '#0f172a' });
+	text(g, x0 + S / 2, y0 + 16, o.label(v), { 'text-anchor': 'middle', 'font-weight': 600, fill: INK.text });
 	return g;
 }
 
@@ -250,14 +227,14 @@ function contourAxes(svg, o, m, W, H, px, py) {
 	const g = s('g', { class: 'ct-axes' }, svg);
 	for (const v of ticks(o.bounds[o.x][0], o.bounds[o.x][1], 5)) {
 		// clear of the design points spread around the frame's edges
-		s('line', { x1: px(v), x2: px(v), y1: H - m.b + 6, y2: H - m.b + 10, stroke: '#64748b' }, g);
+		s('line', { x1: px(v), x2: px(v), y1: H - m.b + 6, y2: H - m.b + 10, stroke: INK.axis }, g);
 		text(g, px(v), H - m.b + 22, label(v), { 'text-anchor': 'middle' });
 	}
 	for (const v of ticks(o.bounds[o.y][0], o.bounds[o.y][1], 5)) {
-		s('line', { x1: m.l - 12, x2: m.l - 8, y1: py(v), y2: py(v), stroke: '#64748b' }, g);
+		s('line', { x1: m.l - 12, x2: m.l - 8, y1: py(v), y2: py(v), stroke: INK.axis }, g);
 		text(g, m.l - 14, py(v) + 4, label(v), { 'text-anchor': 'end' });
 	}
-	const bold = { 'text-anchor': 'middle', 'font-weight': 600, 'font-size': 12, fill: '#0f172a' };
+	const bold = { 'text-anchor': 'middle', 'font-weight': 600, 'font-size': 12, fill: INK.text };
 	text(g, (m.l + W - m.r) / 2, H - 8, o.label(o.x), { ...bold, class: 'ct-xlabel' });
 	const cy = (m.t + H - m.b) / 2;
 	text(g, 14, cy, o.label(o.y), { ...bold, class: 'ct-ylabel', transform: `rotate(-90 14 ${cy})` });
@@ -270,11 +247,11 @@ function contourLines(svg, z, N, lo, hi, px, py, toX, toY) {
 		const seg = isoSegments(z, N + 1, N + 1, lv);
 		if (!seg.length) continue;
 		const d = seg.map(([[a, b], [c, e]]) => `M${px(toX(a)).toFixed(1)},${py(toY(b)).toFixed(1)}L${px(toX(c)).toFixed(1)},${py(toY(e)).toFixed(1)}`).join('');
-		s('path', { d, fill: 'none', stroke: '#fff', 'stroke-width': 1, 'stroke-opacity': 0.85, class: 'ct-line', 'data-level': lv }, g);
+		s('path', { d, fill: 'none', stroke: INK.paper, 'stroke-width': 1, 'stroke-opacity': 0.85, class: 'ct-line', 'data-level': lv }, g);
 		const [[a, b]] = seg[Math.floor(seg.length / 2)];
 		// the label inside the frame, whatever the segment's place
 		const lx = Math.min(px(toX(a)) + 2, px(toX(N)) - 26), ly = Math.max(py(toY(b)) - 2, py(toY(N)) + 12);
-		text(g, lx, ly, label(lv), { fill: '#fff', 'font-size': 10, class: 'ct-level' });
+		text(g, lx, ly, label(lv), { fill: INK.paper, 'font-size': 10, class: 'ct-level' });
 	}
 	return levels.length;
 }
@@ -301,15 +278,15 @@ export function contour(el, opts) {
 			height: (ch + 0.6).toFixed(2), fill: ramp(span > 0 ? (v - lo) / span : 0.5) }, heat);
 	}
 	const nl = contourLines(svg, z, N, lo, hi, px, py, toX, toY);
-	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, fill: 'none', stroke: '#64748b' }, svg);
+	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, fill: 'none', stroke: INK.axis }, svg);
 	contourAxes(svg, opts, m, W, H, px, py);
 	const pts = s('g', { class: 'ct-points' }, svg);
 	const xy = spread(opts.points.map(p => [px(p.x[opts.x]), py(p.x[opts.y])]), 7);
 	opts.points.forEach((p, k) => s('circle', { cx: xy[k][0].toFixed(1), cy: xy[k][1].toFixed(1), r: 3, class: 'ct-pt',
-		fill: p.failed ? 'none' : '#fff', stroke: p.failed ? '#dc2626' : '#0f172a', 'stroke-width': 1 }, pts));
+		fill: p.failed ? 'none' : INK.paper, stroke: p.failed ? ROLE.failed : INK.text, 'stroke-width': 1 }, pts));
 	if (opts.optimum) optMark(svg, px(opts.optimum[opts.x]), py(opts.optimum[opts.y]), 7, 'ct-opt');
 	colorBar(svg, W - m.r + 14, m.t, H - m.t - m.b, lo, hi, opts.valueLabel);
-	if (opts.title) text(svg, m.l, 16, opts.title, { 'font-weight': 600, fill: '#0f172a', 'font-size': 12, class: 'ct-title' });
+	if (opts.title) text(svg, m.l, 16, opts.title, { 'font-weight': 600, fill: INK.text, 'font-size': 12, class: 'ct-title' });
 	Object.assign(el.dataset, { min: String(lo), max: String(hi), levels: String(nl) });
 	return svg;
 }

@@ -122,5 +122,3 @@ export function debounce(f, ms) {
 	let t = 0;
 	return (...a) => { clearTimeout(t); t = setTimeout(() => f(...a), ms); };
 }
-
-export const PALETTE = ['#2563eb', '#dc2626', '#059669', '#d97706', '#7c3aed', '#db2777', '#0891b2', '#65a30d'];

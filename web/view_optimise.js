@@ -8,6 +8,7 @@ import { scatter, extent } from './scatter.js';
 import { timeChart, destroy } from './plots.js';
 import { problemFields, objValue, designText, pointScenario, untrusted } from './optform.js';
 import * as R from './result.js';
+import { ROLE } from './palette.js';
 
 export function mount(root) {
 	let models = [], model = null, read = null;
@@ -70,8 +71,8 @@ export function mount(root) {
 		const p = fronts.pareto || fronts.anti;
 		if (!p) return;
 		const { x, y } = axisNames(p.problem);
-		const sets = { pareto: [{ label: 'pareto', color: '#2563eb', points: pointsOf(fronts.pareto) }],
-			anti: [{ label: 'anti-pareto', color: '#dc2626', points: pointsOf(fronts.anti) }] };
+		const sets = { pareto: [{ label: 'pareto', color: ROLE.pareto, points: pointsOf(fronts.pareto) }],
+			anti: [{ label: 'anti-pareto', color: ROLE.anti_pareto, points: pointsOf(fronts.anti) }] };
 		// each front on its own axes (they usually lie far apart), or both
 		// on the same ones to compare them at a glance
 		const logY = log && /hic/.test(y);
@@ -123,8 +124,8 @@ export function mount(root) {
 				h('a', { href: `#/run?id=${res.id}` }, 'open in Run'));
 			pulseHead.dataset.hic = String(hc.value);
 			timeChart(pulseBox, { yLabel: 'deceleration (g)', height: 260, runs: [{ t_s: pl.t_s, curves: [
-				{ label: 'vehicle', values: pl.vehicle_decel_g, color: '#2563eb' },
-				{ label: 'occupant', values: pl.occupant_decel_g, color: '#dc2626', dash: [6, 3], hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } }] }] });
+				{ label: 'vehicle', values: pl.vehicle_decel_g, color: ROLE.vehicle },
+				{ label: 'occupant', values: pl.occupant_decel_g, color: ROLE.occupant, dash: [6, 3], hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } }] }] });
 		} catch (e) {
 			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
 		}
@@ -192,7 +193,7 @@ export function mount(root) {
 		if (ids.job) {
 			try {
 				const job = await api.job(ids.job);
-				values = job.problem || job.canonical || {};
+				values = job.problem;
 			} catch (e) { ids.job = null; }
 		}
 		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);

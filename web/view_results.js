@@ -6,12 +6,6 @@ import * as R from './result.js';
 
 const PAGE = 20;
 
-// The list resource's envelope: {items|simulations|results, total}.
-function itemsOf(body) {
-	if (Array.isArray(body)) return { items: body, total: null };
-	const items = body.items || body.simulations || body.results || body.data || [];
-	return { items, total: body.total ?? body.count ?? null };
-}
 
 export function mount(root) {
 	const { params } = parseHash();
@@ -38,7 +32,8 @@ export function mount(root) {
 		table.classList.add('loading');
 		try {
 			const body = await api.simulations({ model: state.model, speed_kmh: state.speed_kmh, limit: PAGE, offset: state.offset });
-			const { items, total } = itemsOf(body);
+			// api/simulations.c sims_list: {items, total, limit, offset}
+			const { items, total } = body;
 			renderTable(items);
 			renderPager(items.length, total);
 		} catch (e) {
@@ -55,12 +50,13 @@ export function mount(root) {
 			table.replaceChildren(h('div', { class: 'placeholder' }, 'No stored simulations match. Run one in the Run view, or POST a scenario to /api/v1/simulations.'));
 			return;
 		}
+		// one item (api/simulations.c list_item): {id, model, speed_kmh,
+		// created_at, model_version, href, metrics, source, and, when its
+		// scenario reads, vehicle_mass_kg, scale_with_mass, overrides}
 		const row = it => {
-			const sc = it.scenario || {};
-			const m = it.metrics ? it : { metrics: it };
 			const id = it.id;
-			const created = it.created || it.created_at || it.created_s;
-			const designCell = h('td', { class: 'design' }, designText(sc.design));
+			const created = it.created_at;
+			const designCell = h('td', { class: 'design' });
 			const massCell = h('td', { class: 'num mass' }, '…');
 			const overCell = h('td', { class: 'overrides' }, '…');
 			const validCell = h('td', { class: 'valid' }, '…');
@@ -73,7 +69,7 @@ export function mount(root) {
 			if (!it.source) sourceCell.title = 'stored before sources were recorded';
 			// The list carries neither scenario nor validity: fetch each row's
 			// stored result (metrics and scenario, a few kB: no pulse).
-			const mdl = models.find(x => x.id === (sc.model || it.model));
+			const mdl = models.find(x => x.id === it.model);
 			api.simulation(id).then(full => fillRow(full, mdl, { designCell, massCell, overCell: listed ? null : overCell, validCell })).catch(() => {});
 			const cb = h('input', { type: 'checkbox', checked: picked.has(id), 'aria-label': `select ${id.slice(0, 12)}`, onchange: e => {
 				if (e.target.checked) { if (picked.size >= 6) { e.target.checked = false; return; } picked.add(id); } else picked.delete(id);
@@ -82,12 +78,12 @@ export function mount(root) {
 			return h('tr', {},
 				h('td', {}, cb),
 				h('td', { class: 'mono', title: id }, id.slice(0, 12)),
-				h('td', {}, sc.model || it.model),
-				h('td', { class: 'num' }, fmt(sc.speed_kmh ?? it.speed_kmh, 4)),
+				h('td', {}, it.model),
+				h('td', { class: 'num' }, fmt(it.speed_kmh, 4)),
 				massCell, designCell, overCell,
-				h('td', { class: 'num' }, fmt(R.metric(m, 'hic15'))),
-				h('td', { class: 'num' }, fmt(R.metric(m, 'max_deformation_m'), 3)),
-				h('td', { class: 'num' }, fmt(R.metric(m, 'peak_occupant_decel_g'), 3)),
+				h('td', { class: 'num' }, fmt(R.metric(it, 'hic15'))),
+				h('td', { class: 'num' }, fmt(R.metric(it, 'max_deformation_m'), 3)),
+				h('td', { class: 'num' }, fmt(R.metric(it, 'peak_occupant_decel_g'), 3)),
 				validCell, sourceCell,
 				h('td', { class: 'muted' }, created ? fmtDate(created) : ''),
 				h('td', { class: 'links' },
@@ -163,7 +159,7 @@ function designText(d) {
 	return Object.entries(d || {}).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ');
 }
 
+// created_at is UTC, "2026-12-21T17:30:00.123456Z" (api/api.c api_time_json)
 function fmtDate(v) {
-	const d = typeof v === 'number' ? new Date(v < 1e11 ? v * 1000 : v) : new Date(v);
-	return Number.isNaN(+d) ? String(v) : d.toISOString().replace('T', ' ').slice(0, 19);
+	return v.replace('T', ' ').slice(0, 19);
 }

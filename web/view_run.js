@@ -1,7 +1,9 @@
 // view_run.js - the Run view: one scenario from a form, its pulse and
 // metrics, and several runs overlaid for comparison.
 import { api } from './api.js';
-import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError, PALETTE } from './ui.js';
+import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { SERIES, ROLE, ELEMENT, ELEMENT_MORE } from './palette.js';
+import { niceStep } from './ticks.js';
 import { timeChart, destroy } from './plots.js';
 import * as R from './result.js';
 import { paramsPanel, memberField } from './params_panel.js';
@@ -11,7 +13,6 @@ const MAX_RUNS = 6;
 // 9.81 m/s² as in SPEC §1).  The channel keeps the ISO sign (a frontal
 // impact is a negative X acceleration), so deceleration = -a in g.
 const G_PER_UNIT = { 'g': 1, 'm/s**2': 1 / 9.81, 'm/s^2': 1 / 9.81, 'm/s2': 1 / 9.81, 'm/s²': 1 / 9.81 };
-const TEST_COLOR = '#111827';
 
 // A test's vehicle pulse as {t_s, decel_g} from its CFC 60 channel; null
 // when the channel's unit is not an acceleration.
@@ -20,15 +21,13 @@ export function testDecel(ch) {
 	if (k === undefined) return null;
 	return { t_s: ch.t_s, decel_g: ch.values.map(a => -a * k) };
 }
-const ELEM_COLORS = { structure: '#64748b', integrated: '#2563eb', extended: '#059669', restraint: '#d97706' };
-const ELEM_MORE = ['#7c3aed', '#0891b2', '#db2777', '#65a30d', '#ea580c', '#4f46e5', '#0d9488', '#be123c', '#a16207', '#9333ea', '#15803d', '#c2410c'];
 
 // A distinct colour per element of one model: the fixed ones for the
 // elements every model shares, the others in turn.
 function elemColours(elements) {
 	const out = {};
 	let k = 0;
-	for (const el of elements) out[el.name] = ELEM_COLORS[el.name] || ELEM_MORE[k++ % ELEM_MORE.length];
+	for (const el of elements) out[el.name] = ELEMENT[el.name] || ELEMENT_MORE[k++ % ELEMENT_MORE.length];
 	return out;
 }
 
@@ -42,13 +41,11 @@ function inputValue(el) {
 }
 
 // A number input with a slider beside it (both edit the same value).
-// A round slider step near 1/200 of the range (1, 2 or 5 x 10^k), so the
-// slider lands on values people type.
+// A round slider step near 1/200 of the range (the axes' tick step), so
+// the slider lands on values people type.
 function sliderStep(lo, hi) {
-	const raw = (hi - lo) / 200;
-	if (!(raw > 0)) return 0.01;
-	const p = 10 ** Math.floor(Math.log10(raw)), f = raw / p;
-	return +((f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p).toPrecision(3);
+	if (!(hi > lo)) return 0.01;
+	return +niceStep(hi - lo, 200).toPrecision(3);
 }
 
 // onRelease: called when a slider is let go (live re-run).
@@ -218,8 +215,8 @@ export function mount(root) {
 	}
 
 	function colours(i, n) {
-		if (n === 1) return { vehicle: '#2563eb', occupant: '#dc2626', deform: '#0f766e' };
-		const c = PALETTE[i % PALETTE.length];
+		if (n === 1) return { vehicle: ROLE.vehicle, occupant: ROLE.occupant, deform: ROLE.deformation };
+		const c = SERIES[i % SERIES.length];
 		return { vehicle: c, occupant: c, deform: c };
 	}
 
@@ -238,7 +235,7 @@ export function mount(root) {
 		}));
 		const n = runs.length;
 		const single = n === 1;
-		const measured = compare ? [{ t_s: compare.t_s, curves: [{ label: compare.name, values: compare.decel_g, color: TEST_COLOR, width: 1.5, dash: [2, 2] }] }] : [];
+		const measured = compare ? [{ t_s: compare.t_s, curves: [{ label: compare.name, values: compare.decel_g, color: ROLE.measured, width: 1.5, dash: [2, 2] }] }] : [];
 		timeChart(decel, {
 			yLabel: 'deceleration (g)',
 			runs: [...runs.map((r, i) => {
@@ -306,7 +303,7 @@ export function mount(root) {
 		massesCard.hidden = !more.length;
 		if (!more.length) { destroy(masses); masses.replaceChildren(); return; }
 		timeChart(masses, { yLabel: 'deceleration (g)', height: 220, runs: [{ t_s: p.t_s, curves: more.map((o, k) => ({
-			label: o.name.replace(/_decel_g$/, '').replace(/_/g, ' '), values: o.values, color: ELEM_MORE[k % ELEM_MORE.length] })) }] });
+			label: o.name.replace(/_decel_g$/, '').replace(/_/g, ' '), values: o.values, color: ELEMENT_MORE[k % ELEMENT_MORE.length] })) }] });
 	}
 
 	// A result's warnings beside its cards: the ones that make it invalid
@@ -333,7 +330,7 @@ export function mount(root) {
 				segs.push({ label: `${what} dissipated`, v: el.dissipated, c, cls: '' });
 				if (el.stored > e.initial * 1e-4) segs.push({ label: `${what} stored`, v: el.stored, c, cls: 'stored' });
 			});
-			segs.push({ label: 'kinetic at end', v: e.kinetic_end, c: '#cbd5e1', cls: 'kin' });
+			segs.push({ label: 'kinetic at end', v: e.kinetic_end, c: ROLE.kinetic, cls: 'kin' });
 			const bar = h('div', { class: 'ebar' }, segs.filter(s => s.v > 0).map(s => {
 				const pct = 100 * s.v / e.initial;
 				return h('div', { class: `eseg ${s.cls}`, style: { width: `${pct}%`, background: s.c }, title: `${s.label}: ${fmt(s.v / 1000, 4)} kJ (${pct.toFixed(1)} %)` },
@@ -342,7 +339,7 @@ export function mount(root) {
 			const legend = h('div', { class: 'elegend' }, e.elements.map(el => h('span', { title: docs[el.name] || '' },
 				h('span', { class: 'swatch', style: { background: col[el.name] } }),
 				`${el.name}${docs[el.name] ? ` (${docs[el.name]})` : ''} ${(100 * (el.dissipated + el.stored) / e.initial).toFixed(1)} %`)),
-				h('span', {}, h('span', { class: 'swatch', style: { background: '#cbd5e1' } }), `kinetic at end ${(100 * e.kinetic_end / e.initial).toFixed(1)} %`),
+				h('span', {}, h('span', { class: 'swatch', style: { background: ROLE.kinetic } }), `kinetic at end ${(100 * e.kinetic_end / e.initial).toFixed(1)} %`),
 				h('span', {}, h('span', { class: 'swatch stored' }), 'hatched: stored elastically'));
 			return h('div', { class: 'erow' },
 				h('div', { class: 'elabel' }, runs.length > 1 && h('span', { class: 'swatch', style: { background: colours(i, runs.length).vehicle } }),
@@ -354,7 +351,7 @@ export function mount(root) {
 	// The stored tests in the compare select (those with a vehicle channel).
 	async function listTests(chosen) {
 		let items = [];
-		try { items = ((await api.tests()).items || []).filter(t => t.vehicle); } catch { items = []; }
+		try { items = (await api.tests()).items.filter(t => t.vehicle); } catch { items = []; }
 		compareSel.replaceChildren(h('option', { value: '' }, '– none –'), ...items.map(t =>
 			h('option', { value: t.id, selected: t.id === chosen, dataset: { channel: t.vehicle.channel } }, `${t.name} · ${fmt(t.vehicle.speed_kmh)} km/h`)));
 		return items;

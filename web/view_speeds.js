@@ -2,7 +2,8 @@
 // with speeds_kmh): a table and line plots of the design factors and of
 // the resulting HIC15 and deformation over speed.
 import { api } from './api.js';
-import { h, fmt, parseHash, setHash, clearErrors, showError, PALETTE } from './ui.js';
+import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { SERIES, ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { linePlot, destroy } from './plots.js';
 import { problemFields, perSpeed, pointScenario, untrusted } from './optform.js';
@@ -71,10 +72,10 @@ export function mount(root) {
 				' · ', h('a', { href: `/api/v1/jobs/${jid}`, target: '_blank' }, 'job JSON')] : ''));
 		const x = rows.map(r => r.speed_kmh);
 		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
-			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: PALETTE[i % PALETTE.length] })) });
+			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: SERIES[i % SERIES.length] })) });
 		linePlot(plotM, { xLabel: 'impact speed (km/h)', yLabel: 'HIC15', y2Label: 'deformation (m)', x,
-			series: [{ label: 'HIC15', values: rows.map(r => r.metrics.hic15 ?? null), color: '#dc2626' },
-				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: '#0f766e', scale: 'y2', dash: [6, 3] }] });
+			series: [{ label: 'HIC15', values: rows.map(r => r.metrics.hic15 ?? null), color: ROLE.occupant },
+				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: ROLE.deformation, scale: 'y2', dash: [6, 3] }] });
 	}
 
 	let jobId = null;
@@ -108,7 +109,7 @@ export function mount(root) {
 		let values = {};
 		const id = params.get('job');
 		if (id) {
-			try { const job = await api.job(id); values = job.problem || job.canonical || {}; } catch { /* a fresh form */ }
+			try { const job = await api.job(id); values = job.problem; } catch { /* a fresh form */ }
 		}
 		model = models.find(m => m.id === (values.model || params.get('model'))) || models.find(m => m.id === 'eidv') || models.find(m => m.design.length);
 		form.append(h('h2', {}, 'Optimum per speed'), fields,

@@ -69,7 +69,7 @@ function designTable(r) {
 }
 
 // The study's context for the plots: the variables in the problem's order
-// (the order of the surface's terms), their bounds, axis labels in their
+// (the surface's terms name them: surface.js), their bounds, axis labels in their
 // units, the design points and the optimum.
 async function context(r, problem) {
 	const bounds = problem.variables || {};
@@ -144,7 +144,7 @@ function surfaceCard(ctx, box) {
 	const redraw = () => { if (!frame) frame = requestAnimationFrame(draw); };
 	const rebuild = () => {
 		try {
-			f = surfaceOf(r.fit[met.value], vars, bounds, r.surface);
+			f = surfaceOf(r.fit[met.value], vars, bounds);
 		} catch (e) {
 			plot.replaceChildren(h('div', { class: 'banner bad' }, e.message));
 			return;
@@ -216,7 +216,7 @@ export function mount(root) {
 	});
 
 	const { params } = parseHash();
-	if (params && params.get && params.get('job')) {
+	if (params.get('job')) {
 		const jid = params.get('job');
 		follow(jid, bar, { signal }).then(r => show(r, jid)).catch(() => {});
 	}

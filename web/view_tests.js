@@ -5,6 +5,7 @@
 import { api } from './api.js';
 import { h, fmt, fmtFixed, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { timeChart, destroy } from './plots.js';
+import { ROLE } from './palette.js';
 
 export const CFC_CLASSES = [60, 180, 600, 1000];
 
@@ -152,7 +153,7 @@ export function mount(root) {
 	async function refreshList() {
 		try {
 			const r = await api.tests();
-			listEl.replaceChildren(testList(r.items || [], state.id));
+			listEl.replaceChildren(testList(r.items, state.id));
 		} catch (e) {
 			listEl.replaceChildren(h('p', { class: 'form-error', role: 'alert' }, `cannot list tests: ${e.message}`));
 		}
@@ -205,8 +206,8 @@ export function mount(root) {
 			timeChart(chart, {
 				yLabel: `${ch.name || code} (${ch.unit})`,
 				runs: [{ t_s: raw.t_s, curves: [
-					{ label: 'raw', values: raw.values, color: '#94a3b8', width: 1 },
-					{ label: `CFC ${cfc}`, values: filt.values, color: '#2563eb', width: 2 },
+					{ label: 'raw', values: raw.values, color: ROLE.raw, width: 1 },
+					{ label: `CFC ${cfc}`, values: filt.values, color: ROLE.filtered, width: 2 },
 				] }],
 			});
 			chart.dataset.cfc = String(cfc);
