@@ -921,30 +921,80 @@ try {
 		await page.selectOption('#studies-matrix-color', 'max_deformation_m');
 		assert(await fillsOf() !== f0, 'colour by max_deformation_m changed nothing');
 		await shot('studies-plots');
-		// the helpers themselves: doe.h's term order for 3 factors, a wrong
-		// variable order refused, and the iso-line of x^2 + y^2 = 0.25 on the
-		// 61 x 61 grid within 3e-4 of radius 0.5 (linear interpolation along
-		// a cell edge h = 1/30 errs by at most h^2 f''/8 = 2.8e-4 in f, i.e.
-		// 2.8e-4 / |grad f| = 2.8e-4 in the radius, |grad f| = 2r = 1)
-		const h = await page.evaluate(async () => {
+		// the helpers themselves: the terms are the study's coefficients in
+		// the daemon's order (the job above: its "fit"), a term naming no
+		// variable of the problem refused, and the iso-line of x^2 + y^2 =
+		// 0.25 on the 61 x 61 grid within 3e-4 of radius 0.5 (linear
+		// interpolation along a cell edge h = 1/30 errs by at most h^2 f''/8
+		// = 2.8e-4 in f, i.e. 2.8e-4 / |grad f| = 2.8e-4 in the radius,
+		// |grad f| = 2r = 1)
+		const fitOfJob = res.fit[Object.keys(res.fit)[0]];
+		const h = await page.evaluate(async ({ fitOfJob, vars }) => {
 			const m = await import('/surface.js');
-			const names = m.terms(['a', 'b', 'c'], 'quadratic').map(t => t.name).join(' ');
-			const fit = { coefficients: Object.fromEntries(m.terms(['a', 'b'], 'quadratic').map((t, i) => [t.name, i + 1])) };
+			const names = m.terms(vars, fitOfJob).map(t => t.name).join(' ');
+			const fit = { coefficients: { 1: 1, a: 2, b: 3, 'a*b': 4, 'a^2': 5, 'b^2': 6 } };
 			let refused = false;
-			try { m.surfaceOf(fit, ['b', 'a'], { a: [0, 1], b: [0, 1] }, 'quadratic'); } catch (e) { refused = true; }
-			// at a = 1, b = 0 (coded 1, -1): 1 + 2 - 3 - 4 + 5 + 6
-			const v = m.surfaceOf(fit, ['a', 'b'], { a: [0, 1], b: [0, 1] }, 'quadratic')({ a: 1, b: 0 });
+			try { m.surfaceOf({ coefficients: { 1: 1, a: 2, z: 3 } }, ['a', 'b'], { a: [0, 1], b: [0, 1] }); } catch (e) { refused = true; }
+			// at a = 1, b = 0 (coded 1, -1): 1 + 2 - 3 - 4 + 5 + 6, in either variable order
+			const v = m.surfaceOf(fit, ['a', 'b'], { a: [0, 1], b: [0, 1] })({ a: 1, b: 0 });
+			const v2 = m.surfaceOf(fit, ['b', 'a'], { a: [0, 1], b: [0, 1] })({ a: 1, b: 0 });
 			const N = 60, z = [];
 			for (let j = 0; j <= N; j++) z.push(Array.from({ length: N + 1 }, (_, i) => (-1 + 2 * i / N) ** 2 + (-1 + 2 * j / N) ** 2));
 			const seg = m.isoSegments(z, N + 1, N + 1, 0.25);
 			let dev = 0;
 			for (const s of seg) for (const [i, j] of s) dev = Math.max(dev, Math.abs(Math.hypot(-1 + 2 * i / N, -1 + 2 * j / N) - 0.5));
-			return { names, refused, v, n: seg.length, dev };
-		});
-		assert(h.names === '1 a b c a*b a*c b*c a^2 b^2 c^2', `terms ${h.names}`);
-		assert(h.refused, 'coefficients of another variable order were accepted');
-		assert(h.v === 7, `surface at (1, -1) coded: ${h.v}, expected 7`);
+			return { names, refused, v, v2, n: seg.length, dev };
+		}, { fitOfJob, vars });
+		assert(h.names === Object.keys(fitOfJob.coefficients).join(' ') && h.names.split(' ').length === 1 + 2 * vars.length + vars.length * (vars.length - 1) / 2,
+			`terms ${h.names} are not the study's ${Object.keys(fitOfJob.coefficients).join(' ')}`);
+		assert(h.refused, 'a coefficient naming no variable was accepted');
+		assert(h.v === 7 && h.v2 === 7, `surface at (1, -1) coded: ${h.v} / ${h.v2}, expected 7`);
 		assert(h.n > 50 && h.dev < 3e-4, `iso-line: ${h.n} segments, ${h.dev} off the circle`);
+	});
+
+	await test('one palette: overlaid runs take web/palette.js SERIES in order, the single run its ROLE colours', async () => {
+		await page.goto('about:blank');
+		await go('/#/run?model=bl&speed_kmh=80&with=bl@35,bl@56');
+		await page.waitForFunction(() => document.querySelectorAll('#run-chips .chip').length === 3);
+		const got = await page.evaluate(async () => {
+			const p = await import('/palette.js');
+			const rgb = hex => { const n = parseInt(hex.slice(1), 16); return `rgb(${n >> 16}, ${(n >> 8) & 255}, ${n & 255})`; };
+			const sw = [...document.querySelectorAll('#run-chips .chip .swatch')].map(e => getComputedStyle(e).backgroundColor);
+			const u = document.querySelector('#chart-decel')._uplot;
+			return { sw, want: p.SERIES.slice(0, 3).map(rgb), strokes: u.series.slice(1, 3).map(x => x.stroke()), series0: p.SERIES[0] };
+		});
+		assert(got.sw.join() === got.want.join(), `chips ${got.sw} want ${got.want}`);
+		assert(got.strokes.every(c => c === got.series0), `first run's curves ${got.strokes}, want ${got.series0}`);
+		await go('/#/run?model=bl&speed_kmh=56');
+		await page.waitForFunction(() => document.querySelectorAll('#run-chips .chip').length === 1);
+		const one = await page.evaluate(async () => {
+			const p = await import('/palette.js');
+			const u = document.querySelector('#chart-decel')._uplot;
+			return { strokes: u.series.slice(1).map(x => x.stroke()), want: [p.ROLE.vehicle, p.ROLE.occupant] };
+		});
+		assert(one.strokes.join() === one.want.join(), `single run ${one.strokes}, want ${one.want}`);
+	});
+
+	await test('model knowledge from the API: kamal\'s other parameters grouped by the element or mass their doc names', async () => {
+		const kamal = models.find(m => m.id === 'kamal');
+		await page.goto('about:blank');
+		await go('/#/run?model=kamal&speed_kmh=56');
+		await page.waitForSelector('.chip');
+		const groups = await page.$$eval('#run-params details.pgroup:not(.member)', ds => ds.map(d => ({
+			title: d.querySelector('summary').textContent, names: [...d.querySelectorAll('[data-field^="params."]')].map(i => i.dataset.field.slice(7)) })));
+		const members = new Set(kamal.elements.filter(e => kamal.params.some(p => p.name.startsWith(`${e.name}_`))).map(e => e.name));
+		const parts = [...kamal.elements.filter(e => !members.has(e.name)).map(e => e.name), ...kamal.masses];
+		for (const p of kamal.params.filter(p => ![...members].some(m => p.name.startsWith(`${m}_`)))) {
+			const m = /^(?:1:\s*)?([A-Za-z_][A-Za-z0-9_-]*)/.exec(p.doc), first = m && m[1];
+			const g = groups.find(x => x.names.includes(p.name));
+			assert(g, `${p.name} in no group`);
+			const want = p.unit === 'kg' ? 'Masses' : parts.includes(first) ? first : 'Others';
+			assert(g.title.startsWith(want), `${p.name} ("${p.doc}") in "${g.title}", want "${want}"`);
+		}
+		const restraint = groups.find(g => g.title.startsWith('restraint'));
+		const doc = kamal.elements.find(e => e.name === 'restraint').doc;
+		assert(restraint && restraint.title.includes(doc) && restraint.names.includes('k_o'), `restraint group ${JSON.stringify(restraint)}`);
+		assert(await page.textContent('#health') === 'daemon ok', `health says ${await page.textContent('#health')}`);
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {

@@ -81,6 +81,21 @@ st=$(get "$URL/index.html%00.js")
 st=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/json' -d '{}' "$URL/index.html")
 case "$st" in 405|404) ok "POST /index.html -> $st" ;; *) bad "POST /index.html -> $st" ;; esac
 
+# ---- one of each: fetch, SVG helper, tick step, palette; no guessed shapes ----
+# only_in WHAT REGEX FILE: the pattern appears in web/*.js only in FILE
+only_in() {
+	local found
+	found=$(grep -lE -- "$2" web/*.js | grep -vx "$3" | tr '\n' ' ')
+	if [ -z "$found" ] && grep -qE -- "$2" "$3"; then ok "$1 only in $3"; else bad "$1 outside $3: $found"; fi
+}
+only_in 'fetch(' '\bfetch\(' web/api.js
+only_in 'createElementNS' 'createElementNS' web/svg.js
+only_in 'a tick step (10 ** floor(log10))' '10 \*\* Math\.floor\(Math\.log10' web/ticks.js
+only_in "a colour literal ('#rrggbb')" "'#[0-9a-fA-F]{3,6}'" web/palette.js
+# the response shapes are the encoders' (api/*.c), not guessed
+guess=$(grep -nE 'job_id|design_factors|m\.parameters|\?\? *p\.evaluations|body\.simulations|body\.results|job\.canonical|per_speed|created_s\b|\.models \|\||\.items \|\|' web/*.js)
+[ -z "$guess" ] && ok "no guessed response shapes in web/*.js" || bad "guessed response shapes: $guess"
+
 # ---- the views in Chromium ----
 mkdir -p tests/web/screenshots
 node tests/web/browser.mjs "$URL/" tests/web/screenshots >"$tmp/browser.log" 2>&1
