@@ -44,7 +44,7 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		if (signal.stop) throw new ApiError(0, { title: 'stopped', detail: 'stopped following the job' });
 		const job = await api.job(id);
 		const p = progressOf(job);
-		const st = job.status || 'queued';
+		const st = job.status;
 		if (st === 'done') {
 			bar.set(100, 'done', `done · ${p.planned || p.done || ''} evaluations${p.elapsed != null ? ` · ${fmt(p.elapsed, 3)} s` : ''}`.replace(' ·  evaluations', ''));
 			return job.result;

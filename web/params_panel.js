@@ -31,8 +31,8 @@ export function paramInput(p, value) {
 // lists them: [{name, doc}] (elements first, in the API's order).
 function partOwners(model) {
 	const members = new Set(memberGroups(model).map(g => g.name));
-	const els = (model.elements || []).filter(e => !members.has(e.name)).map(e => ({ name: e.name, doc: e.doc }));
-	const ms = (model.masses || []).filter(n => !els.some(e => e.name === n)).map(n => ({ name: n, doc: '' }));
+	const els = model.elements.filter(e => !members.has(e.name)).map(e => ({ name: e.name, doc: e.doc }));
+	const ms = model.masses.filter(n => !els.some(e => e.name === n)).map(n => ({ name: n, doc: '' }));
 	return [...els, ...ms];
 }
 
@@ -46,7 +46,7 @@ export function ownerOf(p, parts) {
 // Members: elements that own parameters named "<element>_...".
 export function memberGroups(model) {
 	const out = [];
-	for (const el of model.elements || []) {
+	for (const el of model.elements) {
 		const ps = model.params.filter(p => p.name.startsWith(`${el.name}_`));
 		if (ps.length) out.push({ name: el.name, doc: el.doc || '', params: ps });
 	}

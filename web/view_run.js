@@ -119,7 +119,7 @@ export function mount(root) {
 		// a slider let go re-runs the current scenario when Live is on
 		const live = () => { if (liveCb.checked && runs.length) run(false); };
 		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: 10, max: 120, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56, live);
-		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model\'s masses, stiffnesses and strokes to this car' }, shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg ?? 1500), live);
+		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model\'s masses, stiffnesses and strokes to this car' }, shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg), live);
 		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default, live));
 		panel = paramsPanel(model, v.params);
 		const nChanged = Object.keys(v.params || {}).length;
