@@ -31,8 +31,12 @@ need_tmp() {
 suite_cleanup() {
 	local p
 	if declare -F suite_on_exit >/dev/null; then suite_on_exit; fi
+	# SIGTERM, then SIGKILL after 5 s: an exit never hangs on a daemon
 	for p in "${suite_pids[@]}"; do
-		kill "$p" 2>/dev/null && wait "$p" 2>/dev/null
+		kill "$p" 2>/dev/null || continue
+		for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+		kill -KILL "$p" 2>/dev/null
+		wait "$p" 2>/dev/null
 	done
 	[ -n "$tmp" ] && rm -rf "$tmp"
 }
