@@ -8,13 +8,11 @@ set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
 BUILD=${BUILD:-build}
-DAEMON=$BUILD/crashpulsed
-pass=0 fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
-finish() { echo "$pass passed, $fail failed"; [ "$fail" = 0 ]; exit $?; }
+D=$BUILD/crashpulsed
+SUITE_VERBOSE=1
+. tests/lib/suite.sh
 
-[ -x "$DAEMON" ] || { bad "no $DAEMON (make binaries)"; finish; }
+need_daemon run_web
 command -v node >/dev/null || { bad "node is missing (make deps-test)"; finish; }
 CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 [ -x "$CHROMIUM" ] || { bad "no $CHROMIUM (make deps-test)"; finish; }
@@ -24,28 +22,7 @@ if ! make -s --no-print-directory web-assets >/dev/null; then
 	bad "make web-assets"; finish
 fi
 
-tmp=$(mktemp -d)
-pid=
-cleanup() {
-	if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
-		kill -TERM "$pid"
-		for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-		kill -0 "$pid" 2>/dev/null && kill -KILL "$pid"
-	fi
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
-"$DAEMON" --listen 127.0.0.1:0 --db "$tmp/web.db" --web "$ROOT/web" --workers 2 \
-	--quiet 2>"$tmp/daemon.log" &
-pid=$!
-port=
-for _ in $(seq 100); do
-	port=$(sed -nE 's#.*listening on http://127\.0\.0\.1:([0-9]+)/.*#\1#p' "$tmp/daemon.log")
-	[ -n "$port" ] && break
-	kill -0 "$pid" 2>/dev/null || break
-	sleep 0.1
-done
-if [ -z "$port" ]; then
+if ! start_daemon "$tmp/web.db" "$tmp/daemon.log" --web "$ROOT/web" --workers 2 --quiet; then
 	bad "crashpulsed did not start: $(head -c 400 "$tmp/daemon.log")"; finish
 fi
 URL=http://127.0.0.1:$port
@@ -104,6 +81,21 @@ st=$(get "$URL/index.html%00.js")
 st=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/json' -d '{}' "$URL/index.html")
 case "$st" in 405|404) ok "POST /index.html -> $st" ;; *) bad "POST /index.html -> $st" ;; esac
 
+# ---- one of each: fetch, SVG helper, tick step, palette; no guessed shapes ----
+# only_in WHAT REGEX FILE: the pattern appears in web/*.js only in FILE
+only_in() {
+	local found
+	found=$(grep -lE -- "$2" web/*.js | grep -vx "$3" | tr '\n' ' ')
+	if [ -z "$found" ] && grep -qE -- "$2" "$3"; then ok "$1 only in $3"; else bad "$1 outside $3: $found"; fi
+}
+only_in 'fetch(' '\bfetch\(' web/api.js
+only_in 'createElementNS' 'createElementNS' web/svg.js
+only_in 'a tick step (10 ** floor(log10))' '10 \*\* Math\.floor\(Math\.log10' web/ticks.js
+only_in "a colour literal ('#rrggbb')" "'#[0-9a-fA-F]{3,6}'" web/palette.js
+# the response shapes are the encoders' (api/*.c), not guessed
+guess=$(grep -nE 'job_id|design_factors|m\.parameters|\?\? *p\.evaluations|body\.simulations|body\.results|job\.canonical|per_speed|created_s\b|\.models \|\||\.items \|\|' web/*.js)
+[ -z "$guess" ] && ok "no guessed response shapes in web/*.js" || bad "guessed response shapes: $guess"
+
 # ---- the views in Chromium ----
 mkdir -p tests/web/screenshots
 node tests/web/browser.mjs "$URL/" tests/web/screenshots >"$tmp/browser.log" 2>&1
@@ -120,11 +112,8 @@ pass=$((pass + bp)); fail=$((fail + bf))
 if ! kill -0 "$pid" 2>/dev/null; then
 	bad "crashpulsed died during the tests: $(tail -c 400 "$tmp/daemon.log")"
 else
-	kill -TERM "$pid"
-	wait "$pid"
-	rc=$?
-	pid=
-	[ $rc = 0 ] && ok "crashpulsed exits 0 on SIGTERM" || bad "crashpulsed exit $rc on SIGTERM"
+	stop_daemon TERM
+	[ "$rc" = 0 ] && ok "crashpulsed exits 0 on SIGTERM" || bad "crashpulsed exit $rc on SIGTERM"
 fi
 if grep -qE 'Sanitizer|runtime error' "$tmp/daemon.log"; then
 	bad "sanitizer report in the daemon log:"; grep -E -A8 'Sanitizer|runtime error' "$tmp/daemon.log" | head -n 30
