@@ -223,7 +223,7 @@ def test_paths_refused(d, tmp):
         loc = h.get("location", "")
         check(st in (200, 201, 202) and loc, "a stored id as a calibration %s target -> %s (%s)"
               % (target["quantity"], st, (jc or {}).get("detail")))
-        jj = test_api.wait_job(d, loc, timeout=60) if loc else None
+        jj = daemon.wait_job(d, loc, timeout=60) if loc else None
         check(jj and jj["status"] == "done", "the calibration to the stored test ran (%s)"
               % (jj or {}).get("status"))
 
