@@ -1,0 +1,264 @@
+/*
+ * This file contains what the optimisers' drivers share (algo.h): points
+ * read from the evaluator's cache, checkpoint states (a phase name, the
+ * counters, a population, the cache), and a result as checkpoint bytes.
+ */
+#include <assert.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "../common/err.h"
+#include "algo.h"
+
+void algo_point_of(struct optim_eval *ev, const double *x, double cv,
+		   struct algo_point *pt)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+
+	memset(pt, 0, sizeof(*pt));
+	memcpy(pt->x, x, p->n_var * sizeof(double));
+	if (!optim_eval_lookup(ev, x, pt->raw, &pt->ok) || !pt->ok) {
+		pt->ok = 0;
+		memset(pt->raw, 0, sizeof(pt->raw));
+	}
+	pt->feasible = cv <= 0;
+}
+
+void algo_state_begin(struct strbuf *sb, struct optim_eval *ev,
+		      const char *phase)
+{
+	blob_put_str(sb, phase);
+	blob_put_i64(sb, optim_eval_requested(ev));
+	blob_put_i64(sb, optim_eval_computed(ev));
+}
+
+int algo_state_resume(const struct algo_host *h, const char *phase,
+		      struct blob_reader *br, long *req, long *comp)
+{
+	char got[32];
+
+	if (!h->resume)
+		return 0;
+	blob_reader_init(br, h->resume, h->resume_len);
+	blob_get_str(br, got, sizeof(got));
+	*req = (long)blob_get_i64(br);
+	*comp = (long)blob_get_i64(br);
+	return blob_ok(br) && strcmp(got, phase) == 0;
+}
+
+void algo_put_population(struct strbuf *sb, struct optim_eval *ev,
+			 const double *x, int n)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	double raw[OPTIM_MAX_RAW];
+
+	blob_put_i64(sb, n);
+	for (int i = 0; i < n; i++) {
+		const double *xi = x + (size_t)i * p->n_var;
+		int ok = 0;
+		if (!optim_eval_lookup(ev, xi, raw, &ok))
+			ok = 0;
+		if (!ok)
+			memset(raw, 0, sizeof(raw));
+		blob_put_f64s(sb, xi, p->n_var);
+		blob_put_f64s(sb, raw, p->n_raw);
+		blob_put_i64(sb, ok);
+	}
+}
+
+double *algo_get_population(struct blob_reader *br, struct optim_eval *ev,
+			    int n)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	double raw[OPTIM_MAX_RAW], *x;
+	int *ok;
+
+	if (blob_get_i64(br) != n || !blob_ok(br))
+		return NULL;
+	x = xmalloc((size_t)n * p->n_var * sizeof(double));
+	ok = xmalloc((size_t)n * sizeof(int));
+	/* read it all before seeding: a short state seeds nothing */
+	double *rw = xmalloc((size_t)n * p->n_raw * sizeof(double));
+	for (int i = 0; i < n; i++) {
+		blob_get_f64s(br, x + (size_t)i * p->n_var, p->n_var);
+		blob_get_f64s(br, rw + (size_t)i * p->n_raw, p->n_raw);
+		ok[i] = blob_get_i64(br) != 0;
+	}
+	if (!blob_ok(br)) {
+		free(x);
+		x = NULL;
+	}
+	for (int i = 0; x && i < n; i++) {
+		memcpy(raw, rw + (size_t)i * p->n_raw, p->n_raw * sizeof(double));
+		optim_eval_seed(ev, x + (size_t)i * p->n_var, raw, ok[i]);
+	}
+	free(rw);
+	free(ok);
+	return x;
+}
+
+void algo_put_cache(struct strbuf *sb, struct optim_eval *ev)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	int n = optim_eval_n_cached(ev);
+
+	blob_put_i64(sb, n);
+	for (int k = 0; k < n; k++) {
+		const double *x, *raw;
+		int ok;
+		optim_eval_cached(ev, k, &x, &raw, &ok);
+		blob_put_f64s(sb, x, p->n_var);
+		blob_put_f64s(sb, raw, p->n_raw);
+		blob_put_i64(sb, ok);
+	}
+}
+
+int algo_get_cache(struct blob_reader *br, struct optim_eval *ev)
+{
+	const struct optim_problem *p = optim_eval_problem(ev);
+	size_t row = (size_t)(p->n_var + p->n_raw + 1) * 8;
+	int64_t n = blob_get_i64(br);
+	size_t start;
+
+	if (!blob_ok(br) || n < 0 || (size_t)n > (br->len - br->off) / row)
+		return -1;
+	/* the rows are all there (checked above): read them straight in */
+	start = br->off;
+	for (int64_t k = 0; k < n; k++) {
+		double x[OPTIM_MAX_VAR], raw[OPTIM_MAX_RAW];
+		blob_get_f64s(br, x, p->n_var);
+		blob_get_f64s(br, raw, p->n_raw);
+		optim_eval_seed(ev, x, raw, blob_get_i64(br) != 0);
+	}
+	assert(blob_ok(br) && br->off == start + (size_t)n * row);
+	return 0;
+}
+
+void algo_result_init(struct algo_result *r)
+{
+	memset(r, 0, sizeof(*r));
+	r->generations = -1;
+}
+
+void algo_result_release(struct algo_result *r)
+{
+	free(r->front);
+	free(r->starts);
+	algo_result_init(r);
+}
+
+static void put_point(struct strbuf *sb, const struct algo_point *pt, int nv,
+		      int nr)
+{
+	blob_put_f64s(sb, pt->x, nv);
+	blob_put_f64s(sb, pt->raw, nr);
+	blob_put_i64(sb, pt->ok);
+	blob_put_i64(sb, pt->feasible);
+}
+
+static void get_point(struct blob_reader *br, struct algo_point *pt, int nv,
+		      int nr)
+{
+	memset(pt, 0, sizeof(*pt));
+	blob_get_f64s(br, pt->x, nv);
+	blob_get_f64s(br, pt->raw, nr);
+	pt->ok = blob_get_i64(br) != 0;
+	pt->feasible = blob_get_i64(br) != 0;
+}
+
+static void put_start(struct strbuf *sb, const struct algo_start *s, int nv)
+{
+	blob_put_f64s(sb, s->x0, nv);
+	blob_put_f64s(sb, s->x, nv);
+	blob_put_f64(sb, s->objective);
+	blob_put_i64(sb, s->feasible);
+	blob_put_str(sb, s->status);
+	blob_put_i64(sb, s->iterations);
+}
+
+static void get_start(struct blob_reader *br, struct algo_start *s, int nv)
+{
+	memset(s, 0, sizeof(*s));
+	blob_get_f64s(br, s->x0, nv);
+	blob_get_f64s(br, s->x, nv);
+	s->objective = blob_get_f64(br);
+	s->feasible = blob_get_i64(br) != 0;
+	blob_get_str(br, s->status, sizeof(s->status));
+	s->iterations = (int)blob_get_i64(br);
+}
+
+void algo_result_put(struct strbuf *sb, const struct algo_result *r, int nv,
+		     int nr)
+{
+	blob_put_i64(sb, r->has_best);
+	put_point(sb, &r->best, nv, nr);
+	blob_put_i64(sb, r->has_front);
+	blob_put_i64(sb, r->n_front);
+	for (int i = 0; i < r->n_front; i++)
+		put_point(sb, &r->front[i], nv, nr);
+	blob_put_f64(sb, r->hypervolume);
+	blob_put_f64s(sb, r->ref, OPTIM_MAX_OBJ);
+	blob_put_i64(sb, r->n_starts);
+	for (int i = 0; i < r->n_starts; i++)
+		put_start(sb, &r->starts[i], nv);
+	blob_put_i64(sb, r->generations);
+	blob_put_str(sb, r->stop);
+	blob_put_i64(sb, r->has_polish);
+	put_point(sb, &r->ga_best, nv, nr);
+	put_start(sb, &r->polish, nv);
+	blob_put_i64(sb, r->n_scales);
+	blob_put_f64s(sb, r->scales, OPTIM_MAX_OBJ);
+	blob_put_i64(sb, r->hv_monte_carlo);
+}
+
+/* A count read from a state: -1 when it cannot be one (the state is then
+ * bad), so a corrupt length never allocates. */
+static int get_count(struct blob_reader *br, int max)
+{
+	int64_t n = blob_get_i64(br);
+	if (!blob_ok(br) || n < 0 || n > max) {
+		br->bad = 1;
+		return -1;
+	}
+	return (int)n;
+}
+
+int algo_result_get(struct blob_reader *br, struct algo_result *r, int nv,
+		    int nr)
+{
+	int n;
+
+	algo_result_init(r);
+	r->has_best = blob_get_i64(br) != 0;
+	get_point(br, &r->best, nv, nr);
+	r->has_front = blob_get_i64(br) != 0;
+	if ((n = get_count(br, (int)(br->len / 8))) < 0)
+		return -1;
+	r->n_front = n;
+	r->front = xcalloc(n ? n : 1, sizeof(*r->front));
+	for (int i = 0; i < n; i++)
+		get_point(br, &r->front[i], nv, nr);
+	r->hypervolume = blob_get_f64(br);
+	blob_get_f64s(br, r->ref, OPTIM_MAX_OBJ);
+	if ((n = get_count(br, (int)(br->len / 8))) < 0) {
+		algo_result_release(r);
+		return -1;
+	}
+	r->n_starts = n;
+	r->starts = xcalloc(n ? n : 1, sizeof(*r->starts));
+	for (int i = 0; i < n; i++)
+		get_start(br, &r->starts[i], nv);
+	r->generations = (int)blob_get_i64(br);
+	blob_get_str(br, r->stop, sizeof(r->stop));
+	r->has_polish = blob_get_i64(br) != 0;
+	get_point(br, &r->ga_best, nv, nr);
+	get_start(br, &r->polish, nv);
+	r->n_scales = (int)blob_get_i64(br);
+	blob_get_f64s(br, r->scales, OPTIM_MAX_OBJ);
+	r->hv_monte_carlo = blob_get_i64(br) != 0;
+	if (!blob_ok(br) || r->n_scales < 0 || r->n_scales > OPTIM_MAX_OBJ) {
+		algo_result_release(r);
+		return -1;
+	}
+	return 0;
+}
