@@ -1,7 +1,8 @@
 /*
  * This file contains the in-memory test (header, channels), its
- * allocation and release, and the one entry point that reads a test from
- * a path of any of the three forms SPEC 9 names.
+ * allocation and release, and reading a named file whole.  The one entry
+ * point that reads a test from a path of any form is in open.c (it calls
+ * the readers, which call this file).
  */
 #include <errno.h>
 #include <stdio.h>
@@ -13,8 +14,6 @@
 #include "../common/file.h"
 #include "units.h"
 #include "text.h"
-#include "isomme.h"
-#include "csvtest.h"
 
 void sig_header_add(struct sig_header *h, const char *key, const char *value,
 		    size_t vlen)
@@ -185,27 +184,4 @@ char *sig_read_file(const char *path, const char *shown, size_t max,
 	fclose(f);
 	buf[*len] = 0;
 	return buf;
-}
-
-static int ends_with(const char *s, const char *suffix)
-{
-	size_t n = strlen(s), m = strlen(suffix);
-	return n >= m && !strcasecmp(s + n - m, suffix);
-}
-
-int sig_test_open(const char *path, struct sig_test *t, struct err *e)
-{
-	const char *why = "";
-	int kind = file_kind(path, &why);
-
-	if (kind < 0)
-		return err_set(e, ERR_BAD_INPUT, "'%s': %s", path, why);
-	if (kind == 'd')
-		return isomme_read_dir(path, t, e);
-	if (ends_with(path, ".mme"))
-		return isomme_read_mme(path, t, e);
-	if (ends_with(path, ".csv"))
-		return csvtest_read(path, t, e);
-	return err_set(e, ERR_BAD_INPUT,
-		       "'%s': not an ISO-MME folder, a .mme file or a .csv file", path);
 }
