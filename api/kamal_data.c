@@ -1,8 +1,10 @@
 /*
- * This file contains the kamal vehicle file (kamal_data.h): the mapping
- * between its JSON layout and the vehicle rows of the kamal models'
- * parameter table, the scenario hook for a user's vehicle, the embedded
- * default file and the per-member energy account.
+ * This file contains the JSON codec of the kamal vehicle file
+ * (kamal_data.h): reading and writing it by walking the vehicle table of
+ * models/kamal_vehicle.h (keys, parameter rows, the fixed layout), the
+ * scenario hook for a user's vehicle, the embedded default file and the
+ * energy account as JSON.  What the fields mean, their units and ranges
+ * are the table's and the parameter rows'; nothing here repeats them.
  */
 #include <math.h>
 #include <stdio.h>
@@ -14,66 +16,24 @@
 /* build/gen/kamal_json.c, generated from models/data/kamal.json */
 extern const char kamal_default_json[];
 
-enum { KD_NPT = 6, KD_NMEM = 8 };
+#define KV (&kamal_vehicle_format)
 
-static const char *const member_ids[KD_NMEM] = {
-	"F1", "F2", "F3", "F4", "F5", "F6", "F7", "F8"};
-static const char *const member_names[KD_NMEM] = {
-	"torque box", "front frame", "driveline", "sheet metal", "firewall",
-	"radiator", "engine mount", "transmission mount"};
-/* The fixed layout of the model (kamal.c): what each member lies between. */
-static const char *const member_between[KD_NMEM][2] = {
-	{"body", "cross_member"}, {"barrier", "cross_member"},
-	{"body", "engine"}, {"barrier", "body"}, {"body", "engine"},
-	{"barrier", "engine"}, {"engine", "cross_member"}, {"engine", "body"}};
-static const char *const mass_keys[3] = {"body", "engine", "cross_member"};
-static const char *const mass_params[3] = {"m1", "m2", "m3"};
+/* The scenario key that carries a vehicle, and the root of its fields. */
+static const char vehicle_key[] = "vehicle";
 
-static int kamal_is_model(const struct model *m)
-{
-	return m && m->data_format && strcmp(m->data_format, "kamal_vehicle") == 0;
-}
-
-int kamal_vehicle_rows(const struct model *m)
-{
-	int i = kamal_is_model(m) ? model_param_index(m, "m_o") : -1;
-	return i > 0 ? i : 0;
-}
-
-void kamal_fold_scales(const struct model *m, double *vals)
-{
-	char name[32];
-
-	for (int j = 0; j < KD_NMEM; j++) {
-		snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
-		int is = model_param_index(m, name);
-		double s = vals[is];
-		for (int r = 0; r < (j >= 6 ? 2 : 1); r++) {
-			for (int k = 1; k <= KD_NPT; k++) {
-				snprintf(name, sizeof(name), "%s%s_f%d", member_ids[j],
-					 r ? "r" : "", k);
-				vals[model_param_index(m, name)] *= s;
-			}
-		}
-		vals[is] = 1;
-	}
-}
-
-/* Set parameter `name` from JSON number v (range-checked by the table). */
-static int put(const struct model *m, double *vals, const char *name, json_t *v,
+/* Set row i from JSON number v (range-checked by the row). */
+static int put(const struct model *m, double *vals, int i, json_t *v,
 	       const char *field, struct err *e)
 {
-	int i = model_param_index(m, name);
-
-	if (i < 0)
-		return err_field(e, 500, field, "model '%s' has no parameter '%s'",
-				 m->id, name);
+	if (i < 0 || i >= m->n_params)
+		return err_field(e, ERR_INTERNAL, field, "model '%s' has no row %d",
+				 m->id, i);
 	if (!json_is_number(v))
-		return err_field(e, 400, field, "'%s' must be a number", field);
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be a number", field);
 	double x = json_number_value(v);
 	const struct model_param *p = &m->params[i];
 	if (!isfinite(x) || x < p->min || x > p->max)
-		return err_field(e, 400, field, "'%s' must be in [%g, %g] %s, got %g",
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be in [%g, %g] %s, got %g",
 				 field, p->min, p->max, p->unit, x);
 	vals[i] = x + 0.0; /* -0.0 is 0 */
 	return 0;
@@ -86,178 +46,210 @@ static int only_keys(json_t *o, const char *field, const char *const *keys,
 	json_t *v;
 
 	if (!json_is_object(o))
-		return err_field(e, 400, field, "'%s' must be an object", field);
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be an object", field);
 	json_object_foreach(o, k, v) {
 		int ok = 0;
 		for (int i = 0; keys[i]; i++)
 			ok |= strcmp(keys[i], k) == 0;
 		if (!ok)
-			return err_field(e, 400, field, "'%s.%s' is not a field", field, k);
+			return err_field(e, ERR_BAD_INPUT, field, "'%s.%s' is not a field",
+					 field, k);
 	}
 	return 0;
 }
 
-static int parse_curve(json_t *c, const struct model *m, double *vals,
-		       const char *law, const char *field, struct err *e)
+/* The spelling of field f that o uses (the current one if neither);
+ * -1 with e set when o gives both. */
+static int spelling(json_t *o, const struct kamal_field *f, const char *base,
+		    const char **key, struct err *e)
 {
-	/* force_N: the spelling before newtons were _n everywhere, still
-	 * read (shipped and users' vehicle files use it) */
-	static const char *const keys[] = {"deflection_m", "force_n", "force_N", NULL};
-	char f[160], name[32];
+	*key = f->key;
+	if (!f->old_key || !json_object_get(o, f->old_key))
+		return 0;
+	if (json_object_get(o, f->key))
+		return err_field(e, ERR_BAD_INPUT, base, "'%s': %s and its old spelling "
+				 "%s both given", base, f->key, f->old_key);
+	*key = f->old_key;
+	return 0;
+}
+
+static int parse_curve(json_t *c, const struct model *m, double *vals,
+		       const struct kamal_curve *cv, const char *field, struct err *e)
+{
+	const struct kamal_field *fd = &KV->curve_deflection, *ff = &KV->curve_force;
+	const char *const keys[] = {fd->key, ff->key, ff->old_key, NULL};
+	const char *fk;
+	char f[160];
 	int any_force = 0;
 
-	if (only_keys(c, field, keys, e))
+	if (only_keys(c, field, keys, e) || spelling(c, ff, field, &fk, e))
 		return -1;
-	const char *fk = json_object_get(c, "force_n") ? "force_n" : "force_N";
-	json_t *d = json_object_get(c, "deflection_m"), *F = json_object_get(c, fk);
+	json_t *d = json_object_get(c, fd->key), *F = json_object_get(c, fk);
 	size_t n = json_array_size(d);
-	if (json_object_get(c, "force_n") && json_object_get(c, "force_N"))
-		return err_field(e, 400, field, "'%s': force_n and its old spelling "
-				 "force_N both given", field);
-	if (!json_is_array(d) || !json_is_array(F) || n < 1 || n > KD_NPT ||
+	if (!json_is_array(d) || !json_is_array(F) || n < 1 || n > KAMAL_NPT ||
 	    json_array_size(F) != n)
-		return err_field(e, 400, field, "'%s' needs arrays deflection_m and "
-				 "force_n of equal length 1 to %d", field, KD_NPT);
-	snprintf(name, sizeof(name), "%s_n", law);
-	json_t *jn = json_integer((json_int_t)n);
-	int rc = put(m, vals, name, jn, field, e);
-	json_decref(jn);
-	if (rc)
-		return -1;
-	for (size_t i = 0; i < KD_NPT; i++) {
-		snprintf(name, sizeof(name), "%s_d%zu", law, i + 1);
-		vals[model_param_index(m, name)] = 0;
-		snprintf(name, sizeof(name), "%s_f%zu", law, i + 1);
-		vals[model_param_index(m, name)] = 0;
-	}
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' needs arrays %s and %s "
+				 "of equal length 1 to %d", field, fd->key, ff->key,
+				 KAMAL_NPT);
+	vals[cv->row] = (double)n;
+	for (int k = 1; k <= KAMAL_NPT; k++)
+		vals[cv->row + k] = vals[cv->row + KAMAL_NPT + k] = 0;
 	for (size_t i = 0; i < n; i++) {
-		snprintf(name, sizeof(name), "%s_d%zu", law, i + 1);
-		snprintf(f, sizeof(f), "%s.deflection_m[%zu]", field, i);
-		if (put(m, vals, name, json_array_get(d, i), f, e))
+		int k = (int)i + 1;
+		snprintf(f, sizeof(f), "%s.%s[%zu]", field, fd->key, i);
+		if (put(m, vals, cv->row + k, json_array_get(d, i), f, e))
 			return -1;
 		if (i && !(json_number_value(json_array_get(d, i)) >
 			   json_number_value(json_array_get(d, i - 1))))
-			return err_field(e, 400, f, "'%s': deflections must increase", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s': deflections must increase", f);
 		if (!(json_number_value(json_array_get(d, i)) > 0))
-			return err_field(e, 400, f, "'%s' must be > 0 (the curve "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be > 0 (the curve "
 					 "starts at (0, 0))", f);
-		snprintf(name, sizeof(name), "%s_f%zu", law, i + 1);
 		snprintf(f, sizeof(f), "%s.%s[%zu]", field, fk, i);
-		if (put(m, vals, name, json_array_get(F, i), f, e))
+		if (put(m, vals, cv->row + KAMAL_NPT + k, json_array_get(F, i), f, e))
 			return -1;
 		if (json_number_value(json_array_get(F, i)) > 0)
 			any_force = 1;
 	}
 	if (!any_force) {
 		snprintf(f, sizeof(f), "%s.%s", field, fk);
-		return err_field(e, 400, f, "'%s': every force is 0, a member that carries "
-				 "nothing (give it a real curve, or \"scale\": 0 to switch it off)",
-				 f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': every force is 0, a member that "
+				 "carries nothing (give it a real curve, or \"%s\": 0 to "
+				 "switch it off)", f, KV->member_fields[KV->scale_field].key);
 	}
 	return 0;
 }
 
-/* A number field of member o (optional: absent is no error). */
-static int put_member(const struct model *m, double *vals, json_t *o, int j,
-		      const char *key, const char *suffix, const char *base,
-		      struct err *e)
+/* The name and the layout of a member are informative, but never wrong:
+ * the layout of the model is fixed, and a file that says otherwise is
+ * not what runs. */
+static int check_informative(json_t *o, const struct kamal_member *mb,
+			     const char *base, struct err *e)
 {
-	char name[32], f[128];
-	json_t *x = json_object_get(o, key);
-
-	if (!x)
-		return 0;
-	snprintf(name, sizeof(name), "%s_%s", member_ids[j], suffix);
-	snprintf(f, sizeof(f), "%s.%s", base, key);
-	return put(m, vals, name, x, f, e);
-}
-
-/* "name" and "between" are informative, but never wrong: the layout of
- * the model is fixed, and a file that says otherwise is not what runs. */
-static int check_informative(json_t *o, int j, const char *base, struct err *e)
-{
-	json_t *nm = json_object_get(o, "name"), *bt = json_object_get(o, "between");
-	const char *a, *b, *wa = member_between[j][0], *wb = member_between[j][1];
+	json_t *nm = json_object_get(o, KV->member_name_key);
+	json_t *bt = json_object_get(o, KV->member_between_key);
+	const char *a, *b, *wa = mb->between[0], *wb = mb->between[1];
 	char f[128];
 
-	snprintf(f, sizeof(f), "%s.name", base);
+	snprintf(f, sizeof(f), "%s.%s", base, KV->member_name_key);
 	if (nm && !json_is_string(nm))
-		return err_field(e, 400, f, "'%s' must be a string", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a string", f);
 	if (!bt)
 		return 0;
-	snprintf(f, sizeof(f), "%s.between", base);
+	snprintf(f, sizeof(f), "%s.%s", base, KV->member_between_key);
 	a = json_string_value(json_array_get(bt, 0));
 	b = json_string_value(json_array_get(bt, 1));
 	if (!json_is_array(bt) || json_array_size(bt) != 2 || !a || !b ||
 	    !((!strcmp(a, wa) && !strcmp(b, wb)) || (!strcmp(a, wb) && !strcmp(b, wa))))
-		return err_field(e, 400, f, "'%s' must be [\"%s\", \"%s\"]: the model's "
-				 "layout is fixed (%s lies between %s and %s)", f, wa, wb,
-				 member_ids[j], wa, wb);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be [\"%s\", \"%s\"]: the "
+				 "model's layout is fixed (%s lies between %s and %s)",
+				 f, wa, wb, mb->id, wa, wb);
 	return 0;
 }
 
-static int parse_member(json_t *o, const struct model *m, double *vals, int j,
-			const char *base, struct err *e)
+/* The key of a mount's second curve (members without one may not give
+ * it). */
+static const char *rearward_key(void)
 {
-	/* unloading_slope_N_per_m: the old spelling, still read */
-	static const char *const mkeys[] = {"name", "between", "clearance_m",
-		"unloading_slope_n_per_m", "unloading_slope_N_per_m", "scale",
-		"load_curve", "rearward_curve", NULL};
-	const char *sk = json_object_get(o, "unloading_slope_N_per_m") ?
-			 "unloading_slope_N_per_m" : "unloading_slope_n_per_m";
-	const char *req[] = {"clearance_m", sk, "load_curve"};
-	char f[128], name[32];
+	for (int j = 0; j < KAMAL_NMEM; j++)
+		if (KV->members[j].rearward.key)
+			return KV->members[j].rearward.key;
+	return "";
+}
+
+/* The members with a rearward curve, "F7 and F8". */
+static void mounts(char *s, size_t n)
+{
+	int c = 0, total = 0;
+
+	for (int j = 0; j < KAMAL_NMEM; j++)
+		total += KV->members[j].rearward.key != NULL;
+	s[0] = 0;
+	for (int j = 0; j < KAMAL_NMEM; j++) {
+		if (!KV->members[j].rearward.key)
+			continue;
+		size_t l = strlen(s);
+		snprintf(s + l, n - l, "%s%s", c ? (c + 1 == total ? " and " : ", ") : "",
+			 KV->members[j].id);
+		c++;
+	}
+}
+
+static int parse_member(json_t *o, const struct model *m, double *vals,
+			const struct kamal_member *mb, const char *base, struct err *e)
+{
+	const struct kamal_field *mf = KV->member_fields;
+	const char *keys[2 * KAMAL_NMEMBER_FIELDS + 5], *sk[KAMAL_NMEMBER_FIELDS];
+	const char *rear = rearward_key();
+	char f[128], list[64];
+	int nk = 0;
 
 	if (!o)
-		return err_field(e, 400, base, "'%s' is required", base);
-	if (only_keys(o, base, mkeys, e) || check_informative(o, j, base, e))
+		return err_field(e, ERR_BAD_INPUT, base, "'%s' is required", base);
+	keys[nk++] = KV->member_name_key;
+	keys[nk++] = KV->member_between_key;
+	for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++) {
+		keys[nk++] = mf[i].key;
+		if (mf[i].old_key)
+			keys[nk++] = mf[i].old_key;
+	}
+	keys[nk++] = mb->load.key;
+	keys[nk++] = rear;
+	keys[nk] = NULL;
+	if (only_keys(o, base, keys, e) || check_informative(o, mb, base, e))
 		return -1;
-	if (json_object_get(o, "unloading_slope_n_per_m") &&
-	    json_object_get(o, "unloading_slope_N_per_m"))
-		return err_field(e, 400, base, "'%s': unloading_slope_n_per_m and its old "
-				 "spelling unloading_slope_N_per_m both given", base);
-	for (int r = 0; r < 3; r++) {
-		if (!json_object_get(o, req[r])) {
-			snprintf(f, sizeof(f), "%s.%s", base, req[r]);
-			return err_field(e, 400, f, "'%s' is required", f);
+	for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++)
+		if (spelling(o, &mf[i], base, &sk[i], e))
+			return -1;
+	for (int i = 0; i <= KAMAL_NMEMBER_FIELDS; i++) {
+		const char *k = i < KAMAL_NMEMBER_FIELDS ? sk[i] : mb->load.key;
+		if ((i == KAMAL_NMEMBER_FIELDS || mf[i].required) && !json_object_get(o, k)) {
+			snprintf(f, sizeof(f), "%s.%s", base, k);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' is required", f);
 		}
 	}
-	if (put_member(m, vals, o, j, "clearance_m", "clearance_m", base, e) ||
-	    put_member(m, vals, o, j, sk, "S", base, e) ||
-	    put_member(m, vals, o, j, "scale", "scale", base, e))
+	for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++) {
+		json_t *x = json_object_get(o, sk[i]);
+		snprintf(f, sizeof(f), "%s.%s", base, sk[i]);
+		if (x && put(m, vals, mb->row + mf[i].row, x, f, e))
+			return -1;
+	}
+	snprintf(f, sizeof(f), "%s.%s", base, mb->load.key);
+	if (parse_curve(json_object_get(o, mb->load.key), m, vals, &mb->load, f, e))
 		return -1;
-	snprintf(f, sizeof(f), "%s.load_curve", base);
-	if (parse_curve(json_object_get(o, "load_curve"), m, vals, member_ids[j], f, e))
-		return -1;
-	json_t *rc = json_object_get(o, "rearward_curve");
-	snprintf(f, sizeof(f), "%s.rearward_curve", base);
-	if (j < 6 && rc)
-		return err_field(e, 400, f, "'%s': only the mounts F7 and F8 "
-				 "have a rearward curve", f);
-	if (j < 6)
+	json_t *rc = json_object_get(o, rear);
+	snprintf(f, sizeof(f), "%s.%s", base, rear);
+	if (!mb->rearward.key && rc) {
+		mounts(list, sizeof(list));
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': only the mounts %s have a "
+				 "rearward curve", f, list);
+	}
+	if (!mb->rearward.key)
 		return 0;
 	if (!rc)
-		return err_field(e, 400, f, "'%s' is required (a mount "
-				 "carries load both ways)", f);
-	snprintf(name, sizeof(name), "%sr", member_ids[j]);
-	return parse_curve(rc, m, vals, name, f, e);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' is required (a mount carries "
+				 "load both ways)", f);
+	return parse_curve(rc, m, vals, &mb->rearward, f, e);
 }
 
 static int parse_masses(json_t *ms, const struct model *m, double *vals,
 			struct err *e)
 {
-	static const char *const mass_list[] = {"body", "engine",
-		"cross_member", NULL};
-	char f[128];
+	const char *keys[KAMAL_NMASS + 1];
+	char base[64], f[128];
 
-	if (only_keys(ms, "vehicle.masses_kg", mass_list, e))
+	for (int i = 0; i < KAMAL_NMASS; i++)
+		keys[i] = KV->masses[i].key;
+	keys[KAMAL_NMASS] = NULL;
+	snprintf(base, sizeof(base), "%s.%s", vehicle_key, KV->masses_key);
+	if (only_keys(ms, base, keys, e))
 		return -1;
-	for (int i = 0; i < 3; i++) {
-		snprintf(f, sizeof(f), "vehicle.masses_kg.%s", mass_keys[i]);
-		json_t *x = json_object_get(ms, mass_keys[i]);
+	for (int i = 0; i < KAMAL_NMASS; i++) {
+		snprintf(f, sizeof(f), "%s.%s", base, KV->masses[i].key);
+		json_t *x = json_object_get(ms, KV->masses[i].key);
 		if (!x)
-			return err_field(e, 400, f, "'%s' is required", f);
-		if (put(m, vals, mass_params[i], x, f, e))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' is required", f);
+		if (put(m, vals, KV->masses[i].row, x, f, e))
 			return -1;
 	}
 	return 0;
@@ -266,132 +258,116 @@ static int parse_masses(json_t *ms, const struct model *m, double *vals,
 int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 			struct err *e)
 {
-	static const char *const top[] = {"masses_kg", "members",
-		"dynamic_load_factor_pct_per_kmh", "about", "calibration", NULL};
-	static const char *const member_list[] = {"F1", "F2", "F3", "F4", "F5",
-		"F6", "F7", "F8", NULL};
+	const char *top[8], *ids[KAMAL_NMEM + 1];
+	char f[128];
+	int nt = 0;
 
-	if (!kamal_is_model(m))
-		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
-				 "vehicle data", m->id);
+	if (!kamal_is_vehicle_model(m))
+		return err_field(e, ERR_BAD_INPUT, vehicle_key, "'%s': model '%s' takes no "
+				 "vehicle data", vehicle_key, m->id);
+	top[nt++] = KV->masses_key;
+	top[nt++] = KV->members_key;
+	top[nt++] = KV->dlf.key;
+	for (int i = 0; KV->free_keys[i] && nt < 7; i++)
+		top[nt++] = KV->free_keys[i];
+	top[nt] = NULL;
+	for (int j = 0; j < KAMAL_NMEM; j++)
+		ids[j] = KV->members[j].id;
+	ids[KAMAL_NMEM] = NULL;
 	for (int i = 0; i < m->n_params; i++)
 		vals[i] = m->params[i].def;
-	if (only_keys(v, "vehicle", top, e) ||
-	    parse_masses(json_object_get(v, "masses_kg"), m, vals, e))
+	if (only_keys(v, vehicle_key, top, e) ||
+	    parse_masses(json_object_get(v, KV->masses_key), m, vals, e))
 		return -1;
-	json_t *k = json_object_get(v, "dynamic_load_factor_pct_per_kmh");
-	if (k && put(m, vals, "dlf_pct_per_kmh", k,
-		     "vehicle.dynamic_load_factor_pct_per_kmh", e))
+	json_t *k = json_object_get(v, KV->dlf.key);
+	snprintf(f, sizeof(f), "%s.%s", vehicle_key, KV->dlf.key);
+	if (k && put(m, vals, KV->dlf.row, k, f, e))
 		return -1;
-	json_t *mem = json_object_get(v, "members");
-	if (only_keys(mem, "vehicle.members", member_list, e))
+	json_t *mem = json_object_get(v, KV->members_key);
+	snprintf(f, sizeof(f), "%s.%s", vehicle_key, KV->members_key);
+	if (only_keys(mem, f, ids, e))
 		return -1;
-	for (int j = 0; j < KD_NMEM; j++) {
+	for (int j = 0; j < KAMAL_NMEM; j++) {
 		char base[64];
-		snprintf(base, sizeof(base), "vehicle.members.%s", member_ids[j]);
-		if (parse_member(json_object_get(mem, member_ids[j]), m, vals, j, base, e))
+		snprintf(base, sizeof(base), "%s.%s.%s", vehicle_key, KV->members_key,
+			 KV->members[j].id);
+		if (parse_member(json_object_get(mem, KV->members[j].id), m, vals,
+				 &KV->members[j], base, e))
 			return -1;
 	}
 	return 0;
 }
 
-static double val(const struct model *m, const double *vals, const char *name)
+static json_t *curve_json(const double *vals, const struct kamal_curve *cv)
 {
-	int i = model_param_index(m, name);
-	return i >= 0 ? vals[i] : NAN;
-}
-
-static json_t *curve_json(const struct model *m, const double *vals,
-			  const char *law)
-{
-	char name[32];
 	json_t *d = json_array(), *f = json_array();
+	int n = (int)vals[cv->row];
 
-	snprintf(name, sizeof(name), "%s_n", law);
-	int n = (int)val(m, vals, name);
-	for (int i = 1; i <= n && i <= KD_NPT; i++) {
-		snprintf(name, sizeof(name), "%s_d%d", law, i);
-		json_array_append_new(d, json_real(val(m, vals, name)));
-		snprintf(name, sizeof(name), "%s_f%d", law, i);
-		json_array_append_new(f, json_real(val(m, vals, name)));
+	for (int k = 1; k <= n && k <= KAMAL_NPT; k++) {
+		json_array_append_new(d, json_real(vals[cv->row + k]));
+		json_array_append_new(f, json_real(vals[cv->row + KAMAL_NPT + k]));
 	}
-	return json_pack("{s:o, s:o}", "deflection_m", d, "force_n", f);
+	return json_pack("{s:o, s:o}", KV->curve_deflection.key, d, KV->curve_force.key, f);
 }
 
 json_t *kamal_vehicle_json(const struct model *m, const double *vals)
 {
 	json_t *v = json_object(), *ms = json_object(), *mem = json_object();
-	char name[32];
 
-	for (int i = 0; i < 3; i++)
-		json_object_set_new(ms, mass_keys[i],
-				    json_real(val(m, vals, mass_params[i])));
-	json_object_set_new(v, "masses_kg", ms);
-	json_object_set_new(v, "dynamic_load_factor_pct_per_kmh",
-			    json_real(val(m, vals, "dlf_pct_per_kmh")));
-	for (int j = 0; j < KD_NMEM; j++) {
+	(void)m;
+	for (int i = 0; i < KAMAL_NMASS; i++)
+		json_object_set_new(ms, KV->masses[i].key, json_real(vals[KV->masses[i].row]));
+	json_object_set_new(v, KV->masses_key, ms);
+	json_object_set_new(v, KV->dlf.key, json_real(vals[KV->dlf.row]));
+	for (int j = 0; j < KAMAL_NMEM; j++) {
+		const struct kamal_member *mb = &KV->members[j];
 		json_t *o = json_object();
-		json_object_set_new(o, "name", json_string(member_names[j]));
-		json_object_set_new(o, "between", json_pack("[ss]", member_between[j][0],
-							  member_between[j][1]));
-		snprintf(name, sizeof(name), "%s_clearance_m", member_ids[j]);
-		json_object_set_new(o, "clearance_m", json_real(val(m, vals, name)));
-		snprintf(name, sizeof(name), "%s_S", member_ids[j]);
-		json_object_set_new(o, "unloading_slope_n_per_m",
-				    json_real(val(m, vals, name)));
-		snprintf(name, sizeof(name), "%s_scale", member_ids[j]);
-		json_object_set_new(o, "scale", json_real(val(m, vals, name)));
-		json_object_set_new(o, "load_curve", curve_json(m, vals, member_ids[j]));
-		if (j >= 6) {
-			snprintf(name, sizeof(name), "%sr", member_ids[j]);
-			json_object_set_new(o, "rearward_curve", curve_json(m, vals, name));
-		}
-		json_object_set_new(mem, member_ids[j], o);
+		json_object_set_new(o, KV->member_name_key, json_string(mb->name));
+		json_object_set_new(o, KV->member_between_key,
+				    json_pack("[ss]", mb->between[0], mb->between[1]));
+		for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++)
+			json_object_set_new(o, KV->member_fields[i].key,
+					    json_real(vals[mb->row + KV->member_fields[i].row]));
+		json_object_set_new(o, mb->load.key, curve_json(vals, &mb->load));
+		if (mb->rearward.key)
+			json_object_set_new(o, mb->rearward.key, curve_json(vals, &mb->rearward));
+		json_object_set_new(mem, mb->id, o);
 	}
-	json_object_set_new(v, "members", mem);
+	json_object_set_new(v, KV->members_key, mem);
 	return v;
-}
-
-static void vehicle_free(void *p)
-{
-	free(p);
 }
 
 int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e)
 {
 	const struct model *m = sc->model;
+	char why[sizeof(((struct model_inst *)0)->why)];
 	double *vals;
 
-	if (!kamal_is_model(m))
-		return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes no "
-				 "vehicle data", m ? m->id : "?");
-	vals = xcalloc((size_t)m->n_params, sizeof(double));
+	if (!kamal_is_vehicle_model(m))
+		return err_field(e, ERR_BAD_INPUT, vehicle_key, "'%s': model '%s' takes no "
+				 "vehicle data", vehicle_key, m ? m->id : "?");
+	if (m->data_size != sizeof(double) * (size_t)m->n_params)
+		return err_field(e, ERR_INTERNAL, vehicle_key, "model '%s' declares %zu "
+				 "bytes of data, not its %d parameter values", m->id,
+				 m->data_size, m->n_params);
+	vals = xcalloc(1, m->data_size);
 	if (kamal_vehicle_parse(v, m, vals, e)) {
 		free(vals);
 		return -1;
 	}
 	/* the curves must also satisfy the model (slopes within S, ...) */
-	struct model_inst *mi = xmalloc(sizeof(*mi));
-	double y[MODEL_MAX_STATE];
-	struct model_mode md;
-	model_inst_prepare(mi, m, 0, 0, NULL, NULL, NULL, vals);
-	int bad = m->init(mi, y, &md);
-	if (bad)
-		err_field(e, 400, "vehicle", "'vehicle': %s", mi->why);
-	free(mi);
-	if (bad) {
+	if (kamal_vehicle_check(m, vals, why, sizeof(why))) {
 		free(vals);
-		return -1;
+		return err_field(e, ERR_BAD_INPUT, vehicle_key, "'%s': %s", vehicle_key, why);
 	}
 	if (sc->model_data && sc->model_data_free)
 		sc->model_data_free(sc->model_data);
 	json_decref(sc->model_data_json);
 	sc->model_data = vals;
-	sc->model_data_free = vehicle_free;
+	sc->model_data_free = free;
 	sc->model_data_json = kamal_vehicle_json(m, vals);
 	if (sc->vehicle_mass_kg == model_own_mass(m))
-		sc->vehicle_mass_kg = val(m, vals, "m1") + val(m, vals, "m2") +
-				      val(m, vals, "m3");
+		sc->vehicle_mass_kg = kamal_vehicle_mass(vals);
 	return 0;
 }
 
@@ -401,33 +377,24 @@ json_t *kamal_vehicle_default(void)
 	return json_loads(kamal_default_json, 0, &je);
 }
 
-static json_t *kamal_energy_json(const struct model_inst *mi, const struct trace *tr)
-{
-	json_t *o = json_object();
-	int ne = tr->n_elems;
-
-	for (int k = 0; k < ne; k++) {
-		double in = metrics_absorbed_j(tr, k);
-		double end = tr->n ? tr->stored[(tr->n - 1) * ne + k] +
-				     tr->diss[(tr->n - 1) * ne + k] : 0;
-		double out = in - end;
-		double pct = tr->ke0 > 0 ? 100 / tr->ke0 : 0;
-		json_object_set_new(o, mi->m->elems[k].name,
-			json_pack("{s:f, s:f, s:f, s:f}", "absorbed_j", in,
-				  "recovered_j", out, "absorbed_pct", in * pct,
-				  "recovered_pct", out * pct));
-	}
-	return o;
-}
-
 static void kamal_metrics(const struct sim *r, json_t *mx)
 {
-	json_object_set_new(mx, "energy_account", kamal_energy_json(&r->mi, &r->tr));
+	json_t *o = json_object();
+	struct kamal_energy a;
+
+	for (int k = 0; k < r->tr.n_elems; k++) {
+		kamal_energy_account(&r->tr, k, &a);
+		json_object_set_new(o, r->mi.m->elems[k].name,
+			json_pack("{s:f, s:f, s:f, s:f}", "absorbed_j", a.absorbed_j,
+				  "recovered_j", a.recovered_j, "absorbed_pct",
+				  a.absorbed_pct, "recovered_pct", a.recovered_pct));
+	}
+	json_object_set_new(mx, "energy_account", o);
 }
 
 const struct model_data_hooks kamal_vehicle_hooks = {
 	.format = "kamal_vehicle",
-	.field = "vehicle",
+	.field = vehicle_key,
 	.from_json = kamal_vehicle_from_json,
 	.rows = kamal_vehicle_rows,
 	.fold = kamal_fold_scales,

@@ -1,11 +1,12 @@
 /*
- * kamal_data.h - the kamal vehicle file (models/data/kamal.json layout):
- * parse a user's vehicle into the values the kamal models take as
- * mi->data, write a vehicle file back from parameter values (for the
- * calibration) and the embedded default file.  Reached through its hooks
- * (model_data.h, format "kamal_vehicle").
- *
- * Vehicle file layout (SI units in the keys):
+ * kamal_data.h - the JSON codec of the kamal vehicle file (models/data/
+ * kamal.json): parse a user's vehicle into the values the kamal models
+ * take as mi->data, write a vehicle file back from parameter values (for
+ * the calibration), the embedded default file, the energy account as
+ * JSON.  Reached through its hooks (model_data.h, format "kamal_vehicle").
+ * The layout -- keys, members, the parameter row of each field, so its
+ * unit and range -- is the table of models/kamal_vehicle.h; this file
+ * only walks it:
  *   { "masses_kg": {"body": .., "engine": .., "cross_member": ..},
  *     "dynamic_load_factor_pct_per_kmh": 0.621,
  *     "members": { "F1": { "clearance_m": 0, "unloading_slope_n_per_m": ..,
@@ -16,8 +17,6 @@
  *                          "name", "between" (optional, informative) },
  *                  ... F8 },
  *     "about", "calibration" (optional, free-form) }
- * Curves: 1 to 6 points after the implied (0, 0), deflections increasing,
- * measured after the clearance; the force holds past the last point.
  */
 #ifndef CRASHPULSE_KAMAL_DATA_H
 #define CRASHPULSE_KAMAL_DATA_H
@@ -25,16 +24,8 @@
 #include <jansson.h>
 #include "../common/err.h"
 #include "../models/model.h"
-#include "../models/solve.h"
+#include "../models/kamal_vehicle.h"
 #include "scenario.h"
-
-/* Number of vehicle rows at the start of a kamal model's parameter table
- * (masses, K, members: what a vehicle file holds), 0 for other models. */
-int kamal_vehicle_rows(const struct model *m);
-
-/* Fold each member's scale factor into its curve forces (scale := 1) in
- * vals[m->n_params]. */
-void kamal_fold_scales(const struct model *m, double *vals);
 
 /* Parse vehicle object v for kamal model m into vals[m->n_params]: the
  * vehicle rows from v, every other row the table default.  Errors name
@@ -44,12 +35,13 @@ int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 			struct err *e);
 
 /* The scenario hook: a "vehicle" field on a kamal model.  Fills
- * sc->model_data (a malloc'd double[n_params], the model's mi->data),
- * sc->model_data_free and sc->model_data_json (the canonical vehicle,
- * without "about"/"calibration").  When sc->vehicle_mass_kg is still the
- * model's own mass (the default), it becomes the vehicle's own total
- * mass, so a user's vehicle runs unscaled unless a mass is asked for.
- * Call after vehicle_mass_kg is parsed.  0 ok, -1 with e set. */
+ * sc->model_data (a malloc'd double[n_params], m->data_size bytes, the
+ * model's mi->data), sc->model_data_free and sc->model_data_json (the
+ * canonical vehicle, without "about"/"calibration").  When
+ * sc->vehicle_mass_kg is still the model's own mass (the default), it
+ * becomes the vehicle's own total mass, so a user's vehicle runs
+ * unscaled unless a mass is asked for.  Call after vehicle_mass_kg is
+ * parsed.  0 ok, -1 with e set. */
 int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e);
 
 /* A vehicle file from parameter values vals[m->n_params] (full-size

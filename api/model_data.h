@@ -2,8 +2,11 @@
  * model_data.h - the JSON side of data a model carries beyond its
  * parameter table.  A model declares the format of its data in its table
  * entry (`struct model.data_format`, e.g. "kamal_vehicle"); this table maps
- * the format to its hooks, so no code outside the format's own file tests
- * a model's name.
+ * the format to its JSON hooks, so no code outside the format's own file
+ * tests a model's name.  The format itself (its fields, the parameter rows
+ * they fill, the work on its values) is the model's: models/kamal_vehicle.h
+ * for "kamal_vehicle"; its bytes (struct model.data_size) are what a
+ * scenario copies.
  */
 #ifndef CRASHPULSE_MODEL_DATA_H
 #define CRASHPULSE_MODEL_DATA_H

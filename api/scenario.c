@@ -68,20 +68,18 @@ int scenario_copy(struct scenario *dst, const struct scenario *src,
 	dst->model_data = NULL;
 	dst->model_data_free = NULL;
 	dst->model_data_json = NULL;
-	if (src->model_data_json) {
-		json_t *o = json_object();
-		json_object_set_new(o, "model", json_string(src->model->id));
-		json_object_set_new(o, "speed_kmh", json_real(src->speed_kmh));
-		json_object_set(o, "vehicle", src->model_data_json);
-		struct scenario tmp;
-		int rc = scenario_from_json(o, NULL, &tmp, e);
-		json_decref(o);
-		if (rc)
-			return -1;
-		dst->model_data = tmp.model_data;
-		dst->model_data_free = tmp.model_data_free;
-		dst->model_data_json = tmp.model_data_json;
-	}
+	if (!src->model_data)
+		return 0;
+	/* the data as bytes, of the size the model's table declares; its
+	 * canonical JSON (for the id) copied beside it */
+	size_t n = src->model->data_size;
+	if (!n)
+		return err_set(e, ERR_INTERNAL, "model '%s' carries data but declares "
+			       "no data_size", src->model->id);
+	dst->model_data = xmalloc(n);
+	memcpy(dst->model_data, src->model_data, n);
+	dst->model_data_free = free;
+	dst->model_data_json = json_deep_copy(src->model_data_json);
 	return 0;
 }
 

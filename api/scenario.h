@@ -25,7 +25,8 @@ struct scenario_field_doc {
 extern const struct scenario_field_doc scenario_field_docs[];
 
 void scenario_release(struct scenario *sc);
-/* Deep copy (model data re-parsed from its JSON). 0 ok, -1 with e set. */
+/* Deep copy: the model data as bytes (model.data_size), its canonical
+ * JSON beside it.  0 ok, -1 with e set (a model with data but no size). */
 int scenario_copy(struct scenario *dst, const struct scenario *src,
 		  struct err *e);
 

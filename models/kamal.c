@@ -64,6 +64,7 @@
  */
 #include <math.h>
 #include "model.h"
+#include "kamal_vehicle.h"
 
 enum { NPT = 6, NMEM = 8, NLAW = 10, LAW_ROWS = 1 + 2 * NPT };
 
@@ -174,6 +175,49 @@ enum {
 	 0.35 * R1, 0, 5, 1},                                                  \
 	{"s1_ext", "m", "extended stop second stage (0.40 m at 1500 kg)",      \
 	 0.40 * R1, 0, 5, 1}
+
+/* What a vehicle file holds, row by row (kamal_vehicle.h): the one
+ * member table, over the rows above. */
+static const char *const kamal_free_keys[] = {"about", "calibration", NULL};
+
+#define KV_LAW(l) (P_LAWB + LAW_ROWS * (l))
+#define KV_MEMBER(j, id_, name_, a, b)                                        \
+	{id_, name_, {a, b}, P_MEMB + 3 * (j), {"load_curve", KV_LAW(j)},     \
+	 {NULL, -1}}
+#define KV_MOUNT(j, id_, name_, a, b, rear)                                   \
+	{id_, name_, {a, b}, P_MEMB + 3 * (j), {"load_curve", KV_LAW(j)},     \
+	 {"rearward_curve", KV_LAW(rear)}}
+
+const struct kamal_vehicle_format kamal_vehicle_format = {
+	.name = "kamal_vehicle",
+	.n_rows = P_VEH_END,
+	.masses_key = "masses_kg",
+	.masses = {{"body", NULL, P_M1, 1}, {"engine", NULL, P_M2, 1},
+		   {"cross_member", NULL, P_M3, 1}},
+	.dlf = {"dynamic_load_factor_pct_per_kmh", NULL, P_DLF, 0},
+	.members_key = "members",
+	/* the old spellings (_N) are still read: shipped and users' files
+	 * use them */
+	.member_fields = {{"clearance_m", NULL, 0, 1},
+			  {"unloading_slope_n_per_m", "unloading_slope_N_per_m", 1, 1},
+			  {"scale", NULL, 2, 0}},
+	.member_name_key = "name",
+	.member_between_key = "between",
+	.curve_deflection = {"deflection_m", NULL, 0, 1},
+	.curve_force = {"force_n", "force_N", 0, 1},
+	.members = {
+		KV_MEMBER(0, "F1", "torque box", "body", "cross_member"),
+		KV_MEMBER(1, "F2", "front frame", "barrier", "cross_member"),
+		KV_MEMBER(2, "F3", "driveline", "body", "engine"),
+		KV_MEMBER(3, "F4", "sheet metal", "barrier", "body"),
+		KV_MEMBER(4, "F5", "firewall", "body", "engine"),
+		KV_MEMBER(5, "F6", "radiator", "barrier", "engine"),
+		KV_MOUNT(6, "F7", "engine mount", "engine", "cross_member", 8),
+		KV_MOUNT(7, "F8", "transmission mount", "engine", "body", 9),
+	},
+	.free_keys = kamal_free_keys,
+	.scale_field = 2,
+};
 
 static const struct model_param kamal_params[P_BASE_N] = {
 	KAMAL_VEHICLE_ROWS, KAMAL_OCCUPANT_ROWS,
@@ -803,6 +847,7 @@ const struct model model_kamal = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
+	.data_size = sizeof(double) * P_BASE_N,
 	.init = kamal_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -833,6 +878,7 @@ const struct model model_kamal_iv = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
+	.data_size = sizeof(double) * P_IV_N,
 	.init = kamal_iv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -864,6 +910,7 @@ const struct model model_kamal_eidv = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
+	.data_size = sizeof(double) * P_EIDV_N,
 	.init = kamal_eidv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,

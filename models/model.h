@@ -133,10 +133,14 @@ struct model {
 	 * NULL: mass 0 alone */
 	const int *vehicle_masses;
 	/* The format of data the model carries beyond its parameter table
-	 * (a user's vehicle file), NULL if none: "kamal_vehicle".  The
-	 * format's parse / encode / extra-metric hooks are api/model_data.c's
-	 * (they speak JSON, which models never do). */
+	 * (a user's vehicle file), NULL if none: "kamal_vehicle" (its table
+	 * is models/kamal_vehicle.h).  The format's JSON codec (parse,
+	 * encode, extra metrics) is api/model_data.c's: models never speak
+	 * JSON. */
 	const char *data_format;
+	/* The size in bytes of that data (mi->data): a scenario copies it
+	 * as bytes.  0 without data. */
+	size_t data_size;
 
 	/* Fill mi->mass[], the initial state y (all masses at x = 0 moving
 	 * at mi->v0) and the initial mode.  0 ok, -1 bad parameters (reason

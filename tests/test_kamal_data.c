@@ -1,8 +1,10 @@
 /*
- * The kamal vehicle file and the shipped calibration (api/kamal_data.c,
- * api/calibration.c, models/data/): the embedded default file equals the
- * model's compiled defaults, a vehicle given as data runs exactly as the
- * table does (also scaled), bad vehicles are rejected naming the field.
+ * The kamal vehicle file and the shipped calibration (models/kamal_vehicle.h
+ * the table, api/kamal_data.c its codec, api/calibration.c, models/data/):
+ * the table names the parameter rows it says, the embedded default file
+ * equals the model's compiled defaults, a vehicle given as data runs
+ * exactly as the table does (also scaled), a scenario's vehicle is copied
+ * as bytes with the same id, bad vehicles are rejected naming the field.
  */
 #include <string.h>
 #include "test.h"
@@ -136,10 +138,91 @@ static void test_default_file(struct solver *s)
 	json_decref(def);
 }
 
+/* The one member table names the rows it claims: member j's fields are
+ * the parameters ID_clearance_m, ID_S, ID_scale, its curves' point
+ * counts ID_n (and IDr_n for a mount); every kamal model declares its
+ * data as n_params doubles. */
+static void test_table(void)
+{
+	static const char *const ids[] = {"kamal", "kamal_iv", "kamal_eidv"};
+	static const char *const suffix[KAMAL_NMEMBER_FIELDS] = {"clearance_m", "S", "scale"};
+	const struct kamal_vehicle_format *f = &kamal_vehicle_format;
+
+	for (int k = 0; k < 3; k++) {
+		const struct model *m = model_find(ids[k]);
+		char name[32];
+		int ok = 1;
+		CHECK(m->data_size == sizeof(double) * (size_t)m->n_params,
+		      "%s declares its data as %d doubles (%zu bytes)", ids[k],
+		      m->n_params, m->data_size);
+		CHECK(kamal_vehicle_rows(m) == f->n_rows &&
+		      model_param_index(m, "m_o") == f->n_rows,
+		      "%s: the vehicle rows end where the occupant's begin", ids[k]);
+		for (int i = 0; i < KAMAL_NMASS; i++)
+			ok &= !strcmp(m->params[f->masses[i].row].unit, "kg");
+		ok &= model_param_index(m, "dlf_pct_per_kmh") == f->dlf.row;
+		for (int j = 0; j < KAMAL_NMEM; j++) {
+			const struct kamal_member *mb = &f->members[j];
+			for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++) {
+				snprintf(name, sizeof(name), "%s_%s", mb->id, suffix[i]);
+				ok &= model_param_index(m, name) == mb->row + f->member_fields[i].row;
+			}
+			snprintf(name, sizeof(name), "%s_n", mb->id);
+			ok &= model_param_index(m, name) == mb->load.row;
+			snprintf(name, sizeof(name), "%s_f%d", mb->id, KAMAL_NPT);
+			ok &= model_param_index(m, name) == mb->load.row + 2 * KAMAL_NPT;
+			snprintf(name, sizeof(name), "%sr_n", mb->id);
+			ok &= model_param_index(m, name) == (mb->rearward.key ? mb->rearward.row : -1);
+		}
+		CHECK(ok, "%s: the member table names its parameter rows", ids[k]);
+	}
+	CHECK(kamal_vehicle_rows(model_find("bl")) == 0 && model_find("bl")->data_size == 0,
+	      "a model without a vehicle has no vehicle rows and no data");
+}
+
+/* scenario_copy: the vehicle as bytes, its canonical JSON beside it,
+ * the same id and the same run. */
+static void test_copy(struct solver *s)
+{
+	struct scenario a, b;
+	struct sim ra, rb;
+	struct err e;
+	json_t *def = kamal_vehicle_default();
+	char ia[65], ib[65];
+
+	sim_init(&ra);
+	sim_init(&rb);
+	scenario_init(&b);
+	if (run_scenario("{\"model\": \"kamal_iv\", \"speed_kmh\": 50}", &a, s, &ra) ||
+	    kamal_vehicle_from_json(def, &a, &e)) {
+		CHECK(0, "a kamal_iv scenario with a vehicle");
+		goto out;
+	}
+	CHECK(scenario_copy(&b, &a, &e) == 0, "scenario_copy: %s", e.msg);
+	CHECK(b.model_data && b.model_data != a.model_data &&
+	      memcmp(b.model_data, a.model_data, a.model->data_size) == 0,
+	      "the vehicle is copied as bytes");
+	CHECK(b.model_data_json && b.model_data_json != a.model_data_json &&
+	      json_equal(b.model_data_json, a.model_data_json), "its canonical JSON beside it");
+	scenario_id(&a, ia);
+	scenario_id(&b, ib);
+	CHECK(strcmp(ia, ib) == 0, "the copy has the same id");
+	CHECK(sim_run(&a, s, &ra, &e) == 0 && sim_run(&b, s, &rb, &e) == 0 &&
+	      memcmp(&ra.mx, &rb.mx, sizeof(ra.mx)) == 0, "and runs the same");
+out:
+	scenario_release(&a);
+	scenario_release(&b);
+	sim_release(&ra);
+	sim_release(&rb);
+	json_decref(def);
+}
+
 int main(void)
 {
 	struct solver *s = solver_new();
 
+	test_table();
+	test_copy(s);
 	test_default_file(s);
 	solver_free(s);
 	TEST_MAIN_END();
