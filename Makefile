@@ -19,7 +19,7 @@ DEB_BUILD := build-essential pkg-config libsundials-dev libjansson-dev \
 DEB_TEST  := nodejs chromium python3 python3-scipy python3-numpy slurm-wlm munge
 DEB_BENCH := wrk python3-deap python3-numba
 
-LIB_SRC  := $(wildcard common/*.c models/*.c study/*.c api/*.c optim/*.c db/*.c signal/*.c)
+LIB_SRC  := $(wildcard common/*.c models/*.c study/*.c report/*.c api/*.c optim/*.c db/*.c signal/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
 SRV_SRC  := $(wildcard server/*.c)
 TEST_SRC := $(wildcard tests/test_*.c)

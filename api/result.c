@@ -1,8 +1,9 @@
 /*
  * This file contains the encoders of SPEC 5: metrics (their scalars from
  * the one metric table of models/metrics.c), the whole result, the pulse
- * as JSON arrays or CSV (one column table and one rounding serve both, so
- * the two can never disagree), and the model and metric catalogue.
+ * as JSON arrays or CSV (the one column table and rounding of
+ * report/pulse.h serve both and the report, so they can never disagree),
+ * and the model and metric catalogue.
  */
 #include <math.h>
 #include <stdio.h>
@@ -11,6 +12,7 @@
 #include "scenario.h"
 #include "model_data.h"
 #include "../common/csv.h"
+#include "../report/pulse.h"
 
 json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx)
 {
@@ -42,82 +44,6 @@ json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx)
 	return o;
 }
 
-/* One pulse column: values v[i * stride + off] * scale. */
-struct column {
-	char name[80];
-	const double *v;
-	int stride, off;
-	double scale;
-};
-
-static int pulse_columns(const struct sim *r, struct column *c, int max)
-{
-	const struct model *m = r->mi.m;
-	const struct trace *tr = &r->tr;
-	int n = 0, nm = tr->n_masses, ne = tr->n_elems;
-
-#define COL(nm_, v_, s_, o_, k_)                                            \
-	do {                                                                \
-		if (n < max) {                                              \
-			snprintf(c[n].name, sizeof(c[n].name), "%s", nm_);  \
-			c[n].v = (v_);                                      \
-			c[n].stride = (s_);                                 \
-			c[n].off = (o_);                                    \
-			c[n].scale = (k_);                                  \
-			n++;                                                \
-		}                                                           \
-	} while (0)
-	COL("t_s", tr->t, 1, 0, 1);
-	COL("vehicle_decel_g", tr->a, nm, 0, -1 / G_ACCEL);
-	COL("occupant_decel_g", tr->a, nm, 1, -1 / G_ACCEL);
-	COL("deformation_m", tr->deformation, 1, 0, 1);
-	COL("occupant_excursion_m", tr->excursion, 1, 0, 1);
-	for (int k = 0; k < m->n_masses; k++) {
-		char b[80];
-		snprintf(b, sizeof(b), "%s_x_m", m->mass_names[k]);
-		COL(b, tr->x, nm, k, 1);
-		snprintf(b, sizeof(b), "%s_v_ms", m->mass_names[k]);
-		COL(b, tr->v, nm, k, 1);
-		snprintf(b, sizeof(b), "%s_decel_g", m->mass_names[k]);
-		if (k >= 2)
-			COL(b, tr->a, nm, k, -1 / G_ACCEL);
-	}
-	for (int k = 0; k < m->n_elems; k++) {
-		char b[80];
-		const char *en = m->elems[k].name;
-		snprintf(b, sizeof(b), "%s_force_n", en);
-		COL(b, tr->force, ne, k, 1);
-		snprintf(b, sizeof(b), "%s_stroke_m", en);
-		COL(b, tr->stroke, ne, k, 1);
-		snprintf(b, sizeof(b), "%s_stored_j", en);
-		COL(b, tr->stored, ne, k, 1);
-		snprintf(b, sizeof(b), "%s_dissipated_j", en);
-		COL(b, tr->diss, ne, k, 1);
-	}
-#undef COL
-	return n;
-}
-
-/* Pulse values carry 7 significant digits: far below any physical
- * uncertainty, and short to print.  round(x * 10^k) / 10^k with an exact
- * power of ten is the double nearest the decimal, so it prints short. */
-static double round7(double x)
-{
-	if (x == 0 || !isfinite(x))
-		return x;
-	int k = 6 - (int)floor(log10(fabs(x)));
-	if (k >= 0 && k <= 22) {
-		double s = pow(10, k);
-		return round(x * s) / s;
-	}
-	if (k < 0 && k >= -22) {
-		double s = pow(10, -k);
-		return round(x / s) * s;
-	}
-	return x;
-}
-
-enum { MAX_COLS = 6 + 3 * MODEL_MAX_MASSES + 4 * MODEL_MAX_ELEMS };
 
 json_t *validity_encode(const struct validity *v)
 {
@@ -147,14 +73,13 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 	json_object_set_new(o, "valid", json_boolean(r->val.valid));
 	json_object_set_new(o, "warnings", validity_encode(&r->val));
 	if (sc->pulse) {
-		struct column c[MAX_COLS];
-		int nc = pulse_columns(r, c, MAX_COLS);
+		struct pulse_column c[PULSE_MAX_COLS];
+		int nc = pulse_columns(r, c, PULSE_MAX_COLS);
 		json_t *p = json_object();
 		for (int k = 0; k < nc; k++) {
 			json_t *a = json_array();
 			for (int i = 0; i < r->tr.n; i++)
-				json_array_append_new(a, json_real(round7(
-					c[k].v[i * c[k].stride + c[k].off] * c[k].scale)));
+				json_array_append_new(a, json_real(pulse_value(&c[k], i)));
 			json_object_set_new(p, c[k].name, a);
 		}
 		json_object_set_new(o, "pulse", p);
@@ -173,8 +98,8 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 
 char *pulse_csv(const struct sim *r)
 {
-	struct column c[MAX_COLS];
-	int nc = pulse_columns(r, c, MAX_COLS);
+	struct pulse_column c[PULSE_MAX_COLS];
+	int nc = pulse_columns(r, c, PULSE_MAX_COLS);
 	struct strbuf sb = STRBUF_INIT;
 	struct csv w;
 
@@ -186,7 +111,7 @@ char *pulse_csv(const struct sim *r)
 	csv_end_row(&w);
 	for (int i = 0; i < r->tr.n; i++) {
 		for (int k = 0; k < nc; k++)
-			csv_num(&w, round7(c[k].v[i * c[k].stride + c[k].off] * c[k].scale));
+			csv_num(&w, pulse_value(&c[k], i));
 		csv_end_row(&w);
 	}
 	return strbuf_detach(&sb, NULL);

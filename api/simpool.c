@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/time.h>
 #include "simpool.h"
+#include "report.h"
 #include "../db/db.h"
 
 struct simpool_task {
@@ -220,6 +221,8 @@ static void run_task(struct solver *s, struct task *t)
 	if (sim_run(t->sc, s, &r, &out->e) == 0) {
 		if (t->what == SIMPOOL_RESULT) {
 			run_result(t->sc, t->source, &r, out);
+		} else if (t->what == SIMPOOL_REPORT) {
+			out->text = report_page(t->sc, &r, &out->len);
 		} else {
 			out->text = pulse_csv(&r);
 			out->len = out->text ? strlen(out->text) : 0;

@@ -17,10 +17,11 @@
 enum {
 	SIMPOOL_RESULT,  /* simulate, store the result, return its text */
 	SIMPOOL_PULSE,   /* simulate, return the pulse CSV (not stored) */
+	SIMPOOL_REPORT,  /* simulate, return the report page (api/report.h) */
 };
 
 struct simpool_out {
-	char *text;      /* malloc'd: result JSON or pulse CSV */
+	char *text;      /* malloc'd: result JSON, pulse CSV or report page */
 	size_t len;
 	int inserted;    /* SIMPOOL_RESULT: 1 if this run stored the row */
 	int shared;      /* 1: the outcome of an identical task in flight */

@@ -292,67 +292,38 @@ static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out
 	rs->cache_control = "public, max-age=86400";
 }
 
-/* The report page of stored result id with the pulse csv (borrowed). */
-static void report_answer(struct api_resp *rs, const char *id, const char *csv)
+/* The report page the pool drew from its run of the stored scenario. */
+static void report_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
 {
-	struct db_sim row;
-	struct err e;
-	struct db *d;
-	json_t *res = NULL, *pulse = NULL;
-	size_t n;
-
-	err_clear(&e);
-	memset(&row, 0, sizeof row);
-	if (!(d = db_thread(&e)) || db_sim_get(d, id, DB_SIM_RESULT, &row, &e) <= 0 ||
-	    !(res = json_parse_bounded(row.result, row.result_len, JSON_MAX_DEPTH, &e)) ||
-	    !(pulse = report_pulse_from_csv(csv, &e))) {
-		e.status = e.status ? e.status : 500;
-		api_problem_err(rs, &e);
-		goto out;
+	rs->etag[0] = 0;
+	rs->cache = 0;
+	if (out->e.status) {
+		pool_problem(rs, &out->e);
+		return;
 	}
-	char *html = report_html(res, pulse, &n);
-	api_text(rs, 200, "text/html; charset=utf-8", html, n);
+	api_text(rs, 200, "text/html; charset=utf-8", out->text, out->len);
+	out->text = NULL;
 	/* its inline style needs a policy of its own; still no script */
 	rs->csp = REPORT_CSP;
 	snprintf(rs->etag, sizeof rs->etag, "\"%s.html\"", id);
 	rs->cache_control = "public, max-age=86400";
-out:
-	json_decref(pulse);
-	json_decref(res);
-	db_sim_release(&row);
 }
 
-/* A pulse simulated for the report: keep it as pulse.csv does, answer. */
-static void report_pulsed(struct api_resp *rs, const char *id, struct simpool_out *out)
-{
-	struct err e;
-	struct db *d;
-
-	err_clear(&e);
-	if (out->e.status) {
-		pool_problem(rs, &out->e);
-	} else if (!(d = db_thread(&e)) ||
-		   db_sim_set_pulse(d, id, out->text, out->len, &e) < 0) {
-		api_problem_err(rs, &e);
-	} else {
-		report_answer(rs, id, out->text);
-	}
-	rs->cache = 0;
-}
-
-/* A route over a stored result's pulse: its etag suffix, what it answers
- * with a stored pulse (the row's, borrowed), and with one simulated now
- * (the pool's answer function, which also keeps it). */
+/* A route over a stored result's run: its etag suffix, what it answers
+ * with a stored pulse (the row's, borrowed; NULL: it needs the run), what
+ * the pool makes of the run (SIMPOOL_PULSE, SIMPOOL_REPORT) and the
+ * answer with that (the pool's answer function, which may also keep it). */
 struct pulse_route {
 	const char *ext;
 	void (*stored)(struct api_resp *rs, const char *id, struct db_sim *row);
+	int what;
 	pool_answer *pulsed;
 };
 
 /* pulse.csv and report.html: the id, a conditional GET, the stored
- * result, then its stored pulse or the stored canonical scenario run
- * again on the pool (the pulse is not stored with the result: it is
- * 100x larger). */
+ * result, then its stored pulse (pulse.csv) or the stored canonical
+ * scenario run again on the pool (the pulse is not stored with the
+ * result: it is 100x larger; the report is drawn from the run itself). */
 static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 			    const struct pulse_route *how)
 {
@@ -391,7 +362,7 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 			api_problem(rs, 404, "id", "no simulation '%s'", id);
 		goto out;
 	}
-	if (row.pulse_csv) {
+	if (row.pulse_csv && how->stored) {
 		how->stored(rs, id, &row);
 		rs->cache = 1;
 		goto out;
@@ -405,7 +376,7 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 		goto out;
 	}
 	rs->etag[0] = 0;        /* the answer sets it once it has a page */
-	if (run_on_pool(rq, rs, &sc, SIMPOOL_PULSE, NULL, id, how->pulsed, &out) == 0 &&
+	if (run_on_pool(rq, rs, &sc, how->what, NULL, id, how->pulsed, &out) == 0 &&
 	    !rs->pending)
 		how->pulsed(rs, id, &out);
 out:
@@ -425,20 +396,15 @@ static void pulse_stored(struct api_resp *rs, const char *id, struct db_sim *row
 
 void sims_pulse(const struct api_req *rq, struct api_resp *rs)
 {
-	static const struct pulse_route how = {"csv", pulse_stored, pulse_answer};
+	static const struct pulse_route how = {"csv", pulse_stored, SIMPOOL_PULSE,
+					       pulse_answer};
 
 	sims_over_pulse(rq, rs, &how);
 }
 
-static void report_stored(struct api_resp *rs, const char *id, struct db_sim *row)
-{
-	rs->etag[0] = 0;        /* report_answer sets it on a page */
-	report_answer(rs, id, row->pulse_csv);
-}
-
 void sims_report(const struct api_req *rq, struct api_resp *rs)
 {
-	static const struct pulse_route how = {"html", report_stored, report_pulsed};
+	static const struct pulse_route how = {"html", NULL, SIMPOOL_REPORT, report_answer};
 
 	sims_over_pulse(rq, rs, &how);
 }

@@ -1,0 +1,562 @@
+/*
+ * This file contains the HTML report of one run (report.h): a page built
+ * from the run's structs, with its plots drawn here as inline SVG
+ * polylines so it needs no script and no external asset, and print rules
+ * (A4, no section split over a page) in its inline style.  Numbers for
+ * reading are printed with 6 significant digits, so a mass of
+ * 1199.9999999999998 reads 1200; the exact values are in the result JSON
+ * the page names by its id.  Named things (parameters, design factors,
+ * elements) are listed in the order of their names, as the result
+ * document lists them; a value the result document cannot hold (not
+ * finite) is shown as "–".
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "report.h"
+#include "pulse.h"
+#include "../common/strbuf.h"
+
+static const char report_css[] =
+	"body{font:14px/1.45 system-ui,-apple-system,'Segoe UI',Roboto,sans-serif;color:#0f172a;"
+	"margin:24px auto;max-width:760px;padding:0 16px}"
+	"h1{font-size:22px;margin:0 0 4px}h2{font-size:16px;margin:22px 0 8px;"
+	"border-bottom:1px solid #cbd5e1;padding-bottom:3px}"
+	".sub{color:#475569;font-size:12px}.mono{font-family:ui-monospace,monospace;"
+	"font-size:11px;word-break:break-all}"
+	"table{border-collapse:collapse;width:100%;font-size:12.5px}"
+	"th,td{text-align:left;padding:3px 6px;border-bottom:1px solid #e2e8f0;vertical-align:top}"
+	"td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}"
+	".params{columns:3;column-gap:18px;font-size:11.5px}.params div{break-inside:avoid;"
+	"display:flex;justify-content:space-between;border-bottom:1px dotted #e2e8f0}"
+	".badge{display:inline-block;padding:1px 8px;border-radius:9px;font-weight:600;font-size:12px}"
+	".ok{background:#dcfce7;color:#166534}.bad{background:#fee2e2;color:#991b1b}"
+	".warn{background:#fef3c7;color:#92400e}"
+	"li.invalid{color:#991b1b;font-weight:600}"
+	"svg{display:block;width:100%;height:auto}svg.sw{display:inline;width:10px;height:10px}svg text{font-size:11px;fill:#334155}"
+	"section{break-inside:avoid;page-break-inside:avoid}"
+	"pre{white-space:pre-wrap;word-break:break-all;font-size:10.5px;background:#f8fafc;"
+	"padding:6px;margin:0}"
+	"@page{size:A4;margin:14mm}"
+	"@media print{body{margin:0;max-width:none;font-size:11.5px}h2{break-after:avoid}"
+	".plots{break-before:page}}";
+
+#define PAL (&report_palette)
+#define N_COLOURS (sizeof report_palette.series / sizeof report_palette.series[0])
+
+static void esc(struct strbuf *sb, const char *s)
+{
+	for (; s && *s; s++) {
+		switch (*s) {
+		case '<': strbuf_addstr(sb, "&lt;"); break;
+		case '>': strbuf_addstr(sb, "&gt;"); break;
+		case '&': strbuf_addstr(sb, "&amp;"); break;
+		case '"': strbuf_addstr(sb, "&quot;"); break;
+		default: strbuf_addch(sb, *s);
+		}
+	}
+}
+
+/* A number for reading: 6 significant digits, "–" when absent. */
+static void num(struct strbuf *sb, double v)
+{
+	if (!isfinite(v))
+		strbuf_addstr(sb, "\xe2\x80\x93");
+	else
+		strbuf_addf(sb, "%.6g", v == 0 ? 0.0 : v);
+}
+
+/* A value as the result document holds it: not finite is absent. */
+static double fin(double v)
+{
+	return isfinite(v) ? v : NAN;
+}
+
+/* Names in the order of their names (the result document's order). */
+struct named {
+	const char *name;
+	int i;
+};
+
+static int cmp_named(const void *a, const void *b)
+{
+	return strcmp(((const struct named *)a)->name, ((const struct named *)b)->name);
+}
+
+/* idx[n] of the n names name(i), sorted; malloc'd. */
+static struct named *by_name(int n, const char *(*name)(const void *, int),
+			     const void *ud)
+{
+	struct named *o = xmalloc(sizeof(*o) * (size_t)(n ? n : 1));
+	for (int i = 0; i < n; i++)
+		o[i] = (struct named){name(ud, i), i};
+	qsort(o, (size_t)n, sizeof(*o), cmp_named);
+	return o;
+}
+
+static const char *param_name(const void *m, int i)
+{
+	return ((const struct model *)m)->params[i].name;
+}
+
+static const char *design_name(const void *m, int i)
+{
+	return ((const struct model *)m)->design[i].name;
+}
+
+static const char *elem_name(const void *m, int i)
+{
+	return ((const struct model *)m)->elems[i].name;
+}
+
+static void row_num(struct strbuf *sb, const char *name, double v, const char *unit)
+{
+	strbuf_addstr(sb, "<tr><th>");
+	esc(sb, name);
+	strbuf_addstr(sb, "</th><td class=\"num\">");
+	num(sb, v);
+	strbuf_addstr(sb, "</td><td>");
+	esc(sb, unit && strcmp(unit, "1") ? unit : "");
+	strbuf_addstr(sb, "</td></tr>\n");
+}
+
+static void page_head(struct strbuf *sb, const struct report_in *in)
+{
+	strbuf_addstr(sb, "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+		      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+		      "<title>crashpulse report: ");
+	esc(sb, in->sc->model->id);
+	strbuf_addstr(sb, " at ");
+	num(sb, fin(in->sc->speed_kmh));
+	strbuf_addstr(sb, " km/h</title>\n<style>");
+	strbuf_addstr(sb, report_css);
+	strbuf_addstr(sb, "</style></head><body>\n");
+}
+
+static void section_summary(struct strbuf *sb, const struct report_in *in)
+{
+	const struct model *m = in->sc->model;
+
+	strbuf_addstr(sb, "<header><h1>");
+	esc(sb, m->id);
+	strbuf_addstr(sb, " at ");
+	num(sb, fin(in->sc->speed_kmh));
+	strbuf_addstr(sb, " km/h, ");
+	num(sb, fin(in->sc->vehicle_mass_kg));
+	strbuf_addstr(sb, " kg ");
+	strbuf_addstr(sb, in->r->val.valid ? "<span class=\"badge ok\">valid</span>"
+		      : "<span class=\"badge bad\">invalid</span>");
+	strbuf_addstr(sb, "</h1>\n<div class=\"sub\">");
+	esc(sb, m->title);
+	strbuf_addstr(sb, "</div>\n<table><tr><th>result id</th><td class=\"mono\" id=\"result-id\">");
+	esc(sb, in->id);
+	strbuf_addstr(sb, "</td></tr><tr><th>crashpulse version</th><td>");
+	esc(sb, in->version);
+	strbuf_addstr(sb, "</td></tr><tr><th>model version</th><td>");
+	esc(sb, m->version);
+	strbuf_addstr(sb, "</td></tr></table></header>\n");
+}
+
+/* The parameters (after mass scaling, as the run used them) as name =
+ * value lines in columns. */
+static void number_grid(struct strbuf *sb, const struct model *m, const double *p)
+{
+	struct named *o = by_name(m->n_params, param_name, m);
+
+	strbuf_addstr(sb, "<div class=\"params\">");
+	for (int j = 0; j < m->n_params; j++) {
+		const struct model_param *mp = &m->params[o[j].i];
+		strbuf_addstr(sb, "<div><span>");
+		esc(sb, mp->name);
+		strbuf_addstr(sb, "</span><span>");
+		num(sb, fin(p[o[j].i]));
+		if (*mp->unit && strcmp(mp->unit, "1"))
+			strbuf_addf(sb, " %s", mp->unit);
+		strbuf_addstr(sb, "</span></div>");
+	}
+	strbuf_addstr(sb, "</div>\n");
+	free(o);
+}
+
+static void section_inputs(struct strbuf *sb, const struct report_in *in)
+{
+	const struct scenario *sc = in->sc;
+	const struct model *m = sc->model;
+	struct named top[] = {
+		{"speed_kmh", 0}, {"vehicle_mass_kg", 1}, {"end_time_s", 2},
+		{"sample_rate_hz", 3},
+	};
+	const double topv[] = {sc->speed_kmh, sc->vehicle_mass_kg, sc->end_time_s,
+			       sc->sample_rate_hz};
+	struct model_inst *mi = xmalloc(sizeof(*mi));
+
+	scenario_prepare(sc, mi);
+	qsort(top, sizeof(top) / sizeof(top[0]), sizeof(top[0]), cmp_named);
+	strbuf_addstr(sb, "<section id=\"inputs\"><h2>Inputs (canonical scenario)</h2>\n<table>");
+	for (size_t j = 0; j < sizeof(top) / sizeof(top[0]); j++)
+		row_num(sb, top[j].name, fin(topv[top[j].i]), "");
+	strbuf_addstr(sb, "</table>\n");
+	if (m->n_design) {
+		struct named *o = by_name(m->n_design, design_name, m);
+		strbuf_addstr(sb, "<h3 class=\"sub\">design factors</h3><table>");
+		for (int j = 0; j < m->n_design; j++)
+			row_num(sb, o[j].name, fin(sc->design[o[j].i]), "");
+		strbuf_addstr(sb, "</table>\n");
+		free(o);
+	}
+	if (m->n_params) {
+		strbuf_addf(sb, "<h3 class=\"sub\">model parameters (%d, after mass scaling)</h3>",
+			    m->n_params);
+		number_grid(sb, m, mi->p);
+	}
+	for (int j = 0; j < in->n_texts; j++) {
+		strbuf_addstr(sb, "<h3 class=\"sub\">");
+		esc(sb, in->texts[j].name);
+		strbuf_addstr(sb, "</h3><pre>");
+		esc(sb, in->texts[j].text);
+		strbuf_addstr(sb, "</pre>\n");
+	}
+	strbuf_addstr(sb, "</section>\n");
+	free(mi);
+}
+
+static void section_warnings(struct strbuf *sb, const struct validity *v)
+{
+	strbuf_addstr(sb, "<section id=\"warnings\"><h2>Warnings</h2>\n");
+	if (!v->n) {
+		strbuf_addstr(sb, "<p>None: every validity check passed.</p></section>\n");
+		return;
+	}
+	strbuf_addstr(sb, "<ul>");
+	for (int i = 0; i < v->n; i++) {
+		int invalid = v->items[i].kind == VALIDITY_INVALID;
+		strbuf_addstr(sb, invalid ? "<li class=\"invalid\">" : "<li>");
+		strbuf_addstr(sb, invalid ? "<span class=\"badge bad\">invalid</span> "
+			      : "<span class=\"badge warn\">warning</span> ");
+		strbuf_addstr(sb, "<code>");
+		esc(sb, v->items[i].code);
+		strbuf_addstr(sb, "</code>: ");
+		esc(sb, v->items[i].message);
+		strbuf_addstr(sb, "</li>\n");
+	}
+	strbuf_addstr(sb, "</ul></section>\n");
+}
+
+/* Every scalar of the metric table, in its order, with its label and
+ * unit: the same list the API's catalogue and the web labels come from. */
+static void section_metrics(struct strbuf *sb, const struct metrics *mx)
+{
+	strbuf_addstr(sb, "<section id=\"metrics\"><h2>Metrics</h2>\n<table>"
+		      "<tr><th>metric</th><th>value</th><th>unit</th><th>name</th></tr>\n");
+	for (const struct metric_def *d = metric_table; d->name; d++) {
+		strbuf_addstr(sb, "<tr><td>");
+		esc(sb, d->label);
+		strbuf_addstr(sb, "</td><td class=\"num\">");
+		num(sb, fin(metric_value(mx, d)));
+		strbuf_addstr(sb, "</td><td>");
+		esc(sb, strcmp(d->unit, "1") ? d->unit : "");
+		strbuf_addstr(sb, "</td><td class=\"mono\">");
+		esc(sb, d->name);
+		strbuf_addstr(sb, "</td></tr>\n");
+	}
+	strbuf_addstr(sb, "</table></section>\n");
+}
+
+/* The shares of the initial kinetic energy as one stacked bar: each
+ * element's absorbed energy (dissipated + stored) in turn, then the
+ * kinetic energy left. */
+static void energy_bar(struct strbuf *sb, const struct model *m, const struct metrics *mx,
+		       const struct named *o, double e0, double kin)
+{
+	const double w = 680, hgt = 26;
+	double x = 0;
+	size_t c = 0;
+
+	strbuf_addf(sb, "<svg id=\"energy-bar\" viewBox=\"0 0 %g %g\" role=\"img\" "
+		    "aria-label=\"energy shares\">", w, hgt);
+	for (int j = 0; j < m->n_elems; j++) {
+		const struct elem_energy *en = &mx->elem[o[j].i];
+		double share = (fin(en->dissipated_j) + fin(en->stored_j)) / e0;
+		if (!(share > 0))
+			continue;
+		strbuf_addf(sb, "<rect x=\"%.2f\" y=\"0\" width=\"%.2f\" height=\"%g\" fill=\"%s\">"
+			    "<title>", x, share * w, hgt, PAL->series[c++ % N_COLOURS]);
+		esc(sb, o[j].name);
+		strbuf_addf(sb, " %.1f %%</title></rect>", 100 * share);
+		if (share > 0.06)
+			strbuf_addf(sb, "<text x=\"%.2f\" y=\"17\" fill=\"%s\">%.0f%%</text>",
+				    x + 4, PAL->on_bar, 100 * share);
+		x += share * w;
+	}
+	if (kin > 0)
+		strbuf_addf(sb, "<rect x=\"%.2f\" y=\"0\" width=\"%.2f\" height=\"%g\" fill=\"%s\">"
+			    "<title>kinetic at end</title></rect>", x, kin / e0 * w, hgt,
+			    PAL->kinetic);
+	strbuf_addstr(sb, "</svg>\n");
+}
+
+static void section_energy(struct strbuf *sb, const struct model *m, const struct metrics *mx)
+{
+	double e0 = fin(mx->energy_initial_j), kin = fin(mx->energy_kinetic_end_j);
+	size_t c = 0;
+
+	strbuf_addstr(sb, "<section id=\"energy\"><h2>Energy account</h2>\n");
+	if (!(e0 > 0)) {
+		strbuf_addstr(sb, "<p>No energy account in this result.</p></section>\n");
+		return;
+	}
+	struct named *o = by_name(m->n_elems, elem_name, m);
+	energy_bar(sb, m, mx, o, e0, kin);
+	strbuf_addstr(sb, "<table><tr><th>element</th><th>dissipated kJ</th><th>stored kJ</th>"
+		      "<th>share %</th></tr>\n");
+	for (int j = 0; j < m->n_elems; j++) {
+		const struct model_elem *el = &m->elems[o[j].i];
+		double d = fin(mx->elem[o[j].i].dissipated_j), s = fin(mx->elem[o[j].i].stored_j);
+		strbuf_addf(sb, "<tr><td><svg class=\"sw\" viewBox=\"0 0 10 10\">"
+			    "<rect width=\"10\" height=\"10\" fill=\"%s\"/>"
+			    "</svg> ", d + s > 0 ? PAL->series[c++ % N_COLOURS] : PAL->no_share);
+		esc(sb, el->name);
+		if (el->doc && *el->doc) {
+			strbuf_addstr(sb, " <span class=\"sub\">");
+			esc(sb, el->doc);
+			strbuf_addstr(sb, "</span>");
+		}
+		strbuf_addstr(sb, "</td><td class=\"num\">");
+		num(sb, d / 1000);
+		strbuf_addstr(sb, "</td><td class=\"num\">");
+		num(sb, s / 1000);
+		strbuf_addf(sb, "</td><td class=\"num\">%.2f</td></tr>\n", 100 * (d + s) / e0);
+	}
+	free(o);
+	strbuf_addstr(sb, "<tr><td>kinetic at end</td><td></td><td class=\"num\">");
+	num(sb, kin / 1000);
+	strbuf_addf(sb, "</td><td class=\"num\">%.2f</td></tr>\n<tr><th>initial kinetic</th>"
+		    "<td></td><td class=\"num\">", 100 * kin / e0);
+	num(sb, e0 / 1000);
+	strbuf_addstr(sb, "</td><td class=\"num\">100</td></tr></table>\n<p class=\"sub\">"
+		      "Energy balance error ");
+	num(sb, fin(mx->energy_balance_error));
+	strbuf_addstr(sb, " (fraction of the initial kinetic energy).</p></section>\n");
+}
+
+/* One curve: n values, as published (pulse_value). */
+struct plot_series {
+	const char *name;
+	const double *v;
+	const char *colour;
+	int dashed;
+};
+
+/* The frame of a plot in SVG units and its data ranges. */
+struct plot {
+	double w, h, l, r, t, b;      /* size and margins */
+	double x0, x1, y0, y1;        /* data ranges (x in ms) */
+	double xstep, ystep;
+};
+
+static double px(const struct plot *p, double x)
+{
+	return p->l + (x - p->x0) / (p->x1 - p->x0) * (p->w - p->l - p->r);
+}
+
+static double py(const struct plot *p, double y)
+{
+	return p->h - p->b - (y - p->y0) / (p->y1 - p->y0) * (p->h - p->t - p->b);
+}
+
+/* A round tick step (1, 2 or 5 x 10^k) giving about n intervals. */
+static double nice_step(double range, int n)
+{
+	double raw = range / n, p = pow(10, floor(log10(raw))), f = raw / p;
+	return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
+}
+
+static void plot_ranges(struct plot *p, const double *t, int n,
+			const struct plot_series *s, int ns)
+{
+	double lo = 0, hi = 0;
+	for (int k = 0; k < ns; k++)
+		for (int i = 0; i < n; i++) {
+			double v = s[k].v[i];
+			if (isfinite(v)) {
+				lo = fmin(lo, v);
+				hi = fmax(hi, v);
+			}
+		}
+	if (!(hi > lo))
+		hi = lo + 1;
+	p->x0 = 0;
+	p->x1 = n ? 1000 * t[n - 1] : 1;
+	if (!(p->x1 > 0))
+		p->x1 = 1;
+	p->xstep = nice_step(p->x1, 8);
+	p->ystep = nice_step(hi - lo, 5);
+	p->y0 = floor(lo / p->ystep) * p->ystep;
+	p->y1 = ceil(hi / p->ystep) * p->ystep;
+}
+
+static void plot_axes(struct strbuf *sb, const struct plot *p, const char *ylabel)
+{
+	for (double y = p->y0; y <= p->y1 + p->ystep * 1e-6; y += p->ystep) {
+		strbuf_addf(sb, "<line x1=\"%g\" x2=\"%g\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"%s\"/>"
+			    "<text x=\"%g\" y=\"%.1f\" text-anchor=\"end\">%g</text>",
+			    p->l, p->w - p->r, py(p, y), py(p, y),
+			    fabs(y) < p->ystep * 1e-6 ? PAL->axis : PAL->grid,
+			    p->l - 4, py(p, y) + 4, fabs(y) < p->ystep * 1e-6 ? 0 : y);
+	}
+	for (double x = p->x0; x <= p->x1 + p->xstep * 1e-6; x += p->xstep)
+		strbuf_addf(sb, "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%g\" y2=\"%g\" stroke=\"%s\"/>"
+			    "<text x=\"%.1f\" y=\"%g\" text-anchor=\"middle\">%g</text>",
+			    px(p, x), px(p, x), p->t, p->h - p->b, PAL->grid, px(p, x),
+			    p->h - p->b + 14, x);
+	strbuf_addf(sb, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">time (ms)</text>",
+		    (p->l + p->w - p->r) / 2, p->h - 4);
+	strbuf_addf(sb, "<text transform=\"translate(12 %g) rotate(-90)\" text-anchor=\"middle\">",
+		    (p->t + p->h - p->b) / 2);
+	esc(sb, ylabel);
+	strbuf_addstr(sb, "</text>");
+}
+
+/* One curve; with many samples, each run of k samples is drawn by its
+ * lowest and highest point, in time order, so peaks survive. */
+static void plot_line(struct strbuf *sb, const struct plot *p, const double *t, int n,
+		      const struct plot_series *s)
+{
+	int k = n / 1200 + 1;
+
+	strbuf_addf(sb, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"1.4\"%s points=\"",
+		    s->colour, s->dashed ? " stroke-dasharray=\"5 3\"" : "");
+	for (int i = 0; i < n; i += k) {
+		int lo = i, hi = i;
+		for (int j = i; j < i + k && j < n; j++) {
+			if (s->v[j] < s->v[lo])
+				lo = j;
+			if (s->v[j] > s->v[hi])
+				hi = j;
+		}
+		int a = lo < hi ? lo : hi, b = lo < hi ? hi : lo;
+		for (int j = a; ; j = b) {
+			double x = 1000 * t[j], y = s->v[j];
+			if (isfinite(y))
+				strbuf_addf(sb, "%.1f,%.1f ", px(p, x), py(p, y));
+			if (j == b)
+				break;
+		}
+	}
+	strbuf_addstr(sb, "\"/>");
+}
+
+static void svg_plot(struct strbuf *sb, const char *id, const char *ylabel,
+		     const double *t, int n, const struct plot_series *s, int ns)
+{
+	struct plot p = {.w = 680, .h = 250, .l = 52, .r = 12, .t = 10, .b = 34};
+	plot_ranges(&p, t, n, s, ns);
+	strbuf_addf(sb, "<svg id=\"%s\" viewBox=\"0 0 %g %g\" role=\"img\" aria-label=\"",
+		    id, p.w, p.h);
+	esc(sb, ylabel);
+	strbuf_addstr(sb, " over time\">");
+	plot_axes(sb, &p, ylabel);
+	for (int k = 0; k < ns; k++)
+		plot_line(sb, &p, t, n, &s[k]);
+	for (int k = 0; k < ns; k++) {
+		double y = p.t + 10 + 14 * k, x = p.w - p.r - 170;
+		strbuf_addf(sb, "<line x1=\"%g\" x2=\"%g\" y1=\"%g\" y2=\"%g\" stroke=\"%s\" "
+			    "stroke-width=\"2\"%s/><text x=\"%g\" y=\"%g\">", x, x + 22, y, y,
+			    s[k].colour, s[k].dashed ? " stroke-dasharray=\"5 3\"" : "", x + 27, y + 4);
+		esc(sb, s[k].name);
+		strbuf_addstr(sb, "</text>");
+	}
+	strbuf_addstr(sb, "</svg>\n");
+}
+
+#define MAX_SERIES 12
+
+/* The values of column name of r as published, malloc'd (n of them), or
+ * NULL when r has no such column. */
+static double *column_values(const struct pulse_column *c, int nc, const char *name, int n)
+{
+	for (int k = 0; k < nc; k++) {
+		if (strcmp(c[k].name, name))
+			continue;
+		double *v = xmalloc(sizeof(double) * (size_t)(n ? n : 1));
+		for (int i = 0; i < n; i++)
+			v[i] = pulse_value(&c[k], i);
+		return v;
+	}
+	return NULL;
+}
+
+/* Deceleration of vehicle and occupant; the other masses' (an add-on
+ * bumper's impact spike, a kamal engine, cross-member) on a plot of
+ * their own, so their scale does not flatten the occupant's; deformation
+ * and occupant excursion. */
+static void section_plots(struct strbuf *sb, const struct sim *r)
+{
+	struct pulse_column c[PULSE_MAX_COLS];
+	struct plot_series s[MAX_SERIES];
+	char names[MAX_SERIES][64];
+	double *own[MAX_SERIES] = {NULL};
+	int nc = pulse_columns(r, c, PULSE_MAX_COLS), n = r->tr.n, ns = 0;
+	double *t = column_values(c, nc, "t_s", n);
+	double *veh = column_values(c, nc, "vehicle_decel_g", n);
+	double *occ = column_values(c, nc, "occupant_decel_g", n);
+	double *def = column_values(c, nc, "deformation_m", n);
+	double *exc = column_values(c, nc, "occupant_excursion_m", n);
+
+	strbuf_addstr(sb, "<section class=\"plots\" id=\"plots\"><h2>Pulses</h2>\n");
+	if (!t || !n || !veh || !occ || !def || !exc) {
+		strbuf_addstr(sb, "<p>No pulse in this result.</p></section>\n");
+		goto out;
+	}
+	s[0] = (struct plot_series){"vehicle", veh, PAL->series[0], 0};
+	s[1] = (struct plot_series){"occupant", occ, PAL->series[1], 1};
+	svg_plot(sb, "plot-decel", "deceleration (g)", t, n, s, 2);
+	for (int k = 0; k < nc; k++) {
+		const char *cn = c[k].name;
+		size_t l = strlen(cn);
+		if (ns < MAX_SERIES && l > 8 && !strcmp(cn + l - 8, "_decel_g") &&
+		    strcmp(cn, "vehicle_decel_g") && strcmp(cn, "occupant_decel_g")) {
+			/* the mass's name: "cross_member_decel_g" is "cross_member" */
+			snprintf(names[ns], sizeof names[ns], "%.*s", (int)(l - 8), cn);
+			own[ns] = column_values(c, nc, cn, n);
+			s[ns] = (struct plot_series){names[ns], own[ns],
+				PAL->series[(ns + 2) % N_COLOURS], 0};
+			ns++;
+		}
+	}
+	if (ns)
+		svg_plot(sb, "plot-decel-masses", "other masses' deceleration (g)", t, n, s, ns);
+	s[0] = (struct plot_series){"structural deformation", def, PAL->deformation, 0};
+	s[1] = (struct plot_series){"occupant excursion", exc, PAL->excursion, 1};
+	svg_plot(sb, "plot-deform", "displacement (m)", t, n, s, 2);
+	strbuf_addstr(sb, "</section>\n");
+out:
+	for (int k = 0; k < ns; k++)
+		free(own[k]);
+	free(t);
+	free(veh);
+	free(occ);
+	free(def);
+	free(exc);
+}
+
+char *report_html(const struct report_in *in, size_t *len)
+{
+	struct strbuf sb = STRBUF_INIT;
+	const struct sim *r = in->r;
+
+	strbuf_init(&sb, 64 << 10);
+	page_head(&sb, in);
+	section_summary(&sb, in);
+	section_warnings(&sb, &r->val);
+	section_metrics(&sb, &r->mx);
+	section_energy(&sb, in->sc->model, &r->mx);
+	section_plots(&sb, r);
+	section_inputs(&sb, in);
+	strbuf_addstr(&sb, "<footer class=\"sub\"><p>crashpulse report; the result JSON is "
+		      "GET /api/v1/simulations/");
+	esc(&sb, in->id);
+	strbuf_addstr(&sb, "</p></footer>\n</body></html>\n");
+	return strbuf_detach(&sb, len);
+}
