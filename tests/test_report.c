@@ -1,0 +1,101 @@
+/*
+ * The report renderer (report/report.h, api/report.h): a page is drawn
+ * from the run itself, so two runs of one scenario -- also a copy of it,
+ * its kamal vehicle copied as bytes -- give the same bytes; the other
+ * masses are plotted in the model's mass order; the page names the id
+ * and prints the metrics; every colour of its plots comes from the one
+ * palette table.
+ */
+#include <string.h>
+#include "test.h"
+#include "test_sim.h"
+#include "../api/report.h"
+#include "../api/kamal_data.h"
+
+static char *page_of(const struct scenario *sc, struct solver *s, size_t *len)
+{
+	struct sim r;
+	struct err e;
+	char *html = NULL;
+
+	sim_init(&r);
+	if (sim_run(sc, s, &r, &e) == 0)
+		html = report_page(sc, &r, len);
+	else
+		CHECK(0, "runs: %s", e.msg);
+	sim_release(&r);
+	return html;
+}
+
+/* 1 if every stroke="#..." and fill="#..." of html is a palette colour
+ * (or the page's fixed swatch white). */
+static int colours_from_palette(const char *html)
+{
+	const struct report_palette *p = &report_palette;
+	const char *const named[] = {p->deformation, p->excursion, p->kinetic, p->axis,
+				     p->grid, p->on_bar, p->no_share};
+	static const char *const attrs[] = {"stroke=\"#", "fill=\"#"};
+
+	for (int a = 0; a < 2; a++) {
+		for (const char *c = strstr(html, attrs[a]); c; c = strstr(c + 1, attrs[a])) {
+			const char *hex = strchr(c, '#');
+			size_t n = strcspn(hex, "\"");
+			int ok = 0;
+			for (size_t k = 0; k < sizeof(p->series) / sizeof(p->series[0]); k++)
+				ok |= strlen(p->series[k]) == n && !strncmp(hex, p->series[k], n);
+			for (size_t k = 0; k < sizeof(named) / sizeof(named[0]); k++)
+				ok |= strlen(named[k]) == n && !strncmp(hex, named[k], n);
+			if (!ok) {
+				fprintf(stderr, "colour not in the palette: %.*s\n", (int)n, hex);
+				return 0;
+			}
+		}
+	}
+	return 1;
+}
+
+int main(void)
+{
+	struct solver *s = solver_new();
+	struct scenario a, b;
+	struct sim r;
+	struct err e;
+	size_t la = 0, lb = 0, lc = 0;
+	char id[65], want[64];
+
+	sim_init(&r);
+	scenario_init(&b);
+	if (run_scenario("{\"model\": \"kamal_eidv\", \"speed_kmh\": 56}", &a, s, &r) == 0) {
+		json_t *def = kamal_vehicle_default();
+		CHECK(kamal_vehicle_from_json(def, &a, &e) == 0, "the default vehicle: %s", e.msg);
+		json_decref(def);
+		char *pa = page_of(&a, s, &la), *pb = page_of(&a, s, &lb), *pc = NULL;
+		CHECK(pa && pb && la == lb && memcmp(pa, pb, la) == 0 && strlen(pa) == la,
+		      "two runs of one scenario give the same page (%zu, %zu bytes)", la, lb);
+		CHECK(scenario_copy(&b, &a, &e) == 0, "copy: %s", e.msg);
+		pc = page_of(&b, s, &lc);
+		CHECK(pc && lc == la && memcmp(pa, pc, la) == 0,
+		      "a copy of the scenario (vehicle as bytes) gives the same page");
+		scenario_id(&a, id);
+		CHECK(pa && strstr(pa, id), "the page names the id");
+		snprintf(want, sizeof(want), ">%.6g<", r.mx.peak_vehicle_decel_g);
+		CHECK(pa && strstr(pa, want), "the page prints the peak %s", want);
+		const char *pm = pa ? strstr(pa, "id=\"plot-decel-masses\"") : NULL;
+		const char *en = pm ? strstr(pm, ">engine<") : NULL;
+		const char *cm = pm ? strstr(pm, ">cross_member<") : NULL;
+		const char *bu = pm ? strstr(pm, ">bumper<") : NULL;
+		CHECK(en && cm && bu && en < cm && cm < bu,
+		      "the other masses in the model's order (engine, cross_member, bumper)");
+		CHECK(pa && strstr(pa, "<h3 class=\"sub\">vehicle</h3><pre>{&quot;dynamic_load_factor"),
+		      "the vehicle file among the inputs, compact canonical JSON");
+		CHECK(pa && colours_from_palette(pa), "every plot colour is the palette's");
+		free(pa);
+		free(pb);
+		free(pc);
+	}
+	scenario_release(&a);
+	scenario_release(&b);
+	sim_release(&r);
+	solver_free(s);
+	TEST_MAIN_END();
+}
