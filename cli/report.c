@@ -55,7 +55,7 @@ int cmd_report(int argc, char **argv)
 	const char *fid = json_string_value(json_object_get(result, "id"));
 	if (fid && strcmp(fid, id))
 		fprintf(stderr, "crashpulse: note: '%s' names result %.12s..., its scenario "
-			"runs here as %.12s... (another version): the page shows this run\n",
+			"has the id %.12s... here: the page shows the run made here\n",
 			argv[1], fid, id);
 	html = report_page(&sc, &r, &len);
 	fwrite(html, 1, len, stdout);
