@@ -44,7 +44,6 @@ json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx)
 	return o;
 }
 
-
 json_t *validity_encode(const struct validity *v)
 {
 	json_t *a = json_array();
