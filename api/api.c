@@ -1,7 +1,8 @@
 /*
- * This file contains the dispatcher over the route table and the helpers
- * every handler shares: problem+json errors, JSON bodies, query
- * parameters and ETags.
+ * This file contains the helpers every handler shares: problem+json
+ * errors, JSON bodies, query parameters, ETags and ids.  The dispatcher
+ * over the route table is api/dispatch.c (so the handlers, which use
+ * these, and the dispatcher, which calls the handlers, form no cycle).
  */
 #include <ctype.h>
 #include <math.h>
@@ -13,10 +14,6 @@
 #include <time.h>
 #include "api.h"
 #include "scenario.h"
-#include "job.h"
-
-const struct job_kind *(*api_job_kind_find)(const char *kind) = job_kind_find;
-void (*api_jobs_notify)(void);
 
 void api_resp_init(struct api_resp *rs)
 {
@@ -46,76 +43,6 @@ void api_stream(struct api_resp *rs, int status, const char *type,
 	rs->stream_read = read;
 	rs->stream_free = free_fn;
 	rs->stream = stream;
-}
-
-/* Segment-wise match; {name} takes one non-empty segment. */
-static int match(const char *pat, const char *path, struct api_req *rq)
-{
-	int np = 0;
-	while (*pat && *path) {
-		if (*pat != '/' || *path != '/')
-			return 0;
-		pat++;
-		path++;
-		const char *pe = strchr(pat, '/'), *se = strchr(path, '/');
-		size_t pl = pe ? (size_t)(pe - pat) : strlen(pat);
-		size_t sl = se ? (size_t)(se - path) : strlen(path);
-		if (pl > 1 && pat[0] == '{') {
-			if (sl == 0 || sl >= sizeof rq->params[0] || np == API_MAX_PARAMS)
-				return 0;
-			memcpy(rq->params[np], path, sl);
-			rq->params[np][sl] = 0;
-			np++;
-		} else if (pl != sl || memcmp(pat, path, pl) != 0) {
-			return 0;
-		}
-		pat += pl;
-		path += sl;
-	}
-	if (*pat || *path)
-		return 0;
-	rq->n_params = np;
-	return 1;
-}
-
-int api_dispatch(struct api_req *rq, struct api_resp *rs, const char **route)
-{
-	const char *m = strcmp(rq->method, "HEAD") == 0 ? "GET" : rq->method;
-	int any = 0;
-
-	*route = NULL;
-	rs->allow[0] = 0;
-	if (api_access_check(rq, rs) < 0)
-		return 1;
-	for (const struct api_route *r = api_routes; r->method; r++) {
-		if (!match(r->pattern, rq->path, rq))
-			continue;
-		if (strcmp(r->method, m) == 0) {
-			*route = r->pattern;
-			r->handler(rq, rs);
-			return 1;
-		}
-		if (!any)
-			*route = r->pattern;
-		any = 1;
-		size_t l = strlen(rs->allow);
-		snprintf(rs->allow + l, sizeof rs->allow - l, "%s%s", l ? ", " : "",
-			 r->method);
-		if (strcmp(r->method, "GET") == 0 && l + 12 < sizeof rs->allow) {
-			l = strlen(rs->allow);
-			snprintf(rs->allow + l, sizeof rs->allow - l, ", HEAD");
-		}
-	}
-	if (any) {
-		api_problem(rs, 405, NULL, "method %s is not allowed on '%s'",
-			    rq->method, rq->path);
-		return 1;
-	}
-	if (strncmp(rq->path, "/api/", 5) == 0 || strcmp(rq->path, "/api") == 0) {
-		api_problem(rs, 404, NULL, "no such resource: '%s'", rq->path);
-		return 1;
-	}
-	return 0;
 }
 
 static const char *status_title(int status)

@@ -179,9 +179,8 @@ api_handler tests_post, tests_list, tests_get, tests_channel_csv;
 /* The OpenAPI 3.1 document (api/openapi.c), new reference. */
 json_t *openapi_doc(void);
 
-/* Job submission hooks, set by the daemon: how to find a kind (the
- * registered table by default) and how to wake the job workers. */
-extern const struct job_kind *(*api_job_kind_find)(const char *kind);
+/* How to wake the job workers once a job is queued, set by the daemon
+ * (api/jobs_api.c; how to find a kind is api/job.h's api_job_kind_find). */
 extern void (*api_jobs_notify)(void);
 
 #endif

@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include "calibration.h"
-#include "job_study.h"
 #include "model_data.h"
 #include "../study/calibrate.h"
 #include "../common/csv.h"
@@ -575,11 +574,11 @@ long calibration_cost(json_t *canonical)
 
 /* ---- the result ---- */
 
-static json_t *snapshot_json(const void *snapshot, void *arg)
+static json_t *snapshot_json(const void *problem, const void *snapshot)
 {
 	const struct cal_snapshot *s = snapshot;
 
-	(void)arg;
+	(void)problem;
 	return json_pack("{s:f, s:I}", "objective", s->objective,
 			 "evaluations", (json_int_t)s->evaluations);
 }
@@ -657,30 +656,39 @@ static json_t *result_json(const struct cal_problem *p, struct cal_result *r)
 	return out;
 }
 
-json_t *calibration_run(json_t *canonical, struct job_ctx *c, struct err *e)
+static void *calibration_decode(json_t *canonical, struct err *e)
 {
 	struct cal_problem *p = xmalloc(sizeof(*p));
-	struct cal_result res;
-	struct job_study js;
-	json_t *out = NULL;
 
-	cal_result_init(&res);
-	if (parse_problem(canonical, p, e))
-		goto out;
-	job_study_init(&js, c, "calibration", snapshot_json, NULL);
-	if (cal_run(p, &js.sc, &res, e) == 0)
-		out = result_json(p, &res);
-	job_study_release(&js);
-out:
-	cal_result_release(&res);
+	if (parse_problem(canonical, p, e) == 0)
+		return p;
 	problem_release(p);
 	free(p);
-	return out;
+	return NULL;
+}
+
+static json_t *calibration_encode(const void *problem, void *result, struct err *e)
+{
+	(void)e;
+	return result_json(problem, result);
+}
+
+static void calibration_free(void *problem, void *result)
+{
+	cal_result_free(result);
+	if (problem) {
+		problem_release(problem);
+		free(problem);
+	}
 }
 
 const struct job_kind job_kind_calibration = {
 	.kind = "calibration",
 	.validate = calibration_validate,
 	.cost = calibration_cost,
-	.run = calibration_run,
+	.decode = calibration_decode,
+	.run = cal_study_run,
+	.encode = calibration_encode,
+	.snapshot = snapshot_json,
+	.free = calibration_free,
 };

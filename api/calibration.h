@@ -47,14 +47,14 @@ static inline int calib_quantity(const struct sim *r, const char *name,
 	return quantity_get(r, name, out);
 }
 
-/* The job kind's parts (api/job.h): the problem validated into its
+/* The codec's parts (api/job.h): the problem validated into its
  * canonical form (NULL with e set: 400 a field wrong on its own, 422
- * bounds that do not work together), its planned evaluations, and the
- * run (NULL with e set: ERR_CANCELLED, 422 the model rejects the start or
- * the fit). */
+ * bounds that do not work together) and its planned evaluations; the
+ * kind decodes it into a struct cal_problem that study/calibrate.h's
+ * cal_study_run fits (NULL with e set: ERR_CANCELLED, 422 the model
+ * rejects the start or the fit). */
 json_t *calibration_validate(json_t *body, struct err *e);
 long calibration_cost(json_t *canonical);
-json_t *calibration_run(json_t *canonical, struct job_ctx *c, struct err *e);
 
 extern const struct job_kind job_kind_calibration;
 

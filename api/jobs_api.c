@@ -29,6 +29,8 @@
 #include "../common/csv.h"
 #include "../db/db.h"
 
+void (*api_jobs_notify)(void);
+
 /* Simulations one job may plan: about a day of one core for bl. */
 #define JOBS_MAX_EVALUATIONS 50000000L
 

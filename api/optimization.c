@@ -1,8 +1,8 @@
 /*
  * This file contains the "optimization" job kind: the problem fields of
  * SPEC 6 parsed and checked into a struct opt_problem (every error names
- * its field), the canonical problem, its planned cost, and the kind's run
- * over study/optimize.c through api/job_study.h.  Algorithm names,
+ * its field), the canonical problem and its planned cost: the direct
+ * strategy's codec (the kind itself is api/jobkinds.c's).  Algorithm names,
  * objective counts, the fields each algorithm reads and the cost come
  * from the optimiser table (optim/algo.h); the canonical form, the
  * result's JSON and CSV are api/optimization_encode.c.
@@ -13,8 +13,6 @@
 #include <string.h>
 #include "budget.h"
 #include "optimization.h"
-#include "job_study.h"
-#include "surrogate.h"
 #include "scenario.h"
 #include "../study/optimize.h"
 
@@ -522,14 +520,10 @@ int optimization_parse(json_t *body, struct opt_problem *s, struct err *e)
 	return problem_parse(body, s, e);
 }
 
-static json_t *optimization_validate(json_t *body, struct err *e)
+json_t *optimization_validate(json_t *body, struct err *e)
 {
-	struct opt_problem *s;
+	struct opt_problem *s = xmalloc(sizeof(*s));
 	json_t *c = NULL;
-
-	if (surrogate_requested(body)) /* SPEC 10: api/surrogate.c */
-		return surrogate_validate(body, e);
-	s = xmalloc(sizeof(*s));
 
 	if (problem_parse(body, s, e) == 0) {
 		c = optimization_canonical(s);
@@ -539,15 +533,11 @@ static json_t *optimization_validate(json_t *body, struct err *e)
 	return c;
 }
 
-static long optimization_cost(json_t *canonical)
+long optimization_cost(json_t *canonical)
 {
-	struct opt_problem *s;
+	struct opt_problem *s = xmalloc(sizeof(*s));
 	struct err e;
 	long c = -1;
-
-	if (surrogate_requested(canonical))
-		return surrogate_cost(canonical);
-	s = xmalloc(sizeof(*s));
 
 	if (problem_parse(canonical, s, &e) == 0) {
 		c = opt_problem_cost(s);
@@ -556,32 +546,3 @@ static long optimization_cost(json_t *canonical)
 	free(s);
 	return c;
 }
-
-static json_t *optimization_run(json_t *canonical, struct job_ctx *c, struct err *e)
-{
-	struct opt_problem *s;
-	struct opt_result res;
-	struct job_study js;
-	json_t *out = NULL;
-
-	if (surrogate_requested(canonical))
-		return surrogate_run(canonical, c, e);
-	s = xmalloc(sizeof(*s));
-	if (problem_parse(canonical, s, e)) {
-		free(s);
-		return NULL;
-	}
-	job_study_init(&js, c, "optimization", optimization_snapshot_json, s);
-	if (opt_run(s, &js.sc, &res, e) == 0) {
-		out = optimization_result_json(s, &res);
-		opt_result_release(&res);
-	}
-	job_study_release(&js);
-	scenario_release(&s->base);
-	free(s);
-	return out;
-}
-
-const struct job_kind job_kind_optimization = {
-	"optimization", optimization_validate, optimization_cost, optimization_run,
-};

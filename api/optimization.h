@@ -22,7 +22,20 @@ enum {
 	OPTIMIZATION_MAX_POP = OPT_MAX_POP
 };
 
+/* The "optimization" job kind (api/jobkinds.c): this file's direct
+ * strategy or a surrogate study (api/surrogate.h). */
 extern const struct job_kind job_kind_optimization;
+/* `crashpulse doe`: a surrogate problem's design and fit only, {"design",
+ * "responses", "d_efficiency", "fit"} (api/jobkinds.c). */
+extern const struct job_kind job_kind_doe;
+
+/* Parse an optimisation problem (SPEC 6 fields only) into s; 0, or -1
+ * with e set.  On success the caller releases s->base (scenario_release). */
+int optimization_parse(json_t *body, struct opt_problem *s, struct err *e);
+/* The direct strategy's canonical problem (new reference, or NULL with e
+ * set) and planned evaluations (-1 when it does not parse). */
+json_t *optimization_validate(json_t *body, struct err *e);
+long optimization_cost(json_t *canonical);
 
 /* The canonical problem (defaults filled, only the fields its algorithm
  * reads; parsing it gives p again), new reference. */
@@ -37,8 +50,9 @@ json_t *optimization_point_scenario(const struct opt_problem *p,
 json_t *optimization_result_json(const struct opt_problem *p,
 				 const struct opt_result *res);
 /* A progress snapshot (struct opt_snapshot) as {"best": point} or
- * {"front": [points]}; arg is the problem.  New reference. */
-json_t *optimization_snapshot_json(const void *snapshot, void *arg);
+ * {"front": [points]}.  New reference. */
+json_t *optimization_snapshot_json(const struct opt_problem *p,
+				   const void *snapshot);
 
 /* The front (or best points) of a result as CSV: speed_kmh, the design
  * variables, then every scalar metric; malloc'd, caller frees. */

@@ -268,10 +268,10 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 }
 
 /* The progress snapshot: {"best": point} or {"front": [points]}. */
-json_t *optimization_snapshot_json(const void *snapshot, void *arg)
+json_t *optimization_snapshot_json(const struct opt_problem *s,
+				   const void *snapshot)
 {
 	const struct opt_snapshot *sn = snapshot;
-	const struct opt_problem *s = arg;
 
 	if (sn->front)
 		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN));

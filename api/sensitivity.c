@@ -2,8 +2,8 @@
  * This file contains the JSON side of the sensitivity job (`crashpulse
  * sensitivity`, job kind "sensitivity", issue 6 / SPEC 7): the study
  * parsed into a struct sens_problem (study/sensitivity.h, which runs it),
- * its canonical form and cost, and every run encoded as it comes: a row,
- * a CSV line (common/csv.h) and plot data.  Each factor of a design is
+ * its canonical form and cost, and every run of the result encoded in
+ * study order: a row, a CSV line (common/csv.h) and plot data.  Each factor of a design is
  * varied one at a time by -range..+range percent in steps of step percent
  * around the scenario's value, every scalar metric per step.
  *
@@ -23,7 +23,6 @@
 #include <string.h>
 #include "scenario.h"
 #include "job.h"
-#include "job_study.h"
 #include "model_data.h"
 #include "../common/csv.h"
 #include "../study/quantity.h"
@@ -172,23 +171,23 @@ struct sens_out {
 	struct csv csv;
 	int header;
 	long invalid;                    /* runs that were not valid */
+	struct model_inst mi;            /* the model, for metrics_encode */
 };
 
 /* Metrics of one run plus, for the models with data (kamal), the share
  * of the initial kinetic energy each element absorbs. */
-static json_t *run_metrics(const struct sim *r)
+static json_t *run_metrics(const struct sens_out *o, const struct sens_row *r)
 {
-	const struct model *m = r->mi.m;
-	json_t *mx = metrics_encode(&r->mi, &r->mx);
+	const struct model *m = o->mi.m;
+	json_t *mx = metrics_encode(&o->mi, &r->mx);
 
 	if (!model_data_hooks(m))
 		return mx;
 	for (int k = 0; k < m->n_elems; k++) {
 		char n[96];
-		double x;
 		snprintf(n, sizeof(n), "energy_absorbed_pct.%s", m->elems[k].name);
-		if (quantity_get(r, n, &x) == 0)
-			json_object_set_new(mx, n, json_real(x));
+		if (r->absorbed_ok[k])
+			json_object_set_new(mx, n, json_real(r->absorbed_pct[k]));
 	}
 	return mx;
 }
@@ -248,10 +247,9 @@ static void plot_step(struct sens_out *o, const struct sens_point *pt, json_t *m
 	}
 }
 
-static void sens_sink_json(void *ud, const struct sens_point *pt,
-			   const struct sim *r)
+static void sens_row_json(struct sens_out *o, const struct sens_row *r)
 {
-	struct sens_out *o = ud;
+	const struct sens_point *pt = &r->pt;
 	const char *factor = pt->factor_i >= 0 ? o->p->factor[pt->factor_i] : NULL;
 	char skey[32];
 
@@ -259,7 +257,7 @@ static void sens_sink_json(void *ud, const struct sens_point *pt,
 		snprintf(skey, sizeof(skey), "%g", pt->speed_kmh);
 		o->ps = json_object();
 		json_object_set_new(o->plot, skey, o->ps);
-		json_object_set_new(o->base, skey, run_metrics(r));
+		json_object_set_new(o->base, skey, run_metrics(o, r));
 		o->fi = -1;
 		return;
 	}
@@ -278,55 +276,74 @@ static void sens_sink_json(void *ud, const struct sens_point *pt,
 		json_array_append_new(o->rows, row);
 		return;
 	}
-	json_t *mx = run_metrics(r);
+	json_t *mx = run_metrics(o, r);
 	csv_line(o, pt, mx);
 	plot_step(o, pt, mx);
 	json_object_set_new(row, "metrics", mx);
-	json_object_set_new(row, "valid", json_boolean(r->val.valid));
-	o->invalid += !r->val.valid;
+	json_object_set_new(row, "valid", json_boolean(r->valid));
+	o->invalid += !r->valid;
 	json_array_append_new(o->rows, row);
 }
 
-static json_t *sens_run_json(json_t *canonical, struct job_ctx *c, struct err *e)
+static json_t *sens_encode(const void *problem, void *result, struct err *e)
 {
-	struct sens_problem *s = xmalloc(sizeof(*s));
-	struct sens_out o = {.p = s, .fi = -1, .sb = STRBUF_INIT};
-	struct job_study js;
-	json_t *out = NULL;
-	long runs = 0;
+	const struct sens_problem *s = problem;
+	const struct sens_result *res = result;
+	struct sens_out *o = xcalloc(1, sizeof *o);
+	json_t *out;
 
-	if (sens_parse(canonical, s, e))
-		goto out;
-	o.rows = json_array();
-	o.plot = json_object();
-	o.base = json_object();
-	csv_init(&o.csv, &o.sb);
-	job_study_init(&js, c, "sensitivity", NULL, NULL);
-	int rc = sens_run(s, &js.sc, sens_sink_json, &o, &runs, e);
-	job_study_release(&js);
-	if (rc)
-		goto out;
+	(void)e;
+	o->p = s;
+	o->fi = -1;
+	o->sb = (struct strbuf)STRBUF_INIT;
+	o->mi.m = s->base.model;
+	o->rows = json_array();
+	o->plot = json_object();
+	o->base = json_object();
+	csv_init(&o->csv, &o->sb);
+	for (long i = 0; i < res->n_rows; i++)
+		sens_row_json(o, &res->rows[i]);
 	out = json_object();
 	json_object_set_new(out, "model", json_string(s->base.model->id));
-	json_object_set(out, "base", o.base);
-	json_object_set(out, "rows", o.rows);
-	json_object_set_new(out, "table_csv", json_string(o.sb.buf));
-	json_object_set(out, "plot", o.plot);
-	json_object_set_new(out, "runs", json_integer(runs));
-	json_object_set_new(out, "invalid_runs", json_integer(o.invalid));
-out:
-	json_decref(o.rows);
-	json_decref(o.plot);
-	json_decref(o.base);
-	strbuf_release(&o.sb);
+	json_object_set_new(out, "base", o->base);
+	json_object_set_new(out, "rows", o->rows);
+	json_object_set_new(out, "table_csv", json_string(o->sb.buf));
+	json_object_set_new(out, "plot", o->plot);
+	json_object_set_new(out, "runs", json_integer(res->runs));
+	json_object_set_new(out, "invalid_runs", json_integer(o->invalid));
+	strbuf_release(&o->sb);
+	free(o);
+	return out;
+}
+
+static void *sens_decode(json_t *canonical, struct err *e)
+{
+	struct sens_problem *s = xmalloc(sizeof(*s));
+
+	if (sens_parse(canonical, s, e) == 0)
+		return s;
 	scenario_release(&s->base);
 	free(s);
-	return out;
+	return NULL;
+}
+
+static void sens_free(void *problem, void *result)
+{
+	struct sens_problem *s = problem;
+
+	sens_result_free(result);
+	if (s) {
+		scenario_release(&s->base);
+		free(s);
+	}
 }
 
 const struct job_kind job_kind_sensitivity = {
 	.kind = "sensitivity",
 	.validate = sens_validate,
 	.cost = sens_cost,
-	.run = sens_run_json,
+	.decode = sens_decode,
+	.run = sens_study_run,
+	.encode = sens_encode,
+	.free = sens_free,
 };

@@ -2,8 +2,9 @@
  * This file contains surrogate studies in the api layer (surrogate.h):
  * the "strategy", "surrogate" and "evaluator" fields parsed and checked
  * on top of an optimisation problem (every error names its field), the
- * canonical problem, the cost, the run over study/surrogate.c through
- * api/job_study.h, and the result as JSON.
+ * canonical problem, the cost, the problem decoded for study/surrogate.c
+ * (the surrogate strategy of the "optimization" study), and the result as
+ * JSON.
  *
  * An external solver runs programs named in the request, so a problem
  * with "evaluator" is refused unless the environment variable
@@ -15,18 +16,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include "surrogate.h"
-#include "job_study.h"
 #include "optimization.h"
 #include "scenario.h"
 #include "surrogate_slurm.h"
 #include "../study/external.h"
-#include "../study/surrogate.h"
-
-struct surr_job {
-	struct opt_problem opt;
-	struct surr_problem sp;
-	struct ext_spec ext;
-};
 
 struct name_val {
 	const char *name;
@@ -134,8 +127,8 @@ static int only_keys(json_t *o, const char *field, const char *const *allow,
  * (full-factorial); one count (d-optimal, the candidate grid). */
 static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 {
-	struct surr_spec *sp = &j->sp.sp;
-	int n = j->opt.n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
+	struct surr_spec *sp = &j->st.sp.sp;
+	int n = j->st.opt.n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
 	int def = lo, arr = json_is_array(v);
 
 	if (v && sp->design == SURR_LATIN_HYPERCUBE)
@@ -166,12 +159,12 @@ static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 
 static int parse_points(json_t *d, struct surr_job *j, struct err *e)
 {
-	struct surr_spec *sp = &j->sp.sp;
-	int p = doe_terms(sp->surface, j->opt.n_var);
+	struct surr_spec *sp = &j->st.sp.sp;
+	int p = doe_terms(sp->surface, j->st.opt.n_var);
 	long pts;
 
 	if (sp->design == SURR_FULL_FACTORIAL) {
-		long size = doe_factorial_size(j->opt.n_var, sp->levels);
+		long size = doe_factorial_size(j->st.opt.n_var, sp->levels);
 		if (size < 0)
 			return err_field(e, ERR_TOO_LARGE, F_LEVELS, "the full "
 					 "factorial has more than %d points",
@@ -192,7 +185,7 @@ static int parse_design(json_t *d, struct surr_job *j, struct err *e)
 {
 	static const char *const keys[] = {"type", "points", "seed", "levels",
 					   NULL};
-	struct surr_spec *sp = &j->sp.sp;
+	struct surr_spec *sp = &j->st.sp.sp;
 	long seed;
 	int t;
 
@@ -202,7 +195,7 @@ static int parse_design(json_t *d, struct surr_job *j, struct err *e)
 		return -1;
 	sp->design = t;
 	if (get_int(d, "seed", "surrogate.design.seed", 0, 0x7fffffffL,
-		    (long)j->opt.seed, &seed, e) ||
+		    (long)j->st.opt.seed, &seed, e) ||
 	    parse_levels(json_object_get(d, "levels"), j, e) ||
 	    parse_points(d, j, e))
 		return -1;
@@ -220,15 +213,15 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 	    get_name(s, "surface", "surrogate.surface", surface_names,
 		     DOE_QUADRATIC, &surf, e))
 		return -1;
-	j->sp.sp.surface = surf;
+	j->st.sp.sp.surface = surf;
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "surrogate.verify", "'surrogate."
 				 "verify' must be true or false");
-	j->sp.sp.verify = v ? json_is_true(v) : 1;
-	if (j->opt.n_var > DOE_MAX_VAR)
+	j->st.sp.sp.verify = v ? json_is_true(v) : 1;
+	if (j->st.opt.n_var > DOE_MAX_VAR)
 		return err_field(e, ERR_UNUSABLE, "variables", "a surrogate study "
 				 "takes at most %d variables", DOE_MAX_VAR);
-	if (j->opt.n_speed)
+	if (j->st.opt.n_speed)
 		return err_field(e, ERR_UNUSABLE, "speeds_kmh", "'speeds_kmh' does "
 				 "not apply to a surrogate study (one speed: "
 				 "'speed_kmh')");
@@ -341,7 +334,7 @@ static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
 	     copy_str(json_object_get(v, "workdir"), "evaluator.workdir",
 		      x->root, EXT_MAX_PATH, e)))
 		return -1;
-	j->sp.ext = x;
+	j->st.sp.ext = x;
 	return 0;
 }
 
@@ -372,7 +365,7 @@ int surrogate_requested(json_t *body)
 }
 
 /* Parse body into j (allocated by the caller).  0, or -1 with e set; on
- * success the caller releases j->opt.base. */
+ * success the caller releases j->st.opt.base. */
 static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		     struct err *e)
 {
@@ -380,6 +373,7 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	int rc;
 
 	memset(j, 0, sizeof(*j));
+	j->st.surrogate = 1;
 	if (!json_is_string(st) || strcmp(json_string_value(st), "surrogate"))
 		return err_field(e, ERR_BAD_INPUT, "strategy", "'strategy' must be "
 				 "\"surrogate\" (or left out)");
@@ -387,21 +381,21 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	json_object_del(b, "strategy");
 	json_object_del(b, "surrogate");
 	json_object_del(b, "evaluator");
-	rc = optimization_parse(b, &j->opt, e);
+	rc = optimization_parse(b, &j->st.opt, e);
 	json_decref(b);
 	if (rc)
 		return -1;
-	j->sp.opt = &j->opt;
-	j->sp.doe_only = doe_only;
+	j->st.sp.opt = &j->st.opt;
+	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||
 	    parse_evaluator(json_object_get(body, "evaluator"), j, e)) {
-		scenario_release(&j->opt.base);
+		scenario_release(&j->st.opt.base);
 		return -1;
 	}
 	return 0;
 }
 
-static json_t *job_canonical(const struct surr_job *j)
+static json_t *job_canonical(const struct opt_study *j)
 {
 	const struct surr_spec *sp = &j->sp.sp;
 	json_t *c = optimization_canonical(&j->opt), *d, *s, *l;
@@ -492,7 +486,7 @@ static json_t *fit_json(const struct opt_problem *s, const struct rsm_fit *f)
 }
 
 /* {"design", "responses", "d_efficiency", "fit"}: the doe output. */
-static json_t *doe_json(const struct surr_job *j, const struct surr_result *r)
+static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *d = json_array(), *y = json_array(), *fit = json_object();
 
@@ -510,7 +504,7 @@ static json_t *doe_json(const struct surr_job *j, const struct surr_result *r)
 
 /* A point optimised on the surfaces: design, predicted, and (verified)
  * the real run's metrics and feasibility. */
-static json_t *point_json(const struct surr_job *j, const struct surr_result *r,
+static json_t *point_json(const struct opt_study *j, const struct surr_result *r,
 			  const struct algo_point *pred, const struct algo_point *ver)
 {
 	json_t *o = json_object();
@@ -535,7 +529,7 @@ static json_t *point_json(const struct surr_job *j, const struct surr_result *r,
 	return o;
 }
 
-static void optimum_json(const struct surr_job *j, const struct surr_result *r,
+static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 			 json_t *o)
 {
 	const struct algo_result *a = &r->r;
@@ -573,7 +567,7 @@ static long invalid_runs(const struct surr_result *r)
 	return n;
 }
 
-static json_t *result_json(const struct surr_job *j, const struct surr_result *r)
+static json_t *result_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *o = doe_json(j, r), *failed = json_array();
 
@@ -597,74 +591,7 @@ static json_t *result_json(const struct surr_job *j, const struct surr_result *r
 	return o;
 }
 
-/* ---- the job kinds' calls ---- */
-
-static json_t *validate(json_t *body, int doe_only, struct err *e)
-{
-	struct surr_job *j = xmalloc(sizeof(*j));
-	json_t *c = NULL;
-
-	if (job_parse(body, j, doe_only, e) == 0) {
-		c = job_canonical(j);
-		scenario_release(&j->opt.base);
-	}
-	free(j);
-	return c;
-}
-
-static long cost(json_t *canonical, int doe_only)
-{
-	struct surr_job *j = xmalloc(sizeof(*j));
-	struct err e;
-	long c = -1;
-
-	if (job_parse(canonical, j, doe_only, &e) == 0) {
-		c = surr_cost(&j->sp);
-		scenario_release(&j->opt.base);
-	}
-	free(j);
-	return c;
-}
-
-static json_t *run(json_t *canonical, struct job_ctx *c, int doe_only,
-		   struct err *e)
-{
-	struct surr_job *j = xmalloc(sizeof(*j));
-	struct surr_result res;
-	struct job_study js;
-	json_t *out = NULL;
-
-	if (job_parse(canonical, j, doe_only, e)) {
-		free(j);
-		return NULL;
-	}
-	job_study_init(&js, c, doe_only ? "doe" : "surrogate", NULL, NULL);
-	struct surrogate_slurm sl;
-	surrogate_slurm_attach(&sl, &j->sp, canonical, c);
-	if (surr_run(&j->sp, &js.sc, &res, e) == 0) {
-		out = doe_only ? doe_json(j, &res) : result_json(j, &res);
-		surr_result_release(&res);
-	}
-	job_study_release(&js);
-	scenario_release(&j->opt.base);
-	free(j);
-	return out;
-}
-
-json_t *surrogate_validate(json_t *body, struct err *e)
-{
-	return validate(body, 0, e);
-}
-
-long surrogate_cost(json_t *canonical)
-{
-	return cost(canonical, 0);
-}
-
-json_t *surrogate_run(json_t *canonical, struct job_ctx *c, struct err *e)
-{
-	return run(canonical, c, 0, e);
-}
+/* ---- the codec's calls (surrogate.h) ---- */
 
 /* doe: the "strategy" is implied */
 static json_t *with_strategy(json_t *body)
@@ -676,32 +603,49 @@ static json_t *with_strategy(json_t *body)
 	return b;
 }
 
-static json_t *doe_validate(json_t *body, struct err *e)
+json_t *surrogate_validate(json_t *body, int doe_only, struct err *e)
 {
-	json_t *b, *c;
+	struct surr_job *j;
+	json_t *b, *c = NULL;
 
-	if (!json_is_object(body))
+	if (doe_only && !json_is_object(body))
 		return err_field(e, ERR_BAD_INPUT, "", "a surrogate problem must be "
 				 "a JSON object"), NULL;
-	b = with_strategy(body);
-	c = validate(b, 1, e);
+	b = doe_only ? with_strategy(body) : json_incref(body);
+	j = xmalloc(sizeof(*j));
+	if (job_parse(b, j, doe_only, e) == 0) {
+		c = job_canonical(&j->st);
+		scenario_release(&j->st.opt.base);
+	}
+	free(j);
 	json_decref(b);
 	return c;
 }
 
-static long doe_cost(json_t *canonical)
+long surrogate_cost(json_t *canonical, int doe_only)
 {
-	return cost(canonical, 1);
+	struct surr_job *j = xmalloc(sizeof(*j));
+	struct err e;
+	long c = -1;
+
+	if (job_parse(canonical, j, doe_only, &e) == 0) {
+		c = surr_cost(&j->st.sp);
+		scenario_release(&j->st.opt.base);
+	}
+	free(j);
+	return c;
 }
 
-static json_t *doe_run(json_t *canonical, struct job_ctx *c, struct err *e)
+int surrogate_parse(json_t *canonical, int doe_only, struct surr_job *j,
+		    struct err *e)
 {
-	return run(canonical, c, 1, e);
+	return job_parse(canonical, j, doe_only, e);
 }
 
-const struct job_kind job_kind_doe = {
-	"doe", doe_validate, doe_cost, doe_run,
-};
+json_t *surrogate_result_json(const struct opt_study *st, const struct surr_result *r)
+{
+	return st->sp.doe_only ? doe_json(st, r) : result_json(st, r);
+}
 
 /* ---- the problem for an executor's task (api/surrogate_slurm.c) ---- */
 
@@ -717,13 +661,13 @@ struct surr_job *surrogate_problem_new(json_t *canonical, struct err *e)
 
 const struct surr_problem *surrogate_problem_of(const struct surr_job *j)
 {
-	return &j->sp;
+	return &j->st.sp;
 }
 
 void surrogate_problem_free(struct surr_job *j)
 {
 	if (!j)
 		return;
-	scenario_release(&j->opt.base);
+	scenario_release(&j->st.opt.base);
 	free(j);
 }

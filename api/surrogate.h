@@ -1,10 +1,10 @@
 /*
- * surrogate.h - surrogate studies in the api layer (SPEC 10): an
- * optimisation problem with "strategy": "surrogate" is parsed here into
- * a struct surr_problem (study/surrogate.h), given its canonical form,
- * run, and its result encoded.  The "optimization" job kind hands such a
- * problem over (api/optimization.c); `crashpulse doe` runs the design and
- * the fit only through job_kind_doe.
+ * surrogate.h - the codec of surrogate studies (SPEC 10): an optimisation
+ * problem with "strategy": "surrogate" is parsed here into a struct
+ * opt_study with its surrogate strategy (study/surrogate.h), given its
+ * canonical form and cost, and its result encoded.  The "optimization"
+ * job kind (api/jobkinds.c) dispatches such a problem here; `crashpulse
+ * doe` runs the design and the fit only (doe_only, job_kind_doe).
  *
  * Problem fields beyond SPEC 6's (docs/surrogate.md):
  *   "strategy": "surrogate",
@@ -20,24 +20,31 @@
 #define CRASHPULSE_API_SURROGATE_H
 
 #include <jansson.h>
-#include "job.h"
-#include "../study/optimize.h"
+#include "../study/external.h"
+#include "../study/surrogate.h"
+
+/* A surrogate problem as parsed: the study (first, so a pointer to the
+ * job is one to its study) and the evaluator's storage (st.sp.ext). */
+struct surr_job {
+	struct opt_study st;
+	struct ext_spec ext;
+};
 
 /* 1 when body asks for the surrogate strategy ("strategy" present: a
  * wrong value is reported by surrogate_validate). */
 int surrogate_requested(json_t *body);
-/* The job kind's three calls for a surrogate problem (api/job.h). */
-json_t *surrogate_validate(json_t *body, struct err *e);
-long surrogate_cost(json_t *canonical);
-json_t *surrogate_run(json_t *canonical, struct job_ctx *c, struct err *e);
-
-/* The design and fit of a surrogate problem only: {"design",
- * "responses", "d_efficiency", "fit"} (`crashpulse doe`). */
-extern const struct job_kind job_kind_doe;
-
-/* Defined in api/optimization.c: parse an optimisation problem (SPEC 6
- * fields only) into s; 0, or -1 with e set.  On success the caller
- * releases s->base (scenario_release). */
-int optimization_parse(json_t *body, struct opt_problem *s, struct err *e);
+/* The canonical form of a surrogate problem (doe_only: the design and fit
+ * only, "strategy" implied), new reference, or NULL with e set. */
+json_t *surrogate_validate(json_t *body, int doe_only, struct err *e);
+/* Real runs a canonical problem plans; -1 when it does not parse. */
+long surrogate_cost(json_t *canonical, int doe_only);
+/* A canonical problem into j (the caller's).  0, or -1 with e set; on
+ * success the caller releases j->st.opt.base (scenario_release). */
+int surrogate_parse(json_t *canonical, int doe_only, struct surr_job *j,
+		    struct err *e);
+/* The result (st->sp.doe_only: {"design", "responses", "d_efficiency",
+ * "fit"}), new reference. */
+json_t *surrogate_result_json(const struct opt_study *st,
+			      const struct surr_result *r);
 
 #endif

@@ -130,16 +130,16 @@ static int stop_only(void *ud)
 	struct err e;
 	struct db *d;
 
-	if (!s->jc->id || !(d = db_thread(&e)))
+	if (!s->id || !(d = db_thread(&e)))
 		return 0;
-	return db_job_cancel_requested(d, s->jc->id, &e) != 1;
+	return db_job_cancel_requested(d, s->id, &e) != 1;
 }
 
 /* The work folder and its spec.json. */
 static int write_folder(struct surrogate_slurm *s, struct err *e)
 {
 	char spec[PATH_MAX + 16];
-	const char *id = s->jc ? s->jc->id : NULL;
+	const char *id = s->id;
 
 	if (!executor_default.work_dir[0])
 		return err_set(e, 400, "slurm: --executor slurm needs --work-dir DIR "
@@ -163,6 +163,7 @@ static int remote_run(void *ud, const struct surr_problem *p, struct surr_result
 	const char *allow = getenv("CRASHPULSE_ALLOW_EXTERNAL");
 	long first, end;
 
+	s->id = c->id;
 	if (write_folder(s, e) < 0)
 		return -1;
 	s->x.work = p->ext ? WORK_EXTERNAL_RUNS : WORK_DESIGN_POINTS;
@@ -183,14 +184,13 @@ static int remote_run(void *ud, const struct surr_problem *p, struct surr_result
 }
 
 void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
-			    json_t *canonical, struct job_ctx *jc)
+			    json_t *canonical)
 {
 	if (executor_default.kind != EXECUTOR_SLURM)
 		return;
 	memset(s, 0, sizeof *s);
 	s->x = executor_default;
 	s->canonical = canonical;
-	s->jc = jc;
 	s->remote = (struct surr_remote){remote_run, s};
 	p->remote = &s->remote;
 }

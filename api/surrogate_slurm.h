@@ -17,7 +17,6 @@
 
 #include <stdio.h>
 #include <jansson.h>
-#include "job.h"
 #include "../study/executor.h"
 #include "../study/surrogate.h"
 
@@ -25,7 +24,7 @@ struct surrogate_slurm {
 	struct surr_remote remote;
 	struct executor x;
 	json_t *canonical;         /* borrowed */
-	struct job_ctx *jc;        /* borrowed */
+	const char *id;            /* the job's (study_ctx.id), NULL: the CLI */
 };
 
 /* When executor_default is slurm, route p's design points through it:
@@ -33,7 +32,7 @@ struct surrogate_slurm {
  * executor_default.work_dir in the CLI, its subfolder named after the
  * job in the daemon.  Otherwise p is left alone. */
 void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
-			    json_t *canonical, struct job_ctx *jc);
+			    json_t *canonical);
 
 /* `crashpulse shard` of a design-points or external-runs folder: the
  * canonical problem spec's points of shard k of n, workers at a time,

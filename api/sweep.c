@@ -10,7 +10,6 @@
 #include <string.h>
 #include "budget.h"
 #include "sweep.h"
-#include "job_study.h"
 #include "../common/clock.h"
 #include "../db/db.h"
 #include "../study/executor.h"
@@ -261,8 +260,7 @@ static long sweep_cost(json_t *canonical)
 #define SWEEP_JOB_CHECKPOINT 1
 
 struct sweep_job {
-	struct job_study js;
-	struct job_ctx *jc;
+	const struct study_ctx *c;
 	struct db *d;
 	char *batch[SWEEP_JOB_BATCH];
 	int n_batch;
@@ -294,8 +292,11 @@ static void sweep_job_checkpoint(struct sweep_job *sj)
 			       SWEEP_JOB_CHECKPOINT, "study", "sweep-rows",
 			       "next", (json_int_t)(sj->first),
 			       "ok", (json_int_t)sj->ok, "failed", (json_int_t)sj->failed);
-	if (sj->jc->checkpoint && !sj->no_checkpoint)
-		sj->jc->checkpoint(sj->jc, cp);
+	if (sj->c->checkpoint && !sj->no_checkpoint) {
+		char *t = json_dumps(cp, JSON_COMPACT);
+		sj->c->checkpoint(sj->c->ud, t, strlen(t));
+		free(t);
+	}
 	json_decref(cp);
 }
 
@@ -303,7 +304,7 @@ static void sweep_job_checkpoint(struct sweep_job *sj)
 static int sweep_job_flush(struct sweep_job *sj)
 {
 	int rc = 0;
-	if (sj->n_batch && db_sweep_rows_put(sj->d, sj->jc->id, sj->first, sj->n_batch,
+	if (sj->n_batch && db_sweep_rows_put(sj->d, sj->c->id, sj->first, sj->n_batch,
 					     sj->batch, &sj->store) < 0)
 		rc = -1;
 	for (int i = 0; i < sj->n_batch; i++)
@@ -341,13 +342,13 @@ static void sweep_job_progress(void *ud, const struct study_progress *p)
 	if (now - sj->last < 0.5 && p->done < p->planned)
 		return;
 	sj->last = now;
-	study_report(&sj->js.sc, p);
+	study_report(sj->c, p);
 }
 
 static int sweep_job_cancelled(void *ud)
 {
 	struct sweep_job *sj = ud;
-	return study_cancelled(&sj->js.sc);
+	return study_cancelled(sj->c);
 }
 
 /* Where to start: the checkpoint's next index (its counts with it), the
@@ -356,7 +357,8 @@ static int sweep_job_cancelled(void *ud)
 static int sweep_job_start(struct sweep_job *sj, const struct sweep *sw,
 			   struct err *e)
 {
-	json_t *r = sj->jc->resume;
+	json_t *r = sj->c->resume ? json_loadb(sj->c->resume, sj->c->resume_len, 0,
+					       NULL) : NULL;
 	const char *tag = json_string_value(json_object_get(r, "study"));
 
 	sj->first = sj->ok = sj->failed = 0;
@@ -369,7 +371,8 @@ static int sweep_job_start(struct sweep_job *sj, const struct sweep *sw,
 			sj->failed = (long)json_integer_value(json_object_get(r, "failed"));
 		}
 	}
-	return db_sweep_rows_cut(sj->d, sj->jc->id, sj->first, e);
+	json_decref(r);
+	return db_sweep_rows_cut(sj->d, sj->c->id, sj->first, e);
 }
 
 /* ---- a sweep job on Slurm (crashpulsed --executor slurm) ---- */
@@ -380,7 +383,7 @@ static int sweep_job_stop_only(void *ud)
 {
 	struct sweep_job *sj = ud;
 	struct err e;
-	return db_job_cancel_requested(sj->d, sj->jc->id, &e) != 1;
+	return db_job_cancel_requested(sj->d, sj->c->id, &e) != 1;
 }
 
 /* Store one shard output as rows; 0, or -1 with e set. */
@@ -424,7 +427,7 @@ static int sweep_job_slurm(struct sweep_job *sj, const struct sweep *sw,
 	char spec[PATH_MAX + 16];
 
 	if (snprintf(x.work_dir, sizeof x.work_dir, "%s/%s", executor_default.work_dir,
-		     sj->jc->id) >= (int)sizeof x.work_dir)
+		     sj->c->id) >= (int)sizeof x.work_dir)
 		return err_set(e, 500, "slurm: the work folder's path is too long");
 	x.stop_only = sweep_job_stop_only;
 	x.stop_ud = sj;
@@ -433,16 +436,14 @@ static int sweep_job_slurm(struct sweep_job *sj, const struct sweep *sw,
 	if (json_dump_file(canonical, spec, JSON_COMPACT) != 0)
 		return err_set(e, 500, "slurm: cannot write '%s'", spec);
 	int n = executor_shards(&x, sw->total);
-	job_study_init(&sj->js, sj->jc, "sweep-slurm", NULL, NULL);
-	int rc = executor_slurm_run(&x, n, &sj->js.sc, e);
-	job_study_release(&sj->js);
+	int rc = executor_slurm_run(&x, n, sj->c, e);
 	if (rc < 0)
 		return -1;
 	/* rows are stored afresh; no rows checkpoint, so a restart in the
 	 * middle imports again from the finished array */
 	sj->no_checkpoint = 1;
 	sj->first = sj->ok = sj->failed = 0;
-	if (db_sweep_rows_cut(sj->d, sj->jc->id, 0, e) < 0)
+	if (db_sweep_rows_cut(sj->d, sj->c->id, 0, e) < 0)
 		return -1;
 	for (int k = 0; k < n; k++)
 		if (sweep_job_import(sj, x.work_dir, k, e) < 0)
@@ -462,16 +463,18 @@ static json_t *sweep_job_summary(const struct sweep *sw, const struct sweep_job 
 
 	for (int a = 0; a < sw->n_axes; a++)
 		json_array_append_new(fields, json_string(sw->axes[a].name));
-	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", sj->jc->id);
-	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", sj->jc->id);
+	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", sj->c->id);
+	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", sj->c->id);
 	return json_pack("{s:I, s:I, s:I, s:o, s:{s:s, s:s}, s:f}",
 			 "count", (json_int_t)sj->first, "done", (json_int_t)sj->ok,
 			 "failed", (json_int_t)sj->failed, "fields", fields,
 			 "links", "jsonl", jsonl, "csv", csv, "wall_s", wall_s);
 }
 
-static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e)
+static void *sweep_job_run(const void *problem, const struct study_ctx *c,
+			   struct err *e)
 {
+	json_t *canonical = (json_t *)problem;
 	struct sweep sw;
 	struct sweep_job *sj = xcalloc(1, sizeof *sj);
 	struct sweep_sink sink = {.encode = sweep_job_encode, .emit = sweep_job_emit,
@@ -480,7 +483,7 @@ static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e
 	json_t *res = NULL;
 	long n;
 
-	sj->jc = c;
+	sj->c = c;
 	err_clear(&sj->store);
 	if (!c->id) {
 		err_set(e, 500, "a sweep job needs the daemon's store");
@@ -497,17 +500,15 @@ static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e
 	}
 	if (sweep_job_start(sj, &sw, e) < 0)
 		goto out;
-	job_study_init(&sj->js, c, "sweep", NULL, NULL);
 	struct study_ctx ctx = {.progress = sweep_job_progress,
 				.cancelled = sweep_job_cancelled,
-				.workers = sj->js.sc.workers, .ud = sj};
+				.workers = c->workers, .ud = sj};
 	sj->last_flush = clock_mono_s();
 	int rc = sweep_run(&sw, sj->first, &sink, &ctx, &n, e);
 	if (sweep_job_flush(sj) < 0 || sj->store.status) {
 		*e = sj->store;
 		rc = -1;
 	}
-	job_study_release(&sj->js);
 	if (rc == 0)
 		res = sweep_job_summary(&sw, sj, clock_mono_s() - t0);
 out:
@@ -517,9 +518,32 @@ out0:
 	return res;
 }
 
+/* The problem and the result are JSON: the canonical spec and the
+ * summary (the rows are in the store). */
+static void *sweep_job_decode(json_t *canonical, struct err *e)
+{
+	(void)e;
+	return json_incref(canonical);
+}
+
+static json_t *sweep_job_result(const void *problem, void *result, struct err *e)
+{
+	(void)problem, (void)e;
+	return json_incref(result);
+}
+
+static void sweep_job_free(void *problem, void *result)
+{
+	json_decref(problem);
+	json_decref(result);
+}
+
 const struct job_kind job_kind_sweep = {
 	.kind = "sweep",
 	.validate = sweep_validate,
 	.cost = sweep_cost,
+	.decode = sweep_job_decode,
 	.run = sweep_job_run,
+	.encode = sweep_job_result,
+	.free = sweep_job_free,
 };

@@ -54,10 +54,14 @@ int main(int argc, char **argv)
 	}
 	for (const char *t = threads; *t;) {
 		int n = atoi(t);
-		struct job_ctx c;
+		struct study_ctx c;
+		struct job_run jr;
+		json_t *r = NULL;
 		memset(&c, 0, sizeof(c));
 		c.workers = n > 0 ? n : 1;
-		json_t *r = job_kind_optimization.run(canon, &c, &e);
+		if (job_run_init(&jr, &job_kind_optimization, canon, NULL, &e) == 0)
+			r = job_run_go(&jr, &c, &e);
+		job_run_release(&jr);
 		if (!r) {
 			fprintf(stderr, "nsga2_bench: %s\n", e.msg);
 			break;

@@ -24,29 +24,27 @@ static void on_signal(int sig)
 struct cli_job {
 	const char *kind;
 	int tty;
+	struct job_run jr;
 };
 
-static void job_progress(struct job_ctx *c, const struct job_progress *p)
+static void job_progress(void *ud, const struct study_progress *p)
 {
-	struct cli_job *cj = c->ud;
-	json_t *obj = p->snapshot ? json_object_get(p->snapshot, "objective") : NULL;
+	struct cli_job *cj = ud;
+	json_t *snap = job_run_snapshot(&cj->jr, p->snapshot);
+	json_t *obj = json_object_get(snap, "objective");
 
 	fprintf(stderr, "%s%s: %ld/%ld evaluations  %.1f s", cj->tty ? "\r" : "",
 		cj->kind, p->done, p->planned, p->elapsed_s);
 	if (obj)
 		fprintf(stderr, "  objective %.6g", json_number_value(obj));
 	fputs(cj->tty ? "   " : "\n", stderr);
+	json_decref(snap);
 }
 
-static int job_cancelled(struct job_ctx *c)
+static int job_cancelled(void *ud)
 {
-	(void)c;
+	(void)ud;
 	return cli_job_stop != 0;
-}
-
-static void job_checkpoint(struct job_ctx *c, json_t *state)
-{
-	(void)c, (void)state;
 }
 
 struct job_args {
@@ -123,6 +121,7 @@ int cli_run_job(const char *kind, int argc, char **argv)
 	int rc;
 	struct err e;
 	json_t *j = NULL, *canon = NULL, *res = NULL;
+	struct cli_job cj = {.kind = kind, .tty = isatty(2)};
 
 	err_clear(&e);
 	if (!k) {
@@ -137,18 +136,20 @@ int cli_run_job(const char *kind, int argc, char **argv)
 		rc = cli_fail(&e);
 		goto out;
 	}
-	struct cli_job cj = {.kind = kind, .tty = isatty(2)};
-	struct job_ctx ctx = {
+	if (job_run_init(&cj.jr, k, canon, NULL, &e) < 0) {
+		rc = cli_fail(&e);
+		goto out;
+	}
+	struct study_ctx ctx = {
 		.progress = a.quiet ? NULL : job_progress,
 		.cancelled = job_cancelled,
-		.checkpoint = job_checkpoint,
 		.workers = a.workers,
 		.ud = &cj,
 	};
 	struct sigaction sa = {.sa_handler = on_signal};
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
-	res = k->run(canon, &ctx, &e);
+	res = job_run_go(&cj.jr, &ctx, &e);
 	if (!a.quiet && cj.tty)
 		fputc('\n', stderr);
 	if (!res) {
@@ -162,6 +163,7 @@ out:
 	json_decref(j);
 	json_decref(canon);
 	json_decref(res);
+	job_run_release(&cj.jr);
 	return rc;
 }
 

@@ -13,7 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
-#include "../api/surrogate.h"
+#include "../api/job.h"
+#include "../api/optimization.h"
 #include "../study/executor.h"
 
 static volatile sig_atomic_t doe_stop;
@@ -24,16 +25,16 @@ static void on_signal(int sig)
 	doe_stop = 1;
 }
 
-static void progress(struct job_ctx *c, const struct job_progress *p)
+static void progress(void *ud, const struct study_progress *p)
 {
-	(void)c;
+	(void)ud;
 	fprintf(stderr, "doe: %ld/%ld points  %.1f s\n", p->done, p->planned,
 		p->elapsed_s);
 }
 
-static int cancelled(struct job_ctx *c)
+static int cancelled(void *ud)
 {
-	(void)c;
+	(void)ud;
 	return doe_stop != 0;
 }
 
@@ -82,7 +83,8 @@ static int parse_args(int argc, char **argv, struct doe_args *a)
 int cmd_doe(int argc, char **argv)
 {
 	struct doe_args a = {NULL, 0, 0, cli_cores()};
-	struct job_ctx ctx;
+	struct study_ctx ctx;
+	struct job_run jr = {0};
 	struct err e;
 	json_t *body = NULL, *canon = NULL, *res = NULL;
 	int rc;
@@ -104,7 +106,11 @@ int cmd_doe(int argc, char **argv)
 	ctx.workers = a.workers;
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
-	if (!(res = job_kind_doe.run(canon, &ctx, &e))) {
+	if (job_run_init(&jr, &job_kind_doe, canon, NULL, &e) < 0) {
+		rc = cli_fail(&e);
+		goto out;
+	}
+	if (!(res = job_run_go(&jr, &ctx, &e))) {
 		rc = e.status == ERR_CANCELLED ? (fprintf(stderr, "crashpulse: "
 			"error: %s\n", e.msg), EXIT_FAIL) : cli_fail(&e);
 		goto out;
@@ -115,5 +121,6 @@ out:
 	json_decref(body);
 	json_decref(canon);
 	json_decref(res);
+	job_run_release(&jr);
 	return rc;
 }

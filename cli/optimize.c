@@ -14,6 +14,7 @@
 #include "../api/optimization.h"
 #include "../api/scenario.h"
 #include "../api/surrogate.h"
+#include "../api/job.h"
 #include "../study/executor.h"
 
 static volatile sig_atomic_t interrupted;
@@ -25,14 +26,15 @@ static void on_signal(int sig)
 }
 
 struct cli_job {
-	struct job_ctx c;
+	struct study_ctx c;
+	struct job_run jr;
 	int quiet;
 	const char *ckpt_path;
 };
 
-static void progress(struct job_ctx *c, const struct job_progress *p)
+static void progress(void *ud, const struct study_progress *p)
 {
-	struct cli_job *j = (struct cli_job *)c;
+	struct cli_job *j = ud;
 	if (j->quiet)
 		return;
 	fprintf(stderr, "optimize:");
@@ -45,17 +47,19 @@ static void progress(struct job_ctx *c, const struct job_progress *p)
 	fputc('\n', stderr);
 }
 
-static int cancelled(struct job_ctx *c)
+static int cancelled(void *ud)
 {
-	(void)c;
+	(void)ud;
 	return interrupted;
 }
 
-static void checkpoint(struct job_ctx *c, json_t *state)
+/* The study's bytes kept as the daemon keeps them (api/job.h). */
+static void checkpoint(void *ud, const void *bytes, size_t len)
 {
-	struct cli_job *j = (struct cli_job *)c;
+	struct cli_job *j = ud;
 	char tmp[4096];
 	char *text;
+	json_t *state;
 	FILE *f;
 
 	if (!j->ckpt_path)
@@ -66,7 +70,9 @@ static void checkpoint(struct job_ctx *c, json_t *state)
 	f = fopen(tmp, "w");
 	if (!f)
 		return;
+	state = job_checkpoint_json(&j->jr, bytes, len);
 	text = json_dump_exact(state, 0);
+	json_decref(state);
 	fputs(text, f);
 	free(text);
 	if (fclose(f) == 0)
@@ -206,13 +212,17 @@ int cmd_optimize(int argc, char **argv)
 		if (!resume)
 			fprintf(stderr, "crashpulse: warning: ignoring checkpoint: %s\n", e.msg);
 	}
-	j.c.resume = resume;
+	if (job_run_init(&j.jr, k, canon, resume, &e) < 0) {
+		rc = cli_fail(&e);
+		goto out;
+	}
 	j.c.progress = progress;
 	j.c.cancelled = cancelled;
 	j.c.checkpoint = checkpoint;
+	j.c.ud = &j;
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
-	res = k->run(canon, &j.c, &e);
+	res = job_run_go(&j.jr, &j.c, &e);
 	if (!res) {
 		/* interrupted is a failure, not bad input (ERR_CANCELLED is 4xx) */
 		rc = e.status == ERR_CANCELLED ? (fprintf(stderr, "crashpulse: error: %s%s\n", e.msg,
@@ -227,5 +237,6 @@ out:
 	json_decref(canon);
 	json_decref(res);
 	json_decref(resume);
+	job_run_release(&j.jr);
 	return rc;
 }

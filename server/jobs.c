@@ -9,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 #include "jobs.h"
+#include "store.h"
 #include "../api/api.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
@@ -26,6 +27,7 @@ static pthread_t *threads;
 struct run {
 	struct db *d;
 	const char *id;
+	struct job_run jr;
 	double t_write, t_cancel;
 	int cancel;
 	char *progress, *checkpoint;   /* not yet written */
@@ -55,9 +57,10 @@ static void flush(struct run *r, int force)
 	r->t_write = t;
 }
 
-static void ctx_progress(struct job_ctx *c, const struct job_progress *p)
+static void ctx_progress(void *ud, const struct study_progress *p)
 {
-	struct run *r = c->ud;
+	struct run *r = ud;
+	json_t *snap = job_run_snapshot(&r->jr, p->snapshot);
 	json_t *j = json_pack("{s:I, s:I, s:i, s:f, s:o}", "done", (json_int_t)p->done,
 			      "planned", (json_int_t)p->planned,
 			      "generation", p->generation, "elapsed_s", p->elapsed_s,
@@ -68,25 +71,28 @@ static void ctx_progress(struct job_ctx *c, const struct job_progress *p)
 		json_object_set_new(j, "stage", json_integer(p->stage));
 		json_object_set_new(j, "n_stages", json_integer(p->n_stages));
 	}
-	if (p->snapshot)
-		json_object_set(j, "snapshot", p->snapshot);
+	if (snap)
+		json_object_set_new(j, "snapshot", snap);
 	free(r->progress);
 	r->progress = json_dump_exact(j, JSON_COMPACT);
 	json_decref(j);
 	flush(r, 0);
 }
 
-static void ctx_checkpoint(struct job_ctx *c, json_t *state)
+/* The study's bytes, stored as the row's checkpoint text (job.h). */
+static void ctx_checkpoint(void *ud, const void *state, size_t len)
 {
-	struct run *r = c->ud;
+	struct run *r = ud;
+	json_t *j = job_checkpoint_json(&r->jr, state, len);
 	free(r->checkpoint);
-	r->checkpoint = state ? json_dump_exact(state, JSON_COMPACT) : NULL;
+	r->checkpoint = json_dump_exact(j, JSON_COMPACT);
+	json_decref(j);
 	flush(r, 0);
 }
 
-static int ctx_cancelled(struct job_ctx *c)
+static int ctx_cancelled(void *ud)
 {
-	struct run *r = c->ud;
+	struct run *r = ud;
 	struct err e;
 	if (r->cancel || is_stopping())
 		return 1;
@@ -115,9 +121,9 @@ static void run_job(struct db *d, struct db_job *j)
 {
 	const struct job_kind *k = api_job_kind_find(j->kind);
 	struct run r = { .d = d, .id = j->id };
-	struct job_ctx c = { .progress = ctx_progress, .cancelled = ctx_cancelled,
-		.checkpoint = ctx_checkpoint, .workers = job_workers, .id = j->id,
-		.ud = &r };
+	struct study_ctx c = { .progress = ctx_progress, .cancelled = ctx_cancelled,
+		.checkpoint = ctx_checkpoint, .workers = job_workers,
+		.store = &server_store, .id = j->id, .ud = &r };
 	json_t *canon = NULL, *resume = NULL, *res = NULL;
 	char *text = NULL, *etext = NULL;
 	struct err e;
@@ -135,10 +141,11 @@ static void run_job(struct db *d, struct db_job *j)
 	}
 	if (j->checkpoint)
 		resume = json_loads(j->checkpoint, 0, NULL);
-	c.resume = resume;
+	if (job_run_init(&r.jr, k, canon, resume, &e) < 0)
+		goto failed;
 	fprintf(stderr, "crashpulsed: job %.12s (%s) %s\n", j->id, j->kind,
 		resume ? "resumed from its checkpoint" : "started");
-	res = k->run(canon, &c, &e);
+	res = job_run_go(&r.jr, &c, &e);
 	flush(&r, 1);
 	if (res) {
 		text = json_dump_exact(res, JSON_COMPACT | JSON_ENCODE_ANY);
@@ -169,6 +176,7 @@ out:
 	json_decref(res);
 	json_decref(resume);
 	json_decref(canon);
+	job_run_release(&r.jr);
 }
 
 static void *worker(void *arg)

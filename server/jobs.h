@@ -1,8 +1,10 @@
 /*
  * jobs.h - the job workers of the daemon.  The jobs table is the queue:
- * a worker claims the oldest queued row, runs its kind (api/job.h) with
- * a job_ctx that saves progress and checkpoints to the row every second
- * or so, and stores the result or the error in the same row.  Jobs left
+ * a worker claims the oldest queued row, drives its kind (api/job.h:
+ * decode, run, encode) over a study_ctx that saves progress and
+ * checkpoints to the row every second or so, hands the study the store
+ * (server/store.h) and the job's id, and polls the row for a cancel;
+ * then it stores the result or the error in the same row.  Jobs left
  * running by a killed process are queued again at start-up and resume
  * from their checkpoint.
  */

@@ -409,3 +409,23 @@ out:
 	tctx_free(NULL, t);
 	return rc;
 }
+
+void *cal_study_run(const void *problem, const struct study_ctx *c,
+		    struct err *e)
+{
+	struct cal_result *r = xmalloc(sizeof *r);
+
+	cal_result_init(r);
+	if (cal_run(problem, c, r, e) == 0)
+		return r;
+	cal_result_free(r);
+	return NULL;
+}
+
+void cal_result_free(struct cal_result *r)
+{
+	if (!r)
+		return;
+	cal_result_release(r);
+	free(r);
+}

@@ -112,5 +112,10 @@ void cal_result_release(struct cal_result *r);
  * rejects the start or the fitted values, or the run's own error. */
 int cal_run(const struct cal_problem *p, const struct study_ctx *c,
 	    struct cal_result *res, struct err *e);
+/* The study's runner (study.h): cal_run of a struct cal_problem into a
+ * malloc'd struct cal_result (cal_result_free), or NULL with e set. */
+void *cal_study_run(const void *problem, const struct study_ctx *c,
+		    struct err *e);
+void cal_result_free(struct cal_result *r);
 
 #endif

@@ -5,8 +5,10 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "sensitivity.h"
+#include "quantity.h"
 #include "../common/clock.h"
 
 long sens_planned(const struct sens_problem *p)
@@ -102,4 +104,48 @@ int sens_run(const struct sens_problem *p, const struct study_ctx *c,
 	sim_release(&s.r);
 	solver_free(s.sv);
 	return rc;
+}
+
+static void keep_row(void *ud, const struct sens_point *pt, const struct sim *r)
+{
+	struct sens_result *res = ud;
+	struct sens_row *row;
+
+	row = &res->rows[res->n_rows++];
+	memset(row, 0, sizeof *row);
+	row->pt = *pt;
+	row->pt.error = pt->error ? xstrdup(pt->error) : NULL;
+	if (!r)
+		return;
+	row->mx = r->mx;
+	row->valid = r->val.valid;
+	for (int k = 0; k < r->mi.m->n_elems && k < MODEL_MAX_ELEMS; k++) {
+		char n[96];
+		snprintf(n, sizeof n, "energy_absorbed_pct.%s", r->mi.m->elems[k].name);
+		row->absorbed_ok[k] = quantity_get(r, n, &row->absorbed_pct[k]) == 0;
+	}
+}
+
+void *sens_study_run(const void *problem, const struct study_ctx *c,
+		     struct err *e)
+{
+	const struct sens_problem *p = problem;
+	struct sens_result *res = xcalloc(1, sizeof *res);
+
+	/* every step of every factor and a base run per speed */
+	res->rows = xmalloc((size_t)(sens_planned(p) + p->n_speeds) * sizeof *res->rows);
+	if (sens_run(problem, c, keep_row, res, &res->runs, e) == 0)
+		return res;
+	sens_result_free(res);
+	return NULL;
+}
+
+void sens_result_free(struct sens_result *r)
+{
+	if (!r)
+		return;
+	for (long i = 0; i < r->n_rows; i++)
+		free((char *)r->rows[i].pt.error);
+	free(r->rows);
+	free(r);
 }

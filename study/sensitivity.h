@@ -52,4 +52,28 @@ typedef void (*sens_sink)(void *ud, const struct sens_point *pt,
 int sens_run(const struct sens_problem *p, const struct study_ctx *c,
 	     sens_sink sink, void *ud, long *runs, struct err *e);
 
+/* One run as the study's result keeps it. */
+struct sens_row {
+	struct sens_point pt;            /* pt.error: malloc'd, or NULL */
+	struct metrics mx;               /* the run's (not when pt.error) */
+	int valid;
+	/* energy_absorbed_pct.NAME of each element (study/quantity.h),
+	 * absorbed_ok[k] 1 when it has one */
+	double absorbed_pct[MODEL_MAX_ELEMS];
+	unsigned char absorbed_ok[MODEL_MAX_ELEMS];
+};
+
+struct sens_result {
+	long n_rows;
+	struct sens_row *rows;           /* in study order, malloc'd */
+	long runs;                       /* steps that ran */
+};
+
+/* The study's runner (study.h): sens_run of a struct sens_problem with
+ * every run kept as a row of a malloc'd struct sens_result
+ * (sens_result_free), or NULL with e set. */
+void *sens_study_run(const void *problem, const struct study_ctx *c,
+		     struct err *e);
+void sens_result_free(struct sens_result *r);
+
 #endif

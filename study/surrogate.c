@@ -620,3 +620,30 @@ int surr_eval_range(const struct surr_problem *p, int first, int end, int worker
 	surr_result_release(&res);
 	return 0;
 }
+
+void *opt_study_run(const void *problem, const struct study_ctx *c,
+		    struct err *e)
+{
+	const struct opt_study *st = problem;
+	struct opt_study_result *r = xcalloc(1, sizeof *r);
+	int rc;
+
+	r->surrogate = st->surrogate;
+	rc = st->surrogate ? surr_run(&st->sp, c, &r->surr, e) :
+		opt_run(&st->opt, c, &r->opt, e);
+	if (rc == 0)
+		return r;
+	free(r);
+	return NULL;
+}
+
+void opt_study_result_free(struct opt_study_result *r)
+{
+	if (!r)
+		return;
+	if (r->surrogate)
+		surr_result_release(&r->surr);
+	else
+		opt_result_release(&r->opt);
+	free(r);
+}

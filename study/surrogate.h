@@ -119,4 +119,26 @@ int surr_eval_range(const struct surr_problem *p, int first, int end, int worker
  * returns its D-efficiency for p's surface. */
 double surr_design_coded(const struct surr_problem *p, double *u);
 
+/* The "optimization" study with its strategy: the problem solved
+ * directly (opt_run) or, with "strategy": "surrogate", on response
+ * surfaces (surr_run; `crashpulse doe`: the design and fit only). */
+struct opt_study {
+	struct opt_problem opt;
+	int surrogate;                   /* 1: the surrogate strategy */
+	struct surr_problem sp;          /* surrogate: sp.opt == &opt */
+};
+
+struct opt_study_result {
+	int surrogate;
+	struct opt_result opt;           /* direct */
+	struct surr_result surr;         /* surrogate */
+};
+
+/* The study's runner (study.h): problem a struct opt_study, the result a
+ * struct opt_study_result (opt_study_result_free).  Progress snapshots
+ * are struct opt_snapshot (direct; none with the surrogate strategy). */
+void *opt_study_run(const void *problem, const struct study_ctx *c,
+		    struct err *e);
+void opt_study_result_free(struct opt_study_result *r);
+
 #endif

@@ -10,9 +10,9 @@
 #include "../api/scenario.h"
 #include "../api/calibration.h"
 
-static int cancel_now(struct job_ctx *c)
+static int cancel_now(void *ud)
 {
-	(void)c;
+	(void)ud;
 	return 1;
 }
 
@@ -21,7 +21,8 @@ static json_t *run_kind(const char *kind, const char *text, struct err *e,
 {
 	const struct job_kind *k = job_kind_find(kind);
 	json_t *body = json_loads(text, 0, NULL), *canon, *res = NULL;
-	struct job_ctx ctx = {.cancelled = cancel ? cancel_now : NULL, .workers = 1};
+	struct study_ctx ctx = {.cancelled = cancel ? cancel_now : NULL, .workers = 1};
+	struct job_run jr;
 
 	CHECK(k != NULL, "job kind '%s' registered", kind);
 	CHECK(body != NULL, "test problem parses: %s", text);
@@ -35,7 +36,9 @@ static json_t *run_kind(const char *kind, const char *text, struct err *e,
 	if (!canon)
 		return NULL;
 	CHECK(k->cost(canon) > 0, "%s: cost is positive", kind);
-	res = k->run(canon, &ctx, e);
+	if (job_run_init(&jr, k, canon, NULL, e) == 0)
+		res = job_run_go(&jr, &ctx, e);
+	job_run_release(&jr);
 	json_decref(canon);
 	return res;
 }

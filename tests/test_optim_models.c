@@ -23,29 +23,31 @@
 #include "../api/scenario.h"
 
 struct tctx {
-	struct job_ctx c;
+	struct study_ctx c;
+	struct job_run jr;
 	int progress_calls, checkpoints, cancel_after;
 	json_t *last;
 };
 
-static void t_progress(struct job_ctx *c, const struct job_progress *p)
+static void t_progress(void *ud, const struct study_progress *p)
 {
-	struct tctx *t = (struct tctx *)c;
+	struct tctx *t = ud;
 	(void)p;
 	t->progress_calls++;
 }
 
-static int t_cancelled(struct job_ctx *c)
+static int t_cancelled(void *ud)
 {
-	struct tctx *t = (struct tctx *)c;
+	struct tctx *t = ud;
 	return t->cancel_after > 0 && t->checkpoints >= t->cancel_after;
 }
 
-static void t_checkpoint(struct job_ctx *c, json_t *state)
+/* kept as the daemon keeps it (api/job.h) */
+static void t_checkpoint(void *ud, const void *state, size_t len)
 {
-	struct tctx *t = (struct tctx *)c;
+	struct tctx *t = ud;
 	json_decref(t->last);
-	t->last = json_deep_copy(state);
+	t->last = job_checkpoint_json(&t->jr, state, len);
 	t->checkpoints++;
 }
 
@@ -56,6 +58,18 @@ static void tctx_init(struct tctx *t, int workers)
 	t->c.cancelled = t_cancelled;
 	t->c.checkpoint = t_checkpoint;
 	t->c.workers = workers;
+	t->c.ud = t;
+}
+
+/* Decode, run (from resume, a stored checkpoint, or NULL), encode. */
+static json_t *t_run(struct tctx *t, json_t *canon, json_t *resume, struct err *e)
+{
+	json_t *res = NULL;
+
+	if (job_run_init(&t->jr, &job_kind_optimization, canon, resume, e) == 0)
+		res = job_run_go(&t->jr, &t->c, e);
+	job_run_release(&t->jr);
+	return res;
 }
 
 static json_t *solve(const char *text, int workers, struct err *e)
@@ -66,7 +80,7 @@ static json_t *solve(const char *text, int workers, struct err *e)
 	tctx_init(&t, workers);
 	canon = job_kind_optimization.validate(body, e);
 	if (canon)
-		res = job_kind_optimization.run(canon, &t.c, e);
+		res = t_run(&t, canon, NULL, e);
 	json_decref(body);
 	json_decref(canon);
 	json_decref(t.last);
@@ -300,14 +314,13 @@ int main(void)
 		struct tctx t;
 		tctx_init(&t, 2);
 		t.cancel_after = 13; /* into the second speed */
-		json_t *rc = job_kind_optimization.run(canon, &t.c, &e);
+		json_t *rc = t_run(&t, canon, NULL, &e);
 		CHECK(!rc && e.status == 499, "cancelled run returns NULL with 499 (%d)", e.status);
 		CHECK(t.last != NULL, "a checkpoint was written");
 		json_t *saved = t.last;
 		t.last = NULL;
 		tctx_init(&t, 2);
-		t.c.resume = saved;
-		json_t *rr = job_kind_optimization.run(canon, &t.c, &e);
+		json_t *rr = t_run(&t, canon, saved, &e);
 		char *b3 = rr ? bytes(rr) : NULL;
 		CHECK(b3 && b1 && strcmp(b1, b3) == 0, "resumed run: same bytes as uninterrupted");
 		CHECK(t.progress_calls > 0, "progress reported");

@@ -18,32 +18,35 @@
 #include "../api/scenario.h"
 
 struct tctx {
-	struct job_ctx c;
+	struct study_ctx c;
+	struct job_run jr;
 	int checkpoints, cancel_after;
 	json_t *last;
 	json_t *snapshot;
 };
 
-static void t_progress(struct job_ctx *c, const struct job_progress *p)
+static void t_progress(void *ud, const struct study_progress *p)
 {
-	struct tctx *t = (struct tctx *)c;
-	if (p->snapshot) {
+	struct tctx *t = ud;
+	json_t *snap = job_run_snapshot(&t->jr, p->snapshot);
+	if (snap) {
 		json_decref(t->snapshot);
-		t->snapshot = json_deep_copy(p->snapshot);
+		t->snapshot = snap;
 	}
 }
 
-static int t_cancelled(struct job_ctx *c)
+static int t_cancelled(void *ud)
 {
-	struct tctx *t = (struct tctx *)c;
+	struct tctx *t = ud;
 	return t->cancel_after > 0 && t->checkpoints >= t->cancel_after;
 }
 
-static void t_checkpoint(struct job_ctx *c, json_t *state)
+/* kept as the daemon keeps it (api/job.h) */
+static void t_checkpoint(void *ud, const void *state, size_t len)
 {
-	struct tctx *t = (struct tctx *)c;
+	struct tctx *t = ud;
 	json_decref(t->last);
-	t->last = json_deep_copy(state);
+	t->last = job_checkpoint_json(&t->jr, state, len);
 	t->checkpoints++;
 }
 
@@ -63,10 +66,12 @@ static char *run(json_t *canon, int cancel_after, json_t *resume, json_t **last,
 	t.c.progress = t_progress;
 	t.c.checkpoint = t_checkpoint;
 	t.c.workers = 2;
-	t.c.resume = resume;
+	t.c.ud = &t;
 	t.cancel_after = cancel_after;
 	err_clear(&e);
-	res = job_kind_optimization.run(canon, &t.c, &e);
+	res = job_run_init(&t.jr, &job_kind_optimization, canon, resume, &e) == 0 ?
+		job_run_go(&t.jr, &t.c, &e) : NULL;
+	job_run_release(&t.jr);
 	*status = res ? 0 : e.status;
 	if (res) {
 		json_object_del(res, "wall_s");

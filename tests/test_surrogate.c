@@ -39,30 +39,33 @@ static json_t *problem(const char *extra)
 }
 
 struct ctx {
-	struct job_ctx c;
+	struct study_ctx c;
+	struct job_run jr;
 	int progress_calls;
 	int stop_after;           /* cancel once this many progress calls */
 	json_t *last;             /* last checkpoint */
+	json_t *resume;           /* the checkpoint to resume from (borrowed) */
 };
 
-static void on_progress(struct job_ctx *c, const struct job_progress *p)
+static void on_progress(void *ud, const struct study_progress *p)
 {
-	struct ctx *x = (struct ctx *)c;
+	struct ctx *x = ud;
 	(void)p;
 	x->progress_calls++;
 }
 
-static int on_cancelled(struct job_ctx *c)
+static int on_cancelled(void *ud)
 {
-	struct ctx *x = (struct ctx *)c;
+	struct ctx *x = ud;
 	return x->stop_after > 0 && x->progress_calls >= x->stop_after;
 }
 
-static void on_checkpoint(struct job_ctx *c, json_t *state)
+/* kept as the daemon keeps it (api/job.h) */
+static void on_checkpoint(void *ud, const void *state, size_t len)
 {
-	struct ctx *x = (struct ctx *)c;
+	struct ctx *x = ud;
 	json_decref(x->last);
-	x->last = json_deep_copy(state);
+	x->last = job_checkpoint_json(&x->jr, state, len);
 }
 
 static void ctx_init(struct ctx *x, int workers)
@@ -72,16 +75,19 @@ static void ctx_init(struct ctx *x, int workers)
 	x->c.cancelled = on_cancelled;
 	x->c.checkpoint = on_checkpoint;
 	x->c.workers = workers;
+	x->c.ud = x;
 }
 
 static json_t *run_kind(const struct job_kind *k, json_t *body, struct ctx *x,
 			struct err *e)
 {
-	json_t *canon = k->validate(body, e), *res;
+	json_t *canon = k->validate(body, e), *res = NULL;
 
 	if (!canon)
 		return NULL;
-	res = k->run(canon, &x->c, e);
+	if (job_run_init(&x->jr, k, canon, x->resume, e) == 0)
+		res = job_run_go(&x->jr, &x->c, e);
+	job_run_release(&x->jr);
 	json_decref(canon);
 	return res;
 }
@@ -220,7 +226,7 @@ static void test_resume(void)
 	CHECK(!part && e.status == ERR_CANCELLED, "cancelled (%d %s)", e.status,
 	      e.msg);
 	CHECK(y.last != NULL, "a checkpoint was saved");
-	y.c.resume = y.last;
+	y.resume = y.last;
 	y.stop_after = 0;
 	y.progress_calls = 0;
 	again = run_kind(&job_kind_optimization, b, &y, &e);
