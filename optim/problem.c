@@ -293,7 +293,17 @@ struct optim_eval *optim_eval_new(const struct optim_problem *p, int workers)
 		struct helper_arg *a = xmalloc(sizeof(*a));
 		a->ev = ev;
 		a->tid = i;
-		pthread_create(&ev->th[i], NULL, helper, a);
+		if (pthread_create(&ev->th[i], NULL, helper, a) != 0) {
+			/* out of threads: evaluate on the i running ones (the
+			 * batch hands points out from one cursor, so the
+			 * answers do not depend on how many there are) */
+			free(a);
+			for (int k = i; k < ev->workers; k++)
+				if (p->tctx_free)
+					p->tctx_free(p->ud, ev->tctx[k]);
+			ev->workers = i;
+			break;
+		}
 	}
 	ev->tick_s = 1.0;
 	ev->last_tick = clock_mono_s();
