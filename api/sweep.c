@@ -538,6 +538,14 @@ static void sweep_job_free(void *problem, void *result)
 	json_decref(result);
 }
 
+/* A sweep on Slurm checkpoints its array (study/executor.h), one run
+ * here its next row: two formats, kept apart by their tags. */
+static const char *sweep_job_tag(const void *problem)
+{
+	(void)problem;
+	return executor_default.kind == EXECUTOR_SLURM ? "sweep-slurm" : "sweep";
+}
+
 const struct job_kind job_kind_sweep = {
 	.kind = "sweep",
 	.validate = sweep_validate,
@@ -545,5 +553,6 @@ const struct job_kind job_kind_sweep = {
 	.decode = sweep_job_decode,
 	.run = sweep_job_run,
 	.encode = sweep_job_result,
+	.tag = sweep_job_tag,
 	.free = sweep_job_free,
 };
