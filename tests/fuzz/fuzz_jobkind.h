@@ -2,7 +2,8 @@
  * fuzz_jobkind.h - the body of the job-kind fuzz targets (optimisation,
  * sweep, calibration): validate the document; a valid one's canonical
  * form must validate again to the same canonical text (the job id is a
- * hash of it) and have a cost.  Include after defining FUZZ_KIND, and
+ * hash of it), have a cost and decode into the study's problem (what a
+ * host hands the runner, api/job.h).  Include after defining FUZZ_KIND, and
  * FUZZ_CANONICAL_IS_INPUT 0 for a kind whose canonical form is read back
  * by its run, not by validate (the sweep's "grid_order").
  */
@@ -30,6 +31,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		return 0;
 	}
 	FUZZ_REQUIRE(!k->cost || k->cost(c) >= 0);
+	void *p = k->decode(c, &e);
+	FUZZ_REQUIRE(p);
+	k->free(p, NULL);
 	if (!FUZZ_CANONICAL_IS_INPUT) {
 		json_decref(c);
 		json_decref(j);
