@@ -130,6 +130,14 @@ static void check_resume(const char *name, const char *body, int k1, int k2)
 	CHECK(!res && st == ERR_CANCELLED && ck, "%s: cancelled after %d checkpoints "
 	      "(status %d)", name, k1, st);
 	free(res);
+	/* the form the previous build stored, so its checkpoints resume */
+	CHECK(ck && json_object_size(ck) == 3 &&
+	      json_integer_value(json_object_get(ck, "checkpoint")) == 2 &&
+	      !strcmp(json_string_value(json_object_get(ck, "study")) ?
+		      json_string_value(json_object_get(ck, "study")) : "", "optimization") &&
+	      json_is_string(json_object_get(ck, "state")),
+	      "%s: stored as {\"checkpoint\": 2, \"study\": \"optimization\", \"state\"}",
+	      name);
 	if (k2 > 0) {
 		/* cancelled again, k2 checkpoints into the resumed run */
 		res = run(canon, k2, ck, &ck2, &st, NULL);

@@ -226,6 +226,11 @@ static void test_resume(void)
 	CHECK(!part && e.status == ERR_CANCELLED, "cancelled (%d %s)", e.status,
 	      e.msg);
 	CHECK(y.last != NULL, "a checkpoint was saved");
+	CHECK(y.last && json_integer_value(json_object_get(y.last, "checkpoint")) == 2 &&
+	      json_is_string(json_object_get(y.last, "state")) &&
+	      !strcmp(json_string_value(json_object_get(y.last, "study")) ?
+		      json_string_value(json_object_get(y.last, "study")) : "", "surrogate"),
+	      "stored as {\"checkpoint\": 2, \"study\": \"surrogate\", \"state\"}");
 	y.resume = y.last;
 	y.stop_after = 0;
 	y.progress_calls = 0;
