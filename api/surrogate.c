@@ -303,9 +303,11 @@ static int parse_response(const char *text, size_t len, double *raw, int nr,
 static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
 {
 	static const char *const keys[] = {"command", "responses", "timeout_s",
-		"keyword_template", "parallel", "workdir", NULL};
+		"keyword_template", "parallel", "workdir", "keep_workdirs", NULL};
 	struct ext_spec *x = &j->ext;
 	json_t *t = json_object_get(v, "timeout_s");
+	json_t *keep = json_object_get(v, "keep_workdirs");
+	char dir[EXT_MAX_PATH];
 	const char *allow = getenv("CRASHPULSE_ALLOW_EXTERNAL");
 	long par;
 	int resp;
@@ -338,9 +340,14 @@ static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
 		      "evaluator.keyword_template", x->keyword_template,
 		      EXT_MAX_PATH, e)) ||
 	    (json_object_get(v, "workdir") &&
-	     copy_str(json_object_get(v, "workdir"), "evaluator.workdir",
-		      x->root, EXT_MAX_PATH, e)))
+	     (copy_str(json_object_get(v, "workdir"), "evaluator.workdir",
+		       x->root, EXT_MAX_PATH, e) ||
+	      ext_workdir_path(x->root, dir, sizeof dir, e))))
 		return -1;
+	if (keep && !json_is_boolean(keep))
+		return err_field(e, ERR_BAD_INPUT, "evaluator.keep_workdirs", "'evaluator."
+				 "keep_workdirs' must be true or false");
+	x->keep_workdirs = keep && json_is_true(keep);
 	j->sp.ext = x;
 	return 0;
 }
@@ -361,6 +368,8 @@ static json_t *evaluator_canonical(const struct ext_spec *x)
 				    json_string(x->keyword_template));
 	if (x->root[0])
 		json_object_set_new(o, "workdir", json_string(x->root));
+	if (x->keep_workdirs)
+		json_object_set_new(o, "keep_workdirs", json_true());
 	return o;
 }
 

@@ -4,8 +4,14 @@
  * LS-DYNA or OpenRadioss, or any program) in its own work folder and
  * reads the point's metrics back.
  *
- * The command is run with fork/exec (no shell), in its own process group,
- * in the folder {root}/point-NNNN (created fresh for each run).  In each
+ * The command is run with no shell, in a session and process group of its
+ * own below a reaper process that kills every descendant when the run
+ * ends (no process of a run outlives it), with an empty signal mask and
+ * default signal dispositions, in the folder {root}/point-NNNN; its
+ * stdout and stderr go to stdout.txt and stderr.txt there, each capped at
+ * EXT_MAX_LOG.  The root lies under the work root (ext_work_root); a
+ * point's folders are removed once it has its response, unless
+ * keep_workdirs.  In each
  * argument {design} becomes the path of a JSON file holding the design
  * point ({"lambda1": 0.3, ...}), {workdir} the folder and {index} the
  * point's number (0-based, in the order points are asked for).  With a
@@ -14,7 +20,8 @@
  *
  * Responses: EXT_JSON, the process's stdout is a JSON object -- its
  * "metrics" member if it has one, else the object itself -- of metric
- * names (metric_names[]) to numbers; EXT_ISOMME / EXT_CSV, the test the
+ * names (metric_names[]) to numbers, read when the process exits
+ * (whatever a background child holds open); EXT_ISOMME / EXT_CSV, the test the
  * run leaves in its folder (the first *.mme, or the first *.csv), analysed
  * as SPEC 9 does (signal/figures.h).  A run that exits non-zero, is
  * killed, outlives timeout_s (its process group is killed), or leaves no
@@ -33,7 +40,8 @@ enum {
 	EXT_MAX_ARG = 512,
 	EXT_MAX_PATH = 1024,
 	EXT_MAX_PARALLEL = 64,
-	EXT_MAX_OUTPUT = 4 << 20   /* stdout bytes read of one run */
+	EXT_MAX_OUTPUT = 4 << 20,  /* stdout bytes read of one run */
+	EXT_MAX_LOG = 16 << 20     /* bytes kept of stdout.txt, of stderr.txt */
 };
 
 /* A metric the solver did not give (finite: the evaluator counts a
@@ -53,11 +61,23 @@ struct ext_spec {
 	double timeout_s;                   /* > 0 */
 	char keyword_template[EXT_MAX_PATH]; /* "" none */
 	int parallel;                       /* runs at a time, >= 1 */
-	char root[EXT_MAX_PATH];            /* "" a fresh folder in TMPDIR */
+	char root[EXT_MAX_PATH];            /* "" a fresh folder in the work
+					     * root; else a folder under it */
+	int keep_workdirs;                  /* 0: a point's folders go once it
+					     * has its response */
 	ext_parse_fn parse_json;            /* for EXT_JSON */
 };
 
 struct ext_binding;
+
+/* The folder every run's folder lies under: $CRASHPULSE_WORK_ROOT, else
+ * $TMPDIR, else /tmp (borrowed). */
+const char *ext_work_root(void);
+/* workdir (x->root) as a path under the work root into out (n bytes): a
+ * relative one is taken from the work root, an absolute one must lie
+ * under it, and neither may have a '..' component.  Lexical only (no
+ * I/O): 0, or -1 with e set (422 on evaluator.workdir). */
+int ext_workdir_path(const char *workdir, char *out, size_t n, struct err *e);
 
 /* s with its variables bound to the solver as an optim/ problem into p
  * (bounds, objectives and constraints as opt_bind gives them; raw

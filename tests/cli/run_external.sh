@@ -45,7 +45,7 @@ check '[ "$(q "$tmp/ok1.out" "d[\"responses\"]")" = "$(q "$tmp/builtin.out" "d[\
 	"solver responses = built-in responses (exact: crashpulse run prints exact numbers)"
 # parallel 3, with a keyword template and a kept work folder
 printf '*KEYWORD\n*PART\nbumper\n*END\n' >"$tmp/tmpl.k"
-problem ok 3 "{\"keyword_template\": \"$tmp/tmpl.k\", \"workdir\": \"$tmp/runs\"}" >"$tmp/ok3.json"
+problem ok 3 "{\"keyword_template\": \"$tmp/tmpl.k\", \"workdir\": \"$tmp/runs\", \"keep_workdirs\": true}" >"$tmp/ok3.json"
 timeout 120 "$B" doe "$tmp/ok3.json" --quiet >"$tmp/ok3.out"
 check 'cmp -s "$tmp/ok1.out" "$tmp/ok3.out"' "parallel 3 = parallel 1, byte for byte"
 
