@@ -25,7 +25,6 @@
 #include <string.h>
 #include <strings.h>
 #include <ftw.h>
-#include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
 #include <sys/socket.h>
@@ -198,9 +197,9 @@ static void substitute(struct strbuf *sb, const char *arg, const char *design,
 /* R's report: how S ended. */
 struct ext_msg {
 	int kind;                   /* EXT_EXITED, EXT_KILLED, EXT_NOEXEC */
-	int status;                 /* wait status, or errno for EXT_NOEXEC */
+	int status;                 /* wait status, or errno for EXT_NOFORK */
 };
-enum { EXT_EXITED = 1, EXT_KILLED, EXT_NOEXEC };
+enum { EXT_EXITED = 1, EXT_KILLED, EXT_NOFORK };
 
 extern char **environ;
 
@@ -326,16 +325,39 @@ static void kill_all(pid_t s)
 	}
 }
 
-/* The reaper (above).  Only system calls and posix_spawn until its end:
- * the caller has other threads.  Never returns. */
-static void reaper(char **argv, const posix_spawnattr_t *attr,
-		   const posix_spawn_file_actions_t *fa, int ctl, int out_w,
-		   int err_w)
+/* S between vfork and exec: every signal at its default disposition (the
+ * glibc-internal ones are handlers, which exec resets), none blocked, a
+ * session of its own, in dir, without R's descriptors.  System calls
+ * only: it shares R's memory until exec. */
+static void solver(char **argv, const char *dir)
+{
+	struct sigaction sa;
+	sigset_t none;
+
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = SIG_DFL;
+	for (int sig = 1; sig < NSIG; sig++)
+		if (sig != SIGKILL && sig != SIGSTOP)
+			sigaction(sig, &sa, NULL);
+	sigemptyset(&none);
+	sigprocmask(SIG_SETMASK, &none, NULL);
+	setsid();
+	close(R_CTL);
+	close(R_SIG);
+	if (chdir(dir))
+		_exit(126);
+	execvp(argv[0], argv);
+	_exit(127);
+}
+
+/* The reaper (above).  Only system calls until its end: the caller has
+ * other threads.  Never returns. */
+static void reaper(char **argv, const char *dir, int ctl, int out_w, int err_w)
 {
 	struct ext_msg m = {EXT_KILLED, 0};
-	int hi[4], done = 0;
+	int hi[4];
 	sigset_t all, w;
-	pid_t s = -1;
+	pid_t s;
 
 	/* 0-2 for S and the socket at 3, whatever numbers they had */
 	hi[0] = open("/dev/null", O_RDONLY | O_CLOEXEC);
@@ -366,15 +388,17 @@ static void reaper(char **argv, const posix_spawnattr_t *attr,
 	sigaddset(&w, SIGHUP);
 	if (signalfd(-1, &w, SFD_NONBLOCK | SFD_CLOEXEC) != R_SIG)
 		_exit(1);
-	int rc = posix_spawnp(&s, argv[0], fa, attr, argv, environ);
+	s = vfork();
+	if (s == 0)
+		solver(argv, dir);
+	int done = 0;
 	close(0);
 	close(1);
 	close(2);
-	if (rc) {
-		m.kind = EXT_NOEXEC;
-		m.status = rc;
+	if (s < 0) {
+		m.kind = EXT_NOFORK;
+		m.status = errno;
 		done = 1;
-		s = -1;
 	}
 	while (!done) {
 		struct pollfd p[2] = {{R_CTL, POLLIN, 0}, {R_SIG, POLLIN, 0}};
@@ -476,9 +500,6 @@ static int spawn(char **argv, const char *dir, double timeout_s,
 {
 	int sv[2], o[2], er[2], st = 0, late = 0, got = 0;
 	struct ext_msg m = {0, 0};
-	posix_spawnattr_t attr;
-	posix_spawn_file_actions_t fa;
-	sigset_t none, all;
 	pid_t pid;
 
 	if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv))
@@ -490,23 +511,9 @@ static int spawn(char **argv, const char *dir, double timeout_s,
 	}
 	struct sink so = {o[0], open_log(dir, "stdout.txt"), 0, 0, out};
 	struct sink se = {er[0], open_log(dir, "stderr.txt"), 0, 0, NULL};
-	/* S's attributes, made here: R only spawns */
-	sigemptyset(&none);
-	sigfillset(&all);
-	posix_spawnattr_init(&attr);
-	posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSID | POSIX_SPAWN_SETSIGMASK |
-				 POSIX_SPAWN_SETSIGDEF);
-	posix_spawnattr_setsigmask(&attr, &none);
-	posix_spawnattr_setsigdefault(&attr, &all);
-	posix_spawn_file_actions_init(&fa);
-	posix_spawn_file_actions_addchdir_np(&fa, dir);
-	posix_spawn_file_actions_addclose(&fa, R_CTL);
-	posix_spawn_file_actions_addclose(&fa, R_SIG);
 	pid = fork();
 	if (pid == 0)
-		reaper(argv, &attr, &fa, sv[1], o[1], er[1]);
-	posix_spawnattr_destroy(&attr);
-	posix_spawn_file_actions_destroy(&fa);
+		reaper(argv, dir, sv[1], o[1], er[1]);
 	close(sv[1]);
 	close(o[1]);
 	close(er[1]);
@@ -546,9 +553,8 @@ static int spawn(char **argv, const char *dir, double timeout_s,
 	if (got < 0)
 		return snprintf(why, EXT_WHY, "the run's reaper ended early (status "
 				"%d)", st), -1;
-	if (m.kind == EXT_NOEXEC)
-		return snprintf(why, EXT_WHY, "cannot run '%.60s': %s", argv[0],
-				strerror(m.status)), -1;
+	if (m.kind == EXT_NOFORK)
+		return snprintf(why, EXT_WHY, "fork: %s", strerror(m.status)), -1;
 	if (m.kind != EXT_EXITED && late)
 		return snprintf(why, EXT_WHY, "timed out after %g s", timeout_s), -1;
 	if (m.kind != EXT_EXITED)

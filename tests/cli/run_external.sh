@@ -6,7 +6,15 @@
 # (killed at timeout_s), one that writes garbage (each retried once, then
 # named in "failed" and counted infeasible), a first failure healed by the
 # retry, the *PARAMETER block of main.k, and a CSV test left in the work
-# folder analysed as SPEC 9 does.  Bounded: every wait capped.
+# folder analysed as SPEC 9 does.  The run's confinement (issue 20 item
+# 7): no process of a solver that calls setsid outlives its run; the
+# solver starts with no signal blocked or ignored though its caller blocks
+# SIGINT/SIGTERM and ignores SIGPIPE (as the daemon's job threads do);
+# stderr.txt capped; a background child that holds stdout open does not
+# make an answered run time out; a workdir with '..' or outside the work
+# root refused naming evaluator.workdir (422 from the daemon too); work
+# folders removed after success unless keep_workdirs.  Bounded: every
+# wait capped.
 set -u
 cd "$(dirname "$0")/../.."
 B=$(realpath "${BUILD:-build}/crashpulse")
@@ -43,6 +51,7 @@ timeout 120 "$B" doe "$tmp/ok1.json" --quiet >"$tmp/ok1.out"
 check '[ $? = 0 ]' "doe with the stand-in solver exits 0"
 check '[ "$(q "$tmp/ok1.out" "d[\"responses\"]")" = "$(q "$tmp/builtin.out" "d[\"responses\"]")" ]' \
 	"solver responses = built-in responses (exact: crashpulse run prints exact numbers)"
+check '! ls -d "$tmp"/crashpulse-ext-* >/dev/null 2>&1' "the fresh work root of a successful study is removed"
 # parallel 3, with a keyword template and a kept work folder
 printf '*KEYWORD\n*PART\nbumper\n*END\n' >"$tmp/tmpl.k"
 problem ok 3 "{\"keyword_template\": \"$tmp/tmpl.k\", \"workdir\": \"$tmp/runs\", \"keep_workdirs\": true}" >"$tmp/ok3.json"
@@ -92,6 +101,95 @@ a = json.load(open(\"$tmp/csv.out\"))[\"responses\"]
 b = json.load(open(\"$tmp/builtin.out\"))[\"responses\"]
 sys.exit(not all(abs(x[\"hic15\"] - y[\"hic15\"]) < 0.05 * y[\"hic15\"] for x, y in zip(a, b)))"' \
 	"csv: HIC15 from the test within 5 % of the model's"
+
+# ---- confinement ----
+MARK=crashpulse-orphan-$$-$RANDOM
+export MARK
+# the pids of live processes whose command line carries $MARK
+marked() {
+	$PY -c '
+import os
+m, me = os.environ["MARK"].encode(), str(os.getpid())
+out = []
+for p in os.listdir("/proc"):
+    if p.isdigit() and p != me:
+        try:
+            if m in open("/proc/%s/cmdline" % p, "rb").read():
+                out.append(p)
+        except OSError:
+            pass
+print(" ".join(out))'
+}
+reap_marked() { for p in $(marked); do kill -9 "$p" 2>/dev/null; done; }
+trap 'reap_marked; rm -rf "$tmp"' EXIT
+
+problem orphans 3 >"$tmp/orphans.json"
+timeout 120 "$B" doe "$tmp/orphans.json" --quiet >"$tmp/orphans.out"
+check '[ $? = 0 ]' "orphans: doe exits 0"
+left=$(marked)
+check '[ -z "$left" ]' "orphans: no process of a setsid'd tree outlives its run (left: $(echo $left | wc -w))"
+reap_marked
+
+# the caller blocks SIGINT/SIGTERM and ignores SIGPIPE (the daemon's job
+# threads); the solver sees neither
+problem sigs 1 "{\"workdir\": \"sig\"}" >"$tmp/sigs.json"
+timeout 120 $PY -c '
+import os, signal, sys
+signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+signal.signal(signal.SIGPIPE, signal.SIG_IGN)
+os.execv(sys.argv[1], sys.argv[1:])' "$B" doe "$tmp/sigs.json" --quiet >"$tmp/sigs.out"
+check '[ $? = 0 ]' "sigs: doe exits 0"
+check '[ -f "$tmp/sig/sigs-0" ] && [ -z "$(ls "$tmp/sig" | grep -v "^sigs-")" ]' \
+	"a relative workdir lies under the work root; its point folders are removed after success"
+check '[ "$(sort -u "$tmp"/sig/sigs-* | tr -d "\t")" = "$(printf "SigBlk:0000000000000000\nSigIgn:0000000000000000")" ]' \
+	"sigs: no signal blocked or ignored in the solver ($(sort -u "$tmp"/sig/sigs-* 2>/dev/null | tr "\t\n" "  "))"
+
+# 40 MiB on stderr: 16 MiB kept, the rest dropped with a note
+problem spew 1 "{\"workdir\": \"spew\", \"keep_workdirs\": true}" >"$tmp/spew.json"
+timeout 120 "$B" doe "$tmp/spew.json" --quiet >"$tmp/spew.out"
+check '[ $? = 0 ]' "spew: doe exits 0"
+e="$tmp/spew/point-0000/stderr.txt"
+sz=$(stat -c %s "$e" 2>/dev/null || echo 0)
+check '[ "$sz" -gt $((16 << 20)) ] && [ "$sz" -lt $(((16 << 20) + 200)) ]' "spew: stderr.txt capped at 16 MiB + a note ($sz bytes)"
+check 'tail -c 200 "$e" | grep -q "25165824 more bytes dropped"' "spew: the note counts the dropped bytes"
+check '[ -f "$tmp/spew/point-0001/stdout.txt" ] && [ -s "$tmp/spew/point-0001/stdout.txt" ]' "keep_workdirs: the folders stay, stdout.txt in them"
+
+# a background child holding stdout open: answered when the solver exits
+problem bgout 3 '{"timeout_s": 5}' >"$tmp/bgout.json"
+t0=$(date +%s)
+timeout 120 "$B" doe "$tmp/bgout.json" --quiet >"$tmp/bgout.out"
+check '[ $? = 0 ]' "bgout: doe exits 0"
+check '[ "$(q "$tmp/bgout.out" "sum(r is None for r in d[\"responses\"])")" = 0 ]' \
+	"bgout: every point answered, none timed out"
+check '[ $(($(date +%s) - t0)) -lt 30 ]' "bgout: not waited for the background child"
+
+# workdir: '..' and an absolute path outside the work root refused
+for w in "../escape-$$" "runs/../../escape-$$" "/var/tmp/escape-$$"; do
+	problem ok 1 "{\"workdir\": \"$w\"}" >"$tmp/esc.json"
+	timeout 60 "$B" doe "$tmp/esc.json" --quiet >/dev/null 2>"$tmp/esc.err"
+	rc=$?
+	check '[ $rc = 2 ] && grep -q "evaluator.workdir" "$tmp/esc.err"' \
+		"workdir '$w' refused naming evaluator.workdir ($(head -c 160 "$tmp/esc.err"))"
+	check '[ ! -e "$tmp/../escape-$$" ] && [ ! -e "/var/tmp/escape-$$" ]' "workdir '$w': nothing made"
+done
+rm -rf "$tmp/../escape-$$" "/var/tmp/escape-$$"
+
+# the daemon: the same refusal is a 422 problem naming evaluator.workdir
+D=$(realpath "${BUILD:-build}/crashpulsed")
+if [ -x "$D" ] && command -v curl >/dev/null; then
+	echo "0123456789abcdef0123456789abcdef" >"$tmp/token"
+	"$D" --listen 127.0.0.1:0 --db "$tmp/d.db" --token-file "$tmp/token" --quiet 2>"$tmp/d.log" &
+	dpid=$!
+	trap 'kill $dpid 2>/dev/null; wait $dpid 2>/dev/null; reap_marked; rm -rf "$tmp"' EXIT
+	if wait_port "$tmp/d.log"; then
+		problem ok 1 '{"workdir": "../escape"}' >"$tmp/esc.json"
+		st=$(curl -s -o "$tmp/esc.resp" -w '%{http_code}' -H "Authorization: Bearer $(cat "$tmp/token")" \
+			-H 'Content-Type: application/json' --data-binary @"$tmp/esc.json" "$url/api/v1/optimizations")
+		check '[ "$st" = 422 ] && grep -q "evaluator.workdir" "$tmp/esc.resp"' "daemon: workdir '..' -> 422 naming evaluator.workdir ($st $(head -c 200 "$tmp/esc.resp"))"
+	else
+		bad "daemon did not start: $(tail -n 3 "$tmp/d.log")"
+	fi
+fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
