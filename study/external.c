@@ -1,14 +1,15 @@
 /*
  * This file contains the external solver adapter of external.h: the work
- * folder and input files of one design point, the process (fork/exec in
- * its own process group, stdout through a pipe, a deadline enforced with
- * poll and SIGKILL to the group), the responses (stdout through the
- * caller's parser, or a test left in the folder analysed by signal/), one
- * retry, and the record of failed points.
+ * folder and input files of one design point, the process (a reaper per
+ * run that kills every descendant, the solver in its own session with a
+ * clean signal state, stdout and stderr capped on disk, a deadline), the
+ * responses (stdout through the caller's parser, or a test left in the
+ * folder analysed by signal/), one retry, the removal of the folders of
+ * points that answered, and the record of failed points.
  *
  * eval runs on the evaluator's worker threads, one process per thread at
  * a time, so "parallel": N runs N solvers at once.  Everything a run
- * touches is its own (folder, pipe, buffers); the failure list and the
+ * touches is its own (folder, pipes, socket, buffers); the failure list and the
  * counter of extra indices are shared under a mutex / atomically.
  */
 #include <dirent.h>
