@@ -29,9 +29,16 @@ void csv_quoted(struct csv *c, const char *s)
 	strbuf_addch(c->out, '"');
 }
 
+/* A text cell a spreadsheet could take for a formula (= + - @ first), or
+ * one that holds the separator, a quote or a line break. */
+static int needs_quotes(const char *s)
+{
+	return (s[0] && strchr("=+-@", s[0])) || strpbrk(s, ",\"\r\n");
+}
+
 void csv_str(struct csv *c, const char *s)
 {
-	if (strpbrk(s, ",\"\r\n")) {
+	if (needs_quotes(s)) {
 		csv_quoted(c, s);
 		return;
 	}
