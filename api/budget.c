@@ -113,7 +113,7 @@ int budget_check(enum budget_id id, const char *field, double value,
 	char env[64];
 
 	env_name(b, env, sizeof env);
-	return err_field(e, ERR_TOO_LARGE, field, "'%s': %.0f (%s) is more than the "
+	return err_field(e, ERR_TOO_LARGE, field, "'%s': %.6g (%s) is more than the "
 			 "limit of %ld (crashpulsed --max-%s N, or %s)", field, value,
 			 b->doc, lim, b->name, env);
 }

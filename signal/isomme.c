@@ -154,7 +154,7 @@ static int set_count(struct chan_parse *cp, struct sig_channel *c,
 	if (text_double(f->v, f->len, &d) || d != floor(d) || d < 0)
 		return bad_value(cp, f, "must be a whole number", e);
 	if (d > SIG_MAX_SAMPLES)
-		return err_set(e, ERR_TOO_LARGE, "%s line %d: 'Number of samples' %.0f is more than %d",
+		return err_set(e, ERR_TOO_LARGE, "%s line %d: 'Number of samples' %.10g is more than %d",
 			       cp->shown, f->line, d, SIG_MAX_SAMPLES);
 	cp->announced = (long)d;
 	cp->have_n = 1;
@@ -442,7 +442,7 @@ static int channel_count(const struct reader *r, const struct sig_header *chn,
 		return err_set(e, ERR_BAD_INPUT, "%s/%s.chn: 'Number of channels' must be a whole number >= 1, got '%.40s'",
 			       r->chdir, r->chn, v);
 	if (d > SIG_MAX_CHANNELS)
-		return err_set(e, ERR_TOO_LARGE, "%s/%s.chn: 'Number of channels' %.0f is more than %d",
+		return err_set(e, ERR_TOO_LARGE, "%s/%s.chn: 'Number of channels' %.10g is more than %d",
 			       r->chdir, r->chn, d, SIG_MAX_CHANNELS);
 	*n = (int)d;
 	return 0;
