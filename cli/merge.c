@@ -11,9 +11,18 @@
  * /api/v1/sweeps gives SPEC, with its rows in sweep_rows, so a daemon
  * started on the file serves it (and answers a POST of SPEC with it).
  * The rows must be the daemon's: each shard's first row is run again
- * from the job's canonical problem and compared, and `--canonical SPEC`
- * prints that problem for `crashpulse sweep CANON --shard K/N`.
+ * from the job's canonical problem and compared, every row's id is
+ * recomputed from the problem's scenario of its index (a forged id is
+ * refused), and `--canonical SPEC` prints that problem for `crashpulse
+ * sweep CANON --shard K/N`.
+ *
+ * Every row is checked for its shape whatever the mode: an object with
+ * an integer "index", an "id" of 64 hex digits, and "metrics" whose
+ * every value is a number ("stops_reached" holds booleans), or a failed
+ * run's "error".  A row that breaks a rule is an error naming the file,
+ * the line and the field.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +41,63 @@ struct merge_args {
 	const char *out, *db, *spec, *canonical;
 };
 
+/* The leaves of metrics object m (at field name `at`) are numbers, the
+ * flags under stops_reached booleans: 0, or -1 with e naming the first
+ * that is not. */
+static int check_metrics(json_t *m, const char *at, int flags, const char *where,
+			 struct err *e)
+{
+	const char *k;
+	json_t *v;
+	char f[160];
+
+	json_object_foreach(m, k, v) {
+		snprintf(f, sizeof f, "%s.%s", at, k);
+		if (json_is_object(v)) {
+			if (check_metrics(v, f, !strcmp(k, "stops_reached"), where, e))
+				return -1;
+		} else if (!(json_is_number(v) && isfinite(json_number_value(v))) &&
+			   !(flags && json_is_boolean(v))) {
+			return err_field(e, 400, f, "%s: '%s' must be a number, got %s",
+					 where, f, json_is_string(v) ? "a string" :
+					 json_is_null(v) ? "null" : json_is_boolean(v) ?
+					 "a boolean" : "an array");
+		}
+	}
+	return 0;
+}
+
+static int is_hex64(const char *s)
+{
+	int n = 0;
+
+	for (; *s; s++, n++)
+		if (!((*s >= '0' && *s <= '9') || (*s >= 'a' && *s <= 'f')))
+			return 0;
+	return n == 64;
+}
+
+/* Row j (where: its file and line) has the shape of a sweep row: a run's
+ * id and numeric metrics, or a failed run's error.  0, or -1 with e. */
+static int check_row(json_t *j, const char *where, struct err *e)
+{
+	json_t *id = json_object_get(j, "id"), *m = json_object_get(j, "metrics");
+
+	if (!m) {
+		if (!json_is_string(json_object_get(j, "error")))
+			return err_field(e, 400, "metrics", "%s: a row needs 'metrics' (a "
+					 "run) or 'error' (a failed run)", where);
+		return 0;
+	}
+	if (!json_is_object(m))
+		return err_field(e, 400, "metrics", "%s: 'metrics' must be an object",
+				 where);
+	if (!json_is_string(id) || !is_hex64(json_string_value(id)))
+		return err_field(e, 400, "id", "%s: 'id' must be the run's id (64 "
+				 "hex digits)", where);
+	return check_metrics(m, "metrics", 0, where, e);
+}
+
 /* Check that path holds consecutive indices; fill p.  0, or -1 with e. */
 static int scan(const char *path, struct part *p, struct err *e)
 {
@@ -47,14 +113,22 @@ static int scan(const char *path, struct part *p, struct err *e)
 		json_t *j = line[len - 1] == '\n' ? json_loads(line, 0, NULL) : NULL;
 		json_t *ix = json_object_get(j, "index");
 		long idx = json_is_integer(ix) ? (long)json_integer_value(ix) : -1;
+		char where[600];
 		p->ok += json_object_get(j, "metrics") != NULL;
-		json_decref(j);
-		if (idx < 0 || (p->first >= 0 && idx != p->first + p->n)) {
+		snprintf(where, sizeof where, "'%.500s' line %ld (index %ld)", path,
+			 p->n + 1, idx);
+		if (idx < 0 || (p->first >= 0 && idx != p->first + p->n) ||
+		    check_row(j, where, e)) {
+			json_decref(j);
 			free(line);
 			fclose(f);
-			return err_set(e, 400, "'%s' line %ld: not the next index of the "
-				       "shard (a cut or foreign file?)", path, p->n + 1);
+			if (idx < 0 || (p->first >= 0 && idx != p->first + p->n))
+				return err_set(e, 400, "'%s' line %ld: not the next index "
+					       "of the shard (a cut or foreign file?)",
+					       path, p->n + 1);
+			return -1;
 		}
+		json_decref(j);
 		if (p->first < 0)
 			p->first = idx;
 		p->n++;
@@ -148,6 +222,57 @@ static int spot_check(const struct sweep *sw, const struct part *p, struct err *
 		       "--canonical SPEC prints it)", p->path, p->first);
 }
 
+/* Every row of part p carries the id of its index's scenario in the
+ * canonical problem sw, and that scenario's swept values: a row forged or
+ * of another spec is refused.  0, or -1 with e naming the row. */
+static int check_ids(const struct sweep *sw, const struct part *p, struct err *e)
+{
+	FILE *f = fopen(p->path, "r");
+	char *line = NULL, id[65], where[600];
+	size_t cap = 0;
+	long ln = 0;
+	int rc = 0;
+
+	if (!f)
+		return err_set(e, 400, "cannot read '%s'", p->path);
+	while (!rc && getline(&line, &cap, f) > 0) {
+		json_t *j = json_loads(line, 0, NULL), *s;
+		long idx = p->first + ln++;
+		struct scenario sc;
+		snprintf(where, sizeof where, "'%.500s' line %ld (index %ld)", p->path,
+			 ln, idx);
+		if (!json_object_get(j, "metrics")) {
+			json_decref(j);
+			continue;
+		}
+		sweep_point(sw, idx, &sc);
+		scenario_id(&sc, id);
+		if (strcmp(json_string_value(json_object_get(j, "id")), id))
+			rc = err_field(e, 400, "id", "%s: 'id' is not the id of the spec's "
+				       "scenario at that index (a forged row, or one of "
+				       "another spec)", where);
+		s = json_object_get(j, "scenario");
+		if (!rc && (!json_is_number(json_object_get(s, "speed_kmh")) ||
+			    json_number_value(json_object_get(s, "speed_kmh")) != sc.speed_kmh))
+			rc = err_field(e, 400, "scenario", "%s: 'scenario.speed_kmh' is not "
+				       "the spec's value at that index (%.6g)", where,
+				       sc.speed_kmh);
+		for (int a = 0; !rc && a < sw->n_axes; a++) {
+			double want = 0;
+			json_t *v = json_object_get(s, sw->axes[a].name);
+			scenario_get(&sc, sw->axes[a].name, &want);
+			if (!json_is_number(v) || json_number_value(v) != want)
+				rc = err_field(e, 400, "scenario", "%s: 'scenario.%s' is not "
+					       "the spec's value at that index (%.6g)",
+					       where, sw->axes[a].name, want);
+		}
+		json_decref(j);
+	}
+	free(line);
+	fclose(f);
+	return rc;
+}
+
 /* The joined rows into a->db as the spec's finished job. */
 static int import_db(const struct merge_args *a, const struct part *parts, int n,
 		     struct err *e)
@@ -169,7 +294,7 @@ static int import_db(const struct merge_args *a, const struct part *parts, int n
 		goto out;
 	}
 	for (int i = 0; i < n; i++)
-		if (spot_check(&sw, &parts[i], e) < 0)
+		if (spot_check(&sw, &parts[i], e) < 0 || check_ids(&sw, &parts[i], e) < 0)
 			goto out;
 	struct sweep_import im = {.sw = &sw, .canonical = canon, .id = id, .ok = ok,
 				  .failed = failed, .next = next_line, .ud = &lr};
