@@ -84,6 +84,8 @@ static const char *const sql[ST_N] = {
 
 struct db {
 	sqlite3 *h;
+	int store;               /* a connection to the store's own file */
+	sqlite3_int64 changes;   /* sqlite3_total_changes64 after its last write */
 	sqlite3_stmt *st[ST_N];
 	struct db *next;         /* in the list of db_thread connections */
 };
@@ -99,22 +101,52 @@ static double now_s(void)
 	return tv.tv_sec + tv.tv_usec / 1e6;
 }
 
-/* The state of the store for writes: 0 writable, else the status the
- * last write failed with (507 disk full, 503 read-only).  Reads are not
- * affected; the next write that succeeds clears it. */
-static int g_write_fault;
+/* The state of the store for writes: 0 writable, else the last fault,
+ * (generation << 16) | the status its write failed with (507 disk full,
+ * 503 read-only).  Reads are not affected.  Only a write to the store's
+ * own file that changed rows, begun after the fault and succeeded, clears
+ * it (or the write probe of db_store_state): a write to another file, one
+ * that changed nothing (an INSERT OR IGNORE of a row already there, an
+ * empty transaction), or one begun before a newer fault leaves it set. */
+static unsigned long long g_write_fault, g_fault_gen;
+/* g_write_fault when this thread's current write began (writable()) */
+static _Thread_local unsigned long long t_fault_seen;
+
+static void set_fault(int status)
+{
+	unsigned long long gen = __atomic_add_fetch(&g_fault_gen, 1, __ATOMIC_SEQ_CST);
+	__atomic_store_n(&g_write_fault, gen << 16 | (unsigned)status, __ATOMIC_SEQ_CST);
+}
+
+/* The fault seen at a write's start goes, unless a newer one came. */
+static void clear_fault(unsigned long long seen)
+{
+	if (seen)
+		__atomic_compare_exchange_n(&g_write_fault, &seen, 0, 0,
+					    __ATOMIC_SEQ_CST, __ATOMIC_SEQ_CST);
+}
+
+/* The rows d changed since its last write ended (and the mark moved). */
+static int changed(struct db *d)
+{
+	sqlite3_int64 n = sqlite3_total_changes64(d->h);
+	int c = n != d->changes;
+	d->changes = n;
+	return c;
+}
 
 static int fail(struct db *d, struct err *e, const char *what)
 {
 	int rc = sqlite3_errcode(d->h);
 
+	changed(d);
 	if (rc == SQLITE_FULL) {
-		__atomic_store_n(&g_write_fault, 507, __ATOMIC_SEQ_CST);
+		set_fault(507);
 		return err_set(e, 507, "db: %s: the disk is full (reads still work; "
 			       "writes resume once space is freed)", what);
 	}
 	if (rc == SQLITE_READONLY || rc == SQLITE_PERM || rc == SQLITE_CANTOPEN) {
-		__atomic_store_n(&g_write_fault, 503, __ATOMIC_SEQ_CST);
+		set_fault(503);
 		return err_set(e, 503, "db: %s: the store is read-only: %s", what,
 			       sqlite3_errmsg(d->h));
 	}
@@ -128,16 +160,19 @@ static char *g_path;
  * older connection may still hold a writable descriptor). */
 static int writable(struct err *e)
 {
+	t_fault_seen = __atomic_load_n(&g_write_fault, __ATOMIC_SEQ_CST);
 	if (g_path && access(g_path, W_OK) != 0) {
-		__atomic_store_n(&g_write_fault, 503, __ATOMIC_SEQ_CST);
+		set_fault(503);
 		return err_set(e, 503, "db: the store '%s' is read-only", g_path);
 	}
 	return 0;
 }
 
-static void wrote(void)
+/* The end of a write that succeeded on d. */
+static void wrote(struct db *d)
 {
-	__atomic_store_n(&g_write_fault, 0, __ATOMIC_SEQ_CST);
+	if (changed(d) && d->store)
+		clear_fault(t_fault_seen);
 }
 
 /* The end of a one-statement write. */
@@ -145,7 +180,7 @@ static int write_done(struct db *d, int rc, struct err *e, const char *what)
 {
 	if (rc != SQLITE_DONE)
 		return fail(d, e, what);
-	wrote();
+	wrote(d);
 	return 0;
 }
 
@@ -191,6 +226,8 @@ struct db *db_open(const char *path, struct err *e)
 			fail(d, e, "prepare");
 			goto bad;
 		}
+	d->store = g_path && !strcmp(path, g_path);
+	d->changes = sqlite3_total_changes64(d->h);
 	return d;
 bad:
 	db_close(d);
@@ -205,7 +242,7 @@ struct sqlite3 *db_handle(struct db *d)
 int db_write_check(struct db *d, int rc, struct err *e, const char *what)
 {
 	if (rc == SQLITE_DONE || rc == SQLITE_OK || rc == SQLITE_ROW) {
-		wrote();
+		wrote(d);
 		return 0;
 	}
 	return fail(d, e, what);
@@ -275,7 +312,7 @@ int db_lock_exclusive(const char *path, struct err *e)
 
 int db_store_state(struct db *d, struct err *e)
 {
-	int fault = __atomic_load_n(&g_write_fault, __ATOMIC_SEQ_CST);
+	unsigned long long fault = __atomic_load_n(&g_write_fault, __ATOMIC_SEQ_CST);
 
 	if (writable(e) < 0)
 		return -1;
@@ -293,7 +330,9 @@ int db_store_state(struct db *d, struct err *e)
 	snprintf(sql, sizeof sql, "PRAGMA user_version = %d", v);
 	if (sqlite3_exec(d->h, sql, NULL, NULL, NULL) != SQLITE_OK)
 		return fail(d, e, "write probe");
-	wrote();
+	/* a write of the store's own header page, after the fault */
+	if (d->store)
+		clear_fault(fault);
 	return 0;
 }
 
@@ -704,7 +743,7 @@ int db_job_submit(struct db *d, const char *id, const char *kind,
 		sqlite3_exec(d->h, "ROLLBACK", NULL, NULL, NULL);
 		return -1;
 	}
-	wrote();
+	wrote(d);
 	return 0;
 }
 
@@ -935,7 +974,7 @@ int db_sweep_rows_put(struct db *d, const char *job, long first, int n,
 		sqlite3_exec(d->h, "ROLLBACK", NULL, NULL, NULL);
 		return -1;
 	}
-	wrote();
+	wrote(d);
 	return 0;
 }
 
