@@ -153,6 +153,13 @@ sz=$(stat -c %s "$e" 2>/dev/null || echo 0)
 check '[ "$sz" -gt $((16 << 20)) ] && [ "$sz" -lt $(((16 << 20) + 200)) ]' "spew: stderr.txt capped at 16 MiB + a note ($sz bytes)"
 check 'tail -c 200 "$e" | grep -q "25165824 more bytes dropped"' "spew: the note counts the dropped bytes"
 check '[ -f "$tmp/spew/point-0001/stdout.txt" ] && [ -s "$tmp/spew/point-0001/stdout.txt" ]' "keep_workdirs: the folders stay, stdout.txt in them"
+problem spewout 1 '{"responses": "csv", "workdir": "spewo", "keep_workdirs": true}' >"$tmp/spewout.json"
+timeout 120 "$B" doe "$tmp/spewout.json" --quiet >"$tmp/spewout.out"
+check '[ $? = 0 ]' "spewout: doe exits 0"
+o="$tmp/spewo/point-0000/stdout.txt"
+sz=$(stat -c %s "$o" 2>/dev/null || echo 0)
+check '[ "$sz" -gt $((16 << 20)) ] && [ "$sz" -lt $(((16 << 20) + 200)) ] && tail -c 200 "$o" | grep -q "25165824 more bytes dropped"' \
+	"spewout: stdout.txt capped at 16 MiB + the note ($sz bytes)"
 
 # a background child holding stdout open: answered when the solver exits
 problem bgout 3 '{"timeout_s": 5}' >"$tmp/bgout.json"
@@ -186,6 +193,20 @@ if [ -x "$D" ] && command -v curl >/dev/null; then
 		st=$(curl -s -o "$tmp/esc.resp" -w '%{http_code}' -H "Authorization: Bearer $(cat "$tmp/token")" \
 			-H 'Content-Type: application/json' --data-binary @"$tmp/esc.json" "$url/api/v1/optimizations")
 		check '[ "$st" = 422 ] && grep -q "evaluator.workdir" "$tmp/esc.resp"' "daemon: workdir '..' -> 422 naming evaluator.workdir ($st $(head -c 200 "$tmp/esc.resp"))"
+		# a job thread of the daemon blocks SIGINT/SIGTERM and ignores
+		# SIGPIPE; its solver sees neither
+		problem sigs 2 '{"workdir": "dsig"}' >"$tmp/dsig.json"
+		loc=$(curl -s -o /dev/null -D - -H "Authorization: Bearer $(cat "$tmp/token")" \
+			-H 'Content-Type: application/json' --data-binary @"$tmp/dsig.json" \
+			"$url/api/v1/optimizations" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p')
+		for _ in $(seq 600); do
+			st=$(curl -s -H "Authorization: Bearer $(cat "$tmp/token")" "$url$loc" | $PY -c 'import json,sys; print(json.load(sys.stdin).get("status"))' 2>/dev/null)
+			case $st in done|failed|cancelled) break ;; esac
+			sleep 0.1
+		done
+		check '[ "$st" = done ]' "daemon: the surrogate job with the solver is done ($st)"
+		check '[ "$(sort -u "$tmp"/dsig/sigs-* 2>/dev/null | tr -d "\t")" = "$(printf "SigBlk:0000000000000000\nSigIgn:0000000000000000")" ]' \
+			"daemon: no signal blocked or ignored in the solver ($(sort -u "$tmp"/dsig/sigs-* 2>/dev/null | tr "\t\n" "  "))"
 	else
 		bad "daemon did not start: $(tail -n 3 "$tmp/d.log")"
 	fi

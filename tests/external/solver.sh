@@ -8,7 +8,8 @@
 # for the run's confinement (each then answers as ok does): orphans
 # (leaves two setsid'd process trees whose command lines carry $MARK),
 # bgout (a background child holds stdout open for 300 s), sigs (writes
-# its SigBlk/SigIgn lines to ../sigs-INDEX), spew (40 MiB on stderr).
+# its SigBlk/SigIgn lines to ../sigs-INDEX), spew (40 MiB on stderr),
+# spewout (40 MiB on stdout at index 0, then answers as csv does).
 set -e
 cp="$1" design="$2" index="$3" mode="$4"
 case "$mode:$index" in
@@ -25,11 +26,12 @@ orphans:*)
 bgout:*) sleep 300 & ;;
 sigs:*) grep -E '^Sig(Blk|Ign):' /proc/self/status >"../sigs-$index" ;;
 spew:*) head -c 41943040 /dev/zero | tr '\0' x >&2 ;;
+spewout:0) head -c 41943040 /dev/zero | tr '\0' y ;;
 esac
 # the design file is a JSON object of design factors: the scenario's "design"
 printf '{"model": "kamal_eidv", "vehicle_mass_kg": 1500, "speed_kmh": 56, "design": %s}\n' \
 	"$(cat "$design")" >scenario.json
-if [ "$mode" = csv ]; then
+if [ "$mode" = csv ] || [ "$mode" = spewout ]; then
 	# columns by name from the run's CSV header; the test's X axes point
 	# forward, so a deceleration is a negative acceleration
 	"$cp" run scenario.json --csv | awk -F, '
