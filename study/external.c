@@ -177,7 +177,7 @@ static void substitute(struct strbuf *sb, const char *arg, const char *design,
  * A run is two processes: the reaper R, forked here, and the solver S,
  * spawned by R.  R leaves the caller's session (setsid), marks itself the
  * subreaper of everything below it (PR_SET_CHILD_SUBREAPER: an orphan of
- * S's tree, even one that called setsid, becomes R's child), spawns S in
+ * S's tree, even one that called setsid, becomes R's child), vforks S in
  * a session and process group of its own, with an empty signal mask and
  * every signal at its default disposition (the job thread's blocked
  * SIGINT/SIGTERM and the daemon's ignored SIGPIPE stay here), and waits
@@ -197,7 +197,7 @@ static void substitute(struct strbuf *sb, const char *arg, const char *design,
 
 /* R's report: how S ended. */
 struct ext_msg {
-	int kind;                   /* EXT_EXITED, EXT_KILLED, EXT_NOEXEC */
+	int kind;                   /* EXT_EXITED, EXT_KILLED, EXT_NOFORK */
 	int status;                 /* wait status, or errno for EXT_NOFORK */
 };
 enum { EXT_EXITED = 1, EXT_KILLED, EXT_NOFORK };
@@ -205,7 +205,7 @@ enum { EXT_EXITED = 1, EXT_KILLED, EXT_NOFORK };
 extern char **environ;
 
 /* The reaper's descriptors: 0-2 are S's, 3 the socket to the caller, 4
- * its signalfd (closed in S by the spawn's file actions). */
+ * its signalfd (both closed in S before exec). */
 enum { R_CTL = 3, R_SIG = 4 };
 
 static void r_itoa(char *out, long v)
