@@ -340,6 +340,18 @@ static void solver(char **argv, const char *dir)
 	for (int sig = 1; sig < NSIG; sig++)
 		if (sig != SIGKILL && sig != SIGSTOP)
 			sigaction(sig, &sa, NULL);
+#if defined(__linux__) && (defined(__x86_64__) || defined(__aarch64__))
+	/* glibc keeps the signals below SIGRTMIN for itself and refuses them
+	 * to sigaction: one inherited ignored would stay so across exec */
+	struct {
+		void *handler;          /* SIG_DFL */
+		unsigned long flags;
+		void *restorer;
+		unsigned long mask;
+	} k = {0, 0, 0, 0};
+	for (int sig = 32; sig < SIGRTMIN; sig++)
+		syscall(SYS_rt_sigaction, sig, &k, NULL, sizeof k.mask);
+#endif
 	sigemptyset(&none);
 	sigprocmask(SIG_SETMASK, &none, NULL);
 	setsid();
