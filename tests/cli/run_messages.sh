@@ -19,9 +19,7 @@ check '[ $rc = 2 ]' "sweep step 1e-300: exit 2 ($rc)"
 check 'grep -q "has 5e+301 values" "$tmp/err"' "sweep step 1e-300: the count at 6 digits ($(head -c 200 "$tmp/err"))"
 check '[ "$(wc -c <"$tmp/err")" -lt 200 ]' "sweep step 1e-300: a short message ($(wc -c <"$tmp/err") bytes)"
 
-"$D" --listen 127.0.0.1:0 --db "$tmp/m.db" --quiet 2>"$tmp/d.log" &
-pid=$!
-if wait_port "$tmp/d.log"; then
+if start_daemon "$tmp/m.db" "$tmp/d.log" --quiet; then
 	st=$(curl -s -o "$tmp/resp" -w '%{http_code}' -H 'Content-Type: application/json' \
 		--data-binary @"$tmp/sw.json" "$url/api/v1/sweeps")
 	check '[ "$st" = 413 ]' "daemon: sweep step 1e-300 -> 413 ($st)"
@@ -39,5 +37,5 @@ rc=$?
 check '[ $rc = 2 ] && grep -q "'"'"'Number of samples'"'"' 1e+300 is more than" "$tmp/err"' \
 	"isomme: 1e300 samples refused at 6+ digits ($rc $(head -c 200 "$tmp/err"))"
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+stop_daemon
+finish
