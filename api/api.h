@@ -175,6 +175,17 @@ api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
 	jobs_result_csv, jobs_result_jsonl, jobs_point;
 api_handler ops_healthz, ops_metrics, ops_openapi;
 api_handler tests_post, tests_list, tests_get, tests_channel_csv;
+/* The checks of POST /api/v1/tests that need only the head (the content
+ * type, the query), made before a byte of the body is read: 0 go on, -1
+ * with rs filled (415, 400). */
+int tests_post_head(const struct api_req *rq, struct api_resp *rs);
+
+/* Work that must not run on a network thread (the analysis of an
+ * upload), set by the server: run work(arg) on one of its workers, then
+ * call wake(wake_ud).  0 queued, -1 with e (429 the queue is full, 503
+ * shutting down).  NULL (the CLI, tests): handlers work where they are. */
+extern int (*api_offload)(void (*work)(void *arg), void *arg,
+			  void (*wake)(void *ud), void *wake_ud, struct err *e);
 
 /* The OpenAPI 3.1 document (api/openapi.c), new reference. */
 json_t *openapi_doc(void);

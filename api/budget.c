@@ -31,6 +31,13 @@ const struct budget budget_table[BUDGET_COUNT] = {
 		"bytes of one stored pulse.csv; a larger one is served, not kept"},
 	[BUDGET_QUEUE] = {"queue-jobs", 1000, 1, 1000000,
 		"jobs waiting to run at once; beyond, 429"},
+	/* a test upload is analysed in memory: its unpacked files, then
+	 * its samples as doubles; both far below the daemon's memory */
+	[BUDGET_UPLOAD_BYTES] = {"upload-bytes", 32L << 20, 4096, 1L << 30,
+		"bytes a test upload unpacks to (tar, zip, gzip), counted while "
+		"inflating"},
+	[BUDGET_UPLOAD_SAMPLES] = {"upload-samples", 4000000, 1000, 100000000,
+		"samples of one test upload, all channels together"},
 };
 
 /* 0: not set by a flag. */

@@ -25,6 +25,8 @@ enum budget_id {
 	BUDGET_PULSE_SAMPLES,     /* samples of one run (end_time x rate + 1) */
 	BUDGET_RESULT_BYTES,      /* bytes stored for one result (pulse.csv) */
 	BUDGET_QUEUE,             /* jobs queued (not yet running) at once */
+	BUDGET_UPLOAD_BYTES,      /* bytes a test upload unpacks to (counted while inflating) */
+	BUDGET_UPLOAD_SAMPLES,    /* samples of one test upload, all channels */
 	BUDGET_COUNT
 };
 

@@ -1,24 +1,35 @@
 /*
  * This file contains the /api/v1/tests handlers: a measured crash test
- * uploaded (a CSV body, or a tar or zip of an ISO-MME folder), analysed
- * (SPEC 9) and stored content-addressed (the id is the SHA-256 of the
- * upload, so the same file twice is one test); listed, read back with its
- * figures, and each channel as CSV, raw or filtered by a CFC class.
+ * uploaded (a CSV body, or a tar, gzip'd tar or zip of an ISO-MME folder),
+ * analysed (SPEC 9) and stored content-addressed (the id is the SHA-256 of
+ * the upload, so the same file twice is one test); listed, read back with
+ * its figures, and each channel as CSV, raw or filtered by a CFC class.
+ *
+ * An upload is checked from its head first (tests_post_head: the content
+ * type and the query, before the server reads the body), then read within
+ * the upload budgets (api/budget.h: the bytes it unpacks to, counted while
+ * inflating, and its samples) and analysed on the server's upload workers
+ * (api_offload), never on a network thread; so is a channel read back.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
 #include <nettle/sha2.h>
 #include "api.h"
 #include "test_encode.h"
+#include "budget.h"
 #include "../common/csv.h"
 #include "../db/db.h"
 #include "../signal/archive.h"
 #include "../signal/csvtest.h"
 #include "../signal/j211.h"
 #include "../signal/select.h"
+
+int (*api_offload)(void (*work)(void *arg), void *arg, void (*wake)(void *ud),
+		   void *wake_ud, struct err *e);
 
 static void upload_id(const char *data, size_t len, char hex[65])
 {
@@ -100,12 +111,153 @@ static int store(struct db_test *row, struct api_resp *rs, int *inserted)
 	return 0;
 }
 
-void tests_post(const struct api_req *rq, struct api_resp *rs)
+/* The content types of an upload: CSV, or an archive (sniffed from its
+ * bytes; octet-stream: any of them).  Every one needs a CORS preflight
+ * from another origin (text/plain, the form types do not). */
+static const char *const upload_types[] = {
+	"text/csv", "application/zip", "application/x-tar", "application/gzip",
+	"application/x-gzip", "application/octet-stream", NULL,
+};
+
+static int media_is(const char *ct, const char *type)
+{
+	size_t n = strlen(type);
+	while (*ct == ' ')
+		ct++;
+	return !strncasecmp(ct, type, n) && (!ct[n] || ct[n] == ';' || ct[n] == ' ');
+}
+
+int tests_post_head(const struct api_req *rq, struct api_resp *rs)
 {
 	struct test_analyze_opts o;
+	const char *name, *ct = rq->content_type;
+
+	if (ct && media_is(ct, "application/json")) {
+		api_problem(rs, 415, "Content-Type", "a test is a CSV body (text/csv) or a tar "
+			    "or zip of an ISO-MME folder, not JSON");
+		return -1;
+	}
+	for (const char *const *t = upload_types; ct && *t; t++)
+		if (media_is(ct, *t))
+			return post_opts(rq, rs, &o, &name);
+	api_problem(rs, 415, "Content-Type", "a test is text/csv, or application/zip, "
+		    "application/x-tar, application/gzip (a tar.gz) or application/octet-stream "
+		    "of an ISO-MME folder; "
+		    "got '%.100s'", ct ? ct : "(none)");
+	return -1;
+}
+
+/* How many '\n' the n bytes at p hold. */
+static long count_lines(const char *p, size_t n)
+{
+	long k = 0;
+	for (const char *c = p, *end = p + n; (c = memchr(c, '\n', (size_t)(end - c))); c++)
+		k++;
+	return k;
+}
+
+/* Lines of an archive's files beyond its samples: the .mme and .chn
+ * headers and each channel file's own header lines. */
+#define UPLOAD_HEADER_LINES 100000
+
+/* The test an upload holds, read within the upload budgets: the bytes
+ * counted as they are unpacked, the samples bounded by the lines before
+ * a value is parsed and counted exactly after; a channel code given
+ * twice is refused.  0, or -1 with e. */
+static int upload_read(const char *data, size_t len, const char **format,
+		       struct sig_test *t, struct err *e)
+{
+	long max_bytes = budget_get(BUDGET_UPLOAD_BYTES);
+	long max_samples = budget_get(BUDGET_UPLOAD_SAMPLES);
+	long samples = 0;
+
+	if (archive_kind(data, len) != ARCHIVE_NONE) {
+		struct archive_limits lim = {(size_t)max_bytes, max_samples + UPLOAD_HEADER_LINES,
+					     0, 0, 0};
+		*format = "isomme";
+		if (archive_read_test_limited(data, len, &lim, t, e) < 0) {
+			if (lim.over == ARCHIVE_OVER_BYTES) {
+				err_clear(e);
+				budget_check(BUDGET_UPLOAD_BYTES, "body", (double)lim.bytes, e);
+			} else if (lim.over == ARCHIVE_OVER_LINES) {
+				err_clear(e);
+				budget_check(BUDGET_UPLOAD_SAMPLES, "body",
+					     (double)(lim.lines - UPLOAD_HEADER_LINES), e);
+			}
+			return -1;
+		}
+	} else {
+		*format = "csv";
+		if (!len)
+			return err_field(e, ERR_BAD_INPUT, "body", "the body is empty (a CSV test, "
+					 "or a tar or zip of an ISO-MME folder)");
+		if (budget_check(BUDGET_UPLOAD_BYTES, "body", (double)len, e) < 0)
+			return -1;
+		/* rows x the separators of the header row bound the samples */
+		size_t hl = strcspn(data, "\n");
+		long cols = 0;
+		for (size_t i = 0; i < hl; i++)
+			cols += data[i] == ',' || data[i] == ';' || data[i] == '\t';
+		double bound = (double)count_lines(data, len) * (double)(cols ? cols : 1);
+		if (bound > (double)max_samples + UPLOAD_HEADER_LINES &&
+		    budget_check(BUDGET_UPLOAD_SAMPLES, "body", bound, e) < 0)
+			return -1;
+		if (csvtest_parse(data, len, "the CSV body", t, e) < 0)
+			return -1;
+	}
+	for (int i = 0; i < t->n_ch; i++)
+		samples += t->ch[i].n;
+	if (budget_check(BUDGET_UPLOAD_SAMPLES, "body", (double)samples, e) < 0)
+		goto bad;
+	for (int i = 0; i < t->n_ch; i++)
+		for (int j = i + 1; j < t->n_ch; j++)
+			if (!strcmp(t->ch[i].code, t->ch[j].code)) {
+				err_field(e, ERR_BAD_INPUT, "body", "the channel code '%s' is given "
+					  "twice (channels %d and %d): each channel of a test needs "
+					  "a code of its own", t->ch[i].code, i + 1, j + 1);
+				goto bad;
+			}
+	return 0;
+bad:
+	sig_test_release(t);
+	sig_test_init(t);
+	return -1;
+}
+
+/* One request's work, done on an upload worker (or in place): an upload
+ * (its body the request's, alive until the request is answered) or a
+ * channel read back (id, code, cfc). */
+struct upload {
+	const char *body;
+	size_t len;
+	struct test_analyze_opts o;
+	char *name, *vehicle, *head;
+	char id[80], code[SIG_CODE_LEN + 1];
+	long cfc;
+	struct api_resp out;
+};
+
+static char *dup_or_null(const char *s)
+{
+	return s ? xstrdup(s) : NULL;
+}
+
+static void upload_free(struct upload *u)
+{
+	api_resp_release(&u->out);
+	free(u->name);
+	free(u->vehicle);
+	free(u->head);
+	free(u);
+}
+
+static void upload_work(void *arg)
+{
+	struct upload *u = arg;
+	struct api_resp *rs = &u->out;
 	struct sig_test t;
 	struct db_test row;
-	const char *name = NULL, *format = NULL;
+	const char *format = NULL;
 	json_t *an = NULL;
 	struct err e;
 	int inserted = 0;
@@ -113,27 +265,22 @@ void tests_post(const struct api_req *rq, struct api_resp *rs)
 	err_clear(&e);
 	sig_test_init(&t);
 	memset(&row, 0, sizeof row);
-	if (rq->content_type && !strncmp(rq->content_type, "application/json", 16)) {
-		api_problem(rs, 415, "Content-Type", "a test is a CSV body (text/csv) or a tar "
-			    "or zip of an ISO-MME folder, not JSON");
-		return;
-	}
-	if (post_opts(rq, rs, &o, &name) < 0)
-		return;
-	if (test_read_upload(rq->body, rq->body_len, &format, &t, &e) ||
-	    !(an = test_analyze_json(&t, &o, &e))) {
+	u->o.vehicle = u->vehicle;
+	u->o.head = u->head;
+	if (upload_read(u->body, u->len, &format, &t, &e) ||
+	    !(an = test_analyze_json(&t, &u->o, &e))) {
 		if (!e.field[0])
 			snprintf(e.field, sizeof e.field, "%s", strstr(e.msg, "speed") ? "speed_kmh"
 				 : "body");
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	upload_id(rq->body, rq->body_len, row.id);
-	row.name = xstrdup(name ? name : t.name && *t.name ? t.name : "test");
+	upload_id(u->body, u->len, row.id);
+	row.name = xstrdup(u->name ? u->name : t.name && *t.name ? t.name : "test");
 	row.format = xstrdup(format);
 	row.analysis = json_dumps(an, JSON_COMPACT | JSON_SORT_KEYS);
-	row.data = (char *)rq->body;
-	row.data_len = rq->body_len;
+	row.data = (char *)u->body;
+	row.data_len = u->len;
 	if (store(&row, rs, &inserted) == 0) {
 		struct db_test back;
 		struct db *d = db_thread(&e);
@@ -152,6 +299,58 @@ void tests_post(const struct api_req *rq, struct api_resp *rs)
 out:
 	json_decref(an);
 	sig_test_release(&t);
+}
+
+/* A parked request's answer, on its network thread (api_resp.finish). */
+static void work_finish(void *p, struct api_resp *rs)
+{
+	struct upload *u = p;
+	*rs = u->out;
+	api_resp_init(&u->out);
+	upload_free(u);
+}
+
+/* Run work(u) on an upload worker, the request parked meanwhile, when
+ * the server has workers and can park; else here. */
+static void run_off_network(const struct api_req *rq, struct api_resp *rs,
+			    void (*work)(void *arg), struct upload *u)
+{
+	struct err e;
+
+	err_clear(&e);
+	api_resp_init(&u->out);
+	if (api_offload && rq->wake) {
+		if (api_offload(work, u, rq->wake, rq->wake_ud, &e) < 0) {
+			api_problem_err(rs, &e);
+			if (e.status == ERR_BUSY)
+				rs->retry_after = 1;
+			upload_free(u);
+			return;
+		}
+		rs->pending = u;
+		rs->finish = work_finish;
+		return;
+	}
+	work(u);
+	work_finish(u, rs);
+}
+
+void tests_post(const struct api_req *rq, struct api_resp *rs)
+{
+	struct upload *u;
+	const char *name = NULL;
+
+	/* made by the server from the head already; again for any other */
+	if (tests_post_head(rq, rs) < 0)
+		return;
+	u = xcalloc(1, sizeof *u);
+	post_opts(rq, rs, &u->o, &name);
+	u->body = rq->body;
+	u->len = rq->body_len;
+	u->name = dup_or_null(name);
+	u->vehicle = dup_or_null(u->o.vehicle);
+	u->head = dup_or_null(u->o.head);
+	run_off_network(rq, rs, upload_work, u);
 }
 
 void tests_list(const struct api_req *rq, struct api_resp *rs)
@@ -246,18 +445,54 @@ static int channel_code(const char *seg, char code[SIG_CODE_LEN + 1])
 	return 0;
 }
 
+static void channel_work(void *arg)
+{
+	struct upload *u = arg;
+	struct api_resp *rs = &u->out;
+	struct db_test row;
+	struct sig_test t;
+	const char *format;
+	struct err e;
+	struct db *d;
+	int i, found;
+
+	err_clear(&e);
+	if (!(d = db_thread(&e)) || (found = db_test_get(d, u->id, 1, &row, &e)) < 0) {
+		api_problem_err(rs, &e);
+		return;
+	}
+	if (!found) {
+		api_problem(rs, 404, "id", "no test '%s'", u->id);
+		return;
+	}
+	sig_test_init(&t);
+	if (upload_read(row.data, row.data_len, &format, &t, &e) ||
+	    (i = select_one(&t, u->code, "code", &e)) < 0) {
+		e.status = e.status == ERR_BAD_INPUT ? 404 : e.status;
+		snprintf(e.field, sizeof e.field, "code");
+		api_problem_err(rs, &e);
+	} else {
+		double *y = xmalloc(sizeof(double) * (size_t)(t.ch[i].n ? t.ch[i].n : 1));
+		if (u->cfc ? j211_filter((int)u->cfc, t.ch[i].dt_s, t.ch[i].values, t.ch[i].n, y, &e)
+			: (memcpy(y, t.ch[i].values, sizeof(double) * (size_t)t.ch[i].n), 0)) {
+			snprintf(e.field, sizeof e.field, "cfc");
+			api_problem_err(rs, &e);
+		} else {
+			char *csv = channel_csv(&t.ch[i], y);
+			api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+		}
+		free(y);
+	}
+	sig_test_release(&t);
+	db_test_release(&row);
+}
+
 void tests_channel_csv(const struct api_req *rq, struct api_resp *rs)
 {
 	static const char *const allowed[] = {"cfc", NULL};
-	struct db_test row;
-	struct sig_test t;
 	char code[SIG_CODE_LEN + 1];
-	const char *format;
 	long cfc;
-	struct err e;
-	int i;
 
-	err_clear(&e);
 	if (api_query_only(rq, rs, allowed) < 0 ||
 	    api_query_long(rq, rs, "cfc", 0, 0, 1000, &cfc) < 0)
 		return;
@@ -270,26 +505,15 @@ void tests_channel_csv(const struct api_req *rq, struct api_resp *rs)
 			    "ISO-MME code");
 		return;
 	}
-	if (!load(rq, rs, 1, &row))
+	if (!api_is_id(rq->params[0])) {
+		api_problem(rs, 404, "id", "no test '%s' (ids are 64 hex digits)", rq->params[0]);
 		return;
-	sig_test_init(&t);
-	if (test_read_upload(row.data, row.data_len, &format, &t, &e) ||
-	    (i = select_one(&t, code, "code", &e)) < 0) {
-		e.status = e.status == ERR_BAD_INPUT ? 404 : e.status;
-		snprintf(e.field, sizeof e.field, "code");
-		api_problem_err(rs, &e);
-	} else {
-		double *y = xmalloc(sizeof(double) * (size_t)(t.ch[i].n ? t.ch[i].n : 1));
-		if (cfc ? j211_filter((int)cfc, t.ch[i].dt_s, t.ch[i].values, t.ch[i].n, y, &e)
-			: (memcpy(y, t.ch[i].values, sizeof(double) * (size_t)t.ch[i].n), 0)) {
-			snprintf(e.field, sizeof e.field, "cfc");
-			api_problem_err(rs, &e);
-		} else {
-			char *csv = channel_csv(&t.ch[i], y);
-			api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
-		}
-		free(y);
 	}
-	sig_test_release(&t);
-	db_test_release(&row);
+	/* the stored upload is read again, within the upload budgets, on an
+	 * upload worker: never on a network thread */
+	struct upload *u = xcalloc(1, sizeof *u);
+	snprintf(u->id, sizeof u->id, "%s", rq->params[0]);
+	memcpy(u->code, code, sizeof code);
+	u->cfc = cfc;
+	run_off_network(rq, rs, channel_work, u);
 }
