@@ -25,13 +25,16 @@
 #include "../common/clock.h"
 #include "../common/strbuf.h"
 
-/* A TCP connection, from accept to close: the deadline of its request
- * head (slowloris: a byte a second would reset the idle timeout for
- * ever) is kept by the reaper thread. */
+/* A TCP connection, from accept to close: the deadlines of its request
+ * head and body (slowloris: a byte a second would reset the idle timeout
+ * for ever) are kept by the reaper thread.  Fields under conn_lock. */
 struct conn {
 	int fd;
 	double t_wait;           /* since when a request head is awaited */
 	int in_request;          /* head complete, request not yet done */
+	int in_body;             /* a body is being received (in n_body) */
+	double t_body;           /* since when */
+	size_t body_bytes;       /* received so far */
 	int reaped;
 	struct conn *prev, *next;
 };
@@ -44,6 +47,7 @@ struct http_server {
 	pthread_mutex_t conn_lock;
 	struct conn conns;       /* list head */
 	long n_conns, n_reaped;
+	long n_body;             /* connections receiving a body now */
 	pthread_t reaper;
 	int reaper_started, stopping;
 };
@@ -68,6 +72,10 @@ struct http_server {
 	"base-uri 'none'; form-action 'self'; frame-ancestors 'none'"
 
 struct request {
+	struct conn *k;            /* its connection (NULL: unknown) */
+	struct api_resp early;     /* refused from the head, answered once
+				    * the small body is read and dropped */
+	int has_early;
 	char *body;
 	size_t len, cap, limit;    /* limit: the largest body this route takes */
 	int too_big;
@@ -111,6 +119,8 @@ static void on_connection(void *cls, struct MHD_Connection *c, void **ctx,
 		*ctx = k;
 	} else if (k) {
 		pthread_mutex_lock(&h->conn_lock);
+		if (k->in_body)
+			h->n_body--;
 		k->prev->next = k->next;
 		k->next->prev = k->prev;
 		h->n_conns--;
@@ -136,7 +146,63 @@ static void conn_mark(struct http_server *h, struct MHD_Connection *c, int in)
 	pthread_mutex_unlock(&h->conn_lock);
 }
 
-/* Shut the socket of every connection whose head is overdue: libmicrohttpd
+static struct conn *conn_of(struct MHD_Connection *c)
+{
+	const union MHD_ConnectionInfo *ci =
+		MHD_get_connection_info(c, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+	return ci ? ci->socket_context : NULL;
+}
+
+/* A body begins on k: 0, or -1 when max_body_conns are receiving one. */
+static int body_begin(struct http_server *h, struct conn *k)
+{
+	int rc = 0;
+
+	if (!k)
+		return 0;
+	pthread_mutex_lock(&h->conn_lock);
+	if (h->n_body >= h->o.max_body_conns) {
+		rc = -1;
+	} else if (!k->in_body) {
+		k->in_body = 1;
+		k->t_body = clock_mono_s();
+		k->body_bytes = 0;
+		h->n_body++;
+	}
+	pthread_mutex_unlock(&h->conn_lock);
+	return rc;
+}
+
+static void body_add(struct http_server *h, struct conn *k, size_t n)
+{
+	if (!k)
+		return;
+	pthread_mutex_lock(&h->conn_lock);
+	k->body_bytes += n;
+	pthread_mutex_unlock(&h->conn_lock);
+}
+
+static void body_end(struct http_server *h, struct conn *k)
+{
+	if (!k)
+		return;
+	pthread_mutex_lock(&h->conn_lock);
+	if (k->in_body) {
+		k->in_body = 0;
+		h->n_body--;
+	}
+	pthread_mutex_unlock(&h->conn_lock);
+}
+
+/* A body is overdue once body_timeout_s have passed since its head and it
+ * has come at less than body_min_rate on average. */
+static int body_overdue(const struct http_server *h, const struct conn *k, double t)
+{
+	double el = t - k->t_body;
+	return el > h->o.body_timeout_s && (double)k->body_bytes < (double)h->o.body_min_rate * el;
+}
+
+/* Shut the socket of every connection whose head or body is overdue: libmicrohttpd
  * then sees the end of the stream and closes it on its own thread (the
  * descriptor itself is never closed here, so it cannot be reused under
  * it). */
@@ -154,6 +220,12 @@ static void *reaper(void *arg)
 		}
 		double t = clock_mono_s();
 		for (struct conn *k = h->conns.next; k != &h->conns; k = k->next) {
+			if (k->in_body && !k->reaped && k->fd >= 0 && body_overdue(h, k, t)) {
+				shutdown(k->fd, SHUT_RDWR);
+				k->reaped = 1;
+				h->n_reaped++;
+				continue;
+			}
 			if (k->in_request || k->reaped || k->fd < 0 ||
 			    t - k->t_wait < h->o.head_timeout_s)
 				continue;
@@ -440,8 +512,127 @@ static int framing_ambiguous(struct MHD_Connection *c)
 	return f.conflict || (f.n_length && f.chunked);
 }
 
-/* The first call for a request: its state, and a 413 at once for a body
- * declared far over the limit. */
+static void fill_request(struct MHD_Connection *c, struct request *q,
+			 struct api_req *rq, const char *method, const char *url);
+
+/* The types a state-changing request may carry: none of them is one a
+ * page of another origin may send without a CORS preflight (those are
+ * text/plain, application/x-www-form-urlencoded and multipart/form-data),
+ * and the daemon answers no preflight. */
+static const char *const write_types[] = {
+	"application/json", "text/csv", "application/zip", "application/x-tar",
+	"application/gzip", "application/x-gzip", "application/octet-stream", NULL,
+};
+
+static int write_type_ok(const char *ct)
+{
+	if (!ct)
+		return 0;
+	while (*ct == ' ' || *ct == '\t')
+		ct++;
+	size_t n = strcspn(ct, "; \t");
+	for (const char *const *t = write_types; *t; t++)
+		if (strlen(*t) == n && !strncasecmp(ct, *t, n))
+			return 1;
+	return 0;
+}
+
+/* "host:80" for http (":443" for https) is "host". */
+static size_t authority_len(const char *a, size_t n, int https)
+{
+	const char *dflt = https ? ":443" : ":80";
+	size_t dl = strlen(dflt);
+	if (n > dl && !strncmp(a + n - dl, dflt, dl))
+		return n - dl;
+	return n;
+}
+
+/* An Origin header names the origin of the Host asked: "http://" or
+ * "https://" and the same authority, case aside. */
+static int origin_is_host(const char *origin, const char *host)
+{
+	int https;
+
+	if (!host)
+		return 0;
+	if (!strncasecmp(origin, "http://", 7))
+		https = 0, origin += 7;
+	else if (!strncasecmp(origin, "https://", 8))
+		https = 1, origin += 8;
+	else
+		return 0;               /* "null", other schemes */
+	size_t lo = strlen(origin), lh = strlen(host);
+	if (strpbrk(origin, "/?#@"))
+		return 0;
+	lo = authority_len(origin, lo, https);
+	lh = authority_len(host, lh, https);
+	return lo == lh && !strncasecmp(origin, host, lo);
+}
+
+static int state_changing(const char *method)
+{
+	return strcmp(method, "GET") && strcmp(method, "HEAD") && strcmp(method, "OPTIONS");
+}
+
+/* Cross-site request forgery: a write that a browser says comes from
+ * another site, or whose Origin is not the Host it was sent to, is
+ * refused (403); a POST, PUT or PATCH must carry a write type (415). */
+static int csrf_check(struct MHD_Connection *c, const struct api_req *rq,
+		      struct api_resp *rs)
+{
+	const char *site = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Sec-Fetch-Site");
+	const char *origin = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+
+	if (!state_changing(rq->method))
+		return 0;
+	if (site && !strcasecmp(site, "cross-site")) {
+		api_problem(rs, 403, "Sec-Fetch-Site", "a request from another site "
+			    "(Sec-Fetch-Site: cross-site) may not change anything here");
+		return -1;
+	}
+	if (origin && !origin_is_host(origin, rq->host)) {
+		api_problem(rs, 403, "Origin", "a request from origin '%.100s' may not change "
+			    "anything on host '%.100s' (only pages of this origin may)", origin,
+			    rq->host ? rq->host : "(none)");
+		return -1;
+	}
+	if ((!strcmp(rq->method, "POST") || !strcmp(rq->method, "PUT") ||
+	     !strcmp(rq->method, "PATCH")) && !write_type_ok(rq->content_type)) {
+		api_problem(rs, 415, "Content-Type", "a write takes application/json, text/csv, "
+			    "application/zip, application/x-tar, application/gzip or "
+			    "application/octet-stream (types a page of another origin cannot send "
+			    "without a preflight), got '%.100s'",
+			    rq->content_type ? rq->content_type : "(none)");
+		return -1;
+	}
+	return 0;
+}
+
+/* Everything the head alone decides, before a byte of the body is read:
+ * the Host and the token (api_access_check), CSRF, and the upload's own
+ * checks.  0 go on, -1 with rs filled. */
+static int head_checks(struct MHD_Connection *c, struct request *q, const char *method,
+		       const char *url, int upload, struct api_resp *rs)
+{
+	struct api_req rq;
+
+	fill_request(c, q, &rq, method, url);
+	rq.wake = NULL;
+	if (rq.n_query > API_MAX_QUERY)
+		return 0;               /* answered once the body is in */
+	if (api_access_check(&rq, rs) < 0 || csrf_check(c, &rq, rs) < 0)
+		return -1;
+	return upload ? tests_post_head(&rq, rs) : 0;
+}
+
+/* Bodies of refused requests up to this are read and dropped before the
+ * answer (a client that reads only after sending sees it); larger ones
+ * are answered at once and the connection closed. */
+#define HTTP_DROP_SMALL (64 * 1024)
+
+/* The first call for a request: its state; the answers the head decides
+ * (421, 401, 403, 415, 413 for a body declared far over the limit, 503
+ * when too many bodies are being received) before the body is read. */
 static enum MHD_Result begin(struct http_server *h, struct MHD_Connection *c,
 			     const char *method, const char *url, void **con_cls)
 {
@@ -454,6 +645,7 @@ static enum MHD_Result begin(struct http_server *h, struct MHD_Connection *c,
 	*con_cls = q;
 	__atomic_add_fetch(&h->active, 1, __ATOMIC_SEQ_CST);
 	conn_mark(h, c, 1);
+	q->k = conn_of(c);
 	if (head_size(c, method, url) > HTTP_MAX_HEAD) {
 		api_resp_init(&rs);
 		api_problem(&rs, 431, "headers", "the request head is larger than %d "
@@ -476,12 +668,34 @@ static enum MHD_Result begin(struct http_server *h, struct MHD_Connection *c,
 	q->limit = upload && h->o.max_upload ? h->o.max_upload : h->o.max_body;
 	if (n > q->limit)
 		q->too_big = 1;
+	int chunked = MHD_lookup_connection_value(c, MHD_HEADER_KIND,
+		MHD_HTTP_HEADER_TRANSFER_ENCODING) != NULL;
+	int has_body = n > 0 || chunked;
+	api_resp_init(&rs);
+	if (head_checks(c, q, method, url, upload, &rs) < 0) {
+		if (!has_body)
+			return finish(h, c, q, method, url, &rs, NULL);
+		if (!chunked && n <= HTTP_DROP_SMALL && body_begin(h, q->k) == 0) {
+			q->early = rs;  /* answered after the body is dropped */
+			q->has_early = 1;
+			return MHD_YES;
+		}
+		rs.close_connection = 1;
+		return finish(h, c, q, method, url, &rs, NULL);
+	}
 	if (n > (unsigned long long)q->limit * HTTP_DRAIN_FACTOR || (upload && n > q->limit)) {
 		/* Refuse before reading a byte of it. */
-		api_resp_init(&rs);
 		api_problem(&rs, 413, "body", "the body is larger than %zu bytes", q->limit);
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
+	if (has_body && body_begin(h, q->k) < 0) {
+		api_problem(&rs, 503, "body", "%d connections are sending a request body "
+			    "already (--max-body-conns); retry later", h->o.max_body_conns);
+		rs.retry_after = 1;
+		rs.close_connection = 1;
+		return finish(h, c, q, method, url, &rs, NULL);
+	}
+	api_resp_release(&rs);
 	return MHD_YES;
 }
 
@@ -577,9 +791,16 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 	if (q->parked)          /* resumed: the pool is done with it */
 		return answer_parked(h, c, q, method, url);
 	if (*upload_size) {
-		take_upload(q, upload, *upload_size);
+		if (!q->has_early)
+			take_upload(q, upload, *upload_size);
+		body_add(h, q->k, *upload_size);
 		*upload_size = 0;
 		return MHD_YES;
+	}
+	body_end(h, q->k);
+	if (q->has_early) {
+		q->has_early = 0;
+		return finish(h, c, q, method, url, &q->early, NULL);
 	}
 	api_resp_init(&rs);
 	if (q->too_big) {
@@ -607,6 +828,9 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	(void)toe;
 	conn_mark(h, c, 0);
 	if (q) {
+		body_end(h, q->k);
+		if (q->has_early)
+			api_resp_release(&q->early);
 		/* Never parked at this point: a suspended connection is not
 		 * completed until it has been resumed and answered. */
 		if (q->parked && q->rs.pending)
@@ -650,6 +874,105 @@ static size_t unescape(void *cls, struct MHD_Connection *c, char *s)
 	}
 	*w = 0;
 	return w - s;
+}
+
+/* The upload workers (api_offload): a few threads and a bounded queue,
+ * so the analysis of an upload (inflating, parsing, filtering) never runs
+ * on a network thread.  One set per process, as api_offload is. */
+struct offload_task {
+	void (*work)(void *arg);
+	void *arg;
+	void (*wake)(void *ud);
+	void *wake_ud;
+	struct offload_task *next;
+};
+
+#define OFFLOAD_MAX_THREADS 64
+
+static struct {
+	pthread_mutex_t lock;
+	pthread_cond_t cond;
+	struct offload_task *head, *tail;
+	int n, cap, stopping, threads;
+	pthread_t th[OFFLOAD_MAX_THREADS];
+} off = { PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, NULL, NULL, 0, 0, 0, 0, {0} };
+
+static void *offload_worker(void *arg)
+{
+	(void)arg;
+	pthread_mutex_lock(&off.lock);
+	for (;;) {
+		while (!off.head && !off.stopping)
+			pthread_cond_wait(&off.cond, &off.lock);
+		struct offload_task *t = off.head;
+		if (!t)
+			break;          /* stopping, and nothing is left */
+		off.head = t->next;
+		if (!off.head)
+			off.tail = NULL;
+		pthread_mutex_unlock(&off.lock);
+		t->work(t->arg);
+		t->wake(t->wake_ud);
+		free(t);
+		pthread_mutex_lock(&off.lock);
+		off.n--;
+	}
+	pthread_mutex_unlock(&off.lock);
+	return NULL;
+}
+
+static int offload_submit(void (*work)(void *arg), void *arg, void (*wake)(void *ud),
+			  void *wake_ud, struct err *e)
+{
+	pthread_mutex_lock(&off.lock);
+	if (off.stopping) {
+		pthread_mutex_unlock(&off.lock);
+		return err_set(e, ERR_UNAVAILABLE, "the daemon is shutting down");
+	}
+	if (off.n >= off.cap) {
+		pthread_mutex_unlock(&off.lock);
+		return err_set(e, ERR_BUSY, "%d uploads are being analysed or waiting for it "
+			       "already; retry later", off.cap);
+	}
+	struct offload_task *t = xcalloc(1, sizeof *t);
+	*t = (struct offload_task){work, arg, wake, wake_ud, NULL};
+	if (off.tail)
+		off.tail->next = t;
+	else
+		off.head = t;
+	off.tail = t;
+	off.n++;
+	pthread_cond_signal(&off.cond);
+	pthread_mutex_unlock(&off.lock);
+	return 0;
+}
+
+static void offload_start(int threads)
+{
+	if (threads < 1)
+		threads = 1;
+	if (threads > OFFLOAD_MAX_THREADS)
+		threads = OFFLOAD_MAX_THREADS;
+	off.stopping = 0;
+	off.cap = 8 * threads;          /* waiting and running */
+	for (off.threads = 0; off.threads < threads; off.threads++)
+		if (pthread_create(&off.th[off.threads], NULL, offload_worker, NULL))
+			break;
+	if (off.threads)
+		api_offload = offload_submit;
+}
+
+/* The queued work is done first: each is bounded by the upload budgets. */
+static void offload_stop(void)
+{
+	pthread_mutex_lock(&off.lock);
+	off.stopping = 1;
+	pthread_cond_broadcast(&off.cond);
+	pthread_mutex_unlock(&off.lock);
+	for (int i = 0; i < off.threads; i++)
+		pthread_join(off.th[i], NULL);
+	off.threads = 0;
+	api_offload = NULL;
 }
 
 static int parse_listen(const char *s, struct sockaddr_storage *ss, int *v6,
@@ -701,6 +1024,12 @@ struct http_server *http_start(const struct http_opts *o, struct err *e)
 		return NULL;
 	struct http_server *h = xcalloc(1, sizeof *h);
 	h->o = *o;
+	if (h->o.body_timeout_s <= 0)
+		h->o.body_timeout_s = 30;
+	if (h->o.body_min_rate <= 0)
+		h->o.body_min_rate = 64 * 1024;
+	if (h->o.max_body_conns <= 0)
+		h->o.max_body_conns = 128;
 	pthread_mutex_init(&h->conn_lock, NULL);
 	h->conns.next = h->conns.prev = &h->conns;
 	unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL |
@@ -729,6 +1058,7 @@ struct http_server *http_start(const struct http_opts *o, struct err *e)
 	h->port = info ? info->port : 0;
 	if (pthread_create(&h->reaper, NULL, reaper, h) == 0)
 		h->reaper_started = 1;
+	offload_start(o->upload_workers > 0 ? o->upload_workers : 2);
 	return h;
 }
 
@@ -775,6 +1105,7 @@ void http_stop(struct http_server *h)
 		pthread_mutex_unlock(&h->conn_lock);
 		pthread_join(h->reaper, NULL);
 	}
+	offload_stop();
 	MHD_stop_daemon(h->d);
 	pthread_mutex_destroy(&h->conn_lock);
 	free(h);

@@ -19,6 +19,11 @@ struct http_opts {
 	int head_timeout_s;      /* a request head must arrive whole within this */
 	int max_conns;           /* connections at once, in all */
 	int max_conns_per_ip;    /* connections at once from one address */
+	int body_timeout_s;      /* a body must arrive whole within this of its
+				  * head, or at body_min_rate on average */
+	long body_min_rate;      /* bytes a second */
+	int max_body_conns;      /* connections receiving a body at once */
+	int upload_workers;      /* threads analysing uploads (api_offload) */
 	int log_json;            /* access log as JSON lines */
 	int access_log;          /* 0: no access log */
 	const char *web_dir;     /* static files, NULL: none */
@@ -38,7 +43,7 @@ int http_drain(struct http_server *h, double seconds);
  * the simulation pool: drain, stop the pool, drain again first. */
 void http_stop(struct http_server *h);
 /* Open connections now; *reaped (if not NULL): connections closed so far
- * for an overdue request head. */
+ * for an overdue request head or body. */
 long http_connections(struct http_server *h, long *reaped);
 
 #endif

@@ -42,6 +42,12 @@ static const char usage[] =
 	"                      the connection (or of the previous answer); default 10\n"
 	"  --max-conns N       connections at once (default 4096)\n"
 	"  --max-conns-per-ip N  connections at once from one address (default 256)\n"
+	"  --body-timeout S    a request body must arrive whole within S seconds of\n"
+	"                      its head, or at --body-min-rate on average; default 30\n"
+	"  --body-min-rate B   bytes a second (default 65536)\n"
+	"  --max-body-conns N  connections receiving a body at once; more get 503\n"
+	"                      (default 128)\n"
+	"  --upload-workers N  threads that analyse uploaded tests (default 2)\n"
 	"  --log-json          access log as JSON lines on stderr\n"
 	"  --quiet             no access log\n"
 	"  --token-file FILE   require 'Authorization: Bearer TOKEN' (the file's first\n"
@@ -130,6 +136,7 @@ struct daemon_opts {
 	const char *db_path;
 	long workers, queue, threads, job_threads, max_body, max_upload, timeout_s;
 	long head_timeout_s, max_conns, max_conns_per_ip;
+	long body_timeout_s, body_min_rate, max_body_conns, upload_workers;
 	int help, version, token_reads;
 	char *web;
 	const char *token_file;
@@ -167,6 +174,10 @@ static const struct flag flags[] = {
 	{"--head-timeout", FLAG_LONG, 1, 3600, OPT(head_timeout_s), 0},
 	{"--max-conns", FLAG_LONG, 16, 60000, OPT(max_conns), 0},
 	{"--max-conns-per-ip", FLAG_LONG, 1, 60000, OPT(max_conns_per_ip), 0},
+	{"--body-timeout", FLAG_LONG, 1, 3600, OPT(body_timeout_s), 0},
+	{"--body-min-rate", FLAG_LONG, 1, 1L << 30, OPT(body_min_rate), 0},
+	{"--max-body-conns", FLAG_LONG, 1, 60000, OPT(max_body_conns), 0},
+	{"--upload-workers", FLAG_LONG, 1, 64, OPT(upload_workers), 0},
 	{"--token-file", FLAG_STR, 0, 0, OPT(token_file), 0},
 	{"--executor", FLAG_STR, 0, 0, OPT(executor), 0},
 	{"--work-dir", FLAG_STR, 0, 0, OPT(work_dir), 0},
@@ -358,6 +369,10 @@ static int parse_flags(struct daemon_opts *d, int argc, char **argv)
 	d->head_timeout_s = 10;
 	d->max_conns = 4096;
 	d->max_conns_per_ip = 256;
+	d->body_timeout_s = 30;
+	d->body_min_rate = 64 * 1024;
+	d->max_body_conns = 128;
+	d->upload_workers = 2;
 	for (int i = 1; i < argc; i++)
 		if (parse_flag(d, argc, argv, &i) < 0)
 			return -1;
@@ -375,6 +390,10 @@ static int parse_flags(struct daemon_opts *d, int argc, char **argv)
 	d->http.head_timeout_s = d->head_timeout_s;
 	d->http.max_conns = d->max_conns;
 	d->http.max_conns_per_ip = d->max_conns_per_ip;
+	d->http.body_timeout_s = d->body_timeout_s;
+	d->http.body_min_rate = d->body_min_rate;
+	d->http.max_body_conns = d->max_body_conns;
+	d->http.upload_workers = d->upload_workers;
 	return d->help || d->version ? 0 : setup_executor(d) < 0 ? -1 : setup_access(d);
 }
 
