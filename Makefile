@@ -31,8 +31,8 @@ SRV_OBJ  := $(SRV_SRC:%.c=$(BUILD)/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # fuzz targets: tests/fuzz/fuzz_NAME.c, corpus tests/fuzz/corpus_NAME/
-FUZZ_TARGETS ?= scenario optimization sweep calibration vehicle route isomme
-FUZZ_ALL     := scenario optimization sweep calibration vehicle route isomme
+FUZZ_TARGETS ?= scenario optimization sweep calibration vehicle route isomme tar zip gzip
+FUZZ_ALL     := scenario optimization sweep calibration vehicle route isomme tar zip gzip
 FUZZ_DRIVERS := $(FUZZ_ALL:%=$(BUILD)/tests/fuzz_%_driver)
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS    ?= -1
@@ -125,7 +125,7 @@ fuzz: deps-fuzz
 		clang -O1 -g -std=c11 -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined $(CPPFLAGS) \
 			tests/fuzz/fuzz_$$t.c build-fuzz/libcrashpulse.a $(LDLIBS) -o build-fuzz/fuzz_$$t || exit 1; \
 		mkdir -p build-fuzz/corpus_$$t && cp tests/fuzz/corpus_$$t/* build-fuzz/corpus_$$t/; \
-		len=8192; [ $$t = isomme ] && len=65536; \
+		len=8192; case $$t in isomme|tar|zip|gzip) len=65536;; esac; \
 		echo "== fuzz $$t: $(FUZZ_SECONDS) s"; \
 		build-fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -runs=$(FUZZ_RUNS) -max_len=$$len -timeout=20 \
 			-rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=build-fuzz/crash-$$t- \
