@@ -23,8 +23,9 @@ void ops_healthz(const struct api_req *rq, struct api_resp *rs)
 		return;
 	}
 	if (db_store_state(d, &e) < 0) {
-		api_problem(rs, 503, "database", "the store takes no writes: %s "
-			    "(reads still work)", e.msg);
+		/* a full disk's message says so already (db/db.c) */
+		api_problem(rs, 503, "database", "the store takes no writes: %s%s", e.msg,
+			    strstr(e.msg, "reads still work") ? "" : " (reads still work)");
 		return;
 	}
 	static const char ok[] = "{\"status\":\"ok\",\"database\":\"ok\","
