@@ -153,7 +153,37 @@ static struct conn *conn_of(struct MHD_Connection *c)
 	return ci ? ci->socket_context : NULL;
 }
 
-/* A body begins on k: 0, or -1 when max_body_conns are receiving one. */
+/* When max_body_conns bodies are being received, the slowest of those
+ * below body_min_rate (on average, after a second) is closed to make room
+ * for a new one: slow bodies cannot keep every upload out.  1 if one was
+ * closed, 0 if none is below the rate.  Under conn_lock. */
+static int body_evict(struct http_server *h, double t)
+{
+	struct conn *worst = NULL;
+	double worst_rate = 0;
+
+	for (struct conn *k = h->conns.next; k != &h->conns; k = k->next) {
+		double el = t - k->t_body;
+		if (!k->in_body || k->reaped || k->fd < 0 || el < 1.0)
+			continue;
+		double rate = (double)k->body_bytes / el;
+		if (rate < (double)h->o.body_min_rate && (!worst || rate < worst_rate)) {
+			worst = k;
+			worst_rate = rate;
+		}
+	}
+	if (!worst)
+		return 0;
+	shutdown(worst->fd, SHUT_RDWR);
+	worst->reaped = 1;
+	worst->in_body = 0;
+	h->n_body--;
+	h->n_reaped++;
+	return 1;
+}
+
+/* A body begins on k: 0, or -1 when max_body_conns are receiving one, none
+ * of them below the rate. */
 static int body_begin(struct http_server *h, struct conn *k)
 {
 	int rc = 0;
@@ -161,7 +191,7 @@ static int body_begin(struct http_server *h, struct conn *k)
 	if (!k)
 		return 0;
 	pthread_mutex_lock(&h->conn_lock);
-	if (h->n_body >= h->o.max_body_conns) {
+	if (h->n_body >= h->o.max_body_conns && !body_evict(h, clock_mono_s())) {
 		rc = -1;
 	} else if (!k->in_body) {
 		k->in_body = 1;
@@ -223,6 +253,8 @@ static void *reaper(void *arg)
 			if (k->in_body && !k->reaped && k->fd >= 0 && body_overdue(h, k, t)) {
 				shutdown(k->fd, SHUT_RDWR);
 				k->reaped = 1;
+				k->in_body = 0;         /* its room is free at once */
+				h->n_body--;
 				h->n_reaped++;
 				continue;
 			}
