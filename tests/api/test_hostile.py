@@ -255,6 +255,8 @@ def test_slow_body(tmp):
         left = sum(1 - closed(s) for s in socks)
         check(left == 0, "every slow body closed past --body-timeout 3 s (%d open)" % left)
         p50, p99, mx, n, fails = probe.finish()
+        print("slow bodies: %d held of 200 after 0.5 s, %d open after 5 s; healthz p50 %.4f s, "
+              "p99 %.4f s, max %.4f s, %d failed of %d" % (held, left, p50, p99, mx, fails, n))
         check(p99 < 1.0 and fails == 0, "healthz p99 %.3f s, %d failed of %d under slow bodies"
               % (p99, fails, n))
         # the room is full of slow bodies again: a real upload still gets in
@@ -305,6 +307,8 @@ def test_bombs(tmp):
                   "%s -> 413 naming the upload-bytes budget (%s %s)" % (what, st,
                                                                        (j or {}).get("detail")))
             check(dt < 10, "%s refused in %.2f s" % (what, dt))
+            print("bomb: %s (%d bytes) -> %s in %.2f s, peak RSS so far %.0f MB"
+                  % (what, len(body), st, dt, peak_mb(d)))
         check(stored(d) == 0, "no bomb stored")
         check(peak_mb(d) < 200, "peak RSS %.0f MB after three bombs (< 200 MB)" % peak_mb(d))
         ok = iso_files(tmp)
@@ -377,6 +381,9 @@ def test_unauthenticated_upload(tmp):
         gone = sum(closed(s) for s in socks)
         for s in socks:
             s.close()
+        print("unauthenticated: 30 x 64 MiB uploads, %.1f MiB taken by the sockets before "
+              "they closed; RSS %.0f -> %.0f MB, peak %.0f MB" % (sent / MIB, rss0, rss_mb(d),
+                                                                 peak_mb(d)))
         check(gone == 30, "30 unauthenticated uploads closed (%d)" % gone)
         check(rss_mb(d) < rss0 + 50 and peak_mb(d) < 200,
               "RSS %.0f -> %.0f MB (peak %.0f MB) after 30 unauthenticated 64 MiB uploads "
