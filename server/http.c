@@ -650,8 +650,10 @@ static int head_checks(struct MHD_Connection *c, struct request *q, const char *
 
 	fill_request(c, q, &rq, method, url);
 	rq.wake = NULL;
-	if (rq.n_query > API_MAX_QUERY)
-		return 0;               /* answered once the body is in */
+	if (rq.n_query > API_MAX_QUERY) {
+		api_problem(rs, 400, "query", "more than %d query parameters", API_MAX_QUERY);
+		return -1;
+	}
 	if (api_access_check(&rq, rs) < 0 || csrf_check(c, &rq, rs) < 0)
 		return -1;
 	return upload ? tests_post_head(&rq, rs) : 0;
