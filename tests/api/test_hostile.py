@@ -337,6 +337,66 @@ def test_bombs(tmp):
         d.stop()
 
 
+def big_test(tmp, n=780000):
+    """The test folder with each of its five channels n samples long."""
+    files = iso_files(tmp)
+    for k in ("001", "002", "003", "004", "005"):
+        c = files["Channel/T1." + k].decode("latin-1").splitlines()
+        h = [l for l in c if ":" in l and not l[:1].isdigit() and not l.startswith("-")]
+        h = [("Number of samples".ljust(28) + ":%d" % n) if l.startswith("Number of samples")
+             else l for l in h]
+        files["Channel/T1." + k] = ("\n".join(h) + "\n" + "0.5\n" * n).encode("latin-1")
+    return zip_of(files)
+
+
+def test_off_network(tmp):
+    """With one network thread, the analysis of a 3.9-million-sample upload
+    and four channel reads of it run on the upload workers: /healthz
+    answers meanwhile; SIGTERM with an upload parked answers it and stops
+    cleanly."""
+    d = Daemon(os.path.join(tmp, "off.db"), "--quiet", "--threads", "1")
+    try:
+        z = big_test(tmp)
+        probe = Healthz(d, 0.05)
+        probe.start()
+        t0 = time.time()
+        st, h, j = post(d, "/api/v1/tests", z, "application/zip")
+        t_up = time.time() - t0
+        check(st == 201, "a 3.9-million-sample test is stored (%s %s)" % (st, (j or {}).get("detail")))
+        res = []
+
+        def get():
+            s, _, b = d.req("GET", "/api/v1/tests/%s/channels/10VEHC000000ACXP.csv?cfc=60"
+                            % j["id"], timeout=120)
+            res.append(s)
+        ts = [threading.Thread(target=get) for _ in range(4)]
+        t0 = time.time()
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join(120)
+        t_get = time.time() - t0
+        p50, p99, mx, n, fails = probe.finish()
+        print("off the network thread: upload analysed in %.2f s, 4 channel GETs in %.2f s; "
+              "healthz on the one network thread p50 %.4f s, p99 %.4f s, max %.4f s, %d failed "
+              "of %d; peak RSS %.0f MB" % (t_up, t_get, p50, p99, mx, fails, n, peak_mb(d)))
+        check(res == [200] * 4, "4 concurrent channel GETs -> 200 (%s)" % res)
+        check(mx < 0.3 and fails == 0, "healthz within 0.3 s while they ran (max %.3f s)" % mx)
+        # SIGTERM while an upload is being analysed: answered, then a clean stop
+        out = []
+        z2 = big_test(tmp, 780001)
+        t = threading.Thread(target=lambda: out.append(
+            post(d, "/api/v1/tests", z2, "application/zip")[0]))
+        t.start()
+        time.sleep(0.3)
+        rc = d.stop()
+        t.join(30)
+        check(out == [201] and rc == 0 and "stopped cleanly" in d.text(),
+              "SIGTERM with an upload parked: answered %s, exit %s" % (out, rc))
+    finally:
+        d.stop()
+
+
 # -- item 5: unauthenticated uploads -----------------------------------------
 
 def test_unauthenticated_upload(tmp):
@@ -611,7 +671,7 @@ def test_load(tmp):
 def main():
     only = sys.argv[1:]
     with tempfile.TemporaryDirectory(prefix="crashpulse-hostile-") as tmp:
-        for t in (test_slow_body, test_bombs, test_unauthenticated_upload, test_csrf,
+        for t in (test_slow_body, test_bombs, test_off_network, test_unauthenticated_upload, test_csrf,
                   test_duplicate_codes, test_full_disk_detail, test_load):
             if only and t.__name__ not in only:
                 continue
