@@ -251,6 +251,32 @@ static void upload_free(struct upload *u)
 	free(u);
 }
 
+/* The decoded channels of a new test, stored beside it: a channel is read
+ * back from its row.  A failure is only logged in the answer's absence:
+ * the test is stored, and its channels can still be read from the
+ * upload. */
+static void store_channels(const char *id, const struct sig_test *t)
+{
+	struct db_test_channel *ch = xcalloc((size_t)(t->n_ch ? t->n_ch : 1), sizeof *ch);
+	struct err e;
+	struct db *d;
+
+	err_clear(&e);
+	for (int i = 0; i < t->n_ch; i++) {
+		const struct sig_channel *c = &t->ch[i];
+		snprintf(ch[i].code, sizeof ch[i].code, "%s", c->code);
+		snprintf(ch[i].raw_unit, sizeof ch[i].raw_unit, "%s", c->raw_unit);
+		ch[i].scale = c->scale;
+		ch[i].dt_s = c->dt_s;
+		ch[i].t0_s = c->t0_s;
+		ch[i].n = c->n;
+		ch[i].values = c->values;
+	}
+	if ((d = db_thread(&e)))
+		db_test_channels_put(d, id, ch, t->n_ch, &e);
+	free(ch);
+}
+
 static void upload_work(void *arg)
 {
 	struct upload *u = arg;
@@ -283,6 +309,8 @@ static void upload_work(void *arg)
 	row.data_len = u->len;
 	if (store(&row, rs, &inserted) == 0) {
 		struct db_test back;
+		if (inserted)
+			store_channels(row.id, &t);
 		struct db *d = db_thread(&e);
 		if (d && db_test_get(d, row.id, 0, &back, &e) == 1) {
 			json_t *doc = test_doc(&back);
@@ -445,6 +473,63 @@ static int channel_code(const char *seg, char code[SIG_CODE_LEN + 1])
 	return 0;
 }
 
+/* Channel c's CSV (filtered with u->cfc) into u->out. */
+static void channel_answer(struct upload *u, const struct sig_channel *c)
+{
+	struct api_resp *rs = &u->out;
+	double *y = xmalloc(sizeof(double) * (size_t)(c->n ? c->n : 1));
+	struct err e;
+
+	err_clear(&e);
+	if (u->cfc ? j211_filter((int)u->cfc, c->dt_s, c->values, c->n, y, &e)
+		: (memcpy(y, c->values, sizeof(double) * (size_t)c->n), 0)) {
+		snprintf(e.field, sizeof e.field, "cfc");
+		api_problem_err(rs, &e);
+	} else {
+		char *csv = channel_csv(c, y);
+		api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+	}
+	free(y);
+}
+
+/* The channel from its stored row: 1 answered, 0 to be read from the
+ * upload (a selector with '?', a test stored before channels were kept). */
+static int channel_stored(struct db *d, struct upload *u)
+{
+	struct db_test_channel ch;
+	struct sig_channel c;
+	struct err e;
+	int any, found;
+
+	err_clear(&e);
+	for (const char *p = u->code; *p; p++)
+		if (*p == '?' || (*p >= 'a' && *p <= 'z'))
+			return 0;
+	found = db_test_channel_get(d, u->id, u->code, &ch, &any, &e);
+	if (found < 0) {
+		api_problem_err(&u->out, &e);
+		return 1;
+	}
+	if (!found && !any)
+		return 0;
+	if (!found) {
+		api_problem(&u->out, 404, "code", "'code' %s matches no channel of the test",
+			    u->code);
+		return 1;
+	}
+	memset(&c, 0, sizeof c);
+	snprintf(c.code, sizeof c.code, "%s", ch.code);
+	snprintf(c.raw_unit, sizeof c.raw_unit, "%s", ch.raw_unit);
+	c.scale = ch.scale;
+	c.dt_s = ch.dt_s;
+	c.t0_s = ch.t0_s;
+	c.n = ch.n;
+	c.values = ch.values;
+	channel_answer(u, &c);
+	free(ch.values);
+	return 1;
+}
+
 static void channel_work(void *arg)
 {
 	struct upload *u = arg;
@@ -457,7 +542,9 @@ static void channel_work(void *arg)
 	int i, found;
 
 	err_clear(&e);
-	if (!(d = db_thread(&e)) || (found = db_test_get(d, u->id, 1, &row, &e)) < 0) {
+	if ((d = db_thread(&e)) && channel_stored(d, u))
+		return;
+	if (!d || (found = db_test_get(d, u->id, 1, &row, &e)) < 0) {
 		api_problem_err(rs, &e);
 		return;
 	}
@@ -472,16 +559,7 @@ static void channel_work(void *arg)
 		snprintf(e.field, sizeof e.field, "code");
 		api_problem_err(rs, &e);
 	} else {
-		double *y = xmalloc(sizeof(double) * (size_t)(t.ch[i].n ? t.ch[i].n : 1));
-		if (u->cfc ? j211_filter((int)u->cfc, t.ch[i].dt_s, t.ch[i].values, t.ch[i].n, y, &e)
-			: (memcpy(y, t.ch[i].values, sizeof(double) * (size_t)t.ch[i].n), 0)) {
-			snprintf(e.field, sizeof e.field, "cfc");
-			api_problem_err(rs, &e);
-		} else {
-			char *csv = channel_csv(&t.ch[i], y);
-			api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
-		}
-		free(y);
+		channel_answer(u, &t.ch[i]);
 	}
 	sig_test_release(&t);
 	db_test_release(&row);

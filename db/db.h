@@ -166,6 +166,23 @@ int db_test_list(struct db *d, long limit, long offset, struct db_test **out, in
 		 long *total, struct err *e);
 void db_test_list_free(struct db_test *rows, int n);
 
+/* One decoded channel of a stored test (crash_test_channels). */
+struct db_test_channel {
+	char code[17];
+	char raw_unit[32];
+	double scale, dt_s, t0_s;
+	int n;
+	double *values;     /* n, SI; malloc'd by db_test_channel_get */
+};
+/* Store the n channels of test id in one transaction (rows there kept). */
+int db_test_channels_put(struct db *d, const char *id, const struct db_test_channel *ch,
+			 int n, struct err *e);
+/* Channel code of test id: 1 found (ch filled, ch->values the caller's
+ * to free), 0 not, -1.  *any (if not NULL): 1 when the test has channel
+ * rows at all (0: stored before they were kept). */
+int db_test_channel_get(struct db *d, const char *id, const char *code,
+			struct db_test_channel *ch, int *any, struct err *e);
+
 /* For the store's other files (db/tests_db.c): the connection, the end
  * of a write (status mapped as for every write), the writability check. */
 struct sqlite3;

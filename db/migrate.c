@@ -94,6 +94,22 @@ static const char *const migrations[] = {
 	 * ...; api/simulations.c names them).  Rows stored before are NULL:
 	 * their source was not recorded. */
 	"ALTER TABLE simulations ADD COLUMN source TEXT;",
+
+	/* 5 -> 6: the channels of a stored test, decoded once when it is
+	 * uploaded, so a channel is read back from its row, never by
+	 * unpacking and parsing the upload again.  Tests stored before have
+	 * none (they are read from the upload). */
+	"CREATE TABLE crash_test_channels ("
+	" test TEXT NOT NULL,"             /* crash_tests.id */
+	" code TEXT NOT NULL,"
+	" raw_unit TEXT NOT NULL,"
+	" scale REAL NOT NULL,"            /* SI value = scale * raw sample */
+	" dt_s REAL NOT NULL,"
+	" t0_s REAL NOT NULL,"
+	" n INTEGER NOT NULL,"
+	" samples BLOB NOT NULL,"          /* n doubles (SI), little-endian */
+	" PRIMARY KEY (test, code)"
+	") WITHOUT ROWID;",
 };
 
 #define N_MIGRATIONS ((int)(sizeof(migrations) / sizeof(migrations[0])))

@@ -3,6 +3,7 @@
  * The routes are rare next to simulations, so statements are prepared
  * per call rather than kept.
  */
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -140,4 +141,126 @@ void db_test_list_free(struct db_test *rows, int n)
 	for (int i = 0; i < n; i++)
 		db_test_release(&rows[i]);
 	free(rows);
+}
+
+/* Samples as little-endian doubles, whatever the host's order. */
+static void put_le(unsigned char *p, double v)
+{
+	uint64_t u;
+	memcpy(&u, &v, sizeof u);
+	for (int i = 0; i < 8; i++)
+		p[i] = (unsigned char)(u >> (8 * i));
+}
+
+static double get_le(const unsigned char *p)
+{
+	uint64_t u = 0;
+	double v;
+	for (int i = 0; i < 8; i++)
+		u |= (uint64_t)p[i] << (8 * i);
+	memcpy(&v, &u, sizeof v);
+	return v;
+}
+
+int db_test_channels_put(struct db *d, const char *id, const struct db_test_channel *ch,
+			 int n, struct err *e)
+{
+	sqlite3 *h = db_handle(d);
+	sqlite3_stmt *st = NULL;
+	int rc;
+
+	if (db_writable(e) < 0)
+		return -1;
+	rc = sqlite3_exec(h, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+	if (rc != SQLITE_OK)
+		return db_write_check(d, rc, e, "storing a test's channels");
+	rc = sqlite3_prepare_v2(h, "INSERT OR IGNORE INTO crash_test_channels (test, code, "
+				"raw_unit, scale, dt_s, t0_s, n, samples) VALUES (?1, ?2, ?3, ?4, "
+				"?5, ?6, ?7, ?8)", -1, &st, NULL);
+	for (int i = 0; i < n && rc == SQLITE_OK; i++) {
+		size_t bytes = 8 * (size_t)ch[i].n;
+		unsigned char *b = xmalloc(bytes ? bytes : 1);
+		for (int k = 0; k < ch[i].n; k++)
+			put_le(b + 8 * (size_t)k, ch[i].values[k]);
+		sqlite3_bind_text(st, 1, id, -1, SQLITE_STATIC);
+		sqlite3_bind_text(st, 2, ch[i].code, -1, SQLITE_STATIC);
+		sqlite3_bind_text(st, 3, ch[i].raw_unit, -1, SQLITE_STATIC);
+		sqlite3_bind_double(st, 4, ch[i].scale);
+		sqlite3_bind_double(st, 5, ch[i].dt_s);
+		sqlite3_bind_double(st, 6, ch[i].t0_s);
+		sqlite3_bind_int(st, 7, ch[i].n);
+		sqlite3_bind_blob64(st, 8, b, bytes, SQLITE_STATIC);
+		rc = sqlite3_step(st);
+		rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+		sqlite3_reset(st);
+		free(b);
+	}
+	sqlite3_finalize(st);
+	if (rc == SQLITE_OK)
+		rc = sqlite3_exec(h, "COMMIT", NULL, NULL, NULL);
+	if (rc != SQLITE_OK) {
+		db_write_check(d, rc, e, "storing a test's channels");
+		sqlite3_exec(h, "ROLLBACK", NULL, NULL, NULL);
+		return -1;
+	}
+	return db_write_check(d, SQLITE_DONE, e, "storing a test's channels");
+}
+
+int db_test_channel_get(struct db *d, const char *id, const char *code,
+			struct db_test_channel *ch, int *any, struct err *e)
+{
+	sqlite3 *h = db_handle(d);
+	sqlite3_stmt *st = NULL;
+	int rc, found = 0;
+
+	memset(ch, 0, sizeof(*ch));
+	if (any)
+		*any = 0;
+	rc = sqlite3_prepare_v2(h, "SELECT raw_unit, scale, dt_s, t0_s, n, samples FROM "
+				"crash_test_channels WHERE test = ?1 AND code = ?2", -1, &st, NULL);
+	if (rc == SQLITE_OK) {
+		sqlite3_bind_text(st, 1, id, -1, SQLITE_TRANSIENT);
+		sqlite3_bind_text(st, 2, code, -1, SQLITE_TRANSIENT);
+		rc = sqlite3_step(st);
+		if (rc == SQLITE_ROW) {
+			const unsigned char *b = sqlite3_column_blob(st, 5);
+			size_t bytes = (size_t)sqlite3_column_bytes(st, 5);
+			int n = sqlite3_column_int(st, 4);
+			if (n < 0 || bytes != 8 * (size_t)n) {
+				sqlite3_finalize(st);
+				return err_set(e, 500, "db: the stored channel '%s' of test '%s' is "
+					       "damaged", code, id);
+			}
+			snprintf(ch->code, sizeof ch->code, "%s", code);
+			snprintf(ch->raw_unit, sizeof ch->raw_unit, "%s",
+				 (const char *)sqlite3_column_text(st, 0));
+			ch->scale = sqlite3_column_double(st, 1);
+			ch->dt_s = sqlite3_column_double(st, 2);
+			ch->t0_s = sqlite3_column_double(st, 3);
+			ch->n = n;
+			ch->values = xmalloc(sizeof(double) * (size_t)(n ? n : 1));
+			for (int k = 0; k < n; k++)
+				ch->values[k] = get_le(b + 8 * (size_t)k);
+			found = 1;
+			rc = SQLITE_DONE;
+		}
+	}
+	sqlite3_finalize(st);
+	if (rc == SQLITE_DONE && !found && any) {
+		rc = sqlite3_prepare_v2(h, "SELECT 1 FROM crash_test_channels WHERE test = ?1 "
+					"LIMIT 1", -1, &st, NULL);
+		if (rc == SQLITE_OK) {
+			sqlite3_bind_text(st, 1, id, -1, SQLITE_TRANSIENT);
+			rc = sqlite3_step(st);
+			*any = rc == SQLITE_ROW;
+			rc = rc == SQLITE_ROW ? SQLITE_DONE : rc;
+		}
+		sqlite3_finalize(st);
+	}
+	if (rc != SQLITE_DONE) {
+		free(ch->values);
+		ch->values = NULL;
+		return err_set(e, 500, "db: reading a test's channel: %s", sqlite3_errmsg(h));
+	}
+	return found;
 }

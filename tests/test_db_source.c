@@ -48,7 +48,7 @@ static void make_v4(const char *path)
 	CHECK(d != NULL, "fresh database: %s", d ? "" : e.msg);
 	db_close(d);
 	CHECK(exec(path, "ALTER TABLE simulations DROP COLUMN source; "
-		   "PRAGMA user_version = 4;") == SQLITE_OK, "downgrade to version 4");
+		   "DROP TABLE crash_test_channels; PRAGMA user_version = 4;") == SQLITE_OK, "downgrade to version 4");
 	CHECK(exec(path, "INSERT INTO simulations (id, model, speed_kmh, scenario, "
 		   "metrics, result, model_version, created_at) VALUES ("
 		   "'00000000000000000000000000000000000000000000000000000000000000a1', "
@@ -85,7 +85,7 @@ int main(void)
 	make_v4(path);
 	struct db *d = db_open(path, &e);
 	CHECK(d != NULL, "reopen upgrades: %s", d ? "" : e.msg);
-	CHECK(int_query(path, "PRAGMA user_version") == 5, "user_version 5 after the upgrade");
+	CHECK(int_query(path, "PRAGMA user_version") == 6, "user_version 6 after the upgrade");
 	if (d) {
 		listed(d, old_id, src, sizeof src);
 		CHECK(!strcmp(src, "(null)"), "the old result is kept, source not recorded (%s)", src);

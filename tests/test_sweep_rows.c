@@ -29,6 +29,7 @@ static void make_v2(const char *path)
 	      "fresh database with a job: %s", e.msg);
 	db_close(d);
 	CHECK(exec(path, "DROP TABLE sweep_rows; DROP TABLE crash_tests; "
+		   "DROP TABLE crash_test_channels; "
 		   "ALTER TABLE simulations DROP COLUMN source; "
 		   "PRAGMA user_version = 2;") == SQLITE_OK, "downgrade to version 2");
 	CHECK(int_query(path, "SELECT count(*) FROM sqlite_master WHERE name = 'sweep_rows'") == 0,
@@ -88,9 +89,9 @@ int main(void)
 	struct db *d = db_open(path, &e);
 	CHECK(d != NULL, "reopen upgrades: %s", d ? "" : e.msg);
 	db_close(d);
-	/* 3 the sweep rows, 4 the measured tests, 5 the simulations' source
-	 * (db/migrate.c) */
-	CHECK(int_query(path, "PRAGMA user_version") == 5, "user_version 5 after the upgrade");
+	/* 3 the sweep rows, 4 the measured tests, 5 the simulations' source,
+	 * 6 the tests' decoded channels (db/migrate.c) */
+	CHECK(int_query(path, "PRAGMA user_version") == 6, "user_version 6 after the upgrade");
 	CHECK(int_query(path, "SELECT count(*) FROM jobs") == 1, "the job survives the upgrade");
 	d = db_open(path, &e);
 	if (d) {

@@ -24,7 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 # the newest schema (db/migrate.c): 2 the rowid simulations, 3 sweep rows,
 # 4 measured tests, 5 the simulations' source
-SCHEMA_VERSION = 5
+SCHEMA_VERSION = 6
 
 passed = 0
 failed = 0

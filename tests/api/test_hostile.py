@@ -397,6 +397,36 @@ def test_off_network(tmp):
         d.stop()
 
 
+def test_channels_from_store(tmp):
+    """A channel is read back from the row stored at upload, never from the
+    upload: with the stored upload wiped, every channel CSV (raw and
+    filtered) is still answered, byte for byte as before."""
+    import sqlite3
+    db = os.path.join(tmp, "chan.db")
+    d = Daemon(db, "--quiet")
+    try:
+        st, h, j = post(d, "/api/v1/tests", zip_of(iso_files(tmp)), "application/zip")
+        check(st == 201, "stored (%s)" % st)
+        codes = [c["code"] for c in j["channels"]]
+        urls = ["/api/v1/tests/%s/channels/%s.csv%s" % (j["id"], c, q)
+                for c in codes for q in ("", "?cfc=60", "?cfc=1000")]
+        before = [d.req("GET", u)[2] for u in urls]
+        con = sqlite3.connect(db, timeout=10)
+        con.execute("UPDATE crash_tests SET data = x'00' WHERE id = ?", (j["id"],))
+        con.commit()
+        con.close()
+        after = [d.req("GET", u) for u in urls]
+        check(all(a[0] == 200 for a in after) and [a[2] for a in after] == before,
+              "%d channel CSVs answered from the store, unchanged, with the upload wiped (%s)"
+              % (len(urls), sorted(set(a[0] for a in after))))
+        st, h, jj = d.json("GET", "/api/v1/tests/%s/channels/10NOPE000000ACXP.csv" % j["id"])
+        check(is_problem(st, h, jj, 404, "code"), "an unknown code -> 404 naming code (%s)" % st)
+        st, h, body = d.req("GET", "/api/v1/tests/%s/channels/10vehc000000acxp.csv" % j["id"])
+        check(st == 404, "a lower-case code is read from the (wiped) upload: 404 (%s)" % st)
+    finally:
+        d.stop()
+
+
 # -- item 5: unauthenticated uploads -----------------------------------------
 
 def test_unauthenticated_upload(tmp):
@@ -671,7 +701,8 @@ def test_load(tmp):
 def main():
     only = sys.argv[1:]
     with tempfile.TemporaryDirectory(prefix="crashpulse-hostile-") as tmp:
-        for t in (test_slow_body, test_bombs, test_off_network, test_unauthenticated_upload, test_csrf,
+        for t in (test_slow_body, test_bombs, test_off_network, test_channels_from_store,
+                  test_unauthenticated_upload, test_csrf,
                   test_duplicate_codes, test_full_disk_detail, test_load):
             if only and t.__name__ not in only:
                 continue
