@@ -7,7 +7,7 @@
 #include <string.h>
 #include "api.h"
 #include "scenario.h"
-#include "simpool.h"
+#include "simpool_codec.h"
 #include "stats.h"
 #include "../db/db.h"
 
@@ -39,6 +39,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 	long counts[JOB_N_STATUS];
 	struct err e;
 	struct db *d;
+	struct simpool *pool = sims_pool();
 	(void)rq;
 
 	err_clear(&e);
@@ -55,7 +56,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 		    "# HELP crashpulse_simulation_workers Simulation worker threads.\n"
 		    "# TYPE crashpulse_simulation_workers gauge\n"
 		    "crashpulse_simulation_workers %d\n",
-		    simpool_computed(), simpool_depth(), simpool_workers());
+		    simpool_computed(pool), simpool_depth(pool), simpool_workers(pool));
 	if ((d = db_thread(&e)) && db_job_counts(d, counts, &e) == 0) {
 		strbuf_addstr(&sb,
 			      "# HELP crashpulse_jobs Jobs in the store by status.\n"

@@ -20,7 +20,8 @@
 #include "../api/budget.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
-#include "../api/simpool.h"
+#include "../api/simpool_codec.h"
+#include "store.h"
 #include "../db/db.h"
 #include "../study/executor.h"
 
@@ -382,14 +383,18 @@ static int parse_flags(struct daemon_opts *d, int argc, char **argv)
 static int serve(struct daemon_opts *d, sigset_t *sigs)
 {
 	struct http_server *h = NULL;
+	struct simpool *pool = NULL;
 	struct err e;
 	int sig, rc = 1;
 
 	err_clear(&e);
 	if (db_global_init(d->db_path, &e) < 0 || db_lock_exclusive(d->db_path, &e) < 0 ||
 	    db_checkpointer_start(0.5, &e) < 0 ||
-	    simpool_start(d->workers, d->queue, &e) < 0 ||
-	    jobs_start(d->job_threads, d->workers, &e) < 0 ||
+	    !(pool = simpool_start(d->workers, d->queue, &api_simpool_codec,
+				   &server_store, &e)))
+		goto out;
+	sims_set_pool(pool);
+	if (jobs_start(d->job_threads, d->workers, &e) < 0 ||
 	    !(h = http_start(&d->http, &e)))
 		goto out;
 	/* The host part as given, the port as bound (port 0 picks one). */
@@ -408,7 +413,7 @@ static int serve(struct daemon_opts *d, sigset_t *sigs)
 	 * queued for the pool (503) and answer those too. */
 	http_quiesce(h);
 	http_drain(h, 30);
-	simpool_stop();
+	simpool_stop(pool);
 	http_drain(h, 5);
 	http_stop(h);
 	h = NULL;
@@ -418,7 +423,8 @@ out:
 		fprintf(stderr, "crashpulsed: %s\n", e.msg);
 	http_stop(h);
 	jobs_stop();
-	simpool_stop();
+	sims_set_pool(NULL);
+	simpool_free(pool);
 	db_global_close();
 	if (db_checkpointer_stop(&e) < 0) {
 		fprintf(stderr, "crashpulsed: %s\n", e.msg);

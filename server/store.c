@@ -25,6 +25,7 @@ static int sim_put(void *ud, const struct store_sim *s, int *inserted, struct er
 	r.result = (char *)s->result;
 	r.result_len = s->result_len;
 	r.source = (char *)s->source;
+	r.version = (char *)s->version;
 	return db_sim_put(d, &r, inserted, e);
 }
 

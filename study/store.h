@@ -24,6 +24,7 @@ struct store_sim {
 	const char *result;    /* the whole result JSON */
 	size_t result_len;
 	const char *source;    /* "api", "optimizer", ...; NULL: none */
+	const char *version;   /* the model's version; NULL: "" */
 };
 
 /* A stored measured test: the upload as received and its format. */

@@ -13,7 +13,7 @@
 #include "fuzz_json.h"
 #include "../../api/api.h"
 #include "../../api/budget.h"
-#include "../../api/simpool.h"
+#include "../../api/simpool_codec.h"
 #include "../../db/db.h"
 
 static const char *const methods[] = {
@@ -28,7 +28,9 @@ static void teardown(void)
 	static const char *const tails[] = {"", "-wal", "-shm", "-journal"};
 	char path[96];
 
-	simpool_stop();
+	struct simpool *p = sims_pool();
+	sims_set_pool(NULL);
+	simpool_free(p);
 	db_global_close();
 	for (size_t i = 0; i < sizeof tails / sizeof *tails; i++) {
 		snprintf(path, sizeof path, "%s/fuzz.db%s", dir, tails[i]);
@@ -54,7 +56,11 @@ static void setup(void)
 	snprintf(path, sizeof path, "%s/fuzz.db", dir);
 	err_clear(&e);
 	FUZZ_REQUIRE(budget_set(BUDGET_PULSE_SAMPLES, 2001, &e) == 0);
-	FUZZ_REQUIRE(db_global_init(path, &e) == 0 && simpool_start(1, 4, &e) == 0);
+	FUZZ_REQUIRE(db_global_init(path, &e) == 0);
+	/* no store: results are not kept (server/store.c is the daemon's) */
+	struct simpool *p = simpool_start(1, 4, &api_simpool_codec, NULL, &e);
+	FUZZ_REQUIRE(p);
+	sims_set_pool(p);
 }
 
 /* "k=v&k2" into rq->query (in place, no percent-decoding: libmicrohttpd
