@@ -111,25 +111,6 @@ static void checkpoint(void *ud, const void *state, size_t len)
 		fclose(f);
 }
 
-/* Append shard k's lines to out; -1 on a read or write error. */
-static int append_shard(const char *dir, int k, FILE *out)
-{
-	char path[PATH_MAX + 32];
-	executor_shard_path(dir, k, path, sizeof path);
-	return cli_copy_file(path, out);
-}
-
-static int write_spec(json_t *spec, const char *dir, struct err *e)
-{
-	char path[PATH_MAX + 16];
-	mkdir(dir, 0777);
-	snprintf(path, sizeof path, "%s/spec.json", dir);
-	if (json_dump_file(spec, path, JSON_COMPACT) != 0)
-		return err_set(e, 400, "cannot write '%s' (the work folder must exist "
-			       "or be creatable, on a filesystem every node shares)", path);
-	return 0;
-}
-
 /* 1 if the folder's spec.json is spec (a run to resume, not another's). */
 static int same_spec(json_t *spec, const char *dir)
 {
@@ -153,10 +134,37 @@ static unsigned char *read_state(const char *path, size_t *len)
 	return (unsigned char *)s;
 }
 
+/* The shard outputs joined in grid order into out_path (stdout: NULL). */
+struct join {
+	struct runner *r;
+	const char *out_path;
+	FILE *out;
+};
+
+static int join_begin(void *ud, struct err *e)
+{
+	struct join *j = ud;
+	if (j->r->tty)
+		fputc('\n', stderr);
+	j->out = j->out_path ? fopen(j->out_path, "w") : stdout;
+	return j->out ? 0 : err_set(e, ERR_BAD_INPUT, "cannot write the output");
+}
+
+static int join_line(void *ud, int k, const char *line, size_t len, struct err *e)
+{
+	struct join *j = ud;
+	(void)k;
+	if (fwrite(line, 1, len, j->out) != len)
+		return err_set(e, ERR_INTERNAL, "cannot join the shard outputs");
+	return 0;
+}
+
 int cli_sweep_slurm(json_t *spec, const struct sweep *sw, const struct executor *x,
 		    const char *out_path)
 {
 	struct runner r = {.tty = isatty(2)};
+	struct join j = {.r = &r, .out_path = out_path};
+	struct executor_reader rd = {.begin = join_begin, .line = join_line, .ud = &j};
 	struct sigaction sa = {.sa_handler = on_signal};
 	struct err e;
 	int n = executor_shards(x, sw->total), rc = EXIT_OK;
@@ -171,33 +179,26 @@ int cli_sweep_slurm(json_t *spec, const struct sweep *sw, const struct executor 
 			"spec: give a fresh --work-dir (or remove its 'state')", x->work_dir);
 		return cli_fail(&e);
 	}
-	if (!resume && write_spec(spec, x->work_dir, &e) < 0)
-		return cli_fail(&e);
 	struct study_ctx ctx = {.progress = progress, .cancelled = cancelled,
 				.checkpoint = checkpoint, .resume = resume,
 				.resume_len = len, .workers = 1, .ud = &r};
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
 	double t0 = clock_mono_s();
-	if (executor_slurm_run(x, n, &ctx, &e) < 0) {
-		free(resume);
+	char *text = json_dumps(spec, JSON_COMPACT);
+	int run = executor_run_folder(x, text, n, &ctx, &rd, &e);
+	free(text);
+	free(resume);
+	if (run < 0 && !j.out) {
 		if (e.status == ERR_CANCELLED) {
 			fprintf(stderr, "\nslurm: %s\n", e.msg);
 			return 130;
 		}
 		return cli_fail(&e);
 	}
-	free(resume);
-	if (r.tty)
-		fputc('\n', stderr);
-	FILE *out = out_path ? fopen(out_path, "w") : stdout;
-	if (!out)
-		return cli_fail(&(struct err){.status = 400, .msg = "cannot write the output"});
-	for (int k = 0; k < n && rc == EXIT_OK; k++)
-		if (append_shard(x->work_dir, k, out) < 0)
-			rc = cli_fail(&(struct err){.status = 500,
-						    .msg = "cannot join the shard outputs"});
-	if ((out_path ? fclose(out) : fflush(out)) != 0 && rc == EXIT_OK)
+	if (run < 0)
+		rc = cli_fail(&e);
+	if ((out_path ? fclose(j.out) : fflush(j.out)) != 0 && rc == EXIT_OK)
 		rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
 	fprintf(stderr, "slurm: %ld runs in %d shards, %.2f s\n", sw->total, n,
 		clock_mono_s() - t0);

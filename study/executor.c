@@ -519,3 +519,78 @@ out:
 	free(s.grace);
 	return rc;
 }
+
+int executor_folder(const struct executor *base, const char *sub,
+		    struct executor *out, struct err *e)
+{
+	*out = *base;
+	if (!base->work_dir[0])
+		return err_set(e, ERR_BAD_INPUT, "slurm: --executor slurm needs --work-dir "
+			       "DIR (a folder every node sees at the same path)");
+	if (snprintf(out->work_dir, sizeof out->work_dir, "%s%s%s", base->work_dir,
+		     sub ? "/" : "", sub ? sub : "") >= (int)sizeof out->work_dir)
+		return err_set(e, ERR_INTERNAL, "slurm: the work folder's path is too long");
+	return 0;
+}
+
+/* WORKDIR/spec.json, through a .part file renamed into place. */
+static int write_spec(const char *dir, const char *spec, struct err *e)
+{
+	char path[PATH_MAX + 16], part[PATH_MAX + 24];
+	size_t len = strlen(spec);
+
+	mkdir(dir, 0777);
+	snprintf(path, sizeof path, "%s/spec.json", dir);
+	snprintf(part, sizeof part, "%s.part", path);
+	FILE *f = fopen(part, "w");
+	int ok = f && fwrite(spec, 1, len, f) == len;
+	if (f && fclose(f) != 0)
+		ok = 0;
+	if (!ok || rename(part, path) != 0) {
+		int errnum = errno;
+		if (f)
+			unlink(part);
+		return err_set(e, ERR_BAD_INPUT, "slurm: cannot write '%s' (the work "
+			       "folder must exist or be creatable, on a filesystem every "
+			       "node shares): %s", path, strerror(errnum));
+	}
+	return 0;
+}
+
+/* Shard k's output, line by line, into rd. */
+static int read_back(const char *dir, int k, const struct executor_reader *rd,
+		     struct err *e)
+{
+	char path[PATH_MAX + 32], *line = NULL;
+	size_t cap = 0;
+	ssize_t len;
+	int rc = 0;
+
+	executor_shard_path(dir, k, path, sizeof path);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return err_set(e, ERR_INTERNAL, "slurm: shard output '%s' is gone", path);
+	while (rc == 0 && (len = getline(&line, &cap, f)) > 0)
+		rc = rd->line(rd->ud, k, line, (size_t)len, e);
+	if (rc == 0 && ferror(f))
+		rc = err_set(e, ERR_INTERNAL, "slurm: cannot read '%s'", path);
+	free(line);
+	fclose(f);
+	if (rc == 0 && rd->shard_end)
+		rc = rd->shard_end(rd->ud, k, e);
+	return rc;
+}
+
+int executor_run_folder(const struct executor *x, const char *spec, int n,
+			const struct study_ctx *ctx,
+			const struct executor_reader *rd, struct err *e)
+{
+	if (write_spec(x->work_dir, spec, e) < 0 || executor_slurm_run(x, n, ctx, e) < 0)
+		return -1;
+	if (rd->begin && rd->begin(rd->ud, e) < 0)
+		return -1;
+	for (int k = 0; k < n; k++)
+		if (read_back(x->work_dir, k, rd, e) < 0)
+			return -1;
+	return 0;
+}

@@ -92,4 +92,35 @@ void executor_shard_path(const char *dir, int k, char *out, size_t cap);
 int executor_slurm_run(const struct executor *x, int n,
 		       const struct study_ctx *ctx, struct err *e);
 
+/* The work folder of one study: x copied into *out with out->work_dir
+ * base->work_dir/sub (sub NULL: the folder itself, as the CLI gives it;
+ * a daemon job's id: its own subfolder).  -1 with e set when base has no
+ * work folder (400) or the path is too long. */
+int executor_folder(const struct executor *base, const char *sub,
+		    struct executor *out, struct err *e);
+
+/* How a study reads its shards' outputs back (executor_run_folder). */
+struct executor_reader {
+	/* Once every shard is finished, before the first line; may be
+	 * NULL. */
+	int (*begin)(void *ud, struct err *e);
+	/* Each line of shard k's output in order, with its newline (len
+	 * bytes, NUL-terminated), borrowed for the call. */
+	int (*line)(void *ud, int k, const char *line, size_t len, struct err *e);
+	/* After shard k's last line; may be NULL. */
+	int (*shard_end)(void *ud, int k, struct err *e);
+	void *ud;
+};
+
+/* A study on Slurm, the routine every caller shares (sweep jobs,
+ * surrogate studies, `crashpulse sweep --executor slurm`): make the work
+ * folder x->work_dir, write spec (the text of what to run) as its
+ * spec.json (atomically: tasks of a resumed array may be reading it),
+ * run its n shards (executor_slurm_run through ctx), then hand every
+ * shard's output to rd in shard order.  Each callback returns 0 or -1
+ * with e set, which stops the read.  0, or -1 with e set. */
+int executor_run_folder(const struct executor *x, const char *spec, int n,
+			const struct study_ctx *ctx,
+			const struct executor_reader *rd, struct err *e);
+
 #endif
