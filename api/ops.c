@@ -2,12 +2,11 @@
  * This file contains the operations endpoints: /healthz (the database
  * answers), /metrics (Prometheus text) and /openapi.json.
  */
-#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 #include "api.h"
 #include "scenario.h"
-#include "simpool_codec.h"
+#include "daemon.h"
 #include "stats.h"
 #include "../db/db.h"
 
@@ -39,7 +38,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 	long counts[JOB_N_STATUS];
 	struct err e;
 	struct db *d;
-	struct simpool *pool = sims_pool();
+	struct simpool *pool = api_daemon.pool;
 	(void)rq;
 
 	err_clear(&e);
@@ -79,22 +78,15 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 	rs->cache_control = "no-store";
 }
 
-static char *oa_text;
-static size_t oa_len;
-static pthread_once_t oa_once = PTHREAD_ONCE_INIT;
-
-static void oa_build(void)
-{
-	json_t *j = openapi_doc();
-	oa_text = json_dumps(j, JSON_INDENT(1) | JSON_SORT_KEYS);
-	oa_len = strlen(oa_text);
-	json_decref(j);
-}
-
+/* Built per request: it is asked for rarely, and a cache would need a
+ * lock (threads are not the JSON edge's). */
 void ops_openapi(const struct api_req *rq, struct api_resp *rs)
 {
+	json_t *j = openapi_doc();
+	char *text = json_dumps(j, JSON_INDENT(1) | JSON_SORT_KEYS);
+
 	(void)rq;
-	pthread_once(&oa_once, oa_build);
-	api_text(rs, 200, "application/json", xstrdup(oa_text), oa_len);
+	json_decref(j);
+	api_text(rs, 200, "application/json", text, strlen(text));
 	rs->cache_control = "public, max-age=300";
 }

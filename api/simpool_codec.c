@@ -37,15 +37,3 @@ const struct simpool_codec api_simpool_codec = {
 	.copy = scenario_copy,
 	.release = scenario_release,
 };
-
-static struct simpool *pool;
-
-void sims_set_pool(struct simpool *p)
-{
-	pool = p;
-}
-
-struct simpool *sims_pool(void)
-{
-	return pool;
-}

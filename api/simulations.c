@@ -14,7 +14,7 @@
 #include "api.h"
 #include "report.h"
 #include "scenario.h"
-#include "simpool_codec.h"
+#include "daemon.h"
 #include "../db/db.h"
 
 /* Splice "cached" in front of the stored object's members. */
@@ -125,7 +125,8 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		struct pending *pp = xcalloc(1, sizeof *pp);
 		snprintf(pp->id, sizeof pp->id, "%s", id);
 		pp->answer = answer;
-		pp->t = simpool_submit(sims_pool(), sc, what, source, id, rq->wake, rq->wake_ud, &e);
+		pp->t = simpool_submit(api_daemon.pool, sc, what, source, id, rq->wake,
+				       rq->wake_ud, &e);
 		if (!pp->t) {
 			free(pp);
 			pool_problem(rs, &e);
@@ -135,7 +136,7 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		rs->finish = pending_finish;
 		return 0;
 	}
-	if (simpool_run(sims_pool(), sc, what, source, out) < 0) {
+	if (simpool_run(api_daemon.pool, sc, what, source, out) < 0) {
 		pool_problem(rs, &out->e);
 		return -1;
 	}

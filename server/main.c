@@ -20,6 +20,7 @@
 #include "../api/budget.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
+#include "../api/daemon.h"
 #include "../api/simpool_codec.h"
 #include "store.h"
 #include "../db/db.h"
@@ -393,7 +394,8 @@ static int serve(struct daemon_opts *d, sigset_t *sigs)
 	    !(pool = simpool_start(d->workers, d->queue, &api_simpool_codec,
 				   &server_store, &e)))
 		goto out;
-	sims_set_pool(pool);
+	api_daemon.pool = pool;
+	api_daemon.store = &server_store;
 	if (jobs_start(d->job_threads, d->workers, &e) < 0 ||
 	    !(h = http_start(&d->http, &e)))
 		goto out;
@@ -423,7 +425,7 @@ out:
 		fprintf(stderr, "crashpulsed: %s\n", e.msg);
 	http_stop(h);
 	jobs_stop();
-	sims_set_pool(NULL);
+	api_daemon.pool = NULL;
 	simpool_free(pool);
 	db_global_close();
 	if (db_checkpointer_stop(&e) < 0) {

@@ -13,6 +13,7 @@
 #include "fuzz_json.h"
 #include "../../api/api.h"
 #include "../../api/budget.h"
+#include "../../api/daemon.h"
 #include "../../api/simpool_codec.h"
 #include "../../db/db.h"
 
@@ -28,8 +29,8 @@ static void teardown(void)
 	static const char *const tails[] = {"", "-wal", "-shm", "-journal"};
 	char path[96];
 
-	struct simpool *p = sims_pool();
-	sims_set_pool(NULL);
+	struct simpool *p = api_daemon.pool;
+	api_daemon.pool = NULL;
 	simpool_free(p);
 	db_global_close();
 	for (size_t i = 0; i < sizeof tails / sizeof *tails; i++) {
@@ -60,7 +61,7 @@ static void setup(void)
 	/* no store: results are not kept (server/store.c is the daemon's) */
 	struct simpool *p = simpool_start(1, 4, &api_simpool_codec, NULL, &e);
 	FUZZ_REQUIRE(p);
-	sims_set_pool(p);
+	api_daemon.pool = p;
 }
 
 /* "k=v&k2" into rq->query (in place, no percent-decoding: libmicrohttpd

@@ -1,0 +1,24 @@
+/*
+ * daemon.h - the handles crashpulsed hands the JSON edge before it
+ * serves, for the code whose signature carries no context (a route's
+ * api_handler, a job kind's run): the simulation pool and the store.  The
+ * CLI sets none.  Like api_access, written once before any thread that
+ * reads it starts, cleared after the last has stopped.
+ */
+#ifndef CRASHPULSE_API_DAEMON_H
+#define CRASHPULSE_API_DAEMON_H
+
+#include "../study/simpool.h"
+#include "../study/store.h"
+
+struct api_daemon {
+	/* The pool the simulation routes (api/simulations.c, ops.c's
+	 * /metrics, the result points of jobs_api.c) run on; NULL: 503. */
+	struct simpool *pool;
+	/* The store a job's study keeps its rows in and asks for cancels
+	 * (server/store.c); NULL: none (the CLI). */
+	const struct study_store *store;
+};
+extern struct api_daemon api_daemon;
+
+#endif
