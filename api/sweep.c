@@ -12,9 +12,8 @@
 #include "sweep.h"
 #include "job_study.h"
 #include "../common/clock.h"
-#include "../db/db.h"
-#include "../study/executor.h"
-#include <sys/stat.h>
+#include "daemon.h"
+#include "../study/sweep_job.h"
 
 static const char *const sweep_extra[] = {"grid", NULL};
 
@@ -251,30 +250,8 @@ static long sweep_cost(json_t *canonical)
 	return n;
 }
 
-/* The job's side of a run.  Rows go to the store (db sweep_rows) in
- * batches, one transaction each, and the next index is checkpointed after
- * every batch, so neither the job nor its document holds the grid:
- * memory is the engine's window plus one batch.  Progress is passed on at
- * most every half second (each one is a database write). */
-#define SWEEP_JOB_BATCH 1000
-#define SWEEP_JOB_FLUSH_S 0.5
-#define SWEEP_JOB_CHECKPOINT 1
-
-struct sweep_job {
-	struct job_study js;
-	struct job_ctx *jc;
-	struct db *d;
-	char *batch[SWEEP_JOB_BATCH];
-	int n_batch;
-	long first;             /* grid index of batch[0] */
-	long ok, failed;        /* rows stored before this batch */
-	long batch_failed;
-	int no_checkpoint;      /* importing shard outputs: keep the array's */
-	double last, last_flush;
-	struct err store;       /* the first storage failure */
-};
-
-/* An item is the line with a leading '0' (ran) or '1' (failed). */
+/* The job's side of a run is study/sweep_job.c's: an item for it is the
+ * line with a leading '0' (ran) or '1' (failed). */
 static void *sweep_job_encode(const struct sweep *sw, long idx,
 			      const struct scenario *sc, const struct sim *r,
 			      const struct err *e)
@@ -288,232 +265,55 @@ static void *sweep_job_encode(const struct sweep *sw, long idx,
 	return item;
 }
 
-static void sweep_job_checkpoint(struct sweep_job *sj)
+/* A shard output's line is a failed run's when it has no metrics (only
+ * the error's text). */
+static int sweep_job_failed(const char *row)
 {
-	json_t *cp = json_pack("{s:i, s:s, s:I, s:I, s:I}", "checkpoint",
-			       SWEEP_JOB_CHECKPOINT, "study", "sweep-rows",
-			       "next", (json_int_t)(sj->first),
-			       "ok", (json_int_t)sj->ok, "failed", (json_int_t)sj->failed);
-	if (sj->jc->checkpoint && !sj->no_checkpoint)
-		sj->jc->checkpoint(sj->jc, cp);
-	json_decref(cp);
-}
-
-/* Store the batch; 0, or -1 with sj->store set (the run then stops). */
-static int sweep_job_flush(struct sweep_job *sj)
-{
-	int rc = 0;
-	if (sj->n_batch && db_sweep_rows_put(sj->d, sj->jc->id, sj->first, sj->n_batch,
-					     sj->batch, &sj->store) < 0)
-		rc = -1;
-	for (int i = 0; i < sj->n_batch; i++)
-		free(sj->batch[i]);
-	if (rc == 0) {
-		sj->first += sj->n_batch;
-		sj->failed += sj->batch_failed;
-		sj->ok += sj->n_batch - sj->batch_failed;
-		sweep_job_checkpoint(sj);
-	}
-	sj->n_batch = 0;
-	sj->batch_failed = 0;
-	sj->last_flush = clock_mono_s();
-	return rc;
-}
-
-static int sweep_job_emit(void *ud, long idx, void *item)
-{
-	struct sweep_job *sj = ud;
-	const char *it = item;
-	(void)idx;
-	sj->batch[sj->n_batch++] = xstrdup(it + 1);
-	sj->batch_failed += it[0] == '1';
-	if (sj->n_batch == SWEEP_JOB_BATCH ||
-	    clock_mono_s() - sj->last_flush >= SWEEP_JOB_FLUSH_S)
-		return sweep_job_flush(sj) < 0;
-	return 0;
-}
-
-static void sweep_job_progress(void *ud, const struct study_progress *p)
-{
-	struct sweep_job *sj = ud;
-	double now = clock_mono_s();
-
-	if (now - sj->last < 0.5 && p->done < p->planned)
-		return;
-	sj->last = now;
-	study_report(&sj->js.sc, p);
-}
-
-static int sweep_job_cancelled(void *ud)
-{
-	struct sweep_job *sj = ud;
-	return study_cancelled(&sj->js.sc);
-}
-
-/* Where to start: the checkpoint's next index (its counts with it), the
- * rows after it dropped (stored after the last checkpoint was saved, or
- * by an earlier attempt without one). */
-static int sweep_job_start(struct sweep_job *sj, const struct sweep *sw,
-			   struct err *e)
-{
-	json_t *r = sj->jc->resume;
-	const char *tag = json_string_value(json_object_get(r, "study"));
-
-	sj->first = sj->ok = sj->failed = 0;
-	if (json_integer_value(json_object_get(r, "checkpoint")) == SWEEP_JOB_CHECKPOINT &&
-	    tag && strcmp(tag, "sweep-rows") == 0) {
-		long next = (long)json_integer_value(json_object_get(r, "next"));
-		if (next > 0 && next <= sw->total) {
-			sj->first = next;
-			sj->ok = (long)json_integer_value(json_object_get(r, "ok"));
-			sj->failed = (long)json_integer_value(json_object_get(r, "failed"));
-		}
-	}
-	return db_sweep_rows_cut(sj->d, sj->jc->id, sj->first, e);
-}
-
-/* ---- a sweep job on Slurm (crashpulsed --executor slurm) ---- */
-
-/* Cancelled by the user (scancel the array), not a daemon shutdown
- * (leave it running: the next start resumes polling it). */
-static int sweep_job_stop_only(void *ud)
-{
-	struct sweep_job *sj = ud;
-	struct err e;
-	return db_job_cancel_requested(sj->d, sj->jc->id, &e) != 1;
-}
-
-/* Store one shard output as rows; 0, or -1 with e set. */
-static int sweep_job_import(struct sweep_job *sj, const char *dir, int k,
-			    struct err *e)
-{
-	char path[PATH_MAX + 32], *line = NULL;
-	size_t cap = 0;
-	ssize_t len;
-	int rc = 0;
-
-	executor_shard_path(dir, k, path, sizeof path);
-	FILE *f = fopen(path, "r");
-	if (!f)
-		return err_set(e, 500, "slurm: shard output '%s' is gone", path);
-	while (rc == 0 && (len = getline(&line, &cap, f)) > 0) {
-		if (line[len - 1] == '\n')
-			line[len - 1] = 0;
-		sj->batch[sj->n_batch++] = xstrdup(line);
-		/* a run's line has metrics; a failed one's only error text */
-		sj->batch_failed += strstr(line, "\"metrics\":") == NULL;
-		if (sj->n_batch == SWEEP_JOB_BATCH && sweep_job_flush(sj) < 0)
-			rc = -1;
-	}
-	free(line);
-	fclose(f);
-	if (rc == 0 && sweep_job_flush(sj) < 0)
-		rc = -1;
-	if (rc)
-		*e = sj->store;
-	return rc;
-}
-
-/* The spec in WORK/JOBID/, the array driven to its end (its id is
- * checkpointed, so a restarted daemon polls the same array), then the
- * shard outputs stored as the job's rows in grid order. */
-static int sweep_job_slurm(struct sweep_job *sj, const struct sweep *sw,
-			   json_t *canonical, struct err *e)
-{
-	struct executor x = executor_default;
-	char spec[PATH_MAX + 16];
-
-	if (snprintf(x.work_dir, sizeof x.work_dir, "%s/%s", executor_default.work_dir,
-		     sj->jc->id) >= (int)sizeof x.work_dir)
-		return err_set(e, 500, "slurm: the work folder's path is too long");
-	x.stop_only = sweep_job_stop_only;
-	x.stop_ud = sj;
-	mkdir(x.work_dir, 0777);
-	snprintf(spec, sizeof spec, "%s/spec.json", x.work_dir);
-	if (json_dump_file(canonical, spec, JSON_COMPACT) != 0)
-		return err_set(e, 500, "slurm: cannot write '%s'", spec);
-	int n = executor_shards(&x, sw->total);
-	job_study_init(&sj->js, sj->jc, "sweep-slurm", NULL, NULL);
-	int rc = executor_slurm_run(&x, n, &sj->js.sc, e);
-	job_study_release(&sj->js);
-	if (rc < 0)
-		return -1;
-	/* rows are stored afresh; no rows checkpoint, so a restart in the
-	 * middle imports again from the finished array */
-	sj->no_checkpoint = 1;
-	sj->first = sj->ok = sj->failed = 0;
-	if (db_sweep_rows_cut(sj->d, sj->jc->id, 0, e) < 0)
-		return -1;
-	for (int k = 0; k < n; k++)
-		if (sweep_job_import(sj, x.work_dir, k, e) < 0)
-			return -1;
-	if (sj->first != sw->total)
-		return err_set(e, 500, "slurm: the shards hold %ld rows, the grid %ld",
-			       sj->first, sw->total);
-	return 0;
+	return strstr(row, "\"metrics\":") == NULL;
 }
 
 /* The job document's result: a summary and where the rows are. */
-static json_t *sweep_job_summary(const struct sweep *sw, const struct sweep_job *sj,
-				 double wall_s)
+static json_t *sweep_job_summary(const struct sweep *sw, const char *id,
+				 const struct sweep_job_result *r, double wall_s)
 {
 	char jsonl[120], csv[120];
 	json_t *fields = json_array();
 
 	for (int a = 0; a < sw->n_axes; a++)
 		json_array_append_new(fields, json_string(sw->axes[a].name));
-	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", sj->jc->id);
-	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", sj->jc->id);
+	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", id);
+	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", id);
 	return json_pack("{s:I, s:I, s:I, s:o, s:{s:s, s:s}, s:f}",
-			 "count", (json_int_t)sj->first, "done", (json_int_t)sj->ok,
-			 "failed", (json_int_t)sj->failed, "fields", fields,
+			 "count", (json_int_t)r->count, "done", (json_int_t)r->done,
+			 "failed", (json_int_t)r->failed, "fields", fields,
 			 "links", "jsonl", jsonl, "csv", csv, "wall_s", wall_s);
 }
 
 static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e)
 {
 	struct sweep sw;
-	struct sweep_job *sj = xcalloc(1, sizeof *sj);
-	struct sweep_sink sink = {.encode = sweep_job_encode, .emit = sweep_job_emit,
-				  .ud = sj};
+	struct job_study js;
+	struct sweep_job_result r;
+	const struct executor *x = &executor_default;
+	int slurm = x->kind == EXECUTOR_SLURM;
 	double t0 = clock_mono_s();
 	json_t *res = NULL;
-	long n;
 
-	sj->jc = c;
-	err_clear(&sj->store);
 	if (!c->id) {
-		err_set(e, 500, "a sweep job needs the daemon's store");
-		goto out0;
+		err_set(e, ERR_INTERNAL, "a sweep job needs the daemon's store");
+		return NULL;
 	}
-	if (sweep_from_canonical(canonical, &sw, e))
-		goto out;
-	if (!(sj->d = db_thread(e)))
-		goto out;
-	if (executor_default.kind == EXECUTOR_SLURM) {
-		if (sweep_job_slurm(sj, &sw, canonical, e) == 0)
-			res = sweep_job_summary(&sw, sj, clock_mono_s() - t0);
-		goto out;
+	if (sweep_from_canonical(canonical, &sw, e) == 0) {
+		char *spec = slurm ? json_dumps(canonical, JSON_COMPACT) : NULL;
+		struct sweep_job job = {.id = c->id, .encode = sweep_job_encode,
+					.failed = sweep_job_failed, .spec = spec, .x = x};
+		job_study_init(&js, c, slurm ? "sweep-slurm" : "sweep-rows", NULL, NULL);
+		if (sweep_job_run_rows(&sw, &job, &js.sc, api_daemon.store, &r, e) == 0)
+			res = sweep_job_summary(&sw, c->id, &r, clock_mono_s() - t0);
+		job_study_release(&js);
+		free(spec);
 	}
-	if (sweep_job_start(sj, &sw, e) < 0)
-		goto out;
-	job_study_init(&sj->js, c, "sweep", NULL, NULL);
-	struct study_ctx ctx = {.progress = sweep_job_progress,
-				.cancelled = sweep_job_cancelled,
-				.workers = sj->js.sc.workers, .ud = sj};
-	sj->last_flush = clock_mono_s();
-	int rc = sweep_run(&sw, sj->first, &sink, &ctx, &n, e);
-	if (sweep_job_flush(sj) < 0 || sj->store.status) {
-		*e = sj->store;
-		rc = -1;
-	}
-	job_study_release(&sj->js);
-	if (rc == 0)
-		res = sweep_job_summary(&sw, sj, clock_mono_s() - t0);
-out:
 	sweep_release(&sw);
-out0:
-	free(sj);
 	return res;
 }
 
