@@ -1,23 +1,14 @@
 /*
- * This file contains the design points of surrogate studies on the
- * executor (surrogate_slurm.h): the study's remote hook that writes the
- * work folder, drives the job array and reads the shards back, and the
- * task's side that evaluates one shard of the points.
- *
- * The task recomputes the design from the canonical problem (the design
- * is deterministic in it: same binary, same points), so only the
- * problem travels.  An external solver's runs default to one task per
- * point (an FE run takes hours); the built-in model's to one per 10,000
- * points, as a sweep's.
+ * This file contains the JSON side of surrogate studies on the executor
+ * (surrogate_slurm.h): the task's lines of one shard of the points, the
+ * study's remote hook handing study/surrogate_slurm.c the spec and the
+ * reader of those lines.
  */
-#include <errno.h>
-#include <limits.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include "surrogate_slurm.h"
-#include "../db/db.h"
+#include "daemon.h"
+#include "../study/surrogate_slurm.h"
 #include "../study/sweep.h"
 
 /* ---- the task: one shard of the points ---- */
@@ -72,12 +63,12 @@ int surrogate_shard_write(json_t *spec, int k, int n, int workers, FILE *f,
 	return rc;
 }
 
-/* ---- the study's side: submit, poll, read back ---- */
+/* ---- the study's side (study/surrogate_slurm.c): reading a line ---- */
 
 /* One line of shard output into point idx of res. */
-static int take_line(const char *line, int idx, struct surr_result *res)
+static int take_line(const char *line, size_t len, int idx, struct surr_result *res)
 {
-	json_t *o = json_loads(line, 0, NULL), *r = json_object_get(o, "raw");
+	json_t *o = json_loadb(line, len, 0, NULL), *r = json_object_get(o, "raw");
 	json_t *ix = json_object_get(o, "index"), *why = json_object_get(o, "why");
 	int good = json_is_integer(ix) && json_integer_value(ix) == idx &&
 		   json_is_boolean(json_object_get(o, "ok")) &&
@@ -98,88 +89,17 @@ static int take_line(const char *line, int idx, struct surr_result *res)
 	return good ? 0 : -1;
 }
 
-/* Shard k's points (first..end-1) from its output file. */
-static int read_shard(const char *dir, int k, long first, long end,
-		      struct surr_result *res, struct err *e)
-{
-	char path[PATH_MAX + 32], *line = NULL;
-	size_t cap = 0;
-	long idx = first;
-
-	executor_shard_path(dir, k, path, sizeof path);
-	FILE *f = fopen(path, "r");
-	if (!f)
-		return err_set(e, 500, "slurm: shard output '%s' is gone", path);
-	while (idx <= end && getline(&line, &cap, f) > 0)
-		if (idx == end || take_line(line, (int)idx++, res) < 0) {
-			idx = -1;
-			break;
-		}
-	free(line);
-	fclose(f);
-	if (idx != end)
-		return err_set(e, 500, "slurm: '%s' is not points %ld..%ld of the design",
-			       path, first, end - 1);
-	return 0;
-}
-
-/* Cancelled by the user, not a daemon shutdown (see api/sweep.c). */
-static int stop_only(void *ud)
-{
-	struct surrogate_slurm *s = ud;
-	struct err e;
-	struct db *d;
-
-	if (!s->jc->id || !(d = db_thread(&e)))
-		return 0;
-	return db_job_cancel_requested(d, s->jc->id, &e) != 1;
-}
-
-/* The work folder and its spec.json. */
-static int write_folder(struct surrogate_slurm *s, struct err *e)
-{
-	char spec[PATH_MAX + 16];
-	const char *id = s->jc ? s->jc->id : NULL;
-
-	if (!executor_default.work_dir[0])
-		return err_set(e, 400, "slurm: --executor slurm needs --work-dir DIR "
-			       "(a folder every node sees at the same path)");
-	if (snprintf(s->x.work_dir, sizeof s->x.work_dir, "%s%s%s",
-		     executor_default.work_dir, id ? "/" : "", id ? id : "") >=
-	    (int)sizeof s->x.work_dir)
-		return err_set(e, 500, "slurm: the work folder's path is too long");
-	mkdir(s->x.work_dir, 0777);
-	snprintf(spec, sizeof spec, "%s/spec.json", s->x.work_dir);
-	if (json_dump_file(s->canonical, spec, JSON_COMPACT) != 0)
-		return err_set(e, 400, "slurm: cannot write '%s' (the work folder must "
-			       "exist or be creatable): %s", spec, strerror(errno));
-	return 0;
-}
-
 static int remote_run(void *ud, const struct surr_problem *p, struct surr_result *res,
 		      const struct study_ctx *c, struct err *e)
 {
 	struct surrogate_slurm *s = ud;
-	const char *allow = getenv("CRASHPULSE_ALLOW_EXTERNAL");
-	long first, end;
+	char *spec = json_dumps(s->canonical, JSON_COMPACT);
+	struct surr_slurm sl = {.x = &s->x, .job = s->job, .store = api_daemon.store,
+				.spec = spec, .take_line = take_line};
+	int rc = surr_slurm_run(&sl, p, res, c, e);
 
-	if (write_folder(s, e) < 0)
-		return -1;
-	s->x.work = p->ext ? WORK_EXTERNAL_RUNS : WORK_DESIGN_POINTS;
-	s->x.pass_external = p->ext && allow && !strcmp(allow, "1");
-	s->x.stop_only = stop_only;
-	s->x.stop_ud = s;
-	if (p->ext && s->x.shards <= 0)
-		s->x.shards = res->N;
-	int n = executor_shards(&s->x, res->N);
-	if (executor_slurm_run(&s->x, n, c, e) < 0)
-		return -1;
-	for (int k = 0; k < n; k++) {
-		sweep_shard_range(res->N, k, n, &first, &end);
-		if (read_shard(s->x.work_dir, k, first, end, res, e) < 0)
-			return -1;
-	}
-	return 0;
+	free(spec);
+	return rc;
 }
 
 void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
@@ -190,7 +110,7 @@ void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
 	memset(s, 0, sizeof *s);
 	s->x = executor_default;
 	s->canonical = canonical;
-	s->jc = jc;
+	s->job = jc ? jc->id : NULL;
 	s->remote = (struct surr_remote){remote_run, s};
 	p->remote = &s->remote;
 }

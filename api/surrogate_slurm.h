@@ -25,7 +25,7 @@ struct surrogate_slurm {
 	struct surr_remote remote;
 	struct executor x;
 	json_t *canonical;         /* borrowed */
-	struct job_ctx *jc;        /* borrowed */
+	const char *job;           /* borrowed: the job's id, NULL in the CLI */
 };
 
 /* When executor_default is slurm, route p's design points through it:
