@@ -203,10 +203,13 @@ int sweep_run_range(const struct sweep *sw, long start, long end,
 	pthread_mutex_init(&p->mu, NULL);
 	pthread_cond_init(&p->done_cv, NULL);
 	pthread_cond_init(&p->room_cv, NULL);
-	for (int i = 0; i < nth; i++)
-		pthread_create(&th[i], NULL, pool_worker, p);
-	*emitted = pool_emit(p, ctx, start);
-	for (int i = 0; i < nth; i++)
+	/* as many workers as start (fewer run the same points, slower);
+	 * none: an error, nothing emitted */
+	int started = 0;
+	while (started < nth && pthread_create(&th[started], NULL, pool_worker, p) == 0)
+		started++;
+	*emitted = started ? pool_emit(p, ctx, start) : 0;
+	for (int i = 0; i < started; i++)
 		pthread_join(th[i], NULL);
 	for (int i = 0; i < SWEEP_WINDOW; i++)
 		free(p->slot[i]);
@@ -214,6 +217,8 @@ int sweep_run_range(const struct sweep *sw, long start, long end,
 	pthread_cond_destroy(&p->done_cv);
 	pthread_cond_destroy(&p->room_cv);
 	free(p);
+	if (!started)
+		return err_set(e, ERR_INTERNAL, "sweep: cannot start a worker thread");
 	if (start + *emitted < end)
 		return err_set(e, ERR_CANCELLED, "sweep cancelled after %ld of %ld runs",
 			       start + *emitted, end);
