@@ -272,9 +272,8 @@ static int sweep_job_failed(const char *row)
 	return strstr(row, "\"metrics\":") == NULL;
 }
 
-/* The job document's result: a summary and where the rows are. */
-static json_t *sweep_job_summary(const struct sweep *sw, const char *id,
-				 const struct sweep_job_result *r, double wall_s)
+json_t *sweep_summary(const struct sweep *sw, const char *id, long count, long done,
+		      long failed, double wall_s)
 {
 	char jsonl[120], csv[120];
 	json_t *fields = json_array();
@@ -284,8 +283,8 @@ static json_t *sweep_job_summary(const struct sweep *sw, const char *id,
 	snprintf(jsonl, sizeof jsonl, "/api/v1/jobs/%s/result.jsonl", id);
 	snprintf(csv, sizeof csv, "/api/v1/jobs/%s/result.csv", id);
 	return json_pack("{s:I, s:I, s:I, s:o, s:{s:s, s:s}, s:f}",
-			 "count", (json_int_t)r->count, "done", (json_int_t)r->done,
-			 "failed", (json_int_t)r->failed, "fields", fields,
+			 "count", (json_int_t)count, "done", (json_int_t)done,
+			 "failed", (json_int_t)failed, "fields", fields,
 			 "links", "jsonl", jsonl, "csv", csv, "wall_s", wall_s);
 }
 
@@ -309,7 +308,8 @@ static json_t *sweep_job_run(json_t *canonical, struct job_ctx *c, struct err *e
 					.failed = sweep_job_failed, .spec = spec, .x = x};
 		job_study_init(&js, c, slurm ? "sweep-slurm" : "sweep-rows", NULL, NULL);
 		if (sweep_job_run_rows(&sw, &job, &js.sc, api_daemon.store, &r, e) == 0)
-			res = sweep_job_summary(&sw, c->id, &r, clock_mono_s() - t0);
+			res = sweep_summary(&sw, c->id, r.count, r.done, r.failed,
+					    clock_mono_s() - t0);
 		job_study_release(&js);
 		free(spec);
 	}

@@ -48,6 +48,12 @@ void *sweep_line_text(const struct sweep *sw, long idx,
 		      const struct scenario *sc, const struct sim *r,
 		      const struct err *e);
 
+/* A sweep job's result document: count rows, of them done ran and failed
+ * failed, the swept fields and the links to the rows of job id.  New
+ * reference. */
+json_t *sweep_summary(const struct sweep *sw, const char *id, long count, long done,
+		      long failed, double wall_s);
+
 extern const struct job_kind job_kind_sweep;
 
 #endif
