@@ -13,8 +13,9 @@
 
 /* ---- the task: one shard of the points ---- */
 
-static void put_line(FILE *f, int index, int ok, const double *raw, int nr,
-		     const char *why)
+/* One point's line, with its newline, handed to put. */
+static int put_line(int (*put)(void *, const char *, size_t), void *ud, int index,
+		    int ok, const double *raw, int nr, const char *why)
 {
 	json_t *o = json_object(), *r = json_array();
 	char hex[40];
@@ -28,12 +29,19 @@ static void put_line(FILE *f, int index, int ok, const double *raw, int nr,
 	json_object_set_new(o, "raw", r);
 	if (why)
 		json_object_set_new(o, "why", json_string(why));
-	json_dumpf(o, f, JSON_COMPACT);
-	fputc('\n', f);
+	char *text = json_dumps(o, JSON_COMPACT);
+	size_t len = strlen(text);
 	json_decref(o);
+	text = xrealloc(text, len + 2);
+	text[len] = '\n';
+	text[len + 1] = 0;
+	int rc = put(ud, text, len + 1);
+	free(text);
+	return rc;
 }
 
-int surrogate_shard_write(json_t *spec, int k, int n, int workers, FILE *f,
+int surrogate_shard_write(json_t *spec, int k, int n, int workers,
+			  int (*put)(void *ud, const char *line, size_t len), void *ud,
 			  struct err *e)
 {
 	struct surr_job *j = surrogate_problem_new(spec, e);
@@ -50,9 +58,12 @@ int surrogate_shard_write(json_t *spec, int k, int n, int workers, FILE *f,
 	int *ok = xcalloc(m ? m : 1, sizeof *ok);
 	char **why = xcalloc(m ? m : 1, sizeof *why);
 	if (surr_eval_range(p, (int)first, (int)end, workers, raw, ok, why, e) == 0) {
-		for (int i = 0; i < m; i++)
-			put_line(f, (int)first + i, ok[i], raw + (size_t)i * nr, nr, why[i]);
-		rc = ferror(f) ? err_set(e, 500, "cannot write the shard output") : 0;
+		rc = 0;
+		for (int i = 0; i < m && rc == 0; i++)
+			rc = put_line(put, ud, (int)first + i, ok[i], raw + (size_t)i * nr, nr,
+				      why[i]);
+		if (rc)
+			rc = err_set(e, ERR_INTERNAL, "cannot write the shard output");
 	}
 	for (int i = 0; i < m; i++)
 		free(why[i]);

@@ -15,7 +15,7 @@
 #ifndef CRASHPULSE_API_SURROGATE_SLURM_H
 #define CRASHPULSE_API_SURROGATE_SLURM_H
 
-#include <stdio.h>
+#include <stddef.h>
 #include <jansson.h>
 #include "job.h"
 #include "../study/executor.h"
@@ -37,9 +37,11 @@ void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
 
 /* `crashpulse shard` of a design-points or external-runs folder: the
  * canonical problem spec's points of shard k of n, workers at a time,
- * as lines into f.  0, or -1 with e set (an "evaluator" is refused unless
- * CRASHPULSE_ALLOW_EXTERNAL is 1, as everywhere). */
-int surrogate_shard_write(json_t *spec, int k, int n, int workers, FILE *f,
+ * as lines (each with its newline, borrowed) handed to put, which
+ * returns 0 or -1 (a write error).  0, or -1 with e set (an "evaluator"
+ * is refused unless CRASHPULSE_ALLOW_EXTERNAL is 1, as everywhere). */
+int surrogate_shard_write(json_t *spec, int k, int n, int workers,
+			  int (*put)(void *ud, const char *line, size_t len), void *ud,
 			  struct err *e);
 
 /* A canonical surrogate problem parsed (api/surrogate.c); NULL with e. */

@@ -232,6 +232,11 @@ static int task_workers(void)
 	return n >= 1 && n <= 64 ? n : cli_cores();
 }
 
+static int put_line(void *ud, const char *line, size_t len)
+{
+	return fwrite(line, 1, len, ud) == len ? 0 : -1;
+}
+
 /* The shard's lines into path.part, renamed to path once complete. */
 static int write_shard(const char *dir, int k, int n, json_t *spec,
 		       const struct sweep *sw, struct err *e)
@@ -249,7 +254,7 @@ static int write_shard(const char *dir, int k, int n, json_t *spec,
 		sweep_shard_range(sw->total, k, n, &start, &stop_at);
 		rc = cli_sweep_write(sw, start, stop_at, task_workers(), f);
 	} else {
-		rc = surrogate_shard_write(spec, k, n, task_workers(), f, e) < 0 ?
+		rc = surrogate_shard_write(spec, k, n, task_workers(), put_line, f, e) < 0 ?
 		     cli_fail(e) : EXIT_OK;
 	}
 	if (fflush(f) != 0 || fsync(fileno(f)) != 0)
