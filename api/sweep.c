@@ -53,7 +53,7 @@ static int axis_values(json_t *v, const char *name, struct sweep_axis *ax,
 				 "(got from %g, to %g, step %g)", field, a, b, h);
 	double cnt = floor((b - a) / h + 1e-9) + 1;
 	if (cnt > (double)max_points)
-		return err_field(e, 413, field, "'%s' has %.0f values, at most %ld",
+		return err_field(e, 413, field, "'%s' has %.6g values, at most %ld",
 				 field, cnt, max_points);
 	ax->n = (int)cnt;
 	ax->ranged = 1;
