@@ -39,6 +39,10 @@ FUZZ_SECONDS ?= 60
 FUZZ_RUNS    ?= -1
 DEB_FUZZ     := clang libclang-rt-14-dev
 LIBA     := $(BUILD)/libcrashpulse.a
+# the daemon's routes, access rules and job workers (server/ but main.c),
+# linked into crashpulsed and the route fuzz target
+SRVLIB   := $(BUILD)/libcrashpulsed.a
+SRVLIB_OBJ := $(filter-out $(BUILD)/server/main.o,$(SRV_OBJ))
 GEN_OBJ  := $(BUILD)/gen/kamal_json.o
 
 .PHONY: all deps deps-test deps-bench build run test check bench asan clean install lint
@@ -99,7 +103,11 @@ $(BUILD)/%.o: %.c
 $(BUILD)/crashpulse: $(CLI_OBJ) $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/crashpulsed: $(SRV_OBJ) $(LIBA)
+$(SRVLIB): $(SRVLIB_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/crashpulsed: $(BUILD)/server/main.o $(SRVLIB) $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(LIBA)
@@ -115,16 +123,22 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(LIBA)
 $(BUILD)/tests/fuzz_%_driver: $(BUILD)/tests/fuzz/fuzz_%.o $(BUILD)/tests/fuzz/driver.o $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
+$(BUILD)/tests/fuzz_route_driver: $(BUILD)/tests/fuzz/fuzz_route.o $(BUILD)/tests/fuzz/driver.o \
+		$(SRVLIB) $(LIBA)
+	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
 .PHONY: fuzz fuzz-isomme deps-fuzz
 deps-fuzz: deps
 	$(call apt_install,$(DEB_FUZZ))
 
 fuzz: deps-fuzz
 	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang \
-		CFLAGS="-O1 -g -fsanitize=fuzzer-no-link,address,undefined" build-fuzz/libcrashpulse.a
+		CFLAGS="-O1 -g -fsanitize=fuzzer-no-link,address,undefined" build-fuzz/libcrashpulse.a \
+		build-fuzz/libcrashpulsed.a
 	@bad=""; for t in $(FUZZ_TARGETS); do \
 		clang -O1 -g -std=c11 -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined $(CPPFLAGS) \
-			tests/fuzz/fuzz_$$t.c build-fuzz/libcrashpulse.a $(LDLIBS) -o build-fuzz/fuzz_$$t || exit 1; \
+			tests/fuzz/fuzz_$$t.c $$([ $$t = route ] && echo build-fuzz/libcrashpulsed.a) \
+			build-fuzz/libcrashpulse.a $(LDLIBS) -o build-fuzz/fuzz_$$t || exit 1; \
 		mkdir -p build-fuzz/corpus_$$t && cp tests/fuzz/corpus_$$t/* build-fuzz/corpus_$$t/; \
 		len=8192; case $$t in isomme|tar|zip|gzip) len=65536;; esac; \
 		echo "== fuzz $$t: $(FUZZ_SECONDS) s"; \

@@ -5,10 +5,13 @@
  * whose problem is one study with two strategies (study/surrogate.h):
  * the direct codec is api/optimization.c's, the surrogate one
  * api/surrogate.c's, and a surrogate's design points go to the executor
- * through api/surrogate_slurm.h.
+ * through api/surrogate_slurm.h.  A job's id (api_job_id) is here too:
+ * the daemon and `crashpulse merge --db` hash a canonical problem alike.
  */
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
+#include <nettle/sha2.h>
 #include "job.h"
 #include "optimization.h"
 #include "scenario.h"
@@ -161,3 +164,17 @@ const struct job_kind *job_kind_find(const char *kind)
 }
 
 const struct job_kind *(*api_job_kind_find)(const char *kind) = job_kind_find;
+
+void api_job_id(const char *kind, const char *canon, char hex[65])
+{
+	struct sha256_ctx h;
+	unsigned char dg[SHA256_DIGEST_SIZE];
+	static const char tag[] = "crashpulse-job\n" CRASHPULSE_VERSION "\n";
+	sha256_init(&h);
+	sha256_update(&h, sizeof tag - 1, (const unsigned char *)tag);
+	sha256_update(&h, strlen(kind) + 1, (const unsigned char *)kind);
+	sha256_update(&h, strlen(canon), (const unsigned char *)canon);
+	sha256_digest(&h, sizeof dg, dg);
+	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+		sprintf(hex + 2 * i, "%02x", dg[i]);
+}

@@ -20,8 +20,8 @@
 #include <microhttpd.h>
 #include "http.h"
 #include "static.h"
-#include "../api/api.h"
-#include "../api/stats.h"
+#include "api.h"
+#include "stats.h"
 #include "../common/clock.h"
 #include "../common/strbuf.h"
 

@@ -10,7 +10,7 @@
 #include <time.h>
 #include "jobs.h"
 #include "store.h"
-#include "../api/api.h"
+#include "api.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../db/db.h"

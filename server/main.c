@@ -16,11 +16,11 @@
 #include <unistd.h>
 #include "http.h"
 #include "jobs.h"
-#include "../api/api.h"
+#include "api.h"
 #include "../api/budget.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
-#include "../api/daemon.h"
+#include "daemon.h"
 #include "../api/simpool_codec.h"
 #include "store.h"
 #include "../db/db.h"

@@ -7,7 +7,7 @@
 #ifndef CRASHPULSE_STATIC_H
 #define CRASHPULSE_STATIC_H
 
-#include "../api/api.h"
+#include "api.h"
 
 /* Answer GET path from root into rs (200, 304, 404 or 405). */
 void static_serve(const char *root, const struct api_req *rq,

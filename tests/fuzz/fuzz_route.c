@@ -11,9 +11,9 @@
 #include <stdio.h>
 #include <unistd.h>
 #include "fuzz_json.h"
-#include "../../api/api.h"
+#include "../../server/api.h"
 #include "../../api/budget.h"
-#include "../../api/daemon.h"
+#include "../../server/daemon.h"
 #include "../../api/simpool_codec.h"
 #include "../../db/db.h"
 

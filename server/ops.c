@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "api.h"
-#include "scenario.h"
+#include "../api/scenario.h"
 #include "daemon.h"
 #include "stats.h"
 #include "../db/db.h"

@@ -20,12 +20,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <nettle/sha2.h>
-#include "budget.h"
+#include "../api/budget.h"
 #include "api.h"
-#include "optimization.h"
-#include "job.h"
-#include "scenario.h"
+#include "../api/optimization.h"
+#include "../api/job.h"
+#include "../api/scenario.h"
 #include "../common/csv.h"
 #include "../db/db.h"
 
@@ -33,20 +32,6 @@ void (*api_jobs_notify)(void);
 
 /* Simulations one job may plan: about a day of one core for bl. */
 #define JOBS_MAX_EVALUATIONS 50000000L
-
-void api_job_id(const char *kind, const char *canon, char hex[65])
-{
-	struct sha256_ctx h;
-	unsigned char dg[SHA256_DIGEST_SIZE];
-	static const char tag[] = "crashpulse-job\n" CRASHPULSE_VERSION "\n";
-	sha256_init(&h);
-	sha256_update(&h, sizeof tag - 1, (const unsigned char *)tag);
-	sha256_update(&h, strlen(kind) + 1, (const unsigned char *)kind);
-	sha256_update(&h, strlen(canon), (const unsigned char *)canon);
-	sha256_digest(&h, sizeof dg, dg);
-	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
-		sprintf(hex + 2 * i, "%02x", dg[i]);
-}
 
 static json_t *time_or_null(double t)
 {

@@ -8,7 +8,7 @@
 #include <string.h>
 #include <nettle/sha2.h>
 #include "api.h"
-#include "scenario.h"
+#include "../api/scenario.h"
 
 static char *text;
 static size_t text_len;

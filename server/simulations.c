@@ -10,10 +10,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include "budget.h"
+#include "../api/budget.h"
 #include "api.h"
-#include "report.h"
-#include "scenario.h"
+#include "../api/report.h"
+#include "../api/scenario.h"
 #include "daemon.h"
 #include "../db/db.h"
 

@@ -19,8 +19,8 @@
 #include <time.h>
 #include <nettle/sha2.h>
 #include "api.h"
-#include "test_json.h"
-#include "budget.h"
+#include "../api/test_json.h"
+#include "../api/budget.h"
 #include "../study/testref.h"
 #include "../common/csv.h"
 #include "../db/db.h"

@@ -13,7 +13,7 @@
 #include <string.h>
 #include <time.h>
 #include "api.h"
-#include "scenario.h"
+#include "../api/scenario.h"
 
 void api_resp_init(struct api_resp *rs)
 {

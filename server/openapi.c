@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "api.h"
-#include "scenario.h"
+#include "../api/scenario.h"
 #include "../common/strbuf.h"
 
 /* In pieces: ISO C only promises string literals of 4095 bytes. */
