@@ -6,7 +6,6 @@
  */
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 #include "sweep_import.h"
 #include "scenario.h"
 #include "../common/clock.h"
@@ -20,18 +19,13 @@ int sweep_import_store(const char *db_path, const struct sweep_import *im,
 	char *res = NULL;
 	int rc = -1;
 
-	/* the lock is taken on the file itself, so it must exist first */
-	if (access(db_path, F_OK) != 0 && (d = db_open(db_path, e)))
-		db_close(d);
-	if (db_lock_exclusive(db_path, e) < 0) {
-		if (e->status == 409)
-			err_set(e, 409, "'%s' is in use by a running crashpulsed: stop it "
-				"first (one writer per store), or merge into another file",
-				db_path);
+	if (!(d = db_open_exclusive(db_path, e))) {
+		if (e->status == ERR_CONFLICT)
+			err_set(e, ERR_CONFLICT, "'%s' is in use by a running crashpulsed: "
+				"stop it first (one writer per store), or merge into another "
+				"file", db_path);
 		return -1;
 	}
-	if (!(d = db_open(db_path, e)))
-		return -1;
 	json_t *s = sweep_summary(im->sw, im->id, im->ok + im->failed, im->ok, im->failed,
 				  clock_mono_s() - t0);
 	res = json_dump_exact(s, JSON_COMPACT);

@@ -310,6 +310,21 @@ int db_lock_exclusive(const char *path, struct err *e)
 	return 0;
 }
 
+struct db *db_open_exclusive(const char *path, struct err *e)
+{
+	struct db *d;
+
+	/* the lock is taken on the file itself, so it must exist first */
+	if (access(path, F_OK) != 0) {
+		if (!(d = db_open(path, e)))
+			return NULL;
+		db_close(d);
+	}
+	if (db_lock_exclusive(path, e) < 0)
+		return NULL;
+	return db_open(path, e);
+}
+
 int db_store_state(struct db *d, struct err *e)
 {
 	unsigned long long fault = __atomic_load_n(&g_write_fault, __ATOMIC_SEQ_CST);

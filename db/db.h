@@ -42,6 +42,10 @@ int db_checkpointer_stop(struct err *e);
 /* Hold an exclusive lock on the database file for the life of the
  * process: a second daemon on the same file gets 409 ("in use"). */
 int db_lock_exclusive(const char *path, struct err *e);
+/* The store at path (created and migrated when missing) with the lock
+ * above held: a writer that must be the only one (crashpulse merge --db).
+ * NULL with e set (409 while a daemon holds the file). */
+struct db *db_open_exclusive(const char *path, struct err *e);
 /* 0 if the store takes writes now; -1 with e set (507 disk full, 503
  * read-only) otherwise.  After a failed write it tries one small write,
  * so it turns 0 again once space is back. */
