@@ -46,10 +46,10 @@ static int get_num(json_t *o, const char *key, double def, double lo, double hi,
 		return 0;
 	}
 	if (!json_is_number(v) || !isfinite(json_number_value(v)))
-		return err_field(e, 400, field, "'%s' must be a number", field);
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be a number", field);
 	*out = json_number_value(v);
 	if (*out < lo || *out > hi)
-		return err_field(e, 400, field, "'%s' must be in [%g, %g], got %g",
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be in [%g, %g], got %g",
 				 field, lo, hi, *out);
 	return 0;
 }
@@ -68,7 +68,7 @@ static int parse_pulse_csv(const char *csv, struct cal_target *t,
 		size_t len = eol ? (size_t)(eol - p) : strlen(p);
 		char line[128];
 		if (len >= sizeof(line))
-			return err_field(e, 400, field, "'%s': line %d too long", field, n + 1);
+			return err_field(e, ERR_BAD_INPUT, field, "'%s': line %d too long", field, n + 1);
 		memcpy(line, p, len);
 		line[len] = 0;
 		p += len + (eol ? 1 : 0);
@@ -76,10 +76,10 @@ static int parse_pulse_csv(const char *csv, struct cal_target *t,
 		char tail;
 		if (sscanf(line, " %lf , %lf %c", &a, &b, &tail) == 2) {
 			if (!isfinite(a) || !isfinite(b) || (n && a <= t->pulse_t[n - 1]))
-				return err_field(e, 400, field, "'%s': row %d: times must "
+				return err_field(e, ERR_BAD_INPUT, field, "'%s': row %d: times must "
 						 "increase, values finite", field, n + 1);
 			if (n == CAL_MAX_PULSE_ROWS)
-				return err_field(e, 400, field, "'%s': at most %d rows",
+				return err_field(e, ERR_BAD_INPUT, field, "'%s': at most %d rows",
 						 field, CAL_MAX_PULSE_ROWS);
 			if (n == cap) {
 				cap *= 2;
@@ -93,12 +93,12 @@ static int parse_pulse_csv(const char *csv, struct cal_target *t,
 			if (n > 0 && strspn(line, " \t\r") == len)
 				continue;
 			if (n > 0 || strchr(line, ',') == NULL)
-				return err_field(e, 400, field, "'%s': cannot read row "
+				return err_field(e, ERR_BAD_INPUT, field, "'%s': cannot read row "
 						 "'%.40s' (t_s,decel_g)", field, line);
 		}
 	}
 	if (n < 2)
-		return err_field(e, 400, field, "'%s' needs at least 2 rows t_s,decel_g",
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' needs at least 2 rows t_s,decel_g",
 				 field);
 	t->pulse_n = n;
 	return 0;
@@ -131,7 +131,7 @@ static int target_test(json_t *o, const char *field, struct sig_test *t, struct 
 
 	snprintf(f, sizeof f, "%s.test", field);
 	if (!ref)
-		return err_field(e, 400, f, "'%s' must be a path or a stored test's id", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a path or a stored test's id", f);
 	if (test_ref_check(ref, f, 1, e))
 		return -1;
 	if (scenario_test_source()->load(scenario_test_source()->ud, ref, t, e)) {
@@ -140,7 +140,7 @@ static int target_test(json_t *o, const char *field, struct sig_test *t, struct 
 	}
 	snprintf(f, sizeof f, "%s.channel", field);
 	if (ch && !json_is_string(ch))
-		return err_field(e, 400, f, "'%s' must be a channel selector", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a channel selector", f);
 	return testref_vehicle_channel(t, json_string_value(ch), f, e);
 }
 
@@ -155,7 +155,7 @@ static int target_cfc(json_t *o, const char *field, int def, struct cal_target *
 	if (get_num(o, "cfc", def, 0, 1000, f, &cfc, e))
 		return -1;
 	if (cfc != 0 && !j211_valid_cfc((int)cfc))
-		return err_field(e, 400, f, "'%s' must be 60, 180, 600 or 1000 (0: none), "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be 60, 180, 600 or 1000 (0: none), "
 				 "got %g", f, cfc);
 	t->cfc = (int)cfc;
 	return 0;
@@ -218,7 +218,7 @@ static int test_figure_target(json_t *o, struct cal_target *t, double speed_kmh,
 		k++;
 	snprintf(f, sizeof f, "%s.quantity", field);
 	if (k == 4)
-		return err_field(e, 400, f, "'%s': '%s' is not a test figure calibration "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': '%s' is not a test figure calibration "
 				 "reads (peak_decel_g, dynamic_crush_m, time_of_dynamic_crush_s, "
 				 "rebound_velocity_kmh, or pulse)", f, t->quantity);
 	snprintf(t->quantity, sizeof t->quantity, "%s", figure[k][1]);
@@ -251,7 +251,7 @@ static int parse_pulse_target(json_t *o, struct cal_target *t, const char *field
 
 	snprintf(f, sizeof(f), "%s.csv", field);
 	if (!json_is_string(csv))
-		return err_field(e, 400, f, "'%s' must be the pulse as CSV text "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be the pulse as CSV text "
 				 "(t_s,decel_g rows)", f);
 	if (parse_pulse_csv(json_string_value(csv), t, f, e))
 		return -1;
@@ -268,7 +268,7 @@ static int parse_value_target(json_t *o, struct cal_target *t, const char *field
 
 	snprintf(f, sizeof(f), "%s.value", field);
 	if (!json_object_get(o, "value"))
-		return err_field(e, 400, f, "'%s' is required", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' is required", f);
 	if (get_num(o, "value", 0, -1e12, 1e12, f, &t->value, e))
 		return -1;
 	snprintf(f, sizeof(f), "%s.scale", field);
@@ -287,17 +287,17 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 
 	memset(t, 0, sizeof(*t));
 	if (!json_is_object(o))
-		return err_field(e, 400, field, "'%s' must be an object", field);
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be an object", field);
 	json_object_foreach(o, k, v) {
 		if (find_name(keys, 10, k) < 0)
-			return err_field(e, 400, field, "'%s.%s' is not a field (quantity, "
+			return err_field(e, ERR_BAD_INPUT, field, "'%s.%s' is not a field (quantity, "
 					 "value, weight, scale, tolerance, csv, note, test, "
 					 "channel, cfc)", field, k);
 	}
 	json_t *q = json_object_get(o, "quantity");
 	snprintf(f, sizeof(f), "%s.quantity", field);
 	if (!json_is_string(q))
-		return err_field(e, 400, f, "'%s' must be a string", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a string", f);
 	snprintf(t->quantity, sizeof(t->quantity), "%s", json_string_value(q));
 	int is_pulse = strcmp(t->quantity, "pulse") == 0;
 	json_t *ref = json_object_get(o, "test");
@@ -311,7 +311,7 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	    test_figure_target(o, t, speed_kmh, field, e))
 		return -1;
 	if (!is_pulse && !quantity_known(m, t->quantity))
-		return err_field(e, 400, f, "'%s': unknown quantity '%s' for model '%s' "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': unknown quantity '%s' for model '%s' "
 				 "(a metric, a *_t_s time, peak_decel_g.MASS, "
 				 "peak_force_n.ELEM, energy_absorbed_pct.ELEM, slack_t_s, "
 				 "slack_relv_kmh, or pulse)", f, t->quantity, m->id);
@@ -341,10 +341,10 @@ static int parse_variable(struct cal_problem *p, int i, const char *k, json_t *v
 
 	snprintf(f, sizeof(f), "variables.%s", k);
 	if (strlen(k) >= sizeof(p->var[i]))
-		return err_field(e, 400, f, "'%s': name too long", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': name too long", f);
 	snprintf(p->var[i], sizeof(p->var[i]), "%s", k);
 	if (scenario_get(&p->base, k, &cur))
-		return err_field(e, 400, f, "'%s' is not a field of model '%s'",
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a field of model '%s'",
 				 f, p->base.model->id);
 	if (json_is_array(v) && json_array_size(v) == 2 &&
 	    json_is_number(json_array_get(v, 0)) &&
@@ -358,7 +358,7 @@ static int parse_variable(struct cal_problem *p, int i, const char *k, json_t *v
 		    get_num(v, "start", cur, -1e300, 1e300, f, &p->x0[i], e))
 			return -1;
 	} else {
-		return err_field(e, 400, f, "'%s' must be [min, max] or "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be [min, max] or "
 				 "{\"min\", \"max\", \"start\"}", f);
 	}
 	/* a bound missing is a field wrong on its own; two bounds that do not
@@ -372,7 +372,7 @@ static int parse_variable(struct cal_problem *p, int i, const char *k, json_t *v
 		p->x0[i] = p->hi[i];
 	struct err e2;
 	if (scenario_set(&t, k, p->lo[i], &e2) || scenario_set(&t, k, p->hi[i], &e2))
-		return err_field(e, 400, f, "'%s': %s", f, e2.msg);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': %s", f, e2.msg);
 	return 0;
 }
 
@@ -383,7 +383,7 @@ static int parse_variables(json_t *body, struct cal_problem *p, struct err *e)
 
 	if (!json_is_object(vars) || json_object_size(vars) < 1 ||
 	    json_object_size(vars) > CAL_MAX_VARS)
-		return err_field(e, 400, "variables", "'variables' must map 1 to %d "
+		return err_field(e, ERR_BAD_INPUT, "variables", "'variables' must map 1 to %d "
 				 "field names to [min, max] or {min, max, start}",
 				 CAL_MAX_VARS);
 	json_object_foreach(vars, k, v) {
@@ -402,7 +402,7 @@ static int parse_set(json_t *set, const char *f, const struct scenario *base,
 	char f2[192];
 
 	if (!json_is_object(set) || json_object_size(set) > CAL_MAX_SETS)
-		return err_field(e, 400, f, "'%s.set' must map at most %d "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s.set' must map at most %d "
 				 "field names to numbers", f, CAL_MAX_SETS);
 	json_object_foreach(set, k, v) {
 		struct scenario t = *base;
@@ -410,7 +410,7 @@ static int parse_set(json_t *set, const char *f, const struct scenario *base,
 		snprintf(f2, sizeof(f2), "%s.set.%s", f, k);
 		if (!json_is_number(v) ||
 		    scenario_set(&t, k, json_number_value(v), &e2))
-			return err_field(e, 400, f2, "'%s': must be a number "
+			return err_field(e, ERR_BAD_INPUT, f2, "'%s': must be a number "
 					 "a field takes", f2);
 		snprintf(cs->set_name[cs->n_set], 64, "%s", k);
 		cs->set_value[cs->n_set++] = json_number_value(v);
@@ -428,10 +428,10 @@ static int parse_case(json_t *co, const char *f, struct cal_problem *p,
 	char f2[192];
 
 	if (!json_is_object(co))
-		return err_field(e, 400, f, "'%s' must be an object", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be an object", f);
 	json_object_foreach(co, k, v) {
 		if (find_name(ckeys, 4, k) < 0)
-			return err_field(e, 400, f, "'%s.%s' is not a field "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a field "
 					 "(speed_kmh, set, targets, note)", f, k);
 	}
 	snprintf(f2, sizeof(f2), "%s.speed_kmh", f);
@@ -444,7 +444,7 @@ static int parse_case(json_t *co, const char *f, struct cal_problem *p,
 	json_t *tg = json_object_get(co, "targets");
 	if (!json_is_array(tg) || json_array_size(tg) < 1 ||
 	    json_array_size(tg) > CAL_MAX_TARGETS)
-		return err_field(e, 400, f, "'%s.targets' must be an array of 1 "
+		return err_field(e, ERR_BAD_INPUT, f, "'%s.targets' must be an array of 1 "
 				 "to %d targets", f, CAL_MAX_TARGETS);
 	for (size_t t = 0; t < json_array_size(tg); t++) {
 		snprintf(f2, sizeof(f2), "%s.targets[%zu]", f, t);
@@ -462,7 +462,7 @@ static int parse_cases(json_t *body, struct cal_problem *p, struct err *e)
 
 	if (!json_is_array(cases) || json_array_size(cases) < 1 ||
 	    json_array_size(cases) > CAL_MAX_CASES)
-		return err_field(e, 400, "cases", "'cases' must be an array of 1 to %d "
+		return err_field(e, ERR_BAD_INPUT, "cases", "'cases' must be an array of 1 to %d "
 				 "{speed_kmh, set, targets}", CAL_MAX_CASES);
 	for (size_t c = 0; c < json_array_size(cases); c++) {
 		snprintf(f, sizeof(f), "cases[%zu]", c);
@@ -479,9 +479,9 @@ static int parse_options(json_t *body, struct lsq_options *o, struct err *e)
 	double me, rs, pe;
 
 	if (!an)
-		return err_field(e, 400, "algorithm", "'algorithm' must be a string");
+		return err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be a string");
 	if ((o->algorithm = lsq_algorithm_find(an)) < 0)
-		return err_field(e, 400, "algorithm", "'algorithm' must be bobyqa, "
+		return err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be bobyqa, "
 				 "neldermead, sbplx or crs2, got '%.20s'", an);
 	if (get_num(body, "max_evaluations", 2000, 1, 200000, "max_evaluations", &me, e) ||
 	    get_num(body, "xtol_rel", 1e-6, 0, 1, "xtol_rel", &o->xtol_rel, e))
@@ -507,7 +507,7 @@ static int parse_problem(json_t *body, struct cal_problem *p, struct err *e)
 		return -1;
 	json_t *rv = json_object_get(body, "require_valid");
 	if (rv && !json_is_boolean(rv))
-		return err_field(e, 400, "require_valid", "'require_valid' must be "
+		return err_field(e, ERR_BAD_INPUT, "require_valid", "'require_valid' must be "
 				 "true or false");
 	p->require_valid = !rv || json_is_true(rv);
 	const struct model_data_hooks *h = model_data_hooks(p->base.model);

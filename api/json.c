@@ -31,7 +31,7 @@ json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
 			in_str = 1;
 		} else if (c == '{' || c == '[') {
 			if (++depth > max_depth) {
-				err_field(e, 400, "", "document nested deeper than %d levels",
+				err_field(e, ERR_BAD_INPUT, "", "document nested deeper than %d levels",
 					  max_depth);
 				return NULL;
 			}
@@ -41,7 +41,7 @@ json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
 	}
 	json_t *j = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
 	if (!j) {
-		err_field(e, 400, "", "malformed JSON at line %d, column %d: %s",
+		err_field(e, ERR_BAD_INPUT, "", "malformed JSON at line %d, column %d: %s",
 			  je.line, je.column, je.text);
 		return NULL;
 	}

@@ -96,16 +96,16 @@ static int get_number(json_t *v, const char *field, double lo, double hi,
 		      double *out, struct err *e)
 {
 	if (!json_is_number(v))
-		return err_field(e, 400, field, "'%s' must be a number, got %s",
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be a number, got %s",
 				 field, json_is_string(v) ? "a string"
 				 : json_is_boolean(v) ? "a boolean"
 				 : json_is_null(v) ? "null"
 				 : json_is_object(v) ? "an object" : "an array");
 	double x = json_number_value(v);
 	if (!isfinite(x))
-		return err_field(e, 400, field, "'%s' must be finite", field);
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be finite", field);
 	if (x < lo || x > hi)
-		return err_field(e, 400, field, "'%s' must be in [%g, %g], got %g",
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be in [%g, %g], got %g",
 				 field, lo, hi, x);
 	*out = x + 0.0; /* -0.0 is 0: one number, one canonical text, one id */
 	return 0;
@@ -120,7 +120,7 @@ static int parse_map(json_t *obj, const char *what, const struct model *m,
 	char field[96];
 
 	if (!json_is_object(obj))
-		return err_field(e, 400, what, "'%s' must be an object", what);
+		return err_field(e, ERR_BAD_INPUT, what, "'%s' must be an object", what);
 	json_object_foreach(obj, key, v) {
 		int i;
 		for (i = 0; i < n; i++)
@@ -136,7 +136,7 @@ static int parse_map(json_t *obj, const char *what, const struct model *m,
 					strcat(names, ", ");
 				strcat(names, table[k].name);
 			}
-			return err_field(e, 400, field,
+			return err_field(e, ERR_BAD_INPUT, field,
 					 "'%s': model '%s' has no %s '%s' (it has: %s)",
 					 field, m->id, strcmp(what, "design") ? "parameter"
 					 : "design factor", key, n ? names : "none");
@@ -160,7 +160,7 @@ static int target_phases(json_t *ph, struct target_pulse *tp, struct err *e)
 	}
 	if (!json_is_array(ph) || json_array_size(ph) < 2 ||
 	    json_array_size(ph) > TARGET_MAX_PHASES + 1)
-		return err_field(e, 400, "target.phases_s", "'target.phases_s' must be "
+		return err_field(e, ERR_BAD_INPUT, "target.phases_s", "'target.phases_s' must be "
 				 "an array of 2 to %d increasing boundary times",
 				 TARGET_MAX_PHASES + 1);
 	for (size_t i = 0; i < json_array_size(ph); i++) {
@@ -170,7 +170,7 @@ static int target_phases(json_t *ph, struct target_pulse *tp, struct err *e)
 			       &tp->phase_s[i], e))
 			return -1;
 		if (i && tp->phase_s[i] <= tp->phase_s[i - 1])
-			return err_field(e, 400, f, "'%s': boundaries must increase", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s': boundaries must increase", f);
 	}
 	tp->n_phases = (int)json_array_size(ph) - 1;
 	return 0;
@@ -203,18 +203,18 @@ static int target_from_test(json_t *t, struct target_pulse *tp, struct err *e)
 	int rc;
 
 	if (!json_is_string(ref))
-		return err_field(e, 400, "target.test", "'target.test' must be a path or a "
+		return err_field(e, ERR_BAD_INPUT, "target.test", "'target.test' must be a path or a "
 				 "stored test's id");
 	if (ch && !json_is_string(ch))
-		return err_field(e, 400, "target.channel", "'target.channel' must be a "
+		return err_field(e, ERR_BAD_INPUT, "target.channel", "'target.channel' must be a "
 				 "channel selector");
 	if (json_object_get(t, "points"))
-		return err_field(e, 400, "target.points", "'target' takes points or a test, "
+		return err_field(e, ERR_BAD_INPUT, "target.points", "'target' takes points or a test, "
 				 "not both");
 	if (json_object_get(t, "cfc") &&
 	    (get_number(json_object_get(t, "cfc"), "target.cfc", 0, 1000, &cfc, e) ||
 	     (cfc != 0 && !j211_valid_cfc((int)cfc))))
-		return err_field(e, 400, "target.cfc", "'target.cfc' must be 60, 180, 600 or "
+		return err_field(e, ERR_BAD_INPUT, "target.cfc", "'target.cfc' must be 60, 180, 600 or "
 				 "1000 (0: none)");
 	sig_test_init(&st);
 	rc = testref_load(test_source, json_string_value(ref), &st, e);
@@ -226,12 +226,12 @@ static int target_from_test(json_t *t, struct target_pulse *tp, struct err *e)
 	if (rc) {
 		char msg[sizeof e->msg];
 		snprintf(msg, sizeof msg, "%s", e->msg);
-		return err_field(e, 400, e->field[0] ? e->field : "target.test", "'target.test': %s",
+		return err_field(e, ERR_BAD_INPUT, e->field[0] ? e->field : "target.test", "'target.test': %s",
 				 msg);
 	}
 	for (int i = 0; i < tp->n; i++)   /* what the canonical form must read back */
 		if (!(tp->t_s[i] <= SCENARIO_MAX_END_TIME_S) || !(fabs(tp->decel_g[i]) <= 500))
-			return err_field(e, 400, "target.test", "'target.test': the pulse must "
+			return err_field(e, ERR_BAD_INPUT, "target.test", "'target.test': the pulse must "
 					 "lie within %g s of time zero and 500 g",
 					 SCENARIO_MAX_END_TIME_S);
 	return 0;
@@ -245,19 +245,19 @@ static int parse_target(json_t *t, struct scenario *sc, struct err *e)
 	struct target_pulse *tp = &sc->target;
 
 	if (!json_is_object(t))
-		return err_field(e, 400, "target", "'target' must be an object "
+		return err_field(e, ERR_BAD_INPUT, "target", "'target' must be an object "
 				 "{\"points\": [[t_s, decel_g], ...], \"phases_s\": [...]}");
 	json_object_foreach(t, key, v) {
 		if (strcmp(key, "points") && strcmp(key, "phases_s") &&
 		    strcmp(key, "name") && strcmp(key, "test") && strcmp(key, "channel") &&
 		    strcmp(key, "cfc"))
-			return err_field(e, 400, "target", "'target.%s' is not a field (points, "
+			return err_field(e, ERR_BAD_INPUT, "target", "'target.%s' is not a field (points, "
 					 "phases_s, name; or test, channel, cfc)", key);
 	}
 	memset(tp, 0, sizeof(*tp));
 	json_t *name = json_object_get(t, "name");
 	if (name && !json_is_string(name))
-		return err_field(e, 400, "target.name", "'target.name' must be a string");
+		return err_field(e, ERR_BAD_INPUT, "target.name", "'target.name' must be a string");
 	snprintf(tp->name, sizeof(tp->name), "%s", name ? json_string_value(name) : "user");
 	if (json_object_get(t, "test")) {
 		if (target_from_test(t, tp, e))
@@ -269,20 +269,20 @@ static int parse_target(json_t *t, struct scenario *sc, struct err *e)
 	pts = json_object_get(t, "points");
 	if (!json_is_array(pts) || json_array_size(pts) < 2 ||
 	    json_array_size(pts) > TARGET_MAX_POINTS)
-		return err_field(e, 400, "target.points", "'target.points' must be "
+		return err_field(e, ERR_BAD_INPUT, "target.points", "'target.points' must be "
 				 "an array of 2 to %d [t_s, decel_g] pairs", TARGET_MAX_POINTS);
 	for (size_t i = 0; i < json_array_size(pts); i++) {
 		json_t *p = json_array_get(pts, i);
 		char f[64];
 		snprintf(f, sizeof(f), "target.points[%zu]", i);
 		if (!json_is_array(p) || json_array_size(p) != 2)
-			return err_field(e, 400, f, "'%s' must be a pair [t_s, decel_g]", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a pair [t_s, decel_g]", f);
 		if (get_number(json_array_get(p, 0), f, 0, SCENARIO_MAX_END_TIME_S,
 			       &tp->t_s[i], e) ||
 		    get_number(json_array_get(p, 1), f, -500, 500, &tp->decel_g[i], e))
 			return -1;
 		if (i && tp->t_s[i] < tp->t_s[i - 1])
-			return err_field(e, 400, f, "'%s': times must not decrease", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s': times must not decrease", f);
 	}
 	tp->n = (int)json_array_size(pts);
 	return target_phases(json_object_get(t, "phases_s"), tp, e);
@@ -308,11 +308,11 @@ static int check_keys(json_t *obj, const char *const *allow_extra, struct err *e
 	json_t *v;
 
 	if (!json_is_object(obj))
-		return err_field(e, 400, "", "a scenario must be a JSON object");
+		return err_field(e, ERR_BAD_INPUT, "", "a scenario must be a JSON object");
 	json_object_foreach(obj, key, v) {
 		if (!in_list(scenario_keys, key) && !in_list(allow_extra, key) &&
 		    strcmp(key, "vehicle"))
-			return err_field(e, 400, key, "'%s' is not a scenario field "
+			return err_field(e, ERR_BAD_INPUT, key, "'%s' is not a scenario field "
 					 "(model, speed_kmh, vehicle_mass_kg, scale_with_mass, "
 					 "design, params, end_time_s, sample_rate_hz, pulse, "
 					 "target, solver)", key);
@@ -327,9 +327,9 @@ static int parse_model(json_t *obj, struct scenario *sc, struct err *e)
 	const struct model *m;
 
 	if (!v)
-		return err_field(e, 400, "model", "'model' is required");
+		return err_field(e, ERR_BAD_INPUT, "model", "'model' is required");
 	if (!json_is_string(v))
-		return err_field(e, 400, "model", "'model' must be a string");
+		return err_field(e, ERR_BAD_INPUT, "model", "'model' must be a string");
 	m = model_find(json_string_value(v));
 	if (!m) {
 		char ids[256] = "";
@@ -338,7 +338,7 @@ static int parse_model(json_t *obj, struct scenario *sc, struct err *e)
 				strcat(ids, ", ");
 			strncat(ids, model_table[i]->id, sizeof(ids) - strlen(ids) - 3);
 		}
-		return err_field(e, 400, "model", "'model': unknown model '%.40s' "
+		return err_field(e, ERR_BAD_INPUT, "model", "'model': unknown model '%.40s' "
 				 "(known: %s)", json_string_value(v), ids);
 	}
 	sc->model = m;
@@ -358,7 +358,7 @@ static int parse_numbers(json_t *obj, struct scenario *sc, struct err *e)
 		const char *name = scenario_numbers[i].name;
 		json_t *v = json_object_get(obj, name);
 		if (!v && scenario_numbers[i].required)
-			return err_field(e, 400, name, "'%s' is required", name);
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' is required", name);
 		if (v && get_number(v, name, scenario_numbers[i].lo, scenario_numbers[i].hi,
 				    (double *)((char *)sc + scenario_numbers[i].off), e))
 			return -1;
@@ -374,17 +374,17 @@ static int parse_solver(json_t *v, struct scenario *sc, struct err *e)
 	json_t *x;
 
 	if (!json_is_object(v))
-		return err_field(e, 400, "solver", "'solver' must be an object "
+		return err_field(e, ERR_BAD_INPUT, "solver", "'solver' must be an object "
 				 "{\"integrator\": \"dopri5\" | \"cvode\"}");
 	json_object_foreach(v, key, x)
 		if (strcmp(key, "integrator"))
-			return err_field(e, 400, "solver", "'solver.%s' is not a field "
+			return err_field(e, ERR_BAD_INPUT, "solver", "'solver.%s' is not a field "
 					 "(integrator)", key);
 	x = json_object_get(v, "integrator");
 	name = json_string_value(x);
 	if (x && (!name || (sc->integrator = solve_integrator_find(name)) < 0)) {
 		sc->integrator = SOLVE_DOPRI5;
-		return err_field(e, 400, "solver.integrator", "'solver.integrator' must be "
+		return err_field(e, ERR_BAD_INPUT, "solver.integrator", "'solver.integrator' must be "
 				 "one of dopri5, cvode, got %s%.40s%s", name ? "'" : "",
 				 name ? name : "a non-string", name ? "'" : "");
 	}
@@ -401,12 +401,12 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 		return -1;
 	if ((v = json_object_get(obj, "pulse"))) {
 		if (!json_is_boolean(v))
-			return err_field(e, 400, "pulse", "'pulse' must be true or false");
+			return err_field(e, ERR_BAD_INPUT, "pulse", "'pulse' must be true or false");
 		sc->pulse = json_is_true(v);
 	}
 	if ((v = json_object_get(obj, "scale_with_mass"))) {
 		if (!json_is_boolean(v))
-			return err_field(e, 400, "scale_with_mass", "'scale_with_mass' "
+			return err_field(e, ERR_BAD_INPUT, "scale_with_mass", "'scale_with_mass' "
 					 "must be true or false");
 		sc->scale_with_mass = json_is_true(v);
 	}
@@ -427,14 +427,14 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 	if ((v = json_object_get(obj, "vehicle"))) {
 		const struct model_data_hooks *h = model_data_hooks(m);
 		if (!h || strcmp(h->field, "vehicle"))
-			return err_field(e, 400, "vehicle", "'vehicle': model '%s' takes "
+			return err_field(e, ERR_BAD_INPUT, "vehicle", "'vehicle': model '%s' takes "
 					 "no vehicle data (only the kamal models do)", m->id);
 		if (h->from_json(v, sc, e))
 			return -1;
 		/* a user's vehicle is scaled from its own mass (kamal_data.c),
 		 * which "only the masses" would undo */
 		if (!sc->scale_with_mass)
-			return err_field(e, 400, "scale_with_mass", "'scale_with_mass': "
+			return err_field(e, ERR_BAD_INPUT, "scale_with_mass", "'scale_with_mass': "
 					 "false is not available with 'vehicle' (set its "
 					 "masses in the vehicle instead)");
 	}

@@ -38,7 +38,7 @@ static int parse_factors(json_t *v, struct sens_problem *s, struct err *e)
 
 	if (!v) {
 		if (m->n_design == 0)
-			return err_field(e, 400, "factors", "model '%s' has no design "
+			return err_field(e, ERR_BAD_INPUT, "factors", "model '%s' has no design "
 					 "factors: list the 'factors' (parameters) to vary",
 					 m->id);
 		for (int i = 0; i < m->n_design && i < SENS_MAX_FACTORS; i++)
@@ -47,7 +47,7 @@ static int parse_factors(json_t *v, struct sens_problem *s, struct err *e)
 	}
 	if (!json_is_array(v) || json_array_size(v) < 1 ||
 	    json_array_size(v) > SENS_MAX_FACTORS)
-		return err_field(e, 400, "factors", "'factors' must be an array "
+		return err_field(e, ERR_BAD_INPUT, "factors", "'factors' must be an array "
 				 "of 1 to %d field names", SENS_MAX_FACTORS);
 	for (size_t i = 0; i < json_array_size(v); i++) {
 		const char *n = json_string_value(json_array_get(v, i));
@@ -55,7 +55,7 @@ static int parse_factors(json_t *v, struct sens_problem *s, struct err *e)
 		char f[32];
 		snprintf(f, sizeof(f), "factors[%zu]", i);
 		if (!n || strlen(n) >= 64 || scenario_get(&s->base, n, &x))
-			return err_field(e, 400, f, "'%s' must name a design factor "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must name a design factor "
 					 "or parameter of model '%s'", f, m->id);
 		snprintf(s->factor[s->n_f++], 64, "%s", n);
 	}
@@ -73,7 +73,7 @@ static int parse_steps(json_t *body, struct sens_problem *s, struct err *e)
 	if ((v = json_object_get(body, "range_pct"))) {
 		if (!json_is_number(v) || !(json_number_value(v) > 0) ||
 		    json_number_value(v) > 90)
-			return err_field(e, 400, "range_pct", "'range_pct' must be in (0, 90]");
+			return err_field(e, ERR_BAD_INPUT, "range_pct", "'range_pct' must be in (0, 90]");
 		s->range_pct = json_number_value(v);
 	}
 	if ((v = json_object_get(body, "step_pct"))) {
@@ -101,13 +101,13 @@ static int parse_speeds(json_t *v, struct sens_problem *s, struct err *e)
 	}
 	if (!json_is_array(v) || json_array_size(v) < 1 ||
 	    json_array_size(v) > SENS_MAX_SPEEDS)
-		return err_field(e, 400, "speeds_kmh", "'speeds_kmh' must be an "
+		return err_field(e, ERR_BAD_INPUT, "speeds_kmh", "'speeds_kmh' must be an "
 				 "array of 1 to %d speeds", SENS_MAX_SPEEDS);
 	for (size_t i = 0; i < json_array_size(v); i++) {
 		json_t *x = json_array_get(v, i);
 		if (!json_is_number(x) || json_number_value(x) < 0 ||
 		    json_number_value(x) > SCENARIO_MAX_SPEED_KMH)
-			return err_field(e, 400, "speeds_kmh", "'speeds_kmh[%zu]' must "
+			return err_field(e, ERR_BAD_INPUT, "speeds_kmh", "'speeds_kmh[%zu]' must "
 					 "be in [0, %g]", i, SCENARIO_MAX_SPEED_KMH);
 		s->speed[s->n_speeds++] = json_number_value(x);
 	}

@@ -24,13 +24,13 @@ static int axis_values(json_t *v, const char *name, struct sweep_axis *ax,
 	if (json_is_array(v)) {
 		size_t n = json_array_size(v);
 		if (n == 0 || (long)n > max_points)
-			return err_field(e, 400, field, "'%s' must list 1 to %ld values",
+			return err_field(e, ERR_BAD_INPUT, field, "'%s' must list 1 to %ld values",
 					 field, max_points);
 		ax->v = xmalloc(sizeof(double) * n);
 		for (size_t i = 0; i < n; i++) {
 			json_t *x = json_array_get(v, i);
 			if (!json_is_number(x))
-				return err_field(e, 400, field, "'%s[%zu]' must be a number",
+				return err_field(e, ERR_BAD_INPUT, field, "'%s[%zu]' must be a number",
 						 field, i);
 			ax->v[i] = json_number_value(x);
 		}
@@ -38,22 +38,22 @@ static int axis_values(json_t *v, const char *name, struct sweep_axis *ax,
 		return 0;
 	}
 	if (!json_is_object(v))
-		return err_field(e, 400, field, "'%s' must be a list of values or "
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be a list of values or "
 				 "{\"from\": a, \"to\": b, \"step\": h}", field);
 	json_t *f = json_object_get(v, "from"), *t = json_object_get(v, "to");
 	json_t *s = json_object_get(v, "step");
 	if (!json_is_number(f) || !json_is_number(t) || !json_is_number(s) ||
 	    json_object_size(v) != 3)
-		return err_field(e, 400, field, "'%s' must be {\"from\": a, \"to\": b, "
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be {\"from\": a, \"to\": b, "
 				 "\"step\": h} with three numbers", field);
 	double a = json_number_value(f), b = json_number_value(t);
 	double h = json_number_value(s);
 	if (!(h > 0) || !(b >= a))
-		return err_field(e, 400, field, "'%s' needs step > 0 and to >= from "
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' needs step > 0 and to >= from "
 				 "(got from %g, to %g, step %g)", field, a, b, h);
 	double cnt = floor((b - a) / h + 1e-9) + 1;
 	if (cnt > (double)max_points)
-		return err_field(e, 413, field, "'%s' has %.6g values, at most %ld",
+		return err_field(e, ERR_TOO_LARGE, field, "'%s' has %.6g values, at most %ld",
 				 field, cnt, max_points);
 	ax->n = (int)cnt;
 	ax->ranged = 1;
@@ -77,10 +77,10 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 		return -1;
 	grid = json_object_get(spec, "grid");
 	if (!json_is_object(grid) || json_object_size(grid) == 0)
-		return err_field(e, 400, "grid", "'grid' must be an object mapping "
+		return err_field(e, ERR_BAD_INPUT, "grid", "'grid' must be an object mapping "
 				 "each swept field to a list or {from, to, step}");
 	if (json_object_size(grid) > SWEEP_MAX_AXES)
-		return err_field(e, 400, "grid", "'grid' may sweep at most %d fields",
+		return err_field(e, ERR_BAD_INPUT, "grid", "'grid' may sweep at most %d fields",
 				 SWEEP_MAX_AXES);
 	sw->total = 1;
 	json_object_foreach(grid, key, v) {
@@ -90,7 +90,7 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 		snprintf(ax->name, sizeof(ax->name), "%s", key);
 		snprintf(field, sizeof(field), "grid.%s", key);
 		if (scenario_get(&sw->base, key, &dummy))
-			return err_field(e, 400, field, "'%s': '%s' is not a field of "
+			return err_field(e, ERR_BAD_INPUT, field, "'%s': '%s' is not a field of "
 					 "model '%s' (speed_kmh, vehicle_mass_kg, end_time_s, "
 					 "a design factor or a parameter)", field, key,
 					 sw->base.model->id);
@@ -101,11 +101,11 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 			if (scenario_set(&probe, key, ax->v[i], e)) {
 				char msg[sizeof(e->msg)];
 				snprintf(msg, sizeof(msg), "%s", e->msg);
-				return err_field(e, 400, field, "'%s[%d]': %s", field, i, msg);
+				return err_field(e, ERR_BAD_INPUT, field, "'%s[%d]': %s", field, i, msg);
 			}
 		}
 		if ((double)sw->total * ax->n > (double)max_points)
-			return err_field(e, 413, "grid", "the grid has more than %ld "
+			return err_field(e, ERR_TOO_LARGE, "grid", "the grid has more than %ld "
 					 "points", max_points);
 		sw->total *= ax->n;
 	}

@@ -159,9 +159,7 @@ int cli_run_job(const char *kind, int argc, char **argv)
 	if (!a.quiet && cj.tty)
 		fputc('\n', stderr);
 	if (!res) {
-		rc = e.status == ERR_CANCELLED ? 130 : cli_fail(&e);
-		if (e.status == ERR_CANCELLED)
-			fprintf(stderr, "crashpulse: %s\n", e.msg);
+		rc = cli_fail(&e);
 		goto out;
 	}
 	rc = job_write(kind, res, &a);

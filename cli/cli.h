@@ -13,7 +13,8 @@
 #include "../common/err.h"
 
 /* 3: the run worked but found no feasible design (crashpulse optimize) */
-enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2, EXIT_INFEASIBLE = 3 };
+enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2, EXIT_INFEASIBLE = 3,
+       EXIT_INTERRUPTED = 130 };
 
 /* Largest input document the CLI reads. */
 #define CLI_MAX_INPUT (64u << 20)
@@ -68,7 +69,9 @@ json_t *cli_read_json(const char *path, struct err *e);
  * refused (no store).  Installed by main for every command. */
 struct test_source;
 extern const struct test_source cli_test_source;
-/* Print "crashpulse: error: MSG" and return the exit code for e. */
+/* Print "crashpulse: error: MSG" and return the exit code for e: 2 for
+ * the client's fault (4xx), 130 for a cancel (Ctrl-C, printed as
+ * "crashpulse: MSG"), else 1.  The one place statuses become exits. */
 int cli_fail(const struct err *e);
 /* Print a JSON value to stdout (exact numbers, pretty with indent 2 when
  * pretty, else one line), with a newline. */

@@ -20,14 +20,14 @@ char *cli_read_input(const char *path, size_t *len, struct err *e)
 	char *out = NULL;
 
 	if (!f) {
-		err_set(e, 400, "cannot open '%s': %s", path, why);
+		err_set(e, ERR_BAD_INPUT, "cannot open '%s': %s", path, why);
 		return NULL;
 	}
 	strbuf_grow(&sb, 65535);
 	for (;;) {
 		if (sb.len + 1 >= sb.alloc) {
 			if (sb.alloc >= CLI_MAX_INPUT) {
-				err_set(e, 400, "'%s' is larger than %u bytes", path,
+				err_set(e, ERR_BAD_INPUT, "'%s' is larger than %u bytes", path,
 					CLI_MAX_INPUT);
 				goto out;
 			}
@@ -37,7 +37,7 @@ char *cli_read_input(const char *path, size_t *len, struct err *e)
 		strbuf_setlen(&sb, sb.len + got);
 		if (got == 0) {
 			if (ferror(f)) {
-				err_set(e, 400, "cannot read '%s': %s", path, strerror(errno));
+				err_set(e, ERR_BAD_INPUT, "cannot read '%s': %s", path, strerror(errno));
 				goto out;
 			}
 			break;
@@ -75,8 +75,12 @@ const struct test_source cli_test_source = {NULL, test_path_load, NULL};
 
 int cli_fail(const struct err *e)
 {
+	if (e->status == ERR_CANCELLED) {       /* Ctrl-C: said, not an error */
+		fprintf(stderr, "crashpulse: %s\n", e->msg);
+		return EXIT_INTERRUPTED;
+	}
 	fprintf(stderr, "crashpulse: error: %s\n", e->msg);
-	return e->status >= 400 && e->status < 500 ? EXIT_BAD_INPUT : EXIT_FAIL;
+	return ERR_IS_CLIENT(e->status) ? EXIT_BAD_INPUT : EXIT_FAIL;
 }
 
 void cli_print_json(const json_t *j, int pretty)

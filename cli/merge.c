@@ -58,7 +58,7 @@ static int check_metrics(json_t *m, const char *at, int flags, const char *where
 				return -1;
 		} else if (!(json_is_number(v) && isfinite(json_number_value(v))) &&
 			   !(flags && json_is_boolean(v))) {
-			return err_field(e, 400, f, "%s: '%s' must be a number, got %s",
+			return err_field(e, ERR_BAD_INPUT, f, "%s: '%s' must be a number, got %s",
 					 where, f, json_is_string(v) ? "a string" :
 					 json_is_null(v) ? "null" : json_is_boolean(v) ?
 					 "a boolean" : "an array");
@@ -85,15 +85,15 @@ static int check_row(json_t *j, const char *where, struct err *e)
 
 	if (!m) {
 		if (!json_is_string(json_object_get(j, "error")))
-			return err_field(e, 400, "metrics", "%s: a row needs 'metrics' (a "
+			return err_field(e, ERR_BAD_INPUT, "metrics", "%s: a row needs 'metrics' (a "
 					 "run) or 'error' (a failed run)", where);
 		return 0;
 	}
 	if (!json_is_object(m))
-		return err_field(e, 400, "metrics", "%s: 'metrics' must be an object",
+		return err_field(e, ERR_BAD_INPUT, "metrics", "%s: 'metrics' must be an object",
 				 where);
 	if (!json_is_string(id) || !is_hex64(json_string_value(id)))
-		return err_field(e, 400, "id", "%s: 'id' must be the run's id (64 "
+		return err_field(e, ERR_BAD_INPUT, "id", "%s: 'id' must be the run's id (64 "
 				 "hex digits)", where);
 	return check_metrics(m, "metrics", 0, where, e);
 }
@@ -108,7 +108,7 @@ static int scan(const char *path, struct part *p, struct err *e)
 
 	*p = (struct part){.path = path, .first = -1};
 	if (!f)
-		return err_set(e, 400, "cannot read '%s'", path);
+		return err_set(e, ERR_BAD_INPUT, "cannot read '%s'", path);
 	while ((len = getline(&line, &cap, f)) > 0) {
 		json_t *j = line[len - 1] == '\n' ? json_loads(line, 0, NULL) : NULL;
 		json_t *ix = json_object_get(j, "index");
@@ -123,7 +123,7 @@ static int scan(const char *path, struct part *p, struct err *e)
 			free(line);
 			fclose(f);
 			if (idx < 0 || (p->first >= 0 && idx != p->first + p->n))
-				return err_set(e, 400, "'%s' line %ld: not the next index "
+				return err_set(e, ERR_BAD_INPUT, "'%s' line %ld: not the next index "
 					       "of the shard (a cut or foreign file?)",
 					       path, p->n + 1);
 			return -1;
@@ -162,7 +162,7 @@ static int next_line(void *ud, const char **line, struct err *e)
 
 	while (r->i < r->n) {
 		if (!r->f && !(r->f = fopen(r->parts[r->i].path, "r")))
-			return err_set(e, 400, "cannot read '%s'", r->parts[r->i].path);
+			return err_set(e, ERR_BAD_INPUT, "cannot read '%s'", r->parts[r->i].path);
 		if ((len = getline(&r->line, &r->cap, r->f)) > 0) {
 			if (r->line[len - 1] == '\n')
 				r->line[len - 1] = 0;
@@ -217,7 +217,7 @@ static int spot_check(const struct sweep *sw, const struct part *p, struct err *
 	free(have);
 	if (same)
 		return 0;
-	return err_set(e, 400, "'%s' row %ld is not the daemon's run of the spec: "
+	return err_set(e, ERR_BAD_INPUT, "'%s' row %ld is not the daemon's run of the spec: "
 		       "run the shards from the job's canonical problem (crashpulse merge "
 		       "--canonical SPEC prints it)", p->path, p->first);
 }
@@ -234,7 +234,7 @@ static int check_ids(const struct sweep *sw, const struct part *p, struct err *e
 	int rc = 0;
 
 	if (!f)
-		return err_set(e, 400, "cannot read '%s'", p->path);
+		return err_set(e, ERR_BAD_INPUT, "cannot read '%s'", p->path);
 	while (!rc && getline(&line, &cap, f) > 0) {
 		json_t *j = json_loads(line, 0, NULL), *s;
 		long idx = p->first + ln++;
@@ -248,13 +248,13 @@ static int check_ids(const struct sweep *sw, const struct part *p, struct err *e
 		sweep_point(sw, idx, &sc);
 		scenario_id(&sc, id);
 		if (strcmp(json_string_value(json_object_get(j, "id")), id))
-			rc = err_field(e, 400, "id", "%s: 'id' is not the id of the spec's "
+			rc = err_field(e, ERR_BAD_INPUT, "id", "%s: 'id' is not the id of the spec's "
 				       "scenario at that index (a forged row, or one of "
 				       "another spec)", where);
 		s = json_object_get(j, "scenario");
 		if (!rc && (!json_is_number(json_object_get(s, "speed_kmh")) ||
 			    json_number_value(json_object_get(s, "speed_kmh")) != sc.speed_kmh))
-			rc = err_field(e, 400, "scenario", "%s: 'scenario.speed_kmh' is not "
+			rc = err_field(e, ERR_BAD_INPUT, "scenario", "%s: 'scenario.speed_kmh' is not "
 				       "the spec's value at that index (%.6g)", where,
 				       sc.speed_kmh);
 		for (int a = 0; !rc && a < sw->n_axes; a++) {
@@ -262,7 +262,7 @@ static int check_ids(const struct sweep *sw, const struct part *p, struct err *e
 			json_t *v = json_object_get(s, sw->axes[a].name);
 			scenario_get(&sc, sw->axes[a].name, &want);
 			if (!json_is_number(v) || json_number_value(v) != want)
-				rc = err_field(e, 400, "scenario", "%s: 'scenario.%s' is not "
+				rc = err_field(e, ERR_BAD_INPUT, "scenario", "%s: 'scenario.%s' is not "
 					       "the spec's value at that index (%.6g)",
 					       where, sw->axes[a].name, want);
 		}
@@ -289,7 +289,7 @@ static int import_db(const struct merge_args *a, const struct part *parts, int n
 	if (job_of_spec(a->spec, &sw, &canon, id, e) < 0)
 		goto out;
 	if (ok + failed != sw.total) {
-		err_set(e, 400, "the shards hold %ld rows, the spec's grid %ld: not the "
+		err_set(e, ERR_BAD_INPUT, "the shards hold %ld rows, the spec's grid %ld: not the "
 			"shards of '%s'", ok + failed, sw.total, a->spec);
 		goto out;
 	}
@@ -323,7 +323,7 @@ static int parse_args(int argc, char **argv, struct merge_args *a,
 		if (opt && i + 1 < argc)
 			*opt = argv[++i];
 		else if (opt || (argv[i][0] == '-' && argv[i][1]))
-			return err_set(e, 400, "merge: '%s' needs a value or is unknown",
+			return err_set(e, ERR_BAD_INPUT, "merge: '%s' needs a value or is unknown",
 				       argv[i]);
 		else if (scan(argv[i], &parts[*n], e) < 0)
 			return -1;
@@ -331,7 +331,7 @@ static int parse_args(int argc, char **argv, struct merge_args *a,
 			++*n;
 	}
 	if (!!a->db != !!a->spec)
-		return err_set(e, 400, "merge: --db FILE needs --spec SPEC (the sweep the "
+		return err_set(e, ERR_BAD_INPUT, "merge: --db FILE needs --spec SPEC (the sweep the "
 			       "shards are of: it names the job) and --spec needs --db");
 	return 0;
 }
@@ -342,12 +342,12 @@ static int write_out(const struct merge_args *a, const struct part *parts, int n
 	FILE *out = a->out ? fopen(a->out, "w") : stdout;
 
 	if (!out)
-		return cli_fail(&(struct err){.status = 400, .msg = "cannot write the output"});
+		return cli_fail(&(struct err){.status = ERR_BAD_INPUT, .msg = "cannot write the output"});
 	for (int i = 0; rc == EXIT_OK && i < n; i++)
 		if (cli_copy_file(parts[i].path, out) < 0)
-			rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
+			rc = cli_fail(&(struct err){.status = ERR_INTERNAL, .msg = "write error"});
 	if ((a->out ? fclose(out) : fflush(out)) != 0 && rc == EXIT_OK)
-		rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
+		rc = cli_fail(&(struct err){.status = ERR_INTERNAL, .msg = "write error"});
 	return rc;
 }
 
@@ -390,7 +390,7 @@ int cmd_merge(int argc, char **argv)
 	qsort(parts, (size_t)n, sizeof *parts, by_first);
 	for (long next = 0, i = 0; rc == EXIT_OK && i < n; next += parts[i++].n)
 		if (parts[i].first != next)
-			rc = cli_fail(&(struct err){.status = 400, .msg = "the shards do not "
+			rc = cli_fail(&(struct err){.status = ERR_BAD_INPUT, .msg = "the shards do not "
 				"join up: an index is missing or repeated"});
 	if (rc == EXIT_OK && a.db && import_db(&a, parts, n, &e) < 0)
 		rc = cli_fail(&e);

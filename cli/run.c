@@ -58,7 +58,7 @@ int cmd_run(int argc, char **argv)
 	s = solver_new();
 	sim_init(&r);
 	if (!s) {
-		err_set(&e, 500, "cannot create the solver");
+		err_set(&e, ERR_INTERNAL, "cannot create the solver");
 		rc = cli_fail(&e);
 	} else if (sim_run(&sc, s, &r, &e)) {
 		rc = cli_fail(&e);

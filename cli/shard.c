@@ -175,7 +175,7 @@ int cli_sweep_slurm(json_t *spec, const struct sweep *sw, const struct executor 
 	unsigned char *resume = read_state(r.state_path, &len);
 	if (resume && !same_spec(spec, x->work_dir)) {
 		free(resume);
-		err_set(&e, 400, "the work folder '%s' holds an unfinished run of another "
+		err_set(&e, ERR_BAD_INPUT, "the work folder '%s' holds an unfinished run of another "
 			"spec: give a fresh --work-dir (or remove its 'state')", x->work_dir);
 		return cli_fail(&e);
 	}
@@ -192,14 +192,14 @@ int cli_sweep_slurm(json_t *spec, const struct sweep *sw, const struct executor 
 	if (run < 0 && !j.out) {
 		if (e.status == ERR_CANCELLED) {
 			fprintf(stderr, "\nslurm: %s\n", e.msg);
-			return 130;
+			return EXIT_INTERRUPTED;
 		}
 		return cli_fail(&e);
 	}
 	if (run < 0)
 		rc = cli_fail(&e);
 	if ((out_path ? fclose(j.out) : fflush(j.out)) != 0 && rc == EXIT_OK)
-		rc = cli_fail(&(struct err){.status = 500, .msg = "write error"});
+		rc = cli_fail(&(struct err){.status = ERR_INTERNAL, .msg = "write error"});
 	fprintf(stderr, "slurm: %ld runs in %d shards, %.2f s\n", sw->total, n,
 		clock_mono_s() - t0);
 	unlink(r.state_path);
@@ -218,7 +218,7 @@ static int read_shards(const char *dir, struct err *e)
 	if (!f || fscanf(f, "%d", &n) != 1 || n < 1) {
 		if (f)
 			fclose(f);
-		return err_set(e, 400, "'%s' is missing or bad", path);
+		return err_set(e, ERR_BAD_INPUT, "'%s' is missing or bad", path);
 	}
 	fclose(f);
 	return n;
@@ -249,7 +249,7 @@ static int write_shard(const char *dir, int k, int n, json_t *spec,
 	snprintf(part, sizeof part, "%s.part", final);
 	FILE *f = fopen(part, "w");
 	if (!f)
-		return cli_fail(&(struct err){.status = 500, .msg = "cannot write the shard output"});
+		return cli_fail(&(struct err){.status = ERR_INTERNAL, .msg = "cannot write the shard output"});
 	if (sw) {
 		sweep_shard_range(sw->total, k, n, &start, &stop_at);
 		rc = cli_sweep_write(sw, start, stop_at, task_workers(), f);
@@ -288,7 +288,7 @@ int cmd_shard(int argc, char **argv)
 	if ((n = read_shards(argv[1], &e)) < 0 || (kind = executor_work_kind(argv[1], &e)) < 0)
 		return cli_fail(&e);
 	if (k >= n)
-		return cli_fail(&(struct err){.status = 400, .msg = "K is past the last shard"});
+		return cli_fail(&(struct err){.status = ERR_BAD_INPUT, .msg = "K is past the last shard"});
 	snprintf(path, sizeof path, "%s/spec.json", argv[1]);
 	json_t *j = cli_read_json(path, &e);
 	if (!j || (kind == WORK_SWEEP && sweep_from_any(j, SWEEP_MAX_POINTS, &sw, &e) < 0)) {

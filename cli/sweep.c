@@ -93,7 +93,7 @@ static long resume_point(const char *path, long first, struct err *e)
 	free(line);
 	if (ftruncate(fileno(f), good_end) != 0) {
 		fclose(f);
-		err_set(e, 500, "cannot truncate '%s' for resuming", path);
+		err_set(e, ERR_INTERNAL, "cannot truncate '%s' for resuming", path);
 		return -1;
 	}
 	fclose(f);
@@ -199,14 +199,14 @@ static int run(const struct sweep *sw, const struct args *a, struct out *o)
 		sweep_run_range(sw, o->start, o->end, &sink, &ctx, &n, &e);
 	long done = o->start + n;
 	if (fflush(o->f) != 0 || ferror(o->f)) {
-		err_set(&e, 500, "write error on %s", out_path ? out_path : "stdout");
+		err_set(&e, ERR_INTERNAL, "write error on %s", out_path ? out_path : "stdout");
 		return cli_fail(&e);
 	}
 	if (interrupted || done < o->end) {
 		fprintf(stderr, "\nsweep: interrupted after %ld of %ld runs%s%s%s\n", done,
 			o->end, out_path ? "; continue with: crashpulse sweep SPEC -o " : "",
 			out_path ? out_path : "", out_path ? " --resume" : "");
-		return 130;
+		return EXIT_INTERRUPTED;
 	}
 	if (o->tty)
 		fprintf(stderr, "sweep: %ld runs in %.2f s\n", o->end - o->start,
@@ -252,7 +252,7 @@ int cmd_sweep(int argc, char **argv)
 		rc = -1;
 	if (rc == 0 && !(o.f = a.out_path ? fopen(a.out_path, a.resume ? "a" : "w")
 				     : stdout))
-		rc = err_set(&e, 400, "cannot write '%s'", a.out_path);
+		rc = err_set(&e, ERR_BAD_INPUT, "cannot write '%s'", a.out_path);
 	if (rc) {
 		sweep_release(&sw);
 		return cli_fail(&e);

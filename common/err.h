@@ -33,15 +33,43 @@
  * Only cli/ maps statuses to exit codes (400, 413, 422: exit 2). */
 enum err_status {
 	ERR_BAD_INPUT = 400,
+	ERR_UNAUTHORIZED = 401,   /* a route that needs the bearer token */
+	ERR_FORBIDDEN = 403,      /* a cross-site request (CSRF) */
 	ERR_NOT_FOUND = 404,
+	ERR_METHOD = 405,         /* a method the route does not take */
+	ERR_NOT_ACCEPTABLE = 406,
 	ERR_CONFLICT = 409,
+	ERR_LENGTH_REQUIRED = 411,
 	ERR_TOO_LARGE = 413,
+	ERR_MEDIA_TYPE = 415,     /* a Content-Type the route does not take */
+	ERR_RANGE = 416,
+	ERR_MISDIRECTED = 421,    /* a Host this daemon does not answer for */
 	ERR_UNUSABLE = 422,
 	ERR_BUSY = 429,
+	ERR_HEADERS_TOO_LARGE = 431,
 	ERR_CANCELLED = 499,
 	ERR_INTERNAL = 500,
+	ERR_NOT_IMPLEMENTED = 501,
+	ERR_UPSTREAM = 502,       /* a program we ran (sbatch, squeue) failed */
 	ERR_UNAVAILABLE = 503,
+	ERR_STORAGE_FULL = 507,   /* the store's disk is full */
 };
+
+/* The statuses of an answer that is not an error (the daemon's routes;
+ * named here so no file spells a status as a number). */
+enum http_status {
+	HTTP_OK = 200,
+	HTTP_CREATED = 201,
+	HTTP_ACCEPTED = 202,
+	HTTP_NO_CONTENT = 204,
+	HTTP_SEE_OTHER = 303,
+	HTTP_NOT_MODIFIED = 304,
+};
+
+/* An error status is one of the 4xx/5xx above. */
+#define ERR_IS_STATUS(s) ((s) >= ERR_BAD_INPUT && (s) <= 599)
+/* A status that is the client's fault (a CLI maps it to exit 2). */
+#define ERR_IS_CLIENT(s) ((s) >= ERR_BAD_INPUT && (s) < ERR_INTERNAL)
 
 struct err {
 	int status;

@@ -141,16 +141,16 @@ static int fail(struct db *d, struct err *e, const char *what)
 
 	changed(d);
 	if (rc == SQLITE_FULL) {
-		set_fault(507);
-		return err_set(e, 507, "db: %s: the disk is full (reads still work; "
+		set_fault(ERR_STORAGE_FULL);
+		return err_set(e, ERR_STORAGE_FULL, "db: %s: the disk is full (reads still work; "
 			       "writes resume once space is freed)", what);
 	}
 	if (rc == SQLITE_READONLY || rc == SQLITE_PERM || rc == SQLITE_CANTOPEN) {
-		set_fault(503);
-		return err_set(e, 503, "db: %s: the store is read-only: %s", what,
+		set_fault(ERR_UNAVAILABLE);
+		return err_set(e, ERR_UNAVAILABLE, "db: %s: the store is read-only: %s", what,
 			       sqlite3_errmsg(d->h));
 	}
-	return err_set(e, 500, "db: %s: %s", what, sqlite3_errmsg(d->h));
+	return err_set(e, ERR_INTERNAL, "db: %s: %s", what, sqlite3_errmsg(d->h));
 }
 
 static char *g_path;
@@ -162,8 +162,8 @@ static int writable(struct err *e)
 {
 	t_fault_seen = __atomic_load_n(&g_write_fault, __ATOMIC_SEQ_CST);
 	if (g_path && access(g_path, W_OK) != 0) {
-		set_fault(503);
-		return err_set(e, 503, "db: the store '%s' is read-only", g_path);
+		set_fault(ERR_UNAVAILABLE);
+		return err_set(e, ERR_UNAVAILABLE, "db: the store '%s' is read-only", g_path);
 	}
 	return 0;
 }
@@ -193,7 +193,7 @@ struct db *db_open(const char *path, struct err *e)
 
 	if (sqlite3_open_v2(path, &d->h, SQLITE_OPEN_READWRITE |
 			    SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL) != SQLITE_OK) {
-		err_set(e, 500, "db: opening '%s': %s", path,
+		err_set(e, ERR_INTERNAL, "db: opening '%s': %s", path,
 			d->h ? sqlite3_errmsg(d->h) : "out of memory");
 		goto bad;
 	}
@@ -207,10 +207,10 @@ struct db *db_open(const char *path, struct err *e)
 			 "PRAGMA journal_size_limit = 67108864;",
 			 NULL, NULL, &msg) != SQLITE_OK) {
 		if (access(path, W_OK) != 0)
-			err_set(e, 503, "db: '%s' is read-only (the daemon writes it and its "
+			err_set(e, ERR_UNAVAILABLE, "db: '%s' is read-only (the daemon writes it and its "
 				"-wal and -shm files beside it)", path);
 		else
-			err_set(e, 500, "db: '%s': %s", path, msg ? msg : "pragma failed");
+			err_set(e, ERR_INTERNAL, "db: '%s': %s", path, msg ? msg : "pragma failed");
 		sqlite3_free(msg);
 		goto bad;
 	}
@@ -278,7 +278,7 @@ int db_global_init(const char *path, struct err *e)
 		return -1;
 	if (sqlite3_db_readonly(d->h, "main") == 1) {
 		db_close(d);
-		return err_set(e, 503, "db: '%s' is read-only (the daemon writes it and "
+		return err_set(e, ERR_UNAVAILABLE, "db: '%s' is read-only (the daemon writes it and "
 			       "its -wal and -shm files beside it)", path);
 	}
 	sqlite3_wal_checkpoint_v2(d->h, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
@@ -298,13 +298,13 @@ int db_lock_exclusive(const char *path, struct err *e)
 	int fd = open(path, O_RDONLY | O_CLOEXEC);
 
 	if (fd < 0)
-		return err_set(e, 500, "db: '%s': %s", path, strerror(errno));
+		return err_set(e, ERR_INTERNAL, "db: '%s': %s", path, strerror(errno));
 	if (flock(fd, LOCK_EX | LOCK_NB) < 0) {
 		close(fd);
 		if (errno == EWOULDBLOCK)
-			return err_set(e, 409, "db: '%s' is in use by another crashpulsed "
+			return err_set(e, ERR_CONFLICT, "db: '%s' is in use by another crashpulsed "
 				       "(one daemon per database file)", path);
-		return err_set(e, 500, "db: locking '%s': %s", path, strerror(errno));
+		return err_set(e, ERR_INTERNAL, "db: locking '%s': %s", path, strerror(errno));
 	}
 	g_lock_fd = fd;
 	return 0;
@@ -375,7 +375,7 @@ struct db *db_thread(struct err *e)
 	if (t_db)
 		return t_db;
 	if (!g_path) {
-		err_set(e, 500, "db: not initialised");
+		err_set(e, ERR_INTERNAL, "db: not initialised");
 		return NULL;
 	}
 	struct db *d = db_open(g_path, e);
@@ -438,7 +438,7 @@ static void *checkpointer(void *arg)
 int db_checkpointer_start(double interval_s, struct err *e)
 {
 	if (!g_path)
-		return err_set(e, 500, "db: not initialised");
+		return err_set(e, ERR_INTERNAL, "db: not initialised");
 	struct db *d = db_open(g_path, e);
 	if (!d)
 		return -1;
@@ -446,7 +446,7 @@ int db_checkpointer_start(double interval_s, struct err *e)
 	ckpt_stop = 0;
 	if (pthread_create(&ckpt_thread, NULL, checkpointer, d) != 0) {
 		db_close(d);
-		return err_set(e, 500, "db: cannot start the checkpointer");
+		return err_set(e, ERR_INTERNAL, "db: cannot start the checkpointer");
 	}
 	ckpt_running = 1;
 	__atomic_store_n(&g_manual_ckpt, 1, __ATOMIC_SEQ_CST);
@@ -464,7 +464,7 @@ int db_checkpointer_stop(struct err *e)
 	pthread_join(ckpt_thread, NULL);
 	ckpt_running = 0;
 	if (ckpt_error[0])
-		return err_set(e, 500, "db: %s", ckpt_error);
+		return err_set(e, ERR_INTERNAL, "db: %s", ckpt_error);
 	return 0;
 }
 
@@ -540,7 +540,7 @@ int db_integrity(struct db *d, struct err *e)
 		if (r && strcmp((const char *)r, "ok") == 0)
 			ok = 0;
 		else
-			err_set(e, 500, "db: integrity_check: %s",
+			err_set(e, ERR_INTERNAL, "db: integrity_check: %s",
 				r ? (const char *)r : "?");
 	} else {
 		fail(d, e, "integrity_check");

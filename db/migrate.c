@@ -120,7 +120,7 @@ static int user_version(sqlite3 *h, int *v, struct err *e)
 	int rc = sqlite3_prepare_v2(h, "PRAGMA user_version", -1, &st, NULL);
 	if (rc != SQLITE_OK || sqlite3_step(st) != SQLITE_ROW) {
 		sqlite3_finalize(st);
-		return err_set(e, 500, "db: reading user_version: %s",
+		return err_set(e, ERR_INTERNAL, "db: reading user_version: %s",
 			       sqlite3_errmsg(h));
 	}
 	*v = sqlite3_column_int(st, 0);
@@ -136,7 +136,7 @@ int db_migrate(struct sqlite3 *h, struct err *e)
 	if (user_version(h, &v, e) < 0)
 		return -1;
 	if (v > N_MIGRATIONS)
-		return err_set(e, 500, "db: schema version %d is newer than this "
+		return err_set(e, ERR_INTERNAL, "db: schema version %d is newer than this "
 			       "program (%d)", v, N_MIGRATIONS);
 	for (; v < N_MIGRATIONS; v++) {
 		char bump[64];
@@ -164,7 +164,7 @@ int db_migrate(struct sqlite3 *h, struct err *e)
 	}
 	return 0;
 fail:
-	err_set(e, 500, "db: migration %d: %s", v + 1, msg ? msg : sqlite3_errmsg(h));
+	err_set(e, ERR_INTERNAL, "db: migration %d: %s", v + 1, msg ? msg : sqlite3_errmsg(h));
 	sqlite3_free(msg);
 	return -1;
 }

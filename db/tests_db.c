@@ -94,7 +94,7 @@ int db_test_get(struct db *d, const char *id, int want_data, struct db_test *t,
 	}
 	sqlite3_finalize(st);
 	if (rc != SQLITE_DONE)
-		return err_set(e, 500, "db: reading a test: %s", sqlite3_errmsg(db_handle(d)));
+		return err_set(e, ERR_INTERNAL, "db: reading a test: %s", sqlite3_errmsg(db_handle(d)));
 	return found;
 }
 
@@ -131,7 +131,7 @@ int db_test_list(struct db *d, long limit, long offset, struct db_test **out, in
 		db_test_list_free(*out, *n);
 		*out = NULL;
 		*n = 0;
-		return err_set(e, 500, "db: listing tests: %s", sqlite3_errmsg(h));
+		return err_set(e, ERR_INTERNAL, "db: listing tests: %s", sqlite3_errmsg(h));
 	}
 	return 0;
 }
@@ -228,7 +228,7 @@ int db_test_channel_get(struct db *d, const char *id, const char *code,
 			int n = sqlite3_column_int(st, 4);
 			if (n < 0 || bytes != 8 * (size_t)n) {
 				sqlite3_finalize(st);
-				return err_set(e, 500, "db: the stored channel '%s' of test '%s' is "
+				return err_set(e, ERR_INTERNAL, "db: the stored channel '%s' of test '%s' is "
 					       "damaged", code, id);
 			}
 			snprintf(ch->code, sizeof ch->code, "%s", code);
@@ -260,7 +260,7 @@ int db_test_channel_get(struct db *d, const char *id, const char *code,
 	if (rc != SQLITE_DONE) {
 		free(ch->values);
 		ch->values = NULL;
-		return err_set(e, 500, "db: reading a test's channel: %s", sqlite3_errmsg(h));
+		return err_set(e, ERR_INTERNAL, "db: reading a test's channel: %s", sqlite3_errmsg(h));
 	}
 	return found;
 }

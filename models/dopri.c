@@ -402,7 +402,7 @@ static void dp_emit(struct dopri *d, struct trace *tr, int *i,
 static int dp_slope(struct dopri *d, struct err *e)
 {
 	if (dp_f(d, d->t, d->y, d->k[0], 1))
-		return err_set(e, 500, "solver: model rhs failed at t = %.6g s",
+		return err_set(e, ERR_INTERNAL, "solver: model rhs failed at t = %.6g s",
 			       d->t);
 	return 0;
 }
@@ -508,7 +508,7 @@ static int dp_trial(struct dopri *d, struct trace *tr,
 	d->h = *h;
 	int rc = dp_attempt(d, *h, t1, d->rtol, d->atol, &err);
 	if (rc < 0)
-		return err_set(e, 500, "solver: model rhs failed at t = %.6g s",
+		return err_set(e, ERR_INTERNAL, "solver: model rhs failed at t = %.6g s",
 			       d->t);
 	if (rc > 0) {
 		d->rejected++;

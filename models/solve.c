@@ -307,7 +307,7 @@ static int cv_budget(const struct solve_opts *o, long iters, int bdf,
 	if (iters > o->max_steps) {
 		if (!bdf)
 			return SOLVE_STIFF;
-		return err_set(e, 422, "solver: more than %ld steps by t = %.6g s "
+		return err_set(e, ERR_UNUSABLE, "solver: more than %ld steps by t = %.6g s "
 			       "(a pathologically stiff or chattering parameter set)",
 			       o->max_steps, t);
 	}
@@ -326,7 +326,7 @@ static int cv_samples(struct solver *s, struct trace *tr,
 	int order = 0;
 
 	if (*i < tr->n && *i / o->sample_rate_hz <= t && taylor_load(s, &order, &tn))
-		return err_set(e, 500, "solver: dense output failed at t = %.6g s", t);
+		return err_set(e, ERR_INTERNAL, "solver: dense output failed at t = %.6g s", t);
 	for (; *i < tr->n; (*i)++) {
 		double ti = *i / o->sample_rate_hz;
 		if (ti > t)
@@ -347,7 +347,7 @@ static int cv_switch(struct solver *s, struct trace *tr,
 	struct model_out mo;
 
 	if (++tr->switches > o->max_switches)
-		return err_set(e, 500, "solver: more than %d switches "
+		return err_set(e, ERR_INTERNAL, "solver: more than %d switches "
 			       "(chattering) by t = %.6g s", o->max_switches, t);
 	CVodeGetRootInfo(s->cv, found);
 	m->on_root(s->mi, &s->md, t, y, found);
@@ -355,7 +355,7 @@ static int cv_switch(struct solver *s, struct trace *tr,
 	tr->flags_any |= mo.flags;
 	add_stats(s, tr);
 	if (CVodeReInit(s->cv, t, s->y))
-		return err_set(e, 500, "solver: cannot restart at t = %.6g s", t);
+		return err_set(e, ERR_INTERNAL, "solver: cannot restart at t = %.6g s", t);
 	return 0;
 }
 
@@ -368,14 +368,14 @@ static int run_method(struct solver *s, struct model_inst *mi,
 	int i = 0, rc = 0;
 
 	if (solver_start(s, m->n_state, 2 * m->n_elems, bdf, o, m->n_roots))
-		return err_set(e, 500, "solver: cannot set up CVODE");
+		return err_set(e, ERR_INTERNAL, "solver: cannot set up CVODE");
 	double *y = N_VGetArrayPointer(s->y);
 	if (trace_begin(tr, mi, o, y, &s->md, e))
 		return -1;
 	s->mi = mi;
 	s->rhs_failed = 0;
 	if (CVodeReInit(s->cv, 0, s->y))
-		return err_set(e, 500, "solver: cannot initialise CVODE");
+		return err_set(e, ERR_INTERNAL, "solver: cannot initialise CVODE");
 	trace_record(tr, mi, &s->md, i++, 0, y);
 	tr->method = bdf ? "cvode-bdf" : "cvode-adams";
 	for (long iters = 1; i < tr->n && rc == 0; iters++) {
@@ -383,7 +383,7 @@ static int run_method(struct solver *s, struct model_inst *mi,
 			break;
 		int flag = CVode(s->cv, T, s->y, &t, CV_ONE_STEP);
 		if (flag < 0) {
-			rc = err_set(e, 500, "solver: CVODE failed at t = %.6g s (flag %d%s)",
+			rc = err_set(e, ERR_INTERNAL, "solver: CVODE failed at t = %.6g s (flag %d%s)",
 				     t, flag, s->rhs_failed ? ", model rhs" : "");
 			break;
 		}

@@ -67,13 +67,13 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 	double T = o->end_time_s;
 
 	if (!(T > 0) || !(o->sample_rate_hz > 0))
-		return err_set(e, 400, "end time and sample rate must be > 0");
+		return err_set(e, ERR_BAD_INPUT, "end time and sample rate must be > 0");
 	int ns = (int)floor(T * o->sample_rate_hz + 1e-9) + 1;
 	mi->why[0] = 0;
 	memset(md, 0, sizeof(*md));
 	memset(y, 0, sizeof(double) * (size_t)(m->n_state + 2 * m->n_elems));
 	if (m->init(mi, y, md) != 0)
-		return err_set(e, 400, "%s", mi->why[0] ? mi->why
+		return err_set(e, ERR_BAD_INPUT, "%s", mi->why[0] ? mi->why
 				: "parameters rejected by the model");
 	trace_reserve(tr, ns, m->n_masses, m->n_elems);
 	tr->n = ns;

@@ -134,7 +134,7 @@ int api_access_check(const struct api_req *rq, struct api_resp *rs)
 	const char *a = rq->authorization;
 
 	if (!host_allowed(rq->host)) {
-		api_problem(rs, 421, "Host", "this server does not answer for host '%.100s' "
+		api_problem(rs, ERR_MISDIRECTED, "Host", "this server does not answer for host '%.100s' "
 			    "(start it with --allow-host NAME to allow a name)", rq->host);
 		return -1;
 	}
@@ -142,7 +142,7 @@ int api_access_check(const struct api_req *rq, struct api_resp *rs)
 		return 0;
 	if (a && !strncasecmp(a, "Bearer ", 7) && api_token_equal(a + 7, api_access.token))
 		return 0;
-	api_problem(rs, 401, "Authorization", a ? "the bearer token is not valid"
+	api_problem(rs, ERR_UNAUTHORIZED, "Authorization", a ? "the bearer token is not valid"
 		    : "this route needs 'Authorization: Bearer TOKEN' (the daemon's --token-file)");
 	rs->www_authenticate = 1;
 	return -1;

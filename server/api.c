@@ -48,22 +48,22 @@ void api_stream(struct api_resp *rs, int status, const char *type,
 static const char *status_title(int status)
 {
 	switch (status) {
-	case 400: return "Bad Request";
-	case 401: return "Unauthorized";
-	case 403: return "Forbidden";
-	case 404: return "Not Found";
-	case 405: return "Method Not Allowed";
-	case 409: return "Conflict";
-	case 413: return "Content Too Large";
-	case 415: return "Unsupported Media Type";
-	case 421: return "Misdirected Request";
-	case 422: return "Unprocessable Content";
-	case 429: return "Too Many Requests";
-	case 431: return "Request Header Fields Too Large";
-	case 501: return "Not Implemented";
-	case 503: return "Service Unavailable";
-	case 507: return "Insufficient Storage";
-	default: return status >= 500 ? "Internal Server Error" : "Error";
+	case ERR_BAD_INPUT: return "Bad Request";
+	case ERR_UNAUTHORIZED: return "Unauthorized";
+	case ERR_FORBIDDEN: return "Forbidden";
+	case ERR_NOT_FOUND: return "Not Found";
+	case ERR_METHOD: return "Method Not Allowed";
+	case ERR_CONFLICT: return "Conflict";
+	case ERR_TOO_LARGE: return "Content Too Large";
+	case ERR_MEDIA_TYPE: return "Unsupported Media Type";
+	case ERR_MISDIRECTED: return "Misdirected Request";
+	case ERR_UNUSABLE: return "Unprocessable Content";
+	case ERR_BUSY: return "Too Many Requests";
+	case ERR_HEADERS_TOO_LARGE: return "Request Header Fields Too Large";
+	case ERR_NOT_IMPLEMENTED: return "Not Implemented";
+	case ERR_UNAVAILABLE: return "Service Unavailable";
+	case ERR_STORAGE_FULL: return "Insufficient Storage";
+	default: return status >= ERR_INTERNAL ? "Internal Server Error" : "Error";
 	}
 }
 
@@ -103,7 +103,7 @@ void api_problem(struct api_resp *rs, int status, const char *field,
 
 void api_problem_err(struct api_resp *rs, const struct err *e)
 {
-	int st = e->status >= 400 && e->status <= 599 ? e->status : 500;
+	int st = ERR_IS_STATUS(e->status) ? e->status : ERR_INTERNAL;
 	problem(rs, st, e->field, e->msg[0] ? e->msg : status_title(st));
 }
 
@@ -135,7 +135,7 @@ int api_require_json(const struct api_req *rq, struct api_resp *rs)
 		    (ct[n] == 0 || ct[n] == ';' || ct[n] == ' '))
 			return 0;
 	}
-	api_problem(rs, 415, "Content-Type", "the body must be application/json, "
+	api_problem(rs, ERR_MEDIA_TYPE, "Content-Type", "the body must be application/json, "
 		    "got '%s'", rq->content_type ? rq->content_type : "(none)");
 	return -1;
 }
@@ -145,25 +145,25 @@ json_t *api_body_object(const struct api_req *rq, struct api_resp *rs)
 	struct err e;
 	err_clear(&e);
 	if (rq->body_len == 0) {
-		api_problem(rs, 400, "body", "the request body is empty");
+		api_problem(rs, ERR_BAD_INPUT, "body", "the request body is empty");
 		return NULL;
 	}
 	if (memchr(rq->body, 0, rq->body_len)) {
-		api_problem(rs, 400, "body", "the body contains a NUL byte");
+		api_problem(rs, ERR_BAD_INPUT, "body", "the body contains a NUL byte");
 		return NULL;
 	}
 	json_t *j = json_parse_bounded(rq->body, rq->body_len, JSON_MAX_DEPTH, &e);
 	if (!j) {
 		if (!e.field[0])
 			snprintf(e.field, sizeof e.field, "body");
-		if (e.status != 413)
-			e.status = 400;
+		if (e.status != ERR_TOO_LARGE)
+			e.status = ERR_BAD_INPUT;
 		api_problem_err(rs, &e);
 		return NULL;
 	}
 	if (!json_is_object(j)) {
 		json_decref(j);
-		api_problem(rs, 400, "body", "the body must be a JSON object");
+		api_problem(rs, ERR_BAD_INPUT, "body", "the body must be a JSON object");
 		return NULL;
 	}
 	return j;
@@ -189,7 +189,7 @@ int api_query_long(const struct api_req *rq, struct api_resp *rs,
 	errno = 0;
 	long x = strtol(v, &end, 10);
 	if (!*v || *end || errno || x < lo || x > hi) {
-		api_problem(rs, 400, key, "'%s' must be an integer in [%ld, %ld]",
+		api_problem(rs, ERR_BAD_INPUT, key, "'%s' must be an integer in [%ld, %ld]",
 			    key, lo, hi);
 		return -1;
 	}
@@ -210,7 +210,7 @@ int api_query_page(const struct api_req *rq, struct api_resp *rs,
 void api_page(struct api_resp *rs, json_t *items, long total, long limit,
 	      long offset)
 {
-	api_json(rs, 200, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
+	api_json(rs, HTTP_OK, json_pack("{s:o, s:I, s:I, s:I}", "items", items,
 				    "total", (json_int_t)total,
 				    "limit", (json_int_t)limit,
 				    "offset", (json_int_t)offset));
@@ -226,7 +226,7 @@ int api_query_only(const struct api_req *rq, struct api_resp *rs,
 			if (strcmp(rq->query[i].key, allowed[k]) == 0)
 				ok = 1;
 		if (!ok) {
-			api_problem(rs, 400, rq->query[i].key,
+			api_problem(rs, ERR_BAD_INPUT, rq->query[i].key,
 				    "unknown query parameter '%s'", rq->query[i].key);
 			return -1;
 		}

@@ -66,12 +66,12 @@ int api_dispatch(struct api_req *rq, struct api_resp *rs, const char **route)
 		}
 	}
 	if (any) {
-		api_problem(rs, 405, NULL, "method %s is not allowed on '%s'",
+		api_problem(rs, ERR_METHOD, NULL, "method %s is not allowed on '%s'",
 			    rq->method, rq->path);
 		return 1;
 	}
 	if (strncmp(rq->path, "/api/", 5) == 0 || strcmp(rq->path, "/api") == 0) {
-		api_problem(rs, 404, NULL, "no such resource: '%s'", rq->path);
+		api_problem(rs, ERR_NOT_FOUND, NULL, "no such resource: '%s'", rq->path);
 		return 1;
 	}
 	return 0;

@@ -411,11 +411,11 @@ static enum MHD_Result respond(struct MHD_Connection *c, struct api_resp *rs)
 {
 	struct MHD_Response *r;
 	char num[24];
-	int has_body = rs->status != 304 && (rs->body || rs->stream_read);
+	int has_body = rs->status != HTTP_NOT_MODIFIED && (rs->body || rs->stream_read);
 
-	if (rs->status != 304 && rs->stream_read)
+	if (rs->status != HTTP_NOT_MODIFIED && rs->stream_read)
 		r = stream_response(rs);
-	else if (rs->status == 304 || !rs->body)
+	else if (rs->status == HTTP_NOT_MODIFIED || !rs->body)
 		r = MHD_create_response_from_buffer(0, NULL, MHD_RESPMEM_PERSISTENT);
 	else
 		r = MHD_create_response_from_buffer(rs->len, rs->body,
@@ -465,7 +465,7 @@ static enum MHD_Result finish(struct http_server *h, struct MHD_Connection *c,
 			      const char *route)
 {
 	if (!rs->status)
-		api_problem(rs, 500, NULL, "the handler gave no answer");
+		api_problem(rs, ERR_INTERNAL, NULL, "the handler gave no answer");
 	int status = rs->status, cache = rs->cache;
 	enum MHD_Result ret = respond(c, rs);
 	api_resp_release(rs);
@@ -618,19 +618,19 @@ static int csrf_check(struct MHD_Connection *c, const struct api_req *rq,
 	if (!state_changing(rq->method))
 		return 0;
 	if (site && !strcasecmp(site, "cross-site")) {
-		api_problem(rs, 403, "Sec-Fetch-Site", "a request from another site "
+		api_problem(rs, ERR_FORBIDDEN, "Sec-Fetch-Site", "a request from another site "
 			    "(Sec-Fetch-Site: cross-site) may not change anything here");
 		return -1;
 	}
 	if (origin && !origin_is_host(origin, rq->host)) {
-		api_problem(rs, 403, "Origin", "a request from origin '%.100s' may not change "
+		api_problem(rs, ERR_FORBIDDEN, "Origin", "a request from origin '%.100s' may not change "
 			    "anything on host '%.100s' (only pages of this origin may)", origin,
 			    rq->host ? rq->host : "(none)");
 		return -1;
 	}
 	if ((!strcmp(rq->method, "POST") || !strcmp(rq->method, "PUT") ||
 	     !strcmp(rq->method, "PATCH")) && !write_type_ok(rq->content_type)) {
-		api_problem(rs, 415, "Content-Type", "a write takes application/json, text/csv, "
+		api_problem(rs, ERR_MEDIA_TYPE, "Content-Type", "a write takes application/json, text/csv, "
 			    "application/zip, application/x-tar, application/gzip or "
 			    "application/octet-stream (types a page of another origin cannot send "
 			    "without a preflight), got '%.100s'",
@@ -651,7 +651,7 @@ static int head_checks(struct MHD_Connection *c, struct request *q, const char *
 	fill_request(c, q, &rq, method, url);
 	rq.wake = NULL;
 	if (rq.n_query > API_MAX_QUERY) {
-		api_problem(rs, 400, "query", "more than %d query parameters", API_MAX_QUERY);
+		api_problem(rs, ERR_BAD_INPUT, "query", "more than %d query parameters", API_MAX_QUERY);
 		return -1;
 	}
 	if (api_access_check(&rq, rs) < 0 || csrf_check(c, &rq, rs) < 0)
@@ -682,14 +682,14 @@ static enum MHD_Result begin(struct http_server *h, struct MHD_Connection *c,
 	q->k = conn_of(c);
 	if (head_size(c, method, url) > HTTP_MAX_HEAD) {
 		api_resp_init(&rs);
-		api_problem(&rs, 431, "headers", "the request head is larger than %d "
+		api_problem(&rs, ERR_HEADERS_TOO_LARGE, "headers", "the request head is larger than %d "
 			    "bytes", HTTP_MAX_HEAD);
 		rs.close_connection = 1;
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
 	if (framing_ambiguous(c)) {
 		api_resp_init(&rs);
-		api_problem(&rs, 400, "Content-Length", "conflicting Content-Length / "
+		api_problem(&rs, ERR_BAD_INPUT, "Content-Length", "conflicting Content-Length / "
 			    "Transfer-Encoding headers");
 		rs.close_connection = 1;
 		return finish(h, c, q, method, url, &rs, NULL);
@@ -719,11 +719,11 @@ static enum MHD_Result begin(struct http_server *h, struct MHD_Connection *c,
 	}
 	if (n > (unsigned long long)q->limit * HTTP_DRAIN_FACTOR || (upload && n > q->limit)) {
 		/* Refuse before reading a byte of it. */
-		api_problem(&rs, 413, "body", "the body is larger than %zu bytes", q->limit);
+		api_problem(&rs, ERR_TOO_LARGE, "body", "the body is larger than %zu bytes", q->limit);
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
 	if (has_body && body_begin(h, q->k) < 0) {
-		api_problem(&rs, 503, "body", "%d connections are sending a request body "
+		api_problem(&rs, ERR_UNAVAILABLE, "body", "%d connections are sending a request body "
 			    "already (--max-body-conns); retry later", h->o.max_body_conns);
 		rs.retry_after = 1;
 		rs.close_connection = 1;
@@ -838,12 +838,12 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
 	}
 	api_resp_init(&rs);
 	if (q->too_big) {
-		api_problem(&rs, 413, "body", "the body is larger than %zu bytes", q->limit);
+		api_problem(&rs, ERR_TOO_LARGE, "body", "the body is larger than %zu bytes", q->limit);
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
 	fill_request(c, q, &rq, method, url);
 	if (rq.n_query > API_MAX_QUERY) {
-		api_problem(&rs, 400, "query", "more than %d query parameters",
+		api_problem(&rs, ERR_BAD_INPUT, "query", "more than %d query parameters",
 			    API_MAX_QUERY);
 		return finish(h, c, q, method, url, &rs, NULL);
 	}
@@ -1018,21 +1018,21 @@ static int parse_listen(const char *s, struct sockaddr_storage *ss, int *v6,
 	if (s[0] == '[') {
 		const char *end = strchr(s, ']');
 		if (!end || end[1] != ':' || (size_t)(end - s - 1) >= sizeof host)
-			return err_set(e, 2, "--listen: expected [ADDR]:PORT, got '%s'", s);
+			return err_set(e, ERR_BAD_INPUT, "--listen: expected [ADDR]:PORT, got '%s'", s);
 		memcpy(host, s + 1, end - s - 1);
 		host[end - s - 1] = 0;
 		colon = end + 1;
 	} else {
 		colon = strrchr(s, ':');
 		if (!colon || (size_t)(colon - s) >= sizeof host)
-			return err_set(e, 2, "--listen: expected ADDR:PORT, got '%s'", s);
+			return err_set(e, ERR_BAD_INPUT, "--listen: expected ADDR:PORT, got '%s'", s);
 		memcpy(host, s, colon - s);
 		host[colon - s] = 0;
 	}
 	char *end;
 	long port = strtol(colon + 1, &end, 10);
 	if (!colon[1] || *end || port < 0 || port > 65535)
-		return err_set(e, 2, "--listen: bad port in '%s'", s);
+		return err_set(e, ERR_BAD_INPUT, "--listen: bad port in '%s'", s);
 	struct sockaddr_in *a4 = (struct sockaddr_in *)ss;
 	struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)ss;
 	if (inet_pton(AF_INET, host[0] ? host : "127.0.0.1", &a4->sin_addr) == 1) {
@@ -1044,7 +1044,7 @@ static int parse_listen(const char *s, struct sockaddr_storage *ss, int *v6,
 		a6->sin6_port = htons((unsigned short)port);
 		*v6 = 1;
 	} else {
-		return err_set(e, 2, "--listen: '%s' is not a numeric address", host);
+		return err_set(e, ERR_BAD_INPUT, "--listen: '%s' is not a numeric address", host);
 	}
 	return 0;
 }
@@ -1082,7 +1082,7 @@ struct http_server *http_start(const struct http_opts *o, struct err *e)
 		MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL,
 		MHD_OPTION_END);
 	if (!h->d) {
-		err_set(e, 1, "cannot listen on %s (address in use or not local?)",
+		err_set(e, ERR_UNAVAILABLE, "cannot listen on %s (address in use or not local?)",
 			o->listen);
 		free(h);
 		return NULL;

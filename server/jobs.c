@@ -108,7 +108,7 @@ static int ctx_cancelled(void *ud)
 static char *problem_text(const struct err *e)
 {
 	json_t *j = json_pack("{s:s, s:i, s:s}", "title", "job failed",
-			      "status", e->status ? e->status : 500,
+			      "status", e->status ? e->status : ERR_INTERNAL,
 			      "detail", e->msg[0] ? e->msg : "unknown error");
 	if (e->field[0])
 		json_object_set_new(j, "field", json_string(e->field));
@@ -132,11 +132,11 @@ static void run_job(struct db *d, struct db_job *j)
 	err_clear(&e);
 	r.t_write = r.t_cancel = clock_mono_s();
 	if (!k) {
-		err_set(&e, 501, "job kind '%s' is not available in this build", j->kind);
+		err_set(&e, ERR_NOT_IMPLEMENTED, "job kind '%s' is not available in this build", j->kind);
 		goto failed;
 	}
 	if (!(canon = json_loads(j->problem, 0, NULL))) {
-		err_set(&e, 500, "the stored problem does not parse");
+		err_set(&e, ERR_INTERNAL, "the stored problem does not parse");
 		goto failed;
 	}
 	if (j->checkpoint)
@@ -233,7 +233,7 @@ int jobs_start(int n, int sim_workers, struct err *e)
 	for (n_threads = 0; n_threads < n; n_threads++)
 		if (pthread_create(&threads[n_threads], NULL, worker, NULL) != 0) {
 			jobs_stop();
-			return err_set(e, 1, "cannot start a job worker");
+			return err_set(e, ERR_INTERNAL, "cannot start a job worker");
 		}
 	return 0;
 }

@@ -155,21 +155,21 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
 		goto out;
 	if (!(k = api_job_kind_find(kind_name))) {
-		api_problem(rs, 501, NULL, "job kind '%s' is not available in this "
+		api_problem(rs, ERR_NOT_IMPLEMENTED, NULL, "job kind '%s' is not available in this "
 			    "build", kind_name);
 		goto out;
 	}
 	if (!(body = api_body_object(rq, rs)))
 		goto out;
 	if (!(canon = k->validate(body, &e))) {
-		if (e.status < 400 || e.status >= 500)
-			e.status = 400;
+		if (e.status < ERR_BAD_INPUT || e.status >= ERR_INTERNAL)
+			e.status = ERR_BAD_INPUT;
 		api_problem_err(rs, &e);
 		goto out;
 	}
 	long cost = k->cost ? k->cost(canon) : 0;
 	if (cost > JOBS_MAX_EVALUATIONS) {
-		api_problem(rs, 413, "budget", "the problem plans %ld simulations, more "
+		api_problem(rs, ERR_TOO_LARGE, "budget", "the problem plans %ld simulations, more "
 			    "than the %ld one job may run", cost, JOBS_MAX_EVALUATIONS);
 		goto out;
 	}
@@ -187,7 +187,7 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 			api_problem_err(rs, &e);
 			goto out;
 		}
-		api_json(rs, 200, job_json(&j, 1));
+		api_json(rs, HTTP_OK, job_json(&j, 1));
 		rs->cache = 1;
 		goto out;
 	}
@@ -197,7 +197,7 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 	}
 	if (api_jobs_notify)
 		api_jobs_notify();
-	api_json(rs, 202, job_json(&j, 0));
+	api_json(rs, HTTP_ACCEPTED, job_json(&j, 0));
 	rs->cache = 0;
 out:
 	db_job_release(&j);
@@ -241,7 +241,7 @@ void jobs_list(const struct api_req *rq, struct api_resp *rs)
 		return;
 	if (status) {
 		if (job_status_parse(status) < 0) {
-			api_problem(rs, 400, "status", "'status' must be queued, running, "
+			api_problem(rs, ERR_BAD_INPUT, "status", "'status' must be queued, running, "
 				    "done, failed or cancelled");
 			return;
 		}
@@ -268,14 +268,14 @@ static int load(const struct api_req *rq, struct api_resp *rs, struct db_job *j,
 	err_clear(&e);
 	memset(j, 0, sizeof *j);
 	if (!api_is_id(id)) {
-		api_problem(rs, 404, "id", "no job '%s' (ids are 64 hex digits)", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no job '%s' (ids are 64 hex digits)", id);
 		return 0;
 	}
 	int rc = (d = db_thread(&e)) ? db_job_get(d, id, heavy, j, &e) : -1;
 	if (rc < 0)
 		api_problem_err(rs, &e);
 	else if (rc == 0)
-		api_problem(rs, 404, "id", "no job '%s'", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no job '%s'", id);
 	return rc == 1;
 }
 
@@ -284,7 +284,7 @@ void jobs_get(const struct api_req *rq, struct api_resp *rs)
 	struct db_job j;
 	if (!load(rq, rs, &j, 1))
 		return;
-	api_json(rs, 200, job_json(&j, 1));
+	api_json(rs, HTTP_OK, job_json(&j, 1));
 	rs->cache_control = "no-cache";
 	db_job_release(&j);
 }
@@ -306,21 +306,21 @@ void jobs_point(const struct api_req *rq, struct api_resp *rs)
 	scenario_init(&sc);
 	f.want = strtol(rq->params[1], &end, 10);
 	if (strcmp(j.status, "done") != 0 || !j.result) {
-		api_problem(rs, 409, "status", "job '%s' is %s, not done", j.id, j.status);
+		api_problem(rs, ERR_CONFLICT, "status", "job '%s' is %s, not done", j.id, j.status);
 		goto out;
 	}
 	res = json_loads(j.result, JSON_DECODE_ANY, NULL);
 	if (*rq->params[1] && !*end && f.want >= 0)
 		walk_points(res, find_point, &f);
 	if (!f.pt) {
-		api_problem(rs, 404, "k", "job '%.12s' has no result point '%.20s' "
+		api_problem(rs, ERR_NOT_FOUND, "k", "job '%.12s' has no result point '%.20s' "
 			    "(the points' \"href\" name them)", j.id, rq->params[1]);
 		goto out;
 	}
 	scj = json_deep_copy(json_object_get(f.pt, "scenario"));
 	json_object_set_new(scj, "pulse", json_true());
 	if (scenario_from_json(scj, NULL, &sc, &e) < 0) {
-		e.status = 500;
+		e.status = ERR_INTERNAL;
 		api_problem_err(rs, &e);
 		goto out;
 	}
@@ -347,7 +347,7 @@ void jobs_delete(const struct api_req *rq, struct api_resp *rs)
 		return;
 	}
 	/* 202: a running job stops at its next cancellation check. */
-	api_json(rs, strcmp(j.status, "running") == 0 ? 202 : 200, job_json(&j, 0));
+	api_json(rs, strcmp(j.status, "running") == 0 ? HTTP_ACCEPTED : HTTP_OK, job_json(&j, 0));
 	rs->cache_control = "no-store";
 	db_job_release(&j);
 }
@@ -389,7 +389,7 @@ static int load_result(const struct api_req *rq, struct api_resp *rs,
 	if (!load(rq, rs, &j, 1))
 		return -1;
 	if (strcmp(j.status, "done") != 0 || !j.result) {
-		api_problem(rs, 409, "status", "job '%s' is %s, not done", j.id, j.status);
+		api_problem(rs, ERR_CONFLICT, "status", "job '%s' is %s, not done", j.id, j.status);
 		db_job_release(&j);
 		return -1;
 	}
@@ -407,7 +407,7 @@ static int load_result(const struct api_req *rq, struct api_resp *rs,
 	if (r->res && strcmp(r->kind, "optimization") == 0)
 		return 0;
 	if (!r->res || !(r->rows = result_rows(r->res))) {
-		api_problem(rs, 409, NULL, "this job's result has no rows to export");
+		api_problem(rs, ERR_CONFLICT, NULL, "this job's result has no rows to export");
 		json_decref(r->res);
 		r->res = NULL;
 		return -1;
@@ -662,12 +662,12 @@ void jobs_result_jsonl(const struct api_req *rq, struct api_resp *rs)
 	if (export_range(rq, rs, n, &from, &to) < 0)
 		goto out;
 	if (r.streamed) {
-		api_stream(rs, 200, "application/jsonl", stream_read, stream_free,
+		api_stream(rs, HTTP_OK, "application/jsonl", stream_read, stream_free,
 			   stream_new(r.id, from, to));
 		goto out;
 	}
 	if (!r.rows) {
-		api_problem(rs, 409, NULL, "this job's result has no rows to export");
+		api_problem(rs, ERR_CONFLICT, NULL, "this job's result has no rows to export");
 		goto out;
 	}
 	for (long i = from; i < to; i++) {
@@ -678,7 +678,7 @@ void jobs_result_jsonl(const struct api_req *rq, struct api_resp *rs)
 		free(line);
 	}
 	char *buf = strbuf_detach(&sb, &len);
-	api_text(rs, 200, "application/jsonl", buf, len);
+	api_text(rs, HTTP_OK, "application/jsonl", buf, len);
 out:
 	json_decref(r.res);
 }
@@ -705,7 +705,7 @@ void jobs_result_csv(const struct api_req *rq, struct api_resp *rs)
 			goto out;
 		}
 		csv_header(&s->page, s->cols);
-		api_stream(rs, 200, "text/csv; charset=utf-8", stream_read, stream_free, s);
+		api_stream(rs, HTTP_OK, "text/csv; charset=utf-8", stream_read, stream_free, s);
 		goto out;
 	}
 	if (!r.rows) { /* an optimisation: its own table */
@@ -714,7 +714,7 @@ void jobs_result_csv(const struct api_req *rq, struct api_resp *rs)
 	} else {
 		csv = rows_csv(r.rows, (size_t)from, (size_t)to, &len);
 	}
-	api_text(rs, 200, "text/csv; charset=utf-8", csv, len);
+	api_text(rs, HTTP_OK, "text/csv; charset=utf-8", csv, len);
 out:
 	json_decref(r.res);
 }

@@ -42,8 +42,8 @@ void models_list(const struct api_req *rq, struct api_resp *rs)
 	snprintf(rs->etag, sizeof rs->etag, "%s", etag);
 	rs->cache_control = "public, max-age=300";
 	if (api_etag_match(rq, etag)) {
-		rs->status = 304;
+		rs->status = HTTP_NOT_MODIFIED;
 		return;
 	}
-	api_text(rs, 200, "application/json", xstrdup(text), text_len);
+	api_text(rs, HTTP_OK, "application/json", xstrdup(text), text_len);
 }

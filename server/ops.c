@@ -18,18 +18,18 @@ void ops_healthz(const struct api_req *rq, struct api_resp *rs)
 	err_clear(&e);
 	rs->cache_control = "no-store";
 	if (!(d = db_thread(&e)) || db_ping(d, &e) < 0) {
-		api_problem(rs, 503, "database", "database unreachable: %s", e.msg);
+		api_problem(rs, ERR_UNAVAILABLE, "database", "database unreachable: %s", e.msg);
 		return;
 	}
 	if (db_store_state(d, &e) < 0) {
 		/* a full disk's message says so already (db/db.c) */
-		api_problem(rs, 503, "database", "the store takes no writes: %s%s", e.msg,
+		api_problem(rs, ERR_UNAVAILABLE, "database", "the store takes no writes: %s%s", e.msg,
 			    strstr(e.msg, "reads still work") ? "" : " (reads still work)");
 		return;
 	}
 	static const char ok[] = "{\"status\":\"ok\",\"database\":\"ok\","
 		"\"version\":\"" CRASHPULSE_VERSION "\"}";
-	api_text(rs, 200, "application/json", xstrdup(ok), sizeof ok - 1);
+	api_text(rs, HTTP_OK, "application/json", xstrdup(ok), sizeof ok - 1);
 }
 
 void ops_metrics(const struct api_req *rq, struct api_resp *rs)
@@ -75,7 +75,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 			    counts[0], db_sim_count(d));
 	}
 	char *buf = strbuf_detach(&sb, &len);
-	api_text(rs, 200, "text/plain; version=0.0.4; charset=utf-8", buf, len);
+	api_text(rs, HTTP_OK, "text/plain; version=0.0.4; charset=utf-8", buf, len);
 	rs->cache_control = "no-store";
 }
 
@@ -88,6 +88,6 @@ void ops_openapi(const struct api_req *rq, struct api_resp *rs)
 
 	(void)rq;
 	json_decref(j);
-	api_text(rs, 200, "application/json", text, strlen(text));
+	api_text(rs, HTTP_OK, "application/json", text, strlen(text));
 	rs->cache_control = "public, max-age=300";
 }

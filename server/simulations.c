@@ -51,7 +51,7 @@ static void set_result_headers(struct api_resp *rs, const char *id)
 static void pool_problem(struct api_resp *rs, const struct err *e)
 {
 	api_problem_err(rs, e);
-	if (e->status == 429 || e->status == 503)
+	if (e->status == ERR_BUSY || e->status == ERR_UNAVAILABLE)
 		rs->retry_after = 1;
 }
 
@@ -68,7 +68,7 @@ static void post_answer(struct api_resp *rs, const char *id, struct simpool_out 
 	char *s = with_cached(out->text, out->len, out->shared, &n);
 	free(out->text);
 	out->text = NULL;
-	api_text(rs, 200, "application/json", s, n);
+	api_text(rs, HTTP_OK, "application/json", s, n);
 	rs->cache = out->shared;
 	set_result_headers(rs, id);
 }
@@ -85,7 +85,7 @@ static void see_other_answer(struct api_resp *rs, const char *id,
 		return;
 	}
 	snprintf(href, sizeof href, "/api/v1/simulations/%s", id);
-	api_json(rs, 303, json_pack("{s:s, s:s}", "id", id, "href", href));
+	api_json(rs, HTTP_SEE_OTHER, json_pack("{s:s, s:s}", "id", id, "href", href));
 	snprintf(rs->location, sizeof rs->location, "%s", href);
 	rs->cache_control = "no-cache";
 	rs->cache = out->shared;
@@ -176,7 +176,7 @@ static void sims_answer(const struct api_req *rq, struct api_resp *rs,
 	} else if (found) {
 		char *s = with_cached(row.result, row.result_len, 1, &n);
 		db_sim_release(&row);
-		api_text(rs, 200, "application/json", s, n);
+		api_text(rs, HTTP_OK, "application/json", s, n);
 		rs->cache = 1;
 		set_result_headers(rs, id);
 	} else {
@@ -211,15 +211,15 @@ void sims_post(const struct api_req *rq, struct api_resp *rs)
 		if (!strcmp(src, sim_sources[i]))
 			source = sim_sources[i];
 	if (src && strcmp(src, source)) {
-		api_problem(rs, 400, "source", "'source' must be api, web, cli or "
+		api_problem(rs, ERR_BAD_INPUT, "source", "'source' must be api, web, cli or "
 			    "optimizer, got '%.40s'", src);
 		goto out;
 	}
 	if (!(body = api_body_object(rq, rs)))
 		goto out;
 	if (scenario_from_json(body, NULL, &sc, &e) < 0) {
-		if (e.status < 400 || e.status >= 500)
-			e.status = 400;
+		if (e.status < ERR_BAD_INPUT || e.status >= ERR_INTERNAL)
+			e.status = ERR_BAD_INPUT;
 		api_problem_err(rs, &e);
 		goto out;
 	}
@@ -238,12 +238,12 @@ void sims_get(const struct api_req *rq, struct api_resp *rs)
 
 	err_clear(&e);
 	if (!api_is_id(id)) {
-		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no simulation '%s' (ids are 64 hex digits)", id);
 		return;
 	}
 	set_result_headers(rs, id);
 	if (api_etag_match(rq, rs->etag)) {
-		rs->status = 304;
+		rs->status = HTTP_NOT_MODIFIED;
 		rs->cache = 1;
 		return;
 	}
@@ -259,10 +259,10 @@ void sims_get(const struct api_req *rq, struct api_resp *rs)
 	if (!found) {
 		rs->location[0] = rs->etag[0] = 0;
 		rs->cache_control = NULL;
-		api_problem(rs, 404, "id", "no simulation '%s'", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no simulation '%s'", id);
 		return;
 	}
-	api_text(rs, 200, "application/json", row.result, row.result_len);
+	api_text(rs, HTTP_OK, "application/json", row.result, row.result_len);
 	row.result = NULL;
 	db_sim_release(&row);
 	rs->cache = 1;
@@ -286,7 +286,7 @@ static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out
 		api_problem_err(rs, &e);
 		return;
 	}
-	api_text(rs, 200, "text/csv; charset=utf-8", out->text, out->len);
+	api_text(rs, HTTP_OK, "text/csv; charset=utf-8", out->text, out->len);
 	out->text = NULL;
 	rs->cache = 0;
 	snprintf(rs->etag, sizeof rs->etag, "\"%s.csv\"", id);
@@ -302,7 +302,7 @@ static void report_answer(struct api_resp *rs, const char *id, struct simpool_ou
 		pool_problem(rs, &out->e);
 		return;
 	}
-	api_text(rs, 200, "text/html; charset=utf-8", out->text, out->len);
+	api_text(rs, HTTP_OK, "text/html; charset=utf-8", out->text, out->len);
 	out->text = NULL;
 	/* its inline style needs a policy of its own; still no script */
 	rs->csp = REPORT_CSP;
@@ -341,12 +341,12 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 	memset(&out, 0, sizeof out);
 	scenario_init(&sc);
 	if (!api_is_id(id)) {
-		api_problem(rs, 404, "id", "no simulation '%s' (ids are 64 hex digits)", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no simulation '%s' (ids are 64 hex digits)", id);
 		goto out;
 	}
 	snprintf(rs->etag, sizeof rs->etag, "\"%s.%s\"", id, how->ext);
 	if (api_etag_match(rq, rs->etag)) {
-		rs->status = 304;
+		rs->status = HTTP_NOT_MODIFIED;
 		rs->cache = 1;
 		goto out;
 	}
@@ -360,7 +360,7 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 		if (found < 0)
 			api_problem_err(rs, &e);
 		else
-			api_problem(rs, 404, "id", "no simulation '%s'", id);
+			api_problem(rs, ERR_NOT_FOUND, "id", "no simulation '%s'", id);
 		goto out;
 	}
 	if (row.pulse_csv && how->stored) {
@@ -371,7 +371,7 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 	if (!(j = json_parse_bounded(row.scenario, strlen(row.scenario),
 				     JSON_MAX_DEPTH, &e)) ||
 	    scenario_from_json(j, NULL, &sc, &e) < 0) {
-		e.status = 500;
+		e.status = ERR_INTERNAL;
 		rs->etag[0] = 0;
 		api_problem_err(rs, &e);
 		goto out;
@@ -391,7 +391,7 @@ static void pulse_stored(struct api_resp *rs, const char *id, struct db_sim *row
 {
 	(void)id;
 	rs->cache_control = "public, max-age=86400";
-	api_text(rs, 200, "text/csv; charset=utf-8", row->pulse_csv, row->pulse_len);
+	api_text(rs, HTTP_OK, "text/csv; charset=utf-8", row->pulse_csv, row->pulse_len);
 	row->pulse_csv = NULL;
 }
 
@@ -485,7 +485,7 @@ void sims_list(const struct api_req *rq, struct api_resp *rs)
 	if (api_query_page(rq, rs, allowed, &limit, &offset) < 0)
 		return;
 	if (model && !model_find(model)) {
-		api_problem(rs, 400, "model", "unknown model '%s'", model);
+		api_problem(rs, ERR_BAD_INPUT, "model", "unknown model '%s'", model);
 		return;
 	}
 	if (sp) {
@@ -493,7 +493,7 @@ void sims_list(const struct api_req *rq, struct api_resp *rs)
 		speed = strtod(sp, &end);
 		if (!*sp || *end || !isfinite(speed) || speed < 0 ||
 		    speed > SCENARIO_MAX_SPEED_KMH) {
-			api_problem(rs, 400, "speed_kmh", "'speed_kmh' must be a number "
+			api_problem(rs, ERR_BAD_INPUT, "speed_kmh", "'speed_kmh' must be a number "
 				    "in [0, %g]", SCENARIO_MAX_SPEED_KMH);
 			return;
 		}

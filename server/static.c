@@ -69,7 +69,7 @@ static int path_ok(const char *p)
 
 static void not_found(struct api_resp *rs, const char *path)
 {
-	api_problem(rs, 404, NULL, "no such file: '%s'", path);
+	api_problem(rs, ERR_NOT_FOUND, NULL, "no such file: '%s'", path);
 }
 
 void static_serve(const char *root, const struct api_req *rq,
@@ -82,7 +82,7 @@ void static_serve(const char *root, const struct api_req *rq,
 
 	if (strcmp(rq->method, "GET") && strcmp(rq->method, "HEAD")) {
 		snprintf(rs->allow, sizeof rs->allow, "GET, HEAD");
-		api_problem(rs, 405, NULL, "method %s is not allowed on '%s'",
+		api_problem(rs, ERR_METHOD, NULL, "method %s is not allowed on '%s'",
 			    rq->method, rq->path);
 		return;
 	}
@@ -117,7 +117,7 @@ void static_serve(const char *root, const struct api_req *rq,
 		: "no-cache";
 	if (api_etag_match(rq, rs->etag)) {
 		close(fd);
-		rs->status = 304;
+		rs->status = HTTP_NOT_MODIFIED;
 		return;
 	}
 	size_t n = stt.st_size, got = 0;
@@ -133,9 +133,9 @@ void static_serve(const char *root, const struct api_req *rq,
 	close(fd);
 	if (got != n) {
 		free(buf);
-		api_problem(rs, 500, NULL, "reading '%s' failed", rq->path);
+		api_problem(rs, ERR_INTERNAL, NULL, "reading '%s' failed", rq->path);
 		return;
 	}
 	buf[n] = 0;
-	api_text(rs, 200, type_of(real), buf, n);
+	api_text(rs, HTTP_OK, type_of(real), buf, n);
 }

@@ -33,7 +33,7 @@ static int get_int(json_t *body, const char *key, long def, long lo, long hi,
 	}
 	if (!json_is_integer(v) || json_integer_value(v) < lo ||
 	    json_integer_value(v) > hi)
-		return err_field(e, 400, key, "'%s' must be an integer in [%ld, %ld]",
+		return err_field(e, ERR_BAD_INPUT, key, "'%s' must be an integer in [%ld, %ld]",
 				 key, lo, hi);
 	*out = json_integer_value(v);
 	return 0;
@@ -46,7 +46,7 @@ static json_t *test_validate(json_t *body, struct err *e)
 	long steps, step_ms;
 	json_object_foreach(body, k, v)
 		if (strcmp(k, "steps") && strcmp(k, "step_ms") && strcmp(k, "fail")) {
-			err_field(e, 400, k, "unknown field '%s'", k);
+			err_field(e, ERR_BAD_INPUT, k, "unknown field '%s'", k);
 			return NULL;
 		}
 	if (get_int(body, "steps", 10, 1, 10000, &steps, e) < 0 ||
@@ -54,7 +54,7 @@ static json_t *test_validate(json_t *body, struct err *e)
 		return NULL;
 	v = json_object_get(body, "fail");
 	if (v && !json_is_boolean(v)) {
-		err_field(e, 400, "fail", "'fail' must be a boolean");
+		err_field(e, ERR_BAD_INPUT, "fail", "'fail' must be a boolean");
 		return NULL;
 	}
 	return json_pack("{s:I, s:I, s:b}", "steps", (json_int_t)steps,
@@ -99,7 +99,7 @@ static void *test_run(const void *problem, const struct study_ctx *c, struct err
 			goto fail;
 		}
 		if (p->fail && i >= p->steps / 2) {
-			err_field(e, 422, "fail", "failing on purpose at step %ld", i);
+			err_field(e, ERR_UNUSABLE, "fail", "failing on purpose at step %ld", i);
 			goto fail;
 		}
 		struct timespec d = {p->step_ms / 1000, (p->step_ms % 1000) * 1000000L};

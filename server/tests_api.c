@@ -85,14 +85,14 @@ static int post_opts(const struct api_req *rq, struct api_resp *rs,
 	err_clear(&e);
 	if ((o->vehicle && select_check(o->vehicle, "vehicle", &e)) ||
 	    (o->head && select_check(o->head, "head", &e))) {
-		api_problem(rs, 400, o->vehicle ? "vehicle" : "head", "%s", e.msg);
+		api_problem(rs, ERR_BAD_INPUT, o->vehicle ? "vehicle" : "head", "%s", e.msg);
 		return -1;
 	}
 	if (sp) {
 		char *end;
 		o->speed_kmh = strtod(sp, &end);
 		if (!*sp || *end || !(o->speed_kmh >= 0 && o->speed_kmh <= 300)) {
-			api_problem(rs, 400, "speed_kmh", "'speed_kmh' must be a number in [0, 300]");
+			api_problem(rs, ERR_BAD_INPUT, "speed_kmh", "'speed_kmh' must be a number in [0, 300]");
 			return -1;
 		}
 	}
@@ -134,14 +134,14 @@ int tests_post_head(const struct api_req *rq, struct api_resp *rs)
 	const char *name, *ct = rq->content_type;
 
 	if (ct && media_is(ct, "application/json")) {
-		api_problem(rs, 415, "Content-Type", "a test is a CSV body (text/csv) or a tar "
+		api_problem(rs, ERR_MEDIA_TYPE, "Content-Type", "a test is a CSV body (text/csv) or a tar "
 			    "or zip of an ISO-MME folder, not JSON");
 		return -1;
 	}
 	for (const char *const *t = upload_types; ct && *t; t++)
 		if (media_is(ct, *t))
 			return post_opts(rq, rs, &o, &name);
-	api_problem(rs, 415, "Content-Type", "a test is text/csv, or application/zip, "
+	api_problem(rs, ERR_MEDIA_TYPE, "Content-Type", "a test is text/csv, or application/zip, "
 		    "application/x-tar, application/gzip (a tar.gz) or application/octet-stream "
 		    "of an ISO-MME folder; "
 		    "got '%.100s'", ct ? ct : "(none)");
@@ -316,7 +316,7 @@ static void upload_work(void *arg)
 		if (d && db_test_get(d, row.id, 0, &back, &e) == 1) {
 			json_t *doc = test_doc(&back);
 			json_object_set_new(doc, "stored", json_boolean(inserted));
-			api_json(rs, inserted ? 201 : 200, doc);
+			api_json(rs, inserted ? HTTP_CREATED : HTTP_OK, doc);
 			snprintf(rs->location, sizeof rs->location, "/api/v1/tests/%s", row.id);
 			db_test_release(&back);
 		} else {
@@ -420,7 +420,7 @@ static int load(const struct api_req *rq, struct api_resp *rs, int want_data,
 
 	err_clear(&e);
 	if (!api_is_id(id)) {
-		api_problem(rs, 404, "id", "no test '%s' (ids are 64 hex digits)", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no test '%s' (ids are 64 hex digits)", id);
 		return 0;
 	}
 	if (!(d = db_thread(&e)) || (found = db_test_get(d, id, want_data, row, &e)) < 0) {
@@ -428,7 +428,7 @@ static int load(const struct api_req *rq, struct api_resp *rs, int want_data,
 		return 0;
 	}
 	if (!found)
-		api_problem(rs, 404, "id", "no test '%s'", id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no test '%s'", id);
 	return found;
 }
 
@@ -438,7 +438,7 @@ void tests_get(const struct api_req *rq, struct api_resp *rs)
 
 	if (!load(rq, rs, 0, &row))
 		return;
-	api_json(rs, 200, test_doc(&row));
+	api_json(rs, HTTP_OK, test_doc(&row));
 	snprintf(rs->etag, sizeof rs->etag, "\"%s\"", row.id);
 	rs->cache_control = "public, max-age=86400";
 	db_test_release(&row);
@@ -488,7 +488,7 @@ static void channel_answer(struct upload *u, const struct sig_channel *c)
 		api_problem_err(rs, &e);
 	} else {
 		char *csv = channel_csv(c, y);
-		api_text(rs, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+		api_text(rs, HTTP_OK, "text/csv; charset=utf-8", csv, strlen(csv));
 	}
 	free(y);
 }
@@ -514,7 +514,7 @@ static int channel_stored(struct db *d, struct upload *u)
 	if (!found && !any)
 		return 0;
 	if (!found) {
-		api_problem(&u->out, 404, "code", "'code' %s matches no channel of the test",
+		api_problem(&u->out, ERR_NOT_FOUND, "code", "'code' %s matches no channel of the test",
 			    u->code);
 		return 1;
 	}
@@ -550,13 +550,13 @@ static void channel_work(void *arg)
 		return;
 	}
 	if (!found) {
-		api_problem(rs, 404, "id", "no test '%s'", u->id);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no test '%s'", u->id);
 		return;
 	}
 	sig_test_init(&t);
 	if (upload_read(row.data, row.data_len, &format, &t, &e) ||
 	    (i = select_one(&t, u->code, "code", &e)) < 0) {
-		e.status = e.status == ERR_BAD_INPUT ? 404 : e.status;
+		e.status = e.status == ERR_BAD_INPUT ? ERR_NOT_FOUND : e.status;
 		snprintf(e.field, sizeof e.field, "code");
 		api_problem_err(rs, &e);
 	} else {
@@ -576,16 +576,16 @@ void tests_channel_csv(const struct api_req *rq, struct api_resp *rs)
 	    api_query_long(rq, rs, "cfc", 0, 0, 1000, &cfc) < 0)
 		return;
 	if (cfc && !j211_valid_cfc((int)cfc)) {
-		api_problem(rs, 400, "cfc", "'cfc' must be 60, 180, 600 or 1000 (0: unfiltered)");
+		api_problem(rs, ERR_BAD_INPUT, "cfc", "'cfc' must be 60, 180, 600 or 1000 (0: unfiltered)");
 		return;
 	}
 	if (channel_code(rq->params[1], code) < 0) {
-		api_problem(rs, 404, "code", "a channel is named CODE.csv, CODE its 16-character "
+		api_problem(rs, ERR_NOT_FOUND, "code", "a channel is named CODE.csv, CODE its 16-character "
 			    "ISO-MME code");
 		return;
 	}
 	if (!api_is_id(rq->params[0])) {
-		api_problem(rs, 404, "id", "no test '%s' (ids are 64 hex digits)", rq->params[0]);
+		api_problem(rs, ERR_NOT_FOUND, "id", "no test '%s' (ids are 64 hex digits)", rq->params[0]);
 		return;
 	}
 	/* the stored upload is read again, within the upload budgets, on an

@@ -47,7 +47,7 @@ int executor_work_kind(const char *dir, struct err *e)
 	for (int k = 0; got == 1 && k < WORK_N_KINDS; k++)
 		if (!strcmp(name, executor_work_names[k]))
 			return k;
-	return err_set(e, 400, "'%s' names no kind of work (sweep, design-points, "
+	return err_set(e, ERR_BAD_INPUT, "'%s' names no kind of work (sweep, design-points, "
 		       "external-runs)", path);
 }
 
@@ -94,7 +94,7 @@ int executor_set_kind(struct executor *x, const char *name, struct err *e)
 			x->kind = kinds[i].kind;
 			return 0;
 		}
-	return err_field(e, 400, "executor", "'--executor' must be local or slurm, "
+	return err_field(e, ERR_BAD_INPUT, "executor", "'--executor' must be local or slurm, "
 			 "got '%s'", name);
 }
 
@@ -158,7 +158,7 @@ static int write_file(const char *path, const char *text, mode_t mode,
 {
 	FILE *f = fopen(path, "w");
 	if (!f || fputs(text, f) < 0 || fclose(f) != 0)
-		return err_set(e, 500, "slurm: cannot write '%s': %s", path, strerror(errno));
+		return err_set(e, ERR_INTERNAL, "slurm: cannot write '%s': %s", path, strerror(errno));
 	chmod(path, mode);
 	return 0;
 }
@@ -227,7 +227,7 @@ static int submit(const struct executor *x, const char *list, long *id,
 	int rc = run_cmd(argv, out, sizeof out, 0);
 	*id = atol(out);        /* "--parsable": "ID" or "ID;cluster" */
 	if (rc != 0 || *id <= 0)
-		return err_set(e, 502, "slurm: sbatch %s failed (exit %d)%s%s", arr, rc,
+		return err_set(e, ERR_UPSTREAM, "slurm: sbatch %s failed (exit %d)%s%s", arr, rc,
 			       out[0] ? ": " : "", out);
 	return 0;
 }
@@ -440,7 +440,7 @@ static int poll_once(const struct executor *x, struct slurm_run *s,
 		if (!task_failed(s, k, &why))
 			continue;
 		if (s->retried[k] == '1')
-			return err_set(e, 502, "slurm: shard %d of job %ld failed twice, "
+			return err_set(e, ERR_UPSTREAM, "slurm: shard %d of job %ld failed twice, "
 				       "%s (see %s/log/)", k, s->array, why, x->work_dir);
 		if (len + 16 < sizeof list) {
 			reason = why;

@@ -29,7 +29,7 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 
 	if (strcmp(n, "speed_kmh") == 0) {
 		if (!(value >= 0 && value <= SCENARIO_MAX_SPEED_KMH))
-			return err_field(e, 400, name, "'%s' must be in [0, %g], got %g",
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' must be in [0, %g], got %g",
 					 name, SCENARIO_MAX_SPEED_KMH, value);
 		sc->speed_kmh = value;
 		if (!sc->target_set)
@@ -38,7 +38,7 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 	}
 	if (strcmp(n, "vehicle_mass_kg") == 0) {
 		if (!(value >= 100 && value <= 10000))
-			return err_field(e, 400, name, "'%s' must be in [100, 10000], got %g",
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' must be in [100, 10000], got %g",
 					 name, value);
 		sc->vehicle_mass_kg = value;
 		return 0;
@@ -46,7 +46,7 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 	if (strcmp(n, "end_time_s") == 0) {
 		if (!(value >= 1e-3 && value <= SCENARIO_MAX_END_TIME_S) ||
 		    value * sc->sample_rate_hz + 1 > SCENARIO_MAX_SAMPLES)
-			return err_field(e, 400, name, "'%s' must be in [0.001, %g], got %g",
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' must be in [0.001, %g], got %g",
 					 name, SCENARIO_MAX_END_TIME_S, value);
 		sc->end_time_s = value;
 		return 0;
@@ -58,7 +58,7 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 	if (!want_param && (i = model_design_index(m, n)) >= 0) {
 		const struct model_param *p = &m->design[i];
 		if (!(value >= p->min && value <= p->max))
-			return err_field(e, 400, name, "'%s' must be in [%g, %g], got %g",
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' must be in [%g, %g], got %g",
 					 name, p->min, p->max, value);
 		sc->design[i] = value;
 		return 0;
@@ -66,13 +66,13 @@ int scenario_set(struct scenario *sc, const char *name, double value,
 	if (!want_design && (i = model_param_index(m, n)) >= 0) {
 		const struct model_param *p = &m->params[i];
 		if (!(value >= p->min && value <= p->max))
-			return err_field(e, 400, name, "'%s' must be in [%g, %g] %s, got %g",
+			return err_field(e, ERR_BAD_INPUT, name, "'%s' must be in [%g, %g] %s, got %g",
 					 name, p->min, p->max, p->unit, value);
 		sc->params[i] = value;
 		sc->params_set[i] = 1;
 		return 0;
 	}
-	return err_field(e, 400, name, "'%s' is not a field of model '%s' "
+	return err_field(e, ERR_BAD_INPUT, name, "'%s' is not a field of model '%s' "
 			 "(speed_kmh, vehicle_mass_kg, end_time_s, a design factor "
 			 "or a parameter)", name, m->id);
 }
@@ -141,7 +141,7 @@ int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
 	o.sample_rate_hz = sc->sample_rate_hz;
 	scenario_prepare(sc, &r->mi);
 	if (solve_run(s, &r->mi, &o, &r->tr, e)) {
-		if (e->status == 400 && !e->field[0])
+		if (e->status == ERR_BAD_INPUT && !e->field[0])
 			snprintf(e->field, sizeof(e->field), "params");
 		return -1;
 	}

@@ -97,7 +97,7 @@ export const api = {
 		for (const [k, v] of Object.entries(query)) if (v !== '' && v != null) q.set(k, v);
 		return (await request('GET', `/api/v1/simulations?${q}`)).body;
 	},
-	// POST a job (api/jobs_api.c job_post): 202 with the job document
+	// POST a job (server/jobs_api.c job_post): 202 with the job document
 	// ({id, kind, status, href, progress, ...}) and its Location, or 200
 	// with the finished job of the same problem (its "result" too).
 	// Returns {status, job: the id, location, body: the job document}.

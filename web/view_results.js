@@ -32,7 +32,7 @@ export function mount(root) {
 		table.classList.add('loading');
 		try {
 			const body = await api.simulations({ model: state.model, speed_kmh: state.speed_kmh, limit: PAGE, offset: state.offset });
-			// api/simulations.c sims_list: {items, total, limit, offset}
+			// server/simulations.c sims_list: {items, total, limit, offset}
 			const { items, total } = body;
 			renderTable(items);
 			renderPager(items.length, total);
@@ -50,7 +50,7 @@ export function mount(root) {
 			table.replaceChildren(h('div', { class: 'placeholder' }, 'No stored simulations match. Run one in the Run view, or POST a scenario to /api/v1/simulations.'));
 			return;
 		}
-		// one item (api/simulations.c list_item): {id, model, speed_kmh,
+		// one item (server/simulations.c list_item): {id, model, speed_kmh,
 		// created_at, model_version, href, metrics, source, and, when its
 		// scenario reads, vehicle_mass_kg, scale_with_mass, overrides}
 		const row = it => {
@@ -159,7 +159,7 @@ function designText(d) {
 	return Object.entries(d || {}).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ');
 }
 
-// created_at is UTC, "2026-12-21T17:30:00.123456Z" (api/api.c api_time_json)
+// created_at is UTC, "2026-12-21T17:30:00.123456Z" (server/api.c api_time_json)
 function fmtDate(v) {
 	return v.replace('T', ' ').slice(0, 19);
 }

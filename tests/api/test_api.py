@@ -436,7 +436,7 @@ def test_ops(d):
               "/api/v1/simulations/{id}/pulse.csv", "/api/v1/optimizations", "/api/v1/sweeps",
               "/api/v1/jobs", "/api/v1/jobs/{id}", "/healthz", "/metrics"):
         check(p in paths, "openapi documents %s" % p)
-    with open(os.path.join(ROOT, "api", "routes.c")) as f:
+    with open(os.path.join(ROOT, "server", "routes.c")) as f:
         routes = re.findall(r'\{"([A-Z]+)",\s*"([^"]+)"', f.read())
     check(len(routes) >= 15, "routes.c parsed (%d routes)" % len(routes))
     for method, pat in routes:
