@@ -65,7 +65,10 @@ int main(int argc, char **argv)
 	double t0 = clock_mono_s();
 	for (int i = 0; i < nt; i++) {
 		jobs[i] = (struct job){argv[1], atof(argv[2]), atof(argv[3]), 0};
-		pthread_create(&th[i], NULL, bench, &jobs[i]);
+		if (pthread_create(&th[i], NULL, bench, &jobs[i]) != 0) {
+			fprintf(stderr, "sims: cannot start thread %d\n", i);
+			return 1;
+		}
 	}
 	long runs = 0;
 	for (int i = 0; i < nt; i++) {

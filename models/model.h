@@ -12,11 +12,13 @@
  *
  * Hybrid dynamics: the discrete state `struct model_mode` (which side of each
  * switch the system is on, plus history such as a member's maximum crush)
- * is held constant while CVODE integrates.  `roots` returns switching
- * functions whose sign change marks a switch; the solver locates it with
- * CVODE's root finding, calls `on_root` to update the mode and restarts the
- * integrator there.  So the right-hand side is smooth on every integration
- * interval and results do not depend on a step size.
+ * is held constant while the integrator runs (dopri.c's Dormand-Prince
+ * 5(4) by default, CVODE in solve.c as the reference and stiff fallback).
+ * `roots` returns switching functions whose sign change marks a switch;
+ * the integrator locates it (DP5 on its continuous extension, CVODE with
+ * its root finding), calls `on_root` to update the mode and restarts
+ * there.  So the right-hand side is smooth on every integration interval
+ * and results do not depend on a step size.
  */
 #ifndef CRASHPULSE_MODEL_H
 #define CRASHPULSE_MODEL_H

@@ -6,7 +6,8 @@
  * metric_names[]), objectives and constraints that pick raw outputs by
  * index, and per-thread contexts for the function (a struct solver per
  * thread for the models).  optim/ knows nothing of scenarios or JSON: the
- * caller (api/optimization.c) binds variables to scenario fields.
+ * caller (study/optimize.c, study/surrogate.c, study/external.c) binds variables to scenario
+ * fields.
  *
  * Objectives are minimised: f_i = sign_i * raw[obj_raw[i]], sign -1 for a
  * maximised metric (and for every objective of an anti-Pareto front).  A
