@@ -311,7 +311,7 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	    test_figure_target(o, t, speed_kmh, field, e))
 		return -1;
 	if (!is_pulse && !quantity_known(m, t->quantity))
-		return err_field(e, ERR_BAD_INPUT, f, "'%s': unknown quantity '%s' for model '%s' "
+		return err_field(e, ERR_UNUSABLE, f, "'%s': unknown quantity '%s' for model '%s' "
 				 "(a metric, a *_t_s time, peak_decel_g.MASS, "
 				 "peak_force_n.ELEM, energy_absorbed_pct.ELEM, slack_t_s, "
 				 "slack_relv_kmh, or pulse)", f, t->quantity, m->id);
@@ -344,7 +344,7 @@ static int parse_variable(struct cal_problem *p, int i, const char *k, json_t *v
 		return err_field(e, ERR_BAD_INPUT, f, "'%s': name too long", f);
 	snprintf(p->var[i], sizeof(p->var[i]), "%s", k);
 	if (scenario_get(&p->base, k, &cur))
-		return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a field of model '%s'",
+		return err_field(e, ERR_UNUSABLE, f, "'%s' is not a field of model '%s'",
 				 f, p->base.model->id);
 	if (json_is_array(v) && json_array_size(v) == 2 &&
 	    json_is_number(json_array_get(v, 0)) &&
@@ -481,7 +481,7 @@ static int parse_options(json_t *body, struct lsq_options *o, struct err *e)
 	if (!an)
 		return err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be a string");
 	if ((o->algorithm = lsq_algorithm_find(an)) < 0)
-		return err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be bobyqa, "
+		return err_field(e, ERR_UNUSABLE, "algorithm", "'algorithm' must be bobyqa, "
 				 "neldermead, sbplx or crs2, got '%.20s'", an);
 	if (get_num(body, "max_evaluations", 2000, 1, 200000, "max_evaluations", &me, e) ||
 	    get_num(body, "xtol_rel", 1e-6, 0, 1, "xtol_rel", &o->xtol_rel, e))

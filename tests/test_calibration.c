@@ -137,27 +137,30 @@ static void test_known_answer(void)
 
 static void test_errors(void)
 {
-	static const struct { const char *text, *field; } bad[] = {
+	/* 400: the problem cannot be read as what it names; 422: a well-formed
+	 * problem's own settings cannot be used (an unknown quantity, variable
+	 * or algorithm: docs/architecture.md's rule, as in optimisations) */
+	static const struct { const char *text, *field; int status; } bad[] = {
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [1e4, 2e5]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"nonsense\", \"value\": 1}]}]}",
-		 "cases[0].targets[0].quantity"},
+		 "cases[0].targets[0].quantity", 422},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_X\": [1, 2]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"hic15\", \"value\": 1}]}]}",
-		 "variables.k_X"},
+		 "variables.k_X", 422},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [-5, 2e5]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"hic15\", \"value\": 1}]}]}",
-		 "variables.k_L"},
+		 "variables.k_L", 400},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [1e4, 2e5]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"hic15\"}]}]}",
-		 "cases[0].targets[0].value"},
+		 "cases[0].targets[0].value", 400},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [1e4, 2e5]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"pulse\", \"csv\": \"t_s,decel_g\\nx\"}]}]}",
-		 "cases[0].targets[0].csv"},
+		 "cases[0].targets[0].csv", 400},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [1e4, 2e5]}, "
-		 "\"cases\": []}", "cases"},
+		 "\"cases\": []}", "cases", 400},
 		{"{\"model\": \"bl\", \"speed_kmh\": 56, \"variables\": {\"k_L\": [1e4, 2e5]}, "
 		 "\"cases\": [{\"targets\": [{\"quantity\": \"hic15\", \"value\": 1}]}], "
-		 "\"algorithm\": \"magic\"}", "algorithm"},
+		 "\"algorithm\": \"magic\"}", "algorithm", 422},
 	};
 	const struct job_kind *k = job_kind_find("calibration");
 	for (size_t i = 0; k && i < sizeof(bad) / sizeof(bad[0]); i++) {
@@ -165,9 +168,9 @@ static void test_errors(void)
 		json_t *b = json_loads(bad[i].text, 0, NULL);
 		memset(&e, 0, sizeof(e));
 		json_t *c = k->validate(b, &e);
-		CHECK(c == NULL && e.status == 400 && strcmp(e.field, bad[i].field) == 0,
-		      "bad problem %zu rejected naming '%s' (got '%s': %s)", i,
-		      bad[i].field, e.field, e.msg);
+		CHECK(c == NULL && e.status == bad[i].status && strcmp(e.field, bad[i].field) == 0,
+		      "bad problem %zu rejected with %d naming '%s' (got %d '%s': %s)", i,
+		      bad[i].status, bad[i].field, e.status, e.field, e.msg);
 		json_decref(c);
 		json_decref(b);
 	}
