@@ -11,6 +11,7 @@
 #include <string.h>
 #include "budget.h"
 #include "../study/sim.h"
+#include "sweep.h"
 
 const struct budget budget_table[BUDGET_COUNT] = {
 	[BUDGET_POPULATION] = {"population", 10000, 4, 100000,
@@ -38,6 +39,14 @@ const struct budget budget_table[BUDGET_COUNT] = {
 		"inflating"},
 	[BUDGET_UPLOAD_SAMPLES] = {"upload-samples", 4000000, 1000, 100000000,
 		"samples of one test upload, all channels together"},
+	/* CRASHPULSE_MAX_EVALUATIONS, as before it was a row */
+	[BUDGET_EVALUATIONS] = {"evaluations", 2000000, 1, 1000000000000L,
+		"evaluations one optimisation problem plans (every speed)"},
+	[BUDGET_JOB_EVALUATIONS] = {"job-evaluations", 50000000, 1, 1000000000000L,
+		"simulations one job of any kind plans"},
+	/* a CLI sweep may go up to the row's hi (SWEEP_MAX_POINTS) */
+	[BUDGET_SWEEP_POINTS] = {"sweep-points", 200000, 1, SWEEP_MAX_POINTS,
+		"grid points of one sweep job"},
 };
 
 /* 0: not set by a flag. */

@@ -27,6 +27,9 @@ enum budget_id {
 	BUDGET_QUEUE,             /* jobs queued (not yet running) at once */
 	BUDGET_UPLOAD_BYTES,      /* bytes a test upload unpacks to (counted while inflating) */
 	BUDGET_UPLOAD_SAMPLES,    /* samples of one test upload, all channels */
+	BUDGET_EVALUATIONS,       /* evaluations one optimisation problem plans */
+	BUDGET_JOB_EVALUATIONS,   /* simulations one job of any kind plans */
+	BUDGET_SWEEP_POINTS,      /* grid points of one sweep job */
 	BUDGET_COUNT
 };
 

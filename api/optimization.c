@@ -33,9 +33,7 @@ static int metric_index(const char *name)
 
 static long max_evaluations(void)
 {
-	const char *s = getenv("CRASHPULSE_MAX_EVALUATIONS");
-	long v = s ? strtol(s, NULL, 10) : 0;
-	return v > 0 ? v : OPTIMIZATION_MAX_EVALUATIONS;
+	return budget_get(BUDGET_EVALUATIONS);
 }
 
 /* ---- parsing ---- */

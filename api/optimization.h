@@ -14,9 +14,6 @@
 #include "job.h"
 #include "../study/optimize.h"
 
-/* Planned evaluations a problem may have at most; the environment
- * variable CRASHPULSE_MAX_EVALUATIONS overrides it. */
-#define OPTIMIZATION_MAX_EVALUATIONS 2000000L
 enum {
 	OPTIMIZATION_MAX_SPEEDS = OPT_MAX_SPEEDS,
 	OPTIMIZATION_MAX_POP = OPT_MAX_POP

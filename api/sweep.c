@@ -189,14 +189,12 @@ void *sweep_line_text(const struct sweep *sw, long idx,
 
 /* ---- the "sweep" job kind ---- */
 
-#define SWEEP_JOB_MAX_POINTS 200000L
-
 static json_t *sweep_validate(json_t *body, struct err *e)
 {
 	struct sweep sw;
 	json_t *c = NULL;
 
-	if (sweep_from_json(body, SWEEP_JOB_MAX_POINTS, &sw, e) == 0 &&
+	if (sweep_from_json(body, budget_get(BUDGET_SWEEP_POINTS), &sw, e) == 0 &&
 	    budget_check(BUDGET_SWEEP_SAMPLES, "grid", (double)sw.total *
 			 (sw.base.end_time_s * sw.base.sample_rate_hz + 1), e) == 0)
 		c = sweep_canonical(&sw);
@@ -217,7 +215,7 @@ int sweep_from_canonical(json_t *c, struct sweep *sw, struct err *e)
 	}
 	json_object_set_new(copy, "grid", ordered);
 	json_object_del(copy, "grid_order");
-	rc = sweep_from_json(copy, SWEEP_JOB_MAX_POINTS, sw, e);
+	rc = sweep_from_json(copy, budget_get(BUDGET_SWEEP_POINTS), sw, e);
 	json_decref(copy);
 	return rc;
 }

@@ -30,8 +30,6 @@
 
 void (*api_jobs_notify)(void);
 
-/* Simulations one job may plan: about a day of one core for bl. */
-#define JOBS_MAX_EVALUATIONS 50000000L
 
 static json_t *time_or_null(double t)
 {
@@ -168,9 +166,10 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 		goto out;
 	}
 	long cost = k->cost ? k->cost(canon) : 0;
-	if (cost > JOBS_MAX_EVALUATIONS) {
+	if (cost > budget_get(BUDGET_JOB_EVALUATIONS)) {
 		api_problem(rs, ERR_TOO_LARGE, "budget", "the problem plans %ld simulations, more "
-			    "than the %ld one job may run", cost, JOBS_MAX_EVALUATIONS);
+			    "than the %ld one job may run", cost,
+			    budget_get(BUDGET_JOB_EVALUATIONS));
 		goto out;
 	}
 	text = json_dump_exact(canon, JSON_COMPACT);
