@@ -14,11 +14,8 @@
 set -u
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*"; }
+. tests/lib/suite.sh
+need_tmp
 
 echo '{"model":"bl","speed_kmh":50,"params":{"k_L":130000},"pulse":true,"end_time_s":0.2}' \
 	| "$B" run - >"$tmp/truth.json" || bad "the true run"
@@ -75,5 +72,4 @@ expect2 "{\"quantity\": \"pulse\", \"test\": \"$tmp/nope\"}" "targets\[0\].test\
 expect2 "{\"quantity\": \"hic15\", \"test\": \"$tmp/T\"}" "not a test figure" "an unknown test figure"
 expect2 "{\"quantity\": \"pulse\", \"test\": \"$tmp/T\", \"cfc\": 70}" "cfc" "CFC 70"
 expect2 "{\"quantity\": \"pulse\", \"test\": \"$tmp/T\", \"channel\": \"10HEAD0000H3ACXP\"}" "channel" "a channel the test lacks"
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

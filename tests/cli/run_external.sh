@@ -21,8 +21,7 @@ B=$(realpath "${BUILD:-build}/crashpulse")
 S=$(realpath tests/external/solver.sh)
 PY=/usr/bin/python3
 . tests/lib/suite.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+need_tmp
 export CRASHPULSE_ALLOW_EXTERNAL=1 TMPDIR="$tmp"
 
 # problem MODE PARALLEL [EXTRA-EVALUATOR-FIELDS-JSON]: two factors of the
@@ -121,7 +120,7 @@ for p in os.listdir("/proc"):
 print(" ".join(out))'
 }
 reap_marked() { for p in $(marked); do kill -9 "$p" 2>/dev/null; done; }
-trap 'reap_marked; rm -rf "$tmp"' EXIT
+suite_on_exit() { reap_marked; }
 
 problem orphans 3 >"$tmp/orphans.json"
 timeout 120 "$B" doe "$tmp/orphans.json" --quiet >"$tmp/orphans.out"
@@ -185,10 +184,7 @@ rm -rf "$tmp/../escape-$$" "/var/tmp/escape-$$"
 D=$(realpath "${BUILD:-build}/crashpulsed")
 if [ -x "$D" ] && command -v curl >/dev/null; then
 	echo "0123456789abcdef0123456789abcdef" >"$tmp/token"
-	"$D" --listen 127.0.0.1:0 --db "$tmp/d.db" --token-file "$tmp/token" --quiet 2>"$tmp/d.log" &
-	dpid=$!
-	trap 'kill $dpid 2>/dev/null; wait $dpid 2>/dev/null; reap_marked; rm -rf "$tmp"' EXIT
-	if wait_port "$tmp/d.log"; then
+	if start_daemon "$tmp/d.db" "$tmp/d.log" --token-file "$tmp/token" --quiet; then
 		problem ok 1 '{"workdir": "../escape"}' >"$tmp/esc.json"
 		st=$(curl -s -o "$tmp/esc.resp" -w '%{http_code}' -H "Authorization: Bearer $(cat "$tmp/token")" \
 			-H 'Content-Type: application/json' --data-binary @"$tmp/esc.json" "$url/api/v1/optimizations")
@@ -212,5 +208,4 @@ if [ -x "$D" ] && command -v curl >/dev/null; then
 	fi
 fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -11,11 +11,8 @@
 set -u
 cd "$(dirname "$0")/../.."
 B=${BUILD:-build}/crashpulse
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL $*"; }
+. tests/lib/suite.sh
+need_tmp
 
 for sc in '{"model":"bl","speed_kmh":50,"pulse":true}' \
 	  '{"model":"eidv","speed_kmh":56,"pulse":true}' \
@@ -50,5 +47,4 @@ touch "$tmp/file"
 "$B" export "$tmp/bl.json" --isomme "$tmp/file/sub" 2>"$tmp/err"
 rc=$?
 if [ $rc -ne 0 ] && [ -s "$tmp/err" ]; then ok; else bad "unwritable folder: exit $rc"; fi
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

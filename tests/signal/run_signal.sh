@@ -7,10 +7,8 @@
 set -u
 cd "$(dirname "$0")/../.."
 CP=${BUILD:-build}/crashpulse
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+. tests/lib/suite.sh
+need_tmp
 gen() { python3 tests/signal/gen_test.py "$@"; }
 
 gen "$tmp/T1"
@@ -224,5 +222,4 @@ expect_bad "no impact speed: the test has no 'Impact velocity' nor 'Velocity tes
 printf 'x' >"$tmp/x.txt"
 expect_bad "not an ISO-MME folder, a .mme file or a .csv file" analyze "$tmp/x.txt"
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish
