@@ -90,8 +90,5 @@ void api_job_id(const char *kind, const char *canon, char hex[65]);
 /* The registered kinds (api/jobkinds.c), NULL-terminated. */
 extern const struct job_kind *const job_kinds[];
 const struct job_kind *job_kind_find(const char *kind);
-/* How the daemon's routes find a kind: job_kind_find by default; the
- * daemon's --test-jobs adds its own (server/main.c). */
-extern const struct job_kind *(*api_job_kind_find)(const char *kind);
 
 #endif

@@ -163,8 +163,6 @@ const struct job_kind *job_kind_find(const char *kind)
 	return NULL;
 }
 
-const struct job_kind *(*api_job_kind_find)(const char *kind) = job_kind_find;
-
 void api_job_id(const char *kind, const char *canon, char hex[65])
 {
 	struct sha256_ctx h;

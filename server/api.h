@@ -191,7 +191,7 @@ extern int (*api_offload)(void (*work)(void *arg), void *arg,
 json_t *openapi_doc(void);
 
 /* How to wake the job workers once a job is queued, set by the daemon
- * (api/jobs_api.c; how to find a kind is api/job.h's api_job_kind_find). */
+ * (server/jobs_api.c; how to find a kind is daemon.h's daemon_kind_find). */
 extern void (*api_jobs_notify)(void);
 
 #endif

@@ -11,6 +11,7 @@
 #include "jobs.h"
 #include "store.h"
 #include "api.h"
+#include "daemon.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../db/db.h"
@@ -119,7 +120,7 @@ static char *problem_text(const struct err *e)
 
 static void run_job(struct db *d, struct db_job *j)
 {
-	const struct job_kind *k = api_job_kind_find(j->kind);
+	const struct job_kind *k = daemon_kind_find(j->kind);
 	struct run r = { .d = d, .id = j->id };
 	struct study_ctx c = { .progress = ctx_progress, .cancelled = ctx_cancelled,
 		.checkpoint = ctx_checkpoint, .workers = job_workers,

@@ -22,6 +22,7 @@
 #include <time.h>
 #include "../api/budget.h"
 #include "api.h"
+#include "daemon.h"
 #include "../api/optimization.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
@@ -152,7 +153,7 @@ static void job_post(const struct api_req *rq, struct api_resp *rs,
 	memset(&j, 0, sizeof j);
 	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
 		goto out;
-	if (!(k = api_job_kind_find(kind_name))) {
+	if (!(k = daemon_kind_find(kind_name))) {
 		api_problem(rs, ERR_NOT_IMPLEMENTED, NULL, "job kind '%s' is not available in this "
 			    "build", kind_name);
 		goto out;

@@ -474,7 +474,7 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	if (use_test_kind)
-		api_job_kind_find = test_kind_find;
+		api_daemon.kind_find = test_kind_find;
 	/* a request's "test" reference is a stored test's id, never a path */
 	static struct test_source tests;
 	tests = testref_store_source(&server_store);
