@@ -209,6 +209,31 @@ static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
 	*ipk = id;
 }
 
+/* SPEC 13 on the run: the clips of both decelerations (ao: the
+ * occupant's, g), OLC, ASI, THIV and PHD of the vehicle (mass 0). */
+static void severity(const struct trace *tr, const double *ao, struct metrics *mx)
+{
+	int n = tr->n, nm = tr->n_masses;
+	double *av = xmalloc(sizeof(double) * (size_t)(n ? n : 1)), t_s;
+	struct olc o;
+	struct en1317 en;
+
+	for (int i = 0; i < n; i++)
+		av[i] = -tr->a[i * nm] / G_ACCEL;
+	mx->vehicle_a3ms_g = clip_compute(tr->t, av, n, 1, CLIP_DURATION_S, &t_s);
+	mx->occupant_a3ms_g = clip_compute(tr->t, ao, n, 1, CLIP_DURATION_S, &t_s);
+	free(av);
+	olc_compute(tr->t, tr->v, tr->x, n, nm, &o);
+	mx->olc_g = o.value_g;
+	mx->olc_t1_s = o.t1_s;
+	mx->olc_t2_s = o.t2_s;
+	en1317_compute(tr->t, tr->a, tr->v, tr->x, n, nm, &en);
+	mx->asi = en.asi;
+	mx->thiv_kmh = en.thiv_kmh;
+	mx->thiv_t_s = en.thiv_t_s;
+	mx->phd_g = en.phd_g;
+}
+
 void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 		     const struct target_pulse *tp, struct metrics *mx)
 {
@@ -225,6 +250,7 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	peaks(tr, mx, &vmin, &ipk);
 	mx->rebound_velocity_kmh = vmin > 0 ? vmin * 3.6 : 0;
 
+	severity(tr, ao, mx);
 	energy_account(mi, tr, ipk, mx);
 	mx->stops_reached = tr->flags_any;
 	if (tp)
@@ -299,7 +325,30 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	  "largest travel of the vehicle body toward the barrier, x_v: "    \
 	  "the whole front's crush, the extended stroke included")          \
 	T(max_vehicle_travel_t_s, max_vehicle_travel_t_s, "s",              \
-	  "max vehicle travel time", "time of the largest vehicle travel")
+	  "max vehicle travel time", "time of the largest vehicle travel")  \
+	N(13, olc_g, olc_g, "g", "OLC",                                     \
+	  "occupant load criterion of the vehicle pulse (Euro NCAP): free " \
+	  "flight for 65 mm, then constant deceleration over 235 mm to the " \
+	  "vehicle's velocity")                                             \
+	T(olc_t1_s, olc_t1_s, "s", "OLC free flight end",                   \
+	  "end of the OLC occupant's 65 mm free flight")                    \
+	T(olc_t2_s, olc_t2_s, "s", "OLC restraint end",                     \
+	  "time the OLC occupant reaches the vehicle's velocity")           \
+	N(14, occupant_a3ms_g, occupant_a3ms_g, "g", "occupant 3 ms clip",  \
+	  "highest occupant deceleration exceeded for a cumulative 3 ms")  \
+	N(15, vehicle_a3ms_g, vehicle_a3ms_g, "g", "vehicle 3 ms clip",     \
+	  "highest vehicle deceleration exceeded for a cumulative 3 ms")   \
+	N(16, asi, asi, "1", "ASI",                                         \
+	  "acceleration severity index (EN 1317-1), longitudinal reading: " \
+	  "largest 50 ms mean vehicle deceleration / 12 g")                 \
+	N(17, thiv_kmh, thiv_kmh, "km/h", "THIV",                           \
+	  "theoretical head impact velocity (EN 1317-1), longitudinal "     \
+	  "reading: relative speed after 0.6 m of free flight")             \
+	T(thiv_t_s, thiv_t_s, "s", "THIV time",                             \
+	  "time the theoretical head travels 0.6 m")                        \
+	N(18, phd_g, phd_g, "g", "PHD",                                     \
+	  "post-impact head deceleration (EN 1317-1), longitudinal "        \
+	  "reading: largest 10 ms mean vehicle deceleration after THIV")
 
 #define METRIC_DEF(name, field, unit, label, doc, named)                   \
 	{#name, unit, label, doc, offsetof(struct metrics, field), named},

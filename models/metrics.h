@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include "model.h"
 #include "solve.h"
+#include "../common/err.h"
 
 enum { TARGET_MAX_POINTS = 64, TARGET_MAX_PHASES = 8 };
 
@@ -46,6 +47,48 @@ void hic_compute_pair(const double *t, const double *a_g, int n,
 /* AIS3+ head injury probability from HIC15 (NHTSA lognormal). */
 double ais3_risk(double hic15);
 
+/* Pulse-severity criteria (SPEC 13; definitions and sources in
+ * severity.c).  Arrays: t[0..n) increasing (s, stride 1); a, v, x with
+ * the given stride (a trace's vehicle column: stride n_masses).  Signs:
+ * v and x forward (toward the barrier) positive, a deceleration
+ * positive for clip_compute, any sign for en1317_compute (ASI and PHD
+ * take magnitudes of the window means). */
+#define CLIP_DURATION_S 0.003
+#define OLC_FREE_M 0.065
+#define OLC_TOTAL_M 0.300   /* 65 mm free + 235 mm restrained */
+#define ASI_WINDOW_S 0.050
+#define ASI_LIMIT_X_G 12.0
+#define THIV_DX_M 0.6
+#define PHD_WINDOW_S 0.010
+
+/* The dur_s clip of a[] (in its own unit): the highest level the samples,
+ * joined by straight lines, are at or above for a cumulative dur_s; *t_s
+ * the first time that level is reached.  The smallest sample when the
+ * data span no more than dur_s. */
+double clip_compute(const double *t, const double *a, int n, int stride,
+		    double dur_s, double *t_s);
+
+/* Occupant load criterion from the vehicle's velocity v (m/s; v[0] the
+ * impact speed at t[0], the time of impact) and its travel x (m, from
+ * any origin; NULL: the trapezoid integral of v).  value_g 0 and
+ * t1 = t2 = 0 when the relative travel never reaches 65 mm (or 300 mm)
+ * within the data. */
+struct olc {
+	double value_g, t1_s, t2_s;
+};
+void olc_compute(const double *t, const double *v, const double *x, int n, int stride,
+		 struct olc *r);
+
+/* ASI, THIV (with the time of the head's contact) and PHD from the
+ * vehicle's acceleration a (m/s^2), velocity v and travel x (NULL as for
+ * olc_compute), longitudinal reading.  THIV and PHD are 0 when the head
+ * never travels Dx within the data. */
+struct en1317 {
+	double asi, thiv_kmh, thiv_t_s, phd_g;
+};
+void en1317_compute(const double *t, const double *a, const double *v, const double *x,
+		    int n, int stride, struct en1317 *r);
+
 struct elem_energy {
 	double stored_j, dissipated_j;
 };
@@ -60,6 +103,9 @@ struct metrics {
 	double rebound_velocity_kmh;   /* max rearward vehicle speed */
 	double energy_initial_j;       /* kinetic energy of all masses */
 	double energy_kinetic_end_j;
+	double olc_g, olc_t1_s, olc_t2_s;          /* SPEC 13 */
+	double occupant_a3ms_g, vehicle_a3ms_g;
+	double asi, thiv_kmh, thiv_t_s, phd_g;
 	struct elem_energy elem[MODEL_MAX_ELEMS];
 	double energy_balance_error;   /* (E_end - E_in) / E_in */
 	double addon_energy_ratio;     /* %, up to peak deformation */

@@ -16,7 +16,8 @@ static const char *const want_names[] = {
 	"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
 	"max_deformation_m", "max_occupant_excursion_m", "rebound_velocity_kmh",
 	"addon_energy_ratio", "addon_energy_ratio_total", "delta_err_g",
-	"ais3_risk", "energy_balance_error", "max_vehicle_travel_m", NULL,
+	"ais3_risk", "energy_balance_error", "max_vehicle_travel_m", "olc_g",
+	"occupant_a3ms_g", "vehicle_a3ms_g", "asi", "thiv_kmh", "phd_g", NULL,
 };
 
 static int n_table(void)
@@ -63,7 +64,7 @@ static void test_entries(void)
 {
 	int n = n_table();
 
-	CHECK(n == 22, "the table has %d scalar metrics, want 22", n);
+	CHECK(n == 31, "the table has %d scalar metrics, want 31", n);
 	for (int i = 0; i < n; i++) {
 		const struct metric_def *d = &metric_table[i];
 		CHECK(d->unit[0] && d->label[0] && d->doc[0], "'%s' has unit, label, doc",
