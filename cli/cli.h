@@ -33,6 +33,8 @@ int cmd_report(int argc, char **argv);
 /* Measured tests (cli/signal.c, SPEC 9). */
 int cmd_analyze(int argc, char **argv);
 int cmd_filter(int argc, char **argv);
+/* ISO/TS 18571 rating of a channel against a test's (cli/correlate.c). */
+int cmd_correlate(int argc, char **argv);
 /* Run job kind `kind` in this process on the problem named in argv (see
  * cli/calibrate.c): progress on stderr, Ctrl-C cancels, JSON on stdout. */
 int cli_run_job(const char *kind, int argc, char **argv);

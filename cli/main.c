@@ -23,6 +23,7 @@ static const struct command {
 	{"export", cmd_export, "export RESULT (--lsdyna FILE | --isomme DIR)   the add-on absorbers as LS-DYNA keyword cards, or the run as an ISO-MME test"},
 	{"report", cmd_report, "report RESULT > REPORT.html   a printable HTML report of a result (file or - for stdin)"},
 	{"analyze", cmd_analyze, "analyze TEST [--vehicle SEL] [--head SEL] [--speed-kmh V] [--pretty]   figures of a measured test (ISO-MME folder, .mme, .csv or - )"},
+	{"correlate", cmd_correlate, "correlate REFERENCE EVALUATED [--channel SEL] [--cfc N] [--pretty]   ISO/TS 18571 rating (corridor, phase, magnitude, slope) of a result's, a test's or a time_s,value CSV's channel against a reference"},
 	{"filter", cmd_filter, "filter TEST --channel SEL --cfc N [--csv] [--unit U] [--pretty]   one channel filtered by SAE J211 CFC 60/180/600/1000"},
 	{NULL, NULL, NULL},
 };

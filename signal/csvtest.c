@@ -20,6 +20,7 @@ struct csv_cell {
 
 struct csv_state {
 	const char *shown;
+	int any_names;      /* a two-column signal: the value column any name */
 	int ncol;           /* columns of the header */
 	long n, cap;        /* rows accepted, room */
 	double *t;          /* times */
@@ -65,14 +66,24 @@ static int column_name(struct csv_state *s, const struct csv_cell *cell, int col
 	const char *code = cell->p;
 
 	text_trim(&code, &clen);
-	for (size_t i = 0; i < clen; i++)
-		if (!isalnum((unsigned char)code[i]))
-			clen = 0;
-	if (clen != SIG_CODE_LEN)
-		return err_set(e, ERR_BAD_INPUT, "%s line %d: column %d '%.*s' is not a 16-character ISO-MME code (CODE or CODE[unit])",
-			       s->shown, line, col + 1, (int)(cell->len > 40 ? 40 : cell->len), cell->p);
-	for (int i = 0; i < SIG_CODE_LEN; i++)
-		c->code[i] = (char)toupper((unsigned char)code[i]);
+	if (s->any_names) {
+		/* a signal: the column's name is kept, the code is a placeholder */
+		free(c->name);
+		c->name = xmalloc(clen + 1);
+		memcpy(c->name, code, clen);
+		c->name[clen] = 0;
+		memcpy(c->code, CSVTEST_SIGNAL_CODE, SIG_CODE_LEN);
+	} else {
+		for (size_t i = 0; i < clen; i++)
+			if (!isalnum((unsigned char)code[i]))
+				clen = 0;
+		if (clen != SIG_CODE_LEN)
+			return err_set(e, ERR_BAD_INPUT, "%s line %d: column %d '%.*s' is not a 16-character ISO-MME code (CODE or CODE[unit])",
+				       s->shown, line, col + 1, (int)(cell->len > 40 ? 40 : cell->len),
+				       cell->p);
+		for (int i = 0; i < SIG_CODE_LEN; i++)
+			c->code[i] = (char)toupper((unsigned char)code[i]);
+	}
 	if (br) {
 		const char *end = cell->p + cell->len;
 		if (end[-1] != ']')
@@ -93,6 +104,9 @@ static int header(struct csv_state *s, const struct text_line *l, struct sig_tes
 	if (s->ncol < 2)
 		return err_set(e, ERR_BAD_INPUT, "%s line %d: header needs a time column and at least one channel",
 			       s->shown, l->no);
+	if (s->any_names && s->ncol != 2)
+		return err_set(e, ERR_BAD_INPUT, "%s line %d: a signal has two columns (time_s,value), the header has %d",
+			       s->shown, l->no, s->ncol);
 	for (int k = 1; k < s->ncol; k++) {
 		struct csv_cell cell = s->cells[k];
 		if (column_name(s, &cell, k, l->no, sig_test_add(t), e))
@@ -168,8 +182,8 @@ static int time_axis(struct csv_state *s, struct sig_test *t, struct err *e)
 	return 0;
 }
 
-int csvtest_parse(const char *buf, size_t len, const char *shown,
-		  struct sig_test *t, struct err *e)
+static int parse(const char *buf, size_t len, const char *shown, int any_names,
+		 struct sig_test *t, struct err *e)
 {
 	struct csv_state *s = xcalloc(1, sizeof(*s));
 	struct text_cursor cur;
@@ -179,6 +193,7 @@ int csvtest_parse(const char *buf, size_t len, const char *shown,
 	char *u = text_utf8(buf, len, &ulen, &nul_line);
 
 	s->shown = shown;
+	s->any_names = any_names;
 	if (!u) {
 		free(s);
 		return err_set(e, ERR_BAD_INPUT, "%s line %d: binary data (a NUL byte), not text",
@@ -205,6 +220,18 @@ int csvtest_parse(const char *buf, size_t len, const char *shown,
 	if (rc)
 		sig_test_release(t);
 	return rc;
+}
+
+int csvtest_parse(const char *buf, size_t len, const char *shown,
+		  struct sig_test *t, struct err *e)
+{
+	return parse(buf, len, shown, 0, t, e);
+}
+
+int csvtest_parse_signal(const char *buf, size_t len, const char *shown,
+			 struct sig_test *t, struct err *e)
+{
+	return parse(buf, len, shown, 1, t, e);
 }
 
 int csvtest_read(const char *path, struct sig_test *t, struct err *e)

@@ -23,4 +23,11 @@ int csvtest_read(const char *path, struct sig_test *t, struct err *e);
 int csvtest_parse(const char *buf, size_t len, const char *shown,
 		  struct sig_test *t, struct err *e);
 
+/* A two-column signal "time_s,value" (the value column any name, with
+ * an optional [unit]): one channel of code CSVTEST_SIGNAL_CODE whose name
+ * is the column's.  As csvtest_parse otherwise. */
+#define CSVTEST_SIGNAL_CODE "SIGNAL0000000000"
+int csvtest_parse_signal(const char *buf, size_t len, const char *shown,
+			 struct sig_test *t, struct err *e);
+
 #endif
