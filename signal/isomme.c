@@ -287,7 +287,49 @@ static const struct isomme_file *mem_file(const struct reader *r, const char *re
 	for (int i = 0; i < r->n_files; i++)
 		if (!strcmp(r->files[i].path, rel))
 			return &r->files[i];
+	/* real tests mix cases: 10146.MME, Channel/10146.CHN */
+	for (int i = 0; i < r->n_files; i++)
+		if (!strcasecmp(r->files[i].path, rel))
+			return &r->files[i];
 	return NULL;
+}
+
+/* base/rel on disk with each component of rel matched without case when
+ * the exact name does not exist (the exact name is kept when nothing
+ * matches, so errors name what was asked for). */
+static void resolve_ci(const char *base, const char *rel, char *out, size_t osz)
+{
+	char comp[PATH_MAX_LEN];
+	const char *p = rel;
+	struct stat st;
+
+	snprintf(out, osz, "%s", base);
+	while (*p) {
+		const char *slash = strchr(p, '/');
+		size_t len = slash ? (size_t)(slash - p) : strlen(p), at = strlen(out);
+		if (len >= sizeof(comp))
+			len = sizeof(comp) - 1;
+		memcpy(comp, p, len);
+		comp[len] = 0;
+		snprintf(out + at, osz - at, "/%s", comp);
+		if (stat(out, &st) != 0) {
+			DIR *d;
+			struct dirent *de;
+			out[at] = 0;
+			d = opendir(out);
+			while (d && (de = readdir(d)))
+				if (!strcasecmp(de->d_name, comp)) {
+					snprintf(comp, sizeof(comp), "%s", de->d_name);
+					break;
+				}
+			if (d)
+				closedir(d);
+			snprintf(out + at, osz - at, "/%s", comp);
+		}
+		p += len;
+		if (*p == '/')
+			p++;
+	}
 }
 
 /* Read rel (relative to the test folder) within the reader's byte budget:
@@ -299,7 +341,7 @@ static char *reader_file(struct reader *r, const char *rel, size_t *len, struct 
 	char *buf;
 
 	if (!r->files) {
-		snprintf(path, sizeof(path), "%s/%s", r->base, rel);
+		resolve_ci(r->base, rel, path, sizeof(path));
 		buf = sig_read_file(path, rel, r->budget, len, e);
 	} else if (!(f = mem_file(r, rel))) {
 		err_set(e, ERR_BAD_INPUT, "%s: missing from the test", rel);
@@ -341,7 +383,7 @@ static int list_chn(const struct reader *r, const char *dir, char *first, size_t
 		for (int i = 0; i < r->n_files; i++) {
 			const char *p = r->files[i].path, *name = p + dl + 1;
 			size_t len;
-			if (strncmp(p, dir, dl) || p[dl] != '/' || strchr(name, '/'))
+			if (strncasecmp(p, dir, dl) || p[dl] != '/' || strchr(name, '/'))
 				continue;
 			len = strlen(name);
 			seen = 1;
@@ -349,11 +391,11 @@ static int list_chn(const struct reader *r, const char *dir, char *first, size_t
 				continue;
 			if (!n++)
 				snprintf(first, fsz, "%.*s", (int)(len - 4), name);
-			*exact |= len - 4 == strlen(r->name) && !strncmp(name, r->name, len - 4);
+			*exact |= len - 4 == strlen(r->name) && !strncasecmp(name, r->name, len - 4);
 		}
 		return seen ? n : -1;
 	}
-	snprintf(path, sizeof(path), "%s/%s", r->base, dir);
+	resolve_ci(r->base, dir, path, sizeof(path));
 	DIR *d = opendir(path);
 	struct dirent *de;
 	if (!d)
@@ -364,7 +406,7 @@ static int list_chn(const struct reader *r, const char *dir, char *first, size_t
 			continue;
 		if (!n++)
 			snprintf(first, fsz, "%.*s", (int)(len - 4), de->d_name);
-		*exact |= len - 4 == strlen(r->name) && !strncmp(de->d_name, r->name, len - 4);
+		*exact |= len - 4 == strlen(r->name) && !strncasecmp(de->d_name, r->name, len - 4);
 	}
 	closedir(d);
 	return n;

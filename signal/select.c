@@ -21,11 +21,22 @@ int select_check(const char *sel, const char *what, struct err *e)
 	return 0;
 }
 
+char select_direction(const char *code)
+{
+	char d = (char)toupper((unsigned char)code[POS_DIR]);
+
+	return d == '1' ? 'X' : d == '2' ? 'Y' : d == '3' ? 'Z' : d;
+}
+
 int select_match(const char *sel, const char *code)
 {
-	for (int i = 0; i < SIG_CODE_LEN; i++)
-		if (sel[i] != '?' && toupper((unsigned char)sel[i]) != toupper((unsigned char)code[i]))
+	for (int i = 0; i < SIG_CODE_LEN; i++) {
+		if (sel[i] == '?')
+			continue;
+		if (i == POS_DIR ? select_direction(sel) != select_direction(code)
+				 : toupper((unsigned char)sel[i]) != toupper((unsigned char)code[i]))
 			return 0;
+	}
 	return 1;
 }
 
@@ -53,13 +64,15 @@ static int is(const char *code, int pos, const char *s)
 
 int select_vehicle(const struct sig_test *t)
 {
-	static const char *const locations[] = {"VEHC", "SEAT", "SILL", "BPIL", "TUNL", "FLOR", NULL};
+	static const char *const locations[] = {"VEHC", "SEAT", "SILL", "BPIL", "TUNL", "FLOR",
+						"SECM", "CRME", NULL};
 
 	for (int l = 0; locations[l]; l++) {
 		int best = -1;
 		for (int i = 0; i < t->n_ch; i++) {
 			const char *c = t->ch[i].code;
-			if (!is(c, POS_LOC, locations[l]) || !is(c, POS_DIM, "AC") || c[POS_DIR] != 'X')
+			if (!is(c, POS_LOC, locations[l]) || !is(c, POS_DIM, "AC") ||
+			    select_direction(c) != 'X')
 				continue;
 			if (best < 0 || (c[0] == '1' && t->ch[best].code[0] != '1'))
 				best = i;
@@ -70,15 +83,14 @@ int select_vehicle(const struct sig_test *t)
 	return -1;
 }
 
-/* The channel whose code is code with direction dir, or -1. */
+/* The channel whose code is code but for direction dir (X, Y, Z, or
+ * NHTSA's 1, 2, 3), or -1. */
 static int sibling(const struct sig_test *t, const char *code, char dir)
 {
-	char want[SIG_CODE_LEN + 1];
-
-	memcpy(want, code, sizeof(want));
-	want[POS_DIR] = dir;
 	for (int i = 0; i < t->n_ch; i++)
-		if (!strcmp(t->ch[i].code, want))
+		if (!strncmp(t->ch[i].code, code, POS_DIR) &&
+		    !strcmp(t->ch[i].code + POS_DIR + 1, code + POS_DIR + 1) &&
+		    select_direction(t->ch[i].code) == dir)
 			return i;
 	return -1;
 }
@@ -87,7 +99,7 @@ static int head_auto(const struct sig_test *t, int idx[3])
 {
 	for (int i = 0; i < t->n_ch; i++) {
 		const char *c = t->ch[i].code;
-		if (!is(c, POS_LOC, "HEAD") || !is(c, POS_DIM, "AC") || c[POS_DIR] != 'X')
+		if (!is(c, POS_LOC, "HEAD") || !is(c, POS_DIM, "AC") || select_direction(c) != 'X')
 			continue;
 		idx[0] = i;
 		idx[1] = sibling(t, c, 'Y');
@@ -113,7 +125,7 @@ int select_head(const struct sig_test *t, const char *sel, int idx[3],
 		if (!select_match(sel, t->ch[i].code))
 			continue;
 		n++;
-		axis = strchr(axes, t->ch[i].code[POS_DIR]);
+		axis = strchr(axes, select_direction(t->ch[i].code));
 		if (axis && *axis) {
 			idx[axis - axes] = i;
 			count[axis - axes]++;

@@ -17,7 +17,11 @@
 /* Whether sel is a valid selector: 0, or -1 with e (ERR_BAD_INPUT) naming
  * what (e.g. "--vehicle"). */
 int select_check(const char *sel, const char *what, struct err *e);
-/* Whether code matches selector sel. */
+/* The direction of a code (character 15): X, Y, Z, R ..., NHTSA's
+ * numeric 1, 2, 3 read as X, Y, Z. */
+char select_direction(const char *code);
+/* Whether code matches selector sel (directions compared as
+ * select_direction reads them). */
 int select_match(const char *sel, const char *code);
 
 /* The one channel of t matching sel: its index, or -1 with e when sel is
@@ -26,8 +30,9 @@ int select_one(const struct sig_test *t, const char *sel, const char *what,
 	       struct err *e);
 
 /* The vehicle channel found automatically: dimension AC, direction X,
- * main location the first of VEHC, SEAT, SILL, BPIL, TUNL, FLOR that has
- * one (test object 1 preferred); -1 when none. */
+ * main location the first of VEHC, SEAT, SILL, BPIL, TUNL, FLOR, SECM
+ * (seat cross member), CRME (cross member) that has one (test object 1
+ * preferred); -1 when none. */
 int select_vehicle(const struct sig_test *t);
 
 /* The head triaxial set into idx[0..2] (X, Y, Z).  With sel NULL: the

@@ -41,6 +41,15 @@ static int utf8_seq(const unsigned char *s, size_t left)
 	return n;
 }
 
+/* Windows-1252's characters for the bytes 0x80-0x9f (0: undefined there,
+ * read as ISO-8859-1). */
+static const unsigned short cp1252[32] = {
+	0x20ac, 0, 0x201a, 0x0192, 0x201e, 0x2026, 0x2020, 0x2021,
+	0x02c6, 0x2030, 0x0160, 0x2039, 0x0152, 0, 0x017d, 0,
+	0, 0x2018, 0x2019, 0x201c, 0x201d, 0x2022, 0x2013, 0x2014,
+	0x02dc, 0x2122, 0x0161, 0x203a, 0x0153, 0, 0x017e, 0x0178,
+};
+
 int text_is_utf8(const char *buf, size_t len)
 {
 	const unsigned char *s = (const unsigned char *)buf;
@@ -78,14 +87,22 @@ char *text_utf8(const char *buf, size_t len, size_t *out_len, int *nul_line)
 		memcpy(out, s, len);
 		o = len;
 	} else {
-		/* ISO-8859-1: every byte is the code point of the same value */
-		out = xmalloc(2 * len + 1);
+		/* Windows-1252 (ISO-8859-1 but for 0x80-0x9f): every byte is the
+		 * code point of the same value, or the one cp1252 gives it */
+		out = xmalloc(3 * len + 1);
 		for (size_t i = 0; i < len; i++) {
-			if (s[i] < 0x80) {
-				out[o++] = (char)s[i];
+			unsigned cp = s[i];
+			if (cp >= 0x80 && cp <= 0x9f && cp1252[cp - 0x80])
+				cp = cp1252[cp - 0x80];
+			if (cp < 0x80) {
+				out[o++] = (char)cp;
+			} else if (cp < 0x800) {
+				out[o++] = (char)(0xc0 | cp >> 6);
+				out[o++] = (char)(0x80 | (cp & 0x3f));
 			} else {
-				out[o++] = (char)(0xc0 | s[i] >> 6);
-				out[o++] = (char)(0x80 | (s[i] & 0x3f));
+				out[o++] = (char)(0xe0 | cp >> 12);
+				out[o++] = (char)(0x80 | ((cp >> 6) & 0x3f));
+				out[o++] = (char)(0x80 | (cp & 0x3f));
 			}
 		}
 	}

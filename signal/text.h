@@ -1,7 +1,7 @@
 /*
  * text.h - the text plumbing of the test readers: bytes to UTF-8 (a UTF-8
  * byte-order mark dropped; text that is not valid UTF-8 read as
- * ISO-8859-1), lines with LF or CRLF ends, "Key :value" header lines and
+ * Windows-1252), lines with LF or CRLF ends, "Key :value" header lines and
  * whole-token numbers.
  */
 #ifndef CRASHPULSE_TEXT_H
@@ -11,8 +11,9 @@
 
 /* The bytes buf[0..len) as UTF-8 text: malloc'd, NUL-terminated, length in
  * *out_len.  Valid UTF-8 is copied (without a leading BOM); anything else
- * is taken as ISO-8859-1 and each byte above 0x7f becomes two UTF-8
- * bytes.  Returns NULL when the bytes hold a NUL (binary data, not text);
+ * is taken as Windows-1252 (ISO-8859-1 with printable characters at
+ * 0x80-0x9f: the euro sign, curly quotes, dashes) and each byte above
+ * 0x7f becomes two or three UTF-8 bytes.  Returns NULL when the bytes hold a NUL (binary data, not text);
  * *nul_line then gets the line of the first NUL. */
 char *text_utf8(const char *buf, size_t len, size_t *out_len, int *nul_line);
 
