@@ -177,6 +177,7 @@ static int time_axis(struct csv_state *s, struct sig_test *t, struct err *e)
 	for (int k = 0; k < t->n_ch; k++) {
 		t->ch[k].dt_s = dt;
 		t->ch[k].t0_s = s->t[0];
+		t->ch[k].t0_given = 1;
 		t->ch[k].n = (int)s->n;
 	}
 	return 0;

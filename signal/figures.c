@@ -3,6 +3,7 @@
  * figures of a measured test; the definitions are in figures.h.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "figures.h"
@@ -18,45 +19,84 @@ void figures_integrate(const double *y, int n, double dt, double y0, double *out
 		out[i] = out[i - 1] + 0.5 * dt * (y[i - 1] + y[i]);
 }
 
-int figures_same_axis(const struct sig_channel *const ch[], int k, struct err *e)
+int figures_common_span(const struct sig_channel *const ch[], int k, int off[], int *n,
+			char *warn, size_t wsz, struct err *e)
 {
+	const struct sig_channel *a = ch[0];
+	double lo = -INFINITY, hi = INFINITY;
+
+	if (warn && wsz)
+		warn[0] = 0;
 	for (int i = 1; i < k; i++) {
-		const struct sig_channel *a = ch[0], *b = ch[i];
+		const struct sig_channel *b = ch[i];
+		double u = (b->t0_s - a->t0_s) / a->dt_s;
 		if (fabs(a->dt_s - b->dt_s) > 1e-9 * a->dt_s)
 			return err_set(e, ERR_BAD_INPUT, "mixed sampling intervals in a resultant: %s %g s, %s %g s",
 				       a->code, a->dt_s, b->code, b->dt_s);
-		if (a->n != b->n)
-			return err_set(e, ERR_BAD_INPUT, "mixed lengths in a resultant: %s %d samples, %s %d",
-				       a->code, a->n, b->code, b->n);
-		if (fabs(a->t0_s - b->t0_s) > 1e-6 * a->dt_s)
-			return err_set(e, ERR_BAD_INPUT, "mixed first sample times in a resultant: %s %g s, %s %g s",
+		if (fabs(u - floor(u + 0.5)) > 1e-6)
+			return err_set(e, ERR_BAD_INPUT, "mixed first sample times in a resultant: %s %g s, %s %g s (not a whole number of samples apart)",
 				       a->code, a->t0_s, b->code, b->t0_s);
+	}
+	int first = 0, last = 0;  /* the channels that start last, end first */
+	for (int i = 0; i < k; i++) {
+		if (ch[i]->t0_s > lo + 1e-6 * a->dt_s) {
+			lo = ch[i]->t0_s;
+			first = i;
+		}
+		if (sig_time(ch[i], ch[i]->n - 1) < hi - 1e-6 * a->dt_s) {
+			hi = sig_time(ch[i], ch[i]->n - 1);
+			last = i;
+		}
+	}
+	*n = (int)floor((hi - lo) / a->dt_s + 0.5) + 1;
+	if (!(hi >= lo - 1e-6 * a->dt_s) || *n < 1)
+		return err_set(e, ERR_BAD_INPUT, "%s (%g to %g s) and %s (%g to %g s) share no sample time",
+			       ch[first]->code, ch[first]->t0_s, sig_time(ch[first], ch[first]->n - 1),
+			       ch[last]->code, ch[last]->t0_s, sig_time(ch[last], ch[last]->n - 1));
+	int trimmed = 0;
+	for (int i = 0; i < k; i++) {
+		off[i] = (int)floor((lo - ch[i]->t0_s) / a->dt_s + 0.5);
+		trimmed |= off[i] != 0 || ch[i]->n != *n;
+	}
+	if (trimmed && warn) {
+		const struct sig_channel *c = ch[last];
+		snprintf(warn, wsz, "channels of different spans in a resultant (%s %g to %g s, %s %g to %g s): figured on the time all share, %g to %g s",
+			 ch[first]->code, ch[first]->t0_s, sig_time(ch[first], ch[first]->n - 1),
+			 c->code, c->t0_s, sig_time(c, c->n - 1), lo, hi);
 	}
 	return 0;
 }
 
-int figures_resultant(const struct sig_channel *const ch[], int k, int cfc,
-		      double *out, struct err *e)
+int figures_resultant(const struct sig_channel *const ch[], int k, int cfc, double *out,
+		      double *t0_s, char *warn, size_t wsz, struct err *e)
 {
-	int n = ch[0]->n, rc = 0;
+	int n, rc = 0, off[8];
 	double *f;
 
-	if (figures_same_axis(ch, k, e))
+	if (k > 8)
+		return err_set(e, ERR_INTERNAL, "a resultant of %d channels", k);
+	if (figures_common_span(ch, k, off, &n, warn, wsz, e))
 		return -1;
-	f = xmalloc(sizeof(double) * (size_t)n);
+	*t0_s = sig_time(ch[0], off[0]);
+	f = xmalloc(sizeof(double) * (size_t)ch[0]->n);
 	memset(out, 0, sizeof(double) * (size_t)n);
 	for (int j = 0; j < k && !rc; j++) {
+		double *g = f;
+		if (ch[j]->n > ch[0]->n)
+			g = xmalloc(sizeof(double) * (size_t)ch[j]->n);
 		if (cfc)
-			rc = j211_filter(cfc, ch[j]->dt_s, ch[j]->values, n, f, e);
+			rc = j211_filter(cfc, ch[j]->dt_s, ch[j]->values, ch[j]->n, g, e);
 		else
-			memcpy(f, ch[j]->values, sizeof(double) * (size_t)n);
+			memcpy(g, ch[j]->values, sizeof(double) * (size_t)ch[j]->n);
 		for (int i = 0; i < n && !rc; i++)
-			out[i] += f[i] * f[i];
+			out[i] += g[off[j] + i] * g[off[j] + i];
+		if (g != f)
+			free(g);
 	}
 	for (int i = 0; i < n; i++)
 		out[i] = sqrt(out[i]);
 	free(f);
-	return rc;
+	return rc ? -1 : n;
 }
 
 static int check_accel(const struct sig_channel *c, struct err *e)
@@ -118,6 +158,77 @@ static void vehicle_motion(const struct sig_channel *a, const double *a180,
 	f->dynamic_crush_m = xmax;
 }
 
+/* The first sample at or after time zero. */
+static int first_after_zero(const struct sig_channel *a)
+{
+	int i = a->t0_s >= 0 ? 0 : (int)ceil(-a->t0_s / a->dt_s - 1e-9);
+	return i < a->n ? i : a->n - 1;
+}
+
+/* Whether the raw samples gain more than a fifth of v0 from time zero:
+ * a deceleration written positive. */
+static int written_positive(const struct sig_channel *a, double v0)
+{
+	double gain = 0;
+	int i0 = first_after_zero(a);
+
+	for (int i = i0 + 1; i < a->n; i++)
+		gain += 0.5 * a->dt_s * (a->values[i - 1] + a->values[i]);
+	return v0 > 0 && gain > 0.2 * v0;
+}
+
+/* The CFC 60 and CFC 180 accelerations of a (its sign reversed when
+ * rev) into a60, a180. */
+static int vehicle_filtered(const struct sig_channel *a, int rev, double *a60, double *a180,
+			    struct err *e)
+{
+	const double *src = a->values;
+	double *w = NULL;
+	int rc;
+
+	if (rev) {
+		w = xmalloc(sizeof(double) * (size_t)a->n);
+		for (int i = 0; i < a->n; i++)
+			w[i] = -a->values[i];
+		src = w;
+	}
+	rc = j211_filter(60, a->dt_s, src, a->n, a60, e);
+	if (!rc)
+		rc = j211_filter(180, a->dt_s, src, a->n, a180, e);
+	free(w);
+	return rc;
+}
+
+static int vehicle_check(const struct sig_channel *a, struct err *e)
+{
+	if (check_accel(a, e))
+		return -1;
+	if (sig_time(a, a->n - 1) < 0)
+		return err_set(e, ERR_BAD_INPUT, "%s ends at %g s, before time zero", a->code,
+			       sig_time(a, a->n - 1));
+	return 0;
+}
+
+/* OLC and the 3 ms clip from time zero on. */
+static void vehicle_severity(const struct sig_channel *a, const double *a60, const double *v,
+			     struct figures_vehicle *f)
+{
+	int i0 = first_after_zero(a), m = a->n - i0;
+	double *t = xmalloc(sizeof(double) * 2 * (size_t)m), *d = t + m;
+	struct olc o;
+
+	for (int i = 0; i < m; i++) {
+		t[i] = sig_time(a, i0 + i);
+		d[i] = -a60[i0 + i] / UNITS_G;
+	}
+	olc_compute(t, v + i0, NULL, m, 1, &o);
+	f->olc_g = o.value_g;
+	f->olc_t1_s = o.t1_s;
+	f->olc_t2_s = o.t2_s;
+	f->a3ms_g = clip_compute(t, d, m, 1, CLIP_DURATION_S, &f->a3ms_t_s);
+	free(t);
+}
+
 int figures_vehicle(const struct sig_channel *a, double v0_kmh,
 		    struct figures_vehicle *f, struct err *e)
 {
@@ -125,52 +236,116 @@ int figures_vehicle(const struct sig_channel *a, double v0_kmh,
 	int rc;
 
 	memset(f, 0, sizeof(*f));
-	if (check_accel(a, e))
+	if (vehicle_check(a, e))
 		return -1;
-	if (sig_time(a, a->n - 1) < 0)
-		return err_set(e, ERR_BAD_INPUT, "%s ends at %g s, before time zero", a->code,
-			       sig_time(a, a->n - 1));
+	f->sign_reversed = written_positive(a, v0_kmh / 3.6);
+	if (f->sign_reversed)
+		snprintf(f->warning, sizeof(f->warning),
+			 "%s gains speed from time zero on (a deceleration written positive?): "
+			 "its sign is reversed, the vehicle moving at %g km/h into the impact",
+			 a->code, v0_kmh);
 	a60 = xmalloc(sizeof(double) * 4 * (size_t)a->n);
 	a180 = a60 + a->n;
 	v = a180 + a->n;
 	x = v + a->n;
-	rc = j211_filter(60, a->dt_s, a->values, a->n, a60, e);
-	if (!rc)
-		rc = j211_filter(180, a->dt_s, a->values, a->n, a180, e);
+	rc = vehicle_filtered(a, f->sign_reversed, a60, a180, e);
 	if (!rc) {
 		vehicle_peak(a, a60, f);
 		vehicle_motion(a, a180, v0_kmh / 3.6, v, x, f);
+		vehicle_severity(a, a60, v, f);
 	}
 	free(a60);
 	return rc;
 }
 
-int figures_head(const struct sig_channel *const ch[3], struct figures_head *f,
-		 struct err *e)
+int figures_velocity(const struct sig_channel *a, double v0_kmh, int sign_reversed,
+		     double *v, struct err *e)
 {
-	int n = ch[0]->n, rc;
-	double *r, *t;
+	struct figures_vehicle f;
+	double *a60, *a180, *x;
+	int rc;
 
-	memset(f, 0, sizeof(*f));
+	if (vehicle_check(a, e))
+		return -1;
+	a60 = xmalloc(sizeof(double) * 3 * (size_t)a->n);
+	a180 = a60 + a->n;
+	x = a180 + a->n;
+	rc = vehicle_filtered(a, sign_reversed, a60, a180, e);
+	if (!rc)
+		vehicle_motion(a, a180, v0_kmh / 3.6, v, x, &f);
+	free(a60);
+	return rc;
+}
+
+/* The resultant of ch[0..2] filtered cfc, in g, on the common span: r
+ * and t malloc'd (one block, free r), n samples; -1 with e. */
+static int triax_g(const struct sig_channel *const ch[3], int cfc, double **r, double **t,
+		   char *warn, size_t wsz, struct err *e)
+{
+	double t0;
+	int n;
+
+	*r = NULL;
 	for (int k = 0; k < 3; k++)
 		if (check_accel(ch[k], e))
 			return -1;
-	r = xmalloc(sizeof(double) * 2 * (size_t)n);
-	t = r + n;
-	rc = figures_resultant(ch, 3, 1000, r, e);
-	if (!rc) {
-		for (int i = 0; i < n; i++) {
-			r[i] /= UNITS_G;
-			t[i] = sig_time(ch[0], i);
-			if (r[i] > f->peak_resultant_g) {
-				f->peak_resultant_g = r[i];
-				f->peak_resultant_t_s = t[i];
-			}
-		}
-		hic_compute(t, r, n, 0.015, &f->hic15);
-		hic_compute(t, r, n, 0.036, &f->hic36);
-		f->ais3_risk = ais3_risk(f->hic15.value);
+	*r = xmalloc(sizeof(double) * 2 * (size_t)ch[0]->n);
+	*t = *r + ch[0]->n;
+	n = figures_resultant(ch, 3, cfc, *r, &t0, warn, wsz, e);
+	if (n < 0) {
+		free(*r);
+		*r = NULL;
+		return -1;
 	}
+	for (int i = 0; i < n; i++) {
+		(*r)[i] /= UNITS_G;
+		(*t)[i] = t0 + i * ch[0]->dt_s;
+	}
+	return n;
+}
+
+static void peak_of(const double *t, const double *r, int n, double *peak, double *at)
+{
+	*peak = 0;
+	*at = 0;
+	for (int i = 0; i < n; i++)
+		if (r[i] > *peak) {
+			*peak = r[i];
+			*at = t[i];
+		}
+}
+
+int figures_head(const struct sig_channel *const ch[3], struct figures_head *f,
+		 struct err *e)
+{
+	double *r, *t;
+	int n;
+
+	memset(f, 0, sizeof(*f));
+	n = triax_g(ch, 1000, &r, &t, f->warning, sizeof(f->warning), e);
+	if (n < 0)
+		return -1;
+	peak_of(t, r, n, &f->peak_resultant_g, &f->peak_resultant_t_s);
+	hic_compute(t, r, n, 0.015, &f->hic15);
+	hic_compute(t, r, n, 0.036, &f->hic36);
+	f->ais3_risk = ais3_risk(f->hic15.value);
+	f->a3ms_g = clip_compute(t, r, n, 1, CLIP_DURATION_S, &f->a3ms_t_s);
 	free(r);
-	return rc;
+	return 0;
+}
+
+int figures_triax(const struct sig_channel *const ch[3], int cfc, struct figures_triax *f,
+		  struct err *e)
+{
+	double *r, *t;
+	int n;
+
+	memset(f, 0, sizeof(*f));
+	n = triax_g(ch, cfc, &r, &t, f->warning, sizeof(f->warning), e);
+	if (n < 0)
+		return -1;
+	peak_of(t, r, n, &f->peak_g, &f->peak_t_s);
+	f->a3ms_g = clip_compute(t, r, n, 1, CLIP_DURATION_S, &f->a3ms_t_s);
+	free(r);
+	return 0;
 }

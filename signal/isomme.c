@@ -143,6 +143,7 @@ static int set_t0(struct chan_parse *cp, struct sig_channel *c,
 {
 	if (text_double(f->v, f->len, &c->t0_s) || !(fabs(c->t0_s) <= 1e3))
 		return bad_value(cp, f, "must be a number in [-1000, 1000] s", e);
+	c->t0_given = 1;
 	return 0;
 }
 
@@ -469,6 +470,9 @@ static int read_channel(struct reader *r, const struct sig_header *chn, int k,
 	if (!rc && !c->code[0])
 		rc = err_set(e, ERR_BAD_INPUT, "%s: 'Channel code' missing (and not in %s.chn)",
 			     rel, r->chn);
+	if (!rc && !c->t0_given)
+		sig_test_warn(t, "%s (%s): 'Time of first sample' missing: taken as 0 s, so its "
+			      "samples start at time zero", rel, c->code);
 	return rc;
 }
 

@@ -1,12 +1,16 @@
 /*
  * This file contains the one entry point that reads a test from a path of
- * any of the forms SPEC 9 names (sig.h: sig_test_open): an ISO-MME
- * folder, a .mme file or a .csv file.
+ * any of the forms SPEC 9 and 13 name (sig.h: sig_test_open): an ISO-MME
+ * folder, a .mme file, a .csv file, or a .zip, .tar or .tar.gz archive of
+ * a folder.
  */
+#include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <zlib.h>
 #include "sig.h"
 #include "../common/file.h"
+#include "archive.h"
 #include "isomme.h"
 #include "csvtest.h"
 
@@ -14,6 +18,83 @@ static int ends_with(const char *s, const char *suffix)
 {
 	size_t n = strlen(s), m = strlen(suffix);
 	return n >= m && !strcasecmp(s + n - m, suffix);
+}
+
+/* The gzip stream buf[0..len) inflated, at most SIG_MAX_BYTES: malloc'd,
+ * length in *out_len; NULL with e. */
+static char *gunzip(const char *buf, size_t len, const char *shown, size_t *out_len,
+		    struct err *e)
+{
+	z_stream z;
+	size_t cap = len * 4 + 4096, n = 0;
+	char *out;
+	int rc = Z_OK;
+
+	memset(&z, 0, sizeof(z));
+	if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) {
+		err_set(e, ERR_INTERNAL, "%s: zlib cannot start", shown);
+		return NULL;
+	}
+	if (cap > SIG_MAX_BYTES + 1)
+		cap = SIG_MAX_BYTES + 1;
+	out = xmalloc(cap);
+	z.next_in = (unsigned char *)buf;
+	z.avail_in = (uInt)len;
+	while (rc != Z_STREAM_END) {
+		if (n == cap) {
+			if (cap > SIG_MAX_BYTES) {
+				inflateEnd(&z);
+				free(out);
+				err_set(e, ERR_TOO_LARGE, "%s: unpacks to more than the %u bytes a test may hold",
+					shown, SIG_MAX_BYTES);
+				return NULL;
+			}
+			cap = cap * 2 > SIG_MAX_BYTES + 1 ? SIG_MAX_BYTES + 1 : cap * 2;
+			out = xrealloc(out, cap);
+		}
+		z.next_out = (unsigned char *)out + n;
+		z.avail_out = (uInt)(cap - n);
+		rc = inflate(&z, Z_NO_FLUSH);
+		n = cap - z.avail_out;
+		if (rc != Z_OK && rc != Z_STREAM_END && !(rc == Z_BUF_ERROR && n == cap)) {
+			inflateEnd(&z);
+			free(out);
+			err_set(e, ERR_BAD_INPUT, "%s: not a gzip stream (%s)", shown,
+				z.msg ? z.msg : "truncated");
+			return NULL;
+		}
+	}
+	inflateEnd(&z);
+	*out_len = n;
+	return out;
+}
+
+/* A test packed as .zip, .tar, .tar.gz or .tgz (the daemon's readers,
+ * signal/archive.h), named after the archive. */
+static int open_archive(const char *path, int gz, struct sig_test *t, struct err *e)
+{
+	const char *slash = strrchr(path, '/'), *shown = slash ? slash + 1 : path;
+	size_t len, ulen;
+	char *buf = sig_read_file(path, shown, SIG_MAX_BYTES, &len, e), *raw;
+	int rc;
+
+	if (!buf)
+		return -1;
+	if (gz) {
+		raw = gunzip(buf, len, shown, &ulen, e);
+		free(buf);
+		if (!raw)
+			return -1;
+		buf = raw;
+		len = ulen;
+	}
+	if (archive_kind(buf, len) == ARCHIVE_NONE) {
+		free(buf);
+		return err_set(e, ERR_BAD_INPUT, "%s: not a tar or zip archive", shown);
+	}
+	rc = archive_read_test(buf, len, t, e);
+	free(buf);
+	return rc;
 }
 
 int sig_test_open(const char *path, struct sig_test *t, struct err *e)
@@ -29,6 +110,11 @@ int sig_test_open(const char *path, struct sig_test *t, struct err *e)
 		return isomme_read_mme(path, t, e);
 	if (ends_with(path, ".csv"))
 		return csvtest_read(path, t, e);
+	if (ends_with(path, ".zip") || ends_with(path, ".tar"))
+		return open_archive(path, 0, t, e);
+	if (ends_with(path, ".tar.gz") || ends_with(path, ".tgz"))
+		return open_archive(path, 1, t, e);
 	return err_set(e, ERR_BAD_INPUT,
-		       "'%s': not an ISO-MME folder, a .mme file or a .csv file", path);
+		       "'%s': not an ISO-MME folder, a .mme file or a .csv file (nor a .zip, .tar or .tar.gz archive)",
+		       path);
 }

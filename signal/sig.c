@@ -5,6 +5,7 @@
  * the readers, which call this file).
  */
 #include <errno.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,8 +67,26 @@ void sig_test_release(struct sig_test *t)
 	}
 	free(t->ch);
 	free(t->name);
+	for (int i = 0; i < t->n_warnings; i++)
+		free(t->warnings[i]);
+	free(t->warnings);
 	sig_header_release(&t->hdr);
 	sig_test_init(t);
+}
+
+void sig_test_warn(struct sig_test *t, const char *fmt, ...)
+{
+	char buf[512];
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(buf, sizeof(buf), fmt, ap);
+	va_end(ap);
+	if (t->n_warnings == t->alloc_warnings) {
+		t->alloc_warnings = t->alloc_warnings ? 2 * t->alloc_warnings : 4;
+		t->warnings = xrealloc(t->warnings, sizeof(char *) * (size_t)t->alloc_warnings);
+	}
+	t->warnings[t->n_warnings++] = xstrdup(buf);
 }
 
 struct sig_channel *sig_test_add(struct sig_test *t)

@@ -47,6 +47,7 @@ struct sig_channel {
 	double scale;                 /* values[i] = scale * raw sample */
 	int unit_known;               /* raw_unit is in units_table */
 	double dt_s, t0_s;
+	int t0_given;                 /* 0: the file gave no first time (0 used) */
 	int n;
 	double *values;               /* n values, SI */
 	struct sig_header hdr;        /* the channel file's header lines */
@@ -57,6 +58,8 @@ struct sig_test {
 	struct sig_header hdr;   /* the .mme header (empty for CSV) */
 	struct sig_channel *ch;
 	int n_ch, alloc;
+	char **warnings;         /* what the readers let pass but say (SPEC 13) */
+	int n_warnings, alloc_warnings;
 };
 
 void sig_header_add(struct sig_header *h, const char *key, const char *value,
@@ -66,6 +69,9 @@ const char *sig_header_get(const struct sig_header *h, const char *key);
 void sig_header_release(struct sig_header *h);
 
 void sig_test_init(struct sig_test *t);
+/* Add a warning (printf format) to t's list. */
+void sig_test_warn(struct sig_test *t, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
 /* Free everything the test owns; t is empty (and reusable) afterwards. */
 void sig_test_release(struct sig_test *t);
 /* A new, empty channel owned by t (its address is stable only until the
@@ -87,7 +93,8 @@ double sig_time(const struct sig_channel *c, int i);
 int sig_impact_speed(const struct sig_test *t, char object, double *kmh, struct err *e);
 
 /* Read a test from path: an ISO-MME folder (holding one .mme file), a
- * .mme file, or a .csv file; a FIFO, a device or a socket is refused at
+ * .mme file, a .csv file, or a .zip, .tar, .tar.gz (.tgz) archive of a
+ * folder (signal/archive.h, as the daemon reads an upload); a FIFO, a device or a socket is refused at
  * once, never opened.  0, or -1 with e (ERR_BAD_INPUT, the file,
  * line and field named; ERR_TOO_LARGE past a bound).  t must be
  * initialised; on failure it holds nothing. */

@@ -47,6 +47,43 @@ static double u_star(void)
 	return 0.5 * (lo + hi);
 }
 
+/* OLC of the exact half-sine motion (SPEC 13: 65 mm free, then the
+ * constant deceleration that meets the vehicle's velocity after 235 mm
+ * more), by bisection on the relative travel s(t) = v0 t - x(t). */
+static double hs_dv(double A, double T, double t)
+{
+	t = fmin(t, T);
+	return A * T / M_PI * (1 - cos(M_PI * t / T));
+}
+
+static double hs_rel(double A, double T, double t)
+{
+	double tc = fmin(t, T);
+	return A * T / M_PI * (tc - T / M_PI * sin(M_PI * tc / T)) + hs_dv(A, T, T) * (t - tc);
+}
+
+static double bisect(double A, double T, double t1, double lo, double hi)
+{
+	/* t1 < 0: the root of s = 0.065; else of s - dv (t - t1) / 2 = 0.3 */
+	for (int i = 0; i < 200; i++) {
+		double m = 0.5 * (lo + hi);
+		double g = t1 < 0 ? hs_rel(A, T, m) - 0.065
+				  : hs_rel(A, T, m) - 0.5 * hs_dv(A, T, m) * (m - t1) - 0.3;
+		if (g < 0)
+			lo = m;
+		else
+			hi = m;
+	}
+	return 0.5 * (lo + hi);
+}
+
+static double olc_closed(double A, double T, double *t1, double *t2)
+{
+	*t1 = bisect(A, T, -1, 0, 0.2);
+	*t2 = bisect(A, T, *t1, *t1 + 1e-9, 0.2);
+	return hs_dv(A, T, *t2) / (*t2 - *t1) / UNITS_G;
+}
+
 static void check_vehicle(double A_g, double v0_kmh)
 {
 	struct sig_test t;
@@ -65,6 +102,27 @@ static void check_vehicle(double A_g, double v0_kmh)
 	CHECK_NEAR(f.delta_v_kmh, dv * 3.6, 1e-3, "delta_v_kmh");
 	CHECK_NEAR(f.peak_decel_g, A_g, 5e-3, "peak_decel_g");
 	CHECK_NEAR(f.peak_decel_t_s, T / 2, 1e-2, "peak time");
+	/* SPEC 13: the 3 ms clip A cos(pi 3 ms / 2T) of the CFC 60 pulse and
+	 * the OLC of the CFC 180 velocity, each within 0.5 % (the filters) */
+	CHECK_NEAR(f.a3ms_g, A_g * cos(M_PI * 0.003 / (2 * T)), 5e-3, "vehicle a3ms_g");
+	double t1, t2, olc = olc_closed(A, T, &t1, &t2);
+	if (t2 < 0.19) {
+		CHECK_NEAR(f.olc_g, olc, 5e-3, "vehicle olc_g");
+		CHECK_NEAR(f.olc_t2_s, t2, 5e-3, "olc t2");
+	}
+	CHECK(!f.sign_reversed && !f.warning[0], "a negative X acceleration is read as it is");
+	/* the same pulse written positive (a deceleration): the same figures,
+	 * with the sign reversed and a warning */
+	struct figures_vehicle g;
+	for (int i = 0; i < c->n; i++)
+		c->values[i] = -c->values[i];
+	CHECK(figures_vehicle(c, v0_kmh, &g, &e) == 0 && g.sign_reversed &&
+	      strstr(g.warning, "10VEHC000000ACXP gains speed"), "written positive: %s", g.warning);
+	CHECK(g.delta_v_kmh == f.delta_v_kmh && g.peak_decel_g == f.peak_decel_g &&
+	      g.dynamic_crush_m == f.dynamic_crush_m && g.olc_g == f.olc_g,
+	      "written positive: the same figures (delta-v %g vs %g)", g.delta_v_kmh, f.delta_v_kmh);
+	for (int i = 0; i < c->n; i++)
+		c->values[i] = -c->values[i];
 	if (dv < v0) {
 		/* the vehicle never stops: no rebound, the crush grows to the end */
 		CHECK(f.rebound_velocity_kmh == 0, "rebound %g without one", f.rebound_velocity_kmh);
@@ -116,11 +174,23 @@ static void check_head(void)
 		      strstr(e.msg, "11HEAD0000H3ACYP"),
 	      "mixed dt: %s", e.msg);
 	t.ch[1].dt_s = 1e-4;
+	/* SPEC 13: a channel shorter than the rest is figured on the span all
+	 * share, with a warning; the zero Y channel cut at 80 ms changes
+	 * nothing of a 10 ms pulse */
+	struct figures_head g;
+	CHECK(figures_head(ch, &f, &e) == 0, "head again: %s", e.msg);
 	t.ch[1].n = 900;
-	CHECK(figures_head(ch, &f, &e) == -1 && strstr(e.msg, "mixed lengths in a resultant"),
-	      "mixed n: %s", e.msg);
+	CHECK(figures_head(ch, &g, &e) == 0 && strstr(g.warning, "11HEAD0000H3ACYP") &&
+	      strstr(g.warning, "figured on the time all share"), "short Y: %s", g.warning);
+	CHECK_NEAR(g.hic15.value, f.hic15.value, 1e-9, "short Y: the same HIC15");
+	CHECK(!f.warning[0], "equal spans: no warning (%s)", f.warning);
+	CHECK_NEAR(f.a3ms_g, A * cos(M_PI * 0.003 / (2 * D)), 1e-2, "head a3ms of the resultant");
 	t.ch[1].n = 1001;
-	t.ch[1].t0_s = 0;
+	t.ch[1].t0_s = 0;  /* 100 samples later: the common span is 0 to 90 ms */
+	CHECK(figures_head(ch, &g, &e) == 0 && strstr(g.warning, "0 to 0.09 s"), "late Y: %s",
+	      g.warning);
+	CHECK_NEAR(g.hic15.value, f.hic15.value, 1e-6, "late Y: the same HIC15");
+	t.ch[1].t0_s = -0.00995;  /* half a sample: no common axis */
 	CHECK(figures_head(ch, &f, &e) == -1 && strstr(e.msg, "mixed first sample times"), "mixed t0: %s",
 	      e.msg);
 	t.ch[1].t0_s = -0.01;
