@@ -10,6 +10,7 @@
 #include <string.h>
 #include "test_json.h"
 #include "../signal/figures.h"
+#include "../signal/occupant.h"
 #include "../signal/select.h"
 #include "../models/model.h"
 
@@ -65,8 +66,29 @@ static int impact_speed(const struct test_analyze_opts *o, const struct sig_test
 	return rc;
 }
 
+/* The velocity from time zero in km/h, every millisecond (every sample
+ * when they are further apart). */
+static json_t *velocity_json(const struct sig_channel *a, double v0, int rev)
+{
+	double *v = xmalloc(sizeof(double) * (size_t)a->n);
+	int step = (int)floor(1e-3 / a->dt_s + 0.5), i0;
+	json_t *arr = json_array(), *out;
+	struct err e;
+
+	if (step < 1)
+		step = 1;
+	i0 = a->t0_s >= 0 ? 0 : (int)ceil(-a->t0_s / a->dt_s - 1e-9);
+	if (figures_velocity(a, v0, rev, v, &e) == 0)
+		for (int i = i0; i < a->n; i += step)
+			json_array_append_new(arr, json_real(v[i] * 3.6));
+	free(v);
+	out = json_pack("{s:f, s:f, s:o}", "t0_s", sig_time(a, i0 < a->n ? i0 : a->n - 1),
+			"dt_s", step * a->dt_s, "v_kmh", arr);
+	return out;
+}
+
 static int vehicle_json(const struct test_analyze_opts *o, const struct sig_test *t, json_t **out,
-			struct err *e)
+			json_t *warnings, struct err *e)
 {
 	struct figures_vehicle f;
 	int i = o->vehicle ? select_one(t, o->vehicle, o->vehicle_what ? o->vehicle_what : "--vehicle", e) : select_vehicle(t);
@@ -78,47 +100,186 @@ static int vehicle_json(const struct test_analyze_opts *o, const struct sig_test
 	if (impact_speed(o, t, t->ch[i].code[0], &v0, e) || figures_vehicle(&t->ch[i], v0, &f, e))
 		return -1;
 	json_decref(*out);
-	*out = json_pack("{s:s, s:f, s:f, s:f, s:f, s:f, s:f}", "channel", t->ch[i].code,
+	*out = json_pack("{s:s, s:f, s:f, s:f, s:f, s:f, s:f, s:f}", "channel", t->ch[i].code,
 			 "speed_kmh", v0, "peak_decel_g", f.peak_decel_g,
 			 "delta_v_kmh", f.delta_v_kmh, "rebound_velocity_kmh",
 			 f.rebound_velocity_kmh, "dynamic_crush_m", f.dynamic_crush_m,
-			 "time_of_dynamic_crush_s", f.time_of_dynamic_crush_s);
+			 "time_of_dynamic_crush_s", f.time_of_dynamic_crush_s,
+			 "peak_decel_t_s", f.peak_decel_t_s);
+	/* SPEC 13 */
+	json_object_set_new(*out, "olc_g", json_real(f.olc_g));
+	json_object_set_new(*out, "olc_t1_s", json_real(f.olc_t1_s));
+	json_object_set_new(*out, "olc_t2_s", json_real(f.olc_t2_s));
+	json_object_set_new(*out, "a3ms_g", json_real(f.a3ms_g));
+	json_object_set_new(*out, "a3ms_t_s", json_real(f.a3ms_t_s));
+	json_object_set_new(*out, "velocity", velocity_json(&t->ch[i], v0, f.sign_reversed));
+	if (f.warning[0])
+		json_array_append_new(warnings, json_string(f.warning));
 	return 0;
 }
 
-static int head_json(const struct test_analyze_opts *o, const struct sig_test *t, json_t **out,
+static json_t *head_figures_json(const struct sig_channel *const ch[3],
+				 const struct figures_head *f)
+{
+	json_t *o = json_pack("{s:[s,s,s], s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f}", "channels",
+			      ch[0]->code, ch[1]->code, ch[2]->code, "hic15", f->hic15.value,
+			      "hic15_t1_s", f->hic15.t1_s, "hic15_t2_s", f->hic15.t2_s, "hic36",
+			      f->hic36.value, "hic36_t1_s", f->hic36.t1_s, "hic36_t2_s",
+			      f->hic36.t2_s, "peak_resultant_g", f->peak_resultant_g, "ais3_risk",
+			      f->ais3_risk);
+	json_object_set_new(o, "peak_resultant_t_s", json_real(f->peak_resultant_t_s));
+	json_object_set_new(o, "a3ms_g", json_real(f->a3ms_g));
+	json_object_set_new(o, "a3ms_t_s", json_real(f->a3ms_t_s));
+	return o;
+}
+
+/* The head of --head SEL (as SPEC 9 always had it), else the first
+ * occupant's head: null when that occupant has none (never another
+ * occupant's), an error when its channels are there but unusable. */
+static int head_json(const struct test_analyze_opts *o, const struct sig_test *t,
+		     const struct occupant *occ, int n_occ, json_t **out, json_t *warnings,
 		     struct err *e)
 {
 	struct figures_head f;
 	const struct sig_channel *ch[3];
-	int idx[3], rc = select_head(t, o->head, idx, e);
+	int idx[3], rc;
 
 	*out = json_null();
+	if (!o->head) {
+		if (!n_occ || !occ[0].head_st.ok)
+			return n_occ && occ[0].head_st.error ?
+			       err_set(e, ERR_BAD_INPUT, "%s", occ[0].head_st.reason) : 0;
+		for (int k = 0; k < 3; k++)
+			ch[k] = &t->ch[occ[0].head_idx[k]];
+		json_decref(*out);
+		*out = head_figures_json(ch, &occ[0].head);
+		return 0;
+	}
+	rc = select_head(t, o->head, idx, e);
 	if (rc)
 		return rc < 0 ? -1 : 0;
 	for (int k = 0; k < 3; k++)
 		ch[k] = &t->ch[idx[k]];
 	if (figures_head(ch, &f, e))
 		return -1;
+	if (f.warning[0])
+		json_array_append_new(warnings, json_string(f.warning));
 	json_decref(*out);
-	*out = json_pack("{s:[s,s,s], s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f}", "channels",
-			 ch[0]->code, ch[1]->code, ch[2]->code, "hic15", f.hic15.value,
-			 "hic15_t1_s", f.hic15.t1_s, "hic15_t2_s", f.hic15.t2_s, "hic36",
-			 f.hic36.value, "hic36_t1_s", f.hic36.t1_s, "hic36_t2_s", f.hic36.t2_s,
-			 "peak_resultant_g", f.peak_resultant_g, "ais3_risk", f.ais3_risk);
+	*out = head_figures_json(ch, &f);
 	return 0;
+}
+
+static json_t *num_or_null(int ok, double v)
+{
+	return ok ? json_real(v) : json_null();
+}
+
+static void note_missing(json_t *missing, const char *what, const struct occ_status *st)
+{
+	if (!st->ok)
+		json_object_set_new(missing, what, json_string(st->reason));
+}
+
+static json_t *occupant_json(const struct sig_test *t, const struct occupant *o)
+{
+	json_t *j = json_pack("{s:s, s:s#}", "position", o->position, "dummy", o->dummy, 2);
+	json_t *missing = json_object(), *x;
+	char pos[2] = {o->seat, 0};
+
+	json_object_set_new(j, "seat", json_string(pos));
+	if (o->head_st.ok) {
+		const struct sig_channel *ch[3] = {&t->ch[o->head_idx[0]], &t->ch[o->head_idx[1]],
+						   &t->ch[o->head_idx[2]]};
+		json_object_set_new(j, "head", head_figures_json(ch, &o->head));
+	} else {
+		json_object_set_new(j, "head", json_null());
+	}
+	note_missing(missing, "head", &o->head_st);
+
+	if (o->chest_st.ok || o->deflection_st.ok) {
+		x = json_object();
+		json_object_set_new(x, "a3ms_g", num_or_null(o->chest_st.ok, o->chest.a3ms_g));
+		json_object_set_new(x, "a3ms_t_s", num_or_null(o->chest_st.ok, o->chest.a3ms_t_s));
+		json_object_set_new(x, "peak_resultant_g", num_or_null(o->chest_st.ok, o->chest.peak_g));
+		json_object_set_new(x, "deflection_mm", num_or_null(o->deflection_st.ok, o->deflection_mm));
+		json_object_set_new(x, "deflection_t_s", num_or_null(o->deflection_st.ok, o->deflection_t_s));
+		json_object_set_new(j, "chest", x);
+	} else {
+		json_object_set_new(j, "chest", json_null());
+	}
+	note_missing(missing, "chest.a3ms_g", &o->chest_st);
+	note_missing(missing, "chest.deflection_mm", &o->deflection_st);
+
+	if (o->neck_st.ok) {
+		const struct nij *n = &o->neck;
+		x = json_pack("{s:f, s:f, s:f, s:f, s:f, s:f, s:s, s:f, s:f, s:f, s:f, s:s}",
+			      "tension_kn", n->tension_n / 1e3, "tension_t_s", n->tension_t_s,
+			      "compression_kn", n->compression_n / 1e3, "compression_t_s",
+			      n->compression_t_s, "nij", n->value, "nij_t_s", n->t_s, "nij_mode",
+			      n->mode, "nte", n->nte, "ntf", n->ntf, "nce", n->nce, "ncf", n->ncf,
+			      "intercepts", o->intercepts->title);
+		json_object_set_new(j, "neck", x);
+	} else {
+		json_object_set_new(j, "neck", json_null());
+	}
+	note_missing(missing, "neck", &o->neck_st);
+
+	if (o->femur_st[0].ok || o->femur_st[1].ok) {
+		x = json_object();
+		json_object_set_new(x, "left_kn", num_or_null(o->femur_st[0].ok, o->femur_kn[0]));
+		json_object_set_new(x, "left_t_s", num_or_null(o->femur_st[0].ok, o->femur_t_s[0]));
+		json_object_set_new(x, "right_kn", num_or_null(o->femur_st[1].ok, o->femur_kn[1]));
+		json_object_set_new(x, "right_t_s", num_or_null(o->femur_st[1].ok, o->femur_t_s[1]));
+		json_object_set_new(j, "femur", x);
+	} else {
+		json_object_set_new(j, "femur", json_null());
+	}
+	note_missing(missing, "femur.left_kn", &o->femur_st[0]);
+	note_missing(missing, "femur.right_kn", &o->femur_st[1]);
+
+	if (o->ncap_st.ok) {
+		const struct ncap *c = &o->ncap;
+		x = json_pack("{s:f, s:f, s:f, s:f, s:f, s:f, s:i, s:s}", "p_head", c->p_head,
+			      "p_neck", c->p_neck, "p_chest", c->p_chest, "p_femur", c->p_femur,
+			      "p_joint", c->p_joint, "relative_risk", c->relative_risk, "stars",
+			      c->stars, "source",
+			      "NHTSA NCAP frontal risk curves, 73 FR 40016 (2008)");
+		json_object_set_new(j, "ncap", x);
+	} else {
+		json_object_set_new(j, "ncap", json_null());
+	}
+	note_missing(missing, "ncap", &o->ncap_st);
+	json_object_set_new(j, "missing", missing);
+	return j;
 }
 
 json_t *test_analyze_json(const struct sig_test *t, const struct test_analyze_opts *o,
 			  struct err *e)
 {
-	json_t *veh = NULL, *head = NULL, *out = NULL;
+	json_t *veh = NULL, *head = NULL, *out = NULL, *warnings = json_array(), *occ_json;
+	struct occupant *occ = xcalloc(OCC_MAX, sizeof(*occ));
+	int n_occ = occupants_find(t, occ, OCC_MAX);
 
-	if (vehicle_json(o, t, &veh, e) == 0 && head_json(o, t, &head, e) == 0)
-		out = json_pack("{s:o, s:o, s:O, s:O}", "test", test_header_json(&t->hdr),
-				"channels", test_channels_json(t), "vehicle", veh, "head", head);
+	for (int i = 0; i < t->n_warnings; i++)
+		json_array_append_new(warnings, json_string(t->warnings[i]));
+	for (int k = 0; k < n_occ; k++)
+		occupant_figures(t, &occ[k]);
+	if (vehicle_json(o, t, &veh, warnings, e) == 0 &&
+	    head_json(o, t, occ, n_occ, &head, warnings, e) == 0) {
+		occ_json = json_array();
+		for (int k = 0; k < n_occ; k++) {
+			json_array_append_new(occ_json, occupant_json(t, &occ[k]));
+			for (int w = 0; w < occ[k].n_warnings; w++)
+				json_array_append_new(warnings, json_string(occ[k].warnings[w]));
+		}
+		out = json_pack("{s:o, s:o, s:O, s:O, s:o, s:O}", "test", test_header_json(&t->hdr),
+				"channels", test_channels_json(t), "vehicle", veh, "head", head,
+				"occupants", occ_json, "warnings", warnings);
+	}
 	json_decref(veh);
 	json_decref(head);
+	json_decref(warnings);
+	free(occ);
 	return out;
 }
 
@@ -161,6 +322,7 @@ static int export_channel(struct sig_test *t, json_t *pulse, const struct model 
 	sig_channel_set_unit(c, export_channels[k].unit, strlen(export_channels[k].unit));
 	c->dt_s = dt;
 	c->t0_s = 0;
+	c->t0_given = 1;
 	c->n = (int)n;
 	c->values = xmalloc(sizeof(double) * n);
 	for (size_t i = 0; i < n; i++)   /* SI values; the unit's scale is 1 */
