@@ -253,6 +253,35 @@ static json_t *occupant_json(const struct sig_test *t, const struct occupant *o)
 	return j;
 }
 
+/* A channel whose samples end before the rest (a transducer that
+ * stopped; "the rest": the end most channels share): its figures use its
+ * own span, which the engineer is told. */
+static void span_warnings(const struct sig_test *t, json_t *warnings)
+{
+	double end = 0;
+	int best = 0;
+	char w[256];
+
+	for (int i = 0; i < t->n_ch; i++) {
+		double ei = sig_time(&t->ch[i], t->ch[i].n - 1);
+		int same = 0;
+		for (int j = 0; j < t->n_ch; j++)
+			same += fabs(sig_time(&t->ch[j], t->ch[j].n - 1) - ei) <= 0.5 * t->ch[i].dt_s;
+		if (same > best) {
+			best = same;
+			end = ei;
+		}
+	}
+	for (int i = 0; i < t->n_ch; i++) {
+		const struct sig_channel *c = &t->ch[i];
+		if (sig_time(c, c->n - 1) < end - 1.5 * c->dt_s) {
+			snprintf(w, sizeof(w), "%s ends at %g s, the others at %g s: its figures use its own span",
+				 c->code, sig_time(c, c->n - 1), end);
+			json_array_append_new(warnings, json_string(w));
+		}
+	}
+}
+
 json_t *test_analyze_json(const struct sig_test *t, const struct test_analyze_opts *o,
 			  struct err *e)
 {
@@ -262,6 +291,7 @@ json_t *test_analyze_json(const struct sig_test *t, const struct test_analyze_op
 
 	for (int i = 0; i < t->n_warnings; i++)
 		json_array_append_new(warnings, json_string(t->warnings[i]));
+	span_warnings(t, warnings);
 	for (int k = 0; k < n_occ; k++)
 		occupant_figures(t, &occ[k]);
 	if (vehicle_json(o, t, &veh, warnings, e) == 0 &&

@@ -69,6 +69,47 @@ static char *gunzip(const char *buf, size_t len, const char *shown, size_t *out_
 	return out;
 }
 
+/* As archive_read_test (signal/archive.h), the .mme file's name matched
+ * without case as the folder readers match it (10146.MME). */
+static int read_unpacked(const char *buf, size_t len, const char *shown, struct sig_test *t,
+			 struct err *e)
+{
+	struct archive a;
+	struct isomme_file *files;
+	const char *base = NULL;
+	size_t bl = 0;
+	int rc = -1, k = 0;
+
+	if (archive_unpack(buf, len, &a, e))
+		return -1;
+	for (int i = 0; i < a.n; i++) {
+		size_t l = strlen(a.f[i].path);
+		if (l > 4 && !strcasecmp(a.f[i].path + l - 4, ".mme")) {
+			const char *slash = strrchr(a.f[i].path, '/');
+			if (base) {
+				err_set(e, ERR_BAD_INPUT, "%s: the archive holds more than one .mme file", shown);
+				goto out;
+			}
+			base = a.f[i].path;
+			bl = slash ? (size_t)(slash - base + 1) : 0;
+		}
+	}
+	if (!base) {
+		err_set(e, ERR_BAD_INPUT, "%s: the archive holds no .mme file (an ISO-MME test folder: NAME.mme, Channel/NAME.chn, Channel/NAME.001 ...)",
+			shown);
+		goto out;
+	}
+	files = xcalloc((size_t)a.n, sizeof(*files));
+	for (int i = 0; i < a.n; i++)
+		if (!strncmp(a.f[i].path, base, bl))
+			files[k++] = (struct isomme_file){a.f[i].path + bl, a.f[i].data, a.f[i].len};
+	rc = isomme_read_files(files, k, t, e);
+	free(files);
+out:
+	archive_release(&a);
+	return rc;
+}
+
 /* A test packed as .zip, .tar, .tar.gz or .tgz (the daemon's readers,
  * signal/archive.h), named after the archive. */
 static int open_archive(const char *path, int gz, struct sig_test *t, struct err *e)
@@ -92,7 +133,7 @@ static int open_archive(const char *path, int gz, struct sig_test *t, struct err
 		free(buf);
 		return err_set(e, ERR_BAD_INPUT, "%s: not a tar or zip archive", shown);
 	}
-	rc = archive_read_test(buf, len, t, e);
+	rc = read_unpacked(buf, len, shown, t, e);
 	free(buf);
 	return rc;
 }
