@@ -205,8 +205,10 @@ static int test_figure_target(json_t *o, struct cal_target *t, double speed_kmh,
 {
 	static const char *const figure[][2] = {
 		{"peak_decel_g", "peak_vehicle_decel_g"},
-		{"dynamic_crush_m", "max_deformation_m"},
-		{"time_of_dynamic_crush_s", "max_deformation_t_s"},
+		/* a test's crush is the whole travel of the vehicle into the
+		 * barrier: the bumper's stroke included (SPEC 13) */
+		{"dynamic_crush_m", "max_vehicle_travel_m"},
+		{"time_of_dynamic_crush_s", "max_vehicle_travel_t_s"},
 		{"rebound_velocity_kmh", "rebound_velocity_kmh"},
 	};
 	struct figures_vehicle fv;

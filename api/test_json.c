@@ -329,18 +329,28 @@ static const struct {
 	{"11CHST0000H3DSXP", "occupant displacement X", 1, "x_m", "m", 1},
 };
 
-static int export_channel(struct sig_test *t, json_t *pulse, const struct model *m,
-			  int k, double dt, struct err *e)
+/* The pulse column of quantity q ("decel_g", "v_ms", "x_m") of mass. */
+static json_t *pulse_column(json_t *pulse, const struct model *m, int mass, const char *q,
+			    char *name, size_t nsz)
 {
-	char column[96];
-	int mass = export_channels[k].mass;
 	/* decelerations are named for the role (api/result.c), the rest for
 	 * the mass */
-	snprintf(column, sizeof column, "%s_%s", !strcmp(export_channels[k].quantity, "decel_g") ?
-		 (mass ? "occupant" : "vehicle") : m->mass_names[mass], export_channels[k].quantity);
-	json_t *col = json_object_get(pulse, column);
+	snprintf(name, nsz, "%s_%s", !strcmp(q, "decel_g") ? (mass ? "occupant" : "vehicle") :
+		 m->mass_names[mass], q);
+	return json_object_get(pulse, name);
+}
+
+static int export_channel(struct sig_test *t, json_t *pulse, const struct model *m,
+			  int k, double dt, int pre, struct err *e)
+{
+	char column[96], vname[96];
+	int mass = export_channels[k].mass;
+	json_t *col = pulse_column(pulse, m, mass, export_channels[k].quantity, column,
+				   sizeof column);
+	json_t *vcol = pulse_column(pulse, m, mass, "v_ms", vname, sizeof vname);
 	size_t n = json_array_size(col);
 	struct sig_channel *c;
+	double f = export_channels[k].factor, first, v0;
 
 	if (!json_is_array(col) || n < 2)
 		return err_set(e, ERR_BAD_INPUT, "the result's pulse has no '%s' column",
@@ -351,12 +361,22 @@ static int export_channel(struct sig_test *t, json_t *pulse, const struct model 
 	c->name = xstrdup(export_channels[k].name);
 	sig_channel_set_unit(c, export_channels[k].unit, strlen(export_channels[k].unit));
 	c->dt_s = dt;
-	c->t0_s = 0;
+	c->t0_s = -pre * dt;
 	c->t0_given = 1;
-	c->n = (int)n;
-	c->values = xmalloc(sizeof(double) * n);
+	c->n = (int)n + pre;
+	c->values = xmalloc(sizeof(double) * (n + (size_t)pre));
+	/* before impact every mass moves on at its first speed: no
+	 * acceleration, a constant velocity, a displacement v0 t (t < 0) */
+	first = json_number_value(json_array_get(col, 0));
+	v0 = json_number_value(json_array_get(vcol, 0));
+	for (int i = 0; i < pre; i++) {
+		double ti = (i - pre) * dt;
+		const char *q = export_channels[k].quantity;
+		c->values[i] = !strcmp(q, "decel_g") ? 0 : !strcmp(q, "v_ms") ? f * first
+			       : f * (first + v0 * ti);
+	}
 	for (size_t i = 0; i < n; i++)   /* SI values; the unit's scale is 1 */
-		c->values[i] = export_channels[k].factor * json_number_value(json_array_get(col, i));
+		c->values[pre + i] = f * json_number_value(json_array_get(col, i));
 	return 0;
 }
 
@@ -364,9 +384,11 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 {
 	json_t *sc = json_object_get(result, "scenario"), *pulse = json_object_get(result, "pulse");
 	json_t *ts = json_object_get(pulse, "t_s");
-	const struct model *m = model_find(json_string_value(json_object_get(sc, "model")) ?
-					   json_string_value(json_object_get(sc, "model")) : "");
+	const char *model = json_string_value(json_object_get(sc, "model"));
+	const char *id = json_string_value(json_object_get(result, "id"));
+	const struct model *m = model_find(model ? model : "");
 	char v[64], name[200];
+	int pre;
 
 	if (!json_is_object(sc) || !json_is_array(ts) || json_array_size(ts) < 2)
 		return err_set(e, ERR_BAD_INPUT, "the result has no pulse: run the scenario "
@@ -374,9 +396,12 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 	if (!m)
 		return err_set(e, ERR_BAD_INPUT, "the result names no known model");
 	double dt = json_number_value(json_array_get(ts, 1)) - json_number_value(json_array_get(ts, 0));
-	snprintf(name, sizeof name, "crashpulse %s %s", json_string_value(json_object_get(sc, "model")),
-		 json_string_value(json_object_get(result, "id")));
-	t->name = xstrdup(name);
+	if (!(dt > 0))
+		return err_set(e, ERR_BAD_INPUT, "the result's pulse has no sampling interval");
+	pre = (int)lround(TEST_EXPORT_PRE_S / dt);
+	snprintf(name, sizeof name, "crashpulse %s %s", model, id ? id : "");
+	/* the folder's files are named after the result (its id) */
+	t->name = xstrdup(id ? id : model);
 	sig_header_add(&t->hdr, "Data format edition number", "1.6", 3);
 	sig_header_add(&t->hdr, "Name of the test", name, strlen(name));
 	snprintf(v, sizeof v, "%.17g", json_number_value(json_object_get(sc, "speed_kmh")));
@@ -385,7 +410,7 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 	sig_header_add(&t->hdr, "Test object mass", v, strlen(v));
 	sig_header_add(&t->hdr, "Comments", "simulated by crashpulse (SPEC 9 export)", 39);
 	for (size_t k = 0; k < sizeof export_channels / sizeof export_channels[0]; k++)
-		if (export_channel(t, pulse, m, (int)k, dt, e)) {
+		if (export_channel(t, pulse, m, (int)k, dt, pre, e)) {
 			sig_test_release(t);
 			sig_test_init(t);
 			return -1;

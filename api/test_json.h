@@ -29,10 +29,18 @@ json_t *test_header_json(const struct sig_header *h);
 /* [{"code", "name", "unit", "dt_s", "t0_s", "samples"}]. */
 json_t *test_channels_json(const struct sig_test *t);
 
+/* Time before impact an exported test starts at: 50 ms, beyond the J211
+ * start-up padding of CFC 60 (5 periods of 124.6 Hz, 40 ms), so a filter
+ * sees the pulse begin from rest as a real test's pre-trigger shows it
+ * (500 samples at the default 10 kHz). */
+#define TEST_EXPORT_PRE_S 0.05
+
 /* A simulated result (with its pulse) as a test of five channels:
  * 10VEHC000000ACXP / VEXP / DSXP (vehicle acceleration m/s**2, velocity
  * m/s, displacement m) and 11CHST0000H3ACXP / DSXP (occupant), with the
  * impact velocity in the header, so `analyze` and ISO-MME tools read it.
+ * The channels start TEST_EXPORT_PRE_S before impact (each mass moving on
+ * at its first speed); the test is named after the result's id.
  * t must be initialised.  0, or -1 with e (no pulse in the result). */
 int test_from_result(json_t *result, struct sig_test *t, struct err *e);
 

@@ -74,6 +74,14 @@ static int export_isomme(json_t *doc, const struct scenario *sc, const char *dir
 	int rc = -1;
 
 	sig_test_init(&t);
+	if (res && res != doc) {
+		/* run again for its pulse: the test still names the result given
+		 * (its id; a scenario's: the id its run has without the pulse) */
+		char id[65];
+		json_t *given = json_object_get(doc, "id");
+		scenario_id(sc, id);
+		json_object_set_new(res, "id", json_is_string(given) ? json_copy(given) : json_string(id));
+	}
 	if (res && test_from_result(res, &t, e) == 0)
 		rc = isomme_write(dir, &t, e);
 	sig_test_release(&t);

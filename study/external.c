@@ -636,6 +636,9 @@ static int test_metrics(const struct sig_test *t, double v0, double *raw,
 		return snprintf(why, EXT_WHY, "vehicle: %.180s", e.msg), -1;
 	put(raw, "peak_vehicle_decel_g", fv.peak_decel_g);
 	put(raw, "max_deformation_m", fv.dynamic_crush_m);
+	/* the test's crush is the vehicle's whole travel (SPEC 13): what a
+	 * model's max_vehicle_travel_m measures */
+	put(raw, "max_vehicle_travel_m", fv.dynamic_crush_m);
 	put(raw, "rebound_velocity_kmh", fv.rebound_velocity_kmh);
 	if (select_head(t, NULL, h, &e) != 0)
 		return 0;

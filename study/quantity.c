@@ -49,6 +49,7 @@ static void slack_point(const struct sim *r, double *t_s, double *relv)
 static double q_vehicle_decel_t(const struct sim *r) { return r->mx.peak_vehicle_decel_t_s; }
 static double q_occupant_decel_t(const struct sim *r) { return r->mx.peak_occupant_decel_t_s; }
 static double q_deformation_t(const struct sim *r) { return r->mx.max_deformation_t_s; }
+static double q_travel_t(const struct sim *r) { return r->mx.max_vehicle_travel_t_s; }
 static double q_excursion_t(const struct sim *r) { return r->mx.max_occupant_excursion_t_s; }
 
 static double q_slack_t(const struct sim *r)
@@ -73,6 +74,7 @@ static const struct timed {
 	{"peak_vehicle_decel_t_s", q_vehicle_decel_t},
 	{"peak_occupant_decel_t_s", q_occupant_decel_t},
 	{"max_deformation_t_s", q_deformation_t},
+	{"max_vehicle_travel_t_s", q_travel_t},
 	{"max_occupant_excursion_t_s", q_excursion_t},
 	{"slack_t_s", q_slack_t},
 	{"slack_relv_kmh", q_slack_relv},

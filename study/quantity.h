@@ -5,7 +5,7 @@
  *
  * Names:
  *   every metric_get name, and peak_vehicle_decel_t_s,
- *   peak_occupant_decel_t_s, max_deformation_t_s,
+ *   peak_occupant_decel_t_s, max_deformation_t_s, max_vehicle_travel_t_s,
  *   max_occupant_excursion_t_s;
  *   peak_decel_g.MASS, peak_decel_t_s.MASS (MASS a mass name of the
  *   model, e.g. engine, cross_member);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `crashpulse correlate` (SPEC 13, ISO/TS 18571) on a simulated result,
 # its export as an ISO-MME test, and two-column CSV signals made from its
-# pulse: identical (every score 1), scaled by 1.02 (corridor 1 since
+# pulse: identical (every score 1 to rounding: the grids differ by the
+# export's 50 ms before impact), scaled by 1.02 (corridor 1 since
 # 0.02 |C| < 0.05 max|C|; slope (2 - 0.02) / 2 = 0.99; phase 1), shifted
 # 5 ms (phase (n_eps - 50) / n_eps, n_eps = floor(0.2 N)); then bad input
 # (exit 2, nothing on stdout).  Ends with "N passed, N failed".
@@ -43,7 +44,7 @@ check() {  # python expression on d (the output)
 }
 
 for ev in "$tmp/r.json" "$tmp/rnp.json" "$tmp/same.csv"; do
-	rate "$tmp/T" "$ev" && check 'all(d[k] == 1 for k in ("corridor","phase","magnitude","slope","overall")) and d["grade"] == "excellent"' \
+	rate "$tmp/T" "$ev" && check 'all(abs(d[k] - 1) < 1e-9 for k in ("corridor","phase","magnitude","slope","overall")) and d["grade"] == "excellent"' \
 		"identical $(basename "$ev")" || bad "identical $(basename "$ev") exit"
 done
 rate "$tmp/T" "$tmp/scaled.csv" &&
@@ -52,10 +53,10 @@ rate "$tmp/T" "$tmp/scaled.csv" &&
 rate "$tmp/T" "$tmp/shifted.csv" &&
 	check 'd["samples"] == 2001 and abs(d["phase_shift_s"] - 0.005) < 1e-12 and abs(d["phase"] - 350/400) < 1e-12 and abs(d["overall"] - (0.4*d["corridor"] + 0.2*(d["phase"]+d["magnitude"]+d["slope"]))) < 1e-12' "shifted" ||
 	bad "shifted exit"
-rate "$tmp/same.csv" "$tmp/r.json" && check 'd["overall"] == 1 and d["evaluated_channel"] == "10VEHC000000ACXP"' "a signal as the reference" ||
+rate "$tmp/same.csv" "$tmp/r.json" && check 'abs(d["overall"] - 1) < 1e-9 and d["evaluated_channel"] == "10VEHC000000ACXP"' "a signal as the reference" ||
 	bad "signal reference exit"
 rate "$tmp/T" "$tmp/r.json" --channel 11CHST0000H3ACXP --cfc 180 &&
-	check 'd["overall"] == 1 and d["reference_channel"] == "11CHST0000H3ACXP"' "occupant channel, CFC 180" || bad "--channel exit"
+	check 'abs(d["overall"] - 1) < 1e-9 and d["reference_channel"] == "11CHST0000H3ACXP"' "occupant channel, CFC 180" || bad "--channel exit"
 
 # bad input: exit 2, a message, nothing on stdout
 expect2() {

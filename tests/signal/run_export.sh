@@ -43,9 +43,32 @@ PY
 	[ $? -eq 0 ] || fail=$((fail + 1))
 done
 echo '{"model":"bl","speed_kmh":40}' >"$tmp/sc.json"
-if "$B" export "$tmp/sc.json" --isomme "$tmp/sc" && [ -f "$tmp/sc/TEST.mme" ]; then ok; else bad "a scenario is run, then exported"; fi
 echo '{"model":"bl","speed_kmh":40}' | "$B" run - >"$tmp/np.json" 2>/dev/null
-if "$B" export "$tmp/np.json" --isomme "$tmp/np" && [ -f "$tmp/np/Channel/TEST.001" ]; then ok; else bad "a result without its pulse is run again"; fi
+id=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['id'])" "$tmp/np.json")
+# the test is named after the result (SPEC 13): the id of the run of the
+# scenario as given, not of the run again with its pulse
+if "$B" export "$tmp/sc.json" --isomme "$tmp/sc" && [ -f "$tmp/sc/$id.mme" ]; then ok; else bad "a scenario is run, then exported as $id: $(ls "$tmp/sc")"; fi
+if "$B" export "$tmp/np.json" --isomme "$tmp/np" && [ -f "$tmp/np/Channel/$id.001" ] &&
+	grep -q "Name of the test *:crashpulse bl $id" "$tmp/np/$id.mme"; then ok; else bad "a result without its pulse is run again, named $id"; fi
+# 50 ms before impact (500 samples at 10 kHz), each mass moving on at its
+# first speed (the pulse's v0, as the result rounds it)
+python3 - "$tmp/np/Channel/$id.001" "$tmp/np/Channel/$id.002" "$tmp/np/Channel/$id.003" <<'PY' && ok || bad "pre-impact samples"
+import sys
+def read(p):
+    h, v = {}, []
+    for line in open(p, encoding="latin-1"):
+        line = line.strip()
+        if ":" in line:
+            k, x = line.split(":", 1); h[k.strip()] = x.strip()
+        elif line:
+            v.append(float(line))
+    return h, v
+(ha, a), (hv, v), (hx, x) = (read(p) for p in sys.argv[1:])
+n = 500
+ok = (float(ha["Time of first sample"]) == -0.05 and all(s == 0 for s in a[:n]) and
+      all(s == v[n] and abs(s - 40 / 3.6) < 1e-5 for s in v[:n + 1]) and abs(x[0] + 0.05 * v[n]) < 1e-12 and x[n] == 0)
+sys.exit(0 if ok else 1)
+PY
 touch "$tmp/file"
 "$B" export "$tmp/bl.json" --isomme "$tmp/file/sub" 2>"$tmp/err"
 rc=$?
