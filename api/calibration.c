@@ -282,7 +282,7 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 			double speed_kmh, const char *field, struct err *e)
 {
 	static const char *const keys[] = {"quantity", "value", "weight", "scale",
-		"tolerance", "csv", "note", "test", "channel", "cfc", NULL};
+		"tolerance", "csv", "note", "test", "channel", "cfc", "objective", NULL};
 	const char *k;
 	json_t *v;
 	char f[256];
@@ -291,10 +291,10 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	if (!json_is_object(o))
 		return err_field(e, 400, field, "'%s' must be an object", field);
 	json_object_foreach(o, k, v) {
-		if (find_name(keys, 10, k) < 0)
+		if (find_name(keys, 11, k) < 0)
 			return err_field(e, 400, field, "'%s.%s' is not a field (quantity, "
 					 "value, weight, scale, tolerance, csv, note, test, "
-					 "channel, cfc)", field, k);
+					 "channel, cfc, objective)", field, k);
 	}
 	json_t *q = json_object_get(o, "quantity");
 	snprintf(f, sizeof(f), "%s.quantity", field);
@@ -320,6 +320,15 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	snprintf(f, sizeof(f), "%s.weight", field);
 	if (get_num(o, "weight", 1, 0, 1e6, f, &t->weight, e))
 		return -1;
+	json_t *obj = json_object_get(o, "objective");
+	snprintf(f, sizeof(f), "%s.objective", field);
+	if (obj && (!json_is_string(obj) || (strcmp(json_string_value(obj), "rms") &&
+					     strcmp(json_string_value(obj), "iso18571"))))
+		return err_field(e, 400, f, "'%s' must be \"rms\" (the default) or \"iso18571\"", f);
+	t->iso18571 = obj && !strcmp(json_string_value(obj), "iso18571");
+	if (t->iso18571 && !is_pulse)
+		return err_field(e, 422, f, "'%s': \"iso18571\" rates a pulse: the target's "
+				 "quantity must be \"pulse\", not '%s'", f, t->quantity);
 	if (is_pulse ? parse_pulse_target(o, t, field, e)
 		     : parse_value_target(o, t, field, e))
 		return -1;
@@ -531,6 +540,8 @@ static json_t *target_json(const struct cal_target *t)
 	}
 	if (t->has_tol)
 		json_object_set_new(o, "tolerance", json_real(t->tol));
+	if (t->iso18571)
+		json_object_set_new(o, "objective", json_string("iso18571"));
 	return o;
 }
 
@@ -618,8 +629,15 @@ static json_t *case_json(const struct cal_problem *p, int c,
 		const struct cal_target *t = &cs->tg[k];
 		const struct cal_residual *r = &cr->res[k];
 		json_t *o = target_json(t);
-		json_object_set_new(o, t->pulse_n ? "rms_error_g" : "model",
-				    json_real(r->model));
+		json_object_set_new(o, t->iso18571 ? "iso18571_overall" :
+				    t->pulse_n ? "rms_error_g" : "model", json_real(r->model));
+		if (r->has_rating) {
+			const struct iso18571 *q = &r->rating;
+			json_object_set_new(o, "iso18571", json_pack("{s:f, s:f, s:f, s:f, s:f, s:s}",
+				"corridor", q->corridor, "phase", q->phase, "magnitude",
+				q->magnitude, "slope", q->slope, "overall", q->overall,
+				"grade", q->grade));
+		}
 		json_object_set_new(o, "residual", json_real(r->residual));
 		if (r->has_relative)
 			json_object_set_new(o, "relative_error",

@@ -147,10 +147,49 @@ static double *model_decel(const struct trace *tr, int cfc)
 	return dg;      /* sampled too coarsely for the class: unfiltered */
 }
 
+/* The ISO/TS 18571 rating of the deceleration dg of run tr against
+ * target pulse t, on the run's samples within the pulse's span (every
+ * k-th when they are more than the rating takes).  0, or -1 (no common
+ * span, a zero pulse). */
+static int pulse_rating(const struct cal_target *t, const struct trace *tr, const double *dg,
+			struct iso18571 *r)
+{
+	double lo = t->pulse_t[0], hi = t->pulse_t[t->pulse_n - 1], *c, *m;
+	int n = 0, i0 = -1, stride = 1, j = 0, rc;
+	struct err e;
+
+	for (int i = 0; i < tr->n; i++)
+		if (tr->t[i] >= lo && tr->t[i] <= hi) {
+			if (i0 < 0)
+				i0 = i;
+			n++;
+		}
+	if (n < 3)
+		return -1;
+	while (n / stride > ISO18571_MAX_SAMPLES)
+		stride++;
+	c = xmalloc(sizeof(double) * 2 * (size_t)n);
+	m = c + n;
+	for (int k = 0, i = i0; k * stride < n; k++, i += stride) {
+		double ti = tr->t[i];
+		while (j + 1 < t->pulse_n - 1 && t->pulse_t[j + 1] < ti)
+			j++;
+		double w = t->pulse_t[j + 1] > t->pulse_t[j] ?
+			   (ti - t->pulse_t[j]) / (t->pulse_t[j + 1] - t->pulse_t[j]) : 0;
+		c[k] = t->pulse_g[j] + fmin(fmax(w, 0), 1) * (t->pulse_g[j + 1] - t->pulse_g[j]);
+		m[k] = dg[i];
+	}
+	rc = iso18571_rate_grid(c, m, (n + stride - 1) / stride, r, &e);
+	free(c);
+	return rc;
+}
+
 /* Residuals res[n_targets] of case c on run r, and (model may be NULL)
- * the modelled quantity or a pulse's RMS error of each. */
+ * the modelled quantity or a pulse's RMS error of each (for an iso18571
+ * pulse: its rating); ratings (may be NULL) the pulses' ratings. */
 static void case_residuals(const struct cal_problem *p, int c,
-			   const struct sim *r, double *res, double *model)
+			   const struct sim *r, double *res, double *model,
+			   struct cal_residual *ratings)
 {
 	const struct cal_case *cs = &p->cs[c];
 
@@ -159,11 +198,27 @@ static void case_residuals(const struct cal_problem *p, int c,
 		if (t->pulse_n) {
 			double s2 = 0, w = t->weight / (t->scale * sqrt(t->pulse_n));
 			double *dg = model_decel(&r->tr, t->cfc);
+			struct iso18571 iso;
+			int rated = (t->iso18571 || ratings) && t->pulse_n >= 2 &&
+				    pulse_rating(t, &r->tr, dg, &iso) == 0;
 			for (int j = 0; j < t->pulse_n; j++) {
 				double d = decel_at(&r->tr, dg, t->pulse_t[j]) - t->pulse_g[j];
 				s2 += d * d;
 			}
 			free(dg);
+			if (ratings) {
+				ratings[k].has_rating = rated;
+				if (rated)
+					ratings[k].rating = iso;
+			}
+			if (t->iso18571) {
+				/* no rating (no common span): the worst */
+				double R = rated ? iso.overall : 0;
+				res[k] = t->weight * (1 - R) / t->scale;
+				if (model)
+					model[k] = R;
+				continue;
+			}
 			/* one residual: the RMS error, the pulse weighs as one */
 			res[k] = w * sqrt(s2);
 			if (model)
@@ -197,7 +252,7 @@ static int case_eval(void *ud, void *tctx, const double *x, int group,
 		if (p->require_valid)
 			return -1;
 	}
-	case_residuals(p, group, &t->r, res, NULL);
+	case_residuals(p, group, &t->r, res, NULL, NULL);
 	return 0;
 }
 
@@ -212,7 +267,8 @@ static void report_target(const struct cal_target *t, double res, double mod,
 	out->relative_error = out->has_relative ? (mod - t->value) / fabs(t->value) : 0;
 	out->within = -1;
 	if (t->has_tol) {
-		double dev = t->pulse_n ? mod / t->scale : fabs(mod - t->value) / t->scale;
+		double dev = t->iso18571 ? (1 - mod) / t->scale : t->pulse_n ? mod / t->scale
+									: fabs(mod - t->value) / t->scale;
 		out->within = dev <= t->tol;
 	}
 }
@@ -232,9 +288,13 @@ static int report(const struct cal_problem *p, struct cal_tctx *t,
 				err_set(e, ERR_UNUSABLE, "the model rejects the fitted values");
 			return -1;
 		}
-		case_residuals(p, c, &t->r, res, mod);
+		struct cal_residual rated[CAL_MAX_TARGETS];
+		memset(rated, 0, sizeof(rated));
+		case_residuals(p, c, &t->r, res, mod, rated);
 		for (int k = 0; k < p->cs[c].n_targets; k++) {
 			report_target(&p->cs[c].tg[k], res[k], mod[k], &cases[c].res[k]);
+			cases[c].res[k].has_rating = p->cs[c].tg[k].pulse_n && rated[k].has_rating;
+			cases[c].res[k].rating = rated[k].rating;
 			*fsum += res[k] * res[k];
 		}
 		cases[c].mi = t->r.mi;

@@ -9,7 +9,11 @@
  *     weight (model - value) / scale
  * for a response quantity (study/quantity.h), or for a target pulse
  *     weight rms(body deceleration at the pulse's times - pulse) / scale,
- * one residual whatever the number of rows.  A point the model rejects
+ * one residual whatever the number of rows; with the objective iso18571
+ *     weight (1 - R) / scale,
+ * R the ISO/TS 18571 rating (signal/iso18571.h) of the body deceleration
+ * against the pulse on the run's samples within the pulse's span (SPEC
+ * 13), so the fit maximises the rating.  A point the model rejects
  * (a field out of range, curves that break the model's rules) scores
  * CAL_REJECTED, and so does a run that is not valid (models/validity.h)
  * when the problem says require_valid.
@@ -20,6 +24,7 @@
 #include "sim.h"
 #include "study.h"
 #include "../optim/lsq.h"
+#include "../signal/iso18571.h"
 
 enum { CAL_MAX_VARS = LSQ_MAX_VAR, CAL_MAX_CASES = LSQ_MAX_GROUPS,
        CAL_MAX_TARGETS = LSQ_MAX_RES, CAL_MAX_PULSE_ROWS = 20000,
@@ -35,6 +40,8 @@ struct cal_target {
 					  * this SAE J211 class first (the
 					  * class the target was filtered with) */
 	double *pulse_t, *pulse_g;       /* owned (cal_problem_release) */
+	int iso18571;                    /* a pulse: 1 - the ISO/TS 18571
+					  * rating is the residual */
 };
 
 struct cal_case {
@@ -77,6 +84,8 @@ struct cal_residual {
 	int has_relative;                /* a quantity with a nonzero value */
 	double relative_error;           /* (model - value) / |value| */
 	int within;                      /* -1 no tolerance, else 0 / 1 */
+	int has_rating;                  /* a pulse: its ISO/TS 18571 rating */
+	struct iso18571 rating;
 };
 
 struct cal_case_result {
