@@ -21,6 +21,9 @@ struct csv_cell {
 struct csv_state {
 	const char *shown;
 	int any_names;      /* a two-column signal: the value column any name */
+	int pulse;          /* crashpulse's own pulse.csv (t_s, vehicle_decel_g, ...) */
+	int chan_of[CSV_MAX_COLS];   /* column -> channel, -1: not read */
+	double sign[CSV_MAX_COLS];   /* a deceleration column: -1 */
 	int ncol;           /* columns of the header */
 	long n, cap;        /* rows accepted, room */
 	double *t;          /* times */
@@ -94,6 +97,42 @@ static int column_name(struct csv_state *s, const struct csv_cell *cell, int col
 	return 0;
 }
 
+/* The columns of crashpulse's own pulse.csv (`crashpulse run --csv`,
+ * GET /api/v1/simulations/{id}/pulse.csv) read as channels, with the
+ * codes `export --isomme` gives them; a deceleration column (positive in
+ * a crash) becomes an ISO acceleration (negative). */
+static const struct {
+	const char *column, *code, *unit;
+	double sign;
+} pulse_columns[] = {
+	{"vehicle_decel_g", "10VEHC000000ACXP", "g", -1},
+	{"vehicle_v_ms", "10VEHC000000VEXP", "m/s", 1},
+	{"vehicle_x_m", "10VEHC000000DSXP", "m", 1},
+	{"occupant_decel_g", "11CHST0000H3ACXP", "g", -1},
+};
+
+static int is_cell(const struct csv_cell *c, const char *s)
+{
+	return c->len == strlen(s) && !memcmp(c->p, s, c->len);
+}
+
+static void pulse_header(struct csv_state *s, struct sig_test *t)
+{
+	for (int k = 1; k < s->ncol; k++) {
+		s->chan_of[k] = -1;
+		for (size_t j = 0; j < sizeof(pulse_columns) / sizeof(*pulse_columns); j++)
+			if (is_cell(&s->cells[k], pulse_columns[j].column)) {
+				struct sig_channel *c = sig_test_add(t);
+				memcpy(c->code, pulse_columns[j].code, SIG_CODE_LEN);
+				free(c->name);
+				c->name = xstrdup(pulse_columns[j].column);
+				sig_channel_set_unit(c, pulse_columns[j].unit, strlen(pulse_columns[j].unit));
+				s->chan_of[k] = t->n_ch - 1;
+				s->sign[k] = pulse_columns[j].sign;
+			}
+	}
+}
+
 static int header(struct csv_state *s, const struct text_line *l, struct sig_test *t,
 		  struct err *e)
 {
@@ -107,8 +146,17 @@ static int header(struct csv_state *s, const struct text_line *l, struct sig_tes
 	if (s->any_names && s->ncol != 2)
 		return err_set(e, ERR_BAD_INPUT, "%s line %d: a signal has two columns (time_s,value), the header has %d",
 			       s->shown, l->no, s->ncol);
+	if (!s->any_names && is_cell(&s->cells[0], "t_s"))
+		for (int k = 1; k < s->ncol; k++)
+			s->pulse |= is_cell(&s->cells[k], "vehicle_decel_g");
+	if (s->pulse) {
+		pulse_header(s, t);
+		return 0;
+	}
 	for (int k = 1; k < s->ncol; k++) {
 		struct csv_cell cell = s->cells[k];
+		s->chan_of[k] = k - 1;
+		s->sign[k] = 1;
 		if (column_name(s, &cell, k, l->no, sig_test_add(t), e))
 			return -1;
 	}
@@ -144,15 +192,17 @@ static int row(struct csv_state *s, const struct text_line *l, struct sig_test *
 		if (text_double(c->p, c->len, &v))
 			return err_set(e, ERR_BAD_INPUT, "%s line %d: column %d '%.*s' is not a number",
 				       s->shown, l->no, k + 1, (int)(c->len > 24 ? 24 : c->len), c->p);
+		if (k > 0 && s->chan_of[k] < 0)
+			continue;  /* a pulse.csv column not read */
 		if (k > 0)
-			v *= t->ch[k - 1].scale;
+			v *= s->sign[k] * t->ch[s->chan_of[k]].scale;
 		if (!(fabs(v) <= SIG_MAX_ABS))
 			return err_set(e, ERR_BAD_INPUT, "%s line %d: column %d '%.*s' is out of range (|value| > %g)",
 				       s->shown, l->no, k + 1, (int)(c->len > 24 ? 24 : c->len), c->p, SIG_MAX_ABS);
 		if (k == 0)
 			s->t[s->n] = v;
 		else
-			t->ch[k - 1].values[s->n] = v;
+			t->ch[s->chan_of[k]].values[s->n] = v;
 	}
 	if (s->n > 0 && !(s->t[s->n] > s->t[s->n - 1]))
 		return err_set(e, ERR_BAD_INPUT, "%s: time axis not increasing at line %d",
@@ -214,6 +264,15 @@ static int parse(const char *buf, size_t len, const char *shown, int any_names,
 		rc = err_set(e, ERR_BAD_INPUT, "%s: empty, no header row", shown);
 	if (!rc)
 		rc = time_axis(s, t, e);
+	if (!rc && s->pulse)
+		for (int k = 0; k < t->n_ch; k++)
+			if (!strcmp(t->ch[k].code, "10VEHC000000VEXP") && t->ch[k].n > 0) {
+				/* the run's impact speed: its first vehicle velocity, to
+				 * the digits the file keeps (15.55556 m/s: 56 km/h) */
+				char v[40];
+				snprintf(v, sizeof(v), "%.6g", 3.6 * t->ch[k].values[0]);
+				sig_header_add(&t->hdr, "Impact velocity", v, strlen(v));
+			}
 	free(s->t);
 	free(s->line);
 	free(s);

@@ -4,6 +4,11 @@
  * each other column one channel named CODE or CODE[unit], CODE a
  * 16-character ISO-MME code.  Cells are separated by commas and may be
  * quoted; lines end in LF or CRLF; the text may be UTF-8 or ISO-8859-1.
+ * crashpulse's own pulse.csv (header t_s, vehicle_decel_g, ...) is read
+ * too: vehicle_decel_g, vehicle_v_ms, vehicle_x_m and occupant_decel_g as
+ * 10VEHC000000ACXP / VEXP / DSXP and 11CHST0000H3ACXP (decelerations
+ * turned into ISO accelerations), the impact velocity from the first
+ * vehicle_v_ms; its other columns are not read.
  * The time axis must increase and be uniform (every time within 5 % of a
  * sampling interval of t0 + i dt, dt = (t_last - t0) / (n - 1)).
  */

@@ -157,5 +157,22 @@ done
 printf 'not gzip' >"$tmp/bad.tar.gz"
 "$CP" analyze "$tmp/bad.tar.gz" >"$tmp/o" 2>"$tmp/e"
 [ $? -eq 2 ] && [ ! -s "$tmp/o" ] && grep -q "bad.tar.gz: not a gzip stream" "$tmp/e" && ok || bad "bad gzip: $(cat "$tmp/e")"
+# crashpulse's own pulse.csv: decelerations positive, no header fields
+echo '{"model":"eidv","speed_kmh":56,"pulse":true}' | "$CP" run - >"$tmp/run.json"
+echo '{"model":"eidv","speed_kmh":56,"pulse":true}' | "$CP" run - --csv >"$tmp/pulse.csv"
+if "$CP" analyze "$tmp/pulse.csv" >"$tmp/pc.json" 2>"$tmp/err"; then ok; else bad "analyze pulse.csv: $(cat "$tmp/err")"; fi
+python3 - "$tmp/run.json" "$tmp/pc.json" <<'PY' && ok || bad "pulse.csv figures"
+import json, sys
+r, a = (json.load(open(f)) for f in sys.argv[1:])
+m, v = r["metrics"], a["vehicle"]
+travel = m["max_vehicle_travel_m"]
+dv = 56 + m["rebound_velocity_kmh"]
+e1, e2 = abs(v["dynamic_crush_m"] / travel - 1), abs(v["delta_v_kmh"] / dv - 1)
+print("pulse.csv: crush %.5f vs travel %.5f m (%.2f %%), delta-v %.3f vs %.3f km/h (%.3f %%), OLC %.3f vs %.3f g"
+      % (v["dynamic_crush_m"], travel, 100 * e1, v["delta_v_kmh"], dv, 100 * e2, v["olc_g"], m["olc_g"]))
+ok = (a["test"]["Impact velocity"] == "56" and v["channel"] == "10VEHC000000ACXP" and e1 < 5e-3 and
+      e2 < 5e-3 and abs(v["olc_g"] / m["olc_g"] - 1) < 5e-3 and a["warnings"] == [])
+sys.exit(0 if ok else 1)
+PY
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
