@@ -10,7 +10,8 @@
  * least 3 ms.  The samples are joined by straight lines and the time
  * above L is measured exactly on each segment, so the answer does not
  * depend on the sample phase; L is found by bisection on the measure,
- * which is non-increasing in L.
+ * which is non-increasing in L, finished exactly on the linear piece
+ * between two sample values (clip_compute).
  *
  * OLC (Euro NCAP, "Assessment protocol - adult occupant protection",
  * the OLC definition after Kübler et al.): a virtual occupant moves on
@@ -39,69 +40,114 @@
 #include <string.h>
 #include "metrics.h"
 
-/* Time in [t0, t1] at which the segment from a0 to a1 is at or above L. */
-static double seg_above(double t0, double t1, double a0, double a1, double L)
-{
-	double lo = fmin(a0, a1), hi = fmax(a0, a1);
+/* A segment of the interpolant: its lower and upper end values and its
+ * duration. */
+struct seg {
+	double lo, hi, dt;
+};
 
-	if (lo >= L)
-		return t1 - t0;
-	if (hi < L)
-		return 0;
-	return (t1 - t0) * (hi - L) / (hi - lo);
+/* Time the segments spend at or above L. */
+static double above(const struct seg *sg, int m, double full, double L)
+{
+	double sum = full;
+
+	for (int k = 0; k < m; k++) {
+		const struct seg *q = &sg[k];
+		if (q->lo >= L)
+			sum += q->dt;
+		else if (q->hi >= L)
+			sum += q->dt * (q->hi - L) / (q->hi - q->lo);
+	}
+	return sum;
 }
 
+/* The clip level: the measure m(L) of {a >= L} is non-increasing, and
+ * linear in L between consecutive sample values (each segment's share
+ * is); bisection narrows [lo, hi] until no sample value lies strictly
+ * inside, then the linear piece is solved.  Segments wholly at or above
+ * hi count in full (full), those wholly below lo are dropped, so the
+ * passes shrink to the few segments that cross the bracket. */
 double clip_compute(const double *t, const double *a, int n, int stride,
 		    double dur_s, double *t_s)
 {
-	double lo = INFINITY, hi = -INFINITY, span;
-	int *seg, m = 0;
+	static const double frac[] = {0.125, 0.5, 1};
+	double lo = INFINITY, hi = -INFINITY, full = 0, L, amin, amax;
+	struct seg *sg;
+	int m = 0;
 
 	*t_s = 0;
 	if (n < 2)
 		return n == 1 ? a[0] : 0;
+	/* ternaries, not fmin/fmax: these loops run on every simulation and
+	 * the library calls cost more than the rest (no NaN reaches here) */
 	for (int i = 0; i < n; i++) {
-		lo = fmin(lo, a[i * stride]);
-		hi = fmax(hi, a[i * stride]);
+		double u = a[i * stride];
+		lo = u < lo ? u : lo;
+		hi = u > hi ? u : hi;
 	}
-	span = t[n - 1] - t[0];
-	if (span <= dur_s)
-		return lo;
-	/* segments that may still cross the level; those wholly at or above
-	 * hi (the current upper bracket) are counted in full once */
-	seg = xmalloc(sizeof(int) * (size_t)(n - 1));
-	for (int i = 0; i + 1 < n; i++)
-		seg[m++] = i;
-	for (int it = 0; it < 200 && hi - lo > 1e-13 * fmax(1, fabs(hi)); it++) {
-		double mid = 0.5 * (lo + hi), above = 0;
-		for (int k = 0; k < m; k++) {
-			int i = seg[k];
-			above += seg_above(t[i], t[i + 1], a[i * stride], a[(i + 1) * stride], mid);
+	amin = lo;
+	amax = hi;
+	sg = xmalloc(sizeof(*sg) * (size_t)(n - 1));
+	/* a clip lies near the top of a pulse: try the segments reaching the
+	 * top eighth of the range first (one pass), the top half, then all */
+	for (int f = 0; f < 3; f++) {
+		lo = amax - (amax - amin) * frac[f];
+		m = 0;
+		for (int i = 0; i + 1 < n; i++) {
+			double u = a[i * stride], v = a[(i + 1) * stride];
+			double smin = u < v ? u : v, smax = u < v ? v : u;
+			if (smax < lo && f < 2)
+				continue;
+			sg[m].lo = smin;
+			sg[m].hi = smax;
+			sg[m].dt = t[i + 1] - t[i];
+			m++;
 		}
-		if (above >= dur_s) {
-			int keep = 0;
+		if (above(sg, m, 0, lo) >= dur_s)
+			break;
+	}
+	if (t[n - 1] - t[0] <= dur_s || above(sg, m, 0, hi) >= dur_s) {
+		L = t[n - 1] - t[0] <= dur_s ? amin : hi;
+		goto out;
+	}
+	/* m(lo) >= dur > m(hi) */
+	for (int it = 0; it < 200; it++) {
+		double mid = 0.5 * (lo + hi);
+		int keep = 0, inside = 0;
+		if (above(sg, m, full, mid) >= dur_s)
 			lo = mid;
-			for (int k = 0; k < m; k++) {
-				int i = seg[k];
-				if (fmax(a[i * stride], a[(i + 1) * stride]) >= lo)
-					seg[keep++] = i;
-			}
-			m = keep;
-		} else {
+		else
 			hi = mid;
+		for (int k = 0; k < m; k++) {
+			if (sg[k].hi < lo)
+				continue;
+			if (sg[k].lo >= hi) {
+				full += sg[k].dt;
+				continue;
+			}
+			inside |= (sg[k].lo > lo && sg[k].lo < hi) || (sg[k].hi > lo && sg[k].hi < hi);
+			sg[keep++] = sg[k];
 		}
+		m = keep;
+		if (!inside || !(mid > lo || mid < hi) || hi - lo <= 1e-13 * fmax(1, fabs(hi)))
+			break;
 	}
-	free(seg);
+	/* m is linear on [lo, hi]: solve m(L) = dur there */
+	double mlo = above(sg, m, full, lo), mhi = above(sg, m, full, hi);
+	L = mlo > mhi ? lo + (hi - lo) * (mlo - dur_s) / (mlo - mhi) : lo;
+	L = fmin(fmax(L, lo), hi);
+out:
+	free(sg);
 	/* the time the clip level is first reached */
 	for (int i = 0; i < n; i++)
-		if (a[i * stride] >= lo) {
+		if (a[i * stride] >= L) {
 			*t_s = t[i];
-			if (i > 0 && a[(i - 1) * stride] < lo)
-				*t_s = t[i - 1] + (t[i] - t[i - 1]) * (lo - a[(i - 1) * stride]) /
+			if (i > 0 && a[(i - 1) * stride] < L)
+				*t_s = t[i - 1] + (t[i] - t[i - 1]) * (L - a[(i - 1) * stride]) /
 					(a[i * stride] - a[(i - 1) * stride]);
 			break;
 		}
-	return lo;
+	return L;
 }
 
 /* The vehicle's travel since t[0] (x given with the stride, or the
@@ -194,8 +240,10 @@ static double max_window_mean(const double *t, const double *c, int n, double t_
 	best = fabs(c_at(t, c, n, t_start + w, &j) - c0) / w;
 	while (i < n && t[i] <= t_start)
 		i++;
-	for (; i < n && t[i] + w <= end; i++)
-		best = fmax(best, fabs(c_at(t, c, n, t[i] + w, &j) - c[i]) / w);
+	for (; i < n && t[i] + w <= end; i++) {
+		double v = fabs(c_at(t, c, n, t[i] + w, &j) - c[i]) / w;
+		best = v > best ? v : best;
+	}
 	return best;
 }
 
