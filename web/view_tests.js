@@ -25,11 +25,18 @@ const VEHICLE_FIGURES = [
 	['rebound_velocity_kmh', 'Rebound velocity', 'km/h'],
 	['dynamic_crush_m', 'Dynamic crush', 'm'],
 	['time_of_dynamic_crush_s', 'Time of dynamic crush', 's'],
+	['peak_decel_t_s', 'Time of peak deceleration', 's'],
+	['olc_g', 'OLC (Euro NCAP)', 'g'],
+	['a3ms_g', '3 ms clip (CFC 60)', 'g'],
+	['a3ms_t_s', '3 ms clip reached', 's'],
 ];
 const HEAD_FIGURES = [
 	['hic15', 'HIC15 (CFC 1000)', ''],
 	['hic36', 'HIC36 (CFC 1000)', ''],
 	['peak_resultant_g', 'Peak resultant', 'g'],
+	['peak_resultant_t_s', 'Time of peak resultant', 's'],
+	['a3ms_g', '3 ms clip (CFC 1000)', 'g'],
+	['a3ms_t_s', '3 ms clip reached', 's'],
 	['ais3_risk', 'AIS3+ risk from HIC15', ''],
 ];
 
