@@ -22,7 +22,7 @@ from daemon import ROOT, BUILD, DAEMON, HERE, Daemon, check, db_count, is_proble
 
 # the newest schema (db/migrate.c): 2 the rowid simulations, 3 sweep rows,
 # 4 measured tests, 5 the simulations' source
-SCHEMA_VERSION = 5
+SCHEMA_VERSION = 6
 
 
 def test_simulations(d):

@@ -156,7 +156,10 @@ for ext in zip tar tar.gz; do
 done
 printf 'not gzip' >"$tmp/bad.tar.gz"
 "$CP" analyze "$tmp/bad.tar.gz" >"$tmp/o" 2>"$tmp/e"
-[ $? -eq 2 ] && [ ! -s "$tmp/o" ] && grep -q "bad.tar.gz: not a gzip stream" "$tmp/e" && ok || bad "bad gzip: $(cat "$tmp/e")"
+[ $? -eq 2 ] && [ ! -s "$tmp/o" ] && grep -q "bad.tar.gz: not a tar, gzip'd tar or zip archive" "$tmp/e" && ok || bad "not gzip: $(cat "$tmp/e")"
+printf '\037\213\010\000garbage' >"$tmp/cut.tar.gz"
+"$CP" analyze "$tmp/cut.tar.gz" >"$tmp/o" 2>"$tmp/e"
+[ $? -eq 2 ] && [ ! -s "$tmp/o" ] && grep -q "cut.tar.gz: the gzip stream" "$tmp/e" && ok || bad "cut gzip: $(cat "$tmp/e")"
 # crashpulse's own pulse.csv: decelerations positive, no header fields
 echo '{"model":"eidv","speed_kmh":56,"pulse":true}' | "$CP" run - >"$tmp/run.json"
 echo '{"model":"eidv","speed_kmh":56,"pulse":true}' | "$CP" run - --csv >"$tmp/pulse.csv"
