@@ -67,36 +67,115 @@ int figures_common_span(const struct sig_channel *const ch[], int k, int off[], 
 	return 0;
 }
 
-int figures_resultant(const struct sig_channel *const ch[], int k, int cfc, double *out,
-		      double *t0_s, char *warn, size_t wsz, struct err *e)
+/* Channel j of ch filtered cfc (0: as it is): malloc'd, or NULL with e. */
+static double *filtered_copy(const struct sig_channel *c, int cfc, struct err *e)
 {
-	int n, rc = 0, off[8];
-	double *f;
+	double *g = xmalloc(sizeof(double) * (size_t)c->n);
+
+	if (!cfc) {
+		memcpy(g, c->values, sizeof(double) * (size_t)c->n);
+	} else if (j211_filter(cfc, c->dt_s, c->values, c->n, g, e)) {
+		free(g);
+		return NULL;
+	}
+	return g;
+}
+
+/* y of channel c at time x (linear between samples, within its span). */
+static double value_at(const struct sig_channel *c, const double *y, double x)
+{
+	double u = (x - c->t0_s) / c->dt_s;
+	int i = (int)floor(u);
+
+	if (i < 0)
+		return y[0];
+	if (i >= c->n - 1)
+		return y[c->n - 1];
+	return y[i] + (u - i) * (y[i + 1] - y[i]);
+}
+
+/* Channels of different sampling intervals (or first times not a whole
+ * number of samples apart): each filtered at its own rate, then
+ * interpolated linearly onto the finest interval over the time all
+ * share. */
+static double *resampled_resultant(const struct sig_channel *const ch[], int k, int cfc,
+				   int *n, double *t0_s, double *dt_s, char *warn, size_t wsz,
+				   struct err *e)
+{
+	double lo = -INFINITY, hi = INFINITY, dt = INFINITY, *out;
+	int fine = 0;
+
+	for (int j = 0; j < k; j++) {
+		lo = fmax(lo, ch[j]->t0_s);
+		hi = fmin(hi, sig_time(ch[j], ch[j]->n - 1));
+		if (ch[j]->dt_s < dt) {
+			dt = ch[j]->dt_s;
+			fine = j;
+		}
+	}
+	if (!(hi > lo))
+		return err_set(e, ERR_BAD_INPUT, "%s and %s share no sample time", ch[0]->code,
+			       ch[k - 1]->code), NULL;
+	*n = (int)floor((hi - lo) / dt * (1 + 1e-12)) + 1;
+	if (*n > SIG_MAX_SAMPLES)
+		return err_set(e, ERR_TOO_LARGE, "a resultant of %s resampled to %g s: %d samples, more than %d",
+			       ch[0]->code, dt, *n, SIG_MAX_SAMPLES), NULL;
+	out = xcalloc((size_t)*n, sizeof(double));
+	for (int j = 0; j < k; j++) {
+		double *g = filtered_copy(ch[j], cfc, e);
+		if (!g) {
+			free(out);
+			return NULL;
+		}
+		for (int i = 0; i < *n; i++) {
+			double v = value_at(ch[j], g, lo + i * dt);
+			out[i] += v * v;
+		}
+		free(g);
+	}
+	for (int i = 0; i < *n; i++)
+		out[i] = sqrt(out[i]);
+	*t0_s = lo;
+	*dt_s = dt;
+	if (warn)
+		snprintf(warn, wsz, "channels sampled differently in a resultant (%s %g s from %g s, %s %g s from %g s): each filtered at its own rate, then resampled linearly onto %g s over the time all share, %g to %g s",
+			 ch[0]->code, ch[0]->dt_s, ch[0]->t0_s, ch[fine == 0 ? k - 1 : fine]->code,
+			 ch[fine == 0 ? k - 1 : fine]->dt_s, ch[fine == 0 ? k - 1 : fine]->t0_s, dt,
+			 lo, hi);
+	return out;
+}
+
+double *figures_resultant(const struct sig_channel *const ch[], int k, int cfc, int *n,
+			  double *t0_s, double *dt_s, char *warn, size_t wsz, struct err *e)
+{
+	int off[8];
+	double *out;
+	struct err e2;
 
 	if (k > 8)
-		return err_set(e, ERR_INTERNAL, "a resultant of %d channels", k);
-	if (figures_common_span(ch, k, off, &n, warn, wsz, e))
-		return -1;
-	*t0_s = sig_time(ch[0], off[0]);
-	f = xmalloc(sizeof(double) * (size_t)ch[0]->n);
-	memset(out, 0, sizeof(double) * (size_t)n);
-	for (int j = 0; j < k && !rc; j++) {
-		double *g = f;
-		if (ch[j]->n > ch[0]->n)
-			g = xmalloc(sizeof(double) * (size_t)ch[j]->n);
-		if (cfc)
-			rc = j211_filter(cfc, ch[j]->dt_s, ch[j]->values, ch[j]->n, g, e);
-		else
-			memcpy(g, ch[j]->values, sizeof(double) * (size_t)ch[j]->n);
-		for (int i = 0; i < n && !rc; i++)
-			out[i] += g[off[j] + i] * g[off[j] + i];
-		if (g != f)
-			free(g);
+		return err_set(e, ERR_INTERNAL, "a resultant of %d channels", k), NULL;
+	if (figures_common_span(ch, k, off, n, warn, wsz, &e2)) {
+		if (!strstr(e2.msg, "share no sample"))
+			return resampled_resultant(ch, k, cfc, n, t0_s, dt_s, warn, wsz, e);
+		*e = e2;
+		return NULL;
 	}
-	for (int i = 0; i < n; i++)
+	*t0_s = sig_time(ch[0], off[0]);
+	*dt_s = ch[0]->dt_s;
+	out = xcalloc((size_t)*n, sizeof(double));
+	for (int j = 0; j < k; j++) {
+		double *g = filtered_copy(ch[j], cfc, e);
+		if (!g) {
+			free(out);
+			return NULL;
+		}
+		for (int i = 0; i < *n; i++)
+			out[i] += g[off[j] + i] * g[off[j] + i];
+		free(g);
+	}
+	for (int i = 0; i < *n; i++)
 		out[i] = sqrt(out[i]);
-	free(f);
-	return rc ? -1 : n;
+	return out;
 }
 
 static int check_accel(const struct sig_channel *c, struct err *e)
@@ -278,28 +357,23 @@ int figures_velocity(const struct sig_channel *a, double v0_kmh, int sign_revers
 }
 
 /* The resultant of ch[0..2] filtered cfc, in g, on the common span: r
- * and t malloc'd (one block, free r), n samples; -1 with e. */
+ * and t malloc'd (free both), n samples; -1 with e. */
 static int triax_g(const struct sig_channel *const ch[3], int cfc, double **r, double **t,
 		   char *warn, size_t wsz, struct err *e)
 {
-	double t0;
+	double t0, dt;
 	int n;
 
-	*r = NULL;
+	*r = *t = NULL;
 	for (int k = 0; k < 3; k++)
 		if (check_accel(ch[k], e))
 			return -1;
-	*r = xmalloc(sizeof(double) * 2 * (size_t)ch[0]->n);
-	*t = *r + ch[0]->n;
-	n = figures_resultant(ch, 3, cfc, *r, &t0, warn, wsz, e);
-	if (n < 0) {
-		free(*r);
-		*r = NULL;
+	if (!(*r = figures_resultant(ch, 3, cfc, &n, &t0, &dt, warn, wsz, e)))
 		return -1;
-	}
+	*t = xmalloc(sizeof(double) * (size_t)n);
 	for (int i = 0; i < n; i++) {
 		(*r)[i] /= UNITS_G;
-		(*t)[i] = t0 + i * ch[0]->dt_s;
+		(*t)[i] = t0 + i * dt;
 	}
 	return n;
 }
@@ -331,6 +405,7 @@ int figures_head(const struct sig_channel *const ch[3], struct figures_head *f,
 	f->ais3_risk = ais3_risk(f->hic15.value);
 	f->a3ms_g = clip_compute(t, r, n, 1, CLIP_DURATION_S, &f->a3ms_t_s);
 	free(r);
+	free(t);
 	return 0;
 }
 
@@ -347,5 +422,6 @@ int figures_triax(const struct sig_channel *const ch[3], int cfc, struct figures
 	peak_of(t, r, n, &f->peak_g, &f->peak_t_s);
 	f->a3ms_g = clip_compute(t, r, n, 1, CLIP_DURATION_S, &f->a3ms_t_s);
 	free(r);
+	free(t);
 	return 0;
 }

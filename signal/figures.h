@@ -39,13 +39,15 @@ void figures_integrate(const double *y, int n, double dt, double y0, double *out
 int figures_common_span(const struct sig_channel *const ch[], int k, int off[], int *n,
 			char *warn, size_t wsz, struct err *e);
 
-/* The resultant sqrt(sum of squares) of k channels (each filtered with
- * class cfc over its whole length first, 0 for none) into out[0..n) on
- * their common span (out holds at least ch[0]->n values), the span's
- * first time in *t0_s.  n, or -1 with e: as figures_common_span, or a bad
- * class. */
-int figures_resultant(const struct sig_channel *const ch[], int k, int cfc, double *out,
-		      double *t0_s, char *warn, size_t wsz, struct err *e);
+/* The resultant sqrt(sum of squares) of k channels (k <= 8; each
+ * filtered with class cfc over its whole length first, 0 for none) on
+ * their common span (figures_common_span; channels sampled at different
+ * intervals, or first times not a whole number of samples apart, are
+ * resampled linearly onto the finest interval over the time they share,
+ * and warn says so): malloc'd, *n samples from *t0_s every *dt_s; NULL
+ * with e when they share no time, or a bad class. */
+double *figures_resultant(const struct sig_channel *const ch[], int k, int cfc, int *n,
+			  double *t0_s, double *dt_s, char *warn, size_t wsz, struct err *e);
 
 struct figures_vehicle {
 	double peak_decel_g, peak_decel_t_s;

@@ -167,13 +167,33 @@ static void check_head(void)
 	CHECK_NEAR(f.peak_resultant_g, A, 5e-3, "peak_resultant_g");
 	CHECK_NEAR(f.ais3_risk, ais3_risk(f.hic15.value), 1e-12, "ais3_risk");
 
-	/* mixed sampling: an error naming both channels, nothing computed */
-	t.ch[1].dt_s = 2e-4;
-	err_clear(&e);
-	CHECK(figures_head(ch, &f, &e) == -1 && strstr(e.msg, "mixed sampling intervals in a resultant") &&
-		      strstr(e.msg, "11HEAD0000H3ACYP"),
-	      "mixed dt: %s", e.msg);
-	t.ch[1].dt_s = 1e-4;
+	/* SPEC 13, channels that disagree in time base: X at 20 kHz, Y at
+	 * 10 kHz, Z at 5 kHz, each filtered at its own rate and resampled onto
+	 * 20 kHz over the time all share: the closed-form HIC within 1 % */
+	{
+		struct sig_test m;
+		struct figures_head fm;
+		double dts[3] = {5e-5, 1e-4, 2e-4}, w[3] = {0.6, 0, -0.8};
+		const struct sig_channel *mc[3];
+		sig_test_init(&m);
+		for (int k = 0; k < 3; k++) {
+			static const char *const code[3] = {"11HEAD0000H3ACXP", "11HEAD0000H3ACYP",
+							    "11HEAD0000H3ACZP"};
+			int nk = (int)lround(0.1 / dts[k]) + 1;
+			struct sig_channel *c = add(&m, code[k], "g", -0.01, dts[k], nk);
+			for (int i = 0; i < nk; i++) {
+				double ti = sig_time(c, i);
+				c->values[i] = ti >= 0 && ti <= D ? w[k] * A * UNITS_G * sin(M_PI * ti / D) : 0;
+			}
+		}
+		for (int k = 0; k < 3; k++)
+			mc[k] = &m.ch[k];
+		CHECK(figures_head(mc, &fm, &e) == 0 && strstr(fm.warning, "resampled linearly onto 5e-05 s"),
+		      "mixed dt: %s %s", e.msg, fm.warning);
+		CHECK_NEAR(fm.hic15.value, hic, 1e-2, "mixed dt: hic15");
+		CHECK_NEAR(fm.peak_resultant_g, A, 1e-2, "mixed dt: peak");
+		sig_test_release(&m);
+	}
 	/* SPEC 13: a channel shorter than the rest is figured on the span all
 	 * share, with a warning; the zero Y channel cut at 80 ms changes
 	 * nothing of a 10 ms pulse */
@@ -190,9 +210,12 @@ static void check_head(void)
 	CHECK(figures_head(ch, &g, &e) == 0 && strstr(g.warning, "0 to 0.09 s"), "late Y: %s",
 	      g.warning);
 	CHECK_NEAR(g.hic15.value, f.hic15.value, 1e-6, "late Y: the same HIC15");
-	t.ch[1].t0_s = -0.00995;  /* half a sample: no common axis */
-	CHECK(figures_head(ch, &f, &e) == -1 && strstr(e.msg, "mixed first sample times"), "mixed t0: %s",
-	      e.msg);
+	/* half a sample: resampled onto a grid half a sample later, X and Z
+	 * interpolated between their samples: HIC within 1e-3 */
+	t.ch[1].t0_s = -0.00995;
+	CHECK(figures_head(ch, &g, &e) == 0 && strstr(g.warning, "resampled linearly"), "mixed t0: %s",
+	      g.warning);
+	CHECK_NEAR(g.hic15.value, f.hic15.value, 1e-3, "mixed t0: HIC15");
 	t.ch[1].t0_s = -0.01;
 	sig_channel_set_unit(&t.ch[2], "kN", 2);
 	CHECK(figures_head(ch, &f, &e) == -1 && strstr(e.msg, "11HEAD0000H3ACZP is in 'kN', not an acceleration"),

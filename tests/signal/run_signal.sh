@@ -155,8 +155,15 @@ broken; sed -i '2000,$d' "$tmp/B/Channel/T1.001"
 expect_bad "Channel/T1.001: 2101 samples announced, 1993 found" analyze "$tmp/B"
 broken; sed -i '15s/.*/abc/' "$tmp/B/Channel/T1.004"
 expect_bad "Channel/T1.004 line 15: sample 'abc' is not a number" analyze "$tmp/B"
+# a head axis sampled at another interval (SPEC 13): figures on the time
+# all share, resampled, with a warning -- not a failure
 broken; sed -i 's/^Sampling interval .*/Sampling interval           :0.0002/' "$tmp/B/Channel/T1.003"
-expect_bad "mixed sampling intervals in a resultant" analyze "$tmp/B"
+if "$CP" analyze "$tmp/B" >"$tmp/bout" 2>"$tmp/berr" &&
+	python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['head'] and any('resampled linearly' in w for w in d['warnings']) else 1)" "$tmp/bout"; then
+	ok
+else
+	bad "mixed sampling intervals: $(cat "$tmp/berr")"
+fi
 broken; sed -i 's/^Number of samples .*/Number of samples           :99999999/' "$tmp/B/Channel/T1.001"
 expect_bad "'Number of samples' 99999999 is more than 10000000" analyze "$tmp/B"
 broken; sed -i 's/^Number of channels .*/Number of channels          :100000/' "$tmp/B/Channel/T1.chn"
