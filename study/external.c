@@ -38,6 +38,7 @@
 #include "../common/clock.h"
 #include "../common/strbuf.h"
 #include "../signal/figures.h"
+#include "../signal/occupant.h"
 #include "../signal/select.h"
 
 /* LS-DYNA's *PARAMETER card: the type letter and the name in a field of
@@ -628,7 +629,7 @@ static int test_metrics(const struct sig_test *t, double v0, double *raw,
 	struct figures_vehicle fv;
 	struct figures_head fh;
 	struct err e;
-	int v = select_vehicle(t), h[3];
+	int v = select_vehicle(t);
 
 	if (v < 0)
 		return snprintf(why, EXT_WHY, "the test has no vehicle channel"), -1;
@@ -640,11 +641,20 @@ static int test_metrics(const struct sig_test *t, double v0, double *raw,
 	 * model's max_vehicle_travel_m measures */
 	put(raw, "max_vehicle_travel_m", fv.dynamic_crush_m);
 	put(raw, "rebound_velocity_kmh", fv.rebound_velocity_kmh);
-	if (select_head(t, NULL, h, &e) != 0)
-		return 0;
-	const struct sig_channel *ch[3] = {&t->ch[h[0]], &t->ch[h[1]], &t->ch[h[2]]};
-	if (figures_head(ch, &fh, &e))
-		return snprintf(why, EXT_WHY, "head: %.180s", e.msg), -1;
+	/* the first occupant's head, never another's (SPEC 13) */
+	struct occupant *occ = xcalloc(OCC_MAX, sizeof(*occ));
+	int n_occ = occupants_find(t, occ, OCC_MAX);
+	if (n_occ)
+		occupant_figures(t, &occ[0]);
+	if (!n_occ || !occ[0].head_st.ok) {
+		int failed = n_occ && occ[0].head_st.error;
+		if (failed)
+			snprintf(why, EXT_WHY, "head: %.180s", occ[0].head_st.reason);
+		free(occ);
+		return failed ? -1 : 0;
+	}
+	fh = occ[0].head;
+	free(occ);
 	put(raw, "hic15", fh.hic15.value);
 	put(raw, "hic36", fh.hic36.value);
 	put(raw, "ais3_risk", fh.ais3_risk);
