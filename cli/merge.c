@@ -28,6 +28,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "cli.h"
+#include "../common/file.h"
 #include "../api/sweep.h"
 #include "../api/sweep_import.h"
 
@@ -101,14 +102,15 @@ static int check_row(json_t *j, const char *where, struct err *e)
 /* Check that path holds consecutive indices; fill p.  0, or -1 with e. */
 static int scan(const char *path, struct part *p, struct err *e)
 {
-	FILE *f = fopen(path, "r");
+	const char *why = "";
+	FILE *f = file_open_regular(path, &why);
 	char *line = NULL;
 	size_t cap = 0;
 	ssize_t len;
 
 	*p = (struct part){.path = path, .first = -1};
 	if (!f)
-		return err_set(e, ERR_BAD_INPUT, "cannot read '%s'", path);
+		return err_set(e, ERR_BAD_INPUT, "cannot read '%s': %s", path, why);
 	while ((len = getline(&line, &cap, f)) > 0) {
 		json_t *j = line[len - 1] == '\n' ? json_loads(line, 0, NULL) : NULL;
 		json_t *ix = json_object_get(j, "index");
@@ -161,8 +163,10 @@ static int next_line(void *ud, const char **line, struct err *e)
 	ssize_t len;
 
 	while (r->i < r->n) {
-		if (!r->f && !(r->f = fopen(r->parts[r->i].path, "r")))
-			return err_set(e, ERR_BAD_INPUT, "cannot read '%s'", r->parts[r->i].path);
+		const char *why = "";
+		if (!r->f && !(r->f = file_open_regular(r->parts[r->i].path, &why)))
+			return err_set(e, ERR_BAD_INPUT, "cannot read '%s': %s",
+				       r->parts[r->i].path, why);
 		if ((len = getline(&r->line, &r->cap, r->f)) > 0) {
 			if (r->line[len - 1] == '\n')
 				r->line[len - 1] = 0;
@@ -203,7 +207,8 @@ static int spot_check(const struct sweep *sw, const struct part *p, struct err *
 {
 	char *want = NULL, *have = NULL;
 	size_t wcap = 0, hcap = 0;
-	FILE *w = open_memstream(&want, &wcap), *f = fopen(p->path, "r");
+	const char *why;
+	FILE *w = open_memstream(&want, &wcap), *f = file_open_regular(p->path, &why);
 	int same = 0;
 
 	if (w && cli_sweep_write(sw, p->first, p->first + 1, 1, w) == EXIT_OK &&
@@ -227,7 +232,8 @@ static int spot_check(const struct sweep *sw, const struct part *p, struct err *
  * of another spec is refused.  0, or -1 with e naming the row. */
 static int check_ids(const struct sweep *sw, const struct part *p, struct err *e)
 {
-	FILE *f = fopen(p->path, "r");
+	const char *why;
+	FILE *f = file_open_regular(p->path, &why);
 	char *line = NULL, id[65], where[600];
 	size_t cap = 0;
 	long ln = 0;
@@ -339,10 +345,14 @@ static int parse_args(int argc, char **argv, struct merge_args *a,
 static int write_out(const struct merge_args *a, const struct part *parts, int n)
 {
 	int rc = EXIT_OK;
-	FILE *out = a->out ? fopen(a->out, "w") : stdout;
+	const char *why = "";
+	FILE *out = a->out ? file_create_regular(a->out, &why) : stdout;
 
-	if (!out)
-		return cli_fail(&(struct err){.status = ERR_BAD_INPUT, .msg = "cannot write the output"});
+	if (!out) {
+		struct err e;
+		err_set(&e, ERR_BAD_INPUT, "cannot write the output '%s': %s", a->out, why);
+		return cli_fail(&e);
+	}
 	for (int i = 0; rc == EXIT_OK && i < n; i++)
 		if (cli_copy_file(parts[i].path, out) < 0)
 			rc = cli_fail(&(struct err){.status = ERR_INTERNAL, .msg = "write error"});

@@ -18,6 +18,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "cli.h"
+#include "../common/file.h"
 #include "../api/sweep.h"
 #include "../api/surrogate_slurm.h"
 #include "../study/executor.h"
@@ -146,8 +147,10 @@ static int join_begin(void *ud, struct err *e)
 	struct join *j = ud;
 	if (j->r->tty)
 		fputc('\n', stderr);
-	j->out = j->out_path ? fopen(j->out_path, "w") : stdout;
-	return j->out ? 0 : err_set(e, ERR_BAD_INPUT, "cannot write the output");
+	const char *why = "";
+	j->out = j->out_path ? file_create_regular(j->out_path, &why) : stdout;
+	return j->out ? 0 : err_set(e, ERR_BAD_INPUT, "cannot write the output '%s': %s",
+				    j->out_path, why);
 }
 
 static int join_line(void *ud, int k, const char *line, size_t len, struct err *e)
@@ -214,7 +217,8 @@ static int read_shards(const char *dir, struct err *e)
 	char path[PATH_MAX + 16];
 	int n = 0;
 	snprintf(path, sizeof path, "%s/shards", dir);
-	FILE *f = fopen(path, "r");
+	const char *why;
+	FILE *f = file_open_regular(path, &why);
 	if (!f || fscanf(f, "%d", &n) != 1 || n < 1) {
 		if (f)
 			fclose(f);

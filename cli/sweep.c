@@ -13,6 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "../common/file.h"
 #include "../api/sweep.h"
 #include "../study/executor.h"
 #include "../common/clock.h"
@@ -68,14 +69,20 @@ static int cancelled(void *ud)
  * from, -1 on error. */
 static long resume_point(const char *path, long first, struct err *e)
 {
-	FILE *f = fopen(path, "r+");
+	const char *why = "";
+	FILE *f = NULL;
 	char *line = NULL;
 	size_t cap = 0;
 	long n = first, good_end = 0;
 	ssize_t len;
 
-	if (!f)
+	if (access(path, F_OK) != 0)
 		return first; /* nothing to resume */
+	if (file_kind(path, &why) != 'f')
+		return err_set(e, ERR_BAD_INPUT, "--resume '%s': %s", path,
+			       why[0] ? why : "is a folder");
+	if (!(f = fopen(path, "r+")))
+		return first;
 	while ((len = getline(&line, &cap, f)) > 0) {
 		json_error_t je;
 		json_t *j;
@@ -250,9 +257,11 @@ int cmd_sweep(int argc, char **argv)
 		sweep_shard_range(sw.total, a.shard_k, a.shard_n, &o.start, &o.end);
 	if (rc == 0 && a.resume && (o.start = resume_point(a.out_path, o.start, &e)) < 0)
 		rc = -1;
-	if (rc == 0 && !(o.f = a.out_path ? fopen(a.out_path, a.resume ? "a" : "w")
-				     : stdout))
-		rc = err_set(&e, ERR_BAD_INPUT, "cannot write '%s'", a.out_path);
+	const char *why = "";
+	if (rc == 0 && !(o.f = !a.out_path ? stdout : a.resume ? fopen(a.out_path, "a")
+			       : file_create_regular(a.out_path, &why)))
+		rc = err_set(&e, ERR_BAD_INPUT, "cannot write '%s'%s%s", a.out_path,
+			     why[0] ? ": " : "", why);
 	if (rc) {
 		sweep_release(&sw);
 		return cli_fail(&e);
