@@ -184,3 +184,34 @@ def run(name, tests, *args, test_jobs=False):
         finally:
             d.stop()
     return summary()
+
+
+class Tmpfs:
+    """A small tmpfs of the test's own (root only), unmounted at the end."""
+
+    def __init__(self, path, size="3m"):
+        self.path = path
+        os.makedirs(path, exist_ok=True)
+        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=" + size, "tmpfs", path],
+                           capture_output=True, text=True)
+        self.ok = r.returncode == 0
+        self.why = r.stderr.strip()
+
+    def remount(self, mode):
+        return subprocess.run(["mount", "-o", "remount," + mode, self.path]).returncode == 0
+
+    def close(self):
+        subprocess.run(["umount", "-l", self.path], capture_output=True)
+
+
+def fill(path):
+    """Fill the file system of path; returns the filler's name."""
+    name = os.path.join(path, "filler")
+    with open(name, "wb") as f:
+        try:
+            while True:
+                f.write(b"\0" * 65536)
+                f.flush()
+        except OSError:
+            pass
+    return name

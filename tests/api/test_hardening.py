@@ -12,7 +12,7 @@ import sys
 import tempfile
 
 import daemon
-from daemon import Daemon, check, is_problem
+from daemon import Daemon, Tmpfs, check, fill, is_problem
 
 SIM = '{"model":"bl","speed_kmh":50,"end_time_s":0.05}'
 TOKEN = "s3cret-token-0123456789"
@@ -260,40 +260,6 @@ def test_slowloris(tmp):
 
 def sim_body(i):
     return json.dumps({"model": "bl", "speed_kmh": 30 + i * 0.01, "end_time_s": 0.05})
-
-
-class Tmpfs:
-    """A small tmpfs of the test's own (root only), unmounted at the end."""
-
-    def __init__(self, path, size="3m"):
-        import subprocess
-        self.path = path
-        os.makedirs(path, exist_ok=True)
-        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=" + size, "tmpfs", path],
-                           capture_output=True, text=True)
-        self.ok = r.returncode == 0
-        self.why = r.stderr.strip()
-
-    def remount(self, mode):
-        import subprocess
-        return subprocess.run(["mount", "-o", "remount," + mode, self.path]).returncode == 0
-
-    def close(self):
-        import subprocess
-        subprocess.run(["umount", "-l", self.path], capture_output=True)
-
-
-def fill(path):
-    """Fill the file system of path; returns the filler's name."""
-    name = os.path.join(path, "filler")
-    with open(name, "wb") as f:
-        try:
-            while True:
-                f.write(b"\0" * 65536)
-                f.flush()
-        except OSError:
-            pass
-    return name
 
 
 def test_disk_full(tmp):

@@ -584,7 +584,7 @@ def test_duplicate_codes(tmp):
 
 
 def test_full_disk_detail(tmp):
-    from test_hardening import Tmpfs, fill
+    from daemon import Tmpfs, fill
     fs = Tmpfs(os.path.join(tmp, "full"))
     if not fs.ok:
         print("SKIP full disk detail: cannot mount a tmpfs here (%s)" % fs.why)

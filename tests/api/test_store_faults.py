@@ -17,40 +17,13 @@ import tempfile
 import time
 
 import daemon
-from daemon import Daemon, check, is_problem
+from daemon import Daemon, Tmpfs, check, fill, is_problem
 
 SWEEP = '{"model":"bl","speed_kmh":50,"end_time_s":0.05,"grid":{"speed_kmh":[30,40]}}'
 
 
 def sim_body(i):
     return json.dumps({"model": "bl", "speed_kmh": 30 + i * 0.01, "end_time_s": 0.05})
-
-
-class Tmpfs:
-    """A small tmpfs (root only), unmounted at the end."""
-
-    def __init__(self, path, size="3m"):
-        self.path = path
-        os.makedirs(path, exist_ok=True)
-        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=" + size, "tmpfs", path],
-                           capture_output=True, text=True)
-        self.ok = r.returncode == 0
-        self.why = r.stderr.strip()
-
-    def close(self):
-        subprocess.run(["umount", "-l", self.path], capture_output=True)
-
-
-def fill(path):
-    name = os.path.join(path, "filler")
-    with open(name, "wb") as f:
-        try:
-            while True:
-                f.write(b"\0" * 65536)
-                f.flush()
-        except OSError:
-            pass
-    return name
 
 
 def test_flag(tmp):
