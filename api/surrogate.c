@@ -39,6 +39,16 @@ static const struct name_val surface_names[] = {
 	{NULL, 0},
 };
 
+/* "surface": the polynomials, and the learning surfaces of SPEC 14 */
+static const struct name_val learn_names[] = {
+	{"linear", SURF_LINEAR},
+	{"quadratic", SURF_QUADRATIC},
+	{"kriging", SURF_KRIGING},
+	{"rbf", SURF_RBF},
+	{"auto", SURF_AUTO},
+	{NULL, 0},
+};
+
 static const struct name_val response_names[] = {
 	{"json", EXT_JSON},
 	{"isomme", EXT_ISOMME},
@@ -210,10 +220,12 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 	int surf;
 
 	if (only_keys(s, "surrogate", keys, e) ||
-	    get_name(s, "surface", "surrogate.surface", surface_names,
-		     DOE_QUADRATIC, &surf, e))
+	    get_name(s, "surface", "surrogate.surface", learn_names,
+		     SURF_QUADRATIC, &surf, e))
 		return -1;
-	j->st.sp.sp.surface = surf;
+	/* the learning surfaces take the quadratic's design */
+	j->st.sp.sp.learn = surf;
+	j->st.sp.sp.surface = surf == SURF_LINEAR ? DOE_LINEAR : DOE_QUADRATIC;
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "surrogate.verify", "'surrogate."
 				 "verify' must be true or false");
@@ -420,7 +432,7 @@ static json_t *job_canonical(const struct opt_study *j)
 		json_object_set_new(d, "levels", l);
 	}
 	s = json_pack("{sosssb}", "design", d, "surface",
-		      name_of(surface_names, sp->surface), "verify", sp->verify);
+		      name_of(learn_names, sp->learn), "verify", sp->verify);
 	json_object_set_new(c, "strategy", json_string("surrogate"));
 	json_object_set_new(c, "surrogate", s);
 	if (j->sp.ext)
@@ -494,6 +506,46 @@ static json_t *fit_json(const struct opt_problem *s, const struct rsm_fit *f)
 	return o;
 }
 
+/* A learning surface's fit (or auto's choice): its kind, the statistics
+ * with the k-fold predicted R^2, and its hyperparameters. */
+static json_t *learned_fit_json(const struct opt_problem *s,
+				const struct surr_result *r, int i)
+{
+	const struct surface *sf = &r->surf[i];
+	json_t *o, *c;
+
+	if (sf->kind == SURF_LINEAR || sf->kind == SURF_QUADRATIC)
+		o = fit_json(s, &r->fit[i]);
+	else
+		o = json_pack("{sosososo}", "r2", num(sf->r2), "rmse", num(sf->rmse),
+			      "press", num(sf->press), "r2_pred", num(sf->r2_pred));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names, sf->kind)));
+	json_object_set_new(o, "r2_kfold", num(sf->r2_kfold));
+	json_object_set_new(o, "kfold", json_integer(sf->kfold));
+	if (sf->kind == SURF_KRIGING) {
+		json_t *t = json_object();
+		for (int k = 0; k < s->n_var; k++)
+			json_object_set_new(t, s->var[k], num(sf->krig.theta[k]));
+		json_object_set_new(o, "theta", t);
+		json_object_set_new(o, "nugget", num(sf->krig.nugget));
+		if (sf->krig.jitter > 0)
+			json_object_set_new(o, "jitter", num(sf->krig.jitter));
+	}
+	if (sf->kind == SURF_RBF)
+		json_object_set_new(o, "kernel", json_string(sf->rbf.kernel ==
+				    SURF_THIN_PLATE ? "thin-plate" : "cubic"));
+	c = json_object();
+	for (int k = 0; k < SURF_AUTO; k++)
+		if (!isnan(sf->candidate_r2_pred[k]))
+			json_object_set_new(c, name_of(learn_names, k),
+					    num(sf->candidate_r2_pred[k]));
+	if (json_object_size(c))
+		json_object_set_new(o, "candidates_r2_pred", c);
+	else
+		json_decref(c);
+	return o;
+}
+
 /* {"design", "responses", "d_efficiency", "fit"}: the doe output. */
 static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 {
@@ -506,7 +558,10 @@ static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 	}
 	for (int i = 0; i < r->n_fit; i++)
 		json_object_set_new(fit, metric_names[r->fit_metric[i]],
-				    fit_json(&j->opt, &r->fit[i]));
+				    j->sp.sp.learn == SURF_LINEAR ||
+				    j->sp.sp.learn == SURF_QUADRATIC ?
+				    fit_json(&j->opt, &r->fit[i]) :
+				    learned_fit_json(&j->opt, r, i));
 	return json_pack("{sosososo}", "design", d, "responses", y,
 			 "d_efficiency", num(r->d_efficiency), "fit", fit);
 }
@@ -545,12 +600,23 @@ static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 	int v = r->n_ver > 0;
 
 	if (a->has_front) {
-		json_t *f = json_array();
+		json_t *f = json_array(), *drop = json_array();
+		/* verified: the front is the runs that are ok, feasible and
+		 * not dominated by another run; the others are dropped */
 		for (int i = 0; i < a->n_front; i++)
-			json_array_append_new(f, point_json(j, r, &a->front[i],
-							    v ? &r->ver[i] : NULL));
+			json_array_append_new(v && r->ver_keep && !r->ver_keep[i] ? drop : f,
+					      point_json(j, r, &a->front[i],
+							 v ? &r->ver[i] : NULL));
 		json_object_set_new(o, "front", f);
-		json_object_set_new(o, "hypervolume_predicted", num(a->hypervolume));
+		if (json_array_size(drop))
+			json_object_set_new(o, "front_dropped", drop);
+		else
+			json_decref(drop);
+		json_object_set_new(o, "hypervolume_predicted",
+				    r->hv_predicted_untrusted ? json_null() :
+				    num(a->hypervolume));
+		if (v)
+			json_object_set_new(o, "hypervolume", num(r->hv_verified));
 	} else if (a->has_best) {
 		json_object_set_new(o, "best", point_json(j, r, &a->best,
 							  v ? &r->ver[0] : NULL));
@@ -590,10 +656,16 @@ static json_t *result_json(const struct opt_study *j, const struct surr_result *
 	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
 	json_object_set_new(o, "design_type", json_string(name_of(design_names,
 							j->sp.sp.design)));
-	json_object_set_new(o, "surface", json_string(name_of(surface_names,
-							j->sp.sp.surface)));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names,
+							j->sp.sp.learn)));
 	json_object_set_new(o, "failed", failed);
 	optimum_json(j, r, o);
+	if (r->n_warn) {
+		json_t *w = json_array();
+		for (int k = 0; k < r->n_warn; k++)
+			json_array_append_new(w, json_string(r->warn[k]));
+		json_object_set_new(o, "warnings", w);
+	}
 	json_object_set_new(o, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(o, "invalid_runs", json_integer(invalid_runs(r)));
 	json_object_set_new(o, "wall_s", json_real(r->wall_s));

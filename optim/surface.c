@@ -1,7 +1,8 @@
 /*
- * This file contains what every surface of surface.h shares: the folds,
- * the cross-validation of the bordered systems, the statistics, the
- * polynomials' k-fold refits, the "auto" choice and the trust flags.
+ * This file contains what every surface of surface.h shares: the
+ * statistics, the polynomials' k-fold refits, the "auto" choice and the
+ * trust flags (the folds and the bordered cross-validation, which
+ * kriging.c and rbf.c call, are in surface_cv.c).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -42,69 +43,6 @@ void surf_opts_init(struct surf_opts *o)
 	o->seed = 1;
 	o->lo = -INFINITY;
 	o->hi = INFINITY;
-}
-
-void surf_folds(int N, int k, uint64_t seed, int *fold)
-{
-	int *perm = xmalloc(sizeof(int) * (N > 0 ? N : 1));
-	struct rng r;
-
-	rng_init(&r, seed, 0x666f6c64, (uint64_t)N);
-	for (int i = 0; i < N; i++)
-		perm[i] = i;
-	for (int i = N - 1; i > 0; i--) {
-		int j = rng_int(&r, i + 1), t = perm[i];
-		perm[i] = perm[j];
-		perm[j] = t;
-	}
-	for (int j = 0; j < N; j++)
-		fold[perm[j]] = j % k;
-	free(perm);
-}
-
-int surf_cv_bordered(int N, const double *q, const double *ys, double scale,
-		     const int *fold, int k, double *loo, double *kf)
-{
-	double *w = xmalloc(sizeof(double) * N), *blk = NULL, *rhs = NULL;
-	int *idx = xmalloc(sizeof(int) * N), *piv = xmalloc(sizeof(int) * N);
-	int rc = 0;
-
-	for (int i = 0; i < N; i++) {
-		double s = 0;
-		for (int j = 0; j < N; j++)
-			s += q[(size_t)i * N + j] * ys[j];
-		w[i] = s;
-		double qii = q[(size_t)i * N + i];
-		loo[i] = qii > 1e-300 ? scale * s / qii : NAN;
-	}
-	blk = xmalloc(sizeof(double) * N * N);
-	rhs = xmalloc(sizeof(double) * N);
-	for (int f = 0; f < k; f++) {
-		int m = 0;
-		for (int i = 0; i < N; i++)
-			if (fold[i] == f)
-				idx[m++] = i;
-		if (m == 0)
-			continue;
-		for (int a = 0; a < m; a++) {
-			for (int b = 0; b < m; b++)
-				blk[a * m + b] = q[(size_t)idx[a] * N + idx[b]];
-			rhs[a] = w[idx[a]];
-		}
-		if (dense_lu(blk, m, piv, 1e-14)) {
-			rc = -1;
-			break;
-		}
-		dense_lu_solve(blk, m, piv, rhs);
-		for (int a = 0; a < m; a++)
-			kf[idx[a]] = scale * rhs[a];
-	}
-	free(w);
-	free(idx);
-	free(piv);
-	free(blk);
-	free(rhs);
-	return rc;
 }
 
 /* r2, rmse, press, r2_pred, r2_kfold from the residuals. */

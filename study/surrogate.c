@@ -14,6 +14,7 @@
  */
 #include <assert.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,7 @@
 #include "external.h"
 #include "../common/blob.h"
 #include "../common/clock.h"
+#include "../optim/front.h"
 
 #define SURR_CHECKPOINT_VERSION 1
 
@@ -275,6 +277,48 @@ static int eval_design_remote(struct srun *r, struct err *e)
 	return 0;
 }
 
+void surr_metric_range(int metric, double *lo, double *hi)
+{
+	static const char *const nonneg[] = {
+		"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
+		"max_deformation_m", "max_occupant_excursion_m",
+		"rebound_velocity_kmh", "delta_err_g", "max_vehicle_travel_m", NULL,
+	};
+	const char *name = metric_names[metric];
+
+	*lo = -INFINITY;
+	*hi = INFINITY;
+	for (int i = 0; nonneg[i]; i++)
+		if (!strcmp(nonneg[i], name))
+			*lo = 0;
+	if (!strcmp(name, "ais3_risk")) {
+		*lo = 0;
+		*hi = 1;
+	}
+	if (!strcmp(name, "addon_energy_ratio") ||
+	    !strcmp(name, "addon_energy_ratio_total")) {
+		*lo = 0;
+		*hi = 100;
+	}
+}
+
+static void add_warn(struct surr_result *res, const char *fmt, ...)
+	__attribute__((format(printf, 2, 3)));
+
+static void add_warn(struct surr_result *res, const char *fmt, ...)
+{
+	char buf[512];
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(buf, sizeof(buf), fmt, ap);
+	va_end(ap);
+	res->warn = realloc(res->warn, sizeof(char *) * (res->n_warn + 1));
+	if (!res->warn)
+		abort();
+	res->warn[res->n_warn++] = xstrdup(buf);
+}
+
 /* One surface per fitted metric over the points that ran. */
 static int fit_surfaces(struct srun *r, struct err *e)
 {
@@ -282,8 +326,14 @@ static int fit_surfaces(struct srun *r, struct err *e)
 	int n = res->n, m = 0, rc = 0;
 	double *u = xmalloc(sizeof(double) * res->N * n);
 	double *y = xmalloc(sizeof(double) * res->N);
+	struct surf_opts so;
+	enum surf_kind kind = r->p->sp.learn;
 
+	/* a problem built without `learn` means its polynomial */
+	if (kind != SURF_KRIGING && kind != SURF_RBF && kind != SURF_AUTO)
+		kind = r->p->sp.surface == DOE_LINEAR ? SURF_LINEAR : SURF_QUADRATIC;
 	res->n_fit = surr_fit_metrics(r->p->opt, res->fit_metric);
+	res->surf = xcalloc(SURR_MAX_FIT, sizeof(*res->surf));
 	for (int k = 0; k < res->N; k++) {
 		if (!res->ok[k]) {
 			res->n_failed++;
@@ -293,19 +343,27 @@ static int fit_surfaces(struct srun *r, struct err *e)
 		       sizeof(double) * n);
 		m++;
 	}
+	surf_opts_init(&so);
+	so.seed = (uint64_t)r->p->sp.seed;
 	for (int j = 0; !rc && j < res->n_fit; j++) {
-		int c = 0;
+		int c = 0, mj = res->fit_metric[j];
 		for (int k = 0; k < res->N; k++)
 			if (res->ok[k])
-				y[c++] = res->raw[(size_t)k * res->nr +
-						  res->fit_metric[j]];
-		rc = rsm_fit(r->p->sp.surface, n, m, u, y, &res->fit[j], e);
+				y[c++] = res->raw[(size_t)k * res->nr + mj];
+		surr_metric_range(mj, &so.lo, &so.hi);
+		rc = surf_fit(kind, n, m, u, y, &so, &res->surf[j], e);
+		if (!rc && (res->surf[j].kind == SURF_LINEAR ||
+			    res->surf[j].kind == SURF_QUADRATIC))
+			res->fit[j] = res->surf[j].rsm;
+		if (!rc && res->surf[j].note[0])
+			add_warn(res, "'%s' surface: %s", metric_names[mj],
+				 res->surf[j].note);
 		if (rc && res->n_failed) {
 			char why[sizeof(e->msg)];
 			snprintf(why, sizeof(why), "%s", e->msg);
 			err_set(e, ERR_UNUSABLE, "%d of %d design points failed; "
 				"the rest cannot fit '%s': %.150s", res->n_failed,
-				res->N, metric_names[res->fit_metric[j]], why);
+				res->N, metric_names[mj], why);
 		}
 	}
 	free(u);
@@ -355,7 +413,7 @@ static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 		raw[k] = 0;
 	raw[n_metrics()] = 1;   /* a prediction is valid; verify runs the model */
 	for (int j = 0; j < res->n_fit; j++)
-		raw[res->fit_metric[j]] = rsm_predict(&res->fit[j], u);
+		raw[res->fit_metric[j]] = surf_predict(&res->surf[j], u, NULL);
 	return 0;
 }
 
@@ -420,6 +478,178 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	return 0;
 }
 
+/* The points optimised on the surfaces (best, or the front). */
+static int predicted_points(const struct surr_result *res,
+			    const struct algo_point **pts)
+{
+	const struct algo_result *a = &res->r;
+
+	*pts = a->has_front ? a->front : &a->best;
+	return a->has_front ? a->n_front : a->has_best;
+}
+
+/* Warnings where the predictions at the optimum (or the front) are not
+ * to be believed: outside a metric's physical range, far from the
+ * design, or (kriging) too uncertain. */
+static void trust_warnings(struct srun *r)
+{
+	struct surr_result *res = r->res;
+	const struct opt_problem *s = r->p->opt;
+	const struct algo_point *pts;
+	int np = predicted_points(res, &pts), n_far = 0;
+	const char *what = res->r.has_front ? "front points" : "optimum";
+
+	for (int j = 0; j < res->n_fit; j++) {
+		int mj = res->fit_metric[j], n_out = 0, n_unc = 0;
+		double vmin = INFINITY, vmax = -INFINITY, lo, hi;
+		for (int i = 0; i < np; i++) {
+			double u[OPTIM_MAX_VAR], sd, y = pts[i].raw[mj];
+			unsigned fl;
+			doe_encode(res->n, 1, s->lo, s->hi, pts[i].x, u);
+			surf_predict(&res->surf[j], u, &sd);
+			fl = surf_trust(&res->surf[j], u, y, sd);
+			if (fl & SURF_OUT_OF_RANGE) {
+				n_out++;
+				vmin = fmin(vmin, y);
+				vmax = fmax(vmax, y);
+			}
+			n_unc += !!(fl & SURF_UNCERTAIN);
+			if (j == 0)
+				n_far += !!(fl & SURF_FAR);
+		}
+		surr_metric_range(mj, &lo, &hi);
+		if (n_out) {
+			add_warn(res, "'%s' is predicted outside its physical range "
+				 "[%g, %g] at %d of %d %s (%.4g to %.4g): the "
+				 "surface does not hold there", metric_names[mj],
+				 lo, hi, n_out, np, what, vmin, vmax);
+			for (int k = 0; k < s->n_obj; k++)
+				if (s->obj_metric[k] == mj && res->r.has_front)
+					res->hv_predicted_untrusted = 1;
+		}
+		if (n_unc)
+			add_warn(res, "'%s': the kriging prediction's standard "
+				 "deviation exceeds half the responses' at %d of "
+				 "%d %s", metric_names[mj], n_unc, np, what);
+	}
+	if (n_far)
+		add_warn(res, "%d of %d %s lie far from every design point (more "
+			 "than twice the design's spacing): their predictions "
+			 "are extrapolations", n_far, np, what);
+	if (res->hv_predicted_untrusted)
+		add_warn(res, "hypervolume_predicted is withheld (null): it would "
+			 "be computed on predictions outside their physical range");
+}
+
+/* The reference of the verified hypervolume, by NSGA-II's rule on the
+ * verified values (optim/nsga2.c): the problem's reference, else a
+ * constraint's bound on the objective, else the nadir of the points plus
+ * 10 % of their span (minimised units). */
+static void verified_reference(const struct srun *r, const double *F, int n,
+			       int nf, double *ref)
+{
+	const struct optim_problem *p = &r->real;
+	const struct opt_problem *s = r->p->opt;
+
+	for (int i = 0; i < nf; i++) {
+		double sign = p->obj_sign[i], lo = INFINITY, hi = -INFINITY, span;
+		int found = 0;
+		if (s->has_ref) {
+			ref[i] = sign * s->ref[i];
+			continue;
+		}
+		for (int j = 0; j < p->n_con; j++) {
+			double bound = sign > 0 ? p->con_hi[j] : p->con_lo[j];
+			if (p->con_raw[j] == p->obj_raw[i] && !isnan(bound)) {
+				ref[i] = sign * bound;
+				found = 1;
+			}
+		}
+		if (found)
+			continue;
+		for (int k = 0; k < n; k++) {
+			lo = fmin(lo, F[(size_t)k * nf + i]);
+			hi = fmax(hi, F[(size_t)k * nf + i]);
+		}
+		if (n == 0) {
+			ref[i] = 0;
+			continue;
+		}
+		span = hi - lo > 0 ? hi - lo : (fabs(hi) > 0 ? fabs(hi) : 1);
+		ref[i] = hi + 0.1 * span;
+	}
+}
+
+/* After the verification: a front keeps the verified runs that are ok,
+ * feasible and not dominated by another verified run, with their
+ * hypervolume; predictions the runs contradict by more than 10 % are
+ * said. */
+static void check_verified(struct srun *r)
+{
+	struct surr_result *res = r->res;
+	const struct algo_point *pts;
+	int np = predicted_points(res, &pts), nf = optim_nf(&r->real);
+	const char *what = res->r.has_front ? "front points" : "optimum";
+
+	for (int j = 0; j < res->n_fit; j++) {
+		int mj = res->fit_metric[j], n_off = 0;
+		double worst = 0;
+		for (int i = 0; i < np && i < res->n_ver; i++) {
+			double v = res->ver[i].raw[mj], p = pts[i].raw[mj], rel;
+			if (!res->ver[i].ok || !isfinite(v) || v == EXT_MISSING)
+				continue;
+			rel = fabs(p - v) / fmax(fabs(v), 1e-300);
+			if (rel > 0.10) {
+				n_off++;
+				worst = fmax(worst, rel);
+			}
+		}
+		if (n_off)
+			add_warn(res, "'%s': the verification runs differ from the "
+				 "predictions by more than 10 %% at %d of %d %s (up "
+				 "to %.0f %%)", metric_names[mj], n_off, np, what,
+				 100 * worst);
+	}
+	res->hv_verified = NAN;
+	if (!res->r.has_front)
+		return;
+	{
+		double *F = xmalloc(sizeof(double) * (res->n_ver + 1) * nf);
+		double ref[OPTIM_MAX_OBJ], g[OPTIM_MAX_CON], cv;
+		int *idx = xmalloc(sizeof(int) * (res->n_ver + 1));
+		int *keep = xmalloc(sizeof(int) * (res->n_ver + 1)), m = 0;
+		res->ver_keep = xcalloc(res->n_ver + 1, sizeof(int));
+		for (int i = 0; i < res->n_ver; i++) {
+			if (!res->ver[i].ok || !res->ver[i].feasible)
+				continue;
+			optim_map(&r->real, res->ver[i].raw, 1, F + (size_t)m * nf, g, &cv);
+			if (cv > 0)
+				continue;
+			idx[m++] = i;
+		}
+		front_filter(F, m, nf, keep);
+		res->n_kept = 0;
+		for (int k = 0; k < m; k++)
+			if (keep[k]) {
+				res->ver_keep[idx[k]] = 1;
+				memmove(F + (size_t)res->n_kept * nf, F + (size_t)k * nf,
+					sizeof(double) * nf);
+				res->n_kept++;
+			}
+		verified_reference(r, F, res->n_kept, nf, ref);
+		res->hv_verified = front_hypervolume(F, res->n_kept, nf, ref);
+		if (res->n_kept < res->n_ver)
+			add_warn(res, "%d of %d front points are infeasible once "
+				 "verified or dominated by another verified run: "
+				 "'front' lists the %d that are not (the others are "
+				 "in 'front_dropped')", res->n_ver - res->n_kept,
+				 res->n_ver, res->n_kept);
+		free(F);
+		free(idx);
+		free(keep);
+	}
+}
+
 /* The optimum, or each front point, run with the real model. */
 static int verify(struct srun *r, struct err *e)
 {
@@ -462,6 +692,7 @@ static void alloc_result(const struct surr_problem *p, struct surr_result *res)
 	res->why = xcalloc(res->N, sizeof(char *));
 	res->best_doe = -1;
 	res->resumed_at = -1;
+	res->hv_verified = NAN;
 	res->d_efficiency = surr_design_coded(p, res->u);
 	doe_decode(res->n, res->N, s->lo, s->hi, res->u, res->x);
 }
@@ -504,9 +735,12 @@ static int run_stages(struct srun *r, struct err *e)
 	report(r, 1);
 	if (optimise_surfaces(r, e))
 		return -1;
+	trust_warnings(r);
 	r->stage = 2;
 	if (r->p->sp.verify && verify(r, e))
 		return -1;
+	if (r->p->sp.verify)
+		check_verified(r);
 	return 0;
 }
 
@@ -561,6 +795,13 @@ void surr_result_release(struct surr_result *res)
 		free(res->why[k]);
 	free(res->why);
 	free(res->ver);
+	free(res->ver_keep);
+	for (int j = 0; res->surf && j < SURR_MAX_FIT; j++)
+		surf_release(&res->surf[j]);
+	free(res->surf);
+	for (int k = 0; k < res->n_warn; k++)
+		free(res->warn[k]);
+	free(res->warn);
 	algo_result_release(&res->r);
 	memset(res, 0, sizeof(*res));
 }

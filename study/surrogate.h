@@ -20,6 +20,7 @@
 
 #include "optimize.h"
 #include "../optim/rsm.h"
+#include "../optim/surface.h"
 
 enum surr_design { SURR_D_OPTIMAL, SURR_LATIN_HYPERCUBE, SURR_FULL_FACTORIAL };
 
@@ -34,7 +35,11 @@ struct surr_spec {
 	long long seed;
 	int levels[OPTIM_MAX_VAR];    /* full-factorial: per variable;
 				       * d-optimal: levels[0], the grid */
-	enum doe_model surface;
+	enum doe_model surface;       /* the polynomial; the design's model
+				       * (quadratic for the learning ones) */
+	enum surf_kind learn;         /* what is fitted: SURF_LINEAR or
+				       * SURF_QUADRATIC (= surface), or
+				       * SURF_KRIGING, SURF_RBF, SURF_AUTO */
 	int verify;
 };
 
@@ -86,17 +91,36 @@ struct surr_result {
 	double d_efficiency;
 	int n_fit;
 	int fit_metric[SURR_MAX_FIT];
-	struct rsm_fit fit[SURR_MAX_FIT];
+	struct rsm_fit fit[SURR_MAX_FIT];   /* the polynomials (learn linear
+					     * or quadratic, or auto's pick) */
+	struct surface *surf;         /* n_fit, malloc'd: what predicts */
+	int n_warn;
+	char **warn;                  /* malloc'd: where the surfaces are
+				       * not to be believed, fallbacks */
 	int best_doe;                 /* index of the best feasible design
 				       * point (one objective), -1 none */
 	int has_opt;                  /* the optimisation ran */
 	struct algo_result r;         /* on the surfaces: raw = predicted */
 	int n_ver;                    /* verified points (best, or front) */
 	struct algo_point *ver;       /* malloc'd, the real runs */
+	int *ver_keep;                /* n_ver (a front, verified): 1 when
+				       * the run is ok, feasible and not
+				       * dominated by another verified run */
+	int n_kept;
+	double hv_verified;           /* hypervolume of the kept runs (the
+				       * reference by NSGA-II's rule on
+				       * their verified values); NAN */
+	int hv_predicted_untrusted;   /* a front prediction outside its
+				       * metric's physical range */
 	long evaluations;             /* real runs (design + verification) */
 	double wall_s;
 	int resumed_at;               /* design points a checkpoint held, -1 */
 };
+
+/* The physical range of a metric (a prediction outside is flagged):
+ * [0, inf) for injury values, decelerations, lengths and speeds, [0, 1]
+ * for a risk, [0, 100] for a percentage; unbounded otherwise. */
+void surr_metric_range(int metric, double *lo, double *hi);
 
 /* Run p.  0 with res filled (surr_result_release), or -1 with e set:
  * ERR_CANCELLED when c asked to stop, ERR_UNUSABLE when the surfaces

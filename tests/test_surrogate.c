@@ -10,7 +10,13 @@
  *    above 0.99 (measured 0.9998 / 0.9994 for hic15 and 0.9989 / 0.9959
  *    for max_deformation_m; a smooth response over a narrow box);
  *  - the same with NSGA-II: every front point carries design, predicted
- *    and verified metrics;
+ *    and verified metrics; the front holds only verified feasible points
+ *    no other verified point dominates (the rest in front_dropped), with
+ *    its verified hypervolume;
+ *  - issue 23's wide box (eidv, 56 km/h, lambda 0.1-0.3, mu1 0.1-2,
+ *    mu2 0.1-5): the quadratic's negative HIC15 is warned of and its
+ *    predicted hypervolume withheld, the verified front non-dominated;
+ *    "auto" picks kriging there;
  *  - cancel after 7 design points with checkpoints, then resume: the same
  *    result as an uninterrupted run (wall_s aside), and the resumed run
  *    simulates only the points still missing;
@@ -188,9 +194,30 @@ static void test_front(void)
 		      json_is_object(json_object_get(p, "metrics"));
 	}
 	CHECK(ok, "each front point has design, predicted and metrics");
+	/* the verified front: no point dominated by another's verified
+	 * metrics, each feasible; the others in front_dropped */
+	for (size_t i = 0; i < json_array_size(front); i++) {
+		json_t *p = json_array_get(front, i);
+		CHECK(json_is_true(json_object_get(p, "feasible")), "front point %zu infeasible", i);
+		for (size_t k = 0; k < json_array_size(front); k++) {
+			json_t *q = json_array_get(front, k);
+			double ph = metric(p, "hic15"), pd = metric(p, "max_deformation_m");
+			double qh = metric(q, "hic15"), qd = metric(q, "max_deformation_m");
+			CHECK(k == i || !(qh <= ph && qd <= pd && (qh < ph || qd < pd)),
+			      "verified front point %zu dominated by %zu", i, k);
+		}
+	}
+	CHECK(json_is_number(json_object_get(res, "hypervolume")),
+	      "a verified hypervolume");
 	CHECK(json_integer_value(json_object_get(res, "evaluations")) ==
-	      30 + (json_int_t)json_array_size(front), "design + one run per "
-	      "front point");
+	      30 + (json_int_t)(json_array_size(front) +
+				json_array_size(json_object_get(res, "front_dropped"))),
+	      "design + one run per front point");
+	printf("nsga2 on the surfaces: %zu front points verified non-dominated, %zu dropped, "
+	       "hypervolume verified %.6g (predicted %.6g)\n", json_array_size(front),
+	       json_array_size(json_object_get(res, "front_dropped")),
+	       json_number_value(json_object_get(res, "hypervolume")),
+	       json_number_value(json_object_get(res, "hypervolume_predicted")));
 	json_decref(x.last);
 	json_decref(res);
 	json_decref(b);
@@ -349,10 +376,105 @@ static void test_canonical(void)
 	json_decref(b);
 }
 
+/* The verified front of res: each point feasible, none dominated by
+ * another's verified (hic15, max_deformation_m). */
+static int front_nondominated(json_t *front)
+{
+	int ok = 1;
+	for (size_t i = 0; i < json_array_size(front); i++) {
+		json_t *p = json_array_get(front, i);
+		ok &= json_is_true(json_object_get(p, "feasible"));
+		for (size_t k = 0; k < json_array_size(front); k++) {
+			json_t *q = json_array_get(front, k);
+			double ph = metric(p, "hic15"), pd = metric(p, "max_deformation_m");
+			double qh = metric(q, "hic15"), qd = metric(q, "max_deformation_m");
+			ok &= k == i || !(qh <= ph && qd <= pd && (qh < ph || qd < pd));
+		}
+	}
+	return ok;
+}
+
+static int has_warning(json_t *res, const char *part)
+{
+	json_t *w = json_object_get(res, "warnings");
+	for (size_t i = 0; i < json_array_size(w); i++)
+		if (strstr(json_string_value(json_array_get(w, i)), part))
+			return 1;
+	return 0;
+}
+
+/* Issue 23: eidv at 56 km/h over a wide box, 30-point D-optimal.  The
+ * quadratic predicts negative HIC15 along the front: a warning says so,
+ * the predicted hypervolume is withheld, the front keeps only verified
+ * non-dominated points.  "auto" picks kriging for both responses (LOO
+ * predicted R^2 above the quadratic's) and predicts no negative HIC. */
+static void test_wide_box(void)
+{
+	static const char *fmt = "{\"model\": \"eidv\", \"speed_kmh\": 56,"
+		"\"variables\": {\"lambda1\": [0.1, 0.3], \"mu1\": [0.1, 2],"
+		"\"lambda2\": [0.1, 0.3], \"mu2\": [0.1, 5]},"
+		"\"objectives\": [\"hic15\", \"max_deformation_m\"],"
+		"\"algorithm\": \"nsga2\", \"population\": 20, \"generations\": 30,"
+		"\"strategy\": \"surrogate\", \"surrogate\": {\"design\": {\"type\":"
+		"\"d-optimal\", \"points\": 30, \"seed\": 1}, \"surface\": \"%s\"}}";
+	const char *kinds[] = {"quadratic", "auto"};
+
+	for (int t = 0; t < 2; t++) {
+		char text[1024];
+		json_error_t je;
+		struct ctx x;
+		struct err e;
+		json_t *b, *res, *front, *fit;
+		snprintf(text, sizeof(text), fmt, kinds[t]);
+		b = json_loads(text, 0, &je);
+		ctx_init(&x, 2);
+		res = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res != NULL, "wide box %s: %s", kinds[t], e.msg);
+		if (!res) {
+			json_decref(b);
+			continue;
+		}
+		front = json_object_get(res, "front");
+		fit = json_object_get(res, "fit");
+		CHECK(json_array_size(front) > 1, "wide box %s: a front", kinds[t]);
+		CHECK(front_nondominated(front), "wide box %s: the verified front has a "
+		      "dominated or infeasible point", kinds[t]);
+		CHECK(json_is_number(json_object_get(res, "hypervolume")),
+		      "wide box %s: no verified hypervolume", kinds[t]);
+		if (t == 0) {
+			CHECK(has_warning(res, "'hic15' is predicted outside its physical range"),
+			      "wide box quadratic: no warning of negative HIC15");
+			CHECK(json_is_null(json_object_get(res, "hypervolume_predicted")),
+			      "wide box quadratic: a hypervolume on negative HIC15");
+		} else {
+			double q = json_number_value(json_object_get(json_object_get(
+				json_object_get(fit, "hic15"), "candidates_r2_pred"), "quadratic"));
+			CHECK(!strcmp(json_string_value(json_object_get(json_object_get(fit, "hic15"),
+				"surface")), "kriging"), "wide box auto: hic15 not kriging");
+			CHECK(json_number_value(json_object_get(json_object_get(fit, "hic15"),
+				"r2_pred")) > q, "wide box auto: kriging no better than the quadratic");
+			CHECK(!has_warning(res, "physical range"), "wide box auto: negative HIC15");
+			printf("wide box, auto: hic15 %s r2_pred %.4f (quadratic %.4f), %zu front points "
+			       "kept, %zu dropped\n",
+			       json_string_value(json_object_get(json_object_get(fit, "hic15"), "surface")),
+			       json_number_value(json_object_get(json_object_get(fit, "hic15"), "r2_pred")),
+			       q, json_array_size(front),
+			       json_array_size(json_object_get(res, "front_dropped")));
+		}
+		for (size_t i = 0; i < json_array_size(json_object_get(res, "warnings")); i++)
+			printf("  wide box %s warning: %s\n", kinds[t], json_string_value(
+				json_array_get(json_object_get(res, "warnings"), i)));
+		json_decref(x.last);
+		json_decref(res);
+		json_decref(b);
+	}
+}
+
 int main(void)
 {
 	test_kamal_eidv();
 	test_front();
+	test_wide_box();
 	test_resume();
 	test_doe_kind();
 	test_errors();
