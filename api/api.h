@@ -171,7 +171,7 @@ struct scenario;
 void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, const char *source);
 api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
-	jobs_post_sensitivity, jobs_list, jobs_get, jobs_delete,
+	jobs_post_sensitivity, jobs_post_robustness, jobs_list, jobs_get, jobs_delete,
 	jobs_result_csv, jobs_result_jsonl, jobs_point;
 api_handler ops_healthz, ops_metrics, ops_openapi;
 api_handler tests_post, tests_list, tests_get, tests_channel_csv;

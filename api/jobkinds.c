@@ -143,12 +143,14 @@ const struct job_kind job_kind_doe = {
 
 extern const struct job_kind job_kind_sweep;
 extern const struct job_kind job_kind_calibration, job_kind_sensitivity;
+extern const struct job_kind job_kind_robustness;
 
 const struct job_kind *const job_kinds[] = {
 	&job_kind_sweep,
 	&job_kind_calibration,
 	&job_kind_sensitivity,
 	&job_kind_optimization,
+	&job_kind_robustness,
 	NULL,
 };
 

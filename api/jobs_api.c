@@ -241,6 +241,11 @@ void jobs_post_sensitivity(const struct api_req *rq, struct api_resp *rs)
 	job_post(rq, rs, "sensitivity");
 }
 
+void jobs_post_robustness(const struct api_req *rq, struct api_resp *rs)
+{
+	job_post(rq, rs, "robustness");
+}
+
 void jobs_list(const struct api_req *rq, struct api_resp *rs)
 {
 	static const char *const allowed[] = {"status", "limit", "offset", NULL};

@@ -16,6 +16,7 @@ const struct api_route api_routes[] = {
 	{"POST",   "/api/v1/sweeps",                       jobs_post_sweep},
 	{"POST",   "/api/v1/calibrations",                 jobs_post_calibration},
 	{"POST",   "/api/v1/sensitivities",                jobs_post_sensitivity},
+	{"POST",   "/api/v1/robustness",                   jobs_post_robustness},
 	{"POST",   "/api/v1/tests",                        tests_post},
 	{"GET",    "/api/v1/tests",                        tests_list},
 	{"GET",    "/api/v1/tests/{id}",                   tests_get},

@@ -23,6 +23,7 @@ int cmd_sweep(int argc, char **argv);
 int cmd_models(int argc, char **argv);
 int cmd_calibrate(int argc, char **argv);
 int cmd_sensitivity(int argc, char **argv);
+int cmd_robustness(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
 /* Surrogate studies (cli/doe.c, SPEC 10). */
 int cmd_doe(int argc, char **argv);

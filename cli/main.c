@@ -17,6 +17,7 @@ static const struct command {
 	{"merge", cmd_merge, "merge [-o OUT.jsonl] [--db FILE --spec SPEC] SHARD.jsonl... | merge --canonical SPEC   join sweep --shard K/N outputs in grid order (--db: as a finished job in a daemon's store; --canonical: the job's problem to shard)"},
 	{"models", cmd_models, "models [--pretty]   models, parameters, defaults, units, ranges"},
 	{"calibrate", cmd_calibrate, "calibrate PROBLEM [-o OUT.json] [--pretty]   fit model parameters to published responses"},
+	{"robustness", cmd_robustness, "robustness PROBLEM [-o OUT.json] [--pretty]   scattered inputs: statistics, P(exceedance), Sobol indices"},
 	{"sensitivity", cmd_sensitivity, "sensitivity STUDY [-o OUT.json] [--pretty]   each design factor +-15 % in 5 % steps"},
 	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]] [--executor local|slurm --work-dir DIR ...]   optimisation (sqp, ga, hybrid, weighted, nsga2; slurm: a surrogate study's design points)"},
 	{"doe", cmd_doe, "doe PROBLEM [--workers N] [--pretty] [--quiet] [--executor local|slurm --work-dir DIR [--shards N] ...]   design of experiments and response surfaces of a surrogate problem"},

@@ -391,7 +391,7 @@ static void sobol_estimate(int d, int N, const double *y, const int *rows,
 		double s = 0, t = 0;
 		for (int j = 0; j < m; j++) {
 			int r = rows[j];
-			s += fb[r] * (fab[r] - fa[r]);
+			s += (fb[r] - mean) * (fab[r] - fa[r]);
 			t += (fa[r] - fab[r]) * (fa[r] - fab[r]);
 		}
 		first[i] = var > 0 ? s / m / var : NAN;

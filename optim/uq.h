@@ -23,7 +23,7 @@
  * from two independent N x d samples A and B and the d matrices AB_i (A
  * with its column i from B), with f_A, f_B, f_ABi the responses and V
  * the variance of f_A and f_B pooled,
- *   first order  S_i  = (1/N) sum_j f_B,j (f_ABi,j - f_A,j) / V
+ *   first order  S_i  = (1/N) sum_j (f_B,j - m) (f_ABi,j - f_A,j) / V
  *   total order  ST_i = (1/2N) sum_j (f_A,j - f_ABi,j)^2 / V   (Jansen)
  * The intervals: percentile bootstrap (2.5 %, 97.5 %) over rows j drawn
  * with replacement.

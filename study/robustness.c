@@ -1,0 +1,329 @@
+/*
+ * This file contains the robustness study of robustness.h: the unit
+ * sample (optim/uq.c) turned into scenarios, run in blocks over worker
+ * threads with a checkpoint after each block, then the statistics, the
+ * exceedance probabilities and the Sobol' indices.
+ *
+ * A checkpoint is: version, rows, metrics, inputs, method, seed, the
+ * rows done, then each row's ok flag and metrics, the invalid count, the
+ * first failure's row and reason, the runs and wall time so far.  The
+ * sample is deterministic in the problem, so only the responses need
+ * keeping.
+ */
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "robustness.h"
+#include "../common/blob.h"
+#include "../common/clock.h"
+
+#define ROB_CHECKPOINT_VERSION 1
+
+long rob_planned(const struct rob_problem *p)
+{
+	return p->method == UQ_SOBOL ? (long)p->samples * (p->n_in + 2)
+				     : p->samples;
+}
+
+static int n_named(void)
+{
+	int n = 0;
+	while (metric_names[n])
+		n++;
+	return n;
+}
+
+struct rob_run {
+	const struct rob_problem *p;
+	struct rob_result *res;
+	const struct study_ctx *c;
+	double *x;                       /* n_rows * d, unit coordinates */
+	unsigned char *ok;               /* n_rows */
+	int done;                        /* rows finished (a prefix) */
+	int first_fail;                  /* row of first_failure, -1 */
+	long runs_before;
+	double t0, wall_before;
+	atomic_int next;
+	int end;
+	pthread_mutex_t lock;
+};
+
+struct rob_worker {
+	struct rob_run *r;
+	struct solver *sv;
+	struct sim s;
+	int invalid;
+};
+
+/* One row: the inputs set on a copy of the base scenario, the run, its
+ * metrics. */
+static void run_row(struct rob_worker *w, int k)
+{
+	struct rob_run *r = w->r;
+	const struct rob_problem *p = r->p;
+	struct rob_result *res = r->res;
+	struct scenario sc = p->base;
+	double *raw = res->raw + (size_t)k * res->n_metrics;
+	struct err e;
+	int rc = 0;
+
+	for (int i = 0; i < p->n_in && rc == 0; i++)
+		rc = scenario_set(&sc, p->in[i].field,
+				  uq_dist_quantile(&p->in[i].d, r->x[(size_t)k * p->n_in + i]), &e);
+	if (rc == 0)
+		rc = sim_run(&sc, w->sv, &w->s, &e);
+	if (rc) {
+		for (int m = 0; m < res->n_metrics; m++)
+			raw[m] = NAN;
+		r->ok[k] = 0;
+		pthread_mutex_lock(&r->lock);
+		if (r->first_fail < 0 || k < r->first_fail) {
+			r->first_fail = k;
+			free(res->first_failure);
+			res->first_failure = xstrdup(e.msg);
+		}
+		pthread_mutex_unlock(&r->lock);
+		return;
+	}
+	for (int m = 0; m < res->n_metrics; m++)
+		if (metric_get(&w->s.mx, metric_names[m], &raw[m]))
+			raw[m] = NAN;
+	r->ok[k] = 1;
+	w->invalid += !w->s.val.valid;
+}
+
+static void *worker_main(void *ud)
+{
+	struct rob_worker *w = ud;
+	int k;
+
+	while ((k = atomic_fetch_add(&w->r->next, 1)) < w->r->end)
+		run_row(w, k);
+	return NULL;
+}
+
+static void save(struct rob_run *r)
+{
+	const struct rob_result *res = r->res;
+	struct strbuf sb = STRBUF_INIT;
+
+	if (!r->c->checkpoint)
+		return;
+	blob_put_i64(&sb, ROB_CHECKPOINT_VERSION);
+	blob_put_i64(&sb, res->n_rows);
+	blob_put_i64(&sb, res->n_metrics);
+	blob_put_i64(&sb, r->p->n_in);
+	blob_put_i64(&sb, r->p->method);
+	blob_put_i64(&sb, (int64_t)r->p->seed);
+	blob_put_i64(&sb, r->done);
+	for (int k = 0; k < r->done; k++) {
+		blob_put_i64(&sb, r->ok[k]);
+		blob_put_f64s(&sb, res->raw + (size_t)k * res->n_metrics, res->n_metrics);
+	}
+	blob_put_i64(&sb, res->n_invalid);
+	blob_put_i64(&sb, r->first_fail);
+	blob_put_str(&sb, res->first_failure ? res->first_failure : "");
+	blob_put_i64(&sb, r->runs_before + r->done - (res->resumed_at > 0 ? res->resumed_at : 0));
+	blob_put_f64(&sb, r->wall_before + clock_mono_s() - r->t0);
+	r->c->checkpoint(r->c->ud, sb.buf, sb.len);
+	strbuf_release(&sb);
+}
+
+/* The rows a checkpoint of this study holds; one that does not fit is
+ * ignored. */
+static void load_resume(struct rob_run *r)
+{
+	struct rob_result *res = r->res;
+	struct blob_reader br;
+	char why[256];
+	int k, ff;
+
+	if (!r->c->resume)
+		return;
+	blob_reader_init(&br, r->c->resume, r->c->resume_len);
+	if (blob_get_i64(&br) != ROB_CHECKPOINT_VERSION ||
+	    blob_get_i64(&br) != res->n_rows || blob_get_i64(&br) != res->n_metrics ||
+	    blob_get_i64(&br) != r->p->n_in || blob_get_i64(&br) != r->p->method ||
+	    blob_get_i64(&br) != (int64_t)r->p->seed)
+		return;
+	k = (int)blob_get_i64(&br);
+	if (!blob_ok(&br) || k < 0 || k > res->n_rows)
+		return;
+	for (int i = 0; i < k; i++) {
+		r->ok[i] = (unsigned char)blob_get_i64(&br);
+		blob_get_f64s(&br, res->raw + (size_t)i * res->n_metrics, res->n_metrics);
+	}
+	res->n_invalid = (int)blob_get_i64(&br);
+	ff = (int)blob_get_i64(&br);
+	blob_get_str(&br, why, sizeof(why));
+	r->runs_before = (long)blob_get_i64(&br);
+	r->wall_before = blob_get_f64(&br);
+	if (!blob_ok(&br)) {
+		res->n_invalid = 0;
+		r->runs_before = 0;
+		r->wall_before = 0;
+		return;
+	}
+	if (ff >= 0) {
+		r->first_fail = ff;
+		res->first_failure = xstrdup(why);
+	}
+	r->done = k;
+	res->resumed_at = k;
+}
+
+static void report(const struct rob_run *r)
+{
+	struct study_progress pr = {.done = r->runs_before + r->done -
+				    (r->res->resumed_at > 0 ? r->res->resumed_at : 0),
+				    .planned = rob_planned(r->p), .n_stages = 1,
+				    .eta_s = -1};
+
+	pr.elapsed_s = r->wall_before + clock_mono_s() - r->t0;
+	if (pr.done < r->done)
+		pr.done = r->done;
+	study_report(r->c, &pr);
+}
+
+/* Rows [done, end) over the workers. */
+static void run_block(struct rob_run *r, int end, int workers)
+{
+	pthread_t th[64];
+	struct rob_worker w[64];
+
+	atomic_store(&r->next, r->done);
+	r->end = end;
+	for (int t = 0; t < workers; t++) {
+		w[t].r = r;
+		w[t].sv = solver_new();
+		w[t].invalid = 0;
+		sim_init(&w[t].s);
+	}
+	for (int t = 1; t < workers; t++)
+		if (pthread_create(&th[t], NULL, worker_main, &w[t]))
+			abort();
+	worker_main(&w[0]);
+	for (int t = 1; t < workers; t++)
+		pthread_join(th[t], NULL);
+	for (int t = 0; t < workers; t++) {
+		r->res->n_invalid += w[t].invalid;
+		sim_release(&w[t].s);
+		solver_free(w[t].sv);
+	}
+	r->done = end;
+}
+
+/* The sample in unit coordinates: N rows, or the Saltelli design. */
+static void make_sample(const struct rob_problem *p, double *x)
+{
+	int d = p->n_in, N = p->samples;
+
+	if (p->method != UQ_SOBOL) {
+		uq_sample(p->method, d, N, p->seed, x);
+		return;
+	}
+	double *p2 = xmalloc(sizeof(double) * (size_t)N * 2 * d);
+	uq_sample(UQ_SOBOL, 2 * d, N, p->seed, p2);
+	uq_saltelli_design(d, N, p2, x);
+	free(p2);
+}
+
+static void summarise(const struct rob_run *r)
+{
+	const struct rob_problem *p = r->p;
+	struct rob_result *res = r->res;
+	int nm = res->n_metrics, d = p->n_in;
+	int ns = p->method == UQ_SOBOL ? 2 * p->samples : res->n_rows;
+	double *y = xmalloc(sizeof(double) * res->n_rows);
+
+	res->stats = xcalloc(nm, sizeof(*res->stats));
+	for (int m = 0; m < nm; m++) {
+		for (int k = 0; k < res->n_rows; k++)
+			y[k] = res->raw[(size_t)k * nm + m];
+		uq_stats(y, ns, &res->stats[m]);
+	}
+	for (int l = 0; l < p->n_lim; l++) {
+		for (int k = 0; k < ns; k++)
+			y[k] = res->raw[(size_t)k * nm + p->lim[l].metric];
+		res->prob[l].n = uq_exceedance(y, ns, p->lim[l].max, &res->prob[l].p,
+					       res->prob[l].ci);
+	}
+	if (p->method == UQ_SOBOL) {
+		res->has_sobol = 1;
+		res->sobol = xcalloc((size_t)nm * d, sizeof(*res->sobol));
+		for (int m = 0; m < nm; m++) {
+			for (int k = 0; k < res->n_rows; k++)
+				y[k] = res->raw[(size_t)k * nm + m];
+			res->sobol_rows = uq_sobol_indices(d, p->samples, y, ROB_BOOTSTRAP,
+							   p->seed, res->sobol + (size_t)m * d);
+		}
+	}
+	for (int k = 0; k < res->n_rows; k++)
+		res->n_failed += !r->ok[k];
+	free(y);
+}
+
+void *rob_study_run(const void *problem, const struct study_ctx *c,
+		    struct err *e)
+{
+	const struct rob_problem *p = problem;
+	struct rob_result *res = xcalloc(1, sizeof *res);
+	struct rob_run r;
+	int workers = c->workers > 0 ? c->workers : 1, block;
+
+	if (workers > 64)
+		workers = 64;
+	memset(&r, 0, sizeof(r));
+	r.p = p;
+	r.res = res;
+	r.c = c;
+	r.first_fail = -1;
+	r.t0 = clock_mono_s();
+	pthread_mutex_init(&r.lock, NULL);
+	res->n_rows = (int)rob_planned(p);
+	res->n_metrics = n_named();
+	res->resumed_at = -1;
+	res->raw = xmalloc(sizeof(double) * (size_t)res->n_rows * res->n_metrics);
+	r.x = xmalloc(sizeof(double) * (size_t)res->n_rows * (p->n_in ? p->n_in : 1));
+	r.ok = xcalloc(res->n_rows, 1);
+	make_sample(p, r.x);
+	load_resume(&r);
+	block = 32 * workers > 256 ? 32 * workers : 256;
+	while (r.done < res->n_rows) {
+		int end = r.done + block < res->n_rows ? r.done + block : res->n_rows;
+		if (study_cancelled(c)) {
+			err_set(e, ERR_CANCELLED, "robustness study cancelled after "
+				"%d of %d runs", r.done, res->n_rows);
+			free(r.x);
+			free(r.ok);
+			pthread_mutex_destroy(&r.lock);
+			rob_result_free(res);
+			return NULL;
+		}
+		run_block(&r, end, workers);
+		save(&r);
+		report(&r);
+	}
+	summarise(&r);
+	res->evaluations = r.runs_before + r.done -
+			   (res->resumed_at > 0 ? res->resumed_at : 0);
+	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
+	free(r.x);
+	free(r.ok);
+	pthread_mutex_destroy(&r.lock);
+	return res;
+}
+
+void rob_result_free(struct rob_result *r)
+{
+	if (!r)
+		return;
+	free(r->raw);
+	free(r->first_failure);
+	free(r->stats);
+	free(r->sobol);
+	free(r);
+}
