@@ -70,6 +70,9 @@ static const char *const doc[] = {
 "    'responses': {'$ref': '#/components/x-job-responses'}}},"
 "  '/api/v1/sensitivities': {'post': {'tags': ['jobs'], 'operationId': 'submitSensitivity',"
 "    'summary': 'Start a sensitivity study of the design factors', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
+"    'responses': {'$ref': '#/components/x-job-responses'}}},"
+"  '/api/v1/robustness': {'post': {'tags': ['jobs'], 'operationId': 'submitRobustness',"
+"    'summary': 'Start a robustness study (SPEC 14): scattered inputs sampled; statistics, exceedance probabilities, Sobol indices', 'requestBody': {'$ref': '#/components/requestBodies/JobProblem'},"
 "    'responses': {'$ref': '#/components/x-job-responses'}}},",
 "  '/api/v1/tests': {"
 "   'post': {'tags': ['tests'], 'operationId': 'uploadTest',"
