@@ -86,7 +86,7 @@ static const char *opt_tag(const void *problem)
 
 	if (!st->surrogate)
 		return "optimization";
-	return st->sp.doe_only ? "doe" : "surrogate";
+	return st->sp.doe_only ? "doe" : st->sp.sequential ? "sequential" : "surrogate";
 }
 
 static void opt_free(void *problem, void *result)

@@ -213,9 +213,53 @@ static int parse_design(json_t *d, struct surr_job *j, struct err *e)
 	return 0;
 }
 
+/* "iterations" (10) and "initial_range_pct" (100) of the sequential
+ * strategy; one objective, verified. */
+static int parse_sequential(json_t *s, struct surr_job *j, struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	json_t *v = json_object_get(s, "initial_range_pct");
+	long it;
+
+	sp->iterations = 10;
+	sp->initial_range = 1;
+	if (!sp->sequential) {
+		if (json_object_get(s, "iterations") || v)
+			return err_field(e, ERR_UNUSABLE, json_object_get(s, "iterations") ?
+					 "surrogate.iterations" : "surrogate.initial_range_pct",
+					 "'%s' applies to the sequential strategy only",
+					 json_object_get(s, "iterations") ? "surrogate.iterations"
+					 : "surrogate.initial_range_pct");
+		return 0;
+	}
+	if (get_int(s, "iterations", "surrogate.iterations", 1, 50, 10, &it, e))
+		return -1;
+	sp->iterations = (int)it;
+	if (v) {
+		if (!json_is_number(v))
+			return err_field(e, ERR_BAD_INPUT, "surrogate.initial_range_pct",
+					 "'surrogate.initial_range_pct' must be a number");
+		if (!(json_number_value(v) > 0 && json_number_value(v) <= 100))
+			return err_field(e, ERR_UNUSABLE, "surrogate.initial_range_pct",
+					 "'surrogate.initial_range_pct' must be in (0, 100], "
+					 "got %g", json_number_value(v));
+		sp->initial_range = json_number_value(v) / 100;
+	}
+	if (!sp->sp.verify)
+		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "the sequential "
+				 "strategy verifies every iteration: 'surrogate.verify' "
+				 "must be true");
+	if (j->st.opt.n_obj != 1 || (j->st.opt.algo->flags & ALGO_FRONT))
+		return err_field(e, ERR_UNUSABLE, "objectives", "the sequential "
+				 "strategy takes one objective (and an algorithm for "
+				 "one: sqp, ga, hybrid)");
+	return 0;
+}
+
 static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 {
-	static const char *const keys[] = {"design", "surface", "verify", NULL};
+	static const char *const keys[] = {"design", "surface", "verify",
+					   "iterations", "initial_range_pct", NULL};
 	json_t *v = json_object_get(s, "verify");
 	int surf;
 
@@ -237,7 +281,8 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_UNUSABLE, "speeds_kmh", "'speeds_kmh' does "
 				 "not apply to a surrogate study (one speed: "
 				 "'speed_kmh')");
-	return parse_design(json_object_get(s, "design"), j, e);
+	return parse_design(json_object_get(s, "design"), j, e) ||
+	       parse_sequential(s, j, e);
 }
 
 /* ---- "evaluator" ---- */
@@ -395,9 +440,11 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 
 	memset(j, 0, sizeof(*j));
 	j->st.surrogate = 1;
-	if (!json_is_string(st) || strcmp(json_string_value(st), "surrogate"))
+	if (!json_is_string(st) || (strcmp(json_string_value(st), "surrogate") &&
+				    strcmp(json_string_value(st), "sequential")))
 		return err_field(e, ERR_BAD_INPUT, "strategy", "'strategy' must be "
-				 "\"surrogate\" (or left out)");
+				 "\"surrogate\" or \"sequential\" (or left out)");
+	j->st.sp.sequential = !doe_only && !strcmp(json_string_value(st), "sequential");
 	b = json_copy(body);
 	json_object_del(b, "strategy");
 	json_object_del(b, "surrogate");
@@ -433,7 +480,13 @@ static json_t *job_canonical(const struct opt_study *j)
 	}
 	s = json_pack("{sosssb}", "design", d, "surface",
 		      name_of(learn_names, sp->learn), "verify", sp->verify);
-	json_object_set_new(c, "strategy", json_string("surrogate"));
+	if (j->sp.sequential) {
+		json_object_set_new(s, "iterations", json_integer(j->sp.iterations));
+		json_object_set_new(s, "initial_range_pct",
+				    json_real(100 * j->sp.initial_range));
+	}
+	json_object_set_new(c, "strategy", json_string(j->sp.sequential ?
+						       "sequential" : "surrogate"));
 	json_object_set_new(c, "surrogate", s);
 	if (j->sp.ext)
 		json_object_set_new(c, "evaluator", evaluator_canonical(j->sp.ext));
@@ -672,6 +725,59 @@ static json_t *result_json(const struct opt_study *j, const struct surr_result *
 	return o;
 }
 
+static json_t *region_json(const struct opt_problem *s, const double *lo,
+			   const double *hi)
+{
+	json_t *o = json_object();
+	for (int i = 0; i < s->n_var; i++)
+		json_object_set_new(o, s->var[i], json_pack("[ff]", lo[i], hi[i]));
+	return o;
+}
+
+static json_t *warnings_json(const struct surr_result *r)
+{
+	json_t *w = json_array();
+	for (int k = 0; k < r->n_warn; k++)
+		json_array_append_new(w, json_string(r->warn[k]));
+	return w;
+}
+
+/* The sequential strategy: every iteration (region, design, fit, its
+ * verified optimum), the answer, why it stopped. */
+static json_t *sequential_json(const struct opt_study *j, const struct surr_result *r)
+{
+	json_t *o = json_object(), *its = json_array();
+
+	json_object_set_new(o, "strategy", json_string("sequential"));
+	json_object_set_new(o, "algorithm", json_string(j->opt.algo->name));
+	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
+	json_object_set_new(o, "design_type", json_string(name_of(design_names,
+							j->sp.sp.design)));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names,
+							j->sp.sp.learn)));
+	for (int k = 0; k < r->n_iter; k++) {
+		const struct surr_iter *it = &r->iter[k];
+		json_t *io = doe_json(j, &it->res);
+		json_object_set_new(io, "iteration", json_integer(k + 1));
+		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
+		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
+							   it->res.n_ver ? &it->res.ver[0] : NULL));
+		json_object_set_new(io, "design_change", num(it->design_change));
+		json_object_set_new(io, "objective_change", num(it->objective_change));
+		json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
+		json_array_append_new(its, io);
+	}
+	json_object_set_new(o, "iterations", its);
+	json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
+	json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	json_object_set_new(o, "stop", json_string(r->stop));
+	if (r->n_warn)
+		json_object_set_new(o, "warnings", warnings_json(r));
+	json_object_set_new(o, "evaluations", json_integer(r->evaluations));
+	json_object_set_new(o, "wall_s", json_real(r->wall_s));
+	return o;
+}
+
 /* ---- the codec's calls (surrogate.h) ---- */
 
 /* doe: the "strategy" is implied */
@@ -725,7 +831,9 @@ int surrogate_parse(json_t *canonical, int doe_only, struct surr_job *j,
 
 json_t *surrogate_result_json(const struct opt_study *st, const struct surr_result *r)
 {
-	return st->sp.doe_only ? doe_json(st, r) : result_json(st, r);
+	if (st->sp.doe_only)
+		return doe_json(st, r);
+	return st->sp.sequential ? sequential_json(st, r) : result_json(st, r);
 }
 
 /* ---- the problem for an executor's task (api/surrogate_slurm.c) ---- */

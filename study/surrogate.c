@@ -48,6 +48,8 @@ long surr_cost(const struct surr_problem *p)
 	const struct opt_problem *s = p->opt;
 	long ver = 0;
 
+	if (p->sequential && !p->doe_only)
+		return (long)p->iterations * (surr_points(p) + 1);
 	if (!p->doe_only && p->sp.verify)
 		ver = s->algo->flags & ALGO_FRONT ? s->pop : 1;
 	return surr_points(p) + ver;
@@ -796,6 +798,9 @@ void surr_result_release(struct surr_result *res)
 	free(res->why);
 	free(res->ver);
 	free(res->ver_keep);
+	for (int k = 0; res->iter && k < res->n_iter; k++)
+		surr_result_release(&res->iter[k].res);
+	free(res->iter);
 	for (int j = 0; res->surf && j < SURR_MAX_FIT; j++)
 		surf_release(&res->surf[j]);
 	free(res->surf);
@@ -870,8 +875,9 @@ void *opt_study_run(const void *problem, const struct study_ctx *c,
 	int rc;
 
 	r->surrogate = st->surrogate;
-	rc = st->surrogate ? surr_run(&st->sp, c, &r->surr, e) :
-		opt_run(&st->opt, c, &r->opt, e);
+	rc = !st->surrogate ? opt_run(&st->opt, c, &r->opt, e) :
+	     st->sp.sequential && !st->sp.doe_only ? surr_seq_run(&st->sp, c, &r->surr, e) :
+	     surr_run(&st->sp, c, &r->surr, e);
 	if (rc == 0)
 		return r;
 	free(r);

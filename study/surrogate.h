@@ -54,6 +54,12 @@ struct surr_problem {
 	const struct ext_spec *ext;      /* NULL: the built-in model */
 	const struct surr_remote *remote;/* NULL: this process runs the
 					  * design points */
+	/* "strategy": "sequential" (SRSM, study/sequential.c): iterations
+	 * of the study above in a subregion that pans and zooms */
+	int sequential;
+	int iterations;                  /* at most */
+	double initial_range;            /* the first region's width, a
+					  * fraction of the box, (0, 1] */
 };
 
 /* The design points run elsewhere (a Slurm job array, api/surrogate_
@@ -115,7 +121,35 @@ struct surr_result {
 	long evaluations;             /* real runs (design + verification) */
 	double wall_s;
 	int resumed_at;               /* design points a checkpoint held, -1 */
+	/* sequential: every iteration; best (r.best) and ver[0] are those of
+	 * iteration best_iter; x, u, raw hold no design (N 0) */
+	int n_iter;
+	struct surr_iter *iter;       /* malloc'd */
+	int best_iter;
+	char stop[96];                /* why the iterations stopped */
 };
+
+/* One iteration of a sequential study: its region and its single-stage
+ * study there (verified), and how far its verified optimum moved. */
+struct surr_iter {
+	double lo[OPTIM_MAX_VAR], hi[OPTIM_MAX_VAR];
+	struct surr_result res;
+	double objective;             /* verified, minimised units (NAN failed) */
+	double violation;             /* verified constraint violation, 0 feasible */
+	double design_change, objective_change;   /* NAN at the first */
+};
+
+/* The sequential strategy (SRSM): iterations of surr_run in a region
+ * placed by optim/srsm.h, each verified; stops when the verified optimum
+ * moves less than 1 % of the box and its objective changes less than
+ * 1 %, or after p->iterations.  The answer is the best verified design
+ * of all iterations (feasible where any verified run was).  Progress per
+ * iteration (generation = iteration, 1-based); a checkpoint holds every
+ * iteration's own, so a resumed study runs only what is missing (an
+ * iteration done before reruns only its verification).  One objective;
+ * no remote design points.  As surr_run otherwise. */
+int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
+		 struct surr_result *res, struct err *e);
 
 /* The physical range of a metric (a prediction outside is flagged):
  * [0, inf) for injury values, decelerations, lengths and speeds, [0, 1]

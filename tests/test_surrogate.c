@@ -23,6 +23,8 @@
  *  - the doe kind prints exactly {design, responses, d_efficiency, fit};
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
+#include <limits.h>
+#include <stdlib.h>
 #include <string.h>
 #include "test.h"
 #include "../api/optimization.h"
@@ -470,11 +472,185 @@ static void test_wide_box(void)
 	}
 }
 
+/* Issue 23's narrow box with deformation <= 0.215 m: the single-stage
+ * surrogate lands on the constraint and its verification is 0.06 % over
+ * (no feasible design); the sequential strategy (SRSM) ends with a
+ * feasible verified design.  Every iteration has its region, design and
+ * verified optimum; the evaluations add up; a study cancelled after its
+ * second iteration's design and resumed gives the same result. */
+static void test_sequential_kamal(void)
+{
+	static const char *seq = "\"strategy\": \"sequential\", \"objectives\": [\"hic15\"],"
+		"\"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+		"\"max_deformation_m\", \"max\": 0.215}], \"surrogate\": {\"design\": "
+		"{\"type\": \"d-optimal\", \"points\": 30, \"seed\": 1}}";
+	char text[2048];
+	json_error_t je;
+	struct ctx x, y;
+	struct err e;
+	json_t *b, *res, *best, *its, *r2;
+	long sum = 0;
+
+	snprintf(text, sizeof(text), "{%s, %s}", box, seq);
+	/* box carries "strategy": "surrogate" first; the later key wins */
+	b = json_loads(text, 0, &je);
+	CHECK(b != NULL, "sequential problem json: %s", je.text);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "sequential kamal_eidv: %s", e.msg);
+	if (!res) {
+		json_decref(b);
+		return;
+	}
+	best = json_object_get(res, "best");
+	its = json_object_get(res, "iterations");
+	CHECK(!strcmp(json_string_value(json_object_get(res, "strategy")), "sequential"),
+	      "strategy sequential");
+	CHECK(json_is_true(json_object_get(best, "feasible")), "sequential: the verified "
+	      "design is not feasible (deformation %.7f m)", metric(best, "max_deformation_m"));
+	CHECK(json_array_size(its) >= 2, "sequential: %zu iterations", json_array_size(its));
+	for (size_t i = 0; i < json_array_size(its); i++) {
+		json_t *it = json_array_get(its, i);
+		CHECK(json_is_object(json_object_get(it, "region")) &&
+		      json_array_size(json_object_get(it, "design")) == 30 &&
+		      json_is_object(json_object_get(json_object_get(it, "best"), "metrics")),
+		      "iteration %zu has region, 30 design points and a verified optimum", i + 1);
+		sum += (long)json_integer_value(json_object_get(it, "evaluations"));
+		printf("  sequential iteration %zu: hic15 verified %.4f, deformation %.7f m, %s\n",
+		       i + 1, metric(json_object_get(it, "best"), "hic15"),
+		       metric(json_object_get(it, "best"), "max_deformation_m"),
+		       json_is_true(json_object_get(json_object_get(it, "best"), "feasible")) ?
+		       "feasible" : "infeasible");
+	}
+	CHECK(sum == json_integer_value(json_object_get(res, "evaluations")),
+	      "evaluations %lld, the iterations' sum %ld",
+	      (long long)json_integer_value(json_object_get(res, "evaluations")), sum);
+	printf("sequential kamal_eidv, deformation <= 0.215 m: HIC15 %.4f at %.7f m "
+	       "(iteration %lld), %s; %lld real runs\n", metric(best, "hic15"),
+	       metric(best, "max_deformation_m"),
+	       (long long)json_integer_value(json_object_get(res, "best_iteration")),
+	       json_string_value(json_object_get(res, "stop")),
+	       (long long)json_integer_value(json_object_get(res, "evaluations")));
+	/* cancel in the second iteration, then resume */
+	ctx_init(&y, 2);
+	y.stop_after = x.progress_calls / 2;
+	r2 = run_kind(&job_kind_optimization, b, &y, &e);
+	CHECK(r2 == NULL && e.status == ERR_CANCELLED, "sequential: not cancelled");
+	if (!r2 && y.last) {
+		json_t *ck = y.last;
+		ctx_init(&y, 2);
+		y.resume = ck;
+		r2 = run_kind(&job_kind_optimization, b, &y, &e);
+		CHECK(r2 != NULL, "sequential resume: %s", e.msg);
+		if (r2) {
+			char *s1 = dump_nowall(res), *s2 = dump_nowall(r2);
+			CHECK(!strcmp(s1, s2), "the resumed sequential study differs");
+			free(s1);
+			free(s2);
+		}
+		json_decref(ck);
+	}
+	json_decref(y.last);
+	json_decref(r2);
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+/* SRSM on an analytic constrained problem through the external solver
+ * (tests/external/analytic.sh): minimise lambda1 + mu1 subject to
+ * lambda1 mu1 >= 1 over [0.2, 2] x [0.2, 5] with linear surfaces, which
+ * cannot follow the curved constraint from one design: the verified best
+ * reaches the known optimum 2 within 1 % (and (1, 1) within 5 %). */
+static void test_sequential_analytic(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best;
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"sequential\", \"variables\": {\"lambda1\": [0.2, 2], "
+		 "\"mu1\": [0.2, 5]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1}],"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 6,"
+		 "\"seed\": 1}, \"surface\": \"linear\", \"iterations\": 20}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "sequential analytic: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		double f = metric(best, "hic15");
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		printf("sequential analytic: best %.6f at (%.4f, %.4f), known 2 at (1, 1); %zu "
+		       "iterations, %s\n", f, l, m, json_array_size(json_object_get(res, "iterations")),
+		       json_string_value(json_object_get(res, "stop")));
+		CHECK(json_is_true(json_object_get(best, "feasible")), "analytic: infeasible");
+		CHECK_NEAR(f, 2, 0.01, "analytic objective");
+		CHECK(fabs(l - 1) < 0.05 && fabs(m - 1) < 0.05, "analytic design (%g, %g)", l, m);
+		/* one stage of the same: far from it */
+		json_t *first = json_array_get(json_object_get(res, "iterations"), 0);
+		printf("  its first iteration (= the single-stage study): %.4f, %s\n",
+		       metric(json_object_get(first, "best"), "hic15"),
+		       json_is_true(json_object_get(json_object_get(first, "best"), "feasible")) ?
+		       "feasible" : "infeasible");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+static void test_sequential_errors(void)
+{
+	static const struct {
+		const char *extra, *field;
+	} bad[] = {
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\", \"max_deformation_m\"],"
+		 "\"algorithm\": \"nsga2\"", "objectives"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"verify\": false}", "surrogate.verify"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"iterations\": 0}", "surrogate.iterations"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"initial_range_pct\": 0}", "surrogate.initial_range_pct"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"iterations\": 5}",
+		 "surrogate.iterations"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		char text[2048];
+		json_error_t je;
+		json_t *b, *c;
+		struct err e;
+		snprintf(text, sizeof(text), "{%s, %s}", box, bad[i].extra);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		c = job_kind_optimization.validate(b, &e);
+		CHECK(c == NULL && e.status == ERR_UNUSABLE && !strcmp(e.field, bad[i].field),
+		      "sequential error %zu: status %d field '%s' (want 422 '%s'): %s", i,
+		      e.status, e.field, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
 int main(void)
 {
 	test_kamal_eidv();
 	test_front();
 	test_wide_box();
+	test_sequential_kamal();
+	test_sequential_analytic();
+	test_sequential_errors();
 	test_resume();
 	test_doe_kind();
 	test_errors();
