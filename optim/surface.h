@@ -141,9 +141,9 @@ struct surface {
 	struct rbf_fit rbf;       /* SURF_RBF */
 };
 
-/* Fit a surface of kind k (SURF_AUTO: each of quadratic, kriging and RBF
- * that the design can carry, kept by the highest leave-one-out
- * predicted R^2, ties to the simpler) over n variables to N responses y
+/* Fit a surface of kind k (SURF_AUTO: each of linear, quadratic, kriging
+ * and rbf that the design can carry, kept by the highest leave-one-out
+ * predicted R^2, ties to the earlier of that list) over n variables to N responses y
  * at coded points u (N * n).  0, or -1 with e set: ERR_BAD_INPUT when a
  * response is not finite, ERR_UNUSABLE when the design cannot carry the
  * surface (too few points, rank deficient, kriging needing more jitter
