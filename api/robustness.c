@@ -17,12 +17,17 @@
  * from the mass (those the canonical scenario lists at their derived
  * value), as a change of the scenario's own mass would.
  * Inputs are kept sorted by field name, so the canonical problem fixes
- * which coordinate of the sample each takes.  "surface" (sampling a
- * fitted surface instead of the model) is refused: not implemented.
+ * which coordinate of the sample each takes.
+ *   "surface": "kriging" | "rbf" | "quadratic" | "linear" | "auto",
+ *   "surface_points": P (default max(2 p, 10 d)): sample a surface fitted
+ *       to P runs of the model instead of the model (the runs: a maximin
+ *       Latin hypercube over each input's 0.1 %..99.9 % quantiles).
  * Result: {"metrics": {m: {"mean", "std", "quantiles": {"p05", "p50",
  * "p95"}}}, "probabilities": [{"metric", "max", "p", "ci95"}], "sobol":
  * {m: {field: {"first", "total", "first_ci95", "total_ci95"}}} (sobol),
- * "evaluations", "failed", "invalid_runs", "wall_s"}.
+ * "evaluations", "failed", "invalid_runs", "wall_s"}; on a surface also
+ * "surface", "surface_points", "surface_fit": {m: {"surface", "r2_pred"}},
+ * "samples_on_surface", and "warnings" where it is not to be believed.
  */
 #include <math.h>
 #include <stdio.h>
@@ -33,7 +38,7 @@
 #include "../study/robustness.h"
 
 static const char *const rob_keys[] = {"uncertainty", "samples", "method",
-	"seed", "limits", "surface", "note", NULL};
+	"seed", "limits", "surface", "surface_points", "note", NULL};
 
 static int cmp_input(const void *a, const void *b)
 {
@@ -164,6 +169,41 @@ static void unset_mass_defaults(struct scenario *sc)
 	free(mi);
 }
 
+/* "surface" (a surface kind: sample it instead of the model) and
+ * "surface_points" (its design; default max(2 p, 10 d), p the quadratic's
+ * terms). */
+static int parse_surface(json_t *body, struct rob_problem *p, struct err *e)
+{
+	json_t *v = json_object_get(body, "surface"), *n = json_object_get(body, "surface_points");
+	int d = p->n_in, pq = 1 + 2 * d + d * (d - 1) / 2, k, need;
+
+	if (!v) {
+		if (n)
+			return err_field(e, ERR_UNUSABLE, "surface_points", "'surface_points' "
+					 "applies only with 'surface'");
+		return 0;
+	}
+	if (!json_is_string(v) || (k = surf_kind_find(json_string_value(v))) < 0)
+		return err_field(e, ERR_BAD_INPUT, "surface", "'surface' must be one of "
+				 "\"linear\", \"quadratic\", \"kriging\", \"rbf\", \"auto\"");
+	p->on_surface = 1;
+	p->surface = k;
+	p->surface_points = 2 * pq > 10 * d ? 2 * pq : 10 * d;
+	need = k == SURF_LINEAR ? d + 1 : k == SURF_QUADRATIC ? pq : d + 2;
+	if (n) {
+		if (!json_is_integer(n))
+			return err_field(e, ERR_BAD_INPUT, "surface_points", "'surface_points' "
+					 "must be an integer");
+		if (json_integer_value(n) < need || json_integer_value(n) > DOE_MAX_POINTS)
+			return err_field(e, ERR_UNUSABLE, "surface_points", "'surface_points' "
+					 "must be in [%d, %d] for a %s surface over %d inputs, "
+					 "got %lld", need, DOE_MAX_POINTS, surf_kind_name(k), d,
+					 (long long)json_integer_value(n));
+		p->surface_points = (int)json_integer_value(n);
+	}
+	return 0;
+}
+
 /* Parse a body (or a canonical problem) into p; the caller releases
  * p->base either way. */
 static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
@@ -174,10 +214,6 @@ static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
 	memset(p, 0, sizeof(*p));
 	if (scenario_from_json(body, rob_keys, &p->base, e))
 		return -1;
-	if (json_object_get(body, "surface"))
-		return err_field(e, ERR_UNUSABLE, "surface", "'surface' (sampling a "
-				 "fitted surface instead of the model) is not "
-				 "implemented: leave it out to sample the model");
 	p->method = UQ_MONTE_CARLO;
 	if ((v = json_object_get(body, "method"))) {
 		if (!json_is_string(v))
@@ -214,7 +250,10 @@ static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
 					 (long long)json_integer_value(v));
 		p->samples = (int)json_integer_value(v);
 	}
-	if (rob_planned(p) > ROB_MAX_RUNS)
+	if (parse_surface(body, p, e))
+		return -1;
+	if (p->on_surface ? (long)p->samples * (p->method == UQ_SOBOL ? p->n_in + 2 : 1) >
+			    ROB_MAX_RUNS : rob_planned(p) > ROB_MAX_RUNS)
 		return err_field(e, ERR_TOO_LARGE, "samples", "'samples' %d with %d "
 				 "inputs makes %ld sobol runs, more than %d",
 				 p->samples, p->n_in, rob_planned(p), ROB_MAX_RUNS);
@@ -245,6 +284,10 @@ static json_t *rob_validate(json_t *body, struct err *e)
 	json_object_set_new(out, "samples", json_integer(p->samples));
 	json_object_set_new(out, "method", json_string(uq_method_name(p->method)));
 	json_object_set_new(out, "seed", json_integer((json_int_t)p->seed));
+	if (p->on_surface) {
+		json_object_set_new(out, "surface", json_string(surf_kind_name(p->surface)));
+		json_object_set_new(out, "surface_points", json_integer(p->surface_points));
+	}
 	if (p->n_lim) {
 		l = json_array();
 		for (int i = 0; i < p->n_lim; i++)
@@ -263,6 +306,8 @@ static long rob_cost(json_t *c)
 	long n = (long)json_integer_value(json_object_get(c, "samples"));
 	const char *m = json_string_value(json_object_get(c, "method"));
 
+	if (json_object_get(c, "surface_points"))
+		return (long)json_integer_value(json_object_get(c, "surface_points"));
 	if (m && !strcmp(m, "sobol"))
 		n *= (long)json_object_size(json_object_get(c, "uncertainty")) + 2;
 	return n;
@@ -318,6 +363,24 @@ static json_t *rob_encode(const void *problem, void *result, struct err *e)
 		}
 		json_object_set_new(out, "sobol", so);
 		json_object_set_new(out, "sobol_rows", json_integer(r->sobol_rows));
+	}
+	if (p->on_surface) {
+		json_t *sf = json_object();
+		for (int m = 0; m < r->n_metrics; m++)
+			json_object_set_new(sf, metric_names[m], json_pack("{soso}",
+				"surface", r->fit_kind[m] >= 0 ?
+				json_string(surf_kind_name(r->fit_kind[m])) : json_null(),
+				"r2_pred", num(r->fit_r2_pred[m])));
+		json_object_set_new(out, "surface", json_string(surf_kind_name(p->surface)));
+		json_object_set_new(out, "surface_points", json_integer(p->surface_points));
+		json_object_set_new(out, "surface_fit", sf);
+		json_object_set_new(out, "samples_on_surface", json_integer(r->n_samples));
+	}
+	if (r->n_warn) {
+		json_t *w = json_array();
+		for (int k = 0; k < r->n_warn; k++)
+			json_array_append_new(w, json_string(r->warn[k]));
+		json_object_set_new(out, "warnings", w);
 	}
 	json_object_set_new(out, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(out, "failed", json_integer(r->n_failed));

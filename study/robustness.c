@@ -22,10 +22,15 @@
 
 #define ROB_CHECKPOINT_VERSION 1
 
-long rob_planned(const struct rob_problem *p)
+static long n_samples(const struct rob_problem *p)
 {
 	return p->method == UQ_SOBOL ? (long)p->samples * (p->n_in + 2)
 				     : p->samples;
+}
+
+long rob_planned(const struct rob_problem *p)
+{
+	return p->on_surface ? p->surface_points : n_samples(p);
 }
 
 static int n_named(void)
@@ -40,7 +45,7 @@ struct rob_run {
 	const struct rob_problem *p;
 	struct rob_result *res;
 	const struct study_ctx *c;
-	double *x;                       /* n_rows * d, unit coordinates */
+	double *x;                       /* n_rows * d, the inputs' values */
 	unsigned char *ok;               /* n_rows */
 	int done;                        /* rows finished (a prefix) */
 	int first_fail;                  /* row of first_failure, -1 */
@@ -71,8 +76,7 @@ static void run_row(struct rob_worker *w, int k)
 	int rc = 0;
 
 	for (int i = 0; i < p->n_in && rc == 0; i++)
-		rc = scenario_set(&sc, p->in[i].field,
-				  uq_dist_quantile(&p->in[i].d, r->x[(size_t)k * p->n_in + i]), &e);
+		rc = scenario_set(&sc, p->in[i].field, r->x[(size_t)k * p->n_in + i], &e);
 	if (rc == 0)
 		rc = sim_run(&sc, w->sv, &w->s, &e);
 	if (rc) {
@@ -231,23 +235,50 @@ static void make_sample(const struct rob_problem *p, double *x)
 	free(p2);
 }
 
-static void summarise(const struct rob_run *r)
+/* Unit coordinates into the inputs' values, in place. */
+static void to_values(const struct rob_problem *p, long rows, double *x)
 {
-	const struct rob_problem *p = r->p;
-	struct rob_result *res = r->res;
+	for (long k = 0; k < rows; k++)
+		for (int i = 0; i < p->n_in; i++)
+			x[k * p->n_in + i] = uq_dist_quantile(&p->in[i].d, x[k * p->n_in + i]);
+}
+
+/* The box a surface is fitted over: each input's 0.1 % and 99.9 %
+ * quantiles (a uniform's bounds). */
+static void surface_box(const struct rob_problem *p, double *lo, double *hi)
+{
+	for (int i = 0; i < p->n_in; i++) {
+		const struct uq_dist *d = &p->in[i].d;
+		lo[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 0 : 0.001);
+		hi[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 1 : 0.999);
+	}
+}
+
+static void add_warn(struct rob_result *res, const char *msg)
+{
+	res->warn = realloc(res->warn, sizeof(char *) * (res->n_warn + 1));
+	if (!res->warn)
+		abort();
+	res->warn[res->n_warn++] = xstrdup(msg);
+}
+
+/* The statistics of raw (rows * n_metrics, NAN failed). */
+static void summarise(const struct rob_problem *p, struct rob_result *res,
+		      const double *raw, int rows)
+{
 	int nm = res->n_metrics, d = p->n_in;
-	int ns = p->method == UQ_SOBOL ? 2 * p->samples : res->n_rows;
-	double *y = xmalloc(sizeof(double) * res->n_rows);
+	int ns = p->method == UQ_SOBOL ? 2 * p->samples : rows;
+	double *y = xmalloc(sizeof(double) * rows);
 
 	res->stats = xcalloc(nm, sizeof(*res->stats));
 	for (int m = 0; m < nm; m++) {
-		for (int k = 0; k < res->n_rows; k++)
-			y[k] = res->raw[(size_t)k * nm + m];
+		for (int k = 0; k < rows; k++)
+			y[k] = raw[(size_t)k * nm + m];
 		uq_stats(y, ns, &res->stats[m]);
 	}
 	for (int l = 0; l < p->n_lim; l++) {
 		for (int k = 0; k < ns; k++)
-			y[k] = res->raw[(size_t)k * nm + p->lim[l].metric];
+			y[k] = raw[(size_t)k * nm + p->lim[l].metric];
 		res->prob[l].n = uq_exceedance(y, ns, p->lim[l].max, &res->prob[l].p,
 					       res->prob[l].ci);
 	}
@@ -255,15 +286,114 @@ static void summarise(const struct rob_run *r)
 		res->has_sobol = 1;
 		res->sobol = xcalloc((size_t)nm * d, sizeof(*res->sobol));
 		for (int m = 0; m < nm; m++) {
-			for (int k = 0; k < res->n_rows; k++)
-				y[k] = res->raw[(size_t)k * nm + m];
+			for (int k = 0; k < rows; k++)
+				y[k] = raw[(size_t)k * nm + m];
 			res->sobol_rows = uq_sobol_indices(d, p->samples, y, ROB_BOOTSTRAP,
 							   p->seed, res->sobol + (size_t)m * d);
 		}
 	}
-	for (int k = 0; k < res->n_rows; k++)
-		res->n_failed += !r->ok[k];
 	free(y);
+}
+
+/* The physical range of a metric, as the surrogate study's. */
+static void metric_range(int m, double *lo, double *hi)
+{
+	static const char *const nonneg[] = {
+		"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
+		"max_deformation_m", "max_occupant_excursion_m",
+		"rebound_velocity_kmh", "delta_err_g", "max_vehicle_travel_m", NULL,
+	};
+	*lo = -INFINITY;
+	*hi = INFINITY;
+	for (int i = 0; nonneg[i]; i++)
+		if (!strcmp(nonneg[i], metric_names[m]))
+			*lo = 0;
+	if (!strcmp(metric_names[m], "ais3_risk")) {
+		*lo = 0;
+		*hi = 1;
+	}
+}
+
+/* On a surface: one per metric over the design rows that ran, asked at
+ * the samples; the statistics are theirs. */
+static void summarise_surface(const struct rob_run *r, const double *lo,
+			      const double *hi)
+{
+	const struct rob_problem *p = r->p;
+	struct rob_result *res = r->res;
+	int nm = res->n_metrics, d = p->n_in, m_ok = 0;
+	long ns = n_samples(p);
+	double *u = xmalloc(sizeof(double) * res->n_rows * d);
+	double *y = xmalloc(sizeof(double) * res->n_rows);
+	double *xs = xmalloc(sizeof(double) * ns * d), *us = xmalloc(sizeof(double) * ns * d);
+	double *pr = xmalloc(sizeof(double) * ns * nm);
+	int *far = xcalloc(ns, sizeof(int));
+	char msg[512];
+
+	for (int k = 0; k < res->n_rows; k++)
+		if (r->ok[k])
+			doe_encode(d, 1, lo, hi, r->x + (size_t)k * d, u + (size_t)m_ok++ * d);
+	make_sample(p, xs);
+	to_values(p, ns, xs);
+	doe_encode(d, (int)ns, lo, hi, xs, us);
+	res->n_samples = (int)ns;
+	res->fit_kind = xmalloc(sizeof(int) * nm);
+	res->fit_r2_pred = xmalloc(sizeof(double) * nm);
+	for (int m = 0; m < nm; m++) {
+		struct surface sf;
+		struct surf_opts so;
+		struct err e;
+		int c = 0, n_out = 0;
+		for (int k = 0; k < res->n_rows; k++)
+			if (r->ok[k])
+				y[c++] = res->raw[(size_t)k * nm + m];
+		surf_opts_init(&so);
+		so.seed = p->seed;
+		metric_range(m, &so.lo, &so.hi);
+		res->fit_kind[m] = -1;
+		res->fit_r2_pred[m] = NAN;
+		if (surf_fit(p->surface, d, c, u, y, &so, &sf, &e)) {
+			for (long k = 0; k < ns; k++)
+				pr[k * nm + m] = NAN;
+			surf_release(&sf);
+			continue;
+		}
+		res->fit_kind[m] = sf.kind;
+		res->fit_r2_pred[m] = sf.r2_pred;
+		for (long k = 0; k < ns; k++) {
+			double v = surf_predict(&sf, us + k * d, NULL);
+			unsigned fl = surf_trust(&sf, us + k * d, v, NAN);
+			pr[k * nm + m] = v;
+			n_out += !!(fl & SURF_OUT_OF_RANGE);
+			if (m == 0)
+				far[k] = !!(fl & SURF_FAR);
+		}
+		if (n_out) {
+			snprintf(msg, sizeof(msg), "'%s': the surface predicts outside the "
+				 "metric's physical range at %d of %ld samples",
+				 metric_names[m], n_out, ns);
+			add_warn(res, msg);
+		}
+		surf_release(&sf);
+	}
+	{
+		int nf = 0;
+		for (long k = 0; k < ns; k++)
+			nf += far[k];
+		if (nf) {
+			snprintf(msg, sizeof(msg), "%d of %ld samples lie far from the "
+				 "surface's design (the inputs' 0.1 %%..99.9 %% box): "
+				 "extrapolated", nf, ns);
+			add_warn(res, msg);
+		}
+	}
+	summarise(p, res, pr, (int)ns);
+	free(u);
+	free(y);
+	free(xs);
+	free(us);
+	free(pr);
+	free(far);
 }
 
 void *rob_study_run(const void *problem, const struct study_ctx *c,
@@ -273,6 +403,7 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 	struct rob_result *res = xcalloc(1, sizeof *res);
 	struct rob_run r;
 	int workers = c->workers > 0 ? c->workers : 1, block;
+	double lo[ROB_MAX_INPUTS], hi[ROB_MAX_INPUTS];
 
 	if (workers > 64)
 		workers = 64;
@@ -289,7 +420,14 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 	res->raw = xmalloc(sizeof(double) * (size_t)res->n_rows * res->n_metrics);
 	r.x = xmalloc(sizeof(double) * (size_t)res->n_rows * (p->n_in ? p->n_in : 1));
 	r.ok = xcalloc(res->n_rows, 1);
-	make_sample(p, r.x);
+	if (p->on_surface) {
+		doe_latin_hypercube(p->n_in, res->n_rows, p->seed, 20000, r.x);
+		surface_box(p, lo, hi);
+		doe_decode(p->n_in, res->n_rows, lo, hi, r.x, r.x);
+	} else {
+		make_sample(p, r.x);
+		to_values(p, res->n_rows, r.x);
+	}
 	load_resume(&r);
 	block = 32 * workers > 256 ? 32 * workers : 256;
 	while (r.done < res->n_rows) {
@@ -307,7 +445,12 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 		save(&r);
 		report(&r);
 	}
-	summarise(&r);
+	for (int k = 0; k < res->n_rows; k++)
+		res->n_failed += !r.ok[k];
+	if (p->on_surface)
+		summarise_surface(&r, lo, hi);
+	else
+		summarise(p, res, res->raw, res->n_rows);
 	res->evaluations = r.runs_before + r.done -
 			   (res->resumed_at > 0 ? res->resumed_at : 0);
 	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
@@ -325,5 +468,10 @@ void rob_result_free(struct rob_result *r)
 	free(r->first_failure);
 	free(r->stats);
 	free(r->sobol);
+	free(r->fit_kind);
+	free(r->fit_r2_pred);
+	for (int k = 0; k < r->n_warn; k++)
+		free(r->warn[k]);
+	free(r->warn);
 	free(r);
 }

@@ -13,6 +13,11 @@
  * far, so a resumed study runs only the samples still missing and ends
  * with the same result.  Progress: done / planned runs after each block.
  *
+ * On a surface (on_surface): the rows are the design's, the samples go
+ * to the surfaces (one per metric, optim/surface.h), which cost no runs;
+ * the statistics are the surfaces', with warnings where samples fall
+ * far from the design or predictions outside a metric's physical range.
+ *
  * Sample rows: monte-carlo and latin-hypercube, N rows; sobol, N (d + 2)
  * rows (A, B, then AB_1..AB_d; uq_saltelli_design), the statistics and
  * probabilities over the 2N rows of A and B (independent draws of the
@@ -25,6 +30,7 @@
 
 #include "sim.h"
 #include "study.h"
+#include "../optim/surface.h"
 #include "../optim/uq.h"
 
 enum { ROB_MAX_INPUTS = 16, ROB_MAX_LIMITS = 16, ROB_MAX_RUNS = 200000,
@@ -49,9 +55,16 @@ struct rob_problem {
 	uint64_t seed;
 	int n_lim;
 	struct rob_limit lim[ROB_MAX_LIMITS];
+	/* "surface": sample a surface fitted to surface_points runs of the
+	 * model (a maximin Latin hypercube over each input's 0.1 %..99.9 %
+	 * quantiles, the bounds of a uniform) instead of the model */
+	int on_surface;
+	enum surf_kind surface;
+	int surface_points;
 };
 
-/* The runs p plans: N, or N (d + 2) for sobol. */
+/* The runs p plans: N, or N (d + 2) for sobol; surface_points on a
+ * surface. */
 long rob_planned(const struct rob_problem *p);
 
 struct rob_prob {
@@ -70,6 +83,14 @@ struct rob_result {
 	struct uq_sobol *sobol;          /* n_metrics * n_in (metric-major) */
 	long evaluations;                /* runs made (this and earlier
 					  * sessions) */
+	/* on a surface: per metric the surface fitted (kind, -1 when it
+	 * could not be) and its leave-one-out predicted R^2, the samples it
+	 * was asked at, and warnings where it is not to be believed */
+	int *fit_kind;
+	double *fit_r2_pred;
+	int n_samples;
+	int n_warn;
+	char **warn;
 	double wall_s;
 	int resumed_at;                  /* rows a checkpoint held, -1 */
 };

@@ -20,11 +20,16 @@
  *  - the same seed gives the same result; a study cancelled after its
  *    first block and resumed from the checkpoint gives the same result as
  *    an uninterrupted one (wall_s aside) and runs only the rest;
+ *  - the two-input study on a kriging surface of 20 model runs against
+ *    the model's 1024 (256 Sobol' rows): mean within 0.1 %, deviation within
+ *    1 %, P(hic15 > 30) inside the model's interval, first-order indices
+ *    within 0.02;
  *  - a sample outside a field's range is a failed run, counted and
  *    reported, not an error of the study;
  *  - bad input: a non-positive deviation, crossed bounds, bounds outside
- *    the field's range, an unknown field, method or metric, "surface",
- *    too many sobol runs: each an error naming its field (400, 413, 422).
+ *    the field's range, an unknown field, method or metric or surface,
+ *    too few surface points, surface_points without a surface, too many
+ *    sobol runs: each an error naming its field (400, 413, 422).
  */
 #include <string.h>
 #include "test.h"
@@ -268,6 +273,55 @@ static void sobol_two_and_resume(void)
 	json_decref(c);
 }
 
+/* The same study on a kriging surface of 20 runs against the model's
+ * 4096 (the reference): mean within 0.1 %, deviation within 1 %, each
+ * P(exceedance) inside the model's Wilson interval, Sobol' first-order
+ * indices within 0.02. */
+static void on_surface(void)
+{
+	char text[1024];
+	struct ctx x, y;
+	struct err e;
+	json_t *a, *b;
+
+	snprintf(text, sizeof(text), "%.*s, \"surface\": \"kriging\"}",
+		 (int)strlen(two_inputs) - 1, two_inputs);
+	ctx_init(&x, 2);
+	a = run(two_inputs, &x, &e);
+	ctx_init(&y, 2);
+	b = run(text, &y, &e);
+	CHECK(a && b, "on a surface: %s", e.msg);
+	if (a && b) {
+		const char *ms[] = {"hic15", "max_deformation_m", "peak_vehicle_decel_g"};
+		for (int i = 0; i < 3; i++) {
+			double ma = num_at(a, "metrics", ms[i], "mean"), mb = num_at(b, "metrics", ms[i], "mean");
+			double sa = num_at(a, "metrics", ms[i], "std"), sb = num_at(b, "metrics", ms[i], "std");
+			double fa = num_at(json_object_get(json_object_get(a, "sobol"), ms[i]),
+					   "speed_kmh", "first", NULL);
+			double fb = num_at(json_object_get(json_object_get(b, "sobol"), ms[i]),
+					   "speed_kmh", "first", NULL);
+			printf("%s: model mean %.5g std %.4g S(speed) %.3f; kriging surface of 20 runs "
+			       "mean %.5g std %.4g S(speed) %.3f (LOO R^2 %.6f)\n", ms[i], ma, sa, fa,
+			       mb, sb, fb, num_at(b, "surface_fit", ms[i], "r2_pred"));
+			CHECK_NEAR(mb, ma, 0.001, "surface mean");
+			CHECK_NEAR(sb, sa, 0.01, "surface std");
+			CHECK(fabs(fa - fb) <= 0.02, "%s: S(speed) %g vs %g", ms[i], fb, fa);
+		}
+		json_t *pa = json_array_get(json_object_get(a, "probabilities"), 0);
+		json_t *pb = json_array_get(json_object_get(b, "probabilities"), 0);
+		double p = num_at(pb, "p", NULL, NULL);
+		CHECK(json_number_value(json_array_get(json_object_get(pa, "ci95"), 0)) <= p &&
+		      p <= json_number_value(json_array_get(json_object_get(pa, "ci95"), 1)),
+		      "surface P %g outside the model's interval", p);
+		CHECK(json_integer_value(json_object_get(b, "evaluations")) == 20,
+		      "surface runs %lld", (long long)json_integer_value(json_object_get(b, "evaluations")));
+	}
+	json_decref(x.last);
+	json_decref(y.last);
+	json_decref(a);
+	json_decref(b);
+}
+
 static void failures(void)
 {
 	struct ctx x;
@@ -307,7 +361,9 @@ static void errors(void)
 		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"samples\": 1", "samples", 422},
 		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"method\": \"sobol\", \"samples\": 90000", "samples", 413},
 		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"limits\": [{\"metric\": \"hic99\", \"max\": 1}]", "limits[0].metric", 422},
-		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"surface\": \"kriging\"", "surface", 422},
+		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"surface\": \"cubic\"", "surface", 400},
+		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"surface\": \"quadratic\", \"surface_points\": 2", "surface_points", 422},
+		{"\"uncertainty\": {\"mu2\": {\"uniform\": [2, 4]}}, \"surface_points\": 20", "surface_points", 422},
 	};
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		char text[512];
@@ -333,6 +389,7 @@ int main(void)
 	exceedance("latin-hypercube");
 	sobol_one_input();
 	sobol_two_and_resume();
+	on_surface();
 	failures();
 	errors();
 	TEST_MAIN_END();
