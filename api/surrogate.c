@@ -256,10 +256,60 @@ static int parse_sequential(json_t *s, struct surr_job *j, struct err *e)
 	return 0;
 }
 
+/* "kriging": {"trend", "correlation", "nugget"} and "rbf": {"kernel"}:
+ * the learning surfaces' options (for "kriging" / "rbf" / "auto"). */
+static int parse_learn_opts(json_t *s, struct surr_job *j, struct err *e)
+{
+	static const char *const kkeys[] = {"trend", "correlation", "nugget", NULL};
+	static const char *const rkeys[] = {"kernel", NULL};
+	static const struct name_val trends[] = {{"constant", SURF_TREND_CONSTANT},
+		{"linear", SURF_TREND_LINEAR}, {NULL, 0}};
+	static const struct name_val corrs[] = {{"gaussian", SURF_GAUSSIAN},
+		{"matern52", SURF_MATERN52}, {NULL, 0}};
+	static const struct name_val kernels[] = {{"cubic", SURF_CUBIC},
+		{"thin-plate", SURF_THIN_PLATE}, {NULL, 0}};
+	struct surr_spec *sp = &j->st.sp.sp;
+	json_t *k = json_object_get(s, "kriging"), *r = json_object_get(s, "rbf"), *n;
+	int v;
+
+	if ((k || r) && sp->learn != SURF_KRIGING && sp->learn != SURF_RBF &&
+	    sp->learn != SURF_AUTO)
+		return err_field(e, ERR_UNUSABLE, k ? "surrogate.kriging" : "surrogate.rbf",
+				 "'%s' applies to the kriging, rbf and auto surfaces",
+				 k ? "surrogate.kriging" : "surrogate.rbf");
+	if (only_keys(k, "surrogate.kriging", kkeys, e) ||
+	    only_keys(r, "surrogate.rbf", rkeys, e) ||
+	    get_name(k, "trend", "surrogate.kriging.trend", trends, SURF_TREND_CONSTANT, &v, e))
+		return -1;
+	sp->trend = v;
+	if (get_name(k, "correlation", "surrogate.kriging.correlation", corrs,
+		     SURF_GAUSSIAN, &v, e))
+		return -1;
+	sp->corr = v;
+	if (get_name(r, "kernel", "surrogate.rbf.kernel", kernels, SURF_CUBIC, &v, e))
+		return -1;
+	sp->kernel = v;
+	if ((n = json_object_get(k, "nugget"))) {
+		sp->nugget_set = 1;
+		if (json_is_string(n) && !strcmp(json_string_value(n), "estimate"))
+			sp->nugget = -1;
+		else if (json_is_number(n) && json_number_value(n) >= 0 &&
+			 json_number_value(n) <= 1)
+			sp->nugget = json_number_value(n);
+		else
+			return err_field(e, json_is_number(n) ? ERR_UNUSABLE : ERR_BAD_INPUT,
+					 "surrogate.kriging.nugget", "'surrogate.kriging."
+					 "nugget' must be a number in [0, 1] (relative to the "
+					 "responses' variance) or \"estimate\"");
+	}
+	return 0;
+}
+
 static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 {
 	static const char *const keys[] = {"design", "surface", "verify",
-					   "iterations", "initial_range_pct", NULL};
+					   "iterations", "initial_range_pct", "kriging",
+					   "rbf", NULL};
 	json_t *v = json_object_get(s, "verify");
 	int surf;
 
@@ -282,7 +332,7 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 				 "not apply to a surrogate study (one speed: "
 				 "'speed_kmh')");
 	return parse_design(json_object_get(s, "design"), j, e) ||
-	       parse_sequential(s, j, e);
+	       parse_learn_opts(s, j, e) || parse_sequential(s, j, e);
 }
 
 /* ---- "evaluator" ---- */
@@ -480,6 +530,19 @@ static json_t *job_canonical(const struct opt_study *j)
 	}
 	s = json_pack("{sosssb}", "design", d, "surface",
 		      name_of(learn_names, sp->learn), "verify", sp->verify);
+	if (sp->trend != SURF_TREND_CONSTANT || sp->corr != SURF_GAUSSIAN || sp->nugget_set) {
+		json_t *k = json_object();
+		if (sp->trend != SURF_TREND_CONSTANT)
+			json_object_set_new(k, "trend", json_string("linear"));
+		if (sp->corr != SURF_GAUSSIAN)
+			json_object_set_new(k, "correlation", json_string("matern52"));
+		if (sp->nugget_set)
+			json_object_set_new(k, "nugget", sp->nugget < 0 ? json_string("estimate")
+					    : json_real(sp->nugget));
+		json_object_set_new(s, "kriging", k);
+	}
+	if (sp->kernel != SURF_CUBIC)
+		json_object_set_new(s, "rbf", json_pack("{ss}", "kernel", "thin-plate"));
 	if (j->sp.sequential) {
 		json_object_set_new(s, "iterations", json_integer(j->sp.iterations));
 		json_object_set_new(s, "initial_range_pct",
@@ -581,6 +644,10 @@ static json_t *learned_fit_json(const struct opt_problem *s,
 			json_object_set_new(t, s->var[k], num(sf->krig.theta[k]));
 		json_object_set_new(o, "theta", t);
 		json_object_set_new(o, "nugget", num(sf->krig.nugget));
+		json_object_set_new(o, "trend", json_string(sf->krig.trend ==
+				    SURF_TREND_LINEAR ? "linear" : "constant"));
+		json_object_set_new(o, "correlation", json_string(sf->krig.corr ==
+				    SURF_MATERN52 ? "matern52" : "gaussian"));
 		if (sf->krig.jitter > 0)
 			json_object_set_new(o, "jitter", num(sf->krig.jitter));
 	}

@@ -347,6 +347,11 @@ static int fit_surfaces(struct srun *r, struct err *e)
 	}
 	surf_opts_init(&so);
 	so.seed = (uint64_t)r->p->sp.seed;
+	so.trend = r->p->sp.trend;
+	so.corr = r->p->sp.corr;
+	so.kernel = r->p->sp.kernel;
+	if (r->p->sp.nugget_set)
+		so.nugget = r->p->sp.nugget;
 	for (int j = 0; !rc && j < res->n_fit; j++) {
 		int c = 0, mj = res->fit_metric[j];
 		for (int k = 0; k < res->N; k++)

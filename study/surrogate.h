@@ -41,6 +41,13 @@ struct surr_spec {
 				       * SURF_QUADRATIC (= surface), or
 				       * SURF_KRIGING, SURF_RBF, SURF_AUTO */
 	int verify;
+	/* the learning surfaces' options (optim/surface.h); zero: the
+	 * defaults (constant trend, Gaussian correlation, cubic rbf) */
+	enum surf_trend trend;
+	enum surf_corr corr;
+	enum surf_kernel kernel;
+	int nugget_set;               /* 0: 1e-10 */
+	double nugget;                /* < 0: estimated */
 };
 
 struct ext_spec;

@@ -625,6 +625,10 @@ static void test_sequential_errors(void)
 		 "{\"initial_range_pct\": 0}", "surrogate.initial_range_pct"},
 		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"iterations\": 5}",
 		 "surrogate.iterations"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"kriging\": {\"trend\": \"linear\"}}",
+		 "surrogate.kriging"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"surface\": \"kriging\","
+		 "\"kriging\": {\"nugget\": 2}}", "surrogate.kriging.nugget"},
 	};
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		char text[2048];
@@ -643,9 +647,48 @@ static void test_sequential_errors(void)
 	}
 }
 
+/* The kriging options: a linear trend and an estimated nugget reach the
+ * fit (and the canonical problem), a bad trend names its field. */
+static void test_kriging_options(void)
+{
+	json_t *b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		"\"surrogate\": {\"design\": {\"points\": 30}, \"surface\": \"kriging\","
+		"\"kriging\": {\"trend\": \"linear\", \"nugget\": \"estimate\"}}");
+	struct ctx x;
+	struct err e;
+	json_t *res, *canon, *f;
+
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon && !strcmp(json_string_value(json_object_get(json_object_get(json_object_get(
+		canon, "surrogate"), "kriging"), "nugget")), "estimate"), "canonical kriging options");
+	json_decref(canon);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "kriging options: %s", e.msg);
+	f = json_object_get(json_object_get(res, "fit"), "hic15");
+	CHECK(f && !strcmp(json_string_value(json_object_get(f, "trend")), "linear") &&
+	      json_number_value(json_object_get(f, "r2_pred")) > 0.99,
+	      "kriging linear trend: r2_pred %g", json_number_value(json_object_get(f, "r2_pred")));
+	printf("kriging, linear trend, estimated nugget, narrow box: hic15 r2_pred %.5f, nugget "
+	       "%.3g; optimum hic15 verified %.4f\n", json_number_value(json_object_get(f, "r2_pred")),
+	       json_number_value(json_object_get(f, "nugget")),
+	       metric(json_object_get(res, "best"), "hic15"));
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+	b = problem("\"objectives\": [\"hic15\"], \"surrogate\": {\"surface\": \"auto\","
+		    "\"kriging\": {\"trend\": \"cubic\"}}");
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(!canon && e.status == ERR_BAD_INPUT && !strcmp(e.field, "surrogate.kriging.trend"),
+	      "bad trend: %d '%s'", e.status, e.field);
+	json_decref(canon);
+	json_decref(b);
+}
+
 int main(void)
 {
 	test_kamal_eidv();
+	test_kriging_options();
 	test_front();
 	test_wide_box();
 	test_sequential_kamal();
