@@ -480,6 +480,108 @@ int surrogate_requested(json_t *body)
 	return json_is_object(body) && json_object_get(body, "strategy") != NULL;
 }
 
+/* ---- reliability constraints (SPEC 14) ---- */
+
+/* The "probability" of each constraint of b (a copy) taken out into j
+ * (the optimisation's own parser knows none). */
+static int strip_probabilities(json_t *b, struct surr_job *j, struct err *e)
+{
+	json_t *c = json_object_get(b, "constraints");
+	struct surr_problem *sp = &j->st.sp;
+
+	for (size_t i = 0; json_is_array(c) && i < json_array_size(c); i++) {
+		json_t *o = json_array_get(c, i), *v = json_object_get(o, "probability");
+		char f[64];
+		if (!v)
+			continue;
+		snprintf(f, sizeof(f), "constraints[%zu].probability", i);
+		if (!json_is_number(v))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a number", f);
+		if (!(json_number_value(v) > 0 && json_number_value(v) < 1))
+			return err_field(e, ERR_UNUSABLE, f, "'%s' must be in (0, 1), got %g",
+					 f, json_number_value(v));
+		if (sp->n_rel >= OPTIM_MAX_CON)
+			return err_field(e, ERR_UNUSABLE, f, "too many reliability constraints");
+		sp->rel_con[sp->n_rel] = (int)i;
+		sp->rel_prob[sp->n_rel] = json_number_value(v);
+		sp->n_rel++;
+		json_object_del(o, "probability");
+	}
+	return 0;
+}
+
+/* "uncertainty" of an optimisation: the relative normal scatter of design
+ * variables the reliability constraints hold under. */
+static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	const struct opt_problem *o = &j->st.opt;
+	const char *key;
+	json_t *v;
+
+	sp->rel_samples = 512;
+	sp->rel_verify = 200;
+	if (!u && !sp->n_rel)
+		return 0;
+	if (!u)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "a constraint with a "
+				 "'probability' needs the problem's 'uncertainty'");
+	if (!sp->n_rel)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "'uncertainty' of an "
+				 "optimisation applies to constraints with a 'probability' "
+				 "(a robustness study: POST /api/v1/robustness)");
+	if (!json_is_object(u) || json_object_size(u) < 1 ||
+	    json_object_size(u) > OPTIM_MAX_VAR)
+		return err_field(e, ERR_BAD_INPUT, "uncertainty", "'uncertainty' must be an "
+				 "object of 1 to %d variables", OPTIM_MAX_VAR);
+	if (o->n_obj != 1 || (o->algo->flags & ALGO_FRONT))
+		return err_field(e, ERR_UNUSABLE, "objectives", "reliability constraints "
+				 "take one objective (sqp, ga, hybrid)");
+	json_object_foreach(u, key, v) {
+		char f[96];
+		int vi = -1;
+		json_t *r = json_object_get(v, "normal_rel");
+		snprintf(f, sizeof(f), "uncertainty.%.60s", key);
+		for (int i = 0; i < o->n_var; i++)
+			if (!strcmp(o->var[i], key))
+				vi = i;
+		if (vi < 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': only design variables "
+					 "scatter in an optimisation (a relative normal "
+					 "around the design: {\"normal_rel\": r})", f);
+		if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
+					 "r} (a design variable's scatter is relative)", f);
+		if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
+			return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
+					 "must be in (0, 1), got %g", f, json_number_value(r));
+		sp->scatter_var[sp->n_scatter] = vi;
+		sp->scatter_rel[sp->n_scatter] = json_number_value(r);
+		sp->n_scatter++;
+	}
+	if (!sp->sp.verify)
+		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "reliability "
+				 "constraints are verified: 'surrogate.verify' must be true");
+	return 0;
+}
+
+static void reliability_canonical(const struct opt_study *j, json_t *c)
+{
+	const struct surr_problem *sp = &j->sp;
+	json_t *cons = json_object_get(c, "constraints"), *u;
+
+	if (!sp->n_rel)
+		return;
+	for (int k = 0; k < sp->n_rel; k++)
+		json_object_set_new(json_array_get(cons, sp->rel_con[k]), "probability",
+				    json_real(sp->rel_prob[k]));
+	u = json_object();
+	for (int i = 0; i < sp->n_scatter; i++)
+		json_object_set_new(u, j->opt.var[sp->scatter_var[i]],
+				    json_pack("{sf}", "normal_rel", sp->scatter_rel[i]));
+	json_object_set_new(c, "uncertainty", u);
+}
+
 /* Parse body into j (allocated by the caller).  0, or -1 with e set; on
  * success the caller releases j->st.opt.base. */
 static int job_parse(json_t *body, struct surr_job *j, int doe_only,
@@ -495,10 +597,16 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		return err_field(e, ERR_BAD_INPUT, "strategy", "'strategy' must be "
 				 "\"surrogate\" or \"sequential\" (or left out)");
 	j->st.sp.sequential = !doe_only && !strcmp(json_string_value(st), "sequential");
-	b = json_copy(body);
+	/* deep: the constraints' "probability" is taken out of the copy */
+	b = json_deep_copy(body);
 	json_object_del(b, "strategy");
 	json_object_del(b, "surrogate");
 	json_object_del(b, "evaluator");
+	json_object_del(b, "uncertainty");
+	if (strip_probabilities(b, j, e)) {
+		json_decref(b);
+		return -1;
+	}
 	rc = optimization_parse(b, &j->st.opt, e);
 	json_decref(b);
 	if (rc)
@@ -506,7 +614,8 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	j->st.sp.opt = &j->st.opt;
 	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||
-	    parse_evaluator(json_object_get(body, "evaluator"), j, e)) {
+	    parse_evaluator(json_object_get(body, "evaluator"), j, e) ||
+	    parse_reliability(json_object_get(body, "uncertainty"), j, e)) {
 		scenario_release(&j->st.opt.base);
 		return -1;
 	}
@@ -548,6 +657,7 @@ static json_t *job_canonical(const struct opt_study *j)
 		json_object_set_new(s, "initial_range_pct",
 				    json_real(100 * j->sp.initial_range));
 	}
+	reliability_canonical(j, c);
 	json_object_set_new(c, "strategy", json_string(j->sp.sequential ?
 						       "sequential" : "surrogate"));
 	json_object_set_new(c, "surrogate", s);
@@ -713,6 +823,38 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 	return o;
 }
 
+/* The reliability constraints at a best point: P on the surfaces and
+ * verified, with its interval and runs. */
+static void reliability_json(const struct opt_study *j, const struct surr_result *r,
+			     json_t *best)
+{
+	const struct surr_problem *sp = &j->sp;
+	json_t *a;
+
+	if (!sp->n_rel || !best)
+		return;
+	a = json_array();
+	for (int k = 0; k < sp->n_rel; k++) {
+		int c = sp->rel_con[k];
+		json_t *o = json_pack("{ss}", "metric", metric_names[j->opt.con_metric[c]]);
+		if (!isnan(j->opt.con_max[c]))
+			json_object_set_new(o, "max", json_real(j->opt.con_max[c]));
+		if (!isnan(j->opt.con_min[c]))
+			json_object_set_new(o, "min", json_real(j->opt.con_min[c]));
+		json_object_set_new(o, "probability", json_real(sp->rel_prob[k]));
+		json_object_set_new(o, "p_predicted", num(r->rel_pred_p[k]));
+		if (r->rel_runs[k]) {
+			json_object_set_new(o, "p", num(r->rel_p[k]));
+			json_object_set_new(o, "ci95", json_pack("[oo]", num(r->rel_ci[k][0]),
+								  num(r->rel_ci[k][1])));
+			json_object_set_new(o, "runs", json_integer(r->rel_runs[k]));
+			json_object_set_new(o, "met", json_boolean(r->rel_p[k] >= sp->rel_prob[k]));
+		}
+		json_array_append_new(a, o);
+	}
+	json_object_set_new(best, "reliability", a);
+}
+
 static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 			 json_t *o)
 {
@@ -740,6 +882,7 @@ static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 	} else if (a->has_best) {
 		json_object_set_new(o, "best", point_json(j, r, &a->best,
 							  v ? &r->ver[0] : NULL));
+		reliability_json(j, r, json_object_get(o, "best"));
 	}
 	if (r->best_doe >= 0) {
 		int k = r->best_doe;
@@ -829,6 +972,7 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
 		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
 							   it->res.n_ver ? &it->res.ver[0] : NULL));
+		reliability_json(j, &it->res, json_object_get(io, "best"));
 		json_object_set_new(io, "design_change", num(it->design_change));
 		json_object_set_new(io, "objective_change", num(it->objective_change));
 		json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
@@ -836,6 +980,7 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 	}
 	json_object_set_new(o, "iterations", its);
 	json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
+	reliability_json(j, r, json_object_get(o, "best"));
 	json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
 	json_object_set_new(o, "stop", json_string(r->stop));
 	if (r->n_warn)

@@ -163,6 +163,16 @@ static void verified_value(const struct opt_problem *o, struct surr_iter *it)
 		it->violation = INFINITY;
 }
 
+/* A reliability constraint its verification misses makes the iteration
+ * infeasible by the probability it lacks. */
+static void reliability_value(const struct surr_problem *p, struct surr_iter *it)
+{
+	for (int k = 0; k < p->n_rel && !isnan(it->objective); k++)
+		if (!(it->res.rel_p[k] >= p->rel_prob[k]))
+			it->violation += p->rel_prob[k] - (isnan(it->res.rel_p[k]) ? 0 :
+							   it->res.rel_p[k]);
+}
+
 /* 1 when iteration a's verified run beats b's: feasible first, then the
  * smaller violation, then the smaller objective. */
 static int better(const struct surr_iter *a, const struct surr_iter *b)
@@ -250,6 +260,7 @@ int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
 		res->n_iter = s.k + 1;
 		s.runs_before += it->res.evaluations;
 		verified_value(o, it);
+		reliability_value(p, it);
 		copy_warnings(res, &it->res, s.k);
 		x = it->res.r.best.x;
 		it->design_change = it->objective_change = NAN;
@@ -285,6 +296,10 @@ int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
 		res->n_ver = 1;
 		res->ver = xcalloc(1, sizeof(*res->ver));
 		res->ver[0] = b->res.ver[0];
+		memcpy(res->rel_pred_p, b->res.rel_pred_p, sizeof(res->rel_pred_p));
+		memcpy(res->rel_p, b->res.rel_p, sizeof(res->rel_p));
+		memcpy(res->rel_ci, b->res.rel_ci, sizeof(res->rel_ci));
+		memcpy(res->rel_runs, b->res.rel_runs, sizeof(res->rel_runs));
 		res->n_fit = b->res.n_fit;
 		memcpy(res->fit_metric, b->res.fit_metric, sizeof(res->fit_metric));
 		if (b->violation != 0) {

@@ -23,6 +23,7 @@
 #include "../common/blob.h"
 #include "../common/clock.h"
 #include "../optim/front.h"
+#include "../optim/uq.h"
 
 #define SURR_CHECKPOINT_VERSION 1
 
@@ -49,9 +50,11 @@ long surr_cost(const struct surr_problem *p)
 	long ver = 0;
 
 	if (p->sequential && !p->doe_only)
-		return (long)p->iterations * (surr_points(p) + 1);
+		return (long)p->iterations * (surr_points(p) + 1 +
+					      (p->n_rel ? p->rel_verify : 0));
 	if (!p->doe_only && p->sp.verify)
-		ver = s->algo->flags & ALGO_FRONT ? s->pop : 1;
+		ver = (s->algo->flags & ALGO_FRONT ? s->pop : 1) +
+		      (p->n_rel ? p->rel_verify : 0);
 	return surr_points(p) + ver;
 }
 
@@ -403,8 +406,85 @@ static void best_design_point(struct srun *r)
 
 struct surf {
 	const struct surr_result *res;
+	const struct surr_problem *p;
 	const double *lo, *hi;
+	const double *z;          /* rel_samples * n_scatter standard normals */
 };
+
+/* n * d standard normals from a seeded Latin hypercube. */
+static double *normals(int n, int d, uint64_t seed)
+{
+	double *z = xmalloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * (d > 0 ? d : 1));
+
+	uq_sample(UQ_LATIN_HYPERCUBE, d, n, seed, z);
+	for (long i = 0; i < (long)n * d; i++)
+		z[i] = uq_norm_inv(z[i]);
+	return z;
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* The point x with the scatter of draw z[n_scatter] applied. */
+static void scattered(const struct surr_problem *p, const double *x,
+		      const double *z, double *xs)
+{
+	memcpy(xs, x, sizeof(double) * p->opt->n_var);
+	for (int i = 0; i < p->n_scatter; i++) {
+		int v = p->scatter_var[i];
+		xs[v] = x[v] * (1 + p->scatter_rel[i] * z[i]);
+	}
+}
+
+/* Does the value y meet constraint j of o? */
+static int con_holds(const struct opt_problem *o, int j, double y)
+{
+	return isfinite(y) && y != OPTIM_FAILED &&
+	       (isnan(o->con_max[j]) || y <= o->con_max[j]) &&
+	       (isnan(o->con_min[j]) || y >= o->con_min[j]);
+}
+
+/* The reliability constraints on the surfaces at x: into out[k] the
+ * rel_prob quantile of the metric's predictions over the draws (the
+ * lower quantile for a "min" bound), into pk[k] (if not NULL) the
+ * fraction of draws that meet the constraint. */
+static void rel_on_surfaces(const struct surf *sf, const double *x, double *out,
+			    double *pk)
+{
+	const struct surr_problem *p = sf->p;
+	const struct surr_result *res = sf->res;
+	int M = p->rel_samples, n = res->n;
+	double *y = xmalloc(sizeof(double) * M * (p->n_rel ? p->n_rel : 1));
+
+	for (int m = 0; m < M; m++) {
+		double xs[OPTIM_MAX_VAR], u[OPTIM_MAX_VAR];
+		scattered(p, x, sf->z + (size_t)m * p->n_scatter, xs);
+		doe_encode(n, 1, sf->lo, sf->hi, xs, u);
+		for (int k = 0; k < p->n_rel; k++) {
+			int j = p->rel_con[k], mj = p->opt->con_metric[j];
+			for (int f = 0; f < res->n_fit; f++)
+				if (res->fit_metric[f] == mj)
+					y[(size_t)k * M + m] = surf_predict(&res->surf[f], u, NULL);
+		}
+	}
+	for (int k = 0; k < p->n_rel; k++) {
+		int j = p->rel_con[k], hits = 0;
+		double *yk = y + (size_t)k * M, q = p->rel_prob[k];
+		for (int m = 0; m < M; m++)
+			hits += con_holds(p->opt, j, yk[m]);
+		if (pk)
+			pk[k] = (double)hits / M;
+		qsort(yk, M, sizeof(double), cmp_dbl);
+		/* the q quantile against a max, the 1 - q one against a min */
+		double h = (M - 1) * (isnan(p->opt->con_max[j]) ? 1 - q : q);
+		int lo = (int)floor(h);
+		out[k] = lo >= M - 1 ? yk[M - 1] : yk[lo] + (h - lo) * (yk[lo + 1] - yk[lo]);
+	}
+	free(y);
+}
 
 static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 {
@@ -421,6 +501,9 @@ static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 	raw[n_metrics()] = 1;   /* a prediction is valid; verify runs the model */
 	for (int j = 0; j < res->n_fit; j++)
 		raw[res->fit_metric[j]] = surf_predict(&res->surf[j], u, NULL);
+	/* the reliability constraints read slots after the validity */
+	if (s->p->n_rel)
+		rel_on_surfaces(s, x, raw + res->nr, NULL);
 	return 0;
 }
 
@@ -456,7 +539,7 @@ static int host_report_due(void *ud, int gen)
 static int optimise_surfaces(struct srun *r, struct err *e)
 {
 	const struct opt_problem *s = r->p->opt;
-	struct surf sf = {r->res, s->lo, s->hi};
+	struct surf sf = {r->res, r->p, s->lo, s->hi, NULL};
 	struct optim_problem p = r->real;
 	struct algo_opts o;
 	struct algo_host h;
@@ -467,6 +550,12 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	p.tctx_new = NULL;
 	p.tctx_free = NULL;
 	p.ud = &sf;
+	if (r->p->n_rel) {
+		sf.z = normals(r->p->rel_samples, r->p->n_scatter, (uint64_t)r->p->sp.seed ^ 0x72656c);
+		p.n_raw = r->res->nr + r->p->n_rel;
+		for (int k = 0; k < r->p->n_rel; k++)
+			p.con_raw[r->p->rel_con[k]] = r->res->nr + k;
+	}
 	opt_algo_opts(s, 0, &o);
 	algo_result_init(&r->res->r);
 	if (s->algo->prepare)
@@ -478,6 +567,11 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	rc = s->algo->run(&h, &r->res->r);
 	optim_eval_free(sh.ev);
 	r->res->has_opt = 1;
+	if (!rc && r->p->n_rel && r->res->r.has_best) {
+		double q[OPTIM_MAX_CON];
+		rel_on_surfaces(&sf, r->res->r.best.x, q, r->res->rel_pred_p);
+	}
+	free((double *)sf.z);
 	if (rc)
 		return err_set(e, r->cancelled ? ERR_CANCELLED : ERR_INTERNAL,
 			       "surrogate optimisation %s", r->cancelled ?
@@ -657,6 +751,70 @@ static void check_verified(struct srun *r)
 	}
 }
 
+/* The reliability constraints at the optimum with the real model: P of
+ * each over rel_verify scattered runs, its Wilson interval. */
+static int verify_reliability(struct srun *r, struct err *e)
+{
+	const struct surr_problem *p = r->p;
+	struct surr_result *res = r->res;
+	int M = p->rel_verify, n = res->n, nr = res->nr;
+	double *z = normals(M, p->n_scatter, (uint64_t)p->sp.seed ^ 0x766572);
+	double *x = xmalloc(sizeof(double) * M * n), *raw = xmalloc(sizeof(double) * nr);
+	double *f = xmalloc(sizeof(double) * M * OPTIM_MAX_OBJ);
+	int hits[OPTIM_MAX_CON] = {0}, runs = 0;
+
+	int outside = 0;
+
+	for (int m = 0; m < M; m++) {
+		scattered(p, res->r.best.x, z + (size_t)m * p->n_scatter, x + (size_t)m * n);
+		for (int i = 0; i < n; i++)
+			outside |= x[(size_t)m * n + i] < p->opt->lo[i] ||
+				   x[(size_t)m * n + i] > p->opt->hi[i];
+	}
+	for (int m = 0; m < M; m += r->workers) {
+		int b = M - m < r->workers ? M - m : r->workers;
+		optim_eval_points(r->ev, b, x + (size_t)m * n, NULL, f, NULL, NULL);
+		if (optim_eval_stopped(r->ev) || study_cancelled(r->ctx))
+			break;
+	}
+	for (int m = 0; m < M; m++) {
+		int ok;
+		if (!optim_eval_lookup(r->ev, x + (size_t)m * n, raw, &ok) || !ok)
+			continue;
+		runs++;
+		for (int k = 0; k < p->n_rel; k++)
+			hits[k] += con_holds(p->opt, p->rel_con[k],
+					     raw[p->opt->con_metric[p->rel_con[k]]]);
+	}
+	for (int k = 0; k < p->n_rel; k++) {
+		int j = p->rel_con[k];
+		res->rel_runs[k] = runs;
+		res->rel_p[k] = runs ? (double)hits[k] / runs : NAN;
+		uq_wilson(hits[k], runs, 1.959963984540054, &res->rel_ci[k][0], &res->rel_ci[k][1]);
+		if (runs && (res->rel_pred_p[k] < res->rel_ci[k][0] ||
+			     res->rel_pred_p[k] > res->rel_ci[k][1]))
+			add_warn(res, "'%s': the surfaces predict it holds with probability "
+				 "%.3f, outside the verification's interval [%.3f, %.3f]%s",
+				 metric_names[p->opt->con_metric[j]], res->rel_pred_p[k],
+				 res->rel_ci[k][0], res->rel_ci[k][1], outside ?
+				 ": the scatter reaches beyond the design's box, where the "
+				 "surfaces extrapolate" : "");
+		if (!(res->rel_p[k] >= p->rel_prob[k]))
+			add_warn(res, "'%s' holds with probability %.3f [%.3f, %.3f] over %d "
+				 "verification runs, below the required %g (predicted on the "
+				 "surfaces: %.3f)", metric_names[p->opt->con_metric[j]],
+				 res->rel_p[k], res->rel_ci[k][0], res->rel_ci[k][1], runs,
+				 p->rel_prob[k], res->rel_pred_p[k]);
+	}
+	free(z);
+	free(x);
+	free(raw);
+	free(f);
+	if (optim_eval_stopped(r->ev) || study_cancelled(r->ctx))
+		return err_set(e, ERR_CANCELLED, "surrogate study cancelled");
+	return 0;
+}
+
 /* The optimum, or each front point, run with the real model. */
 static int verify(struct srun *r, struct err *e)
 {
@@ -745,6 +903,9 @@ static int run_stages(struct srun *r, struct err *e)
 	trust_warnings(r);
 	r->stage = 2;
 	if (r->p->sp.verify && verify(r, e))
+		return -1;
+	if (r->p->sp.verify && r->p->n_rel && r->res->r.has_best &&
+	    verify_reliability(r, e))
 		return -1;
 	if (r->p->sp.verify)
 		check_verified(r);

@@ -61,6 +61,20 @@ struct surr_problem {
 	const struct ext_spec *ext;      /* NULL: the built-in model */
 	const struct surr_remote *remote;/* NULL: this process runs the
 					  * design points */
+	/* Reliability constraints (SPEC 14): constraint rel_con[k] of opt
+	 * must hold with probability rel_prob[k] under the relative normal
+	 * scatter scatter_rel[i] of design variable scatter_var[i].  On the
+	 * surfaces the constraint reads the rel_prob quantile of the metric
+	 * over rel_samples draws (common to every candidate); the optimum is
+	 * verified by rel_verify runs of such draws (P with its Wilson
+	 * interval).  One objective. */
+	int n_rel;
+	int rel_con[OPTIM_MAX_CON];
+	double rel_prob[OPTIM_MAX_CON];
+	int n_scatter;
+	int scatter_var[OPTIM_MAX_VAR];
+	double scatter_rel[OPTIM_MAX_VAR];
+	int rel_samples, rel_verify;
 	/* "strategy": "sequential" (SRSM, study/sequential.c): iterations
 	 * of the study above in a subregion that pans and zooms */
 	int sequential;
@@ -116,6 +130,11 @@ struct surr_result {
 	struct algo_result r;         /* on the surfaces: raw = predicted */
 	int n_ver;                    /* verified points (best, or front) */
 	struct algo_point *ver;       /* malloc'd, the real runs */
+	/* reliability constraints at the optimum: on the surfaces and
+	 * verified (P(constraint holds), its Wilson interval, the runs) */
+	double rel_pred_p[OPTIM_MAX_CON], rel_p[OPTIM_MAX_CON];
+	double rel_ci[OPTIM_MAX_CON][2];
+	int rel_runs[OPTIM_MAX_CON];
 	int *ver_keep;                /* n_ver (a front, verified): 1 when
 				       * the run is ok, feasible and not
 				       * dominated by another verified run */

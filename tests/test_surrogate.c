@@ -21,6 +21,11 @@
  *    result as an uninterrupted run (wall_s aside), and the resumed run
  *    simulates only the points still missing;
  *  - the doe kind prints exactly {design, responses, d_efficiency, fit};
+ *  - reliability constraints: an analytic problem with a known
+ *    reliability-based optimum (through tests/external/analytic.sh) and
+ *    kamal_eidv with scattered stiffness factors; their errors;
+ *  - the sequential strategy (SRSM): kamal_eidv at deformation <=
+ *    0.215 m ends feasible, an analytic problem reaches its optimum;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
 #include <limits.h>
@@ -685,9 +690,161 @@ static void test_kriging_options(void)
 	json_decref(b);
 }
 
+/* A reliability-based design with a known answer, through the external
+ * solver tests/external/analytic.sh: minimise lambda1 + mu1 subject to
+ * P(lambda1 mu1 >= 1) >= 0.95 with both scattered N(x, 5 % of x).  The
+ * product is lambda1 mu1 W, W = (1 + 0.05 z1)(1 + 0.05 z2) whatever the
+ * design, so the constraint is lambda1 mu1 >= 1 / q, q = W's 5 % quantile
+ * = 0.88584 (Monte Carlo over 2e7 draws), and the optimum is lambda1 = mu1
+ * = 1 / sqrt(q) = 1.06249, objective 2.12497.  Quadratic surfaces are
+ * exact for the product: the design within 1 %, the objective within 1 %;
+ * the 200 verification runs' Wilson interval holds 0.95 and the
+ * surfaces' P is within 0.02 of it. */
+static void test_reliability_analytic(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best, *rel;
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"surrogate\", \"variables\": {\"lambda1\": [0.5, 2], "
+		 "\"mu1\": [0.5, 2]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1,"
+		 "\"probability\": 0.95}], \"uncertainty\": {\"lambda1\": {\"normal_rel\":"
+		 "0.05}, \"mu1\": {\"normal_rel\": 0.05}},"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 9,"
+		 "\"seed\": 1}, \"surface\": \"quadratic\"}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "reliability analytic: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		double f = metric(best, "hic15"), t = 1.0624855, p = json_number_value(json_object_get(rel, "p"));
+		double lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+		double hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+		double pp = json_number_value(json_object_get(rel, "p_predicted"));
+		printf("reliability analytic: (%.5f, %.5f) objective %.5f, known (%.5f, %.5f) %.5f; "
+		       "P verified %.3f [%.3f, %.3f] over %lld runs, on the surfaces %.3f\n", l, m, f,
+		       t, t, 2 * t, p, lo, hi,
+		       (long long)json_integer_value(json_object_get(rel, "runs")), pp);
+		CHECK_NEAR(l, t, 0.01, "lambda1");
+		CHECK_NEAR(m, t, 0.01, "mu1");
+		CHECK_NEAR(f, 2 * t, 0.01, "objective");
+		CHECK(lo <= 0.95 && 0.95 <= hi, "0.95 outside [%g, %g]", lo, hi);
+		CHECK(fabs(pp - 0.95) <= 0.02, "surfaces' P %g", pp);
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 9 + 1 + 200,
+		      "runs: design, optimum, 200 scattered");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+/* kamal_eidv over the narrow box with lambda1 and lambda2 scattered by
+ * 5 %: P(deformation <= 0.222 m) >= 0.95 moves the optimum off the
+ * deterministic one (the corner, 0.2209 m), verified by 200 runs; the
+ * reliability is reported (and warned of where the surfaces, which
+ * extrapolate beyond the box there, disagree with the runs). */
+static void test_reliability_kamal(void)
+{
+	json_t *b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		"\"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.222,"
+		"\"probability\": 0.95}], \"uncertainty\": {\"lambda1\": {\"normal_rel\": 0.05},"
+		"\"lambda2\": {\"normal_rel\": 0.05}}, \"surrogate\": {\"design\": {\"points\": 30}}");
+	struct ctx x;
+	struct err e;
+	json_t *res, *best, *rel, *canon;
+
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon && json_number_value(json_object_get(json_array_get(json_object_get(canon,
+		"constraints"), 0), "probability")) == 0.95 &&
+	      json_is_object(json_object_get(canon, "uncertainty")),
+	      "canonical: the probability and the uncertainty kept");
+	json_decref(canon);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "reliability kamal: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l2 = json_number_value(json_object_get(json_object_get(best, "design"), "lambda2"));
+		printf("reliability kamal_eidv: lambda2 %.4f (deterministic 0.09), HIC15 %.4f, "
+		       "deformation %.5f m; P(<= 0.222 m) verified %.3f [%.3f, %.3f], on the surfaces "
+		       "%.3f\n", l2, metric(best, "hic15"), metric(best, "max_deformation_m"),
+		       json_number_value(json_object_get(rel, "p")),
+		       json_number_value(json_array_get(json_object_get(rel, "ci95"), 0)),
+		       json_number_value(json_array_get(json_object_get(rel, "ci95"), 1)),
+		       json_number_value(json_object_get(rel, "p_predicted")));
+		CHECK(json_integer_value(json_object_get(rel, "runs")) == 200, "200 runs");
+		CHECK(json_is_true(json_object_get(rel, "met")), "reliability not met");
+		CHECK(l2 > 0.09 + 1e-4, "the reliable design stayed at the deterministic corner");
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 30 + 1 + 200,
+		      "runs %lld", (long long)json_integer_value(json_object_get(res, "evaluations")));
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+static void test_reliability_errors(void)
+{
+	static const struct {
+		const char *extra, *field;
+		int status;
+	} bad[] = {
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 1.5}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
+		 "constraints[0].probability", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}]", "uncertainty", 422},
+		{"\"objectives\": [\"hic15\"], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
+		 "uncertainty", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 1]}}",
+		 "uncertainty.speed_kmh", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}], \"uncertainty\": {\"mu1\": {\"normal\": [2, 0.1]}}",
+		 "uncertainty.mu1", 400},
+		{"\"objectives\": [\"hic15\", \"max_deformation_m\"], \"algorithm\": \"nsga2\","
+		 "\"constraints\": [{\"metric\": \"hic15\", \"max\": 50, \"probability\": 0.9}],"
+		 "\"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}", "objectives", 422},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		char text[2048];
+		json_error_t je;
+		json_t *b, *c;
+		struct err e;
+		snprintf(text, sizeof(text), "{%s, %s}", box, bad[i].extra);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		c = job_kind_optimization.validate(b, &e);
+		CHECK(c == NULL && e.status == bad[i].status && !strcmp(e.field, bad[i].field),
+		      "reliability error %zu: status %d field '%s' (want %d '%s'): %s", i,
+		      e.status, e.field, bad[i].status, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
 int main(void)
 {
 	test_kamal_eidv();
+	test_reliability_analytic();
+	test_reliability_kamal();
+	test_reliability_errors();
 	test_kriging_options();
 	test_front();
 	test_wide_box();
