@@ -2,7 +2,9 @@
 """Robustness studies through the daemon (issue 23, SPEC 14): POST
 /api/v1/robustness runs as a job and answers the statistics, the
 exceedance probability with its interval and the Sobol' indices; bad
-input is a problem+json naming the field.  The real daemon on a free
+input is a problem+json naming the field.  A sequential (SRSM) study and
+a kriging surface run as optimisation jobs and answer their iterations
+and fits.  The real daemon on a free
 loopback port with a temporary database (daemon.py).  Ends with "N
 passed, N failed"."""
 
@@ -50,5 +52,25 @@ def test_bad(d):
     check(is_problem(st, h, e, 413, "samples"), "too many sobol runs -> 413 naming samples (%s)" % st)
 
 
+def test_sequential(d):
+    body = {"model": "eidv", "speed_kmh": 56, "strategy": "sequential", "algorithm": "sqp",
+            "variables": {"mu2": [0.5, 4], "lambda2": [0.1, 0.3]}, "objectives": ["hic15"],
+            "constraints": [{"metric": "max_deformation_m", "max": 0.40}],
+            "surrogate": {"design": {"type": "d-optimal", "points": 12, "seed": 1},
+                          "surface": "kriging", "iterations": 3}}
+    st, j = run_job(d, "/api/v1/optimizations", body)
+    r = (j or {}).get("result") or {}
+    its = r.get("iterations", [])
+    check(j and j.get("status") == "done" and r.get("strategy") == "sequential" and 1 <= len(its) <= 3,
+          "a sequential job runs to done with its iterations (%s, %d)" % (st, len(its)))
+    check(all("region" in i and "best" in i and len(i.get("design", [])) == 12 for i in its),
+          "each iteration has its region, 12 design points and its verified best")
+    check(r.get("fit", None) is None and its and its[0]["fit"]["hic15"].get("surface") == "kriging",
+          "the iterations' fits are kriging")
+    bad = dict(body, surrogate=dict(body["surrogate"], iterations=0))
+    st, h, e = post(d, "/api/v1/optimizations", bad)
+    check(is_problem(st, h, e, 422, "surrogate.iterations"), "iterations 0 -> 422 naming it (%s)" % st)
+
+
 if __name__ == "__main__":
-    sys.exit(daemon.run("robustness", (test_robustness, test_bad), "--quiet"))
+    sys.exit(daemon.run("robustness", (test_robustness, test_bad, test_sequential), "--quiet"))
