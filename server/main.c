@@ -16,11 +16,11 @@
 #include <unistd.h>
 #include "http.h"
 #include "jobs.h"
-#include "../api/api.h"
+#include "api.h"
 #include "../api/budget.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
-#include "../api/daemon.h"
+#include "daemon.h"
 #include "../api/simpool_codec.h"
 #include "store.h"
 #include "../db/db.h"
@@ -474,7 +474,7 @@ int main(int argc, char **argv)
 		return 0;
 	}
 	if (use_test_kind)
-		api_job_kind_find = test_kind_find;
+		api_daemon.kind_find = test_kind_find;
 	/* a request's "test" reference is a stored test's id, never a path */
 	static struct test_source tests;
 	tests = testref_store_source(&server_store);
