@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <zlib.h>
 #include "archive.h"
 #include "isomme.h"
@@ -403,7 +404,8 @@ int archive_read_test_limited(const void *buf, size_t len, struct archive_limits
 	/* the folder of the .mme file is the test folder */
 	for (int i = 0; i < a.n; i++) {
 		size_t l = strlen(a.f[i].path);
-		if (l > 4 && !strcmp(a.f[i].path + l - 4, ".mme")) {
+		/* any case, as the folder readers take it (10146.MME) */
+		if (l > 4 && !strcasecmp(a.f[i].path + l - 4, ".mme")) {
 			if (base) {
 				err_set(e, ERR_BAD_INPUT, "the archive holds more than one .mme file");
 				goto out;
