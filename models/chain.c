@@ -19,6 +19,7 @@ struct chain_state {
 	struct elem_eval rear[CHAIN_MAX_MEMBERS];
 	double f_rest, w_rest, rel, relv;
 	double a_v, a_o, a_b;
+	double p_plastic;       /* the plastic structure's dissipated power */
 };
 
 static const struct chain *chain_of(const struct model_inst *mi)
@@ -51,11 +52,21 @@ chain_eval(const struct chain *c, const struct model_mode *md, const double *y,
 	for (int j = 0; j < c->n_front; j++) {
 		elem_barrier_eval(&c->front[j].e, md->s[1 + j], xf, vf,
 				  y[free_index(c, j)], &st->front[j]);
+		if (c->plastic && j == 0 && !c->three_dof)
+			elem_plastic_eval(&c->front[0].e, c->k_unload,
+					  md->s[CHAIN_S_PLASTIC], md->h[0],
+					  st->front[0].s, st->front[0].sd,
+					  &st->front[0], &st->p_plastic);
 		sum_front += st->front[j].f;
 	}
 	for (int j = 0; j < c->n_rear; j++) {
 		elem_voigt_eval(&c->rear[j].e, y[0] - y[4], y[1] - y[5],
 				&st->rear[j]);
+		if (c->plastic && j == 0)
+			elem_plastic_eval(&c->rear[0].e, c->k_unload,
+					  md->s[CHAIN_S_PLASTIC], md->h[0],
+					  y[0] - y[4], y[1] - y[5],
+					  &st->rear[0], &st->p_plastic);
 		sum_rear += st->rear[j].f;
 	}
 	st->rel = y[2] - y[0];
@@ -79,7 +90,12 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 		       "chain must fit the model workspace");
 	if (c->m_v <= 0 || c->m_o <= 0 || (c->three_dof && c->m_b <= 0))
 		return -1;
+	if (mi->structure_plastic && !(mi->structure_unload_k > 0))
+		return model_why(mi, "'structure.unloading_slope_n_per_m' must be > 0");
 	memcpy(mi->priv, c, sizeof(*c));
+	struct chain *cc = (struct chain *)(void *)mi->priv;
+	cc->plastic = mi->structure_plastic;
+	cc->k_unload = mi->structure_unload_k;
 	mi->mass[0] = c->m_v;
 	mi->mass[1] = c->m_o;
 	if (c->three_dof)
@@ -139,6 +155,8 @@ static void chain_powers(const struct chain *c, const struct model_mode *md,
 	int r = c->restraint_elem;
 	pvisc[r] = md->s[0] ? c->c_o * st->relv * st->relv : 0;
 	pdiss[r] = pvisc[r];
+	if (c->plastic)
+		pdiss[c->three_dof ? c->rear[0].elem : c->front[0].elem] = st->p_plastic;
 }
 
 int chain_rhs_power(const struct model_inst *mi, const struct model_mode *md,
@@ -181,6 +199,20 @@ void chain_roots(const struct model_inst *mi, const struct model_mode *md,
 		stop_roots(&c->front[j], &st.front[j], g, &k);
 	for (int j = 0; j < c->n_rear; j++)
 		stop_roots(&c->rear[j], &st.rear[j], g, &k);
+	if (c->plastic) {
+		/* the structure's raw compression and rate */
+		double s = c->three_dof ? y[0] - y[4] : xf;
+		double sd = c->three_dof ? y[1] - y[5] : vf;
+		if (!c->three_dof && !md->s[1]) {
+			s = y[free_index(c, 0)];
+			sd = 0;
+		}
+		elem_plastic_roots(c->three_dof ? &c->rear[0].e : &c->front[0].e,
+				   c->k_unload, md->s[CHAIN_S_PLASTIC], md->h[0],
+				   s, sd, &g[k]);
+	} else {
+		g[k] = g[k + 1] = 1;
+	}
 }
 
 void chain_on_root(const struct model_inst *mi, struct model_mode *md,
@@ -195,10 +227,28 @@ void chain_on_root(const struct model_inst *mi, struct model_mode *md,
 		md->s[0] = 1;
 	else if (found[0] < 0)
 		md->s[0] = 0;
-	for (int j = 0; j < c->n_front; j++)
+	if (c->plastic) {
+		/* before the contact switches: the raw compression in the
+		 * contact state the roots were evaluated in */
+		double s = c->three_dof ? y[0] - y[4]
+			   : md->s[1] ? xf : y[free_index(c, 0)];
+		md->s[CHAIN_S_PLASTIC] = elem_plastic_switch(
+			md->s[CHAIN_S_PLASTIC], &md->h[0], s,
+			&found[mi->m->n_roots - 2]);
+	}
+	for (int j = 0; j < c->n_front; j++) {
+		int was = md->s[1 + j];
 		md->s[1 + j] = elem_barrier_switch(&c->front[j].e, md->s[1 + j],
 						   found[1 + j], xf, vf,
 						   &y[free_index(c, j)]);
+		/* a plastic structure leaves the barrier only through its
+		 * slack mode (force 0 at its permanent crush), where it stays
+		 * in contact: its crush is held in the mode, not in s_free */
+		if (c->plastic && j == 0 && !c->three_dof && was && !md->s[1]) {
+			md->s[1] = 1;
+			y[free_index(c, 0)] = 0;
+		}
+	}
 	/* stop roots change no mode: the solver restarts at them */
 }
 
@@ -231,7 +281,8 @@ static void chain_put(const struct chain *c, const double *y,
 	/* 2-DOF: the crush of the structure (front member 0 in every chain
 	 * model), x_v while it touches the barrier, its own (relaxed)
 	 * compression once the vehicle has left it */
-	*row->deformation = c->three_dof ? y[0] - y[4] : st->front[0].s;
+	*row->deformation = !c->three_dof ? st->front[0].s
+			    : c->plastic ? st->rear[0].s : y[0] - y[4];
 	*row->excursion = st->rel;
 	for (int j = 0; j < c->n_front; j++) {
 		put_elem(row, c->front[j].elem, &st->front[j]);

@@ -14,16 +14,23 @@
  * everything else, so each model file holds only its equations' data.
  *
  * State: y = [x_v, v_v, x_o, v_o, (x_b, v_b,) s_free of each front member].
- * Mode: s[0] restraint engaged; s[1 + j] front member j in contact.
+ * Mode: s[0] restraint engaged; s[1 + j] front member j in contact;
+ * s[CHAIN_S_PLASTIC] the structure's unloading mode (ELEM_PL_*) and h[0]
+ * its largest crush, when it unloads plastically (SPEC 12).
  * Roots: restraint slack; each front member's contact root; then two per
- * member with an end stop (free travel, second stage).
+ * member with an end stop (free travel, second stage); then the
+ * structure's two plastic switches (held at 1 when it is elastic).
+ *
+ * The structure is front member 0 of a 2-DOF chain, rear member 0 of a
+ * 3-DOF chain; it is the member that unloads plastically when the
+ * instance asks for it (model_inst.structure_plastic).
  */
 #ifndef CRASHPULSE_CHAIN_H
 #define CRASHPULSE_CHAIN_H
 
 #include "model.h"
 
-enum { CHAIN_MAX_MEMBERS = 3 };
+enum { CHAIN_MAX_MEMBERS = 3, CHAIN_S_PLASTIC = 1 + CHAIN_MAX_MEMBERS };
 
 struct chain_member {
 	struct elem_voigt e;
@@ -37,6 +44,10 @@ struct chain {
 	double k_o, c_o, slack;
 	int restraint_elem;
 	int n_front, n_rear;
+	/* filled by chain_setup from the instance: the structure unloads
+	 * plastically along k_unload (N/m) */
+	int plastic;
+	double k_unload;
 	struct chain_member front[CHAIN_MAX_MEMBERS];
 	struct chain_member rear[CHAIN_MAX_MEMBERS];
 };
@@ -48,8 +59,9 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 /* Number of states and roots of a chain (for the model table). */
 #define CHAIN_N_STATE(three_dof, n_front) (4 + 2 * (three_dof) + (n_front))
 /* The restraint slack, one contact root per front member, two per member
- * with an end stop (chain_roots writes them in that order). */
-#define CHAIN_N_ROOTS(n_front, n_stops) (1 + (n_front) + 2 * (n_stops))
+ * with an end stop, two for the structure's plastic unloading
+ * (chain_roots writes them in that order). */
+#define CHAIN_N_ROOTS(n_front, n_stops) (1 + (n_front) + 2 * (n_stops) + 2)
 
 int chain_rhs(const struct model_inst *mi, const struct model_mode *md,
 	      double t, const double *y, double *ydot);

@@ -140,4 +140,91 @@ static inline double elem_barrier_root(int contact,
 int elem_barrier_switch(const struct elem_voigt *e, int contact, int found,
 			double x, double v, double *s_free);
 
+/* Plastic unloading of an undamped member whose loading curve is its
+ * spring k s + knl s^3 (SPEC 12: the chain models' structure).  Three
+ * modes, the largest crush h held in the mode between switches:
+ *   LOAD    on the curve, F = k s + knl s^3 (s = h grows)
+ *   UNLOAD  on the unloading line from (h, F_c(h)) with slope ku:
+ *           F = F_c(h) - ku (h - s), also on reloading up to h
+ *   SLACK   below the line's foot s0 = h - F_c(h) / ku: F = 0, the
+ *           member keeps its permanent crush s0 (reported as its stroke)
+ * The energy the line gives back, F^2 / (2 ku), is the member's stored
+ * energy; the rest of the work F ds is dissipated: on loading the power
+ * F sd (1 - F_c'(s) / ku), elsewhere none.  So stored + dissipated is the
+ * work done on the member whatever the path.  Needs ku >= F_c'(s) over
+ * the crush reached for the dissipation to stay >= 0. */
+enum { ELEM_PL_LOAD, ELEM_PL_UNLOAD, ELEM_PL_SLACK };
+
+static inline double elem_plastic_curve(const struct elem_voigt *e, double s)
+{
+	return e->k * s + e->knl * s * s * s;
+}
+
+/* Evaluate at compression s, rate sd, in mode (h: largest crush);
+ * *pdiss the dissipated power. */
+static inline void elem_plastic_eval(const struct elem_voigt *e, double ku,
+				     int mode, double h, double s, double sd,
+				     struct elem_eval *r, double *pdiss)
+{
+	double f = 0, p = 0;
+
+	r->s = s;
+	if (mode == ELEM_PL_LOAD) {
+		f = elem_plastic_curve(e, s);
+		p = f * sd * (1 - (e->k + 3 * e->knl * s * s) / ku);
+	} else if (mode == ELEM_PL_UNLOAD) {
+		f = elem_plastic_curve(e, h) - ku * (h - s);
+	} else {
+		r->s = h - elem_plastic_curve(e, h) / ku;
+	}
+	r->sd = sd;
+	r->fk = f;
+	r->fv = 0;
+	r->f = f;
+	r->stored = f * f / (2 * ku);
+	r->pvisc = 0;
+	*pdiss = p;
+}
+
+/* The member's two switching functions at raw compression s, rate sd:
+ * LOAD: the rate (falls through 0 at the largest crush), -;
+ * UNLOAD: s - h (rises back onto the curve), the force (falls to 0);
+ * SLACK: s - s0 (rises back onto the line), -.  A function that cannot
+ * fire in the mode is held at 1. */
+static inline void elem_plastic_roots(const struct elem_voigt *e, double ku,
+				      int mode, double h, double s, double sd,
+				      double *g)
+{
+	double fh = elem_plastic_curve(e, h);
+
+	if (mode == ELEM_PL_LOAD) {
+		g[0] = sd;
+		g[1] = 1;
+	} else if (mode == ELEM_PL_UNLOAD) {
+		g[0] = s - h;
+		g[1] = fh - ku * (h - s);
+	} else {
+		g[0] = s - (h - fh / ku);
+		g[1] = 1;
+	}
+}
+
+/* The mode after the member's roots fired (found[0], found[1] as
+ * model.on_root gives them), *h updated at the switch to unloading. */
+static inline int elem_plastic_switch(int mode, double *h, double s,
+				      const int *found)
+{
+	if (mode == ELEM_PL_LOAD && found[0] < 0) {
+		*h = s > *h ? s : *h;
+		return ELEM_PL_UNLOAD;
+	}
+	if (mode == ELEM_PL_UNLOAD && found[0] > 0)
+		return ELEM_PL_LOAD;
+	if (mode == ELEM_PL_UNLOAD && found[1] < 0)
+		return ELEM_PL_SLACK;
+	if (mode == ELEM_PL_SLACK && found[0] > 0)
+		return ELEM_PL_UNLOAD;
+	return mode;
+}
+
 #endif

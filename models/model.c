@@ -62,4 +62,12 @@ void model_inst_prepare(struct model_inst *mi, const struct model *m,
 	}
 	for (int i = 0; i < m->n_design; i++)
 		mi->d[i] = design ? design[i] : m->design[i].def;
+	model_inst_set_structure(mi, 0, 0);
+}
+
+void model_inst_set_structure(struct model_inst *mi, int plastic, double k_u)
+{
+	mi->structure_plastic = plastic != 0;
+	mi->structure_unload_k = k_u > 0 ? k_u
+				: STRUCTURE_UNLOAD_K_DEFAULT * mi->scale_b;
 }

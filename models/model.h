@@ -77,6 +77,14 @@ struct model_inst {
 	double v0;                       /* impact speed, m/s */
 	double scale_b;                  /* B of SPEC 7 (1 = unscaled) */
 	const void *data;                /* model-specific data, owned by caller */
+	/* The chain models' structure (SPEC 12): 0 unloads elastically (the
+	 * source's reading, the default: the vehicle rebounds almost at its
+	 * impact speed), 1 plastically along structure_unload_k (N/m) from
+	 * its largest crush.  model_inst_prepare sets elastic and the
+	 * default slope; model_inst_set_structure changes them.  Models
+	 * other than the chain models ignore both. */
+	int structure_plastic;
+	double structure_unload_k;
 	char why[160];                   /* init's reason for rejecting */
 	/* model-private workspace filled by init (e.g. the element set-up) */
 	_Alignas(double) unsigned char priv[4096];
@@ -191,6 +199,18 @@ struct model {
 #define PARAM_S1_I  {"s1_int", "m", "integrated stop second stage", 0.70, 0, 5, 1}
 #define PARAM_S0_E  {"s0_ext", "m", "extended stop free travel", 0.35, 0, 5, 1}
 #define PARAM_S1_E  {"s1_ext", "m", "extended stop second stage", 0.40, 0, 5, 1}
+
+/* Default unloading slope of a plastic chain structure (N/m) for a
+ * 1500 kg vehicle, scaled like a stiffness (x B).  Chosen so that bl at
+ * 56 km/h rebounds with a restitution of about 0.2 (real full-frontal
+ * tests: 0.1-0.3): the energy given back is F_max^2 / (2 k_u), and bl's
+ * peak structural force at 56 km/h is about 0.9 MN (docs/load_cases.md). */
+#define STRUCTURE_UNLOAD_K_DEFAULT 5e7
+
+/* Select the structure's unloading on a prepared instance: plastic 0/1,
+ * k_u > 0 the unloading slope as given (N/m, unscaled), k_u <= 0 the
+ * default scaled by the instance's B. */
+void model_inst_set_structure(struct model_inst *mi, int plastic, double k_u);
 
 /* Record why init rejects the parameters; returns -1. */
 int model_why(struct model_inst *mi, const char *msg);
