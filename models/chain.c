@@ -92,10 +92,33 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 		return -1;
 	if (mi->structure_plastic && !(mi->structure_unload_k > 0))
 		return model_why(mi, "'structure.unloading_slope_n_per_m' must be > 0");
+	if (mi->overlap < 0 || mi->overlap > 1)
+		return model_why(mi, "'overlap' must be in (0, 1]");
 	memcpy(mi->priv, c, sizeof(*c));
 	struct chain *cc = (struct chain *)(void *)mi->priv;
 	cc->plastic = mi->structure_plastic;
 	cc->k_unload = mi->structure_unload_k;
+	if (mi->overlap > 0 && mi->overlap < 1) {
+		/* a 1-D offset: that share of every member engages */
+		double w = mi->overlap;
+		struct chain_member *mb[2 * CHAIN_MAX_MEMBERS];
+		int n = 0;
+		for (int j = 0; j < cc->n_front; j++)
+			mb[n++] = &cc->front[j];
+		for (int j = 0; j < cc->n_rear; j++)
+			mb[n++] = &cc->rear[j];
+		for (int j = 0; j < n; j++) {
+			struct elem_voigt *v = &mb[j]->e;
+			v->k *= w;
+			v->knl *= w;
+			v->cl *= w;
+			v->c2 *= w;
+			v->cnl *= w;
+			v->kr1 *= w;
+			v->kr2 *= w;
+		}
+		cc->k_unload *= w;
+	}
 	mi->mass[0] = c->m_v;
 	mi->mass[1] = c->m_o;
 	if (c->three_dof)

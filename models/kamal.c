@@ -529,6 +529,13 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 	const double *p = mi->p, *dz = mi->d;
 	double veh[P_VEH_END];
 
+	/* SPEC 12: a kamal vehicle's members would declare their lateral
+	 * share in the vehicle file; until they do, no offset */
+	if (mi->overlap > 0 && mi->overlap < 1)
+		return model_why(mi, "'overlap' < 1 is not available for the "
+				 "kamal models (their members' lateral share is "
+				 "not declared)");
+
 	/* vehicle rows: the table (already scaled) or the user's vehicle */
 	if (mi->data) {
 		const double *u = mi->data;

@@ -26,11 +26,12 @@
 #define G_ACCEL 9.81 /* m/s^2, SPEC 1: exactly */
 
 enum {
-	MODEL_MAX_MASSES = 6,
+	/* room for a collision of two models (models/collision.h) */
+	MODEL_MAX_MASSES = 12,
 	MODEL_MAX_STATE = 32,
-	MODEL_MAX_ELEMS = 16,
+	MODEL_MAX_ELEMS = 32,
 	MODEL_MAX_ROOTS = 64,
-	MODEL_MAX_MODES = 64,
+	MODEL_MAX_MODES = 80,
 	MODEL_MAX_PARAMS = 256,
 	MODEL_MAX_DESIGN = 8,
 	MODEL_MAX_FLAGS = 8
@@ -85,6 +86,10 @@ struct model_inst {
 	 * other than the chain models ignore both. */
 	int structure_plastic;
 	double structure_unload_k;
+	/* The share of the front's width engaged (SPEC 12), 0 < w <= 1, a
+	 * 1-D reading (no yaw): the chain models scale their structure and
+	 * add-ons by it; 0 (model_inst_prepare) means 1. */
+	double overlap;
 	char why[160];                   /* init's reason for rejecting */
 	/* model-private workspace filled by init (e.g. the element set-up) */
 	_Alignas(double) unsigned char priv[4096];

@@ -26,6 +26,7 @@
 #include "../models/model.h"
 #include "../models/solve.h"
 #include "../models/metrics.h"
+#include "../models/collision.h"
 
 #define RESTITUTION_CLOSED_REL 5e-3
 #define BALANCE_MAX 1e-5
@@ -238,6 +239,375 @@ static void test_elastic_default(struct solver *s)
 	trace_release(&b);
 }
 
+
+/* ---- Part 2: the two-body collision ---- */
+
+#define MOMENTUM_REL 1e-6       /* of the initial momentum */
+#define MIRROR_REL 1e-4         /* identical head-on vs the rigid wall */
+#define TROLLEY_REL 5e-3        /* a 1e7 kg trolley vs the rigid wall: the
+				 * trolley takes ~3e-3 m/s, which the ground-
+				 * frame rebound velocity shows (measured
+				 * 1.1e-3 to 3.3e-3); the difference must
+				 * fall as 1/M: 1e6 kg -> 1e7 kg by 10x, to
+				 * within 30 % */
+#define PLATE_REL 1e-3          /* halving the contact plate */
+#define FRONT_TOL_M 1e-6        /* fronts never pass through each other */
+
+static const char *const all_models[] = {"bl", "id", "iv", "ed", "eidv",
+					 "evis", "kamal", "kamal_iv",
+					 "kamal_eidv", NULL};
+
+struct side_cfg {
+	const char *model;
+	double speed_kmh, mass_kg;
+	const double *design;
+	int plastic;
+	double ku;
+	const double *params;
+	const unsigned char *set;
+};
+
+struct crun {
+	struct model_inst side[2];
+	struct model_inst mi;
+	struct collision c;
+	struct trace tr;
+	struct metrics mx;      /* the composite's (both sides' energy) */
+};
+
+static struct crun *crun_new(void)
+{
+	struct crun *r = calloc(1, sizeof(*r));
+	trace_init(&r->tr);
+	return r;
+}
+
+static void crun_free(struct crun *r)
+{
+	trace_release(&r->tr);
+	free(r);
+}
+
+static void prep_side(struct model_inst *mi, const struct side_cfg *s)
+{
+	model_inst_prepare(mi, model_find(s->model), s->speed_kmh, s->mass_kg,
+			   s->params, s->set, s->design, NULL);
+	model_inst_set_structure(mi, s->plastic, s->ku);
+}
+
+static int crun_go(struct solver *sv, struct crun *r, const struct side_cfg *a,
+		   const struct side_cfg *b, const struct collision_spec *spec,
+		   int integrator, double rtol)
+{
+	struct err e;
+	struct solve_opts o;
+	struct target_pulse tp;
+
+	prep_side(&r->side[0], a);
+	if (b)
+		prep_side(&r->side[1], b);
+	if (collision_prepare(&r->c, spec, &r->side[0], b ? &r->side[1] : NULL,
+			      &r->mi, &e)) {
+		CHECK(0, "prepare %s: %s", a->model, e.msg);
+		return -1;
+	}
+	solve_opts_default(&o);
+	solve_opts_set_integrator(&o, integrator);
+	if (rtol > 0) {
+		o.rtol = rtol;
+		o.atol = rtol * 1e-2;
+	}
+	if (solve_run(sv, &r->mi, &o, &r->tr, &e)) {
+		CHECK(0, "run %s vs %s: %s", a->model, b ? b->model : "barrier", e.msg);
+		return -1;
+	}
+	target_pulse_default(a->speed_kmh, &tp);
+	memset(&r->mx, 0, sizeof(r->mx));
+	metrics_compute(&r->mi, &r->tr, &tp, &r->mx);
+	return 0;
+}
+
+/* Side k's metrics out of a collision run. */
+static void side_metrics(struct crun *r, int k, struct metrics *mx)
+{
+	struct trace st;
+	struct target_pulse tp;
+
+	trace_init(&st);
+	collision_side_trace(&r->c, &r->tr, k, &st);
+	target_pulse_default(r->side[k].v0 * 3.6, &tp);
+	memset(mx, 0, sizeof(*mx));
+	metrics_compute(&r->side[k], &st, &tp, mx);
+	trace_release(&st);
+}
+
+static double worst_momentum(struct crun *r)
+{
+	double p0 = collision_momentum(&r->c, &r->tr, 0), w = 0;
+	for (int i = 1; i < r->tr.n; i++)
+		w = fmax(w, fabs(collision_momentum(&r->c, &r->tr, i) - p0));
+	return w / fabs(p0);
+}
+
+/* Worst relative difference over the named metrics (energy balance and
+ * the add-on ratio's normalisation excluded: the energy balance is a
+ * residual, compared separately). */
+static double metrics_diff(const struct metrics *a, const struct metrics *b,
+			   const char **which)
+{
+	double w = 0;
+	for (int q = 0; metric_names[q]; q++) {
+		double x, y;
+		if (strcmp(metric_names[q], "energy_balance_error") == 0)
+			continue;
+		metric_get(a, metric_names[q], &x);
+		metric_get(b, metric_names[q], &y);
+		double rel = fabs(y) > 1e-6 ? fabs(x - y) / fabs(y) : fabs(x - y);
+		if (rel > w) {
+			w = rel;
+			if (which)
+				*which = metric_names[q];
+		}
+	}
+	return w;
+}
+
+static int rigid_run(struct solver *sv, const struct side_cfg *a,
+		     struct trace *tr, struct metrics *mx, struct model_inst *mi)
+{
+	prep_side(mi, a);
+	return run_one(sv, mi, SOLVE_DOPRI5, 0, tr, mx);
+}
+
+static void test_momentum_energy(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct collision_spec vtv = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 40};
+	struct collision_spec trolley = {.type = COLLISION_MOVING_BARRIER,
+					 .trolley_mass_kg = 1400, .partner_speed_kmh = 50};
+	struct collision_spec mpdb = trolley, odb = {.type = COLLISION_DEFORMABLE_BARRIER};
+	double wp = 0, wb = 0;
+	int runs = 0;
+
+	collision_face_preset("mpdb", &mpdb.face);
+	collision_face_preset("odb", &odb.face);
+	for (int k = 0; all_models[k]; k++) {
+		struct side_cfg m = {all_models[k], 56, 0, NULL, 0, 0, NULL, NULL};
+		struct side_cfg bl = {"bl", 40, 2400, NULL, 0, 0, NULL, NULL};
+		struct side_cfg ms = m;
+		ms.speed_kmh = 40;
+		ms.mass_kg = 2400;
+		struct side_cfg bl56 = {"bl", 56, 0, NULL, 0, 0, NULL, NULL};
+		const struct { const struct side_cfg *a, *b; const struct collision_spec *sp; const char *what; } cases[] = {
+			{&m, &bl, &vtv, "subject vs bl 2400 kg"},
+			{&bl56, &ms, &vtv, "partner (2400 kg) of bl"},
+			{&m, NULL, &trolley, "rigid trolley 1400 kg"},
+			{&m, NULL, &mpdb, "MPDB"},
+			{&m, NULL, &odb, "ODB"},
+		};
+		for (int c = 0; c < 5; c++) {
+			for (int integ = 0; integ < SOLVE_N_INTEGRATORS; integ++) {
+				if (crun_go(sv, r, cases[c].a, cases[c].b, cases[c].sp,
+					    integ, integ == SOLVE_CVODE ? 1e-8 : 0))
+					continue;
+				runs++;
+				/* the fixed wall behind the ODB face takes momentum */
+				double p = cases[c].sp->type == COLLISION_DEFORMABLE_BARRIER
+					   ? 0 : worst_momentum(r);
+				double bal = fabs(r->mx.energy_balance_error);
+				wp = fmax(wp, p);
+				wb = fmax(wb, bal);
+				CHECK(p <= MOMENTUM_REL, "%s %s (%s): momentum off %.3g",
+				      all_models[k], cases[c].what, r->tr.method, p);
+				CHECK(bal <= BALANCE_MAX, "%s %s (%s): balance %.3g",
+				      all_models[k], cases[c].what, r->tr.method, bal);
+			}
+		}
+	}
+	printf("collisions: %d runs, worst momentum drift %.2e of the initial, "
+	       "worst energy balance over both sides %.2e\n", runs, wp, wb);
+	crun_free(r);
+}
+
+static void test_mirror_and_trolley(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct model_inst *mi = malloc(sizeof(*mi));
+	struct trace tr;
+	struct metrics wall, sm, pm;
+	struct collision_spec vtv = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
+	struct collision_spec heavy = {.type = COLLISION_MOVING_BARRIER,
+				       .trolley_mass_kg = 1e7};
+	double wm = 0, wt = 0, wz = 0;
+
+	trace_init(&tr);
+	for (int k = 0; all_models[k]; k++) {
+		for (int plastic = 0; plastic < 2; plastic++) {
+			struct side_cfg a = {all_models[k], 56, 0, NULL, plastic, 0, NULL, NULL};
+			if (plastic && strncmp(all_models[k], "kamal", 5) == 0)
+				continue;
+			if (rigid_run(sv, &a, &tr, &wall, mi))
+				continue;
+			if (crun_go(sv, r, &a, &a, &vtv, SOLVE_DOPRI5, 0) == 0) {
+				const char *which = "";
+				side_metrics(r, 0, &sm);
+				side_metrics(r, 1, &pm);
+				double d = metrics_diff(&sm, &wall, &which);
+				double dp = metrics_diff(&pm, &wall, NULL);
+				double z = 0;
+				int iz = r->c.m_iface;
+				for (int i = 0; i < r->tr.n; i++)
+					z = fmax(z, fabs(r->tr.x[i * r->tr.n_masses + iz]));
+				wm = fmax(wm, fmax(d, dp));
+				wz = fmax(wz, z);
+				CHECK(d <= MIRROR_REL && dp <= MIRROR_REL,
+				      "%s%s head-on twin vs rigid wall: %s off %.3g (partner %.3g)",
+				      all_models[k], plastic ? " plastic" : "", which, d, dp);
+				CHECK(z <= 1e-12, "%s: the interface moved %.3g m", all_models[k], z);
+			}
+			heavy.trolley_mass_kg = 1e7;
+			if (crun_go(sv, r, &a, NULL, &heavy, SOLVE_DOPRI5, 0) == 0) {
+				const char *which = "";
+				side_metrics(r, 0, &sm);
+				double d = metrics_diff(&sm, &wall, &which);
+				double rb7 = sm.rebound_velocity_kmh - wall.rebound_velocity_kmh;
+				wt = fmax(wt, d);
+				CHECK(d <= TROLLEY_REL, "%s%s vs 1e7 kg trolley: %s off %.3g",
+				      all_models[k], plastic ? " plastic" : "", which, d);
+				heavy.trolley_mass_kg = 1e6;
+				if (crun_go(sv, r, &a, NULL, &heavy, SOLVE_DOPRI5, 0) == 0) {
+					side_metrics(r, 0, &sm);
+					double rb6 = sm.rebound_velocity_kmh - wall.rebound_velocity_kmh;
+					CHECK(fabs(rb6 / rb7 - 10) <= 3,
+					      "%s%s: rebound velocity off the wall's by %.4g km/h "
+					      "(1e6 kg) and %.4g (1e7 kg): not 1/M",
+					      all_models[k], plastic ? " plastic" : "", rb6, rb7);
+				}
+			}
+		}
+	}
+	printf("identical vehicles head-on vs the rigid wall: worst metric %.2e, "
+	       "interface travel %.2e m; 1e7 kg trolley: worst metric %.2e\n",
+	       wm, wz, wt);
+	free(mi);
+	trace_release(&tr);
+	crun_free(r);
+}
+
+static void test_plastic_two_mass(struct solver *sv)
+{
+	const struct model *m = model_find("bl");
+	double p[MODEL_MAX_PARAMS];
+	unsigned char set[MODEL_MAX_PARAMS] = {0};
+	struct crun *r = crun_new();
+
+	set[model_param_index(m, "m_o")] = 1;
+	p[model_param_index(m, "m_o")] = 1;
+	set[model_param_index(m, "c_o")] = 1;
+	p[model_param_index(m, "c_o")] = 0;
+	struct side_cfg a = {"bl", 56, 0, NULL, 1, 1e11, p, set};
+	const double M = 2400, vp = 30 / 3.6;
+	struct collision_spec sp = {.type = COLLISION_MOVING_BARRIER,
+				    .trolley_mass_kg = M, .partner_speed_kmh = 30};
+	for (int integ = 0; integ < SOLVE_N_INTEGRATORS; integ++) {
+		if (crun_go(sv, r, &a, NULL, &sp, integ, integ == SOLVE_CVODE ? 1e-8 : 0))
+			continue;
+		double ms = r->side[0].mass[0] + r->side[0].mass[1];
+		double v0 = 56 / 3.6, vrel = v0 + vp;
+		double vc = (ms * v0 - M * vp) / (ms + M);
+		double mu = ms * M / (ms + M);
+		int last = r->tr.n - 1, nm = r->tr.n_masses;
+		double vs = (r->side[0].mass[0] * r->tr.v[last * nm] +
+			     r->side[0].mass[1] * r->tr.v[last * nm + 1]) / ms;
+		double vt = r->tr.v[last * nm + r->c.m_iface];
+		double absorbed = r->mx.energy_initial_j - r->mx.energy_kinetic_end_j;
+		printf("plastic two-mass (%s): vehicle %.5f, trolley %.5f, closed form "
+		       "%.5f m/s; absorbed %.1f J, 1/2 mu v_rel^2 %.1f J\n",
+		       r->tr.method, vs, vt, vc, absorbed, 0.5 * mu * vrel * vrel);
+		/* k_u 1e11 N/m gives back F^2 / (2 k_u) ~ 1 J of ~1e5 J: the
+		 * velocities stay within 0.5 % of v_rel of the common one */
+		CHECK(fabs(vs - vc) <= 5e-3 * vrel && fabs(vt - vc) <= 5e-3 * vrel,
+		      "common velocity: %g %g vs %g", vs, vt, vc);
+		CHECK_NEAR(absorbed, 0.5 * mu * vrel * vrel, 1e-3,
+			   "absorbed energy 1/2 mu v_rel^2");
+	}
+	crun_free(r);
+}
+
+static void test_mass_ratio(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct side_cfg light = {"bl", 56, 1500, NULL, 1, 0, NULL, NULL};
+	struct side_cfg heavy = {"bl", 56, 2400, NULL, 1, 0, NULL, NULL};
+	struct collision_spec sp = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
+
+	if (crun_go(sv, r, &light, &heavy, &sp, SOLVE_DOPRI5, 0) == 0) {
+		int last = r->tr.n - 1, nm = r->tr.n_masses;
+		double ms = 0, mp = 0, ps = 0, pp = 0;
+		for (int j = 0; j < r->c.nm[0]; j++) {
+			ms += r->side[0].mass[j];
+			ps += r->side[0].mass[j] * r->tr.v[last * nm + r->c.mass0[0] + j];
+		}
+		for (int j = 0; j < r->c.nm[1]; j++) {
+			mp += r->side[1].mass[j];
+			pp += r->side[1].mass[j] * r->tr.v[last * nm + r->c.mass0[1] + j];
+		}
+		double v0 = 56 / 3.6;
+		double dvs = v0 - ps / ms, dvp = (pp / mp) - (-v0);
+		/* the 0.1 kg plate holds the rest of the momentum */
+		double pl = r->c.iface_kg * (r->tr.v[last * nm + r->c.m_iface] -
+					     r->tr.v[r->c.m_iface]);
+		CHECK(fabs(ms * dvs - mp * dvp - pl) <= 1e-9 * ms * v0,
+		      "momentum exchanged: %.9g vs %.9g + plate %.3g", ms * dvs,
+		      mp * dvp, pl);
+		printf("1500 vs 2400 kg head-on at 56 km/h: delta-v %.3f and %.3f km/h, "
+		       "ratio %.6f (mass ratio %.6f)\n", 3.6 * dvs, 3.6 * dvp,
+		       dvs / dvp, mp / ms);
+		CHECK(dvs > dvp, "the lighter car takes the larger delta-v");
+		/* within the plate's share of the momentum (0.1 kg of 1566) */
+		CHECK_NEAR(dvs / dvp, mp / ms, 1e-4, "delta-v ratio = inverse mass ratio");
+	}
+	crun_free(r);
+}
+
+static void test_plate_mass(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct metrics a0, a1, b0, b1;
+	const double d_eidv[] = {0.3, 0.1, 2, 3};
+	double worst = 0;
+	const char *which = "";
+	const struct { const char *m; const double *d; } subj[] = {
+		{"bl", NULL}, {"eidv", d_eidv}, {"kamal", NULL}};
+
+	for (int k = 0; k < 3; k++) {
+		struct side_cfg a = {subj[k].m, 56, 0, subj[k].d, 0, 0, NULL, NULL};
+		struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL};
+		struct collision_spec sp = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
+		if (crun_go(sv, r, &a, &b, &sp, SOLVE_CVODE, 1e-9))
+			continue;
+		side_metrics(r, 0, &a0);
+		side_metrics(r, 1, &a1);
+		sp.interface_mass_kg = 0.5 * COLLISION_INTERFACE_KG;
+		if (crun_go(sv, r, &a, &b, &sp, SOLVE_CVODE, 1e-9))
+			continue;
+		side_metrics(r, 0, &b0);
+		side_metrics(r, 1, &b1);
+		const char *w0 = "", *w1 = "";
+		double d0 = metrics_diff(&b0, &a0, &w0), d1 = metrics_diff(&b1, &a1, &w1);
+		if (fmax(d0, d1) > worst) {
+			worst = fmax(d0, d1);
+			which = d0 > d1 ? w0 : w1;
+		}
+		CHECK(d0 <= PLATE_REL && d1 <= PLATE_REL,
+		      "%s vs bl 2400: halving the plate moved %s by %.3g / %s by %.3g",
+		      subj[k].m, w0, d0, w1, d1);
+	}
+	printf("contact plate %g kg -> %g kg: worst metric moved %.2e (%s)\n",
+	       COLLISION_INTERFACE_KG, 0.5 * COLLISION_INTERFACE_KG, worst, which);
+	crun_free(r);
+}
+
 int main(void)
 {
 	struct solver *s = solver_new();
@@ -246,6 +616,11 @@ int main(void)
 	test_bl_restitution(s);
 	test_plastic_all_chain(s);
 	test_elastic_default(s);
+	test_momentum_energy(s);
+	test_mirror_and_trolley(s);
+	test_plastic_two_mass(s);
+	test_mass_ratio(s);
+	test_plate_mass(s);
 	solver_free(s);
 	TEST_MAIN_END();
 }

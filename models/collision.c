@@ -1,0 +1,817 @@
+/*
+ * This file contains the two-body collision of SPEC 12 (collision.h): the
+ * composite model over a subject and its partner, the deformable face,
+ * the face presets and the side traces.
+ *
+ *   side k's model, in the interface frame (barrier at 0):
+ *     subject  x_loc = x - z,  v_loc = v - z'
+ *     partner  x_loc = z - X,  v_loc = z' - V   (X, V: subject frame)
+ *   force on the interface from side k: F_k = -sum m_i a_i(local)
+ *   interface  m_I z'' = F_subject - F_other
+ *     F_other: the partner's F, the face's, or 0 (a rigid trolley)
+ *   trolley body behind a face: m_T x_T'' = F_face
+ *   face compression  d = z - x_T (x_T = 0 for the fixed wall)
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "collision.h"
+
+/* ---- face presets (docs/load_cases.md gives the sources) ---- */
+
+const char *const collision_face_presets[] = {"odb", "mpdb", NULL};
+const char *const collision_face_preset_docs[] = {
+	"EEVC/ECE R94 offset deformable barrier face, 1-D: the 0.342 MPa "
+	"main block over 1.0 m x 0.65 m (222 kN plateau) crushing 0.45 m "
+	"with its 0.09 m bumper element, then bottoming; 20 kg",
+	"Euro NCAP MPDB progressive face, 1-D: blocks of 0.342 MPa (0.25 m), "
+	"progressive 0.342-1.711 MPa (0.45 m) and 1.711 MPa (0.09 m) over "
+	"0.568 m x 1.0 m, then bottoming; 30 kg",
+	NULL,
+};
+
+int collision_face_preset(const char *name, struct collision_face *f)
+{
+	memset(f, 0, sizeof(*f));
+	if (strcmp(name, "odb") == 0) {
+		/* 222 kN = 0.342 MPa x 0.65 m^2, reached over 10 mm; plateau
+		 * to 0.45 m (main block 0.36 m at 80 % of 0.45 m, plus the
+		 * 0.09 m bumper element); bottoming at 10 MN/m */
+		static const double d[] = {0.01, 0.45, 0.50};
+		static const double F[] = {222e3, 222e3, 722e3};
+		f->n = 3;
+		memcpy(f->d_m, d, sizeof(d));
+		memcpy(f->f_n, F, sizeof(F));
+		f->unload_k = 5e7;
+		f->mass_kg = 20;
+		return 0;
+	}
+	if (strcmp(name, "mpdb") == 0) {
+		/* area 0.568 m^2: 0.342 MPa -> 194 kN, 1.711 MPa -> 972 kN;
+		 * the stack crushes block by block, the weakest first: the
+		 * front block (0.25 m), the progressive block (0.45 m, taken
+		 * linear), the rear block (0.09 m); bottoming at 10 MN/m */
+		static const double d[] = {0.01, 0.25, 0.70, 0.79, 0.84};
+		static const double F[] = {194e3, 194e3, 972e3, 972e3, 1472e3};
+		f->n = 5;
+		memcpy(f->d_m, d, sizeof(d));
+		memcpy(f->f_n, F, sizeof(F));
+		f->unload_k = 5e7;
+		f->mass_kg = 30;
+		return 0;
+	}
+	return -1;
+}
+
+int collision_face_check(const struct collision_face *f, const char *field,
+			 struct err *e)
+{
+	double prev_d = 0, prev_f = 0, steep = 0;
+
+	if (f->n < 1 || f->n > FACE_MAX_POINTS)
+		return err_set(e, 400, "'%s.force_deflection_n' must have 1 to %d "
+			       "points", field, FACE_MAX_POINTS);
+	for (int i = 0; i < f->n; i++) {
+		if (!isfinite(f->d_m[i]) || !(f->d_m[i] > prev_d) || f->d_m[i] > 10)
+			return err_set(e, 400, "'%s.force_deflection_n[%d]': deflection "
+				       "must increase strictly from 0 (m, at most 10)",
+				       field, i);
+		if (!isfinite(f->f_n[i]) || f->f_n[i] < 0 || f->f_n[i] > 1e9)
+			return err_set(e, 400, "'%s.force_deflection_n[%d]': force must "
+				       "be in [0, 1e9] N", field, i);
+		steep = fmax(steep, (f->f_n[i] - prev_f) / (f->d_m[i] - prev_d));
+		prev_d = f->d_m[i];
+		prev_f = f->f_n[i];
+	}
+	if (!isfinite(f->unload_k) || f->unload_k < steep || f->unload_k > 1e11)
+		return err_set(e, 400, "'%s.unloading_slope_n_per_m' must be in "
+			       "[%.6g, 1e11] N/m (at least the curve's steepest "
+			       "slope)", field, steep);
+	if (!isfinite(f->mass_kg) || f->mass_kg < 0.1 || f->mass_kg > 1e4)
+		return err_set(e, 400, "'%s.mass_kg' must be in [0.1, 1e4] kg", field);
+	return 0;
+}
+
+/* ---- the face law ---- */
+
+/* The loading curve at d on segment seg (from point seg on; the last
+ * point's segment continues with the slope before it). */
+static double face_curve(const struct collision *c, int seg, double d)
+{
+	return c->face_f[seg] + c->face_sl[seg] * (d - c->face_d[seg]);
+}
+
+/* The segment whose span holds d. */
+static int face_segment(const struct collision *c, double d)
+{
+	int seg = 0;
+	while (seg < c->face_n - 1 && d >= c->face_d[seg + 1])
+		seg++;
+	return seg;
+}
+
+struct face_eval {
+	double d, dd, f, stored, pdiss;
+};
+
+static void face_eval(const struct collision *c, const struct model_mode *md,
+		      double d, double dd, struct face_eval *r)
+{
+	int mode = md->s[COLLISION_MODE_FACE];
+	int seg = md->s[COLLISION_MODE_FACE + 1];
+	double h = md->h[COLLISION_MODE_FACE], ku = c->spec.face.unload_k;
+
+	r->d = d;
+	r->dd = dd;
+	r->f = 0;
+	r->pdiss = 0;
+	if (mode == ELEM_PL_LOAD) {
+		r->f = face_curve(c, seg, d);
+		r->pdiss = r->f * dd * (1 - c->face_sl[seg] / ku);
+	} else if (mode == ELEM_PL_UNLOAD) {
+		r->f = face_curve(c, face_segment(c, h), h) - ku * (h - d);
+	} else {
+		r->d = h - face_curve(c, face_segment(c, h), h) / ku;
+	}
+	r->stored = r->f * r->f / (2 * ku);
+}
+
+/* ---- the sides in the interface frame ---- */
+
+struct coll_eval {
+	double ys[2][MODEL_MAX_STATE];
+	double yd[2][MODEL_MAX_STATE];
+	struct model_mode md[2];
+	double F[2];            /* each side's force on the interface */
+	double z, zd;
+	double xb, vb;          /* trolley body (or the wall: 0, 0) */
+	struct face_eval face;
+	double a_iface, a_body;
+};
+
+static const struct collision *coll_of(const struct model_inst *mi)
+{
+	return (const struct collision *)mi->data;
+}
+
+static void side_local(const struct collision *c, int k, const double *Y,
+		       const struct model_mode *md, double z, double zd,
+		       double *y, struct model_mode *lm)
+{
+	int nm = c->nm[k], m0 = c->mass0[k];
+
+	for (int i = 0; i < nm; i++) {
+		double x = Y[2 * (m0 + i)], v = Y[2 * (m0 + i) + 1];
+		y[2 * i] = k == 0 ? x - z : z - x;
+		y[2 * i + 1] = k == 0 ? v - zd : zd - v;
+	}
+	for (int j = 0; j < c->nx[k]; j++)
+		y[2 * nm + j] = Y[c->x0[k] + j];
+	int o = k * COLLISION_MODE_SIDE;
+	memcpy(lm->s, md->s + o, sizeof(int) * COLLISION_MODE_SIDE);
+	memcpy(lm->h, md->h + o, sizeof(double) * COLLISION_MODE_SIDE);
+}
+
+static void iface_state(const struct collision *c, const double *Y, double *z,
+			double *zd, double *xb, double *vb)
+{
+	*z = *zd = *xb = *vb = 0;
+	if (c->m_iface >= 0) {
+		*z = Y[2 * c->m_iface];
+		*zd = Y[2 * c->m_iface + 1];
+	}
+	if (c->m_body >= 0) {
+		*xb = Y[2 * c->m_body];
+		*vb = Y[2 * c->m_body + 1];
+	}
+}
+
+/* Every side's rhs (with powers when pd != NULL), the face and the
+ * interface accelerations. */
+static int coll_eval(const struct collision *c, const struct model_mode *md,
+		     double t, const double *Y, struct coll_eval *ev,
+		     double *pd, double *pv)
+{
+	iface_state(c, Y, &ev->z, &ev->zd, &ev->xb, &ev->vb);
+	for (int k = 0; k < c->n_sides; k++) {
+		const struct model_inst *si = c->side[k];
+		const struct model *m = si->m;
+		int rc;
+		side_local(c, k, Y, md, ev->z, ev->zd, ev->ys[k], &ev->md[k]);
+		if (pd && m->rhs_power) {
+			rc = m->rhs_power(si, &ev->md[k], t, ev->ys[k], ev->yd[k],
+					  pd + c->elem0[k], pv + c->elem0[k]);
+		} else {
+			rc = m->rhs(si, &ev->md[k], t, ev->ys[k], ev->yd[k]);
+			if (!rc && pd) {
+				struct model_out o;
+				m->outputs(si, &ev->md[k], t, ev->ys[k], &o);
+				memcpy(pd + c->elem0[k], o.pdiss, sizeof(double) * (size_t)c->ne[k]);
+				memcpy(pv + c->elem0[k], o.pvisc, sizeof(double) * (size_t)c->ne[k]);
+			}
+		}
+		if (rc)
+			return rc;
+		double F = 0;
+		for (int i = 0; i < c->nm[k]; i++)
+			F -= si->mass[i] * ev->yd[k][2 * i + 1];
+		ev->F[k] = F;
+	}
+	double f_other = c->n_sides > 1 ? ev->F[1] : 0;
+	memset(&ev->face, 0, sizeof(ev->face));
+	if (c->e_face >= 0) {
+		face_eval(c, md, ev->z - ev->xb, ev->zd - ev->vb, &ev->face);
+		f_other = ev->face.f;
+		if (pd) {
+			pd[c->e_face] = ev->face.pdiss;
+			pv[c->e_face] = 0;
+		}
+	}
+	if (pd && c->e_pdef >= 0)
+		pd[c->e_pdef] = pv[c->e_pdef] = 0;
+	ev->a_iface = c->m_iface >= 0 ? (ev->F[0] - f_other) / c->iface_kg : 0;
+	ev->a_body = c->m_body >= 0 ? ev->face.f / c->body_kg : 0;
+	return 0;
+}
+
+static int coll_deriv(const struct collision *c, const struct coll_eval *ev,
+		      const double *Y, double *Yd, int n_state)
+{
+	for (int k = 0; k < c->n_sides; k++) {
+		int nm = c->nm[k], m0 = c->mass0[k];
+		double sg = k == 0 ? 1 : -1;
+		for (int i = 0; i < nm; i++) {
+			Yd[2 * (m0 + i)] = Y[2 * (m0 + i) + 1];
+			Yd[2 * (m0 + i) + 1] = sg * ev->yd[k][2 * i + 1];
+		}
+		for (int j = 0; j < c->nx[k]; j++)
+			Yd[c->x0[k] + j] = ev->yd[k][2 * nm + j];
+	}
+	if (c->m_iface >= 0) {
+		Yd[2 * c->m_iface] = Y[2 * c->m_iface + 1];
+		Yd[2 * c->m_iface + 1] = ev->a_iface;
+	}
+	if (c->m_body >= 0) {
+		Yd[2 * c->m_body] = Y[2 * c->m_body + 1];
+		Yd[2 * c->m_body + 1] = ev->a_body;
+	}
+	for (int i = 0; i < n_state; i++)
+		if (!isfinite(Yd[i]))
+			return 1;
+	return 0;
+}
+
+static int coll_rhs(const struct model_inst *mi, const struct model_mode *md,
+		    double t, const double *y, double *ydot)
+{
+	const struct collision *c = coll_of(mi);
+	struct coll_eval ev;
+	int rc = coll_eval(c, md, t, y, &ev, NULL, NULL);
+
+	return rc ? rc : coll_deriv(c, &ev, y, ydot, mi->m->n_state);
+}
+
+static int coll_rhs_power(const struct model_inst *mi,
+			  const struct model_mode *md, double t, const double *y,
+			  double *ydot, double *pdiss, double *pvisc)
+{
+	const struct collision *c = coll_of(mi);
+	struct coll_eval ev;
+	int rc = coll_eval(c, md, t, y, &ev, pdiss, pvisc);
+
+	return rc ? rc : coll_deriv(c, &ev, y, ydot, mi->m->n_state);
+}
+
+static void face_roots(const struct collision *c, const struct model_mode *md,
+		       double d, double dd, double *g)
+{
+	int mode = md->s[COLLISION_MODE_FACE];
+	int seg = md->s[COLLISION_MODE_FACE + 1];
+	double h = md->h[COLLISION_MODE_FACE], ku = c->spec.face.unload_k;
+
+	if (mode == ELEM_PL_LOAD) {
+		g[0] = dd;
+		g[1] = seg < c->face_n - 1 ? d - c->face_d[seg + 1] : 1;
+	} else if (mode == ELEM_PL_UNLOAD) {
+		double fh = face_curve(c, face_segment(c, h), h);
+		g[0] = d - h;
+		g[1] = fh - ku * (h - d);
+	} else {
+		double fh = face_curve(c, face_segment(c, h), h);
+		g[0] = d - (h - fh / ku);
+		g[1] = 1;
+	}
+}
+
+static void coll_roots(const struct model_inst *mi, const struct model_mode *md,
+		       double t, const double *y, double *g)
+{
+	const struct collision *c = coll_of(mi);
+	double z, zd, xb, vb, ys[MODEL_MAX_STATE];
+	struct model_mode lm;
+
+	iface_state(c, y, &z, &zd, &xb, &vb);
+	for (int k = 0; k < c->n_sides; k++) {
+		side_local(c, k, y, md, z, zd, ys, &lm);
+		c->side[k]->m->roots(c->side[k], &lm, t, ys, g + c->root0[k]);
+	}
+	if (c->r_face >= 0)
+		face_roots(c, md, z - xb, zd - vb, g + c->r_face);
+}
+
+static void coll_on_root(const struct model_inst *mi, struct model_mode *md,
+			 double t, double *y, const int *found)
+{
+	const struct collision *c = coll_of(mi);
+	double z, zd, xb, vb, ys[MODEL_MAX_STATE];
+	struct model_mode lm;
+
+	iface_state(c, y, &z, &zd, &xb, &vb);
+	for (int k = 0; k < c->n_sides; k++) {
+		int any = 0;
+		for (int i = 0; i < c->nr[k]; i++)
+			any |= found[c->root0[k] + i] != 0;
+		if (!any)
+			continue;
+		side_local(c, k, y, md, z, zd, ys, &lm);
+		c->side[k]->m->on_root(c->side[k], &lm, t, ys, found + c->root0[k]);
+		int o = k * COLLISION_MODE_SIDE;
+		memcpy(md->s + o, lm.s, sizeof(int) * COLLISION_MODE_SIDE);
+		memcpy(md->h + o, lm.h, sizeof(double) * COLLISION_MODE_SIDE);
+		/* a side re-initialises only its own further states */
+		for (int j = 0; j < c->nx[k]; j++)
+			y[c->x0[k] + j] = ys[2 * c->nm[k] + j];
+	}
+	if (c->r_face >= 0) {
+		const int *f = found + c->r_face;
+		int *mode = &md->s[COLLISION_MODE_FACE];
+		int *seg = &md->s[COLLISION_MODE_FACE + 1];
+		double *h = &md->h[COLLISION_MODE_FACE], d = z - xb;
+		if (*mode == ELEM_PL_LOAD && f[0] < 0) {
+			*mode = ELEM_PL_UNLOAD;
+			*h = d;
+		} else if (*mode == ELEM_PL_LOAD && f[1] > 0) {
+			(*seg)++;
+		} else if (*mode == ELEM_PL_UNLOAD && f[0] > 0) {
+			*mode = ELEM_PL_LOAD;
+			*seg = face_segment(c, *h);
+		} else if (*mode == ELEM_PL_UNLOAD && f[1] < 0) {
+			*mode = ELEM_PL_SLACK;
+		} else if (*mode == ELEM_PL_SLACK && f[0] > 0) {
+			*mode = ELEM_PL_UNLOAD;
+		}
+	}
+}
+
+static void coll_outputs(const struct model_inst *mi,
+			 const struct model_mode *md, double t, const double *y,
+			 struct model_out *o)
+{
+	const struct collision *c = coll_of(mi);
+	struct coll_eval ev;
+
+	memset(o, 0, sizeof(*o));
+	iface_state(c, y, &ev.z, &ev.zd, &ev.xb, &ev.vb);
+	for (int k = 0; k < c->n_sides; k++) {
+		const struct model_inst *si = c->side[k];
+		struct model_out so;
+		side_local(c, k, y, md, ev.z, ev.zd, ev.ys[k], &ev.md[k]);
+		si->m->outputs(si, &ev.md[k], t, ev.ys[k], &so);
+		double sg = k == 0 ? 1 : -1, F = 0;
+		for (int i = 0; i < c->nm[k]; i++) {
+			o->acc[c->mass0[k] + i] = sg * so.acc[i];
+			F -= si->mass[i] * so.acc[i];
+		}
+		ev.F[k] = F;
+		int e0 = c->elem0[k];
+		for (int i = 0; i < c->ne[k]; i++) {
+			o->force[e0 + i] = so.force[i];
+			o->stroke[e0 + i] = so.stroke[i];
+			o->stored[e0 + i] = so.stored[i];
+			o->pdiss[e0 + i] = so.pdiss[i];
+			o->pvisc[e0 + i] = so.pvisc[i];
+		}
+		if (k == 0) {
+			o->deformation = so.deformation;
+			o->excursion = so.excursion;
+			o->flags |= so.flags;
+		} else {
+			o->flags |= so.flags << c->nfl[0];
+			o->stroke[c->e_pdef] = so.deformation;
+		}
+	}
+	double f_other = c->n_sides > 1 ? ev.F[1] : 0;
+	if (c->e_face >= 0) {
+		face_eval(c, md, ev.z - ev.xb, ev.zd - ev.vb, &ev.face);
+		f_other = ev.face.f;
+		o->force[c->e_face] = ev.face.f;
+		o->stroke[c->e_face] = ev.face.d;
+		o->stored[c->e_face] = ev.face.stored;
+		o->pdiss[c->e_face] = ev.face.pdiss;
+	}
+	if (c->m_iface >= 0)
+		o->acc[c->m_iface] = (ev.F[0] - f_other) / c->iface_kg;
+	if (c->m_body >= 0)
+		o->acc[c->m_body] = ev.face.f / c->body_kg;
+}
+
+/* The force each side puts on the interface at the start, the interface
+ * at (z, zd), each side's own initial state. */
+static void probe_forces(const struct collision *c, const double *Y,
+			 const struct model_mode *md, double z, double zd,
+			 double *F)
+{
+	for (int k = 0; k < c->n_sides; k++) {
+		double ys[MODEL_MAX_STATE], yd[MODEL_MAX_STATE];
+		struct model_mode lm;
+		const struct model_inst *si = c->side[k];
+		side_local(c, k, Y, md, z, zd, ys, &lm);
+		F[k] = 0;
+		if (si->m->rhs(si, &lm, 0, ys, yd))
+			continue;
+		for (int i = 0; i < c->nm[k]; i++)
+			F[k] -= si->mass[i] * yd[2 * i + 1];
+	}
+}
+
+/* The initial velocity of a vehicle-to-vehicle contact plate: the one a
+ * massless interface would have, so the plate starts without a jolt.
+ * With damping on either front the forces at first contact balance at
+ * one plate velocity (each side's force is monotone in it): bisection.
+ * With no damping (both forces 0 at contact) the plate moves as two
+ * springs in series divide the closure: the stiffness-weighted mean of
+ * the fronts' velocities. */
+static double plate_velocity(const struct collision *c, const double *Y,
+			     const struct model_mode *md)
+{
+	double vs = Y[2 * c->mass0[0] + 1], vp = Y[2 * c->mass0[1] + 1];
+	double F[2], lo = vp, hi = vs;
+
+	probe_forces(c, Y, md, 0, lo, F);
+	double glo = F[0] - F[1];
+	probe_forces(c, Y, md, 0, hi, F);
+	double ghi = F[0] - F[1];
+	if (glo != 0 || ghi != 0) {
+		for (int it = 0; it < 200 && hi - lo > 1e-15 * (1 + fabs(hi)); it++) {
+			double mid = 0.5 * (lo + hi);
+			probe_forces(c, Y, md, 0, mid, F);
+			double g = F[0] - F[1];
+			if (g == 0)
+				return mid;
+			if (g > 0)
+				lo = mid;
+			else
+				hi = mid;
+		}
+		return 0.5 * (lo + hi);
+	}
+	const double eps = 1e-4;
+	double ks, kp;
+	probe_forces(c, Y, md, -eps, vs, F);
+	ks = F[0] / eps;
+	probe_forces(c, Y, md, eps, vp, F);
+	kp = F[1] / eps;
+	if (!(ks + kp > 0))
+		return 0.5 * (vs + vp);
+	return (ks * vs + kp * vp) / (ks + kp);
+}
+
+static int coll_init(struct model_inst *mi, double *y, struct model_mode *md)
+{
+	const struct collision *c = coll_of(mi);
+
+	memset(md, 0, sizeof(*md));
+	for (int k = 0; k < c->n_sides; k++) {
+		struct model_inst *si = c->side[k];
+		double ys[MODEL_MAX_STATE + 2 * MODEL_MAX_ELEMS] = {0};
+		struct model_mode lm;
+		memset(&lm, 0, sizeof(lm));
+		si->why[0] = 0;
+		if (si->m->init(si, ys, &lm)) {
+			snprintf(mi->why, sizeof(mi->why), "%s%.150s",
+				 k ? "partner: " : "",
+				 si->why[0] ? si->why : "parameters rejected by the model");
+			return -1;
+		}
+		double sg = k == 0 ? 1 : -1;
+		for (int i = 0; i < c->nm[k]; i++) {
+			mi->mass[c->mass0[k] + i] = si->mass[i];
+			y[2 * (c->mass0[k] + i)] = sg * ys[2 * i];
+			y[2 * (c->mass0[k] + i) + 1] = sg * ys[2 * i + 1];
+		}
+		for (int j = 0; j < c->nx[k]; j++)
+			y[c->x0[k] + j] = ys[2 * c->nm[k] + j];
+		int o = k * COLLISION_MODE_SIDE;
+		memcpy(md->s + o, lm.s, sizeof(int) * COLLISION_MODE_SIDE);
+		memcpy(md->h + o, lm.h, sizeof(double) * COLLISION_MODE_SIDE);
+	}
+	double vp = -c->spec.partner_speed_kmh / 3.6;
+	if (c->m_iface >= 0) {
+		mi->mass[c->m_iface] = c->iface_kg;
+		y[2 * c->m_iface] = 0;
+		y[2 * c->m_iface + 1] = c->spec.type == COLLISION_VEHICLE
+					? plate_velocity(c, y, md)
+					: c->spec.type == COLLISION_MOVING_BARRIER ? vp : 0;
+	}
+	if (c->m_body >= 0) {
+		mi->mass[c->m_body] = c->body_kg;
+		y[2 * c->m_body] = 0;
+		y[2 * c->m_body + 1] = vp;
+	}
+	md->s[COLLISION_MODE_FACE] = ELEM_PL_LOAD;
+	md->s[COLLISION_MODE_FACE + 1] = 0;
+	md->h[COLLISION_MODE_FACE] = 0;
+	return 0;
+}
+
+static int name_into(struct collision *c, int *slot, const char *pre,
+		     const char *name)
+{
+	int i = (*slot)++;
+	snprintf(c->names[i], sizeof(c->names[i]), "%s%s", pre, name);
+	return i;
+}
+
+int collision_prepare(struct collision *c, const struct collision_spec *spec,
+		      struct model_inst *subject, struct model_inst *partner,
+		      struct model_inst *mi, struct err *e)
+{
+	memset(c, 0, sizeof(*c));
+	c->spec = *spec;
+	c->side[0] = subject;
+	c->n_sides = 1;
+	c->m_iface = c->m_body = c->e_face = c->r_face = c->e_pdef = -1;
+	if (spec->type == COLLISION_VEHICLE) {
+		if (!partner)
+			return err_set(e, 400, "'load_case.partner' is required");
+		c->side[1] = partner;
+		c->n_sides = 2;
+	} else if (spec->type == COLLISION_MOVING_BARRIER) {
+		if (!(spec->trolley_mass_kg > 0) ||
+		    spec->trolley_mass_kg > COLLISION_MAX_TROLLEY_KG)
+			return err_set(e, 400, "'load_case.mass_kg' must be in "
+				       "(0, 1e8] kg");
+	} else if (spec->type != COLLISION_DEFORMABLE_BARRIER) {
+		return err_set(e, 400, "'load_case.type' must be moving_barrier, "
+			       "deformable_barrier or vehicle");
+	}
+	if (!isfinite(spec->partner_speed_kmh) || spec->partner_speed_kmh < 0 ||
+	    spec->partner_speed_kmh > 300)
+		return err_set(e, 400, "'load_case.speed_kmh' must be in [0, 300]");
+	if (spec->type == COLLISION_DEFORMABLE_BARRIER && spec->partner_speed_kmh != 0)
+		return err_set(e, 400, "'load_case.speed_kmh' must be 0 for a "
+			       "fixed deformable barrier");
+	int has_face = spec->face.n > 0;
+	if (spec->type == COLLISION_DEFORMABLE_BARRIER && !has_face)
+		return err_set(e, 400, "'load_case.face' is required for a "
+			       "deformable barrier");
+	if (spec->type == COLLISION_VEHICLE && has_face)
+		return err_set(e, 400, "'load_case.face' is not allowed for a "
+			       "vehicle partner");
+	if (has_face) {
+		if (collision_face_check(&spec->face, "load_case.face", e))
+			return -1;
+		if (spec->type == COLLISION_MOVING_BARRIER &&
+		    spec->face.mass_kg >= 0.5 * spec->trolley_mass_kg)
+			return err_set(e, 400, "'load_case.face.mass_kg' must be "
+				       "below half the trolley's mass");
+	}
+	if (spec->type == COLLISION_VEHICLE &&
+	    (spec->interface_mass_kg < 0 || spec->interface_mass_kg > 100 ||
+	     !isfinite(spec->interface_mass_kg)))
+		return err_set(e, 400, "'load_case.interface_mass_kg' must be in "
+			       "[0, 100] kg");
+
+	/* the layout */
+	int nmass = 0, nel = 0, nroot = 0, nflag = 0, slot = 0;
+	for (int k = 0; k < c->n_sides; k++) {
+		const struct model *m = c->side[k]->m;
+		c->nm[k] = m->n_masses;
+		c->nx[k] = m->n_state - 2 * m->n_masses;
+		c->ne[k] = m->n_elems;
+		c->nr[k] = m->n_roots;
+		c->nfl[k] = m->n_flags;
+		c->mass0[k] = nmass;
+		nmass += m->n_masses;
+		c->elem0[k] = nel;
+		nel += m->n_elems;
+		c->root0[k] = nroot;
+		nroot += m->n_roots;
+		nflag += m->n_flags;
+	}
+	if (spec->type == COLLISION_VEHICLE) {
+		/* the partner's crush, carried as a stroke (no force, no
+		 * energy) so its deformation reaches the trace */
+		c->e_pdef = nel++;
+		c->m_iface = nmass++;
+		c->iface_kg = spec->interface_mass_kg > 0 ? spec->interface_mass_kg
+				: COLLISION_INTERFACE_KG;
+	} else if (spec->type == COLLISION_MOVING_BARRIER && !has_face) {
+		c->m_iface = nmass++;
+		c->iface_kg = spec->trolley_mass_kg;
+	} else {
+		c->m_iface = nmass++;
+		c->iface_kg = spec->face.mass_kg;
+		if (spec->type == COLLISION_MOVING_BARRIER) {
+			c->m_body = nmass++;
+			c->body_kg = spec->trolley_mass_kg - spec->face.mass_kg;
+		}
+		c->e_face = nel++;
+		c->r_face = nroot;
+		nroot += 2;
+	}
+	int nstate = 2 * nmass;
+	for (int k = 0; k < c->n_sides; k++) {
+		c->x0[k] = nstate;
+		nstate += c->nx[k];
+	}
+	if (nmass > MODEL_MAX_MASSES || nstate > MODEL_MAX_STATE ||
+	    nel > MODEL_MAX_ELEMS || nroot > MODEL_MAX_ROOTS ||
+	    nflag > 2 * MODEL_MAX_FLAGS || nflag > 32)
+		return err_set(e, 400, "'load_case': %s against %s is larger than "
+			       "a collision can hold (%d masses, %d states, %d "
+			       "elements, %d roots)", subject->m->id,
+			       partner ? partner->m->id : "this barrier", nmass,
+			       nstate, nel, nroot);
+	if (has_face) {
+		c->face_n = spec->face.n + 1;
+		c->face_d[0] = c->face_f[0] = 0;
+		for (int i = 0; i < spec->face.n; i++) {
+			c->face_d[i + 1] = spec->face.d_m[i];
+			c->face_f[i + 1] = spec->face.f_n[i];
+		}
+		for (int i = 0; i + 1 < c->face_n; i++)
+			c->face_sl[i] = (c->face_f[i + 1] - c->face_f[i]) /
+					(c->face_d[i + 1] - c->face_d[i]);
+		c->face_sl[c->face_n - 1] = c->face_sl[c->face_n - 2];
+	}
+
+	/* names and the elements' table */
+	for (int k = 0; k < c->n_sides; k++) {
+		const struct model *m = c->side[k]->m;
+		const char *pre = k ? "partner_" : "";
+		for (int i = 0; i < m->n_elems; i++) {
+			struct model_elem *el = &c->elems[c->elem0[k] + i];
+			*el = m->elems[i];
+			el->name = c->names[name_into(c, &slot, pre, m->elems[i].name)];
+			/* the barrier is the moving interface: the fixed-wall
+			 * checks of validity.c do not apply in this frame */
+			el->barrier = 0;
+			if (k)
+				el->addon = 0;
+		}
+		for (int i = 0; i < m->n_masses; i++)
+			c->mass_names[c->mass0[k] + i] =
+				c->names[name_into(c, &slot, pre, m->mass_names[i])];
+		for (int i = 0; i < m->n_flags; i++)
+			c->flag_names[(k ? c->nfl[0] : 0) + i] =
+				c->names[name_into(c, &slot, pre, m->flag_names[i])];
+	}
+	if (c->e_pdef >= 0)
+		c->elems[c->e_pdef] = (struct model_elem){
+			"partner_deformation", "the partner's structural crush "
+			"(a record, no force)", 0, 0, NULL, NULL};
+	if (c->e_face >= 0)
+		c->elems[c->e_face] = (struct model_elem){
+			"face", "deformable barrier face (plastic)", 0, 0, NULL, NULL};
+	c->mass_names[c->m_iface] = spec->type == COLLISION_VEHICLE
+				    ? "contact_plate"
+				    : has_face ? "face_plate" : "trolley";
+	if (c->m_body >= 0)
+		c->mass_names[c->m_body] = "trolley";
+	/* the subject's vehicle masses stay the add-on ratio's base */
+	int nv = 0;
+	const struct model *sm = subject->m;
+	if (sm->vehicle_masses)
+		for (const int *k = sm->vehicle_masses; *k >= 0; k++)
+			c->vehicle_masses[nv++] = *k;
+	else
+		c->vehicle_masses[nv++] = 0;
+	c->vehicle_masses[nv] = -1;
+
+	struct model *cm = &c->comp;
+	cm->id = "collision";
+	cm->title = "Two-body collision (SPEC 12)";
+	cm->doc = "subject and partner meeting at a contact interface";
+	cm->version = "collision-1";
+	cm->n_masses = nmass;
+	cm->mass_names = c->mass_names;
+	cm->n_state = nstate;
+	cm->n_elems = nel;
+	cm->elems = c->elems;
+	cm->n_roots = nroot;
+	cm->n_flags = nflag;
+	cm->flag_names = c->flag_names;
+	cm->vehicle_masses = c->vehicle_masses;
+	cm->vehicle_mass_params = NULL;
+	/* the finer DP5 settings of either side hold for the whole */
+	for (int k = 0; k < c->n_sides; k++) {
+		const struct model *m = c->side[k]->m;
+		if (m->dopri_tol_factor > 0 &&
+		    (cm->dopri_tol_factor == 0 || m->dopri_tol_factor < cm->dopri_tol_factor))
+			cm->dopri_tol_factor = m->dopri_tol_factor;
+		if (m->dopri_max_step_s > 0 &&
+		    (cm->dopri_max_step_s == 0 || m->dopri_max_step_s < cm->dopri_max_step_s))
+			cm->dopri_max_step_s = m->dopri_max_step_s;
+	}
+	cm->init = coll_init;
+	cm->rhs = coll_rhs;
+	cm->rhs_power = coll_rhs_power;
+	cm->roots = coll_roots;
+	cm->on_root = coll_on_root;
+	cm->outputs = coll_outputs;
+	cm->record = NULL;
+
+	memset(mi, 0, offsetof(struct model_inst, priv));
+	mi->m = cm;
+	mi->v0 = subject->v0;
+	mi->scale_b = 1;
+	mi->data = c;
+	return 0;
+}
+
+double collision_momentum(const struct collision *c, const struct trace *tr,
+			  int i)
+{
+	double p = 0;
+	int nm = tr->n_masses;
+
+	for (int k = 0; k < c->n_sides; k++)
+		for (int j = 0; j < c->nm[k]; j++)
+			p += c->side[k]->mass[j] * tr->v[i * nm + c->mass0[k] + j];
+	if (c->m_iface >= 0)
+		p += c->iface_kg * tr->v[i * nm + c->m_iface];
+	if (c->m_body >= 0)
+		p += c->body_kg * tr->v[i * nm + c->m_body];
+	return p;
+}
+
+void collision_side_trace(const struct collision *c, const struct trace *tr,
+			  int side, struct trace *out)
+{
+	const struct model_inst *si = c->side[side];
+	int n = tr->n, nm = tr->n_masses, ne = tr->n_elems;
+	int snm = c->nm[side], sne = c->ne[side];
+	int m0 = c->mass0[side], e0 = c->elem0[side];
+	double sg = side == 0 ? 1 : -1;
+	size_t N = (size_t)n;
+
+	trace_release(out);
+	out->cap = out->n = n;
+	out->t = xmalloc(N * sizeof(double));
+	out->x = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	out->v = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	out->a = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
+	out->deformation = xmalloc(N * sizeof(double));
+	out->excursion = xmalloc(N * sizeof(double));
+	out->force = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	out->stroke = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	out->stored = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	out->diss = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	out->visc = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
+	out->flags = xmalloc(N * sizeof(unsigned));
+	out->n_masses = snm;
+	out->n_elems = sne;
+	out->flags_any = 0;
+	unsigned fmask = c->nfl[side] >= 32 ? ~0u : (1u << c->nfl[side]) - 1;
+	int fsh = side ? c->nfl[0] : 0;
+	for (int i = 0; i < n; i++) {
+		out->t[i] = tr->t[i];
+		for (int k = 0; k < snm; k++) {
+			out->x[i * snm + k] = sg * tr->x[i * nm + m0 + k];
+			out->v[i * snm + k] = sg * tr->v[i * nm + m0 + k];
+			out->a[i * snm + k] = sg * tr->a[i * nm + m0 + k];
+		}
+		for (int k = 0; k < sne; k++) {
+			out->force[i * sne + k] = tr->force[i * ne + e0 + k];
+			out->stroke[i * sne + k] = tr->stroke[i * ne + e0 + k];
+			out->stored[i * sne + k] = tr->stored[i * ne + e0 + k];
+			out->diss[i * sne + k] = tr->diss[i * ne + e0 + k];
+			out->visc[i * sne + k] = tr->visc[i * ne + e0 + k];
+		}
+		out->flags[i] = (tr->flags[i] >> fsh) & fmask;
+		out->flags_any |= out->flags[i];
+	}
+	/* the partner's crush rides as the stroke of its record element;
+	 * its excursion is x_o - x_v (mass 1 from mass 0) in its frame */
+	for (int i = 0; i < n; i++) {
+		if (side == 0) {
+			out->deformation[i] = tr->deformation[i];
+			out->excursion[i] = tr->excursion[i];
+		} else {
+			out->deformation[i] = tr->stroke[i * ne + c->e_pdef];
+			out->excursion[i] = out->x[i * snm + 1] - out->x[i * snm + 0];
+		}
+	}
+	out->ke0 = 0;
+	for (int k = 0; k < snm; k++)
+		out->ke0 += 0.5 * si->mass[k] * out->v[k] * out->v[k];
+	out->steps = tr->steps;
+	out->rhs_evals = tr->rhs_evals;
+	out->switches = tr->switches;
+	out->wall_s = tr->wall_s;
+	out->rtol = tr->rtol;
+	out->atol = tr->atol;
+	out->method = tr->method;
+	out->fallback = tr->fallback;
+}
