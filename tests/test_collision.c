@@ -1,6 +1,21 @@
 /*
  * Load cases beyond the rigid wall (SPEC 12, issue 21).
  *
+ * Part 2, the two-body collision (models/collision.h), tolerances in the
+ * #defines below: total momentum of all masses within 1e-6 of the
+ * initial on every model as subject and as partner (VTV, rigid trolley,
+ * MPDB) with DP5 and CVODE; the energy balance over both sides within
+ * 1e-5 (ODB too); two identical vehicles at equal speeds head-on equal
+ * the rigid wall (every metric of both within 1e-4, the interface never
+ * moves); a 1e7 kg trolley equals it within 5e-3, its difference falling
+ * as 1/M; a perfectly plastic (k_u 1e11 N/m) two-mass collision ends at
+ * the closed-form common velocity with 1/2 mu v_rel^2 absorbed; 1500 vs
+ * 2400 kg head-on: the lighter takes the larger delta-v, in the inverse
+ * mass ratio; halving the contact plate moves no metric by 0.1 %; the
+ * fronts never pass through each other over every model's design box;
+ * overlap 0.5 equals the halved force laws; bad specs are refused naming
+ * the field.
+ *
  * Part 1, plastic unloading of the chain models' structure:
  *   - a linear structure (k_NL = 0) with the occupant made negligible
  *     (m_o 1 kg, no restraint damping) gives back F_max^2 / (2 k_u) of its
@@ -608,6 +623,187 @@ static void test_plate_mass(struct solver *sv)
 	crun_free(r);
 }
 
+/* The mass of side k behind its barrier element i: the one whose local
+ * position follows the element's stroke while it carries load
+ * (tests/test_barrier.c's reading); -1 if none. */
+static double local_x(const struct crun *r, int k, int i, int j)
+{
+	int nm = r->tr.n_masses;
+	double z = r->tr.x[i * nm + r->c.m_iface];
+	double x = r->tr.x[i * nm + r->c.mass0[k] + j];
+	return k == 0 ? x - z : z - x;
+}
+
+static int behind_local(const struct crun *r, int k, int e)
+{
+	int ne = r->tr.n_elems, best = -1;
+	double best_dev = INFINITY;
+
+	for (int j = 0; j < r->c.nm[k]; j++) {
+		double dev = 0;
+		for (int i = 1; i < r->tr.n; i++)
+			if (r->tr.force[i * ne + r->c.elem0[k] + e] > 0)
+				dev = fmax(dev, fabs(local_x(r, k, i, j) -
+						     r->tr.stroke[i * ne + r->c.elem0[k] + e]));
+		if (dev < best_dev) {
+			best_dev = dev;
+			best = j;
+		}
+	}
+	return best_dev <= 1e-8 ? best : -1;
+}
+
+/* Worst penetration (m) of either side's front through the interface:
+ * a mass ahead of its barrier member's stroke, in the interface frame. */
+static double fronts_penetration(const struct crun *r)
+{
+	double w = -INFINITY;
+	int ne = r->tr.n_elems;
+
+	for (int k = 0; k < r->c.n_sides; k++) {
+		const struct model *m = r->side[k].m;
+		for (int e = 0; e < m->n_elems; e++) {
+			if (!m->elems[e].barrier)
+				continue;
+			int j = behind_local(r, k, e);
+			if (j < 0)
+				continue;
+			for (int i = 0; i < r->tr.n; i++)
+				w = fmax(w, local_x(r, k, i, j) -
+					    r->tr.stroke[i * ne + r->c.elem0[k] + e]);
+		}
+	}
+	return w;
+}
+
+static void test_fronts_invariant(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct collision_spec vtv = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
+	struct collision_spec mpdb = {.type = COLLISION_MOVING_BARRIER,
+				      .trolley_mass_kg = 1400, .partner_speed_kmh = 50};
+	double worst = -INFINITY;
+	int runs = 0;
+
+	collision_face_preset("mpdb", &mpdb.face);
+	for (int k = 0; all_models[k]; k++) {
+		const struct model *m = model_find(all_models[k]);
+		int nd = m->n_design, ncorner = 1 << nd;
+		for (int cn = 0; cn <= ncorner; cn++) {
+			double d[MODEL_MAX_DESIGN];
+			for (int q = 0; q < nd; q++) {
+				const struct model_param *dp = &m->design[q];
+				d[q] = cn == ncorner ? 0.5 * (dp->min + dp->max)
+				       : (cn >> q) & 1 ? dp->max : dp->min;
+			}
+			struct side_cfg a = {all_models[k], 56, 0, nd ? d : NULL, 0, 0, NULL, NULL};
+			struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL};
+			struct side_cfg a2 = a, bl = {"bl", 56, 0, NULL, 0, 0, NULL, NULL};
+			a2.mass_kg = 2400;
+			const struct { const struct side_cfg *x, *y; const struct collision_spec *sp; } cs[] = {
+				{&a, &b, &vtv}, {&bl, &a2, &vtv}, {&a, NULL, &mpdb}};
+			for (int c = 0; c < 3; c++) {
+				if (crun_go(sv, r, cs[c].x, cs[c].y, cs[c].sp, SOLVE_DOPRI5, 0))
+					continue;
+				runs++;
+				double p = fronts_penetration(r);
+				CHECK(p > -INFINITY, "%s corner %d case %d: no front "
+				      "member found in contact", all_models[k], cn, c);
+				worst = fmax(worst, p);
+				CHECK(p <= FRONT_TOL_M, "%s corner %d case %d: a front passed "
+				      "the interface by %.3g m", all_models[k], cn, c, p);
+			}
+		}
+	}
+	printf("fronts never pass through each other: %d runs over the design "
+	       "boxes, worst %.2e m\n", runs, worst);
+	crun_free(r);
+}
+
+static void test_overlap(struct solver *sv)
+{
+	const struct model *m = model_find("eidv");
+	struct model_inst *a = malloc(sizeof(*a)), *b = malloc(sizeof(*b));
+	struct trace ta, tb;
+	struct metrics ma, mb;
+	double p[MODEL_MAX_PARAMS];
+	unsigned char set[MODEL_MAX_PARAMS] = {0};
+	const char *scaled[] = {"k_L", "k_NL", "k_eqv", "d_L", "d_NL", "k_r1", "k_r2"};
+
+	trace_init(&ta);
+	trace_init(&tb);
+	/* overlap 0.5 = every structure and add-on force law halved */
+	model_inst_prepare(a, m, 56, 0, NULL, NULL, NULL, NULL);
+	a->overlap = 0.5;
+	for (int i = 0; i < 7; i++) {
+		int q = model_param_index(m, scaled[i]);
+		set[q] = 1;
+		p[q] = 0.5 * m->params[q].def;
+	}
+	model_inst_prepare(b, m, 56, 0, p, set, NULL, NULL);
+	memset(&ma, 0, sizeof(ma));
+	memset(&mb, 0, sizeof(mb));
+	if (run_one(sv, a, SOLVE_DOPRI5, 0, &ta, &ma) == 0 &&
+	    run_one(sv, b, SOLVE_DOPRI5, 0, &tb, &mb) == 0) {
+		double d = metrics_diff(&ma, &mb, NULL);
+		CHECK(d <= 1e-12, "eidv overlap 0.5 = halved force laws: off %.3g", d);
+		CHECK(ma.max_deformation_m > 0, "overlap run");
+	}
+	/* kamal has no lateral shares yet: refused */
+	struct err e;
+	struct solve_opts o;
+	solve_opts_default(&o);
+	model_inst_prepare(a, model_find("kamal"), 56, 0, NULL, NULL, NULL, NULL);
+	a->overlap = 0.4;
+	CHECK(solve_run(sv, a, &o, &ta, &e) != 0 && e.status == 400 &&
+	      strstr(e.msg, "overlap"), "kamal overlap < 1 refused: %s", e.msg);
+	free(a);
+	free(b);
+	trace_release(&ta);
+	trace_release(&tb);
+}
+
+static void test_bad_input(void)
+{
+	struct model_inst s, mi;
+	struct collision *c = malloc(sizeof(*c));
+	struct err e;
+	struct collision_spec sp = {.type = COLLISION_MOVING_BARRIER};
+
+	model_inst_prepare(&s, model_find("bl"), 56, 0, NULL, NULL, NULL, NULL);
+	sp.trolley_mass_kg = 0;
+	CHECK(collision_prepare(c, &sp, &s, NULL, &mi, &e) && e.status == 400 &&
+	      strstr(e.msg, "load_case.mass_kg"), "trolley 0 kg: %s", e.msg);
+	sp.trolley_mass_kg = 2e8;
+	CHECK(collision_prepare(c, &sp, &s, NULL, &mi, &e) && strstr(e.msg, "mass_kg"),
+	      "trolley 2e8 kg: %s", e.msg);
+	sp.trolley_mass_kg = 1400;
+	collision_face_preset("mpdb", &sp.face);
+	sp.face.d_m[2] = sp.face.d_m[1];
+	CHECK(collision_prepare(c, &sp, &s, NULL, &mi, &e) &&
+	      strstr(e.msg, "force_deflection_n[2]"), "curve not increasing: %s", e.msg);
+	collision_face_preset("mpdb", &sp.face);
+	sp.face.f_n[1] = -1;
+	CHECK(collision_prepare(c, &sp, &s, NULL, &mi, &e) &&
+	      strstr(e.msg, "force_deflection_n[1]"), "negative force: %s", e.msg);
+	collision_face_preset("mpdb", &sp.face);
+	sp.face.unload_k = 1e6;
+	CHECK(collision_prepare(c, &sp, &s, NULL, &mi, &e) &&
+	      strstr(e.msg, "unloading_slope_n_per_m"), "slope below the curve's: %s", e.msg);
+	struct collision_spec v = {.type = COLLISION_VEHICLE};
+	CHECK(collision_prepare(c, &v, &s, NULL, &mi, &e) && strstr(e.msg, "partner"),
+	      "vehicle without partner: %s", e.msg);
+	struct collision_face f;
+	CHECK(collision_face_preset("nope", &f) == -1, "unknown preset");
+	for (int i = 0; collision_face_presets[i]; i++) {
+		CHECK(collision_face_preset(collision_face_presets[i], &f) == 0 &&
+		      collision_face_check(&f, "load_case.face", &e) == 0 &&
+		      collision_face_preset_docs[i] != NULL,
+		      "preset %s valid and documented", collision_face_presets[i]);
+	}
+	free(c);
+}
+
 int main(void)
 {
 	struct solver *s = solver_new();
@@ -621,6 +817,9 @@ int main(void)
 	test_plastic_two_mass(s);
 	test_mass_ratio(s);
 	test_plate_mass(s);
+	test_fronts_invariant(s);
+	test_overlap(s);
+	test_bad_input();
 	solver_free(s);
 	TEST_MAIN_END();
 }

@@ -18,6 +18,16 @@
  * The fast run must have been the fast integrator (no stiff fallback),
  * else the comparison would be CVODE against CVODE.  First, both
  * integrators against a closed-form solution with two switches.
+ *
+ * The load cases of SPEC 12 (models/collision.h), every model as the
+ * subject at 56 km/h: against a 1.6x heavier bl head-on at 56 km/h, a
+ * rigid 1400 kg trolley at 50 km/h, the MPDB face on it, the ODB face on
+ * the fixed wall; and every model as the partner of bl.  The same metric
+ * tolerance (0.1 %) on the subject's and the partner's metrics, the
+ * energy balance over both sides within 1e-5.  The vehicle-to-vehicle
+ * contact plate is stiff against damped fronts: there DP5 hands the run
+ * to CVODE BDF (solve.c's fallback), which is then compared with CVODE
+ * Adams at 1e-9; the count of such runs is printed.
  */
 #include <stddef.h>
 #include <string.h>
@@ -26,6 +36,7 @@
 #include "../models/solve.h"
 #include "../models/metrics.h"
 #include "../models/dopri.h"
+#include "../models/collision.h"
 
 #define METRIC_REL 1e-3     /* issue 12: metrics within 0.1 % */
 #define PULSE_OF_PEAK 2e-3  /* issue 12: samples within 0.2 % of peak */
@@ -342,6 +353,133 @@ static void osc_check(struct solver *s, int integrator, double rtol)
 	trace_release(&tr);
 }
 
+
+static double worst_lc_metric, worst_lc_balance;
+static int lc_runs, lc_fallbacks;
+
+static int lc_run(struct solver *s, const char *subject, const char *partner,
+		  const struct collision_spec *sp, int integrator, double rtol,
+		  struct metrics *mx, struct metrics *px, double *balance,
+		  const char **method)
+{
+	static struct model_inst side[2], mi;
+	static struct collision c;
+	struct solve_opts o;
+	struct trace tr, st;
+	struct target_pulse tp;
+	struct metrics all;
+	struct err e;
+	int rc = -1;
+
+	trace_init(&tr);
+	trace_init(&st);
+	model_inst_prepare(&side[0], model_find(subject), 56, 0, NULL, NULL, NULL, NULL);
+	if (partner)
+		model_inst_prepare(&side[1], model_find(partner), 56,
+				   strcmp(partner, "bl") == 0 ? 2400 : 0, NULL, NULL,
+				   NULL, NULL);
+	if (collision_prepare(&c, sp, &side[0], partner ? &side[1] : NULL, &mi, &e)) {
+		CHECK(0, "%s vs %s: %s", subject, partner ? partner : "barrier", e.msg);
+		goto out;
+	}
+	solve_opts_default(&o);
+	solve_opts_set_integrator(&o, integrator);
+	if (rtol > 0) {
+		o.rtol = rtol;
+		o.atol = rtol * 1e-2;
+	}
+	if (solve_run(s, &mi, &o, &tr, &e)) {
+		CHECK(0, "%s vs %s: %s", subject, partner ? partner : "barrier", e.msg);
+		goto out;
+	}
+	*method = tr.method;
+	target_pulse_default(56, &tp);
+	memset(&all, 0, sizeof(all));
+	metrics_compute(&mi, &tr, &tp, &all);
+	*balance = all.energy_balance_error;
+	collision_side_trace(&c, &tr, 0, &st);
+	memset(mx, 0, sizeof(*mx));
+	metrics_compute(&side[0], &st, &tp, mx);
+	memset(px, 0, sizeof(*px));
+	if (partner) {
+		collision_side_trace(&c, &tr, 1, &st);
+		metrics_compute(&side[1], &st, &tp, px);
+	}
+	rc = 0;
+out:
+	trace_release(&tr);
+	trace_release(&st);
+	return rc;
+}
+
+static double lc_diff(const struct metrics *a, const struct metrics *b,
+		      const char **which)
+{
+	double w = 0;
+	for (int k = 0; metric_names[k]; k++) {
+		double x, y;
+		if (strcmp(metric_names[k], "energy_balance_error") == 0)
+			continue;
+		metric_get(a, metric_names[k], &x);
+		metric_get(b, metric_names[k], &y);
+		double rel = y != 0 ? fabs(x - y) / fabs(y) : fabs(x);
+		/* a rebound velocity that is ~0 m/s is compared absolutely */
+		if (fabs(y) < 1e-3)
+			rel = fabs(x - y);
+		if (rel > w) {
+			w = rel;
+			*which = metric_names[k];
+		}
+	}
+	return w;
+}
+
+static void lc_cross_check(struct solver *s, const char *subject,
+			   const char *partner, const struct collision_spec *sp,
+			   const char *what)
+{
+	struct metrics fa, fp, ra, rp;
+	double bal_fast, bal_ref;
+	const char *mf = "", *mr = "", *w1 = "", *w2 = "";
+
+	if (lc_run(s, subject, partner, sp, SOLVE_DOPRI5, 0, &fa, &fp, &bal_fast, &mf) ||
+	    lc_run(s, subject, partner, sp, SOLVE_CVODE, 1e-9, &ra, &rp, &bal_ref, &mr))
+		return;
+	lc_runs++;
+	lc_fallbacks += strcmp(mf, "dopri5") != 0;
+	double d1 = lc_diff(&fa, &ra, &w1), d2 = partner ? lc_diff(&fp, &rp, &w2) : 0;
+	worst_lc_metric = fmax(worst_lc_metric, fmax(d1, d2));
+	worst_lc_balance = fmax(worst_lc_balance, fabs(bal_fast));
+	CHECK(d1 <= METRIC_REL && d2 <= METRIC_REL,
+	      "%s %s (%s vs %s): %s off %.3g, partner %s off %.3g", subject, what,
+	      mf, mr, w1, d1, w2, d2);
+	CHECK(fabs(bal_fast) <= BALANCE_MAX, "%s %s (%s): balance %.3g", subject,
+	      what, mf, bal_fast);
+}
+
+static void lc_cross_checks(struct solver *s)
+{
+	struct collision_spec vtv = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
+	struct collision_spec trolley = {.type = COLLISION_MOVING_BARRIER,
+					 .trolley_mass_kg = 1400, .partner_speed_kmh = 50};
+	struct collision_spec mpdb = trolley, odb = {.type = COLLISION_DEFORMABLE_BARRIER};
+
+	collision_face_preset("mpdb", &mpdb.face);
+	collision_face_preset("odb", &odb.face);
+	for (int k = 0; model_table[k]; k++) {
+		const char *id = model_table[k]->id;
+		lc_cross_check(s, id, "bl", &vtv, "VTV vs bl 2400 kg");
+		lc_cross_check(s, "bl", id, &vtv, "bl vs it (VTV)");
+		lc_cross_check(s, id, NULL, &trolley, "trolley 1400 kg");
+		lc_cross_check(s, id, NULL, &mpdb, "MPDB");
+		lc_cross_check(s, id, NULL, &odb, "ODB");
+	}
+	printf("load cases: %d comparisons (%d where DP5 handed over to CVODE BDF), "
+	       "worst metric %.3g %% (limit 0.1 %%), worst energy balance %.3g "
+	       "(limit 1e-5)\n", lc_runs, lc_fallbacks, 100 * worst_lc_metric,
+	       worst_lc_balance);
+}
+
 int main(void)
 {
 	struct solver *s = solver_new();
@@ -369,6 +507,7 @@ int main(void)
 		for (int j = 0; j < 3; j++)
 			cross_check(s, m, speeds[j], des, label);
 	}
+	lc_cross_checks(s);
 	printf("worst: metric %.3g %% (limit 0.1 %%), pulse %.3g %% of peak "
 	       "(limit 0.2 %%), energy balance %.3g (limit 1e-5)\n",
 	       100 * worst_metric, 100 * worst_pulse, worst_balance);
