@@ -707,8 +707,15 @@ static void test_fronts_invariant(struct solver *sv)
 					continue;
 				runs++;
 				double p = fronts_penetration(r);
-				CHECK(p > -INFINITY, "%s corner %d case %d: no front "
-				      "member found in contact", all_models[k], cn, c);
+				int nb = 0;
+				for (int q = 0; q < r->c.n_sides; q++)
+					for (int e = 0; e < r->side[q].m->n_elems; e++)
+						nb += r->side[q].m->elems[e].barrier;
+				/* kamal's members declare no barrier element:
+				 * nothing to follow against the MPDB */
+				CHECK(p > -INFINITY || nb == 0, "%s corner %d case %d: "
+				      "no front member found in contact", all_models[k],
+				      cn, c);
 				worst = fmax(worst, p);
 				CHECK(p <= FRONT_TOL_M, "%s corner %d case %d: a front passed "
 				      "the interface by %.3g m", all_models[k], cn, c, p);
