@@ -815,3 +815,78 @@ void collision_side_trace(const struct collision *c, const struct trace *tr,
 	out->method = tr->method;
 	out->fallback = tr->fallback;
 }
+
+/* Centre-of-mass velocity and mass of composite masses [k0, k0 + n) at
+ * sample i, weights w. */
+static double cm_vel(const double *mass, const struct trace *tr, int k0, int n,
+		     int i, double *mtot)
+{
+	double p = 0, m = 0;
+	for (int k = 0; k < n; k++) {
+		p += mass[k] * tr->v[i * tr->n_masses + k0 + k];
+		m += mass[k];
+	}
+	*mtot = m;
+	return m > 0 ? p / m : 0;
+}
+
+static double side_energy(const struct trace *tr, int e0, int ne)
+{
+	int last = tr->n - 1;
+	double w = 0;
+	for (int k = 0; k < ne; k++)
+		w += tr->stored[last * tr->n_elems + e0 + k] +
+		     tr->diss[last * tr->n_elems + e0 + k];
+	return w;
+}
+
+void collision_summary_wall(const struct model_inst *mi, const struct trace *tr,
+			    struct collision_summary *s)
+{
+	double m, v1, v0;
+
+	memset(s, 0, sizeof(*s));
+	v0 = cm_vel(mi->mass, tr, 0, mi->m->n_masses, 0, &m);
+	v1 = cm_vel(mi->mass, tr, 0, mi->m->n_masses, tr->n - 1, &m);
+	s->closing_speed_kmh = 3.6 * v0;
+	s->final_velocity_kmh[0] = 3.6 * v1;
+	s->delta_v_kmh[0] = 3.6 * fabs(v1 - v0);
+	s->energy_absorbed_j[0] = side_energy(tr, 0, mi->m->n_elems);
+	s->restitution = v0 != 0 ? -v1 / v0 : 0;
+	s->ees_kmh[0] = 3.6 * sqrt(2 * fmax(s->energy_absorbed_j[0], 0) / m);
+}
+
+void collision_summarize(const struct collision *c, const struct trace *tr,
+			 struct collision_summary *s)
+{
+	double m0, mp = 0, vs0, vs1, vp0 = 0, vp1 = 0;
+	int last = tr->n - 1;
+
+	memset(s, 0, sizeof(*s));
+	vs0 = cm_vel(c->side[0]->mass, tr, c->mass0[0], c->nm[0], 0, &m0);
+	vs1 = cm_vel(c->side[0]->mass, tr, c->mass0[0], c->nm[0], last, &m0);
+	if (c->n_sides > 1) {
+		vp0 = cm_vel(c->side[1]->mass, tr, c->mass0[1], c->nm[1], 0, &mp);
+		vp1 = cm_vel(c->side[1]->mass, tr, c->mass0[1], c->nm[1], last, &mp);
+	} else if (c->spec.type == COLLISION_MOVING_BARRIER) {
+		double pm[2] = {c->iface_kg, c->body_kg};
+		int n = c->m_body >= 0 ? 2 : 1;
+		/* m_body follows m_iface in the layout */
+		vp0 = cm_vel(pm, tr, c->m_iface, n, 0, &mp);
+		vp1 = cm_vel(pm, tr, c->m_iface, n, last, &mp);
+	}
+	s->closing_speed_kmh = 3.6 * (vs0 - vp0);
+	s->final_velocity_kmh[0] = 3.6 * vs1;
+	s->final_velocity_kmh[1] = 3.6 * vp1;
+	s->delta_v_kmh[0] = 3.6 * fabs(vs1 - vs0);
+	s->delta_v_kmh[1] = 3.6 * fabs(vp1 - vp0);
+	s->energy_absorbed_j[0] = side_energy(tr, c->elem0[0], c->ne[0]);
+	if (c->n_sides > 1)
+		s->energy_absorbed_j[1] = side_energy(tr, c->elem0[1], c->ne[1]);
+	if (c->e_face >= 0)
+		s->energy_absorbed_j[1] += side_energy(tr, c->e_face, 1);
+	s->restitution = vs0 != vp0 ? (vp1 - vs1) / (vs0 - vp0) : 0;
+	s->ees_kmh[0] = 3.6 * sqrt(2 * fmax(s->energy_absorbed_j[0], 0) / m0);
+	if (mp > 0)
+		s->ees_kmh[1] = 3.6 * sqrt(2 * fmax(s->energy_absorbed_j[1], 0) / mp);
+}

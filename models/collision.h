@@ -145,6 +145,34 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 double collision_momentum(const struct collision *c, const struct trace *tr,
 			  int i);
 
+/* The collision figures of SPEC 12 at the end of a run (index 0 the
+ * vehicle, 1 the partner; velocities along the vehicle's direction of
+ * travel, so a partner still driving toward it is < 0):
+ *   closing_speed_kmh   v0 + vp at first contact
+ *   final_velocity_kmh  each side's centre-of-mass velocity at the end
+ *                       (occupant included; the trolley with its face;
+ *                       the fixed wall 0)
+ *   delta_v_kmh         each side's speed change, |final - initial|
+ *   energy_absorbed_j   each side's elements' stored + dissipated energy
+ *                       at the end (the face counts to the partner)
+ *   restitution         (v_partner - v_vehicle) / (v_vehicle,0 -
+ *                       v_partner,0) of the end velocities
+ *   ees_kmh             sqrt(2 E_absorbed / m) of each side (the moving
+ *                       masses of the side; 0 for the fixed wall) */
+struct collision_summary {
+	double closing_speed_kmh;
+	double final_velocity_kmh[2], delta_v_kmh[2];
+	double energy_absorbed_j[2];
+	double restitution;
+	double ees_kmh[2];
+};
+
+/* The same figures for a rigid-wall run (partner entries 0). */
+void collision_summary_wall(const struct model_inst *mi, const struct trace *tr,
+			    struct collision_summary *s);
+void collision_summarize(const struct collision *c, const struct trace *tr,
+			 struct collision_summary *s);
+
 /* One side's trace (0 subject, 1 partner) out of a composite trace, in
  * that side's own frame (the partner's positions and velocities turned to
  * its direction of travel), with that side's elements only, for

@@ -479,6 +479,21 @@ static void test_mirror_and_trolley(struct solver *sv)
 				      "%s%s head-on twin vs rigid wall: %s off %.3g (partner %.3g)",
 				      all_models[k], plastic ? " plastic" : "", which, d, dp);
 				CHECK(z <= 1e-12, "%s: the interface moved %.3g m", all_models[k], z);
+				/* the collision figures: each side as into the wall */
+				struct collision_summary cs, ws;
+				collision_summarize(&r->c, &r->tr, &cs);
+				collision_summary_wall(mi, &tr, &ws);
+				CHECK_NEAR(cs.closing_speed_kmh, 112, 1e-12, "closing speed");
+				CHECK_NEAR(cs.restitution, ws.restitution, MIRROR_REL,
+					   "twin restitution = the wall's");
+				CHECK_NEAR(cs.delta_v_kmh[1], ws.delta_v_kmh[0], MIRROR_REL,
+					   "twin partner delta-v = the wall's");
+				CHECK_NEAR(cs.ees_kmh[0], ws.ees_kmh[0], MIRROR_REL,
+					   "twin EES = the wall's");
+				CHECK_NEAR(cs.energy_absorbed_j[1], ws.energy_absorbed_j[0],
+					   MIRROR_REL, "twin partner absorbed = the wall's");
+				CHECK_NEAR(cs.final_velocity_kmh[1], -ws.final_velocity_kmh[0],
+					   MIRROR_REL, "twin partner final velocity");
 			}
 			heavy.trolley_mass_kg = 1e7;
 			if (crun_go(sv, r, &a, NULL, &heavy, SOLVE_DOPRI5, 0) == 0) {
@@ -545,6 +560,17 @@ static void test_plastic_two_mass(struct solver *sv)
 		      "common velocity: %g %g vs %g", vs, vt, vc);
 		CHECK_NEAR(absorbed, 0.5 * mu * vrel * vrel, 1e-3,
 			   "absorbed energy 1/2 mu v_rel^2");
+		struct collision_summary cs;
+		collision_summarize(&r->c, &r->tr, &cs);
+		CHECK(cs.restitution >= 0 && cs.restitution < 0.01,
+		      "perfectly plastic: restitution %g", cs.restitution);
+		CHECK_NEAR(cs.energy_absorbed_j[0] + cs.energy_absorbed_j[1],
+			   0.5 * mu * vrel * vrel, 1e-3, "absorbed per side, summed");
+		CHECK_NEAR(cs.delta_v_kmh[0] * ms, cs.delta_v_kmh[1] * M, 1e-6,
+			   "delta-v in the inverse mass ratio");
+		CHECK_NEAR(cs.closing_speed_kmh, 86, 1e-12, "closing speed 56 + 30");
+		printf("  summary: restitution %.4f, delta-v %.3f / %.3f km/h, EES %.2f km/h\n",
+		       cs.restitution, cs.delta_v_kmh[0], cs.delta_v_kmh[1], cs.ees_kmh[0]);
 	}
 	crun_free(r);
 }
