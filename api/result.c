@@ -54,6 +54,72 @@ json_t *validity_encode(const struct validity *v)
 	return a;
 }
 
+static json_t *pair(double v, double p)
+{
+	return json_pack("{s:f,s:f}", "vehicle", v, "partner", p);
+}
+
+/* The partner's metrics and the collision figures (SPEC 12). */
+static void collision_encode(const struct scenario *sc, const struct sim *r,
+			     json_t *o)
+{
+	const struct sim_collision *cx = r->coll;
+	const struct collision_summary *s = &cx->sum;
+	json_t *pa = json_object(), *c = json_object();
+	static const char *const kinds[] = {"rigid_barrier", "moving_barrier",
+					    "deformable_barrier", "vehicle"};
+
+	json_object_set_new(pa, "type", json_string(kinds[sc->load_case.spec.type]));
+	if (sc->load_case.spec.type == COLLISION_VEHICLE) {
+		json_object_set_new(pa, "model", json_string(cx->pmi.m->id));
+		json_object_set_new(pa, "metrics", metrics_encode(&cx->pmi, &cx->pmx));
+	}
+	json_object_set_new(o, "partner", pa);
+	json_object_set_new(c, "closing_speed_kmh", json_real(s->closing_speed_kmh));
+	json_object_set_new(c, "delta_v_kmh", pair(s->delta_v_kmh[0], s->delta_v_kmh[1]));
+	json_object_set_new(c, "final_velocity_kmh",
+			    pair(s->final_velocity_kmh[0], s->final_velocity_kmh[1]));
+	json_object_set_new(c, "energy_absorbed_j",
+			    pair(s->energy_absorbed_j[0], s->energy_absorbed_j[1]));
+	json_object_set_new(c, "restitution", json_real(s->restitution));
+	json_object_set_new(c, "ees_kmh", pair(s->ees_kmh[0], s->ees_kmh[1]));
+	json_object_set_new(c, "overlap", json_real(sc->load_case.overlap));
+	json_object_set_new(c, "note", json_string(
+		"1-D collision: head-on along one axis, no yaw; an overlap engages "
+		"that share of each chain model's structure and add-ons"));
+	json_object_set_new(o, "collision", c);
+}
+
+/* The pulse arrays a collision adds, along the vehicle's direction of
+ * travel: the vehicle's and its occupant's velocity, the partner's
+ * deceleration and velocity (the partner vehicle's body, or the
+ * trolley; the fixed wall has none). */
+static void collision_pulse(const struct sim *r, json_t *p)
+{
+	const struct sim_collision *cx = r->coll;
+	const struct collision *c = &cx->c;
+	const struct trace *ct = &cx->ctr;
+	int n = ct->n, nm = ct->n_masses;
+	int pm = c->n_sides > 1 ? c->mass0[1]
+		 : c->m_body >= 0 ? c->m_body
+		 : c->spec.type == COLLISION_MOVING_BARRIER ? c->m_iface : -1;
+	json_t *vv = json_array(), *vo = json_array(), *pd = json_array(),
+	       *pv = json_array();
+
+	for (int i = 0; i < n; i++) {
+		json_array_append_new(vv, json_real(3.6 * ct->v[i * nm + c->mass0[0]]));
+		json_array_append_new(vo, json_real(3.6 * ct->v[i * nm + c->mass0[0] + 1]));
+		/* deceleration along the partner's own direction of travel */
+		json_array_append_new(pd, json_real(pm < 0 ? 0
+				      : ct->a[i * nm + pm] / G_ACCEL));
+		json_array_append_new(pv, json_real(pm < 0 ? 0 : 3.6 * ct->v[i * nm + pm]));
+	}
+	json_object_set_new(p, "vehicle_velocity_kmh", vv);
+	json_object_set_new(p, "occupant_velocity_kmh", vo);
+	json_object_set_new(p, "partner_decel_g", pd);
+	json_object_set_new(p, "partner_velocity_kmh", pv);
+}
+
 json_t *result_encode(const struct scenario *sc, const struct sim *r)
 {
 	char id[65];
@@ -71,6 +137,8 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 	json_object_set_new(o, "metrics", mx);
 	json_object_set_new(o, "valid", json_boolean(r->val.valid));
 	json_object_set_new(o, "warnings", validity_encode(&r->val));
+	if (r->coll)
+		collision_encode(sc, r, o);
 	if (sc->pulse) {
 		struct pulse_column c[PULSE_MAX_COLS];
 		int nc = pulse_columns(r, c, PULSE_MAX_COLS);
@@ -81,6 +149,8 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 				json_array_append_new(a, json_real(pulse_value(&c[k], i)));
 			json_object_set_new(p, c[k].name, a);
 		}
+		if (r->coll)
+			collision_pulse(r, p);
 		json_object_set_new(o, "pulse", p);
 	}
 	json_object_set_new(sv, "integrator", json_string(r->tr.method ? r->tr.method : ""));

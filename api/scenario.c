@@ -26,7 +26,7 @@
 static const char *const scenario_keys[] = {
 	"model", "speed_kmh", "vehicle_mass_kg", "design", "params",
 	"end_time_s", "sample_rate_hz", "pulse", "target", "solver",
-	"scale_with_mass", NULL,
+	"scale_with_mass", "structure", "load_case", NULL,
 };
 
 const struct scenario_field_doc scenario_field_docs[] = {
@@ -49,6 +49,16 @@ const struct scenario_field_doc scenario_field_docs[] = {
 	{"target", "", "own target pulse for delta_err_g {name, points, phases_s}; "
 	 "default by speed band"},
 	{"solver", "", "{\"integrator\": \"dopri5\" (default) | \"cvode\"}"},
+	{"structure", "", "the chain models' structure: {\"unloading\": \"elastic\" "
+	 "(default: it gives back almost all it took, the vehicle rebounds at almost "
+	 "its impact speed) | \"plastic\", \"unloading_slope_n_per_m\": k (default "
+	 "5e7 x B)}"},
+	{"load_case", "", "the collision partner (SPEC 12, docs/load_cases.md): "
+	 "{\"type\": \"rigid_barrier\" (default) | \"moving_barrier\" (mass_kg, "
+	 "speed_kmh, face) | \"deformable_barrier\" (face) | \"vehicle\" (partner "
+	 "{model, vehicle_mass_kg, design, params, structure}, speed_kmh), "
+	 "\"overlap\": (0, 1] (a 1-D reading, no yaw)}; a face is \"odb\", "
+	 "\"mpdb\" or {force_deflection_n, unloading_slope_n_per_m, mass_kg}"},
 	{NULL, NULL, NULL},
 };
 
@@ -138,8 +148,8 @@ static int parse_map(json_t *obj, const char *what, const struct model *m,
 			}
 			return err_field(e, 400, field,
 					 "'%s': model '%s' has no %s '%s' (it has: %s)",
-					 field, m->id, strcmp(what, "design") ? "parameter"
-					 : "design factor", key, n ? names : "none");
+					 field, m->id, strstr(what, "design") ? "design factor"
+					 : "parameter", key, n ? names : "none");
 		}
 		if (get_number(v, field, table[i].min, table[i].max, &vals[i], e))
 			return -1;
@@ -315,7 +325,7 @@ static int check_keys(json_t *obj, const char *const *allow_extra, struct err *e
 			return err_field(e, 400, key, "'%s' is not a scenario field "
 					 "(model, speed_kmh, vehicle_mass_kg, scale_with_mass, "
 					 "design, params, end_time_s, sample_rate_hz, pulse, "
-					 "target, solver)", key);
+					 "target, solver, structure, load_case)", key);
 	}
 	return 0;
 }
@@ -391,6 +401,241 @@ static int parse_solver(json_t *v, struct scenario *sc, struct err *e)
 	return 0;
 }
 
+/* "structure": {"unloading": "elastic" | "plastic",
+ * "unloading_slope_n_per_m": k} at path what. */
+static int parse_structure(json_t *v, const char *what,
+			   struct scenario_structure *st, struct err *e)
+{
+	const char *key;
+	json_t *x;
+	char f[96];
+
+	if (!json_is_object(v))
+		return err_field(e, 400, what, "'%s' must be an object {\"unloading\": "
+				 "\"elastic\" | \"plastic\", \"unloading_slope_n_per_m\": k}",
+				 what);
+	json_object_foreach(v, key, x) {
+		if (strcmp(key, "unloading") && strcmp(key, "unloading_slope_n_per_m")) {
+			snprintf(f, sizeof(f), "%s.%s", what, key);
+			return err_field(e, 400, f, "'%s' is not a field (unloading, "
+					 "unloading_slope_n_per_m)", f);
+		}
+	}
+	snprintf(f, sizeof(f), "%s.unloading", what);
+	x = json_object_get(v, "unloading");
+	if (x) {
+		const char *u = json_string_value(x);
+		if (!u || (strcmp(u, "elastic") && strcmp(u, "plastic")))
+			return err_field(e, 400, f, "'%s' must be \"elastic\" or \"plastic\"", f);
+		st->plastic = strcmp(u, "plastic") == 0;
+	}
+	snprintf(f, sizeof(f), "%s.unloading_slope_n_per_m", what);
+	x = json_object_get(v, "unloading_slope_n_per_m");
+	if (x) {
+		if (!st->plastic)
+			return err_field(e, 400, f, "'%s' needs \"unloading\": \"plastic\"", f);
+		if (get_number(x, f, 1e3, 1e11, &st->unload_k, e))
+			return -1;
+	}
+	return 0;
+}
+
+/* A face: a preset name or {force_deflection_n, unloading_slope_n_per_m,
+ * mass_kg}. */
+static int parse_face(json_t *v, struct collision_face *f, struct err *e)
+{
+	const char *fld = "load_case.face", *key;
+	json_t *x;
+
+	if (json_is_string(v)) {
+		if (collision_face_preset(json_string_value(v), f) == 0)
+			return 0;
+		return err_field(e, 400, fld, "'%s': unknown preset '%.40s' (odb, mpdb)",
+				 fld, json_string_value(v));
+	}
+	if (!json_is_object(v))
+		return err_field(e, 400, fld, "'%s' must be \"odb\", \"mpdb\" or an object "
+				 "{force_deflection_n, unloading_slope_n_per_m, mass_kg}", fld);
+	json_object_foreach(v, key, x)
+		if (strcmp(key, "force_deflection_n") && strcmp(key, "unloading_slope_n_per_m") &&
+		    strcmp(key, "mass_kg"))
+			return err_field(e, 400, fld, "'%s.%s' is not a field "
+					 "(force_deflection_n, unloading_slope_n_per_m, mass_kg)",
+					 fld, key);
+	memset(f, 0, sizeof(*f));
+	x = json_object_get(v, "force_deflection_n");
+	if (!json_is_array(x) || json_array_size(x) < 1 ||
+	    json_array_size(x) > FACE_MAX_POINTS)
+		return err_field(e, 400, "load_case.face.force_deflection_n",
+				 "'load_case.face.force_deflection_n' must be an array of 1 "
+				 "to %d [d_m, F_n] points", FACE_MAX_POINTS);
+	for (size_t i = 0; i < json_array_size(x); i++) {
+		json_t *p = json_array_get(x, i);
+		char pf[80];
+		snprintf(pf, sizeof(pf), "load_case.face.force_deflection_n[%zu]", i);
+		if (!json_is_array(p) || json_array_size(p) != 2)
+			return err_field(e, 400, pf, "'%s' must be [d_m, F_n]", pf);
+		if (get_number(json_array_get(p, 0), pf, 0, 10, &f->d_m[i], e) ||
+		    get_number(json_array_get(p, 1), pf, -1e12, 1e12, &f->f_n[i], e))
+			return -1;
+	}
+	f->n = (int)json_array_size(x);
+	if (!(x = json_object_get(v, "unloading_slope_n_per_m")))
+		return err_field(e, 400, "load_case.face.unloading_slope_n_per_m",
+				 "'load_case.face.unloading_slope_n_per_m' is required");
+	if (get_number(x, "load_case.face.unloading_slope_n_per_m", 0, 1e11,
+		       &f->unload_k, e))
+		return -1;
+	if (!(x = json_object_get(v, "mass_kg")))
+		return err_field(e, 400, "load_case.face.mass_kg",
+				 "'load_case.face.mass_kg' is required");
+	if (get_number(x, "load_case.face.mass_kg", 0.1, 1e4, &f->mass_kg, e))
+		return -1;
+	/* increasing deflections, forces >= 0, the slope at least the
+	 * curve's steepest (the core's check names the point) */
+	if (collision_face_check(f, "load_case.face", e)) {
+		const char *b = strchr(e->msg, '\''), *q = b ? strchr(b + 1, '\'') : NULL;
+		if (b && q && (size_t)(q - b - 1) < sizeof(e->field))
+			snprintf(e->field, sizeof(e->field), "%.*s", (int)(q - b - 1), b + 1);
+		return -1;
+	}
+	return 0;
+}
+
+/* The partner of a vehicle load case, any model with its own mass,
+ * design, params and structure (a kamal partner's own vehicle file is
+ * not taken: its default vehicle). */
+static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
+{
+	static const char *const keys[] = {"model", "vehicle_mass_kg", "design",
+					   "params", "structure", NULL};
+	const char *key;
+	json_t *x;
+	char f[96];
+
+	if (!json_is_object(v))
+		return err_field(e, 400, "load_case.partner", "'load_case.partner' must "
+				 "be an object {model, vehicle_mass_kg, design, params, "
+				 "structure}");
+	json_object_foreach(v, key, x)
+		if (!in_list(keys, key)) {
+			snprintf(f, sizeof(f), "load_case.partner.%s", key);
+			return err_field(e, 400, f, "'%s' is not a partner field (model, "
+					 "vehicle_mass_kg, design, params, structure)", f);
+		}
+	x = json_object_get(v, "model");
+	if (!json_is_string(x) || !(p->model = model_find(json_string_value(x))))
+		return err_field(e, 400, "load_case.partner.model", "'load_case.partner."
+				 "model' must name a model (crashpulse models)");
+	const struct model *m = p->model;
+	for (int i = 0; i < m->n_params; i++)
+		p->params[i] = m->params[i].def;
+	for (int i = 0; i < m->n_design; i++)
+		p->design[i] = m->design[i].def;
+	p->vehicle_mass_kg = model_own_mass(m);
+	if ((x = json_object_get(v, "vehicle_mass_kg")) &&
+	    get_number(x, "load_case.partner.vehicle_mass_kg", 100, 10000,
+		       &p->vehicle_mass_kg, e))
+		return -1;
+	if ((x = json_object_get(v, "design")) &&
+	    parse_map(x, "load_case.partner.design", m, m->design, m->n_design,
+		      p->design, NULL, e))
+		return -1;
+	if ((x = json_object_get(v, "params")) &&
+	    parse_map(x, "load_case.partner.params", m, m->params, m->n_params,
+		      p->params, p->params_set, e))
+		return -1;
+	if ((x = json_object_get(v, "structure")) &&
+	    parse_structure(x, "load_case.partner.structure", &p->structure, e))
+		return -1;
+	return 0;
+}
+
+static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
+{
+	static const char *const types[] = {"rigid_barrier", "moving_barrier",
+					    "deformable_barrier", "vehicle", NULL};
+	static const char *const keys[] = {"type", "mass_kg", "speed_kmh", "face",
+					   "partner", "overlap", NULL};
+	struct scenario_load_case *lc = &sc->load_case;
+	const char *key;
+	json_t *x;
+	char f[64];
+	int t;
+
+	if (!json_is_object(v))
+		return err_field(e, 400, "load_case", "'load_case' must be an object "
+				 "{\"type\": ...}");
+	json_object_foreach(v, key, x)
+		if (!in_list(keys, key)) {
+			snprintf(f, sizeof(f), "load_case.%.40s", key);
+			return err_field(e, 400, f, "'%s' is not a load_case field (type, "
+					 "mass_kg, speed_kmh, face, partner, overlap)", f);
+		}
+	x = json_object_get(v, "type");
+	const char *tn = json_string_value(x);
+	for (t = 0; tn && types[t]; t++)
+		if (strcmp(types[t], tn) == 0)
+			break;
+	if (!tn || !types[t])
+		return err_field(e, 400, "load_case.type", "'load_case.type' must be one "
+				 "of rigid_barrier, moving_barrier, deformable_barrier, "
+				 "vehicle");
+	lc->spec.type = t;
+	/* the fields each type takes */
+	const int takes_mass = t == COLLISION_MOVING_BARRIER;
+	const int takes_speed = t == COLLISION_MOVING_BARRIER || t == COLLISION_VEHICLE;
+	const int takes_face = t == COLLISION_MOVING_BARRIER || t == COLLISION_DEFORMABLE_BARRIER;
+	const int takes_partner = t == COLLISION_VEHICLE;
+	const struct { const char *k; int ok; } allowed[] = {
+		{"mass_kg", takes_mass}, {"speed_kmh", takes_speed},
+		{"face", takes_face}, {"partner", takes_partner},
+		{"overlap", t != COLLISION_RIGID_BARRIER}};
+	for (size_t i = 0; i < sizeof allowed / sizeof *allowed; i++)
+		if (json_object_get(v, allowed[i].k) && !allowed[i].ok) {
+			snprintf(f, sizeof(f), "load_case.%s", allowed[i].k);
+			return err_field(e, 400, f, "'%s' does not apply to a %s", f, tn);
+		}
+	if (takes_mass) {
+		if (!(x = json_object_get(v, "mass_kg")))
+			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+					 "is required for a moving barrier");
+		if (!json_is_number(x))
+			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+					 "must be a number");
+		double M = json_number_value(x);
+		if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
+			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+					 "must be in (0, 1e8] kg, got %g", M);
+		lc->spec.trolley_mass_kg = M + 0.0;
+	}
+	if (takes_speed && (x = json_object_get(v, "speed_kmh")) &&
+	    get_number(x, "load_case.speed_kmh", 0, SCENARIO_MAX_SPEED_KMH,
+		       &lc->spec.partner_speed_kmh, e))
+		return -1;
+	if (takes_face && (x = json_object_get(v, "face")) &&
+	    parse_face(x, &lc->spec.face, e))
+		return -1;
+	if (t == COLLISION_DEFORMABLE_BARRIER && !lc->spec.face.n)
+		return err_field(e, 400, "load_case.face", "'load_case.face' is required "
+				 "for a deformable barrier (\"odb\", \"mpdb\" or a curve)");
+	if (takes_partner) {
+		if (!(x = json_object_get(v, "partner")))
+			return err_field(e, 400, "load_case.partner", "'load_case.partner' "
+					 "is required for a vehicle load case");
+		if (parse_partner(x, &lc->partner, e))
+			return -1;
+	}
+	if ((x = json_object_get(v, "overlap"))) {
+		if (!json_is_number(x) || !(json_number_value(x) > 0) ||
+		    json_number_value(x) > 1)
+			return err_field(e, 400, "load_case.overlap", "'load_case.overlap' "
+					 "must be a number in (0, 1]");
+		lc->overlap = json_number_value(x) + 0.0;
+	}
+	return 0;
+}
+
 /* pulse, design, params, target and the model's own data. */
 static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 {
@@ -424,6 +669,16 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 	} else {
 		target_pulse_default(sc->speed_kmh, &sc->target);
 	}
+	if ((v = json_object_get(obj, "structure"))) {
+		if (m->data_format)
+			return err_field(e, 400, "structure", "'structure': model '%s' "
+					 "has its own member laws (only the chain models bl, "
+					 "id, iv, ed, eidv, evis take it)", m->id);
+		if (parse_structure(v, "structure", &sc->structure, e))
+			return -1;
+	}
+	if ((v = json_object_get(obj, "load_case")) && parse_load_case(v, sc, e))
+		return -1;
 	if ((v = json_object_get(obj, "vehicle"))) {
 		const struct model_data_hooks *h = model_data_hooks(m);
 		if (!h || strcmp(h->field, "vehicle"))
@@ -464,6 +719,64 @@ int scenario_parse(const char *text, size_t len, struct scenario *sc,
 	return rc;
 }
 
+static json_t *structure_canonical(const struct scenario_structure *st,
+				   const struct model_inst *mi)
+{
+	return json_pack("{s:s,s:f}", "unloading", "plastic",
+			 "unloading_slope_n_per_m",
+			 st->unload_k > 0 ? st->unload_k
+			 : STRUCTURE_UNLOAD_K_DEFAULT * mi->scale_b);
+}
+
+static json_t *face_canonical(const struct collision_face *f)
+{
+	json_t *pts = json_array();
+	for (int i = 0; i < f->n; i++)
+		json_array_append_new(pts, json_pack("[ff]", f->d_m[i], f->f_n[i]));
+	return json_pack("{s:o,s:f,s:f}", "force_deflection_n", pts,
+			 "unloading_slope_n_per_m", f->unload_k, "mass_kg", f->mass_kg);
+}
+
+/* The load case with every field it uses (only when not the wall). */
+static json_t *load_case_canonical(const struct scenario *sc)
+{
+	static const char *const types[] = {"rigid_barrier", "moving_barrier",
+					    "deformable_barrier", "vehicle"};
+	const struct scenario_load_case *lc = &sc->load_case;
+	json_t *o = json_object();
+
+	json_object_set_new(o, "type", json_string(types[lc->spec.type]));
+	json_object_set_new(o, "overlap", json_real(lc->overlap));
+	if (lc->spec.type == COLLISION_MOVING_BARRIER)
+		json_object_set_new(o, "mass_kg", json_real(lc->spec.trolley_mass_kg));
+	if (lc->spec.type != COLLISION_DEFORMABLE_BARRIER)
+		json_object_set_new(o, "speed_kmh", json_real(lc->spec.partner_speed_kmh));
+	if (lc->spec.face.n)
+		json_object_set_new(o, "face", face_canonical(&lc->spec.face));
+	if (lc->spec.type == COLLISION_VEHICLE) {
+		const struct scenario_partner *p = &lc->partner;
+		const struct model *m = p->model;
+		struct model_inst *mi = xmalloc(sizeof(*mi));
+		json_t *po = json_object(), *d = json_object(), *pp = json_object();
+		model_inst_prepare(mi, m, lc->spec.partner_speed_kmh, p->vehicle_mass_kg,
+				   p->params, p->params_set, p->design, NULL);
+		json_object_set_new(po, "model", json_string(m->id));
+		json_object_set_new(po, "vehicle_mass_kg", json_real(p->vehicle_mass_kg));
+		for (int i = 0; i < m->n_design; i++)
+			json_object_set_new(d, m->design[i].name, json_real(p->design[i]));
+		for (int i = 0; i < m->n_params; i++)
+			json_object_set_new(pp, m->params[i].name, json_real(mi->p[i]));
+		json_object_set_new(po, "design", d);
+		json_object_set_new(po, "params", pp);
+		if (p->structure.plastic)
+			json_object_set_new(po, "structure",
+					    structure_canonical(&p->structure, mi));
+		json_object_set_new(o, "partner", po);
+		free(mi);
+	}
+	return o;
+}
+
 json_t *scenario_canonical(const struct scenario *sc)
 {
 	const struct model *m = sc->model;
@@ -501,6 +814,10 @@ json_t *scenario_canonical(const struct scenario *sc)
 	if (sc->integrator != SOLVE_DOPRI5)
 		json_object_set_new(o, "solver", json_pack("{s:s}", "integrator",
 				    solve_integrator_names[sc->integrator]));
+	if (sc->structure.plastic)
+		json_object_set_new(o, "structure", structure_canonical(&sc->structure, mi));
+	if (sc->load_case.spec.type != COLLISION_RIGID_BARRIER)
+		json_object_set_new(o, "load_case", load_case_canonical(sc));
 	free(mi);
 	return o;
 }
@@ -517,6 +834,12 @@ void scenario_id(const struct scenario *sc, char hex[65])
 	sha256_update(&ctx, 1, (const uint8_t *)"\n");
 	sha256_update(&ctx, strlen(sc->model->version), (const uint8_t *)sc->model->version);
 	sha256_update(&ctx, 1, (const uint8_t *)"\n");
+	if (sc->load_case.spec.type == COLLISION_VEHICLE) {
+		/* the partner's physics too (only then: today's ids stay) */
+		const char *pv = sc->load_case.partner.model->version;
+		sha256_update(&ctx, strlen(pv), (const uint8_t *)pv);
+		sha256_update(&ctx, 1, (const uint8_t *)"\n");
+	}
 	sha256_update(&ctx, strlen(text), (const uint8_t *)text);
 	sha256_digest(&ctx, SHA256_DIGEST_SIZE, digest);
 	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)

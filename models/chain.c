@@ -93,7 +93,7 @@ int chain_setup(struct model_inst *mi, const struct chain *c, double *y,
 	if (mi->structure_plastic && !(mi->structure_unload_k > 0))
 		return model_why(mi, "'structure.unloading_slope_n_per_m' must be > 0");
 	if (mi->overlap < 0 || mi->overlap > 1)
-		return model_why(mi, "'overlap' must be in (0, 1]");
+		return model_why(mi, "'load_case.overlap' must be in (0, 1]");
 	memcpy(mi->priv, c, sizeof(*c));
 	struct chain *cc = (struct chain *)(void *)mi->priv;
 	cc->plastic = mi->structure_plastic;

@@ -890,3 +890,25 @@ void collision_summarize(const struct collision *c, const struct trace *tr,
 	if (mp > 0)
 		s->ees_kmh[1] = 3.6 * sqrt(2 * fmax(s->energy_absorbed_j[1], 0) / mp);
 }
+
+void collision_side_trace_local(const struct collision *c,
+				const struct trace *tr, int side,
+				struct trace *out)
+{
+	int nm = tr->n_masses, snm = c->nm[side];
+
+	collision_side_trace(c, tr, side, out);
+	if (c->m_iface < 0)
+		return;
+	for (int i = 0; i < tr->n; i++) {
+		double z = tr->x[i * nm + c->m_iface], zd = tr->v[i * nm + c->m_iface];
+		double za = tr->a[i * nm + c->m_iface];
+		for (int k = 0; k < snm; k++) {
+			/* the side's frame: the partner's already turned */
+			double sg = side == 0 ? 1 : -1;
+			out->x[i * snm + k] -= sg * z;
+			out->v[i * snm + k] -= sg * zd;
+			out->a[i * snm + k] -= sg * za;
+		}
+	}
+}

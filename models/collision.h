@@ -181,4 +181,11 @@ void collision_summarize(const struct collision *c, const struct trace *tr,
 void collision_side_trace(const struct collision *c, const struct trace *tr,
 			  int side, struct trace *out);
 
+/* As collision_side_trace, positions and velocities taken relative to
+ * the interface (the side's own barrier frame): what the fixed-wall
+ * checks of validity.c read. */
+void collision_side_trace_local(const struct collision *c,
+				const struct trace *tr, int side,
+				struct trace *out);
+
 #endif

@@ -576,7 +576,7 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 	/* SPEC 12: a kamal vehicle's members would declare their lateral
 	 * share in the vehicle file; until they do, no offset */
 	if (mi->overlap > 0 && mi->overlap < 1)
-		return model_why(mi, "'overlap' < 1 is not available for the "
+		return model_why(mi, "'load_case.overlap' < 1 is not available for the "
 				 "kamal models (their members' lateral share is "
 				 "not declared)");
 

@@ -16,6 +16,7 @@ void scenario_init(struct scenario *sc)
 	sc->end_time_s = 0.2;
 	sc->sample_rate_hz = 10000;
 	sc->scale_with_mass = 1;
+	sc->load_case.overlap = 1;
 }
 
 int scenario_set(struct scenario *sc, const char *name, double value,
@@ -118,16 +119,88 @@ void scenario_prepare(const struct scenario *sc, struct model_inst *mi)
 			mi->p[*i] *= ratio;
 }
 
+/* The structure and the overlap on a prepared instance (SPEC 12). */
+static void prepare_extras(struct model_inst *mi,
+			   const struct scenario_structure *st, double overlap)
+{
+	if (st->plastic)
+		model_inst_set_structure(mi, 1, st->unload_k);
+	if (overlap > 0 && overlap < 1)
+		mi->overlap = overlap;
+}
+
 void sim_init(struct sim *r)
 {
 	memset(&r->mi, 0, offsetof(struct model_inst, priv));
 	trace_init(&r->tr);
 	memset(&r->mx, 0, sizeof(r->mx));
+	r->coll = NULL;
 }
 
 void sim_release(struct sim *r)
 {
 	trace_release(&r->tr);
+	if (r->coll) {
+		trace_release(&r->coll->ctr);
+		trace_release(&r->coll->ptr);
+		free(r->coll);
+		r->coll = NULL;
+	}
+}
+
+/* A run against a partner: the composite, then each side's own trace
+ * and metrics, the collision figures, the subject's validity in the
+ * interface's frame. */
+static int sim_run_collision(const struct scenario *sc, struct solver *s,
+			     struct sim *r, const struct solve_opts *o,
+			     struct err *e)
+{
+	const struct scenario_load_case *lc = &sc->load_case;
+	struct sim_collision *cx = r->coll;
+	struct model_inst *partner = NULL;
+	struct trace loc;
+	struct metrics cmx;
+
+	if (!cx) {
+		cx = r->coll = xmalloc(sizeof(*cx));
+		trace_init(&cx->ctr);
+		trace_init(&cx->ptr);
+	}
+	if (lc->spec.type == COLLISION_VEHICLE) {
+		const struct scenario_partner *p = &lc->partner;
+		partner = &cx->pmi;
+		model_inst_prepare(partner, p->model, lc->spec.partner_speed_kmh,
+				   p->vehicle_mass_kg, p->params, p->params_set,
+				   p->design, NULL);
+		prepare_extras(partner, &p->structure, lc->overlap);
+	}
+	if (collision_prepare(&cx->c, &lc->spec, &r->mi, partner, &cx->cmi, e))
+		return -1;
+	if (solve_run(s, &cx->cmi, o, &cx->ctr, e)) {
+		if (e->status == 400 && !e->field[0])
+			snprintf(e->field, sizeof(e->field), "load_case");
+		return -1;
+	}
+	memset(&cmx, 0, sizeof(cmx));
+	metrics_compute(&cx->cmi, &cx->ctr, &sc->target, &cmx);
+	collision_side_trace(&cx->c, &cx->ctr, 0, &r->tr);
+	metrics_compute(&r->mi, &r->tr, &sc->target, &r->mx);
+	r->mx.energy_balance_error = cmx.energy_balance_error;
+	memset(&cx->pmx, 0, sizeof(cx->pmx));
+	if (partner) {
+		struct target_pulse tp;
+		target_pulse_default(lc->spec.partner_speed_kmh, &tp);
+		collision_side_trace(&cx->c, &cx->ctr, 1, &cx->ptr);
+		metrics_compute(partner, &cx->ptr, &tp, &cx->pmx);
+		cx->pmx.energy_balance_error = cmx.energy_balance_error;
+	}
+	collision_summarize(&cx->c, &cx->ctr, &cx->sum);
+	/* the barrier checks hold in the interface's frame */
+	trace_init(&loc);
+	collision_side_trace_local(&cx->c, &cx->ctr, 0, &loc);
+	validity_check(&r->mi, &loc, &r->mx, &r->val);
+	trace_release(&loc);
+	return 0;
 }
 
 int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
@@ -140,6 +213,9 @@ int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
 	o.end_time_s = sc->end_time_s;
 	o.sample_rate_hz = sc->sample_rate_hz;
 	scenario_prepare(sc, &r->mi);
+	prepare_extras(&r->mi, &sc->structure, sc->load_case.overlap);
+	if (sc->load_case.spec.type != COLLISION_RIGID_BARRIER)
+		return sim_run_collision(sc, s, r, &o, e);
 	if (solve_run(s, &r->mi, &o, &r->tr, e)) {
 		if (e->status == 400 && !e->field[0])
 			snprintf(e->field, sizeof(e->field), "params");

@@ -12,6 +12,7 @@
 #include "../models/solve.h"
 #include "../models/metrics.h"
 #include "../models/validity.h"
+#include "../models/collision.h"
 
 struct json_t;
 
@@ -21,6 +22,33 @@ struct json_t;
 #define SCENARIO_MIN_RATE_HZ 100.0
 #define SCENARIO_MAX_RATE_HZ 100000.0
 #define SCENARIO_MAX_SAMPLES 100001
+
+/* The chain models' structure (SPEC 12): elastic (default) or plastic
+ * with an unloading slope (0: the default, scaled with the vehicle). */
+struct scenario_structure {
+	int plastic;
+	double unload_k;               /* N/m, 0: STRUCTURE_UNLOAD_K_DEFAULT x B */
+};
+
+/* The partner vehicle of a vehicle-to-vehicle load case: a scenario's
+ * vehicle fields by value (no pointers, so a scenario stays copyable;
+ * no model data: a partner kamal takes its own default vehicle). */
+struct scenario_partner {
+	const struct model *model;
+	double vehicle_mass_kg;
+	double params[MODEL_MAX_PARAMS];
+	unsigned char params_set[MODEL_MAX_PARAMS];
+	double design[MODEL_MAX_DESIGN];
+	struct scenario_structure structure;
+};
+
+/* The collision partner (SPEC 12); type COLLISION_RIGID_BARRIER (0, the
+ * default) is today's wall and leaves everything else unused. */
+struct scenario_load_case {
+	struct collision_spec spec;    /* type, trolley, partner speed, face */
+	double overlap;                /* (0, 1], default 1 */
+	struct scenario_partner partner;
+};
 
 struct scenario {
 	const struct model *model;
@@ -44,6 +72,8 @@ struct scenario {
 	void (*model_data_free)(void *);
 	/* its canonical JSON (api/'s json_t, opaque here), for the hash */
 	struct json_t *model_data_json;
+	struct scenario_structure structure;
+	struct scenario_load_case load_case;
 };
 
 /* Defaults (end 0.2 s, 10 kHz, scale_with_mass); the model is still to
@@ -64,12 +94,27 @@ int scenario_get(const struct scenario *sc, const char *name, double *value);
  * model data. */
 void scenario_prepare(const struct scenario *sc, struct model_inst *mi);
 
-/* Everything one run produces. */
+/* What a run against a partner other than the wall adds (SPEC 12). */
+struct sim_collision {
+	struct model_inst pmi;         /* the partner vehicle */
+	struct model_inst cmi;         /* the composite */
+	struct collision c;
+	struct trace ctr;              /* the composite's trace */
+	struct trace ptr;              /* the partner's, in its own frame */
+	struct metrics pmx;            /* the partner's metrics */
+	struct collision_summary sum;
+};
+
+/* Everything one run produces.  Against a partner (coll != NULL) mi, tr
+ * and mx are the subject vehicle's own (its trace cut out of the
+ * composite, in the ground frame), except that mx.energy_balance_error
+ * is the balance over both sides. */
 struct sim {
 	struct model_inst mi;
 	struct trace tr;
 	struct metrics mx;
 	struct validity val;           /* can the run be trusted, and why not */
+	struct sim_collision *coll;    /* NULL: the rigid wall */
 };
 void sim_init(struct sim *r);
 void sim_release(struct sim *r);

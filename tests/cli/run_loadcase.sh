@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Load cases beyond the rigid wall (SPEC 12, issue 21) through the CLI:
+# bad input exits 2 naming the field; the default (and an explicit
+# rigid_barrier) keeps today's id; a canonical scenario re-parses to the
+# same id; the results carry partner.metrics, collision and the pulse's
+# velocity arrays; momentum of the two sides closes (the 0.1 kg contact
+# plate aside: 5e-4 of the initial; the C test holds 1e-6 with it); a twin head-on equals
+# the rigid wall's metrics (1e-4).
+set -u
+cd "$(dirname "$0")/../.."
+CP=${BUILD:-build}/crashpulse
+. tests/lib/suite.sh
+need_tmp
+
+expect_bad() {
+	local json=$1 field=$2
+	printf '%s' "$json" >"$tmp/in.json"
+	timeout 20 "$CP" run "$tmp/in.json" >"$tmp/out" 2>"$tmp/err"
+	local rc=$?
+	if [ $rc -ne 2 ]; then bad "exit $rc (want 2) for: ${json:0:90}"; return; fi
+	if ! grep -qF -- "$field" "$tmp/err"; then bad "message does not name '$field' for ${json:0:90}: $(cat "$tmp/err")"; return; fi
+	if [ -s "$tmp/out" ]; then bad "stdout not empty for ${json:0:80}"; return; fi
+	ok
+}
+
+B='"model":"bl","speed_kmh":56'
+expect_bad "{$B,\"load_case\":{\"type\":\"wall\"}}" "'load_case.type'"
+expect_bad "{$B,\"load_case\":{\"type\":\"moving_barrier\",\"mass_kg\":0}}" "'load_case.mass_kg' must be in (0, 1e8]"
+expect_bad "{$B,\"load_case\":{\"type\":\"moving_barrier\",\"mass_kg\":-5}}" "'load_case.mass_kg'"
+expect_bad "{$B,\"load_case\":{\"type\":\"moving_barrier\",\"mass_kg\":2e8}}" "'load_case.mass_kg'"
+expect_bad "{$B,\"load_case\":{\"type\":\"moving_barrier\"}}" "'load_case.mass_kg' is required"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\"},\"overlap\":0}}" "'load_case.overlap'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\"},\"overlap\":1.01}}" "'load_case.overlap'"
+expect_bad "{$B,\"load_case\":{\"type\":\"rigid_barrier\",\"overlap\":0.5}}" "'load_case.overlap' does not apply"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\"}}" "'load_case.partner' is required"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"xx\"}}}" "'load_case.partner.model'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"eidv\",\"design\":{\"mu9\":1}}}}" "'load_case.partner.design.mu9'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"params\":{\"k_L\":-1}}}}" "'load_case.partner.params.k_L'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"vehicle_mass_kg\":5}}}" "'load_case.partner.vehicle_mass_kg'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"colour\":1}}}" "'load_case.partner.colour'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"structure\":{\"unloading\":\"soft\"}}}}" "'load_case.partner.structure.unloading'"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\"}}" "'load_case.face' is required"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\",\"face\":\"xdb\"}}" "unknown preset 'xdb'"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\",\"face\":{\"force_deflection_n\":[[0.1,1e5],[0.05,2e5]],\"unloading_slope_n_per_m\":1e8,\"mass_kg\":20}}}" "'load_case.face.force_deflection_n[1]'"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\",\"face\":{\"force_deflection_n\":[[0.1,-1]],\"unloading_slope_n_per_m\":1e8,\"mass_kg\":20}}}" "'load_case.face.force_deflection_n[0]'"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\",\"face\":{\"force_deflection_n\":[[0.1,1e5]],\"unloading_slope_n_per_m\":1e5,\"mass_kg\":20}}}" "'load_case.face.unloading_slope_n_per_m'"
+expect_bad "{$B,\"load_case\":{\"type\":\"deformable_barrier\",\"face\":\"odb\",\"mass_kg\":5}}" "'load_case.mass_kg' does not apply"
+expect_bad "{$B,\"structure\":{\"unloading\":\"plasticky\"}}" "'structure.unloading'"
+expect_bad "{$B,\"structure\":{\"unloading_slope_n_per_m\":1e7}}" "'structure.unloading_slope_n_per_m' needs"
+expect_bad "{$B,\"structure\":{\"unloading\":\"plastic\",\"unloading_slope_n_per_m\":-1}}" "'structure.unloading_slope_n_per_m'"
+expect_bad '{"model":"kamal","speed_kmh":56,"structure":{"unloading":"plastic"}}' "'structure'"
+expect_bad '{"model":"kamal","speed_kmh":56,"load_case":{"type":"deformable_barrier","face":"odb","overlap":0.4}}' "'load_case.overlap'"
+
+# ids: the default and an explicit rigid_barrier / elastic structure are today's
+id() { printf '%s' "$1" | "$CP" run - 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])'; }
+i0=$(id "{$B}")
+i1=$(id "{$B,\"load_case\":{\"type\":\"rigid_barrier\"}}")
+i2=$(id "{$B,\"structure\":{\"unloading\":\"elastic\"}}")
+check '[ -n "$i0" ] && [ "$i0" = "$i1" ] && [ "$i0" = "$i2" ]' "default ids stay ($i0 $i1 $i2)"
+i3=$(id "{$B,\"structure\":{\"unloading\":\"plastic\"}}")
+check '[ -n "$i3" ] && [ "$i3" != "$i0" ]' "a plastic structure has its own id"
+
+# canonical re-parse: same id, for each load case
+for lc in '{"type":"vehicle","speed_kmh":40,"partner":{"model":"eidv","vehicle_mass_kg":2400,"structure":{"unloading":"plastic"}},"overlap":0.8}' \
+	  '{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb","overlap":0.5}' \
+	  '{"type":"moving_barrier","mass_kg":1e7}' \
+	  '{"type":"deformable_barrier","face":"odb","overlap":0.4}'; do
+	printf '%s' "{$B,\"load_case\":$lc}" | "$CP" run - >"$tmp/r.json" 2>/dev/null
+	python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["scenario"]))' "$tmp/r.json" >"$tmp/canon.json"
+	"$CP" run "$tmp/canon.json" >"$tmp/r2.json" 2>/dev/null
+	check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2])); sys.exit(0 if a[\"id\"]==b[\"id\"] and a[\"scenario\"]==b[\"scenario\"] else 1)' $tmp/r.json $tmp/r2.json" "canonical re-parse keeps the id: ${lc:0:50}"
+	check "python3 -c 'import json,sys; a=json.load(open(sys.argv[1])); c=a[\"collision\"]; sys.exit(0 if \"partner\" in a and all(k in c for k in (\"closing_speed_kmh\",\"delta_v_kmh\",\"final_velocity_kmh\",\"energy_absorbed_j\",\"restitution\",\"ees_kmh\")) else 1)' $tmp/r.json" "collision figures present: ${lc:0:50}"
+done
+
+# a vehicle partner: partner metrics, the pulse arrays, momentum, closing speed
+printf '%s' "{\"model\":\"eidv\",\"speed_kmh\":56,\"pulse\":true,\"load_case\":{\"type\":\"vehicle\",\"speed_kmh\":56,\"partner\":{\"model\":\"bl\",\"vehicle_mass_kg\":2400}}}" | "$CP" run - >"$tmp/v.json" 2>/dev/null
+check "python3 - $tmp/v.json <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+c, p = r['collision'], r['pulse']
+ok = r['partner']['model'] == 'bl' and r['partner']['metrics']['hic15'] > 0
+ok &= abs(c['closing_speed_kmh'] - 112) < 1e-9
+n = len(p['t_s'])
+ok &= all(len(p[k]) == n for k in ('vehicle_velocity_kmh', 'occupant_velocity_kmh', 'partner_decel_g', 'partner_velocity_kmh'))
+ok &= abs(p['vehicle_velocity_kmh'][0] - 56) < 1e-9 and abs(p['partner_velocity_kmh'][0] + 56) < 1e-9
+# momentum of both sides (eidv 1615.7 kg with occupant and bumper, bl 2400 + 65.7)
+ms, mp = 1500 + 65.7 + 50, 2400 + 65.7
+p0 = ms * 56 - mp * 56
+p1 = ms * c['final_velocity_kmh']['vehicle'] + mp * c['final_velocity_kmh']['partner']
+# the 0.1 kg contact plate keeps the rest (measured 1.7e-4: it is
+# left between the separated fronts at ~80 km/h)
+ok &= abs(p1 - p0) <= 5e-4 * abs(p0)
+ok &= abs(ms * c['delta_v_kmh']['vehicle'] - mp * c['delta_v_kmh']['partner']) <= 5e-4 * ms * c['delta_v_kmh']['vehicle']
+sys.exit(0 if ok else 1)
+PY" "vehicle partner: metrics, pulse arrays, momentum"
+
+# twin head-on = the rigid wall (every metric within 1e-4)
+printf '%s' "{\"model\":\"iv\",\"speed_kmh\":56}" | "$CP" run - >"$tmp/w.json" 2>/dev/null
+printf '%s' "{\"model\":\"iv\",\"speed_kmh\":56,\"load_case\":{\"type\":\"vehicle\",\"speed_kmh\":56,\"partner\":{\"model\":\"iv\"}}}" | "$CP" run - >"$tmp/t.json" 2>/dev/null
+check "python3 - $tmp/w.json $tmp/t.json <<'PY'
+import json, sys
+w, t = (json.load(open(f))['metrics'] for f in sys.argv[1:3])
+bad = [k for k, v in w.items() if isinstance(v, float) and k != 'energy_balance_error'
+       and abs(t[k] - v) > 1e-4 * max(abs(v), 1e-6)]
+sys.exit(1 if bad else 0)
+PY" "twin head-on = the rigid wall's metrics"
+finish
