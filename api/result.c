@@ -269,6 +269,20 @@ json_t *models_encode(void)
 		json_array_append_new(sf, json_pack("{s:s, s:s, s:s}", "name", d->name,
 						    "unit", d->unit, "doc", d->doc));
 	json_object_set_new(r, "scenario_fields", sf);
+	/* the load-case face presets (SPEC 12, docs/load_cases.md) */
+	json_t *faces = json_array();
+	for (int i = 0; collision_face_presets[i]; i++) {
+		struct collision_face f;
+		json_t *pts = json_array();
+		collision_face_preset(collision_face_presets[i], &f);
+		for (int k = 0; k < f.n; k++)
+			json_array_append_new(pts, json_pack("[ff]", f.d_m[k], f.f_n[k]));
+		json_array_append_new(faces, json_pack(
+			"{s:s,s:s,s:o,s:f,s:f}", "name", collision_face_presets[i],
+			"doc", collision_face_preset_docs[i], "force_deflection_n", pts,
+			"unloading_slope_n_per_m", f.unload_k, "mass_kg", f.mass_kg));
+	}
+	json_object_set_new(r, "load_case_faces", faces);
 	json_object_set_new(r, "version", json_string(CRASHPULSE_VERSION));
 	return r;
 }

@@ -216,6 +216,13 @@ int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
 	prepare_extras(&r->mi, &sc->structure, sc->load_case.overlap);
 	if (sc->load_case.spec.type != COLLISION_RIGID_BARRIER)
 		return sim_run_collision(sc, s, r, &o, e);
+	if (r->coll) {
+		/* a wall run on a sim that ran a collision before */
+		trace_release(&r->coll->ctr);
+		trace_release(&r->coll->ptr);
+		free(r->coll);
+		r->coll = NULL;
+	}
 	if (solve_run(s, &r->mi, &o, &r->tr, e)) {
 		if (e->status == 400 && !e->field[0])
 			snprintf(e->field, sizeof(e->field), "params");
