@@ -14,6 +14,9 @@ for m in bl eidv; do
 	"$B"/bench/sims "$m" 56 "$SECS" 1 | tee -a "$res"
 	"$B"/bench/sims "$m" 56 "$SECS" "$CORES" | tee -a "$res"
 done
+echo
+echo "-- load cases (SPEC 12): us per run into the wall, head-on against itself and a 2400 kg bl, MPDB, ODB --"
+"$B"/bench/loadcase "${BENCH_LOADCASE_SECONDS:-1}" bl eidv kamal | tee -a "$res"
 ours=$(awk '/^bl threads=1 /{for(i=1;i<=NF;i++) if($i ~ /^us_per_run=/){split($i,a,"="); print a[2]}}' "$res")
 echo
 echo "-- integrators: us per simulation (solve + every metric; solve alone) on one thread, dopri5 and cvode taking turns --"
