@@ -15,7 +15,7 @@
 #ifndef CRASHPULSE_API_SURROGATE_SLURM_H
 #define CRASHPULSE_API_SURROGATE_SLURM_H
 
-#include <stdio.h>
+#include <stddef.h>
 #include <jansson.h>
 #include "../study/executor.h"
 #include "../study/surrogate.h"
@@ -24,7 +24,6 @@ struct surrogate_slurm {
 	struct surr_remote remote;
 	struct executor x;
 	json_t *canonical;         /* borrowed */
-	const char *id;            /* the job's (study_ctx.id), NULL: the CLI */
 };
 
 /* When executor_default is slurm, route p's design points through it:
@@ -36,9 +35,11 @@ void surrogate_slurm_attach(struct surrogate_slurm *s, struct surr_problem *p,
 
 /* `crashpulse shard` of a design-points or external-runs folder: the
  * canonical problem spec's points of shard k of n, workers at a time,
- * as lines into f.  0, or -1 with e set (an "evaluator" is refused unless
- * CRASHPULSE_ALLOW_EXTERNAL is 1, as everywhere). */
-int surrogate_shard_write(json_t *spec, int k, int n, int workers, FILE *f,
+ * as lines (each with its newline, borrowed) handed to put, which
+ * returns 0 or -1 (a write error).  0, or -1 with e set (an "evaluator"
+ * is refused unless CRASHPULSE_ALLOW_EXTERNAL is 1, as everywhere). */
+int surrogate_shard_write(json_t *spec, int k, int n, int workers,
+			  int (*put)(void *ud, const char *line, size_t len), void *ud,
 			  struct err *e);
 
 /* A canonical surrogate problem parsed (api/surrogate.c); NULL with e. */

@@ -42,6 +42,10 @@ int db_checkpointer_stop(struct err *e);
 /* Hold an exclusive lock on the database file for the life of the
  * process: a second daemon on the same file gets 409 ("in use"). */
 int db_lock_exclusive(const char *path, struct err *e);
+/* The store at path (created and migrated when missing) with the lock
+ * above held: a writer that must be the only one (crashpulse merge --db).
+ * NULL with e set (409 while a daemon holds the file). */
+struct db *db_open_exclusive(const char *path, struct err *e);
 /* 0 if the store takes writes now; -1 with e set (507 disk full, 503
  * read-only) otherwise.  After a failed write it tries one small write,
  * so it turns 0 again once space is back. */
@@ -165,6 +169,23 @@ int db_test_get(struct db *d, const char *id, int want_data, struct db_test *t,
 int db_test_list(struct db *d, long limit, long offset, struct db_test **out, int *n,
 		 long *total, struct err *e);
 void db_test_list_free(struct db_test *rows, int n);
+
+/* One decoded channel of a stored test (crash_test_channels). */
+struct db_test_channel {
+	char code[17];
+	char raw_unit[32];
+	double scale, dt_s, t0_s;
+	int n;
+	double *values;     /* n, SI; malloc'd by db_test_channel_get */
+};
+/* Store the n channels of test id in one transaction (rows there kept). */
+int db_test_channels_put(struct db *d, const char *id, const struct db_test_channel *ch,
+			 int n, struct err *e);
+/* Channel code of test id: 1 found (ch filled, ch->values the caller's
+ * to free), 0 not, -1.  *any (if not NULL): 1 when the test has channel
+ * rows at all (0: stored before they were kept). */
+int db_test_channel_get(struct db *d, const char *id, const char *code,
+			struct db_test_channel *ch, int *any, struct err *e);
 
 /* For the store's other files (db/tests_db.c): the connection, the end
  * of a write (status mapped as for every write), the writability check. */

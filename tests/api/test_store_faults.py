@@ -6,7 +6,7 @@ already done (an empty transaction), a POST of a simulation already
 stored -- succeeds without clearing the flag: /healthz stays 503 and
 the next new write is 507 again, round after round.  Once space is back
 a new write succeeds and /healthz is 200.  The real daemon on a free
-loopback port (test_api.Daemon); bounded loops.  Ends with "N passed, N
+loopback port (daemon.Daemon); bounded loops.  Ends with "N passed, N
 failed"."""
 
 import json
@@ -16,8 +16,8 @@ import sys
 import tempfile
 import time
 
-import test_api
-from test_api import Daemon, check, is_problem
+import daemon
+from daemon import Daemon, check, is_problem
 
 SWEEP = '{"model":"bl","speed_kmh":50,"end_time_s":0.05,"grid":{"speed_kmh":[30,40]}}'
 
@@ -118,8 +118,8 @@ def main():
                 t(tmp)
             except Exception as e:
                 check(False, "%s raised %r" % (t.__name__, e))
-    print("%d passed, %d failed" % (test_api.passed, test_api.failed))
-    return 1 if test_api.failed else 0
+    print("%d passed, %d failed" % (daemon.passed, daemon.failed))
+    return 1 if daemon.failed else 0
 
 
 if __name__ == "__main__":

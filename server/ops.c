@@ -2,12 +2,11 @@
  * This file contains the operations endpoints: /healthz (the database
  * answers), /metrics (Prometheus text) and /openapi.json.
  */
-#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 #include "api.h"
-#include "scenario.h"
-#include "simpool.h"
+#include "../api/scenario.h"
+#include "daemon.h"
 #include "stats.h"
 #include "../db/db.h"
 
@@ -23,8 +22,9 @@ void ops_healthz(const struct api_req *rq, struct api_resp *rs)
 		return;
 	}
 	if (db_store_state(d, &e) < 0) {
-		api_problem(rs, 503, "database", "the store takes no writes: %s "
-			    "(reads still work)", e.msg);
+		/* a full disk's message says so already (db/db.c) */
+		api_problem(rs, 503, "database", "the store takes no writes: %s%s", e.msg,
+			    strstr(e.msg, "reads still work") ? "" : " (reads still work)");
 		return;
 	}
 	static const char ok[] = "{\"status\":\"ok\",\"database\":\"ok\","
@@ -39,6 +39,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 	long counts[JOB_N_STATUS];
 	struct err e;
 	struct db *d;
+	struct simpool *pool = api_daemon.pool;
 	(void)rq;
 
 	err_clear(&e);
@@ -55,7 +56,7 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 		    "# HELP crashpulse_simulation_workers Simulation worker threads.\n"
 		    "# TYPE crashpulse_simulation_workers gauge\n"
 		    "crashpulse_simulation_workers %d\n",
-		    simpool_computed(), simpool_depth(), simpool_workers());
+		    simpool_computed(pool), simpool_depth(pool), simpool_workers(pool));
 	if ((d = db_thread(&e)) && db_job_counts(d, counts, &e) == 0) {
 		strbuf_addstr(&sb,
 			      "# HELP crashpulse_jobs Jobs in the store by status.\n"
@@ -78,22 +79,15 @@ void ops_metrics(const struct api_req *rq, struct api_resp *rs)
 	rs->cache_control = "no-store";
 }
 
-static char *oa_text;
-static size_t oa_len;
-static pthread_once_t oa_once = PTHREAD_ONCE_INIT;
-
-static void oa_build(void)
-{
-	json_t *j = openapi_doc();
-	oa_text = json_dumps(j, JSON_INDENT(1) | JSON_SORT_KEYS);
-	oa_len = strlen(oa_text);
-	json_decref(j);
-}
-
+/* Built per request: it is asked for rarely, and a cache would need a
+ * lock (threads are not the JSON edge's). */
 void ops_openapi(const struct api_req *rq, struct api_resp *rs)
 {
+	json_t *j = openapi_doc();
+	char *text = json_dumps(j, JSON_INDENT(1) | JSON_SORT_KEYS);
+
 	(void)rq;
-	pthread_once(&oa_once, oa_build);
-	api_text(rs, 200, "application/json", xstrdup(oa_text), oa_len);
+	json_decref(j);
+	api_text(rs, 200, "application/json", text, strlen(text));
 	rs->cache_control = "public, max-age=300";
 }
