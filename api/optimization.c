@@ -7,6 +7,7 @@
  * from the optimiser table (optim/algo.h); the canonical form, the
  * result's JSON and CSV are api/optimization_encode.c.
  */
+#include <ctype.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -20,7 +21,8 @@ static const char *const opt_keys[] = {
 	"algorithm", "variables", "objectives", "front", "constraints",
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
-	"speeds_kmh", "reference_point", "require_valid", "version", NULL,
+	"speeds_kmh", "reference_point", "require_valid", "version",
+	"load_cases", NULL,
 };
 
 static int metric_index(const char *name)
@@ -224,27 +226,142 @@ static int parse_variables(json_t *vars, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
-static int parse_objective(json_t *v, int i, struct opt_problem *s,
-			   struct err *e)
+/* "name@CASE" (a load case by name) or {"metric": name, "over": "max" |
+ * "mean"} into the metric index and *over (optimize.h); name without
+ * '@' is the metric itself, or its worst case over the load cases. */
+static int metric_over(json_t *v, const char *f, const struct opt_problem *s,
+		       int allow_minus, int *minus, int *metric, int *over,
+		       struct err *e)
 {
-	const char *n;
-	char f[64];
+	char name[96];
+	const char *n, *at;
 
-	snprintf(f, sizeof(f), "objectives[%d]", i);
+	*over = 0;
+	*minus = 0;
+	if (json_is_object(v) && s->n_case) {
+		const char *key;
+		json_t *x, *o = json_object_get(v, "over");
+		json_object_foreach(v, key, x)
+			if (strcmp(key, "metric") && strcmp(key, "over") &&
+			    strcmp(key, "min") && strcmp(key, "max"))
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a "
+						 "field (metric, over)", f, key);
+		const char *ov = json_string_value(o);
+		if (o && (!ov || (strcmp(ov, "max") && strcmp(ov, "mean"))))
+			return err_field(e, ERR_UNUSABLE, f, "'%s.over' must be \"max\" "
+					 "or \"mean\" (over the load cases)", f);
+		*over = ov && strcmp(ov, "mean") == 0 ? OPT_OVER_MEAN : 0;
+		v = json_object_get(v, "metric");
+	}
 	if (!json_is_string(v))
-		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a metric name", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a metric name%s", f,
+				 s->n_case ? " (name@CASE, or {\"metric\", \"over\"})" : "");
 	n = json_string_value(v);
-	s->obj_max[i] = n[0] == '-';
-	s->obj_metric[i] = metric_index(n + s->obj_max[i]);
-	if (s->obj_metric[i] < 0)
+	if (allow_minus && n[0] == '-') {
+		*minus = 1;
+		n++;
+	}
+	snprintf(name, sizeof(name), "%s", n);
+	if ((at = strchr(n, '@'))) {
+		name[at - n] = 0;
+		if (*over)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': a case and \"over\" "
+					 "together", f);
+		int c;
+		for (c = 0; c < s->n_case; c++)
+			if (strcmp(s->cases[c].name, at + 1) == 0)
+				break;
+		if (c == s->n_case)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': unknown load case "
+					 "'%.40s'%s", f, at + 1, s->n_case ? ""
+					 : " (the problem has no load_cases)");
+		*over = c + 1;
+	}
+	*metric = metric_index(name);
+	if (*metric < 0)
 		return err_field(e, ERR_UNUSABLE, f, "'%s': unknown metric '%.60s' "
 				 "(known: hic15, hic36, peak_vehicle_decel_g, "
 				 "peak_occupant_decel_g, max_deformation_m, ...; '-name' "
-				 "maximises)", f, n);
+				 "maximises)", f, name);
+	return 0;
+}
+
+static int parse_objective(json_t *v, int i, struct opt_problem *s,
+			   struct err *e)
+{
+	char f[64];
+
+	snprintf(f, sizeof(f), "objectives[%d]", i);
+	if (metric_over(v, f, s, 1, &s->obj_max[i], &s->obj_metric[i],
+			&s->obj_over[i], e))
+		return -1;
 	for (int j = 0; j < i; j++)
-		if (s->obj_metric[j] == s->obj_metric[i])
+		if (s->obj_metric[j] == s->obj_metric[i] &&
+		    s->obj_over[j] == s->obj_over[i])
 			return err_field(e, ERR_UNUSABLE, f, "'%s': metric '%s' is "
-					 "already an objective", f, n);
+					 "already an objective", f,
+					 metric_names[s->obj_metric[i]]);
+	return 0;
+}
+
+/* "load_cases": [{"name", "speed_kmh", "load_case"}] (SPEC 12). */
+static int parse_load_cases(json_t *v, struct opt_problem *s, struct err *e)
+{
+	s->n_case = 0;
+	if (!v)
+		return 0;
+	if (!json_is_array(v) || json_array_size(v) < 1 ||
+	    json_array_size(v) > OPT_MAX_CASES)
+		return err_field(e, ERR_BAD_INPUT, "load_cases", "'load_cases' must be "
+				 "an array of 1 to %d {\"name\", \"speed_kmh\", "
+				 "\"load_case\"}", OPT_MAX_CASES);
+	if (s->n_speed)
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' and "
+				 "'speeds_kmh' together: each case has its speed");
+	for (size_t i = 0; i < json_array_size(v); i++) {
+		json_t *c = json_array_get(v, i), *x;
+		struct opt_case *oc = &s->cases[i];
+		const char *key, *n;
+		char f[64];
+		snprintf(f, sizeof(f), "load_cases[%zu]", i);
+		if (!json_is_object(c))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be an object", f);
+		json_object_foreach(c, key, x)
+			if (strcmp(key, "name") && strcmp(key, "speed_kmh") &&
+			    strcmp(key, "load_case"))
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.%.40s' is not a "
+						 "field (name, speed_kmh, load_case)", f, key);
+		n = json_string_value(json_object_get(c, "name"));
+		size_t len = n ? strlen(n) : 0;
+		int okname = len > 0 && len < sizeof(oc->name);
+		for (size_t k = 0; okname && k < len; k++)
+			okname = isalnum((unsigned char)n[k]) || strchr("._-", n[k]);
+		if (!okname)
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.name' must be 1 to %zu "
+					 "letters, digits, '.', '_' or '-'", f,
+					 sizeof(oc->name) - 1);
+		for (size_t k = 0; k < i; k++)
+			if (strcmp(s->cases[k].name, n) == 0)
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.name': '%s' is a "
+						 "duplicate", f, n);
+		snprintf(oc->name, sizeof(oc->name), "%s", n);
+		x = json_object_get(c, "speed_kmh");
+		if (!json_is_number(x) || !(json_number_value(x) >= 0) ||
+		    json_number_value(x) > SCENARIO_MAX_SPEED_KMH)
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.speed_kmh' must be a "
+					 "number in [0, %g]", f, SCENARIO_MAX_SPEED_KMH);
+		oc->speed_kmh = json_number_value(x) + 0.0;
+		memset(&oc->lc, 0, sizeof(oc->lc));
+		oc->lc.overlap = 1;
+		if ((x = json_object_get(c, "load_case")) &&
+		    scenario_load_case_from_json(x, &oc->lc, e)) {
+			char fld[sizeof(e->field)], msg[sizeof(e->msg)];
+			snprintf(fld, sizeof(fld), "%.20s.%.70s", f, e->field);
+			snprintf(msg, sizeof(msg), "%.20s: %.200s", f, e->msg);
+			return err_field(e, ERR_BAD_INPUT, fld, "%s", msg);
+		}
+		s->n_case++;
+	}
 	return 0;
 }
 
@@ -282,10 +399,12 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"metric\": name, "
 				 "\"max\": value} (or \"min\")", f);
 	json_object_foreach(o, key, v) {
-		if (strcmp(key, "metric") && strcmp(key, "min") && strcmp(key, "max"))
+		if (strcmp(key, "metric") && strcmp(key, "min") && strcmp(key, "max") &&
+		    (strcmp(key, "over") || !s->n_case))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a field "
-					 "(metric, min, max)", f, key);
-		if (strcmp(key, "metric") && !json_is_number(v))
+					 "(metric, min, max%s)", f, key,
+					 s->n_case ? ", over" : "");
+		if (strcmp(key, "metric") && strcmp(key, "over") && !json_is_number(v))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' must be a number",
 					 f, key);
 	}
@@ -293,10 +412,19 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 	if (!json_is_string(m))
 		return err_field(e, ERR_BAD_INPUT, f, "'%s.metric' must be a metric "
 				 "name", f);
-	s->con_metric[k] = metric_index(json_string_value(m));
-	if (s->con_metric[k] < 0)
-		return err_field(e, ERR_UNUSABLE, f, "'%s.metric': unknown metric "
-				 "'%.60s'", f, json_string_value(m));
+	if (s->n_case) {
+		int minus;
+		char mf[80];
+		snprintf(mf, sizeof(mf), "%s.metric", f);
+		if (metric_over(o, mf, s, 0, &minus, &s->con_metric[k],
+				&s->con_over[k], e))
+			return -1;
+	} else {
+		s->con_metric[k] = metric_index(json_string_value(m));
+		if (s->con_metric[k] < 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s.metric': unknown metric "
+					 "'%.60s'", f, json_string_value(m));
+	}
 	lo = json_object_get(o, "min");
 	hi = json_object_get(o, "max");
 	s->con_min[k] = lo ? json_number_value(lo) : NAN;
@@ -455,6 +583,11 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_constraints(json_object_get(b, "constraints"), s, e))
 		return -1;
 	for (int i = 0; i < s->n_var; i++)
+		if (s->n_case && strcmp(s->var[i], "speed_kmh") == 0)
+			return err_field(e, ERR_UNUSABLE, "variables.speed_kmh",
+					 "'variables.speed_kmh' cannot be varied "
+					 "together with 'load_cases'");
+	for (int i = 0; i < s->n_var; i++)
 		if (s->n_speed && strcmp(s->var[i], "speed_kmh") == 0)
 			return err_field(e, ERR_UNUSABLE, "variables.speed_kmh",
 					 "'variables.speed_kmh' cannot be varied "
@@ -504,7 +637,8 @@ static int problem_parse(json_t *body, struct opt_problem *s, struct err *e)
 		err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be a string");
 		goto out;
 	}
-	if (parse_objectives(json_object_get(b, "objectives"), s, e) ||
+	if (parse_load_cases(json_object_get(b, "load_cases"), s, e) ||
+	    parse_objectives(json_object_get(b, "objectives"), s, e) ||
 	    parse_algorithm(v, s, e) || parse_rest(b, s, e))
 		goto out;
 	rc = 0;

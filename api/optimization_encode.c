@@ -46,9 +46,21 @@ static void canonical_scenario(const struct opt_problem *s, json_t *c)
 static char *objective_name(const struct opt_problem *s, int i, char *n,
 			     size_t len)
 {
-	snprintf(n, len, "%s%s", s->obj_max[i] ? "-" : "",
-		 metric_names[s->obj_metric[i]]);
+	int c = s->n_case ? s->obj_over[i] : 0;
+	snprintf(n, len, "%s%s%s%s", s->obj_max[i] ? "-" : "",
+		 metric_names[s->obj_metric[i]], c > 0 ? "@" : "",
+		 c > 0 ? s->cases[c - 1].name : "");
 	return n;
+}
+
+/* An objective or constraint metric across load cases: "name@CASE", or
+ * {"metric", "over"} for the worst case and the mean. */
+static json_t *over_json(const char *name, int over)
+{
+	if (over > 0)
+		return NULL;
+	return json_pack("{s:s,s:s}", "metric", name, "over",
+			 over == OPT_OVER_MEAN ? "mean" : "max");
 }
 
 /* The fields the algorithm reads (its table flags), and no others. */
@@ -94,12 +106,22 @@ json_t *optimization_canonical(const struct opt_problem *s)
 		json_object_set_new(v, s->var[i], json_pack("[ff]", s->lo[i], s->hi[i]));
 	json_object_set_new(c, "variables", v);
 	v = json_array();
-	for (int i = 0; i < s->n_obj; i++)
-		json_array_append_new(v, json_string(objective_name(s, i, n, sizeof(n))));
+	for (int i = 0; i < s->n_obj; i++) {
+		json_t *ov = s->n_case ? over_json(objective_name(s, i, n, sizeof(n)),
+						   s->obj_over[i]) : NULL;
+		json_array_append_new(v, ov ? ov : json_string(objective_name(s, i, n,
+									   sizeof(n))));
+	}
 	json_object_set_new(c, "objectives", v);
 	v = json_array();
 	for (int j = 0; j < s->n_con; j++) {
-		json_t *o = json_pack("{ss}", "metric", metric_names[s->con_metric[j]]);
+		int cv = s->n_case ? s->con_over[j] : 0;
+		snprintf(n, sizeof(n), "%s%s%s", metric_names[s->con_metric[j]],
+			 cv > 0 ? "@" : "", cv > 0 ? s->cases[cv - 1].name : "");
+		json_t *o = json_pack("{ss}", "metric", n);
+		if (s->n_case && cv <= 0)
+			json_object_set_new(o, "over", json_string(cv == OPT_OVER_MEAN
+								  ? "mean" : "max"));
 		if (!isnan(s->con_min[j]))
 			json_object_set_new(o, "min", json_real(s->con_min[j]));
 		if (!isnan(s->con_max[j]))
@@ -111,6 +133,18 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	canonical_algorithm(s, c);
 	if (s->has_ref)
 		json_object_set_new(c, "reference_point", reals(s->ref, s->n_obj));
+	if (s->n_case) {
+		json_t *a = json_array();
+		for (int k = 0; k < s->n_case; k++) {
+			json_t *o = json_pack("{s:s,s:f}", "name", s->cases[k].name,
+					      "speed_kmh", s->cases[k].speed_kmh);
+			if (s->cases[k].lc.spec.type != COLLISION_RIGID_BARRIER)
+				json_object_set_new(o, "load_case",
+						    scenario_load_case_canonical(&s->cases[k].lc));
+			json_array_append_new(a, o);
+		}
+		json_object_set_new(c, "load_cases", a);
+	}
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());

@@ -636,6 +636,19 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 	return 0;
 }
 
+int scenario_load_case_from_json(json_t *v, struct scenario_load_case *lc,
+				  struct err *e)
+{
+	struct scenario *sc = xmalloc(sizeof(*sc));
+	int rc;
+
+	scenario_init(sc);
+	rc = parse_load_case(v, sc, e);
+	*lc = sc->load_case;
+	free(sc);
+	return rc;
+}
+
 /* pulse, design, params, target and the model's own data. */
 static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 {
@@ -738,11 +751,10 @@ static json_t *face_canonical(const struct collision_face *f)
 }
 
 /* The load case with every field it uses (only when not the wall). */
-static json_t *load_case_canonical(const struct scenario *sc)
+json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 {
 	static const char *const types[] = {"rigid_barrier", "moving_barrier",
 					    "deformable_barrier", "vehicle"};
-	const struct scenario_load_case *lc = &sc->load_case;
 	json_t *o = json_object();
 
 	json_object_set_new(o, "type", json_string(types[lc->spec.type]));
@@ -817,7 +829,8 @@ json_t *scenario_canonical(const struct scenario *sc)
 	if (sc->structure.plastic)
 		json_object_set_new(o, "structure", structure_canonical(&sc->structure, mi));
 	if (sc->load_case.spec.type != COLLISION_RIGID_BARRIER)
-		json_object_set_new(o, "load_case", load_case_canonical(sc));
+		json_object_set_new(o, "load_case",
+				    scenario_load_case_canonical(&sc->load_case));
 	free(mi);
 	return o;
 }

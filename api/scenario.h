@@ -37,6 +37,12 @@ int scenario_copy(struct scenario *dst, const struct scenario *src,
  * allowed range; status 400.  0 ok, -1 error. */
 int scenario_from_json(json_t *obj, const char *const *allow_extra,
 		       struct scenario *sc, struct err *e);
+/* A "load_case" object alone (SPEC 12) into lc (errors name
+ * "load_case..."), and its canonical form (the wall's too). */
+int scenario_load_case_from_json(json_t *v, struct scenario_load_case *lc,
+				 struct err *e);
+json_t *scenario_load_case_canonical(const struct scenario_load_case *lc);
+
 /* Parse text (at most max_depth nesting, see json_parse_bounded). */
 int scenario_parse(const char *text, size_t len, struct scenario *sc,
 		   struct err *e);

@@ -394,6 +394,13 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	json_decref(b);
 	if (rc)
 		return -1;
+	if (j->st.opt.n_case) {
+		/* its surfaces fit one metric per column (study/surrogate.c) */
+		scenario_release(&j->st.opt.base);
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' is not "
+				 "available with the surrogate strategy yet (the direct "
+				 "algorithms take it)");
+	}
 	j->st.sp.opt = &j->st.opt;
 	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||

@@ -71,7 +71,8 @@ static long speed_cost(const struct opt_problem *p)
 
 long opt_problem_cost(const struct opt_problem *p)
 {
-	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1);
+	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1) *
+	       (p->n_case > 0 ? p->n_case : 1);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -79,6 +80,11 @@ long opt_problem_cost(const struct opt_problem *p)
 struct bind {
 	const struct opt_problem *s;
 	struct scenario sc;    /* the base at this speed (shares model data) */
+	/* with load cases: the outputs past the worst case and the validity,
+	 * each a metric over one case or the mean */
+	int n_extra;
+	int extra_metric[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
+	int extra_over[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
 };
 
 struct bind_thread {
@@ -104,12 +110,61 @@ static void bind_tctx_free(void *ud, void *tctx)
 	free(t);
 }
 
+/* Every load case of the problem at x: the worst case of each metric,
+ * all valid, the single-case and mean outputs. */
+static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
+			   const double *x, double *raw)
+{
+	const struct opt_problem *s = b->s;
+	int nm = n_metrics(), valid = 1;
+	double sum[OPTIM_MAX_OBJ + OPTIM_MAX_CON] = {0};
+	struct scenario sc;
+	struct err e;
+
+	for (int k = 0; k < nm; k++)
+		raw[k] = -INFINITY;
+	for (int c = 0; c < s->n_case; c++) {
+		memcpy(&sc, &b->sc, sizeof(sc));
+		sc.load_case = s->cases[c].lc;
+		if (scenario_set(&sc, "speed_kmh", s->cases[c].speed_kmh, &e))
+			return -1;
+		for (int i = 0; i < s->n_var; i++)
+			if (scenario_set(&sc, s->var[i], x[i], &e))
+				return -1;
+		if (sim_run(&sc, t->solver, &t->sim, &e))
+			return -1;
+		for (int k = 0; k < nm; k++) {
+			double v;
+			if (metric_get(&t->sim.mx, metric_names[k], &v))
+				return -1;
+			raw[k] = fmax(raw[k], v);
+		}
+		valid &= t->sim.val.valid;
+		for (int q = 0; q < b->n_extra; q++) {
+			double v;
+			metric_get(&t->sim.mx, metric_names[b->extra_metric[q]], &v);
+			if (b->extra_over[q] == OPT_OVER_MEAN)
+				sum[q] += v;
+			else if (b->extra_over[q] == c + 1)
+				raw[nm + 1 + q] = v;
+		}
+	}
+	raw[nm] = valid;
+	for (int q = 0; q < b->n_extra; q++)
+		if (b->extra_over[q] == OPT_OVER_MEAN)
+			raw[nm + 1 + q] = sum[q] / s->n_case;
+	return 0;
+}
+
 static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
 {
 	const struct bind *b = ud;
 	struct bind_thread *t = tctx;
 	struct scenario sc;
 	struct err e;
+
+	if (b->s->n_case)
+		return bind_eval_cases(b, t, x, raw);
 
 	/* a shallow copy: scenario_set only writes plain fields, and the
 	 * model data is shared read-only (as sweep_point does) */
@@ -140,8 +195,14 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 	 * the result reports on every point */
 	p->n_raw = n_metrics() + 1;
 	p->n_obj = s->n_obj;
+	b->n_extra = 0;
 	for (int i = 0; i < s->n_obj; i++) {
 		p->obj_raw[i] = s->obj_metric[i];
+		if (s->n_case && s->obj_over[i]) {
+			b->extra_metric[b->n_extra] = s->obj_metric[i];
+			b->extra_over[b->n_extra] = s->obj_over[i];
+			p->obj_raw[i] = p->n_raw + b->n_extra++;
+		}
 		p->obj_sign[i] = opt_sign(s, i);
 		p->obj_weight[i] = s->weights[i];
 		p->obj_scale[i] = 1;
@@ -150,9 +211,15 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 	p->n_con = s->n_con;
 	for (int j = 0; j < s->n_con; j++) {
 		p->con_raw[j] = s->con_metric[j];
+		if (s->n_case && s->con_over[j]) {
+			b->extra_metric[b->n_extra] = s->con_metric[j];
+			b->extra_over[b->n_extra] = s->con_over[j];
+			p->con_raw[j] = p->n_raw + b->n_extra++;
+		}
 		p->con_lo[j] = s->con_min[j];
 		p->con_hi[j] = s->con_max[j];
 	}
+	p->n_raw += b->n_extra;
 	/* an invalid run (through the barrier, unfinished, energy not
 	 * closing) looks like a perfect design: it must not win.  The
 	 * validity is 1 or 0, so the violation is 0 or 1. */

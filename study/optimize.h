@@ -18,7 +18,22 @@
 #include "study.h"
 #include "../optim/algo.h"
 
-enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000 };
+enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000, OPT_MAX_CASES = 8 };
+
+/* One load case of a problem across crashes (SPEC 12): its name, speed
+ * and collision partner (type COLLISION_RIGID_BARRIER: the wall).  One
+ * design serves every case. */
+struct opt_case {
+	char name[32];
+	double speed_kmh;
+	struct scenario_load_case lc;
+};
+
+/* What an objective or a constraint reads across the load cases: 0 the
+ * metric itself (without load_cases) or its largest value over the cases
+ * (with them: "over": "max", the worst case), OPT_OVER_MEAN its mean,
+ * c + 1 load case c alone ("hic15@NAME"). */
+#define OPT_OVER_MEAN (-1)
 
 struct opt_problem {
 	struct scenario base;             /* the fixed part, prepared */
@@ -41,6 +56,10 @@ struct opt_problem {
 	double speeds[OPT_MAX_SPEEDS];
 	int has_ref;
 	double ref[OPTIM_MAX_OBJ];        /* hypervolume reference, metric units */
+	int n_case;                       /* 0: the scenario's own crash */
+	struct opt_case cases[OPT_MAX_CASES];
+	int obj_over[OPTIM_MAX_OBJ];      /* 0, OPT_OVER_MEAN or case + 1 */
+	int con_over[OPTIM_MAX_CON];
 	int require_valid;                /* 1 (default): a run that is not
 					   * valid (models/validity.h) violates
 					   * an implicit constraint */
@@ -92,6 +111,11 @@ struct opt_snapshot {
 int opt_run(const struct opt_problem *p, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e);
 void opt_result_release(struct opt_result *res);
+
+/* With load cases the raw outputs are: every metric's largest value over
+ * the cases (what a point's metrics report: the worst case), the
+ * validity of all of them (1 / 0), then one output per objective, then
+ * per constraint, that reads a single case or the mean. */
 
 /* Hooks for studies built on a problem (study/surrogate.c). */
 struct opt_binding;

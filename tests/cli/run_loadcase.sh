@@ -104,4 +104,43 @@ bad = [k for k, v in w.items() if isinstance(v, float) and k != 'energy_balance_
        and abs(t[k] - v) > 1e-4 * max(abs(v), 1e-6)]
 sys.exit(1 if bad else 0)
 PY" "twin head-on = the rigid wall's metrics"
+# optimisation across load cases: bad input names the field
+expect_bad_opt() {
+	local json=$1 field=$2
+	printf '%s' "$json" >"$tmp/o.json"
+	timeout 60 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/out" 2>"$tmp/err"
+	local rc=$?
+	if [ $rc -ne 2 ]; then bad "optimize exit $rc (want 2) for: ${json:0:90}"; return; fi
+	if ! grep -qF -- "$field" "$tmp/err"; then bad "optimize message does not name '$field': $(cat "$tmp/err")"; return; fi
+	ok
+}
+O='"model":"eidv","speed_kmh":56,"algorithm":"ga","variables":{"mu2":[0.1,5]},"population":8,"generations":2'
+C='"load_cases":[{"name":"FW56","speed_kmh":56},{"name":"VTV","speed_kmh":56,"load_case":{"type":"vehicle","speed_kmh":56,"partner":{"model":"bl","vehicle_mass_kg":2400}}}]'
+expect_bad_opt "{$O,\"objectives\":[\"hic15\"],\"load_cases\":[{\"name\":\"A\",\"speed_kmh\":56},{\"name\":\"A\",\"speed_kmh\":50}]}" "'load_cases[1].name': 'A' is a duplicate"
+expect_bad_opt "{$O,$C,\"objectives\":[\"hic15@ODB\"]}" "'objectives[0]': unknown load case 'ODB'"
+expect_bad_opt "{$O,\"objectives\":[\"hic15@FW56\"]}" "'objectives[0]': unknown load case 'FW56' (the problem has no load_cases)"
+expect_bad_opt "{$O,$C,\"objectives\":[{\"metric\":\"hic15\",\"over\":\"median\"}]}" "'objectives[0].over'"
+expect_bad_opt "{$O,$C,\"objectives\":[\"hic15\"],\"constraints\":[{\"metric\":\"hic15@X\",\"max\":300}]}" "'constraints[0].metric': unknown load case 'X'"
+expect_bad_opt "{$O,$C,\"objectives\":[\"hic15\"],\"speeds_kmh\":[40,56]}" "'load_cases' and 'speeds_kmh'"
+expect_bad_opt "{$O,\"objectives\":[\"hic15\"],\"load_cases\":[{\"name\":\"M\",\"speed_kmh\":50,\"load_case\":{\"type\":\"moving_barrier\",\"mass_kg\":0}}]}" "load_cases[0].load_case.mass_kg"
+expect_bad_opt "{$O,\"objectives\":[\"hic15\"],\"load_cases\":[{\"name\":\"bad name\",\"speed_kmh\":50}]}" "'load_cases[0].name'"
+
+# the worst case, a single case and the mean each equal crashpulse run of
+# the best design in each case (same code: bit for bit)
+for obj in '{"metric":"hic15","over":"max"}' '"hic15@VTV"' '{"metric":"hic15","over":"mean"}'; do
+	printf '%s' "{$O,$C,\"objectives\":[$obj],\"constraints\":[{\"metric\":\"max_deformation_m@FW56\",\"max\":0.6}]}" >"$tmp/o.json"
+	timeout 120 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/best.json" 2>/dev/null
+	mu2=$(python3 -c 'import json,sys; print(repr(json.load(open(sys.argv[1]))["best"]["design"]["mu2"]))' "$tmp/best.json")
+	h1=$(printf '%s' "{\"model\":\"eidv\",\"speed_kmh\":56,\"design\":{\"mu2\":$mu2}}" | "$CP" run - 2>/dev/null | python3 -c 'import json,sys; print(repr(json.load(sys.stdin)["metrics"]["hic15"]))')
+	h2=$(printf '%s' "{\"model\":\"eidv\",\"speed_kmh\":56,\"design\":{\"mu2\":$mu2},\"load_case\":{\"type\":\"vehicle\",\"speed_kmh\":56,\"partner\":{\"model\":\"bl\",\"vehicle_mass_kg\":2400}}}" | "$CP" run - 2>/dev/null | python3 -c 'import json,sys; print(repr(json.load(sys.stdin)["metrics"]["hic15"]))')
+	check "python3 - $tmp/best.json $h1 $h2 '$obj' <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))['best']
+h1, h2, obj = float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
+ok = b['metrics']['hic15'] == max(h1, h2)      # a point's metrics: the worst case
+ok &= b['feasible']
+sys.exit(0 if ok else 1)
+PY" "optimisation over load cases ($obj): best's worst-case hic15 = max of crashpulse run per case ($h1, $h2)"
+done
+
 finish
