@@ -143,4 +143,7 @@ sys.exit(0 if ok else 1)
 PY" "optimisation over load cases ($obj): best's worst-case hic15 = max of crashpulse run per case ($h1, $h2)"
 done
 
+# the example table of docs/load_cases.md is reproduced
+check "timeout 600 python3 tests/cli/loadcase_example.py $CP docs/load_cases.md >$tmp/ex.out 2>&1" "docs/load_cases.md example table reproduced ($(cat $tmp/ex.out 2>/dev/null | head -c 80))"
+
 finish
