@@ -911,4 +911,20 @@ void collision_side_trace_local(const struct collision *c,
 			out->a[i * snm + k] -= sg * za;
 		}
 	}
+	/* what the checks compare with: the energy the collision can absorb,
+	 * 1/2 mu v_close^2 (mu the reduced mass; the side's own mass against
+	 * the fixed wall) */
+	double m[2] = {0, 0}, v0[2] = {0, 0};
+	for (int k = 0; k < c->n_sides; k++)
+		for (int j = 0; j < c->nm[k]; j++) {
+			m[k] += c->side[k]->mass[j];
+			v0[k] += c->side[k]->mass[j] * tr->v[c->mass0[k] + j];
+		}
+	if (c->n_sides == 1 && c->spec.type == COLLISION_MOVING_BARRIER) {
+		m[1] = c->iface_kg + (c->m_body >= 0 ? c->body_kg : 0);
+		v0[1] = m[1] * tr->v[c->m_iface];
+	}
+	double vc = v0[0] / m[0] - (m[1] > 0 ? v0[1] / m[1] : 0);
+	double mu = m[1] > 0 ? m[0] * m[1] / (m[0] + m[1]) : m[0];
+	out->ke0 = 0.5 * mu * vc * vc;
 }

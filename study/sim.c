@@ -195,10 +195,36 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 		cx->pmx.energy_balance_error = cmx.energy_balance_error;
 	}
 	collision_summarize(&cx->c, &cx->ctr, &cx->sum);
-	/* the barrier checks hold in the interface's frame */
+	/* the barrier checks hold in the interface's frame, for both sides:
+	 * a front through the interface is two fronts passing through each
+	 * other */
 	trace_init(&loc);
 	collision_side_trace_local(&cx->c, &cx->ctr, 0, &loc);
 	validity_check(&r->mi, &loc, &r->mx, &r->val);
+	if (partner) {
+		struct validity pv;
+		collision_side_trace_local(&cx->c, &cx->ctr, 1, &loc);
+		validity_check(partner, &loc, &cx->pmx, &pv);
+		for (int i = 0; i < pv.n && r->val.n < VALIDITY_MAX; i++) {
+			/* the balance is the same two-sided figure: once */
+			if (strcmp(pv.items[i].code, "energy_balance") == 0 ||
+			    strcmp(pv.items[i].code, "integrator_fallback") == 0)
+				continue;
+			struct validity_item *it = &r->val.items[r->val.n++];
+			*it = pv.items[i];
+			snprintf(it->message, sizeof(it->message), "partner: %.180s",
+				 pv.items[i].message);
+			if (it->kind == VALIDITY_INVALID)
+				r->val.valid = 0;
+		}
+	}
+	for (int i = 0; i < r->val.n; i++)
+		if (strcmp(r->val.items[i].code, "barrier_penetration") == 0) {
+			char m[sizeof(r->val.items[i].message)];
+			snprintf(m, sizeof(m), "the fronts pass through each other: %.150s",
+				 r->val.items[i].message);
+			memcpy(r->val.items[i].message, m, sizeof(m));
+		}
 	trace_release(&loc);
 	return 0;
 }
