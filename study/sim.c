@@ -218,13 +218,19 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 				r->val.valid = 0;
 		}
 	}
-	for (int i = 0; i < r->val.n; i++)
+	for (int i = 0; i < r->val.n; i++) {
+		if (partner && strcmp(r->val.items[i].code, "integrator_fallback") == 0)
+			snprintf(r->val.items[i].message, sizeof(r->val.items[i].message),
+				 "a fallback integrator ran (%s): the contact plate between "
+				 "the two fronts is stiff against a damped front (expected, "
+				 "slower; docs/load_cases.md)", cx->ctr.method);
 		if (strcmp(r->val.items[i].code, "barrier_penetration") == 0) {
 			char m[sizeof(r->val.items[i].message)];
 			snprintf(m, sizeof(m), "the fronts pass through each other: %.150s",
 				 r->val.items[i].message);
 			memcpy(r->val.items[i].message, m, sizeof(m));
 		}
+	}
 	trace_release(&loc);
 	return 0;
 }
