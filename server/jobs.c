@@ -11,6 +11,7 @@
 #include "jobs.h"
 #include "store.h"
 #include "api.h"
+#include "daemon.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../db/db.h"
@@ -108,7 +109,7 @@ static int ctx_cancelled(void *ud)
 static char *problem_text(const struct err *e)
 {
 	json_t *j = json_pack("{s:s, s:i, s:s}", "title", "job failed",
-			      "status", e->status ? e->status : 500,
+			      "status", e->status ? e->status : ERR_INTERNAL,
 			      "detail", e->msg[0] ? e->msg : "unknown error");
 	if (e->field[0])
 		json_object_set_new(j, "field", json_string(e->field));
@@ -119,7 +120,7 @@ static char *problem_text(const struct err *e)
 
 static void run_job(struct db *d, struct db_job *j)
 {
-	const struct job_kind *k = api_job_kind_find(j->kind);
+	const struct job_kind *k = daemon_kind_find(j->kind);
 	struct run r = { .d = d, .id = j->id };
 	struct study_ctx c = { .progress = ctx_progress, .cancelled = ctx_cancelled,
 		.checkpoint = ctx_checkpoint, .workers = job_workers,
@@ -132,11 +133,11 @@ static void run_job(struct db *d, struct db_job *j)
 	err_clear(&e);
 	r.t_write = r.t_cancel = clock_mono_s();
 	if (!k) {
-		err_set(&e, 501, "job kind '%s' is not available in this build", j->kind);
+		err_set(&e, ERR_NOT_IMPLEMENTED, "job kind '%s' is not available in this build", j->kind);
 		goto failed;
 	}
 	if (!(canon = json_loads(j->problem, 0, NULL))) {
-		err_set(&e, 500, "the stored problem does not parse");
+		err_set(&e, ERR_INTERNAL, "the stored problem does not parse");
 		goto failed;
 	}
 	if (j->checkpoint)
@@ -233,7 +234,7 @@ int jobs_start(int n, int sim_workers, struct err *e)
 	for (n_threads = 0; n_threads < n; n_threads++)
 		if (pthread_create(&threads[n_threads], NULL, worker, NULL) != 0) {
 			jobs_stop();
-			return err_set(e, 1, "cannot start a job worker");
+			return err_set(e, ERR_INTERNAL, "cannot start a job worker");
 		}
 	return 0;
 }
