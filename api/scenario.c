@@ -411,13 +411,13 @@ static int parse_structure(json_t *v, const char *what,
 	char f[96];
 
 	if (!json_is_object(v))
-		return err_field(e, 400, what, "'%s' must be an object {\"unloading\": "
+		return err_field(e, ERR_BAD_INPUT, what, "'%s' must be an object {\"unloading\": "
 				 "\"elastic\" | \"plastic\", \"unloading_slope_n_per_m\": k}",
 				 what);
 	json_object_foreach(v, key, x) {
 		if (strcmp(key, "unloading") && strcmp(key, "unloading_slope_n_per_m")) {
 			snprintf(f, sizeof(f), "%s.%s", what, key);
-			return err_field(e, 400, f, "'%s' is not a field (unloading, "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a field (unloading, "
 					 "unloading_slope_n_per_m)", f);
 		}
 	}
@@ -426,14 +426,14 @@ static int parse_structure(json_t *v, const char *what,
 	if (x) {
 		const char *u = json_string_value(x);
 		if (!u || (strcmp(u, "elastic") && strcmp(u, "plastic")))
-			return err_field(e, 400, f, "'%s' must be \"elastic\" or \"plastic\"", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be \"elastic\" or \"plastic\"", f);
 		st->plastic = strcmp(u, "plastic") == 0;
 	}
 	snprintf(f, sizeof(f), "%s.unloading_slope_n_per_m", what);
 	x = json_object_get(v, "unloading_slope_n_per_m");
 	if (x) {
 		if (!st->plastic)
-			return err_field(e, 400, f, "'%s' needs \"unloading\": \"plastic\"", f);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' needs \"unloading\": \"plastic\"", f);
 		if (get_number(x, f, 1e3, 1e11, &st->unload_k, e))
 			return -1;
 	}
@@ -450,23 +450,23 @@ static int parse_face(json_t *v, struct collision_face *f, struct err *e)
 	if (json_is_string(v)) {
 		if (collision_face_preset(json_string_value(v), f) == 0)
 			return 0;
-		return err_field(e, 400, fld, "'%s': unknown preset '%.40s' (odb, mpdb)",
+		return err_field(e, ERR_BAD_INPUT, fld, "'%s': unknown preset '%.40s' (odb, mpdb)",
 				 fld, json_string_value(v));
 	}
 	if (!json_is_object(v))
-		return err_field(e, 400, fld, "'%s' must be \"odb\", \"mpdb\" or an object "
+		return err_field(e, ERR_BAD_INPUT, fld, "'%s' must be \"odb\", \"mpdb\" or an object "
 				 "{force_deflection_n, unloading_slope_n_per_m, mass_kg}", fld);
 	json_object_foreach(v, key, x)
 		if (strcmp(key, "force_deflection_n") && strcmp(key, "unloading_slope_n_per_m") &&
 		    strcmp(key, "mass_kg"))
-			return err_field(e, 400, fld, "'%s.%s' is not a field "
+			return err_field(e, ERR_BAD_INPUT, fld, "'%s.%s' is not a field "
 					 "(force_deflection_n, unloading_slope_n_per_m, mass_kg)",
 					 fld, key);
 	memset(f, 0, sizeof(*f));
 	x = json_object_get(v, "force_deflection_n");
 	if (!json_is_array(x) || json_array_size(x) < 1 ||
 	    json_array_size(x) > FACE_MAX_POINTS)
-		return err_field(e, 400, "load_case.face.force_deflection_n",
+		return err_field(e, ERR_BAD_INPUT, "load_case.face.force_deflection_n",
 				 "'load_case.face.force_deflection_n' must be an array of 1 "
 				 "to %d [d_m, F_n] points", FACE_MAX_POINTS);
 	for (size_t i = 0; i < json_array_size(x); i++) {
@@ -474,20 +474,20 @@ static int parse_face(json_t *v, struct collision_face *f, struct err *e)
 		char pf[80];
 		snprintf(pf, sizeof(pf), "load_case.face.force_deflection_n[%zu]", i);
 		if (!json_is_array(p) || json_array_size(p) != 2)
-			return err_field(e, 400, pf, "'%s' must be [d_m, F_n]", pf);
+			return err_field(e, ERR_BAD_INPUT, pf, "'%s' must be [d_m, F_n]", pf);
 		if (get_number(json_array_get(p, 0), pf, 0, 10, &f->d_m[i], e) ||
 		    get_number(json_array_get(p, 1), pf, -1e12, 1e12, &f->f_n[i], e))
 			return -1;
 	}
 	f->n = (int)json_array_size(x);
 	if (!(x = json_object_get(v, "unloading_slope_n_per_m")))
-		return err_field(e, 400, "load_case.face.unloading_slope_n_per_m",
+		return err_field(e, ERR_BAD_INPUT, "load_case.face.unloading_slope_n_per_m",
 				 "'load_case.face.unloading_slope_n_per_m' is required");
 	if (get_number(x, "load_case.face.unloading_slope_n_per_m", 0, 1e11,
 		       &f->unload_k, e))
 		return -1;
 	if (!(x = json_object_get(v, "mass_kg")))
-		return err_field(e, 400, "load_case.face.mass_kg",
+		return err_field(e, ERR_BAD_INPUT, "load_case.face.mass_kg",
 				 "'load_case.face.mass_kg' is required");
 	if (get_number(x, "load_case.face.mass_kg", 0.1, 1e4, &f->mass_kg, e))
 		return -1;
@@ -514,18 +514,18 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 	char f[96];
 
 	if (!json_is_object(v))
-		return err_field(e, 400, "load_case.partner", "'load_case.partner' must "
+		return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' must "
 				 "be an object {model, vehicle_mass_kg, design, params, "
 				 "structure}");
 	json_object_foreach(v, key, x)
 		if (!in_list(keys, key)) {
 			snprintf(f, sizeof(f), "load_case.partner.%s", key);
-			return err_field(e, 400, f, "'%s' is not a partner field (model, "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a partner field (model, "
 					 "vehicle_mass_kg, design, params, structure)", f);
 		}
 	x = json_object_get(v, "model");
 	if (!json_is_string(x) || !(p->model = model_find(json_string_value(x))))
-		return err_field(e, 400, "load_case.partner.model", "'load_case.partner."
+		return err_field(e, ERR_BAD_INPUT, "load_case.partner.model", "'load_case.partner."
 				 "model' must name a model (crashpulse models)");
 	const struct model *m = p->model;
 	for (int i = 0; i < m->n_params; i++)
@@ -564,12 +564,12 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 	int t;
 
 	if (!json_is_object(v))
-		return err_field(e, 400, "load_case", "'load_case' must be an object "
+		return err_field(e, ERR_BAD_INPUT, "load_case", "'load_case' must be an object "
 				 "{\"type\": ...}");
 	json_object_foreach(v, key, x)
 		if (!in_list(keys, key)) {
 			snprintf(f, sizeof(f), "load_case.%.40s", key);
-			return err_field(e, 400, f, "'%s' is not a load_case field (type, "
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a load_case field (type, "
 					 "mass_kg, speed_kmh, face, partner, overlap)", f);
 		}
 	x = json_object_get(v, "type");
@@ -578,7 +578,7 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 		if (strcmp(types[t], tn) == 0)
 			break;
 	if (!tn || !types[t])
-		return err_field(e, 400, "load_case.type", "'load_case.type' must be one "
+		return err_field(e, ERR_BAD_INPUT, "load_case.type", "'load_case.type' must be one "
 				 "of rigid_barrier, moving_barrier, deformable_barrier, "
 				 "vehicle");
 	lc->spec.type = t;
@@ -594,18 +594,18 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 	for (size_t i = 0; i < sizeof allowed / sizeof *allowed; i++)
 		if (json_object_get(v, allowed[i].k) && !allowed[i].ok) {
 			snprintf(f, sizeof(f), "load_case.%s", allowed[i].k);
-			return err_field(e, 400, f, "'%s' does not apply to a %s", f, tn);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' does not apply to a %s", f, tn);
 		}
 	if (takes_mass) {
 		if (!(x = json_object_get(v, "mass_kg")))
-			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
 					 "is required for a moving barrier");
 		if (!json_is_number(x))
-			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
 					 "must be a number");
 		double M = json_number_value(x);
 		if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
-			return err_field(e, 400, "load_case.mass_kg", "'load_case.mass_kg' "
+			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
 					 "must be in (0, 1e8] kg, got %g", M);
 		lc->spec.trolley_mass_kg = M + 0.0;
 	}
@@ -617,11 +617,11 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 	    parse_face(x, &lc->spec.face, e))
 		return -1;
 	if (t == COLLISION_DEFORMABLE_BARRIER && !lc->spec.face.n)
-		return err_field(e, 400, "load_case.face", "'load_case.face' is required "
+		return err_field(e, ERR_BAD_INPUT, "load_case.face", "'load_case.face' is required "
 				 "for a deformable barrier (\"odb\", \"mpdb\" or a curve)");
 	if (takes_partner) {
 		if (!(x = json_object_get(v, "partner")))
-			return err_field(e, 400, "load_case.partner", "'load_case.partner' "
+			return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' "
 					 "is required for a vehicle load case");
 		if (parse_partner(x, &lc->partner, e))
 			return -1;
@@ -629,7 +629,7 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 	if ((x = json_object_get(v, "overlap"))) {
 		if (!json_is_number(x) || !(json_number_value(x) > 0) ||
 		    json_number_value(x) > 1)
-			return err_field(e, 400, "load_case.overlap", "'load_case.overlap' "
+			return err_field(e, ERR_BAD_INPUT, "load_case.overlap", "'load_case.overlap' "
 					 "must be a number in (0, 1]");
 		lc->overlap = json_number_value(x) + 0.0;
 	}
@@ -684,7 +684,7 @@ static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 	}
 	if ((v = json_object_get(obj, "structure"))) {
 		if (m->data_format)
-			return err_field(e, 400, "structure", "'structure': model '%s' "
+			return err_field(e, ERR_BAD_INPUT, "structure", "'structure': model '%s' "
 					 "has its own member laws (only the chain models bl, "
 					 "id, iv, ed, eidv, evis take it)", m->id);
 		if (parse_structure(v, "structure", &sc->structure, e))

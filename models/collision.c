@@ -69,26 +69,26 @@ int collision_face_check(const struct collision_face *f, const char *field,
 	double prev_d = 0, prev_f = 0, steep = 0;
 
 	if (f->n < 1 || f->n > FACE_MAX_POINTS)
-		return err_set(e, 400, "'%s.force_deflection_n' must have 1 to %d "
+		return err_set(e, ERR_BAD_INPUT, "'%s.force_deflection_n' must have 1 to %d "
 			       "points", field, FACE_MAX_POINTS);
 	for (int i = 0; i < f->n; i++) {
 		if (!isfinite(f->d_m[i]) || !(f->d_m[i] > prev_d) || f->d_m[i] > 10)
-			return err_set(e, 400, "'%s.force_deflection_n[%d]': deflection "
+			return err_set(e, ERR_BAD_INPUT, "'%s.force_deflection_n[%d]': deflection "
 				       "must increase strictly from 0 (m, at most 10)",
 				       field, i);
 		if (!isfinite(f->f_n[i]) || f->f_n[i] < 0 || f->f_n[i] > 1e9)
-			return err_set(e, 400, "'%s.force_deflection_n[%d]': force must "
+			return err_set(e, ERR_BAD_INPUT, "'%s.force_deflection_n[%d]': force must "
 				       "be in [0, 1e9] N", field, i);
 		steep = fmax(steep, (f->f_n[i] - prev_f) / (f->d_m[i] - prev_d));
 		prev_d = f->d_m[i];
 		prev_f = f->f_n[i];
 	}
 	if (!isfinite(f->unload_k) || f->unload_k < steep || f->unload_k > 1e11)
-		return err_set(e, 400, "'%s.unloading_slope_n_per_m' must be in "
+		return err_set(e, ERR_BAD_INPUT, "'%s.unloading_slope_n_per_m' must be in "
 			       "[%.6g, 1e11] N/m (at least the curve's steepest "
 			       "slope)", field, steep);
 	if (!isfinite(f->mass_kg) || f->mass_kg < 0.1 || f->mass_kg > 1e4)
-		return err_set(e, 400, "'%s.mass_kg' must be in [0.1, 1e4] kg", field);
+		return err_set(e, ERR_BAD_INPUT, "'%s.mass_kg' must be in [0.1, 1e4] kg", field);
 	return 0;
 }
 
@@ -543,43 +543,43 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	c->m_iface = c->m_body = c->e_face = c->r_face = c->e_pdef = -1;
 	if (spec->type == COLLISION_VEHICLE) {
 		if (!partner)
-			return err_set(e, 400, "'load_case.partner' is required");
+			return err_set(e, ERR_BAD_INPUT, "'load_case.partner' is required");
 		c->side[1] = partner;
 		c->n_sides = 2;
 	} else if (spec->type == COLLISION_MOVING_BARRIER) {
 		if (!(spec->trolley_mass_kg > 0) ||
 		    spec->trolley_mass_kg > COLLISION_MAX_TROLLEY_KG)
-			return err_set(e, 400, "'load_case.mass_kg' must be in "
+			return err_set(e, ERR_BAD_INPUT, "'load_case.mass_kg' must be in "
 				       "(0, 1e8] kg");
 	} else if (spec->type != COLLISION_DEFORMABLE_BARRIER) {
-		return err_set(e, 400, "'load_case.type' must be moving_barrier, "
+		return err_set(e, ERR_BAD_INPUT, "'load_case.type' must be moving_barrier, "
 			       "deformable_barrier or vehicle");
 	}
 	if (!isfinite(spec->partner_speed_kmh) || spec->partner_speed_kmh < 0 ||
 	    spec->partner_speed_kmh > 300)
-		return err_set(e, 400, "'load_case.speed_kmh' must be in [0, 300]");
+		return err_set(e, ERR_BAD_INPUT, "'load_case.speed_kmh' must be in [0, 300]");
 	if (spec->type == COLLISION_DEFORMABLE_BARRIER && spec->partner_speed_kmh != 0)
-		return err_set(e, 400, "'load_case.speed_kmh' must be 0 for a "
+		return err_set(e, ERR_BAD_INPUT, "'load_case.speed_kmh' must be 0 for a "
 			       "fixed deformable barrier");
 	int has_face = spec->face.n > 0;
 	if (spec->type == COLLISION_DEFORMABLE_BARRIER && !has_face)
-		return err_set(e, 400, "'load_case.face' is required for a "
+		return err_set(e, ERR_BAD_INPUT, "'load_case.face' is required for a "
 			       "deformable barrier");
 	if (spec->type == COLLISION_VEHICLE && has_face)
-		return err_set(e, 400, "'load_case.face' is not allowed for a "
+		return err_set(e, ERR_BAD_INPUT, "'load_case.face' is not allowed for a "
 			       "vehicle partner");
 	if (has_face) {
 		if (collision_face_check(&spec->face, "load_case.face", e))
 			return -1;
 		if (spec->type == COLLISION_MOVING_BARRIER &&
 		    spec->face.mass_kg >= 0.5 * spec->trolley_mass_kg)
-			return err_set(e, 400, "'load_case.face.mass_kg' must be "
+			return err_set(e, ERR_BAD_INPUT, "'load_case.face.mass_kg' must be "
 				       "below half the trolley's mass");
 	}
 	if (spec->type == COLLISION_VEHICLE &&
 	    (spec->interface_mass_kg < 0 || spec->interface_mass_kg > 100 ||
 	     !isfinite(spec->interface_mass_kg)))
-		return err_set(e, 400, "'load_case.interface_mass_kg' must be in "
+		return err_set(e, ERR_BAD_INPUT, "'load_case.interface_mass_kg' must be in "
 			       "[0, 100] kg");
 
 	/* the layout */
@@ -628,7 +628,7 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	if (nmass > MODEL_MAX_MASSES || nstate > MODEL_MAX_STATE ||
 	    nel > MODEL_MAX_ELEMS || nroot > MODEL_MAX_ROOTS ||
 	    nflag > 2 * MODEL_MAX_FLAGS || nflag > 32)
-		return err_set(e, 400, "'load_case': %s against %s is larger than "
+		return err_set(e, ERR_BAD_INPUT, "'load_case': %s against %s is larger than "
 			       "a collision can hold (%d masses, %d states, %d "
 			       "elements, %d roots)", subject->m->id,
 			       partner ? partner->m->id : "this barrier", nmass,

@@ -177,7 +177,7 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 	if (collision_prepare(&cx->c, &lc->spec, &r->mi, partner, &cx->cmi, e))
 		return -1;
 	if (solve_run(s, &cx->cmi, o, &cx->ctr, e)) {
-		if (e->status == 400 && !e->field[0])
+		if (e->status == ERR_BAD_INPUT && !e->field[0])
 			snprintf(e->field, sizeof(e->field), "load_case");
 		return -1;
 	}
