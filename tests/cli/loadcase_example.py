@@ -75,6 +75,17 @@ def fmt(rows, gain):
 
 rows, gain = table()
 text = fmt(rows, gain)
+# what each optimisation was asked: each case's own optimum has the lowest
+# HIC15 of the five designs in its case, the passive design the lowest
+# worst case, and no gain is negative
+hs = [h for _, _, h in rows]
+for i in range(len(CASES)):
+    if min(h[i] for h in hs) < hs[1 + i][i]:
+        sys.exit("own optimum of %s is not the best design in its case" % CASES[i]["name"])
+if min(max(h) for h in hs) < max(hs[0]):
+    sys.exit("the passive design is not the best worst case")
+if min(gain) < 0:
+    sys.exit("a negative gain of adapting")
 if len(sys.argv) < 3:
     print(text)
     sys.exit(0)
