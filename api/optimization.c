@@ -22,7 +22,7 @@ static const char *const opt_keys[] = {
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
 	"speeds_kmh", "reference_point", "require_valid", "version",
-	"load_cases", NULL,
+	"load_cases", "adaptive", NULL,
 };
 
 static int metric_index(const char *name)
@@ -595,6 +595,17 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;
+	v = json_object_get(b, "adaptive");
+	if (v && !json_is_boolean(v))
+		return err_field(e, ERR_BAD_INPUT, "adaptive", "'adaptive' must be true "
+				 "or false");
+	s->adaptive = v && json_is_true(v);
+	if (s->adaptive && !s->n_case)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' needs "
+				 "'load_cases' (each case is then solved alone too)");
+	if (s->adaptive && s->n_obj != 1)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' takes one "
+				 "objective (got %d)", s->n_obj);
 	v = json_object_get(b, "require_valid");
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "require_valid", "'require_valid' "

@@ -145,6 +145,8 @@ json_t *optimization_canonical(const struct opt_problem *s)
 		}
 		json_object_set_new(c, "load_cases", a);
 	}
+	if (s->adaptive)
+		json_object_set_new(c, "adaptive", json_true());
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());
@@ -293,6 +295,31 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 		o = json_pack("{so}", "speeds", a);
 	} else {
 		o = speed_json(s, &res->speeds[0]);
+	}
+	if (res->n_adapt) {
+		/* the passive design, each case's own optimum, what adapting
+		 * gains (the objective read in each case) */
+		json_t *ad = json_object(), *cs = json_array();
+		char n[80];
+		snprintf(n, sizeof(n), "%s%s", s->obj_max[0] ? "-" : "",
+			 metric_names[s->obj_metric[0]]);
+		json_object_set_new(ad, "objective", json_string(n));
+		json_object_set_new(ad, "passive_design",
+				    design_json(s, res->speeds[0].r.best.x));
+		for (int c = 0; c < res->n_adapt; c++) {
+			const struct opt_adapt *a = &res->adapt[c];
+			json_t *x = json_object();
+			json_object_set_new(x, "name", json_string(s->cases[c].name));
+			if (a->sp.r.has_best)
+				json_object_set_new(x, "design", design_json(s, a->sp.r.best.x));
+			json_object_set_new(x, "own", json_real(a->own));
+			json_object_set_new(x, "passive", json_real(a->passive));
+			json_object_set_new(x, "gain", json_real(a->gain));
+			json_object_set_new(x, "evaluations", json_integer(a->sp.evaluations));
+			json_array_append_new(cs, x);
+		}
+		json_object_set_new(ad, "cases", cs);
+		json_object_set_new(o, "adaptive", ad);
 	}
 	json_object_set_new(o, "algorithm", json_string(res->algo->name));
 	json_object_set_new(o, "evaluations", json_integer(res->evaluations));

@@ -72,7 +72,8 @@ static long speed_cost(const struct opt_problem *p)
 long opt_problem_cost(const struct opt_problem *p)
 {
 	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1) *
-	       (p->n_case > 0 ? p->n_case : 1);
+	       (p->n_case > 0 ? p->n_case : 1) *
+	       (p->adaptive ? 1 + p->n_case : 1);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -252,6 +253,7 @@ struct run {
 	int cancelled;
 	const void *resume;            /* the algorithm state to resume */
 	size_t resume_len;
+	int no_checkpoint;             /* the adaptive solves: not resumable */
 	struct opt_snapshot snap;      /* snap.n 0: none */
 	struct algo_point *snap_pts;   /* owned, snap_cap points */
 	int snap_cap;
@@ -314,7 +316,7 @@ static void host_save(void *ud, const struct strbuf *state)
 	struct strbuf sb = STRBUF_INIT;
 	int nv = r->s->n_var, nr = n_metrics() + 1;  /* the metrics, validity */
 
-	if (!r->ctx->checkpoint) {
+	if (!r->ctx->checkpoint || r->no_checkpoint) {
 		poll_cancel(r);
 		return;
 	}
@@ -451,6 +453,68 @@ static int load_resume(struct run *r, int n_speed)
 	return k;
 }
 
+/* Objective 0 of q at x, one run per load case on this thread. */
+static int objective_at(const struct opt_problem *q, const double *x,
+			double *out)
+{
+	struct bind b;
+	struct optim_problem p;
+	double raw[OPTIM_MAX_RAW];
+	struct bind_thread *t = bind_tctx_new(NULL);
+	int rc;
+
+	b.s = q;
+	memcpy(&b.sc, &q->base, sizeof(b.sc));
+	bind_problem(q, &b, &p);
+	rc = bind_eval(&b, t, x, raw);
+	bind_tctx_free(NULL, t);
+	*out = raw[p.obj_raw[0]];
+	return rc;
+}
+
+/* "adaptive": each load case solved alone (the objective read in that
+ * case, the constraints as they are), and the objective in that case at
+ * its own design and at the passive one.  These solves leave no
+ * checkpoint: a resumed run solves them again (the same seed, the same
+ * answer). */
+static int adaptive_solves(struct run *r, struct opt_result *res, struct err *e)
+{
+	const struct opt_problem *s = r->s;
+	struct opt_problem *q = xmalloc(sizeof(*q));
+	const double *xp = res->speeds[0].r.best.x;
+	int rc = 0;
+
+	if (!res->speeds[0].r.has_best) {
+		free(q);
+		return 0;
+	}
+	res->adapt = xcalloc(s->n_case, sizeof(*res->adapt));
+	r->no_checkpoint = 1;
+	for (int c = 0; c < s->n_case && !rc; c++) {
+		struct opt_adapt *a = &res->adapt[c];
+		*q = *s;
+		q->adaptive = 0;
+		for (int i = 0; i < q->n_obj; i++)
+			q->obj_over[i] = c + 1;
+		r->s = q;
+		r->speed_index = 1 + c;
+		r->planned = r->req_before + speed_cost(s) * (s->n_case - c);
+		rc = solve_speed(r, s->base.speed_kmh, &a->sp, e);
+		if (rc)
+			break;
+		res->n_adapt = c + 1;
+		if (!a->sp.r.has_best || objective_at(q, a->sp.r.best.x, &a->own) ||
+		    objective_at(q, xp, &a->passive)) {
+			a->own = a->passive = a->gain = NAN;
+			continue;
+		}
+		a->gain = opt_sign(q, 0) * (a->passive - a->own);
+	}
+	r->s = s;
+	free(q);
+	return rc;
+}
+
 int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e)
 {
@@ -480,6 +544,11 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		}
 		res->n_speed = i + 1;
 		r.resume = NULL; /* consumed by the first speed solved */
+	}
+	if (s->adaptive && s->n_case && adaptive_solves(&r, res, e)) {
+		free(r.snap_pts);
+		opt_result_release(res);
+		return -1;
 	}
 	res->evaluations = r.req_before;
 	res->computed = r.comp_before;
@@ -523,5 +592,8 @@ void opt_result_release(struct opt_result *res)
 	for (int i = 0; i < res->n_speed; i++)
 		algo_result_release(&res->speeds[i].r);
 	free(res->speeds);
+	for (int i = 0; i < res->n_adapt; i++)
+		algo_result_release(&res->adapt[i].sp.r);
+	free(res->adapt);
 	memset(res, 0, sizeof(*res));
 }

@@ -60,6 +60,8 @@ struct opt_problem {
 	struct opt_case cases[OPT_MAX_CASES];
 	int obj_over[OPTIM_MAX_OBJ];      /* 0, OPT_OVER_MEAN or case + 1 */
 	int con_over[OPTIM_MAX_CON];
+	int adaptive;                     /* 1: also each case's own optimum
+					   * (one objective, load cases) */
 	int require_valid;                /* 1 (default): a run that is not
 					   * valid (models/validity.h) violates
 					   * an implicit constraint */
@@ -86,8 +88,19 @@ struct opt_speed {
 	long computed;                    /* points simulated (cache misses) */
 };
 
+/* An adaptive problem's answer for one load case: the design tuned to
+ * that case alone (its own solve, the objective read in that case), and
+ * the objective in that case at that design and at the passive one. */
+struct opt_adapt {
+	struct opt_speed sp;
+	double own, passive;              /* the objective's metric, its units */
+	double gain;                      /* what adapting saves (>= 0 better) */
+};
+
 struct opt_result {
 	const struct algo *algo;
+	int n_adapt;                      /* adaptive: one per load case */
+	struct opt_adapt *adapt;          /* malloc'd */
 	int per_speed;                    /* 1: the problem gave speeds_kmh */
 	int n_speed;
 	struct opt_speed *speeds;         /* malloc'd */

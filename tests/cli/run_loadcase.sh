@@ -143,6 +143,34 @@ sys.exit(0 if ok else 1)
 PY" "optimisation over load cases ($obj): best's worst-case hic15 = max of crashpulse run per case ($h1, $h2)"
 done
 
+# adaptive: the passive design, each case's own optimum and the gain; each
+# value equals crashpulse run of that design in that case
+expect_bad_opt "{$O,\"objectives\":[\"hic15\"],\"adaptive\":true}" "'adaptive' needs 'load_cases'"
+expect_bad_opt "{${O/\"ga\"/\"nsga2\"},$C,\"objectives\":[\"hic15\",\"max_deformation_m\"],\"adaptive\":true}" "'adaptive' takes one objective"
+expect_bad_opt "{$O,$C,\"objectives\":[\"hic15\"],\"adaptive\":1}" "'adaptive' must be true or false"
+printf '%s' "{$O,$C,\"objectives\":[{\"metric\":\"hic15\",\"over\":\"max\"}],\"adaptive\":true}" >"$tmp/o.json"
+timeout 300 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/ad.json" 2>/dev/null
+check "python3 - $tmp/ad.json $CP <<'PY'
+import json, subprocess, sys
+r = json.load(open(sys.argv[1]))
+ad, cp = r['adaptive'], sys.argv[2]
+lc = {'FW56': None, 'VTV': {'type': 'vehicle', 'speed_kmh': 56,
+      'partner': {'model': 'bl', 'vehicle_mass_kg': 2400}}}
+def hic(design, case):
+    sc = {'model': 'eidv', 'speed_kmh': 56, 'design': design}
+    if lc[case]:
+        sc['load_case'] = lc[case]
+    out = subprocess.run([cp, 'run', '-'], input=json.dumps(sc), capture_output=True, text=True)
+    return json.loads(out.stdout)['metrics']['hic15']
+ok = ad['objective'] == 'hic15' and ad['passive_design'] == r['best']['design']
+ok &= [c['name'] for c in ad['cases']] == ['FW56', 'VTV']
+for c in ad['cases']:
+    ok &= c['passive'] == hic(ad['passive_design'], c['name'])
+    ok &= c['own'] == hic(c['design'], c['name'])
+    ok &= abs(c['gain'] - (c['passive'] - c['own'])) <= 1e-12 * abs(c['passive'])
+sys.exit(0 if ok else 1)
+PY" "adaptive: passive, own and gain per case = crashpulse run of each design"
+
 # the example table of docs/load_cases.md is reproduced
 check "timeout 600 python3 tests/cli/loadcase_example.py $CP docs/load_cases.md >$tmp/ex.out 2>&1" "docs/load_cases.md example table reproduced ($(cat $tmp/ex.out 2>/dev/null | head -c 80))"
 
