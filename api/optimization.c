@@ -595,6 +595,21 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;
+	if (s->n_case) {
+		/* the raw outputs: every metric, the validity, one per objective
+		 * or constraint read in one case or as the mean (optimize.h) */
+		int nm = 0, extra = 0;
+		while (metric_names[nm])
+			nm++;
+		for (int i = 0; i < s->n_obj; i++)
+			extra += s->obj_over[i] != 0;
+		for (int j = 0; j < s->n_con; j++)
+			extra += s->con_over[j] != 0;
+		if (nm + 1 + extra > OPTIM_MAX_RAW)
+			return err_field(e, ERR_UNUSABLE, "constraints", "'constraints': "
+					 "at most %d objectives and constraints may read a "
+					 "single load case or the mean", OPTIM_MAX_RAW - nm - 1);
+	}
 	v = json_object_get(b, "adaptive");
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "adaptive", "'adaptive' must be true "
