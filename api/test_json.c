@@ -198,5 +198,37 @@ int test_from_result(json_t *result, struct sig_test *t, struct err *e)
 			sig_test_init(t);
 			return -1;
 		}
+	/* a collision's partner (SPEC 12) as test object 2, along its own
+	 * direction of travel: a partner vehicle's body or the trolley (the
+	 * fixed wall behind a face has none) */
+	json_t *lc = json_object_get(sc, "load_case");
+	const char *lt = json_string_value(json_object_get(lc, "type"));
+	if (lt && strcmp(lt, "deformable_barrier") &&
+	    json_is_array(json_object_get(pulse, "partner_decel_g"))) {
+		static const struct {
+			const char *code, *name, *column, *unit;
+			double factor;
+		} pc[] = {
+			{"20VEHC000000ACXP", "partner acceleration X", "partner_decel_g",
+			 "m/s**2", -G_ACCEL_EXPORT},
+			{"20VEHC000000VEXP", "partner velocity X", "partner_velocity_kmh",
+			 "m/s", -1 / 3.6},
+		};
+		for (size_t k = 0; k < sizeof pc / sizeof pc[0]; k++) {
+			json_t *col = json_object_get(pulse, pc[k].column);
+			size_t n = json_array_size(col);
+			struct sig_channel *c = sig_test_add(t);
+			snprintf(c->code, sizeof c->code, "%s", pc[k].code);
+			free(c->name);
+			c->name = xstrdup(pc[k].name);
+			sig_channel_set_unit(c, pc[k].unit, strlen(pc[k].unit));
+			c->dt_s = dt;
+			c->t0_s = 0;
+			c->n = (int)n;
+			c->values = xmalloc(sizeof(double) * (n ? n : 1));
+			for (size_t i = 0; i < n; i++)
+				c->values[i] = pc[k].factor * json_number_value(json_array_get(col, i));
+		}
+	}
 	return 0;
 }

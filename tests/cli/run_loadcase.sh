@@ -171,6 +171,20 @@ for c in ad['cases']:
 sys.exit(0 if ok else 1)
 PY" "adaptive: passive, own and gain per case = crashpulse run of each design"
 
+# export --isomme carries the partner as test object 2: analyze reads its
+# delta-v back (CFC 180 integral) as the pulse's partner velocity gives it
+printf '%s' '{"model":"bl","speed_kmh":56,"pulse":true,"load_case":{"type":"vehicle","speed_kmh":56,"partner":{"model":"bl","vehicle_mass_kg":2400}}}' | "$CP" run - >"$tmp/x.json" 2>/dev/null
+rm -rf "$tmp/mme"
+"$CP" export "$tmp/x.json" --isomme "$tmp/mme" 2>/dev/null
+"$CP" analyze "$tmp/mme" --vehicle 20VEHC000000ACXP --speed-kmh 56 >"$tmp/an.json" 2>/dev/null
+check "python3 - $tmp/x.json $tmp/an.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))['pulse']['partner_velocity_kmh']
+a = json.load(open(sys.argv[2]))['vehicle']
+want = max(p) - p[0]
+sys.exit(0 if a['channel'] == '20VEHC000000ACXP' and abs(a['delta_v_kmh'] - want) <= 5e-3 * want else 1)
+PY" "export --isomme: the partner's channels read back (delta-v within 0.5 %)"
+
 # the example table of docs/load_cases.md is reproduced
 check "timeout 600 python3 tests/cli/loadcase_example.py $CP docs/load_cases.md >$tmp/ex.out 2>&1" "docs/load_cases.md example table reproduced ($(cat $tmp/ex.out 2>/dev/null | head -c 80))"
 
