@@ -302,67 +302,6 @@ static int parse_objective(json_t *v, int i, struct opt_problem *s,
 	return 0;
 }
 
-/* "load_cases": [{"name", "speed_kmh", "load_case"}] (SPEC 12). */
-static int parse_load_cases(json_t *v, struct opt_problem *s, struct err *e)
-{
-	s->n_case = 0;
-	if (!v)
-		return 0;
-	if (!json_is_array(v) || json_array_size(v) < 1 ||
-	    json_array_size(v) > OPT_MAX_CASES)
-		return err_field(e, ERR_BAD_INPUT, "load_cases", "'load_cases' must be "
-				 "an array of 1 to %d {\"name\", \"speed_kmh\", "
-				 "\"load_case\"}", OPT_MAX_CASES);
-	if (s->n_speed)
-		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' and "
-				 "'speeds_kmh' together: each case has its speed");
-	for (size_t i = 0; i < json_array_size(v); i++) {
-		json_t *c = json_array_get(v, i), *x;
-		struct opt_case *oc = &s->cases[i];
-		const char *key, *n;
-		char f[64];
-		snprintf(f, sizeof(f), "load_cases[%zu]", i);
-		if (!json_is_object(c))
-			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be an object", f);
-		json_object_foreach(c, key, x)
-			if (strcmp(key, "name") && strcmp(key, "speed_kmh") &&
-			    strcmp(key, "load_case"))
-				return err_field(e, ERR_BAD_INPUT, f, "'%s.%.40s' is not a "
-						 "field (name, speed_kmh, load_case)", f, key);
-		n = json_string_value(json_object_get(c, "name"));
-		size_t len = n ? strlen(n) : 0;
-		int okname = len > 0 && len < sizeof(oc->name);
-		for (size_t k = 0; okname && k < len; k++)
-			okname = isalnum((unsigned char)n[k]) || strchr("._-", n[k]);
-		if (!okname)
-			return err_field(e, ERR_BAD_INPUT, f, "'%s.name' must be 1 to %zu "
-					 "letters, digits, '.', '_' or '-'", f,
-					 sizeof(oc->name) - 1);
-		for (size_t k = 0; k < i; k++)
-			if (strcmp(s->cases[k].name, n) == 0)
-				return err_field(e, ERR_BAD_INPUT, f, "'%s.name': '%s' is a "
-						 "duplicate", f, n);
-		snprintf(oc->name, sizeof(oc->name), "%s", n);
-		x = json_object_get(c, "speed_kmh");
-		if (!json_is_number(x) || !(json_number_value(x) >= 0) ||
-		    json_number_value(x) > SCENARIO_MAX_SPEED_KMH)
-			return err_field(e, ERR_BAD_INPUT, f, "'%s.speed_kmh' must be a "
-					 "number in [0, %g]", f, SCENARIO_MAX_SPEED_KMH);
-		oc->speed_kmh = json_number_value(x) + 0.0;
-		memset(&oc->lc, 0, sizeof(oc->lc));
-		oc->lc.overlap = 1;
-		if ((x = json_object_get(c, "load_case")) &&
-		    scenario_load_case_from_json(x, &oc->lc, e)) {
-			char fld[sizeof(e->field)], msg[sizeof(e->msg)];
-			snprintf(fld, sizeof(fld), "%.20s.%.70s", f, e->field);
-			snprintf(msg, sizeof(msg), "%.20s: %.200s", f, e->msg);
-			return err_field(e, ERR_BAD_INPUT, fld, "%s", msg);
-		}
-		s->n_case++;
-	}
-	return 0;
-}
-
 static int parse_objectives(json_t *obj, struct opt_problem *s, struct err *e)
 {
 	int rc = 0;
@@ -383,6 +322,19 @@ static int parse_objectives(json_t *obj, struct opt_problem *s, struct err *e)
 		rc = parse_objective(json_array_get(obj, i), i, s, e);
 	json_decref(obj);
 	return rc;
+}
+
+/* "load_cases" (SPEC 12; scenario.h's load_cases_from_json). */
+static int parse_load_cases(json_t *v, struct opt_problem *s, struct err *e)
+{
+	s->n_case = 0;
+	if (!v)
+		return 0;
+	if (s->n_speed)
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' and "
+				 "'speeds_kmh' together: each case has its speed");
+	return load_cases_from_json(v, "load_cases", s->cases, OPT_MAX_CASES,
+				    &s->n_case, e);
 }
 
 static int parse_constraint(json_t *o, int k, struct opt_problem *s,

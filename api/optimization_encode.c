@@ -133,18 +133,8 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	canonical_algorithm(s, c);
 	if (s->has_ref)
 		json_object_set_new(c, "reference_point", reals(s->ref, s->n_obj));
-	if (s->n_case) {
-		json_t *a = json_array();
-		for (int k = 0; k < s->n_case; k++) {
-			json_t *o = json_pack("{s:s,s:f}", "name", s->cases[k].name,
-					      "speed_kmh", s->cases[k].speed_kmh);
-			if (s->cases[k].lc.spec.type != COLLISION_RIGID_BARRIER)
-				json_object_set_new(o, "load_case",
-						    scenario_load_case_canonical(&s->cases[k].lc));
-			json_array_append_new(a, o);
-		}
-		json_object_set_new(c, "load_cases", a);
-	}
+	if (s->n_case)
+		json_object_set_new(c, "load_cases", load_cases_canonical(s->cases, s->n_case));
 	if (s->adaptive)
 		json_object_set_new(c, "adaptive", json_true());
 	/* only when off, so the ids of the problems solved before stay */

@@ -11,6 +11,7 @@
  * id of a stored result is stable.  Numbers given as integers or reals
  * are the same number.
  */
+#include <ctype.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -649,6 +650,64 @@ int scenario_load_case_from_json(json_t *v, struct scenario_load_case *lc,
 	return rc;
 }
 
+int load_cases_from_json(json_t *v, const char *field,
+			 struct scenario_case *cases, int max, int *n_out,
+			 struct err *e)
+{
+	*n_out = 0;
+	if (!json_is_array(v) || json_array_size(v) < 1 ||
+	    json_array_size(v) > (size_t)max)
+		return err_field(e, ERR_BAD_INPUT, field, "'%s' must be an array of 1 "
+				 "to %d {\"name\", \"speed_kmh\", \"load_case\"}", field,
+				 max);
+	for (size_t i = 0; i < json_array_size(v); i++) {
+		json_t *c = json_array_get(v, i), *x;
+		struct scenario_case *oc = &cases[i];
+		const char *key, *n;
+		char f[64];
+		snprintf(f, sizeof(f), "%.40s[%zu]", field, i);
+		if (!json_is_object(c))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be an object", f);
+		json_object_foreach(c, key, x)
+			if (strcmp(key, "name") && strcmp(key, "speed_kmh") &&
+			    strcmp(key, "load_case"))
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.%.40s' is not a "
+						 "field (name, speed_kmh, load_case)", f, key);
+		n = json_string_value(json_object_get(c, "name"));
+		size_t len = n ? strlen(n) : 0;
+		int okname = len > 0 && len < sizeof(oc->name);
+		for (size_t k = 0; okname && k < len; k++)
+			okname = isalnum((unsigned char)n[k]) || strchr("._-", n[k]);
+		if (!okname)
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.name' must be 1 to %zu "
+					 "letters, digits, '.', '_' or '-'", f,
+					 sizeof(oc->name) - 1);
+		for (size_t k = 0; k < i; k++)
+			if (strcmp(cases[k].name, n) == 0)
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.name': '%s' is a "
+						 "duplicate", f, n);
+		snprintf(oc->name, sizeof(oc->name), "%s", n);
+		x = json_object_get(c, "speed_kmh");
+		if (!json_is_number(x) || !(json_number_value(x) >= 0) ||
+		    json_number_value(x) > SCENARIO_MAX_SPEED_KMH)
+			return err_field(e, ERR_BAD_INPUT, f, "'%s.speed_kmh' must be a "
+					 "number in [0, %g]", f, SCENARIO_MAX_SPEED_KMH);
+		oc->speed_kmh = json_number_value(x) + 0.0;
+		memset(&oc->lc, 0, sizeof(oc->lc));
+		oc->lc.overlap = 1;
+		if ((x = json_object_get(c, "load_case")) &&
+		    scenario_load_case_from_json(x, &oc->lc, e)) {
+			char fld[sizeof(e->field)], msg[sizeof(e->msg)];
+			snprintf(fld, sizeof(fld), "%.20s.%.70s", f, e->field);
+			snprintf(msg, sizeof(msg), "%.20s: %.200s", f, e->msg);
+			return err_field(e, ERR_BAD_INPUT, fld, "%s", msg);
+		}
+		(*n_out)++;
+	}
+	return 0;
+}
+
+
 /* pulse, design, params, target and the model's own data. */
 static int parse_rest(json_t *obj, struct scenario *sc, struct err *e)
 {
@@ -787,6 +846,20 @@ json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 		free(mi);
 	}
 	return o;
+}
+
+json_t *load_cases_canonical(const struct scenario_case *cases, int n)
+{
+	json_t *a = json_array();
+	for (int k = 0; k < n; k++) {
+		json_t *o = json_pack("{s:s,s:f}", "name", cases[k].name,
+				      "speed_kmh", cases[k].speed_kmh);
+		if (cases[k].lc.spec.type != COLLISION_RIGID_BARRIER)
+			json_object_set_new(o, "load_case",
+					    scenario_load_case_canonical(&cases[k].lc));
+		json_array_append_new(a, o);
+	}
+	return a;
 }
 
 json_t *scenario_canonical(const struct scenario *sc)

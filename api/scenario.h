@@ -42,6 +42,13 @@ int scenario_from_json(json_t *obj, const char *const *allow_extra,
 int scenario_load_case_from_json(json_t *v, struct scenario_load_case *lc,
 				 struct err *e);
 json_t *scenario_load_case_canonical(const struct scenario_load_case *lc);
+/* A list of named load cases [{"name", "speed_kmh", "load_case"}] at
+ * field (names unique, of letters, digits, '.', '_', '-'), at most max;
+ * and its canonical form. */
+int load_cases_from_json(json_t *v, const char *field,
+			 struct scenario_case *cases, int max, int *n,
+			 struct err *e);
+json_t *load_cases_canonical(const struct scenario_case *cases, int n);
 
 /* Parse text (at most max_depth nesting, see json_parse_bounded). */
 int scenario_parse(const char *text, size_t len, struct scenario *sc,

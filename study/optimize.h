@@ -20,14 +20,8 @@
 
 enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000, OPT_MAX_CASES = 8 };
 
-/* One load case of a problem across crashes (SPEC 12): its name, speed
- * and collision partner (type COLLISION_RIGID_BARRIER: the wall).  One
- * design serves every case. */
-struct opt_case {
-	char name[32];
-	double speed_kmh;
-	struct scenario_load_case lc;
-};
+/* The load cases of a problem across crashes (struct scenario_case of
+ * sim.h): one design serves every case. */
 
 /* What an objective or a constraint reads across the load cases: 0 the
  * metric itself (without load_cases) or its largest value over the cases
@@ -57,7 +51,7 @@ struct opt_problem {
 	int has_ref;
 	double ref[OPTIM_MAX_OBJ];        /* hypervolume reference, metric units */
 	int n_case;                       /* 0: the scenario's own crash */
-	struct opt_case cases[OPT_MAX_CASES];
+	struct scenario_case cases[OPT_MAX_CASES];
 	int obj_over[OPTIM_MAX_OBJ];      /* 0, OPT_OVER_MEAN or case + 1 */
 	int con_over[OPTIM_MAX_CON];
 	int adaptive;                     /* 1: also each case's own optimum

@@ -50,6 +50,14 @@ struct scenario_load_case {
 	struct scenario_partner partner;
 };
 
+/* A named load case of a study across crashes (SPEC 12): its name, its
+ * speed and its partner (COLLISION_RIGID_BARRIER: the wall). */
+struct scenario_case {
+	char name[32];
+	double speed_kmh;
+	struct scenario_load_case lc;
+};
+
 struct scenario {
 	const struct model *model;
 	double speed_kmh;
