@@ -89,6 +89,22 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 		double dummy;
 		snprintf(ax->name, sizeof(ax->name), "%s", key);
 		snprintf(field, sizeof(field), "grid.%s", key);
+		if (strcmp(key, SWEEP_LOAD_CASES) == 0) {
+			/* the load cases (SPEC 12): each sets speed and partner */
+			if (json_object_get(grid, "speed_kmh"))
+				return err_field(e, ERR_BAD_INPUT, field, "'%s' and "
+						 "'grid.speed_kmh' together: each case has its "
+						 "speed", field);
+			if (load_cases_from_json(v, field, sw->cases, SWEEP_MAX_CASES,
+						 &sw->n_case, e))
+				return -1;
+			ax->n = sw->n_case;
+			ax->v = xmalloc(sizeof(double) * (size_t)ax->n);
+			for (int i = 0; i < ax->n; i++)
+				ax->v[i] = i;
+			sw->total *= ax->n;
+			continue;
+		}
 		if (scenario_get(&sw->base, key, &dummy))
 			return err_field(e, ERR_BAD_INPUT, field, "'%s': '%s' is not a field of "
 					 "model '%s' (speed_kmh, vehicle_mass_kg, end_time_s, "
@@ -125,7 +141,9 @@ json_t *sweep_canonical(const struct sweep *sw)
 	for (int a = 0; a < sw->n_axes; a++) {
 		const struct sweep_axis *ax = &sw->axes[a];
 		json_t *l;
-		if (ax->ranged) {
+		if (strcmp(ax->name, SWEEP_LOAD_CASES) == 0) {
+			l = load_cases_canonical(sw->cases, sw->n_case);
+		} else if (ax->ranged) {
 			/* a 200k-value axis stays three numbers in the job */
 			l = json_pack("{s:f, s:f, s:f}", "from", ax->from, "to", ax->to,
 				      "step", ax->step);
@@ -158,6 +176,15 @@ json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 	json_object_set_new(s, "speed_kmh", json_real(sc->speed_kmh));
 	for (int a = 0; a < sw->n_axes; a++) {
 		double v = 0;
+		if (strcmp(sw->axes[a].name, SWEEP_LOAD_CASES) == 0) {
+			/* the case's name (the index's axis digit) */
+			long k = idx;
+			for (int b = sw->n_axes - 1; b > a; b--)
+				k /= sw->axes[b].n;
+			json_object_set_new(s, "load_case", json_string(
+				sw->cases[(int)sw->axes[a].v[k % sw->axes[a].n]].name));
+			continue;
+		}
 		scenario_get(sc, sw->axes[a].name, &v);
 		json_object_set_new(s, sw->axes[a].name, json_real(v));
 	}

@@ -35,7 +35,13 @@ void sweep_point(const struct sweep *sw, long idx, struct scenario *sc)
 	for (int a = sw->n_axes - 1; a >= 0; a--) {
 		const struct sweep_axis *ax = &sw->axes[a];
 		/* values were checked when the sweep was parsed */
-		scenario_set(sc, ax->name, ax->v[idx % ax->n], NULL);
+		if (strcmp(ax->name, SWEEP_LOAD_CASES) == 0) {
+			const struct scenario_case *c = &sw->cases[(int)ax->v[idx % ax->n]];
+			sc->load_case = c->lc;
+			scenario_set(sc, "speed_kmh", c->speed_kmh, NULL);
+		} else {
+			scenario_set(sc, ax->name, ax->v[idx % ax->n], NULL);
+		}
 		idx /= ax->n;
 	}
 }

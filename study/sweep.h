@@ -14,7 +14,11 @@
 #include "sim.h"
 #include "study.h"
 
-enum { SWEEP_MAX_AXES = 8 };
+enum { SWEEP_MAX_AXES = 8, SWEEP_MAX_CASES = 8 };
+
+/* The axis named SWEEP_LOAD_CASES runs over the sweep's load cases (SPEC
+ * 12): value i is case i, which sets the point's speed and partner. */
+#define SWEEP_LOAD_CASES "load_cases"
 
 struct sweep_axis {
 	char name[64];
@@ -28,6 +32,8 @@ struct sweep_axis {
 
 struct sweep {
 	struct scenario base;
+	int n_case;
+	struct scenario_case cases[SWEEP_MAX_CASES];
 	int n_axes;
 	struct sweep_axis axes[SWEEP_MAX_AXES];
 	long total;         /* product of the axes' n */

@@ -185,6 +185,32 @@ want = max(p) - p[0]
 sys.exit(0 if a['channel'] == '20VEHC000000ACXP' and abs(a['delta_v_kmh'] - want) <= 5e-3 * want else 1)
 PY" "export --isomme: the partner's channels read back (delta-v within 0.5 %)"
 
+# a sweep grid over load_cases: every row equals crashpulse run of its case
+cat >"$tmp/sw.json" <<'J'
+{"model":"eidv","speed_kmh":56,"grid":{"mu2":[1,3],"load_cases":[{"name":"FW56","speed_kmh":56},{"name":"MPDB","speed_kmh":50,"load_case":{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb","overlap":0.5}}]}}
+J
+timeout 120 "$CP" sweep "$tmp/sw.json" --workers 1 >"$tmp/sw.out" 2>/dev/null
+check "python3 - $tmp/sw.out $CP <<'PY'
+import json, subprocess, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+cases = {'FW56': (56, None), 'MPDB': (50, {'type': 'moving_barrier', 'mass_kg': 1400, 'speed_kmh': 50, 'face': 'mpdb', 'overlap': 0.5})}
+ok = len(rows) == 4 and [r['scenario']['load_case'] for r in rows] == ['FW56', 'MPDB', 'FW56', 'MPDB']
+for r in rows:
+    v, lc = cases[r['scenario']['load_case']]
+    sc = {'model': 'eidv', 'speed_kmh': v, 'design': {'mu2': r['scenario']['mu2']}}
+    if lc:
+        sc['load_case'] = lc
+    o = json.loads(subprocess.run([sys.argv[2], 'run', '-'], input=json.dumps(sc), capture_output=True, text=True).stdout)
+    ok &= o['id'] == r['id'] and o['metrics']['hic15'] == r['metrics']['hic15']
+sys.exit(0 if ok else 1)
+PY" "sweep over load_cases: rows = crashpulse run of each case (ids and metrics)"
+printf '%s' '{"model":"bl","speed_kmh":56,"grid":{"speed_kmh":[40,50],"load_cases":[{"name":"A","speed_kmh":56}]}}' >"$tmp/sw2.json"
+"$CP" sweep "$tmp/sw2.json" >/dev/null 2>"$tmp/err"; rc=$?
+check "[ $rc = 2 ] && grep -q \"'grid.load_cases' and 'grid.speed_kmh'\" $tmp/err" "sweep: load_cases with a speed axis refused ($(head -c 120 $tmp/err))"
+printf '%s' '{"model":"bl","speed_kmh":56,"grid":{"load_cases":[{"name":"A","speed_kmh":56},{"name":"A","speed_kmh":50}]}}' >"$tmp/sw3.json"
+"$CP" sweep "$tmp/sw3.json" >/dev/null 2>"$tmp/err"; rc=$?
+check "[ $rc = 2 ] && grep -q \"'grid.load_cases\\[1\\].name'\" $tmp/err" "sweep: duplicate case names refused ($(head -c 120 $tmp/err))"
+
 # the example table of docs/load_cases.md is reproduced
 check "timeout 600 python3 tests/cli/loadcase_example.py $CP docs/load_cases.md >$tmp/ex.out 2>&1" "docs/load_cases.md example table reproduced ($(cat $tmp/ex.out 2>/dev/null | head -c 80))"
 
