@@ -7,6 +7,7 @@
  * from the optimiser table (optim/algo.h); the canonical form, the
  * result's JSON and CSV are api/optimization_encode.c.
  */
+#include <ctype.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -20,7 +21,8 @@ static const char *const opt_keys[] = {
 	"algorithm", "variables", "objectives", "front", "constraints",
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
-	"speeds_kmh", "reference_point", "require_valid", "version", NULL,
+	"speeds_kmh", "reference_point", "require_valid", "version",
+	"load_cases", "adaptive", NULL,
 };
 
 static int metric_index(const char *name)
@@ -222,27 +224,81 @@ static int parse_variables(json_t *vars, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
-static int parse_objective(json_t *v, int i, struct opt_problem *s,
-			   struct err *e)
+/* "name@CASE" (a load case by name) or {"metric": name, "over": "max" |
+ * "mean"} into the metric index and *over (optimize.h); name without
+ * '@' is the metric itself, or its worst case over the load cases. */
+static int metric_over(json_t *v, const char *f, const struct opt_problem *s,
+		       int allow_minus, int *minus, int *metric, int *over,
+		       struct err *e)
 {
-	const char *n;
-	char f[64];
+	char name[96];
+	const char *n, *at;
 
-	snprintf(f, sizeof(f), "objectives[%d]", i);
+	*over = 0;
+	*minus = 0;
+	if (json_is_object(v) && s->n_case) {
+		const char *key;
+		json_t *x, *o = json_object_get(v, "over");
+		json_object_foreach(v, key, x)
+			if (strcmp(key, "metric") && strcmp(key, "over") &&
+			    strcmp(key, "min") && strcmp(key, "max"))
+				return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a "
+						 "field (metric, over)", f, key);
+		const char *ov = json_string_value(o);
+		if (o && (!ov || (strcmp(ov, "max") && strcmp(ov, "mean"))))
+			return err_field(e, ERR_UNUSABLE, f, "'%s.over' must be \"max\" "
+					 "or \"mean\" (over the load cases)", f);
+		*over = ov && strcmp(ov, "mean") == 0 ? OPT_OVER_MEAN : 0;
+		v = json_object_get(v, "metric");
+	}
 	if (!json_is_string(v))
-		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a metric name", f);
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a metric name%s", f,
+				 s->n_case ? " (name@CASE, or {\"metric\", \"over\"})" : "");
 	n = json_string_value(v);
-	s->obj_max[i] = n[0] == '-';
-	s->obj_metric[i] = metric_index(n + s->obj_max[i]);
-	if (s->obj_metric[i] < 0)
+	if (allow_minus && n[0] == '-') {
+		*minus = 1;
+		n++;
+	}
+	snprintf(name, sizeof(name), "%s", n);
+	if ((at = strchr(n, '@'))) {
+		name[at - n] = 0;
+		if (*over)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': a case and \"over\" "
+					 "together", f);
+		int c;
+		for (c = 0; c < s->n_case; c++)
+			if (strcmp(s->cases[c].name, at + 1) == 0)
+				break;
+		if (c == s->n_case)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': unknown load case "
+					 "'%.40s'%s", f, at + 1, s->n_case ? ""
+					 : " (the problem has no load_cases)");
+		*over = c + 1;
+	}
+	*metric = metric_index(name);
+	if (*metric < 0)
 		return err_field(e, ERR_UNUSABLE, f, "'%s': unknown metric '%.60s' "
 				 "(known: hic15, hic36, peak_vehicle_decel_g, "
 				 "peak_occupant_decel_g, max_deformation_m, ...; '-name' "
-				 "maximises)", f, n);
+				 "maximises)", f, name);
+	return 0;
+}
+
+static int parse_objective(json_t *v, int i, struct opt_problem *s,
+			   struct err *e)
+{
+	char f[64];
+
+	snprintf(f, sizeof(f), "objectives[%d]", i);
+	if (metric_over(v, f, s, 1, &s->obj_max[i], &s->obj_metric[i],
+			&s->obj_over[i], e))
+		return -1;
 	for (int j = 0; j < i; j++)
-		if (s->obj_metric[j] == s->obj_metric[i])
+		if (s->obj_metric[j] == s->obj_metric[i] &&
+		    s->obj_over[j] == s->obj_over[i])
 			return err_field(e, ERR_UNUSABLE, f, "'%s': metric '%s' is "
-					 "already an objective", f, n);
+					 "already an objective", f,
+					 metric_names[s->obj_metric[i]]);
 	return 0;
 }
 
@@ -268,6 +324,19 @@ static int parse_objectives(json_t *obj, struct opt_problem *s, struct err *e)
 	return rc;
 }
 
+/* "load_cases" (SPEC 12; scenario.h's load_cases_from_json). */
+static int parse_load_cases(json_t *v, struct opt_problem *s, struct err *e)
+{
+	s->n_case = 0;
+	if (!v)
+		return 0;
+	if (s->n_speed)
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' and "
+				 "'speeds_kmh' together: each case has its speed");
+	return load_cases_from_json(v, "load_cases", s->cases, OPT_MAX_CASES,
+				    &s->n_case, e);
+}
+
 static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 			    struct err *e)
 {
@@ -280,10 +349,12 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"metric\": name, "
 				 "\"max\": value} (or \"min\")", f);
 	json_object_foreach(o, key, v) {
-		if (strcmp(key, "metric") && strcmp(key, "min") && strcmp(key, "max"))
+		if (strcmp(key, "metric") && strcmp(key, "min") && strcmp(key, "max") &&
+		    (strcmp(key, "over") || !s->n_case))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a field "
-					 "(metric, min, max)", f, key);
-		if (strcmp(key, "metric") && !json_is_number(v))
+					 "(metric, min, max%s)", f, key,
+					 s->n_case ? ", over" : "");
+		if (strcmp(key, "metric") && strcmp(key, "over") && !json_is_number(v))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' must be a number",
 					 f, key);
 	}
@@ -291,10 +362,19 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 	if (!json_is_string(m))
 		return err_field(e, ERR_BAD_INPUT, f, "'%s.metric' must be a metric "
 				 "name", f);
-	s->con_metric[k] = metric_index(json_string_value(m));
-	if (s->con_metric[k] < 0)
-		return err_field(e, ERR_UNUSABLE, f, "'%s.metric': unknown metric "
-				 "'%.60s'", f, json_string_value(m));
+	if (s->n_case) {
+		int minus;
+		char mf[80];
+		snprintf(mf, sizeof(mf), "%s.metric", f);
+		if (metric_over(o, mf, s, 0, &minus, &s->con_metric[k],
+				&s->con_over[k], e))
+			return -1;
+	} else {
+		s->con_metric[k] = metric_index(json_string_value(m));
+		if (s->con_metric[k] < 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s.metric': unknown metric "
+					 "'%.60s'", f, json_string_value(m));
+	}
 	lo = json_object_get(o, "min");
 	hi = json_object_get(o, "max");
 	s->con_min[k] = lo ? json_number_value(lo) : NAN;
@@ -453,6 +533,11 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_constraints(json_object_get(b, "constraints"), s, e))
 		return -1;
 	for (int i = 0; i < s->n_var; i++)
+		if (s->n_case && strcmp(s->var[i], "speed_kmh") == 0)
+			return err_field(e, ERR_UNUSABLE, "variables.speed_kmh",
+					 "'variables.speed_kmh' cannot be varied "
+					 "together with 'load_cases'");
+	for (int i = 0; i < s->n_var; i++)
 		if (s->n_speed && strcmp(s->var[i], "speed_kmh") == 0)
 			return err_field(e, ERR_UNUSABLE, "variables.speed_kmh",
 					 "'variables.speed_kmh' cannot be varied "
@@ -462,6 +547,32 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;
+	if (s->n_case) {
+		/* the raw outputs: every metric, the validity, one per objective
+		 * or constraint read in one case or as the mean (optimize.h) */
+		int nm = 0, extra = 0;
+		while (metric_names[nm])
+			nm++;
+		for (int i = 0; i < s->n_obj; i++)
+			extra += s->obj_over[i] != 0;
+		for (int j = 0; j < s->n_con; j++)
+			extra += s->con_over[j] != 0;
+		if (nm + 1 + extra > OPTIM_MAX_RAW)
+			return err_field(e, ERR_UNUSABLE, "constraints", "'constraints': "
+					 "at most %d objectives and constraints may read a "
+					 "single load case or the mean", OPTIM_MAX_RAW - nm - 1);
+	}
+	v = json_object_get(b, "adaptive");
+	if (v && !json_is_boolean(v))
+		return err_field(e, ERR_BAD_INPUT, "adaptive", "'adaptive' must be true "
+				 "or false");
+	s->adaptive = v && json_is_true(v);
+	if (s->adaptive && !s->n_case)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' needs "
+				 "'load_cases' (each case is then solved alone too)");
+	if (s->adaptive && s->n_obj != 1)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' takes one "
+				 "objective (got %d)", s->n_obj);
 	v = json_object_get(b, "require_valid");
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "require_valid", "'require_valid' "
@@ -502,7 +613,8 @@ static int problem_parse(json_t *body, struct opt_problem *s, struct err *e)
 		err_field(e, ERR_BAD_INPUT, "algorithm", "'algorithm' must be a string");
 		goto out;
 	}
-	if (parse_objectives(json_object_get(b, "objectives"), s, e) ||
+	if (parse_load_cases(json_object_get(b, "load_cases"), s, e) ||
+	    parse_objectives(json_object_get(b, "objectives"), s, e) ||
 	    parse_algorithm(v, s, e) || parse_rest(b, s, e))
 		goto out;
 	rc = 0;
