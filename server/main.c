@@ -340,13 +340,16 @@ static int setup_access(struct daemon_opts *d)
 	d->allow[d->n_allow] = NULL;
 	api_access.allow_hosts = d->allow;
 	const char *ext = getenv("CRASHPULSE_ALLOW_EXTERNAL");
-	if (ext && !strcmp(ext, "1") && !api_access.token) {
-		/* A job with an "evaluator" runs a command the request names:
-		 * only for a client that holds the token, never for whatever
-		 * page a browser on this machine opens. */
-		fprintf(stderr, "crashpulsed: CRASHPULSE_ALLOW_EXTERNAL=1 lets jobs run "
-			"commands: it needs a token (--token-file FILE or "
-			"CRASHPULSE_TOKEN_FILE)\n");
+	/* A job that runs a process (an "evaluator" runs a command the
+	 * request names; the Slurm executor runs sbatch for every sweep and
+	 * surrogate study): only for a client that holds the token, never
+	 * for whatever page a browser on this machine opens. */
+	const char *runs = ext && !strcmp(ext, "1") ? "CRASHPULSE_ALLOW_EXTERNAL=1 lets jobs run commands"
+		: executor_default.kind == EXECUTOR_SLURM ? "--executor slurm lets jobs submit to Slurm"
+		: NULL;
+	if (runs && !api_access.token) {
+		fprintf(stderr, "crashpulsed: %s: it needs a token (--token-file FILE or "
+			"CRASHPULSE_TOKEN_FILE)\n", runs);
 		return -1;
 	}
 	if (!api_access.listen_loopback && !api_access.token)

@@ -77,9 +77,9 @@ def test_bad_token_file(tmp):
 
 
 def test_external_needs_token(tmp):
-    """A daemon that may run external solvers (commands named in a job)
-    starts only with a token: a rebinding or cross-site page can then run
-    no process."""
+    """A daemon that may run processes for a job (external solvers:
+    commands named in the job; the Slurm executor: sbatch) starts only with
+    a token: a rebinding or cross-site page can then run no process."""
     import subprocess
     env = dict(os.environ, CRASHPULSE_ALLOW_EXTERNAL="1")
     env.pop("CRASHPULSE_TOKEN_FILE", None)
@@ -89,6 +89,14 @@ def test_external_needs_token(tmp):
     check(r.returncode == 2 and "token" in r.stderr,
           "CRASHPULSE_ALLOW_EXTERNAL=1 without a token: exit 2 naming the token (%s %r)"
           % (r.returncode, r.stderr[-200:]))
+    env.pop("CRASHPULSE_ALLOW_EXTERNAL")
+    r = subprocess.run([daemon.DAEMON, "--listen", "127.0.0.1:0", "--db",
+                        os.path.join(tmp, "slurm.db"), "--executor", "slurm", "--work-dir",
+                        os.path.join(tmp, "wd")], env=env,
+                       capture_output=True, text=True, timeout=10)
+    check(r.returncode == 2 and "token" in r.stderr,
+          "--executor slurm (sbatch for every job) without a token: exit 2 naming the token "
+          "(%s %r)" % (r.returncode, r.stderr[-200:]))
 
 
 def test_host(tmp):

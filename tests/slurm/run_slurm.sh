@@ -217,14 +217,17 @@ check '[ $rc -eq 2 ] && grep -q "external solvers are disabled" "$tmp/err6" && [
 	"a task without CRASHPULSE_ALLOW_EXTERNAL=1 ran the solver (exit $rc)"
 
 # ---- the daemon ----
+# a daemon that submits to Slurm runs processes: it starts only with a token
+head -c 24 /dev/urandom | base64 >"$tmp/token"
+acurl() { curl -H "Authorization: Bearer $(cat "$tmp/token")" "$@"; }
 start() { # DB LOG [FLAGS...]
 	local db=$1 log=$2
 	shift 2
-	start_daemon "$db" "$log" --quiet --workers 2 "$@"
+	start_daemon "$db" "$log" --quiet --workers 2 --token-file "$tmp/token" "$@"
 }
-post() { curl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
+post() { acurl -s -o /dev/null -D - -H 'Content-Type: application/json' --data-binary @"$1" \
 	"$url/api/v1/${2:-sweeps}" | sed -nE 's|^[Ll]ocation: ([^[:space:]]+).*|\1|p'; }
-status() { curl -s "$url$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)["status"])' 2>/dev/null; }
+status() { acurl -s "$url$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)["status"])' 2>/dev/null; }
 wait_end() { # LOC SECONDS
 	local s
 	for _ in $(seq $(($2 * 10))); do
@@ -238,10 +241,10 @@ wait_end() { # LOC SECONDS
 start "$tmp/local.db" "$tmp/dlocal.log"
 loc=$(post "$tmp/long.json")
 check '[ "$(wait_end "$loc" 60)" = done ]' "local daemon sweep not done"
-curl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
+acurl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
 sloc=$(post "$tmp/doe.json" optimizations)
 check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
-curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
+acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
 stop_daemon
 
 start "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
@@ -255,7 +258,7 @@ done
 # the array id is in the job's checkpoint once progress in shards shows
 # (the daemon writes both at most once a second)
 for _ in $(seq 100); do
-	curl -s "$url$loc" | grep -q '"planned":4' && break
+	acurl -s "$url$loc" | grep -q '"planned":4' && break
 	sleep 0.1
 done
 stop_daemon KILL
@@ -265,14 +268,14 @@ again=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/dslurm2.log" | head
 check '[ "$end" = done ]' "slurm daemon sweep ended '$end' after the restart: $(tail -n 3 "$tmp/dslurm2.log")"
 check '[ -n "$array" ] && [ "$again" = "$array" ] && grep -q "resumed from its checkpoint" "$tmp/dslurm2.log"' \
 	"restarted daemon did not resume polling array $array (it polls '$again')"
-curl -s -o "$tmp/d_slurm.jsonl" "$url$loc/result.jsonl"
+acurl -s -o "$tmp/d_slurm.jsonl" "$url$loc/result.jsonl"
 check '[ -s "$tmp/d_local.jsonl" ] && cmp -s "$tmp/d_local.jsonl" "$tmp/d_slurm.jsonl"' \
 	"slurm daemon job rows differ from the local daemon's"
 
 # a surrogate study's design points on the daemon's executor
 sloc=$(post "$tmp/doe.json" optimizations)
 end=$(wait_end "$sloc" 90)
-curl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
+acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
 check '[ "$end" = done ] && [ -s "$tmp/s_local.json" ] && cmp -s "$tmp/s_local.json" "$tmp/s_slurm.json" && [ "$(cat "$tmp/wd/${sloc##*/}/kind")" = design-points ]' \
 	"slurm daemon surrogate study ('$end') differs from the local daemon's"
 
@@ -283,7 +286,7 @@ for _ in $(seq 200); do
 	[ -n "$(squeue -h -t R -n crashpulse -o %i)" ] && break
 	sleep 0.05
 done
-curl -s -o /dev/null -X DELETE "$url$loc"
+acurl -s -o /dev/null -X DELETE "$url$loc"
 end=$(wait_end "$loc" 30)
 left=$(squeue -h -n crashpulse -o %i)
 check '[ "$end" = cancelled ] && [ -z "$left" ]' "DELETE: job '$end', tasks left: $left"
