@@ -15,12 +15,14 @@
 #include "optimization.h"
 #include "scenario.h"
 #include "../study/optimize.h"
+#include "../optim/sqp.h"
 
 static const char *const opt_keys[] = {
 	"algorithm", "variables", "objectives", "front", "constraints",
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
-	"speeds_kmh", "reference_point", "require_valid", "version", NULL,
+	"speeds_kmh", "reference_point", "require_valid", "version",
+	"local_method", NULL,
 };
 
 static int metric_index(const char *name)
@@ -426,6 +428,33 @@ static int parse_front(json_t *v, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
+/* "local_method": the local search of the algorithms that run one
+ * (optim/sqp.h); absent or "auto": SLSQP, or COBYLA when an objective or a
+ * constraint is a non-smooth metric (the metric table's smooth column). */
+static int parse_local(json_t *v, struct opt_problem *s, struct err *e)
+{
+	char names[128];
+	int m;
+
+	if (!v)
+		return 0;
+	if (!json_is_string(v))
+		return err_field(e, ERR_BAD_INPUT, "local_method", "'local_method' "
+				 "must be a string: \"auto\", \"slsqp\", \"cobyla\" "
+				 "or \"bobyqa\"");
+	m = sqp_method_find(json_string_value(v));
+	if (m < 0)
+		return err_field(e, ERR_UNUSABLE, "local_method", "'local_method' "
+				 "must be \"auto\", \"slsqp\", \"cobyla\" or "
+				 "\"bobyqa\", got \"%.40s\"", json_string_value(v));
+	algo_names(names, sizeof(names), " or ", ALGO_LOCAL, -1);
+	if (!(s->algo->flags & ALGO_LOCAL))
+		return err_field(e, ERR_UNUSABLE, "local_method", "'local_method' "
+				 "needs algorithm %s", names);
+	s->local_method = m;
+	return 0;
+}
+
 static int parse_reference(json_t *v, struct opt_problem *s, struct err *e)
 {
 	if (!v)
@@ -459,6 +488,7 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 					 "together with 'speeds_kmh'");
 	if (parse_weights(json_object_get(b, "weights"), s, e) ||
 	    parse_front(json_object_get(b, "front"), s, e) ||
+	    parse_local(json_object_get(b, "local_method"), s, e) ||
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;

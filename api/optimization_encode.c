@@ -10,6 +10,7 @@
 #include "optimization.h"
 #include "scenario.h"
 #include "../common/csv.h"
+#include "../optim/sqp.h"
 
 static json_t *reals(const double *v, int n)
 {
@@ -60,6 +61,10 @@ static void canonical_algorithm(const struct opt_problem *s, json_t *c)
 		json_object_set_new(c, "starts", json_integer(s->starts));
 	if (fl & ALGO_LOCAL)
 		json_object_set_new(c, "max_iterations", json_integer(s->max_iter));
+	/* only when chosen, so the ids of the problems solved before stay */
+	if ((fl & ALGO_LOCAL) && s->local_method != SQP_AUTO)
+		json_object_set_new(c, "local_method",
+				    json_string(sqp_method_name(s->local_method)));
 	if (fl & ALGO_POPULATION) {
 		json_object_set_new(c, "population", json_integer(s->pop));
 		json_object_set_new(c, "generations", json_integer(s->gens));

@@ -242,9 +242,14 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
  * window bound reported beside one.  The order of the lines is the order
  * a result's metrics are built in (tables that walk a result's metrics,
  * like a sensitivity table, have their columns in it).
+ * R() is an N() that is not smooth in the design (the smooth column of
+ * metric_def: a local search on it goes derivative-free, optim/sqp.h):
+ * the add-on energy ratios, counted up to the time of peak crush or over
+ * the rises of each element's work, have kinks where that time or a
+ * stroke limit switches; a time (T) is never smooth.
  * Columns: [pos,] name, field of struct metrics, unit, label, doc.
  */
-#define METRIC_TABLE(N, T)                                                  \
+#define METRIC_TABLE(N, R, T)                                               \
 	N(0, hic15, hic15.value, "1", "HIC15",                              \
 	  "head injury criterion of the occupant over windows up to 15 ms") \
 	T(hic15_t1_s, hic15.t1_s, "s", "HIC15 window start",                \
@@ -279,11 +284,11 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	  "occupant excursion time", "time of the largest occupant travel") \
 	N(6, rebound_velocity_kmh, rebound_velocity_kmh, "km/h",            \
 	  "rebound velocity", "largest rearward speed of the vehicle")      \
-	N(7, addon_energy_ratio, addon_energy_ratio, "%",                   \
+	R(7, addon_energy_ratio, addon_energy_ratio, "%",                   \
 	  "add-on energy ratio \u03bcE",                                     \
 	  "energy dissipated by the add-on absorbers up to peak crush, of " \
 	  "the vehicle's initial kinetic energy")                           \
-	N(8, addon_energy_ratio_total, addon_energy_ratio_total, "%",       \
+	R(8, addon_energy_ratio_total, addon_energy_ratio_total, "%",       \
 	  "add-on energy (whole run)",                                      \
 	  "energy dissipated by the add-on absorbers over the whole run, "  \
 	  "of the vehicle's initial kinetic energy")                        \
@@ -301,28 +306,30 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	T(max_vehicle_travel_t_s, max_vehicle_travel_t_s, "s",              \
 	  "max vehicle travel time", "time of the largest vehicle travel")
 
-#define METRIC_DEF(name, field, unit, label, doc, named)                   \
-	{#name, unit, label, doc, offsetof(struct metrics, field), named},
+#define METRIC_DEF(name, field, unit, label, doc, named, smooth)           \
+	{#name, unit, label, doc, offsetof(struct metrics, field), named, smooth},
 #define METRIC_DEF_N(pos, name, field, unit, label, doc)                   \
-	METRIC_DEF(name, field, unit, label, doc, 1)
+	METRIC_DEF(name, field, unit, label, doc, 1, 1)
+#define METRIC_DEF_R(pos, name, field, unit, label, doc)                   \
+	METRIC_DEF(name, field, unit, label, doc, 1, 0)
 #define METRIC_DEF_T(name, field, unit, label, doc)                        \
-	METRIC_DEF(name, field, unit, label, doc, 0)
+	METRIC_DEF(name, field, unit, label, doc, 0, 0)
 #define METRIC_NAME_N(pos, name, field, unit, label, doc) [pos] = #name,
 #define METRIC_NAME_T(name, field, unit, label, doc)
 #define METRIC_COUNT_N(pos, name, field, unit, label, doc) + 1
 #define METRIC_COUNT_T(name, field, unit, label, doc)
 
-enum { METRIC_N_NAMED = 0 METRIC_TABLE(METRIC_COUNT_N, METRIC_COUNT_T) };
+enum { METRIC_N_NAMED = 0 METRIC_TABLE(METRIC_COUNT_N, METRIC_COUNT_N, METRIC_COUNT_T) };
 
 const struct metric_def metric_table[] = {
-	METRIC_TABLE(METRIC_DEF_N, METRIC_DEF_T)
-	{NULL, NULL, NULL, NULL, 0, 0},
+	METRIC_TABLE(METRIC_DEF_N, METRIC_DEF_R, METRIC_DEF_T)
+	{NULL, NULL, NULL, NULL, 0, 0, 0},
 };
 
 /* A position given twice is a compiler warning (-Woverride-init); one
  * left out ends the list early, which tests/test_metrics.c catches. */
 const char *const metric_names[METRIC_N_NAMED + 1] = {
-	METRIC_TABLE(METRIC_NAME_N, METRIC_NAME_T)
+	METRIC_TABLE(METRIC_NAME_N, METRIC_NAME_N, METRIC_NAME_T)
 	[METRIC_N_NAMED] = NULL,
 };
 
@@ -343,6 +350,14 @@ int metric_get(const struct metrics *mx, const char *name, double *out)
 		}
 	}
 	return -1;
+}
+
+int metric_smooth(const char *name)
+{
+	for (const struct metric_def *d = metric_table; d->name; d++)
+		if (strcmp(d->name, name) == 0)
+			return d->smooth;
+	return 0;
 }
 
 double metrics_absorbed_j(const struct trace *tr, int k)

@@ -86,6 +86,8 @@ struct metric_def {
 	size_t offset;      /* of a double in struct metrics */
 	int named;          /* 1: listed in metric_names; 0: a time or window
 			     * bound reported beside one */
+	int smooth;         /* 1: smooth in the design factors (a gradient
+			     * method may follow it); 0: kinks or jumps */
 };
 
 /* Every scalar metric, terminated by a NULL name, in the order a result's
@@ -99,6 +101,9 @@ double metric_value(const struct metrics *mx, const struct metric_def *d);
 extern const char *const metric_names[];
 /* Look up a named scalar metric; 0 ok, -1 unknown name. */
 int metric_get(const struct metrics *mx, const char *name, double *out);
+
+/* The smooth column of metric name (0 for an unknown name). */
+int metric_smooth(const char *name);
 
 /* Energy put into element k over a run (J): the sum of the rises of its
  * work W = stored + dissipated, sample to sample.  What it gives back is

@@ -17,12 +17,13 @@ int ga_drive(const struct algo_host *h, struct algo_result *out);
 int hybrid_drive(const struct algo_host *h, struct algo_result *out);
 void hybrid_weighted_scales(struct optim_problem *p, struct algo_result *out);
 int nsga2_drive(const struct algo_host *h, struct algo_result *out);
+int de_drive(const struct algo_host *h, struct algo_result *out);
 
 static long cost_hybrid(const struct algo_opts *o, int n_var)
 {
-	/* the GA, one SLSQP run, and the centre point of a weighted scale */
+	/* the GA, its polishes, and the centre point of a weighted scale */
 	return algo_cost_population(o, n_var) +
-	       (long)o->max_iter * (2 * n_var + 1) + 1;
+	       HYBRID_POLISH * (long)o->max_iter * (2 * n_var + 1) + 1;
 }
 
 static long cost_sqp(const struct algo_opts *o, int n_var)
@@ -41,6 +42,8 @@ const struct algo algo_table[] = {
 	{"weighted", 1, OPTIM_MAX_OBJ,
 	 ALGO_POPULATION | ALGO_STALL | ALGO_LOCAL | ALGO_WEIGHTS, 50, 100,
 	 cost_hybrid, hybrid_weighted_scales, hybrid_drive},
+	{"de", 1, 1, ALGO_POPULATION | ALGO_STALL, 50, 100,
+	 algo_cost_population, NULL, de_drive},
 	{"nsga2", 2, OPTIM_MAX_OBJ, ALGO_POPULATION | ALGO_FRONT | ALGO_DEFAULT,
 	 100, 100, algo_cost_population, NULL, nsga2_drive},
 };

@@ -38,6 +38,7 @@ enum {
 /* The sizes and options of a run (checked by the caller). */
 struct algo_opts {
 	int pop, gens, starts, max_iter, stall;
+	int local;                  /* the local method (sqp.h SQP_*; 0 auto) */
 	double tol, cx;
 	uint64_t seed, stream;      /* stream: the speed index */
 	int has_ref;
@@ -162,6 +163,31 @@ double *algo_get_population(struct blob_reader *br, struct optim_eval *ev,
  * the same order): 0, or -1 when the state does not fit (nothing seeded). */
 void algo_put_cache(struct strbuf *sb, struct optim_eval *ev);
 int algo_get_cache(struct blob_reader *br, struct optim_eval *ev);
+
+/* A niche archive: the best points seen, at most max of them, no two
+ * closer than d in the unit box (Euclidean distance of (x - lo) / (hi -
+ * lo)).  A point offered near a member replaces it when better; a point
+ * far from all joins, or replaces the worst when the archive is full and
+ * it is better.  What the hybrid polishes: several distinct good
+ * candidates of the whole run, not only the last population's best. */
+enum { ALGO_ARCHIVE_MAX = 16 };
+/* The hybrid's polishes and their niche radius in the unit box. */
+enum { HYBRID_POLISH = 3 };
+#define HYBRID_NICHE 0.1
+struct algo_archive {
+	int n, max;
+	double d;
+	double x[ALGO_ARCHIVE_MAX][OPTIM_MAX_VAR];
+	double f[ALGO_ARCHIVE_MAX], cv[ALGO_ARCHIVE_MAX];
+};
+void algo_archive_init(struct algo_archive *a, int max, double d);
+void algo_archive_offer(struct algo_archive *a, const struct optim_problem *p,
+			const double *x, double f, double cv);
+/* The members best first (feasibility first), into order[a->n]. */
+void algo_archive_order(const struct algo_archive *a, int *order);
+void algo_archive_put(struct strbuf *sb, const struct algo_archive *a, int nv);
+/* 0, or -1 when the bytes do not fit (a left empty). */
+int algo_archive_get(struct blob_reader *br, struct algo_archive *a, int nv);
 
 /* Cost models shared by the entries. */
 long algo_cost_population(const struct algo_opts *o, int n_var);

@@ -4,6 +4,7 @@
  * counters, a population, the cache), and a result as checkpoint bytes.
  */
 #include <assert.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -260,5 +261,92 @@ int algo_result_get(struct blob_reader *br, struct algo_result *r, int nv,
 		algo_result_release(r);
 		return -1;
 	}
+	return 0;
+}
+
+void algo_archive_init(struct algo_archive *a, int max, double d)
+{
+	memset(a, 0, sizeof(*a));
+	a->max = max < 1 ? 1 : max > ALGO_ARCHIVE_MAX ? ALGO_ARCHIVE_MAX : max;
+	a->d = d;
+}
+
+static double unit_dist(const struct optim_problem *p, const double *x,
+			const double *y)
+{
+	double s = 0;
+	for (int i = 0; i < p->n_var; i++) {
+		double w = p->hi[i] - p->lo[i];
+		double t = w > 0 ? (x[i] - y[i]) / w : 0;
+		s += t * t;
+	}
+	return sqrt(s);
+}
+
+void algo_archive_offer(struct algo_archive *a, const struct optim_problem *p,
+			const double *x, double f, double cv)
+{
+	int slot = -1, worst = 0;
+
+	if (f >= OPTIM_FAILED)
+		return;
+	for (int i = 0; i < a->n; i++) {
+		if (slot < 0 && unit_dist(p, x, a->x[i]) < a->d)
+			slot = i;
+		if (optim_better(a->f[i], a->cv[i], a->f[worst], a->cv[worst]) > 0)
+			worst = i;
+	}
+	if (slot < 0 && a->n < a->max) {
+		slot = a->n++;
+	} else {
+		if (slot < 0)
+			slot = worst;
+		if (optim_better(f, cv, a->f[slot], a->cv[slot]) >= 0)
+			return;
+	}
+	memcpy(a->x[slot], x, p->n_var * sizeof(double));
+	a->f[slot] = f;
+	a->cv[slot] = cv;
+}
+
+void algo_archive_order(const struct algo_archive *a, int *order)
+{
+	for (int i = 0; i < a->n; i++)
+		order[i] = i;
+	/* insertion sort: at most ALGO_ARCHIVE_MAX members; ties by slot */
+	for (int i = 1; i < a->n; i++)
+		for (int j = i; j > 0 && optim_better(a->f[order[j]], a->cv[order[j]],
+						      a->f[order[j - 1]],
+						      a->cv[order[j - 1]]) < 0; j--) {
+			int t = order[j];
+			order[j] = order[j - 1];
+			order[j - 1] = t;
+		}
+}
+
+void algo_archive_put(struct strbuf *sb, const struct algo_archive *a, int nv)
+{
+	blob_put_i64(sb, a->n);
+	for (int i = 0; i < a->n; i++) {
+		blob_put_f64s(sb, a->x[i], nv);
+		blob_put_f64(sb, a->f[i]);
+		blob_put_f64(sb, a->cv[i]);
+	}
+}
+
+int algo_archive_get(struct blob_reader *br, struct algo_archive *a, int nv)
+{
+	int64_t n = blob_get_i64(br);
+
+	if (!blob_ok(br) || n < 0 || n > a->max)
+		return -1;
+	for (int i = 0; i < n; i++) {
+		blob_get_f64s(br, a->x[i], nv);
+		a->f[i] = blob_get_f64(br);
+		a->cv[i] = blob_get_f64(br);
+	}
+	if (!blob_ok(br))
+		return -1;
+	a->n = (int)n;
 	return 0;
 }

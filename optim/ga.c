@@ -66,6 +66,14 @@ int ga_best(const struct ga *s)
 	return b;
 }
 
+static void offer_all(struct ga *s)
+{
+	const struct optim_problem *p = optim_eval_problem(s->ev);
+	for (int i = 0; s->arch && i < s->n; i++)
+		algo_archive_offer(s->arch, p, s->x + (size_t)i * s->nv, s->f[i],
+				   s->cv[i]);
+}
+
 static void set_ref(struct ga *s)
 {
 	int b = ga_best(s);
@@ -78,6 +86,7 @@ void ga_start(struct ga *s)
 	optim_sample_uniform(optim_eval_problem(s->ev), s->o.seed, s->o.stream,
 			     s->n, s->x);
 	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	offer_all(s);
 	s->gen = 0;
 	s->stall = 0;
 	s->state = optim_eval_stopped(s->ev) ? GA_STOPPED : GA_RUNNING;
@@ -210,6 +219,7 @@ void ga_step(struct ga *s)
 	}
 	memcpy(s->x, X, (size_t)n * nv * sizeof(double));
 	optim_eval_points(s->ev, n, s->x, NULL, s->f, NULL, s->cv);
+	offer_all(s);
 	s->gen++;
 	assess_stall(s);
 	free(X);
@@ -245,6 +255,11 @@ static int ga_resume(const struct algo_host *h, struct ga *g)
 	x0 = algo_get_population(&br, h->ev, g->n);
 	if (!x0)
 		return 0;
+	if (g->arch && algo_archive_get(&br, g->arch, g->nv)) {
+		algo_archive_init(g->arch, g->arch->max, g->arch->d);
+		free(x0);
+		return 0;
+	}
 	ga_restore(g, gen, x0, stall, ref_f, ref_cv);
 	/* after the restore, whose lookups of the seeded points count */
 	optim_eval_set_counts(h->ev, req, comp);
@@ -262,12 +277,21 @@ static void ga_save(const struct algo_host *h, const struct ga *g)
 	blob_put_f64(&sb, g->ref_f);
 	blob_put_f64(&sb, g->ref_cv);
 	algo_put_population(&sb, h->ev, g->x, g->n);
+	if (g->arch)
+		algo_archive_put(&sb, g->arch, g->nv);
 	h->save(h->ud, &sb);
 	strbuf_release(&sb);
 }
 
 int ga_phase(const struct algo_host *h, double *x, double *f, double *cv,
 	     struct algo_result *out)
+{
+	return ga_phase_archive(h, x, f, cv, out, NULL);
+}
+
+int ga_phase_archive(const struct algo_host *h, double *x, double *f,
+		     double *cv, struct algo_result *out,
+		     struct algo_archive *arch)
 {
 	struct ga_opts o;
 	struct ga g;
@@ -276,6 +300,7 @@ int ga_phase(const struct algo_host *h, double *x, double *f, double *cv,
 
 	ga_opts_from(h->o, &o);
 	ga_init(&g, h->ev, &o);
+	g.arch = arch;
 	if (!ga_resume(h, &g))
 		ga_start(&g);
 	for (;;) {

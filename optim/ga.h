@@ -44,6 +44,7 @@ struct ga {
 	int stall;
 	double ref_f, ref_cv;      /* the best when stall was last reset */
 	int state;                 /* GA_* */
+	struct algo_archive *arch; /* NULL, or offered every evaluated child */
 };
 
 void ga_init(struct ga *s, struct optim_eval *ev, const struct ga_opts *o);
@@ -65,5 +66,10 @@ void ga_opts_from(const struct algo_opts *a, struct ga_opts *o);
  * out->generations / out->stop.  0, or -1 when the evaluator stopped. */
 int ga_phase(const struct algo_host *h, double *x, double *f, double *cv,
 	     struct algo_result *out);
+/* The same keeping a niche archive (algo.h) of the run, checkpointed with
+ * the population. */
+int ga_phase_archive(const struct algo_host *h, double *x, double *f,
+		     double *cv, struct algo_result *out,
+		     struct algo_archive *arch);
 
 #endif

@@ -1,12 +1,16 @@
 /*
  * This file contains the drivers of "hybrid" and "weighted" for the
- * optimiser table (algo.h): the GA (ga.h), then one SLSQP run (sqp.h)
- * from its best, keeping the better of the two.  "weighted" is the same
+ * optimiser table (algo.h): the GA (ga.h) keeping a niche archive of the
+ * HYBRID_POLISH best distinct points of its whole run (algo.h), then one
+ * local run (sqp.h: SLSQP, or COBYLA on a non-smooth problem) from each,
+ * best first, keeping the best point of all.  "starts" lists the polishes,
+ * "sqp" is the one that won (the first when none beat the GA).  "weighted" is the same
  * run on the weighted sum of the objectives, each divided by its absolute
  * value at the centre of the box (the scales, reported).
  */
 #include <math.h>
 #include <string.h>
+#include "../common/err.h"
 #include "algo.h"
 #include "ga.h"
 #include "sqp.h"
@@ -36,25 +40,48 @@ void hybrid_weighted_scales(struct optim_problem *p, struct algo_result *out)
 int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 {
 	const struct optim_problem *p = optim_eval_problem(h->ev);
-	double x[OPTIM_MAX_VAR], f, cv;
+	double x[OPTIM_MAX_VAR], f, cv, bx[OPTIM_MAX_VAR], bf, bcv;
+	struct algo_archive arch;
 	struct sqp_opts o;
 	struct sqp_point pt;
+	int order[ALGO_ARCHIVE_MAX], n, won = -1;
 
-	if (ga_phase(h, x, &f, &cv, out))
+	algo_archive_init(&arch, HYBRID_POLISH, HYBRID_NICHE);
+	if (ga_phase_archive(h, x, &f, &cv, out, &arch))
 		return -1;
 	out->has_polish = 1;
 	algo_point_of(h->ev, x, cv, &out->ga_best);
+	memcpy(bx, x, p->n_var * sizeof(double));
+	bf = f;
+	bcv = cv;
 	sqp_opts_from(h->o, &o);
-	sqp_local(h->ev, &o, x, &pt);
-	if (optim_eval_stopped(h->ev))
-		return -1;
-	sqp_start_record(p, &pt, &out->polish);
-	/* SLSQP starts at the GA's best and keeps the best point it saw */
-	if (optim_better(f, cv, pt.f, pt.cv) < 0) {
-		memcpy(pt.x, x, p->n_var * sizeof(double));
-		pt.cv = cv;
+	/* the small first step of a polish: the candidate is good already */
+	o.init_step = 0.05;
+	algo_archive_order(&arch, order);
+	n = arch.n;
+	if (n == 0) {
+		/* every point failed: polish the GA's best as before */
+		memcpy(arch.x[0], x, p->n_var * sizeof(double));
+		order[0] = 0;
+		n = 1;
 	}
+	out->n_starts = n;
+	out->starts = xcalloc(n, sizeof(*out->starts));
+	for (int k = 0; k < n; k++) {
+		sqp_local(h->ev, &o, arch.x[order[k]], &pt);
+		if (optim_eval_stopped(h->ev))
+			return -1;
+		sqp_start_record(p, &pt, &out->starts[k]);
+		/* each run keeps the best point it saw */
+		if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
+			memcpy(bx, pt.x, p->n_var * sizeof(double));
+			bf = pt.f;
+			bcv = pt.cv;
+			won = k;
+		}
+	}
+	out->polish = out->starts[won >= 0 ? won : 0];
 	out->has_best = 1;
-	algo_point_of(h->ev, pt.x, pt.cv, &out->best);
+	algo_point_of(h->ev, bx, bcv, &out->best);
 	return 0;
 }

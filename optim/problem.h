@@ -56,6 +56,10 @@ struct optim_problem {
 	int n_con;
 	int con_raw[OPTIM_MAX_CON];
 	double con_lo[OPTIM_MAX_CON], con_hi[OPTIM_MAX_CON]; /* NAN: none */
+	/* 1: an objective or a constraint is not smooth in x (kinks,
+	 * jumps: the caller knows, e.g. from the metric table's smooth
+	 * column); a local search then goes derivative-free (sqp.h) */
+	int nonsmooth;
 	/* Raw outputs at x on a thread's context; 0 ok, -1 failed (the
 	 * point then counts as infeasible).  Must be deterministic and
 	 * thread-safe across distinct contexts. */

@@ -14,6 +14,8 @@
 
 void sqp_opts_default(struct sqp_opts *o)
 {
+	o->method = SQP_AUTO;
+	o->init_step = 0.1;
 	o->starts = 8;
 	o->max_iter = 100;
 	o->xtol = 1e-6;
@@ -41,6 +43,30 @@ const char *sqp_status_name(int status)
 	}
 }
 
+static const char *const method_names[] = {"auto", "slsqp", "cobyla",
+					   "bobyqa"};
+
+const char *sqp_method_name(int method)
+{
+	return method >= SQP_AUTO && method <= SQP_BOBYQA ? method_names[method]
+							  : "?";
+}
+
+int sqp_method_find(const char *name)
+{
+	for (int i = SQP_AUTO; i <= SQP_BOBYQA; i++)
+		if (strcmp(method_names[i], name) == 0)
+			return i;
+	return -1;
+}
+
+int sqp_method(const struct optim_problem *p, const struct sqp_opts *o)
+{
+	if (o->method != SQP_AUTO)
+		return o->method;
+	return p->nonsmooth ? SQP_COBYLA : SQP_SLSQP;
+}
+
 struct ctx {
 	struct optim_eval *ev;
 	const struct optim_problem *p;
@@ -56,6 +82,7 @@ struct ctx {
 	 * point than one it passed through */
 	double bu[OPTIM_MAX_VAR], bf, bcv;
 	int bset;
+	double rho;          /* BOBYQA's penalty weight */
 };
 
 static void to_x(const struct ctx *c, const double *u, double *x)
@@ -128,6 +155,16 @@ static double objective(unsigned n, const double *u, double *grad, void *ud)
 	return c->f;
 }
 
+/* BOBYQA: bounds only, the constraints as an exact penalty. */
+static double penalised(unsigned n, const double *u, double *grad, void *ud)
+{
+	struct ctx *c = ud;
+	(void)n;
+	(void)grad;
+	compute(c, u, 0);
+	return c->f >= OPTIM_FAILED ? OPTIM_FAILED : c->f + c->rho * c->cv;
+}
+
 static void constraints(unsigned m, double *res, unsigned n, const double *u,
 			double *grad, void *ud)
 {
@@ -144,7 +181,7 @@ int sqp_local(struct optim_eval *ev, const struct sqp_opts *o,
 	const struct optim_problem *p = optim_eval_problem(ev);
 	struct ctx c;
 	double u[OPTIM_MAX_VAR], tol[OPTIM_MAX_CON], fmin = 0;
-	int rc = 0;
+	int rc = 0, method;
 
 	memset(&c, 0, sizeof(c));
 	memset(out, 0, sizeof(*out));
@@ -158,21 +195,37 @@ int sqp_local(struct optim_eval *ev, const struct sqp_opts *o,
 		double w = p->hi[i] - p->lo[i];
 		u[i] = w > 0 ? optim_clamp((x0[i] - p->lo[i]) / w, 0, 1) : 0;
 	}
-	c.opt = nlopt_create(NLOPT_LD_SLSQP, c.nv);
+	method = sqp_method(p, o);
+	c.opt = nlopt_create(method == SQP_COBYLA ? NLOPT_LN_COBYLA :
+			     method == SQP_BOBYQA ? NLOPT_LN_BOBYQA :
+			     NLOPT_LD_SLSQP, c.nv);
 	if (!c.opt) {
 		out->status = NLOPT_OUT_OF_MEMORY;
 		return -1;
 	}
 	nlopt_set_lower_bounds1(c.opt, 0);
 	nlopt_set_upper_bounds1(c.opt, 1);
-	nlopt_set_min_objective(c.opt, objective, &c);
 	for (int j = 0; j < c.nc; j++)
 		tol[j] = OPTIM_CV_TOL / (c.nc ? c.nc : 1);
-	if (c.nc)
-		nlopt_add_inequality_mconstraint(c.opt, c.nc, constraints, &c, tol);
+	if (method == SQP_BOBYQA) {
+		compute(&c, u, 0);
+		c.rho = 1e3 * (1 + (c.f < OPTIM_FAILED ? fabs(c.f) : 0));
+		nlopt_set_min_objective(c.opt, penalised, &c);
+	} else {
+		nlopt_set_min_objective(c.opt, objective, &c);
+		if (c.nc)
+			nlopt_add_inequality_mconstraint(c.opt, c.nc, constraints,
+							 &c, tol);
+	}
 	nlopt_set_xtol_abs1(c.opt, o->xtol);
 	nlopt_set_ftol_rel(c.opt, o->ftol_rel);
-	nlopt_set_maxeval(c.opt, o->max_iter);
+	if (method == SQP_SLSQP) {
+		nlopt_set_maxeval(c.opt, o->max_iter);
+	} else {
+		/* the budget of max_iter gradient batches, one point at a time */
+		nlopt_set_maxeval(c.opt, o->max_iter * (2 * c.nv + 1));
+		nlopt_set_initial_step1(c.opt, o->init_step);
+	}
 	out->status = nlopt_optimize(c.opt, u, &fmin);
 	out->iterations = nlopt_get_numevals(c.opt);
 	if (!c.bset) {
@@ -190,10 +243,28 @@ int sqp_local(struct optim_eval *ev, const struct sqp_opts *o,
 void sqp_start_point(const struct optim_problem *p, const struct sqp_opts *o,
 		     int k, double *x0)
 {
+	int n = o->starts > 0 ? o->starts : 1;
+	int *perm = xmalloc((size_t)n * sizeof(int));
 	struct rng r;
-	rng_init(&r, o->seed, o->stream, (uint64_t)k);
-	for (int i = 0; i < p->n_var; i++)
-		x0[i] = p->lo[i] + rng_uniform(&r) * (p->hi[i] - p->lo[i]);
+
+	for (int i = 0; i < p->n_var; i++) {
+		/* variable i's permutation of the strata (Fisher-Yates), the
+		 * same for every k; start k's place in its stratum from its own
+		 * stream, so a resumed run draws start k alike */
+		rng_init(&r, o->seed, o->stream, 0x4c48530000000000ull + (uint64_t)i);
+		for (int j = 0; j < n; j++)
+			perm[j] = j;
+		for (int j = n - 1; j > 0; j--) {
+			int t = rng_int(&r, j + 1), s = perm[j];
+			perm[j] = perm[t];
+			perm[t] = s;
+		}
+		rng_init(&r, o->seed, o->stream, (uint64_t)k * OPTIM_MAX_VAR + i);
+		x0[i] = p->lo[i] + (perm[k % n] + rng_uniform(&r)) / n *
+			(p->hi[i] - p->lo[i]);
+		x0[i] = optim_clamp(x0[i], p->lo[i], p->hi[i]);
+	}
+	free(perm);
 }
 
 int sqp_best(const struct sqp_point *pts, int n)
@@ -222,6 +293,7 @@ int sqp_multistart(struct optim_eval *ev, const struct sqp_opts *o,
 void sqp_opts_from(const struct algo_opts *a, struct sqp_opts *o)
 {
 	sqp_opts_default(o);
+	o->method = a->local;
 	o->starts = a->starts;
 	o->max_iter = a->max_iter;
 	o->seed = a->seed;

@@ -50,6 +50,7 @@ static void algo_opts_of(const struct opt_problem *s, int speed_index,
 	o->gens = s->gens;
 	o->starts = s->starts;
 	o->max_iter = s->max_iter;
+	o->local = s->local_method;
 	o->stall = s->stall;
 	o->tol = s->tol;
 	o->cx = s->cx;
@@ -163,6 +164,11 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 		p->con_hi[p->n_con] = NAN;
 		p->n_con++;
 	}
+	/* a local search goes derivative-free on a non-smooth metric */
+	for (int i = 0; i < s->n_obj; i++)
+		p->nonsmooth |= !metric_smooth(metric_names[s->obj_metric[i]]);
+	for (int j = 0; j < s->n_con; j++)
+		p->nonsmooth |= !metric_smooth(metric_names[s->con_metric[j]]);
 	p->eval = bind_eval;
 	p->tctx_new = bind_tctx_new;
 	p->tctx_free = bind_tctx_free;

@@ -35,6 +35,8 @@ struct opt_problem {
 	int con_metric[OPTIM_MAX_CON];
 	double con_min[OPTIM_MAX_CON], con_max[OPTIM_MAX_CON]; /* NAN: none */
 	int pop, gens, starts, max_iter, stall;
+	int local_method;                 /* optim/sqp.h SQP_*: 0 (auto) unless
+					   * "local_method" was given */
 	double tol, cx;
 	long long seed;
 	int n_speed;                      /* 0: the scenario's speed only */

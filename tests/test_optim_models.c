@@ -349,8 +349,10 @@ int main(void)
 		json_t *cb = job_kind_optimization.validate(b, &e);
 		char *ta = ca ? json_dump_exact(ca, 0) : NULL, *tb = cb ? json_dump_exact(cb, 0) : NULL;
 		CHECK(ta && tb && strcmp(ta, tb) == 0, "canonical form independent of key order");
-		CHECK(ca && job_kind_optimization.cost(ca) == 50 * 101 + 100 * 5 + 1,
-		      "hybrid cost: population x (generations + 1) + one SLSQP run");
+		CHECK(ca && job_kind_optimization.cost(ca) ==
+		      50 * 101 + HYBRID_POLISH * 100 * 5 + 1,
+		      "hybrid cost: population x (generations + 1) + %d local runs",
+		      HYBRID_POLISH);
 		free(ta);
 		free(tb);
 		json_decref(a);

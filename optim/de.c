@@ -1,0 +1,226 @@
+/*
+ * This file contains differential evolution, "de" in the optimiser table
+ * (algo.h): DE/current-to-pbest/1/bin (Zhang & Sanderson's JADE without
+ * its parameter adaptation or archive) on one objective.
+ *
+ * Each generation every individual i makes one trial
+ *   v = x_i + F (x_pbest - x_i) + F (x_r1 - x_r2)
+ * (x_pbest one of the best max(2, 10 %) of the population, r1 != r2 != i),
+ * crossed binomially with x_i at rate CR (one coordinate always from v); a
+ * coordinate outside the box goes halfway between x_i and the bound.  The
+ * trials are evaluated as one batch (in parallel), then each replaces its
+ * parent when not worse -- feasibility first (Deb 2000): feasible beats
+ * infeasible, the smaller violation the larger, then the objective.  The
+ * difference vectors take the population's own shape, so a narrow ridge
+ * that the GA's axis-aligned mutation keeps stepping over is followed.
+ * F = 0.6; CR is the problem's crossover_fraction.  Stops after
+ * `generations`, or on a stall as the GA does (ga.h).  Checkpointed every
+ * generation (phase "de": the generation, the stall count, the population).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "../common/err.h"
+#include "algo.h"
+#include "rng.h"
+
+#define DE_F 0.6
+
+struct de {
+	struct optim_eval *ev;
+	const struct optim_problem *p;
+	const struct algo_opts *o;
+	int n, nv, gen, stall;
+	double *x, *f, *cv;
+	double ref_f, ref_cv;
+	char stop[32];
+};
+
+static int de_best(const struct de *s)
+{
+	int b = 0;
+	for (int i = 1; i < s->n; i++)
+		if (optim_better(s->f[i], s->cv[i], s->f[b], s->cv[b]) < 0)
+			b = i;
+	return b;
+}
+
+/* The stall count against the best when it was last reset (as ga.c). */
+static void assess(struct de *s)
+{
+	int b = de_best(s), improved;
+	double tol = s->o->tol;
+
+	if (s->ref_cv > 0)
+		improved = s->cv[b] < s->ref_cv - tol * (s->ref_cv > 1 ? s->ref_cv : 1);
+	else
+		improved = s->cv[b] <= 0 &&
+			   s->ref_f - s->f[b] > tol * (fabs(s->ref_f) > 1 ? fabs(s->ref_f) : 1);
+	if (improved) {
+		s->stall = 0;
+		s->ref_f = s->f[b];
+		s->ref_cv = s->cv[b];
+	} else {
+		s->stall++;
+	}
+}
+
+/* The indices of the population best first, by insertion (stable). */
+static void rank(const struct de *s, int *order)
+{
+	for (int i = 0; i < s->n; i++) {
+		int j = i;
+		order[i] = i;
+		while (j > 0 && optim_better(s->f[order[j]], s->cv[order[j]],
+					     s->f[order[j - 1]], s->cv[order[j - 1]]) < 0) {
+			int t = order[j];
+			order[j] = order[j - 1];
+			order[j - 1] = t;
+			j--;
+		}
+	}
+}
+
+static void de_step(struct de *s)
+{
+	int n = s->n, nv = s->nv, np = n / 10 > 2 ? n / 10 : 2;
+	double *T = xmalloc((size_t)n * nv * sizeof(double));
+	double *tf = xmalloc((size_t)n * sizeof(double));
+	double *tcv = xmalloc((size_t)n * sizeof(double));
+	int *order = xmalloc((size_t)n * sizeof(int));
+	struct rng r;
+
+	rank(s, order);
+	rng_init(&r, s->o->seed, s->o->stream, (uint64_t)s->gen + 1);
+	for (int i = 0; i < n; i++) {
+		const double *xi = s->x + (size_t)i * nv;
+		const double *xp = s->x + (size_t)order[rng_int(&r, np)] * nv;
+		int r1, r2, jr = rng_int(&r, nv);
+		double *t = T + (size_t)i * nv;
+		do
+			r1 = rng_int(&r, n);
+		while (r1 == i);
+		do
+			r2 = rng_int(&r, n);
+		while (r2 == i || r2 == r1);
+		for (int k = 0; k < nv; k++) {
+			double v = xi[k] + DE_F * (xp[k] - xi[k]) +
+				   DE_F * (s->x[(size_t)r1 * nv + k] - s->x[(size_t)r2 * nv + k]);
+			double lo = s->p->lo[k], hi = s->p->hi[k];
+			if (v < lo)
+				v = 0.5 * (xi[k] + lo);
+			else if (v > hi)
+				v = 0.5 * (xi[k] + hi);
+			t[k] = k == jr || rng_uniform(&r) < s->o->cx ? optim_clamp(v, lo, hi)
+								     : xi[k];
+		}
+	}
+	optim_eval_points(s->ev, n, T, NULL, tf, NULL, tcv);
+	for (int i = 0; i < n; i++)
+		if (optim_better(tf[i], tcv[i], s->f[i], s->cv[i]) <= 0) {
+			memcpy(s->x + (size_t)i * nv, T + (size_t)i * nv, nv * sizeof(double));
+			s->f[i] = tf[i];
+			s->cv[i] = tcv[i];
+		}
+	s->gen++;
+	assess(s);
+	free(T);
+	free(tf);
+	free(tcv);
+	free(order);
+}
+
+static void de_save(const struct algo_host *h, const struct de *s)
+{
+	struct strbuf sb = STRBUF_INIT;
+
+	algo_state_begin(&sb, h->ev, "de");
+	blob_put_i64(&sb, s->gen);
+	blob_put_i64(&sb, s->stall);
+	blob_put_f64(&sb, s->ref_f);
+	blob_put_f64(&sb, s->ref_cv);
+	algo_put_population(&sb, h->ev, s->x, s->n);
+	h->save(h->ud, &sb);
+	strbuf_release(&sb);
+}
+
+static int de_resume(const struct algo_host *h, struct de *s)
+{
+	struct blob_reader br;
+	long req, comp;
+	double *x0;
+
+	if (!algo_state_resume(h, "de", &br, &req, &comp))
+		return 0;
+	s->gen = (int)blob_get_i64(&br);
+	s->stall = (int)blob_get_i64(&br);
+	s->ref_f = blob_get_f64(&br);
+	s->ref_cv = blob_get_f64(&br);
+	if (!blob_ok(&br) || s->gen < 0 || s->stall < 0)
+		return 0;
+	x0 = algo_get_population(&br, h->ev, s->n);
+	if (!x0)
+		return 0;
+	memcpy(s->x, x0, (size_t)s->n * s->nv * sizeof(double));
+	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
+	optim_eval_set_counts(h->ev, req, comp);
+	free(x0);
+	return 1;
+}
+
+int de_drive(const struct algo_host *h, struct algo_result *out)
+{
+	struct de s;
+	struct algo_point best;
+	int b, rc;
+
+	memset(&s, 0, sizeof(s));
+	s.ev = h->ev;
+	s.p = optim_eval_problem(h->ev);
+	s.o = h->o;
+	s.n = h->o->pop;
+	s.nv = s.p->n_var;
+	s.x = xcalloc((size_t)s.n * s.nv, sizeof(double));
+	s.f = xcalloc(s.n, sizeof(double));
+	s.cv = xcalloc(s.n, sizeof(double));
+	if (!de_resume(h, &s)) {
+		s.gen = 0;
+		s.stall = 0;
+		optim_sample_uniform(s.p, h->o->seed, h->o->stream, s.n, s.x);
+		optim_eval_points(s.ev, s.n, s.x, NULL, s.f, NULL, s.cv);
+		b = de_best(&s);
+		s.ref_f = s.f[b];
+		s.ref_cv = s.cv[b];
+	}
+	for (;;) {
+		const char *stop = NULL;
+		b = de_best(&s);
+		if (!optim_eval_stopped(h->ev))
+			de_save(h, &s);
+		algo_point_of(h->ev, s.x + (size_t)b * s.nv, s.cv[b], &best);
+		h->report(h->ud, s.gen, &best, 1, 0, 0);
+		if (optim_eval_stopped(h->ev))
+			stop = "stopped";
+		else if (s.gen >= h->o->gens)
+			stop = "generations";
+		else if (s.stall >= h->o->stall)
+			stop = "stall";
+		if (stop) {
+			snprintf(out->stop, sizeof(out->stop), "%s", stop);
+			break;
+		}
+		de_step(&s);
+	}
+	b = de_best(&s);
+	out->generations = s.gen;
+	rc = optim_eval_stopped(h->ev) ? -1 : 0;
+	if (!rc) {
+		out->has_best = 1;
+		algo_point_of(h->ev, s.x + (size_t)b * s.nv, s.cv[b], &out->best);
+	}
+	free(s.x);
+	free(s.f);
+	free(s.cv);
+	return rc;
+}
