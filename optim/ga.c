@@ -255,10 +255,16 @@ static int ga_resume(const struct algo_host *h, struct ga *g)
 	x0 = algo_get_population(&br, h->ev, g->n);
 	if (!x0)
 		return 0;
-	if (g->arch && algo_archive_get(&br, g->arch, g->nv)) {
-		algo_archive_init(g->arch, g->arch->max, g->arch->d);
-		free(x0);
-		return 0;
+	if (g->arch) {
+		double *ax = NULL;
+		if (algo_archive_get(&br, g->arch, g->nv) == 0)
+			ax = algo_get_population(&br, h->ev, g->arch->n);
+		if (!ax) {
+			algo_archive_init(g->arch, g->arch->max, g->arch->d);
+			free(x0);
+			return 0;
+		}
+		free(ax);
 	}
 	ga_restore(g, gen, x0, stall, ref_f, ref_cv);
 	/* after the restore, whose lookups of the seeded points count */
@@ -277,8 +283,16 @@ static void ga_save(const struct algo_host *h, const struct ga *g)
 	blob_put_f64(&sb, g->ref_f);
 	blob_put_f64(&sb, g->ref_cv);
 	algo_put_population(&sb, h->ev, g->x, g->n);
-	if (g->arch)
+	if (g->arch) {
+		double ax[ALGO_ARCHIVE_MAX * OPTIM_MAX_VAR];
 		algo_archive_put(&sb, g->arch, g->nv);
+		/* with their raw outputs: a polish starts at a member, which a
+		 * resumed run then finds in the cache as an uninterrupted one
+		 * does */
+		for (int i = 0; i < g->arch->n; i++)
+			memcpy(ax + (size_t)i * g->nv, g->arch->x[i], g->nv * sizeof(double));
+		algo_put_population(&sb, h->ev, ax, g->arch->n);
+	}
 	h->save(h->ud, &sb);
 	strbuf_release(&sb);
 }

@@ -4,7 +4,7 @@
  *    defaults are hybrid for one objective and nsga2 for more, and the
  *    canonical problem of each algorithm holds exactly the fields its
  *    flags name;
- *  - for sqp, ga, hybrid, weighted and nsga2 (one speed and two), a run
+ *  - for sqp, ga, hybrid, weighted, de and nsga2 (one speed and two), a run
  *    cancelled after k checkpoints and resumed from the last one -- once,
  *    or cancelled again and resumed again -- ends with the same bytes as
  *    an uninterrupted run (wall_s aside), and so does a run handed a
@@ -177,7 +177,7 @@ static void check_table(void)
 	static const unsigned flag[] = {ALGO_STARTS, ALGO_LOCAL, ALGO_POPULATION,
 		ALGO_STALL, ALGO_WEIGHTS, ALGO_FRONT};
 
-	CHECK(algo_count == 5, "five algorithms (%d)", algo_count);
+	CHECK(algo_count == 6, "six algorithms (%d)", algo_count);
 	for (int i = 0; i < algo_count; i++) {
 		const struct algo *a = &algo_table[i];
 		char body[512];
@@ -225,6 +225,11 @@ int main(void)
 		     "[\"hic15\", \"max_deformation_m\"], \"weights\": [2, 1], "
 		     "\"population\": 10, \"generations\": 5, \"max_iterations\": 10}",
 		     2, 0);
+	check_resume("de", "{" IV ", \"algorithm\": \"de\", \"objectives\": "
+		     "[\"hic15\"], \"population\": 10, \"generations\": 8}", 3, 2);
+	check_resume("hybrid cobyla", "{" IV ", \"algorithm\": \"hybrid\", \"objectives\": "
+		     "[\"-addon_energy_ratio\"], \"population\": 10, \"generations\": 4, "
+		     "\"max_iterations\": 5}", 3, 0);
 	check_resume("nsga2", "{" IV ", \"objectives\": [\"hic15\", "
 		     "\"max_deformation_m\"], \"population\": 12, \"generations\": 6}",
 		     3, 2);
