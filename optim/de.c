@@ -1,11 +1,11 @@
 /*
  * This file contains differential evolution, "de" in the optimiser table
- * (algo.h): DE/current-to-pbest/1/bin (Zhang & Sanderson's JADE without
- * its parameter adaptation or archive) on one objective.
+ * (algo.h): DE/rand/1/bin (Storn & Price 1997) with the scale F dithered
+ * per trial, on one objective.
  *
  * Each generation every individual i makes one trial
- *   v = x_i + F (x_pbest - x_i) + F (x_r1 - x_r2)
- * (x_pbest one of the best max(2, 10 %) of the population, r1 != r2 != i),
+ *   v = x_r0 + F (x_r1 - x_r2),  F uniform in [0.5, 1)
+ * (r0, r1, r2 distinct and not i),
  * crossed binomially with x_i at rate CR (one coordinate always from v); a
  * coordinate outside the box goes halfway between x_i and the bound.  The
  * trials are evaluated as one batch (in parallel), then each replaces its
@@ -13,7 +13,11 @@
  * infeasible, the smaller violation the larger, then the objective.  The
  * difference vectors take the population's own shape, so a narrow ridge
  * that the GA's axis-aligned mutation keeps stepping over is followed.
- * F = 0.6; CR is the problem's crossover_fraction.  Stops after
+ * CR is the problem's crossover_fraction.  (Measured on the docs' energy
+ * problem at 50 km/h, seeds 1-8: this scheme reached the spike of the
+ * add-on energy ratio 7 times (8 with another draw order),
+ * current-to-pbest/1 with F = 0.6 3 times, with F dithered 4 times,
+ * rand/1 with F = 0.5 6 times.)  Stops after
  * `generations`, or on a stall as the GA does (ga.h).  Checkpointed every
  * generation (phase "de": the generation, the stall count, the population).
  */
@@ -25,7 +29,8 @@
 #include "algo.h"
 #include "rng.h"
 
-#define DE_F 0.6
+#define DE_F_MIN 0.5
+#define DE_F_MAX 1.0
 
 struct de {
 	struct optim_eval *ev;
@@ -66,47 +71,34 @@ static void assess(struct de *s)
 	}
 }
 
-/* The indices of the population best first, by insertion (stable). */
-static void rank(const struct de *s, int *order)
-{
-	for (int i = 0; i < s->n; i++) {
-		int j = i;
-		order[i] = i;
-		while (j > 0 && optim_better(s->f[order[j]], s->cv[order[j]],
-					     s->f[order[j - 1]], s->cv[order[j - 1]]) < 0) {
-			int t = order[j];
-			order[j] = order[j - 1];
-			order[j - 1] = t;
-			j--;
-		}
-	}
-}
-
 static void de_step(struct de *s)
 {
-	int n = s->n, nv = s->nv, np = n / 10 > 2 ? n / 10 : 2;
+	int n = s->n, nv = s->nv;
 	double *T = xmalloc((size_t)n * nv * sizeof(double));
 	double *tf = xmalloc((size_t)n * sizeof(double));
 	double *tcv = xmalloc((size_t)n * sizeof(double));
-	int *order = xmalloc((size_t)n * sizeof(int));
 	struct rng r;
 
-	rank(s, order);
 	rng_init(&r, s->o->seed, s->o->stream, (uint64_t)s->gen + 1);
 	for (int i = 0; i < n; i++) {
 		const double *xi = s->x + (size_t)i * nv;
-		const double *xp = s->x + (size_t)order[rng_int(&r, np)] * nv;
-		int r1, r2, jr = rng_int(&r, nv);
+		int r0, r1, r2, jr = rng_int(&r, nv);
 		double *t = T + (size_t)i * nv;
 		do
+			r0 = rng_int(&r, n);
+		while (r0 == i);
+		do
 			r1 = rng_int(&r, n);
-		while (r1 == i);
+		while (r1 == i || r1 == r0);
 		do
 			r2 = rng_int(&r, n);
-		while (r2 == i || r2 == r1);
+		while (r2 == i || r2 == r1 || r2 == r0);
+		/* the base: another individual (rand/1), scale dithered per trial */
+		const double *xb = s->x + (size_t)r0 * nv;
+		double F = DE_F_MIN + (DE_F_MAX - DE_F_MIN) * rng_uniform(&r);
 		for (int k = 0; k < nv; k++) {
-			double v = xi[k] + DE_F * (xp[k] - xi[k]) +
-				   DE_F * (s->x[(size_t)r1 * nv + k] - s->x[(size_t)r2 * nv + k]);
+			double v = xb[k] +
+				   F * (s->x[(size_t)r1 * nv + k] - s->x[(size_t)r2 * nv + k]);
 			double lo = s->p->lo[k], hi = s->p->hi[k];
 			if (v < lo)
 				v = 0.5 * (xi[k] + lo);
@@ -128,7 +120,6 @@ static void de_step(struct de *s)
 	free(T);
 	free(tf);
 	free(tcv);
-	free(order);
 }
 
 static void de_save(const struct algo_host *h, const struct de *s)

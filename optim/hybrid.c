@@ -9,6 +9,7 @@
  * value at the centre of the box (the scales, reported).
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include "../common/err.h"
 #include "algo.h"
@@ -79,6 +80,45 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 			bcv = pt.cv;
 			won = k;
 		}
+	}
+	/* the coordinate scan: a ridge or spike the GA stepped over along one
+	 * factor, with the others where the polishes left them */
+	{
+		int nv = p->n_var, ns = nv * HYBRID_SCAN, sb = -1;
+		double *X = xmalloc((size_t)ns * nv * sizeof(double));
+		double *F = xmalloc((size_t)ns * sizeof(double));
+		double *CV = xmalloc((size_t)ns * sizeof(double));
+		for (int i = 0; i < nv; i++)
+			for (int j = 0; j < HYBRID_SCAN; j++) {
+				double *xi = X + ((size_t)i * HYBRID_SCAN + j) * nv;
+				memcpy(xi, bx, nv * sizeof(double));
+				xi[i] = p->lo[i] + (j + 0.5) / HYBRID_SCAN * (p->hi[i] - p->lo[i]);
+			}
+		optim_eval_points(h->ev, ns, X, NULL, F, NULL, CV);
+		for (int k = 0; k < ns; k++)
+			if (optim_better(F[k], CV[k], bf, bcv) < 0 &&
+			    (sb < 0 || optim_better(F[k], CV[k], F[sb], CV[sb]) < 0))
+				sb = k;
+		if (sb >= 0 && !optim_eval_stopped(h->ev)) {
+			out->starts = xrealloc(out->starts, (n + 1) * sizeof(*out->starts));
+			sqp_local(h->ev, &o, X + (size_t)sb * nv, &pt);
+			sqp_start_record(p, &pt, &out->starts[n]);
+			out->n_starts = n + 1;
+			memcpy(bx, X + (size_t)sb * nv, nv * sizeof(double));
+			bf = F[sb];
+			bcv = CV[sb];
+			won = n;
+			if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
+				memcpy(bx, pt.x, nv * sizeof(double));
+				bf = pt.f;
+				bcv = pt.cv;
+			}
+		}
+		free(X);
+		free(F);
+		free(CV);
+		if (optim_eval_stopped(h->ev))
+			return -1;
 	}
 	out->polish = out->starts[won >= 0 ? won : 0];
 	out->has_best = 1;
