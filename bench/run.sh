@@ -57,7 +57,7 @@ start=$(date +%s.%N)
 end=$(date +%s.%N)
 awk -v s="$start" -v e="$end" 'BEGIN{printf "damping study: 117649 runs in %.1f s (%.0f runs/s; target < 12 s)\n", e-s, 117649/(e-s)}'
 rm -f "$spec" "$res"
-for extra in bench/http.sh bench/optim.sh bench/kamal.sh bench/slurm.sh; do
+for extra in bench/http.sh bench/optim.sh bench/optim_quality.sh bench/kamal.sh bench/slurm.sh; do
 	if [ -x "$extra" ]; then echo; BUILD="$B" "$extra" || echo "($extra did not complete)"; fi
 done
 exit 0
