@@ -84,34 +84,72 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 	/* the coordinate scan: a ridge or spike the GA stepped over along one
 	 * factor, with the others where the polishes left them */
 	{
-		int nv = p->n_var, ns = nv * HYBRID_SCAN, sb = -1;
+		int nv = p->n_var, S = HYBRID_SCAN, ns = nv * S, nc = 0;
 		double *X = xmalloc((size_t)ns * nv * sizeof(double));
 		double *F = xmalloc((size_t)ns * sizeof(double));
 		double *CV = xmalloc((size_t)ns * sizeof(double));
+		int cand[HYBRID_SCAN_POLISH];
+		double b0[OPTIM_MAX_VAR];
+
+		memcpy(b0, bx, nv * sizeof(double));
 		for (int i = 0; i < nv; i++)
-			for (int j = 0; j < HYBRID_SCAN; j++) {
-				double *xi = X + ((size_t)i * HYBRID_SCAN + j) * nv;
-				memcpy(xi, bx, nv * sizeof(double));
-				xi[i] = p->lo[i] + (j + 0.5) / HYBRID_SCAN * (p->hi[i] - p->lo[i]);
+			for (int j = 0; j < S; j++) {
+				double *xi = X + ((size_t)i * S + j) * nv;
+				memcpy(xi, b0, nv * sizeof(double));
+				xi[i] = p->lo[i] + (j + 0.5) / S * (p->hi[i] - p->lo[i]);
 			}
 		optim_eval_points(h->ev, ns, X, NULL, F, NULL, CV);
-		for (int k = 0; k < ns; k++)
-			if (optim_better(F[k], CV[k], bf, bcv) < 0 &&
-			    (sb < 0 || optim_better(F[k], CV[k], F[sb], CV[sb]) < 0))
-				sb = k;
-		if (sb >= 0 && !optim_eval_stopped(h->ev)) {
+		/* the candidates: the best HYBRID_SCAN_POLISH scan points that
+		 * beat the best, or are a peak of their line (better than both
+		 * neighbours: a ramp up to a spike between two scan points) away
+		 * from the best's own place on that line */
+		for (int k = 0; k < ns; k++) {
+			int i = k / S, j = k % S, peak = 1;
+			double step = (p->hi[i] - p->lo[i]) / S;
+			if (j > 0 && optim_better(F[k], CV[k], F[k - 1], CV[k - 1]) >= 0)
+				peak = 0;
+			if (j < S - 1 && optim_better(F[k], CV[k], F[k + 1], CV[k + 1]) >= 0)
+				peak = 0;
+			if (fabs(X[(size_t)k * nv + i] - b0[i]) < 1.5 * step)
+				peak = 0;
+			if (!peak && optim_better(F[k], CV[k], bf, bcv) >= 0)
+				continue;
+			if (F[k] >= OPTIM_FAILED)
+				continue;
+			/* insert by quality into the short list */
+			int at = nc < HYBRID_SCAN_POLISH ? nc++ : HYBRID_SCAN_POLISH;
+			if (at == HYBRID_SCAN_POLISH) {
+				int w = cand[HYBRID_SCAN_POLISH - 1];
+				if (optim_better(F[k], CV[k], F[w], CV[w]) >= 0)
+					continue;
+				at = HYBRID_SCAN_POLISH - 1;
+			}
+			while (at > 0 && optim_better(F[k], CV[k], F[cand[at - 1]],
+						      CV[cand[at - 1]]) < 0) {
+				cand[at] = cand[at - 1];
+				at--;
+			}
+			cand[at] = k;
+		}
+		for (int c = 0; c < nc && !optim_eval_stopped(h->ev); c++) {
+			const double *xc = X + (size_t)cand[c] * nv;
 			out->starts = xrealloc(out->starts, (n + 1) * sizeof(*out->starts));
-			sqp_local(h->ev, &o, X + (size_t)sb * nv, &pt);
+			sqp_local(h->ev, &o, xc, &pt);
+			if (optim_eval_stopped(h->ev))
+				break;
 			sqp_start_record(p, &pt, &out->starts[n]);
-			out->n_starts = n + 1;
-			memcpy(bx, X + (size_t)sb * nv, nv * sizeof(double));
-			bf = F[sb];
-			bcv = CV[sb];
-			won = n;
+			out->n_starts = ++n;
+			if (optim_better(F[cand[c]], CV[cand[c]], bf, bcv) < 0) {
+				memcpy(bx, xc, nv * sizeof(double));
+				bf = F[cand[c]];
+				bcv = CV[cand[c]];
+				won = n - 1;
+			}
 			if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
 				memcpy(bx, pt.x, nv * sizeof(double));
 				bf = pt.f;
 				bcv = pt.cv;
+				won = n - 1;
 			}
 		}
 		free(X);
