@@ -24,8 +24,9 @@ static long cost_hybrid(const struct algo_opts *o, int n_var)
 	/* the GA, its polishes, the coordinate scan and its polish, and the
 	 * centre point of a weighted scale */
 	return algo_cost_population(o, n_var) +
-	       (HYBRID_POLISH + HYBRID_SCAN_POLISH) * (long)o->max_iter * (2 * n_var + 1) +
-	       (long)HYBRID_SCAN * n_var + 1;
+	       (HYBRID_POLISH + HYBRID_SCAN_ROUNDS * HYBRID_SCAN_POLISH) *
+	       (long)o->max_iter * (2 * n_var + 1) +
+	       (long)HYBRID_SCAN_ROUNDS * HYBRID_SCAN * n_var + 1;
 }
 
 static long cost_sqp(const struct algo_opts *o, int n_var)

@@ -172,7 +172,8 @@ int algo_get_cache(struct blob_reader *br, struct optim_eval *ev);
  * candidates of the whole run, not only the last population's best. */
 enum { ALGO_ARCHIVE_MAX = 16 };
 /* The hybrid's polishes and their niche radius in the unit box. */
-enum { HYBRID_POLISH = 3, HYBRID_SCAN = 32, HYBRID_SCAN_POLISH = 2 };
+enum { HYBRID_POLISH = 3, HYBRID_SCAN = 32, HYBRID_SCAN_POLISH = 2,
+       HYBRID_SCAN_ROUNDS = 2 };
 #define HYBRID_NICHE 0.1
 struct algo_archive {
 	int n, max;

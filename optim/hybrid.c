@@ -82,8 +82,10 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 		}
 	}
 	/* the coordinate scan: a ridge or spike the GA stepped over along one
-	 * factor, with the others where the polishes left them */
-	{
+	 * factor, with the others where the polishes left them; again from
+	 * its result while a round improves the best */
+	for (int round = 0; round < HYBRID_SCAN_ROUNDS; round++) {
+		int improved = 0;
 		int nv = p->n_var, S = HYBRID_SCAN, ns = nv * S, nc = 0;
 		double *X = xmalloc((size_t)ns * nv * sizeof(double));
 		double *F = xmalloc((size_t)ns * sizeof(double));
@@ -96,7 +98,8 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 			for (int j = 0; j < S; j++) {
 				double *xi = X + ((size_t)i * S + j) * nv;
 				memcpy(xi, b0, nv * sizeof(double));
-				xi[i] = p->lo[i] + (j + 0.5) / S * (p->hi[i] - p->lo[i]);
+				/* the bounds included: many optima sit on one */
+				xi[i] = p->lo[i] + (double)j / (S - 1) * (p->hi[i] - p->lo[i]);
 			}
 		optim_eval_points(h->ev, ns, X, NULL, F, NULL, CV);
 		/* the candidates: the best HYBRID_SCAN_POLISH scan points that
@@ -105,7 +108,7 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 		 * from the best's own place on that line */
 		for (int k = 0; k < ns; k++) {
 			int i = k / S, j = k % S, peak = 1;
-			double step = (p->hi[i] - p->lo[i]) / S;
+			double step = (p->hi[i] - p->lo[i]) / (S - 1);
 			if (j > 0 && optim_better(F[k], CV[k], F[k - 1], CV[k - 1]) >= 0)
 				peak = 0;
 			if (j < S - 1 && optim_better(F[k], CV[k], F[k + 1], CV[k + 1]) >= 0)
@@ -144,12 +147,14 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 				bf = F[cand[c]];
 				bcv = CV[cand[c]];
 				won = n - 1;
+				improved = 1;
 			}
 			if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
 				memcpy(bx, pt.x, nv * sizeof(double));
 				bf = pt.f;
 				bcv = pt.cv;
 				won = n - 1;
+				improved = 1;
 			}
 		}
 		free(X);
@@ -157,6 +162,8 @@ int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 		free(CV);
 		if (optim_eval_stopped(h->ev))
 			return -1;
+		if (!improved)
+			break;
 	}
 	out->polish = out->starts[won >= 0 ? won : 0];
 	out->has_best = 1;

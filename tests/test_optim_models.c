@@ -350,11 +350,11 @@ int main(void)
 		char *ta = ca ? json_dump_exact(ca, 0) : NULL, *tb = cb ? json_dump_exact(cb, 0) : NULL;
 		CHECK(ta && tb && strcmp(ta, tb) == 0, "canonical form independent of key order");
 		CHECK(ca && job_kind_optimization.cost(ca) ==
-		      50 * 101 + (HYBRID_POLISH + HYBRID_SCAN_POLISH) * 100 * 5 +
-		      HYBRID_SCAN * 2 + 1,
+		      50 * 101 + (HYBRID_POLISH + HYBRID_SCAN_ROUNDS * HYBRID_SCAN_POLISH) *
+		      100 * 5 + HYBRID_SCAN_ROUNDS * HYBRID_SCAN * 2 + 1,
 		      "hybrid cost: population x (generations + 1) + %d local runs "
-		      "+ the coordinate scan (%d points a variable)",
-		      HYBRID_POLISH + HYBRID_SCAN_POLISH, HYBRID_SCAN);
+		      "+ the coordinate scans (%d points a variable)",
+		      HYBRID_POLISH + HYBRID_SCAN_ROUNDS * HYBRID_SCAN_POLISH, HYBRID_SCAN);
 		free(ta);
 		free(tb);
 		json_decref(a);
