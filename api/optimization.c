@@ -22,7 +22,7 @@ static const char *const opt_keys[] = {
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
 	"speeds_kmh", "reference_point", "require_valid", "version",
-	"local_method", NULL,
+	"local_method", "schedule_smoothing", NULL,
 };
 
 static int metric_index(const char *name)
@@ -455,6 +455,37 @@ static int parse_local(json_t *v, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
+/* "schedule_smoothing": w >= 0, dimensionless (study/optimize.h): with
+ * speeds_kmh, one objective and an algorithm that takes one, a second,
+ * smooth schedule beside the per-speed optima. */
+static int parse_smoothing(json_t *v, struct opt_problem *s, struct err *e)
+{
+	double w;
+
+	if (!v)
+		return 0;
+	if (!json_is_number(v))
+		return err_field(e, ERR_BAD_INPUT, "schedule_smoothing",
+				 "'schedule_smoothing' must be a number >= 0 (the "
+				 "penalty on a factor's change between neighbouring "
+				 "speeds, a fraction of its range, squared, relative "
+				 "to the objective)");
+	w = json_number_value(v);
+	if (!(w >= 0 && w <= 1e6))
+		return err_field(e, ERR_UNUSABLE, "schedule_smoothing",
+				 "'schedule_smoothing' must be in [0, 1e6], got %g", w);
+	if (w > 0 && s->n_speed < 2)
+		return err_field(e, ERR_UNUSABLE, "schedule_smoothing",
+				 "'schedule_smoothing' needs 'speeds_kmh' with at "
+				 "least 2 speeds");
+	if (w > 0 && (s->n_obj != 1 || (s->algo->flags & (ALGO_FRONT | ALGO_WEIGHTS))))
+		return err_field(e, ERR_UNUSABLE, "schedule_smoothing",
+				 "'schedule_smoothing' needs one objective and "
+				 "algorithm sqp, ga, hybrid or de");
+	s->smoothing = w;
+	return 0;
+}
+
 static int parse_reference(json_t *v, struct opt_problem *s, struct err *e)
 {
 	if (!v)
@@ -489,6 +520,7 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	if (parse_weights(json_object_get(b, "weights"), s, e) ||
 	    parse_front(json_object_get(b, "front"), s, e) ||
 	    parse_local(json_object_get(b, "local_method"), s, e) ||
+	    parse_smoothing(json_object_get(b, "schedule_smoothing"), s, e) ||
 	    parse_reference(json_object_get(b, "reference_point"), s, e) ||
 	    parse_sizes(b, s, e))
 		return -1;

@@ -116,6 +116,9 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	canonical_algorithm(s, c);
 	if (s->has_ref)
 		json_object_set_new(c, "reference_point", reals(s->ref, s->n_obj));
+	/* only when set, so the ids of the problems solved before stay */
+	if (s->smoothing > 0)
+		json_object_set_new(c, "schedule_smoothing", json_real(s->smoothing));
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());
@@ -253,6 +256,53 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 	return o;
 }
 
+/* The largest change of any factor between neighbouring speeds, as a
+ * fraction of its range, of a schedule (n entries). */
+static double max_change(const struct opt_problem *s, const struct opt_speed *sp,
+			 int n)
+{
+	double m = 0;
+	for (int j = 1; j < n; j++)
+		for (int i = 0; i < s->n_var; i++) {
+			double d = fabs(sp[j].r.best.x[i] - sp[j - 1].r.best.x[i]) /
+				   (s->hi[i] - s->lo[i]);
+			m = d > m ? d : m;
+		}
+	return m;
+}
+
+/* The smooth schedule: each speed's design and what it costs against the
+ * speed's own optimum, in the objective's units (loss >= 0 is worse). */
+static json_t *smooth_json(const struct opt_problem *s, const struct opt_result *res)
+{
+	json_t *o = json_object(), *a = json_array();
+	int k = s->obj_metric[0], sg = opt_sign(s, 0);
+	double total = 0;
+
+	for (int j = 0; j < res->n_smooth; j++) {
+		const struct opt_speed *sm = &res->smooth[j], *op = &res->speeds[j];
+		double fs = sm->r.best.raw[k], fo = op->r.best.raw[k];
+		json_t *e = json_object();
+		json_object_set_new(e, "speed_kmh", json_real(sm->speed_kmh));
+		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh));
+		json_object_set_new(e, "objective", json_real(fs));
+		json_object_set_new(e, "optimum", json_real(fo));
+		json_object_set_new(e, "loss", json_real(sg * (fs - fo)));
+		json_object_set_new(e, "evaluations", json_integer(sm->evaluations));
+		json_object_set_new(e, "simulations", json_integer(sm->computed));
+		json_array_append_new(a, e);
+		total += sg * (fs - fo);
+	}
+	json_object_set_new(o, "schedule_smoothing", json_real(s->smoothing));
+	json_object_set_new(o, "speeds", a);
+	json_object_set_new(o, "loss_mean", json_real(total / res->n_smooth));
+	json_object_set_new(o, "max_change_fraction",
+			    json_real(max_change(s, res->smooth, res->n_smooth)));
+	json_object_set_new(o, "optimum_max_change_fraction",
+			    json_real(max_change(s, res->speeds, res->n_speed)));
+	return o;
+}
+
 json_t *optimization_result_json(const struct opt_problem *s, const struct opt_result *res)
 {
 	json_t *o;
@@ -262,6 +312,8 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 		for (int i = 0; i < res->n_speed; i++)
 			json_array_append_new(a, speed_json(s, &res->speeds[i]));
 		o = json_pack("{so}", "speeds", a);
+		if (res->n_smooth > 0)
+			json_object_set_new(o, "smooth_schedule", smooth_json(s, res));
 	} else {
 		o = speed_json(s, &res->speeds[0]);
 	}

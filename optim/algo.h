@@ -39,6 +39,11 @@ enum {
 struct algo_opts {
 	int pop, gens, starts, max_iter, stall;
 	int local;                  /* the local method (sqp.h SQP_*; 0 auto) */
+	int has_x0;                 /* 1: x0 is a known good point (a smooth
+				     * schedule's previous design): sqp's
+				     * start 0, the first individual of the
+				     * GA's and DE's initial population */
+	double x0[OPTIM_MAX_VAR];
 	double tol, cx;
 	uint64_t seed, stream;      /* stream: the speed index */
 	int has_ref;

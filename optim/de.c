@@ -179,6 +179,8 @@ int de_drive(const struct algo_host *h, struct algo_result *out)
 		s.gen = 0;
 		s.stall = 0;
 		optim_sample_uniform(s.p, h->o->seed, h->o->stream, s.n, s.x);
+		if (h->o->has_x0)
+			memcpy(s.x, h->o->x0, s.nv * sizeof(double));
 		optim_eval_points(s.ev, s.n, s.x, NULL, s.f, NULL, s.cv);
 		b = de_best(&s);
 		s.ref_f = s.f[b];

@@ -22,6 +22,7 @@ void ga_opts_default(struct ga_opts *o)
 	o->mutation_scale = 0.2;
 	o->seed = 1;
 	o->stream = 0;
+	o->x0 = NULL;
 }
 
 const char *ga_state_name(int state)
@@ -85,6 +86,8 @@ void ga_start(struct ga *s)
 {
 	optim_sample_uniform(optim_eval_problem(s->ev), s->o.seed, s->o.stream,
 			     s->n, s->x);
+	if (s->o.x0)
+		memcpy(s->x, s->o.x0, s->nv * sizeof(double));
 	optim_eval_points(s->ev, s->n, s->x, NULL, s->f, NULL, s->cv);
 	offer_all(s);
 	s->gen = 0;
@@ -235,6 +238,7 @@ void ga_opts_from(const struct algo_opts *a, struct ga_opts *o)
 	o->crossover_fraction = a->cx;
 	o->seed = a->seed;
 	o->stream = a->stream;
+	o->x0 = a->has_x0 ? a->x0 : NULL;
 }
 
 /* Restore the GA from a checkpoint state of phase "ga": 1, or 0 when

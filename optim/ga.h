@@ -29,6 +29,7 @@ struct ga_opts {
 	int tournament;            /* tournament size (2) */
 	double mutation_scale;     /* spread at generation 0, fraction of the range */
 	uint64_t seed, stream;
+	const double *x0;          /* NULL, or individual 0 of generation 0 */
 };
 
 void ga_opts_default(struct ga_opts *o);

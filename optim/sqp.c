@@ -23,6 +23,7 @@ void sqp_opts_default(struct sqp_opts *o)
 	o->fd_step = 1e-4;
 	o->seed = 1;
 	o->stream = 0;
+	o->x0 = NULL;
 }
 
 const char *sqp_status_name(int status)
@@ -244,8 +245,14 @@ void sqp_start_point(const struct optim_problem *p, const struct sqp_opts *o,
 		     int k, double *x0)
 {
 	int n = o->starts > 0 ? o->starts : 1;
-	int *perm = xmalloc((size_t)n * sizeof(int));
+	int *perm;
 	struct rng r;
+
+	if (k == 0 && o->x0) {
+		memcpy(x0, o->x0, p->n_var * sizeof(double));
+		return;
+	}
+	perm = xmalloc((size_t)n * sizeof(int));
 
 	for (int i = 0; i < p->n_var; i++) {
 		/* variable i's permutation of the strata (Fisher-Yates), the
@@ -294,6 +301,7 @@ void sqp_opts_from(const struct algo_opts *a, struct sqp_opts *o)
 {
 	sqp_opts_default(o);
 	o->method = a->local;
+	o->x0 = a->has_x0 ? a->x0 : NULL;
 	o->starts = a->starts;
 	o->max_iter = a->max_iter;
 	o->seed = a->seed;

@@ -35,6 +35,7 @@ struct sqp_opts {
 	double ftol_rel;     /* (1e-10) */
 	double fd_step;      /* in the unit box (1e-4) */
 	uint64_t seed, stream;
+	const double *x0;    /* NULL, or start 0 (a known good point) */
 };
 
 void sqp_opts_default(struct sqp_opts *o);
@@ -47,7 +48,7 @@ struct sqp_point {
 	int iterations;      /* NLopt evaluations (each a gradient batch) */
 };
 
-/* Start k of a multi-start: a Latin hypercube of o->starts points in the
+/* Start k of a multi-start: o->x0 for k = 0 when set, else a Latin hypercube of o->starts points in the
  * box (each variable's range cut into `starts` equal strata, one start in
  * each, the strata permuted per variable), drawn from (seed, stream). */
 void sqp_start_point(const struct optim_problem *p, const struct sqp_opts *o,

@@ -70,9 +70,17 @@ static long speed_cost(const struct opt_problem *p)
 	return p->algo->cost(&o, p->n_var);
 }
 
+/* The stages of a run: each speed, then (a smooth schedule) each speed
+ * but the first again, penalised. */
+static int n_stages(const struct opt_problem *p)
+{
+	int n = p->n_speed > 0 ? p->n_speed : 1;
+	return p->smoothing > 0 && n > 1 ? 2 * n - 1 : n;
+}
+
 long opt_problem_cost(const struct opt_problem *p)
 {
-	return speed_cost(p) * (p->n_speed > 0 ? p->n_speed : 1);
+	return speed_cost(p) * n_stages(p);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -80,6 +88,10 @@ long opt_problem_cost(const struct opt_problem *p)
 struct bind {
 	const struct opt_problem *s;
 	struct scenario sc;    /* the base at this speed (shares model data) */
+	/* a smooth-schedule stage: the previous speed's design and the
+	 * penalty weight (objective units per squared range fraction) */
+	int smooth;
+	double prev[OPTIM_MAX_VAR], weight;
 };
 
 struct bind_thread {
@@ -125,6 +137,15 @@ static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
 		if (metric_get(&t->sim.mx, metric_names[k], &raw[k]))
 			return -1;
 	raw[k] = t->sim.val.valid ? 1 : 0;
+	if (b->smooth) {
+		/* the penalised objective (minimised), one slot after validity */
+		double pen = 0;
+		for (int i = 0; i < b->s->n_var; i++) {
+			double u = (x[i] - b->prev[i]) / (b->s->hi[i] - b->s->lo[i]);
+			pen += u * u;
+		}
+		raw[k + 1] = opt_sign(b->s, 0) * raw[b->s->obj_metric[0]] + b->weight * pen;
+	}
 	return 0;
 }
 
@@ -146,6 +167,12 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 		p->obj_sign[i] = opt_sign(s, i);
 		p->obj_weight[i] = s->weights[i];
 		p->obj_scale[i] = 1;
+	}
+	if (b->smooth) {
+		/* a smooth-schedule stage minimises the penalised objective */
+		p->n_raw = n_metrics() + 2;
+		p->obj_raw[0] = n_metrics() + 1;
+		p->obj_sign[0] = 1;
 	}
 	p->weighted = (s->algo->flags & ALGO_WEIGHTS) != 0;
 	p->n_con = s->n_con;
@@ -210,10 +237,10 @@ static void report(struct run *r, int force)
 	/* the speeds solved took what they took (a GA may stop on stall
 	 * before its plan); the rest plan what one speed does */
 	pr.planned = r->planned < 0 ? r->req_before + speed_cost(r->s) *
-		     ((r->s->n_speed > 0 ? r->s->n_speed : 1) - r->speed_index) : r->planned;
+		     (n_stages(r->s) - r->speed_index) : r->planned;
 	pr.generation = r->generation;
 	pr.stage = r->speed_index;
-	pr.n_stages = r->s->n_speed > 0 ? r->s->n_speed : 1;
+	pr.n_stages = n_stages(r->s);
 	pr.elapsed_s = r->wall_before + el;
 	/* rate of this session only: a resumed job's earlier work took no
 	 * time here */
@@ -310,14 +337,32 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	struct optim_problem p;
 	struct algo_opts o;
 	struct algo_host h;
-	int rc;
+	int rc, n = s->n_speed > 0 ? s->n_speed : 1;
 
+	memset(&b, 0, sizeof(b));
+	if (r->speed_index >= n) {
+		/* smooth stage of speed j: anchored on the smooth design of
+		 * speed j - 1 (the optimum itself for j - 1 = 0), the weight
+		 * relative to speed j's own optimum */
+		int j = r->speed_index - n + 1;
+		const struct algo_result *prev = &r->res->speeds[j == 1 ? 0 : r->speed_index - 1].r;
+		const struct algo_result *opt = &r->res->speeds[j].r;
+		double fj = opt->has_best ? fabs(opt->best.raw[s->obj_metric[0]]) : 1;
+		b.smooth = 1;
+		memcpy(b.prev, prev->best.x, sizeof(b.prev));
+		b.weight = s->smoothing * (fj > 1e-12 ? fj : 1);
+	}
 	b.s = s;
 	memcpy(&b.sc, &s->base, sizeof(b.sc));
 	if (s->n_speed && scenario_set(&b.sc, "speed_kmh", speed, e))
 		return -1;
 	bind_problem(s, &b, &p);
 	algo_opts_of(s, r->speed_index, &o);
+	if (b.smooth) {
+		/* continuation: the previous speed's design is a start */
+		o.has_x0 = 1;
+		memcpy(o.x0, b.prev, sizeof(o.x0));
+	}
 	out->speed_kmh = speed;
 	algo_result_init(&out->r);
 	if (s->algo->prepare)
@@ -394,12 +439,12 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e)
 {
 	struct run r;
-	int n_speed = s->n_speed ? s->n_speed : 1, start;
+	int n_speed = s->n_speed ? s->n_speed : 1, n_stage = n_stages(s), start;
 
 	memset(res, 0, sizeof(*res));
 	res->algo = s->algo;
 	res->per_speed = s->n_speed > 0;
-	res->speeds = xcalloc(n_speed, sizeof(*res->speeds));
+	res->speeds = xcalloc(n_stage, sizeof(*res->speeds));
 	memset(&r, 0, sizeof(r));
 	r.s = s;
 	r.ctx = c;
@@ -407,11 +452,12 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	r.t0 = clock_mono_s();
 	r.last_progress = r.t0 - 1; /* report the first generation at once */
 	r.planned = -1;
-	start = load_resume(&r, n_speed);
+	start = load_resume(&r, n_stage);
 	res->resumed_from = r.resume ? start : -1;
-	for (int i = start; i < n_speed; i++) {
+	for (int i = start; i < n_stage; i++) {
+		int j = i < n_speed ? i : i - n_speed + 1;
 		r.speed_index = i;
-		if (solve_speed(&r, s->n_speed ? s->speeds[i] : s->base.speed_kmh,
+		if (solve_speed(&r, s->n_speed ? s->speeds[j] : s->base.speed_kmh,
 				&res->speeds[i], e)) {
 			free(r.snap_pts);
 			opt_result_release(res);
@@ -419,6 +465,26 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		}
 		res->n_speed = i + 1;
 		r.resume = NULL; /* consumed by the first speed solved */
+	}
+	/* the smooth stages apart: speeds[] stays one entry a speed */
+	if (n_stage > n_speed) {
+		res->n_smooth = n_stage - n_speed + 1;
+		res->smooth = xcalloc(res->n_smooth, sizeof(*res->smooth));
+		/* speed 0's smooth design is its optimum (a copy, as the
+		 * checkpoint bytes would give it) */
+		{
+			struct strbuf sb = STRBUF_INIT;
+			struct blob_reader br;
+			int nv = s->n_var, nr = n_metrics() + 1;
+			algo_result_put(&sb, &res->speeds[0].r, nv, nr);
+			blob_reader_init(&br, sb.buf, sb.len);
+			algo_result_get(&br, &res->smooth[0].r, nv, nr);
+			strbuf_release(&sb);
+			res->smooth[0].speed_kmh = res->speeds[0].speed_kmh;
+		}
+		memcpy(res->smooth + 1, res->speeds + n_speed,
+		       (n_stage - n_speed) * sizeof(*res->smooth));
+		res->n_speed = n_speed;
 	}
 	res->evaluations = r.req_before;
 	res->computed = r.comp_before;
@@ -461,6 +527,9 @@ void opt_result_release(struct opt_result *res)
 {
 	for (int i = 0; i < res->n_speed; i++)
 		algo_result_release(&res->speeds[i].r);
+	for (int i = 0; i < res->n_smooth; i++)
+		algo_result_release(&res->smooth[i].r);
 	free(res->speeds);
+	free(res->smooth);
 	memset(res, 0, sizeof(*res));
 }

@@ -37,6 +37,8 @@ struct opt_problem {
 	int pop, gens, starts, max_iter, stall;
 	int local_method;                 /* optim/sqp.h SQP_*: 0 (auto) unless
 					   * "local_method" was given */
+	double smoothing;                 /* > 0: also a smooth schedule over
+					   * speeds_kmh (opt_result.smooth) */
 	double tol, cx;
 	long long seed;
 	int n_speed;                      /* 0: the scenario's speed only */
@@ -77,6 +79,13 @@ struct opt_result {
 	long evaluations, computed;       /* totals */
 	double wall_s;                    /* this run and the runs it resumed */
 	int resumed_from;                 /* speed index resumed at, -1: fresh */
+	/* A smooth schedule (problem smoothing > 0): one entry a speed, in
+	 * speed order.  Speed 0's is its optimum; speed j's minimises the
+	 * objective (minimised form) plus smoothing * |f_j*| * sum over the
+	 * factors of ((x - x_{j-1}) / range)^2, x_{j-1} the smooth design of
+	 * speed j - 1 and f_j* speed j's own optimum (speeds[j]). */
+	int n_smooth;
+	struct opt_speed *smooth;         /* malloc'd */
 };
 
 /* The progress snapshot (study_progress.snapshot): the best point so far

@@ -236,6 +236,9 @@ int main(void)
 	check_resume("sqp speeds", "{" IV ", \"algorithm\": \"sqp\", \"objectives\": "
 		     "[\"hic15\"], \"starts\": 2, \"max_iterations\": 8, "
 		     "\"speeds_kmh\": [40, 50, 60]}", 3, 2);
+	check_resume("sqp smooth schedule", "{" IV ", \"algorithm\": \"sqp\", \"objectives\": "
+		     "[\"hic15\"], \"starts\": 2, \"max_iterations\": 8, "
+		     "\"speeds_kmh\": [40, 50, 60], \"schedule_smoothing\": 0.5}", 4, 2);
 	check_resume("nsga2 speeds anti-pareto", "{" IV ", \"objectives\": [\"hic15\", "
 		     "\"max_deformation_m\"], \"front\": \"anti-pareto\", "
 		     "\"population\": 8, \"generations\": 3, \"speeds_kmh\": [40, 60]}",
