@@ -89,7 +89,7 @@ static const char *opt_tag(const void *problem)
 
 	if (!st->surrogate)
 		return "optimization";
-	return st->sp.doe_only ? "doe" : "surrogate";
+	return st->sp.doe_only ? "doe" : st->sp.sequential ? "sequential" : "surrogate";
 }
 
 static void opt_free(void *problem, void *result)
@@ -146,12 +146,14 @@ const struct job_kind job_kind_doe = {
 
 extern const struct job_kind job_kind_sweep;
 extern const struct job_kind job_kind_calibration, job_kind_sensitivity;
+extern const struct job_kind job_kind_robustness;
 
 const struct job_kind *const job_kinds[] = {
 	&job_kind_sweep,
 	&job_kind_calibration,
 	&job_kind_sensitivity,
 	&job_kind_optimization,
+	&job_kind_robustness,
 	NULL,
 };
 

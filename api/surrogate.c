@@ -39,6 +39,16 @@ static const struct name_val surface_names[] = {
 	{NULL, 0},
 };
 
+/* "surface": the polynomials, and the learning surfaces of SPEC 14 */
+static const struct name_val learn_names[] = {
+	{"linear", SURF_LINEAR},
+	{"quadratic", SURF_QUADRATIC},
+	{"kriging", SURF_KRIGING},
+	{"rbf", SURF_RBF},
+	{"auto", SURF_AUTO},
+	{NULL, 0},
+};
+
 static const struct name_val response_names[] = {
 	{"json", EXT_JSON},
 	{"isomme", EXT_ISOMME},
@@ -203,17 +213,113 @@ static int parse_design(json_t *d, struct surr_job *j, struct err *e)
 	return 0;
 }
 
+/* "iterations" (10) and "initial_range_pct" (100) of the sequential
+ * strategy; one objective, verified. */
+static int parse_sequential(json_t *s, struct surr_job *j, struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	json_t *v = json_object_get(s, "initial_range_pct");
+	long it;
+
+	sp->iterations = 10;
+	sp->initial_range = 1;
+	if (!sp->sequential) {
+		if (json_object_get(s, "iterations") || v)
+			return err_field(e, ERR_UNUSABLE, json_object_get(s, "iterations") ?
+					 "surrogate.iterations" : "surrogate.initial_range_pct",
+					 "'%s' applies to the sequential strategy only",
+					 json_object_get(s, "iterations") ? "surrogate.iterations"
+					 : "surrogate.initial_range_pct");
+		return 0;
+	}
+	if (get_int(s, "iterations", "surrogate.iterations", 1, 50, 10, &it, e))
+		return -1;
+	sp->iterations = (int)it;
+	if (v) {
+		if (!json_is_number(v))
+			return err_field(e, ERR_BAD_INPUT, "surrogate.initial_range_pct",
+					 "'surrogate.initial_range_pct' must be a number");
+		if (!(json_number_value(v) > 0 && json_number_value(v) <= 100))
+			return err_field(e, ERR_UNUSABLE, "surrogate.initial_range_pct",
+					 "'surrogate.initial_range_pct' must be in (0, 100], "
+					 "got %g", json_number_value(v));
+		sp->initial_range = json_number_value(v) / 100;
+	}
+	if (!sp->sp.verify)
+		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "the sequential "
+				 "strategy verifies every iteration: 'surrogate.verify' "
+				 "must be true");
+	if (j->st.opt.n_obj != 1 || (j->st.opt.algo->flags & ALGO_FRONT))
+		return err_field(e, ERR_UNUSABLE, "objectives", "the sequential "
+				 "strategy takes one objective (and an algorithm for "
+				 "one: sqp, ga, hybrid)");
+	return 0;
+}
+
+/* "kriging": {"trend", "correlation", "nugget"} and "rbf": {"kernel"}:
+ * the learning surfaces' options (for "kriging" / "rbf" / "auto"). */
+static int parse_learn_opts(json_t *s, struct surr_job *j, struct err *e)
+{
+	static const char *const kkeys[] = {"trend", "correlation", "nugget", NULL};
+	static const char *const rkeys[] = {"kernel", NULL};
+	static const struct name_val trends[] = {{"constant", SURF_TREND_CONSTANT},
+		{"linear", SURF_TREND_LINEAR}, {NULL, 0}};
+	static const struct name_val corrs[] = {{"gaussian", SURF_GAUSSIAN},
+		{"matern52", SURF_MATERN52}, {NULL, 0}};
+	static const struct name_val kernels[] = {{"cubic", SURF_CUBIC},
+		{"thin-plate", SURF_THIN_PLATE}, {NULL, 0}};
+	struct surr_spec *sp = &j->st.sp.sp;
+	json_t *k = json_object_get(s, "kriging"), *r = json_object_get(s, "rbf"), *n;
+	int v;
+
+	if ((k || r) && sp->learn != SURF_KRIGING && sp->learn != SURF_RBF &&
+	    sp->learn != SURF_AUTO)
+		return err_field(e, ERR_UNUSABLE, k ? "surrogate.kriging" : "surrogate.rbf",
+				 "'%s' applies to the kriging, rbf and auto surfaces",
+				 k ? "surrogate.kriging" : "surrogate.rbf");
+	if (only_keys(k, "surrogate.kriging", kkeys, e) ||
+	    only_keys(r, "surrogate.rbf", rkeys, e) ||
+	    get_name(k, "trend", "surrogate.kriging.trend", trends, SURF_TREND_CONSTANT, &v, e))
+		return -1;
+	sp->trend = v;
+	if (get_name(k, "correlation", "surrogate.kriging.correlation", corrs,
+		     SURF_GAUSSIAN, &v, e))
+		return -1;
+	sp->corr = v;
+	if (get_name(r, "kernel", "surrogate.rbf.kernel", kernels, SURF_CUBIC, &v, e))
+		return -1;
+	sp->kernel = v;
+	if ((n = json_object_get(k, "nugget"))) {
+		sp->nugget_set = 1;
+		if (json_is_string(n) && !strcmp(json_string_value(n), "estimate"))
+			sp->nugget = -1;
+		else if (json_is_number(n) && json_number_value(n) >= 0 &&
+			 json_number_value(n) <= 1)
+			sp->nugget = json_number_value(n);
+		else
+			return err_field(e, json_is_number(n) ? ERR_UNUSABLE : ERR_BAD_INPUT,
+					 "surrogate.kriging.nugget", "'surrogate.kriging."
+					 "nugget' must be a number in [0, 1] (relative to the "
+					 "responses' variance) or \"estimate\"");
+	}
+	return 0;
+}
+
 static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 {
-	static const char *const keys[] = {"design", "surface", "verify", NULL};
+	static const char *const keys[] = {"design", "surface", "verify",
+					   "iterations", "initial_range_pct", "kriging",
+					   "rbf", NULL};
 	json_t *v = json_object_get(s, "verify");
 	int surf;
 
 	if (only_keys(s, "surrogate", keys, e) ||
-	    get_name(s, "surface", "surrogate.surface", surface_names,
-		     DOE_QUADRATIC, &surf, e))
+	    get_name(s, "surface", "surrogate.surface", learn_names,
+		     SURF_QUADRATIC, &surf, e))
 		return -1;
-	j->st.sp.sp.surface = surf;
+	/* the learning surfaces take the quadratic's design */
+	j->st.sp.sp.learn = surf;
+	j->st.sp.sp.surface = surf == SURF_LINEAR ? DOE_LINEAR : DOE_QUADRATIC;
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "surrogate.verify", "'surrogate."
 				 "verify' must be true or false");
@@ -225,7 +331,8 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_UNUSABLE, "speeds_kmh", "'speeds_kmh' does "
 				 "not apply to a surrogate study (one speed: "
 				 "'speed_kmh')");
-	return parse_design(json_object_get(s, "design"), j, e);
+	return parse_design(json_object_get(s, "design"), j, e) ||
+	       parse_learn_opts(s, j, e) || parse_sequential(s, j, e);
 }
 
 /* ---- "evaluator" ---- */
@@ -373,6 +480,108 @@ int surrogate_requested(json_t *body)
 	return json_is_object(body) && json_object_get(body, "strategy") != NULL;
 }
 
+/* ---- reliability constraints (SPEC 14) ---- */
+
+/* The "probability" of each constraint of b (a copy) taken out into j
+ * (the optimisation's own parser knows none). */
+static int strip_probabilities(json_t *b, struct surr_job *j, struct err *e)
+{
+	json_t *c = json_object_get(b, "constraints");
+	struct surr_problem *sp = &j->st.sp;
+
+	for (size_t i = 0; json_is_array(c) && i < json_array_size(c); i++) {
+		json_t *o = json_array_get(c, i), *v = json_object_get(o, "probability");
+		char f[64];
+		if (!v)
+			continue;
+		snprintf(f, sizeof(f), "constraints[%zu].probability", i);
+		if (!json_is_number(v))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a number", f);
+		if (!(json_number_value(v) > 0 && json_number_value(v) < 1))
+			return err_field(e, ERR_UNUSABLE, f, "'%s' must be in (0, 1), got %g",
+					 f, json_number_value(v));
+		if (sp->n_rel >= OPTIM_MAX_CON)
+			return err_field(e, ERR_UNUSABLE, f, "too many reliability constraints");
+		sp->rel_con[sp->n_rel] = (int)i;
+		sp->rel_prob[sp->n_rel] = json_number_value(v);
+		sp->n_rel++;
+		json_object_del(o, "probability");
+	}
+	return 0;
+}
+
+/* "uncertainty" of an optimisation: the relative normal scatter of design
+ * variables the reliability constraints hold under. */
+static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	const struct opt_problem *o = &j->st.opt;
+	const char *key;
+	json_t *v;
+
+	sp->rel_samples = 512;
+	sp->rel_verify = 200;
+	if (!u && !sp->n_rel)
+		return 0;
+	if (!u)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "a constraint with a "
+				 "'probability' needs the problem's 'uncertainty'");
+	if (!sp->n_rel)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "'uncertainty' of an "
+				 "optimisation applies to constraints with a 'probability' "
+				 "(a robustness study: POST /api/v1/robustness)");
+	if (!json_is_object(u) || json_object_size(u) < 1 ||
+	    json_object_size(u) > OPTIM_MAX_VAR)
+		return err_field(e, ERR_BAD_INPUT, "uncertainty", "'uncertainty' must be an "
+				 "object of 1 to %d variables", OPTIM_MAX_VAR);
+	if (o->n_obj != 1 || (o->algo->flags & ALGO_FRONT))
+		return err_field(e, ERR_UNUSABLE, "objectives", "reliability constraints "
+				 "take one objective (sqp, ga, hybrid)");
+	json_object_foreach(u, key, v) {
+		char f[96];
+		int vi = -1;
+		json_t *r = json_object_get(v, "normal_rel");
+		snprintf(f, sizeof(f), "uncertainty.%.60s", key);
+		for (int i = 0; i < o->n_var; i++)
+			if (!strcmp(o->var[i], key))
+				vi = i;
+		if (vi < 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s': only design variables "
+					 "scatter in an optimisation (a relative normal "
+					 "around the design: {\"normal_rel\": r})", f);
+		if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
+			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
+					 "r} (a design variable's scatter is relative)", f);
+		if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
+			return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
+					 "must be in (0, 1), got %g", f, json_number_value(r));
+		sp->scatter_var[sp->n_scatter] = vi;
+		sp->scatter_rel[sp->n_scatter] = json_number_value(r);
+		sp->n_scatter++;
+	}
+	if (!sp->sp.verify)
+		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "reliability "
+				 "constraints are verified: 'surrogate.verify' must be true");
+	return 0;
+}
+
+static void reliability_canonical(const struct opt_study *j, json_t *c)
+{
+	const struct surr_problem *sp = &j->sp;
+	json_t *cons = json_object_get(c, "constraints"), *u;
+
+	if (!sp->n_rel)
+		return;
+	for (int k = 0; k < sp->n_rel; k++)
+		json_object_set_new(json_array_get(cons, sp->rel_con[k]), "probability",
+				    json_real(sp->rel_prob[k]));
+	u = json_object();
+	for (int i = 0; i < sp->n_scatter; i++)
+		json_object_set_new(u, j->opt.var[sp->scatter_var[i]],
+				    json_pack("{sf}", "normal_rel", sp->scatter_rel[i]));
+	json_object_set_new(c, "uncertainty", u);
+}
+
 /* Parse body into j (allocated by the caller).  0, or -1 with e set; on
  * success the caller releases j->st.opt.base. */
 static int job_parse(json_t *body, struct surr_job *j, int doe_only,
@@ -383,13 +592,21 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 
 	memset(j, 0, sizeof(*j));
 	j->st.surrogate = 1;
-	if (!json_is_string(st) || strcmp(json_string_value(st), "surrogate"))
+	if (!json_is_string(st) || (strcmp(json_string_value(st), "surrogate") &&
+				    strcmp(json_string_value(st), "sequential")))
 		return err_field(e, ERR_BAD_INPUT, "strategy", "'strategy' must be "
-				 "\"surrogate\" (or left out)");
-	b = json_copy(body);
+				 "\"surrogate\" or \"sequential\" (or left out)");
+	j->st.sp.sequential = !doe_only && !strcmp(json_string_value(st), "sequential");
+	/* deep: the constraints' "probability" is taken out of the copy */
+	b = json_deep_copy(body);
 	json_object_del(b, "strategy");
 	json_object_del(b, "surrogate");
 	json_object_del(b, "evaluator");
+	json_object_del(b, "uncertainty");
+	if (strip_probabilities(b, j, e)) {
+		json_decref(b);
+		return -1;
+	}
 	rc = optimization_parse(b, &j->st.opt, e);
 	json_decref(b);
 	if (rc)
@@ -397,7 +614,8 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	j->st.sp.opt = &j->st.opt;
 	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||
-	    parse_evaluator(json_object_get(body, "evaluator"), j, e)) {
+	    parse_evaluator(json_object_get(body, "evaluator"), j, e) ||
+	    parse_reliability(json_object_get(body, "uncertainty"), j, e)) {
 		scenario_release(&j->st.opt.base);
 		return -1;
 	}
@@ -420,8 +638,28 @@ static json_t *job_canonical(const struct opt_study *j)
 		json_object_set_new(d, "levels", l);
 	}
 	s = json_pack("{sosssb}", "design", d, "surface",
-		      name_of(surface_names, sp->surface), "verify", sp->verify);
-	json_object_set_new(c, "strategy", json_string("surrogate"));
+		      name_of(learn_names, sp->learn), "verify", sp->verify);
+	if (sp->trend != SURF_TREND_CONSTANT || sp->corr != SURF_GAUSSIAN || sp->nugget_set) {
+		json_t *k = json_object();
+		if (sp->trend != SURF_TREND_CONSTANT)
+			json_object_set_new(k, "trend", json_string("linear"));
+		if (sp->corr != SURF_GAUSSIAN)
+			json_object_set_new(k, "correlation", json_string("matern52"));
+		if (sp->nugget_set)
+			json_object_set_new(k, "nugget", sp->nugget < 0 ? json_string("estimate")
+					    : json_real(sp->nugget));
+		json_object_set_new(s, "kriging", k);
+	}
+	if (sp->kernel != SURF_CUBIC)
+		json_object_set_new(s, "rbf", json_pack("{ss}", "kernel", "thin-plate"));
+	if (j->sp.sequential) {
+		json_object_set_new(s, "iterations", json_integer(j->sp.iterations));
+		json_object_set_new(s, "initial_range_pct",
+				    json_real(100 * j->sp.initial_range));
+	}
+	reliability_canonical(j, c);
+	json_object_set_new(c, "strategy", json_string(j->sp.sequential ?
+						       "sequential" : "surrogate"));
 	json_object_set_new(c, "surrogate", s);
 	if (j->sp.ext)
 		json_object_set_new(c, "evaluator", evaluator_canonical(j->sp.ext));
@@ -494,6 +732,50 @@ static json_t *fit_json(const struct opt_problem *s, const struct rsm_fit *f)
 	return o;
 }
 
+/* A learning surface's fit (or auto's choice): its kind, the statistics
+ * with the k-fold predicted R^2, and its hyperparameters. */
+static json_t *learned_fit_json(const struct opt_problem *s,
+				const struct surr_result *r, int i)
+{
+	const struct surface *sf = &r->surf[i];
+	json_t *o, *c;
+
+	if (sf->kind == SURF_LINEAR || sf->kind == SURF_QUADRATIC)
+		o = fit_json(s, &r->fit[i]);
+	else
+		o = json_pack("{sosososo}", "r2", num(sf->r2), "rmse", num(sf->rmse),
+			      "press", num(sf->press), "r2_pred", num(sf->r2_pred));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names, sf->kind)));
+	json_object_set_new(o, "r2_kfold", num(sf->r2_kfold));
+	json_object_set_new(o, "kfold", json_integer(sf->kfold));
+	if (sf->kind == SURF_KRIGING) {
+		json_t *t = json_object();
+		for (int k = 0; k < s->n_var; k++)
+			json_object_set_new(t, s->var[k], num(sf->krig.theta[k]));
+		json_object_set_new(o, "theta", t);
+		json_object_set_new(o, "nugget", num(sf->krig.nugget));
+		json_object_set_new(o, "trend", json_string(sf->krig.trend ==
+				    SURF_TREND_LINEAR ? "linear" : "constant"));
+		json_object_set_new(o, "correlation", json_string(sf->krig.corr ==
+				    SURF_MATERN52 ? "matern52" : "gaussian"));
+		if (sf->krig.jitter > 0)
+			json_object_set_new(o, "jitter", num(sf->krig.jitter));
+	}
+	if (sf->kind == SURF_RBF)
+		json_object_set_new(o, "kernel", json_string(sf->rbf.kernel ==
+				    SURF_THIN_PLATE ? "thin-plate" : "cubic"));
+	c = json_object();
+	for (int k = 0; k < SURF_AUTO; k++)
+		if (!isnan(sf->candidate_r2_pred[k]))
+			json_object_set_new(c, name_of(learn_names, k),
+					    num(sf->candidate_r2_pred[k]));
+	if (json_object_size(c))
+		json_object_set_new(o, "candidates_r2_pred", c);
+	else
+		json_decref(c);
+	return o;
+}
+
 /* {"design", "responses", "d_efficiency", "fit"}: the doe output. */
 static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 {
@@ -506,7 +788,10 @@ static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 	}
 	for (int i = 0; i < r->n_fit; i++)
 		json_object_set_new(fit, metric_names[r->fit_metric[i]],
-				    fit_json(&j->opt, &r->fit[i]));
+				    j->sp.sp.learn == SURF_LINEAR ||
+				    j->sp.sp.learn == SURF_QUADRATIC ?
+				    fit_json(&j->opt, &r->fit[i]) :
+				    learned_fit_json(&j->opt, r, i));
 	return json_pack("{sosososo}", "design", d, "responses", y,
 			 "d_efficiency", num(r->d_efficiency), "fit", fit);
 }
@@ -538,6 +823,38 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 	return o;
 }
 
+/* The reliability constraints at a best point: P on the surfaces and
+ * verified, with its interval and runs. */
+static void reliability_json(const struct opt_study *j, const struct surr_result *r,
+			     json_t *best)
+{
+	const struct surr_problem *sp = &j->sp;
+	json_t *a;
+
+	if (!sp->n_rel || !best)
+		return;
+	a = json_array();
+	for (int k = 0; k < sp->n_rel; k++) {
+		int c = sp->rel_con[k];
+		json_t *o = json_pack("{ss}", "metric", metric_names[j->opt.con_metric[c]]);
+		if (!isnan(j->opt.con_max[c]))
+			json_object_set_new(o, "max", json_real(j->opt.con_max[c]));
+		if (!isnan(j->opt.con_min[c]))
+			json_object_set_new(o, "min", json_real(j->opt.con_min[c]));
+		json_object_set_new(o, "probability", json_real(sp->rel_prob[k]));
+		json_object_set_new(o, "p_predicted", num(r->rel_pred_p[k]));
+		if (r->rel_runs[k]) {
+			json_object_set_new(o, "p", num(r->rel_p[k]));
+			json_object_set_new(o, "ci95", json_pack("[oo]", num(r->rel_ci[k][0]),
+								  num(r->rel_ci[k][1])));
+			json_object_set_new(o, "runs", json_integer(r->rel_runs[k]));
+			json_object_set_new(o, "met", json_boolean(r->rel_p[k] >= sp->rel_prob[k]));
+		}
+		json_array_append_new(a, o);
+	}
+	json_object_set_new(best, "reliability", a);
+}
+
 static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 			 json_t *o)
 {
@@ -545,15 +862,27 @@ static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 	int v = r->n_ver > 0;
 
 	if (a->has_front) {
-		json_t *f = json_array();
+		json_t *f = json_array(), *drop = json_array();
+		/* verified: the front is the runs that are ok, feasible and
+		 * not dominated by another run; the others are dropped */
 		for (int i = 0; i < a->n_front; i++)
-			json_array_append_new(f, point_json(j, r, &a->front[i],
-							    v ? &r->ver[i] : NULL));
+			json_array_append_new(v && r->ver_keep && !r->ver_keep[i] ? drop : f,
+					      point_json(j, r, &a->front[i],
+							 v ? &r->ver[i] : NULL));
 		json_object_set_new(o, "front", f);
-		json_object_set_new(o, "hypervolume_predicted", num(a->hypervolume));
+		if (json_array_size(drop))
+			json_object_set_new(o, "front_dropped", drop);
+		else
+			json_decref(drop);
+		json_object_set_new(o, "hypervolume_predicted",
+				    r->hv_predicted_untrusted ? json_null() :
+				    num(a->hypervolume));
+		if (v)
+			json_object_set_new(o, "hypervolume", num(r->hv_verified));
 	} else if (a->has_best) {
 		json_object_set_new(o, "best", point_json(j, r, &a->best,
 							  v ? &r->ver[0] : NULL));
+		reliability_json(j, r, json_object_get(o, "best"));
 	}
 	if (r->best_doe >= 0) {
 		int k = r->best_doe;
@@ -590,12 +919,73 @@ static json_t *result_json(const struct opt_study *j, const struct surr_result *
 	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
 	json_object_set_new(o, "design_type", json_string(name_of(design_names,
 							j->sp.sp.design)));
-	json_object_set_new(o, "surface", json_string(name_of(surface_names,
-							j->sp.sp.surface)));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names,
+							j->sp.sp.learn)));
 	json_object_set_new(o, "failed", failed);
 	optimum_json(j, r, o);
+	if (r->n_warn) {
+		json_t *w = json_array();
+		for (int k = 0; k < r->n_warn; k++)
+			json_array_append_new(w, json_string(r->warn[k]));
+		json_object_set_new(o, "warnings", w);
+	}
 	json_object_set_new(o, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(o, "invalid_runs", json_integer(invalid_runs(r)));
+	json_object_set_new(o, "wall_s", json_real(r->wall_s));
+	return o;
+}
+
+static json_t *region_json(const struct opt_problem *s, const double *lo,
+			   const double *hi)
+{
+	json_t *o = json_object();
+	for (int i = 0; i < s->n_var; i++)
+		json_object_set_new(o, s->var[i], json_pack("[ff]", lo[i], hi[i]));
+	return o;
+}
+
+static json_t *warnings_json(const struct surr_result *r)
+{
+	json_t *w = json_array();
+	for (int k = 0; k < r->n_warn; k++)
+		json_array_append_new(w, json_string(r->warn[k]));
+	return w;
+}
+
+/* The sequential strategy: every iteration (region, design, fit, its
+ * verified optimum), the answer, why it stopped. */
+static json_t *sequential_json(const struct opt_study *j, const struct surr_result *r)
+{
+	json_t *o = json_object(), *its = json_array();
+
+	json_object_set_new(o, "strategy", json_string("sequential"));
+	json_object_set_new(o, "algorithm", json_string(j->opt.algo->name));
+	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
+	json_object_set_new(o, "design_type", json_string(name_of(design_names,
+							j->sp.sp.design)));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names,
+							j->sp.sp.learn)));
+	for (int k = 0; k < r->n_iter; k++) {
+		const struct surr_iter *it = &r->iter[k];
+		json_t *io = doe_json(j, &it->res);
+		json_object_set_new(io, "iteration", json_integer(k + 1));
+		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
+		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
+							   it->res.n_ver ? &it->res.ver[0] : NULL));
+		reliability_json(j, &it->res, json_object_get(io, "best"));
+		json_object_set_new(io, "design_change", num(it->design_change));
+		json_object_set_new(io, "objective_change", num(it->objective_change));
+		json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
+		json_array_append_new(its, io);
+	}
+	json_object_set_new(o, "iterations", its);
+	json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
+	reliability_json(j, r, json_object_get(o, "best"));
+	json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	json_object_set_new(o, "stop", json_string(r->stop));
+	if (r->n_warn)
+		json_object_set_new(o, "warnings", warnings_json(r));
+	json_object_set_new(o, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(o, "wall_s", json_real(r->wall_s));
 	return o;
 }
@@ -653,7 +1043,9 @@ int surrogate_parse(json_t *canonical, int doe_only, struct surr_job *j,
 
 json_t *surrogate_result_json(const struct opt_study *st, const struct surr_result *r)
 {
-	return st->sp.doe_only ? doe_json(st, r) : result_json(st, r);
+	if (st->sp.doe_only)
+		return doe_json(st, r);
+	return st->sp.sequential ? sequential_json(st, r) : result_json(st, r);
 }
 
 /* ---- the problem for an executor's task (api/surrogate_slurm.c) ---- */

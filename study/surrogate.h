@@ -20,6 +20,7 @@
 
 #include "optimize.h"
 #include "../optim/rsm.h"
+#include "../optim/surface.h"
 
 enum surr_design { SURR_D_OPTIMAL, SURR_LATIN_HYPERCUBE, SURR_FULL_FACTORIAL };
 
@@ -34,8 +35,19 @@ struct surr_spec {
 	long long seed;
 	int levels[OPTIM_MAX_VAR];    /* full-factorial: per variable;
 				       * d-optimal: levels[0], the grid */
-	enum doe_model surface;
+	enum doe_model surface;       /* the polynomial; the design's model
+				       * (quadratic for the learning ones) */
+	enum surf_kind learn;         /* what is fitted: SURF_LINEAR or
+				       * SURF_QUADRATIC (= surface), or
+				       * SURF_KRIGING, SURF_RBF, SURF_AUTO */
 	int verify;
+	/* the learning surfaces' options (optim/surface.h); zero: the
+	 * defaults (constant trend, Gaussian correlation, cubic rbf) */
+	enum surf_trend trend;
+	enum surf_corr corr;
+	enum surf_kernel kernel;
+	int nugget_set;               /* 0: 1e-10 */
+	double nugget;                /* < 0: estimated */
 };
 
 struct ext_spec;
@@ -49,6 +61,26 @@ struct surr_problem {
 	const struct ext_spec *ext;      /* NULL: the built-in model */
 	const struct surr_remote *remote;/* NULL: this process runs the
 					  * design points */
+	/* Reliability constraints (SPEC 14): constraint rel_con[k] of opt
+	 * must hold with probability rel_prob[k] under the relative normal
+	 * scatter scatter_rel[i] of design variable scatter_var[i].  On the
+	 * surfaces the constraint reads the rel_prob quantile of the metric
+	 * over rel_samples draws (common to every candidate); the optimum is
+	 * verified by rel_verify runs of such draws (P with its Wilson
+	 * interval).  One objective. */
+	int n_rel;
+	int rel_con[OPTIM_MAX_CON];
+	double rel_prob[OPTIM_MAX_CON];
+	int n_scatter;
+	int scatter_var[OPTIM_MAX_VAR];
+	double scatter_rel[OPTIM_MAX_VAR];
+	int rel_samples, rel_verify;
+	/* "strategy": "sequential" (SRSM, study/sequential.c): iterations
+	 * of the study above in a subregion that pans and zooms */
+	int sequential;
+	int iterations;                  /* at most */
+	double initial_range;            /* the first region's width, a
+					  * fraction of the box, (0, 1] */
 };
 
 /* The design points run elsewhere (a Slurm job array, api/surrogate_
@@ -86,17 +118,69 @@ struct surr_result {
 	double d_efficiency;
 	int n_fit;
 	int fit_metric[SURR_MAX_FIT];
-	struct rsm_fit fit[SURR_MAX_FIT];
+	struct rsm_fit fit[SURR_MAX_FIT];   /* the polynomials (learn linear
+					     * or quadratic, or auto's pick) */
+	struct surface *surf;         /* n_fit, malloc'd: what predicts */
+	int n_warn;
+	char **warn;                  /* malloc'd: where the surfaces are
+				       * not to be believed, fallbacks */
 	int best_doe;                 /* index of the best feasible design
 				       * point (one objective), -1 none */
 	int has_opt;                  /* the optimisation ran */
 	struct algo_result r;         /* on the surfaces: raw = predicted */
 	int n_ver;                    /* verified points (best, or front) */
 	struct algo_point *ver;       /* malloc'd, the real runs */
+	/* reliability constraints at the optimum: on the surfaces and
+	 * verified (P(constraint holds), its Wilson interval, the runs) */
+	double rel_pred_p[OPTIM_MAX_CON], rel_p[OPTIM_MAX_CON];
+	double rel_ci[OPTIM_MAX_CON][2];
+	int rel_runs[OPTIM_MAX_CON];
+	int *ver_keep;                /* n_ver (a front, verified): 1 when
+				       * the run is ok, feasible and not
+				       * dominated by another verified run */
+	int n_kept;
+	double hv_verified;           /* hypervolume of the kept runs (the
+				       * reference by NSGA-II's rule on
+				       * their verified values); NAN */
+	int hv_predicted_untrusted;   /* a front prediction outside its
+				       * metric's physical range */
 	long evaluations;             /* real runs (design + verification) */
 	double wall_s;
 	int resumed_at;               /* design points a checkpoint held, -1 */
+	/* sequential: every iteration; best (r.best) and ver[0] are those of
+	 * iteration best_iter; x, u, raw hold no design (N 0) */
+	int n_iter;
+	struct surr_iter *iter;       /* malloc'd */
+	int best_iter;
+	char stop[96];                /* why the iterations stopped */
 };
+
+/* One iteration of a sequential study: its region and its single-stage
+ * study there (verified), and how far its verified optimum moved. */
+struct surr_iter {
+	double lo[OPTIM_MAX_VAR], hi[OPTIM_MAX_VAR];
+	struct surr_result res;
+	double objective;             /* verified, minimised units (NAN failed) */
+	double violation;             /* verified constraint violation, 0 feasible */
+	double design_change, objective_change;   /* NAN at the first */
+};
+
+/* The sequential strategy (SRSM): iterations of surr_run in a region
+ * placed by optim/srsm.h, each verified; stops when the verified optimum
+ * moves less than 1 % of the box and its objective changes less than
+ * 1 %, or after p->iterations.  The answer is the best verified design
+ * of all iterations (feasible where any verified run was).  Progress per
+ * iteration (generation = iteration, 1-based); a checkpoint holds every
+ * iteration's own, so a resumed study runs only what is missing (an
+ * iteration done before reruns only its verification).  One objective;
+ * no remote design points.  As surr_run otherwise. */
+int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
+		 struct surr_result *res, struct err *e);
+
+/* The physical range of a metric (a prediction outside is flagged):
+ * [0, inf) for injury values, decelerations, lengths and speeds, [0, 1]
+ * for a risk, [0, 100] for a percentage; unbounded otherwise. */
+void surr_metric_range(int metric, double *lo, double *hi);
 
 /* Run p.  0 with res filled (surr_result_release), or -1 with e set:
  * ERR_CANCELLED when c asked to stop, ERR_UNUSABLE when the surfaces

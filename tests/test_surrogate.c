@@ -10,13 +10,26 @@
  *    above 0.99 (measured 0.9998 / 0.9994 for hic15 and 0.9989 / 0.9959
  *    for max_deformation_m; a smooth response over a narrow box);
  *  - the same with NSGA-II: every front point carries design, predicted
- *    and verified metrics;
+ *    and verified metrics; the front holds only verified feasible points
+ *    no other verified point dominates (the rest in front_dropped), with
+ *    its verified hypervolume;
+ *  - issue 23's wide box (eidv, 56 km/h, lambda 0.1-0.3, mu1 0.1-2,
+ *    mu2 0.1-5): the quadratic's negative HIC15 is warned of and its
+ *    predicted hypervolume withheld, the verified front non-dominated;
+ *    "auto" picks kriging there;
  *  - cancel after 7 design points with checkpoints, then resume: the same
  *    result as an uninterrupted run (wall_s aside), and the resumed run
  *    simulates only the points still missing;
  *  - the doe kind prints exactly {design, responses, d_efficiency, fit};
+ *  - reliability constraints: an analytic problem with a known
+ *    reliability-based optimum (through tests/external/analytic.sh) and
+ *    kamal_eidv with scattered stiffness factors; their errors;
+ *  - the sequential strategy (SRSM): kamal_eidv at deformation <=
+ *    0.215 m ends feasible, an analytic problem reaches its optimum;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
+#include <limits.h>
+#include <stdlib.h>
 #include <string.h>
 #include "test.h"
 #include "../api/optimization.h"
@@ -188,9 +201,30 @@ static void test_front(void)
 		      json_is_object(json_object_get(p, "metrics"));
 	}
 	CHECK(ok, "each front point has design, predicted and metrics");
+	/* the verified front: no point dominated by another's verified
+	 * metrics, each feasible; the others in front_dropped */
+	for (size_t i = 0; i < json_array_size(front); i++) {
+		json_t *p = json_array_get(front, i);
+		CHECK(json_is_true(json_object_get(p, "feasible")), "front point %zu infeasible", i);
+		for (size_t k = 0; k < json_array_size(front); k++) {
+			json_t *q = json_array_get(front, k);
+			double ph = metric(p, "hic15"), pd = metric(p, "max_deformation_m");
+			double qh = metric(q, "hic15"), qd = metric(q, "max_deformation_m");
+			CHECK(k == i || !(qh <= ph && qd <= pd && (qh < ph || qd < pd)),
+			      "verified front point %zu dominated by %zu", i, k);
+		}
+	}
+	CHECK(json_is_number(json_object_get(res, "hypervolume")),
+	      "a verified hypervolume");
 	CHECK(json_integer_value(json_object_get(res, "evaluations")) ==
-	      30 + (json_int_t)json_array_size(front), "design + one run per "
-	      "front point");
+	      30 + (json_int_t)(json_array_size(front) +
+				json_array_size(json_object_get(res, "front_dropped"))),
+	      "design + one run per front point");
+	printf("nsga2 on the surfaces: %zu front points verified non-dominated, %zu dropped, "
+	       "hypervolume verified %.6g (predicted %.6g)\n", json_array_size(front),
+	       json_array_size(json_object_get(res, "front_dropped")),
+	       json_number_value(json_object_get(res, "hypervolume")),
+	       json_number_value(json_object_get(res, "hypervolume_predicted")));
 	json_decref(x.last);
 	json_decref(res);
 	json_decref(b);
@@ -349,10 +383,474 @@ static void test_canonical(void)
 	json_decref(b);
 }
 
+/* The verified front of res: each point feasible, none dominated by
+ * another's verified (hic15, max_deformation_m). */
+static int front_nondominated(json_t *front)
+{
+	int ok = 1;
+	for (size_t i = 0; i < json_array_size(front); i++) {
+		json_t *p = json_array_get(front, i);
+		ok &= json_is_true(json_object_get(p, "feasible"));
+		for (size_t k = 0; k < json_array_size(front); k++) {
+			json_t *q = json_array_get(front, k);
+			double ph = metric(p, "hic15"), pd = metric(p, "max_deformation_m");
+			double qh = metric(q, "hic15"), qd = metric(q, "max_deformation_m");
+			ok &= k == i || !(qh <= ph && qd <= pd && (qh < ph || qd < pd));
+		}
+	}
+	return ok;
+}
+
+static int has_warning(json_t *res, const char *part)
+{
+	json_t *w = json_object_get(res, "warnings");
+	for (size_t i = 0; i < json_array_size(w); i++)
+		if (strstr(json_string_value(json_array_get(w, i)), part))
+			return 1;
+	return 0;
+}
+
+/* Issue 23: eidv at 56 km/h over a wide box, 30-point D-optimal.  The
+ * quadratic predicts negative HIC15 along the front: a warning says so,
+ * the predicted hypervolume is withheld, the front keeps only verified
+ * non-dominated points.  "auto" picks kriging for both responses (LOO
+ * predicted R^2 above the quadratic's) and predicts no negative HIC. */
+static void test_wide_box(void)
+{
+	static const char *fmt = "{\"model\": \"eidv\", \"speed_kmh\": 56,"
+		"\"variables\": {\"lambda1\": [0.1, 0.3], \"mu1\": [0.1, 2],"
+		"\"lambda2\": [0.1, 0.3], \"mu2\": [0.1, 5]},"
+		"\"objectives\": [\"hic15\", \"max_deformation_m\"],"
+		"\"algorithm\": \"nsga2\", \"population\": 20, \"generations\": 30,"
+		"\"strategy\": \"surrogate\", \"surrogate\": {\"design\": {\"type\":"
+		"\"d-optimal\", \"points\": 30, \"seed\": 1}, \"surface\": \"%s\"}}";
+	const char *kinds[] = {"quadratic", "auto"};
+
+	for (int t = 0; t < 2; t++) {
+		char text[1024];
+		json_error_t je;
+		struct ctx x;
+		struct err e;
+		json_t *b, *res, *front, *fit;
+		snprintf(text, sizeof(text), fmt, kinds[t]);
+		b = json_loads(text, 0, &je);
+		ctx_init(&x, 2);
+		res = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res != NULL, "wide box %s: %s", kinds[t], e.msg);
+		if (!res) {
+			json_decref(b);
+			continue;
+		}
+		front = json_object_get(res, "front");
+		fit = json_object_get(res, "fit");
+		CHECK(json_array_size(front) > 1, "wide box %s: a front", kinds[t]);
+		CHECK(front_nondominated(front), "wide box %s: the verified front has a "
+		      "dominated or infeasible point", kinds[t]);
+		CHECK(json_is_number(json_object_get(res, "hypervolume")),
+		      "wide box %s: no verified hypervolume", kinds[t]);
+		if (t == 0) {
+			CHECK(has_warning(res, "'hic15' is predicted outside its physical range"),
+			      "wide box quadratic: no warning of negative HIC15");
+			CHECK(json_is_null(json_object_get(res, "hypervolume_predicted")),
+			      "wide box quadratic: a hypervolume on negative HIC15");
+		} else {
+			double q = json_number_value(json_object_get(json_object_get(
+				json_object_get(fit, "hic15"), "candidates_r2_pred"), "quadratic"));
+			CHECK(!strcmp(json_string_value(json_object_get(json_object_get(fit, "hic15"),
+				"surface")), "kriging"), "wide box auto: hic15 not kriging");
+			CHECK(json_number_value(json_object_get(json_object_get(fit, "hic15"),
+				"r2_pred")) > q, "wide box auto: kriging no better than the quadratic");
+			CHECK(!has_warning(res, "physical range"), "wide box auto: negative HIC15");
+			printf("wide box, auto: hic15 %s r2_pred %.4f (quadratic %.4f), %zu front points "
+			       "kept, %zu dropped\n",
+			       json_string_value(json_object_get(json_object_get(fit, "hic15"), "surface")),
+			       json_number_value(json_object_get(json_object_get(fit, "hic15"), "r2_pred")),
+			       q, json_array_size(front),
+			       json_array_size(json_object_get(res, "front_dropped")));
+		}
+		for (size_t i = 0; i < json_array_size(json_object_get(res, "warnings")); i++)
+			printf("  wide box %s warning: %s\n", kinds[t], json_string_value(
+				json_array_get(json_object_get(res, "warnings"), i)));
+		json_decref(x.last);
+		json_decref(res);
+		json_decref(b);
+	}
+}
+
+/* Issue 23's narrow box with deformation <= 0.215 m: the single-stage
+ * surrogate lands on the constraint and its verification is 0.06 % over
+ * (no feasible design); the sequential strategy (SRSM) ends with a
+ * feasible verified design.  Every iteration has its region, design and
+ * verified optimum; the evaluations add up; a study cancelled after its
+ * second iteration's design and resumed gives the same result. */
+static void test_sequential_kamal(void)
+{
+	static const char *seq = "\"strategy\": \"sequential\", \"objectives\": [\"hic15\"],"
+		"\"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+		"\"max_deformation_m\", \"max\": 0.215}], \"surrogate\": {\"design\": "
+		"{\"type\": \"d-optimal\", \"points\": 30, \"seed\": 1}}";
+	char text[2048];
+	json_error_t je;
+	struct ctx x, y;
+	struct err e;
+	json_t *b, *res, *best, *its, *r2;
+	long sum = 0;
+
+	snprintf(text, sizeof(text), "{%s, %s}", box, seq);
+	/* box carries "strategy": "surrogate" first; the later key wins */
+	b = json_loads(text, 0, &je);
+	CHECK(b != NULL, "sequential problem json: %s", je.text);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "sequential kamal_eidv: %s", e.msg);
+	if (!res) {
+		json_decref(b);
+		return;
+	}
+	best = json_object_get(res, "best");
+	its = json_object_get(res, "iterations");
+	CHECK(!strcmp(json_string_value(json_object_get(res, "strategy")), "sequential"),
+	      "strategy sequential");
+	CHECK(json_is_true(json_object_get(best, "feasible")), "sequential: the verified "
+	      "design is not feasible (deformation %.7f m)", metric(best, "max_deformation_m"));
+	CHECK(json_array_size(its) >= 2, "sequential: %zu iterations", json_array_size(its));
+	for (size_t i = 0; i < json_array_size(its); i++) {
+		json_t *it = json_array_get(its, i);
+		CHECK(json_is_object(json_object_get(it, "region")) &&
+		      json_array_size(json_object_get(it, "design")) == 30 &&
+		      json_is_object(json_object_get(json_object_get(it, "best"), "metrics")),
+		      "iteration %zu has region, 30 design points and a verified optimum", i + 1);
+		sum += (long)json_integer_value(json_object_get(it, "evaluations"));
+		printf("  sequential iteration %zu: hic15 verified %.4f, deformation %.7f m, %s\n",
+		       i + 1, metric(json_object_get(it, "best"), "hic15"),
+		       metric(json_object_get(it, "best"), "max_deformation_m"),
+		       json_is_true(json_object_get(json_object_get(it, "best"), "feasible")) ?
+		       "feasible" : "infeasible");
+	}
+	CHECK(sum == json_integer_value(json_object_get(res, "evaluations")),
+	      "evaluations %lld, the iterations' sum %ld",
+	      (long long)json_integer_value(json_object_get(res, "evaluations")), sum);
+	printf("sequential kamal_eidv, deformation <= 0.215 m: HIC15 %.4f at %.7f m "
+	       "(iteration %lld), %s; %lld real runs\n", metric(best, "hic15"),
+	       metric(best, "max_deformation_m"),
+	       (long long)json_integer_value(json_object_get(res, "best_iteration")),
+	       json_string_value(json_object_get(res, "stop")),
+	       (long long)json_integer_value(json_object_get(res, "evaluations")));
+	/* cancel in the second iteration, then resume */
+	ctx_init(&y, 2);
+	y.stop_after = x.progress_calls / 2;
+	r2 = run_kind(&job_kind_optimization, b, &y, &e);
+	CHECK(r2 == NULL && e.status == ERR_CANCELLED, "sequential: not cancelled");
+	if (!r2 && y.last) {
+		json_t *ck = y.last;
+		ctx_init(&y, 2);
+		y.resume = ck;
+		r2 = run_kind(&job_kind_optimization, b, &y, &e);
+		CHECK(r2 != NULL, "sequential resume: %s", e.msg);
+		if (r2) {
+			char *s1 = dump_nowall(res), *s2 = dump_nowall(r2);
+			CHECK(!strcmp(s1, s2), "the resumed sequential study differs");
+			free(s1);
+			free(s2);
+		}
+		json_decref(ck);
+	}
+	json_decref(y.last);
+	json_decref(r2);
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+/* SRSM on an analytic constrained problem through the external solver
+ * (tests/external/analytic.sh): minimise lambda1 + mu1 subject to
+ * lambda1 mu1 >= 1 over [0.2, 2] x [0.2, 5] with linear surfaces, which
+ * cannot follow the curved constraint from one design: the verified best
+ * reaches the known optimum 2 within 1 % (and (1, 1) within 5 %). */
+static void test_sequential_analytic(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best;
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"sequential\", \"variables\": {\"lambda1\": [0.2, 2], "
+		 "\"mu1\": [0.2, 5]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1}],"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 6,"
+		 "\"seed\": 1}, \"surface\": \"linear\", \"iterations\": 20}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "sequential analytic: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		double f = metric(best, "hic15");
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		printf("sequential analytic: best %.6f at (%.4f, %.4f), known 2 at (1, 1); %zu "
+		       "iterations, %s\n", f, l, m, json_array_size(json_object_get(res, "iterations")),
+		       json_string_value(json_object_get(res, "stop")));
+		CHECK(json_is_true(json_object_get(best, "feasible")), "analytic: infeasible");
+		CHECK_NEAR(f, 2, 0.01, "analytic objective");
+		CHECK(fabs(l - 1) < 0.05 && fabs(m - 1) < 0.05, "analytic design (%g, %g)", l, m);
+		/* one stage of the same: far from it */
+		json_t *first = json_array_get(json_object_get(res, "iterations"), 0);
+		printf("  its first iteration (= the single-stage study): %.4f, %s\n",
+		       metric(json_object_get(first, "best"), "hic15"),
+		       json_is_true(json_object_get(json_object_get(first, "best"), "feasible")) ?
+		       "feasible" : "infeasible");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+static void test_sequential_errors(void)
+{
+	static const struct {
+		const char *extra, *field;
+	} bad[] = {
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\", \"max_deformation_m\"],"
+		 "\"algorithm\": \"nsga2\"", "objectives"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"verify\": false}", "surrogate.verify"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"iterations\": 0}", "surrogate.iterations"},
+		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
+		 "{\"initial_range_pct\": 0}", "surrogate.initial_range_pct"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"iterations\": 5}",
+		 "surrogate.iterations"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"kriging\": {\"trend\": \"linear\"}}",
+		 "surrogate.kriging"},
+		{"\"objectives\": [\"hic15\"], \"surrogate\": {\"surface\": \"kriging\","
+		 "\"kriging\": {\"nugget\": 2}}", "surrogate.kriging.nugget"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		char text[2048];
+		json_error_t je;
+		json_t *b, *c;
+		struct err e;
+		snprintf(text, sizeof(text), "{%s, %s}", box, bad[i].extra);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		c = job_kind_optimization.validate(b, &e);
+		CHECK(c == NULL && e.status == ERR_UNUSABLE && !strcmp(e.field, bad[i].field),
+		      "sequential error %zu: status %d field '%s' (want 422 '%s'): %s", i,
+		      e.status, e.field, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
+/* The kriging options: a linear trend and an estimated nugget reach the
+ * fit (and the canonical problem), a bad trend names its field. */
+static void test_kriging_options(void)
+{
+	json_t *b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		"\"surrogate\": {\"design\": {\"points\": 30}, \"surface\": \"kriging\","
+		"\"kriging\": {\"trend\": \"linear\", \"nugget\": \"estimate\"}}");
+	struct ctx x;
+	struct err e;
+	json_t *res, *canon, *f;
+
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon && !strcmp(json_string_value(json_object_get(json_object_get(json_object_get(
+		canon, "surrogate"), "kriging"), "nugget")), "estimate"), "canonical kriging options");
+	json_decref(canon);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "kriging options: %s", e.msg);
+	f = json_object_get(json_object_get(res, "fit"), "hic15");
+	CHECK(f && !strcmp(json_string_value(json_object_get(f, "trend")), "linear") &&
+	      json_number_value(json_object_get(f, "r2_pred")) > 0.99,
+	      "kriging linear trend: r2_pred %g", json_number_value(json_object_get(f, "r2_pred")));
+	printf("kriging, linear trend, estimated nugget, narrow box: hic15 r2_pred %.5f, nugget "
+	       "%.3g; optimum hic15 verified %.4f\n", json_number_value(json_object_get(f, "r2_pred")),
+	       json_number_value(json_object_get(f, "nugget")),
+	       metric(json_object_get(res, "best"), "hic15"));
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+	b = problem("\"objectives\": [\"hic15\"], \"surrogate\": {\"surface\": \"auto\","
+		    "\"kriging\": {\"trend\": \"cubic\"}}");
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(!canon && e.status == ERR_BAD_INPUT && !strcmp(e.field, "surrogate.kriging.trend"),
+	      "bad trend: %d '%s'", e.status, e.field);
+	json_decref(canon);
+	json_decref(b);
+}
+
+/* A reliability-based design with a known answer, through the external
+ * solver tests/external/analytic.sh: minimise lambda1 + mu1 subject to
+ * P(lambda1 mu1 >= 1) >= 0.95 with both scattered N(x, 5 % of x).  The
+ * product is lambda1 mu1 W, W = (1 + 0.05 z1)(1 + 0.05 z2) whatever the
+ * design, so the constraint is lambda1 mu1 >= 1 / q, q = W's 5 % quantile
+ * = 0.88584 (Monte Carlo over 2e7 draws), and the optimum is lambda1 = mu1
+ * = 1 / sqrt(q) = 1.06249, objective 2.12497.  Quadratic surfaces are
+ * exact for the product: the design within 1 %, the objective within 1 %;
+ * the 200 verification runs' Wilson interval holds 0.95 and the
+ * surfaces' P is within 0.02 of it. */
+static void test_reliability_analytic(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best, *rel;
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"surrogate\", \"variables\": {\"lambda1\": [0.5, 2], "
+		 "\"mu1\": [0.5, 2]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1,"
+		 "\"probability\": 0.95}], \"uncertainty\": {\"lambda1\": {\"normal_rel\":"
+		 "0.05}, \"mu1\": {\"normal_rel\": 0.05}},"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 9,"
+		 "\"seed\": 1}, \"surface\": \"quadratic\"}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "reliability analytic: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		double f = metric(best, "hic15"), t = 1.0624855, p = json_number_value(json_object_get(rel, "p"));
+		double lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+		double hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+		double pp = json_number_value(json_object_get(rel, "p_predicted"));
+		printf("reliability analytic: (%.5f, %.5f) objective %.5f, known (%.5f, %.5f) %.5f; "
+		       "P verified %.3f [%.3f, %.3f] over %lld runs, on the surfaces %.3f\n", l, m, f,
+		       t, t, 2 * t, p, lo, hi,
+		       (long long)json_integer_value(json_object_get(rel, "runs")), pp);
+		CHECK_NEAR(l, t, 0.01, "lambda1");
+		CHECK_NEAR(m, t, 0.01, "mu1");
+		CHECK_NEAR(f, 2 * t, 0.01, "objective");
+		CHECK(lo <= 0.95 && 0.95 <= hi, "0.95 outside [%g, %g]", lo, hi);
+		CHECK(fabs(pp - 0.95) <= 0.02, "surfaces' P %g", pp);
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 9 + 1 + 200,
+		      "runs: design, optimum, 200 scattered");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+/* kamal_eidv over the narrow box with lambda1 and lambda2 scattered by
+ * 5 %: P(deformation <= 0.222 m) >= 0.95 moves the optimum off the
+ * deterministic one (the corner, 0.2209 m), verified by 200 runs; the
+ * reliability is reported (and warned of where the surfaces, which
+ * extrapolate beyond the box there, disagree with the runs). */
+static void test_reliability_kamal(void)
+{
+	json_t *b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		"\"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.222,"
+		"\"probability\": 0.95}], \"uncertainty\": {\"lambda1\": {\"normal_rel\": 0.05},"
+		"\"lambda2\": {\"normal_rel\": 0.05}}, \"surrogate\": {\"design\": {\"points\": 30}}");
+	struct ctx x;
+	struct err e;
+	json_t *res, *best, *rel, *canon;
+
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon && json_number_value(json_object_get(json_array_get(json_object_get(canon,
+		"constraints"), 0), "probability")) == 0.95 &&
+	      json_is_object(json_object_get(canon, "uncertainty")),
+	      "canonical: the probability and the uncertainty kept");
+	json_decref(canon);
+	ctx_init(&x, 2);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	CHECK(res != NULL, "reliability kamal: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l2 = json_number_value(json_object_get(json_object_get(best, "design"), "lambda2"));
+		printf("reliability kamal_eidv: lambda2 %.4f (deterministic 0.09), HIC15 %.4f, "
+		       "deformation %.5f m; P(<= 0.222 m) verified %.3f [%.3f, %.3f], on the surfaces "
+		       "%.3f\n", l2, metric(best, "hic15"), metric(best, "max_deformation_m"),
+		       json_number_value(json_object_get(rel, "p")),
+		       json_number_value(json_array_get(json_object_get(rel, "ci95"), 0)),
+		       json_number_value(json_array_get(json_object_get(rel, "ci95"), 1)),
+		       json_number_value(json_object_get(rel, "p_predicted")));
+		CHECK(json_integer_value(json_object_get(rel, "runs")) == 200, "200 runs");
+		CHECK(json_is_true(json_object_get(rel, "met")), "reliability not met");
+		CHECK(l2 > 0.09 + 1e-4, "the reliable design stayed at the deterministic corner");
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 30 + 1 + 200,
+		      "runs %lld", (long long)json_integer_value(json_object_get(res, "evaluations")));
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+static void test_reliability_errors(void)
+{
+	static const struct {
+		const char *extra, *field;
+		int status;
+	} bad[] = {
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 1.5}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
+		 "constraints[0].probability", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}]", "uncertainty", 422},
+		{"\"objectives\": [\"hic15\"], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
+		 "uncertainty", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 1]}}",
+		 "uncertainty.speed_kmh", 422},
+		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
+		 "\"probability\": 0.9}], \"uncertainty\": {\"mu1\": {\"normal\": [2, 0.1]}}",
+		 "uncertainty.mu1", 400},
+		{"\"objectives\": [\"hic15\", \"max_deformation_m\"], \"algorithm\": \"nsga2\","
+		 "\"constraints\": [{\"metric\": \"hic15\", \"max\": 50, \"probability\": 0.9}],"
+		 "\"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}", "objectives", 422},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		char text[2048];
+		json_error_t je;
+		json_t *b, *c;
+		struct err e;
+		snprintf(text, sizeof(text), "{%s, %s}", box, bad[i].extra);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		c = job_kind_optimization.validate(b, &e);
+		CHECK(c == NULL && e.status == bad[i].status && !strcmp(e.field, bad[i].field),
+		      "reliability error %zu: status %d field '%s' (want %d '%s'): %s", i,
+		      e.status, e.field, bad[i].status, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
 int main(void)
 {
 	test_kamal_eidv();
+	test_reliability_analytic();
+	test_reliability_kamal();
+	test_reliability_errors();
+	test_kriging_options();
 	test_front();
+	test_wide_box();
+	test_sequential_kamal();
+	test_sequential_analytic();
+	test_sequential_errors();
 	test_resume();
 	test_doe_kind();
 	test_errors();
