@@ -505,7 +505,7 @@ struct opt_binding {
 struct opt_binding *opt_bind(const struct opt_problem *s,
 			     struct optim_problem *p)
 {
-	struct opt_binding *ob = xmalloc(sizeof(*ob));
+	struct opt_binding *ob = xcalloc(1, sizeof(*ob));  /* not a smooth stage */
 
 	ob->b.s = s;
 	memcpy(&ob->b.sc, &s->base, sizeof(ob->b.sc));
