@@ -54,6 +54,78 @@ json_t *validity_encode(const struct validity *v)
 	return a;
 }
 
+static json_t *pair(double v, double p)
+{
+	return json_pack("{s:f,s:f}", "vehicle", v, "partner", p);
+}
+
+/* The partner's metrics and the collision figures (SPEC 12). */
+static void collision_encode(const struct scenario *sc, const struct sim *r,
+			     json_t *o)
+{
+	const struct sim_collision *cx = r->coll;
+	const struct collision_summary *s = &cx->sum;
+	json_t *pa = json_object(), *c = json_object();
+	static const char *const kinds[] = {"rigid_barrier", "moving_barrier",
+					    "deformable_barrier", "vehicle"};
+
+	json_object_set_new(pa, "type", json_string(kinds[sc->load_case.spec.type]));
+	if (sc->load_case.spec.type == COLLISION_VEHICLE) {
+		json_object_set_new(pa, "model", json_string(cx->pmi.m->id));
+		json_object_set_new(pa, "metrics", metrics_encode(&cx->pmi, &cx->pmx));
+	}
+	json_object_set_new(o, "partner", pa);
+	json_object_set_new(c, "closing_speed_kmh", json_real(s->closing_speed_kmh));
+	json_object_set_new(c, "delta_v_kmh", pair(s->delta_v_kmh[0], s->delta_v_kmh[1]));
+	json_object_set_new(c, "final_velocity_kmh",
+			    pair(s->final_velocity_kmh[0], s->final_velocity_kmh[1]));
+	json_object_set_new(c, "energy_absorbed_j",
+			    pair(s->energy_absorbed_j[0], s->energy_absorbed_j[1]));
+	json_object_set_new(c, "restitution", json_real(s->restitution));
+	json_object_set_new(c, "ees_kmh", pair(s->ees_kmh[0], s->ees_kmh[1]));
+	json_object_set_new(c, "overlap", json_real(sc->load_case.overlap));
+	json_object_set_new(c, "note", json_string(
+		"1-D collision: head-on along one axis, no yaw; an overlap engages "
+		"that share of each chain model's structure and add-ons"));
+	json_object_set_new(o, "collision", c);
+}
+
+/* The pulse arrays a collision adds, along the vehicle's direction of
+ * travel: the vehicle's and its occupant's velocity, the partner's
+ * deceleration and velocity (the partner vehicle's body, or the
+ * trolley; the fixed wall has none). */
+static const char *const coll_cols[] = {"vehicle_velocity_kmh",
+	"occupant_velocity_kmh", "partner_decel_g", "partner_velocity_kmh"};
+enum { N_COLL_COLS = 4 };
+
+static double coll_value(const struct sim *r, int k, int i)
+{
+	const struct collision *c = &r->coll->c;
+	const struct trace *ct = &r->coll->ctr;
+	int nm = ct->n_masses;
+	int pm = c->n_sides > 1 ? c->mass0[1]
+		 : c->m_body >= 0 ? c->m_body
+		 : c->spec.type == COLLISION_MOVING_BARRIER ? c->m_iface : -1;
+
+	switch (k) {
+	case 0: return 3.6 * ct->v[i * nm + c->mass0[0]];
+	case 1: return 3.6 * ct->v[i * nm + c->mass0[0] + 1];
+	/* deceleration along the partner's own direction of travel */
+	case 2: return pm < 0 ? 0 : ct->a[i * nm + pm] / G_ACCEL;
+	default: return pm < 0 ? 0 : 3.6 * ct->v[i * nm + pm];
+	}
+}
+
+static void collision_pulse(const struct sim *r, json_t *p)
+{
+	for (int k = 0; k < N_COLL_COLS; k++) {
+		json_t *a = json_array();
+		for (int i = 0; i < r->coll->ctr.n; i++)
+			json_array_append_new(a, json_real(coll_value(r, k, i)));
+		json_object_set_new(p, coll_cols[k], a);
+	}
+}
+
 json_t *result_encode(const struct scenario *sc, const struct sim *r)
 {
 	char id[65];
@@ -71,6 +143,8 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 	json_object_set_new(o, "metrics", mx);
 	json_object_set_new(o, "valid", json_boolean(r->val.valid));
 	json_object_set_new(o, "warnings", validity_encode(&r->val));
+	if (r->coll)
+		collision_encode(sc, r, o);
 	if (sc->pulse) {
 		struct pulse_column c[PULSE_MAX_COLS];
 		int nc = pulse_columns(r, c, PULSE_MAX_COLS);
@@ -81,6 +155,8 @@ json_t *result_encode(const struct scenario *sc, const struct sim *r)
 				json_array_append_new(a, json_real(pulse_value(&c[k], i)));
 			json_object_set_new(p, c[k].name, a);
 		}
+		if (r->coll)
+			collision_pulse(r, p);
 		json_object_set_new(o, "pulse", p);
 	}
 	json_object_set_new(sv, "integrator", json_string(r->tr.method ? r->tr.method : ""));
@@ -105,12 +181,17 @@ char *pulse_csv(const struct sim *r)
 	/* about 12 bytes a cell: room for the whole table at once */
 	strbuf_init(&sb, (size_t)(r->tr.n + 1) * (size_t)nc * 12 + 1024);
 	csv_init(&w, &sb);
+	int ncc = r->coll ? N_COLL_COLS : 0;
 	for (int k = 0; k < nc; k++)
 		csv_str(&w, c[k].name);
+	for (int k = 0; k < ncc; k++)
+		csv_str(&w, coll_cols[k]);
 	csv_end_row(&w);
 	for (int i = 0; i < r->tr.n; i++) {
 		for (int k = 0; k < nc; k++)
 			csv_num(&w, pulse_value(&c[k], i));
+		for (int k = 0; k < ncc; k++)
+			csv_num(&w, coll_value(r, k, i));
 		csv_end_row(&w);
 	}
 	return strbuf_detach(&sb, NULL);
@@ -199,6 +280,20 @@ json_t *models_encode(void)
 		json_array_append_new(sf, json_pack("{s:s, s:s, s:s}", "name", d->name,
 						    "unit", d->unit, "doc", d->doc));
 	json_object_set_new(r, "scenario_fields", sf);
+	/* the load-case face presets (SPEC 12, docs/load_cases.md) */
+	json_t *faces = json_array();
+	for (int i = 0; collision_face_presets[i]; i++) {
+		struct collision_face f;
+		json_t *pts = json_array();
+		collision_face_preset(collision_face_presets[i], &f);
+		for (int k = 0; k < f.n; k++)
+			json_array_append_new(pts, json_pack("[ff]", f.d_m[k], f.f_n[k]));
+		json_array_append_new(faces, json_pack(
+			"{s:s,s:s,s:o,s:f,s:f}", "name", collision_face_presets[i],
+			"doc", collision_face_preset_docs[i], "force_deflection_n", pts,
+			"unloading_slope_n_per_m", f.unload_k, "mass_kg", f.mass_kg));
+	}
+	json_object_set_new(r, "load_case_faces", faces);
 	json_object_set_new(r, "version", json_string(CRASHPULSE_VERSION));
 	return r;
 }

@@ -80,7 +80,9 @@ static int n_stages(const struct opt_problem *p)
 
 long opt_problem_cost(const struct opt_problem *p)
 {
-	return speed_cost(p) * n_stages(p);
+	return speed_cost(p) * n_stages(p) *
+	       (p->n_case > 0 ? p->n_case : 1) *
+	       (p->adaptive ? 1 + p->n_case : 1);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -88,6 +90,11 @@ long opt_problem_cost(const struct opt_problem *p)
 struct bind {
 	const struct opt_problem *s;
 	struct scenario sc;    /* the base at this speed (shares model data) */
+	/* with load cases: the outputs past the worst case and the validity,
+	 * each a metric over one case or the mean */
+	int n_extra;
+	int extra_metric[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
+	int extra_over[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
 	/* a smooth-schedule stage: the previous speed's design and the
 	 * penalty weight (objective units per squared range fraction) */
 	int smooth;
@@ -117,12 +124,61 @@ static void bind_tctx_free(void *ud, void *tctx)
 	free(t);
 }
 
+/* Every load case of the problem at x: the worst case of each metric,
+ * all valid, the single-case and mean outputs. */
+static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
+			   const double *x, double *raw)
+{
+	const struct opt_problem *s = b->s;
+	int nm = n_metrics(), valid = 1;
+	double sum[OPTIM_MAX_OBJ + OPTIM_MAX_CON] = {0};
+	struct scenario sc;
+	struct err e;
+
+	for (int k = 0; k < nm; k++)
+		raw[k] = -INFINITY;
+	for (int c = 0; c < s->n_case; c++) {
+		memcpy(&sc, &b->sc, sizeof(sc));
+		sc.load_case = s->cases[c].lc;
+		if (scenario_set(&sc, "speed_kmh", s->cases[c].speed_kmh, &e))
+			return -1;
+		for (int i = 0; i < s->n_var; i++)
+			if (scenario_set(&sc, s->var[i], x[i], &e))
+				return -1;
+		if (sim_run(&sc, t->solver, &t->sim, &e))
+			return -1;
+		for (int k = 0; k < nm; k++) {
+			double v;
+			if (metric_get(&t->sim.mx, metric_names[k], &v))
+				return -1;
+			raw[k] = fmax(raw[k], v);
+		}
+		valid &= t->sim.val.valid;
+		for (int q = 0; q < b->n_extra; q++) {
+			double v;
+			metric_get(&t->sim.mx, metric_names[b->extra_metric[q]], &v);
+			if (b->extra_over[q] == OPT_OVER_MEAN)
+				sum[q] += v;
+			else if (b->extra_over[q] == c + 1)
+				raw[nm + 1 + q] = v;
+		}
+	}
+	raw[nm] = valid;
+	for (int q = 0; q < b->n_extra; q++)
+		if (b->extra_over[q] == OPT_OVER_MEAN)
+			raw[nm + 1 + q] = sum[q] / s->n_case;
+	return 0;
+}
+
 static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
 {
 	const struct bind *b = ud;
 	struct bind_thread *t = tctx;
 	struct scenario sc;
 	struct err e;
+
+	if (b->s->n_case)
+		return bind_eval_cases(b, t, x, raw);
 
 	/* a shallow copy: scenario_set only writes plain fields, and the
 	 * model data is shared read-only (as sweep_point does) */
@@ -144,7 +200,8 @@ static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
 			double u = (x[i] - b->prev[i]) / (b->s->hi[i] - b->s->lo[i]);
 			pen += u * u;
 		}
-		raw[k + 1] = opt_sign(b->s, 0) * raw[b->s->obj_metric[0]] + b->weight * pen;
+		raw[k + 1 + b->n_extra] = opt_sign(b->s, 0) * raw[b->s->obj_metric[0]] +
+					  b->weight * pen;
 	}
 	return 0;
 }
@@ -162,24 +219,36 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 	 * the result reports on every point */
 	p->n_raw = n_metrics() + 1;
 	p->n_obj = s->n_obj;
+	b->n_extra = 0;
 	for (int i = 0; i < s->n_obj; i++) {
 		p->obj_raw[i] = s->obj_metric[i];
+		if (s->n_case && s->obj_over[i]) {
+			b->extra_metric[b->n_extra] = s->obj_metric[i];
+			b->extra_over[b->n_extra] = s->obj_over[i];
+			p->obj_raw[i] = p->n_raw + b->n_extra++;
+		}
 		p->obj_sign[i] = opt_sign(s, i);
 		p->obj_weight[i] = s->weights[i];
 		p->obj_scale[i] = 1;
-	}
-	if (b->smooth) {
-		/* a smooth-schedule stage minimises the penalised objective */
-		p->n_raw = n_metrics() + 2;
-		p->obj_raw[0] = n_metrics() + 1;
-		p->obj_sign[0] = 1;
 	}
 	p->weighted = (s->algo->flags & ALGO_WEIGHTS) != 0;
 	p->n_con = s->n_con;
 	for (int j = 0; j < s->n_con; j++) {
 		p->con_raw[j] = s->con_metric[j];
+		if (s->n_case && s->con_over[j]) {
+			b->extra_metric[b->n_extra] = s->con_metric[j];
+			b->extra_over[b->n_extra] = s->con_over[j];
+			p->con_raw[j] = p->n_raw + b->n_extra++;
+		}
 		p->con_lo[j] = s->con_min[j];
 		p->con_hi[j] = s->con_max[j];
+	}
+	p->n_raw += b->n_extra;
+	if (b->smooth) {
+		/* a smooth-schedule stage minimises the penalised objective,
+		 * the last raw output */
+		p->obj_raw[0] = p->n_raw++;
+		p->obj_sign[0] = 1;
 	}
 	/* an invalid run (through the barrier, unfinished, energy not
 	 * closing) looks like a perfect design: it must not win.  The
@@ -218,6 +287,7 @@ struct run {
 	int cancelled;
 	const void *resume;            /* the algorithm state to resume */
 	size_t resume_len;
+	int no_checkpoint;             /* the adaptive solves: not resumable */
 	struct opt_snapshot snap;      /* snap.n 0: none */
 	struct algo_point *snap_pts;   /* owned, snap_cap points */
 	int snap_cap;
@@ -280,7 +350,7 @@ static void host_save(void *ud, const struct strbuf *state)
 	struct strbuf sb = STRBUF_INIT;
 	int nv = r->s->n_var, nr = n_metrics() + 1;  /* the metrics, validity */
 
-	if (!r->ctx->checkpoint) {
+	if (!r->ctx->checkpoint || r->no_checkpoint) {
 		poll_cancel(r);
 		return;
 	}
@@ -340,7 +410,7 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	int rc, n = s->n_speed > 0 ? s->n_speed : 1;
 
 	memset(&b, 0, sizeof(b));
-	if (r->speed_index >= n) {
+	if (s->smoothing > 0 && r->speed_index >= n) {
 		/* smooth stage of speed j: anchored on the smooth design of
 		 * speed j - 1 (the optimum itself for j - 1 = 0), the weight
 		 * relative to speed j's own optimum */
@@ -435,6 +505,68 @@ static int load_resume(struct run *r, int n_speed)
 	return k;
 }
 
+/* Objective 0 of q at x, one run per load case on this thread. */
+static int objective_at(const struct opt_problem *q, const double *x,
+			double *out)
+{
+	struct bind b;
+	struct optim_problem p;
+	double raw[OPTIM_MAX_RAW];
+	struct bind_thread *t = bind_tctx_new(NULL);
+	int rc;
+
+	b.s = q;
+	memcpy(&b.sc, &q->base, sizeof(b.sc));
+	bind_problem(q, &b, &p);
+	rc = bind_eval(&b, t, x, raw);
+	bind_tctx_free(NULL, t);
+	*out = raw[p.obj_raw[0]];
+	return rc;
+}
+
+/* "adaptive": each load case solved alone (the objective read in that
+ * case, the constraints as they are), and the objective in that case at
+ * its own design and at the passive one.  These solves leave no
+ * checkpoint: a resumed run solves them again (the same seed, the same
+ * answer). */
+static int adaptive_solves(struct run *r, struct opt_result *res, struct err *e)
+{
+	const struct opt_problem *s = r->s;
+	struct opt_problem *q = xmalloc(sizeof(*q));
+	const double *xp = res->speeds[0].r.best.x;
+	int rc = 0;
+
+	if (!res->speeds[0].r.has_best) {
+		free(q);
+		return 0;
+	}
+	res->adapt = xcalloc(s->n_case, sizeof(*res->adapt));
+	r->no_checkpoint = 1;
+	for (int c = 0; c < s->n_case && !rc; c++) {
+		struct opt_adapt *a = &res->adapt[c];
+		*q = *s;
+		q->adaptive = 0;
+		for (int i = 0; i < q->n_obj; i++)
+			q->obj_over[i] = c + 1;
+		r->s = q;
+		r->speed_index = 1 + c;
+		r->planned = r->req_before + speed_cost(s) * (s->n_case - c);
+		rc = solve_speed(r, s->base.speed_kmh, &a->sp, e);
+		if (rc)
+			break;
+		res->n_adapt = c + 1;
+		if (!a->sp.r.has_best || objective_at(q, a->sp.r.best.x, &a->own) ||
+		    objective_at(q, xp, &a->passive)) {
+			a->own = a->passive = a->gain = NAN;
+			continue;
+		}
+		a->gain = opt_sign(q, 0) * (a->passive - a->own);
+	}
+	r->s = s;
+	free(q);
+	return rc;
+}
+
 int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e)
 {
@@ -486,6 +618,11 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		       (n_stage - n_speed) * sizeof(*res->smooth));
 		res->n_speed = n_speed;
 	}
+	if (s->adaptive && s->n_case && adaptive_solves(&r, res, e)) {
+		free(r.snap_pts);
+		opt_result_release(res);
+		return -1;
+	}
 	res->evaluations = r.req_before;
 	res->computed = r.comp_before;
 	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
@@ -531,5 +668,8 @@ void opt_result_release(struct opt_result *res)
 		algo_result_release(&res->smooth[i].r);
 	free(res->speeds);
 	free(res->smooth);
+	for (int i = 0; i < res->n_adapt; i++)
+		algo_result_release(&res->adapt[i].sp.r);
+	free(res->adapt);
 	memset(res, 0, sizeof(*res));
 }
