@@ -1,12 +1,17 @@
 /*
  * This file contains the drivers of "hybrid" and "weighted" for the
- * optimiser table (algo.h): the GA (ga.h), then one SLSQP run (sqp.h)
- * from its best, keeping the better of the two.  "weighted" is the same
+ * optimiser table (algo.h): the GA (ga.h) keeping a niche archive of the
+ * HYBRID_POLISH best distinct points of its whole run (algo.h), then one
+ * local run (sqp.h: SLSQP, or COBYLA on a non-smooth problem) from each,
+ * best first, keeping the best point of all.  "starts" lists the polishes,
+ * "sqp" is the one that won (the first when none beat the GA).  "weighted" is the same
  * run on the weighted sum of the objectives, each divided by its absolute
  * value at the centre of the box (the scales, reported).
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+#include "../common/err.h"
 #include "algo.h"
 #include "ga.h"
 #include "sqp.h"
@@ -36,25 +41,132 @@ void hybrid_weighted_scales(struct optim_problem *p, struct algo_result *out)
 int hybrid_drive(const struct algo_host *h, struct algo_result *out)
 {
 	const struct optim_problem *p = optim_eval_problem(h->ev);
-	double x[OPTIM_MAX_VAR], f, cv;
+	double x[OPTIM_MAX_VAR], f, cv, bx[OPTIM_MAX_VAR], bf, bcv;
+	struct algo_archive arch;
 	struct sqp_opts o;
 	struct sqp_point pt;
+	int order[ALGO_ARCHIVE_MAX], n, won = -1;
 
-	if (ga_phase(h, x, &f, &cv, out))
+	algo_archive_init(&arch, HYBRID_POLISH, HYBRID_NICHE);
+	if (ga_phase_archive(h, x, &f, &cv, out, &arch))
 		return -1;
 	out->has_polish = 1;
 	algo_point_of(h->ev, x, cv, &out->ga_best);
+	memcpy(bx, x, p->n_var * sizeof(double));
+	bf = f;
+	bcv = cv;
 	sqp_opts_from(h->o, &o);
-	sqp_local(h->ev, &o, x, &pt);
-	if (optim_eval_stopped(h->ev))
-		return -1;
-	sqp_start_record(p, &pt, &out->polish);
-	/* SLSQP starts at the GA's best and keeps the best point it saw */
-	if (optim_better(f, cv, pt.f, pt.cv) < 0) {
-		memcpy(pt.x, x, p->n_var * sizeof(double));
-		pt.cv = cv;
+	/* the small first step of a polish: the candidate is good already */
+	o.init_step = 0.05;
+	algo_archive_order(&arch, order);
+	n = arch.n;
+	if (n == 0) {
+		/* every point failed: polish the GA's best as before */
+		memcpy(arch.x[0], x, p->n_var * sizeof(double));
+		order[0] = 0;
+		n = 1;
 	}
+	out->n_starts = n;
+	out->starts = xcalloc(n, sizeof(*out->starts));
+	for (int k = 0; k < n; k++) {
+		sqp_local(h->ev, &o, arch.x[order[k]], &pt);
+		if (optim_eval_stopped(h->ev))
+			return -1;
+		sqp_start_record(p, &pt, &out->starts[k]);
+		/* each run keeps the best point it saw */
+		if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
+			memcpy(bx, pt.x, p->n_var * sizeof(double));
+			bf = pt.f;
+			bcv = pt.cv;
+			won = k;
+		}
+	}
+	/* the coordinate scan: a ridge or spike the GA stepped over along one
+	 * factor, with the others where the polishes left them; again from
+	 * its result while a round improves the best */
+	for (int round = 0; round < HYBRID_SCAN_ROUNDS; round++) {
+		int improved = 0;
+		int nv = p->n_var, S = HYBRID_SCAN, ns = nv * S, nc = 0;
+		double *X = xmalloc((size_t)ns * nv * sizeof(double));
+		double *F = xmalloc((size_t)ns * sizeof(double));
+		double *CV = xmalloc((size_t)ns * sizeof(double));
+		int cand[HYBRID_SCAN_POLISH];
+		double b0[OPTIM_MAX_VAR];
+
+		memcpy(b0, bx, nv * sizeof(double));
+		for (int i = 0; i < nv; i++)
+			for (int j = 0; j < S; j++) {
+				double *xi = X + ((size_t)i * S + j) * nv;
+				memcpy(xi, b0, nv * sizeof(double));
+				/* the bounds included: many optima sit on one */
+				xi[i] = p->lo[i] + (double)j / (S - 1) * (p->hi[i] - p->lo[i]);
+			}
+		optim_eval_points(h->ev, ns, X, NULL, F, NULL, CV);
+		/* the candidates: the best HYBRID_SCAN_POLISH scan points that
+		 * beat the best, or are a peak of their line (better than both
+		 * neighbours: a ramp up to a spike between two scan points) away
+		 * from the best's own place on that line */
+		for (int k = 0; k < ns; k++) {
+			int i = k / S, j = k % S, peak = 1;
+			double step = (p->hi[i] - p->lo[i]) / (S - 1);
+			if (j > 0 && optim_better(F[k], CV[k], F[k - 1], CV[k - 1]) >= 0)
+				peak = 0;
+			if (j < S - 1 && optim_better(F[k], CV[k], F[k + 1], CV[k + 1]) >= 0)
+				peak = 0;
+			if (fabs(X[(size_t)k * nv + i] - b0[i]) < 1.5 * step)
+				peak = 0;
+			if (!peak && optim_better(F[k], CV[k], bf, bcv) >= 0)
+				continue;
+			if (F[k] >= OPTIM_FAILED)
+				continue;
+			/* insert by quality into the short list */
+			int at = nc < HYBRID_SCAN_POLISH ? nc++ : HYBRID_SCAN_POLISH;
+			if (at == HYBRID_SCAN_POLISH) {
+				int w = cand[HYBRID_SCAN_POLISH - 1];
+				if (optim_better(F[k], CV[k], F[w], CV[w]) >= 0)
+					continue;
+				at = HYBRID_SCAN_POLISH - 1;
+			}
+			while (at > 0 && optim_better(F[k], CV[k], F[cand[at - 1]],
+						      CV[cand[at - 1]]) < 0) {
+				cand[at] = cand[at - 1];
+				at--;
+			}
+			cand[at] = k;
+		}
+		for (int c = 0; c < nc && !optim_eval_stopped(h->ev); c++) {
+			const double *xc = X + (size_t)cand[c] * nv;
+			out->starts = xrealloc(out->starts, (n + 1) * sizeof(*out->starts));
+			sqp_local(h->ev, &o, xc, &pt);
+			if (optim_eval_stopped(h->ev))
+				break;
+			sqp_start_record(p, &pt, &out->starts[n]);
+			out->n_starts = ++n;
+			if (optim_better(F[cand[c]], CV[cand[c]], bf, bcv) < 0) {
+				memcpy(bx, xc, nv * sizeof(double));
+				bf = F[cand[c]];
+				bcv = CV[cand[c]];
+				won = n - 1;
+				improved = 1;
+			}
+			if (optim_better(pt.f, pt.cv, bf, bcv) < 0) {
+				memcpy(bx, pt.x, nv * sizeof(double));
+				bf = pt.f;
+				bcv = pt.cv;
+				won = n - 1;
+				improved = 1;
+			}
+		}
+		free(X);
+		free(F);
+		free(CV);
+		if (optim_eval_stopped(h->ev))
+			return -1;
+		if (!improved)
+			break;
+	}
+	out->polish = out->starts[won >= 0 ? won : 0];
 	out->has_best = 1;
-	algo_point_of(h->ev, pt.x, pt.cv, &out->best);
+	algo_point_of(h->ev, bx, bcv, &out->best);
 	return 0;
 }
