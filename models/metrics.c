@@ -351,7 +351,7 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	  "reading: relative speed after 0.6 m of free flight")             \
 	T(thiv_t_s, thiv_t_s, "s", "THIV time",                             \
 	  "time the theoretical head travels 0.6 m")                        \
-	N(18, phd_g, phd_g, "g", "PHD",                                     \
+	R(18, phd_g, phd_g, "g", "PHD",                                     \
 	  "post-impact head deceleration (EN 1317-1), longitudinal "        \
 	  "reading: largest 10 ms mean vehicle deceleration after THIV")
 
