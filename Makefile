@@ -1,5 +1,6 @@
 # crashpulse - build, test, run.  Plain GNU make; objects under build/.
 #   make run    install missing packages, build, start the daemon on 127.0.0.1:8080
+#               (make run PORT=8091 DB=/tmp/try.db: another port and database)
 #   make test   install missing packages, build, run every test
 #   make check  the quick tier: the C unit tests, the CLI suites and the layers
 #   make bench  benchmarks (figures and ratios against peers; never fail)
@@ -158,13 +159,17 @@ $(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIBA)
 	$(CC) $(CFLAGS) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 # RUN_FLAGS: more crashpulsed flags, e.g. RUN_FLAGS="--token-file token"
+# PORT, DB: where it listens (always 127.0.0.1) and its database file,
+# e.g. make run PORT=8091 DB=/tmp/try.db
 RUN_FLAGS ?=
+PORT ?= 8080
+DB ?= crashpulse.db
 run: build
-	@echo "crashpulsed: http://127.0.0.1:8080/  (database ./crashpulse.db)"
+	@echo "crashpulsed: http://127.0.0.1:$(PORT)/  (database $(DB))"
 	@echo "  to require a token on writes and job routes:"
 	@echo "    head -c 24 /dev/urandom | base64 > token && make run RUN_FLAGS='--token-file token'"
 	@echo "    curl -H \"Authorization: Bearer \$$(cat token)\" ..."
-	./$(BUILD)/crashpulsed --listen 127.0.0.1:8080 --db crashpulse.db $(RUN_FLAGS)
+	./$(BUILD)/crashpulsed --listen 127.0.0.1:$(PORT) --db $(DB) $(RUN_FLAGS)
 
 test: deps-test build
 	@BUILD=$(BUILD) tests/run.sh

@@ -33,7 +33,8 @@ static int usage(FILE *f)
 		"usage: crashpulse COMMAND [ARGS]\n", CRASHPULSE_VERSION);
 	for (const struct command *c = commands; c->name; c++)
 		fprintf(f, "  crashpulse %s\n", c->usage);
-	fprintf(f, "\nexit status: 0 ok, 2 bad input, 1 failure\n");
+	fprintf(f, "\nexit status: 0 ok, 1 failure, 2 bad input, 3 an optimisation without a\n"
+		"feasible design, 130 interrupted (SIGINT or SIGTERM)\n");
 	return f == stderr ? EXIT_BAD_INPUT : EXIT_OK;
 }
 

@@ -59,4 +59,12 @@ for line in table.splitlines():
             sys.exit(1)
 sys.exit(0 if cells == 84 and r["invalid_runs"] == 0 else 1)
 PY
+# `crashpulse --help` lists every exit status cli/cli.h defines and README
+# promises: 0, 1, 2, 3 and 130
+"$B" --help >"$tmp/help.txt" 2>&1
+miss=""
+for c in '0 ok' '1 failure' '2 bad input' '3 an optimisation' '130 interrupted'; do
+	tr '\n' ' ' <"$tmp/help.txt" | grep -q "$c" || miss="$miss '$c'"
+done
+[ -z "$miss" ] && ok "--help lists exit statuses 0/1/2/3/130" || bad "--help misses exit statuses:$miss"
 finish
