@@ -3,7 +3,7 @@
 // ApiError carrying the RFC 9457 problem document so views can show
 // `detail` next to `field`.  The shapes are the daemon's encoders', read
 // as they are (api/*.c), never guessed.
-import { setMetricCatalogue } from './result.js';
+import { setMetricCatalogue, setScenarioFields } from './result.js';
 
 export class ApiError extends Error {
 	constructor(status, problem) {
@@ -77,6 +77,7 @@ export const api = {
 			const r = await request('GET', '/api/v1/models');
 			modelsCache = r.body.models;
 			setMetricCatalogue(r.body.metrics);
+			setScenarioFields(r.body.scenario_fields);
 		}
 		return modelsCache;
 	},

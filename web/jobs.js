@@ -24,12 +24,27 @@ export function progressBar(label) {
 function progressOf(job) {
 	const p = job.progress;
 	if (!p) return { done: 0, planned: 0, generation: 0, elapsed: null, eta: null, snapshot: null };
-	return { done: p.done, planned: p.planned, generation: p.generation, elapsed: p.elapsed_s, eta: p.eta_s, snapshot: p.snapshot };
+	return { done: p.done, planned: p.planned, generation: p.generation, elapsed: p.elapsed_s, eta: p.eta_s, snapshot: p.snapshot,
+		stage: p.stage, n_stages: p.n_stages };
+}
+
+// What a stage is: a surrogate study's phase (study/surrogate.c: 0 the
+// design points, 1 the optimum on the surfaces, 2 its verification), else
+// the speed of a per-speed study (its problem's speeds_kmh).
+const PHASES = ['design of experiments', 'optimum on the surfaces', 'verifying the optimum'];
+function stageName(job, p) {
+	const pr = job.problem || {};
+	if (pr.strategy === 'surrogate') return `${PHASES[p.stage] || `phase ${p.stage + 1}`} (${p.stage + 1}/${p.n_stages})`;
+	const sp = Array.isArray(pr.speeds_kmh) ? pr.speeds_kmh : null;
+	return sp && sp[p.stage] != null ? `speed ${p.stage + 1}/${p.n_stages} (${sp[p.stage]} km/h)` : `stage ${p.stage + 1}/${p.n_stages}`;
 }
 
 // A failed or cancelled job's error: the problem document server/jobs.c
 // stored ({title, status, detail, field?}).
 function jobError(job) {
+	// a cancelled job is not a failure, whatever its stored problem says
+	if (job.status === 'cancelled')
+		return new ApiError(499, { title: 'cancelled', detail: 'the job was cancelled' });
 	const e = job.error;
 	if (!e) return new ApiError(500, { title: 'job failed', detail: `job ${job.status}` });
 	return new ApiError(e.status, e);
@@ -46,7 +61,9 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		const p = progressOf(job);
 		const st = job.status;
 		if (st === 'done') {
-			bar.set(100, 'done', `done · ${p.planned || p.done || ''} evaluations${p.elapsed != null ? ` · ${fmt(p.elapsed, 3)} s` : ''}`.replace(' ·  evaluations', ''));
+			// the evaluations the result counts (real runs), else the ones done
+			const n = job.result && Number.isFinite(job.result.evaluations) ? job.result.evaluations : p.done;
+			bar.set(100, 'done', `done · ${n || ''} evaluations${p.elapsed != null ? ` · ${fmt(p.elapsed, 3)} s` : ''}`.replace(' ·  evaluations', ''));
 			return job.result;
 		}
 		if (st === 'failed' || st === 'cancelled') {
@@ -59,6 +76,7 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		}
 		const pct = p.planned ? 100 * p.done / p.planned : 0;
 		let msg = st === 'queued' ? 'queued' : `${p.done}/${p.planned} evaluations`;
+		if (st === 'running' && p.n_stages > 1) msg = `${stageName(job, p)} · ${msg}`;
 		if (p.generation) msg += ` · generation ${p.generation}`;
 		if (p.eta != null && p.eta >= 0) msg += ` · ETA ${fmt(p.eta, 2)} s`;
 		bar.set(pct, st, msg);

@@ -108,7 +108,20 @@ export function problemFields(box, models, model, opts, values) {
 			const el = q(`constraints.${m}`);
 			delete el.dataset.alias;
 			// the API names a constraint by its index in the list sent
-			if (el.value.trim() !== '') { el.dataset.alias = `constraints.${cons.length}`; cons.push({ metric: m, max: num(el) }); }
+			if (el.value.trim() === '') continue;
+			let v = num(el);
+			// a length limit typed in mm (550 for 0.55 m): no crash
+			// deforms 5 m, so it is read as mm, converted, and said
+			const note = el.parentElement.querySelector('.unit-note');
+			if (note) note.remove();
+			if (R.metricUnit(m) === 'm' && typeof v === 'number' && v > 5) {
+				const mm = v;
+				v = mm / 1000;
+				el.value = String(v);
+				el.after(h('div', { class: 'range-hint unit-note', role: 'status' }, `${fmt(mm)} read as mm: ${fmt(v)} m (the limit is in m)`));
+			}
+			el.dataset.alias = `constraints.${cons.length}`;
+			cons.push({ metric: m, max: v });
 		}
 		if (cons.length) p.constraints = cons;
 		for (const k of ['population', 'generations', 'seed']) p[k] = num(q(k));

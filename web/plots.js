@@ -48,6 +48,10 @@ function hicShade(u) {
 	ctx.beginPath();
 	ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
 	ctx.clip();
+	// the labels' boxes, so that one window's label never covers another's
+	// (two runs' windows overlap): a label that would is moved a line down
+	const placed = [];
+	u._hicLabels = placed;
 	u.series.forEach((s, si) => {
 		if (!si || !s.show || !s._hic) return;
 		const { t1, t2, color, label } = s._hic;
@@ -85,7 +89,12 @@ function hicShade(u) {
 			ctx.fillStyle = color;
 			ctx.font = `${12 * devicePixelRatio}px system-ui, sans-serif`;
 			ctx.textAlign = 'left';
-			ctx.fillText(label, u.valToPos(t2, 'x', true) + 4 * devicePixelRatio, u.bbox.top + 16 * devicePixelRatio);
+			const lx = u.valToPos(t2, 'x', true) + 4 * devicePixelRatio, w = ctx.measureText(label).width;
+			const line = 16 * devicePixelRatio;
+			let ly = u.bbox.top + line;
+			while (placed.some(b => lx < b.x + b.w && b.x < lx + w && Math.abs(b.y - ly) < line)) ly += line;
+			placed.push({ x: lx, y: ly, w, h: line, label });
+			ctx.fillText(label, lx, ly);
 		}
 	});
 	ctx.restore();

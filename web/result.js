@@ -97,6 +97,20 @@ export function setMetricCatalogue(list) {
 	catalogue = Array.isArray(list) ? list : [];
 }
 
+// The scenario fields of GET /api/v1/models ({name, unit, doc}); a
+// field's accepted range is the "A to B" its doc states (the daemon's
+// own check, api/scenario.c), so the forms hint what the API accepts.
+let scenarioFields = [];
+export function setScenarioFields(list) {
+	scenarioFields = Array.isArray(list) ? list : [];
+}
+// {min, max, unit, doc} of a scenario field, null when its doc names no range
+export function scenarioRange(name) {
+	const f = scenarioFields.find(x => x.name === name);
+	const m = f && /(-?\d+(?:\.\d+)?) to (-?\d+(?:\.\d+)?)/.exec(f.doc || '');
+	return m ? { min: +m[1], max: +m[2], unit: f.unit, doc: f.doc } : null;
+}
+
 export function metricInfo(name) {
 	return catalogue.find(m => m.name === name) || null;
 }

@@ -140,7 +140,8 @@ export function mount(root) {
 			if (pts.every(untrusted))
 				parts.push(h('div', { class: 'banner bad', role: 'alert', id: `opt-banner-${k}` },
 					`${k === 'pareto' ? 'Pareto' : 'anti-Pareto'}: no feasible, valid design was found — every design tried breaks a constraint or fails the simulation's checks.`));
-			const ref = r.reference_point ? ` (reference point ${fr.problem.objectives.map((o, i) => `${o} = ${fmt(r.reference_point[i])}`).join(', ')})` : '';
+			// reference_point is an object keyed by objective name ('hic15', '-x' when maximised; api/optimization_encode.c)
+			const ref = r.reference_point && typeof r.reference_point === 'object' ? ` (reference point ${Object.entries(r.reference_point).map(([o, v]) => `${o} = ${fmt(v)}`).join(', ')})` : '';
 			parts.push(h('div', {}, h('b', {}, k === 'pareto' ? 'Pareto: ' : 'anti-Pareto: '),
 				`${(r.front || []).length} point${(r.front || []).length === 1 ? '' : 's'}`, r.hypervolume != null ? h('span', { class: 'hv' }, ` · hypervolume ${fmt(r.hypervolume)}${ref}`) : '',
 				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : '',

@@ -118,8 +118,10 @@ export function mount(root) {
 		});
 		// a slider let go re-runs the current scenario when Live is on
 		const live = () => { if (liveCb.checked && runs.length) run(false); };
-		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: 10, max: 120, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56, live);
-		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: 500, max: 3500, doc: 'scales the model\'s masses, stiffnesses and strokes to this car' }, shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg), live);
+		// the ranges the API accepts (GET /api/v1/models scenario_fields)
+		const sr = R.scenarioRange('speed_kmh') || { min: 0, max: 120 }, mr = R.scenarioRange('vehicle_mass_kg') || { min: 100, max: 10000 };
+		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: sr.min, max: sr.max, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56, live);
+		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: mr.min, max: mr.max, doc: 'scales the model\'s masses, stiffnesses and strokes to this car' }, shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg), live);
 		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default, live));
 		panel = paramsPanel(model, v.params);
 		const nChanged = Object.keys(v.params || {}).length;
@@ -279,6 +281,9 @@ export function mount(root) {
 			card('peak_vehicle_decel_g', fmt(R.metric(last, 'peak_vehicle_decel_g')), at('peak_vehicle_decel_t_s')),
 			card('max_deformation_m', fmt(R.metric(last, 'max_deformation_m')), at('max_deformation_t_s')),
 			card('max_occupant_excursion_m', fmt(R.metric(last, 'max_occupant_excursion_m'))),
+			card('hic36', fmt(R.metric(last, 'hic36')), R.metric(last, 'hic36_t1_s') != null ? `window ${fmtFixed(R.metric(last, 'hic36_t1_s') * 1000, 1)}–${fmtFixed(R.metric(last, 'hic36_t2_s') * 1000, 1)} ms` : ''),
+			card('rebound_velocity_kmh', fmt(R.metric(last, 'rebound_velocity_kmh'))),
+			card('max_vehicle_travel_m', fmt(R.metric(last, 'max_vehicle_travel_m'))),
 			card('addon_energy_ratio', fmt(R.metric(last, 'addon_energy_ratio'), 3), `whole run ${fmt(R.metric(last, 'addon_energy_ratio_total'), 3)} ${R.metricUnit('addon_energy_ratio_total')}`),
 			card('delta_err_g', fmt(R.metric(last, 'delta_err_g'), 3)));
 		const st = R.stops(last);

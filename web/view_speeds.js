@@ -7,6 +7,7 @@ import { SERIES, ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { linePlot, destroy } from './plots.js';
 import { problemFields, perSpeed, pointScenario, untrusted } from './optform.js';
+import { metricLabel } from './result.js';
 
 export function mount(root) {
 	let models = [], model = null, read = null, busy = false, csvUrl = null;
@@ -46,7 +47,7 @@ export function mount(root) {
 		}
 		const names = [...new Set(rows.flatMap(r => Object.keys(r.design)))];
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, h('th', {}, 'speed km/h'), names.map(n => h('th', {}, n)), h('th', {}, 'HIC15'), h('th', {}, 'deformation m'), h('th', {}, 'occupant g'), h('th', {}, ''))),
+			h('thead', {}, h('tr', {}, h('th', {}, 'impact speed (km/h)'), names.map(n => h('th', { class: 'name' }, n)), ['hic15', 'max_deformation_m', 'peak_occupant_decel_g'].map(m => h('th', { dataset: { metric: m } }, metricLabel(m))), h('th', {}, ''))),
 			h('tbody', {}, rows.map(r => {
 				// the Run view at this optimum with the job's own scenario
 				const sc = pointScenario(problem, r.best, r.speed_kmh);

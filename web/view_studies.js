@@ -28,7 +28,7 @@ function table(head, rows, id) {
 function summary(r) {
 	const items = [['design', `${r.design_type}, ${r.design.length} points`], ['surface', r.surface],
 		['D-efficiency', fmt(r.d_efficiency, 3)], ['algorithm', r.algorithm],
-		['real runs', String(r.evaluations)], ['failed points', String(r.failed.length)],
+		['evaluations', `${r.evaluations} real runs`], ['failed points', String(r.failed.length)],
 		['wall', `${fmt(r.wall_s, 3)} s`]];
 	return h('dl', { class: 'kv', id: 'studies-summary' }, items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', { dataset: { key: k } }, v)]));
 }
@@ -218,6 +218,8 @@ export function mount(root) {
 	const { params } = parseHash();
 	if (params.get('job')) {
 		const jid = params.get('job');
+		// the job's own problem in the form, not the example
+		api.job(jid).then(job => { if (job && job.problem && !signal.stop) text.value = JSON.stringify(job.problem, null, 2); }).catch(() => {});
 		follow(jid, bar, { signal }).then(r => show(r, jid)).catch(() => {});
 	}
 	return { unmount() { signal.stop = true; } };

@@ -79,6 +79,19 @@ async function shot(name) {
 	await page.screenshot({ path: path.join(shots, `${name}.png`), fullPage: true });
 }
 const hicText = () => page.textContent('[data-metric="hic15"] .v');
+let optUrl = null;   // the optimise test's page (both jobs in the hash)
+// a job submitted through the API, followed to its end
+async function jobDone(kind, problem, timeout = 120000) {
+	const r = await api('POST', `/api/v1/${kind}`, problem);
+	assert(r.status === 200 || r.status === 202, `POST ${kind}: ${r.status} ${JSON.stringify(r.body).slice(0, 200)}`);
+	const t0 = Date.now();
+	for (;;) {
+		const j = (await api('GET', `/api/v1/jobs/${r.body.id}`)).body;
+		if (j.status === 'done' || j.status === 'failed' || j.status === 'cancelled') return j;
+		assert(Date.now() - t0 < timeout, `job ${r.body.id} still ${j.status}`);
+		await new Promise(res => setTimeout(res, 200));
+	}
+}
 
 try {
 	const models = (await api('GET', '/api/v1/models')).body.models;
@@ -477,6 +490,7 @@ try {
 		await shot('optimise-pulse');
 		// the URL names both jobs: a reload draws the same fronts
 		const url = page.url();
+		optUrl = url;
 		assert(/anti=/.test(url), `anti job not in URL ${url}`);
 		await page.goto('about:blank');
 		await page.goto(url);
@@ -995,6 +1009,151 @@ try {
 		const doc = kamal.elements.find(e => e.name === 'restraint').doc;
 		assert(restraint && restraint.title.includes(doc) && restraint.names.includes('k_o'), `restraint group ${JSON.stringify(restraint)}`);
 		assert(await page.textContent('#health') === 'daemon ok', `health says ${await page.textContent('#health')}`);
+	});
+
+
+	// ---- issue 25: the engineer's daily loop ----
+	await test('optimise: the reference point is the API\'s (an object by objective), not "–"', async () => {
+		if (!optUrl) throw new Skip('the optimise test did not run');
+		await page.goto('about:blank');
+		await page.goto(optUrl);
+		await page.waitForSelector('#opt-progress[data-status="done"]');
+		await page.waitForSelector('#opt-stats .hv');
+		const jid = new URLSearchParams(optUrl.split('?')[1]).get('job');
+		const ref = (await api('GET', `/api/v1/jobs/${jid}`)).body.result.reference_point;
+		assert(ref && typeof ref === 'object' && !Array.isArray(ref), `API reference_point ${JSON.stringify(ref)}`);
+		const text = await page.textContent('#opt-stats .hv');
+		for (const [k, v] of Object.entries(ref))
+			assert(text.includes(`${k} = ${fmt(v)}`), `stats '${text}' miss ${k} = ${fmt(v)}`);
+		assert(!/= –/.test(text), `stats say '${text}'`);
+	});
+
+	await test('run: cards for HIC36, rebound velocity and vehicle travel, as the API says', async () => {
+		await go('/#/run?model=bl&speed_kmh=56');
+		await page.waitForSelector('[data-metric="hic15"] .v');
+		const res = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 56 })).body;
+		for (const m of ['hic36', 'rebound_velocity_kmh', 'max_vehicle_travel_m']) {
+			const el = await page.$(`.mcard[data-metric="${m}"] .v`);
+			assert(el, `no card for ${m}`);
+			const v = await el.textContent();
+			assert(v === fmt(res.metrics[m]), `${m} card ${v}, API ${res.metrics[m]}`);
+		}
+		assert(/km\/h/.test(await page.textContent('.mcard[data-metric="rebound_velocity_kmh"]')), 'rebound velocity without its unit');
+	});
+
+	await test('run: the speed and mass ranges are the API\'s (scenario_fields)', async () => {
+		const fields = (await api('GET', '/api/v1/models')).body.scenario_fields;
+		const range = n => /(-?[\d.]+) to (-?[\d.]+)/.exec(fields.find(f => f.name === n).doc).slice(1, 3).map(Number);
+		await go('/#/run?model=bl&speed_kmh=56');
+		await page.waitForSelector('[data-metric="hic15"] .v');
+		for (const n of ['speed_kmh', 'vehicle_mass_kg']) {
+			const [lo, hi] = range(n);
+			const r = await page.$eval(`.slider:has([data-field="${n}"]) input[type=range]`, e => [+e.min, +e.max]);
+			assert(r[0] === lo && r[1] === hi, `${n} slider ${r}, API ${lo} to ${hi}`);
+			const hint = await page.$eval(`.slider:has([data-field="${n}"]) .range-hint`, e => e.textContent);
+			assert(hint.startsWith(`${fmt(lo)} – ${fmt(hi)}`), `${n} hint '${hint}'`);
+		}
+	});
+
+	await test('run: two runs whose HIC15 windows overlap get labels that do not', async () => {
+		await go('/#/run?model=eidv&speed_kmh=56');
+		await page.waitForSelector('.chip');
+		await page.fill('[data-field="speed_kmh"]', '57');
+		await page.click('#overlay-btn');
+		await page.waitForFunction(() => document.querySelectorAll('.chip').length === 2);
+		await page.waitForFunction(() => (document.querySelector('#chart-decel')._uplot._hicLabels || []).length === 2);
+		const boxes = await page.evaluate(() => document.querySelector('#chart-decel')._uplot._hicLabels);
+		const [a, b] = boxes;
+		const overlap = a.x < b.x + b.w && b.x < a.x + a.w && Math.abs(a.y - b.y) < a.h;
+		assert(!overlap, `labels overlap: ${JSON.stringify(boxes)}`);
+	});
+
+	await test('results at 800 px: the table scrolls in its box, the page is no wider than the window', async () => {
+		await page.setViewportSize({ width: 800, height: 900 });
+		try {
+			await go('/#/results');
+			await page.waitForSelector('#results-table tbody tr');
+			await page.waitForTimeout(200);
+			const w = await page.evaluate(() => ({ doc: document.documentElement.scrollWidth, body: document.body.scrollWidth,
+				header: document.querySelector('header').getBoundingClientRect().width,
+				box: document.querySelector('#results-table').clientWidth, table: document.querySelector('#results-table table').scrollWidth }));
+			assert(w.doc <= 800 && w.body <= 800, `page ${w.doc} px wide at 800`);
+			assert(w.box <= 800 && w.table >= w.box, `table ${w.table} in a box of ${w.box}`);
+			await shot('results-800');
+		} finally {
+			await page.setViewportSize({ width: 1400, height: 1000 });
+		}
+	});
+
+	await test('speeds: headers are the metric table\'s labels with units', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', { model: 'eidv', speeds_kmh: [40, 56], speed_kmh: 40, variables: { mu2: [0.1, 0.9] },
+			objectives: ['hic15'], algorithm: 'ga', population: 6, generations: 1, seed: 3 });
+		assert(job.status === 'done', `job ${job.status}`);
+		await go(`/#/speeds?job=${job.id}`);
+		await page.waitForSelector('#speeds-table tbody tr');
+		const metrics = (await api('GET', '/api/v1/models')).body.metrics;
+		for (const m of ['hic15', 'max_deformation_m', 'peak_occupant_decel_g']) {
+			const info = metrics.find(x => x.name === m);
+			const want = `${info.label}${info.unit !== '1' ? ` (${info.unit})` : ''}`;
+			const th = await page.$eval(`#speeds-table th[data-metric="${m}"]`, e => [e.innerText, getComputedStyle(e).textTransform]);
+			assert(th[0] === want && th[1] === 'none', `header of ${m} reads '${th[0]}' (${th[1]}), want '${want}'`);
+		}
+	});
+
+	await test('optimise: a deformation limit typed in mm is converted to m, and the form says so', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		await go('/#/optimise');
+		await page.waitForSelector('#opt-pop');
+		await page.selectOption('[data-field="model"]', 'eidv');
+		await page.fill('#opt-pop', '8');
+		await page.fill('#opt-gen', '2');
+		await page.fill('[data-field="constraints.max_deformation_m"]', '550');
+		await page.click('#opt-start');
+		await page.waitForSelector('.unit-note');
+		const note = await page.textContent('.unit-note');
+		assert(/550 read as mm: 0\.55 m/.test(note), `note '${note}'`);
+		assert(await page.inputValue('[data-field="constraints.max_deformation_m"]') === '0.55', 'field not converted');
+		await page.waitForFunction(() => /job=/.test(location.hash));
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const pr = (await api('GET', `/api/v1/jobs/${jid}`)).body.problem;
+		const c = pr.constraints.find(x => x.metric === 'max_deformation_m');
+		assert(c && c.max === 0.55, `job constraint ${JSON.stringify(pr.constraints)}`);
+		await page.waitForSelector('#opt-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#opt-progress-anti[data-status="done"]', { timeout: 120000 });
+	});
+
+	await test('studies: a study reopened from its URL shows its own problem; evaluations agree', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', { model: 'eidv', speed_kmh: 50, variables: { mu2: [0.1, 0.9] }, objectives: ['hic15'],
+			algorithm: 'sqp', strategy: 'surrogate', surrogate: { design: { type: 'full-factorial', points: 3, seed: 1 }, surface: 'quadratic', verify: true } });
+		assert(job.status === 'done', `job ${job.status}: ${JSON.stringify(job.error)}`);
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${job.id}`);
+		await page.waitForSelector('#studies-progress[data-status="done"]');
+		await page.waitForSelector('#studies-summary');
+		await page.waitForFunction(() => /"eidv"/.test(document.querySelector('#studies-problem').value));
+		const shown = JSON.parse(await page.inputValue('#studies-problem'));
+		assert(JSON.stringify(shown) === JSON.stringify(job.problem), `form problem ${JSON.stringify(shown).slice(0, 120)}`);
+		const bar = await page.textContent('#studies-progress .progress-text');
+		const dd = await page.textContent('#studies-summary dd[data-key="evaluations"]');
+		const n = job.result.evaluations;
+		assert(bar.includes(`${n} evaluations`) && dd.startsWith(`${n} `), `bar '${bar}', summary '${dd}', result ${n}`);
+	});
+
+	await test('a cancelled job reads "cancelled", not the stored problem document', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const r = await api('POST', '/api/v1/optimizations', { model: 'eidv', speeds_kmh: [40, 50, 60], speed_kmh: 40, variables: { mu2: [0.1, 0.9] },
+			objectives: ['hic15', 'max_deformation_m'], algorithm: 'nsga2', population: 64, generations: 300, seed: 77 });
+		assert(r.status === 202, `POST ${r.status}`);
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${r.body.id}`);
+		await page.waitForSelector('#studies-progress[data-status="running"]', { timeout: 60000 });
+		await api('DELETE', `/api/v1/jobs/${r.body.id}`);
+		await page.waitForSelector('#studies-progress[data-status="cancelled"]', { timeout: 60000 });
+		const text = await page.evaluate(() => document.querySelector('main').innerText);
+		assert(/cancelled/.test(await page.textContent('#studies-progress')), 'bar does not say cancelled');
+		assert(!/job failed|499|"status"/.test(text), `page says ${/.{0,40}(job failed|499|"status").{0,40}/.exec(text)}`);
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {
