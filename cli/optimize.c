@@ -29,8 +29,14 @@ struct cli_job {
 	struct study_ctx c;
 	struct job_run jr;
 	int quiet;
+	int surrogate;              /* a surrogate study: its stages are phases */
 	const char *ckpt_path;
 };
+
+/* study/surrogate.c's stages: the design points, the optimum on the
+ * surfaces, its verification */
+static const char *const phases[] = { "design of experiments", "optimum on the surfaces",
+				      "verifying the optimum" };
 
 static void progress(void *ud, const struct study_progress *p)
 {
@@ -38,7 +44,9 @@ static void progress(void *ud, const struct study_progress *p)
 	if (j->quiet)
 		return;
 	fprintf(stderr, "optimize:");
-	if (p->n_stages > 1)
+	if (p->n_stages > 1 && j->surrogate && p->stage >= 0 && p->stage < 3)
+		fprintf(stderr, " %s (%d/%d) ", phases[p->stage], p->stage + 1, p->n_stages);
+	else if (p->n_stages > 1)
 		fprintf(stderr, " speed %d/%d ", p->stage + 1, p->n_stages);
 	fprintf(stderr, " generation %d  evaluations %ld/%ld  %.1f s",
 		p->generation, p->done, p->planned, p->elapsed_s);
@@ -216,6 +224,7 @@ int cmd_optimize(int argc, char **argv)
 		rc = cli_fail(&e);
 		goto out;
 	}
+	j.surrogate = surrogate_requested(canon);
 	j.c.progress = progress;
 	j.c.cancelled = cancelled;
 	j.c.checkpoint = checkpoint;

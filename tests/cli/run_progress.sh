@@ -19,4 +19,16 @@ JSON
 if grep -q "^optimize: speed 1/2  generation" "$tmp/speeds.prog" &&
    grep -q "^optimize: speed 2/2  generation" "$tmp/speeds.prog"; then ok; else bad "progress per speed: $(head -c 400 "$tmp/speeds.prog")"; fi
 
+# a one-speed surrogate study's stages are its phases, not speeds
+# (issue 25: it said "speed 1/3")
+cat >"$tmp/surr.json" <<'JSON'
+{"model": "eidv", "speed_kmh": 56, "variables": {"mu2": [0.1, 0.9]},
+ "objectives": ["hic15"], "algorithm": "sqp", "strategy": "surrogate",
+ "surrogate": {"design": {"type": "full-factorial", "points": 3, "seed": 1}, "surface": "quadratic", "verify": true}}
+JSON
+"$B" optimize "$tmp/surr.json" >/dev/null 2>"$tmp/surr.prog"
+if grep -q "^optimize: optimum on the surfaces (2/3)" "$tmp/surr.prog" && ! grep -q "speed [0-9]/" "$tmp/surr.prog"; then
+	ok "surrogate progress names its phases"
+else bad "surrogate progress: $(head -c 400 "$tmp/surr.prog")"; fi
+
 finish
