@@ -145,22 +145,55 @@ json_t *sweep_canonical(const struct sweep *sw)
 	return c;
 }
 
+/* Where a line keeps axis name of model m: "design" for a design factor,
+ * "params" for a parameter, NULL for a field of the scenario itself;
+ * *bare the key inside it. */
+static const char *axis_group(const struct model *m, const char *name, const char **bare)
+{
+	const char *dot = strchr(name, '.');
+
+	*bare = dot ? dot + 1 : name;
+	if (strncmp(name, "params.", 7) && model_design_index(m, *bare) >= 0)
+		return "design";
+	if (strncmp(name, "design.", 7) && model_param_index(m, *bare) >= 0)
+		return "params";
+	*bare = name;
+	return NULL;
+}
+
+json_t *sweep_line_axis(json_t *scenario, const struct model *m, const char *name)
+{
+	const char *bare, *g = axis_group(m, name, &bare);
+
+	return json_object_get(g ? json_object_get(scenario, g) : scenario, bare);
+}
+
 json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 		   const struct sim *r)
 {
 	char id[65];
-	json_t *o = json_object(), *s = json_object();
+	json_t *o = json_object(), *s = json_object(), *des = json_object(), *par = json_object();
 
 	scenario_id(sc, id);
 	json_object_set_new(o, "index", json_integer(idx));
 	json_object_set_new(o, "id", json_string(id));
 	json_object_set_new(s, "model", json_string(sc->model->id));
 	json_object_set_new(s, "speed_kmh", json_real(sc->speed_kmh));
+	/* the axes where every other result has them: design factors under
+	 * "design", parameters under "params" (bare names), the scenario's
+	 * own fields at the top */
 	for (int a = 0; a < sw->n_axes; a++) {
+		const char *bare, *g = axis_group(sc->model, sw->axes[a].name, &bare);
 		double v = 0;
 		scenario_get(sc, sw->axes[a].name, &v);
-		json_object_set_new(s, sw->axes[a].name, json_real(v));
+		json_object_set_new(!g ? s : g[0] == 'd' ? des : par, bare, json_real(v));
 	}
+	if (json_object_size(des))
+		json_object_set(s, "design", des);
+	if (json_object_size(par))
+		json_object_set(s, "params", par);
+	json_decref(des);
+	json_decref(par);
 	json_object_set_new(o, "scenario", s);
 	json_object_set_new(o, "metrics", metrics_encode(&r->mi, &r->mx));
 	/* a grid reaches the corners of the design box, where runs can be

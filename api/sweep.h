@@ -35,8 +35,13 @@ int sweep_from_canonical(json_t *c, struct sweep *sw, struct err *e);
  * user wrote it (bounded by max_points). */
 int sweep_from_any(json_t *spec, long max_points, struct sweep *sw, struct err *e);
 
-/* One run's line: {"index", "id", "scenario": {model, speed_kmh and the
- * swept fields}, "metrics", "valid"}.  New reference. */
+/* The value of axis name in a line's "scenario" (model m's): under
+ * "design" for a design factor, "params" for a parameter, else at the top
+ * (issue 25: as in every other result).  Borrowed, or NULL. */
+json_t *sweep_line_axis(json_t *scenario, const struct model *m, const char *name);
+/* One run's line: {"index", "id", "scenario": {model, speed_kmh, the swept
+ * scenario fields, "design": {swept factors}, "params": {swept
+ * parameters}}, "metrics", "valid"}.  New reference. */
 json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 		   const struct sim *r);
 

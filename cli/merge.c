@@ -259,7 +259,7 @@ static int check_ids(const struct sweep *sw, const struct part *p, struct err *e
 				       sc.speed_kmh);
 		for (int a = 0; !rc && a < sw->n_axes; a++) {
 			double want = 0;
-			json_t *v = json_object_get(s, sw->axes[a].name);
+			json_t *v = sweep_line_axis(s, sc.model, sw->axes[a].name);
 			scenario_get(&sc, sw->axes[a].name, &want);
 			if (!json_is_number(v) || json_number_value(v) != want)
 				rc = err_field(e, ERR_BAD_INPUT, "scenario", "%s: 'scenario.%s' is not "

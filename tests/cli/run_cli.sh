@@ -117,7 +117,9 @@ import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 assert [r["index"] for r in rows] == list(range(15))
 assert [r["scenario"]["speed_kmh"] for r in rows][:6] == [40]*5 + [50]
-assert [r["scenario"]["mu2"] for r in rows][:5] == [1, 1.5, 2, 2.5, 3]
+# design factors nest under "design", as in every other result (issue 25)
+assert [r["scenario"]["design"]["mu2"] for r in rows][:5] == [1, 1.5, 2, 2.5, 3]
+assert all("mu2" not in r["scenario"] for r in rows)
 P
 "$CP" sweep "$tmp/sw.json" --workers 1 | cmp -s - "$tmp/all.jsonl" && ok || bad "sweep output depends on the worker count"
 head -n 7 "$tmp/all.jsonl" >"$tmp/part.jsonl"; head -c 40 "$tmp/all.jsonl" | tail -c 40 >/dev/null

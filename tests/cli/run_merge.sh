@@ -65,5 +65,20 @@ refused db "'metrics.energy_j.initial' must be a number, got null" "a null neste
 forge 'r["scenario"]["speed_kmh"] = 65.0'
 refused db "'scenario.speed_kmh' is not the spec's value" "a swept value changed under its id"
 
+# a design-factor axis: its value is under the line's "design" (issue
+# 25), and merge finds it there; a forged one is still refused
+cat >"$tmp/dspec.json" <<'J'
+{"model":"eidv","speed_kmh":50,"end_time_s":0.1,"grid":{"mu2":[0.5,1,1.5,2]}}
+J
+"$CP" merge --canonical "$tmp/dspec.json" >"$tmp/dcanon.json"
+for k in 0 1; do "$CP" sweep "$tmp/dcanon.json" --shard $k/2 >"$tmp/d$k.jsonl" 2>/dev/null; done
+"$CP" merge --db "$tmp/d.db" --spec "$tmp/dspec.json" "$tmp/d0.jsonl" "$tmp/d1.jsonl" 2>"$tmp/d.err"
+drc=$?
+check '[ $drc = 0 ] && grep -q "4 rows stored" "$tmp/d.err" && grep -q "\"design\":{\"mu2\":" "$tmp/d0.jsonl"' "design-factor shards merge ($(cat "$tmp/d.err"))"
+sed '1s/"mu2":0.5/"mu2":0.75/' "$tmp/d0.jsonl" >"$tmp/df0.jsonl"
+"$CP" merge --db "$tmp/df.db" --spec "$tmp/dspec.json" "$tmp/df0.jsonl" "$tmp/d1.jsonl" >/dev/null 2>"$tmp/df.err"
+drc=$?
+check '[ $drc = 2 ] && grep -q "row 0" "$tmp/df.err"' "a forged design value is refused ($(cat "$tmp/df.err"))"
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
