@@ -353,6 +353,9 @@ struct plot {
 	double w, h, l, r, t, b;      /* size and margins */
 	double x0, x1, y0, y1;        /* data ranges (x in ms) */
 	double xstep, ystep;
+	int clipped;                  /* the y range is a robust one: values
+				       * beyond it are drawn at its edge */
+	double peak;                  /* then the largest |value| */
 };
 
 static double px(const struct plot *p, double x)
@@ -362,7 +365,42 @@ static double px(const struct plot *p, double x)
 
 static double py(const struct plot *p, double y)
 {
+	if (p->clipped)
+		y = fmin(fmax(y, p->y0), p->y1);
 	return p->h - p->b - (y - p->y0) / (p->y1 - p->y0) * (p->h - p->t - p->b);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+/* A spike (an add-on bumper's impact: 2,400 g beside 30) would flatten
+ * every other curve of the plot: the range [lo, hi] of the values is
+ * narrowed to their 1st to 99th percentiles widened by a quarter of their
+ * span when the values reach beyond twice that span.  1 when narrowed. */
+static int robust_range(const struct plot_series *s, int ns, int n, double *lo, double *hi)
+{
+	double *v = xmalloc(sizeof(double) * (size_t)(n * ns > 0 ? n * ns : 1));
+	int m = 0, clip = 0;
+
+	for (int k = 0; k < ns; k++)
+		for (int i = 0; i < n; i++)
+			if (isfinite(s[k].v[i]))
+				v[m++] = s[k].v[i];
+	if (m >= 100) {
+		qsort(v, (size_t)m, sizeof *v, cmp_double);
+		double qlo = fmin(0, v[m / 100]), qhi = fmax(0, v[m - 1 - m / 100]);
+		double span = qhi - qlo;
+		if (span > 0 && (v[m - 1] > qhi + 2 * span || v[0] < qlo - 2 * span)) {
+			*lo = v[0] < qlo - 2 * span ? qlo - span / 4 : *lo;
+			*hi = v[m - 1] > qhi + 2 * span ? qhi + span / 4 : *hi;
+			clip = 1;
+		}
+	}
+	free(v);
+	return clip;
 }
 
 /* A round tick step (1, 2 or 5 x 10^k) giving about n intervals. */
@@ -373,7 +411,7 @@ static double nice_step(double range, int n)
 }
 
 static void plot_ranges(struct plot *p, const double *t, int n,
-			const struct plot_series *s, int ns)
+			const struct plot_series *s, int ns, int robust)
 {
 	double lo = 0, hi = 0;
 	for (int k = 0; k < ns; k++)
@@ -384,6 +422,8 @@ static void plot_ranges(struct plot *p, const double *t, int n,
 				hi = fmax(hi, v);
 			}
 		}
+	p->peak = fmax(fabs(lo), fabs(hi));
+	p->clipped = robust && robust_range(s, ns, n, &lo, &hi);
 	if (!(hi > lo))
 		hi = lo + 1;
 	p->x0 = 0;
@@ -447,15 +487,31 @@ static void plot_line(struct strbuf *sb, const struct plot *p, const double *t, 
 	strbuf_addstr(sb, "\"/>");
 }
 
+/* A window of time [t1, t2] s shaded on a plot, named. */
+struct plot_window {
+	double t1_s, t2_s;
+	const char *label, *colour;
+};
+
 static void svg_plot(struct strbuf *sb, const char *id, const char *ylabel,
-		     const double *t, int n, const struct plot_series *s, int ns)
+		     const double *t, int n, const struct plot_series *s, int ns,
+		     const struct plot_window *win, int robust)
 {
 	struct plot p = {.w = 680, .h = 250, .l = 52, .r = 12, .t = 10, .b = 34};
-	plot_ranges(&p, t, n, s, ns);
+	plot_ranges(&p, t, n, s, ns, robust);
 	strbuf_addf(sb, "<svg id=\"%s\" viewBox=\"0 0 %g %g\" role=\"img\" aria-label=\"",
 		    id, p.w, p.h);
 	esc(sb, ylabel);
 	strbuf_addstr(sb, " over time\">");
+	if (win && isfinite(win->t1_s) && isfinite(win->t2_s) && win->t2_s > win->t1_s) {
+		double x1 = px(&p, 1000 * win->t1_s), x2 = px(&p, 1000 * win->t2_s);
+		strbuf_addf(sb, "<rect class=\"window\" x=\"%.1f\" y=\"%g\" width=\"%.1f\" "
+			    "height=\"%g\" fill=\"%s\" fill-opacity=\"0.14\"/><text x=\"%.1f\" "
+			    "y=\"%g\" fill=\"%s\">", x1, p.t, x2 - x1, p.h - p.t - p.b,
+			    win->colour, x2 + 3, p.t + 12, win->colour);
+		esc(sb, win->label);
+		strbuf_addstr(sb, "</text>");
+	}
 	plot_axes(sb, &p, ylabel);
 	for (int k = 0; k < ns; k++)
 		plot_line(sb, &p, t, n, &s[k]);
@@ -468,6 +524,15 @@ static void svg_plot(struct strbuf *sb, const char *id, const char *ylabel,
 		strbuf_addstr(sb, "</text>");
 	}
 	strbuf_addstr(sb, "</svg>\n");
+	if (p.clipped) {
+		strbuf_addf(sb, "<p class=\"sub clipped\" id=\"%s-clipped\">Axis clipped to ", id);
+		num(sb, p.y0);
+		strbuf_addstr(sb, " to ");
+		num(sb, p.y1);
+		strbuf_addstr(sb, " so the other curves stay readable: the peak of ");
+		num(sb, p.peak);
+		strbuf_addstr(sb, " is off the scale (drawn at its edge).</p>\n");
+	}
 }
 
 #define MAX_SERIES 12
@@ -491,7 +556,7 @@ static double *column_values(const struct pulse_column *c, int nc, const char *n
  * bumper's impact spike, a kamal engine, cross-member) on a plot of
  * their own, so their scale does not flatten the occupant's; deformation
  * and occupant excursion. */
-static void section_plots(struct strbuf *sb, const struct sim *r)
+static void section_plots(struct strbuf *sb, const struct model *m, const struct sim *r)
 {
 	struct pulse_column c[PULSE_MAX_COLS];
 	struct plot_series s[MAX_SERIES];
@@ -511,7 +576,19 @@ static void section_plots(struct strbuf *sb, const struct sim *r)
 	}
 	s[0] = (struct plot_series){"vehicle", veh, PAL->series[0], 0};
 	s[1] = (struct plot_series){"occupant", occ, PAL->series[1], 1};
-	svg_plot(sb, "plot-decel", "deceleration (g)", t, n, s, 2);
+	char hl[64];
+	snprintf(hl, sizeof hl, "HIC15 window (HIC15 %.4g)", r->mx.hic15.value);
+	const struct plot_window hw = {r->mx.hic15.t1_s, r->mx.hic15.t2_s, hl, PAL->series[1]};
+	svg_plot(sb, "plot-decel", "deceleration (g)", t, n, s, 2, &hw, 0);
+	/* the end stops reached, by the model's flag names */
+	strbuf_addstr(sb, "<p class=\"sub\" id=\"stops\">");
+	int nst = 0;
+	for (int f = 0; f < m->n_flags; f++)
+		if (r->mx.stops_reached & (1u << f)) {
+			strbuf_addstr(sb, nst++ ? ", " : "End stops reached: ");
+			esc(sb, m->flag_names[f]);
+		}
+	strbuf_addstr(sb, nst ? ".</p>\n" : "No end stop reached.</p>\n");
 	for (int k = 0; k < nc; k++) {
 		const char *cn = c[k].name;
 		size_t l = strlen(cn);
@@ -526,10 +603,11 @@ static void section_plots(struct strbuf *sb, const struct sim *r)
 		}
 	}
 	if (ns)
-		svg_plot(sb, "plot-decel-masses", "other masses' deceleration (g)", t, n, s, ns);
+		svg_plot(sb, "plot-decel-masses", "other masses' deceleration (g)", t, n, s, ns,
+			 NULL, 1);
 	s[0] = (struct plot_series){"structural deformation", def, PAL->deformation, 0};
 	s[1] = (struct plot_series){"occupant excursion", exc, PAL->excursion, 1};
-	svg_plot(sb, "plot-deform", "displacement (m)", t, n, s, 2);
+	svg_plot(sb, "plot-deform", "displacement (m)", t, n, s, 2, NULL, 0);
 	strbuf_addstr(sb, "</section>\n");
 out:
 	for (int k = 0; k < ns; k++)
@@ -552,7 +630,7 @@ char *report_html(const struct report_in *in, size_t *len)
 	section_warnings(&sb, &r->val);
 	section_metrics(&sb, &r->mx);
 	section_energy(&sb, in->sc->model, &r->mx);
-	section_plots(&sb, r);
+	section_plots(&sb, in->sc->model, r);
 	section_inputs(&sb, in);
 	strbuf_addstr(&sb, "<footer class=\"sub\"><p>crashpulse report; the result JSON is "
 		      "GET /api/v1/simulations/");

@@ -66,4 +66,42 @@ check '[ $? -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "scenario" "$tmp/err"' "a 
 "$CP" report >"$tmp/out" 2>"$tmp/err"
 check '[ $? -eq 2 ] && grep -q usage "$tmp/err"' "no argument -> usage, exit 2"
 
+# issue 25: the HIC15 window shaded on the deceleration plot, the end
+# stops reached listed, and the other masses' plot not flattened by the
+# bumper's spike (eidv: ~2,400 g beside ~30): its axis clipped to a robust
+# range, said under it; a plot without a spike (bl) is not clipped
+echo '{"model":"bl","speed_kmh":56}' | "$CP" run - >"$tmp/bl.json"
+"$CP" report "$tmp/bl.json" >"$tmp/bl.html"
+$PY - "$tmp/rp.json" "$tmp/rp.html" "$tmp/bl.json" "$tmp/bl.html" <<'PYEOF' >"$tmp/py25.out" 2>&1
+import json, re, sys
+bad = []
+for rj, ph in ((sys.argv[1], sys.argv[2]), (sys.argv[3], sys.argv[4])):
+    res, page = json.load(open(rj)), open(ph, encoding="utf-8").read()
+    m = res["metrics"]
+    decel = re.search(r'<svg id="plot-decel".*?</svg>', page, re.S).group(0)
+    w = re.search(r'<rect class="window" x="([\d.]+)" y="[\d.]+" width="([\d.]+)"', decel)
+    # the plot maps 0..end ms onto x 52..668 (680 wide, margins 52 and 12)
+    end_ms = 1000 * res["scenario"]["end_time_s"]
+    x = lambda t: 52 + 1000 * t / end_ms * (680 - 52 - 12)
+    if not w or abs(float(w.group(1)) - x(m["hic15_t1_s"])) > 0.15 or \
+       abs(float(w.group(1)) + float(w.group(2)) - x(m["hic15_t2_s"])) > 0.3:
+        bad.append("%s: HIC15 window not shaded at %g-%g s: %s" % (res["scenario"]["model"], m["hic15_t1_s"], m["hic15_t2_s"], w and w.group(0)))
+    stops = sorted(k for k, v in m["stops_reached"].items() if v)
+    st = re.search(r'<p class="sub" id="stops">(.*?)</p>', page)
+    want = "End stops reached: %s." % ", ".join(stops) if stops else "No end stop reached."
+    if not st or st.group(1) != want:
+        bad.append("stops paragraph %r, want %r" % (st and st.group(1), want))
+    masses = re.search(r'<svg id="plot-decel-masses".*?</svg>\n(<p class="sub clipped"[^\n]*)?', page, re.S)
+    if res["scenario"]["model"] == "eidv":
+        ticks = [float(t) for t in re.findall(r'text-anchor="end">(-?[\d.e+]+)<', masses.group(0))]
+        peak = max(abs(v) for v in res["pulse"]["bumper_decel_g"])
+        said = re.search(r"the peak of ([\d.e+]+)", masses.group(1) or "")
+        if not masses.group(1) or max(ticks) > 100 or peak < 1000 or not said or abs(float(said.group(1)) - peak) > 1e-5 * peak:
+            bad.append("eidv masses plot not clipped: ticks %s, note %r" % (ticks, masses.group(1)))
+    elif "clipped" in page:
+        bad.append("bl page says clipped")
+print("\n".join(bad) or "ok")
+PYEOF
+check '[ "$(cat "$tmp/py25.out")" = ok ]' "report: HIC window shaded, end stops listed, spike clipped and said: $(head -c 400 "$tmp/py25.out")"
+
 finish
