@@ -6,7 +6,7 @@
 // /api/v1/models: kamal's "restraint stiffness" is the restraint's), and
 // the others.  Every input keeps data-field="params.NAME", so reading the
 // form and placing the API's errors work as for a flat list.
-import { h, fmt } from './ui.js';
+import { h, fmt, shortNum } from './ui.js';
 import { svg as s } from './svg.js';
 
 // A 0/1 parameter whose doc says what 1 means is a switch.
@@ -23,7 +23,7 @@ export function paramInput(p, value) {
 				h('span', { class: 'fname' }, p.name), h('span', { class: 'range-hint' }, (p.doc || '').replace(/^1:\s*/, ''))));
 	return h('div', { class: 'field param', dataset: { param: p.name } },
 		h('label', { title: p.doc }, h('span', { class: 'fname' }, p.name), unit && h('span', { class: 'unit' }, unit)),
-		h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(value) }),
+		h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(shortNum(value)) }),
 		h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)} · ${p.doc || ''}`));
 }
 

@@ -50,6 +50,8 @@ function sliderStep(lo, hi) {
 
 // onRelease: called when a slider is let go (live re-run).
 function slider(field, p, value, onRelease) {
+	// a stored value as people type it (0.066, not 0.06599999999999999)
+	value = shortNum(value);
 	const num = h('input', { type: 'number', step: 'any', value: String(value), dataset: { field }, 'aria-label': p.name, class: 'num' });
 	const rng = h('input', { type: 'range', min: String(p.min), max: String(p.max), step: String(sliderStep(p.min, p.max)), value: String(value), tabindex: -1 });
 	num.addEventListener('input', () => { if (num.value !== '') rng.value = num.value; });

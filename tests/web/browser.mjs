@@ -1041,6 +1041,13 @@ try {
 		assert(/km\/h/.test(await page.textContent('.mcard[data-metric="rebound_velocity_kmh"]')), 'rebound velocity without its unit');
 	});
 
+	await test('run: a stored value shows as typed (0.066, not 0.06599999999999999)', async () => {
+		await go('/#/run?model=eidv&speed_kmh=56&mu2=0.06599999999999999');
+		await page.waitForSelector('[data-field="design.mu2"]');
+		const v = await page.inputValue('[data-field="design.mu2"]');
+		assert(v === '0.066', `mu2 input reads ${v}`);
+	});
+
 	await test('run: the speed and mass ranges are the API\'s (scenario_fields)', async () => {
 		const fields = (await api('GET', '/api/v1/models')).body.scenario_fields;
 		const range = n => /(-?[\d.]+) to (-?[\d.]+)/.exec(fields.find(f => f.name === n).doc).slice(1, 3).map(Number);
