@@ -177,7 +177,7 @@ test: deps-test build
 # the quick tier (no daemon, no browser, no cluster): every C unit test,
 # the CLI suites and the layer rules
 check: binaries
-	@BUILD=$(BUILD) tests/run.sh $(BUILD)/tests/test_* tests/cli/run_*.sh tests/layers/run_layers.sh
+	@BUILD=$(BUILD) tests/run.sh $(BUILD)/tests/test_* tests/cli/run_*.sh tests/layers/run_layers.sh tests/docs/run_docs.sh
 
 bench: deps-bench build
 	@BUILD=$(BUILD) bench/run.sh

@@ -18,7 +18,7 @@ for t in "$@"; do
 	# daemon, browser, streamed-sweep and cluster suites run once, in the
 	# normal build: a 200k-run sweep under ASan outlasts its time box)
 	if [ "${ASAN:-0}" = 1 ]; then
-		case "$t" in tests/api/*|tests/web/*|tests/sweep/*|tests/slurm/*) continue ;; esac
+		case "$t" in tests/api/*|tests/web/*|tests/sweep/*|tests/slurm/*|tests/docs/*|tests/clients/*) continue ;; esac
 	fi
 	BUILD="$BUILD" timeout 900 "$t" >"$log" 2>&1
 	rc=$?
