@@ -18,7 +18,7 @@ LDLIBS  += -lsundials_cvode -lsundials_nvecserial -lsundials_sunlinsoldense -lsu
 # Debian packages the build, the tests and the benchmarks need.
 DEB_BUILD := build-essential pkg-config libsundials-dev libjansson-dev \
 	     libsqlite3-dev sqlite3 libmicrohttpd-dev libnlopt-dev nettle-dev zlib1g-dev curl
-DEB_TEST  := nodejs chromium python3 python3-scipy python3-numpy slurm-wlm munge
+DEB_TEST  := nodejs chromium python3 python3-scipy python3-numpy python3-venv slurm-wlm munge octave
 DEB_BENCH := wrk python3-deap python3-numba
 
 LIB_SRC  := $(wildcard common/*.c models/*.c study/*.c report/*.c api/*.c optim/*.c db/*.c signal/*.c)

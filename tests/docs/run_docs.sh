@@ -57,7 +57,8 @@ if ! start_daemon "$tmp/docs.db" "$tmp/daemon.log" --workers 2 --quiet --web "$R
 	bad "crashpulsed did not start: $(head -c 400 "$tmp/daemon.log")"; finish
 fi
 mkdir -p "$tmp/work"
-for d in build tests docs clients web; do ln -s "$ROOT/$d" "$tmp/work/$d"; done
+for d in build tests docs web; do ln -s "$ROOT/$d" "$tmp/work/$d"; done
+cp -r "$ROOT/clients" "$tmp/work/clients"   # a pip install builds in it: a copy
 [ "$BUILD" != build ] && { rm "$tmp/work/build"; ln -s "$ROOT/$BUILD" "$tmp/work/build"; }
 # optim.md's examples name problem.json: a small problem
 cat >"$tmp/work/problem.json" <<'J'
