@@ -14,7 +14,9 @@ docblocks.py run PORT WORKDIR FILE.md...
 
         <!-- not run: REASON -->
 
-    is skipped, the reason printed (it must name one).  Prints "ok FILE:LINE",
+    is skipped, the reason printed (it must name one); one after
+    <!-- needs: PROGRAM --> is skipped, saying so, when PROGRAM is not on
+    PATH (octave: make deps-test installs it).  Prints "ok FILE:LINE",
     "SKIP FILE:LINE: REASON" or "FAIL FILE:LINE: why" per block, then
     "N passed, N failed".
 
@@ -24,11 +26,13 @@ docblocks.py list FILE.md...
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 
 FENCE = re.compile(r"^```(\w*)\s*$")
 NOT_RUN = re.compile(r"^<!--\s*not run:\s*(.*?)\s*-->\s*$")
+NEEDS = re.compile(r"^<!--\s*needs:\s*([\w.+-]+)\s*-->\s*$")
 TIMEOUT_S = 180
 
 
@@ -46,7 +50,11 @@ def blocks(path):
             j += 1
         prev = lines[i - 1] if i > 0 else ""
         skip = NOT_RUN.match(prev)
-        out.append((i + 1, m.group(1), "\n".join(lines[i + 1:j]), skip.group(1) if skip else None))
+        reason = skip.group(1) if skip else None
+        need = NEEDS.match(prev)
+        if need and not shutil.which(need.group(1)):
+            reason = "needs %s, which is not installed here (make deps-test)" % need.group(1)
+        out.append((i + 1, m.group(1), "\n".join(lines[i + 1:j]), reason))
         i = j + 1
     return out
 
