@@ -183,6 +183,8 @@ export function mount(root) {
 		destroy(chart);
 		page.replaceChildren(
 			h('h2', { id: 'tests-title', dataset: { id: doc.id } }, doc.name),
+			doc.vehicle ? h('p', {}, h('a', { id: 'tests-calibrate', href: `#/calibrate?test=${doc.id}` }, 'Calibrate a model to this test'),
+				' · its vehicle pulse, filtered, as the target') : '',
 			figures(doc.vehicle, VEHICLE_FIGURES, 'Vehicle', 'tests-vehicle'),
 			figures(doc.head, HEAD_FIGURES, 'Head', 'tests-head'),
 			h('div', { class: 'card' }, h('h3', {}, 'Channel', h('span', { class: 'sub' }, 'raw and SAE J211 filtered')),

@@ -1163,6 +1163,94 @@ try {
 		assert(!/job failed|499|"status"/.test(text), `page says ${/.{0,40}(job failed|499|"status").{0,40}/.exec(text)}`);
 	});
 
+	// a bl crash with k_L = 130 kN/m at 50 km/h as an ISO-MME test: a
+	// calibration from 100 kN/m must find it again (noise-free: 0.5 %)
+	let calTest = null;
+	await test('tests: "calibrate a model to this test" opens Calibrate with the test chosen', async () => {
+		const bin = path.join(process.env.BUILD || 'build', 'crashpulse');
+		const wd = fs.mkdtempSync(path.join(os.tmpdir(), 'crashpulse-cal-'));
+		const run = execFileSync(bin, ['run', '-'], { input: '{"model":"bl","speed_kmh":50,"params":{"k_L":130000},"pulse":true}' });
+		fs.writeFileSync(path.join(wd, 'r.json'), run);
+		execFileSync(bin, ['export', path.join(wd, 'r.json'), '--isomme', path.join(wd, 'BL130')]);
+		execFileSync('tar', ['-cf', path.join(wd, 'bl130.tar'), '-C', wd, 'BL130']);
+		const r = await fetch(new URL('/api/v1/tests?name=bl130', base), { method: 'POST', headers: { 'Content-Type': 'application/x-tar' }, body: fs.readFileSync(path.join(wd, 'bl130.tar')) });
+		calTest = await r.json();
+		fs.rmSync(wd, { recursive: true, force: true });
+		assert(r.status === 201 || r.status === 200, `upload ${r.status}`);
+		await go(`/#/tests?id=${calTest.id}`);
+		await page.waitForSelector('#tests-calibrate');
+		await page.click('#tests-calibrate');
+		await page.waitForSelector('#cal-test');
+		assert(await page.inputValue('#cal-test') === calTest.id, `test chosen ${await page.inputValue('#cal-test')}`);
+		assert(await page.getAttribute('nav a.active', 'data-view') === 'calibrate', 'Calibrate tab not active');
+	});
+
+	await test('calibrate: k_L fitted to the test, bounds from the model table, the fit over the test, residuals', async () => {
+		if (!calTest) throw new Skip('no test uploaded');
+		await page.selectOption('#cal-model', 'bl');
+		await page.waitForSelector('[data-var="k_L"]');
+		const bl = models.find(m => m.id === 'bl'), kL = bl.params.find(p => p.name === 'k_L');
+		// the form's bounds and start are the model table's
+		assert(+(await page.inputValue('[data-field="variables.k_L"]')) === kL.min && +(await page.inputValue('[data-field="variables.k_L.max"]')) === kL.max &&
+			+(await page.inputValue('[data-field="variables.k_L.start"]')) === kL.default, 'bounds not the model table\'s');
+		for (const cb of await page.$$('[data-var]')) await cb.uncheck();
+		await page.check('[data-var="k_L"]');
+		await page.selectOption('#cal-test', calTest.id);
+		assert(+(await page.inputValue('#cal-speed')) === 50, `speed ${await page.inputValue('#cal-speed')} (the test's 50)`);
+		await page.fill('[data-field="variables.k_L"]', '50000');
+		await page.fill('[data-field="variables.k_L.max"]', '200000');
+		await page.fill('[data-field="variables.k_L.start"]', '100000');
+		await page.click('#cal-start');
+		await page.waitForSelector('#cal-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#cal-params tr[data-param="k_L"]');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body;
+		const k = job.result.variables.k_L;
+		near(k, 130000, 0.005, 'fitted k_L');
+		assert(await page.textContent('#cal-params tr[data-param="k_L"] .fitted') === fmt(k), 'fitted cell not the API\'s');
+		assert(await page.getAttribute('#cal-params tr[data-param="k_L"]', 'data-bound') === '', 'k_L marked at a bound');
+		await page.waitForFunction(() => document.querySelector('#cal-fit')?._uplot && document.querySelector('#cal-resid').dataset.rms);
+		const n = await page.evaluate(() => document.querySelector('#cal-fit')._uplot.series.length - 1);
+		assert(n === 2, `${n} curves on the fit chart`);
+		const rms = +(await page.getAttribute('#cal-resid', 'data-rms'));
+		assert(rms < 0.5, `residual RMS ${rms} g`);
+		await shot('calibrate');
+		// a bound that stops the fit is marked
+		await page.fill('[data-field="variables.k_L.max"]', '120000');
+		await page.click('#cal-start');
+		await page.waitForFunction(j => !location.hash.includes(j), jid);
+		await page.waitForSelector('#cal-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#cal-params tr[data-bound="max"] .badge');
+	});
+
+	await test('sensitivity: a tornado per metric, bars at the API\'s values, sorted by swing', async () => {
+		await go('/#/sensitivity');
+		await page.waitForSelector('#sens-start');
+		await page.selectOption('#sens-model', 'eidv');
+		await page.fill('#sens-speed', '56');
+		await page.click('#sens-start');
+		await page.waitForSelector('#sens-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#sens-tornado .tbar');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const res = (await api('GET', `/api/v1/jobs/${jid}`)).body.result;
+		const sp = Object.keys(res.plot)[0];
+		const factors = Object.keys(res.plot[sp]);
+		const eidv = models.find(m => m.id === 'eidv');
+		assert(factors.length === eidv.design.length, `${factors.length} factors, eidv has ${eidv.design.length}`);
+		assert(+(await page.getAttribute('#sens-tornado', 'data-bars')) === factors.length, 'one bar per factor');
+		const bars = await page.$$eval('#sens-tornado .tbar', b => b.map(x => [x.dataset.factor, x.dataset.end, +x.dataset.value]));
+		for (const [f, end, v] of bars) {
+			const a = res.plot[sp][f].hic15;
+			assert(v === (end === 'hi' ? a[a.length - 1] : a[0]), `${f} ${end} bar ${v}, API ${a}`);
+		}
+		const swings = await page.$$eval('#sens-table td.swing', t => t.map(x => x.textContent));
+		const want = factors.map(f => Math.abs(res.plot[sp][f].hic15.at(-1) - res.plot[sp][f].hic15[0])).sort((a, b) => b - a).map(v => fmt(v));
+		assert(JSON.stringify(swings) === JSON.stringify(want), `swings ${swings}, want ${want}`);
+		await page.selectOption('#sens-metric', 'max_deformation_m');
+		await page.waitForFunction(() => /deformation/.test(document.querySelector('#sens-tornado svg').getAttribute('aria-label')));
+		await shot('sensitivity');
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
