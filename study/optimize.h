@@ -18,7 +18,16 @@
 #include "study.h"
 #include "../optim/algo.h"
 
-enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000 };
+enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000, OPT_MAX_CASES = 8 };
+
+/* The load cases of a problem across crashes (struct scenario_case of
+ * sim.h): one design serves every case. */
+
+/* What an objective or a constraint reads across the load cases: 0 the
+ * metric itself (without load_cases) or its largest value over the cases
+ * (with them: "over": "max", the worst case), OPT_OVER_MEAN its mean,
+ * c + 1 load case c alone ("hic15@NAME"). */
+#define OPT_OVER_MEAN (-1)
 
 struct opt_problem {
 	struct scenario base;             /* the fixed part, prepared */
@@ -41,6 +50,12 @@ struct opt_problem {
 	double speeds[OPT_MAX_SPEEDS];
 	int has_ref;
 	double ref[OPTIM_MAX_OBJ];        /* hypervolume reference, metric units */
+	int n_case;                       /* 0: the scenario's own crash */
+	struct scenario_case cases[OPT_MAX_CASES];
+	int obj_over[OPTIM_MAX_OBJ];      /* 0, OPT_OVER_MEAN or case + 1 */
+	int con_over[OPTIM_MAX_CON];
+	int adaptive;                     /* 1: also each case's own optimum
+					   * (one objective, load cases) */
 	int require_valid;                /* 1 (default): a run that is not
 					   * valid (models/validity.h) violates
 					   * an implicit constraint */
@@ -67,8 +82,19 @@ struct opt_speed {
 	long computed;                    /* points simulated (cache misses) */
 };
 
+/* An adaptive problem's answer for one load case: the design tuned to
+ * that case alone (its own solve, the objective read in that case), and
+ * the objective in that case at that design and at the passive one. */
+struct opt_adapt {
+	struct opt_speed sp;
+	double own, passive;              /* the objective's metric, its units */
+	double gain;                      /* what adapting saves (>= 0 better) */
+};
+
 struct opt_result {
 	const struct algo *algo;
+	int n_adapt;                      /* adaptive: one per load case */
+	struct opt_adapt *adapt;          /* malloc'd */
 	int per_speed;                    /* 1: the problem gave speeds_kmh */
 	int n_speed;
 	struct opt_speed *speeds;         /* malloc'd */
@@ -92,6 +118,11 @@ struct opt_snapshot {
 int opt_run(const struct opt_problem *p, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e);
 void opt_result_release(struct opt_result *res);
+
+/* With load cases the raw outputs are: every metric's largest value over
+ * the cases (what a point's metrics report: the worst case), the
+ * validity of all of them (1 / 0), then one output per objective, then
+ * per constraint, that reads a single case or the mean. */
 
 /* Hooks for studies built on a problem (study/surrogate.c). */
 struct opt_binding;
