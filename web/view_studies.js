@@ -10,6 +10,7 @@ import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { metricLabel } from './result.js';
 import { surfaceOf, scatterMatrix, contour } from './surface.js';
+import { problemFields } from './optform.js';
 
 const EXAMPLE = {
 	model: 'kamal_eidv', vehicle_mass_kg: 1500, speed_kmh: 56,
@@ -164,14 +165,80 @@ function surfaceCard(ctx, box) {
 	rebuild();
 }
 
+const DESIGNS = ['d-optimal', 'latin-hypercube', 'full-factorial'];
+const SURFACES = ['quadratic', 'linear', 'kriging', 'rbf', 'auto'];
+
 export function mount(root) {
 	const signal = { stop: false };
+	let models = [], model = null, read = null, varOrder = [], unset = [];
 	const text = h('textarea', { id: 'studies-problem', class: 'problem-json', rows: '18', spellcheck: 'false' },
 		JSON.stringify(EXAMPLE, null, 2));
-	const start = h('button', { type: 'submit', id: 'studies-start' }, 'Run study');
+	// the problem as a form (model table, variables, objectives,
+	// constraints, algorithm) plus the surrogate's settings; the JSON text
+	// as the advanced way (it is what is sent while ticked)
+	const fields = h('div', { id: 'studies-fields' });
+	const surr = h('fieldset', { id: 'studies-surrogate' });
+	const asJson = h('input', { type: 'checkbox', id: 'studies-json' });
+	const jsonBox = h('div', { class: 'field', hidden: true }, text);
+	const start = h('button', { type: 'submit', id: 'studies-start', class: 'primary' }, 'Run study');
 	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'studies-form' },
-		h('h3', {}, 'Surrogate problem', h('span', { class: 'sub' }, 'an optimisation with "strategy": "surrogate"')),
-		h('div', { class: 'field' }, text), h('div', { class: 'form-error', hidden: true }), start);
+		h('h3', {}, 'Surrogate study', h('span', { class: 'sub' }, 'an optimisation with "strategy": "surrogate"')),
+		fields, surr,
+		h('div', { class: 'field' }, h('label', { class: 'inline' }, asJson, ' edit the problem as JSON (advanced)')), jsonBox,
+		h('div', { class: 'form-error', hidden: true }), start);
+
+	function buildSurrogate(sv = {}) {
+		const d = sv.design || {};
+		surr.replaceChildren(h('legend', {}, 'Design of experiments and surface'),
+			h('div', { class: 'grid3' },
+				h('div', { class: 'field' }, h('label', {}, 'Design'), h('select', { id: 'studies-design-type', dataset: { field: 'surrogate.design.type' } },
+					DESIGNS.map(t => h('option', { value: t, selected: t === (d.type || 'd-optimal') }, t)))),
+				h('div', { class: 'field' }, h('label', {}, 'Points'), h('input', { type: 'number', class: 'num', id: 'studies-points', dataset: { field: 'surrogate.design.points' }, value: String(d.points ?? 30) })),
+				h('div', { class: 'field' }, h('label', {}, 'Seed'), h('input', { type: 'number', class: 'num', id: 'studies-seed', dataset: { field: 'surrogate.design.seed' }, value: String(d.seed ?? 1) }))),
+			h('div', { class: 'grid3' },
+				h('div', { class: 'field' }, h('label', {}, 'Surface'), h('select', { id: 'studies-surface-type', dataset: { field: 'surrogate.surface' } },
+					SURFACES.map(t => h('option', { value: t, selected: t === (sv.surface || 'quadratic') }, t)))),
+				h('div', { class: 'field' }, h('label', { class: 'inline' }, h('input', { type: 'checkbox', id: 'studies-verify', checked: sv.verify !== false }), ' verify the optimum'))));
+	}
+
+	function build(values) {
+		const v = values || EXAMPLE;
+		model = models.find(m => m.id === v.model) || models.find(m => m.design.length);
+		read = problemFields(fields, models, model, { single: true }, v);
+		varOrder = Object.keys(v.variables || {});
+		// the algorithm settings the shown problem leaves to their defaults
+		// stay out while untouched (its id and its run stay the same)
+		const first = read();
+		unset = ['population', 'generations', 'seed'].filter(k => v[k] === undefined).map(k => [k, first[k]]);
+		fields.querySelector('.model-select').addEventListener('change', e => {
+			const keep = readForm();
+			delete keep.variables; delete keep.design; delete keep.vehicle_mass_kg;
+			build({ ...keep, model: e.target.value });
+		});
+		buildSurrogate(v.surrogate);
+	}
+
+	// the form's problem
+	function readForm() {
+		const p = read();
+		// the variables in the order the problem shown gave them (a study's
+		// plots take its first two), then the others in the model's
+		const rank = k => (varOrder.indexOf(k) < 0 ? 1e9 : varOrder.indexOf(k));
+		p.variables = Object.fromEntries(Object.entries(p.variables).sort((a, b) => rank(a[0]) - rank(b[0])));
+		for (const [k, v0] of unset) if (p[k] === v0) delete p[k];
+		const num = el => (el.value.trim() === '' ? '' : Number(el.value));
+		p.strategy = 'surrogate';
+		p.surrogate = { design: { type: surr.querySelector('#studies-design-type').value, points: num(surr.querySelector('#studies-points')),
+			seed: num(surr.querySelector('#studies-seed')) }, surface: surr.querySelector('#studies-surface-type').value,
+			verify: surr.querySelector('#studies-verify').checked };
+		return p;
+	}
+
+	asJson.addEventListener('change', () => {
+		if (asJson.checked && read) text.value = JSON.stringify(readForm(), null, 2);
+		jsonBox.hidden = !asJson.checked;
+		fields.hidden = surr.hidden = asJson.checked;
+	});
 	const bar = progressBar('idle');
 	bar.id = 'studies-progress';
 	const out = { sum: h('div'), fit: h('div'), cmp: h('div'), design: h('div', { class: 'table-wrap' }),
@@ -203,7 +270,9 @@ export function mount(root) {
 		ev.preventDefault();
 		clearErrors(form);
 		let problem;
-		try { problem = JSON.parse(text.value); } catch (e) { showError(form, new Error(`not JSON: ${e.message}`)); return; }
+		if (asJson.checked || !read) {
+			try { problem = JSON.parse(text.value); } catch (e) { showError(form, new Error(`not JSON: ${e.message}`)); return; }
+		} else problem = readForm();
 		start.disabled = true;
 		try {
 			const { id, result } = await runJob('optimizations', problem, bar, { signal, onSubmitted: jid => setHash('studies', { job: jid }) });
@@ -216,11 +285,15 @@ export function mount(root) {
 	});
 
 	const { params } = parseHash();
-	if (params.get('job')) {
-		const jid = params.get('job');
-		// the job's own problem in the form, not the example
-		api.job(jid).then(job => { if (job && job.problem && !signal.stop) text.value = JSON.stringify(job.problem, null, 2); }).catch(() => {});
-		follow(jid, bar, { signal }).then(r => show(r, jid)).catch(() => {});
-	}
+	const jid = params.get('job');
+	(async () => {
+		try { models = await api.models(); } catch (e) { fields.replaceChildren(h('div', { class: 'form-error' }, e.message)); return; }
+		// a reopened study: the job's own problem in the form, not the example
+		const job = jid ? await api.job(jid).catch(() => null) : null;
+		if (signal.stop) return;
+		if (job && job.problem) text.value = JSON.stringify(job.problem, null, 2);
+		build(job && job.problem ? job.problem : EXAMPLE);
+		if (jid) follow(jid, bar, { signal }).then(r => show(r, jid)).catch(() => {});
+	})();
 	return { unmount() { signal.stop = true; } };
 }

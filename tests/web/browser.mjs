@@ -1130,6 +1130,30 @@ try {
 		await page.waitForSelector('#opt-progress-anti[data-status="done"]', { timeout: 120000 });
 	});
 
+	await test('studies: the problem is a form (model table, variables, design, surface), the JSON an advanced toggle', async () => {
+		await go('/#/studies');
+		await page.waitForSelector('#studies-fields .model-select');
+		assert(await page.isHidden('#studies-problem'), 'the JSON text shown by default');
+		assert(await page.inputValue('#studies-fields .model-select') === 'kamal_eidv', 'the example model not in the form');
+		await page.selectOption('#studies-fields .model-select', 'eidv');
+		await page.waitForSelector('[data-var="mu2"]');
+		const eidv = models.find(m => m.id === 'eidv');
+		const vars = await page.$$eval('#studies-fields [data-var]', e => e.map(x => x.dataset.var));
+		assert(JSON.stringify(vars) === JSON.stringify(eidv.design.map(f => f.name)), `variables ${vars}`);
+		await page.selectOption('#studies-design-type', 'latin-hypercube');
+		await page.fill('#studies-points', '20');
+		await page.selectOption('#studies-surface-type', 'quadratic');
+		await page.check('#studies-json');
+		const p = JSON.parse(await page.inputValue('#studies-problem'));
+		assert(p.model === 'eidv' && p.strategy === 'surrogate' && p.surrogate.design.type === 'latin-hypercube' && p.surrogate.design.points === 20 &&
+			p.surrogate.surface === 'quadratic' && p.surrogate.verify === true && Object.keys(p.variables).length > 0, `JSON ${JSON.stringify(p).slice(0, 300)}`);
+		assert(await page.isHidden('#studies-fields'), 'the form still shown beside the JSON');
+		// the form's problem is one the API takes
+		const r = await api('POST', '/api/v1/optimizations', p);
+		assert(r.status === 202 || r.status === 200, `POST of the form's problem: ${r.status} ${JSON.stringify(r.body).slice(0, 200)}`);
+		await api('DELETE', `/api/v1/jobs/${r.body.id}`);
+	});
+
 	await test('studies: a study reopened from its URL shows its own problem; evaluations agree', async () => {
 		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
 		const job = await jobDone('optimizations', { model: 'eidv', speed_kmh: 50, variables: { mu2: [0.1, 0.9] }, objectives: ['hic15'],
