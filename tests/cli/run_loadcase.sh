@@ -197,7 +197,7 @@ cases = {'FW56': (56, None), 'MPDB': (50, {'type': 'moving_barrier', 'mass_kg': 
 ok = len(rows) == 4 and [r['scenario']['load_case'] for r in rows] == ['FW56', 'MPDB', 'FW56', 'MPDB']
 for r in rows:
     v, lc = cases[r['scenario']['load_case']]
-    sc = {'model': 'eidv', 'speed_kmh': v, 'design': {'mu2': r['scenario']['mu2']}}
+    sc = {'model': 'eidv', 'speed_kmh': v, 'design': {'mu2': r['scenario']['design']['mu2']}}
     if lc:
         sc['load_case'] = lc
     o = json.loads(subprocess.run([sys.argv[2], 'run', '-'], input=json.dumps(sc), capture_output=True, text=True).stdout)
