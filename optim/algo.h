@@ -146,6 +146,12 @@ const struct algo *algo_default(int n_obj);
  * that take n objectives (n < 0: any), into out. */
 void algo_names(char *out, size_t n, const char *sep, unsigned flags, int n_obj);
 
+/* The stall rule of the population optimisers (ga, de): 1 when the best
+ * point (f, cv) improves on the reference (ref_f, ref_cv) by more than tol
+ * (relative to the reference's size above 1): less violation while the
+ * reference is infeasible, else a feasible point with a lower f. */
+int algo_improves(double f, double cv, double ref_f, double ref_cv, double tol);
+
 /* Helpers for drivers. */
 /* Fill pt from the cache at x; feasible from cv. */
 void algo_point_of(struct optim_eval *ev, const double *x, double cv,

@@ -57,11 +57,7 @@ static void assess(struct de *s)
 	int b = de_best(s), improved;
 	double tol = s->o->tol;
 
-	if (s->ref_cv > 0)
-		improved = s->cv[b] < s->ref_cv - tol * (s->ref_cv > 1 ? s->ref_cv : 1);
-	else
-		improved = s->cv[b] <= 0 &&
-			   s->ref_f - s->f[b] > tol * (fabs(s->ref_f) > 1 ? fabs(s->ref_f) : 1);
+	improved = algo_improves(s->f[b], s->cv[b], s->ref_f, s->ref_cv, tol);
 	if (improved) {
 		s->stall = 0;
 		s->ref_f = s->f[b];

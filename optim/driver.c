@@ -350,3 +350,10 @@ int algo_archive_get(struct blob_reader *br, struct algo_archive *a, int nv)
 	a->n = (int)n;
 	return 0;
 }
+
+int algo_improves(double f, double cv, double ref_f, double ref_cv, double tol)
+{
+	if (ref_cv > 0)
+		return cv < ref_cv - tol * (ref_cv > 1 ? ref_cv : 1);
+	return cv <= 0 && ref_f - f > tol * (fabs(ref_f) > 1 ? fabs(ref_f) : 1);
+}

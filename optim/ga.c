@@ -167,11 +167,7 @@ static void assess_stall(struct ga *s)
 	int b = ga_best(s), improved;
 	double tol = s->o.tolerance;
 
-	if (s->ref_cv > 0)
-		improved = s->cv[b] < s->ref_cv - tol * (s->ref_cv > 1 ? s->ref_cv : 1);
-	else
-		improved = s->cv[b] <= 0 &&
-			   s->ref_f - s->f[b] > tol * (fabs(s->ref_f) > 1 ? fabs(s->ref_f) : 1);
+	improved = algo_improves(s->f[b], s->cv[b], s->ref_f, s->ref_cv, tol);
 	if (improved) {
 		s->stall = 0;
 		s->ref_f = s->f[b];
