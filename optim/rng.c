@@ -34,6 +34,17 @@ int rng_int(struct rng *r, int n)
 	return (int)(rng_uniform(r) * n);
 }
 
+void rng_permutation(struct rng *r, int *perm, int n)
+{
+	for (int i = 0; i < n; i++)
+		perm[i] = i;
+	for (int i = n - 1; i > 0; i--) {
+		int j = rng_int(r, i + 1), t = perm[i];
+		perm[i] = perm[j];
+		perm[j] = t;
+	}
+}
+
 double rng_normal(struct rng *r)
 {
 	double u1 = 1.0 - rng_uniform(r); /* (0, 1]: log is finite */

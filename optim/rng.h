@@ -23,6 +23,9 @@ uint64_t rng_u64(struct rng *r);
 double rng_uniform(struct rng *r);
 /* Uniform integer in [0, n), n > 0. */
 int rng_int(struct rng *r, int n);
+/* perm[0..n-1] a uniform random permutation of 0..n-1 (Fisher-Yates,
+ * drawing from the last place down). */
+void rng_permutation(struct rng *r, int *perm, int n);
 /* Standard normal (Box-Muller, two draws per call). */
 double rng_normal(struct rng *r);
 

@@ -17,13 +17,7 @@ void surf_folds(int N, int k, uint64_t seed, int *fold)
 	struct rng r;
 
 	rng_init(&r, seed, 0x666f6c64, (uint64_t)N);
-	for (int i = 0; i < N; i++)
-		perm[i] = i;
-	for (int i = N - 1; i > 0; i--) {
-		int j = rng_int(&r, i + 1), t = perm[i];
-		perm[i] = perm[j];
-		perm[j] = t;
-	}
+	rng_permutation(&r, perm, N);
 	for (int j = 0; j < N; j++)
 		fold[perm[j]] = j % k;
 	free(perm);

@@ -274,13 +274,7 @@ void uq_sample(enum uq_method m, int d, int N, uint64_t seed, double *p)
 	}
 	int *perm = xmalloc(sizeof(int) * (N > 0 ? N : 1));
 	for (int k = 0; k < d; k++) {
-		for (int i = 0; i < N; i++)
-			perm[i] = i;
-		for (int i = N - 1; i > 0; i--) {
-			int j = rng_int(&r, i + 1), t = perm[i];
-			perm[i] = perm[j];
-			perm[j] = t;
-		}
+		rng_permutation(&r, perm, N);
 		for (int i = 0; i < N; i++)
 			p[(size_t)i * d + k] = (perm[i] + rng_uniform(&r) + 0x1.0p-54) / N;
 	}
