@@ -106,9 +106,10 @@ static int ctx_cancelled(void *ud)
 	return r->cancel;
 }
 
-static char *problem_text(const struct err *e)
+/* The job's stored error as problem JSON, titled for how it ended. */
+static char *problem_text(const struct err *e, const char *title)
 {
-	json_t *j = json_pack("{s:s, s:i, s:s}", "title", "job failed",
+	json_t *j = json_pack("{s:s, s:i, s:s}", "title", title,
 			      "status", e->status ? e->status : ERR_INTERNAL,
 			      "detail", e->msg[0] ? e->msg : "unknown error");
 	if (e->field[0])
@@ -157,14 +158,14 @@ static void run_job(struct db *d, struct db_job *j)
 		goto out;
 	} else if (e.status == ERR_CANCELLED || r.cancel) {
 		status = JOB_CANCELLED;
-		etext = problem_text(&e);
+		etext = problem_text(&e, "job cancelled");
 	} else {
 		goto failed;
 	}
 	goto store;
 failed:
 	status = JOB_FAILED;
-	etext = problem_text(&e);
+	etext = problem_text(&e, "job failed");
 store:
 	if (db_job_finish(d, j->id, status, text, etext, &e) < 0)
 		fprintf(stderr, "crashpulsed: job %.12s: %s\n", j->id, e.msg);

@@ -372,6 +372,9 @@ def test_jobs(d):
     check(st in (200, 202) and j["cancel_requested"], "DELETE a running job")
     j = wait_job(d, loc, ("cancelled", "done", "failed"), 10)
     check(j and j["status"] == "cancelled", "the job ends cancelled")
+    check(j and (j.get("error") or {}).get("title") == "job cancelled",
+          "a cancelled job's error is titled 'job cancelled', not 'job failed' (%r)"
+          % ((j or {}).get("error"),))
     st, h, j = d.json("GET", loc + "/result.csv")
     check(is_problem(st, h, j, 409), "result.csv of a cancelled job -> 409")
     st, h, j = d.json("POST", "/api/v1/calibrations", '{"steps": 4, "step_ms": 1, "fail": true}')
