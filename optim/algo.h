@@ -152,6 +152,13 @@ void algo_names(char *out, size_t n, const char *sep, unsigned flags, int n_obj)
  * reference is infeasible, else a feasible point with a lower f. */
 int algo_improves(double f, double cv, double ref_f, double ref_cv, double tol);
 
+/* The stall state of a population optimiser (ga, de) in a checkpoint:
+ * generation, stall count and the reference point (f, cv), in that order
+ * (the byte format both have always written). */
+void algo_put_stall(struct strbuf *sb, int gen, int stall, double ref_f, double ref_cv);
+void algo_get_stall(struct blob_reader *br, int *gen, int *stall, double *ref_f,
+		    double *ref_cv);
+
 /* Helpers for drivers. */
 /* Fill pt from the cache at x; feasible from cv. */
 void algo_point_of(struct optim_eval *ev, const double *x, double cv,

@@ -123,10 +123,7 @@ static void de_save(const struct algo_host *h, const struct de *s)
 	struct strbuf sb = STRBUF_INIT;
 
 	algo_state_begin(&sb, h->ev, "de");
-	blob_put_i64(&sb, s->gen);
-	blob_put_i64(&sb, s->stall);
-	blob_put_f64(&sb, s->ref_f);
-	blob_put_f64(&sb, s->ref_cv);
+	algo_put_stall(&sb, s->gen, s->stall, s->ref_f, s->ref_cv);
 	algo_put_population(&sb, h->ev, s->x, s->n);
 	h->save(h->ud, &sb);
 	strbuf_release(&sb);
@@ -140,10 +137,7 @@ static int de_resume(const struct algo_host *h, struct de *s)
 
 	if (!algo_state_resume(h, "de", &br, &req, &comp))
 		return 0;
-	s->gen = (int)blob_get_i64(&br);
-	s->stall = (int)blob_get_i64(&br);
-	s->ref_f = blob_get_f64(&br);
-	s->ref_cv = blob_get_f64(&br);
+	algo_get_stall(&br, &s->gen, &s->stall, &s->ref_f, &s->ref_cv);
 	if (!blob_ok(&br) || s->gen < 0 || s->stall < 0)
 		return 0;
 	x0 = algo_get_population(&br, h->ev, s->n);

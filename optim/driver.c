@@ -357,3 +357,20 @@ int algo_improves(double f, double cv, double ref_f, double ref_cv, double tol)
 		return cv < ref_cv - tol * (ref_cv > 1 ? ref_cv : 1);
 	return cv <= 0 && ref_f - f > tol * (fabs(ref_f) > 1 ? fabs(ref_f) : 1);
 }
+
+void algo_put_stall(struct strbuf *sb, int gen, int stall, double ref_f, double ref_cv)
+{
+	blob_put_i64(sb, gen);
+	blob_put_i64(sb, stall);
+	blob_put_f64(sb, ref_f);
+	blob_put_f64(sb, ref_cv);
+}
+
+void algo_get_stall(struct blob_reader *br, int *gen, int *stall, double *ref_f,
+		    double *ref_cv)
+{
+	*gen = (int)blob_get_i64(br);
+	*stall = (int)blob_get_i64(br);
+	*ref_f = blob_get_f64(br);
+	*ref_cv = blob_get_f64(br);
+}

@@ -248,10 +248,7 @@ static int ga_resume(const struct algo_host *h, struct ga *g)
 
 	if (!algo_state_resume(h, "ga", &br, &req, &comp))
 		return 0;
-	gen = (int)blob_get_i64(&br);
-	stall = (int)blob_get_i64(&br);
-	ref_f = blob_get_f64(&br);
-	ref_cv = blob_get_f64(&br);
+	algo_get_stall(&br, &gen, &stall, &ref_f, &ref_cv);
 	x0 = algo_get_population(&br, h->ev, g->n);
 	if (!x0)
 		return 0;
@@ -278,10 +275,7 @@ static void ga_save(const struct algo_host *h, const struct ga *g)
 	struct strbuf sb = STRBUF_INIT;
 
 	algo_state_begin(&sb, h->ev, "ga");
-	blob_put_i64(&sb, g->gen);
-	blob_put_i64(&sb, g->stall);
-	blob_put_f64(&sb, g->ref_f);
-	blob_put_f64(&sb, g->ref_cv);
+	algo_put_stall(&sb, g->gen, g->stall, g->ref_f, g->ref_cv);
 	algo_put_population(&sb, h->ev, g->x, g->n);
 	if (g->arch) {
 		double ax[ALGO_ARCHIVE_MAX * OPTIM_MAX_VAR];
