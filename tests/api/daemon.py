@@ -215,3 +215,8 @@ def fill(path):
         except OSError:
             pass
     return name
+
+
+def sim_body(i):
+    """A short bl simulation, a distinct one per i (a new row each)."""
+    return json.dumps({"model": "bl", "speed_kmh": 30 + i * 0.01, "end_time_s": 0.05})

@@ -12,7 +12,7 @@ import sys
 import tempfile
 
 import daemon
-from daemon import Daemon, Tmpfs, check, fill, is_problem
+from daemon import Daemon, Tmpfs, check, fill, is_problem, sim_body
 
 SIM = '{"model":"bl","speed_kmh":50,"end_time_s":0.05}'
 TOKEN = "s3cret-token-0123456789"
@@ -264,10 +264,6 @@ def test_slowloris(tmp):
         for s in socks:
             s.close()
         d.stop()
-
-
-def sim_body(i):
-    return json.dumps({"model": "bl", "speed_kmh": 30 + i * 0.01, "end_time_s": 0.05})
 
 
 def test_disk_full(tmp):

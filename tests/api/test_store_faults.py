@@ -17,13 +17,9 @@ import tempfile
 import time
 
 import daemon
-from daemon import Daemon, Tmpfs, check, fill, is_problem
+from daemon import Daemon, Tmpfs, check, fill, is_problem, sim_body
 
 SWEEP = '{"model":"bl","speed_kmh":50,"end_time_s":0.05,"grid":{"speed_kmh":[30,40]}}'
-
-
-def sim_body(i):
-    return json.dumps({"model": "bl", "speed_kmh": 30 + i * 0.01, "end_time_s": 0.05})
 
 
 def test_flag(tmp):
