@@ -245,20 +245,34 @@ def test_slowloris(tmp):
         check(p99 < 1.0, "healthz p99 %.3f s under 4,200 slow connections (< 1 s)" % p99)
         print("slowloris: healthz p50 %.4f s, p99 %.4f s over %d probes"
               % (lat[len(lat) // 2], p99, len(lat)))
-        time.sleep(1.5)
-        alive = 0
-        for s in socks:
-            try:
-                s.setblocking(True)
-                s.settimeout(0.01)
-                if s.recv(1) != b"":
-                    alive += 1
-            except socket.timeout:
-                alive += 1
-            except OSError:
-                pass
-        check(alive == 0, "every slow connection closed past the head deadline (%d open, "
-              "%.1f s after the first)" % (alive, time.time() - t_start))
+        # A connection the kernel's backlog held back (its SYN retried 1 s and
+        # 3 s later) is accepted late and its deadline runs from then, so wait
+        # for every socket to be closed, up to the deadline past the last SYN
+        # retry (7 s) plus a margin, polling them all at once.
+        import select
+        open_socks = {s.fileno(): s for s in socks}
+        poller = select.poll()
+        for fd in open_socks:
+            poller.register(fd, select.POLLIN)
+        t_end = t_start + 7 + 3 + 5
+        while open_socks and time.time() < t_end:
+            for fd, ev in poller.poll(200):
+                s = open_socks.get(fd)
+                if s is None:
+                    continue
+                try:
+                    if ev & select.POLLIN and s.recv(4096) != b"":
+                        continue
+                except BlockingIOError:
+                    continue
+                except OSError:
+                    pass
+                poller.unregister(fd)
+                del open_socks[fd]
+        check(not open_socks, "every slow connection closed past the head deadline (%d open, "
+              "%.1f s after the first)" % (len(open_socks), time.time() - t_start))
+        print("slowloris: the last slow connection closed %.1f s after the first"
+              % (time.time() - t_start))
         check(d.alive(), "daemon alive after the slow connections")
     finally:
         for s in socks:
