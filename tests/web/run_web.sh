@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Web front end tests: static-file safety with curl, then the views in real
-# Chromium (Debian's package) through playwright-core.  Starts its own
+# Chromium (Debian's package) through playwright-core (browser.mjs), then a
+# newcomer's path on a daemon of its own from `make run` (newcomer.mjs).  Starts its own
 # crashpulsed on a free loopback port with a temporary database, stops it
 # at the end, prints "N passed, N failed".  Screenshots of every view go
 # to tests/web/screenshots/ (not committed).
@@ -107,6 +108,17 @@ bf=$(echo "$line" | sed -nE 's/.* ([0-9]+) failed.*/\1/p')
 bp=${bp:-0} bf=${bf:-0}
 [ $brc -ne 0 ] && [ "$bf" = 0 ] && bf=1
 pass=$((pass + bp)); fail=$((fail + bf))
+
+# ---- the newcomer's path: its own `make run` daemon and its own Chromium ----
+node tests/web/newcomer.mjs tests/web/screenshots >"$tmp/newcomer.log" 2>&1
+nrc=$?
+grep -vE '^[0-9]+ passed, [0-9]+ failed' "$tmp/newcomer.log"
+line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$tmp/newcomer.log" | tail -n 1)
+np=$(echo "$line" | sed -nE 's/^([0-9]+) passed.*/\1/p')
+nf=$(echo "$line" | sed -nE 's/.* ([0-9]+) failed.*/\1/p')
+np=${np:-0} nf=${nf:-0}
+[ $nrc -ne 0 ] && [ "$nf" = 0 ] && nf=1
+pass=$((pass + np)); fail=$((fail + nf))
 
 # stop the daemon: SIGTERM is a clean exit, and nothing from the sanitizers
 if ! kill -0 "$pid" 2>/dev/null; then
