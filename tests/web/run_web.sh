@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Web front end tests: static-file safety with curl, then the views in real
 # Chromium (Debian's package) through playwright-core (browser.mjs), then a
-# newcomer's path on a daemon of its own from `make run` (newcomer.mjs).  Starts its own
-# crashpulsed on a free loopback port with a temporary database, stops it
-# at the end, prints "N passed, N failed".  Screenshots of every view go
-# to tests/web/screenshots/ (not committed).
+# newcomer's path on a daemon of its own from `make run` (newcomer.mjs).
+# Starts its own crashpulsed on a free loopback port with a temporary
+# database, stops it at the end, prints "N passed, N failed".  Screenshots
+# of every view go to tests/web/screenshots/ (not committed).
 set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
