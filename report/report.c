@@ -2,10 +2,13 @@
  * This file contains the HTML report of one run (report.h): a page built
  * from the run's structs, with its plots drawn here as inline SVG
  * polylines so it needs no script and no external asset, and print rules
- * (A4, no section split over a page) in its inline style.  Numbers for
- * reading are printed with 6 significant digits, so a mass of
- * 1199.9999999999998 reads 1200; the exact values are in the result JSON
- * the page names by its id.  Named things (parameters, design factors,
+ * (A4, no section split over a page) in its inline style.  The inputs
+ * are printed with 6 significant digits, so a mass of 1199.9999999999998
+ * reads 1200; the figures (metrics, energies, the heading) by their unit
+ * as the web views print them (report_fmt_unit: about 3 significant
+ * digits, metres to the mm, km/h to 0.1, energy in kJ, times in ms,
+ * fractions in %), each metric's exact value in its cell's data-value;
+ * every value exactly is in the result JSON the page names by its id.  Named things (parameters, design factors,
  * elements) are listed in the order of their names, as the result
  * document lists them; a value the result document cannot hold (not
  * finite) is shown as "–".
@@ -65,6 +68,113 @@ static void num(struct strbuf *sb, double v)
 		strbuf_addstr(sb, "\xe2\x80\x93");
 	else
 		strbuf_addf(sb, "%.6g", v == 0 ? 0.0 : v);
+}
+
+/* Numbers for reading by unit, the web views' rules (web/ui.js fmtUnit):
+ * sig significant digits with the integer part whole, or dec decimals
+ * (a value below that resolution in 2 significant digits); scale and
+ * shown convert J to kJ and s to ms. */
+static const struct unit_rule {
+	const char *unit;
+	int sig, dec;
+	double scale;
+	const char *shown;
+} unit_rules[] = {
+	{"g", 3, 0, 1, "g"}, {"1", 3, 0, 1, ""}, {"%", 3, 0, 1, "%"},
+	{"m", 0, 3, 1, "m"}, {"mm", 0, 1, 1, "mm"}, {"km/h", 0, 1, 1, "km/h"},
+	{"kg", 0, 1, 1, "kg"}, {"s", 0, 1, 1e3, "ms"}, {"ms", 0, 1, 1, "ms"},
+	{"J", 3, 0, 1e-3, "kJ"}, {"kJ", 3, 0, 1, "kJ"}, {"N", 4, 0, 1, "N"},
+	{"kN", 3, 0, 1, "kN"}, {"N/m", 4, 0, 1, "N/m"}, {"N*s/m", 4, 0, 1, "N*s/m"},
+};
+
+/* "1.50" -> "1.5", "2.000" -> "2", "-0" -> "0" (as JavaScript's
+ * Number(x.toFixed(d)) prints) */
+static void strip_zeros(char *b)
+{
+	if (strchr(b, '.')) {
+		char *e = b + strlen(b);
+		while (e[-1] == '0')
+			*--e = 0;
+		if (e[-1] == '.')
+			e[-1] = 0;
+	}
+	if (!strcmp(b, "-0"))
+		strcpy(b, "0");
+}
+
+/* v with d decimals, a tie rounded away from zero (as JavaScript's
+ * toFixed does; printf rounds it to even), trailing zeros dropped */
+static void fixed_text(char *b, size_t n, double v, int d)
+{
+	double p = pow(10, d), y = v * p;
+
+	snprintf(b, n, "%.*f", d, fabs(y) < 1e15 ? round(y) / p : v);
+	strip_zeros(b);
+}
+
+/* sig significant digits, the integer part whole; exponent form (as
+ * JavaScript writes it, trailing zeros dropped: 5e+7, 1.23e-4) from 1e6
+ * and below 1e-3 */
+static void sig_text(char *b, size_t n, double v, int sig)
+{
+	double a = fabs(v);
+
+	if (a >= 1e6 || a < 1e-3) {
+		char m[40];
+		snprintf(m, sizeof m, "%.*e", sig - 1, v);
+		char *e = strchr(m, 'e');
+		int x = atoi(e + 1);
+		*e = 0;
+		strip_zeros(m);
+		snprintf(b, n, "%se%c%d", m, x < 0 ? '-' : '+', abs(x));
+		return;
+	}
+	int d = sig - 1 - (int)floor(log10(a));
+	fixed_text(b, n, v, d > 0 ? d : 0);
+}
+
+const char *report_fmt_unit(char *b, size_t n, double v, const char *unit)
+{
+	const struct unit_rule *r = NULL;
+
+	for (size_t i = 0; i < sizeof unit_rules / sizeof unit_rules[0] && unit; i++)
+		if (!strcmp(unit_rules[i].unit, unit))
+			r = &unit_rules[i];
+	if (!isfinite(v)) {
+		snprintf(b, n, "\xe2\x80\x93");
+	} else if (!r) {
+		snprintf(b, n, "%.6g", v == 0 ? 0.0 : v);
+	} else if (v == 0) {
+		snprintf(b, n, "0");
+	} else if (r->sig) {
+		sig_text(b, n, v * r->scale, r->sig);
+	} else {
+		fixed_text(b, n, v * r->scale, r->dec);
+		if (!strcmp(b, "0"))
+			sig_text(b, n, v * r->scale, 2);
+	}
+	return r ? r->shown : unit && strcmp(unit, "1") ? unit : "";
+}
+
+static const char *num_unit(struct strbuf *sb, double v, const char *unit)
+{
+	char b[64];
+	const char *shown = report_fmt_unit(b, sizeof b, v, unit);
+
+	strbuf_addstr(sb, b);
+	return shown;
+}
+
+/* A metric for reading: a fraction (unit "1", a name ending in _risk or
+ * _error) in %, as the web views read it (web/result.js fmtMetric). */
+static const char *metric_text(struct strbuf *sb, const struct metric_def *d, double v)
+{
+	size_t l = strlen(d->name);
+	int frac = !strcmp(d->unit, "1") &&
+		   ((l > 5 && !strcmp(d->name + l - 5, "_risk")) ||
+		    (l > 6 && !strcmp(d->name + l - 6, "_error")));
+
+	return frac ? num_unit(sb, 100 * v, "%") : num_unit(sb, v, d->unit);
 }
 
 /* A value as the result document holds it: not finite is absent. */
@@ -128,7 +238,7 @@ static void page_head(struct strbuf *sb, const struct report_in *in)
 		      "<title>crashpulse report: ");
 	esc(sb, in->sc->model->id);
 	strbuf_addstr(sb, " at ");
-	num(sb, fin(in->sc->speed_kmh));
+	num_unit(sb, fin(in->sc->speed_kmh), "km/h");
 	strbuf_addstr(sb, " km/h</title>\n<style>");
 	strbuf_addstr(sb, report_css);
 	strbuf_addstr(sb, "</style></head><body>\n");
@@ -141,9 +251,9 @@ static void section_summary(struct strbuf *sb, const struct report_in *in)
 	strbuf_addstr(sb, "<header><h1>");
 	esc(sb, m->id);
 	strbuf_addstr(sb, " at ");
-	num(sb, fin(in->sc->speed_kmh));
+	num_unit(sb, fin(in->sc->speed_kmh), "km/h");
 	strbuf_addstr(sb, " km/h, ");
-	num(sb, fin(in->sc->vehicle_mass_kg));
+	num_unit(sb, fin(in->sc->vehicle_mass_kg), "kg");
 	strbuf_addstr(sb, " kg ");
 	strbuf_addstr(sb, in->r->val.valid ? "<span class=\"badge ok\">valid</span>"
 		      : "<span class=\"badge bad\">invalid</span>");
@@ -252,10 +362,15 @@ static void section_metrics(struct strbuf *sb, const struct metrics *mx)
 	for (const struct metric_def *d = metric_table; d->name; d++) {
 		strbuf_addstr(sb, "<tr><td>");
 		esc(sb, d->label);
-		strbuf_addstr(sb, "</td><td class=\"num\">");
-		num(sb, fin(metric_value(mx, d)));
+		double v = fin(metric_value(mx, d));
+		strbuf_addstr(sb, "</td><td class=\"num\"");
+		/* the exact value beside the one for reading (17 digits read back) */
+		if (isfinite(v))
+			strbuf_addf(sb, " data-value=\"%.17g\"", v);
+		strbuf_addch(sb, '>');
+		const char *shown = metric_text(sb, d, v);
 		strbuf_addstr(sb, "</td><td>");
-		esc(sb, strcmp(d->unit, "1") ? d->unit : "");
+		esc(sb, shown);
 		strbuf_addstr(sb, "</td><td class=\"mono\">");
 		esc(sb, d->name);
 		strbuf_addstr(sb, "</td></tr>\n");
@@ -323,21 +438,21 @@ static void section_energy(struct strbuf *sb, const struct model *m, const struc
 			strbuf_addstr(sb, "</span>");
 		}
 		strbuf_addstr(sb, "</td><td class=\"num\">");
-		num(sb, d / 1000);
+		num_unit(sb, d, "J");
 		strbuf_addstr(sb, "</td><td class=\"num\">");
-		num(sb, s / 1000);
+		num_unit(sb, s, "J");
 		strbuf_addf(sb, "</td><td class=\"num\">%.2f</td></tr>\n", 100 * (d + s) / e0);
 	}
 	free(o);
 	strbuf_addstr(sb, "<tr><td>kinetic at end</td><td></td><td class=\"num\">");
-	num(sb, kin / 1000);
+	num_unit(sb, kin, "J");
 	strbuf_addf(sb, "</td><td class=\"num\">%.2f</td></tr>\n<tr><th>initial kinetic</th>"
 		    "<td></td><td class=\"num\">", 100 * kin / e0);
-	num(sb, e0 / 1000);
+	num_unit(sb, e0, "J");
 	strbuf_addstr(sb, "</td><td class=\"num\">100</td></tr></table>\n<p class=\"sub\">"
 		      "Energy balance error ");
-	num(sb, fin(mx->energy_balance_error));
-	strbuf_addstr(sb, " (fraction of the initial kinetic energy).</p></section>\n");
+	num_unit(sb, 100 * fin(mx->energy_balance_error), "%");
+	strbuf_addstr(sb, " % of the initial kinetic energy.</p></section>\n");
 }
 
 /* One curve: n values, as published (pulse_value). */

@@ -52,6 +52,14 @@ struct report_in {
 	int n_texts;
 };
 
+/* v for reading by its unit (the metric and parameter tables' units),
+ * the web views' rules (web/ui.js fmtUnit): about 3 significant digits
+ * with the integer part whole (HIC 1234, 28.4 g, 12.3 %; 4 for N and
+ * N/m), metres to the mm, km/h and kg to 0.1, J in kJ and s in ms; a unit
+ * without a rule in 6 significant digits; "–" when not finite.  Writes
+ * into b (n bytes, 32 are enough) and returns the unit the text is in. */
+const char *report_fmt_unit(char *b, size_t n, double v, const char *unit);
+
 /* The page of in, malloc'd and NUL-terminated; *len (if not NULL) gets
  * its length. */
 char *report_html(const struct report_in *in, size_t *len);

@@ -6,6 +6,7 @@
  * and prints the metrics; every colour of its plots comes from the one
  * palette table.
  */
+#include <math.h>
 #include <string.h>
 #include "test.h"
 #include "test_sim.h"
@@ -54,6 +55,32 @@ static int colours_from_palette(const char *html)
 	return 1;
 }
 
+/* report_fmt_unit against hand-worked answers: the rules of web/ui.js
+ * fmtUnit (tests/web/browser.mjs checks the same table in Chromium). */
+static void fmt_unit_known(void)
+{
+	static const struct { double v; const char *unit, *text, *shown; } k[] = {
+		{28.437, "g", "28.4", "g"}, {2437.2, "g", "2437", "g"}, {0.5329, "g", "0.533", "g"},
+		{563.27, "1", "563", ""}, {1234.56, "1", "1235", ""}, {87.65, "1", "87.7", ""},
+		{0.54321, "m", "0.543", "m"}, {0.066, "m", "0.066", "m"}, {0.06599999999999999, "m", "0.066", "m"},
+		{0.0004, "m", "4e-4", "m"}, {56.25, "km/h", "56.3", "km/h"}, {-3.04, "km/h", "-3", "km/h"},
+		{1199.9999999999998, "kg", "1200", "kg"}, {0.05234, "s", "52.3", "ms"},
+		{181481.5, "J", "181", "kJ"}, {12.345, "%", "12.3", "%"}, {130000, "N/m", "130000", "N/m"},
+		{5e7, "N/m", "5e+7", "N/m"}, {0, "g", "0", "g"}, {-0.0, "m", "0", "m"},
+		{9.996, "g", "10", "g"}, {-56.25, "km/h", "-56.3", "km/h"}, {0.0123456, "1", "0.0123", ""},
+		{1234567, "1", "1.23e+6", ""}, {1.5, "N*s^2/m^2", "1.5", "N*s^2/m^2"},
+	};
+	char b[32];
+
+	for (size_t i = 0; i < sizeof k / sizeof k[0]; i++) {
+		const char *shown = report_fmt_unit(b, sizeof b, k[i].v, k[i].unit);
+		CHECK(!strcmp(b, k[i].text) && !strcmp(shown, k[i].shown), "%.17g %s reads '%s' %s, want '%s' %s",
+		      k[i].v, k[i].unit, b, shown, k[i].text, k[i].shown);
+	}
+	report_fmt_unit(b, sizeof b, NAN, "g");
+	CHECK(!strcmp(b, "\xe2\x80\x93"), "NaN reads a dash, not '%s'", b);
+}
+
 int main(void)
 {
 	struct solver *s = solver_new();
@@ -61,8 +88,9 @@ int main(void)
 	struct sim r;
 	struct err e;
 	size_t la = 0, lb = 0, lc = 0;
-	char id[65], want[64];
+	char id[65], want[96];
 
+	fmt_unit_known();
 	sim_init(&r);
 	scenario_init(&b);
 	if (run_scenario("{\"model\": \"kamal_eidv\", \"speed_kmh\": 56}", &a, s, &r) == 0) {
@@ -78,7 +106,10 @@ int main(void)
 		      "a copy of the scenario (vehicle as bytes) gives the same page");
 		scenario_id(&a, id);
 		CHECK(pa && strstr(pa, id), "the page names the id");
-		snprintf(want, sizeof(want), ">%.6g<", r.mx.peak_vehicle_decel_g);
+		/* the peak for reading (3 significant digits) beside its exact value */
+		char txt[32];
+		report_fmt_unit(txt, sizeof txt, r.mx.peak_vehicle_decel_g, "g");
+		snprintf(want, sizeof(want), " data-value=\"%.17g\">%s<", r.mx.peak_vehicle_decel_g, txt);
 		CHECK(pa && strstr(pa, want), "the page prints the peak %s", want);
 		const char *pm = pa ? strstr(pa, "id=\"plot-decel-masses\"") : NULL;
 		const char *en = pm ? strstr(pm, ">engine<") : NULL;

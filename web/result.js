@@ -3,6 +3,7 @@
 // metrics are one object of numbers (a metric the run could not compute
 // is null), beside them "energy_j" and "stops_reached"; HIC's window is
 // hic15_t1_s and hic15_t2_s.
+import { fmt, fmtUnit, unitShown } from './ui.js';
 
 // A scalar metric of a result (or of a list item, which carries the same
 // "metrics"), null when absent.
@@ -132,6 +133,33 @@ export function metricTitle(name) {
 export function metricLabel(name) {
 	const m = metricInfo(name);
 	const unit = metricUnit(name);
+	return `${m ? m.label : name}${unit ? ` (${unit})` : ''}`;
+}
+
+// A metric for reading (ui.js fmtUnit by the metric table's unit); a
+// fraction (unit "1", a name ending in _risk or _error: the AIS3+ risk,
+// the energy balance error) reads in %.  metricUnitShown is the unit of
+// that number, metricShownLabel the label with it.
+function isFraction(name) {
+	const m = metricInfo(name);
+	return !!m && m.unit === '1' && /_(risk|error)$/.test(name);
+}
+
+export function fmtMetric(name, v) {
+	if (isFraction(name)) return fmtUnit(v == null ? v : v * 100, '%');
+	const m = metricInfo(name);
+	return m ? fmtUnit(v, m.unit) : fmt(v);
+}
+
+export function metricUnitShown(name) {
+	if (isFraction(name)) return '%';
+	const m = metricInfo(name);
+	return m ? unitShown(m.unit) : '';
+}
+
+export function metricShownLabel(name) {
+	const m = metricInfo(name);
+	const unit = metricUnitShown(name);
 	return `${m ? m.label : name}${unit ? ` (${unit})` : ''}`;
 }
 

@@ -33,6 +33,50 @@ export function fmt(v, digits = 4) {
 	return Number(v.toPrecision(digits)).toString();
 }
 
+// Numbers for reading by unit (the units of GET /api/v1/models' tables):
+// about 3 significant digits (4 for forces and stiffnesses), a whole
+// number never rounded (HIC 1234, not 1230), or a fixed resolution where
+// the unit has a natural one: metres to the mm, km/h to 0.1, masses to
+// 0.1 kg.  Energy reads in kJ, times in ms (unitShown says which unit a
+// number is in).  Downloads (CSV, JSON) keep every digit: this is only
+// for the page.  A unit not listed reads as fmt does.
+const BY_UNIT = {
+	'g': { sig: 3 }, '1': { sig: 3 }, '%': { sig: 3 },
+	'm': { dec: 3 }, 'mm': { dec: 1 }, 'km/h': { dec: 1 }, 'kg': { dec: 1 },
+	's': { dec: 1, scale: 1e3, shown: 'ms' }, 'ms': { dec: 1 },
+	'J': { sig: 3, scale: 1e-3, shown: 'kJ' }, 'kJ': { sig: 3 },
+	'N': { sig: 4 }, 'kN': { sig: 3 }, 'N/m': { sig: 4 }, 'N*s/m': { sig: 4 },
+};
+
+// sig significant digits, the integer part whole; exponent form (its
+// trailing zeros dropped: 5e+7) from 1e6 and below 1e-3.  report/report.c
+// report_fmt_unit prints the same.
+function sigText(v, sig) {
+	const a = Math.abs(v);
+	if (a >= 1e6 || a < 1e-3) return v.toExponential(sig - 1).replace(/\.?0+e/, 'e');
+	const d = Math.max(0, sig - 1 - Math.floor(Math.log10(a)));
+	return String(Number(v.toFixed(Math.min(d, 20))));
+}
+
+export function fmtUnit(v, unit) {
+	if (v == null || !Number.isFinite(v)) return '–';
+	const r = BY_UNIT[unit];
+	if (!r) return fmt(v);
+	const x = v * (r.scale || 1);
+	if (x === 0) return '0';
+	if (r.sig) return sigText(x, r.sig);
+	const t = String(Number(x.toFixed(r.dec)));
+	// a value below the resolution is not shown as 0
+	return t === '0' || t === '-0' ? sigText(x, 2) : t;
+}
+
+// The unit fmtUnit's number is in: 'kJ' for 'J', 'ms' for 's', '' for a
+// plain number ('1').
+export function unitShown(unit) {
+	const r = BY_UNIT[unit];
+	return r && r.shown ? r.shown : unit === '1' ? '' : unit || '';
+}
+
 // The shortest form of a stored number that people type: 1200, not
 // 1199.9999999999998 (12 significant digits drop the binary residue).
 export function shortNum(v) {

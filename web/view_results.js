@@ -1,10 +1,14 @@
 // view_results.js - the stored simulations, newest first, paginated and
 // filterable by model and speed; each row links to its plot, JSON and CSV.
 import { api } from './api.js';
-import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmtUnit, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import * as R from './result.js';
 
 const PAGE = 20;
+// the metric columns, each read by its unit (result.js fmtMetric), headed
+// by a short name and the unit shown
+const COLUMNS = [['hic15', 'HIC15'], ['max_deformation_m', 'deformation'], ['peak_occupant_decel_g', 'occupant']];
+const columnHeads = () => COLUMNS.map(([n, t]) => `${t} ${R.metricUnitShown(n)}`.trim());
 
 
 export function mount(root) {
@@ -63,13 +67,13 @@ export function mount(root) {
 			// the list gives mass, overrides and source; the stored result
 			// adds the validity (and the same mass and overrides again)
 			if (it.vehicle_mass_kg != null) massCell.textContent = String(shortNum(it.vehicle_mass_kg));
+			const mdl = models.find(x => x.id === it.model);
 			const listed = it.overrides ? paramsOnly(it.overrides) : null;
-			if (listed) fillOverrides(overCell, listed);
+			if (listed) fillOverrides(overCell, listed, mdl);
 			const sourceCell = h('td', { class: 'source' }, it.source || '–');
 			if (!it.source) sourceCell.title = 'stored before sources were recorded';
 			// The list carries neither scenario nor validity: fetch each row's
 			// stored result (metrics and scenario, a few kB: no pulse).
-			const mdl = models.find(x => x.id === it.model);
 			api.simulation(id).then(full => fillRow(full, mdl, { designCell, massCell, overCell: listed ? null : overCell, validCell })).catch(() => {});
 			const cb = h('input', { type: 'checkbox', checked: picked.has(id), 'aria-label': `select ${id.slice(0, 12)}`, onchange: e => {
 				if (e.target.checked) { if (picked.size >= 6) { e.target.checked = false; return; } picked.add(id); } else picked.delete(id);
@@ -79,11 +83,9 @@ export function mount(root) {
 				h('td', {}, cb),
 				h('td', { class: 'mono', title: id }, id.slice(0, 12)),
 				h('td', {}, it.model),
-				h('td', { class: 'num' }, fmt(it.speed_kmh, 4)),
+				h('td', { class: 'num' }, fmtUnit(it.speed_kmh, 'km/h')),
 				massCell, designCell, overCell,
-				h('td', { class: 'num' }, fmt(R.metric(it, 'hic15'))),
-				h('td', { class: 'num' }, fmt(R.metric(it, 'max_deformation_m'), 3)),
-				h('td', { class: 'num' }, fmt(R.metric(it, 'peak_occupant_decel_g'), 3)),
+				COLUMNS.map(([name]) => h('td', { class: 'num', dataset: { metric: name } }, R.fmtMetric(name, R.metric(it, name)))),
 				validCell, sourceCell,
 				h('td', { class: 'muted' }, created ? fmtDate(created) : ''),
 				h('td', { class: 'links' },
@@ -93,7 +95,7 @@ export function mount(root) {
 					h('a', { href: `/api/v1/simulations/${id}/report.html`, target: '_blank' }, 'report')));
 		};
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, ['', 'id', 'model', 'speed km/h', 'mass kg', 'design', 'overrides', 'HIC15', 'deformation m', 'occupant g', 'valid', 'source', 'stored', ''].map(t => h('th', {}, t)))),
+			h('thead', {}, h('tr', {}, ['', 'id', 'model', 'speed km/h', 'mass kg', 'design', 'overrides', ...columnHeads(), 'valid', 'source', 'stored', ''].map(t => h('th', {}, t)))),
 			h('tbody', {}, items.map(row))));
 	}
 
@@ -133,7 +135,7 @@ function fillRow(full, mdl, cells) {
 	cells.designCell.textContent = designText(sc.design) || '–';
 	cells.massCell.textContent = sc.vehicle_mass_kg != null ? String(shortNum(sc.vehicle_mass_kg)) : '–';
 	// the daemon's list knows the overrides exactly; older daemons do not
-	if (cells.overCell) fillOverrides(cells.overCell, R.overrides(sc, mdl));
+	if (cells.overCell) fillOverrides(cells.overCell, R.overrides(sc, mdl), mdl);
 	const bad = (full.warnings || []).filter(w => w.invalid).map(w => w.code);
 	cells.validCell.replaceChildren(full.valid === false ? h('span', { class: 'badge bad', title: bad.join(', ') }, 'invalid')
 		: full.valid === true ? h('span', { class: 'badge ok' }, 'valid') : '–');
@@ -147,16 +149,18 @@ function paramsOnly(ov) {
 }
 
 // Overrides {name: value} (the list's "params.k_L" or the stored
-// scenario's "k_L"), the first four shown, all in the tooltip.
-function fillOverrides(cell, ov) {
+// scenario's "k_L"), the first four shown by the unit of the model's
+// parameter table, all in the tooltip in full.
+function fillOverrides(cell, ov, mdl) {
 	const short = k => k.replace(/^(params|design)\./, '');
+	const unit = k => (((mdl && mdl.params) || []).find(p => p.name === short(k)) || {}).unit || '1';
 	const names = Object.keys(ov);
-	cell.textContent = names.length ? names.slice(0, 4).map(k => `${short(k)}=${fmt(ov[k], 3)}`).join(' ') + (names.length > 4 ? ` +${names.length - 4}` : '') : '–';
+	cell.textContent = names.length ? names.slice(0, 4).map(k => `${short(k)}=${fmtUnit(ov[k], unit(k))}`).join(' ') + (names.length > 4 ? ` +${names.length - 4}` : '') : '–';
 	cell.title = names.map(k => `${short(k)} = ${ov[k]}`).join('\n');
 }
 
 function designText(d) {
-	return Object.entries(d || {}).map(([k, v]) => `${k}=${fmt(v, 3)}`).join(' ');
+	return Object.entries(d || {}).map(([k, v]) => `${k}=${fmtUnit(v, '1')}`).join(' ');
 }
 
 // created_at is UTC, "2026-12-21T17:30:00.123456Z" (server/api.c api_time_json)

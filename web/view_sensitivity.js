@@ -5,7 +5,7 @@
 // at −range to +range, around the base, sorted by swing) and the table.
 // #/sensitivity?job=ID reopens a finished study.
 import { api } from './api.js';
-import { h, fmt, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { ROLE, INK } from './palette.js';
 import { svg as s } from './svg.js';
 import { runJob, follow, progressBar } from './jobs.js';
@@ -26,7 +26,8 @@ export function tornadoRows(result, speed, metric) {
 	return { base, rows };
 }
 
-function tornado(box, { base, rows }, label, rangePct) {
+function tornado(box, { base, rows }, metric, rangePct) {
+	const label = R.metricShownLabel(metric);
 	const W = 640, rowH = 28, L = 110, Rm = 30, T = 26, H = T + rows.length * rowH + 30;
 	const vals = rows.flatMap(r => [r.lo, r.hi]).concat([base]).filter(Number.isFinite);
 	let lo = Math.min(...vals), hi = Math.max(...vals);
@@ -47,7 +48,7 @@ function tornado(box, { base, rows }, label, rangePct) {
 	});
 	const bx = x(base);
 	s('line', { x1: bx, x2: bx, y1: T - 4, y2: T + rows.length * rowH, stroke: INK.text, 'stroke-width': 1.5 }, root);
-	s('text', { x: bx, y: H - 8, 'text-anchor': 'middle', 'font-size': 11, fill: INK.muted }, root).textContent = `base ${fmt(base)}`;
+	s('text', { x: bx, y: H - 8, 'text-anchor': 'middle', 'font-size': 11, fill: INK.muted }, root).textContent = `base ${R.fmtMetric(metric, base)}`;
 	box.replaceChildren(root);
 	box.dataset.bars = String(rows.length);
 }
@@ -100,11 +101,12 @@ export function mount(root) {
 		const { result, problem } = last;
 		const speed = Object.keys(result.plot || {})[0];
 		const t = tornadoRows(result, speed, metricSel.value);
-		tornado(chart, t, R.metricLabel(metricSel.value), problem.range_pct);
+		const m = metricSel.value, f = v => R.fmtMetric(m, v), unit = R.metricUnitShown(m);
+		tornado(chart, t, m, problem.range_pct);
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, ['factor', `−${problem.range_pct} %`, 'base', `+${problem.range_pct} %`, 'swing'].map(c => h('th', {}, c)))),
+			h('thead', {}, h('tr', {}, ['factor', `−${problem.range_pct} %`, 'base', `+${problem.range_pct} %`, 'swing'].map((c, i) => ((i === 2 || i === 4) && unit ? `${c} (${unit})` : c)).map(c => h('th', {}, c)))),
 			h('tbody', {}, t.rows.map(r => h('tr', { dataset: { factor: r.factor } }, h('td', {}, r.factor),
-				h('td', { class: 'num' }, fmt(r.lo)), h('td', { class: 'num' }, fmt(t.base)), h('td', { class: 'num' }, fmt(r.hi)), h('td', { class: 'num swing' }, fmt(r.swing)))))));
+				h('td', { class: 'num' }, f(r.lo)), h('td', { class: 'num' }, f(t.base)), h('td', { class: 'num' }, f(r.hi)), h('td', { class: 'num swing' }, f(r.swing)))))));
 	}
 
 	function show(result, problem) {
@@ -114,7 +116,7 @@ export function mount(root) {
 		const f0 = Object.values(result.plot[speed] || {})[0] || {};
 		const names = R.namedMetrics().filter(m => Array.isArray(f0[m]));
 		const keep = metricSel.value || 'hic15';
-		metricSel.replaceChildren(...names.map(m => h('option', { value: m, selected: m === keep }, R.metricLabel(m))));
+		metricSel.replaceChildren(...names.map(m => h('option', { value: m, selected: m === keep }, R.metricShownLabel(m))));
 		draw();
 	}
 	metricSel.addEventListener('change', draw);

@@ -112,13 +112,17 @@ def test_report(d):
           "report.html loads nothing (no script, stylesheet or src)")
     check(sid in page and j["model_version"] in page and j["version"] in page,
           "report.html names the id and both versions")
-    # metrics as the page prints them: 6 significant digits, label and unit
-    # from the metric table (GET /api/v1/models "metrics")
+    # metrics as the page prints them: by unit, the exact value in
+    # data-value (tests/lib/report_cells.py), label from the metric table
+    # (GET /api/v1/models "metrics")
+    sys.path.insert(0, os.path.join(ROOT, "tests", "lib"))
+    from report_cells import metric_cell
     st, _, models = d.json("GET", "/api/v1/models")
     for m in models["metrics"]:
         v = j["metrics"][m["name"]]
-        check(">%s<" % ("%.6g" % v) in page and m["label"] in page,
-              "report.html shows %s = %.6g" % (m["name"], v))
+        why = metric_cell(page, m["name"], v)
+        check(why is None and m["label"] in page,
+              "report.html shows %s = %r: %s" % (m["name"], v, why or "ok"))
     check(">1200 kg" in page or "1200 kg" in page, "mass printed in shortest form (1200 kg)")
     st, _, _ = d.req("GET", "/api/v1/simulations/%s/report.html" % sid,
                      headers={"If-None-Match": h.get("etag", "")})

@@ -3,7 +3,8 @@
 #  - a result without its pulse is simulated again for the plots; one with
 #    its pulse is drawn from it: the two pages' plots are the same bytes;
 #  - the page holds the id, both versions, every metric of the metric
-#    table (value as printed, 6 significant digits), the warnings of an
+#    table (its exact value in data-value, the text by unit: tests/lib/
+#    report_cells.py), the warnings of an
 #    invalid run, inline SVG plots, and loads nothing (no script, link, src);
 #  - bad input: exit 2 naming the problem, stdout empty.
 set -u
@@ -33,9 +34,12 @@ if plots(page) != plots(pagep) or len(plots(page)) != 3:
 for k in ("id", "version", "model_version"):
     if res[k] not in page:
         bad.append("%s missing" % k)
+sys.path.insert(0, "tests/lib")
+from report_cells import metric_cell
 for name, v in res["metrics"].items():
-    if isinstance(v, float) and ">%s<" % ("%.6g" % v) not in page:
-        bad.append("metric %s = %.6g missing" % (name, v))
+    why = metric_cell(page, name, v) if isinstance(v, (int, float)) or v is None else None
+    if why:
+        bad.append("metric " + why)
 if "1200 kg" not in page:
     bad.append("mass not in shortest form")
 for t in ("<script", "<link", " src="):

@@ -54,6 +54,26 @@ function fmt(v, digits = 4) {
 	return Number(v.toPrecision(digits)).toString();
 }
 
+// The page's numbers by unit (web/ui.js fmtUnit, report/report.c
+// report_fmt_unit) for the views that read them so.
+const BY_UNIT = { 'g': { sig: 3 }, '1': { sig: 3 }, '%': { sig: 3 }, 'm': { dec: 3 }, 'mm': { dec: 1 }, 'km/h': { dec: 1 }, 'kg': { dec: 1 },
+	's': { dec: 1, scale: 1e3 }, 'ms': { dec: 1 }, 'J': { sig: 3, scale: 1e-3 }, 'kJ': { sig: 3 }, 'N': { sig: 4 }, 'kN': { sig: 3 }, 'N/m': { sig: 4 }, 'N*s/m': { sig: 4 } };
+function sigText(v, sig) {
+	const a = Math.abs(v);
+	if (a >= 1e6 || a < 1e-3) return v.toExponential(sig - 1).replace(/\.?0+e/, 'e');
+	return String(Number(v.toFixed(Math.max(0, sig - 1 - Math.floor(Math.log10(a))))));
+}
+function fmtUnit(v, unit) {
+	if (v == null || !Number.isFinite(v)) return '–';
+	const r = BY_UNIT[unit];
+	if (!r) return fmt(v);
+	const x = v * (r.scale || 1);
+	if (x === 0) return '0';
+	if (r.sig) return sigText(x, r.sig);
+	const t = String(Number(x.toFixed(r.dec)));
+	return t === '0' ? sigText(x, 2) : t;
+}
+
 const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'crashpulse-chromium-'));
 const ctx = await chromium.launchPersistentContext(userDir, {
 	executablePath: chrome,
@@ -239,7 +259,7 @@ try {
 		const ids = await page.$$eval('#results-table tbody tr td.mono', t => t.map(x => x.title));
 		assert(ids.join() === all.items.map(i => i.id).join(), 'rows not in the API\'s order');
 		const firstHic = await page.textContent('#results-table tbody tr td:nth-child(8)');
-		assert(firstHic === fmt(all.items[0].metrics.hic15), `first row HIC ${firstHic} vs ${all.items[0].metrics.hic15}`);
+		assert(firstHic === fmtUnit(all.items[0].metrics.hic15, '1'), `first row HIC ${firstHic} vs ${all.items[0].metrics.hic15}`);
 		await shot('results');
 		await page.click('text=older →');
 		await page.waitForFunction(() => document.querySelector('#results-count').textContent.startsWith('21–'));
@@ -418,7 +438,7 @@ try {
 		assert(await page.$$eval('svg polyline', p => p.length) >= 4, 'pulse plots missing');
 		assert((await page.textContent('#result-id')) === k.id, 'id not shown');
 		const hic = await page.$eval('#metrics', e => e.textContent);
-		assert(hic.includes(String(Number(k.metrics.hic15.toPrecision(6)))), 'HIC15 not in the metrics');
+		assert(hic.includes(fmtUnit(k.metrics.hic15, '1')), 'HIC15 not in the metrics');
 		await page.screenshot({ path: path.join(shots, 'report.png'), fullPage: true });
 		const pdf = await page.pdf({ format: 'A4', printBackground: true });
 		const pages = (pdf.toString('latin1').match(/\/Type\s*\/Page[^s]/g) || []).length;
@@ -1268,11 +1288,102 @@ try {
 			assert(v === (end === 'hi' ? a[a.length - 1] : a[0]), `${f} ${end} bar ${v}, API ${a}`);
 		}
 		const swings = await page.$$eval('#sens-table td.swing', t => t.map(x => x.textContent));
-		const want = factors.map(f => Math.abs(res.plot[sp][f].hic15.at(-1) - res.plot[sp][f].hic15[0])).sort((a, b) => b - a).map(v => fmt(v));
+		const want = factors.map(f => Math.abs(res.plot[sp][f].hic15.at(-1) - res.plot[sp][f].hic15[0])).sort((a, b) => b - a).map(v => fmtUnit(v, '1'));
 		assert(JSON.stringify(swings) === JSON.stringify(want), `swings ${swings}, want ${want}`);
 		await page.selectOption('#sens-metric', 'max_deformation_m');
 		await page.waitForFunction(() => /deformation/.test(document.querySelector('#sens-tornado svg').getAttribute('aria-label')));
 		await shot('sensitivity');
+	});
+
+	// ---- room daily ----
+	// numbers by unit: web/ui.js fmtUnit (3-4 significant digits chosen per
+	// unit, metres to the mm, km/h to 0.1, times in ms, energy in kJ), used
+	// by the Results and Sensitivity views and the report; downloads keep
+	// every digit.  The known answers are worked by hand (tests/test_report.c
+	// checks the report's C twin against the same table).
+	await test('numbers by unit: fmtUnit\'s hand-worked answers in the page', async () => {
+		await go('/#/results');
+		await page.waitForSelector('#results-table table');
+		const known = [[28.437, 'g', '28.4', 'g'], [2437.2, 'g', '2437', 'g'], [563.27, '1', '563', ''], [1234.56, '1', '1235', ''],
+			[87.65, '1', '87.7', ''], [0.54321, 'm', '0.543', 'm'], [0.06599999999999999, 'm', '0.066', 'm'], [0.0004, 'm', '4e-4', 'm'],
+			[56.25, 'km/h', '56.3', 'km/h'], [-3.04, 'km/h', '-3', 'km/h'], [1199.9999999999998, 'kg', '1200', 'kg'],
+			[0.05234, 's', '52.3', 'ms'], [181481.5, 'J', '181', 'kJ'], [12.345, '%', '12.3', '%'], [130000, 'N/m', '130000', 'N/m'],
+			[5e7, 'N/m', '5e+7', 'N/m'], [0, 'g', '0', 'g'], [9.996, 'g', '10', 'g'], [null, 'g', '–', 'g']];
+		const got = await page.evaluate(async k => {
+			const u = await import('/ui.js');
+			return k.map(([v, unit]) => [u.fmtUnit(v, unit), u.unitShown(unit)]);
+		}, known);
+		const bad = known.filter((k, i) => got[i][0] !== k[2] || got[i][1] !== k[3]).map(k => `${k[0]} ${k[1]} -> ${JSON.stringify(got[known.indexOf(k)])}, want ${k[2]} ${k[3]}`);
+		assert(!bad.length, bad.slice(0, 4).join('; '));
+		// the harness's copy reads alike
+		const copy = known.filter(k => fmtUnit(k[0], k[1]) !== k[2]);
+		assert(!copy.length, `browser.mjs fmtUnit differs for ${copy.map(k => k[0])}`);
+		// a fraction of the metric table (unit "1", *_risk, *_error) reads in %
+		const frac = await page.evaluate(async () => {
+			const R = await import('/result.js');
+			return [R.fmtMetric('ais3_risk', 0.123456), R.metricUnitShown('ais3_risk'), R.fmtMetric('hic15_t1_s', 0.0123), R.metricUnitShown('hic15_t1_s'), R.metricShownLabel('energy_balance_error')];
+		});
+		assert(JSON.stringify(frac) === JSON.stringify(['12.3', '%', '12.3', 'ms', 'energy balance error (%)']), `metric reading ${JSON.stringify(frac)}`);
+	});
+
+	await test('results: metric cells by unit (HIC 3 digits, deformation to the mm), overrides by the parameter\'s unit; the JSON exact', async () => {
+		const r = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 47.25, params: { k_L: 131599 } })).body;
+		await go('/#/results?model=bl');
+		const row = `#results-table tr:has(td.mono[title="${r.id}"])`;
+		await page.waitForSelector(row);
+		const cells = await page.$eval(row, tr => Object.fromEntries([...tr.querySelectorAll('td[data-metric]')].map(td => [td.dataset.metric, td.textContent])
+			.concat([['speed', tr.children[3].textContent], ['over', tr.querySelector('td.overrides').textContent]])));
+		for (const [name, unit] of [['hic15', '1'], ['max_deformation_m', 'm'], ['peak_occupant_decel_g', 'g']])
+			assert(cells[name] === fmtUnit(r.metrics[name], unit), `${name} cell ${cells[name]}, API ${r.metrics[name]} (want ${fmtUnit(r.metrics[name], unit)})`);
+		assert(cells.speed === '47.3', `speed cell ${cells.speed} (47.25 km/h to 0.1)`);
+		assert(cells.over === 'k_L=131599', `overrides cell '${cells.over}' (k_L in N/m, 4 digits, the integer whole)`);
+		const heads = await page.$$eval('#results-table thead th', t => t.map(x => x.textContent));
+		assert(heads.includes('HIC15') && heads.includes('deformation m') && heads.includes('occupant g'), `headers ${heads}`);
+		// the downloads keep every digit
+		const json = await (await fetch(new URL(`/api/v1/simulations/${r.id}`, base))).json();
+		assert(json.metrics.hic15 === r.metrics.hic15 && String(json.metrics.hic15).replace(/\D/g, '').length > 4, `JSON hic15 ${json.metrics.hic15}`);
+	});
+
+	await test('sensitivity: cells read by the metric\'s unit (AIS3+ risk in %, the unit in the headers)', async () => {
+		const job = await jobDone('sensitivities', { model: 'iv', speed_kmh: 56, range_pct: 10, step_pct: 5 });
+		assert(job.status === 'done', `job ${job.status}`);
+		await go(`/#/sensitivity?job=${job.id}`);
+		await page.waitForSelector('#sens-progress[data-status="done"]');
+		await page.waitForSelector('#sens-table td.swing');
+		const sp = Object.keys(job.result.plot)[0];
+		const read = async () => page.$$eval('#sens-table tbody tr', trs => trs.map(tr => [tr.dataset.factor, ...[...tr.querySelectorAll('td.num')].map(td => td.textContent)]));
+		for (const [metric, f, unit] of [['hic15', v => fmtUnit(v, '1'), ''], ['ais3_risk', v => fmtUnit(v * 100, '%'), '%'], ['max_deformation_m', v => fmtUnit(v, 'm'), 'm']]) {
+			await page.selectOption('#sens-metric', metric);
+			await page.waitForFunction(m => document.querySelector('#sens-tornado svg')?.getAttribute('aria-label').includes(m), metric === 'hic15' ? 'HIC15' : metric === 'ais3_risk' ? 'AIS3+' : 'deformation');
+			const base = job.result.base[sp][metric];
+			for (const [factor, lo, b, hi] of await read()) {
+				const a = job.result.plot[sp][factor][metric];
+				assert(lo === f(a[0]) && b === f(base) && hi === f(a[a.length - 1]), `${metric} ${factor}: ${lo} ${b} ${hi}, want ${f(a[0])} ${f(base)} ${f(a[a.length - 1])}`);
+			}
+			const heads = await page.$$eval('#sens-table thead th', t => t.map(x => x.textContent));
+			assert(heads[2] === (unit ? `base (${unit})` : 'base') && heads[4] === (unit ? `swing (${unit})` : 'swing'), `${metric} headers ${heads}`);
+			assert((await page.textContent('#sens-tornado svg')).includes(`base ${f(base)}`), `${metric}: tornado base label`);
+		}
+	});
+
+	await test('report: metrics by unit (HIC 3 digits, times in ms, fractions in %), each exact in data-value', async () => {
+		const k = (await api('POST', '/api/v1/simulations', { model: 'eidv', speed_kmh: 56 })).body;
+		await page.goto(new URL(`/api/v1/simulations/${k.id}/report.html`, base).href);
+		const rows = await page.$$eval('#metrics tr', trs => Object.fromEntries(trs.filter(tr => tr.querySelector('td.mono')).map(tr => {
+			const td = tr.querySelectorAll('td');
+			return [td[3].textContent, { text: td[1].textContent, exact: td[1].dataset.value, unit: td[2].textContent }];
+		})));
+		const want = { hic15: [fmtUnit(k.metrics.hic15, '1'), ''], hic15_t1_s: [fmtUnit(k.metrics.hic15_t1_s, 's'), 'ms'],
+			max_deformation_m: [fmtUnit(k.metrics.max_deformation_m, 'm'), 'm'], peak_vehicle_decel_g: [fmtUnit(k.metrics.peak_vehicle_decel_g, 'g'), 'g'],
+			ais3_risk: [fmtUnit(k.metrics.ais3_risk * 100, '%'), '%'], rebound_velocity_kmh: [fmtUnit(k.metrics.rebound_velocity_kmh, 'km/h'), 'km/h'] };
+		for (const [name, [text, unit]] of Object.entries(want)) {
+			const r = rows[name] || {};
+			assert(r.text === text && r.unit === unit, `${name}: ${r.text} ${r.unit}, want ${text} ${unit} (API ${k.metrics[name]})`);
+			assert(+r.exact === k.metrics[name], `${name} data-value ${r.exact}, API ${k.metrics[name]}`);
+		}
+		const e = await page.textContent('#energy');
+		assert(e.includes(`initial kinetic${fmtUnit(k.metrics.energy_j.initial, 'J')}`) || e.includes(fmtUnit(k.metrics.energy_j.initial, 'J')), `energy table lacks the initial ${fmtUnit(k.metrics.energy_j.initial, 'J')} kJ`);
+		assert(e.includes(`Energy balance error ${fmtUnit(k.metrics.energy_balance_error * 100, '%')} %`), `energy balance '${/Energy balance error[^.]*/.exec(e)}'`);
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {

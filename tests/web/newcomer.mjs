@@ -47,7 +47,7 @@ async function step(name, fn) {
 	}
 }
 
-// The page's number formatting (web/ui.js fmt) and the report's (report/report.c num).
+// The page's number formatting (web/ui.js fmt) where the views call it.
 function fmt(v, digits = 4) {
 	if (v === 0) return '0';
 	const a = Math.abs(v);
@@ -230,10 +230,15 @@ try {
 		await rep.waitForLoadState();
 		assert(new URL(rep.url()).pathname === `/api/v1/simulations/${run.id}/report.html`, `report at ${rep.url()}`);
 		assert(await rep.textContent('#result-id') === run.id, 'the report names another id');
-		const cells = await rep.$$eval('#metrics tr', trs => Object.fromEntries(trs.map(tr => [tr.querySelector('td.mono')?.textContent, tr.querySelector('td.num')?.textContent]).filter(([k]) => k)));
-		for (const name of ['hic15', 'peak_occupant_decel_g', 'max_deformation_m']) {
-			const want = String(Number(run.metrics[name].toPrecision(6)));
-			assert(cells[name] === want, `report ${name} ${cells[name]}, API ${run.metrics[name]} (${want})`);
+		const cells = await rep.$$eval('#metrics tr', trs => Object.fromEntries(trs.map(tr => [tr.querySelector('td.mono')?.textContent,
+			{ text: tr.querySelector('td.num')?.textContent, exact: tr.querySelector('td.num')?.dataset.value }]).filter(([k]) => k)));
+		// the exact value in data-value, the text for reading within its
+		// rounding: 3 significant digits (0.5 %) or to the mm
+		for (const [name, half] of [['hic15', 0], ['peak_occupant_decel_g', 0], ['max_deformation_m', 5e-4]]) {
+			const c = cells[name] || {}, v = run.metrics[name];
+			assert(+c.exact === v, `report ${name} data-value ${c.exact}, API ${v}`);
+			assert(Math.abs(+c.text - v) <= 5e-3 * Math.abs(v) + half && c.text.replace(/[-.]/g, '').replace(/^0+/, '').length <= 4,
+				`report ${name} reads ${c.text}, API ${v}`);
 		}
 		assert(await rep.$$eval('svg polyline', p => p.length) >= 4, 'pulse plots missing');
 		await rep.screenshot({ path: path.join(shots, 'newcomer-report.png'), fullPage: true });
