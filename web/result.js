@@ -45,7 +45,7 @@ export function label(sc, model) {
 	if (!sc) return '?';
 	let s = `${sc.model} ${+(+sc.speed_kmh).toFixed(2)} km/h`;
 	if (model && sc.vehicle_mass_kg && Math.abs(sc.vehicle_mass_kg - (model.vehicle_mass_kg || 0)) > 1e-6)
-		s += ` ${+(+sc.vehicle_mass_kg).toFixed(1)} kg`;
+		s += ` ${fmtUnit(+sc.vehicle_mass_kg, 'kg')} kg`;
 	const d = sc.design || {};
 	const changed = model ? model.design.filter(f => d[f.name] != null && d[f.name] !== f.default) : [];
 	if (changed.length) s += ' ' + changed.map(f => `${f.name}=${+(+d[f.name]).toPrecision(3)}`).join(' ');
