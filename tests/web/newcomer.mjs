@@ -268,5 +268,7 @@ for (let i = 0; i < 100 && still; i++) {
 }
 if (still) { failed++; console.log(`FAIL newcomer: the daemon still answers on ${base} after the group was stopped`); }
 else { passed++; console.log('ok   newcomer: make run\'s process group stopped'); }
+// a sanitizer build (make asan) reports into make run's output
+if (/Sanitizer|runtime error/.test(out)) { failed++; console.log(`FAIL newcomer: sanitizer report from make run: ${/.*(Sanitizer|runtime error).*/.exec(out)[0]}`); }
 console.log(`${passed} passed, ${failed} failed`);
 process.exit(failed ? 1 : 0);
