@@ -19,7 +19,7 @@
 
 static const char *const extra_keys[] = {
 	"variables", "cases", "algorithm", "max_evaluations", "xtol_rel",
-	"restarts", "polish_evaluations", "require_valid", "note", NULL};
+	"restarts", "polish_evaluations", "require_valid", "note", "objective", NULL};
 
 static int find_name(const char *const *names, int n, const char *s)
 {
@@ -279,7 +279,7 @@ static int parse_value_target(json_t *o, struct cal_target *t, const char *field
 }
 
 static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
-			double speed_kmh, const char *field, struct err *e)
+			double speed_kmh, int def_iso, const char *field, struct err *e)
 {
 	static const char *const keys[] = {"quantity", "value", "weight", "scale",
 		"tolerance", "csv", "note", "test", "channel", "cfc", "objective", NULL};
@@ -325,7 +325,8 @@ static int parse_target(json_t *o, const struct model *m, struct cal_target *t,
 	if (obj && (!json_is_string(obj) || (strcmp(json_string_value(obj), "rms") &&
 					     strcmp(json_string_value(obj), "iso18571"))))
 		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be \"rms\" (the default) or \"iso18571\"", f);
-	t->iso18571 = obj && !strcmp(json_string_value(obj), "iso18571");
+	/* the problem's "objective" is every pulse target's default */
+	t->iso18571 = obj ? !strcmp(json_string_value(obj), "iso18571") : def_iso && is_pulse;
 	if (t->iso18571 && !is_pulse)
 		return err_field(e, ERR_UNUSABLE, f, "'%s': \"iso18571\" rates a pulse: the target's "
 				 "quantity must be \"pulse\", not '%s'", f, t->quantity);
@@ -429,7 +430,7 @@ static int parse_set(json_t *set, const char *f, const struct scenario *base,
 	return 0;
 }
 
-static int parse_case(json_t *co, const char *f, struct cal_problem *p,
+static int parse_case(json_t *co, const char *f, struct cal_problem *p, int def_iso,
 		      struct cal_case *cs, struct err *e)
 {
 	static const char *const ckeys[] = {"speed_kmh", "set", "targets",
@@ -460,14 +461,46 @@ static int parse_case(json_t *co, const char *f, struct cal_problem *p,
 	for (size_t t = 0; t < json_array_size(tg); t++) {
 		snprintf(f2, sizeof(f2), "%s.targets[%zu]", f, t);
 		if (parse_target(json_array_get(tg, t), p->base.model,
-				 &cs->tg[cs->n_targets++], cs->speed_kmh, f2, e))
+				 &cs->tg[cs->n_targets++], cs->speed_kmh, def_iso, f2, e))
 			return -1;
 	}
 	return 0;
 }
 
+/* The problem's "objective": "rms" (the default) or "iso18571", every
+ * pulse target's unless it names its own; *iso 1 for iso18571. */
+static int parse_objective(json_t *body, int *iso, struct err *e)
+{
+	json_t *o = json_object_get(body, "objective");
+
+	*iso = 0;
+	if (!o)
+		return 0;
+	if (!json_is_string(o))
+		return err_field(e, ERR_BAD_INPUT, "objective", "'objective' must be a string: "
+				 "\"rms\" (the default) or \"iso18571\"");
+	if (strcmp(json_string_value(o), "rms") && strcmp(json_string_value(o), "iso18571"))
+		return err_field(e, ERR_UNUSABLE, "objective", "'objective' must be \"rms\" (the "
+				 "default) or \"iso18571\" (the ISO/TS 18571 rating of every pulse "
+				 "target), got '%.40s'", json_string_value(o));
+	*iso = !strcmp(json_string_value(o), "iso18571");
+	return 0;
+}
+
+/* An iso18571 problem rates pulses: one target at least must be one. */
+static int check_objective(const struct cal_problem *p, struct err *e)
+{
+	for (int c = 0; c < p->n_cases; c++)
+		for (int k = 0; k < p->cs[c].n_targets; k++)
+			if (p->cs[c].tg[k].iso18571)
+				return 0;
+	return err_field(e, ERR_UNUSABLE, "objective", "'objective': \"iso18571\" rates a pulse, "
+			 "and no target is one (\"quantity\": \"pulse\" with its \"test\" or \"csv\")");
+}
+
 static int parse_cases(json_t *body, struct cal_problem *p, struct err *e)
 {
+	int iso;
 	json_t *cases = json_object_get(body, "cases");
 	char f[160];
 
@@ -475,12 +508,14 @@ static int parse_cases(json_t *body, struct cal_problem *p, struct err *e)
 	    json_array_size(cases) > CAL_MAX_CASES)
 		return err_field(e, ERR_BAD_INPUT, "cases", "'cases' must be an array of 1 to %d "
 				 "{speed_kmh, set, targets}", CAL_MAX_CASES);
+	if (parse_objective(body, &iso, e))
+		return -1;
 	for (size_t c = 0; c < json_array_size(cases); c++) {
 		snprintf(f, sizeof(f), "cases[%zu]", c);
-		if (parse_case(json_array_get(cases, c), f, p, &p->cs[p->n_cases++], e))
+		if (parse_case(json_array_get(cases, c), f, p, iso, &p->cs[p->n_cases++], e))
 			return -1;
 	}
-	return 0;
+	return iso ? check_objective(p, e) : 0;
 }
 
 static int parse_options(json_t *body, struct lsq_options *o, struct err *e)
@@ -589,6 +624,9 @@ json_t *calibration_validate(json_t *body, struct err *e)
 	/* only when off, so the ids of the problems solved before stay */
 	if (!p->require_valid)
 		json_object_set_new(out, "require_valid", json_false());
+	if (json_is_string(json_object_get(body, "objective")) &&
+	    !strcmp(json_string_value(json_object_get(body, "objective")), "iso18571"))
+		json_object_set_new(out, "objective", json_string("iso18571"));
 out:
 	problem_release(p);
 	free(p);

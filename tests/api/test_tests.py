@@ -226,6 +226,21 @@ def test_paths_refused(d, tmp):
         jj = daemon.wait_job(d, loc, timeout=60) if loc else None
         check(jj and jj["status"] == "done", "the calibration to the stored test ran (%s)"
               % (jj or {}).get("status"))
+    # the problem's "objective": "iso18571" on a calibration to the stored
+    # test (SPEC 13): the job maximises the rating, its residual says so;
+    # a value that is neither rms nor iso18571 is 422 naming 'objective'
+    body = dict(calib({"quantity": "pulse", "test": tid}), objective="iso18571")
+    st, h, jc = d.json("POST", "/api/v1/calibrations", json.dumps(body))
+    loc = h.get("location", "")
+    jj = daemon.wait_job(d, loc, timeout=60) if loc else None
+    res = ((((jj or {}).get("result") or {}).get("cases") or [{}])[0].get("residuals") or [{}])[0]
+    check(jj and jj["status"] == "done" and res.get("objective") == "iso18571" and
+          res.get("iso18571_overall") == (res.get("iso18571") or {}).get("overall"),
+          "a calibration with the problem's objective iso18571 (%s %s)" % (st, res))
+    for bad, status in (("max", 422), (3, 400)):
+        st, h, jb = d.json("POST", "/api/v1/calibrations", json.dumps(dict(body, objective=bad)))
+        check(is_problem(st, h, jb, status, "objective"),
+              "a calibration objective %r -> %d naming 'objective' (%s %s)" % (bad, status, st, jb))
 
 
 def test_bad_uploads(d, tmp):
