@@ -7,7 +7,9 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <ctype.h>
 #include <string.h>
+#include <strings.h>
 #include "test_json.h"
 #include "../signal/figures.h"
 #include "../signal/occupant.h"
@@ -87,6 +89,49 @@ static json_t *velocity_json(const struct sig_channel *a, double v0, int rev)
 	return out;
 }
 
+/* The Y acceleration beside the vehicle's X channel x: the same code
+ * with direction Y (or NHTSA's 2), the same filter class first; -1. */
+static int lateral_channel(const struct sig_test *t, const char *x)
+{
+	int any = -1;
+
+	for (int i = 0; i < t->n_ch; i++) {
+		const char *c = t->ch[i].code;
+		if (strlen(c) != 16 || strncasecmp(c, x, 14) || !strchr("Yy2", c[14]) || !c[14])
+			continue;
+		if (toupper((unsigned char)c[15]) == toupper((unsigned char)x[15]))
+			return i;
+		if (any < 0)
+			any = i;
+	}
+	return any;
+}
+
+/* SPEC 13: the lateral delta-v from the Y acceleration beside vehicle
+ * channel x (figures_lateral), or null and the reason in "missing". */
+static void lateral_json(const struct sig_test *t, const char *x, json_t *veh)
+{
+	int j = strlen(x) == 16 ? lateral_channel(t, x) : -1;
+	double dv = 0, ts = 0;
+	struct err e;
+	char why[sizeof e.msg + 64];
+
+	err_clear(&e);
+	if (j >= 0 && figures_lateral(&t->ch[j], &dv, &ts, &e) == 0) {
+		json_object_set_new(veh, "lateral_channel", json_string(t->ch[j].code));
+		json_object_set_new(veh, "lateral_delta_v_kmh", json_real(dv));
+		json_object_set_new(veh, "lateral_delta_v_t_s", json_real(ts));
+		return;
+	}
+	if (j < 0)
+		snprintf(why, sizeof why, "no channel %.14sY? beside %s", x, x);
+	else
+		snprintf(why, sizeof why, "%s", e.msg);
+	json_object_set_new(veh, "lateral_delta_v_kmh", json_null());
+	json_object_set_new(veh, "lateral_delta_v_t_s", json_null());
+	json_object_set_new(veh, "missing", json_pack("{s:s}", "lateral_delta_v_kmh", why));
+}
+
 static int vehicle_json(const struct test_analyze_opts *o, const struct sig_test *t, json_t **out,
 			json_t *warnings, struct err *e)
 {
@@ -113,6 +158,7 @@ static int vehicle_json(const struct test_analyze_opts *o, const struct sig_test
 	json_object_set_new(*out, "a3ms_g", json_real(f.a3ms_g));
 	json_object_set_new(*out, "a3ms_t_s", json_real(f.a3ms_t_s));
 	json_object_set_new(*out, "velocity", velocity_json(&t->ch[i], v0, f.sign_reversed));
+	lateral_json(t, t->ch[i].code, *out);
 	if (f.warning[0])
 		json_array_append_new(warnings, json_string(f.warning));
 	return 0;

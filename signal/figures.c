@@ -356,6 +356,31 @@ int figures_velocity(const struct sig_channel *a, double v0_kmh, int sign_revers
 	return rc;
 }
 
+int figures_lateral(const struct sig_channel *ay, double *dv_kmh, double *t_s, struct err *e)
+{
+	double *a180, *v, best = -1;
+	int rc;
+
+	*dv_kmh = *t_s = 0;
+	if (vehicle_check(ay, e))
+		return -1;
+	a180 = xmalloc(sizeof(double) * 2 * (size_t)ay->n);
+	v = a180 + ay->n;
+	rc = j211_filter(180, ay->dt_s, ay->values, ay->n, a180, e);
+	if (!rc) {
+		figures_integrate(a180, ay->n, ay->dt_s, 0, v);
+		double c0 = at_zero(ay, v);
+		for (int i = 0; i < ay->n; i++)
+			if (sig_time(ay, i) >= 0 && fabs(v[i] - c0) > best) {
+				best = fabs(v[i] - c0);
+				*dv_kmh = (v[i] - c0) * 3.6;
+				*t_s = sig_time(ay, i);
+			}
+	}
+	free(a180);
+	return rc;
+}
+
 /* The resultant of ch[0..2] filtered cfc, in g, on the common span: r
  * and t malloc'd (free both), n samples; -1 with e. */
 static int triax_g(const struct sig_channel *const ch[3], int cfc, double **r, double **t,

@@ -78,6 +78,13 @@ int figures_vehicle(const struct sig_channel *a, double v0_kmh,
 int figures_velocity(const struct sig_channel *a, double v0_kmh, int sign_reversed,
 		     double *v, struct err *e);
 
+/* Lateral delta-v (SPEC 13) of the vehicle's Y acceleration channel ay
+ * (ISO sign: +Y to the right): ay filtered CFC 180 and integrated
+ * (trapezoid) from time zero, v_y(0) = 0; *dv_kmh the value of v_y at
+ * the instant its magnitude is largest over t >= 0 (signed, km/h) and
+ * *t_s that instant.  0, or -1 with e as figures_vehicle's checks. */
+int figures_lateral(const struct sig_channel *ay, double *dv_kmh, double *t_s, struct err *e);
+
 struct figures_head {
 	struct hic hic15, hic36;
 	double peak_resultant_g, peak_resultant_t_s;

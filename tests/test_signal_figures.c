@@ -284,8 +284,37 @@ static void check_select(void)
 	sig_test_release(&t);
 }
 
+/* Lateral delta-v (SPEC 13): a Y acceleration A sin(pi t / T) on [0, 2T]
+ * (one whole period: the vehicle gains v_y = (A T / pi)(1 - cos(pi t / T))
+ * and loses it again), 10 ms of pre-trigger: the largest |v_y| is
+ * 2 A T / pi at t = T; with its sign reversed -2 A T / pi.  CFC 180 on an
+ * 80 ms half-period: within 0.2 % and 1 ms. */
+static void check_lateral(double A_g, double T)
+{
+	struct sig_test t;
+	struct err e;
+	double A = A_g * UNITS_G, dv, ts, want = 2 * A * T / M_PI * 3.6;
+
+	sig_test_init(&t);
+	struct sig_channel *c = add(&t, "10VEHC000000ACYP", "m/s^2", -0.01, 1e-4, 2501);
+	for (int s = 1; s >= -1; s -= 2) {
+		for (int i = 0; i < c->n; i++) {
+			double ti = sig_time(c, i);
+			c->values[i] = ti >= 0 && ti <= 2 * T ? s * A * sin(M_PI * ti / T) : 0;
+		}
+		CHECK(figures_lateral(c, &dv, &ts, &e) == 0, "lateral: %s", e.msg);
+		CHECK_NEAR(dv, s * want, 2e-3, "lateral delta-v of a whole-period sine");
+		CHECK(fabs(ts - T) <= 1e-3, "lateral delta-v at %g s, want %g", ts, T);
+	}
+	sig_channel_set_unit(c, "N", 1);
+	CHECK(figures_lateral(c, &dv, &ts, &e) < 0 && strstr(e.msg, "not an acceleration"),
+	      "a force is not a lateral acceleration: %s", e.msg);
+	sig_test_release(&t);
+}
+
 int main(void)
 {
+	check_lateral(8, 0.08);  /* 8 g over 80 ms: 2 A T / pi = 14.4 km/h */
 	check_vehicle(30, 50);   /* delta_v 67.4 km/h: rebound 17.4 km/h */
 	check_vehicle(35, 64);   /* delta_v 78.7 km/h: rebound 14.7 km/h */
 	check_vehicle(20, 56);   /* delta_v 45.0 km/h < v0: no stop, no rebound */

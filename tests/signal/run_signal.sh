@@ -226,6 +226,31 @@ expect_bad "empty.csv: empty, no header row" analyze "$tmp/empty.csv"
 head -c 4096 /dev/urandom >"$tmp/garbage.csv"
 expect_bad "garbage.csv" analyze "$tmp/garbage.csv"
 expect_bad "no impact speed: the test has no 'Impact velocity' nor 'Velocity test object 1'; give --speed-kmh" analyze "$tmp/t1.csv"
+# lateral delta-v (SPEC 13): a Y acceleration beside the vehicle's X, one
+# whole period of 8 g sin(pi t / 0.08 s): the largest v_y is 2AT/pi =
+# 14.39 km/h at 80 ms (within 0.2 %, 1 ms); without a Y channel null with
+# the reason (T1 has none)
+python3 - >"$tmp/lat.csv" <<'PY'
+import math
+print("time_s,10VEHC000000ACXP[g],10VEHC000000ACYP[g]")
+for i in range(-100, 2400):
+    t = i * 1e-4
+    x = -30 * math.sin(math.pi * t / 0.1) if 0 <= t <= 0.1 else 0
+    y = 8 * math.sin(math.pi * t / 0.08) if 0 <= t <= 0.16 else 0
+    print("%.4f,%.12g,%.12g" % (t, x, y))
+PY
+"$CP" analyze "$tmp/lat.csv" --speed-kmh 50 >"$tmp/lat.json" 2>"$tmp/err" &&
+	python3 -c '
+import json, math, sys
+v = json.load(open(sys.argv[1]))["vehicle"]
+want = 2 * 8 * 9.80665 * 0.08 / math.pi * 3.6
+print("lateral: %.4f km/h at %.4f s (want %.4f at 0.08)" % (v["lateral_delta_v_kmh"], v["lateral_delta_v_t_s"], want))
+sys.exit(0 if abs(v["lateral_delta_v_kmh"] - want) <= 2e-3 * want and abs(v["lateral_delta_v_t_s"] - 0.08) <= 1e-3
+         and v["lateral_channel"] == "10VEHC000000ACYP" and "missing" not in v else 1)' "$tmp/lat.json" &&
+	ok || bad "lateral delta-v: $(head -c 300 "$tmp/err")"
+"$CP" analyze "$tmp/T1" >"$tmp/nolat.json" &&
+	python3 -c 'import json,sys; v=json.load(open(sys.argv[1]))["vehicle"]; sys.exit(0 if v["lateral_delta_v_kmh"] is None and v["missing"]["lateral_delta_v_kmh"] == "no channel 10VEHC000000ACY? beside 10VEHC000000ACXP" else 1)' "$tmp/nolat.json" &&
+	ok || bad "no Y channel: lateral delta-v null with the reason"
 printf 'x' >"$tmp/x.txt"
 expect_bad "not an ISO-MME folder, a .mme file or a .csv file" analyze "$tmp/x.txt"
 
