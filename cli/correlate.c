@@ -62,19 +62,21 @@ static json_t *with_pulse(json_t *doc, struct err *e)
 	return res;
 }
 
-/* One side: *signal 1 when it is a two-column signal. */
-static int load_side(const char *path, struct sig_test *t, int *signal, struct err *e)
+int cli_result_side(json_t *doc, struct sig_test *t, struct err *e)
+{
+	json_t *res = with_pulse(doc, e);
+	int rc = res ? test_from_result(res, t, e) : -1;
+
+	json_decref(res);
+	return rc;
+}
+
+int cli_load_side(const char *path, struct sig_test *t, int *signal, struct err *e)
 {
 	*signal = 0;
 	if (ends_with(path, ".json")) {
-		json_t *doc = cli_read_json(path, e), *res;
-		int rc = -1;
-		if (!doc)
-			return -1;
-		res = with_pulse(doc, e);
-		if (res)
-			rc = test_from_result(res, t, e);
-		json_decref(res);
+		json_t *doc = cli_read_json(path, e);
+		int rc = doc ? cli_result_side(doc, t, e) : -1;
 		json_decref(doc);
 		return rc;
 	}
@@ -154,41 +156,113 @@ static double *prepared(const struct sig_channel *c, int cfc, struct err *e)
 	return y;
 }
 
-int cmd_correlate(int argc, char **argv)
+/* A signal without its unit is in the other side's unit; then both must
+ * be the same quantity.  0, or -1 with e. */
+static int same_unit(struct sig_channel *c[2], const int signal[2], struct err *e)
 {
-	const char *paths[2] = {NULL, NULL}, *sel = NULL;
-	struct sig_test t[2];
-	struct iso18571 r;
-	struct err e;
-	double *y[2] = {NULL, NULL};
-	int cfc = 0, pretty = 0, signal[2] = {0, 0}, idx[2] = {-1, -1}, rc = EXIT_OK, np = 0;
+	for (int k = 0; k < 2; k++)
+		if (signal[k] && !c[k]->raw_unit[0]) {
+			const struct sig_channel *o = c[1 - k];
+			for (int i = 0; i < c[k]->n; i++)
+				c[k]->values[i] *= o->scale;
+			snprintf(c[k]->unit, sizeof(c[k]->unit), "%s", o->unit);
+		}
+	if (strcmp(c[0]->unit, c[1]->unit))
+		return err_set(e, ERR_BAD_INPUT, "%s is in '%s', %s in '%s': not the same quantity",
+			       c[0]->code, c[0]->raw_unit, c[1]->code, c[1]->raw_unit);
+	return 0;
+}
 
+/* The two channels filtered and put on the common grid, and rated. */
+static int rate_channels(const struct sig_channel *const c[2], int cfc, struct cli_rating *out,
+			 struct err *e)
+{
+	double *y[2] = {NULL, NULL};
+	int rc = -1;
+
+	for (int k = 0; k < 2; k++)
+		if (!(y[k] = prepared(c[k], cfc, e)))
+			goto out;
+	struct iso18571_signal s0 = {y[0], c[0]->n, c[0]->t0_s, c[0]->dt_s};
+	struct iso18571_signal s1 = {y[1], c[1]->n, c[1]->t0_s, c[1]->dt_s};
+	if (!(out->grid = iso18571_common(&s0, &s1, &out->t0_s, &out->n, e)))
+		goto out;
+	rc = iso18571_rate_grid(out->grid, out->grid + out->n, out->n, &out->r, e);
+	out->r.shift_s *= ISO18571_DT_S;
+out:
+	free(y[0]);
+	free(y[1]);
+	return rc;
+}
+
+int cli_rate_sides(struct sig_test *t, const int signal[2], const char *sel, int cfc,
+		   struct cli_rating *out, struct err *e)
+{
+	int idx[2];
+
+	memset(out, 0, sizeof(*out));
+	if ((idx[0] = pick_reference(&t[0], signal[0] ? NULL : sel, e)) < 0 ||
+	    (idx[1] = pick_evaluated(&t[1], &t[0].ch[idx[0]],
+				      signal[0] && !signal[1] ? sel : NULL, e)) < 0)
+		return -1;
+	struct sig_channel *c[2] = {&t[0].ch[idx[0]], &t[1].ch[idx[1]]};
+	if (same_unit(c, signal, e))
+		return -1;
+	snprintf(out->ref_code, sizeof out->ref_code, "%s", c[0]->code);
+	snprintf(out->eval_code, sizeof out->eval_code, "%s", c[1]->code);
+	snprintf(out->unit, sizeof out->unit, "%s", c[0]->unit);
+	if (rate_channels((const struct sig_channel *const *)c, cfc, out, e)) {
+		free(out->grid);
+		out->grid = NULL;
+		return -1;
+	}
+	return 0;
+}
+
+int cli_parse_cfc(const char *arg, int *cfc)
+{
+	char *end;
+	double v = strtod(arg, &end);
+
+	if (!*arg || *end || v != floor(v) || !(v >= 0 && v <= 1e6) || !j211_valid_cfc((int)v)) {
+		fprintf(stderr, "crashpulse: error: unknown CFC '%s': '--cfc' must be 60, 180, 600 or 1000\n",
+			arg);
+		return -1;
+	}
+	*cfc = (int)v;
+	return 0;
+}
+
+struct corr_args {
+	const char *paths[2], *sel;
+	int cfc, pretty;
+};
+
+/* The command line into a; 0, or an exit code after saying why. */
+static int parse_args(int argc, char **argv, struct corr_args *a)
+{
+	int np = 0;
+
+	memset(a, 0, sizeof(*a));
 	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if ((!strcmp(a, "--channel") || !strcmp(a, "--cfc")) && i + 1 >= argc) {
+		const char *s = argv[i];
+		if ((!strcmp(s, "--channel") || !strcmp(s, "--cfc")) && i + 1 >= argc) {
 			fprintf(stderr, "crashpulse: error: correlate: missing value for '%s'\nusage: crashpulse %s\n",
-				a, usage);
+				s, usage);
 			return EXIT_BAD_INPUT;
 		}
-		if (!strcmp(a, "--channel")) {
-			sel = argv[++i];
-		} else if (!strcmp(a, "--cfc")) {
-			char *end;
-			double v = strtod(argv[++i], &end);
-			if (!*argv[i] || *end || v != floor(v) || !(v >= 0 && v <= 1e6) ||
-			    !j211_valid_cfc((int)v)) {
-				fprintf(stderr, "crashpulse: error: unknown CFC '%s': '--cfc' must be 60, 180, 600 or 1000\n",
-					argv[i]);
+		if (!strcmp(s, "--channel")) {
+			a->sel = argv[++i];
+		} else if (!strcmp(s, "--cfc")) {
+			if (cli_parse_cfc(argv[++i], &a->cfc))
 				return EXIT_BAD_INPUT;
-			}
-			cfc = (int)v;
-		} else if (!strcmp(a, "--pretty")) {
-			pretty = 1;
-		} else if (np < 2 && a[0] != '-') {
-			paths[np++] = a;
+		} else if (!strcmp(s, "--pretty")) {
+			a->pretty = 1;
+		} else if (np < 2 && s[0] != '-') {
+			a->paths[np++] = s;
 		} else {
 			fprintf(stderr, "crashpulse: error: correlate: unknown option '%s'\nusage: crashpulse %s\n",
-				a, usage);
+				s, usage);
 			return EXIT_BAD_INPUT;
 		}
 	}
@@ -197,54 +271,40 @@ int cmd_correlate(int argc, char **argv)
 			usage);
 		return EXIT_BAD_INPUT;
 	}
+	return 0;
+}
+
+int cmd_correlate(int argc, char **argv)
+{
+	struct corr_args a;
+	struct sig_test t[2];
+	struct cli_rating cr = {0};
+	struct err e;
+	int signal[2] = {0, 0}, rc;
+
+	if ((rc = parse_args(argc, argv, &a)))
+		return rc;
 	err_clear(&e);
 	sig_test_init(&t[0]);
 	sig_test_init(&t[1]);
-	if ((sel && select_check(sel, "--channel", &e)) ||
-	    load_side(paths[0], &t[0], &signal[0], &e) ||
-	    load_side(paths[1], &t[1], &signal[1], &e) ||
-	    (idx[0] = pick_reference(&t[0], signal[0] ? NULL : sel, &e)) < 0 ||
-	    (idx[1] = pick_evaluated(&t[1], &t[0].ch[idx[0]],
-				      signal[0] && !signal[1] ? sel : NULL, &e)) < 0) {
+	if ((a.sel && select_check(a.sel, "--channel", &e)) ||
+	    cli_load_side(a.paths[0], &t[0], &signal[0], &e) ||
+	    cli_load_side(a.paths[1], &t[1], &signal[1], &e) ||
+	    cli_rate_sides(t, signal, a.sel, a.cfc, &cr, &e)) {
 		rc = cli_fail(&e);
-		goto out;
+	} else {
+		const struct iso18571 *r = &cr.r;
+		json_t *o = json_pack("{s:f, s:f, s:f, s:f, s:f, s:s, s:s, s:s, s:f, s:i}",
+				      "corridor", r->corridor, "phase", r->phase, "magnitude",
+				      r->magnitude, "slope", r->slope, "overall", r->overall,
+				      "grade", r->grade, "reference_channel", cr.ref_code,
+				      "evaluated_channel", cr.eval_code, "phase_shift_s", r->shift_s,
+				      "samples", r->n);
+		cli_print_json(o, a.pretty);
+		json_decref(o);
+		rc = EXIT_OK;
 	}
-	struct sig_channel *c[2] = {&t[0].ch[idx[0]], &t[1].ch[idx[1]]};
-	/* a signal without its unit is in the other side's unit */
-	for (int k = 0; k < 2; k++)
-		if (signal[k] && !c[k]->raw_unit[0]) {
-			const struct sig_channel *o = c[1 - k];
-			for (int i = 0; i < c[k]->n; i++)
-				c[k]->values[i] *= o->scale;
-			snprintf(c[k]->unit, sizeof(c[k]->unit), "%s", o->unit);
-		}
-	if (strcmp(c[0]->unit, c[1]->unit)) {
-		err_set(&e, ERR_BAD_INPUT, "%s is in '%s', %s in '%s': not the same quantity",
-			c[0]->code, c[0]->raw_unit, c[1]->code, c[1]->raw_unit);
-		rc = cli_fail(&e);
-		goto out;
-	}
-	for (int k = 0; k < 2; k++)
-		if (!(y[k] = prepared(c[k], cfc, &e))) {
-			rc = cli_fail(&e);
-			goto out;
-		}
-	struct iso18571_signal s0 = {y[0], c[0]->n, c[0]->t0_s, c[0]->dt_s};
-	struct iso18571_signal s1 = {y[1], c[1]->n, c[1]->t0_s, c[1]->dt_s};
-	if (iso18571_rate(&s0, &s1, &r, &e)) {
-		rc = cli_fail(&e);
-		goto out;
-	}
-	json_t *o = json_pack("{s:f, s:f, s:f, s:f, s:f, s:s, s:s, s:s, s:f, s:i}",
-			      "corridor", r.corridor, "phase", r.phase, "magnitude", r.magnitude,
-			      "slope", r.slope, "overall", r.overall, "grade", r.grade,
-			      "reference_channel", c[0]->code, "evaluated_channel", c[1]->code,
-			      "phase_shift_s", r.shift_s, "samples", r.n);
-	cli_print_json(o, pretty);
-	json_decref(o);
-out:
-	free(y[0]);
-	free(y[1]);
+	free(cr.grid);
 	sig_test_release(&t[0]);
 	sig_test_release(&t[1]);
 	if (fflush(stdout) != 0 && rc == EXIT_OK)

@@ -186,32 +186,47 @@ static double sample_at(const struct iso18571_signal *s, double x)
 	return s->y[i] + (u - i) * (s->y[i + 1] - s->y[i]);
 }
 
-int iso18571_rate(const struct iso18571_signal *c, const struct iso18571_signal *t,
-		  struct iso18571 *r, struct err *e)
+double *iso18571_common(const struct iso18571_signal *c, const struct iso18571_signal *t,
+			double *t0_s, int *n_out, struct err *e)
 {
 	double lo = fmax(c->t0_s, t->t0_s);
 	double hi = fmin(c->t0_s + (c->n - 1) * c->dt_s, t->t0_s + (t->n - 1) * t->dt_s);
-	double *cy, *ty;
+	double *cy;
 	long n;
-	int rc;
 
-	memset(r, 0, sizeof(*r));
-	if (!(hi > lo))
-		return err_set(e, ERR_BAD_INPUT, "iso18571: the signals share no time (reference %g to %g s, evaluated %g to %g s)",
-			       c->t0_s, c->t0_s + (c->n - 1) * c->dt_s, t->t0_s,
-			       t->t0_s + (t->n - 1) * t->dt_s);
+	if (!(hi > lo)) {
+		err_set(e, ERR_BAD_INPUT, "iso18571: the signals share no time (reference %g to %g s, evaluated %g to %g s)",
+			c->t0_s, c->t0_s + (c->n - 1) * c->dt_s, t->t0_s,
+			t->t0_s + (t->n - 1) * t->dt_s);
+		return NULL;
+	}
 	n = (long)floor((hi - lo) / ISO18571_DT_S * (1 + 1e-12)) + 1;
-	if (n > ISO18571_MAX_SAMPLES)
-		return err_set(e, ERR_TOO_LARGE, "iso18571: the shared interval %g to %g s holds %ld samples at %g Hz, at most %d",
-			       lo, hi, n, 1 / ISO18571_DT_S, ISO18571_MAX_SAMPLES);
+	if (n > ISO18571_MAX_SAMPLES) {
+		err_set(e, ERR_TOO_LARGE, "iso18571: the shared interval %g to %g s holds %ld samples at %g Hz, at most %d",
+			lo, hi, n, 1 / ISO18571_DT_S, ISO18571_MAX_SAMPLES);
+		return NULL;
+	}
 	cy = xmalloc(sizeof(double) * 2 * (size_t)n);
-	ty = cy + n;
 	for (long i = 0; i < n; i++) {
 		double x = lo + i * ISO18571_DT_S;
 		cy[i] = sample_at(c, x);
-		ty[i] = sample_at(t, x);
+		cy[n + i] = sample_at(t, x);
 	}
-	rc = iso18571_rate_grid(cy, ty, (int)n, r, e);
+	*t0_s = lo;
+	*n_out = (int)n;
+	return cy;
+}
+
+int iso18571_rate(const struct iso18571_signal *c, const struct iso18571_signal *t,
+		  struct iso18571 *r, struct err *e)
+{
+	double t0, *cy;
+	int n, rc;
+
+	memset(r, 0, sizeof(*r));
+	if (!(cy = iso18571_common(c, t, &t0, &n, e)))
+		return -1;
+	rc = iso18571_rate_grid(cy, cy + n, n, r, e);
 	r->shift_s *= ISO18571_DT_S;
 	free(cy);
 	return rc;

@@ -58,6 +58,12 @@ const char *iso18571_grade(double overall);
 int iso18571_rate_grid(const double *c, const double *t, int n, struct iso18571 *r,
 		       struct err *e);
 
+/* c and t resampled (linearly) onto the ISO18571_DT_S grid over the
+ * interval they share: malloc'd, c's n samples then t's (*n_out each),
+ * the first at *t0_s; NULL with e as iso18571_rate. */
+double *iso18571_common(const struct iso18571_signal *c, const struct iso18571_signal *t,
+			double *t0_s, int *n_out, struct err *e);
+
 /* Rate t against the reference c over the interval they share, on the
  * ISO18571_DT_S grid.  0, or -1 with e: the signals do not overlap, the
  * interval holds more than ISO18571_MAX_SAMPLES, or as above. */
