@@ -17,6 +17,12 @@ static int cmp_text(const void *a, const void *b)
 
 char *report_page(const struct scenario *sc, const struct sim *r, size_t *len)
 {
+	return report_page_corr(sc, r, NULL, len);
+}
+
+char *report_page_corr(const struct scenario *sc, const struct sim *r,
+		       const struct report_correlation *corr, size_t *len)
+{
 	struct report_text texts[MAX_TEXTS];
 	json_t *canon = scenario_canonical(sc);
 	char id[65];
@@ -37,7 +43,7 @@ char *report_page(const struct scenario *sc, const struct sim *r, size_t *len)
 	}
 	qsort(texts, (size_t)n, sizeof(texts[0]), cmp_text);
 	struct report_in in = {.sc = sc, .r = r, .id = id, .version = CRASHPULSE_VERSION,
-			       .texts = texts, .n_texts = n};
+			       .texts = texts, .n_texts = n, .corr = corr};
 	char *html = report_html(&in, len);
 	for (int i = 0; i < n; i++)
 		free((char *)texts[i].text);

@@ -15,5 +15,9 @@
 /* The page of sc's run r (both borrowed), malloc'd and NUL-terminated;
  * *len (if not NULL) gets its length. */
 char *report_page(const struct scenario *sc, const struct sim *r, size_t *len);
+/* The same with the run's ISO/TS 18571 rating against a test (corr,
+ * borrowed; NULL: none) in a section of its own. */
+char *report_page_corr(const struct scenario *sc, const struct sim *r,
+		       const struct report_correlation *corr, size_t *len);
 
 #endif

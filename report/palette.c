@@ -13,4 +13,6 @@ const struct report_palette report_palette = {
 	.grid = "#e2e8f0",
 	.on_bar = "#fff",
 	.no_share = "#fff",
+	.measured = "#111827",
+	.corridor = "#64748b",
 };

@@ -17,6 +17,7 @@
 #include "report.h"
 #include "pulse.h"
 #include "../common/strbuf.h"
+#include "../signal/units.h"
 
 static const char report_css[] =
 	"body{font:14px/1.45 system-ui,-apple-system,'Segoe UI',Roboto,sans-serif;color:#0f172a;"
@@ -619,6 +620,103 @@ out:
 	free(exc);
 }
 
+/* ---- the correlation with a test (SPEC 13) ---- */
+
+/* The band c +- d over the plot (every k-th sample, as plot_line). */
+static void plot_band(struct strbuf *sb, const struct plot *p, const double *t,
+		      const double *c, int n, double d, const char *cls, double opacity)
+{
+	int k = n / 1200 + 1, last = n - 1;
+
+	strbuf_addf(sb, "<polygon class=\"%s\" fill=\"%s\" fill-opacity=\"%g\" stroke=\"none\" "
+		    "points=\"", cls, PAL->corridor, opacity);
+	for (int i = 0; i < n; i += k)
+		strbuf_addf(sb, "%.1f,%.1f ", px(p, 1000 * t[i]), py(p, c[i] + d));
+	strbuf_addf(sb, "%.1f,%.1f ", px(p, 1000 * t[last]), py(p, c[last] + d));
+	strbuf_addf(sb, "%.1f,%.1f ", px(p, 1000 * t[last]), py(p, c[last] - d));
+	for (int i = (last / k) * k; i >= 0; i -= k)
+		strbuf_addf(sb, "%.1f,%.1f ", px(p, 1000 * t[i]), py(p, c[i] - d));
+	strbuf_addstr(sb, "\"/>");
+}
+
+static void corr_scores(struct strbuf *sb, const struct report_correlation *c)
+{
+	const struct iso18571 *r = &c->r;
+	const char *name[] = {"corridor", "phase", "magnitude", "slope", "overall"};
+	const double v[] = {r->corridor, r->phase, r->magnitude, r->slope, r->overall};
+	const char *what[] = {"0.4", "0.2", "0.2", "0.2", ""};
+
+	strbuf_addstr(sb, "<table id=\"iso18571\"><tr><th>score</th><th class=\"num\">value</th>"
+		      "<th class=\"num\">weight</th></tr>\n");
+	for (int k = 0; k < 5; k++) {
+		strbuf_addf(sb, "<tr data-score=\"%s\" data-value=\"%.17g\"><td>%s</td>"
+			    "<td class=\"num\">%.4f</td><td class=\"num\">%s</td></tr>\n",
+			    name[k], v[k], name[k], v[k], what[k]);
+	}
+	strbuf_addf(sb, "<tr data-score=\"grade\"><th>grade</th><th class=\"num\">%s</th>"
+		    "<th></th></tr></table>\n", r->grade);
+}
+
+/* The ISO/TS 18571 rating of the run against a test: the scores, and
+ * the test's curve with its inner and outer corridors (C +- 0.05 and
+ * +- 0.5 max|C|) under the run's.  A reference whose largest excursion
+ * is negative (a vehicle's X acceleration) is drawn with its sign
+ * reversed, as a deceleration. */
+static void section_correlation(struct strbuf *sb, const struct report_correlation *c)
+{
+	struct plot p = {.w = 680, .h = 250, .l = 52, .r = 12, .t = 10, .b = 34};
+	int n = c->n, g = !strcmp(c->unit, "m/s^2");
+	double *t = xmalloc(sizeof(double) * 6 * (size_t)n), *cr = t + n, *ev = cr + n;
+	double *hi = ev + n, *lo = hi + n, cmax = 0, sgn = 1, peak = 0;
+	char ylabel[64];
+
+	for (int i = 0; i < n; i++)
+		if (fabs(c->ref[i]) > cmax)
+			cmax = fabs(c->ref[i]), peak = c->ref[i];
+	sgn = (peak < 0 ? -1 : 1) / (g ? UNITS_G : 1);
+	for (int i = 0; i < n; i++) {
+		t[i] = c->t0_s + i * c->dt_s;
+		cr[i] = sgn * c->ref[i];
+		ev[i] = sgn * c->eval[i];
+	}
+	double di = 0.05 * cmax * fabs(sgn), dd = 0.5 * cmax * fabs(sgn);
+	for (int i = 0; i < n; i++)
+		hi[i] = cr[i] + dd, lo[i] = cr[i] - dd;
+	snprintf(ylabel, sizeof ylabel, g ? (peak < 0 ? "deceleration (g)" : "acceleration (g)")
+		 : "%s", c->unit);
+	strbuf_addstr(sb, "<section id=\"correlation\"><h2>Correlation with the test "
+		      "(ISO/TS 18571)</h2>\n<p class=\"sub\">");
+	esc(sb, c->test);
+	strbuf_addstr(sb, ": ");
+	esc(sb, c->ref_channel);
+	strbuf_addstr(sb, " (reference) against the run's ");
+	esc(sb, c->eval_channel);
+	if (c->cfc)
+		strbuf_addf(sb, ", both CFC %d", c->cfc);
+	strbuf_addf(sb, "; %d samples at 10 kHz, phase shift %.4g ms. Overall R = 0.4 corridor + "
+		    "0.2 (phase + magnitude + slope).</p>\n", n, 1000 * c->r.shift_s);
+	corr_scores(sb, c);
+	struct plot_series s[4] = {{"", hi, "", 0}, {"", lo, "", 0},
+				   {"test", cr, PAL->measured, 1}, {"run", ev, PAL->series[0], 0}};
+	plot_ranges(&p, t, n, s, 4, 0);
+	if (t[0] < 0)
+		p.x0 = floor(1000 * t[0] / p.xstep) * p.xstep;
+	strbuf_addf(sb, "<svg id=\"plot-corridor\" viewBox=\"0 0 %g %g\" role=\"img\" "
+		    "aria-label=\"the run within the test's ISO/TS 18571 corridors\" data-inner=\"%.17g\" "
+		    "data-outer=\"%.17g\">", p.w, p.h, di, dd);
+	plot_band(sb, &p, t, cr, n, dd, "outer", 0.14);
+	plot_band(sb, &p, t, cr, n, di, "inner", 0.32);
+	plot_axes(sb, &p, ylabel);
+	plot_line(sb, &p, t, n, &s[2]);
+	plot_line(sb, &p, t, n, &s[3]);
+	strbuf_addf(sb, "</svg>\n<p class=\"sub\">Shaded: the inner corridor (test ± ");
+	num(sb, di);
+	strbuf_addstr(sb, ", a point scores 1) and the outer (test ± ");
+	num(sb, dd);
+	strbuf_addstr(sb, ", beyond it 0); dashed: the test, solid: the run.</p></section>\n");
+	free(t);
+}
+
 char *report_html(const struct report_in *in, size_t *len)
 {
 	struct strbuf sb = STRBUF_INIT;
@@ -631,6 +729,8 @@ char *report_html(const struct report_in *in, size_t *len)
 	section_metrics(&sb, &r->mx);
 	section_energy(&sb, in->sc->model, &r->mx);
 	section_plots(&sb, in->sc->model, r);
+	if (in->corr && in->corr->n >= 2)
+		section_correlation(&sb, in->corr);
 	section_inputs(&sb, in);
 	strbuf_addstr(&sb, "<footer class=\"sub\"><p>crashpulse report; the result JSON is "
 		      "GET /api/v1/simulations/");

@@ -14,6 +14,7 @@
 
 #include <stddef.h>
 #include "../study/sim.h"
+#include "../signal/iso18571.h"
 
 /* The Content-Security-Policy the page needs: its inline <style>, no
  * script, nothing loaded from anywhere. */
@@ -32,6 +33,8 @@ struct report_palette {
 	const char *grid;        /* the other grid lines */
 	const char *on_bar;      /* a share's figure on its bar */
 	const char *no_share;    /* the swatch of an element that took nothing */
+	const char *measured;    /* a measured test beside a run */
+	const char *corridor;    /* ISO/TS 18571's corridors around it */
 };
 extern const struct report_palette report_palette;
 
@@ -42,6 +45,19 @@ struct report_text {
 	const char *name, *text;
 };
 
+/* The run rated against a measured test by ISO/TS 18571 (SPEC 13): the
+ * rating and both signals on its common grid (n samples from t0_s every
+ * dt_s, in unit; the reference C is the test's), all borrowed. */
+struct report_correlation {
+	const char *test;                /* the test as named */
+	const char *ref_channel, *eval_channel, *unit;
+	int cfc;                         /* 0: unfiltered */
+	struct iso18571 r;
+	double t0_s, dt_s;
+	int n;
+	const double *ref, *eval;
+};
+
 /* What a page shows: all borrowed. */
 struct report_in {
 	const struct scenario *sc;       /* the scenario that ran */
@@ -50,6 +66,7 @@ struct report_in {
 	const char *version;             /* the crashpulse version */
 	const struct report_text *texts; /* sorted by name */
 	int n_texts;
+	const struct report_correlation *corr; /* NULL: no test to rate against */
 };
 
 /* The page of in, malloc'd and NUL-terminated; *len (if not NULL) gets

@@ -104,4 +104,53 @@ print("\n".join(bad) or "ok")
 PYEOF
 check '[ "$(cat "$tmp/py25.out")" = ok ]' "report: HIC window shaded, end stops listed, spike clipped and said: $(head -c 400 "$tmp/py25.out")"
 
+# --test (SPEC 13): the run rated against a test by ISO/TS 18571 in a
+# section of its own: the scores are `crashpulse correlate TEST RESULT`'s
+# to the last digit; the corridors drawn are 0.05 and 0.5 of the test's
+# largest |value| (here its CFC 60 peak deceleration, from analyze, within
+# 0.1 %: the grid resamples the same 10 kHz samples); without --test no
+# such section; --channel / --cfc without --test, a bad CFC: exit 2
+echo '{"model":"bl","speed_kmh":50,"params":{"k_L":130000},"pulse":true,"end_time_s":0.2}' | "$CP" run - >"$tmp/truth.json"
+"$CP" export "$tmp/truth.json" --isomme "$tmp/T" >/dev/null
+echo '{"model":"bl","speed_kmh":50,"params":{"k_L":90000},"end_time_s":0.2}' | "$CP" run - >"$tmp/k90.json"
+"$CP" report "$tmp/k90.json" --test "$tmp/T" --cfc 60 >"$tmp/corr.html" 2>"$tmp/err"
+check '[ $? -eq 0 ]' "report --test exits 0: $(head -c 200 "$tmp/err")"
+"$CP" correlate "$tmp/T" "$tmp/k90.json" --cfc 60 >"$tmp/corr.json"
+"$CP" analyze "$tmp/T" >"$tmp/an.json"
+$PY - "$tmp/corr.html" "$tmp/corr.json" "$tmp/an.json" "$tmp/r.html" <<'PYEOF' >"$tmp/pyc.out" 2>&1
+import json, re, sys
+page = open(sys.argv[1], encoding="utf-8").read()
+c = json.load(open(sys.argv[2]))
+peak = json.load(open(sys.argv[3]))["vehicle"]["peak_decel_g"]
+bad = []
+sec = re.search(r'<section id="correlation">.*?</section>', page, re.S)
+if not sec:
+    bad.append("no correlation section")
+else:
+    s = sec.group(0)
+    for k in ("corridor", "phase", "magnitude", "slope", "overall"):
+        m = re.search(r'data-score="%s" data-value="([^"]+)"' % k, s)
+        if not m or float(m.group(1)) != c[k]:
+            bad.append("%s %s, correlate %s" % (k, m and m.group(1), c[k]))
+    if '<th class="num">%s</th>' % c["grade"] not in s:
+        bad.append("grade %s missing" % c["grade"])
+    m = re.search(r'data-inner="([^"]+)" data-outer="([^"]+)"', s)
+    if not m or abs(float(m.group(1)) - 0.05 * peak) > 1e-3 * 0.05 * peak or \
+       abs(float(m.group(2)) - 10 * float(m.group(1))) > 1e-12 * float(m.group(2)):
+        bad.append("corridors %s, want 0.05 and 0.5 of %g g" % (m and m.groups(), peak))
+    if s.count("<polygon") != 2 or 'class="inner"' not in s or 'class="outer"' not in s:
+        bad.append("the two corridor bands are not drawn")
+    print("report --test: overall %.6f (%s), corridors %s g" % (c["overall"], c["grade"], m and m.groups()), file=sys.stderr)
+if 'id="correlation"' in open(sys.argv[4], encoding="utf-8").read():
+    bad.append("a page without --test has a correlation section")
+print("\n".join(bad) or "ok")
+PYEOF
+check '[ "$(tail -1 "$tmp/pyc.out")" = ok ]' "report --test: the rating and the corridors: $(head -c 400 "$tmp/pyc.out")"
+"$CP" report "$tmp/k90.json" --cfc 60 >"$tmp/out" 2>"$tmp/err"
+check '[ $? -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "give --test" "$tmp/err"' "report --cfc without --test -> exit 2"
+"$CP" report "$tmp/k90.json" --test "$tmp/T" --cfc 61 >"$tmp/out" 2>"$tmp/err"
+check '[ $? -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "unknown CFC" "$tmp/err"' "report --test with a bad CFC -> exit 2"
+"$CP" report "$tmp/k90.json" --test "$tmp/nope" >"$tmp/out" 2>"$tmp/err"
+check '[ $? -eq 2 ] && [ ! -s "$tmp/out" ]' "report --test naming no test -> exit 2"
+
 finish
