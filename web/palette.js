@@ -15,6 +15,7 @@ export const ROLE = {
 	anti_pareto: '#dc2626',   // the points of an anti-Pareto front
 	filtered: '#2563eb',      // a measured channel filtered
 	measured: '#111827',      // a measured test overlaid on a run
+	corridor: '#64748b',      // ISO/TS 18571's corridors around a test
 	raw: '#94a3b8',           // an unfiltered channel
 	kinetic: '#cbd5e1',       // kinetic energy left at the end
 	optimum: '#dc2626',       // the optimum's cross on a surface

@@ -100,6 +100,35 @@ function hicShade(u) {
 	ctx.restore();
 }
 
+// ISO/TS 18571's corridors around each series that carries one: the
+// band curve ± outer (lighter) and curve ± inner, drawn under the curves.
+function corridorShade(u) {
+	const ctx = u.ctx;
+	u._corridors = [];
+	u.series.forEach((s, si) => {
+		if (!si || !s.show || !s._corridor) return;
+		const xs = u.data[0], ys = u.data[si], { inner, outer, color } = s._corridor;
+		const pts = [];
+		for (let i = 0; i < xs.length; i++) if (ys[i] != null) pts.push(i);
+		if (pts.length < 2) return;
+		ctx.save();
+		ctx.beginPath();
+		ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+		ctx.clip();
+		for (const [d, alpha] of [[outer, 0.14], [inner, 0.32]]) {
+			ctx.beginPath();
+			pts.forEach((i, k) => ctx[k ? 'lineTo' : 'moveTo'](u.valToPos(xs[i], 'x', true), u.valToPos(ys[i] + d, 'y', true)));
+			for (let k = pts.length - 1; k >= 0; k--) ctx.lineTo(u.valToPos(xs[pts[k]], 'x', true), u.valToPos(ys[pts[k]] - d, 'y', true));
+			ctx.closePath();
+			ctx.globalAlpha = alpha;
+			ctx.fillStyle = color;
+			ctx.fill();
+		}
+		ctx.restore();
+		u._corridors.push({ series: si, inner, outer });
+	});
+}
+
 function sizeOf(el, height) {
 	return { width: Math.max(320, el.clientWidth || 640), height };
 }
@@ -128,7 +157,8 @@ export function destroy(el) {
 	}
 }
 
-// runs: [{t_s: [...], curves: [{label, values, color, dash, width, hic: {t1_s, t2_s, label}}]}]
+// runs: [{t_s: [...], curves: [{label, values, color, dash, width, hic: {t1_s, t2_s, label},
+//         corridor: {inner, outer, color}}]}] (corridor: half-widths in y's unit)
 // Every run is put on the first run's time grid (interpolated only when
 // the grids differ).  x is shown in ms.
 export function timeChart(el, { yLabel, runs, height = 300 }) {
@@ -151,6 +181,8 @@ export function timeChart(el, { yLabel, runs, height = 300 }) {
 			};
 			if (c.hic && c.hic.t2_s > c.hic.t1_s)
 				s._hic = { t1: c.hic.t1_s * 1000, t2: c.hic.t2_s * 1000, color: c.color, label: c.hic.label };
+			if (c.corridor && c.corridor.outer > 0)
+				s._corridor = { inner: c.corridor.inner, outer: c.corridor.outer, color: c.corridor.color || c.color };
 			series.push(s);
 		}
 	}
@@ -162,12 +194,16 @@ export function timeChart(el, { yLabel, runs, height = 300 }) {
 		cursor: { drag: { x: true, y: false } },
 		legend: { live: true },
 		hooks: {
+			drawAxes: [corridorShade],
 			draw: [hicShade, u => { el.dataset.points = String(u.data[0].length); el.dataset.series = String(u.series.length - 1); }],
 		},
 	};
 	// uPlot keeps the extra _hic key on the series objects it is given.
 	const u = mount(el, opts, data);
-	u.series.forEach((s, i) => { if (series[i]._hic) s._hic = series[i]._hic; });
+	u.series.forEach((s, i) => {
+		if (series[i]._hic) s._hic = series[i]._hic;
+		if (series[i]._corridor) s._corridor = series[i]._corridor;
+	});
 	u.redraw(false, false);
 	return u;
 }

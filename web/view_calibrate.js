@@ -4,16 +4,37 @@
 // POST /api/v1/calibrations job with its progress, then the fitted
 // parameters (a bound reached marked), the test's pulse (as the fit saw
 // it: the job's canonical target, filtered and resampled) under the run at
-// the fitted parameters, and the residuals.  #/calibrate?test=ID comes
+// the fitted parameters, and the residuals; the fit's ISO/TS 18571 rating
+// of the run against the test (corridor, phase, magnitude, slope, overall,
+// grade: the result's) and the test's inner and outer corridors drawn
+// around it (± 0.05 and ± 0.5 of its largest |value|); the objective the
+// fit maximises: the RMS error (default) or the rating ("objective":
+// "iso18571").  #/calibrate?test=ID comes
 // from the Tests view; #/calibrate?job=ID reopens a finished calibration.
 import { api } from './api.js';
-import { h, fmt, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { timeChart, destroy } from './plots.js';
 import * as R from './result.js';
 
 const CFCS = [60, 180, 600, 1000];
+
+// ISO/TS 18571's corridor half-widths, of the reference's largest |value|
+export const ISO_INNER = 0.05, ISO_OUTER = 0.5;
+const ISO_SCORES = [['corridor', 'Corridor', '0.4'], ['phase', 'Phase', '0.2'], ['magnitude', 'Magnitude', '0.2'],
+	['slope', 'Slope', '0.2'], ['overall', 'Overall', '']];
+
+// The rating cards of a pulse residual's "iso18571" (the result's figures).
+function ratingCards(q) {
+	if (!q) return h('p', { class: 'mnotes' }, 'no rating: the run and the test share no time');
+	return h('div', { class: 'mcards' },
+		ISO_SCORES.map(([k, t, w]) => h('div', { class: `mcard${k === 'overall' ? ' big' : ''}`, dataset: { score: k, value: String(q[k]) } },
+			h('div', { class: 'mtitle' }, t), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, fmtFixed(q[k], 4))),
+			w && h('div', { class: 'msub' }, `weight ${w}`))),
+		h('div', { class: 'mcard', dataset: { score: 'grade', value: q.grade } }, h('div', { class: 'mtitle' }, 'Grade'),
+			h('div', { class: 'mvalue' }, h('span', { class: `badge ${q.grade === 'poor' ? 'bad' : 'ok'}` }, q.grade))));
+}
 
 // The target curve of a canonical calibration target: its "csv" (t_s,
 // decel_g: the test's vehicle channel filtered and put on the run's grid).
@@ -52,11 +73,13 @@ export function mount(root) {
 	const table = h('div', { class: 'table-wrap', id: 'cal-params' });
 	const chart = h('div', { class: 'chart', id: 'cal-fit' });
 	const resid = h('div', { class: 'chart', id: 'cal-resid' });
+	const iso = h('div', { id: 'cal-iso' });
 	root.append(h('section', { class: 'view view-calibrate' }, form,
 		h('div', { class: 'results-col' },
 			h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar, summary),
 			h('div', { class: 'card' }, h('h3', {}, 'Fitted parameters', h('span', { class: 'sub' }, 'a bound reached is marked: widen it and fit again')), table),
-			h('div', { class: 'card' }, h('h3', {}, 'Fit', h('span', { class: 'sub' }, 'the test as the fit saw it (filtered, on the run\'s grid) and the run at the fitted parameters')), chart),
+			h('div', { class: 'card' }, h('h3', {}, 'Fit', h('span', { class: 'sub' }, 'the test as the fit saw it (filtered, on the run\'s grid) and the run at the fitted parameters; shaded: the test\'s ISO/TS 18571 corridors')), chart),
+			h('div', { class: 'card' }, h('h3', {}, 'Correlation', h('span', { class: 'sub' }, 'ISO/TS 18571: overall = 0.4 corridor + 0.2 (phase + magnitude + slope)')), iso),
 			h('div', { class: 'card' }, h('h3', {}, 'Residuals', h('span', { class: 'sub' }, 'run − test (g)')), resid))));
 
 	function build(v = {}) {
@@ -81,6 +104,8 @@ export function mount(root) {
 		tsel.addEventListener('change', () => { const t = tests.find(x => x.id === tsel.value); if (t && t.vehicle && t.vehicle.speed_kmh) sp.value = String(shortNum(t.vehicle.speed_kmh)); });
 		if (!sp.value) { const t = tests.find(x => x.id === (v.test || tsel.value)); if (t && t.vehicle && t.vehicle.speed_kmh) sp.value = String(shortNum(t.vehicle.speed_kmh)); }
 		const cfc = h('select', { id: 'cal-cfc', dataset: { field: 'cases.0.targets.0.cfc' } }, CFCS.map(c => h('option', { value: c, selected: c === (v.cfc ?? 60) }, `CFC ${c}`)));
+		const obj = h('select', { id: 'cal-objective', dataset: { field: 'objective' } },
+			[['rms', 'RMS error'], ['iso18571', 'ISO 18571']].map(([k, t]) => h('option', { value: k, selected: k === (v.objective || 'rms') }, t)));
 		form.replaceChildren(
 			h('h2', {}, 'Calibrate to a test'),
 			h('div', { class: 'form-error', role: 'alert', hidden: true }),
@@ -89,6 +114,7 @@ export function mount(root) {
 			h('div', { class: 'grid3' },
 				h('div', { class: 'field' }, h('label', {}, 'Speed', h('span', { class: 'unit' }, 'km/h')), sp, h('div', { class: 'range-hint' }, `${fmt(sr.min)} – ${fmt(sr.max)}`)),
 				h('div', { class: 'field' }, h('label', {}, 'Filter'), cfc),
+				h('div', { class: 'field' }, h('label', {}, 'Fit', h('span', { class: 'unit' }, 'minimise / maximise')), obj),
 				h('div', { class: 'field' }, h('label', {}, 'Max. evaluations'), h('input', { type: 'number', class: 'num', id: 'cal-maxev', dataset: { field: 'max_evaluations' }, value: String(v.max_evaluations ?? 200) }))),
 			h('fieldset', { class: 'field' }, h('legend', {}, 'Parameters to fit (bounds and start from the model table)'),
 				h('table', { class: 'vars', dataset: { field: 'variables' } }, h('thead', {}, h('tr', {}, h('th', {}, 'fit'), h('th', {}, 'min'), h('th', {}, 'max'), h('th', {}, 'start'))), h('tbody', {}, rows))),
@@ -105,12 +131,15 @@ export function mount(root) {
 			vars[n] = { min: num(q(`[data-field="variables.${n}"]`)), max: num(q(`[data-field="variables.${n}.max"]`)), start: num(q(`[data-field="variables.${n}.start"]`)) };
 		}
 		const speed = num(q('#cal-speed'));
-		return { model: model.id, speed_kmh: speed, variables: vars, test: q('#cal-test').value, cfc: +q('#cal-cfc').value, max_evaluations: num(q('#cal-maxev')) };
+		return { model: model.id, speed_kmh: speed, variables: vars, test: q('#cal-test').value, cfc: +q('#cal-cfc').value, max_evaluations: num(q('#cal-maxev')),
+			objective: q('#cal-objective').value };
 	}
 
 	function problemOf(v) {
-		return { model: v.model, speed_kmh: v.speed_kmh, variables: v.variables, max_evaluations: v.max_evaluations,
+		const p = { model: v.model, speed_kmh: v.speed_kmh, variables: v.variables, max_evaluations: v.max_evaluations,
 			cases: [{ speed_kmh: v.speed_kmh, targets: [{ quantity: 'pulse', test: v.test, cfc: v.cfc }] }] };
+		if (v.objective === 'iso18571') p.objective = 'iso18571';   // the default (rms) is left out
+		return p;
 	}
 
 	async function show(result, problem) {
@@ -133,8 +162,11 @@ export function mount(root) {
 			h('dt', {}, 'valid'), h('dd', {}, result.valid === false ? 'no' : 'yes')));
 		// the run at the fitted parameters, and the target the fit used
 		const c = (problem.cases || [])[0] || {};
-		const tg = (c.targets || []).find(t => t.quantity === 'pulse');
-		if (!tg) { destroy(chart); destroy(resid); return; }
+		const ti = (c.targets || []).findIndex(t => t.quantity === 'pulse'), tg = (c.targets || [])[ti];
+		if (!tg) { destroy(chart); destroy(resid); iso.replaceChildren(); return; }
+		const rated = (((result.cases || [])[0] || {}).residuals || [])[ti] || {};
+		iso.replaceChildren(ratingCards(rated.iso18571));
+		iso.dataset.objective = rated.objective || 'rms';
 		const sc = { model: m.id, speed_kmh: c.speed_kmh ?? problem.speed_kmh, pulse: true, params: {}, design: {} };
 		if (problem.vehicle_mass_kg != null) sc.vehicle_mass_kg = problem.vehicle_mass_kg;
 		for (const [n, v] of Object.entries(result.variables)) {
@@ -145,9 +177,12 @@ export function mount(root) {
 		try { run = await api.simulate(sc); } catch (e) { chart.textContent = `cannot simulate the fitted model: ${e.message}`; return; }
 		if (signal.stop) return;
 		const p = R.pulse(run), tc = targetCurve(tg);
+		const cmax = tc.decel_g.reduce((a, y) => Math.max(a, Math.abs(y)), 0);
+		const corridor = { inner: ISO_INNER * cmax, outer: ISO_OUTER * cmax, color: ROLE.corridor };
 		timeChart(chart, { yLabel: 'deceleration (g)', height: 280, runs: [
 			{ t_s: p.t_s, curves: [{ label: 'run at the fitted parameters', values: p.vehicle_decel_g, color: ROLE.vehicle }] },
-			{ t_s: tc.t_s, curves: [{ label: `test, CFC ${tg.cfc ?? 60}`, values: tc.decel_g, color: ROLE.measured, dash: [4, 3] }] }] });
+			{ t_s: tc.t_s, curves: [{ label: `test, CFC ${tg.cfc ?? 60}`, values: tc.decel_g, color: ROLE.measured, dash: [4, 3], corridor }] }] });
+		chart.dataset.corridor = JSON.stringify([corridor.inner, corridor.outer]);
 		const r = p.t_s.map((t, i) => { const y = interp(tc.t_s, tc.decel_g, t); return y == null ? null : p.vehicle_decel_g[i] - y; });
 		const finite = r.filter(x => x != null);
 		const rms = finite.length ? Math.sqrt(finite.reduce((a, x) => a + x * x, 0) / finite.length) : null;
@@ -186,7 +221,7 @@ export function mount(root) {
 			const pr = (job && job.problem) || {};
 			if (pr.model) model = models.find(m => m.id === pr.model) || model;
 			const tg = ((pr.cases || [])[0] || {}).targets?.[0] || {};
-			build({ speed_kmh: pr.speed_kmh, variables: pr.variables, test: tg.test, cfc: tg.cfc, max_evaluations: pr.max_evaluations });
+			build({ speed_kmh: pr.speed_kmh, variables: pr.variables, test: tg.test, cfc: tg.cfc, max_evaluations: pr.max_evaluations, objective: pr.objective });
 			try { const r = await follow(jid, bar, { signal }); await show(r, pr); } catch { /* the bar says it */ }
 		} else {
 			build({ test: params.get('test') || undefined });

@@ -1275,6 +1275,74 @@ try {
 		await shot('sensitivity');
 	});
 
+	// ---- room crit ----
+	// SPEC 13: a calibration to the stored bl test that maximises the
+	// ISO/TS 18571 rating (the problem's "objective": "iso18571"); the view
+	// shows the result's rating figures and draws the test's corridors
+	// (± 0.05 and ± 0.5 of its largest |value|) around it on the fit chart
+	await test('calibrate: objective iso18571, the rating\'s figures as the API\'s, the test\'s corridors drawn around it', async () => {
+		if (!calTest) throw new Skip('no test uploaded');
+		await go(`/#/calibrate?test=${calTest.id}`);
+		await page.waitForSelector('#cal-objective');
+		await page.selectOption('#cal-model', 'bl');
+		await page.waitForSelector('[data-var="k_L"]');
+		for (const cb of await page.$$('[data-var]')) await cb.uncheck();
+		await page.check('[data-var="k_L"]');
+		await page.selectOption('#cal-test', calTest.id);
+		await page.fill('[data-field="variables.k_L"]', '50000');
+		await page.fill('[data-field="variables.k_L.max"]', '200000');
+		await page.fill('[data-field="variables.k_L.start"]', '100000');
+		await page.selectOption('#cal-objective', 'iso18571');
+		await page.click('#cal-start');
+		await page.waitForSelector('#cal-progress[data-status="done"]', { timeout: 120000 });
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body;
+		assert(job.problem.objective === 'iso18571', `problem objective ${job.problem.objective}`);
+		const res = job.result.cases[0].residuals[0], q = res.iso18571;
+		assert(res.objective === 'iso18571' && q && q.overall === res.iso18571_overall, `residual ${JSON.stringify(res).slice(0, 200)}`);
+		near(job.result.variables.k_L, 130000, 0.005, 'k_L fitted by the rating');
+		await page.waitForSelector('#cal-iso [data-score="overall"]');
+		for (const k of ['corridor', 'phase', 'magnitude', 'slope', 'overall', 'grade']) {
+			const v = await page.getAttribute(`#cal-iso [data-score="${k}"]`, 'data-value');
+			assert(v === String(q[k]), `${k} card ${v}, API ${q[k]}`);
+		}
+		assert(await page.getAttribute('#cal-iso', 'data-objective') === 'iso18571', 'the objective not said');
+		// the corridors: 0.05 and 0.5 of the largest |value| of the target the fit used
+		await page.waitForFunction(() => document.querySelector('#cal-fit')?._uplot?._corridors?.length);
+		const g = job.problem.cases[0].targets[0].csv.split('\n').slice(1).filter(Boolean).map(l => +l.split(',')[1]);
+		const cmax = Math.max(...g.map(Math.abs));
+		const [inner, outer] = JSON.parse(await page.getAttribute('#cal-fit', 'data-corridor'));
+		near(inner, 0.05 * cmax, 1e-12, 'inner corridor half-width');
+		near(outer, 0.5 * cmax, 1e-12, 'outer corridor half-width');
+		// painted where the band is, and only there: at the test's peak, a
+		// point between the corridors changes when the band is taken away,
+		// a point below the outer corridor does not
+		const px = await page.evaluate(async ([inner, outer]) => {
+			const u = document.querySelector('#cal-fit')._uplot, si = u._corridors[0].series;
+			const ys = u.data[si];
+			let ip = 0;
+			for (let i = 0; i < ys.length; i++) if (ys[i] != null && ys[i] > (ys[ip] ?? -Infinity)) ip = i;
+			const x = Math.round(u.valToPos(u.data[0][ip], 'x', true));
+			const at = y => Math.round(u.valToPos(y, 'y', true));
+			const pts = [at(ys[ip] - (inner + outer) / 2), at(ys[ip] - outer * 1.5)];
+			const read = () => pts.map(y => Array.from(u.ctx.getImageData(x, y, 1, 1).data).join(','));
+			const on = read();
+			const keep = u.series[si]._corridor;
+			// uPlot redraws on a microtask: wait for the frame before reading
+			const frame = () => new Promise(r => setTimeout(() => requestAnimationFrame(r), 0));
+			u.series[si]._corridor = null; u.redraw(false, false);
+			await frame();
+			const off = read();
+			u.series[si]._corridor = keep; u.redraw(false, false);
+			await frame();
+			return { on, off, series: si, label: u.series[si].label };
+		}, [inner, outer]);
+		assert(/^test/.test(px.label), `the corridor is on '${px.label}', not the test`);
+		assert(px.on[0] !== px.off[0], `between the corridors: ${px.on[0]} with the band, ${px.off[0]} without`);
+		assert(px.on[1] === px.off[1], `below the outer corridor: ${px.on[1]} with the band, ${px.off[1]} without`);
+		await shot('calibrate-iso18571');
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
