@@ -9,6 +9,7 @@
  * rating against the test (SPEC 13), channels chosen and filtered as
  * `crashpulse correlate TEST RESULT` chooses them (cli/correlate.c).
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@
 #include "../api/scenario.h"
 #include "../api/test_json.h"
 #include "../signal/select.h"
+#include "../signal/units.h"
 
 static const char usage[] = "usage: crashpulse report RESULT [--test TEST [--channel SEL] "
 	"[--cfc N]] > report.html  (RESULT: a result JSON file, or - for stdin)\n";
@@ -84,6 +86,26 @@ out:
 	return rc;
 }
 
+/* How the rating's signals are drawn: an acceleration in g, and a
+ * reference whose largest excursion is negative (a vehicle's X
+ * acceleration) with its sign reversed, as a deceleration. */
+static void plot_units(const struct cli_rating *cr, struct report_correlation *c,
+		       char *ylabel, size_t size)
+{
+	int g = !strcmp(cr->unit, "m/s^2");
+	double cmax = 0, peak = 0;
+
+	for (int i = 0; i < cr->n; i++)
+		if (fabs(cr->grid[i]) > cmax)
+			cmax = fabs(cr->grid[i]), peak = cr->grid[i];
+	c->to_plot = (peak < 0 ? -1 : 1) / (g ? UNITS_G : 1);
+	if (g)
+		snprintf(ylabel, size, "%s (g)", peak < 0 ? "deceleration" : "acceleration");
+	else
+		snprintf(ylabel, size, "%s", cr->unit);
+	c->ylabel = ylabel;
+}
+
 /* The result's scenario into sc, run into r.  0, or -1 with e. */
 static int run_result(const char *path, struct scenario *sc, struct solver **s,
 		      struct sim *r, struct err *e)
@@ -131,7 +153,7 @@ int cmd_report(int argc, char **argv)
 	struct solver *s = NULL;
 	struct sim r;
 	struct cli_rating cr = {0};
-	char *html = NULL;
+	char *html = NULL, ylabel[64];
 	size_t len;
 	int rc, ok = 0;
 
@@ -144,8 +166,13 @@ int cmd_report(int argc, char **argv)
 		goto out;
 	struct report_correlation corr = {
 		.test = a.test, .ref_channel = cr.ref_code, .eval_channel = cr.eval_code,
-		.unit = cr.unit, .cfc = a.cfc, .r = cr.r, .t0_s = cr.t0_s, .dt_s = ISO18571_DT_S,
-		.n = cr.n, .ref = cr.grid, .eval = cr.grid ? cr.grid + cr.n : NULL};
+		.cfc = a.cfc, .corridor = cr.r.corridor, .phase = cr.r.phase,
+		.magnitude = cr.r.magnitude, .slope = cr.r.slope, .overall = cr.r.overall,
+		.shift_s = cr.r.shift_s, .grade = cr.r.grade, .t0_s = cr.t0_s,
+		.dt_s = ISO18571_DT_S, .n = cr.n, .ref = cr.grid,
+		.eval = cr.grid ? cr.grid + cr.n : NULL};
+	if (a.test)
+		plot_units(&cr, &corr, ylabel, sizeof ylabel);
 	html = report_page_corr(&sc, &r, a.test ? &corr : NULL, &len);
 	fwrite(html, 1, len, stdout);
 	ok = 1;

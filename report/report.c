@@ -17,7 +17,6 @@
 #include "report.h"
 #include "pulse.h"
 #include "../common/strbuf.h"
-#include "../signal/units.h"
 
 static const char report_css[] =
 	"body{font:14px/1.45 system-ui,-apple-system,'Segoe UI',Roboto,sans-serif;color:#0f172a;"
@@ -641,9 +640,8 @@ static void plot_band(struct strbuf *sb, const struct plot *p, const double *t,
 
 static void corr_scores(struct strbuf *sb, const struct report_correlation *c)
 {
-	const struct iso18571 *r = &c->r;
 	const char *name[] = {"corridor", "phase", "magnitude", "slope", "overall"};
-	const double v[] = {r->corridor, r->phase, r->magnitude, r->slope, r->overall};
+	const double v[] = {c->corridor, c->phase, c->magnitude, c->slope, c->overall};
 	const char *what[] = {"0.4", "0.2", "0.2", "0.2", ""};
 
 	strbuf_addstr(sb, "<table id=\"iso18571\"><tr><th>score</th><th class=\"num\">value</th>"
@@ -654,36 +652,28 @@ static void corr_scores(struct strbuf *sb, const struct report_correlation *c)
 			    name[k], v[k], name[k], v[k], what[k]);
 	}
 	strbuf_addf(sb, "<tr data-score=\"grade\"><th>grade</th><th class=\"num\">%s</th>"
-		    "<th></th></tr></table>\n", r->grade);
+		    "<th></th></tr></table>\n", c->grade);
 }
 
 /* The ISO/TS 18571 rating of the run against a test: the scores, and
  * the test's curve with its inner and outer corridors (C +- 0.05 and
- * +- 0.5 max|C|) under the run's.  A reference whose largest excursion
- * is negative (a vehicle's X acceleration) is drawn with its sign
- * reversed, as a deceleration. */
+ * +- 0.5 max|C|) under the run's. */
 static void section_correlation(struct strbuf *sb, const struct report_correlation *c)
 {
 	struct plot p = {.w = 680, .h = 250, .l = 52, .r = 12, .t = 10, .b = 34};
-	int n = c->n, g = !strcmp(c->unit, "m/s^2");
-	double *t = xmalloc(sizeof(double) * 6 * (size_t)n), *cr = t + n, *ev = cr + n;
-	double *hi = ev + n, *lo = hi + n, cmax = 0, sgn = 1, peak = 0;
-	char ylabel[64];
+	int n = c->n;
+	double *t = xmalloc(sizeof(double) * 5 * (size_t)n), *cr = t + n, *ev = cr + n;
+	double *hi = ev + n, *lo = hi + n, cmax = 0;
 
-	for (int i = 0; i < n; i++)
-		if (fabs(c->ref[i]) > cmax)
-			cmax = fabs(c->ref[i]), peak = c->ref[i];
-	sgn = (peak < 0 ? -1 : 1) / (g ? UNITS_G : 1);
 	for (int i = 0; i < n; i++) {
+		cmax = fmax(cmax, fabs(c->ref[i]));
 		t[i] = c->t0_s + i * c->dt_s;
-		cr[i] = sgn * c->ref[i];
-		ev[i] = sgn * c->eval[i];
+		cr[i] = c->to_plot * c->ref[i];
+		ev[i] = c->to_plot * c->eval[i];
 	}
-	double di = 0.05 * cmax * fabs(sgn), dd = 0.5 * cmax * fabs(sgn);
+	double di = 0.05 * cmax * fabs(c->to_plot), dd = 0.5 * cmax * fabs(c->to_plot);
 	for (int i = 0; i < n; i++)
 		hi[i] = cr[i] + dd, lo[i] = cr[i] - dd;
-	snprintf(ylabel, sizeof ylabel, g ? (peak < 0 ? "deceleration (g)" : "acceleration (g)")
-		 : "%s", c->unit);
 	strbuf_addstr(sb, "<section id=\"correlation\"><h2>Correlation with the test "
 		      "(ISO/TS 18571)</h2>\n<p class=\"sub\">");
 	esc(sb, c->test);
@@ -694,7 +684,7 @@ static void section_correlation(struct strbuf *sb, const struct report_correlati
 	if (c->cfc)
 		strbuf_addf(sb, ", both CFC %d", c->cfc);
 	strbuf_addf(sb, "; %d samples at 10 kHz, phase shift %.4g ms. Overall R = 0.4 corridor + "
-		    "0.2 (phase + magnitude + slope).</p>\n", n, 1000 * c->r.shift_s);
+		    "0.2 (phase + magnitude + slope).</p>\n", n, 1000 * c->shift_s);
 	corr_scores(sb, c);
 	struct plot_series s[4] = {{"", hi, "", 0}, {"", lo, "", 0},
 				   {"test", cr, PAL->measured, 1}, {"run", ev, PAL->series[0], 0}};
@@ -706,7 +696,7 @@ static void section_correlation(struct strbuf *sb, const struct report_correlati
 		    "data-outer=\"%.17g\">", p.w, p.h, di, dd);
 	plot_band(sb, &p, t, cr, n, dd, "outer", 0.14);
 	plot_band(sb, &p, t, cr, n, di, "inner", 0.32);
-	plot_axes(sb, &p, ylabel);
+	plot_axes(sb, &p, c->ylabel);
 	plot_line(sb, &p, t, n, &s[2]);
 	plot_line(sb, &p, t, n, &s[3]);
 	strbuf_addf(sb, "</svg>\n<p class=\"sub\">Shaded: the inner corridor (test ± ");

@@ -14,7 +14,6 @@
 
 #include <stddef.h>
 #include "../study/sim.h"
-#include "../signal/iso18571.h"
 
 /* The Content-Security-Policy the page needs: its inline <style>, no
  * script, nothing loaded from anywhere. */
@@ -46,14 +45,16 @@ struct report_text {
 };
 
 /* The run rated against a measured test by ISO/TS 18571 (SPEC 13): the
- * rating and both signals on its common grid (n samples from t0_s every
- * dt_s, in unit; the reference C is the test's), all borrowed. */
+ * rating (signal/iso18571.h's figures) and both signals on its common
+ * grid (n samples from t0_s every dt_s; the reference C is the test's),
+ * drawn as value * to_plot under ylabel; all borrowed. */
 struct report_correlation {
 	const char *test;                /* the test as named */
-	const char *ref_channel, *eval_channel, *unit;
+	const char *ref_channel, *eval_channel, *ylabel;
 	int cfc;                         /* 0: unfiltered */
-	struct iso18571 r;
-	double t0_s, dt_s;
+	double corridor, phase, magnitude, slope, overall, shift_s;
+	const char *grade;
+	double t0_s, dt_s, to_plot;
 	int n;
 	const double *ref, *eval;
 };
