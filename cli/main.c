@@ -22,7 +22,7 @@ static const struct command {
 	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]] [--executor local|slurm --work-dir DIR ...]   optimisation (sqp, ga, hybrid, weighted, nsga2; slurm: a surrogate study's design points)"},
 	{"doe", cmd_doe, "doe PROBLEM [--workers N] [--pretty] [--quiet] [--executor local|slurm --work-dir DIR [--shards N] ...]   design of experiments and response surfaces of a surrogate problem"},
 	{"export", cmd_export, "export RESULT (--lsdyna FILE | --isomme DIR)   the add-on absorbers as LS-DYNA keyword cards, or the run as an ISO-MME test"},
-	{"report", cmd_report, "report RESULT > REPORT.html   a printable HTML report of a result (file or - for stdin)"},
+	{"report", cmd_report, "report RESULT [--test TEST [--channel SEL] [--cfc N]] > REPORT.html   a printable HTML report of a result (file or - for stdin); --test: with its ISO/TS 18571 rating against the test"},
 	{"analyze", cmd_analyze, "analyze TEST [--vehicle SEL] [--head SEL] [--speed-kmh V] [--pretty]   figures of a measured test (ISO-MME folder, .mme, .csv or - )"},
 	{"correlate", cmd_correlate, "correlate REFERENCE EVALUATED [--channel SEL] [--cfc N] [--pretty]   ISO/TS 18571 rating (corridor, phase, magnitude, slope) of a result's, a test's or a time_s,value CSV's channel against a reference"},
 	{"filter", cmd_filter, "filter TEST --channel SEL --cfc N [--csv] [--unit U] [--pretty]   one channel filtered by SAE J211 CFC 60/180/600/1000"},
