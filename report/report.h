@@ -32,6 +32,8 @@ struct report_palette {
 	const char *grid;        /* the other grid lines */
 	const char *on_bar;      /* a share's figure on its bar */
 	const char *no_share;    /* the swatch of an element that took nothing */
+	const char *measured;    /* a measured test beside a run */
+	const char *corridor;    /* ISO/TS 18571's corridors around it */
 };
 extern const struct report_palette report_palette;
 
@@ -42,6 +44,21 @@ struct report_text {
 	const char *name, *text;
 };
 
+/* The run rated against a measured test by ISO/TS 18571 (SPEC 13): the
+ * rating (signal/iso18571.h's figures) and both signals on its common
+ * grid (n samples from t0_s every dt_s; the reference C is the test's),
+ * drawn as value * to_plot under ylabel; all borrowed. */
+struct report_correlation {
+	const char *test;                /* the test as named */
+	const char *ref_channel, *eval_channel, *ylabel;
+	int cfc;                         /* 0: unfiltered */
+	double corridor, phase, magnitude, slope, overall, shift_s;
+	const char *grade;
+	double t0_s, dt_s, to_plot;
+	int n;
+	const double *ref, *eval;
+};
+
 /* What a page shows: all borrowed. */
 struct report_in {
 	const struct scenario *sc;       /* the scenario that ran */
@@ -50,6 +67,7 @@ struct report_in {
 	const char *version;             /* the crashpulse version */
 	const struct report_text *texts; /* sorted by name */
 	int n_texts;
+	const struct report_correlation *corr; /* NULL: no test to rate against */
 };
 
 /* v for reading by its unit (the metric and parameter tables' units),
