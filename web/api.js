@@ -3,7 +3,7 @@
 // ApiError carrying the RFC 9457 problem document so views can show
 // `detail` next to `field`.  The shapes are the daemon's encoders', read
 // as they are (api/*.c), never guessed.
-import { setMetricCatalogue, setScenarioFields } from './result.js';
+import { setMetricCatalogue, setScenarioFields, setFaces } from './result.js';
 
 export class ApiError extends Error {
 	constructor(status, problem) {
@@ -70,14 +70,16 @@ export const api = {
 	// GET /api/v1/models (api/result.c models_encode): {models: [{id,
 	// title, doc, version, vehicle_mass_kg, masses, elements: [{name, doc,
 	// addon}], flags, params, design: [{name, unit, doc, default, min,
-	// max}], metric_notes}], metrics, scenario_fields, version}; the models
-	// here, the metric list to result.js.
+	// max}], metric_notes}], metrics, scenario_fields, load_case_faces:
+	// [{name, doc, force_deflection_n, unloading_slope_n_per_m, mass_kg}],
+	// version}; the models here, the metric list and faces to result.js.
 	async models() {
 		if (!modelsCache) {
 			const r = await request('GET', '/api/v1/models');
 			modelsCache = r.body.models;
 			setMetricCatalogue(r.body.metrics);
 			setScenarioFields(r.body.scenario_fields);
+			setFaces(r.body.load_case_faces);
 		}
 		return modelsCache;
 	},

@@ -10,6 +10,7 @@ export const SERIES = ['#2563eb', '#dc2626', '#059669', '#d97706', '#7c3aed', '#
 export const ROLE = {
 	vehicle: '#2563eb',       // vehicle deceleration
 	occupant: '#dc2626',      // occupant deceleration, HIC15 over speed
+	partner: '#7c3aed',       // the collision partner (vehicle or trolley)
 	deformation: '#0f766e',   // structural deformation
 	pareto: '#2563eb',        // the points of a Pareto front
 	anti_pareto: '#dc2626',   // the points of an anti-Pareto front

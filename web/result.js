@@ -48,7 +48,44 @@ export function label(sc, model) {
 	const d = sc.design || {};
 	const changed = model ? model.design.filter(f => d[f.name] != null && d[f.name] !== f.default) : [];
 	if (changed.length) s += ' ' + changed.map(f => `${f.name}=${+(+d[f.name]).toPrecision(3)}`).join(' ');
-	return s;
+	const lc = loadCaseLabel(sc.load_case);
+	return lc ? `${s} ${lc}` : s;
+}
+
+// The face presets of GET /api/v1/models ("load_case_faces": [{name, doc,
+// force_deflection_n, unloading_slope_n_per_m, mass_kg}]).
+let facePresets = [];
+export function setFaces(list) {
+	facePresets = Array.isArray(list) ? list : [];
+}
+export function faces() {
+	return facePresets;
+}
+
+// A load case's face by name: the preset's name, 'custom' for another
+// curve (a canonical scenario holds the expanded curve), '' for none.
+export function faceName(face) {
+	if (face == null || face === '') return '';
+	if (typeof face === 'string') return face;
+	const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+	const f = facePresets.find(p => same(p.force_deflection_n, face.force_deflection_n) &&
+		p.mass_kg === face.mass_kg && p.unloading_slope_n_per_m === face.unloading_slope_n_per_m);
+	return f ? f.name : 'custom';
+}
+
+// "vs bl 2400 kg @ 56 km/h" for a scenario's load_case; '' for the
+// rigid wall (the default).
+export function loadCaseLabel(lc) {
+	if (!lc || !lc.type || lc.type === 'rigid_barrier') return '';
+	const face = faceName(lc.face);
+	const ov = lc.overlap != null && lc.overlap !== 1 ? ` ${+(+lc.overlap * 100).toFixed(1)}% overlap` : '';
+	const at = lc.speed_kmh ? ` @ ${+(+lc.speed_kmh).toFixed(2)} km/h` : '';
+	if (lc.type === 'vehicle') {
+		const p = lc.partner || {};
+		return `vs ${p.model || '?'}${p.vehicle_mass_kg ? ` ${+(+p.vehicle_mass_kg).toFixed(1)} kg` : ''}${at}${ov}`;
+	}
+	if (lc.type === 'moving_barrier') return `vs trolley ${+(+lc.mass_kg).toFixed(1)} kg${face ? ` ${face}` : ''}${at}${ov}`;
+	return `vs ${face || '?'} barrier${ov}`;
 }
 
 // Labels of several runs [{res, model}] that tell them apart: a run
@@ -83,7 +120,7 @@ function short(v) {
 // cross-member): [{name, values}].
 export function otherDecels(p) {
 	if (!p) return [];
-	return Object.keys(p).filter(k => /_decel_g$/.test(k) && k !== 'vehicle_decel_g' && k !== 'occupant_decel_g')
+	return Object.keys(p).filter(k => /_decel_g$/.test(k) && k !== 'vehicle_decel_g' && k !== 'occupant_decel_g' && k !== 'partner_decel_g')
 		.map(k => ({ name: k, values: p[k] }));
 }
 

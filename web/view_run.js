@@ -7,6 +7,7 @@ import { niceStep } from './ticks.js';
 import { timeChart, destroy } from './plots.js';
 import * as R from './result.js';
 import { paramsPanel, memberField } from './params_panel.js';
+import { loadCasePicker, fromCanonical, collisionTable, partnerMetricsTable, OVERLAP_NOTE } from './loadcase.js';
 
 const MAX_RUNS = 6;
 // A measured acceleration in g per raw unit (docs/signal.md, Units; g =
@@ -70,6 +71,7 @@ export function mount(root) {
 	let model = null;
 	let busy = false;
 	let panel = null;       // the parameters panel (params_panel.js)
+	let lcPick = null;      // the load-case picker (loadcase.js)
 	const liveCb = h('input', { type: 'checkbox', id: 'run-live', checked: true });
 
 	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'run-form' });
@@ -80,6 +82,11 @@ export function mount(root) {
 	// on a chart of their own: a bumper's impact spike would flatten the
 	// occupant's curve
 	const masses = h('div', { class: 'chart', id: 'chart-masses' });
+	// a collision's velocities and its figures (hidden for the rigid wall)
+	const velocity = h('div', { class: 'chart', id: 'chart-velocity' });
+	const velocityCard = h('div', { class: 'card', hidden: true, id: 'run-velocity-card' }, h('h3', {}, 'Velocities', h('span', { class: 'sub' }, 'both vehicles along the vehicle\'s direction of travel: a partner driving toward it is negative')), velocity);
+	const collisionEl = h('div', { id: 'run-collision' });
+	const collisionCard = h('div', { class: 'card', hidden: true, id: 'run-collision-card' }, h('h3', {}, 'Collision', h('span', { class: 'sub', id: 'run-collision-of' })), collisionEl);
 	const massesCard = h('div', { class: 'card', hidden: true }, h('h3', {}, 'Other masses', h('span', { class: 'sub' }, 'deceleration of the masses besides vehicle and occupant (last run)')), masses);
 	const metricsEl = h('div', { class: 'metrics', id: 'run-metrics' });
 	const warningsEl = h('div', { class: 'warnings', id: 'run-warnings' });
@@ -102,9 +109,11 @@ export function mount(root) {
 		h('div', { class: 'results-col' },
 			h('div', { class: 'toolbar' }, chips, status),
 			placeholder,
-			h('div', { class: 'card' }, h('h3', {}, 'Deceleration', h('span', { class: 'sub' }, 'vehicle solid, occupant dashed; HIC15 window shaded')),
+			h('div', { class: 'card' }, h('h3', {}, 'Deceleration', h('span', { class: 'sub' }, 'vehicle solid, occupant dashed, partner dotted; HIC15 window shaded')),
 				h('div', { class: 'field run-compare' }, h('label', {}, 'Compare with a test', h('span', { class: 'unit' }, 'its vehicle channel, CFC 60, in g')), compareSel),
 				decel),
+			velocityCard,
+			collisionCard,
 			massesCard,
 			h('div', { class: 'card' }, h('h3', {}, 'Structural deformation'), deform),
 			h('div', { class: 'card' }, h('h3', {}, 'Metrics', metricsOf), warningsEl, metricsEl),
@@ -116,22 +125,24 @@ export function mount(root) {
 			models.map(m => h('option', { value: m.id, selected: m.id === model.id, title: m.title || '' }, m.id)));
 		sel.addEventListener('change', () => {
 			model = models.find(m => m.id === sel.value);
-			buildForm({ speed_kmh: inputValue(form.querySelector('[data-field="speed_kmh"]')) });
+			buildForm({ speed_kmh: inputValue(form.querySelector('[data-field="speed_kmh"]')), load_case: lcPick.read(), structure: readStructure() });
 		});
 		// a slider let go re-runs the current scenario when Live is on
 		const live = () => { if (liveCb.checked && runs.length) run(false); };
 		// the ranges the API accepts (GET /api/v1/models scenario_fields)
 		const sr = R.scenarioRange('speed_kmh') || { min: 0, max: 120 }, mr = R.scenarioRange('vehicle_mass_kg') || { min: 100, max: 10000 };
-		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: sr.min, max: sr.max, doc: 'full frontal, rigid barrier' }, v.speed_kmh ?? 56, live);
+		const speed = slider('speed_kmh', { name: 'speed_kmh', label: 'Impact speed', unit: 'km/h', min: sr.min, max: sr.max, doc: 'full frontal, toward the collision partner' }, v.speed_kmh ?? 56, live);
 		const mass = slider('vehicle_mass_kg', { name: 'vehicle_mass_kg', label: 'Vehicle mass', unit: 'kg', min: mr.min, max: mr.max, doc: 'scales the model\'s masses, stiffnesses and strokes to this car' }, shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg), live);
 		const design = model.design.map(p => slider(`design.${p.name}`, p, v.design?.[p.name] ?? p.default, live));
 		panel = paramsPanel(model, v.params);
 		const nChanged = Object.keys(v.params || {}).length;
+		lcPick = loadCasePicker(models, v.load_case, { id: 'run-lc', speed: v.speed_kmh ?? 56 });
 		form.replaceChildren(
 			h('h2', {}, 'Scenario'),
 			h('div', { class: 'form-error', role: 'alert', hidden: true }),
 			h('div', { class: 'field' }, h('label', {}, 'Model'), sel, h('div', { class: 'range-hint', id: 'run-model-title' }, h('b', {}, model.title || ''), model.doc ? ` · ${model.doc}` : '')),
 			speed, mass,
+			h('fieldset', { id: 'run-loadcase' }, h('legend', {}, 'Load case'), lcPick.el, structureField(v.structure)),
 			model.design.length ? h('fieldset', {}, h('legend', {}, 'Design factors'), design) : '',
 			h('details', { open: nChanged > 0, id: 'run-params-box' }, h('summary', {}, `Model parameters (${model.params.length})`), panel.el),
 			h('details', {}, h('summary', {}, 'Simulation'),
@@ -144,6 +155,30 @@ export function mount(root) {
 				h('button', { type: 'button', id: 'overlay-btn', onclick: () => run(true), title: 'run and keep the runs already shown' }, 'Overlay'),
 				h('button', { type: 'button', class: 'ghost', onclick: () => { runs = []; syncHash(); render(); } }, 'Clear')),
 			h('label', { class: 'inline live', title: 'letting go of a slider re-runs the current scenario' }, liveCb, ' live: re-run when a slider is let go'));
+	}
+
+	// The chain models' structure: elastic (the source's, the default:
+	// it rebounds at almost its impact speed) or unloading plastically.
+	function structureField(st) {
+		const plastic = st && st.unloading === 'plastic';
+		const sel = h('select', { dataset: { field: 'structure.unloading' }, id: 'run-structure' },
+			h('option', { value: 'elastic', selected: !plastic }, 'elastic (the source\'s: rebounds at almost the impact speed)'),
+			h('option', { value: 'plastic', selected: plastic }, 'plastic unloading'));
+		const slope = h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: 'structure.unloading_slope_n_per_m' }, id: 'run-structure-slope',
+			placeholder: 'default 5e7 × B', value: plastic && st.unloading_slope_n_per_m != null ? String(st.unloading_slope_n_per_m) : '', disabled: !plastic });
+		sel.addEventListener('change', () => { slope.disabled = sel.value !== 'plastic'; });
+		return h('div', { class: 'field' }, h('label', {}, 'Structure unloading', h('span', { class: 'unit' }, 'chain models')), sel,
+			h('div', { class: 'field' }, h('label', {}, 'Unloading slope', h('span', { class: 'unit' }, 'N/m')), slope,
+				h('div', { class: 'range-hint' }, '1e3 – 1e11 N/m; blank: 5e7 N/m scaled with the mass')));
+	}
+
+	function readStructure() {
+		const sel = form.querySelector('[data-field="structure.unloading"]');
+		if (!sel || sel.value !== 'plastic') return undefined;
+		const st = { unloading: 'plastic' };
+		const k = inputValue(form.querySelector('[data-field="structure.unloading_slope_n_per_m"]'));
+		if (k !== '') st.unloading_slope_n_per_m = k;
+		return st;
 	}
 
 	// The scenario the form describes (numbers as typed; the API checks).
@@ -165,6 +200,9 @@ export function mount(root) {
 		const et = inputValue(get('end_time_s')), sr = inputValue(get('sample_rate_hz'));
 		if (et !== 0.2) sc.end_time_s = et;
 		if (sr !== 10000) sc.sample_rate_hz = sr;
+		const lc = lcPick.read(), st = readStructure();
+		if (lc) sc.load_case = lc;
+		if (st) sc.structure = st;
 		return sc;
 	}
 
@@ -176,6 +214,8 @@ export function mount(root) {
 		const others = runs.slice(0, -1).map(r => r.res.id);
 		if (others.length) q.with = others.join(',');
 		if (compare) q.test = compare.id;
+		if (sc.load_case) q.lc = JSON.stringify(sc.load_case);
+		if (sc.structure) q.st = JSON.stringify(sc.structure);
 		setHash('run', q);
 	}
 
@@ -219,9 +259,42 @@ export function mount(root) {
 	}
 
 	function colours(i, n) {
-		if (n === 1) return { vehicle: ROLE.vehicle, occupant: ROLE.occupant, deform: ROLE.deformation };
+		if (n === 1) return { vehicle: ROLE.vehicle, occupant: ROLE.occupant, deform: ROLE.deformation, partner: ROLE.partner };
 		const c = SERIES[i % SERIES.length];
-		return { vehicle: c, occupant: c, deform: c };
+		return { vehicle: c, occupant: c, deform: c, partner: c };
+	}
+
+	function partnerName(res) {
+		const t = res.partner && res.partner.type;
+		return res.partner && res.partner.model ? `partner ${res.partner.model}` : t === 'moving_barrier' ? 'trolley' : 'partner';
+	}
+
+	// Both vehicles' velocities on the pulses' time axis (runs against a
+	// partner only: the rigid wall has no velocity arrays).
+	function renderVelocity() {
+		const coll = runs.map((r, i) => ({ r, i })).filter(x => x.r.res.collision && R.pulse(x.r.res) && R.pulse(x.r.res).vehicle_velocity_kmh);
+		velocityCard.hidden = !coll.length;
+		if (!coll.length) { destroy(velocity); velocity.replaceChildren(); return; }
+		const n = runs.length, single = n === 1;
+		timeChart(velocity, { yLabel: 'velocity (km/h)', height: 260, runs: coll.map(({ r, i }) => {
+			const p = R.pulse(r.res), c = colours(i, n), tag = single ? '' : `${labels[i]} · `;
+			const curves = [{ label: `${tag}vehicle`, values: p.vehicle_velocity_kmh, color: c.vehicle },
+				{ label: `${tag}occupant`, values: p.occupant_velocity_kmh, color: c.occupant, dash: [6, 3] }];
+			if (r.res.partner && r.res.partner.type !== 'deformable_barrier')
+				curves.push({ label: `${tag}${partnerName(r.res)}`, values: p.partner_velocity_kmh, color: c.partner, dash: [2, 3] });
+			return { t_s: p.t_s, curves };
+		}) });
+	}
+
+	// The last run's collision figures and its partner's metrics.
+	function renderCollision() {
+		const last = runs.length ? runs[runs.length - 1].res : null;
+		const tbl = last && collisionTable(last);
+		collisionCard.hidden = !tbl;
+		if (!tbl) { collisionEl.replaceChildren(); return; }
+		collisionCard.querySelector('#run-collision-of').textContent = `${labels[labels.length - 1]} · ${last.collision.note || OVERLAP_NOTE}`;
+		const pm = partnerMetricsTable(last);
+		collisionEl.replaceChildren(tbl, pm ? h('h4', { class: 'lc-h4' }, 'Metrics of both vehicles') : h('div', { class: 'mnotes' }, 'A barrier has no occupant: only the vehicle has metrics.'), pm || '');
 	}
 
 	function render() {
@@ -249,6 +322,8 @@ export function mount(root) {
 					{ label: `${tag}vehicle`, values: p.vehicle_decel_g, color: c.vehicle },
 					{ label: `${tag}occupant`, values: p.occupant_decel_g, color: c.occupant, dash: [6, 3],
 						hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } },
+					// the partner's body or trolley, along its own travel
+					...(r.res.collision && p.partner_decel_g ? [{ label: `${tag}${partnerName(r.res)}`, values: p.partner_decel_g, color: c.partner, dash: [2, 3] }] : []),
 				] };
 			}), ...measured],
 		});
@@ -259,6 +334,8 @@ export function mount(root) {
 				return { t_s: p.t_s, curves: [{ label: single ? 'deformation' : labels[i], values: p.deformation_m, color: colours(i, n).deform }] };
 			}),
 		});
+		renderVelocity();
+		renderCollision();
 		renderMasses();
 		renderMetrics();
 		renderEnergy();
@@ -400,6 +477,7 @@ export function mount(root) {
 		const { params } = parseHash();
 		const get = k => params.get(k);
 		const num = k => { const v = get(k); return v == null || v === '' || !Number.isFinite(+v) ? undefined : +v; };
+		const jsonParam = k => { try { const o = JSON.parse(get(k) || 'null'); return o && typeof o === 'object' ? o : undefined; } catch { return undefined; } };
 		let values = {};
 		let fromId = null;
 		if (get('id')) {
@@ -409,7 +487,7 @@ export function mount(root) {
 				model = models.find(m => m.id === values.model);
 				const changed = {};
 				for (const p of model.params) if (values.params && values.params[p.name] !== p.default) changed[p.name] = values.params[p.name];
-				values = { ...values, params: changed };
+				values = { ...values, params: changed, load_case: fromCanonical(values.load_case, models) };
 			} catch (e) {
 				status.textContent = `cannot load ${get('id')}: ${e.message}`;
 				status.className = 'status bad';
@@ -420,6 +498,8 @@ export function mount(root) {
 			values = { speed_kmh: num('speed_kmh'), vehicle_mass_kg: num('vehicle_mass_kg'), end_time_s: num('end_time_s'), sample_rate_hz: num('sample_rate_hz'), design: {}, params: {} };
 			for (const p of model.design) if (num(p.name) !== undefined) values.design[p.name] = num(p.name);
 			for (const p of model.params) if (num(`p.${p.name}`) !== undefined) values.params[p.name] = num(`p.${p.name}`);
+			values.load_case = jsonParam('lc');
+			values.structure = jsonParam('st');
 		}
 		buildForm(values);
 		if (await listTests(get('test')).then(l => l.some(t => t.id === get('test')))) await loadCompare(get('test'));
@@ -443,5 +523,5 @@ export function mount(root) {
 		}
 	})();
 
-	return { unmount() { destroy(decel); destroy(deform); destroy(masses); } };
+	return { unmount() { destroy(decel); destroy(deform); destroy(masses); destroy(velocity); } };
 }
