@@ -6,9 +6,9 @@ import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { scatter, extent } from './scatter.js';
 import { timeChart, destroy } from './plots.js';
-import { problemFields, objValue, designText, pointScenario, untrusted } from './optform.js';
+import { problemFields, objValue, designText, pointScenario, untrusted, readOver, caseScenario, runHref, objectiveName } from './optform.js';
 import * as R from './result.js';
-import { ROLE } from './palette.js';
+import { ROLE, SERIES } from './palette.js';
 
 export function mount(root) {
 	let models = [], model = null, read = null;
@@ -29,6 +29,10 @@ export function mount(root) {
 	const stats = h('div', { class: 'stats', id: 'opt-stats' });
 	const pulseBox = h('div', { class: 'chart', id: 'opt-pulse' });
 	const pulseHead = h('div', { class: 'sub', id: 'opt-pulse-head' }, 'click a point of a front to plot its pulse');
+	// a problem over load cases: the chosen design in each case, and the
+	// adaptive result's per-case optima
+	const casesEl = h('div', { id: 'opt-case-results' });
+	const casesCard = h('div', { class: 'card', hidden: true, id: 'opt-cases-card' }, h('h3', {}, 'Load cases', h('span', { class: 'sub' }, 'one design across the crashes; the partner\'s overlap is a 1-D engagement, no yaw')), casesEl);
 
 	root.append(h('section', { class: 'view view-opt' }, form,
 		h('div', { class: 'results-col' },
@@ -39,6 +43,7 @@ export function mount(root) {
 				h('div', { class: 'fronts' },
 					h('div', {}, h('h4', {}, 'Pareto front — best trade-offs'), plotP),
 					h('div', {}, h('h4', {}, 'anti-Pareto front — designs to avoid'), plotA)), tip),
+			casesCard,
 			h('div', { class: 'card' }, h('h3', {}, 'Pulse of the chosen design'), pulseHead, pulseBox))));
 
 	function build(values) {
@@ -54,7 +59,9 @@ export function mount(root) {
 	}
 
 	function axisNames(problem) {
-		const o = problem.objectives || ['hic15', 'max_deformation_m'];
+		// a metric's name with its sign ('-x' maximised), whatever case
+		// or aggregate it is read over
+		const o = (problem.objectives || ['hic15', 'max_deformation_m']).map(x => readOver(x).metric);
 		return { y: o[0], x: o[1] || o[0] };
 	}
 
@@ -113,6 +120,7 @@ export function mount(root) {
 
 	async function pick(p, set) {
 		const fr = set.label === 'pareto' ? fronts.pareto : fronts.anti;
+		if ((fr.problem.load_cases || []).length) return pickCases(fr.problem, p.pt.design, set.label);
 		// the job's own scenario (mass, parameters), never the form's
 		const sc = { ...pointScenario(fr.problem, p.pt), pulse: true };
 		pulseHead.textContent = 'simulating…';
@@ -129,6 +137,55 @@ export function mount(root) {
 		} catch (e) {
 			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
 		}
+	}
+
+	// The chosen design in every load case of the problem: each case's
+	// pulses on one time axis and its metrics (the API reports a point's
+	// worst case; these are crashpulse run of the design in each case).
+	async function pickCases(problem, design, what) {
+		pulseHead.textContent = 'simulating every load case…';
+		try {
+			const cs = problem.load_cases;
+			const res = await Promise.all(cs.map(c => api.simulate({ ...caseScenario(problem, design, c), pulse: true })));
+			pulseHead.replaceChildren(`${what} point in ${cs.length} load cases · ${designText(design).replace(/\n/g, ', ')}`);
+			pulseHead.dataset.cases = String(cs.length);
+			timeChart(pulseBox, { yLabel: 'deceleration (g)', height: 260, runs: res.map((r, i) => {
+				const pl = R.pulse(r), c = SERIES[i % SERIES.length];
+				return { t_s: pl.t_s, curves: [{ label: `${cs[i].name} vehicle`, values: pl.vehicle_decel_g, color: c },
+					{ label: `${cs[i].name} occupant`, values: pl.occupant_decel_g, color: c, dash: [6, 3] }] };
+			}) });
+			showCases(problem, fronts.pareto && fronts.pareto.result, { design, res });
+		} catch (e) {
+			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
+		}
+	}
+
+	// The load-case card: the cases of the problem, the chosen design's
+	// metrics in each (after a click), and an adaptive result's own
+	// optimum per case with the gain of adapting.
+	function showCases(problem, result, chosen) {
+		const cs = (problem && problem.load_cases) || [];
+		casesCard.hidden = !cs.length;
+		if (!cs.length) { casesEl.replaceChildren(); return; }
+		const obj = readOver((problem.objectives || ['hic15'])[0]).metric.replace(/^-/, '');
+		const ms = [...new Set([obj, 'hic15', 'max_deformation_m', 'peak_occupant_decel_g'])];
+		const ad = result && result.adaptive;
+		const byName = Object.fromEntries(((ad && ad.cases) || []).map(c => [c.name, c]));
+		const head = [h('th', {}, 'case'), h('th', {}, 'speed and partner'),
+			chosen ? ms.map(m => h('th', { dataset: { metric: m } }, `${R.metricLabel(m)}, chosen design`)) : '',
+			ad ? [h('th', {}, `${ad.objective}: passive design`), h('th', {}, 'own optimum'), h('th', {}, 'gain of adapting'), h('th', {}, 'own design')] : '', h('th', {}, '')];
+		const rows = cs.map((c, i) => {
+			const a = byName[c.name], r = chosen && chosen.res[i];
+			const sc = caseScenario(problem, chosen ? chosen.design : (ad ? ad.passive_design : (result && result.best ? result.best.design : {})), c);
+			return h('tr', { dataset: { case: c.name } }, h('td', {}, c.name), h('td', {}, `${fmt(c.speed_kmh)} km/h ${R.loadCaseLabel(c.load_case) || 'into the rigid wall'}`),
+				chosen ? ms.map(m => h('td', { class: 'num', dataset: { metric: m, value: String(R.metric(r, m)) } }, fmt(R.metric(r, m)))) : '',
+				ad ? [h('td', { class: 'num', dataset: { key: 'passive' } }, fmt(a && a.passive)), h('td', { class: 'num', dataset: { key: 'own' } }, fmt(a && a.own)),
+					h('td', { class: 'num', dataset: { key: 'gain', value: String(a && a.gain) } }, fmt(a && a.gain)), h('td', { class: 'design' }, a ? designText(a.design).replace(/\n/g, ', ') : '–')] : '',
+				h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
+		});
+		casesEl.replaceChildren(h('div', { class: 'table-wrap' }, h('table', { class: 'list', id: 'opt-cases-table' }, h('thead', {}, h('tr', {}, head)), h('tbody', {}, rows))),
+			h('div', { class: 'mnotes' }, `Objectives: ${(problem.objectives || []).map(objectiveName).join(', ')}.`,
+				ad ? ` Passive design: ${designText(ad.passive_design).replace(/\n/g, ', ')}; a negative gain means the search found no better design for that case alone.` : ''));
 	}
 
 	function showStats() {
@@ -172,6 +229,7 @@ export function mount(root) {
 				fronts[key] = { problem: (job && job.problem) || pr, result: r.result, id: r.id };
 				draw();
 				showStats();
+				if (key === 'pareto') showCases(fronts.pareto.problem, fronts.pareto.result, null);
 			} catch (e) {
 				if (!signal.stop && !e.cancelled) showError(form, e);
 				if (!signal.stop && !e.reported) bar.set(0, 'failed', `not started: ${e.message}`);

@@ -498,7 +498,7 @@ export function mount(root) {
 			values = { speed_kmh: num('speed_kmh'), vehicle_mass_kg: num('vehicle_mass_kg'), end_time_s: num('end_time_s'), sample_rate_hz: num('sample_rate_hz'), design: {}, params: {} };
 			for (const p of model.design) if (num(p.name) !== undefined) values.design[p.name] = num(p.name);
 			for (const p of model.params) if (num(`p.${p.name}`) !== undefined) values.params[p.name] = num(`p.${p.name}`);
-			values.load_case = jsonParam('lc');
+			values.load_case = fromCanonical(jsonParam('lc'), models);
 			values.structure = jsonParam('st');
 		}
 		buildForm(values);

@@ -6,8 +6,8 @@ import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { SERIES, ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { linePlot, destroy } from './plots.js';
-import { problemFields, perSpeed, pointScenario, untrusted } from './optform.js';
-import { metricLabel } from './result.js';
+import { problemFields, perSpeed, pointScenario, untrusted, runHref } from './optform.js';
+import { metricLabel, loadCaseLabel } from './result.js';
 
 export function mount(root) {
 	let models = [], model = null, read = null, busy = false, csvUrl = null;
@@ -51,14 +51,11 @@ export function mount(root) {
 			h('tbody', {}, rows.map(r => {
 				// the Run view at this optimum with the job's own scenario
 				const sc = pointScenario(problem, r.best, r.speed_kmh);
-				const q = new URLSearchParams({ model: sc.model, speed_kmh: sc.speed_kmh, ...sc.design });
-				if (sc.vehicle_mass_kg != null) q.set('vehicle_mass_kg', sc.vehicle_mass_kg);
-				for (const [k, v] of Object.entries(sc.params || {})) q.set(`p.${k}`, v);
 				const bad = untrusted(r.best);
 				return h('tr', { class: bad ? 'untrusted' : '', title: bad ? 'no feasible, valid design at this speed' : null },
 					h('td', { class: 'num' }, fmt(r.speed_kmh), bad && h('span', { class: 'badge bad' }, 'infeasible')), names.map(n => h('td', { class: 'num' }, fmt(r.design[n], 4))),
 					h('td', { class: 'num' }, fmt(r.metrics.hic15)), h('td', { class: 'num' }, fmt(r.metrics.max_deformation_m, 3)),
-					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: `#/run?${q}` }, 'plot')));
+					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
 			}))));
 		// the table as shown, as CSV (the daemon's result.csv, linked
 		// beside it, has every metric and the valid / feasible columns)
@@ -71,6 +68,9 @@ export function mount(root) {
 			h('a', { href: csvUrl, download: `optimum-per-speed-${model.id}.csv`, id: 'speeds-csv' }, 'CSV'),
 			jid ? [' · ', h('a', { href: `/api/v1/jobs/${jid}/result.csv`, id: 'speeds-result-csv' }, 'result.csv'),
 				' · ', h('a', { href: `/api/v1/jobs/${jid}`, target: '_blank' }, 'job JSON')] : ''));
+		// the partner every speed ran against (none: the rigid wall)
+		const lc = loadCaseLabel(problem.load_case);
+		if (lc) table.prepend(h('div', { class: 'mnotes', id: 'speeds-partner' }, `Every speed ${lc} (the partner's own speed fixed)${problem.load_case.overlap != null && problem.load_case.overlap !== 1 ? '; overlap: 1-D engagement, no yaw' : ''}.`));
 		const x = rows.map(r => r.speed_kmh);
 		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
 			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: SERIES[i % SERIES.length] })) });
