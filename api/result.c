@@ -90,39 +90,15 @@ static void collision_encode(const struct scenario *sc, const struct sim *r,
 	json_object_set_new(o, "collision", c);
 }
 
-/* The pulse arrays a collision adds, along the vehicle's direction of
- * travel: the vehicle's and its occupant's velocity, the partner's
- * deceleration and velocity (the partner vehicle's body, or the
- * trolley; the fixed wall has none). */
-static const char *const coll_cols[] = {"vehicle_velocity_kmh",
-	"occupant_velocity_kmh", "partner_decel_g", "partner_velocity_kmh"};
-enum { N_COLL_COLS = 4 };
-
-static double coll_value(const struct sim *r, int k, int i)
-{
-	const struct collision *c = &r->coll->c;
-	const struct trace *ct = &r->coll->ctr;
-	int nm = ct->n_masses;
-	int pm = c->n_sides > 1 ? c->mass0[1]
-		 : c->m_body >= 0 ? c->m_body
-		 : c->spec.type == COLLISION_MOVING_BARRIER ? c->m_iface : -1;
-
-	switch (k) {
-	case 0: return 3.6 * ct->v[i * nm + c->mass0[0]];
-	case 1: return 3.6 * ct->v[i * nm + c->mass0[0] + 1];
-	/* deceleration along the partner's own direction of travel */
-	case 2: return pm < 0 ? 0 : ct->a[i * nm + pm] / G_ACCEL;
-	default: return pm < 0 ? 0 : 3.6 * ct->v[i * nm + pm];
-	}
-}
-
+/* The pulse arrays a collision adds (report/pulse.h's columns, shared
+ * with the CSV and the report). */
 static void collision_pulse(const struct sim *r, json_t *p)
 {
-	for (int k = 0; k < N_COLL_COLS; k++) {
+	for (int k = 0; k < PULSE_COLLISION_COLS; k++) {
 		json_t *a = json_array();
 		for (int i = 0; i < r->coll->ctr.n; i++)
-			json_array_append_new(a, json_real(coll_value(r, k, i)));
-		json_object_set_new(p, coll_cols[k], a);
+			json_array_append_new(a, json_real(pulse_collision_value(r, k, i)));
+		json_object_set_new(p, pulse_collision_names[k], a);
 	}
 }
 
@@ -181,17 +157,17 @@ char *pulse_csv(const struct sim *r)
 	/* about 12 bytes a cell: room for the whole table at once */
 	strbuf_init(&sb, (size_t)(r->tr.n + 1) * (size_t)nc * 12 + 1024);
 	csv_init(&w, &sb);
-	int ncc = r->coll ? N_COLL_COLS : 0;
+	int ncc = r->coll ? PULSE_COLLISION_COLS : 0;
 	for (int k = 0; k < nc; k++)
 		csv_str(&w, c[k].name);
 	for (int k = 0; k < ncc; k++)
-		csv_str(&w, coll_cols[k]);
+		csv_str(&w, pulse_collision_names[k]);
 	csv_end_row(&w);
 	for (int i = 0; i < r->tr.n; i++) {
 		for (int k = 0; k < nc; k++)
 			csv_num(&w, pulse_value(&c[k], i));
 		for (int k = 0; k < ncc; k++)
-			csv_num(&w, coll_value(r, k, i));
+			csv_num(&w, pulse_collision_value(r, k, i));
 		csv_end_row(&w);
 	}
 	return strbuf_detach(&sb, NULL);

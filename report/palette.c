@@ -8,6 +8,7 @@ const struct report_palette report_palette = {
 		   "#0891b2", "#db2777", "#65a30d"},
 	.deformation = "#0f766e",
 	.excursion = "#dc2626",
+	.partner = "#7c3aed",
 	.kinetic = "#cbd5e1",
 	.axis = "#64748b",
 	.grid = "#e2e8f0",

@@ -54,6 +54,28 @@ int pulse_columns(const struct sim *r, struct pulse_column *c, int max)
 	return n;
 }
 
+const char *const pulse_collision_names[PULSE_COLLISION_COLS] = {
+	"vehicle_velocity_kmh", "occupant_velocity_kmh", "partner_decel_g",
+	"partner_velocity_kmh"};
+
+double pulse_collision_value(const struct sim *r, int k, int i)
+{
+	const struct collision *c = &r->coll->c;
+	const struct trace *ct = &r->coll->ctr;
+	int nm = ct->n_masses;
+	int pm = c->n_sides > 1 ? c->mass0[1]
+		 : c->m_body >= 0 ? c->m_body
+		 : c->spec.type == COLLISION_MOVING_BARRIER ? c->m_iface : -1;
+
+	switch (k) {
+	case 0: return 3.6 * ct->v[i * nm + c->mass0[0]];
+	case 1: return 3.6 * ct->v[i * nm + c->mass0[0] + 1];
+	/* deceleration along the partner's own direction of travel */
+	case 2: return pm < 0 ? 0 : ct->a[i * nm + pm] / G_ACCEL;
+	default: return pm < 0 ? 0 : 3.6 * ct->v[i * nm + pm];
+	}
+}
+
 /* round(x * 10^k) / 10^k with an exact power of ten is the double
  * nearest the decimal, so it prints short. */
 double pulse_round7(double x)

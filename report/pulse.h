@@ -29,6 +29,16 @@ int pulse_columns(const struct sim *r, struct pulse_column *c, int max);
 /* Sample i of column c, rounded as the pulse is published. */
 double pulse_value(const struct pulse_column *c, int i);
 
+/* The columns a collision adds (SPEC 12; r->coll != NULL), along the
+ * vehicle's direction of travel: vehicle_velocity_kmh,
+ * occupant_velocity_kmh, partner_decel_g (the partner vehicle's body or
+ * the trolley, along its own direction of travel; 0 for the fixed wall),
+ * partner_velocity_kmh.  Sample i of r->coll->ctr (as the JSON and CSV
+ * publish it, not rounded). */
+enum { PULSE_COLLISION_COLS = 4 };
+extern const char *const pulse_collision_names[PULSE_COLLISION_COLS];
+double pulse_collision_value(const struct sim *r, int k, int i);
+
 /* x to 7 significant digits: far below any physical uncertainty, and
  * short to print (the double nearest the decimal). */
 double pulse_round7(double x);

@@ -619,6 +619,157 @@ out:
 	free(exc);
 }
 
+/* ---- a load case's part (SPEC 12): the partner, the collision figures
+ * and both vehicles' pulses; nothing for the rigid wall ---- */
+
+static const char *const partner_kinds[] = {"rigid wall", "moving barrier",
+					    "deformable barrier", "vehicle"};
+
+/* "vehicle bl, 2400 kg, at 56 km/h toward the vehicle; face: a curve of 4
+ * points, 30 kg" */
+static void partner_line(struct strbuf *sb, const struct scenario_load_case *lc)
+{
+	const struct collision_spec *sp = &lc->spec;
+
+	strbuf_addstr(sb, "<p id=\"partner\">Partner: ");
+	esc(sb, partner_kinds[sp->type]);
+	if (sp->type == COLLISION_VEHICLE) {
+		strbuf_addstr(sb, " <b>");
+		esc(sb, lc->partner.model->id);
+		strbuf_addstr(sb, "</b>, ");
+		num(sb, fin(lc->partner.vehicle_mass_kg));
+		strbuf_addstr(sb, " kg");
+	}
+	if (sp->type == COLLISION_MOVING_BARRIER) {
+		strbuf_addstr(sb, ", trolley ");
+		num(sb, fin(sp->trolley_mass_kg));
+		strbuf_addstr(sb, " kg");
+	}
+	if (sp->type == COLLISION_VEHICLE || sp->type == COLLISION_MOVING_BARRIER) {
+		strbuf_addstr(sb, ", at ");
+		num(sb, fin(sp->partner_speed_kmh));
+		strbuf_addstr(sb, " km/h toward the vehicle");
+	}
+	if (sp->face.n) {
+		strbuf_addf(sb, "; a crushable face of %d points, ", sp->face.n);
+		num(sb, fin(sp->face.mass_kg));
+		strbuf_addstr(sb, " kg, unloading ");
+		num(sb, fin(sp->face.unload_k));
+		strbuf_addstr(sb, " N/m");
+	}
+	strbuf_addstr(sb, ". Overlap ");
+	num(sb, fin(lc->overlap));
+	strbuf_addstr(sb, ": a 1-D engagement along one axis, no yaw (an overlap engages "
+		      "that share of each chain model's structure and add-ons).</p>\n");
+}
+
+static void pair_row(struct strbuf *sb, const char *key, const char *name,
+		     const double v[2], double scale, const char *unit)
+{
+	strbuf_addf(sb, "<tr data-key=\"%s\"><th>", key);
+	esc(sb, name);
+	strbuf_addstr(sb, "</th><td class=\"num\">");
+	num(sb, fin(v[0] * scale));
+	strbuf_addstr(sb, "</td><td class=\"num\">");
+	num(sb, fin(v[1] * scale));
+	strbuf_addstr(sb, "</td><td>");
+	esc(sb, unit);
+	strbuf_addstr(sb, "</td></tr>\n");
+}
+
+/* The partner vehicle's metrics beside the vehicle's, in the metric
+ * table's order. */
+static void partner_metrics(struct strbuf *sb, const struct sim *r)
+{
+	strbuf_addstr(sb, "<h3 class=\"sub\">metrics of both vehicles</h3>\n"
+		      "<table id=\"partner-metrics\"><tr><th>metric</th><th>vehicle</th>"
+		      "<th>partner</th><th>unit</th></tr>\n");
+	for (const struct metric_def *d = metric_table; d->name; d++) {
+		if (!d->named)
+			continue;
+		strbuf_addstr(sb, "<tr><td>");
+		esc(sb, d->label);
+		strbuf_addstr(sb, "</td><td class=\"num\">");
+		num(sb, fin(metric_value(&r->mx, d)));
+		strbuf_addstr(sb, "</td><td class=\"num\">");
+		num(sb, fin(metric_value(&r->coll->pmx, d)));
+		strbuf_addstr(sb, "</td><td>");
+		esc(sb, strcmp(d->unit, "1") ? d->unit : "");
+		strbuf_addstr(sb, "</td></tr>\n");
+	}
+	strbuf_addstr(sb, "</table>\n");
+}
+
+/* The collision figures: closing speed, each vehicle's delta-v, final
+ * velocity, absorbed energy (the face counts to the partner) and EES,
+ * the restitution; the partner vehicle's metrics. */
+static void section_collision(struct strbuf *sb, const struct report_in *in)
+{
+	const struct sim *r = in->r;
+	const struct collision_summary *s = &r->coll->sum;
+
+	strbuf_addstr(sb, "<section id=\"collision\"><h2>Collision</h2>\n");
+	partner_line(sb, &in->sc->load_case);
+	strbuf_addstr(sb, "<table id=\"collision-table\"><tr><th></th><th>vehicle</th>"
+		      "<th>partner</th><th>unit</th></tr>\n<tr data-key=\"closing_speed_kmh\">"
+		      "<th>closing speed</th><td class=\"num\" colspan=\"2\">");
+	num(sb, fin(s->closing_speed_kmh));
+	strbuf_addstr(sb, "</td><td>km/h</td></tr>\n");
+	pair_row(sb, "delta_v_kmh", "delta-v", s->delta_v_kmh, 1, "km/h");
+	pair_row(sb, "final_velocity_kmh", "final velocity (along the vehicle's travel)",
+		 s->final_velocity_kmh, 1, "km/h");
+	pair_row(sb, "energy_absorbed_j", "energy absorbed (the face counts to the partner)",
+		 s->energy_absorbed_j, 1e-3, "kJ");
+	pair_row(sb, "ees_kmh", "energy equivalent speed (EES)", s->ees_kmh, 1, "km/h");
+	strbuf_addstr(sb, "<tr data-key=\"restitution\"><th>restitution</th>"
+		      "<td class=\"num\" colspan=\"2\">");
+	num(sb, fin(s->restitution));
+	strbuf_addstr(sb, "</td><td></td></tr>\n</table>\n");
+	if (in->sc->load_case.spec.type == COLLISION_VEHICLE)
+		partner_metrics(sb, r);
+	strbuf_addstr(sb, "</section>\n");
+}
+
+/* Both vehicles on one time axis: the vehicle's, its occupant's and the
+ * partner's deceleration (the partner along its own travel), and their
+ * velocities along the vehicle's travel (the fixed wall's is 0, left
+ * out). */
+static void section_collision_plots(struct strbuf *sb, const struct sim *r)
+{
+	const struct trace *ct = &r->coll->ctr;
+	int n = ct->n, moving = r->coll->c.spec.type != COLLISION_DEFORMABLE_BARRIER;
+	double *v[PULSE_COLLISION_COLS];
+	struct plot_series s[3];
+
+	if (n < 1 || r->tr.n != n)
+		return;
+	for (int k = 0; k < PULSE_COLLISION_COLS; k++) {
+		v[k] = xmalloc(sizeof(double) * (size_t)n);
+		for (int i = 0; i < n; i++)
+			v[k][i] = pulse_round7(pulse_collision_value(r, k, i));
+	}
+	double *veh = xmalloc(sizeof(double) * (size_t)n), *occ = xmalloc(sizeof(double) * (size_t)n);
+	for (int i = 0; i < n; i++) {
+		veh[i] = pulse_round7(-r->tr.a[i * r->tr.n_masses] / G_ACCEL);
+		occ[i] = pulse_round7(-r->tr.a[i * r->tr.n_masses + 1] / G_ACCEL);
+	}
+	strbuf_addstr(sb, "<section id=\"collision-plots\"><h2>Both vehicles</h2>\n");
+	s[0] = (struct plot_series){"vehicle", veh, PAL->series[0], 0};
+	s[1] = (struct plot_series){"occupant", occ, PAL->series[1], 1};
+	s[2] = (struct plot_series){"partner", v[2], PAL->partner, 1};
+	svg_plot(sb, "plot-decel-both", "deceleration (g)", ct->t, n, s, 2 + moving, NULL, 0);
+	s[0].v = v[0];
+	s[1].v = v[1];
+	s[2].v = v[3];
+	svg_plot(sb, "plot-velocity", "velocity (km/h)", ct->t, n, s, 2 + moving, NULL, 0);
+	strbuf_addstr(sb, "<p class=\"sub\">Velocities along the vehicle's direction of travel: "
+		      "a partner driving toward it is negative.</p></section>\n");
+	for (int k = 0; k < PULSE_COLLISION_COLS; k++)
+		free(v[k]);
+	free(veh);
+	free(occ);
+}
+
 char *report_html(const struct report_in *in, size_t *len)
 {
 	struct strbuf sb = STRBUF_INIT;
@@ -630,7 +781,11 @@ char *report_html(const struct report_in *in, size_t *len)
 	section_warnings(&sb, &r->val);
 	section_metrics(&sb, &r->mx);
 	section_energy(&sb, in->sc->model, &r->mx);
+	if (r->coll)
+		section_collision(&sb, in);
 	section_plots(&sb, in->sc->model, r);
+	if (r->coll)
+		section_collision_plots(&sb, r);
 	section_inputs(&sb, in);
 	strbuf_addstr(&sb, "<footer class=\"sub\"><p>crashpulse report; the result JSON is "
 		      "GET /api/v1/simulations/");

@@ -27,6 +27,7 @@ struct report_palette {
 				  * other masses; the energy shares in turn */
 	const char *deformation; /* structural deformation */
 	const char *excursion;   /* occupant excursion */
+	const char *partner;     /* a load case's partner (web ROLE.partner) */
 	const char *kinetic;     /* the share still kinetic at the end */
 	const char *axis;        /* the zero line */
 	const char *grid;        /* the other grid lines */

@@ -4,7 +4,9 @@
  * its kamal vehicle copied as bytes -- give the same bytes; the other
  * masses are plotted in the model's mass order; the page names the id
  * and prints the metrics; every colour of its plots comes from the one
- * palette table.
+ * palette table.  A load case's page (SPEC 12) prints the run's own
+ * collision figures and the partner's metrics, and plots both vehicles
+ * on one time axis; the rigid wall's page has none of it.
  */
 #include <string.h>
 #include "test.h"
@@ -33,7 +35,7 @@ static int colours_from_palette(const char *html)
 {
 	const struct report_palette *p = &report_palette;
 	const char *const named[] = {p->deformation, p->excursion, p->kinetic, p->axis,
-				     p->grid, p->on_bar, p->no_share};
+				     p->grid, p->on_bar, p->no_share, p->partner};
 	static const char *const attrs[] = {"stroke=\"#", "fill=\"#"};
 
 	for (int a = 0; a < 2; a++) {
@@ -52,6 +54,96 @@ static int colours_from_palette(const char *html)
 		}
 	}
 	return 1;
+}
+
+/* ">x<" of the page's number format (6 significant digits) found after
+ * the row data-key="key" of the collision table, at its column col (0
+ * vehicle, 1 partner). */
+static int row_prints(const char *html, const char *key, int col, double x)
+{
+	char k[64], want[64];
+	snprintf(k, sizeof k, "data-key=\"%s\"", key);
+	snprintf(want, sizeof want, ">%.6g<", x);
+	const char *row = strstr(html, k), *end = row ? strstr(row, "</tr>") : NULL;
+	const char *cell = row ? strstr(row, "<td") : NULL;
+	for (int c = 0; cell && c < col; c++)
+		cell = strstr(cell + 1, "<td");
+	return cell && end && cell < end && !strncmp(strchr(cell, '>'), want, strlen(want));
+}
+
+/* The number of <polyline>s of the plot id (its curves). */
+static int curves_of(const char *html, const char *id)
+{
+	char k[64];
+	snprintf(k, sizeof k, "<svg id=\"%s\"", id);
+	const char *p = strstr(html, k), *end = p ? strstr(p, "</svg>") : NULL;
+	int n = 0;
+	for (const char *c = p ? strstr(p, "<polyline") : NULL; c && c < end; c = strstr(c + 1, "<polyline"))
+		n++;
+	return n;
+}
+
+/* A load case's page: eidv head-on against a 2400 kg bl at 56/56 km/h,
+ * and the ODB (a fixed wall behind a face: no partner velocity). */
+static void test_load_case(struct solver *s)
+{
+	struct scenario a, w;
+	struct sim r, rw;
+	size_t len = 0;
+
+	sim_init(&r);
+	sim_init(&rw);
+	if (run_scenario("{\"model\": \"eidv\", \"speed_kmh\": 56, \"load_case\": {\"type\": "
+			 "\"vehicle\", \"speed_kmh\": 56, \"partner\": {\"model\": \"bl\", "
+			 "\"vehicle_mass_kg\": 2400}}}", &a, s, &r) == 0) {
+		char *pa = page_of(&a, s, &len);
+		const struct collision_summary *cs = &r.coll->sum;
+		CHECK(pa && strstr(pa, "<section id=\"collision\">") && strstr(pa, "no yaw"),
+		      "a collision section with the 1-D note");
+		/* known answer: the closing speed is the sum of the two speeds */
+		CHECK(pa && row_prints(pa, "closing_speed_kmh", 0, 112), "closing speed 112 km/h");
+		for (int k = 0; k < 2; k++) {
+			CHECK(pa && row_prints(pa, "delta_v_kmh", k, cs->delta_v_kmh[k]) &&
+			      row_prints(pa, "final_velocity_kmh", k, cs->final_velocity_kmh[k]) &&
+			      row_prints(pa, "energy_absorbed_j", k, cs->energy_absorbed_j[k] * 1e-3) &&
+			      row_prints(pa, "ees_kmh", k, cs->ees_kmh[k]),
+			      "side %d: the run's delta-v %g, final velocity, energy, EES", k,
+			      cs->delta_v_kmh[k]);
+		}
+		CHECK(pa && row_prints(pa, "restitution", 0, cs->restitution), "restitution %g",
+		      cs->restitution);
+		char want[64];
+		snprintf(want, sizeof want, ">%.6g<", r.coll->pmx.hic15.value);
+		const char *pm = pa ? strstr(pa, "id=\"partner-metrics\"") : NULL;
+		CHECK(pm && strstr(pm, want), "the partner's HIC15 %s among its metrics", want);
+		CHECK(pa && curves_of(pa, "plot-decel-both") == 3 && curves_of(pa, "plot-velocity") == 3,
+		      "both vehicles' decelerations and velocities: vehicle, occupant, partner (%d, %d)",
+		      pa ? curves_of(pa, "plot-decel-both") : -1, pa ? curves_of(pa, "plot-velocity") : -1);
+		CHECK(pa && colours_from_palette(pa), "every colour of a load case's page is the palette's");
+		free(pa);
+	}
+	scenario_release(&a);
+	sim_release(&r);
+	sim_init(&r);
+	if (run_scenario("{\"model\": \"eidv\", \"speed_kmh\": 64, \"load_case\": {\"type\": "
+			 "\"deformable_barrier\", \"face\": \"odb\", \"overlap\": 0.4}}", &a, s, &r) == 0) {
+		char *pa = page_of(&a, s, &len);
+		CHECK(pa && strstr(pa, "Overlap 0.4:") && !strstr(pa, "id=\"partner-metrics\""),
+		      "the ODB: its overlap, no partner metrics (a barrier has none)");
+		CHECK(pa && curves_of(pa, "plot-velocity") == 2, "the fixed wall's velocity is left out (%d curves)",
+		      pa ? curves_of(pa, "plot-velocity") : -1);
+		free(pa);
+	}
+	scenario_release(&a);
+	if (run_scenario("{\"model\": \"eidv\", \"speed_kmh\": 56}", &w, s, &rw) == 0) {
+		char *pw = page_of(&w, s, &len);
+		CHECK(pw && !strstr(pw, "id=\"collision\"") && !strstr(pw, "plot-velocity"),
+		      "the rigid wall's page has no collision part");
+		free(pw);
+	}
+	scenario_release(&w);
+	sim_release(&r);
+	sim_release(&rw);
 }
 
 int main(void)
@@ -96,6 +188,7 @@ int main(void)
 	scenario_release(&a);
 	scenario_release(&b);
 	sim_release(&r);
+	test_load_case(s);
 	solver_free(s);
 	TEST_MAIN_END();
 }
