@@ -198,7 +198,8 @@ function casesFieldset(models, v, onChange) {
 	const adaptiveRow = h('label', { class: 'inline', title: 'also solve each case alone: its own optimum and what adapting gains there (one objective)' }, adaptive, ' adaptive: each case\'s own optimum too');
 	function add(c) {
 		const i = rows.length;
-		const name = h('input', { type: 'text', dataset: { field: `load_cases.${i}.name` }, value: c.name, 'aria-label': 'case name' });
+		// a case's own error ('load_cases[1]': a duplicate name) at its name
+		const name = h('input', { type: 'text', dataset: { field: `load_cases.${i}.name`, alias: `load_cases.${i}` }, value: c.name, 'aria-label': 'case name' });
 		const speed = numInput(`load_cases.${i}.speed_kmh`, c.speed_kmh ?? 56, { 'aria-label': 'case speed' });
 		const pick = loadCasePicker(models, fromCanonical(c.load_case, models), { prefix: `load_cases.${i}.load_case`, id: `opt-case-${i}`, speed: c.speed_kmh });
 		const row = { name, speed, pick };

@@ -1275,6 +1275,191 @@ try {
 		await shot('sensitivity');
 	});
 
+	// ---- room loadweb ----
+	// The page is no wider than the window at 1400 and 800 px; a
+	// screenshot of each.
+	async function noOverflow(name) {
+		for (const width of [1400, 800]) {
+			await page.setViewportSize({ width, height: 1000 });
+			await page.waitForTimeout(300);
+			const w = await page.evaluate(() => Math.max(document.documentElement.scrollWidth, document.body.scrollWidth));
+			assert(w <= width, `${name}: the page is ${w} px wide at ${width}`);
+			await shot(`${name}-${width}`);
+		}
+		await page.setViewportSize({ width: 1400, height: 1000 });
+	}
+	const vtv = { model: 'eidv', speed_kmh: 56, load_case: { type: 'vehicle', speed_kmh: 56, partner: { model: 'bl', vehicle_mass_kg: 2400 } } };
+	let vtvId = null;
+	await test('loadweb run: a head-on VTV from the picker; both vehicles\' pulses and velocities, the API\'s collision block and partner metrics', async () => {
+		await go('/#/run');
+		await page.waitForSelector('#run-lc-type');
+		await page.selectOption('#run-model', 'eidv');
+		await page.selectOption('#run-lc-type', 'vehicle');
+		assert(/0 – 120 km\/h/.test(await page.evaluate(() => document.querySelector('#run-lc-speed').parentElement.innerText)), 'partner speed: no range hint from scenario_fields');
+		assert(/1-D engagement, no yaw/.test(await page.evaluate(() => document.querySelector('#run-lc-overlap').parentElement.innerText)), 'overlap without its note');
+		await page.fill('#run-lc-partner-mass', '2400');
+		await page.fill('#run-lc-speed', '56');
+		await page.click('#run-btn');
+		await page.waitForSelector('#run-collision-table');
+		const want = (await api('POST', '/api/v1/simulations', { ...vtv, pulse: true })).body;
+		vtvId = want.id;
+		const cells = await page.$$eval('#run-collision-table td[data-value]', t => t.map(x => [x.closest('tr').dataset.key, x.dataset.side || '', +x.dataset.value]));
+		assert(cells.length === 11, `${cells.length} collision figures`);
+		for (const [key, side, v] of cells) {
+			const a = side ? want.collision[key][side] : want.collision[key];
+			assert(v === a, `${key} ${side}: page ${v}, API ${a}`);
+		}
+		near(want.collision.closing_speed_kmh, 112, 1e-12, 'closing speed is 56 + 56');
+		const pm = await page.$$eval('#run-partner-metrics tr[data-metric="hic15"] td[data-value]', t => t.map(x => +x.dataset.value));
+		assert(pm.length === 1 && pm[0] === want.partner.metrics.hic15, `partner HIC15 ${pm}, API ${want.partner.metrics.hic15}`);
+		const charts = await page.evaluate(() => {
+			const d = document.querySelector('#chart-decel')._uplot, v = document.querySelector('#chart-velocity')._uplot;
+			return { dl: d.series.map(s => s.label), vl: v.series.map(s => s.label), pd: d.data[3], vv: v.data[1], pv: v.data[3], t: v.data[0].length };
+		});
+		assert(charts.dl.some(l => /partner bl/.test(l)), `decel series ${charts.dl}`);
+		assert(charts.vl.length === 4, `velocity series ${charts.vl}`);
+		assert(JSON.stringify(charts.pd) === JSON.stringify(want.pulse.partner_decel_g), 'partner deceleration is not the API\'s');
+		assert(JSON.stringify(charts.vv) === JSON.stringify(want.pulse.vehicle_velocity_kmh), 'vehicle velocity is not the API\'s');
+		assert(JSON.stringify(charts.pv) === JSON.stringify(want.pulse.partner_velocity_kmh), 'partner velocity is not the API\'s');
+		assert(charts.pv[0] < 0, 'the partner drives toward the vehicle: a negative velocity');
+		assert(/2400 kg/.test(await page.textContent('#run-chips')), 'the chip does not name the partner');
+		// the URL restores the load case: the form's own, and a stored run's
+		const url = page.url();
+		assert(JSON.parse(new URLSearchParams(url.split('?')[1]).get('lc')).partner.vehicle_mass_kg === 2400, `no partner in ${url}`);
+		await page.goto('about:blank');
+		await page.goto(url);
+		await page.waitForSelector('#run-collision-table');
+		assert(await page.inputValue('#run-lc-partner-mass') === '2400', 'the URL does not restore the partner');
+		await page.goto('about:blank');
+		await go(`/#/run?id=${vtvId}`);
+		await page.waitForSelector('#run-collision-table');
+		assert(await page.inputValue('#run-lc-type') === 'vehicle' && await page.inputValue('#run-lc-partner-mass') === '2400', 'a stored VTV run does not restore its partner');
+		await noOverflow('loadweb-run-vtv');
+	});
+
+	await test('loadweb run: a moving barrier with the API\'s face presets; a bad trolley mass at its field; overlap shown with its 1-D note', async () => {
+		const faces = (await api('GET', '/api/v1/models')).body.load_case_faces.map(f => f.name);
+		await go('/#/run?model=bl&speed_kmh=50');
+		await page.waitForSelector('#run-lc-type');
+		await page.selectOption('#run-lc-type', 'moving_barrier');
+		const opts = await page.$$eval('#run-lc-face option', o => o.map(x => x.value).filter(Boolean));
+		assert(JSON.stringify(opts) === JSON.stringify(faces), `faces ${opts}, API ${faces}`);
+		await page.fill('#run-lc-mass', '0');
+		await page.click('#run-btn');
+		const err = await page.waitForSelector('.field-error[data-for="load_case.mass_kg"]');
+		assert(/\(0, 1e8\]/.test(await err.textContent()), `message ${await err.textContent()}`);
+		assert(await page.evaluate(() => !!document.querySelector('#run-lc-mass').closest('.field').querySelector('.field-error')), 'the message is not at the mass field');
+		await page.fill('#run-lc-mass', '1400');
+		await page.fill('#run-lc-overlap', '0.5');
+		await page.selectOption('#run-lc-face', 'mpdb');
+		await page.click('#run-btn');
+		await page.waitForSelector('#run-collision-table');
+		const want = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 50, load_case: { type: 'moving_barrier', mass_kg: 1400, speed_kmh: 50, face: 'mpdb', overlap: 0.5 } })).body;
+		assert(+(await page.getAttribute('#run-collision-table tr[data-key="overlap"] td[data-value]', 'data-value')) === 0.5, 'overlap');
+		assert(/no yaw/.test(await page.textContent('#run-collision-table tr[data-key="overlap"]')), 'the overlap without its note');
+		const dv = +(await page.getAttribute('#run-collision-table tr[data-key="delta_v_kmh"] td[data-side="vehicle"]', 'data-value'));
+		assert(dv === want.collision.delta_v_kmh.vehicle, `delta-v ${dv}, API ${want.collision.delta_v_kmh.vehicle}`);
+		assert(!(await page.$('#run-partner-metrics')), 'a barrier has no metrics, yet a table is shown');
+		assert(await page.getAttribute('#chart-masses', 'data-series') == null || !(await page.evaluate(() => (document.querySelector('#chart-masses')._uplot?.series || []).some(s => /partner/.test(s.label)))), 'the partner is among the other masses');
+		await noOverflow('loadweb-run-mpdb');
+	});
+
+	await test('loadweb report: a load case\'s page has the collision block and both vehicles\' plots', async () => {
+		// the run of the test before (or the same scenario through the API)
+		if (!vtvId) vtvId = (await api('POST', '/api/v1/simulations', vtv)).body.id;
+		const r = await page.goto(new URL(`/api/v1/simulations/${vtvId}/report.html`, base).href);
+		assert(r.status() === 200, `report ${r.status()}`);
+		const got = await page.evaluate(() => ({
+			coll: !!document.querySelector('section#collision'),
+			closing: document.querySelector('#collision-table tr[data-key="closing_speed_kmh"] td')?.textContent,
+			vel: document.querySelectorAll('#plot-velocity polyline').length,
+			dec: document.querySelectorAll('#plot-decel-both polyline').length,
+			pm: document.querySelectorAll('#partner-metrics tr').length,
+			note: /no yaw/.test(document.querySelector('#partner')?.textContent || ''),
+			w: document.documentElement.scrollWidth,
+		}));
+		assert(got.coll && got.closing === '112', `collision block ${JSON.stringify(got)}`);
+		assert(got.vel === 3 && got.dec === 3, `plots: ${got.dec} decelerations, ${got.vel} velocities`);
+		assert(got.pm > 10 && got.note, `partner metrics rows ${got.pm}, note ${got.note}`);
+		await noOverflow('loadweb-report');
+	});
+
+	await test('loadweb optimise: load cases, objectives per case or over the cases, adaptive per-case table, de offered', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		await go('/#/optimise');
+		await page.waitForSelector('#opt-add-case');
+		assert(await page.$('#opt-algorithm option[value="de"]'), 'de is not in the algorithm list');
+		assert(await page.isHidden('[data-field="objectives.0.over"]'), 'the "over" select is shown without load cases');
+		// a duplicate name: the API's message at the case
+		await page.click('#opt-add-case');
+		await page.click('#opt-add-case');
+		await page.fill('[data-field="load_cases.1.name"]', 'case1');
+		await page.click('#opt-start');
+		const dup = await page.waitForSelector('.field-error[data-for="load_cases.1"]');
+		assert(/duplicate/.test(await dup.textContent()), `duplicate: ${await dup.textContent()}`);
+		await page.click('#opt-example-cases');
+		assert((await page.$$('#opt-cases .lc-case')).length === 4, 'the example set is not 4 cases');
+		await page.selectOption('[data-field="objectives.1"]', '');
+		await page.selectOption('[data-field="objectives.0.over"]', 'max');
+		await page.fill('[data-field="constraints.hic15"]', '2000');
+		await page.selectOption('[data-field="constraints.hic15.over"]', 'VTV1.6');
+		await page.selectOption('#opt-algorithm', 'ga');
+		await page.fill('#opt-pop', '6');
+		await page.fill('#opt-gen', '1');
+		await page.check('#opt-adaptive');
+		await page.uncheck('#opt-anti');
+		await page.click('#opt-start');
+		await page.waitForSelector('#opt-progress[data-status="done"]', { timeout: 180000 });
+		await page.waitForSelector('#opt-cases-table tbody tr');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body;
+		const pr = job.problem;
+		assert(JSON.stringify(pr.load_cases.map(c => c.name)) === '["FW56","VTV1.6","MPDB","ODB"]', `cases ${pr.load_cases.map(c => c.name)}`);
+		assert(pr.adaptive === true && JSON.stringify(pr.objectives) === '[{"metric":"hic15","over":"max"}]', `objectives ${JSON.stringify(pr.objectives)}`);
+		assert(pr.constraints.length === 1 && /^hic15@VTV1\.6$/.test(pr.constraints[0].metric) && pr.constraints[0].max === 2000, `constraints ${JSON.stringify(pr.constraints)}`);
+		const gains = await page.$$eval('#opt-cases-table td[data-key="gain"]', t => t.map(x => +x.dataset.value));
+		assert(JSON.stringify(gains) === JSON.stringify(job.result.adaptive.cases.map(c => c.gain)), `gains ${gains}, API ${job.result.adaptive.cases.map(c => c.gain)}`);
+		// the chosen design in every case equals a run of that case
+		await page.click('#front-pareto circle');
+		await page.waitForSelector('#opt-pulse-head[data-cases="4"]');
+		await page.waitForSelector('#opt-cases-table td[data-metric="hic15"]');
+		const hics = await page.$$eval('#opt-cases-table td[data-metric="hic15"]', t => t.map(x => +x.dataset.value));
+		const best = job.result.best;
+		for (let i = 0; i < pr.load_cases.length; i++) {
+			const c = pr.load_cases[i];
+			const sc = { ...best.scenario, speed_kmh: c.speed_kmh };
+			delete sc.pulse;
+			delete sc.target;
+			if (c.load_case) sc.load_case = c.load_case;
+			const run = (await api('POST', '/api/v1/simulations', sc)).body;
+			assert(hics[i] === run.metrics.hic15, `${c.name}: page HIC15 ${hics[i]}, a run of the case ${run.metrics.hic15}`);
+		}
+		assert(Math.max(...hics) === best.metrics.hic15, `worst case ${Math.max(...hics)}, the API's point ${best.metrics.hic15}`);
+		await noOverflow('loadweb-optimise');
+	});
+
+	await test('loadweb speeds: one partner at every speed; the plot links carry it', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		await go('/#/speeds');
+		await page.waitForSelector('#speeds-lc-type');
+		await page.selectOption('#speeds-lc-type', 'moving_barrier');
+		await page.fill('#opt-speeds', '40, 56');
+		await page.selectOption('#opt-algorithm', 'ga');
+		await page.fill('#opt-pop', '6');
+		await page.fill('#opt-gen', '1');
+		await page.click('#speeds-start');
+		await page.waitForSelector('#speeds-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#speeds-partner');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const pr = (await api('GET', `/api/v1/jobs/${jid}`)).body.problem;
+		assert(pr.load_case && pr.load_case.type === 'moving_barrier' && pr.load_case.mass_kg === 1400, `problem load_case ${JSON.stringify(pr.load_case)}`);
+		assert(/trolley 1400 kg/.test(await page.textContent('#speeds-partner')), await page.textContent('#speeds-partner'));
+		const href = await page.getAttribute('#speeds-table tbody tr a', 'href');
+		const lc = JSON.parse(new URLSearchParams(href.split('?')[1]).get('lc'));
+		assert(lc.type === 'moving_barrier', `plot link ${href.slice(0, 120)}`);
+		await noOverflow('loadweb-speeds');
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
