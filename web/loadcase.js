@@ -106,38 +106,42 @@ export function loadCasePicker(models, lc, { prefix = 'load_case', id = 'lc', sp
 	}
 	build();
 
-	function read() {
-		const t = typeSel.value;
-		if (t === 'rigid_barrier') return undefined;
-		const q = k => el.querySelector(`[data-field="${CSS.escape(f(k))}"]`);
-		const lc = { type: t };
-		if (t === 'moving_barrier') lc.mass_kg = value(q('mass_kg'));
-		if (t === 'moving_barrier' || t === 'vehicle') lc.speed_kmh = value(q('speed_kmh'));
-		if (t !== 'vehicle') {
-			const fv = q('face').value;
-			if (fv === 'custom') lc.face = custom;
-			else if (fv) lc.face = fv;
-		}
-		if (t === 'vehicle') {
-			const pm = models.find(m => m.id === q('partner.model').value);
-			const old = cur.partner || {};
-			const p = { model: pm.id };
-			const mass = value(q('partner.vehicle_mass_kg'));
-			if (mass !== pm.vehicle_mass_kg) p.vehicle_mass_kg = mass;
-			if (pm.design.length) {
-				p.design = {};
-				for (const d of pm.design) p.design[d.name] = value(q(`partner.design.${d.name}`));
-			}
-			// what the form does not show is kept as it came (a stored run's)
-			if (old.model === pm.id && old.params && Object.keys(old.params).length) p.params = old.params;
-			if (old.model === pm.id && old.structure) p.structure = old.structure;
-			lc.partner = p;
-		}
-		const ov = value(q('overlap'));
-		if (ov !== 1) lc.overlap = ov;
-		return lc;
-	}
+	const read = () => readLoadCase(el, f, models, typeSel.value, cur, custom);
+
 	return { el, read };
+}
+
+// The load_case the picker's inputs (named by f) describe for type t;
+// cur: what it showed first (a stored partner's parameters, kept).
+function readLoadCase(el, f, models, t, cur, custom) {
+	if (t === 'rigid_barrier') return undefined;
+	const q = k => el.querySelector(`[data-field="${CSS.escape(f(k))}"]`);
+	const lc = { type: t };
+	if (t === 'moving_barrier') lc.mass_kg = value(q('mass_kg'));
+	if (t === 'moving_barrier' || t === 'vehicle') lc.speed_kmh = value(q('speed_kmh'));
+	if (t !== 'vehicle') {
+		const fv = q('face').value;
+		if (fv === 'custom') lc.face = custom;
+		else if (fv) lc.face = fv;
+	}
+	if (t === 'vehicle') {
+		const pm = models.find(m => m.id === q('partner.model').value);
+		const old = cur.partner || {};
+		const p = { model: pm.id };
+		const mass = value(q('partner.vehicle_mass_kg'));
+		if (mass !== pm.vehicle_mass_kg) p.vehicle_mass_kg = mass;
+		if (pm.design.length) {
+			p.design = {};
+			for (const d of pm.design) p.design[d.name] = value(q(`partner.design.${d.name}`));
+		}
+		// what the form does not show is kept as it came (a stored run's)
+		if (old.model === pm.id && old.params && Object.keys(old.params).length) p.params = old.params;
+		if (old.model === pm.id && old.structure) p.structure = old.structure;
+		lc.partner = p;
+	}
+	const ov = value(q('overlap'));
+	if (ov !== 1) lc.overlap = ov;
+	return lc;
 }
 
 // A stored (canonical) load_case as the picker shows it: the partner's

@@ -90,60 +90,71 @@ export function problemFields(box, models, model, opts, values) {
 				h('div', { class: 'field' }, h('label', {}, 'Generations'), numInput('generations', v.generations ?? (opts.single ? 30 : 40), { id: 'opt-gen' })),
 				h('div', { class: 'field' }, h('label', {}, 'Seed'), numInput('seed', v.seed ?? 1, { id: 'opt-seed' })))));
 
-	return function read() {
-		const q = f => box.querySelector(`[data-field="${f}"]`);
-		const p = { model: model.id, algorithm: q('algorithm').value };
-		if (opts.speeds) {
-			const raw = q('speeds_kmh').value.split(/[\s,;]+/).filter(Boolean);
-			p.speeds_kmh = raw.map(s => (Number.isFinite(Number(s)) ? Number(s) : s));
-			p.speed_kmh = typeof p.speeds_kmh[0] === 'number' ? p.speeds_kmh[0] : 50;
-		} else {
-			p.speed_kmh = num(q('speed_kmh'));
+	return () => readProblem(box, model, opts, cases, partner);
+}
+
+// The problem the form of problemFields describes (numbers as typed).
+function readProblem(box, model, opts, cases, partner) {
+	const q = f => box.querySelector(`[data-field="${f}"]`);
+	const p = { model: model.id, algorithm: q('algorithm').value };
+	if (opts.speeds) {
+		const raw = q('speeds_kmh').value.split(/[\s,;]+/).filter(Boolean);
+		p.speeds_kmh = raw.map(s => (Number.isFinite(Number(s)) ? Number(s) : s));
+		p.speed_kmh = typeof p.speeds_kmh[0] === 'number' ? p.speeds_kmh[0] : 50;
+	} else {
+		p.speed_kmh = num(q('speed_kmh'));
+	}
+	// the model's own mass is left out, so a problem without one keeps
+	// its id
+	const mass = num(q('vehicle_mass_kg'));
+	if (mass !== '' && mass !== model.vehicle_mass_kg) p.vehicle_mass_kg = mass;
+	p.variables = {};
+	const design = {};
+	for (const f of model.design) {
+		const on = box.querySelector(`[data-var="${f.name}"]`).checked;
+		if (on) p.variables[f.name] = [num(q(`variables.${f.name}`)), num(q(`variables.${f.name}.1`))];
+		else design[f.name] = num(q(`design.${f.name}`));
+	}
+	if (Object.keys(design).length) p.design = design;
+	const lcs = cases ? cases.read() : [];
+	if (lcs.length) p.load_cases = lcs;
+	const lc = partner && partner.read();
+	if (lc) p.load_case = lc;
+	const overOf = f => (lcs.length ? q(f).value : '');
+	p.objectives = [0, 1].map(i => [q(`objectives.${i}`).value, overOf(`objectives.${i}.over`)]).filter(([m]) => m).map(([m, o]) => writeOver(m, o));
+	if (lcs.length && box.querySelector('#opt-adaptive').checked) p.adaptive = true;
+	const cons = readConstraints(q, overOf);
+	if (cons.length) p.constraints = cons;
+	for (const k of ['population', 'generations', 'seed']) p[k] = num(q(k));
+	return p;
+}
+
+// The HIC15 and deformation limits, each over the cases as its select
+// says.
+function readConstraints(q, overOf) {
+	const cons = [];
+	for (const m of ['hic15', 'max_deformation_m']) {
+		const el = q(`constraints.${m}`);
+		delete el.dataset.alias;
+		// the API names a constraint by its index in the list sent
+		if (el.value.trim() === '') continue;
+		let v = num(el);
+		// a length limit typed in mm (550 for 0.55 m): no crash
+		// deforms 5 m, so it is read as mm, converted, and said
+		const row = el.closest('.field');
+		const note = row.querySelector('.unit-note');
+		if (note) note.remove();
+		if (R.metricUnit(m) === 'm' && typeof v === 'number' && v > 5) {
+			const mm = v;
+			v = mm / 1000;
+			el.value = String(v);
+			row.append(h('div', { class: 'range-hint unit-note', role: 'status' }, `${fmt(mm)} read as mm: ${fmt(v)} m (the limit is in m)`));
 		}
-		// the model's own mass is left out, so a problem without one keeps
-		// its id
-		const mass = num(q('vehicle_mass_kg'));
-		if (mass !== '' && mass !== model.vehicle_mass_kg) p.vehicle_mass_kg = mass;
-		p.variables = {};
-		const design = {};
-		for (const f of model.design) {
-			const on = box.querySelector(`[data-var="${f.name}"]`).checked;
-			if (on) p.variables[f.name] = [num(q(`variables.${f.name}`)), num(q(`variables.${f.name}.1`))];
-			else design[f.name] = num(q(`design.${f.name}`));
-		}
-		if (Object.keys(design).length) p.design = design;
-		const lcs = cases ? cases.read() : [];
-		if (lcs.length) p.load_cases = lcs;
-		const lc = partner && partner.read();
-		if (lc) p.load_case = lc;
-		const overOf = f => (lcs.length ? q(f).value : '');
-		p.objectives = [0, 1].map(i => [q(`objectives.${i}`).value, overOf(`objectives.${i}.over`)]).filter(([m]) => m).map(([m, o]) => writeOver(m, o));
-		if (lcs.length && box.querySelector('#opt-adaptive').checked) p.adaptive = true;
-		const cons = [];
-		for (const m of ['hic15', 'max_deformation_m']) {
-			const el = q(`constraints.${m}`);
-			delete el.dataset.alias;
-			// the API names a constraint by its index in the list sent
-			if (el.value.trim() === '') continue;
-			let v = num(el);
-			// a length limit typed in mm (550 for 0.55 m): no crash
-			// deforms 5 m, so it is read as mm, converted, and said
-			const note = el.parentElement.querySelector('.unit-note');
-			if (note) note.remove();
-			if (R.metricUnit(m) === 'm' && typeof v === 'number' && v > 5) {
-				const mm = v;
-				v = mm / 1000;
-				el.value = String(v);
-				el.after(h('div', { class: 'range-hint unit-note', role: 'status' }, `${fmt(mm)} read as mm: ${fmt(v)} m (the limit is in m)`));
-			}
-			el.dataset.alias = `constraints.${cons.length}`;
-			const o = writeOver(m, overOf(`constraints.${m}.over`));
-			cons.push(typeof o === 'string' ? { metric: o, max: v } : { ...o, max: v });
-		}
-		if (cons.length) p.constraints = cons;
-		for (const k of ['population', 'generations', 'seed']) p[k] = num(q(k));
-		return p;
-	};
+		el.dataset.alias = `constraints.${cons.length}`;
+		const o = writeOver(m, overOf(`constraints.${m}.over`));
+		cons.push(typeof o === 'string' ? { metric: o, max: v } : { ...o, max: v });
+	}
+	return cons;
 }
 
 // An objective or constraint of any form the API takes or gives back
