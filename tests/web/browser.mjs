@@ -1435,6 +1435,15 @@ try {
 			assert(hics[i] === run.metrics.hic15, `${c.name}: page HIC15 ${hics[i]}, a run of the case ${run.metrics.hic15}`);
 		}
 		assert(Math.max(...hics) === best.metrics.hic15, `worst case ${Math.max(...hics)}, the API's point ${best.metrics.hic15}`);
+		// the job's URL restores its cases, objectives over them and limits
+		const url = page.url();
+		await page.goto('about:blank');
+		await page.goto(url);
+		await page.waitForSelector('#opt-cases-table tbody tr');
+		assert((await page.$$('#opt-cases .lc-case')).length === 4, 'the restored form has not the 4 cases');
+		assert(await page.inputValue('[data-field="constraints.hic15.over"]') === 'VTV1.6', 'the limit\'s case is not restored');
+		assert(await page.inputValue('[data-field="load_cases.2.load_case.face"]') === 'mpdb', 'the MPDB case\'s face is not restored as its preset');
+		assert(await page.isChecked('#opt-adaptive'), 'adaptive not restored');
 		await noOverflow('loadweb-optimise');
 	});
 
