@@ -428,8 +428,25 @@ export function mount(root) {
 			return h('div', { class: 'erow' },
 				h('div', { class: 'elabel' }, runs.length > 1 && h('span', { class: 'swatch', style: { background: colours(i, runs.length).vehicle } }),
 					`${labels[i]} · ${fmt(e.initial / 1000, 4)} kJ initial`),
-				bar, legend);
+				bar, legend, sidesBar(r.res));
 		}));
+	}
+
+	// Against a partner: the energy each side absorbed (the collision
+	// block's; the face counts to the partner), as shares of their sum.
+	function sidesBar(res) {
+		const ea = res.collision && res.collision.energy_absorbed_j;
+		const sum = ea ? ea.vehicle + ea.partner : 0;
+		if (!(sum > 0)) return '';
+		const sides = [['vehicle', ROLE.vehicle, ea.vehicle], ['partner', ROLE.partner, ea.partner]];
+		return h('div', { class: 'eside', dataset: { vehicle: String(ea.vehicle), partner: String(ea.partner) } },
+			h('div', { class: 'elabel' }, `absorbed per side · ${fmt(sum / 1000, 4)} kJ`),
+			h('div', { class: 'ebar' }, sides.filter(x => x[2] > 0).map(([n, c, v]) => {
+				const pct = 100 * v / sum;
+				return h('div', { class: 'eseg', style: { width: `${pct}%`, background: c }, title: `${n}: ${fmt(v / 1000, 4)} kJ (${pct.toFixed(1)} %)` }, pct > 7 ? `${pct.toFixed(0)}%` : '');
+			})),
+			h('div', { class: 'elegend' }, sides.map(([n, c, v]) => h('span', {}, h('span', { class: 'swatch', style: { background: c } }),
+				`${n === 'partner' ? partnerName(res) : 'vehicle'} ${fmt(v / 1000, 4)} kJ`))));
 	}
 
 	// The stored tests in the compare select (those with a vehicle channel).

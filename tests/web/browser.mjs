@@ -1323,6 +1323,8 @@ try {
 		assert(JSON.stringify(charts.pv) === JSON.stringify(want.pulse.partner_velocity_kmh), 'partner velocity is not the API\'s');
 		assert(charts.pv[0] < 0, 'the partner drives toward the vehicle: a negative velocity');
 		assert(/2400 kg/.test(await page.textContent('#run-chips')), 'the chip does not name the partner');
+		const side = await page.evaluate(() => ({ ...document.querySelector('#run-energy .eside').dataset }));
+		assert(+side.vehicle === want.collision.energy_absorbed_j.vehicle && +side.partner === want.collision.energy_absorbed_j.partner, `energy per side ${JSON.stringify(side)}`);
 		// the URL restores the load case: the form's own, and a stored run's
 		const url = page.url();
 		assert(JSON.parse(new URLSearchParams(url.split('?')[1]).get('lc')).partner.vehicle_mass_kg === 2400, `no partner in ${url}`);
