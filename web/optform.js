@@ -59,7 +59,11 @@ export function problemFields(box, models, model, opts, values) {
 	// the load cases (Optimise) or the one partner at every speed (Speeds:
 	// the API takes load_cases without speeds_kmh only)
 	const overs = [];
-	const cases = opts.speeds ? null : casesFieldset(models, v, () => overs.forEach(o => o.refresh()));
+	const speedNote = h('div', { class: 'range-hint', id: 'opt-speed-note', hidden: true }, 'with load cases each case runs at its own speed');
+	const cases = opts.speeds ? null : casesFieldset(models, v, () => {
+		overs.forEach(o => o.refresh());
+		speedNote.hidden = !cases || !cases.names().length;
+	});
 	const partner = opts.speeds ? loadCasePicker(models, fromCanonical(v.load_case, models), { id: 'speeds-lc', speed: v.speed_kmh }) : null;
 	const over = (field, cur) => { const o = overSelect(field, cur, cases); overs.push(o); return o.el; };
 
@@ -71,7 +75,7 @@ export function problemFields(box, models, model, opts, values) {
 		opts.speeds
 			? h('div', { class: 'field' }, h('label', {}, 'Speeds', h('span', { class: 'unit' }, 'km/h, comma-separated')),
 				h('input', { type: 'text', dataset: { field: 'speeds_kmh' }, id: 'opt-speeds', value: (v.speeds_kmh || [35, 40, 45, 50, 56, 60, 64, 70, 80]).join(', ') }))
-			: h('div', { class: 'field' }, h('label', {}, 'Impact speed', h('span', { class: 'unit' }, 'km/h')), numInput('speed_kmh', v.speed_kmh ?? 50, { id: 'opt-speed' })),
+			: h('div', { class: 'field' }, h('label', {}, 'Impact speed', h('span', { class: 'unit' }, 'km/h')), numInput('speed_kmh', v.speed_kmh ?? 50, { id: 'opt-speed' }), speedNote),
 		h('div', { class: 'field' }, h('label', { title: 'the car\'s own mass; the model is scaled to it' }, 'Vehicle mass', h('span', { class: 'unit' }, 'kg')),
 			numInput('vehicle_mass_kg', shortNum(v.vehicle_mass_kg ?? model.vehicle_mass_kg), { id: 'opt-mass' })),
 		h('fieldset', { class: 'field' }, h('legend', {}, 'Variables (design factors)'),
@@ -249,6 +253,7 @@ function casesFieldset(models, v, onChange) {
 		adaptiveRow);
 	adaptiveRow.hidden = !rows.length;
 	list.replaceChildren(...rows.map(r => r.el));
+	queueMicrotask(onChange);
 	return { el, read: () => rows.map(readRow), names: () => rows.map(r => r.name.value.trim()).filter(Boolean) };
 }
 

@@ -1401,6 +1401,7 @@ try {
 		assert(/duplicate/.test(await dup.textContent()), `duplicate: ${await dup.textContent()}`);
 		await page.click('#opt-example-cases');
 		assert((await page.$$('#opt-cases .lc-case')).length === 4, 'the example set is not 4 cases');
+		assert(await page.isVisible('#opt-speed-note'), 'the impact speed does not say each case has its own');
 		await page.selectOption('[data-field="objectives.1"]', '');
 		await page.selectOption('[data-field="objectives.0.over"]', 'max');
 		await page.fill('[data-field="constraints.hic15"]', '2000');
