@@ -38,7 +38,7 @@
 #include "../study/robustness.h"
 
 static const char *const rob_keys[] = {"uncertainty", "samples", "method",
-	"seed", "limits", "surface", "surface_points", "note", NULL};
+	"seed", "limits", "surface", "surface_points", "sample_metrics", "note", NULL};
 
 static int cmp_input(const void *a, const void *b)
 {
@@ -151,6 +151,45 @@ static int parse_limits(json_t *l, struct rob_problem *p, struct err *e)
 	return 0;
 }
 
+/* "sample_metrics": [NAME, ...], at most ROB_MAX_KEEP, no repeats: the
+ * metrics whose value at each sample the result lists (with the inputs'
+ * values), for the model's samples only and at most ROB_MAX_KEPT_ROWS of
+ * them (the statistics' rows). */
+static int parse_keep(json_t *l, struct rob_problem *p, struct err *e)
+{
+	long rows = p->method == UQ_SOBOL ? 2L * p->samples : p->samples;
+
+	if (!l)
+		return 0;
+	if (!json_is_array(l) || !json_array_size(l) || json_array_size(l) > ROB_MAX_KEEP)
+		return err_field(e, ERR_BAD_INPUT, "sample_metrics", "'sample_metrics' "
+				 "must be an array of 1 to %d metric names", ROB_MAX_KEEP);
+	if (p->on_surface)
+		return err_field(e, ERR_UNUSABLE, "sample_metrics", "'sample_metrics' "
+				 "applies only to samples of the model, not with 'surface'");
+	if (rows > ROB_MAX_KEPT_ROWS)
+		return err_field(e, ERR_UNUSABLE, "sample_metrics", "'sample_metrics' "
+				 "lists at most %d samples; this problem has %ld (reduce "
+				 "'samples')", ROB_MAX_KEPT_ROWS, rows);
+	for (size_t i = 0; i < json_array_size(l); i++) {
+		const char *name = json_string_value(json_array_get(l, i));
+		char f[48];
+		int k = -1;
+		snprintf(f, sizeof(f), "sample_metrics[%zu]", i);
+		for (int j = 0; name && metric_names[j]; j++)
+			if (!strcmp(metric_names[j], name))
+				k = j;
+		if (k < 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s' must name a metric", f);
+		for (int j = 0; j < p->n_keep; j++)
+			if (p->keep[j] == k)
+				return err_field(e, ERR_UNUSABLE, f, "'%s': '%s' is listed "
+						 "twice", f, name);
+		p->keep[p->n_keep++] = k;
+	}
+	return 0;
+}
+
 /* A canonical scenario lists every parameter, as the user had set them
  * all; a parameter that equals the value the model derives from the
  * vehicle mass is taken as that default again, so a scattered
@@ -250,7 +289,8 @@ static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
 					 (long long)json_integer_value(v));
 		p->samples = (int)json_integer_value(v);
 	}
-	if (parse_surface(body, p, e))
+	if (parse_surface(body, p, e) ||
+	    parse_keep(json_object_get(body, "sample_metrics"), p, e))
 		return -1;
 	if (p->on_surface ? (long)p->samples * (p->method == UQ_SOBOL ? p->n_in + 2 : 1) >
 			    ROB_MAX_RUNS : rob_planned(p) > ROB_MAX_RUNS)
@@ -288,6 +328,12 @@ static json_t *rob_validate(json_t *body, struct err *e)
 		json_object_set_new(out, "surface", json_string(surf_kind_name(p->surface)));
 		json_object_set_new(out, "surface_points", json_integer(p->surface_points));
 	}
+	if (p->n_keep) {
+		l = json_array();
+		for (int i = 0; i < p->n_keep; i++)
+			json_array_append_new(l, json_string(metric_names[p->keep[i]]));
+		json_object_set_new(out, "sample_metrics", l);
+	}
 	if (p->n_lim) {
 		l = json_array();
 		for (int i = 0; i < p->n_lim; i++)
@@ -322,6 +368,29 @@ static json_t *num(double v)
 static json_t *pair(const double *v)
 {
 	return json_pack("[oo]", num(v[0]), num(v[1]));
+}
+
+/* "samples": {"rows", "inputs": {field: [...]}, "metrics": {m: [...]}},
+ * the statistics' rows (A and B of a Saltelli design), null where a run
+ * failed. */
+static json_t *samples_json(const struct rob_problem *p, const struct rob_result *r)
+{
+	int rows = p->method == UQ_SOBOL ? 2 * p->samples : r->n_rows;
+	json_t *in = json_object(), *ms = json_object();
+
+	for (int i = 0; i < p->n_in; i++) {
+		json_t *a = json_array();
+		for (int k = 0; k < rows; k++)
+			json_array_append_new(a, num(r->x[(size_t)k * p->n_in + i]));
+		json_object_set_new(in, p->in[i].field, a);
+	}
+	for (int j = 0; j < p->n_keep; j++) {
+		json_t *a = json_array();
+		for (int k = 0; k < rows; k++)
+			json_array_append_new(a, num(r->raw[(size_t)k * r->n_metrics + p->keep[j]]));
+		json_object_set_new(ms, metric_names[p->keep[j]], a);
+	}
+	return json_pack("{sisoso}", "rows", rows, "inputs", in, "metrics", ms);
 }
 
 static json_t *rob_encode(const void *problem, void *result, struct err *e)
@@ -382,6 +451,8 @@ static json_t *rob_encode(const void *problem, void *result, struct err *e)
 			json_array_append_new(w, json_string(r->warn[k]));
 		json_object_set_new(out, "warnings", w);
 	}
+	if (p->n_keep && r->x)
+		json_object_set_new(out, "samples", samples_json(p, r));
 	json_object_set_new(out, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(out, "failed", json_integer(r->n_failed));
 	if (r->first_failure)

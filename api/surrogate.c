@@ -783,8 +783,117 @@ static json_t *learned_fit_json(const struct opt_problem *s,
 	return o;
 }
 
-/* {"design", "responses", "d_efficiency", "fit"}: the doe output. */
-static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
+/* ---- the learning surfaces' predictions for the views ----
+ * The web views cannot evaluate a kriging or RBF surface (its state is
+ * the design, the Cholesky factor, ...), so a study's result carries
+ * what they draw: through the point `at` (the optimum on the surfaces),
+ * a cut along each variable over the region (PRED_CUT points) and, in
+ * the study's answer, a PRED_GRID x PRED_GRID grid over each pair of the
+ * first PRED_GRID_VARS variables (the others at `at`); "sd" kriging's
+ * prediction deviation.  Values at 6 significant digits. */
+enum { PRED_CUT = 41, PRED_GRID = 21, PRED_GRID_VARS = 6 };
+
+struct pred_at {
+	const double *lo, *hi;          /* the region the surfaces are coded over */
+	const double *x;                /* the point, the variables' units */
+	int grids;
+};
+
+static json_t *num6(double v)
+{
+	char b[32];
+
+	if (!isfinite(v))
+		return json_null();
+	snprintf(b, sizeof(b), "%.6g", v);
+	return json_real(strtod(b, NULL));
+}
+
+/* Predict sf at x (real units) into the arrays mean and sd (sd NULL for
+ * a surface without a deviation). */
+static void pred_add(const struct surface *sf, const struct pred_at *a, int n,
+		     const double *x, json_t *mean, json_t *sd)
+{
+	double u[OPTIM_MAX_VAR], s = NAN, y;
+
+	doe_encode(n, 1, a->lo, a->hi, x, u);
+	y = surf_predict(sf, u, &s);
+	json_array_append_new(mean, num6(y));
+	if (sd)
+		json_array_append_new(sd, num6(s));
+}
+
+/* {"x", "mean", "sd"} along variable i through a->x. */
+static json_t *pred_cut(const struct surface *sf, const struct pred_at *a, int n,
+			int i)
+{
+	double x[OPTIM_MAX_VAR];
+	json_t *xs = json_array(), *m = json_array();
+	json_t *sd = sf->kind == SURF_KRIGING ? json_array() : NULL;
+	json_t *o;
+
+	memcpy(x, a->x, sizeof(double) * n);
+	for (int k = 0; k < PRED_CUT; k++) {
+		x[i] = a->lo[i] + (a->hi[i] - a->lo[i]) * k / (PRED_CUT - 1);
+		json_array_append_new(xs, num6(x[i]));
+		pred_add(sf, a, n, x, m, sd);
+	}
+	o = json_pack("{soso}", "x", xs, "mean", m);
+	if (sd)
+		json_object_set_new(o, "sd", sd);
+	return o;
+}
+
+/* {"x": var a, "y": var b, "n", "mean": n*n (b outer), "sd"}. */
+static json_t *pred_grid(const struct opt_problem *s, const struct surface *sf,
+			 const struct pred_at *a, int ia, int ib)
+{
+	double x[OPTIM_MAX_VAR];
+	json_t *m = json_array(), *sd = sf->kind == SURF_KRIGING ? json_array() : NULL;
+	json_t *o;
+
+	memcpy(x, a->x, sizeof(double) * s->n_var);
+	for (int j = 0; j < PRED_GRID; j++)
+		for (int i = 0; i < PRED_GRID; i++) {
+			x[ia] = a->lo[ia] + (a->hi[ia] - a->lo[ia]) * i / (PRED_GRID - 1);
+			x[ib] = a->lo[ib] + (a->hi[ib] - a->lo[ib]) * j / (PRED_GRID - 1);
+			pred_add(sf, a, s->n_var, x, m, sd);
+		}
+	o = json_pack("{sssssiso}", "x", s->var[ia], "y", s->var[ib], "n", PRED_GRID,
+		      "mean", m);
+	if (sd)
+		json_object_set_new(o, "sd", sd);
+	return o;
+}
+
+static json_t *prediction_json(const struct opt_problem *s, const struct surface *sf,
+			       const struct pred_at *a)
+{
+	json_t *o = json_object(), *cuts = json_object();
+	int nv = s->n_var < PRED_GRID_VARS ? s->n_var : PRED_GRID_VARS;
+
+	json_object_set_new(o, "at", design_json(s, a->x));
+	json_object_set_new(o, "region", json_object());
+	for (int i = 0; i < s->n_var; i++) {
+		json_object_set_new(json_object_get(o, "region"), s->var[i],
+				    json_pack("[ff]", a->lo[i], a->hi[i]));
+		json_object_set_new(cuts, s->var[i], pred_cut(sf, a, s->n_var, i));
+	}
+	json_object_set_new(o, "cuts", cuts);
+	if (a->grids) {
+		json_t *g = json_array();
+		for (int ia = 0; ia < nv; ia++)
+			for (int ib = ia + 1; ib < nv; ib++)
+				json_array_append_new(g, pred_grid(s, sf, a, ia, ib));
+		json_object_set_new(o, "grids", g);
+	}
+	return o;
+}
+
+/* {"design", "responses", "d_efficiency", "fit"}: the doe output; with
+ * at, each kriging or RBF fit's "prediction" through at->x. */
+static json_t *doe_json(const struct opt_study *j, const struct surr_result *r,
+			const struct pred_at *at)
 {
 	json_t *d = json_array(), *y = json_array(), *fit = json_object();
 
@@ -799,6 +908,10 @@ static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 				    j->sp.sp.learn == SURF_QUADRATIC ?
 				    fit_json(&j->opt, &r->fit[i]) :
 				    learned_fit_json(&j->opt, r, i));
+	for (int i = 0; at && i < r->n_fit; i++)
+		if (r->surf[i].kind == SURF_KRIGING || r->surf[i].kind == SURF_RBF)
+			json_object_set_new(json_object_get(fit, metric_names[r->fit_metric[i]]),
+					    "prediction", prediction_json(&j->opt, &r->surf[i], at));
 	return json_pack("{sosososo}", "design", d, "responses", y,
 			 "d_efficiency", num(r->d_efficiency), "fit", fit);
 }
@@ -914,7 +1027,10 @@ static long invalid_runs(const struct surr_result *r)
 
 static json_t *result_json(const struct opt_study *j, const struct surr_result *r)
 {
-	json_t *o = doe_json(j, r), *failed = json_array();
+	const struct algo_result *a = &r->r;
+	struct pred_at at = {j->opt.lo, j->opt.hi, a->has_front && a->n_front ?
+			     a->front[0].x : a->has_best ? a->best.x : NULL, 1};
+	json_t *o = doe_json(j, r, at.x ? &at : NULL), *failed = json_array();
 
 	for (int k = 0; k < r->N; k++)
 		if (!r->ok[k])
@@ -974,7 +1090,9 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 							j->sp.sp.learn)));
 	for (int k = 0; k < r->n_iter; k++) {
 		const struct surr_iter *it = &r->iter[k];
-		json_t *io = doe_json(j, &it->res);
+		struct pred_at at = {it->lo, it->hi, it->res.r.has_best ?
+				     it->res.r.best.x : NULL, k == r->best_iter};
+		json_t *io = doe_json(j, &it->res, at.x ? &at : NULL);
 		json_object_set_new(io, "iteration", json_integer(k + 1));
 		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
 		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
@@ -1051,7 +1169,7 @@ int surrogate_parse(json_t *canonical, int doe_only, struct surr_job *j,
 json_t *surrogate_result_json(const struct opt_study *st, const struct surr_result *r)
 {
 	if (st->sp.doe_only)
-		return doe_json(st, r);
+		return doe_json(st, r, NULL);
 	return st->sp.sequential ? sequential_json(st, r) : result_json(st, r);
 }
 

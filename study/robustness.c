@@ -454,7 +454,10 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 	res->evaluations = r.runs_before + r.done -
 			   (res->resumed_at > 0 ? res->resumed_at : 0);
 	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
-	free(r.x);
+	if (p->on_surface)
+		free(r.x);
+	else
+		res->x = r.x;
 	free(r.ok);
 	pthread_mutex_destroy(&r.lock);
 	return res;
@@ -465,6 +468,7 @@ void rob_result_free(struct rob_result *r)
 	if (!r)
 		return;
 	free(r->raw);
+	free(r->x);
 	free(r->first_failure);
 	free(r->stats);
 	free(r->sobol);

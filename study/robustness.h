@@ -34,7 +34,7 @@
 #include "../optim/uq.h"
 
 enum { ROB_MAX_INPUTS = 16, ROB_MAX_LIMITS = 16, ROB_MAX_RUNS = 200000,
-       ROB_BOOTSTRAP = 200 };
+       ROB_BOOTSTRAP = 200, ROB_MAX_KEEP = 8, ROB_MAX_KEPT_ROWS = 20000 };
 
 struct rob_input {
 	char field[64];                  /* a field scenario_set takes */
@@ -61,6 +61,11 @@ struct rob_problem {
 	int on_surface;
 	enum surf_kind surface;
 	int surface_points;
+	/* "sample_metrics": the metrics (indices into metric_names[]) whose
+	 * value at each sample the result lists beside the inputs' (the
+	 * encoder's, api/robustness.c; the study ignores it) */
+	int n_keep;
+	int keep[ROB_MAX_KEEP];
 };
 
 /* The runs p plans: N, or N (d + 2) for sobol; surface_points on a
@@ -75,6 +80,9 @@ struct rob_prob {
 struct rob_result {
 	int n_rows, n_metrics;           /* n_metrics: every named metric */
 	double *raw;                     /* n_rows * n_metrics, NAN failed */
+	double *x;                       /* n_rows * n_in, the inputs' values
+					  * of the model's runs (NULL on a
+					  * surface) */
 	int n_failed, n_invalid;
 	char *first_failure;             /* malloc'd reason, or NULL */
 	struct uq_stats *stats;          /* n_metrics */
