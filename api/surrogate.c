@@ -790,7 +790,8 @@ static json_t *learned_fit_json(const struct opt_problem *s,
  * a cut along each variable over the region (PRED_CUT points) and, in
  * the study's answer, a PRED_GRID x PRED_GRID grid over each pair of the
  * first PRED_GRID_VARS variables (the others at `at`); "sd" kriging's
- * prediction deviation.  Values at 6 significant digits. */
+ * prediction deviation ("at_mean", "at_sd" at the point itself).  Values
+ * at 6 significant digits. */
 enum { PRED_CUT = 41, PRED_GRID = 21, PRED_GRID_VARS = 6 };
 
 struct pred_at {
@@ -872,7 +873,14 @@ static json_t *prediction_json(const struct opt_problem *s, const struct surface
 	json_t *o = json_object(), *cuts = json_object();
 	int nv = s->n_var < PRED_GRID_VARS ? s->n_var : PRED_GRID_VARS;
 
+	double u[OPTIM_MAX_VAR], sd = NAN, y;
+
+	doe_encode(s->n_var, 1, a->lo, a->hi, a->x, u);
+	y = surf_predict(sf, u, &sd);
 	json_object_set_new(o, "at", design_json(s, a->x));
+	json_object_set_new(o, "at_mean", num6(y));
+	if (sf->kind == SURF_KRIGING)
+		json_object_set_new(o, "at_sd", num6(sd));
 	json_object_set_new(o, "region", json_object());
 	for (int i = 0; i < s->n_var; i++) {
 		json_object_set_new(json_object_get(o, "region"), s->var[i],

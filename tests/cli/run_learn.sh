@@ -67,6 +67,7 @@ for res, krig in ((r, True), (q, False)):
     at = res[\"best\"][\"design\"]
     for m, f in res[\"fit\"].items():
         p = f[\"prediction\"]; pred = res[\"best\"][\"predicted\"][m]
+        ok &= abs(p[\"at_mean\"] - pred) <= 1e-5 * abs(pred) and (\"at_sd\" in p) == krig
         ok &= len(p[\"grids\"]) == 6 and all(len(g[\"mean\"]) == g[\"n\"] ** 2 for g in p[\"grids\"])
         for v, c in p[\"cuts\"].items():
             lo, hi = p[\"region\"][v]; i = min(range(len(c[\"x\"])), key=lambda k: abs(c[\"x\"][k] - at[v]))
