@@ -290,3 +290,73 @@ export function contour(el, opts) {
 	Object.assign(el.dataset, { min: String(lo), max: String(hi), levels: String(nl) });
 	return svg;
 }
+
+// ---- a learning surface's predictions, as the daemon gives them ----
+
+// A kriging or RBF fit carries "prediction": {at, at_mean, at_sd, region,
+// cuts: {var: {x, mean, sd}}, grids: [{x, y, n, mean, sd}]} (the browser
+// cannot evaluate those surfaces).  The grid over factors vx and vy (in
+// either order) as a function of a design, reading the node nearest to
+// it, and its cells per side (contour's N, so that the contour's nodes are
+// the daemon's): {f, N}, or null when the result has no such grid.
+// layer: 'mean' or 'sd'.
+export function gridSurface(fit, vx, vy, layer) {
+	const p = fit && fit.prediction;
+	const g = p && (p.grids || []).find(q => (q.x === vx && q.y === vy) || (q.x === vy && q.y === vx));
+	if (!g || !Array.isArray(g[layer])) return null;
+	const n = g.n, [ax0, ax1] = p.region[g.x], [ay0, ay1] = p.region[g.y];
+	const idx = (v, lo, hi) => Math.max(0, Math.min(n - 1, Math.round((v - lo) / (hi - lo) * (n - 1))));
+	const f = x => {
+		const v = g[layer][idx(x[g.y], ay0, ay1) * n + idx(x[g.x], ax0, ax1)];
+		return v == null ? NaN : v;
+	};
+	return { f, N: n - 1 };
+}
+
+// A 1-D cut through the optimum: el container; opts {x: [values], mean,
+// sd (or null), at (the factor's value at the optimum), atMean, verified
+// (the real run's value there, or null), xLabel, valueLabel, title}.
+// Draws the prediction, its ±2 sd band (kriging) and the optimum.  Sets
+// el.dataset.points, .band ('1' with a band), .bandMax (the largest 2 sd).
+export function cutPlot(el, o) {
+	el.replaceChildren();
+	const W = Math.max(320, Math.min(760, el.clientWidth || 560)), H = 280;
+	const m = { l: 64, r: 16, t: 30, b: 46 };
+	const svg = s('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}`, class: 'cut', role: 'img', 'font-family': 'system-ui, sans-serif' }, el);
+	const band = Array.isArray(o.sd) && o.sd.some(Number.isFinite);
+	const lo = o.mean.map((v, i) => (band ? v - 2 * o.sd[i] : v)), hi = o.mean.map((v, i) => (band ? v + 2 * o.sd[i] : v));
+	const ys = [...lo, ...hi, o.atMean, o.verified].filter(Number.isFinite);
+	let y0 = Math.min(...ys), y1 = Math.max(...ys);
+	const pad = (y1 - y0) * 0.06 || Math.abs(y0) * 0.01 || 1;
+	y0 -= pad; y1 += pad;
+	const x0 = o.x[0], x1 = o.x[o.x.length - 1];
+	const px = v => m.l + (v - x0) / (x1 - x0 || 1) * (W - m.l - m.r), py = v => H - m.b - (v - y0) / (y1 - y0) * (H - m.t - m.b);
+	const g = s('g', { class: 'cut-axes' }, svg);
+	for (const v of ticks(x0, x1, 5)) text(g, px(v), H - m.b + 16, label(v), { 'text-anchor': 'middle' });
+	for (const v of ticks(y0, y1, 5)) {
+		s('line', { x1: m.l, x2: W - m.r, y1: py(v), y2: py(v), stroke: INK.grid }, g);
+		text(g, m.l - 6, py(v) + 4, label(v), { 'text-anchor': 'end' });
+	}
+	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, fill: 'none', stroke: INK.axis }, svg);
+	const bold = { 'text-anchor': 'middle', 'font-weight': 600, 'font-size': 12, fill: INK.text };
+	text(svg, (m.l + W - m.r) / 2, H - 8, o.xLabel, bold);
+	const cy = (m.t + H - m.b) / 2;
+	text(svg, 14, cy, o.valueLabel, { ...bold, transform: `rotate(-90 14 ${cy})` });
+	const ok = o.x.map((_, i) => Number.isFinite(o.mean[i]));
+	const path = (arr, idx) => idx.filter(i => ok[i]).map((i, k) => `${k ? 'L' : 'M'}${px(o.x[i]).toFixed(1)},${py(arr[i]).toFixed(1)}`).join('');
+	const fwd = o.x.map((_, i) => i);
+	if (band) {
+		const d = path(hi, fwd) + path(lo, fwd.slice().reverse()).replace(/^M/, 'L') + 'Z';
+		s('path', { d, fill: ROLE.vehicle, 'fill-opacity': 0.18, stroke: 'none', class: 'cut-band' }, svg);
+	}
+	s('path', { d: path(o.mean, fwd), fill: 'none', stroke: ROLE.vehicle, 'stroke-width': 2, class: 'cut-mean' }, svg);
+	if (Number.isFinite(o.atMean)) optMark(svg, px(o.at), py(o.atMean), 6, 'cut-opt');
+	if (Number.isFinite(o.verified)) {
+		const c = s('circle', { cx: px(o.at), cy: py(o.verified), r: 4.5, fill: INK.text, class: 'cut-ver' }, svg);
+		s('title', {}, c).textContent = 'the verified run';
+	}
+	if (o.title) text(svg, m.l, 18, o.title, { 'font-weight': 600, fill: INK.text, 'font-size': 12 });
+	const widths = band ? o.sd.filter(Number.isFinite).map(v => 2 * v) : [];
+	Object.assign(el.dataset, { points: String(ok.filter(Boolean).length), band: band ? '1' : '0', bandMax: widths.length ? String(Math.max(...widths)) : '' });
+	return svg;
+}

@@ -1,16 +1,20 @@
-// view_studies.js - surrogate studies (SPEC 10): a problem with
-// "strategy": "surrogate" submitted as an optimisation job; the design of
-// experiments as a table (failed points marked), the fit statistics per
-// response, and the optimum predicted on the surfaces beside the verified
-// run, the design as a scatter matrix, and the contour of a fitted surface
-// over two factors (the others at the optimum, a slider each).  The job id
-// goes into the hash, so a URL reopens a finished study.
+// view_studies.js - surrogate studies: a problem with "strategy":
+// "surrogate" (one stage) or "sequential" (regions that pan and zoom)
+// submitted as an optimisation job; the study's warnings, predicted vs
+// verified per verified point (per iteration), the iterations and their
+// regions, the fit statistics per response, a cut through the optimum
+// with the surface's ±2 sd band, the contour of a fitted surface over two
+// factors (a polynomial evaluated here, the others at the optimum with a
+// slider each; kriging and RBF from the daemon's grid at the optimum),
+// the design as a scatter matrix and as a table.  The job id goes into the
+// hash, so a URL reopens a finished study.
 import { api } from './api.js';
 import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { metricLabel } from './result.js';
-import { surfaceOf, scatterMatrix, contour } from './surface.js';
+import { surfaceOf, gridSurface, scatterMatrix, contour } from './surface.js';
 import { problemFields } from './optform.js';
+import { stageOf, warningsCard, pvvCard, iterationsCard, cutCard } from './study_cards.js';
 
 const EXAMPLE = {
 	model: 'kamal_eidv', vehicle_mass_kg: 1500, speed_kmh: 56,
@@ -27,10 +31,15 @@ function table(head, rows, id) {
 }
 
 function summary(r) {
-	const items = [['design', `${r.design_type}, ${r.design.length} points`], ['surface', r.surface],
-		['D-efficiency', fmt(r.d_efficiency, 3)], ['algorithm', r.algorithm],
-		['evaluations', `${r.evaluations} real runs`], ['failed points', String(r.failed.length)],
-		['wall', `${fmt(r.wall_s, 3)} s`]];
+	const st = stageOf(r), seq = st !== r;
+	const items = seq ? [['strategy', `sequential, ${r.iterations.length} iterations`], ['answer', `iteration ${r.best_iteration}`],
+		['design', `${r.design_type}, ${st.design.length} points an iteration`], ['surface', r.surface],
+		['D-efficiency', fmt(st.d_efficiency, 3)], ['algorithm', r.algorithm], ['evaluations', `${r.evaluations} real runs`],
+		['stop', r.stop || '—'], ['wall', `${fmt(r.wall_s, 3)} s`]]
+		: [['design', `${r.design_type}, ${r.design.length} points`], ['surface', r.surface],
+			['D-efficiency', fmt(r.d_efficiency, 3)], ['algorithm', r.algorithm],
+			['evaluations', `${r.evaluations} real runs`], ['failed points', String(r.failed.length)],
+			['wall', `${fmt(r.wall_s, 3)} s`]];
 	return h('dl', { class: 'kv', id: 'studies-summary' }, items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', { dataset: { key: k } }, v)]));
 }
 
@@ -40,29 +49,10 @@ function fitTable(r) {
 	return table(['response', 'R²', 'adjusted R²', 'predicted R²', 'RMSE', 'PRESS'], rows, 'studies-fit');
 }
 
-// The optimum (or each front point): predicted on the surfaces vs verified.
-function compareTable(r) {
-	const pts = r.front || (r.best ? [r.best] : []);
-	const rows = [];
-	pts.forEach((p, i) => {
-		for (const [m, pred] of Object.entries(p.predicted || {})) {
-			const ver = p.metrics ? p.metrics[m] : null;
-			const err = ver != null && ver !== 0 ? 100 * (pred - ver) / Math.abs(ver) : null;
-			rows.push(h('tr', { dataset: { metric: m, point: String(i) } }, h('td', {}, pts.length > 1 ? `#${i} ${m}` : m),
-				h('td', { class: 'num pred' }, fmt(pred)), h('td', { class: 'num ver' }, ver == null ? '—' : fmt(ver)),
-				h('td', { class: 'num' }, err == null ? '—' : `${fmt(err, 2)} %`)));
-		}
-	});
-	const t = table(['metric', 'predicted', 'verified', 'surface error'], rows, 'studies-compare');
-	const d = pts.length === 1 ? h('p', { class: 'sub' }, 'at ', Object.entries(pts[0].design).map(([k, v]) => `${k} ${fmt(v, 4)}`).join(', '),
-		pts[0].feasible === false ? ' — verified infeasible' : '') : '';
-	return h('div', {}, t, d);
-}
-
 function designTable(r) {
 	const vars = Object.keys(r.design[0] || {});
 	const mets = Object.keys(r.fit);
-	const bad = new Map(r.failed.map(f => [f.index, f.reason]));
+	const bad = new Map((r.failed || []).map(f => [f.index, f.reason]));
 	const rows = r.design.map((x, i) => h('tr', { class: bad.has(i) ? 'failed' : '', title: bad.get(i) || '' },
 		h('td', { class: 'num' }, String(i)), vars.map(v => h('td', { class: 'num' }, fmt(x[v], 4))),
 		mets.map(m => h('td', { class: 'num' }, r.responses[i] ? fmt(r.responses[i][m]) : 'failed'))));
@@ -73,17 +63,19 @@ function designTable(r) {
 // (the surface's terms name them: surface.js), their bounds, axis labels in their
 // units, the design points and the optimum.
 async function context(r, problem) {
-	const bounds = problem.variables || {};
-	const vars = Object.keys(bounds);
+	const st = stageOf(r);
+	const vars = Object.keys(problem.variables || {});
+	// a sequential study's surfaces live in its best iteration's region
+	const bounds = st.region || problem.variables || {};
 	const models = await api.models().catch(() => []);
 	const model = models.find(m => m.id === problem.model);
 	const unit = v => {
 		const f = model && model.design.find(d => d.name === v);
 		return f && f.unit ? (f.unit === '1' ? '–' : f.unit) : '';
 	};
-	const pts = r.front || (r.best ? [r.best] : []);
-	const optimum = pts.length ? pts[0].design : r.best_design_point ? r.best_design_point.design : null;
-	return { r, vars, bounds, optimum, label: v => (unit(v) ? `${v} (${unit(v)})` : v) };
+	const pts = st.front || (st.best ? [st.best] : []);
+	const optimum = pts.length ? pts[0].design : st.best_design_point ? st.best_design_point.design : null;
+	return { r: st, vars, bounds, optimum, label: v => (unit(v) ? `${v} (${unit(v)})` : v) };
 }
 
 function select(id, names, value, labelOf) {
@@ -124,42 +116,74 @@ function sliders(ctx, fixed, axes, onInput) {
 	});
 }
 
+// The surface of the contour: a polynomial evaluated here (sliders move
+// the other factors), or a kriging / RBF surface from the daemon's grid at
+// the optimum (layer 'mean' or 'sd').  {f, N, learned} or throws.
+function contourSurface(ctx, fit, x, y, layer) {
+	if (!fit.prediction) return { f: surfaceOf(fit, ctx.vars, ctx.bounds), N: 60, learned: false };
+	const g = gridSurface(fit, x, y, layer);
+	if (!g) throw new Error(`the study's result has no ${fit.surface} grid over ${x} and ${y} (grids cover the first six factors)`);
+	return { ...g, learned: true };
+}
+
+function surfaceHead(fit, f, optimum, r, met) {
+	const learned = !!fit.prediction;
+	const v = learned ? fit.prediction.at_mean : optimum ? f(optimum) : null;
+	const pred = r.best && r.best.predicted ? r.best.predicted[met] : null;
+	return { v, text: v == null ? '' : `surface at the optimum: ${fmt(v, 6)}${pred != null ? ` (the study's prediction: ${fmt(pred, 6)})` : ''}` };
+}
+
 // The contour of one metric's surface over two factors.
 function surfaceCard(ctx, box) {
 	const { r, vars, bounds, optimum } = ctx;
 	const mets = Object.keys(r.fit);
 	const met = select('studies-surface-metric', mets, mets[0], metricLabel);
 	const ax = select('studies-surface-x', vars, vars[0]), ay = select('studies-surface-y', vars, vars[1] || vars[0]);
+	const layer = select('studies-surface-layer', ['mean', 'sd'], 'mean', l => (l === 'mean' ? 'prediction' : 'its standard deviation'));
+	const layerBox = h('label', { hidden: true }, ' show ', layer);
 	const plot = h('div', { id: 'studies-surface' }), slBox = h('div', { id: 'studies-sliders' });
 	const atOpt = h('p', { id: 'studies-surface-opt', class: 'sub' });
 	const centre = Object.fromEntries(vars.map(v => [v, (bounds[v][0] + bounds[v][1]) / 2]));
-	let fixed = { ...centre, ...(optimum || {}) }, f = null, frame = 0;
+	let fixed = { ...centre, ...(optimum || {}) }, frame = 0;
 	const draw = () => {
 		frame = 0;
 		if (ax.value === ay.value) { plot.replaceChildren(h('p', { class: 'sub' }, 'pick two different factors')); return; }
+		let sf;
+		try { sf = contourSurface(ctx, r.fit[met.value], ax.value, ay.value, layer.value); } catch (e) {
+			plot.replaceChildren(h('div', { class: 'banner bad' }, e.message));
+			return;
+		}
 		const rest = vars.filter(v => v !== ax.value && v !== ay.value).map(v => `${v} ${fmt(fixed[v], 4)}`).join(', ');
-		contour(plot, { f, x: ax.value, y: ay.value, bounds, fixed, label: ctx.label, optimum, valueLabel: metricLabel(met.value),
-			title: `${metricLabel(met.value)} on the surface${rest ? ` at ${rest}` : ''}`,
+		const what = layer.value === 'sd' ? `sd of ${metricLabel(met.value)}` : metricLabel(met.value);
+		contour(plot, { f: sf.f, N: sf.N, x: ax.value, y: ay.value, bounds, fixed, label: ctx.label, optimum, valueLabel: what,
+			title: `${what} on the surface${rest ? ` at ${rest}` : ''}`,
 			points: r.design.map((x, i) => ({ x, failed: !r.responses[i] })) });
+		plot.dataset.layer = layer.value;
 	};
 	const redraw = () => { if (!frame) frame = requestAnimationFrame(draw); };
 	const rebuild = () => {
+		const fit = r.fit[met.value];
+		let f = null;
+		layerBox.hidden = !(fit.prediction && fit.prediction.at_sd !== undefined);
+		if (layerBox.hidden) layer.value = 'mean';
 		try {
-			f = surfaceOf(r.fit[met.value], vars, bounds);
+			if (!fit.prediction) f = surfaceOf(fit, vars, bounds);
 		} catch (e) {
 			plot.replaceChildren(h('div', { class: 'banner bad' }, e.message));
 			return;
 		}
-		fixed = { ...centre, ...(optimum || {}) };
-		slBox.replaceChildren(...sliders(ctx, fixed, [ax.value, ay.value], redraw));
-		const v = optimum ? f(optimum) : null, pred = optimum && r.best && r.best.predicted ? r.best.predicted[met.value] : null;
-		atOpt.dataset.value = v == null ? '' : String(v);
-		atOpt.textContent = v == null ? '' : `surface at the optimum: ${fmt(v, 6)}${pred != null ? ` (the study's prediction: ${fmt(pred, 6)})` : ''}`;
+		fixed = { ...centre, ...(optimum || {}), ...(fit.prediction ? fit.prediction.at : {}) };
+		slBox.replaceChildren(...(fit.prediction ? [h('p', { class: 'sub' }, `a ${fit.surface} surface: drawn from the daemon's grid with the other factors at the optimum (no sliders)`)]
+			: sliders(ctx, fixed, [ax.value, ay.value], redraw)));
+		const head = surfaceHead(fit, f, optimum, r, met.value);
+		atOpt.dataset.value = head.v == null ? '' : String(head.v);
+		atOpt.textContent = head.text;
 		draw();
 	};
 	for (const el of [met, ax, ay]) el.addEventListener('change', rebuild);
+	layer.addEventListener('change', draw);
 	const reset = h('button', { type: 'button', id: 'studies-surface-reset', onclick: rebuild }, 'others at the optimum');
-	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', met), h('label', {}, ' across ', ax), h('label', {}, ' up ', ay)),
+	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', met), h('label', {}, ' across ', ax), h('label', {}, ' up ', ay), layerBox),
 		plot, atOpt, slBox, vars.length > 2 ? reset : '');
 	if (vars.length < 2) { plot.replaceChildren(h('p', { class: 'sub' }, 'one factor only: no contour')); return; }
 	rebuild();
@@ -187,9 +211,15 @@ export function mount(root) {
 		h('div', { class: 'field' }, h('label', { class: 'inline' }, asJson, ' edit the problem as JSON (advanced)')), jsonBox,
 		h('div', { class: 'form-error', hidden: true }), start);
 
-	function buildSurrogate(sv = {}) {
+	function buildSurrogate(sv = {}, strategy = 'surrogate') {
 		const d = sv.design || {};
+		const strat = h('select', { id: 'studies-strategy', dataset: { field: 'strategy' } },
+			[['surrogate', 'one stage'], ['sequential', 'sequential (regions that pan and zoom)']].map(([v, t]) => h('option', { value: v, selected: v === strategy }, t)));
+		const iters = h('div', { class: 'field', hidden: strategy !== 'sequential' }, h('label', {}, 'Iterations', h('span', { class: 'unit' }, 'at most')),
+			h('input', { type: 'number', class: 'num', id: 'studies-iterations-n', dataset: { field: 'surrogate.iterations' }, value: String(sv.iterations ?? 10) }));
+		strat.addEventListener('change', () => { iters.hidden = strat.value !== 'sequential'; });
 		surr.replaceChildren(h('legend', {}, 'Design of experiments and surface'),
+			h('div', { class: 'grid3' }, h('div', { class: 'field', style: { gridColumn: 'span 2' } }, h('label', {}, 'Strategy'), strat), iters),
 			h('div', { class: 'grid3' },
 				h('div', { class: 'field' }, h('label', {}, 'Design'), h('select', { id: 'studies-design-type', dataset: { field: 'surrogate.design.type' } },
 					DESIGNS.map(t => h('option', { value: t, selected: t === (d.type || 'd-optimal') }, t)))),
@@ -215,7 +245,7 @@ export function mount(root) {
 			delete keep.variables; delete keep.design; delete keep.vehicle_mass_kg;
 			build({ ...keep, model: e.target.value });
 		});
-		buildSurrogate(v.surrogate);
+		buildSurrogate(v.surrogate, v.strategy);
 	}
 
 	// the form's problem
@@ -227,10 +257,11 @@ export function mount(root) {
 		p.variables = Object.fromEntries(Object.entries(p.variables).sort((a, b) => rank(a[0]) - rank(b[0])));
 		for (const [k, v0] of unset) if (p[k] === v0) delete p[k];
 		const num = el => (el.value.trim() === '' ? '' : Number(el.value));
-		p.strategy = 'surrogate';
+		p.strategy = surr.querySelector('#studies-strategy').value;
 		p.surrogate = { design: { type: surr.querySelector('#studies-design-type').value, points: num(surr.querySelector('#studies-points')),
 			seed: num(surr.querySelector('#studies-seed')) }, surface: surr.querySelector('#studies-surface-type').value,
 			verify: surr.querySelector('#studies-verify').checked };
+		if (p.strategy === 'sequential') p.surrogate.iterations = num(surr.querySelector('#studies-iterations-n'));
 		return p;
 	}
 
@@ -241,27 +272,34 @@ export function mount(root) {
 	});
 	const bar = progressBar('idle');
 	bar.id = 'studies-progress';
-	const out = { sum: h('div'), fit: h('div'), cmp: h('div'), design: h('div', { class: 'table-wrap' }),
-		matrix: h('div'), surface: h('div') };
+	const out = { sum: h('div'), warn: h('div', { hidden: true }), fit: h('div'), cmp: h('div'), iters: h('div', { class: 'card', hidden: true }),
+		cut: h('div'), design: h('div', { class: 'table-wrap' }), matrix: h('div'), surface: h('div') };
 	root.append(h('section', { class: 'view view-studies' }, form,
 		h('div', { class: 'results-col' },
-			h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar, out.sum),
-			h('div', { class: 'card' }, h('h3', {}, 'Fit of the response surfaces'), out.fit),
-			h('div', { class: 'card' }, h('h3', {}, 'Optimum: predicted vs verified'), out.cmp),
-			h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum (sliders)')), out.surface),
+			h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar, out.warn, out.sum),
+			h('div', { class: 'card' }, h('h3', {}, 'Predicted vs verified', h('span', { class: 'sub' }, 'every verified point')), out.cmp),
+			out.iters,
+			h('div', { class: 'card' }, h('h3', {}, 'Fit of the response surfaces', h('span', { class: 'sub', id: 'studies-fit-of' })), out.fit),
+			h('div', { class: 'card' }, h('h3', {}, 'Through the optimum', h('span', { class: 'sub' }, 'one factor moved, the surface\'s uncertainty band')), out.cut),
+			h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum')), out.surface),
 			h('div', { class: 'card' }, h('h3', {}, 'Design: scatter matrix'), out.matrix),
 			h('div', { class: 'card' }, h('h3', {}, 'Design of experiments', h('span', { class: 'sub' }, 'failed points marked')), out.design))));
 
 	// The plots take the job's canonical problem (bounds, variable order).
 	async function show(r, jid) {
-		if (!r || !r.design) return;
+		const st = r ? stageOf(r) : null;
+		if (!st || !st.design) return;
 		out.sum.replaceChildren(summary(r));
-		out.fit.replaceChildren(fitTable(r));
-		out.cmp.replaceChildren(compareTable(r));
-		out.design.replaceChildren(designTable(r));
+		warningsCard(out.warn, r);
+		out.fit.replaceChildren(fitTable(st));
+		root.querySelector('#studies-fit-of').textContent = st !== r ? `iteration ${st.iteration}'s (the answer's), over its region` : '';
+		pvvCard(out.cmp, r);
+		out.design.replaceChildren(designTable(st));
 		const job = jid ? await api.job(jid).catch(() => null) : null;
 		if (!job || !job.problem || signal.stop) return;
+		iterationsCard(out.iters, r, (job.problem.objectives || [])[0]);
 		const ctx = await context(r, job.problem);
+		cutCard(out.cut, ctx, st, st.front ? st.front[0] : st.best);
 		surfaceCard(ctx, out.surface);
 		matrixCard(ctx, out.matrix);
 	}
