@@ -27,7 +27,11 @@
  * {m: {field: {"first", "total", "first_ci95", "total_ci95"}}} (sobol),
  * "evaluations", "failed", "invalid_runs", "wall_s"}; on a surface also
  * "surface", "surface_points", "surface_fit": {m: {"surface", "r2_pred"}},
- * "samples_on_surface", and "warnings" where it is not to be believed.
+ * "samples_on_surface", and "warnings" where it is not to be believed;
+ * with "sample_metrics" [NAME, ...] (at most 8, the model's samples only,
+ * at most 20000 of them) "sample_values": {"rows", "inputs": {field:
+ * [...]}, "metrics": {m: [...]}}, each sample's inputs and those metrics
+ * (the statistics' rows: A and B of a Saltelli design).
  */
 #include <math.h>
 #include <stdio.h>
@@ -370,7 +374,7 @@ static json_t *pair(const double *v)
 	return json_pack("[oo]", num(v[0]), num(v[1]));
 }
 
-/* "samples": {"rows", "inputs": {field: [...]}, "metrics": {m: [...]}},
+/* "sample_values": {"rows", "inputs": {field: [...]}, "metrics": {m: [...]}},
  * the statistics' rows (A and B of a Saltelli design), null where a run
  * failed. */
 static json_t *samples_json(const struct rob_problem *p, const struct rob_result *r)
@@ -452,7 +456,7 @@ static json_t *rob_encode(const void *problem, void *result, struct err *e)
 		json_object_set_new(out, "warnings", w);
 	}
 	if (p->n_keep && r->x)
-		json_object_set_new(out, "samples", samples_json(p, r));
+		json_object_set_new(out, "sample_values", samples_json(p, r));
 	json_object_set_new(out, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(out, "failed", json_integer(r->n_failed));
 	if (r->first_failure)

@@ -1,5 +1,5 @@
 // app.js - the router: one view per hash route (#/run, #/results,
-// #/optimise, #/speeds, #/studies, #/tests, #/calibrate, #/sensitivity), each view's state in the hash's query so a URL
+// #/optimise, #/speeds, #/studies, #/robustness, #/tests, #/calibrate, #/sensitivity), each view's state in the hash's query so a URL
 // can be shared.
 import { parseHash } from './ui.js';
 import { api } from './api.js';
@@ -8,12 +8,13 @@ import * as results from './view_results.js';
 import * as optimise from './view_optimise.js';
 import * as speeds from './view_speeds.js';
 import * as studies from './view_studies.js';
+import * as robustness from './view_robustness.js';
 import * as tests from './view_tests.js';
 import * as calibrate from './view_calibrate.js';
 import * as sensitivity from './view_sensitivity.js';
 
-const VIEWS = { run, results, optimise, speeds, studies, tests, calibrate, sensitivity };
-const TITLES = { run: 'Run', results: 'Results', optimise: 'Optimise', speeds: 'Speeds', studies: 'Studies', tests: 'Tests', calibrate: 'Calibrate', sensitivity: 'Sensitivity' };
+const VIEWS = { run, results, optimise, speeds, studies, robustness, tests, calibrate, sensitivity };
+const TITLES = { run: 'Run', results: 'Results', optimise: 'Optimise', speeds: 'Speeds', studies: 'Studies', robustness: 'Robustness', tests: 'Tests', calibrate: 'Calibrate', sensitivity: 'Sensitivity' };
 let current = null;
 
 function route() {

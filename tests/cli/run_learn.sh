@@ -98,9 +98,9 @@ J
 timeout 60 "$B" robustness "$tmp/rs.json" --workers 2 >"$tmp/rs.out" 2>/dev/null
 check '$PY -c "
 import json, sys
-r = json.load(open(\"$tmp/rs.out\")); s = r[\"samples\"]; y = s[\"metrics\"][\"hic15\"]
+r = json.load(open(\"$tmp/rs.out\")); s = r[\"sample_values\"]; y = s[\"metrics\"][\"hic15\"]
 sp = s[\"inputs\"][\"speed_kmh\"]; ms = s[\"inputs\"][\"vehicle_mass_kg\"]
-ok = (s[\"rows\"] == 128 == len(y) == len(sp) and abs(sum(y) / len(y) - r[\"metrics\"][\"hic15\"][\"mean\"]) < 1e-9 * abs(r[\"metrics\"][\"hic15\"][\"mean\"])
+ok = (s[\"rows\"] == 128 == len(y) == len(sp) and r[\"samples\"] == 64 and abs(sum(y) / len(y) - r[\"metrics\"][\"hic15\"][\"mean\"]) < 1e-9 * abs(r[\"metrics\"][\"hic15\"][\"mean\"])
       and abs(sum(v > 30 for v in y) / len(y) - r[\"probabilities\"][0][\"p\"]) < 1e-12
       and 1350 <= min(ms) and max(ms) <= 1650 and abs(sum(sp) / len(sp) - 56) < 0.3)
 sys.exit(not ok)"' "robustness sample_metrics: samples whose mean and exceedance match the result"
