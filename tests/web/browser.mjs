@@ -1275,6 +1275,202 @@ try {
 		await shot('sensitivity');
 	});
 
+	// ---- room learnweb ----
+	// Issue 23's views: Studies shows a study's warnings, predicted vs
+	// verified per verified point (per iteration for a sequential study),
+	// the iterations' regions, a cut with kriging's ±2 sd band and kriging
+	// contours from the daemon's grid; the Robustness view (form, exceedance
+	// with its interval, histograms, Sobol' bars, the samples as CSV).
+	// the view drawn afresh at each width, then narrowed from the last to 800 px
+	const lwNoOverflow = async (sel, widths) => {
+		const url = page.url();
+		const check = async w => {
+			await page.waitForTimeout(250);
+			const sw = await page.evaluate(() => Math.max(document.documentElement.scrollWidth, document.body.scrollWidth));
+			assert(sw <= w, `${sel}: the page is ${sw} px wide at ${w}`);
+		};
+		for (const w of widths) {
+			await page.setViewportSize({ width: w, height: 900 });
+			await page.goto('about:blank');
+			await page.goto(url);
+			await page.waitForSelector(sel);
+			await check(w);
+		}
+		await page.setViewportSize({ width: 800, height: 900 });
+		await check(800);
+		await page.setViewportSize({ width: 1400, height: 1000 });
+	};
+	const lwSeq = { model: 'kamal_eidv', vehicle_mass_kg: 1500, speed_kmh: 56,
+		variables: { lambda2: [0.09, 0.11], mu2: [2.75, 4.12], lambda1: [0.27, 0.33], mu1: [1.8, 2.2] },
+		strategy: 'sequential', objectives: ['hic15'], algorithm: 'sqp', constraints: [{ metric: 'max_deformation_m', max: 0.215 }],
+		surrogate: { design: { type: 'd-optimal', points: 30, seed: 1 }, surface: 'kriging', verify: true } };
+	let lwSeqJob = null;
+
+	await test('studies: a sequential kriging study: predicted vs verified per iteration, the regions, the ±2 sd band, the kriging contour', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', lwSeq);
+		assert(job.status === 'done', `job ${job.status}: ${JSON.stringify(job.error)}`);
+		lwSeqJob = job;
+		const r = job.result, its = r.iterations, best = its.find(it => it.iteration === r.best_iteration);
+		assert(its.length >= 2, `${its.length} iterations`);
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${job.id}`);
+		await page.waitForSelector('#studies-pvv svg');
+		await page.waitForSelector('#studies-surface svg.contour');
+		// one point per iteration at (verified, predicted), a colour each
+		for (const it of its) {
+			const c = await page.$(`#studies-pvv g.sc-points[data-set="iteration ${it.iteration}"] circle.sc-pt`);
+			assert(c, `no point for iteration ${it.iteration}`);
+			const x = Number(await c.getAttribute('data-x')), y = Number(await c.getAttribute('data-y'));
+			assert(x === it.best.metrics.hic15 && y === it.best.predicted.hic15, `iteration ${it.iteration}: (${x}, ${y}) vs API (${it.best.metrics.hic15}, ${it.best.predicted.hic15})`);
+		}
+		const fills = await page.$$eval('#studies-pvv circle.sc-pt', cs => new Set(cs.map(c => c.getAttribute('fill') === '#fff' ? c.getAttribute('stroke') : c.getAttribute('fill'))).size);
+		assert(fills === Math.min(its.length, 8), `${fills} colours for ${its.length} iterations`);
+		// ±2 sd whiskers: one per iteration whose kriging sd at its optimum is > 0, 4 sd long
+		const withSd = its.filter(it => it.fit.hic15.prediction.at_sd > 0).length;
+		const nErr = await page.$$eval('#studies-pvv line.sc-err', l => l.length);
+		assert(nErr === withSd, `${nErr} whiskers, ${withSd} iterations with an sd`);
+		// the iterations: one row each, its region as the API's, the answer marked
+		const rows = await page.$$eval('#studies-iterations tbody tr', t => t.map(r => ({ it: Number(r.dataset.iteration), best: r.classList.contains('best'), region: r.querySelector('.region').textContent })));
+		assert(rows.length === its.length, `${rows.length} iteration rows`);
+		for (const it of its) {
+			const row = rows.find(q => q.it === it.iteration);
+			for (const [v, [lo, hi]] of Object.entries(it.region))
+				assert(row.region.includes(`${v} ${fmt(lo, 4)}–${fmt(hi, 4)}`), `iteration ${it.iteration}: region '${row.region}' lacks ${v} ${fmt(lo, 4)}–${fmt(hi, 4)}`);
+			assert(row.best === (it.iteration === r.best_iteration), `iteration ${it.iteration} best ${row.best}`);
+		}
+		// the cut through the optimum: the band is ±2 sd of the daemon's cut
+		for (const v of Object.keys(lwSeq.variables)) {
+			await page.selectOption('#studies-cut-var', v);
+			const cut = best.fit.hic15.prediction.cuts[v];
+			const d = await page.$eval('#studies-cut', el => ({ ...el.dataset }));
+			assert(d.band === '1' && Number(d.points) === cut.x.length, `cut ${v}: band ${d.band}, ${d.points} points`);
+			near(Number(d.bandMax), 2 * Math.max(...cut.sd), 1e-12, `cut ${v}: the widest band`);
+		}
+		assert(await page.$('#studies-cut path.cut-band'), 'no band drawn');
+		// the kriging contour: the daemon's grid over the first two factors, no sliders
+		const vars = Object.keys(job.problem.variables);
+		const g = best.fit.hic15.prediction.grids.find(q => q.x === vars[0] && q.y === vars[1]);
+		let dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
+		near(Number(dm.min), Math.min(...g.mean), 1e-12, 'contour min');
+		near(Number(dm.max), Math.max(...g.mean), 1e-12, 'contour max');
+		assert(!(await page.$('#studies-sliders input[type=range]')), 'sliders on a kriging surface drawn from a fixed grid');
+		await page.selectOption('#studies-surface-layer', 'sd');
+		dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
+		assert(dm.layer === 'sd', `layer ${dm.layer}`);
+		near(Number(dm.max), Math.max(...g.sd), 1e-12, 'sd contour max');
+		// the study's answer at its optimum is the surface's value there
+		near(Number(await page.getAttribute('#studies-surface-opt', 'data-value')), best.best.predicted.hic15, 1e-5, 'surface at the optimum');
+		await shot('studies-sequential');
+	});
+
+	await test('studies: the eidv wide box warns prominently; every front point predicted vs verified, the dropped hollow', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', { model: 'eidv', speed_kmh: 56, objectives: ['hic15', 'max_deformation_m'], algorithm: 'nsga2',
+			population: 24, generations: 40, seed: 1, variables: { lambda1: [0.1, 0.3], mu1: [0.1, 2], lambda2: [0.1, 0.3], mu2: [0.1, 5] },
+			strategy: 'surrogate', surrogate: { design: { type: 'd-optimal', points: 30, seed: 1 }, surface: 'quadratic', verify: true } });
+		assert(job.status === 'done', `job ${job.status}`);
+		const r = job.result, dropped = r.front_dropped || [];
+		assert(r.warnings && r.warnings.length, 'the wide box gave no warning');
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${job.id}`);
+		await page.waitForSelector('#studies-warnings li');
+		const shown = await page.$$eval('#studies-warnings li', l => l.map(x => x.textContent));
+		assert(JSON.stringify(shown) === JSON.stringify(r.warnings), `warnings ${JSON.stringify(shown).slice(0, 200)}`);
+		assert(await page.isVisible('#studies-warnings'), 'the warnings are not visible');
+		await page.waitForSelector('#studies-pvv svg');
+		const pts = await page.$$eval('#studies-pvv circle.sc-pt', cs => cs.map(c => ({ x: Number(c.dataset.x), y: Number(c.dataset.y), hollow: c.classList.contains('hollow') })));
+		assert(pts.length === r.front.length + dropped.length, `${pts.length} points, front ${r.front.length} + dropped ${dropped.length}`);
+		for (const p of [...r.front, ...dropped])
+			assert(pts.some(q => q.x === p.metrics.hic15 && q.y === p.predicted.hic15), `no point at (${p.metrics.hic15}, ${p.predicted.hic15})`);
+		const hollow = pts.filter(q => q.hollow).length, want = dropped.length + r.front.filter(p => p.feasible === false).length;
+		assert(hollow === want, `${hollow} hollow points, want ${want}`);
+		// the long table stays, collapsed
+		assert(!(await page.$eval('#studies-compare-box', d => d.open)), 'the compare table is not collapsed');
+		const rows = await page.$$eval('#studies-compare tbody tr', t => t.length);
+		assert(rows === (r.front.length + dropped.length) * Object.keys(r.fit).length, `${rows} compare rows`);
+		await lwNoOverflow('#studies-pvv svg', [800, 1400]);
+	});
+
+	await test('studies at 800 and 1400 px: a sequential study fits the window', async () => {
+		if (!lwSeqJob) throw new Skip('no sequential study');
+		await go(`/#/studies?job=${lwSeqJob.id}`);
+		await page.waitForSelector('#studies-surface svg.contour');
+		await lwNoOverflow('#studies-iterations', [800, 1400]);
+		await page.setViewportSize({ width: 800, height: 900 });
+		await shot('studies-sequential-800');
+		await page.setViewportSize({ width: 1400, height: 1000 });
+	});
+
+	let lwRob = null;
+	await test('robustness: the form runs a Sobol study; exceedance, histograms, Sobol bars and the CSV are the API\'s', async () => {
+		await go('/#/robustness');
+		await page.waitForSelector('#rob-start');
+		assert(await page.getAttribute('nav a[data-view="robustness"]', 'class') === 'active', 'no active Robustness nav entry');
+		await page.fill('#rob-samples', '128');
+		await page.click('#rob-start');
+		await page.waitForSelector('#rob-progress[data-status="done"]', { timeout: 120000 });
+		await page.waitForSelector('#rob-sobol svg');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body, r = job.result;
+		lwRob = job;
+		assert(job.problem.method === 'sobol' && job.problem.samples === 128, `problem ${JSON.stringify(job.problem).slice(0, 200)}`);
+		assert(JSON.stringify(job.problem.sample_metrics) === '["hic15","max_deformation_m"]', `sample_metrics ${job.problem.sample_metrics}`);
+		const sv = r.sample_values;
+		assert(sv && sv.rows === 256, `sample_values rows ${sv && sv.rows}`);
+		// the histograms count every sample kept
+		for (const m of ['hic15', 'max_deformation_m']) {
+			const d = await page.$eval(`.rob-hist[data-metric="${m}"]`, el => ({ ...el.dataset }));
+			const n = sv.metrics[m].filter(Number.isFinite).length, sum = d.counts.split(',').map(Number).reduce((a, b) => a + b, 0);
+			assert(Number(d.n) === n && sum === n, `${m}: histogram n ${d.n}, counts sum ${sum}, samples ${n}`);
+		}
+		// P(hic15 > 35): the API's, shown with its interval; and it is the fraction of the samples above
+		for (const p of r.probabilities) {
+			const row = await page.$(`#rob-prob g.rob-prob-row[data-metric="${p.metric}"]`);
+			assert(Number(await row.getAttribute('data-p')) === p.p, `${p.metric}: p ${await row.getAttribute('data-p')} vs ${p.p}`);
+			const t = await row.$eval('.rob-p-text', e => e.textContent);
+			assert(t.includes(fmt(p.p, 3)) && t.includes(`[${fmt(p.ci95[0], 3)}, ${fmt(p.ci95[1], 3)}]`), `${p.metric}: shown '${t}'`);
+			const above = sv.metrics[p.metric].filter(v => v > p.max).length / sv.rows;
+			near(above, p.p, 1e-12, `${p.metric}: the samples above ${p.max}`);
+			assert(p.ci95[0] <= p.p && p.p <= p.ci95[1], `${p.metric}: p outside its interval`);
+		}
+		// the Sobol bars are the API's indices
+		for (const [input, v] of Object.entries(r.sobol.hic15))
+			for (const k of ['first', 'total']) {
+				const val = Number(await page.getAttribute(`#rob-sobol rect.rob-sobol-bar[data-input="${input}"][data-kind="${k}"]`, 'data-value'));
+				assert(val === v[k], `sobol ${input} ${k}: ${val} vs ${v[k]}`);
+			}
+		assert(await page.$$eval('#rob-sobol path.rob-sobol-ci', p => p.length) === 2 * Object.keys(r.sobol.hic15).length, 'a Sobol interval missing');
+		// the samples as CSV: the inputs then the metrics, the result's mean
+		const csv = await page.evaluate(async () => (await fetch(document.querySelector('#rob-download').href)).text());
+		const lines = csv.trim().split('\n'), head = lines[0].split(',');
+		assert(JSON.stringify(head) === '["sample","speed_kmh","vehicle_mass_kg","hic15","max_deformation_m"]', `CSV header ${head}`);
+		assert(lines.length === sv.rows + 1, `${lines.length - 1} CSV rows`);
+		const col = lines.slice(1).map(l => Number(l.split(',')[3]));
+		near(col.reduce((a, b) => a + b, 0) / col.length, r.metrics.hic15.mean, 1e-9, 'CSV mean of hic15');
+		const stat = await page.textContent('#rob-stats tr[data-metric="hic15"] .mean');
+		assert(stat === fmt(r.metrics.hic15.mean), `mean shown ${stat}`);
+		await shot('robustness');
+		await lwNoOverflow('#rob-sobol svg', [800, 1400]);
+	});
+
+	await test('robustness: a study reopened from its URL shows its problem and result; a zero spread is refused at its input', async () => {
+		if (!lwRob) throw new Skip('no robustness study');
+		await page.goto('about:blank');
+		await go(`/#/robustness?job=${lwRob.id}`);
+		await page.waitForSelector('#rob-progress[data-status="done"]');
+		await page.waitForSelector('#rob-summary');
+		const dd = await page.textContent('#rob-summary dd[data-key="evaluations"]');
+		assert(dd.startsWith(`${lwRob.result.evaluations} `), `evaluations '${dd}'`);
+		assert(await page.inputValue('#rob-samples') === '128', 'samples not restored');
+		const fields = await page.$$eval('#rob-inputs .rob-field', s => s.map(e => e.value));
+		assert(JSON.stringify(fields) === JSON.stringify(Object.keys(lwRob.problem.uncertainty)), `inputs ${fields}`);
+		await page.fill('#rob-inputs .rob-input[data-field="uncertainty.speed_kmh"] .rob-b', '0');
+		await page.click('#rob-start');
+		const msg = await page.waitForSelector('.rob-input[data-field="uncertainty.speed_kmh"] .field-error');
+		assert(/uncertainty\.speed_kmh/.test(await msg.textContent()), `message '${await msg.textContent()}'`);
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
