@@ -53,6 +53,32 @@ export function extent(sets, key, log) {
 	return [lo - pad, hi + pad];
 }
 
+// Each set's line and points (with their whiskers) into svg; the points
+// as [{p, set, c (the circle), x, y (pixels)}].
+function drawSets(svg, sets, px, py, logY, opts) {
+	const hits = [];
+	for (const set of sets) {
+		const pts = set.points.filter(p => Number.isFinite(p.x) && Number.isFinite(p.y) && (!logY || p.y > 0));
+		const sorted = pts.slice().sort((a, b) => a.x - b.x);
+		if (sorted.length > 1 && set.line !== false)
+			s('polyline', { points: sorted.map(p => `${px(p.x)},${py(p.y)}`).join(' '), class: 'sc-line', stroke: set.color }, svg);
+		if (set.dots === false) continue;
+		const g = s('g', { class: 'sc-points', 'data-set': set.label }, svg);
+		for (const p of pts) {
+			if (Number.isFinite(p.yErr) && p.yErr > 0 && !logY)
+				s('line', { x1: px(p.x), x2: px(p.x), y1: py(p.y - p.yErr), y2: py(p.y + p.yErr), stroke: set.color, 'stroke-width': 1.5, class: 'sc-err' }, g);
+			// hollow: a point not to trust (infeasible or invalid)
+			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: p.hollow ? INK.paper : set.color, stroke: set.color,
+				class: p.hollow ? 'sc-pt hollow' : 'sc-pt', tabindex: 0, 'data-x': p.x, 'data-y': p.y }, g);
+			if (p.hollow) c.style.stroke = set.color;
+			c.addEventListener('focus', e => opts.onHover && opts.onHover(p, { clientX: c.getBoundingClientRect().x, clientY: c.getBoundingClientRect().y }, set));
+			c.addEventListener('keydown', e => { if (e.key === 'Enter') opts.onClick && opts.onClick(p, set); });
+			hits.push({ p, set, c, x: px(p.x), y: py(p.y) });
+		}
+	}
+	return hits;
+}
+
 // el: container.  sets: [{label, color, points: [{x, y, yErr, ...}], line
 // (false: no polyline through the points), dots (false: the line only,
 // no points)}]; a point's yErr draws a whisker y ± yErr.
@@ -88,26 +114,7 @@ export function scatter(el, sets, opts) {
 
 	// Points are found by the nearest one to the pointer (within 14 px), so
 	// close or overlapping points stay reachable.
-	const hits = [];
-	for (const set of sets) {
-		const pts = set.points.filter(p => Number.isFinite(p.x) && Number.isFinite(p.y) && (!logY || p.y > 0));
-		const sorted = pts.slice().sort((a, b) => a.x - b.x);
-		if (sorted.length > 1 && set.line !== false)
-			s('polyline', { points: sorted.map(p => `${px(p.x)},${py(p.y)}`).join(' '), class: 'sc-line', stroke: set.color }, svg);
-		if (set.dots === false) continue;
-		const g = s('g', { class: 'sc-points', 'data-set': set.label }, svg);
-		for (const p of pts) {
-			if (Number.isFinite(p.yErr) && p.yErr > 0 && !logY)
-				s('line', { x1: px(p.x), x2: px(p.x), y1: py(p.y - p.yErr), y2: py(p.y + p.yErr), stroke: set.color, 'stroke-width': 1.5, class: 'sc-err' }, g);
-			// hollow: a point not to trust (infeasible or invalid)
-			const c = s('circle', { cx: px(p.x), cy: py(p.y), r: 4.5, fill: p.hollow ? INK.paper : set.color, stroke: set.color,
-				class: p.hollow ? 'sc-pt hollow' : 'sc-pt', tabindex: 0, 'data-x': p.x, 'data-y': p.y }, g);
-			if (p.hollow) c.style.stroke = set.color;
-			c.addEventListener('focus', e => opts.onHover && opts.onHover(p, { clientX: c.getBoundingClientRect().x, clientY: c.getBoundingClientRect().y }, set));
-			c.addEventListener('keydown', e => { if (e.key === 'Enter') opts.onClick && opts.onClick(p, set); });
-			hits.push({ p, set, c, x: px(p.x), y: py(p.y) });
-		}
-	}
+	const hits = drawSets(svg, sets, px, py, logY, opts);
 	const nHollow = hits.filter(hp => hp.p.hollow).length;
 	if (nHollow) {
 		const lg = s('g', { class: 'sc-legend' }, svg);

@@ -192,44 +192,99 @@ function surfaceCard(ctx, box) {
 const DESIGNS = ['d-optimal', 'latin-hypercube', 'full-factorial'];
 const SURFACES = ['quadratic', 'linear', 'kriging', 'rbf', 'auto'];
 
-export function mount(root) {
-	const signal = { stop: false };
-	let models = [], model = null, read = null, varOrder = [], unset = [];
+// The surrogate's settings into the fieldset surr: the strategy (with the
+// sequential one's iterations), the design, the surface, verify.
+function surrogateFields(surr, sv = {}, strategy = 'surrogate') {
+	const d = sv.design || {};
+	const strat = h('select', { id: 'studies-strategy', dataset: { field: 'strategy' } },
+		[['surrogate', 'one stage'], ['sequential', 'sequential (regions that pan and zoom)']].map(([v, t]) => h('option', { value: v, selected: v === strategy }, t)));
+	const iters = h('div', { class: 'field', hidden: strategy !== 'sequential' }, h('label', {}, 'Iterations', h('span', { class: 'unit' }, 'at most')),
+		h('input', { type: 'number', class: 'num', id: 'studies-iterations-n', dataset: { field: 'surrogate.iterations' }, value: String(sv.iterations ?? 10) }));
+	strat.addEventListener('change', () => { iters.hidden = strat.value !== 'sequential'; });
+	surr.replaceChildren(h('legend', {}, 'Design of experiments and surface'),
+		h('div', { class: 'grid3' }, h('div', { class: 'field', style: { gridColumn: 'span 2' } }, h('label', {}, 'Strategy'), strat), iters),
+		h('div', { class: 'grid3' },
+			h('div', { class: 'field' }, h('label', {}, 'Design'), h('select', { id: 'studies-design-type', dataset: { field: 'surrogate.design.type' } },
+				DESIGNS.map(t => h('option', { value: t, selected: t === (d.type || 'd-optimal') }, t)))),
+			h('div', { class: 'field' }, h('label', {}, 'Points'), h('input', { type: 'number', class: 'num', id: 'studies-points', dataset: { field: 'surrogate.design.points' }, value: String(d.points ?? 30) })),
+			h('div', { class: 'field' }, h('label', {}, 'Seed'), h('input', { type: 'number', class: 'num', id: 'studies-seed', dataset: { field: 'surrogate.design.seed' }, value: String(d.seed ?? 1) }))),
+		h('div', { class: 'grid3' },
+			h('div', { class: 'field' }, h('label', {}, 'Surface'), h('select', { id: 'studies-surface-type', dataset: { field: 'surrogate.surface' } },
+				SURFACES.map(t => h('option', { value: t, selected: t === (sv.surface || 'quadratic') }, t)))),
+			h('div', { class: 'field' }, h('label', { class: 'inline' }, h('input', { type: 'checkbox', id: 'studies-verify', checked: sv.verify !== false }), ' verify the optimum'))));
+}
+
+
+// The settings surrogateFields shows, into the problem p.
+function readSurrogate(surr, p) {
+	const num = el => (el.value.trim() === '' ? '' : Number(el.value));
+	p.strategy = surr.querySelector('#studies-strategy').value;
+	p.surrogate = { design: { type: surr.querySelector('#studies-design-type').value, points: num(surr.querySelector('#studies-points')),
+		seed: num(surr.querySelector('#studies-seed')) }, surface: surr.querySelector('#studies-surface-type').value,
+		verify: surr.querySelector('#studies-verify').checked };
+	if (p.strategy === 'sequential') p.surrogate.iterations = num(surr.querySelector('#studies-iterations-n'));
+	return p;
+}
+
+// The results column: its cards' boxes in out.
+function resultsColumn(bar) {
+	const out = { sum: h('div'), warn: h('div', { hidden: true }), fit: h('div'), cmp: h('div'), iters: h('div', { class: 'card', hidden: true }),
+		cut: h('div'), design: h('div', { class: 'table-wrap' }), matrix: h('div'), surface: h('div') };
+	const col = h('div', { class: 'results-col' },
+		h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar, out.warn, out.sum),
+		h('div', { class: 'card' }, h('h3', {}, 'Predicted vs verified', h('span', { class: 'sub' }, 'every verified point')), out.cmp),
+		out.iters,
+		h('div', { class: 'card' }, h('h3', {}, 'Fit of the response surfaces', h('span', { class: 'sub', id: 'studies-fit-of' })), out.fit),
+		h('div', { class: 'card' }, h('h3', {}, 'Through the optimum', h('span', { class: 'sub' }, 'one factor moved, the surface\'s uncertainty band')), out.cut),
+		h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum')), out.surface),
+		h('div', { class: 'card' }, h('h3', {}, 'Design: scatter matrix'), out.matrix),
+		h('div', { class: 'card' }, h('h3', {}, 'Design of experiments', h('span', { class: 'sub' }, 'failed points marked')), out.design));
+	return { col, out };
+}
+
+// A study's result r (job jid) into the cards of out; the plots take the
+// job's canonical problem (bounds, variable order).
+async function showStudy(out, r, jid, signal) {
+	const st = r ? stageOf(r) : null;
+	if (!st || !st.design) return;
+	out.sum.replaceChildren(summary(r));
+	warningsCard(out.warn, r);
+	out.fit.replaceChildren(fitTable(st));
+	out.fit.parentNode.querySelector('#studies-fit-of').textContent = st !== r ? `iteration ${st.iteration}'s (the answer's), over its region` : '';
+	pvvCard(out.cmp, r);
+	out.design.replaceChildren(designTable(st));
+	const job = jid ? await api.job(jid).catch(() => null) : null;
+	if (!job || !job.problem || signal.stop) return;
+	iterationsCard(out.iters, r, (job.problem.objectives || [])[0]);
+	const ctx = await context(r, job.problem);
+	cutCard(out.cut, ctx, st, st.front ? st.front[0] : st.best);
+	surfaceCard(ctx, out.surface);
+	matrixCard(ctx, out.matrix);
+}
+
+// The problem as a form (model table, variables, objectives,
+// constraints, algorithm) plus the surrogate's settings; the JSON text
+// as the advanced way (it is what is sent while ticked).
+function studyForm() {
 	const text = h('textarea', { id: 'studies-problem', class: 'problem-json', rows: '18', spellcheck: 'false' },
 		JSON.stringify(EXAMPLE, null, 2));
-	// the problem as a form (model table, variables, objectives,
-	// constraints, algorithm) plus the surrogate's settings; the JSON text
-	// as the advanced way (it is what is sent while ticked)
 	const fields = h('div', { id: 'studies-fields' });
 	const surr = h('fieldset', { id: 'studies-surrogate' });
 	const asJson = h('input', { type: 'checkbox', id: 'studies-json' });
 	const jsonBox = h('div', { class: 'field', hidden: true }, text);
 	const start = h('button', { type: 'submit', id: 'studies-start', class: 'primary' }, 'Run study');
 	const form = h('form', { class: 'panel form-panel', novalidate: true, id: 'studies-form' },
-		h('h3', {}, 'Surrogate study', h('span', { class: 'sub' }, 'an optimisation with "strategy": "surrogate"')),
+		h('h3', {}, 'Surrogate study', h('span', { class: 'sub' }, 'an optimisation with "strategy": "surrogate" or "sequential"')),
 		fields, surr,
 		h('div', { class: 'field' }, h('label', { class: 'inline' }, asJson, ' edit the problem as JSON (advanced)')), jsonBox,
 		h('div', { class: 'form-error', hidden: true }), start);
+	return { text, fields, surr, asJson, jsonBox, start, form };
+}
 
-	function buildSurrogate(sv = {}, strategy = 'surrogate') {
-		const d = sv.design || {};
-		const strat = h('select', { id: 'studies-strategy', dataset: { field: 'strategy' } },
-			[['surrogate', 'one stage'], ['sequential', 'sequential (regions that pan and zoom)']].map(([v, t]) => h('option', { value: v, selected: v === strategy }, t)));
-		const iters = h('div', { class: 'field', hidden: strategy !== 'sequential' }, h('label', {}, 'Iterations', h('span', { class: 'unit' }, 'at most')),
-			h('input', { type: 'number', class: 'num', id: 'studies-iterations-n', dataset: { field: 'surrogate.iterations' }, value: String(sv.iterations ?? 10) }));
-		strat.addEventListener('change', () => { iters.hidden = strat.value !== 'sequential'; });
-		surr.replaceChildren(h('legend', {}, 'Design of experiments and surface'),
-			h('div', { class: 'grid3' }, h('div', { class: 'field', style: { gridColumn: 'span 2' } }, h('label', {}, 'Strategy'), strat), iters),
-			h('div', { class: 'grid3' },
-				h('div', { class: 'field' }, h('label', {}, 'Design'), h('select', { id: 'studies-design-type', dataset: { field: 'surrogate.design.type' } },
-					DESIGNS.map(t => h('option', { value: t, selected: t === (d.type || 'd-optimal') }, t)))),
-				h('div', { class: 'field' }, h('label', {}, 'Points'), h('input', { type: 'number', class: 'num', id: 'studies-points', dataset: { field: 'surrogate.design.points' }, value: String(d.points ?? 30) })),
-				h('div', { class: 'field' }, h('label', {}, 'Seed'), h('input', { type: 'number', class: 'num', id: 'studies-seed', dataset: { field: 'surrogate.design.seed' }, value: String(d.seed ?? 1) }))),
-			h('div', { class: 'grid3' },
-				h('div', { class: 'field' }, h('label', {}, 'Surface'), h('select', { id: 'studies-surface-type', dataset: { field: 'surrogate.surface' } },
-					SURFACES.map(t => h('option', { value: t, selected: t === (sv.surface || 'quadratic') }, t)))),
-				h('div', { class: 'field' }, h('label', { class: 'inline' }, h('input', { type: 'checkbox', id: 'studies-verify', checked: sv.verify !== false }), ' verify the optimum'))));
-	}
+export function mount(root) {
+	const signal = { stop: false };
+	let models = [], model = null, read = null, varOrder = [], unset = [];
+	const { text, fields, surr, asJson, jsonBox, start, form } = studyForm();
 
 	function build(values) {
 		const v = values || EXAMPLE;
@@ -245,7 +300,7 @@ export function mount(root) {
 			delete keep.variables; delete keep.design; delete keep.vehicle_mass_kg;
 			build({ ...keep, model: e.target.value });
 		});
-		buildSurrogate(v.surrogate, v.strategy);
+		surrogateFields(surr, v.surrogate, v.strategy);
 	}
 
 	// the form's problem
@@ -256,13 +311,7 @@ export function mount(root) {
 		const rank = k => (varOrder.indexOf(k) < 0 ? 1e9 : varOrder.indexOf(k));
 		p.variables = Object.fromEntries(Object.entries(p.variables).sort((a, b) => rank(a[0]) - rank(b[0])));
 		for (const [k, v0] of unset) if (p[k] === v0) delete p[k];
-		const num = el => (el.value.trim() === '' ? '' : Number(el.value));
-		p.strategy = surr.querySelector('#studies-strategy').value;
-		p.surrogate = { design: { type: surr.querySelector('#studies-design-type').value, points: num(surr.querySelector('#studies-points')),
-			seed: num(surr.querySelector('#studies-seed')) }, surface: surr.querySelector('#studies-surface-type').value,
-			verify: surr.querySelector('#studies-verify').checked };
-		if (p.strategy === 'sequential') p.surrogate.iterations = num(surr.querySelector('#studies-iterations-n'));
-		return p;
+		return readSurrogate(surr, p);
 	}
 
 	asJson.addEventListener('change', () => {
@@ -272,37 +321,9 @@ export function mount(root) {
 	});
 	const bar = progressBar('idle');
 	bar.id = 'studies-progress';
-	const out = { sum: h('div'), warn: h('div', { hidden: true }), fit: h('div'), cmp: h('div'), iters: h('div', { class: 'card', hidden: true }),
-		cut: h('div'), design: h('div', { class: 'table-wrap' }), matrix: h('div'), surface: h('div') };
-	root.append(h('section', { class: 'view view-studies' }, form,
-		h('div', { class: 'results-col' },
-			h('div', { class: 'card' }, h('h3', {}, 'Progress'), bar, out.warn, out.sum),
-			h('div', { class: 'card' }, h('h3', {}, 'Predicted vs verified', h('span', { class: 'sub' }, 'every verified point')), out.cmp),
-			out.iters,
-			h('div', { class: 'card' }, h('h3', {}, 'Fit of the response surfaces', h('span', { class: 'sub', id: 'studies-fit-of' })), out.fit),
-			h('div', { class: 'card' }, h('h3', {}, 'Through the optimum', h('span', { class: 'sub' }, 'one factor moved, the surface\'s uncertainty band')), out.cut),
-			h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum')), out.surface),
-			h('div', { class: 'card' }, h('h3', {}, 'Design: scatter matrix'), out.matrix),
-			h('div', { class: 'card' }, h('h3', {}, 'Design of experiments', h('span', { class: 'sub' }, 'failed points marked')), out.design))));
-
-	// The plots take the job's canonical problem (bounds, variable order).
-	async function show(r, jid) {
-		const st = r ? stageOf(r) : null;
-		if (!st || !st.design) return;
-		out.sum.replaceChildren(summary(r));
-		warningsCard(out.warn, r);
-		out.fit.replaceChildren(fitTable(st));
-		root.querySelector('#studies-fit-of').textContent = st !== r ? `iteration ${st.iteration}'s (the answer's), over its region` : '';
-		pvvCard(out.cmp, r);
-		out.design.replaceChildren(designTable(st));
-		const job = jid ? await api.job(jid).catch(() => null) : null;
-		if (!job || !job.problem || signal.stop) return;
-		iterationsCard(out.iters, r, (job.problem.objectives || [])[0]);
-		const ctx = await context(r, job.problem);
-		cutCard(out.cut, ctx, st, st.front ? st.front[0] : st.best);
-		surfaceCard(ctx, out.surface);
-		matrixCard(ctx, out.matrix);
-	}
+	const { col, out } = resultsColumn(bar);
+	root.append(h('section', { class: 'view view-studies' }, form, col));
+	const show = (r, jid) => showStudy(out, r, jid, signal);
 
 	form.addEventListener('submit', async ev => {
 		ev.preventDefault();
