@@ -15,8 +15,12 @@ import { robHistogram, probBars, sobolBars } from './rob_plots.js';
 
 const DISTS = [['normal', 'normal [mean, sd]'], ['uniform', 'uniform [lo, hi]'], ['lognormal', 'lognormal [mean, sd]'], ['normal_rel', 'normal, relative sd']];
 const METHODS = ['monte-carlo', 'latin-hypercube', 'sobol'];
+const SURFACES = [['', 'the model'], ['kriging', 'a kriging surface'], ['rbf', 'an RBF surface'], ['quadratic', 'a quadratic surface'],
+	['linear', 'a linear surface'], ['auto', 'the best surface (auto)']];
+// docs/examples/robustness_eidv.json with fewer samples: the same car
+// heavier (not scaled with its mass)
 const EXAMPLE = {
-	model: 'eidv', speed_kmh: 56, vehicle_mass_kg: 1500,
+	model: 'eidv', speed_kmh: 56, vehicle_mass_kg: 1500, scale_with_mass: false,
 	uncertainty: { speed_kmh: { normal: [56, 1.5] }, vehicle_mass_kg: { uniform: [1350, 1650] } },
 	samples: 256, method: 'sobol', seed: 1, sample_metrics: ['hic15', 'max_deformation_m'],
 	limits: [{ metric: 'hic15', max: 35 }, { metric: 'max_deformation_m', max: 0.4 }],
@@ -59,6 +63,21 @@ function grid(items) {
 	return h('div', { class: 'grid3' }, items.map(([label, unit, input]) => h('div', { class: 'field' }, h('label', {}, label, unit ? h('span', { class: 'unit' }, unit) : ''), input)));
 }
 
+// Samples, method, seed, and what is sampled: the model, or a surface
+// fitted to surface_points runs of it.
+function samplingFields(v, method) {
+	const surf = h('select', { id: 'rob-surface', dataset: { field: 'surface' } }, SURFACES.map(([k, t]) => h('option', { value: k, selected: k === (v.surface || '') }, t)));
+	const pts = numInput({ id: 'rob-surface-points', dataset: { field: 'surface_points' }, placeholder: 'default' }, v.surface ? v.surface_points : '');
+	const ptsBox = h('div', { class: 'field', hidden: !v.surface }, h('label', {}, 'Surface runs'), pts);
+	surf.addEventListener('change', () => { ptsBox.hidden = !surf.value; });
+	return h('fieldset', {}, h('legend', {}, 'Sampling'),
+		grid([['Samples', '', numInput({ id: 'rob-samples', dataset: { field: 'samples' } }, v.samples ?? 1000)], ['Method', '', method],
+			['Seed', '', numInput({ id: 'rob-seed', dataset: { field: 'seed' } }, v.seed ?? 1)]]),
+		h('div', { class: 'range-hint' }, 'sobol runs samples × (inputs + 2) and gives the Sobol\' indices'),
+		h('div', { class: 'grid3' }, h('div', { class: 'field', style: { gridColumn: 'span 2' } }, h('label', {}, 'Sample'), surf), ptsBox),
+		h('div', { class: 'range-hint' }, 'on a surface the samples cost no runs, but the result keeps none (no histograms)'));
+}
+
 // The form of problem v (a canonical problem or the example).
 function buildForm(form, models, model, v, rebuild) {
 	const msel = h('select', { id: 'rob-model', dataset: { field: 'model' } }, models.map(m => h('option', { value: m.id, selected: m.id === model.id }, m.id)));
@@ -74,10 +93,9 @@ function buildForm(form, models, model, v, rebuild) {
 		h('fieldset', {}, h('legend', {}, 'Scattered inputs'),
 			inputs,
 			h('button', { type: 'button', id: 'rob-add-input', onclick: () => inputs.append(inputRow(model, 'speed_kmh', { normal: [v.speed_kmh ?? 56, 1] })) }, '+ input')),
-		h('fieldset', {}, h('legend', {}, 'Sampling'),
-			grid([['Samples', '', numInput({ id: 'rob-samples', dataset: { field: 'samples' } }, v.samples ?? 1000)], ['Method', '', method],
-				['Seed', '', numInput({ id: 'rob-seed', dataset: { field: 'seed' } }, v.seed ?? 1)]]),
-			h('div', { class: 'range-hint' }, 'sobol runs samples × (inputs + 2) and gives the Sobol\' indices')),
+		h('div', { class: 'field' }, h('label', { class: 'inline' }, h('input', { type: 'checkbox', id: 'rob-scale', dataset: { field: 'scale_with_mass' }, checked: v.scale_with_mass !== false }),
+			' scale the model with the mass (else the same car heavier)')),
+		samplingFields(v, method),
 		h('fieldset', { class: 'field', dataset: { field: 'sample_metrics' }, id: 'rob-metrics' }, h('legend', {}, 'Metrics (histograms, samples)'),
 			h('div', { class: 'rob-metric-list' }, R.namedMetrics().map(m => h('label', { class: 'inline' },
 				h('input', { type: 'checkbox', dataset: { metric: m }, checked: keep.has(m) }), ' ', R.metricTitle(m))))),
@@ -96,8 +114,16 @@ function readForm(form, model) {
 	}
 	const p = { model: model.id, speed_kmh: num(form.querySelector('#rob-speed')), vehicle_mass_kg: num(form.querySelector('#rob-mass')), uncertainty,
 		samples: num(form.querySelector('#rob-samples')), method: form.querySelector('#rob-method').value, seed: num(form.querySelector('#rob-seed')) };
+	if (!form.querySelector('#rob-scale').checked) p.scale_with_mass = false;
+	const surface = form.querySelector('#rob-surface').value;
+	if (surface) {
+		p.surface = surface;
+		const n = num(form.querySelector('#rob-surface-points'));
+		if (n !== '') p.surface_points = n;
+	}
+	// the samples' values are kept for the model's samples only
 	const keep = [...form.querySelectorAll('#rob-metrics input[data-metric]')].filter(c => c.checked).map(c => c.dataset.metric);
-	if (keep.length) p.sample_metrics = keep;
+	if (keep.length && !surface) p.sample_metrics = keep;
 	const limits = [...form.querySelectorAll('#rob-limits tr')].map(tr => ({ metric: tr.querySelector('.rob-limit-metric').value, max: num(tr.querySelector('.rob-limit-max')) }));
 	if (limits.length) p.limits = limits;
 	return p;

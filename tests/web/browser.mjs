@@ -1454,7 +1454,7 @@ try {
 		await lwNoOverflow('#rob-sobol svg', [800, 1400]);
 	});
 
-	await test('robustness: a study reopened from its URL shows its problem and result; a zero spread is refused at its input', async () => {
+	await test('robustness: a study reopened from its URL shows its problem and result; a zero spread is refused at its input; on a surface', async () => {
 		if (!lwRob) throw new Skip('no robustness study');
 		await page.goto('about:blank');
 		await go(`/#/robustness?job=${lwRob.id}`);
@@ -1469,6 +1469,20 @@ try {
 		await page.click('#rob-start');
 		const msg = await page.waitForSelector('.rob-input[data-field="uncertainty.speed_kmh"] .field-error');
 		assert(/uncertainty\.speed_kmh/.test(await msg.textContent()), `message '${await msg.textContent()}'`);
+		// the same on a kriging surface: no runs per sample, so no samples kept (no histograms)
+		await page.fill('#rob-inputs .rob-input[data-field="uncertainty.speed_kmh"] .rob-b', '1.5');
+		await page.selectOption('#rob-surface', 'kriging');
+		await page.fill('#rob-surface-points', '20');
+		await page.click('#rob-start');
+		await page.waitForFunction(id => !location.hash.includes(id), lwRob.id);
+		await page.waitForSelector('#rob-progress[data-status="done"]', { timeout: 60000 });
+		await page.waitForSelector('#rob-summary dd[data-key="surface"]');
+		const sj = (await api('GET', `/api/v1/jobs/${new URLSearchParams(page.url().split('?')[1]).get('job')}`)).body;
+		assert(sj.problem.surface === 'kriging' && sj.problem.surface_points === 20 && !sj.problem.sample_metrics, `problem ${JSON.stringify(sj.problem).slice(0, 160)}`);
+		assert(sj.result.evaluations === 20, `${sj.result.evaluations} runs on the surface`);
+		const ps = await page.$$eval('#rob-prob g.rob-prob-row', g => g.map(x => Number(x.dataset.p)));
+		assert(JSON.stringify(ps) === JSON.stringify(sj.result.probabilities.map(p => p.p)), `P shown ${ps}`);
+		assert(!(await page.$('.rob-hist')) && !(await page.$('#rob-download')), 'histograms or a download without samples');
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {
