@@ -29,11 +29,13 @@ function progressOf(job) {
 }
 
 // What a stage is: a surrogate study's phase (study/surrogate.c: 0 the
-// design points, 1 the optimum on the surfaces, 2 its verification), else
+// design points, 1 the optimum on the surfaces, 2 its verification), a
+// sequential study's iteration (study/sequential.c), else
 // the speed of a per-speed study (its problem's speeds_kmh).
 const PHASES = ['design of experiments', 'optimum on the surfaces', 'verifying the optimum'];
 function stageName(job, p) {
 	const pr = job.problem || {};
+	if (pr.strategy === 'sequential') return `iteration ${p.stage + 1} (at most ${p.n_stages})`;
 	if (pr.strategy === 'surrogate') return `${PHASES[p.stage] || `phase ${p.stage + 1}`} (${p.stage + 1}/${p.n_stages})`;
 	const sp = Array.isArray(pr.speeds_kmh) ? pr.speeds_kmh : null;
 	return sp && sp[p.stage] != null ? `speed ${p.stage + 1}/${p.n_stages} (${sp[p.stage]} km/h)` : `stage ${p.stage + 1}/${p.n_stages}`;
@@ -77,7 +79,8 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		const pct = p.planned ? 100 * p.done / p.planned : 0;
 		let msg = st === 'queued' ? 'queued' : `${p.done}/${p.planned} evaluations`;
 		if (st === 'running' && p.n_stages > 1) msg = `${stageName(job, p)} · ${msg}`;
-		if (p.generation) msg += ` · generation ${p.generation}`;
+		// a sequential study's generation is its iteration, said above
+		if (p.generation && !(job.problem && job.problem.strategy === 'sequential')) msg += ` · generation ${p.generation}`;
 		if (p.eta != null && p.eta >= 0) msg += ` · ETA ${fmt(p.eta, 2)} s`;
 		bar.set(pct, st, msg);
 		onProgress && onProgress(p, job);

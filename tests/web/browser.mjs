@@ -1402,6 +1402,23 @@ try {
 		await page.setViewportSize({ width: 1400, height: 1000 });
 	});
 
+	await test('studies: a running sequential study\'s bar names its iteration', async () => {
+		// the daemon's job document of a study in its second iteration (a real one ends in 0.4 s)
+		const fake = { id: 'lwseqrunning', kind: 'optimization', status: 'running', problem: lwSeq,
+			progress: { done: 40, planned: 310, generation: 2, stage: 1, n_stages: 10, elapsed_s: 1.5, eta_s: null } };
+		await page.route('**/api/v1/jobs/lwseqrunning', route => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(fake) }));
+		try {
+			await page.goto('about:blank');
+			await go('/#/studies?job=lwseqrunning');
+			await page.waitForSelector('#studies-progress[data-status="running"]');
+			const t = await page.textContent('#studies-progress .progress-text');
+			assert(t.startsWith('iteration 2 (at most 10) · 40/310 evaluations') && !/generation/.test(t), `bar says '${t}'`);
+		} finally {
+			await page.goto('about:blank');
+			await page.unroute('**/api/v1/jobs/lwseqrunning');
+		}
+	});
+
 	let lwRob = null;
 	await test('robustness: the form runs a Sobol study; exceedance, histograms, Sobol bars and the CSV are the API\'s', async () => {
 		await go('/#/robustness');
