@@ -82,7 +82,8 @@ function drawSets(svg, sets, px, py, logY, opts) {
 // el: container.  sets: [{label, color, points: [{x, y, yErr, ...}], line
 // (false: no polyline through the points), dots (false: the line only,
 // no points)}]; a point's yErr draws a whisker y ± yErr.
-// opts: {xLabel, yLabel, logY, xDomain, yDomain, onHover(p|null, evt), onClick(p)}
+// opts: {xLabel, yLabel, logY, xDomain, yDomain, xTicks (the values, else
+// round ones), onHover(p|null, evt), onClick(p)}
 export function scatter(el, sets, opts) {
 	el.replaceChildren();
 	const W = Math.max(320, el.clientWidth || 520), H = opts.height || 360;
@@ -97,7 +98,7 @@ export function scatter(el, sets, opts) {
 
 	if (opts.title) s('text', { x: m.l, y: 18, class: 'sc-title' }, svg).textContent = opts.title;
 	const grid = s('g', { class: 'sc-grid' }, svg);
-	const xt = linTicks(x0, x1, Math.max(3, Math.floor(W / 90)));
+	const xt = opts.xTicks || linTicks(x0, x1, Math.max(3, Math.floor(W / 90)));
 	for (const v of xt) {
 		s('line', { x1: px(v), x2: px(v), y1: m.t, y2: H - m.b }, grid);
 		s('text', { x: px(v), y: H - m.b + 16, class: 'sc-tick', 'text-anchor': 'middle' }, svg).textContent = tickLabel(v, stepOf(xt));

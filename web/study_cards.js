@@ -94,6 +94,18 @@ function pvvLegend(sets, m) {
 		})() : `${set.label}: ${set.points.length} points`));
 }
 
+// A sequential study's surface error (predicted − verified) against the
+// iteration, ±2 sd whiskers, the zero line: how the surfaces closed in.
+function errorByIteration(el, sets, m) {
+	const n = sets.length;
+	const zero = { label: 'no error', color: INK.axis, dots: false, points: [{ x: 0.5, y: 0 }, { x: n + 0.5, y: 0 }] };
+	const pts = sets.map((set, k) => ({ ...set, points: set.points.map(q => ({ x: k + 1, y: q.y - q.x, yErr: q.yErr, hollow: q.hollow })) }));
+	const ys = pts.flatMap(set => set.points.flatMap(q => [q.y - (q.yErr || 0), q.y + (q.yErr || 0)])).filter(Number.isFinite).concat(0);
+	const lo = Math.min(...ys), hi = Math.max(...ys), pad = (hi - lo) * 0.08 || 1;
+	scatter(el, [zero, ...pts], { xLabel: 'iteration', yLabel: `predicted − verified ${metricLabel(m)}`, xDomain: [0.5, n + 0.5],
+		yDomain: [lo - pad, hi + pad], xTicks: Array.from({ length: n }, (_, k) => k + 1), height: 240 });
+}
+
 // Predicted (up) against verified (across) for one metric, the line
 // predicted = verified, ±2 sd whiskers where kriging gives one.
 export function pvvCard(box, r) {
@@ -101,18 +113,20 @@ export function pvvCard(box, r) {
 	const mets = pts.length ? Object.keys(pts[0].p.predicted || {}) : [];
 	const sel = h('select', { id: 'studies-pvv-metric' }, mets.map(m => h('option', { value: m }, metricLabel(m))));
 	const plot = h('div', { id: 'studies-pvv', class: 'scatter-box' }), legend = h('div', { id: 'studies-pvv-legend', class: 'pvv-legend' });
+	const byIter = seq ? h('div', { id: 'studies-pvv-iter', class: 'scatter-box' }) : '';
 	const draw = () => {
 		const m = sel.value, sets = pvvSets(pts, m, seq);
 		const vals = sets.flatMap(s => s.points.flatMap(q => [q.x, q.y - (q.yErr || 0), q.y + (q.yErr || 0)])).filter(Number.isFinite);
 		let lo = Math.min(...vals), hi = Math.max(...vals);
-		const pad = Math.max((hi - lo) * 0.08, Math.abs(hi + lo) * 0.002) || 1;
+		const pad = Math.max((hi - lo) * 0.08, Math.abs(hi + lo) / 2 * 1e-4) || 1;
 		lo -= pad; hi += pad;
 		const diag = { label: 'predicted = verified', color: INK.axis, dots: false, points: [{ x: lo, y: lo }, { x: hi, y: hi }] };
 		scatter(plot, [diag, ...sets], { xLabel: `verified ${metricLabel(m)}`, yLabel: `predicted ${metricLabel(m)}`, xDomain: [lo, hi], yDomain: [lo, hi], height: 340 });
 		legend.replaceChildren(...pvvLegend(sets, m));
+		if (seq) errorByIteration(byIter, sets, m);
 	};
 	sel.addEventListener('change', draw);
-	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', sel)), plot, legend,
+	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', sel)), plot, legend, byIter,
 		h('p', { class: 'sub' }, seq ? 'each iteration\'s optimum on its surfaces against its verification run; whiskers ±2 sd (kriging); on the line the surface was right'
 			: 'the optimum (or each front point) on the surfaces against its verification run; whiskers ±2 sd (kriging); hollow: infeasible or dropped'),
 		h('details', { id: 'studies-compare-box' }, h('summary', {}, 'as a table'), compareTable(pts)));

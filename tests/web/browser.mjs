@@ -1324,6 +1324,10 @@ try {
 			const x = Number(await c.getAttribute('data-x')), y = Number(await c.getAttribute('data-y'));
 			assert(x === it.best.metrics.hic15 && y === it.best.predicted.hic15, `iteration ${it.iteration}: (${x}, ${y}) vs API (${it.best.metrics.hic15}, ${it.best.predicted.hic15})`);
 		}
+		// and the surface error by iteration
+		const errs = await page.$$eval('#studies-pvv-iter circle.sc-pt', cs => cs.map(c => [Number(c.dataset.x), Number(c.dataset.y)]));
+		assert(errs.length === its.length, `${errs.length} error points`);
+		its.forEach((it, k) => near(errs.find(e => e[0] === k + 1)[1], it.best.predicted.hic15 - it.best.metrics.hic15, 1e-12, `iteration ${it.iteration}'s error`));
 		const fills = await page.$$eval('#studies-pvv circle.sc-pt', cs => new Set(cs.map(c => c.getAttribute('fill') === '#fff' ? c.getAttribute('stroke') : c.getAttribute('fill'))).size);
 		assert(fills === Math.min(its.length, 8), `${fills} colours for ${its.length} iterations`);
 		// ±2 sd whiskers: one per iteration whose kriging sd at its optimum is > 0, 4 sd long
