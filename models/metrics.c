@@ -273,65 +273,68 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
  * the add-on energy ratios, counted up to the time of peak crush or over
  * the rises of each element's work, have kinks where that time or a
  * stroke limit switches; a time (T) is never smooth.
- * Columns: [pos,] name, field of struct metrics, unit, label, doc.
+ * Columns: [pos,] name, field of struct metrics, unit, [range,] label,
+ * doc.  The range (N and R) is where a value can physically lie:
+ * NONNEG [0, inf), UNIT [0, 1], PCT [0, 100], ANY; a response surface
+ * predicting outside it is flagged (study/surrogate.c, robustness.c).
  */
 #define METRIC_TABLE(N, R, T)                                               \
-	N(0, hic15, hic15.value, "1", "HIC15",                              \
+	N(0, hic15, hic15.value, "1", NONNEG, "HIC15",                      \
 	  "head injury criterion of the occupant over windows up to 15 ms") \
 	T(hic15_t1_s, hic15.t1_s, "s", "HIC15 window start",                \
 	  "start of the HIC15 window")                                      \
 	T(hic15_t2_s, hic15.t2_s, "s", "HIC15 window end",                  \
 	  "end of the HIC15 window")                                        \
-	N(1, hic36, hic36.value, "1", "HIC36",                              \
+	N(1, hic36, hic36.value, "1", NONNEG, "HIC36",                      \
 	  "head injury criterion of the occupant over windows up to 36 ms") \
 	T(hic36_t1_s, hic36.t1_s, "s", "HIC36 window start",                \
 	  "start of the HIC36 window")                                      \
 	T(hic36_t2_s, hic36.t2_s, "s", "HIC36 window end",                  \
 	  "end of the HIC36 window")                                        \
-	N(10, ais3_risk, ais3_risk, "1", "AIS3+ risk",                      \
+	N(10, ais3_risk, ais3_risk, "1", UNIT, "AIS3+ risk",                \
 	  "probability of an AIS3+ head injury from HIC15 (NHTSA lognormal)") \
-	N(2, peak_vehicle_decel_g, peak_vehicle_decel_g, "g",               \
+	N(2, peak_vehicle_decel_g, peak_vehicle_decel_g, "g", NONNEG,       \
 	  "peak vehicle decel.", "largest deceleration of the vehicle body") \
 	T(peak_vehicle_decel_t_s, peak_vehicle_decel_t_s, "s",              \
 	  "peak vehicle decel. time", "time of the peak vehicle deceleration") \
-	N(3, peak_occupant_decel_g, peak_occupant_decel_g, "g",             \
+	N(3, peak_occupant_decel_g, peak_occupant_decel_g, "g", NONNEG,     \
 	  "peak occupant decel.", "largest deceleration of the occupant")   \
 	T(peak_occupant_decel_t_s, peak_occupant_decel_t_s, "s",            \
 	  "peak occupant decel. time",                                      \
 	  "time of the peak occupant deceleration")                         \
-	N(4, max_deformation_m, max_deformation_m, "m", "max deformation",  \
+	N(4, max_deformation_m, max_deformation_m, "m", NONNEG, "max deformation", \
 	  "largest crush of the vehicle front")                             \
 	T(max_deformation_t_s, max_deformation_t_s, "s",                    \
 	  "max deformation time", "time of the largest crush")              \
-	N(5, max_occupant_excursion_m, max_occupant_excursion_m, "m",       \
+	N(5, max_occupant_excursion_m, max_occupant_excursion_m, "m", NONNEG, \
 	  "occupant excursion",                                             \
 	  "largest forward travel of the occupant relative to the vehicle") \
 	T(max_occupant_excursion_t_s, max_occupant_excursion_t_s, "s",      \
 	  "occupant excursion time", "time of the largest occupant travel") \
-	N(6, rebound_velocity_kmh, rebound_velocity_kmh, "km/h",            \
+	N(6, rebound_velocity_kmh, rebound_velocity_kmh, "km/h", NONNEG,    \
 	  "rebound velocity", "largest rearward speed of the vehicle")      \
-	R(7, addon_energy_ratio, addon_energy_ratio, "%",                   \
-	  "add-on energy ratio \u03bcE",                                     \
+	R(7, addon_energy_ratio, addon_energy_ratio, "%", PCT,              \
+	  "add-on energy ratio \u03bcE",                                    \
 	  "energy dissipated by the add-on absorbers up to peak crush, of " \
 	  "the vehicle's initial kinetic energy")                           \
-	R(8, addon_energy_ratio_total, addon_energy_ratio_total, "%",       \
+	R(8, addon_energy_ratio_total, addon_energy_ratio_total, "%", PCT,  \
 	  "add-on energy (whole run)",                                      \
 	  "energy dissipated by the add-on absorbers over the whole run, "  \
 	  "of the vehicle's initial kinetic energy")                        \
-	N(9, delta_err_g, delta_err_g, "g", "\u0394Err vs target",           \
+	N(9, delta_err_g, delta_err_g, "g", NONNEG, "\u0394Err vs target",  \
 	  "sum over the target's phases of the RMS error of the vehicle "   \
 	  "pulse against the target pulse")                                 \
-	N(11, energy_balance_error, energy_balance_error, "1",              \
+	N(11, energy_balance_error, energy_balance_error, "1", ANY,         \
 	  "energy balance error",                                           \
 	  "(energy accounted for at the end - initial kinetic energy) / "   \
 	  "initial kinetic energy")                                         \
-	N(12, max_vehicle_travel_m, max_vehicle_travel_m, "m",              \
+	N(12, max_vehicle_travel_m, max_vehicle_travel_m, "m", NONNEG,      \
 	  "max vehicle travel",                                             \
 	  "largest travel of the vehicle body toward the barrier, x_v: "    \
 	  "the whole front's crush, the extended stroke included")          \
 	T(max_vehicle_travel_t_s, max_vehicle_travel_t_s, "s",              \
 	  "max vehicle travel time", "time of the largest vehicle travel")  \
-	N(13, olc_g, olc_g, "g", "OLC",                                     \
+	N(13, olc_g, olc_g, "g", ANY, "OLC",                                \
 	  "occupant load criterion of the vehicle pulse (Euro NCAP): free " \
 	  "flight for 65 mm, then constant deceleration over 235 mm to the " \
 	  "vehicle's velocity")                                             \
@@ -339,40 +342,46 @@ void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 	  "end of the OLC occupant's 65 mm free flight")                    \
 	T(olc_t2_s, olc_t2_s, "s", "OLC restraint end",                     \
 	  "time the OLC occupant reaches the vehicle's velocity")           \
-	N(14, occupant_a3ms_g, occupant_a3ms_g, "g", "occupant 3 ms clip",  \
-	  "highest occupant deceleration exceeded for a cumulative 3 ms")  \
-	N(15, vehicle_a3ms_g, vehicle_a3ms_g, "g", "vehicle 3 ms clip",     \
-	  "highest vehicle deceleration exceeded for a cumulative 3 ms")   \
-	N(16, asi, asi, "1", "ASI",                                         \
+	N(14, occupant_a3ms_g, occupant_a3ms_g, "g", ANY, "occupant 3 ms clip", \
+	  "highest occupant deceleration exceeded for a cumulative 3 ms")   \
+	N(15, vehicle_a3ms_g, vehicle_a3ms_g, "g", ANY, "vehicle 3 ms clip", \
+	  "highest vehicle deceleration exceeded for a cumulative 3 ms")    \
+	N(16, asi, asi, "1", ANY, "ASI",                                    \
 	  "acceleration severity index (EN 1317-1), longitudinal reading: " \
 	  "largest 50 ms mean vehicle deceleration / 12 g")                 \
-	N(17, thiv_kmh, thiv_kmh, "km/h", "THIV",                           \
+	N(17, thiv_kmh, thiv_kmh, "km/h", ANY, "THIV",                      \
 	  "theoretical head impact velocity (EN 1317-1), longitudinal "     \
 	  "reading: relative speed after 0.6 m of free flight")             \
 	T(thiv_t_s, thiv_t_s, "s", "THIV time",                             \
 	  "time the theoretical head travels 0.6 m")                        \
-	R(18, phd_g, phd_g, "g", "PHD",                                     \
+	R(18, phd_g, phd_g, "g", ANY, "PHD",                                \
 	  "post-impact head deceleration (EN 1317-1), longitudinal "        \
 	  "reading: largest 10 ms mean vehicle deceleration after THIV")
 
-#define METRIC_DEF(name, field, unit, label, doc, named, smooth)           \
-	{#name, unit, label, doc, offsetof(struct metrics, field), named, smooth},
-#define METRIC_DEF_N(pos, name, field, unit, label, doc)                   \
-	METRIC_DEF(name, field, unit, label, doc, 1, 1)
-#define METRIC_DEF_R(pos, name, field, unit, label, doc)                   \
-	METRIC_DEF(name, field, unit, label, doc, 1, 0)
+#define METRIC_RANGE_NONNEG 0, INFINITY
+#define METRIC_RANGE_UNIT 0, 1
+#define METRIC_RANGE_PCT 0, 100
+#define METRIC_RANGE_ANY -INFINITY, INFINITY
+/* rng is pasted (##), so it reaches here unexpanded, one argument */
+#define METRIC_DEF(name, field, unit, rng, label, doc, named, smooth)      \
+	{#name, unit, label, doc, offsetof(struct metrics, field), named, smooth, \
+	 METRIC_RANGE_##rng},
+#define METRIC_DEF_N(pos, name, field, unit, rng, label, doc)              \
+	METRIC_DEF(name, field, unit, rng, label, doc, 1, 1)
+#define METRIC_DEF_R(pos, name, field, unit, rng, label, doc)              \
+	METRIC_DEF(name, field, unit, rng, label, doc, 1, 0)
 #define METRIC_DEF_T(name, field, unit, label, doc)                        \
-	METRIC_DEF(name, field, unit, label, doc, 0, 0)
-#define METRIC_NAME_N(pos, name, field, unit, label, doc) [pos] = #name,
+	METRIC_DEF(name, field, unit, ANY, label, doc, 0, 0)
+#define METRIC_NAME_N(pos, name, field, unit, rng, label, doc) [pos] = #name,
 #define METRIC_NAME_T(name, field, unit, label, doc)
-#define METRIC_COUNT_N(pos, name, field, unit, label, doc) + 1
+#define METRIC_COUNT_N(pos, name, field, unit, rng, label, doc) + 1
 #define METRIC_COUNT_T(name, field, unit, label, doc)
 
 enum { METRIC_N_NAMED = 0 METRIC_TABLE(METRIC_COUNT_N, METRIC_COUNT_N, METRIC_COUNT_T) };
 
 const struct metric_def metric_table[] = {
 	METRIC_TABLE(METRIC_DEF_N, METRIC_DEF_R, METRIC_DEF_T)
-	{NULL, NULL, NULL, NULL, 0, 0, 0},
+	{NULL, NULL, NULL, NULL, 0, 0, 0, 0, 0},
 };
 
 /* A position given twice is a compiler warning (-Woverride-init); one
@@ -399,6 +408,18 @@ int metric_get(const struct metrics *mx, const char *name, double *out)
 		}
 	}
 	return -1;
+}
+
+void metric_range(const char *name, double *lo, double *hi)
+{
+	*lo = -INFINITY;
+	*hi = INFINITY;
+	for (const struct metric_def *d = metric_table; d->name; d++)
+		if (strcmp(d->name, name) == 0) {
+			*lo = d->range_lo;
+			*hi = d->range_hi;
+			return;
+		}
 }
 
 int metric_smooth(const char *name)

@@ -134,6 +134,8 @@ struct metric_def {
 			     * bound reported beside one */
 	int smooth;         /* 1: smooth in the design factors (a gradient
 			     * method may follow it); 0: kinks or jumps */
+	double range_lo, range_hi; /* where a value can physically lie
+				    * (-INF / INF: unbounded) */
 };
 
 /* Every scalar metric, terminated by a NULL name, in the order a result's
@@ -147,6 +149,10 @@ double metric_value(const struct metrics *mx, const struct metric_def *d);
 extern const char *const metric_names[];
 /* Look up a named scalar metric; 0 ok, -1 unknown name. */
 int metric_get(const struct metrics *mx, const char *name, double *out);
+
+/* The physical range of metric name into [*lo, *hi] (unbounded for an
+ * unknown name): a response surface predicting outside it is flagged. */
+void metric_range(const char *name, double *lo, double *hi);
 
 /* The smooth column of metric name (0 for an unknown name). */
 int metric_smooth(const char *name);

@@ -295,25 +295,6 @@ static void summarise(const struct rob_problem *p, struct rob_result *res,
 	free(y);
 }
 
-/* The physical range of a metric, as the surrogate study's. */
-static void metric_range(int m, double *lo, double *hi)
-{
-	static const char *const nonneg[] = {
-		"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
-		"max_deformation_m", "max_occupant_excursion_m",
-		"rebound_velocity_kmh", "delta_err_g", "max_vehicle_travel_m", NULL,
-	};
-	*lo = -INFINITY;
-	*hi = INFINITY;
-	for (int i = 0; nonneg[i]; i++)
-		if (!strcmp(nonneg[i], metric_names[m]))
-			*lo = 0;
-	if (!strcmp(metric_names[m], "ais3_risk")) {
-		*lo = 0;
-		*hi = 1;
-	}
-}
-
 /* On a surface: one per metric over the design rows that ran, asked at
  * the samples; the statistics are theirs. */
 static void summarise_surface(const struct rob_run *r, const double *lo,
@@ -349,7 +330,7 @@ static void summarise_surface(const struct rob_run *r, const double *lo,
 				y[c++] = res->raw[(size_t)k * nm + m];
 		surf_opts_init(&so);
 		so.seed = p->seed;
-		metric_range(m, &so.lo, &so.hi);
+		metric_range(metric_names[m], &so.lo, &so.hi);
 		res->fit_kind[m] = -1;
 		res->fit_r2_pred[m] = NAN;
 		if (surf_fit(p->surface, d, c, u, y, &so, &sf, &e)) {

@@ -284,27 +284,7 @@ static int eval_design_remote(struct srun *r, struct err *e)
 
 void surr_metric_range(int metric, double *lo, double *hi)
 {
-	static const char *const nonneg[] = {
-		"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
-		"max_deformation_m", "max_occupant_excursion_m",
-		"rebound_velocity_kmh", "delta_err_g", "max_vehicle_travel_m", NULL,
-	};
-	const char *name = metric_names[metric];
-
-	*lo = -INFINITY;
-	*hi = INFINITY;
-	for (int i = 0; nonneg[i]; i++)
-		if (!strcmp(nonneg[i], name))
-			*lo = 0;
-	if (!strcmp(name, "ais3_risk")) {
-		*lo = 0;
-		*hi = 1;
-	}
-	if (!strcmp(name, "addon_energy_ratio") ||
-	    !strcmp(name, "addon_energy_ratio_total")) {
-		*lo = 0;
-		*hi = 100;
-	}
+	metric_range(metric_names[metric], lo, hi);
 }
 
 static void add_warn(struct surr_result *res, const char *fmt, ...)

@@ -177,9 +177,9 @@ struct surr_iter {
 int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
 		 struct surr_result *res, struct err *e);
 
-/* The physical range of a metric (a prediction outside is flagged):
- * [0, inf) for injury values, decelerations, lengths and speeds, [0, 1]
- * for a risk, [0, 100] for a percentage; unbounded otherwise. */
+/* The physical range of a metric (a prediction outside is flagged),
+ * from the range column of the metric table (models/metrics.c):
+ * metric_range(metric_names[metric]). */
 void surr_metric_range(int metric, double *lo, double *hi);
 
 /* Run p.  0 with res filled (surr_result_release), or -1 with e set:

@@ -5,6 +5,7 @@
  * metrics (api/result.c).  Adding a metric: add it to the expectations
  * below, nowhere else.
  */
+#include <math.h>
 #include <string.h>
 #include "test.h"
 #include "../models/metrics.h"
@@ -174,9 +175,34 @@ static void test_travel(void)
 	solver_free(sv);
 }
 
+/* The range column: the physical range a surface's prediction is
+ * checked against (study/surrogate.c and study/robustness.c both read
+ * it).  Known answers: injury values, decelerations, lengths and speeds
+ * [0, inf), the risk [0, 1], the energy shares [0, 100] %, the energy
+ * balance error of either sign; an unknown name unbounded. */
+static void test_ranges(void)
+{
+	static const struct { const char *name; double lo, hi; } want[] = {
+		{"hic15", 0, INFINITY}, {"max_deformation_m", 0, INFINITY},
+		{"rebound_velocity_kmh", 0, INFINITY}, {"ais3_risk", 0, 1},
+		{"addon_energy_ratio", 0, 100}, {"addon_energy_ratio_total", 0, 100},
+		{"energy_balance_error", -INFINITY, INFINITY},
+		{"no_such_metric", -INFINITY, INFINITY},
+	};
+	for (size_t i = 0; i < sizeof(want) / sizeof(want[0]); i++) {
+		double lo, hi;
+		metric_range(want[i].name, &lo, &hi);
+		CHECK(lo == want[i].lo && hi == want[i].hi, "range of '%s' [%g, %g], want "
+		      "[%g, %g]", want[i].name, lo, hi, want[i].lo, want[i].hi);
+	}
+	for (const struct metric_def *d = metric_table; d->name; d++)
+		CHECK(d->range_lo < d->range_hi, "'%s': empty range", d->name);
+}
+
 int main(void)
 {
 	test_names();
+	test_ranges();
 	test_travel();
 	test_entries();
 	test_values();
