@@ -234,15 +234,91 @@ static void krig_q(const struct kctx *c, double *q)
 	}
 }
 
+/* The responses standardised into c->ys (f->ymean, f->ysd), the pair
+ * distances, the work arrays, and the nugget: fixed, or estimated when
+ * asked or when design points coincide (said in note). */
+static void krig_setup(struct kctx *c, struct krig_fit *f, const double *u,
+		       const double *y, const struct surf_opts *o, char *note,
+		       int note_size)
+{
+	int n = c->n, N = c->N, da, db;
+	double *ys = xmalloc(sizeof(double) * N);
+
+	for (int i = 0; i < N; i++)
+		f->ymean += y[i] / N;
+	for (int i = 0; i < N; i++)
+		f->ysd += (y[i] - f->ymean) * (y[i] - f->ymean) / N;
+	f->ysd = f->ysd > 0 ? sqrt(f->ysd) : 1;
+	for (int i = 0; i < N; i++)
+		ys[i] = (y[i] - f->ymean) / f->ysd;
+	c->u = u;
+	c->ys = ys;
+	c->d2 = xmalloc(sizeof(double) * ((size_t)N * (N - 1) / 2 * n + 1));
+	for (int i = 1; i < N; i++)
+		for (int j = 0; j < i; j++)
+			for (int t = 0; t < n; t++) {
+				double d = u[(size_t)i * n + t] - u[(size_t)j * n + t];
+				c->d2[((size_t)i * (i - 1) / 2 + j) * n + t] = d * d;
+			}
+	c->k = xmalloc(sizeof(double) * N * N);
+	c->kif = xmalloc(sizeof(double) * N * c->p);
+	c->kiy = xmalloc(sizeof(double) * N);
+	c->col = xmalloc(sizeof(double) * N);
+	c->nugget = o->nugget;
+	c->est_nug = o->nugget < 0;
+	if (!c->est_nug && !o->theta && o->nugget < 1e-6 &&
+	    find_duplicate(n, N, c->d2, &da, &db)) {
+		c->est_nug = 1;
+		snprintf(note, note_size, "design points %d and %d coincide: "
+			 "the nugget is estimated", da, db);
+	}
+	c->dim = n + c->est_nug;
+}
+
+/* The fitted parts from the final factor of c into f (which takes K's
+ * factor and K^-1 F), and the cross-validation residuals. */
+static void krig_store(struct kctx *c, struct krig_fit *f, const double *best,
+		       const int *fold, int k, double *loo, double *kf)
+{
+	int N = c->N, n = c->n;
+	double *q;
+
+	f->jitter = c->jitter;
+	f->sigma2 = c->sigma2;
+	f->loglik = -neg_loglik((unsigned)c->dim, best, NULL, c);
+	f->evals = c->evals;
+	memcpy(f->beta, c->beta, sizeof(double) * c->p);
+	f->u = xmalloc(sizeof(double) * N * n);
+	memcpy(f->u, c->u, sizeof(double) * N * n);
+	f->alpha = xmalloc(sizeof(double) * N);
+	for (int i = 0; i < N; i++) {
+		double s = c->kiy[i];
+		for (int r = 0; r < c->p; r++)
+			s -= c->kif[(size_t)i * c->p + r] * c->beta[r];
+		f->alpha[i] = s;
+	}
+	q = xmalloc(sizeof(double) * N * N);
+	krig_q(c, q);
+	if (surf_cv_bordered(N, q, c->ys, f->ysd, fold, k, loo, kf))
+		for (int i = 0; i < N; i++)
+			kf[i] = NAN;
+	free(q);
+	f->l = c->k;
+	c->k = NULL;
+	f->kif = c->kif;
+	c->kif = NULL;
+	f->g = xmalloc(sizeof(double) * c->p * c->p);
+	memcpy(f->g, c->a, sizeof(double) * c->p * c->p);
+}
+
 int krig_fit(int n, int N, const double *u, const double *y,
 	     const struct surf_opts *o, const int *fold, int k,
 	     struct krig_fit *f, double *loo, double *kf, char *note,
 	     int note_size, struct err *e)
 {
 	struct kctx c;
-	double best[DOE_MAX_VAR + 1], theta[DOE_MAX_VAR], nug, *ys = NULL;
-	double *q = NULL;
-	int da, db, rc = -1;
+	double best[DOE_MAX_VAR + 1], theta[DOE_MAX_VAR], nug;
+	int rc = -1;
 
 	memset(f, 0, sizeof(*f));
 	memset(&c, 0, sizeof(c));
@@ -255,36 +331,7 @@ int krig_fit(int n, int N, const double *u, const double *y,
 	if (N < c.p + 1)
 		return err_set(e, ERR_UNUSABLE, "%d points cannot fit a kriging "
 			       "surface with %d trend terms", N, c.p);
-	ys = xmalloc(sizeof(double) * N);
-	for (int i = 0; i < N; i++)
-		f->ymean += y[i] / N;
-	for (int i = 0; i < N; i++)
-		f->ysd += (y[i] - f->ymean) * (y[i] - f->ymean) / N;
-	f->ysd = f->ysd > 0 ? sqrt(f->ysd) : 1;
-	for (int i = 0; i < N; i++)
-		ys[i] = (y[i] - f->ymean) / f->ysd;
-	c.u = u;
-	c.ys = ys;
-	c.d2 = xmalloc(sizeof(double) * ((size_t)N * (N - 1) / 2 * n + 1));
-	for (int i = 1; i < N; i++)
-		for (int j = 0; j < i; j++)
-			for (int t = 0; t < n; t++) {
-				double d = u[(size_t)i * n + t] - u[(size_t)j * n + t];
-				c.d2[((size_t)i * (i - 1) / 2 + j) * n + t] = d * d;
-			}
-	c.k = xmalloc(sizeof(double) * N * N);
-	c.kif = xmalloc(sizeof(double) * N * c.p);
-	c.kiy = xmalloc(sizeof(double) * N);
-	c.col = xmalloc(sizeof(double) * N);
-	c.nugget = o->nugget;
-	c.est_nug = o->nugget < 0;
-	if (!c.est_nug && !o->theta && o->nugget < 1e-6 &&
-	    find_duplicate(n, N, c.d2, &da, &db)) {
-		c.est_nug = 1;
-		snprintf(note, note_size, "design points %d and %d coincide: "
-			 "the nugget is estimated", da, db);
-	}
-	c.dim = n + c.est_nug;
+	krig_setup(&c, f, u, y, o, note, note_size);
 	if (o->theta) {
 		c.est_nug = 0;
 		c.dim = n;
@@ -306,35 +353,10 @@ int krig_fit(int n, int N, const double *u, const double *y,
 			 c.jitter);
 	memcpy(f->theta, theta, sizeof(double) * n);
 	f->nugget = nug;
-	f->jitter = c.jitter;
-	f->sigma2 = c.sigma2;
-	f->loglik = -neg_loglik((unsigned)c.dim, best, NULL, &c);
-	f->evals = c.evals;
-	memcpy(f->beta, c.beta, sizeof(double) * c.p);
-	f->u = xmalloc(sizeof(double) * N * n);
-	memcpy(f->u, u, sizeof(double) * N * n);
-	f->alpha = xmalloc(sizeof(double) * N);
-	for (int i = 0; i < N; i++) {
-		double s = c.kiy[i];
-		for (int r = 0; r < c.p; r++)
-			s -= c.kif[(size_t)i * c.p + r] * c.beta[r];
-		f->alpha[i] = s;
-	}
-	q = xmalloc(sizeof(double) * N * N);
-	krig_q(&c, q);
-	if (surf_cv_bordered(N, q, ys, f->ysd, fold, k, loo, kf))
-		for (int i = 0; i < N; i++)
-			kf[i] = NAN;
-	f->l = c.k;
-	c.k = NULL;
-	f->kif = c.kif;
-	c.kif = NULL;
-	f->g = xmalloc(sizeof(double) * c.p * c.p);
-	memcpy(f->g, c.a, sizeof(double) * c.p * c.p);
+	krig_store(&c, f, best, fold, k, loo, kf);
 	rc = 0;
 out:
-	free(ys);
-	free(q);
+	free((double *)c.ys);
 	free(c.d2);
 	free(c.k);
 	free(c.kif);

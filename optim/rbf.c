@@ -27,23 +27,15 @@ static double dist2(int n, const double *a, const double *b)
 	return s;
 }
 
-int rbf_fit(int n, int N, const double *u, const double *y,
-	    const struct surf_opts *o, const int *fold, int k,
-	    struct rbf_fit *f, double *loo, double *kf, char *note,
-	    int note_size, struct err *e)
+/* Coinciding points merged: the distinct points into f->u, their mean
+ * responses into ym, their folds into mfold, each point's group into
+ * map; the merge said in note.  The number of distinct points. */
+static int rbf_merge(struct rbf_fit *f, int N, const double *u,
+		     const double *y, const int *fold, int *map, int *mfold,
+		     double *ym, char *note, int note_size)
 {
-	int *map = xmalloc(sizeof(int) * N), *cnt = xcalloc(N, sizeof(int));
-	int *mfold = xmalloc(sizeof(int) * N), *piv = NULL, M = 0, p = 1 + n;
-	int merged = 0, rc = -1, S;
-	double *ym = xcalloc(N, sizeof(double)), *ys = NULL, *a = NULL;
-	double *x = NULL, *q = NULL, *el = NULL, *ek = NULL;
+	int n = f->n, M = 0, merged = 0, *cnt = xcalloc(N, sizeof(int));
 
-	memset(f, 0, sizeof(*f));
-	note[0] = 0;
-	f->n = n;
-	f->p = p;
-	f->kernel = o->kernel;
-	f->u = xmalloc(sizeof(double) * N * n);
 	for (int i = 0; i < N; i++) {
 		int m = 0;
 		while (m < M && dist2(n, u + (size_t)i * n, f->u + (size_t)m * n) >= 1e-24)
@@ -62,10 +54,82 @@ int rbf_fit(int n, int N, const double *u, const double *y,
 	}
 	for (int m = 0; m < M; m++)
 		ym[m] /= cnt[m];
+	free(cnt);
 	if (merged)
 		snprintf(note, note_size, "%d coinciding design point%s merged "
 			 "(responses averaged) for the rbf surface", merged,
 			 merged == 1 ? "" : "s");
+	return M;
+}
+
+/* The bordered matrix [Phi P; P' 0] of the M = f->N points (S = M + p). */
+static double *rbf_system(const struct rbf_fit *f, int S)
+{
+	int M = f->N, n = f->n, p = f->p;
+	double *a = xcalloc((size_t)S * S, sizeof(double));
+
+	for (int i = 0; i < M; i++) {
+		const double *ui = f->u + (size_t)i * n;
+		for (int j = 0; j < M; j++)
+			a[(size_t)i * S + j] = phi(f->kernel, dist2(n, ui, f->u + (size_t)j * n));
+		for (int t = 0; t < p; t++) {
+			double v = t == 0 ? 1 : ui[t - 1];
+			a[(size_t)i * S + M + t] = v;
+			a[(size_t)(M + t) * S + i] = v;
+		}
+	}
+	return a;
+}
+
+/* The cross-validation residuals of the N original points from the LU
+ * factor of the bordered system: the distinct points' by the leading
+ * block of its inverse, a merged point's its own offset from the mean
+ * of its group plus the group's. */
+static void rbf_cv(const struct rbf_fit *f, int N, const double *y,
+		   const double *a, const int *piv, const double *ys,
+		   const double *ym, const int *map, const int *mfold, int k,
+		   double *loo, double *kf)
+{
+	int M = f->N, S = M + f->p;
+	double *x = xmalloc(sizeof(double) * S), *q = xmalloc(sizeof(double) * M * M);
+	double *el = xmalloc(sizeof(double) * M), *ek = xmalloc(sizeof(double) * M);
+
+	for (int j = 0; j < M; j++) {
+		memset(x, 0, sizeof(double) * S);
+		x[j] = 1;
+		dense_lu_solve(a, S, piv, x);
+		for (int i = 0; i < M; i++)
+			q[(size_t)i * M + j] = x[i];
+	}
+	if (surf_cv_bordered(M, q, ys, f->ysd, mfold, k, el, ek))
+		for (int m = 0; m < M; m++)
+			ek[m] = NAN;
+	for (int i = 0; i < N; i++) {
+		loo[i] = y[i] - ym[map[i]] + el[map[i]];
+		kf[i] = y[i] - ym[map[i]] + ek[map[i]];
+	}
+	free(x);
+	free(q);
+	free(el);
+	free(ek);
+}
+
+int rbf_fit(int n, int N, const double *u, const double *y,
+	    const struct surf_opts *o, const int *fold, int k,
+	    struct rbf_fit *f, double *loo, double *kf, char *note,
+	    int note_size, struct err *e)
+{
+	int *map = xmalloc(sizeof(int) * N), *mfold = xmalloc(sizeof(int) * N);
+	int *piv = NULL, M, p = 1 + n, rc = -1, S;
+	double *ym = xcalloc(N, sizeof(double)), *ys = NULL, *a = NULL, *x = NULL;
+
+	memset(f, 0, sizeof(*f));
+	note[0] = 0;
+	f->n = n;
+	f->p = p;
+	f->kernel = o->kernel;
+	f->u = xmalloc(sizeof(double) * N * n);
+	M = rbf_merge(f, N, u, y, fold, map, mfold, ym, note, note_size);
 	f->N = M;
 	if (M < p + 1) {
 		err_set(e, ERR_UNUSABLE, "%d distinct points cannot fit an rbf "
@@ -81,18 +145,8 @@ int rbf_fit(int n, int N, const double *u, const double *y,
 	for (int m = 0; m < M; m++)
 		ys[m] = (ym[m] - f->ymean) / f->ysd;
 	S = M + p;
-	a = xcalloc((size_t)S * S, sizeof(double));
+	a = rbf_system(f, S);
 	piv = xmalloc(sizeof(int) * S);
-	for (int i = 0; i < M; i++) {
-		const double *ui = f->u + (size_t)i * n;
-		for (int j = 0; j < M; j++)
-			a[(size_t)i * S + j] = phi(f->kernel, dist2(n, ui, f->u + (size_t)j * n));
-		for (int t = 0; t < p; t++) {
-			double v = t == 0 ? 1 : ui[t - 1];
-			a[(size_t)i * S + M + t] = v;
-			a[(size_t)(M + t) * S + i] = v;
-		}
-	}
 	if (dense_lu(a, S, piv, 1e-13)) {
 		err_set(e, ERR_UNUSABLE, "the rbf system is singular: the design "
 			"points lie on one hyperplane, so its linear tail cannot "
@@ -105,38 +159,16 @@ int rbf_fit(int n, int N, const double *u, const double *y,
 	f->lambda = xmalloc(sizeof(double) * M);
 	memcpy(f->lambda, x, sizeof(double) * M);
 	memcpy(f->c, x + M, sizeof(double) * p);
-	q = xmalloc(sizeof(double) * M * M);
-	for (int j = 0; j < M; j++) {
-		memset(x, 0, sizeof(double) * S);
-		x[j] = 1;
-		dense_lu_solve(a, S, piv, x);
-		for (int i = 0; i < M; i++)
-			q[(size_t)i * M + j] = x[i];
-	}
-	el = xmalloc(sizeof(double) * M);
-	ek = xmalloc(sizeof(double) * M);
-	if (surf_cv_bordered(M, q, ys, f->ysd, mfold, k, el, ek))
-		for (int m = 0; m < M; m++)
-			ek[m] = NAN;
-	/* a merged point's residuals: its own offset from the mean of its
-	 * group plus the group's */
-	for (int i = 0; i < N; i++) {
-		loo[i] = y[i] - ym[map[i]] + el[map[i]];
-		kf[i] = y[i] - ym[map[i]] + ek[map[i]];
-	}
+	rbf_cv(f, N, y, a, piv, ys, ym, map, mfold, k, loo, kf);
 	rc = 0;
 out:
 	free(map);
-	free(cnt);
 	free(mfold);
 	free(piv);
 	free(ym);
 	free(ys);
 	free(a);
 	free(x);
-	free(q);
-	free(el);
-	free(ek);
 	if (rc)
 		rbf_release(f);
 	return rc;

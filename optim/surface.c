@@ -139,26 +139,14 @@ static void release_parts(struct surface *s)
 	rbf_release(&s->rbf);
 }
 
-int surf_fit(enum surf_kind k, int n, int N, const double *u, const double *y,
-	     const struct surf_opts *o, struct surface *s, struct err *e)
+/* The responses' range and deviation, and near_max: the largest
+ * distance from a design point to its nearest neighbour. */
+static void design_stats(struct surface *s, const double *y)
 {
-	int *fold = NULL, nf, rc = -1;
+	int n = s->n, N = s->N;
+	const double *u = s->u;
 	double mean = 0;
 
-	memset(s, 0, sizeof(*s));
-	s->n = n;
-	s->N = N;
-	s->lo = o->lo;
-	s->hi = o->hi;
-	for (int c = 0; c < SURF_AUTO; c++)
-		s->candidate_r2_pred[c] = NAN;
-	if (N < 2)
-		return err_set(e, ERR_UNUSABLE, "%d points cannot fit a surface", N);
-	for (int i = 0; i < N; i++)
-		if (!isfinite(y[i]))
-			return err_set(e, ERR_BAD_INPUT, "response %d is not finite", i);
-	s->u = xmalloc(sizeof(double) * N * n);
-	memcpy(s->u, u, sizeof(double) * N * n);
 	s->ymin = INFINITY;
 	s->ymax = -INFINITY;
 	for (int i = 0; i < N; i++) {
@@ -183,43 +171,72 @@ int surf_fit(enum surf_kind k, int n, int N, const double *u, const double *y,
 		if (isfinite(dmin))
 			s->near_max = fmax(s->near_max, sqrt(dmin));
 	}
+}
+
+/* "auto": every kind fitted, the highest leave-one-out predicted R^2
+ * kept (ties to the earlier kind).  0, or -1 when none fitted. */
+static int fit_auto(struct surface *s, const double *y,
+		    const struct surf_opts *o, const int *fold, int nf,
+		    struct err *e)
+{
+	struct surface t;
+	double best = -INFINITY;
+	int have = 0;
+
+	for (int c = 0; c < SURF_AUTO; c++) {
+		struct err ec;
+		t = *s;
+		memset(&t.krig, 0, sizeof(t.krig));
+		memset(&t.rbf, 0, sizeof(t.rbf));
+		if (fit_one(c, &t, y, o, fold, nf, have ? &ec : e)) {
+			release_parts(&t);
+			continue;
+		}
+		s->candidate_r2_pred[c] = t.r2_pred;
+		if (!have || t.r2_pred > best || (isnan(best) && !isnan(t.r2_pred))) {
+			double cand[SURF_AUTO];
+			memcpy(cand, s->candidate_r2_pred, sizeof(cand));
+			if (have)
+				release_parts(s);
+			*s = t;
+			memcpy(s->candidate_r2_pred, cand, sizeof(cand));
+			best = t.r2_pred;
+			have = 1;
+		} else {
+			release_parts(&t);
+		}
+	}
+	if (have)
+		err_clear(e);
+	return have ? 0 : -1;
+}
+
+int surf_fit(enum surf_kind k, int n, int N, const double *u, const double *y,
+	     const struct surf_opts *o, struct surface *s, struct err *e)
+{
+	int *fold = NULL, nf, rc;
+
+	memset(s, 0, sizeof(*s));
+	s->n = n;
+	s->N = N;
+	s->lo = o->lo;
+	s->hi = o->hi;
+	for (int c = 0; c < SURF_AUTO; c++)
+		s->candidate_r2_pred[c] = NAN;
+	if (N < 2)
+		return err_set(e, ERR_UNUSABLE, "%d points cannot fit a surface", N);
+	for (int i = 0; i < N; i++)
+		if (!isfinite(y[i]))
+			return err_set(e, ERR_BAD_INPUT, "response %d is not finite", i);
+	s->u = xmalloc(sizeof(double) * N * n);
+	memcpy(s->u, u, sizeof(double) * N * n);
+	design_stats(s, y);
 	nf = o->kfold < 2 ? 2 : o->kfold > N ? N : o->kfold;
 	s->kfold = nf;
 	fold = xmalloc(sizeof(int) * N);
 	surf_folds(N, nf, o->seed, fold);
-	if (k != SURF_AUTO) {
-		rc = fit_one(k, s, y, o, fold, nf, e);
-	} else {
-		struct surface t;
-		double best = -INFINITY;
-		int have = 0;
-		for (int c = 0; c < SURF_AUTO; c++) {
-			struct err ec;
-			t = *s;
-			memset(&t.krig, 0, sizeof(t.krig));
-			memset(&t.rbf, 0, sizeof(t.rbf));
-			if (fit_one(c, &t, y, o, fold, nf, have ? &ec : e)) {
-				release_parts(&t);
-				continue;
-			}
-			s->candidate_r2_pred[c] = t.r2_pred;
-			if (!have || t.r2_pred > best || (isnan(best) && !isnan(t.r2_pred))) {
-				double cand[SURF_AUTO];
-				memcpy(cand, s->candidate_r2_pred, sizeof(cand));
-				if (have)
-					release_parts(s);
-				*s = t;
-				memcpy(s->candidate_r2_pred, cand, sizeof(cand));
-				best = t.r2_pred;
-				have = 1;
-			} else {
-				release_parts(&t);
-			}
-		}
-		if (have)
-			err_clear(e);
-		rc = have ? 0 : -1;
-	}
+	rc = k != SURF_AUTO ? fit_one(k, s, y, o, fold, nf, e)
+			    : fit_auto(s, y, o, fold, nf, e);
 	free(fold);
 	return rc;
 }
