@@ -249,10 +249,11 @@ static int parse_sequential(json_t *s, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "the sequential "
 				 "strategy verifies every iteration: 'surrogate.verify' "
 				 "must be true");
-	if (j->st.opt.n_obj != 1 || (j->st.opt.algo->flags & ALGO_FRONT))
+	if ((j->st.opt.n_obj != 1) != !!(j->st.opt.algo->flags & ALGO_FRONT))
 		return err_field(e, ERR_UNUSABLE, "objectives", "the sequential "
-				 "strategy takes one objective (and an algorithm for "
-				 "one: sqp, ga, hybrid)");
+				 "strategy takes one objective with an algorithm for "
+				 "one (sqp, ga, hybrid) or several with a front "
+				 "(nsga2)");
 	return 0;
 }
 
@@ -959,8 +960,33 @@ static json_t *warnings_json(const struct surr_result *r)
 	return w;
 }
 
-/* The sequential strategy: every iteration (region, design, fit, its
- * verified optimum), the answer, why it stopped. */
+/* One iteration of the sequential strategy: its region, design, fit,
+ * verified optimum (or front, with the hypervolume of the front verified
+ * up to it), and how far it moved. */
+static json_t *iteration_json(const struct opt_study *j, const struct surr_iter *it,
+			      int k)
+{
+	json_t *io = doe_json(j, &it->res);
+
+	json_object_set_new(io, "iteration", json_integer(k + 1));
+	json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
+	if (it->res.r.has_front) {
+		optimum_json(j, &it->res, io);
+		json_object_set_new(io, "front_hypervolume", num(-it->objective));
+	} else {
+		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
+							   it->res.n_ver ? &it->res.ver[0] : NULL));
+		reliability_json(j, &it->res, json_object_get(io, "best"));
+	}
+	json_object_set_new(io, "design_change", num(it->design_change));
+	json_object_set_new(io, "objective_change", num(it->objective_change));
+	json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
+	return io;
+}
+
+/* The sequential strategy: every iteration, the answer (the best
+ * verified design, or the verified front of every iteration filtered
+ * for dominance), why it stopped. */
 static json_t *sequential_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *o = json_object(), *its = json_array();
@@ -972,23 +998,23 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 							j->sp.sp.design)));
 	json_object_set_new(o, "surface", json_string(name_of(learn_names,
 							j->sp.sp.learn)));
-	for (int k = 0; k < r->n_iter; k++) {
-		const struct surr_iter *it = &r->iter[k];
-		json_t *io = doe_json(j, &it->res);
-		json_object_set_new(io, "iteration", json_integer(k + 1));
-		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
-		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
-							   it->res.n_ver ? &it->res.ver[0] : NULL));
-		reliability_json(j, &it->res, json_object_get(io, "best"));
-		json_object_set_new(io, "design_change", num(it->design_change));
-		json_object_set_new(io, "objective_change", num(it->objective_change));
-		json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
-		json_array_append_new(its, io);
-	}
+	for (int k = 0; k < r->n_iter; k++)
+		json_array_append_new(its, iteration_json(j, &r->iter[k], k));
 	json_object_set_new(o, "iterations", its);
-	json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
-	reliability_json(j, r, json_object_get(o, "best"));
-	json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	if (r->r.has_front) {
+		json_t *f = json_array();
+		for (int i = 0; i < r->r.n_front; i++) {
+			json_t *pt = point_json(j, r, &r->r.front[i], &r->ver[i]);
+			json_object_set_new(pt, "iteration", json_integer(r->front_iter[i] + 1));
+			json_array_append_new(f, pt);
+		}
+		json_object_set_new(o, "front", f);
+		json_object_set_new(o, "hypervolume", num(r->hv_verified));
+	} else {
+		json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
+		reliability_json(j, r, json_object_get(o, "best"));
+		json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	}
 	json_object_set_new(o, "stop", json_string(r->stop));
 	if (r->n_warn)
 		json_object_set_new(o, "warnings", warnings_json(r));

@@ -50,7 +50,8 @@ long surr_cost(const struct surr_problem *p)
 	long ver = 0;
 
 	if (p->sequential && !p->doe_only)
-		return (long)p->iterations * (surr_points(p) + 1 +
+		return (long)p->iterations * (surr_points(p) +
+					      (s->algo->flags & ALGO_FRONT ? s->pop : 1) +
 					      (p->n_rel ? p->rel_verify : 0));
 	if (!p->doe_only && p->sp.verify)
 		ver = (s->algo->flags & ALGO_FRONT ? s->pop : 1) +
@@ -944,6 +945,7 @@ void surr_result_release(struct surr_result *res)
 	free(res->why);
 	free(res->ver);
 	free(res->ver_keep);
+	free(res->front_iter);
 	for (int k = 0; res->iter && k < res->n_iter; k++)
 		surr_result_release(&res->iter[k].res);
 	free(res->iter);

@@ -79,6 +79,10 @@ struct surr_problem {
 	 * of the study above in a subregion that pans and zooms */
 	int sequential;
 	int iterations;                  /* at most */
+	int iteration;                   /* 0, or the sequential study's
+					  * iteration (1-based) this single
+					  * stage is: its design points on a
+					  * remote go to a folder of its own */
 	double initial_range;            /* the first region's width, a
 					  * fraction of the box, (0, 1] */
 };
@@ -147,12 +151,16 @@ struct surr_result {
 	long evaluations;             /* real runs (design + verification) */
 	double wall_s;
 	int resumed_at;               /* design points a checkpoint held, -1 */
-	/* sequential: every iteration; best (r.best) and ver[0] are those of
-	 * iteration best_iter; x, u, raw hold no design (N 0) */
+	/* sequential: every iteration; one objective: best (r.best) and
+	 * ver[0] are those of iteration best_iter; several: r.front, ver
+	 * (n_ver, all kept) and hv_verified the verified front of every
+	 * iteration filtered for dominance; x, u, raw hold no design (N 0) */
 	int n_iter;
 	struct surr_iter *iter;       /* malloc'd */
-	int best_iter;
-	char stop[96];                /* why the iterations stopped */
+	int best_iter;                /* one objective; -1 for a front */
+	int *front_iter;              /* several objectives: the iteration
+				       * (0-based) of each front point */
+	char stop[112];               /* why the iterations stopped */
 };
 
 /* One iteration of a sequential study: its region and its single-stage
@@ -160,7 +168,10 @@ struct surr_result {
 struct surr_iter {
 	double lo[OPTIM_MAX_VAR], hi[OPTIM_MAX_VAR];
 	struct surr_result res;
-	double objective;             /* verified, minimised units (NAN failed) */
+	double objective;             /* verified, minimised units (NAN failed);
+				       * several objectives: minus the
+				       * hypervolume of the front verified
+				       * up to this iteration */
 	double violation;             /* verified constraint violation, 0 feasible */
 	double design_change, objective_change;   /* NAN at the first */
 };
@@ -172,8 +183,15 @@ struct surr_iter {
  * of all iterations (feasible where any verified run was).  Progress per
  * iteration (generation = iteration, 1-based); a checkpoint holds every
  * iteration's own, so a resumed study runs only what is missing (an
- * iteration done before reruns only its verification).  One objective;
- * no remote design points.  As surr_run otherwise. */
+ * iteration done before reruns only its verification).  Several
+ * objectives (a front algorithm): each iteration verifies its front; the
+ * region pans to the middle of the box its kept points span and zooms as
+ * above, never below that span; the stop compares that middle and the
+ * hypervolume of the front verified so far (reference: the problem's,
+ * else the first iteration's nadir plus 10 % of its span); the answer is
+ * every iteration's verified front filtered for dominance.  Design
+ * points go where p->remote sends them, each iteration's marked with
+ * its number (surr_problem.iteration).  As surr_run otherwise. */
 int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
 		 struct surr_result *res, struct err *e);
 

@@ -25,7 +25,10 @@
  *    reliability-based optimum (through tests/external/analytic.sh) and
  *    kamal_eidv with scattered stiffness factors; their errors;
  *  - the sequential strategy (SRSM): kamal_eidv at deformation <=
- *    0.215 m ends feasible, an analytic problem reaches its optimum;
+ *    0.215 m ends feasible, an analytic problem reaches its optimum, and
+ *    with two objectives (tests/external/analytic_front.sh) its verified
+ *    front lies on the known curve, non-dominated, with the closed-form
+ *    hypervolume;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
 #include <limits.h>
@@ -615,13 +618,97 @@ static void test_sequential_analytic(void)
 	json_decref(b);
 }
 
+/* SRSM with two objectives on an analytic problem through the external
+ * solver (tests/external/analytic_front.sh): minimise lambda1 and mu1
+ * subject to lambda1 mu1 >= 1 over [0.2, 2] x [0.2, 5].  The Pareto
+ * front is mu1 = 1 / lambda1; with the reference point (2, 5) its
+ * hypervolume is the integral of 5 - 1/l over [0.2, 2] = 9 - ln 10 =
+ * 6.697415.  The quadratic surfaces are exact here (lambda1, mu1 and
+ * their product), so what is off the curve is NSGA-II's (60 generations
+ * on the surfaces: measured at most 5 % over, 61 of 82 within 1 %).  Known
+ * answers: every point of the verified front is feasible, none
+ * dominates another, all lie within 15 % of the curve (lambda1 mu1 <=
+ * 1.15) and at least half within 1 %, and the verified hypervolume (a
+ * staircase under the curve) lies within 3 % below the closed form. */
+static void test_sequential_front(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *front;
+	const double exact = 9 - log(10);
+
+	if (!realpath("tests/external/analytic_front.sh", path)) {
+		CHECK(0, "tests/external/analytic_front.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"sequential\", \"variables\": {\"lambda1\": [0.2, 2], "
+		 "\"mu1\": [0.2, 5]}, \"objectives\": [\"peak_vehicle_decel_g\", \"hic36\"],"
+		 "\"algorithm\": \"nsga2\", \"population\": 40, \"generations\": 60,"
+		 "\"reference_point\": [2, 5], \"require_valid\": false,"
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1}],"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"], \"parallel\": 2},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 12,"
+		 "\"seed\": 1}, \"surface\": \"quadratic\", \"iterations\": 4}}", path);
+	b = json_loads(text, 0, &je);
+	CHECK(b != NULL, "front problem json: %s", je.text);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "sequential front: %s", e.msg);
+	if (res) {
+		size_t n;
+		int dominated = 0, off = 0, infeasible = 0, near = 0;
+		double hv = json_number_value(json_object_get(res, "hypervolume")), worst = 0;
+		front = json_object_get(res, "front");
+		n = json_array_size(front);
+		for (size_t i = 0; i < n; i++) {
+			json_t *pi = json_array_get(front, i);
+			double l = metric(pi, "peak_vehicle_decel_g"), m = metric(pi, "hic36");
+			infeasible += !json_is_true(json_object_get(pi, "feasible")) || l * m < 1 - 1e-6;
+			off += l * m > 1.15;
+			near += l * m <= 1.01;
+			worst = fmax(worst, l * m - 1);
+			for (size_t k = 0; k < n; k++) {
+				json_t *pk = json_array_get(front, k);
+				double l2 = metric(pk, "peak_vehicle_decel_g"), m2 = metric(pk, "hic36");
+				dominated += k != i && l2 <= l && m2 <= m && (l2 < l || m2 < m);
+			}
+		}
+		printf("sequential front: %zu points over %zu iterations (%s), lambda1 mu1 - 1 "
+		       "at most %.3f (%d within 0.01), hypervolume %.5f (closed form %.5f, %.2f %% below), %lld "
+		       "runs\n", n, json_array_size(json_object_get(res, "iterations")),
+		       json_string_value(json_object_get(res, "stop")), worst, near, hv, exact,
+		       100 * (exact - hv) / exact,
+		       (long long)json_integer_value(json_object_get(res, "evaluations")));
+		CHECK(n >= 10, "the verified front has %zu points", n);
+		CHECK(!infeasible && !off && !dominated, "front: %d infeasible, %d off the "
+		      "curve by more than 15 %%, %d dominated", infeasible, off, dominated);
+		CHECK(2 * near >= (int)n, "only %d of %zu front points within 1 %% of the "
+		      "curve", near, n);
+		CHECK(hv <= exact + 1e-9 && hv >= 0.97 * exact, "hypervolume %.6f against "
+		      "%.6f", hv, exact);
+		json_t *it0 = json_array_get(json_object_get(res, "iterations"), 0);
+		CHECK(json_is_array(json_object_get(it0, "front")) &&
+		      json_is_number(json_object_get(it0, "front_hypervolume")),
+		      "an iteration lists its front and the hypervolume so far");
+		CHECK(!json_object_get(res, "best"), "a front has no 'best'");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
 static void test_sequential_errors(void)
 {
 	static const struct {
 		const char *extra, *field;
 	} bad[] = {
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\", \"max_deformation_m\"],"
-		 "\"algorithm\": \"nsga2\"", "objectives"},
+		 "\"algorithm\": \"weighted\"", "objectives"},
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
 		 "{\"verify\": false}", "surrogate.verify"},
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
@@ -850,6 +937,7 @@ int main(void)
 	test_wide_box();
 	test_sequential_kamal();
 	test_sequential_analytic();
+	test_sequential_front();
 	test_sequential_errors();
 	test_resume();
 	test_doe_kind();
