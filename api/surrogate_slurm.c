@@ -99,16 +99,37 @@ static int take_line(const char *line, size_t len, int idx, struct surr_result *
 	return good ? 0 : -1;
 }
 
+/* The task's problem for iteration p->iteration of a sequential study:
+ * the canonical problem as one single stage over the iteration's region
+ * (the design in coded units is the same in every region, so the tasks
+ * compute the same points as p does). */
+static json_t *iteration_spec(json_t *canonical, const struct surr_problem *p)
+{
+	json_t *c = json_deep_copy(canonical), *v = json_object();
+	json_t *sg = json_object_get(c, "surrogate");
+
+	for (int i = 0; i < p->opt->n_var; i++)
+		json_object_set_new(v, p->opt->var[i], json_pack("[ff]", p->opt->lo[i],
+								 p->opt->hi[i]));
+	json_object_set_new(c, "variables", v);
+	json_object_set_new(c, "strategy", json_string("surrogate"));
+	json_object_del(sg, "iterations");
+	json_object_del(sg, "initial_range_pct");
+	return c;
+}
+
 static int remote_run(void *ud, const struct surr_problem *p, struct surr_result *res,
 		      const struct study_ctx *c, struct err *e)
 {
 	struct surrogate_slurm *s = ud;
-	char *spec = json_dumps(s->canonical, JSON_COMPACT);
+	json_t *sj = p->iteration ? iteration_spec(s->canonical, p) : json_incref(s->canonical);
+	char *spec = json_dumps(sj, JSON_COMPACT);
 	struct surr_slurm sl = {.x = &s->x, .job = c->id, .store = c->store,
 				.spec = spec, .take_line = take_line};
 	int rc = surr_slurm_run(&sl, p, res, c, e);
 
 	free(spec);
+	json_decref(sj);
 	return rc;
 }
 

@@ -7,10 +7,14 @@
  * is deterministic in it: same binary, same points), so only the
  * problem travels.  An external solver's runs default to one task per
  * point (an FE run takes hours); the built-in model's to one per 10,000
- * points, as a sweep's.
+ * points, as a sweep's.  Each iteration of a sequential study is its own
+ * array in its own folder, iteration-K (under the job's folder in the
+ * daemon), its spec the single stage over that iteration's region.
  */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include "surrogate_slurm.h"
 #include "sweep.h"
 
@@ -77,8 +81,21 @@ int surr_slurm_run(const struct surr_slurm *s, const struct surr_problem *p,
 {
 	const char *allow = getenv("CRASHPULSE_ALLOW_EXTERNAL");
 	struct executor x;
+	char sub[PATH_MAX];
 
-	if (executor_folder(s->x, s->job, &x, e) < 0)
+	/* a sequential study's iteration: a folder of its own under the
+	 * job's (or the work folder) */
+	if (p->iteration) {
+		mkdir(s->x->work_dir, 0777);
+		if (s->job) {
+			if (executor_folder(s->x, s->job, &x, e) < 0)
+				return -1;
+			mkdir(x.work_dir, 0777);
+		}
+		snprintf(sub, sizeof sub, "%s%siteration-%d", s->job ? s->job : "",
+			 s->job ? "/" : "", p->iteration);
+	}
+	if (executor_folder(s->x, p->iteration ? sub : s->job, &x, e) < 0)
 		return -1;
 	x.work = p->ext ? WORK_EXTERNAL_RUNS : WORK_DESIGN_POINTS;
 	x.pass_external = p->ext && allow && !strcmp(allow, "1");

@@ -15,6 +15,8 @@
 #    solver in the shared folder, one run failing) on a 3-task array give
 #    the local output (wall_s aside); task.sh passes the external gate on
 #    only when the submitter has it, and a task without it refuses;
+#  - a sequential study (SRSM): one array per iteration, each in its
+#    own folder, the local result;
 #  - optimize --checkpoint killed mid-array and run with --resume polls
 #    the same array and gives the same result;
 #  - a work folder without a kind file (older) is read as a sweep;
@@ -208,6 +210,18 @@ a7=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err7")
 a8=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err8")
 check '[ $rc -eq 0 ] && [ -n "$a7" ] && [ "$a7" = "$a8" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_resumed.json")" ]' \
 	"optimize --resume after kill -9: exit $rc, arrays '$a7' then '$a8'"
+
+# the sequential strategy (SRSM): each iteration's design on an array of
+# its own (work folder iteration-K), the result the local one's
+"$CP" optimize docs/examples/sequential_kamal_eidv.json --workers 2 --quiet \
+	>"$tmp/seq_local.json" 2>/dev/null
+"$CP" optimize docs/examples/sequential_kamal_eidv.json --quiet --executor slurm \
+	--work-dir "$tmp/w9" --shards 2 >"$tmp/seq_slurm.json" 2>"$tmp/err9"
+rc=$?
+check '[ $rc -eq 0 ] && [ -n "$(nowall "$tmp/seq_local.json")" ] && [ "$(nowall "$tmp/seq_local.json")" = "$(nowall "$tmp/seq_slurm.json")" ]' \
+	"sequential study on arrays differs from the local one (exit $rc): $(tail -n 2 "$tmp/err9")"
+check '[ "$(ls "$tmp/w9/iteration-1/out" | wc -l)" -eq 2 ] && [ "$(ls "$tmp/w9/iteration-2/out" | wc -l)" -eq 2 ] && [ "$(grep -c "job array" "$tmp/err9")" -ge 2 ]' \
+	"sequential study: not one 2-task array per iteration ($(ls "$tmp/w9" 2>&1 | tr '\n' ' '))"
 
 # the gate still holds for a task run without it
 rm -f "$tmp/shared/w5/out/0.jsonl"
