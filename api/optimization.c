@@ -159,6 +159,35 @@ static int variable_bounds(json_t *v, const char *f, double *lo, double *hi,
 	return 0;
 }
 
+/* A variable of a study without a built-in model: any name the solver
+ * reads (a letter or '_', then letters, digits, '_'), finite bounds. */
+static int free_variable(const char *key, json_t *v, int i, const char *f,
+			 struct opt_problem *s, struct err *e)
+{
+	double lo = 0, hi = 0;
+	int ok = isalpha((unsigned char)key[0]) || key[0] == '_';
+
+	for (const char *c = key; *c; c++)
+		ok &= isalnum((unsigned char)*c) || *c == '_';
+	if (!ok || strlen(key) >= sizeof(s->var[0]))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': a variable of a study "
+				 "without a model is a name of 1-%zu letters, digits "
+				 "and '_', not starting with a digit", f,
+				 sizeof(s->var[0]) - 1);
+	for (int j = 0; j < i; j++)
+		if (strcmp(s->var[j], key) == 0)
+			return err_field(e, ERR_UNUSABLE, f, "'%s' is given twice", f);
+	if (variable_bounds(v, f, &lo, &hi, e))
+		return -1;
+	if (!(lo < hi) || !isfinite(lo) || !isfinite(hi))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': bounds [%g, %g] (need "
+				 "finite lo < hi)", f, lo, hi);
+	snprintf(s->var[i], sizeof(s->var[i]), "%s", key);
+	s->lo[i] = lo;
+	s->hi[i] = hi;
+	return 0;
+}
+
 static int parse_variable(const char *key, json_t *v, int i,
 			  struct opt_problem *s, struct err *e)
 {
@@ -169,6 +198,8 @@ static int parse_variable(const char *key, json_t *v, int i,
 	char f[128];
 
 	snprintf(f, sizeof(f), "variables.%s", key);
+	if (s->free_vars)
+		return free_variable(key, v, i, f, s, e);
 	if (scenario_get(&s->base, key, &cur))
 		return err_field(e, ERR_UNUSABLE, f, "'%s': unknown variable '%s' (a "
 				 "design factor or parameter of model '%s', speed_kmh, "
@@ -654,14 +685,17 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
-/* Parse a problem body (or a canonical problem) into s.  0 / -1; on
- * success the caller releases s->base (scenario_release). */
-static int problem_parse(json_t *body, struct opt_problem *s, struct err *e)
+/* Parse a problem body (or a canonical problem) into s; free_vars: the
+ * variables are free names (optimize.h).  0 / -1; on success the caller
+ * releases s->base (scenario_release). */
+static int problem_parse(json_t *body, int free_vars, struct opt_problem *s,
+			 struct err *e)
 {
 	json_t *b = NULL, *v;
 	int rc = -1;
 
 	opt_problem_init(s);
+	s->free_vars = free_vars;
 	if (!json_is_object(body))
 		return err_field(e, ERR_BAD_INPUT, "", "an optimisation problem must "
 				 "be a JSON object");
@@ -688,7 +722,12 @@ out:
 
 int optimization_parse(json_t *body, struct opt_problem *s, struct err *e)
 {
-	return problem_parse(body, s, e);
+	return problem_parse(body, 0, s, e);
+}
+
+int optimization_parse_free(json_t *body, struct opt_problem *s, struct err *e)
+{
+	return problem_parse(body, 1, s, e);
 }
 
 json_t *optimization_validate(json_t *body, struct err *e)
@@ -696,7 +735,7 @@ json_t *optimization_validate(json_t *body, struct err *e)
 	struct opt_problem *s = xmalloc(sizeof(*s));
 	json_t *c = NULL;
 
-	if (problem_parse(body, s, e) == 0) {
+	if (problem_parse(body, 0, s, e) == 0) {
 		c = optimization_canonical(s);
 		scenario_release(&s->base);
 	}
@@ -710,7 +749,7 @@ long optimization_cost(json_t *canonical)
 	struct err e;
 	long c = -1;
 
-	if (problem_parse(canonical, s, &e) == 0) {
+	if (problem_parse(canonical, 0, s, &e) == 0) {
 		c = opt_problem_cost(s);
 		scenario_release(&s->base);
 	}

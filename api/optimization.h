@@ -29,6 +29,10 @@ extern const struct job_kind job_kind_doe;
 /* Parse an optimisation problem (SPEC 6 fields only) into s; 0, or -1
  * with e set.  On success the caller releases s->base (scenario_release). */
 int optimization_parse(json_t *body, struct opt_problem *s, struct err *e);
+/* The same with free variables (s->free_vars: a study without a model,
+ * any solver name): body carries a stand-in "model" for the scenario
+ * part (api/surrogate.c). */
+int optimization_parse_free(json_t *body, struct opt_problem *s, struct err *e);
 /* The direct strategy's canonical problem (new reference, or NULL with e
  * set) and planned evaluations (-1 when it does not parse). */
 json_t *optimization_validate(json_t *body, struct err *e);

@@ -336,6 +336,10 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 	       parse_learn_opts(s, j, e) || parse_sequential(s, j, e);
 }
 
+/* The scenario part of a study without a model is parsed on this one
+ * (its variables are free, the solver runs every point). */
+#define STANDIN_MODEL "eidv"
+
 /* ---- "evaluator" ---- */
 
 static int copy_str(json_t *v, const char *field, char *out, size_t n,
@@ -589,7 +593,7 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		     struct err *e)
 {
 	json_t *b, *st = json_object_get(body, "strategy");
-	int rc;
+	int rc, free_vars;
 
 	memset(j, 0, sizeof(*j));
 	j->st.surrogate = 1;
@@ -608,7 +612,13 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		json_decref(b);
 		return -1;
 	}
-	rc = optimization_parse(b, &j->st.opt, e);
+	/* an external solver's study needs no built-in model: a stand-in
+	 * carries the scenario part (the speed), the variables are free */
+	free_vars = !json_object_get(body, "model") && json_object_get(body, "evaluator");
+	if (free_vars)
+		json_object_set_new(b, "model", json_string(STANDIN_MODEL));
+	rc = free_vars ? optimization_parse_free(b, &j->st.opt, e)
+		       : optimization_parse(b, &j->st.opt, e);
 	json_decref(b);
 	if (rc)
 		return -1;
@@ -630,11 +640,28 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	return 0;
 }
 
+/* Without a built-in model: the stand-in's scenario fields out of the
+ * canonical problem c (the speed stays), the version the program's. */
+static void drop_standin(const struct opt_problem *o, json_t *c)
+{
+	json_t *sc = scenario_canonical(&o->base);
+	const char *key;
+	json_t *v;
+
+	json_object_foreach(sc, key, v)
+		if (strcmp(key, "speed_kmh"))
+			json_object_del(c, key);
+	json_decref(sc);
+	json_object_set_new(c, "version", json_string(CRASHPULSE_VERSION));
+}
+
 static json_t *job_canonical(const struct opt_study *j)
 {
 	const struct surr_spec *sp = &j->sp.sp;
 	json_t *c = optimization_canonical(&j->opt), *d, *s, *l;
 
+	if (j->opt.free_vars)
+		drop_standin(&j->opt, c);
 	d = json_pack("{sssisI}", "type", name_of(design_names, sp->design),
 		      "points", sp->points, "seed", (json_int_t)sp->seed);
 	if (sp->design == SURR_D_OPTIMAL)

@@ -63,6 +63,10 @@ struct opt_problem {
 	int require_valid;                /* 1 (default): a run that is not
 					   * valid (models/validity.h) violates
 					   * an implicit constraint */
+	int free_vars;                    /* 1: no built-in model (an external
+					   * solver's study): the variables are
+					   * the solver's own names, base only
+					   * carries speed_kmh */
 	int hv_exact_max;                 /* exact hypervolume up to this many
 					   * objectives, Monte Carlo beyond; 0:
 					   * always exact (set from api/budget.h,

@@ -29,6 +29,8 @@
  *    with two objectives (tests/external/analytic_front.sh) its verified
  *    front lies on the known curve, non-dominated, with the closed-form
  *    hypervolume;
+ *  - an external solver's study without a model: the same result as
+ *    with one, a canonical problem without it, free variable names;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
 #include <limits.h>
@@ -702,6 +704,99 @@ static void test_sequential_front(void)
 	json_decref(b);
 }
 
+/* A study with an external solver needs no built-in model: the analytic
+ * SRSM problem without "model" gives exactly the result it gives with
+ * one (the solver is the same); its canonical problem has no model and
+ * parses again to itself; a free variable name (no model's) is taken,
+ * a name that is not one is a 422 naming it; without an evaluator the
+ * model is still required (400). */
+static void test_no_model(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	const char *fmt = "{%s\"speed_kmh\": 56, \"strategy\": \"sequential\", "
+		"\"variables\": {\"lambda1\": [0.2, 2], \"mu1\": [0.2, 5]}, \"objectives\": "
+		"[\"hic15\"], \"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+		"\"max_deformation_m\", \"min\": 1}], \"evaluator\": {\"command\": [\"%s\", "
+		"\"{design}\"]}, \"surrogate\": {\"design\": {\"type\": \"d-optimal\", "
+		"\"points\": 6, \"seed\": 1}, \"surface\": \"linear\", \"iterations\": 20}}";
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res[2] = {NULL, NULL};
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	for (int k = 0; k < 2; k++) {
+		snprintf(text, sizeof(text), fmt, k ? "" : "\"model\": \"eidv\", ", path);
+		b = json_loads(text, 0, &je);
+		ctx_init(&x, 1);
+		res[k] = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res[k] != NULL, "analytic study %s a model: %s", k ? "without" : "with",
+		      e.msg);
+		json_decref(x.last);
+		json_decref(b);
+	}
+	if (res[0] && res[1]) {
+		json_object_del(res[0], "wall_s");
+		json_object_del(res[1], "wall_s");
+		char *a = json_dumps(res[0], JSON_SORT_KEYS), *c = json_dumps(res[1], JSON_SORT_KEYS);
+		CHECK(!strcmp(a, c), "without a model the study's result differs");
+		printf("no model: the analytic SRSM study gives the same result (best hic15 "
+		       "%.6f)\n", metric(json_object_get(res[1], "best"), "hic15"));
+		free(a);
+		free(c);
+	}
+	json_decref(res[0]);
+	json_decref(res[1]);
+	/* the canonical problem: no model, a free name, parsed again to itself */
+	snprintf(text, sizeof(text), "{\"speed_kmh\": 40, \"strategy\": \"surrogate\", "
+		 "\"variables\": {\"t_rail_mm\": [1.5, 3], \"yield_mpa\": [240, 420]}, "
+		 "\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\", \"evaluator\": "
+		 "{\"command\": [\"%s\", \"{design}\"]}}", path);
+	b = json_loads(text, 0, &je);
+	err_clear(&e);
+	json_t *c1 = job_kind_optimization.validate(b, &e);
+	CHECK(c1 != NULL, "a free-name study: %s", e.msg);
+	if (c1) {
+		json_t *c2 = job_kind_optimization.validate(c1, &e);
+		char *a = json_dumps(c1, JSON_SORT_KEYS), *d = c2 ? json_dumps(c2, JSON_SORT_KEYS) : NULL;
+		CHECK(!json_object_get(c1, "model") && !json_object_get(c1, "params") &&
+		      json_object_get(json_object_get(c1, "variables"), "t_rail_mm") &&
+		      json_number_value(json_object_get(c1, "speed_kmh")) == 40,
+		      "the canonical free-name study: %s", a);
+		CHECK(d && !strcmp(a, d), "the canonical study does not parse to itself: %s", a);
+		free(a);
+		free(d);
+		json_decref(c2);
+	}
+	json_decref(c1);
+	json_decref(b);
+	static const struct { const char *vars; int eval; int status; const char *field; } bad[] = {
+		{"{\"2x\": [0, 1]}", 1, ERR_UNUSABLE, "variables.2x"},
+		{"{\"a-b\": [0, 1]}", 1, ERR_UNUSABLE, "variables.a-b"},
+		{"{\"t\": [1, 1]}", 1, ERR_UNUSABLE, "variables.t"},
+		{"{\"t\": [0, 1]}", 0, ERR_BAD_INPUT, "model"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "{\"speed_kmh\": 40, \"strategy\": \"surrogate\", "
+			 "\"variables\": %s, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\"%s%s%s}",
+			 bad[i].vars, bad[i].eval ? ", \"evaluator\": {\"command\": [\"" : "",
+			 bad[i].eval ? path : "", bad[i].eval ? "\"]}" : "");
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		json_t *c = job_kind_optimization.validate(b, &e);
+		CHECK(!c && e.status == bad[i].status && !strcmp(e.field, bad[i].field),
+		      "no model, bad %zu: status %d field '%s' (want %d '%s'): %s", i, e.status,
+		      e.field, bad[i].status, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+}
+
 static void test_sequential_errors(void)
 {
 	static const struct {
@@ -938,6 +1033,7 @@ int main(void)
 	test_sequential_kamal();
 	test_sequential_analytic();
 	test_sequential_front();
+	test_no_model();
 	test_sequential_errors();
 	test_resume();
 	test_doe_kind();
