@@ -34,6 +34,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "scenario.h"
+#include "surrogate.h"
 #include "job.h"
 #include "../study/robustness.h"
 
@@ -46,8 +47,8 @@ static int cmp_input(const void *a, const void *b)
 		      ((const struct rob_input *)b)->field);
 }
 
-/* One distribution: {"normal": [a, b]} and the like. */
-static int parse_dist(json_t *v, const char *f, struct uq_dist *d, struct err *e)
+/* One distribution: {"normal": [a, b]} and the like (surrogate.h). */
+int robustness_parse_dist(json_t *v, const char *f, struct uq_dist *d, struct err *e)
 {
 	const char *key;
 	json_t *arg;
@@ -103,7 +104,7 @@ static int parse_uncertainty(json_t *u, struct rob_problem *p, struct err *e)
 					 "vehicle_mass_kg, a parameter or a design "
 					 "factor of model '%s'", f, p->base.model->id);
 		snprintf(in->field, sizeof(in->field), "%s", key);
-		if (parse_dist(v, f, &in->d, e) || uq_dist_resolve(&in->d, x0, f, e))
+		if (robustness_parse_dist(v, f, &in->d, e) || uq_dist_resolve(&in->d, x0, f, e))
 			return -1;
 		if (in->d.kind == UQ_UNIFORM) {
 			struct scenario sc = p->base;

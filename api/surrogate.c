@@ -138,7 +138,7 @@ static int only_keys(json_t *o, const char *field, const char *const *allow,
 static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 {
 	struct surr_spec *sp = &j->st.sp.sp;
-	int n = j->st.opt.n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
+	int n = j->st.sp.opt->n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
 	int def = lo, arr = json_is_array(v);
 
 	if (v && sp->design == SURR_LATIN_HYPERCUBE)
@@ -170,11 +170,11 @@ static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 static int parse_points(json_t *d, struct surr_job *j, struct err *e)
 {
 	struct surr_spec *sp = &j->st.sp.sp;
-	int p = doe_terms(sp->surface, j->st.opt.n_var);
+	int p = doe_terms(sp->surface, j->st.sp.opt->n_var);
 	long pts;
 
 	if (sp->design == SURR_FULL_FACTORIAL) {
-		long size = doe_factorial_size(j->st.opt.n_var, sp->levels);
+		long size = doe_factorial_size(j->st.sp.opt->n_var, sp->levels);
 		if (size < 0)
 			return err_field(e, ERR_TOO_LARGE, F_LEVELS, "the full "
 					 "factorial has more than %d points",
@@ -515,14 +515,77 @@ static int strip_probabilities(json_t *b, struct surr_job *j, struct err *e)
 	return 0;
 }
 
+/* A scattered field that is not a design variable (speed, mass, a
+ * parameter): its distribution resolved around the scenario's value
+ * into sp->noise, its 0.1 %..99.9 % range (a uniform's bounds) appended
+ * to j->aug's variables, which must lie in the field's range. */
+static int noise_field(const char *key, json_t *v, const char *f, struct surr_job *j,
+		       struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	struct opt_problem *a = &j->aug;
+	int i = a->n_var, k = i - j->st.opt.n_var;
+	struct uq_dist *d = &sp->noise[k];
+	struct scenario t = j->st.opt.base;
+	struct err e2;
+	double x0;
+
+	if (j->st.opt.free_vars || strlen(key) >= sizeof(a->var[0]) ||
+	    scenario_get(&j->st.opt.base, key, &x0))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': a design variable, or a "
+				 "field of the model's scenario (speed_kmh, "
+				 "vehicle_mass_kg, a parameter)", f);
+	if (i >= OPTIM_MAX_VAR)
+		return err_field(e, ERR_UNUSABLE, f, "'%s': the design variables and "
+				 "the scattered fields are at most %d together", f,
+				 OPTIM_MAX_VAR);
+	if (robustness_parse_dist(v, f, d, e) || uq_dist_resolve(d, x0, f, e))
+		return -1;
+	snprintf(a->var[i], sizeof(a->var[i]), "%s", key);
+	a->lo[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 0 : 0.001);
+	a->hi[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 1 : 0.999);
+	if (scenario_set(&t, key, a->lo[i], &e2) || scenario_set(&t, key, a->hi[i], &e2))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': its 0.1 %%..99.9 %% range "
+				 "[%g, %g] leaves the field's: %.150s", f, a->lo[i],
+				 a->hi[i], e2.msg);
+	sp->noise_nominal[k] = x0;
+	a->n_var++;
+	return 0;
+}
+
+/* A design variable's scatter: {"normal_rel": r} around the design. */
+static int design_scatter(int vi, json_t *v, const char *f, struct surr_problem *sp,
+			  struct err *e)
+{
+	json_t *r = json_object_get(v, "normal_rel");
+
+	if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
+				 "r} (a design variable's scatter is relative)", f);
+	if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
+				 "must be in (0, 1), got %g", f, json_number_value(r));
+	sp->scatter_var[sp->n_scatter] = vi;
+	sp->scatter_rel[sp->n_scatter] = json_number_value(r);
+	sp->n_scatter++;
+	return 0;
+}
+
+static int by_key(const void *a, const void *b)
+{
+	return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
 /* "uncertainty" of an optimisation: the relative normal scatter of design
- * variables the reliability constraints hold under. */
+ * variables, and the distributions of other fields of the scenario, the
+ * reliability constraints hold under. */
 static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
 {
 	struct surr_problem *sp = &j->st.sp;
 	const struct opt_problem *o = &j->st.opt;
-	const char *key;
+	const char *keys[OPTIM_MAX_VAR + 1], *key;
 	json_t *v;
+	size_t nk = 0;
 
 	sp->rel_samples = 512;
 	sp->rel_verify = 200;
@@ -538,31 +601,29 @@ static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
 	if (!json_is_object(u) || json_object_size(u) < 1 ||
 	    json_object_size(u) > OPTIM_MAX_VAR)
 		return err_field(e, ERR_BAD_INPUT, "uncertainty", "'uncertainty' must be an "
-				 "object of 1 to %d variables", OPTIM_MAX_VAR);
+				 "object of 1 to %d fields", OPTIM_MAX_VAR);
 	if (o->n_obj != 1 || (o->algo->flags & ALGO_FRONT))
 		return err_field(e, ERR_UNUSABLE, "objectives", "reliability constraints "
 				 "take one objective (sqp, ga, hybrid)");
-	json_object_foreach(u, key, v) {
+	j->aug = *o;
+	json_object_foreach(u, key, v)
+		keys[nk++] = key;
+	/* sorted: the appended variables must not depend on the order written */
+	qsort(keys, nk, sizeof(keys[0]), by_key);
+	for (size_t q = 0; q < nk; q++) {
 		char f[96];
 		int vi = -1;
-		json_t *r = json_object_get(v, "normal_rel");
-		snprintf(f, sizeof(f), "uncertainty.%.60s", key);
+		v = json_object_get(u, keys[q]);
+		snprintf(f, sizeof(f), "uncertainty.%.60s", keys[q]);
 		for (int i = 0; i < o->n_var; i++)
-			if (!strcmp(o->var[i], key))
+			if (!strcmp(o->var[i], keys[q]))
 				vi = i;
-		if (vi < 0)
-			return err_field(e, ERR_UNUSABLE, f, "'%s': only design variables "
-					 "scatter in an optimisation (a relative normal "
-					 "around the design: {\"normal_rel\": r})", f);
-		if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
-			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
-					 "r} (a design variable's scatter is relative)", f);
-		if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
-			return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
-					 "must be in (0, 1), got %g", f, json_number_value(r));
-		sp->scatter_var[sp->n_scatter] = vi;
-		sp->scatter_rel[sp->n_scatter] = json_number_value(r);
-		sp->n_scatter++;
+		if (vi >= 0 ? design_scatter(vi, v, f, sp, e) : noise_field(keys[q], v, f, j, e))
+			return -1;
+	}
+	if (j->aug.n_var > o->n_var) {
+		sp->n_design = o->n_var;
+		sp->opt = &j->aug;
 	}
 	if (!sp->sp.verify)
 		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "reliability "
@@ -584,7 +645,30 @@ static void reliability_canonical(const struct opt_study *j, json_t *c)
 	for (int i = 0; i < sp->n_scatter; i++)
 		json_object_set_new(u, j->opt.var[sp->scatter_var[i]],
 				    json_pack("{sf}", "normal_rel", sp->scatter_rel[i]));
+	for (int i = sp->n_design; sp->n_design && i < sp->opt->n_var; i++) {
+		const struct uq_dist *d = &sp->noise[i - sp->n_design];
+		json_object_set_new(u, sp->opt->var[i], d->kind == UQ_NORMAL_REL ?
+				    json_pack("{sf}", "normal_rel", d->b) :
+				    json_pack("{s[ff]}", uq_dist_name(d->kind), d->a, d->b));
+	}
 	json_object_set_new(c, "uncertainty", u);
+}
+
+/* With scattered fields beyond the design variables the design spans
+ * them too: its size again for the larger problem (a full factorial
+ * would need levels for them: refused). */
+static int noise_design(json_t *s, struct surr_job *j, struct err *e)
+{
+	if (!j->st.sp.n_design)
+		return 0;
+	if (j->st.sp.sp.design == SURR_FULL_FACTORIAL)
+		return err_field(e, ERR_UNUSABLE, "surrogate.design.type", "scattered "
+				 "fields that are not design variables take a d-optimal "
+				 "or latin-hypercube design (it spans them too)");
+	if (j->st.sp.opt->n_var > DOE_MAX_VAR)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "the design variables and "
+				 "the scattered fields are at most %d together", DOE_MAX_VAR);
+	return parse_design(json_object_get(s, "design"), j, e);
 }
 
 /* Parse body into j (allocated by the caller).  0, or -1 with e set; on
@@ -633,7 +717,8 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||
 	    parse_evaluator(json_object_get(body, "evaluator"), j, e) ||
-	    parse_reliability(json_object_get(body, "uncertainty"), j, e)) {
+	    parse_reliability(json_object_get(body, "uncertainty"), j, e) ||
+	    noise_design(json_object_get(body, "surrogate"), j, e)) {
 		scenario_release(&j->st.opt.base);
 		return -1;
 	}
@@ -815,9 +900,11 @@ static json_t *learned_fit_json(const struct opt_problem *s,
 static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *d = json_array(), *y = json_array(), *fit = json_object();
+	/* the design's variables: with scattered fields, those too */
+	const struct opt_problem *dv = j->sp.opt ? j->sp.opt : &j->opt;
 
 	for (int k = 0; k < r->N; k++) {
-		json_array_append_new(d, design_json(&j->opt, r->x + (size_t)k * r->n));
+		json_array_append_new(d, design_json(dv, r->x + (size_t)k * r->n));
 		json_array_append_new(y, responses_json(r, r->raw + (size_t)k * r->nr,
 							r->ok[k]));
 	}
@@ -825,8 +912,8 @@ static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 		json_object_set_new(fit, metric_names[r->fit_metric[i]],
 				    j->sp.sp.learn == SURF_LINEAR ||
 				    j->sp.sp.learn == SURF_QUADRATIC ?
-				    fit_json(&j->opt, &r->fit[i]) :
-				    learned_fit_json(&j->opt, r, i));
+				    fit_json(dv, &r->fit[i]) :
+				    learned_fit_json(dv, r, i));
 	return json_pack("{sosososo}", "design", d, "responses", y,
 			 "d_efficiency", num(r->d_efficiency), "fit", fit);
 }
@@ -922,7 +1009,8 @@ static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 	if (r->best_doe >= 0) {
 		int k = r->best_doe;
 		json_object_set_new(o, "best_design_point", json_pack("{siso}",
-			"index", k, "design", design_json(&j->opt, r->x + (size_t)k * r->n)));
+			"index", k, "design", design_json(j->sp.opt ? j->sp.opt : &j->opt,
+							  r->x + (size_t)k * r->n)));
 		json_object_set_new(json_object_get(o, "best_design_point"), "metrics",
 				    metrics_json(r->raw + (size_t)k * r->nr, 1));
 	}

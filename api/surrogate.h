@@ -22,13 +22,24 @@
 #include <jansson.h>
 #include "../study/external.h"
 #include "../study/surrogate.h"
+#include "../optim/uq.h"
 
 /* A surrogate problem as parsed: the study (first, so a pointer to the
  * job is one to its study) and the evaluator's storage (st.sp.ext). */
 struct surr_job {
 	struct opt_study st;
 	struct ext_spec ext;
+	/* reliability under scattered fields that are not design variables:
+	 * the problem the study runs (st.sp.opt), st.opt with those fields
+	 * appended as variables over their 0.1 %..99.9 % range (a shallow
+	 * copy: st.opt owns the scenario) */
+	struct opt_problem aug;
 };
+
+/* One distribution {"normal": [mean, sd]}, {"uniform": [lo, hi]},
+ * {"lognormal": [mean, sd]} or {"normal_rel": r} at field f into d
+ * (checked, not resolved).  0, or -1 with e set (api/robustness.c). */
+int robustness_parse_dist(json_t *v, const char *f, struct uq_dist *d, struct err *e);
 
 /* 1 when body asks for the surrogate strategy ("strategy" present: a
  * wrong value is reported by surrogate_validate). */

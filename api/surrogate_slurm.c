@@ -108,7 +108,8 @@ static json_t *iteration_spec(json_t *canonical, const struct surr_problem *p)
 	json_t *c = json_deep_copy(canonical), *v = json_object();
 	json_t *sg = json_object_get(c, "surrogate");
 
-	for (int i = 0; i < p->opt->n_var; i++)
+	/* the design variables (scattered fields keep their range) */
+	for (int i = 0; i < (p->n_design ? p->n_design : p->opt->n_var); i++)
 		json_object_set_new(v, p->opt->var[i], json_pack("[ff]", p->opt->lo[i],
 								 p->opt->hi[i]));
 	json_object_set_new(c, "variables", v);

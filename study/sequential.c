@@ -368,7 +368,8 @@ static int converged(struct seq *s, struct surr_iter *it, const double *x_prev,
 	if (s->k == 0)
 		return 0;
 	pv = &s->res->iter[s->k - 1];
-	it->design_change = srsm_design_change(o->n_var, x_prev, x, o->lo, o->hi);
+	it->design_change = srsm_design_change(s->p->n_design ? s->p->n_design : o->n_var,
+					       x_prev, x, o->lo, o->hi);
 	it->objective_change = fabs(it->objective - pv->objective) /
 			       fmax(fabs(pv->objective), 1e-300);
 	if (!(it->design_change < 0.01 && it->objective_change < 0.01))
@@ -473,13 +474,17 @@ static void seq_init(struct seq *s, const struct surr_problem *p,
 static int iterate(struct seq *s, struct err *e)
 {
 	const struct opt_problem *o = s->p->opt;
-	int n = o->n_var;
+	/* the region moves over the design variables; scattered fields past
+	 * them keep their whole range */
+	int n = s->p->n_design ? s->p->n_design : o->n_var;
 	double width[OPTIM_MAX_VAR], d[OPTIM_MAX_VAR] = {0}, x_prev[OPTIM_MAX_VAR];
 	double lo[OPTIM_MAX_VAR], hi[OPTIM_MAX_VAR], x[OPTIM_MAX_VAR];
 	double span[OPTIM_MAX_VAR];
 	struct srsm_opts so;
 
 	srsm_opts_init(&so);
+	memcpy(lo, o->lo, sizeof(lo));
+	memcpy(hi, o->hi, sizeof(hi));
 	for (int i = 0; i < n; i++) {
 		width[i] = s->p->initial_range * (o->hi[i] - o->lo[i]);
 		x_prev[i] = (o->lo[i] + o->hi[i]) / 2;

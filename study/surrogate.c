@@ -409,15 +409,43 @@ static int cmp_dbl(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
-/* The point x with the scatter of draw z[n_scatter] applied. */
+/* The variables the optimiser moves: the design's (the scattered fields
+ * past them stay at their nominal values). */
+static int n_design(const struct surr_problem *p)
+{
+	return p->n_design ? p->n_design : p->opt->n_var;
+}
+
+/* The scattered fields of a point at their nominal values. */
+static void with_nominal(const struct surr_problem *p, double *x)
+{
+	for (int i = n_design(p); i < p->opt->n_var; i++)
+		x[i] = p->noise_nominal[i - n_design(p)];
+}
+
+/* The draws a reliability constraint is taken over: one standard normal
+ * per scattered design variable, then per scattered field. */
+static int n_draw(const struct surr_problem *p)
+{
+	return p->n_scatter + p->opt->n_var - n_design(p);
+}
+
+/* The design x (its first n_design values) with the scatter of draw
+ * z[n_draw] applied: each scattered design variable x (1 + r z), each
+ * scattered field its distribution's quantile at Phi(z). */
 static void scattered(const struct surr_problem *p, const double *x,
 		      const double *z, double *xs)
 {
-	memcpy(xs, x, sizeof(double) * p->opt->n_var);
+	int nd = n_design(p);
+
+	memcpy(xs, x, sizeof(double) * nd);
 	for (int i = 0; i < p->n_scatter; i++) {
 		int v = p->scatter_var[i];
 		xs[v] = x[v] * (1 + p->scatter_rel[i] * z[i]);
 	}
+	for (int i = nd; i < p->opt->n_var; i++)
+		xs[i] = uq_dist_quantile(&p->noise[i - nd],
+					 uq_norm_cdf(z[p->n_scatter + i - nd]));
 }
 
 /* Does the value y meet constraint j of o? */
@@ -442,7 +470,7 @@ static void rel_on_surfaces(const struct surf *sf, const double *x, double *out,
 
 	for (int m = 0; m < M; m++) {
 		double xs[OPTIM_MAX_VAR], u[OPTIM_MAX_VAR];
-		scattered(p, x, sf->z + (size_t)m * p->n_scatter, xs);
+		scattered(p, x, sf->z + (size_t)m * n_draw(p), xs);
 		doe_encode(n, 1, sf->lo, sf->hi, xs, u);
 		for (int k = 0; k < p->n_rel; k++) {
 			int j = p->rel_con[k], mj = p->opt->con_metric[j];
@@ -471,10 +499,12 @@ static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 {
 	const struct surf *s = ud;
 	const struct surr_result *res = s->res;
-	double u[OPTIM_MAX_VAR];
+	double u[OPTIM_MAX_VAR], xa[OPTIM_MAX_VAR];
 
 	(void)tctx;
-	doe_encode(res->n, 1, s->lo, s->hi, x, u);
+	memcpy(xa, x, sizeof(double) * n_design(s->p));
+	with_nominal(s->p, xa);
+	doe_encode(res->n, 1, s->lo, s->hi, xa, u);
 	/* the evaluator counts a non-finite output as a failed point: the
 	 * metrics without a surface read 0 (and are never reported) */
 	for (int k = 0; k < res->nr; k++)
@@ -531,8 +561,9 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	p.tctx_new = NULL;
 	p.tctx_free = NULL;
 	p.ud = &sf;
+	p.n_var = n_design(r->p);
 	if (r->p->n_rel) {
-		sf.z = normals(r->p->rel_samples, r->p->n_scatter, (uint64_t)r->p->sp.seed ^ 0x72656c);
+		sf.z = normals(r->p->rel_samples, n_draw(r->p), (uint64_t)r->p->sp.seed ^ 0x72656c);
 		p.n_raw = r->res->nr + r->p->n_rel;
 		for (int k = 0; k < r->p->n_rel; k++)
 			p.con_raw[r->p->rel_con[k]] = r->res->nr + k;
@@ -548,6 +579,10 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	rc = s->algo->run(&h, &r->res->r);
 	optim_eval_free(sh.ev);
 	r->res->has_opt = 1;
+	/* the points the model verifies: the scattered fields nominal */
+	with_nominal(r->p, r->res->r.best.x);
+	for (int i = 0; i < r->res->r.n_front; i++)
+		with_nominal(r->p, r->res->r.front[i].x);
 	if (!rc && r->p->n_rel && r->res->r.has_best) {
 		double q[OPTIM_MAX_CON];
 		rel_on_surfaces(&sf, r->res->r.best.x, q, r->res->rel_pred_p);
@@ -739,7 +774,7 @@ static int verify_reliability(struct srun *r, struct err *e)
 	const struct surr_problem *p = r->p;
 	struct surr_result *res = r->res;
 	int M = p->rel_verify, n = res->n, nr = res->nr;
-	double *z = normals(M, p->n_scatter, (uint64_t)p->sp.seed ^ 0x766572);
+	double *z = normals(M, n_draw(p), (uint64_t)p->sp.seed ^ 0x766572);
 	double *x = xmalloc(sizeof(double) * M * n), *raw = xmalloc(sizeof(double) * nr);
 	double *f = xmalloc(sizeof(double) * M * OPTIM_MAX_OBJ);
 	int hits[OPTIM_MAX_CON] = {0}, runs = 0;
@@ -747,7 +782,7 @@ static int verify_reliability(struct srun *r, struct err *e)
 	int outside = 0;
 
 	for (int m = 0; m < M; m++) {
-		scattered(p, res->r.best.x, z + (size_t)m * p->n_scatter, x + (size_t)m * n);
+		scattered(p, res->r.best.x, z + (size_t)m * n_draw(p), x + (size_t)m * n);
 		for (int i = 0; i < n; i++)
 			outside |= x[(size_t)m * n + i] < p->opt->lo[i] ||
 				   x[(size_t)m * n + i] > p->opt->hi[i];

@@ -21,6 +21,7 @@
 #include "optimize.h"
 #include "../optim/rsm.h"
 #include "../optim/surface.h"
+#include "../optim/uq.h"
 
 enum surr_design { SURR_D_OPTIMAL, SURR_LATIN_HYPERCUBE, SURR_FULL_FACTORIAL };
 
@@ -75,6 +76,15 @@ struct surr_problem {
 	int scatter_var[OPTIM_MAX_VAR];
 	double scatter_rel[OPTIM_MAX_VAR];
 	int rel_samples, rel_verify;
+	/* Scattered fields that are not design variables (speed, mass,
+	 * parameters): 0, or opt's variables past the first n_design are
+	 * such fields, over their 0.1 %..99.9 % range (a uniform's bounds):
+	 * the design and the surfaces span them, the optimiser moves the
+	 * first n_design only (the others at noise_nominal), and the
+	 * reliability draws take each from noise[i] (resolved). */
+	int n_design;
+	struct uq_dist noise[OPTIM_MAX_VAR];
+	double noise_nominal[OPTIM_MAX_VAR];
 	/* "strategy": "sequential" (SRSM, study/sequential.c): iterations
 	 * of the study above in a subregion that pans and zooms */
 	int sequential;

@@ -935,6 +935,107 @@ static void test_reliability_analytic(void)
 	json_decref(b);
 }
 
+/* Reliability under a field that is not a design variable: minimise
+ * lambda1 + mu1 subject to P(lambda1 mu1 + (v - 56) / 56 >= 1) >= 0.95
+ * with the impact speed v ~ N(56, 5.6) km/h (tests/external/
+ * analytic_speed.sh).  The constraint is lambda1 mu1 + 0.1 Z >= 1, so
+ * the optimum is lambda1 = mu1 = sqrt(1 + 0.1 z_0.95) = sqrt(1.1644854)
+ * = 1.0791132, objective 2.1582263.  The design spans the speed too
+ * (its 0.1 %..99.9 % range), the optimiser moves the design variables
+ * only, the verification scatters the speed: the optimum within 1 %, the
+ * verified P's interval holds 0.95; the canonical problem keeps the
+ * distribution; a scattered field the scenario has not is a 422. */
+static void test_reliability_speed(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best, *rel, *canon;
+	const double t = sqrt(1 + 0.1 * 1.6448536269514722);
+
+	if (!realpath("tests/external/analytic_speed.sh", path)) {
+		CHECK(0, "tests/external/analytic_speed.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"surrogate\", \"variables\": {\"lambda1\": [0.5, 2], "
+		 "\"mu1\": [0.5, 2]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1,"
+		 "\"probability\": 0.95}], \"uncertainty\": {\"speed_kmh\": {\"normal\":"
+		 "[56, 5.6]}}, \"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"seed\": 1},"
+		 "\"surface\": \"quadratic\"}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon != NULL, "speed reliability problem: %s", e.msg);
+	if (canon) {
+		json_t *d = json_object_get(json_object_get(canon, "uncertainty"), "speed_kmh");
+		json_t *nv = json_object_get(d, "normal");
+		CHECK(json_number_value(json_array_get(nv, 0)) == 56 &&
+		      json_number_value(json_array_get(nv, 1)) == 5.6 &&
+		      !json_object_get(json_object_get(canon, "variables"), "speed_kmh") &&
+		      json_integer_value(json_object_get(json_object_get(json_object_get(canon,
+			"surrogate"), "design"), "points")) == 20,
+		      "canonical: the speed's distribution kept, not a variable, 20 points "
+		      "(twice the 10 terms of a quadratic in 3)");
+	}
+	json_decref(canon);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "speed reliability: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		double f = metric(best, "hic15"), p = json_number_value(json_object_get(rel, "p"));
+		double lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+		double hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+		double pp = json_number_value(json_object_get(rel, "p_predicted"));
+		json_t *d0 = json_array_get(json_object_get(res, "design"), 0);
+		printf("reliability under the speed's scatter: (%.5f, %.5f) objective %.5f, known "
+		       "(%.5f, %.5f) %.5f; P verified %.3f [%.3f, %.3f], on the surfaces %.3f; "
+		       "%lld runs\n", l, m, f, t, t, 2 * t, p, lo, hi, pp,
+		       (long long)json_integer_value(json_object_get(res, "evaluations")));
+		CHECK(fabs(l - t) <= 0.01 * t && fabs(m - t) <= 0.01 * t, "design (%g, %g)", l, m);
+		CHECK(fabs(f - 2 * t) <= 0.01 * 2 * t, "objective %g", f);
+		CHECK(lo <= 0.95 && 0.95 <= hi, "0.95 outside [%g, %g]", lo, hi);
+		CHECK(fabs(pp - 0.95) <= 0.02, "surfaces' P %g", pp);
+		CHECK(json_is_number(json_object_get(d0, "speed_kmh")) &&
+		      !json_object_get(json_object_get(best, "design"), "speed_kmh"),
+		      "the design of experiments spans the speed, the optimum is a design");
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 20 + 1 + 200,
+		      "runs: design, optimum, 200 scattered");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+	/* a field the scenario has not; a full factorial cannot span the speed */
+	static const char *const bad[][2] = {
+		{"\"uncertainty\": {\"no_such\": {\"normal\": [1, 0.1]}}", "uncertainty.no_such"},
+		{"\"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 30]}}", "uncertainty.speed_kmh"},
+		{"\"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}}, \"surrogate\": "
+		 "{\"design\": {\"type\": \"full-factorial\", \"levels\": 3}}", "surrogate.design.type"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, \"strategy\": "
+			 "\"surrogate\", \"variables\": {\"lambda1\": [0.5, 2]}, \"objectives\": "
+			 "[\"hic15\"], \"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+			 "\"max_deformation_m\", \"max\": 0.5, \"probability\": 0.9}], %s}", bad[i][0]);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		json_t *c = job_kind_optimization.validate(b, &e);
+		CHECK(!c && e.status == ERR_UNUSABLE && !strcmp(e.field, bad[i][1]),
+		      "scattered field error %zu: status %d field '%s' (want 422 '%s'): %s", i,
+		      e.status, e.field, bad[i][1], e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
 /* kamal_eidv over the narrow box with lambda1 and lambda2 scattered by
  * 5 %: P(deformation <= 0.222 m) >= 0.95 moves the optimum off the
  * deterministic one (the corner, 0.2209 m), verified by 200 runs; the
@@ -995,7 +1096,7 @@ static void test_reliability_errors(void)
 		{"\"objectives\": [\"hic15\"], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
 		 "uncertainty", 422},
 		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
-		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 1]}}",
+		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 0]}}",
 		 "uncertainty.speed_kmh", 422},
 		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
 		 "\"probability\": 0.9}], \"uncertainty\": {\"mu1\": {\"normal\": [2, 0.1]}}",
@@ -1025,6 +1126,7 @@ int main(void)
 {
 	test_kamal_eidv();
 	test_reliability_analytic();
+	test_reliability_speed();
 	test_reliability_kamal();
 	test_reliability_errors();
 	test_kriging_options();
