@@ -654,6 +654,25 @@ static void reliability_canonical(const struct opt_study *j, json_t *c)
 	json_object_set_new(c, "uncertainty", u);
 }
 
+/* Load cases: each point runs every case (the built-in model); an
+ * objective or constraint read in one case or as the mean gets a
+ * surface of its own.  Not with an external solver (one crash a run),
+ * reliability constraints or "adaptive" (each case solved alone). */
+static int load_case_limits(json_t *body, const struct opt_problem *o, struct err *e)
+{
+	if (json_object_get(body, "evaluator"))
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' runs the "
+				 "built-in model: an external solver runs one crash per "
+				 "point");
+	if (json_object_get(body, "uncertainty"))
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' does not "
+				 "take reliability constraints ('uncertainty') yet");
+	if (o->adaptive)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' solves each "
+				 "load case alone: the direct strategy only");
+	return 0;
+}
+
 /* With scattered fields beyond the design variables the design spans
  * them too: its size again for the larger problem (a full factorial
  * would need levels for them: refused). */
@@ -706,12 +725,9 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	json_decref(b);
 	if (rc)
 		return -1;
-	if (j->st.opt.n_case) {
-		/* its surfaces fit one metric per column (study/surrogate.c) */
+	if (j->st.opt.n_case && (rc = load_case_limits(body, &j->st.opt, e)) != 0) {
 		scenario_release(&j->st.opt.base);
-		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' is not "
-				 "available with the surrogate strategy yet (the direct "
-				 "algorithms take it)");
+		return -1;
 	}
 	j->st.sp.opt = &j->st.opt;
 	j->st.sp.doe_only = doe_only;
@@ -788,6 +804,13 @@ static json_t *job_canonical(const struct opt_study *j)
 
 /* ---- the result ---- */
 
+/* The raw output of a point's validity: after every metric (the
+ * outputs that read a load case or the mean follow it). */
+static int valid_col(void)
+{
+	return surr_n_raw() - 1;
+}
+
 /* A number, or null where it is not finite (json_real refuses those) or
  * a metric the external solver did not give. */
 static json_t *num(double v)
@@ -803,18 +826,33 @@ static json_t *design_json(const struct opt_problem *s, const double *x)
 	return d;
 }
 
-/* The fitted metrics of raw, or null for a failed point. */
-static json_t *responses_json(const struct surr_result *r, const double *raw,
-			      int ok)
+/* The name of surface j: its metric (with load cases, the worst case),
+ * "metric@CASE" for one case, "metric@mean" for the mean. */
+static const char *fit_name(const struct opt_problem *s, const struct surr_result *r,
+			    int j, char *buf, size_t n)
+{
+	int ov = r->fit_over[j];
+
+	if (!ov)
+		return metric_names[r->fit_metric[j]];
+	snprintf(buf, n, "%s@%s", metric_names[r->fit_metric[j]],
+		 ov == OPT_OVER_MEAN ? "mean" : s->cases[ov - 1].name);
+	return buf;
+}
+
+/* The fitted responses of raw, or null for a failed point. */
+static json_t *responses_json(const struct opt_problem *s, const struct surr_result *r,
+			      const double *raw, int ok)
 {
 	json_t *o;
+	char buf[128];
 
 	if (!ok)
 		return json_null();
 	o = json_object();
 	for (int j = 0; j < r->n_fit; j++)
-		json_object_set_new(o, metric_names[r->fit_metric[j]],
-				    num(raw[r->fit_metric[j]]));
+		json_object_set_new(o, fit_name(s, r, j, buf, sizeof(buf)),
+				    num(raw[r->fit_col[j]]));
 	return o;
 }
 
@@ -900,16 +938,17 @@ static json_t *learned_fit_json(const struct opt_problem *s,
 static json_t *doe_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *d = json_array(), *y = json_array(), *fit = json_object();
+	char buf[128];
 	/* the design's variables: with scattered fields, those too */
 	const struct opt_problem *dv = j->sp.opt ? j->sp.opt : &j->opt;
 
 	for (int k = 0; k < r->N; k++) {
 		json_array_append_new(d, design_json(dv, r->x + (size_t)k * r->n));
-		json_array_append_new(y, responses_json(r, r->raw + (size_t)k * r->nr,
+		json_array_append_new(y, responses_json(&j->opt, r, r->raw + (size_t)k * r->nr,
 							r->ok[k]));
 	}
 	for (int i = 0; i < r->n_fit; i++)
-		json_object_set_new(fit, metric_names[r->fit_metric[i]],
+		json_object_set_new(fit, fit_name(&j->opt, r, i, buf, sizeof(buf)),
 				    j->sp.sp.learn == SURF_LINEAR ||
 				    j->sp.sp.learn == SURF_QUADRATIC ?
 				    fit_json(dv, &r->fit[i]) :
@@ -932,7 +971,7 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 		     optimization_point_scenario(&j->opt, pred->x, j->opt.base.speed_kmh);
 	if (sc)
 		json_object_set_new(o, "scenario", sc);
-	json_object_set_new(o, "predicted", responses_json(r, pred->raw, 1));
+	json_object_set_new(o, "predicted", responses_json(&j->opt, r, pred->raw, 1));
 	json_object_set_new(o, "predicted_feasible", json_boolean(pred->feasible));
 	if (ver) {
 		json_object_set_new(o, "metrics", metrics_json(ver->raw, ver->ok));
@@ -940,7 +979,7 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 								ver->feasible));
 		/* the raw outputs end with the run's validity */
 		json_object_set_new(o, "valid", json_boolean(ver->ok &&
-							     ver->raw[r->nr - 1] >= 0.5));
+							     ver->raw[valid_col()] >= 0.5));
 	}
 	return o;
 }
@@ -1022,9 +1061,9 @@ static long invalid_runs(const struct surr_result *r)
 	long n = 0;
 
 	for (int k = 0; k < r->N; k++)
-		n += r->ok[k] && r->raw[(size_t)k * r->nr + r->nr - 1] < 0.5;
+		n += r->ok[k] && r->raw[(size_t)k * r->nr + valid_col()] < 0.5;
 	for (int i = 0; i < r->n_ver; i++)
-		n += r->ver[i].ok && r->ver[i].raw[r->nr - 1] < 0.5;
+		n += r->ver[i].ok && r->ver[i].raw[valid_col()] < 0.5;
 	return n;
 }
 

@@ -50,7 +50,7 @@ int surrogate_shard_write(json_t *spec, int k, int n, int workers,
 	if (!j)
 		return -1;
 	const struct surr_problem *p = surrogate_problem_of(j);
-	int nr = surr_n_raw();
+	int nr = surr_raw_count(p->opt);
 	sweep_shard_range(surr_points(p), k, n, &first, &end);
 	int m = (int)(end - first);
 	double *raw = xcalloc((size_t)(m ? m : 1) * nr, sizeof *raw);

@@ -399,6 +399,8 @@ static void finish_best(struct surr_result *res)
 	memcpy(res->rel_runs, b->res.rel_runs, sizeof(res->rel_runs));
 	res->n_fit = b->res.n_fit;
 	memcpy(res->fit_metric, b->res.fit_metric, sizeof(res->fit_metric));
+	memcpy(res->fit_col, b->res.fit_col, sizeof(res->fit_col));
+	memcpy(res->fit_over, b->res.fit_over, sizeof(res->fit_over));
 	if (b->violation != 0)
 		add_warning(res, "no verified run of any iteration is feasible: "
 			    "'best' is the least infeasible");
@@ -437,6 +439,8 @@ static void finish_front(struct seq *s)
 	res->r.hypervolume = NAN;
 	res->n_fit = res->iter[0].res.n_fit;
 	memcpy(res->fit_metric, res->iter[0].res.fit_metric, sizeof(res->fit_metric));
+	memcpy(res->fit_col, res->iter[0].res.fit_col, sizeof(res->fit_col));
+	memcpy(res->fit_over, res->iter[0].res.fit_over, sizeof(res->fit_over));
 	if (!m)
 		add_warning(res, "no verified run of any iteration is feasible: "
 			    "'front' is empty");
@@ -451,7 +455,7 @@ static void seq_init(struct seq *s, const struct surr_problem *p,
 	memset(res, 0, sizeof(*res));
 	algo_result_init(&res->r);
 	res->n = p->opt->n_var;
-	res->nr = surr_n_raw();
+	res->nr = surr_raw_count(p->opt);
 	res->best_doe = -1;
 	res->resumed_at = -1;
 	res->best_iter = -1;

@@ -75,6 +75,40 @@ int surr_fit_metrics(const struct opt_problem *s, int *m)
 	return n;
 }
 
+int surr_raw_count(const struct opt_problem *s)
+{
+	int n = n_metrics() + 1;
+
+	for (int i = 0; s->n_case && i < s->n_obj; i++)
+		n += s->obj_over[i] != 0;
+	for (int j = 0; s->n_case && j < s->n_con; j++)
+		n += s->con_over[j] != 0;
+	return n;
+}
+
+int surr_fit_columns(const struct opt_problem *s, int *m, int *col, int *over)
+{
+	int n = 0, extra = n_metrics() + 1;
+
+	for (int i = 0; i < s->n_obj; i++) {
+		int ov = s->n_case ? s->obj_over[i] : 0;
+		m[n] = s->obj_metric[i];
+		over[n] = ov;
+		col[n++] = ov ? extra++ : s->obj_metric[i];
+	}
+	for (int j = 0; j < s->n_con; j++) {
+		int ov = s->n_case ? s->con_over[j] : 0, seen = 0;
+		for (int k = 0; k < n && !ov; k++)
+			seen |= !over[k] && m[k] == s->con_metric[j];
+		if (seen)
+			continue;
+		m[n] = s->con_metric[j];
+		over[n] = ov;
+		col[n++] = ov ? extra++ : s->con_metric[j];
+	}
+	return n;
+}
+
 static double make_d_optimal(const struct surr_problem *p, double *u)
 {
 	const struct surr_spec *sp = &p->sp;
@@ -318,7 +352,8 @@ static int fit_surfaces(struct srun *r, struct err *e)
 	/* a problem built without `learn` means its polynomial */
 	if (kind != SURF_KRIGING && kind != SURF_RBF && kind != SURF_AUTO)
 		kind = r->p->sp.surface == DOE_LINEAR ? SURF_LINEAR : SURF_QUADRATIC;
-	res->n_fit = surr_fit_metrics(r->p->opt, res->fit_metric);
+	res->n_fit = surr_fit_columns(r->p->opt, res->fit_metric, res->fit_col,
+				      res->fit_over);
 	res->surf = xcalloc(SURR_MAX_FIT, sizeof(*res->surf));
 	for (int k = 0; k < res->N; k++) {
 		if (!res->ok[k]) {
@@ -340,7 +375,7 @@ static int fit_surfaces(struct srun *r, struct err *e)
 		int c = 0, mj = res->fit_metric[j];
 		for (int k = 0; k < res->N; k++)
 			if (res->ok[k])
-				y[c++] = res->raw[(size_t)k * res->nr + mj];
+				y[c++] = res->raw[(size_t)k * res->nr + res->fit_col[j]];
 		surr_metric_range(mj, &so.lo, &so.hi);
 		rc = surf_fit(kind, n, m, u, y, &so, &res->surf[j], e);
 		if (!rc && (res->surf[j].kind == SURF_LINEAR ||
@@ -511,7 +546,7 @@ static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 		raw[k] = 0;
 	raw[n_metrics()] = 1;   /* a prediction is valid; verify runs the model */
 	for (int j = 0; j < res->n_fit; j++)
-		raw[res->fit_metric[j]] = surf_predict(&res->surf[j], u, NULL);
+		raw[res->fit_col[j]] = surf_predict(&res->surf[j], u, NULL);
 	/* the reliability constraints read slots after the validity */
 	if (s->p->n_rel)
 		rel_on_surfaces(s, x, raw + res->nr, NULL);
@@ -620,7 +655,7 @@ static void trust_warnings(struct srun *r)
 		int mj = res->fit_metric[j], n_out = 0, n_unc = 0;
 		double vmin = INFINITY, vmax = -INFINITY, lo, hi;
 		for (int i = 0; i < np; i++) {
-			double u[OPTIM_MAX_VAR], sd, y = pts[i].raw[mj];
+			double u[OPTIM_MAX_VAR], sd, y = pts[i].raw[res->fit_col[j]];
 			unsigned fl;
 			doe_encode(res->n, 1, s->lo, s->hi, pts[i].x, u);
 			surf_predict(&res->surf[j], u, &sd);
@@ -712,7 +747,8 @@ static void check_verified(struct srun *r)
 		int mj = res->fit_metric[j], n_off = 0;
 		double worst = 0;
 		for (int i = 0; i < np && i < res->n_ver; i++) {
-			double v = res->ver[i].raw[mj], p = pts[i].raw[mj], rel;
+			int cj = res->fit_col[j];
+			double v = res->ver[i].raw[cj], p = pts[i].raw[cj], rel;
 			if (!res->ver[i].ok || !isfinite(v) || v == EXT_MISSING)
 				continue;
 			rel = fabs(p - v) / fmax(fabs(v), 1e-300);
@@ -865,7 +901,9 @@ static void alloc_result(const struct surr_problem *p, struct surr_result *res)
 	algo_result_init(&res->r);
 	res->n = s->n_var;
 	res->N = surr_points(p);
-	res->nr = n_metrics() + 1;       /* the metrics, then the run's validity */
+	/* the metrics, the run's validity, then (load cases) the outputs
+	 * that read one case or the mean (optimize.h) */
+	res->nr = surr_raw_count(s);
 	res->x = xmalloc(sizeof(double) * res->N * res->n);
 	res->u = xmalloc(sizeof(double) * res->N * res->n);
 	res->raw = xcalloc((size_t)res->N * res->nr, sizeof(double));

@@ -119,6 +119,15 @@ long surr_cost(const struct surr_problem *p);
 /* The metrics fitted: each objective's, then each constraint's not
  * already among them, into m[SURR_MAX_FIT]; returns how many. */
 int surr_fit_metrics(const struct opt_problem *s, int *m);
+/* The same with load cases: per surface its metric m, the raw output it
+ * fits col and how it reads the cases over (0: the worst case, as a
+ * plain metric; OPT_OVER_MEAN; case + 1), an objective or constraint
+ * that reads one case or the mean with a surface of its own. */
+int surr_fit_columns(const struct opt_problem *s, int *m, int *col, int *over);
+/* The raw outputs of a point of s: every metric, the run's validity,
+ * then with load cases one per objective and constraint that reads one
+ * case or the mean (optimize.h). */
+int surr_raw_count(const struct opt_problem *s);
 
 struct surr_result {
 	int n, N, nr;                 /* variables, design points, raw outputs */
@@ -131,7 +140,11 @@ struct surr_result {
 				       * external solvers), else NULL */
 	double d_efficiency;
 	int n_fit;
-	int fit_metric[SURR_MAX_FIT];
+	int fit_metric[SURR_MAX_FIT];     /* the metric of each surface */
+	int fit_col[SURR_MAX_FIT];        /* the raw output it fits: the metric
+					   * (with load cases its worst case), or
+					   * one read in a case or the mean */
+	int fit_over[SURR_MAX_FIT];       /* 0, OPT_OVER_MEAN or case + 1 */
 	struct rsm_fit fit[SURR_MAX_FIT];   /* the polynomials (learn linear
 					     * or quadratic, or auto's pick) */
 	struct surface *surf;         /* n_fit, malloc'd: what predicts */

@@ -31,6 +31,8 @@
  *    hypervolume;
  *  - an external solver's study without a model: the same result as
  *    with one, a canonical problem without it, free variable names;
+ *  - load cases: the worst case and the mean of the per-case responses,
+ *    two identical cases the same as none;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
 #include <limits.h>
@@ -797,6 +799,97 @@ static void test_no_model(void)
 	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
 }
 
+/* Load cases (docs/load_cases.md) in a surrogate study: each design
+ * point runs every case; an objective or constraint read in one case or
+ * as the mean has a surface of its own, a plain metric is the worst
+ * case.  Known answers: with cases A (56 km/h) and B (40 km/h) every
+ * design point's hic15 is the larger of hic15@A and hic15@B and
+ * hic15@mean their mean (1e-12); with two identical cases at 56 km/h
+ * the responses, the fit and the verified optimum are those of the
+ * study without load cases (1e-12); with an external solver, 422. */
+static void test_load_cases(void)
+{
+	static const char *cases = "\"objectives\": [\"hic15@A\"], \"algorithm\": \"sqp\","
+		"\"constraints\": [{\"metric\": \"hic15@B\", \"max\": 1000},"
+		"{\"metric\": \"hic15\", \"over\": \"mean\", \"max\": 1000},"
+		"{\"metric\": \"hic15\", \"max\": 1000}],"
+		"\"surrogate\": {\"design\": {\"points\": 20}}, \"load_cases\": [{\"name\": \"A\","
+		"\"speed_kmh\": 56}, {\"name\": \"B\", \"speed_kmh\": %d}]";
+	char extra[1024];
+	struct ctx x;
+	struct err e;
+	json_t *b, *res[3] = {NULL, NULL, NULL};
+
+	for (int k = 0; k < 2; k++) {
+		snprintf(extra, sizeof(extra), cases, k ? 56 : 40);
+		b = problem(extra);
+		ctx_init(&x, 2);
+		res[k] = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res[k] != NULL, "load cases %d: %s", k, e.msg);
+		json_decref(x.last);
+		json_decref(b);
+	}
+	b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		    "\"surrogate\": {\"design\": {\"points\": 20}}");
+	ctx_init(&x, 2);
+	res[2] = run_kind(&job_kind_optimization, b, &x, &e);
+	json_decref(x.last);
+	json_decref(b);
+	if (res[0]) {
+		json_t *y = json_object_get(res[0], "responses");
+		double worst = 0, A0 = 0, B0 = 0;
+		for (size_t i = 0; i < json_array_size(y); i++) {
+			json_t *r = json_array_get(y, i);
+			double a = json_number_value(json_object_get(r, "hic15@A"));
+			double c = json_number_value(json_object_get(r, "hic15@B"));
+			double w = json_number_value(json_object_get(r, "hic15"));
+			double m = json_number_value(json_object_get(r, "hic15@mean"));
+			worst = fmax(worst, fmax(fabs(w - fmax(a, c)), fabs(m - (a + c) / 2)));
+			if (i == 0) {
+				A0 = a;
+				B0 = c;
+			}
+		}
+		printf("load cases A 56, B 40 km/h: %zu points, first hic15@A %.3f, hic15@B %.3f; "
+		       "worst |hic15 - max|, |mean - average| %.2e; fit surfaces %zu\n",
+		       json_array_size(y), A0, B0, worst,
+		       json_object_size(json_object_get(res[0], "fit")));
+		CHECK(json_array_size(y) == 20 && worst <= 1e-12 && A0 > B0,
+		      "load-case responses: worst case and mean off by %g", worst);
+		CHECK(json_object_get(json_object_get(res[0], "fit"), "hic15@A") &&
+		      json_object_get(json_object_get(res[0], "fit"), "hic15@mean"),
+		      "a surface per objective read in a case or as the mean");
+		CHECK(json_is_true(json_object_get(json_object_get(res[0], "best"), "feasible")),
+		      "load cases: the verified optimum is infeasible");
+	}
+	if (res[1] && res[2]) {
+		json_t *y1 = json_object_get(res[1], "responses"), *y2 = json_object_get(res[2], "responses");
+		double worst = 0;
+		for (size_t i = 0; i < json_array_size(y2); i++)
+			worst = fmax(worst, fabs(json_number_value(json_object_get(json_array_get(y1, i),
+				"hic15@A")) - json_number_value(json_object_get(json_array_get(y2, i), "hic15"))));
+		double b1 = metric(json_object_get(res[1], "best"), "hic15");
+		double b2 = metric(json_object_get(res[2], "best"), "hic15");
+		printf("two identical cases: responses off the plain study's by %.2e, verified "
+		       "optimum %.6f vs %.6f\n", worst, b1, b2);
+		CHECK(json_array_size(y1) == json_array_size(y2) && worst <= 1e-12 &&
+		      fabs(b1 - b2) <= 1e-12 * b2, "identical cases differ from no cases");
+	}
+	for (int k = 0; k < 3; k++)
+		json_decref(res[k]);
+	snprintf(extra, sizeof(extra), cases, 40);
+	strcat(extra, ", \"evaluator\": {\"command\": [\"/bin/true\"]}");
+	b = problem(extra);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	err_clear(&e);
+	json_t *c = job_kind_optimization.validate(b, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(!c && e.status == ERR_UNUSABLE && !strcmp(e.field, "load_cases"),
+	      "load cases with an external solver: status %d field '%s'", e.status, e.field);
+	json_decref(c);
+	json_decref(b);
+}
+
 static void test_sequential_errors(void)
 {
 	static const struct {
@@ -1136,6 +1229,7 @@ int main(void)
 	test_sequential_analytic();
 	test_sequential_front();
 	test_no_model();
+	test_load_cases();
 	test_sequential_errors();
 	test_resume();
 	test_doe_kind();
