@@ -28,7 +28,12 @@
  * "evaluations", "failed", "invalid_runs", "wall_s"}; on a surface also
  * "surface", "surface_points", "surface_fit": {m: {"surface", "r2_pred"}},
  * "samples_on_surface", and "warnings" where it is not to be believed.
+ *   "evaluator": every run by an external solver (as a surrogate study's,
+ *       api/surrogate.c; the inputs in its design file); without "model"
+ *       the inputs are the solver's own names (no normal_rel) and the
+ *       canonical problem and the result carry no model.
  */
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,7 +44,7 @@
 #include "../study/robustness.h"
 
 static const char *const rob_keys[] = {"uncertainty", "samples", "method",
-	"seed", "limits", "surface", "surface_points", "note", NULL};
+	"seed", "limits", "surface", "surface_points", "note", "evaluator", NULL};
 
 static int cmp_input(const void *a, const void *b)
 {
@@ -84,6 +89,29 @@ int robustness_parse_dist(json_t *v, const char *f, struct uq_dist *d, struct er
 	return uq_dist_check(d, f, e);
 }
 
+/* An input of a study without a model (an external solver's): any name
+ * the solver reads, a distribution that needs no scenario value. */
+static int free_input(const char *key, json_t *v, const char *f, struct rob_input *in,
+		      struct err *e)
+{
+	int ok = isalpha((unsigned char)key[0]) || key[0] == '_';
+
+	for (const char *c = key; *c; c++)
+		ok &= isalnum((unsigned char)*c) || *c == '_';
+	if (!ok || strlen(key) >= sizeof(in->field))
+		return err_field(e, ERR_BAD_INPUT, f, "'%s': an input of a study without "
+				 "a model is a name of 1-%zu letters, digits and '_', not "
+				 "starting with a digit", f, sizeof(in->field) - 1);
+	snprintf(in->field, sizeof(in->field), "%s", key);
+	if (robustness_parse_dist(v, f, &in->d, e))
+		return -1;
+	if (in->d.kind == UQ_NORMAL_REL)
+		return err_field(e, ERR_UNUSABLE, f, "'%s': a relative normal is around "
+				 "the scenario's value, which a study without a model has "
+				 "not (give {\"normal\": [mean, sd]})", f);
+	return 0;
+}
+
 static int parse_uncertainty(json_t *u, struct rob_problem *p, struct err *e)
 {
 	const char *key;
@@ -99,6 +127,12 @@ static int parse_uncertainty(json_t *u, struct rob_problem *p, struct err *e)
 		char f[96];
 		double x0;
 		snprintf(f, sizeof(f), "uncertainty.%.60s", key);
+		if (p->free_inputs) {
+			if (free_input(key, v, f, in, e))
+				return -1;
+			p->n_in++;
+			continue;
+		}
 		if (strlen(key) >= sizeof(in->field) || scenario_get(&p->base, key, &x0))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s' must name speed_kmh, "
 					 "vehicle_mass_kg, a parameter or a design "
@@ -209,11 +243,25 @@ static int parse_surface(json_t *body, struct rob_problem *p, struct err *e)
  * p->base either way. */
 static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
 {
-	json_t *v;
-	int k;
+	json_t *v, *b = body;
+	int k, rc, free_in = !json_object_get(body, "model") &&
+			     json_object_get(body, "evaluator");
 
 	memset(p, 0, sizeof(*p));
-	if (scenario_from_json(body, rob_keys, &p->base, e))
+	/* an external solver's study needs no model: a stand-in parses the
+	 * scenario part, the inputs are free names */
+	if (free_in) {
+		b = json_copy(body);
+		json_object_set_new(b, "model", json_string(SURR_STANDIN_MODEL));
+	}
+	rc = scenario_from_json(b, rob_keys, &p->base, e);
+	if (free_in)
+		json_decref(b);
+	if (rc)
+		return -1;
+	p->free_inputs = free_in;
+	p->has_ext = json_object_get(body, "evaluator") != NULL;
+	if (evaluator_parse(json_object_get(body, "evaluator"), &p->ext, e))
 		return -1;
 	p->method = UQ_MONTE_CARLO;
 	if ((v = json_object_get(body, "method"))) {
@@ -234,7 +282,7 @@ static int rob_parse(json_t *body, struct rob_problem *p, struct err *e)
 					 "integer in [0, 2147483647]");
 		p->seed = (uint64_t)json_integer_value(v);
 	}
-	if (json_is_object(json_object_get(body, "uncertainty")) &&
+	if (!free_in && json_is_object(json_object_get(body, "uncertainty")) &&
 	    json_object_get(json_object_get(body, "uncertainty"), "vehicle_mass_kg"))
 		unset_mass_defaults(&p->base);
 	if (parse_uncertainty(json_object_get(body, "uncertainty"), p, e) ||
@@ -278,6 +326,10 @@ static json_t *rob_validate(json_t *body, struct err *e)
 	if (rob_parse(body, p, e))
 		goto out;
 	out = scenario_canonical(&p->base);
+	if (p->free_inputs)
+		drop_standin(&p->base, out);
+	if (p->has_ext)
+		json_object_set_new(out, "evaluator", evaluator_canonical(&p->ext));
 	u = json_object();
 	for (int i = 0; i < p->n_in; i++)
 		json_object_set_new(u, p->in[i].field, dist_json(&p->in[i]));
@@ -339,7 +391,8 @@ static json_t *rob_encode(const void *problem, void *result, struct err *e)
 			json_pack("{sososo}", "p05", num(s->p05), "p50", num(s->p50),
 				  "p95", num(s->p95))));
 	}
-	json_object_set_new(out, "model", json_string(p->base.model->id));
+	if (!p->free_inputs)
+		json_object_set_new(out, "model", json_string(p->base.model->id));
 	json_object_set_new(out, "method", json_string(uq_method_name(p->method)));
 	json_object_set_new(out, "samples", json_integer(p->samples));
 	json_object_set_new(out, "metrics", ms);

@@ -338,7 +338,7 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 
 /* The scenario part of a study without a model is parsed on this one
  * (its variables are free, the solver runs every point). */
-#define STANDIN_MODEL "eidv"
+#define STANDIN_MODEL SURR_STANDIN_MODEL
 
 /* ---- "evaluator" ---- */
 
@@ -405,11 +405,10 @@ static int parse_response(const char *text, size_t len, double *raw, int nr,
 	return rc;
 }
 
-static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
+int evaluator_parse(json_t *v, struct ext_spec *x, struct err *e)
 {
 	static const char *const keys[] = {"command", "responses", "timeout_s",
 		"keyword_template", "parallel", "workdir", "keep_workdirs", NULL};
-	struct ext_spec *x = &j->ext;
 	json_t *t = json_object_get(v, "timeout_s");
 	json_t *keep = json_object_get(v, "keep_workdirs");
 	char dir[EXT_MAX_PATH];
@@ -453,11 +452,20 @@ static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_BAD_INPUT, "evaluator.keep_workdirs", "'evaluator."
 				 "keep_workdirs' must be true or false");
 	x->keep_workdirs = keep && json_is_true(keep);
-	j->st.sp.ext = x;
 	return 0;
 }
 
-static json_t *evaluator_canonical(const struct ext_spec *x)
+static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
+{
+	if (!v)
+		return 0;
+	if (evaluator_parse(v, &j->ext, e))
+		return -1;
+	j->st.sp.ext = &j->ext;
+	return 0;
+}
+
+json_t *evaluator_canonical(const struct ext_spec *x)
 {
 	json_t *o = json_object(), *c = json_array();
 
@@ -741,11 +749,9 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 	return 0;
 }
 
-/* Without a built-in model: the stand-in's scenario fields out of the
- * canonical problem c (the speed stays), the version the program's. */
-static void drop_standin(const struct opt_problem *o, json_t *c)
+void drop_standin(const struct scenario *base, json_t *c)
 {
-	json_t *sc = scenario_canonical(&o->base);
+	json_t *sc = scenario_canonical(base);
 	const char *key;
 	json_t *v;
 
@@ -753,7 +759,6 @@ static void drop_standin(const struct opt_problem *o, json_t *c)
 		if (strcmp(key, "speed_kmh"))
 			json_object_del(c, key);
 	json_decref(sc);
-	json_object_set_new(c, "version", json_string(CRASHPULSE_VERSION));
 }
 
 static json_t *job_canonical(const struct opt_study *j)
@@ -761,8 +766,10 @@ static json_t *job_canonical(const struct opt_study *j)
 	const struct surr_spec *sp = &j->sp.sp;
 	json_t *c = optimization_canonical(&j->opt), *d, *s, *l;
 
-	if (j->opt.free_vars)
-		drop_standin(&j->opt, c);
+	if (j->opt.free_vars) {
+		drop_standin(&j->opt.base, c);
+		json_object_set_new(c, "version", json_string(CRASHPULSE_VERSION));
+	}
 	d = json_pack("{sssisI}", "type", name_of(design_names, sp->design),
 		      "points", sp->points, "seed", (json_int_t)sp->seed);
 	if (sp->design == SURR_D_OPTIMAL)

@@ -36,6 +36,18 @@ struct surr_job {
 	struct opt_problem aug;
 };
 
+/* "evaluator" (an external solver, docs/surrogate.md) into x: 0, or -1
+ * with e set (422 unless CRASHPULSE_ALLOW_EXTERNAL is 1); its canonical
+ * form. */
+int evaluator_parse(json_t *v, struct ext_spec *x, struct err *e);
+json_t *evaluator_canonical(const struct ext_spec *x);
+
+/* A study without a built-in model (an external solver's) parses its
+ * scenario part on this model; drop_standin takes the stand-in's fields
+ * out of a canonical problem c (the speed stays). */
+#define SURR_STANDIN_MODEL "eidv"
+void drop_standin(const struct scenario *base, json_t *c);
+
 /* One distribution {"normal": [mean, sd]}, {"uniform": [lo, hi]},
  * {"lognormal": [mean, sd]} or {"normal_rel": r} at field f into d
  * (checked, not resolved).  0, or -1 with e set (api/robustness.c). */

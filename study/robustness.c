@@ -10,6 +10,7 @@
  * sample is deterministic in the problem, so only the responses need
  * keeping.
  */
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -54,6 +55,10 @@ struct rob_run {
 	atomic_int next;
 	int end;
 	pthread_mutex_t lock;
+	/* an external solver: its binding and problem */
+	struct opt_problem xs;
+	struct optim_problem xp;
+	struct ext_binding *xb;
 };
 
 struct rob_worker {
@@ -62,6 +67,72 @@ struct rob_worker {
 	struct sim s;
 	int invalid;
 };
+
+/* One row run by the external solver: its metrics (NAN where it gave
+ * none); a failed run's reason is the solver's (rob_study_run). */
+static void external_row(struct rob_worker *w, int k)
+{
+	struct rob_run *r = w->r;
+	struct rob_result *res = r->res;
+	double out[OPTIM_MAX_RAW], *raw = res->raw + (size_t)k * res->n_metrics;
+	int ok = r->xp.eval(r->xp.ud, NULL, r->x + (size_t)k * r->p->n_in, out) == 0;
+
+	for (int m = 0; m < res->n_metrics; m++)
+		raw[m] = ok && out[m] != EXT_MISSING && isfinite(out[m]) ? out[m] : NAN;
+	r->ok[k] = (unsigned char)ok;
+}
+
+/* The inputs as the solver's variables (bounds unlimited), the limits'
+ * metrics as what it must give; the rows as its design ({index}). */
+static int bind_external(struct rob_run *r, struct err *e)
+{
+	const struct rob_problem *p = r->p;
+	struct opt_problem *s = &r->xs;
+
+	memset(s, 0, sizeof(*s));
+	s->base = p->base;
+	s->algo = &algo_table[0];
+	s->n_var = p->n_in;
+	for (int i = 0; i < p->n_in; i++) {
+		snprintf(s->var[i], sizeof(s->var[i]), "%s", p->in[i].field);
+		s->lo[i] = -DBL_MAX;
+		s->hi[i] = DBL_MAX;
+	}
+	s->n_con = p->n_lim;
+	for (int j = 0; j < p->n_lim; j++) {
+		s->con_metric[j] = p->lim[j].metric;
+		s->con_min[j] = s->con_max[j] = NAN;
+	}
+	r->xb = ext_bind(&p->ext, s, &r->xp, e);
+	if (!r->xb)
+		return -1;
+	ext_set_design(r->xb, r->x, r->res->n_rows);
+	return 0;
+}
+
+/* The first failed row's reason, from the solver's record. */
+static void external_failure(struct rob_run *r)
+{
+	int best = -1;
+	const char *why = NULL;
+
+	for (int k = 0; r->xb && k < ext_n_failed(r->xb); k++) {
+		int i;
+		const char *w;
+		ext_failed(r->xb, k, &i, &w);
+		if (i >= 0 && (best < 0 || i < best)) {
+			best = i;
+			why = w;
+		}
+	}
+	if (best >= 0 && (r->first_fail < 0 || best < r->first_fail)) {
+		char msg[600];
+		snprintf(msg, sizeof(msg), "sample %d: %s", best, why);
+		r->first_fail = best;
+		free(r->res->first_failure);
+		r->res->first_failure = xstrdup(msg);
+	}
+}
 
 /* One row: the inputs set on a copy of the base scenario, the run, its
  * metrics. */
@@ -75,6 +146,10 @@ static void run_row(struct rob_worker *w, int k)
 	struct err e;
 	int rc = 0;
 
+	if (r->xb) {
+		external_row(w, k);
+		return;
+	}
 	for (int i = 0; i < p->n_in && rc == 0; i++)
 		rc = scenario_set(&sc, p->in[i].field, r->x[(size_t)k * p->n_in + i], &e);
 	if (rc == 0)
@@ -410,12 +485,23 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 		to_values(p, res->n_rows, r.x);
 	}
 	load_resume(&r);
+	if (p->has_ext) {
+		if (bind_external(&r, e)) {
+			free(r.x);
+			free(r.ok);
+			pthread_mutex_destroy(&r.lock);
+			rob_result_free(res);
+			return NULL;
+		}
+		workers = p->ext.parallel;
+	}
 	block = 32 * workers > 256 ? 32 * workers : 256;
 	while (r.done < res->n_rows) {
 		int end = r.done + block < res->n_rows ? r.done + block : res->n_rows;
 		if (study_cancelled(c)) {
 			err_set(e, ERR_CANCELLED, "robustness study cancelled after "
 				"%d of %d runs", r.done, res->n_rows);
+			ext_binding_free(r.xb);
 			free(r.x);
 			free(r.ok);
 			pthread_mutex_destroy(&r.lock);
@@ -428,6 +514,8 @@ void *rob_study_run(const void *problem, const struct study_ctx *c,
 	}
 	for (int k = 0; k < res->n_rows; k++)
 		res->n_failed += !r.ok[k];
+	external_failure(&r);
+	ext_binding_free(r.xb);
 	if (p->on_surface)
 		summarise_surface(&r, lo, hi);
 	else

@@ -24,10 +24,16 @@
  * inputs), the indices over all.  A sample whose value a field does not
  * take, or that the model rejects, is counted failed and left out (a
  * Sobol' row j with any failed run is left out of the indices).
+ *
+ * With an external solver (has_ext) each row is one run of it
+ * (study/external.h: {index} the row, ext.parallel at a time), a run
+ * that fails twice a failed sample (its reason the solver's), a metric
+ * it does not give NAN.
  */
 #ifndef CRASHPULSE_ROBUSTNESS_H
 #define CRASHPULSE_ROBUSTNESS_H
 
+#include "external.h"
 #include "sim.h"
 #include "study.h"
 #include "../optim/surface.h"
@@ -61,6 +67,12 @@ struct rob_problem {
 	int on_surface;
 	enum surf_kind surface;
 	int surface_points;
+	/* "evaluator": every run by the external solver (its design file
+	 * holds the inputs under their field names) instead of the model;
+	 * free_inputs: no built-in model, the inputs are the solver's own
+	 * names (base carries the speed only) */
+	int has_ext, free_inputs;
+	struct ext_spec ext;
 };
 
 /* The runs p plans: N, or N (d + 2) for sobol; surface_points on a

@@ -29,8 +29,12 @@
  *  - bad input: a non-positive deviation, crossed bounds, bounds outside
  *    the field's range, an unknown field, method or metric or surface,
  *    too few surface points, surface_points without a surface, too many
- *    sobol runs: each an error naming its field (400, 413, 422).
+ *    sobol runs: each an error naming its field (400, 413, 422);
+ *  - an external solver and no model: a linear response of a normal
+ *    input against Phi, its mean and deviation.
  */
+#include <limits.h>
+#include <stdlib.h>
 #include <string.h>
 #include "test.h"
 #include "../api/job.h"
@@ -383,6 +387,74 @@ static void errors(void)
 	}
 }
 
+/* An external solver instead of the model, without a model
+ * (tests/external/linear.sh): hic15 = 3 + 2 x with x ~ N(1, 0.5) and
+ * y ~ U(0, 1): P(hic15 > 6) = P(x > 1.5) = 1 - Phi(1) = 0.158655, the
+ * mean 5, the deviation 1 (Latin hypercube, 400 runs, 4 at a time:
+ * within 0.02, 0.01 and 0.02); hic36 = x + y has mean 1.5; the
+ * canonical problem has no model and keeps the evaluator; a relative
+ * normal (no scenario value) is a 422. */
+static void external(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 512];
+	struct ctx x;
+	struct err e;
+	json_t *res;
+
+	if (!realpath("tests/external/linear.sh", path)) {
+		CHECK(0, "tests/external/linear.sh not found (run from the repository)");
+		return;
+	}
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	snprintf(text, sizeof(text), "{\"speed_kmh\": 56, \"uncertainty\": {\"x\": {\"normal\": "
+		 "[1, 0.5]}, \"y\": {\"uniform\": [0, 1]}}, \"method\": \"latin-hypercube\", "
+		 "\"samples\": 400, \"limits\": [{\"metric\": \"hic15\", \"max\": 6}], "
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"], \"parallel\": 4}}", path);
+	ctx_init(&x, 1);
+	res = run(text, &x, &e);
+	CHECK(res != NULL, "external robustness: %s", e.msg);
+	if (res) {
+		json_t *pr = json_array_get(json_object_get(res, "probabilities"), 0);
+		double p = json_number_value(json_object_get(pr, "p"));
+		double mean = num_at(res, "metrics", "hic15", "mean");
+		double sd = num_at(res, "metrics", "hic15", "std");
+		double m36 = num_at(res, "metrics", "hic36", "mean");
+		printf("external solver, no model: P(hic15 > 6) %.4f (exact 0.158655), mean "
+		       "%.4f (5), std %.4f (1), hic36 mean %.4f (1.5); %lld runs, %lld failed\n",
+		       p, mean, sd, m36,
+		       (long long)json_integer_value(json_object_get(res, "evaluations")),
+		       (long long)json_integer_value(json_object_get(res, "failed")));
+		CHECK(fabs(p - 0.158655) <= 0.02 && fabs(mean - 5) <= 0.01 &&
+		      fabs(sd - 1) <= 0.02 && fabs(m36 - 1.5) <= 0.01,
+		      "external robustness off the known answers");
+		CHECK(!json_object_get(res, "model") &&
+		      json_integer_value(json_object_get(res, "evaluations")) == 400,
+		      "no model in the result, 400 runs");
+	}
+	json_decref(res);
+	json_decref(x.last);
+	{
+		json_error_t je;
+		json_t *b = json_loads(text, 0, &je);
+		json_t *c = job_kind_robustness.validate(b, &e);
+		CHECK(c && !json_object_get(c, "model") && !json_object_get(c, "params") &&
+		      json_object_get(c, "evaluator"), "the canonical problem: no model, "
+		      "its evaluator");
+		json_decref(c);
+		json_decref(b);
+		snprintf(text, sizeof(text), "{\"speed_kmh\": 56, \"uncertainty\": {\"x\": "
+			 "{\"normal_rel\": 0.1}}, \"evaluator\": {\"command\": [\"%s\"]}}", path);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		c = job_kind_robustness.validate(b, &e);
+		CHECK(!c && e.status == ERR_UNUSABLE && !strcmp(e.field, "uncertainty.x"),
+		      "normal_rel without a model: status %d field '%s'", e.status, e.field);
+		json_decref(c);
+		json_decref(b);
+	}
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+}
+
 int main(void)
 {
 	exceedance("monte-carlo");
@@ -392,5 +464,6 @@ int main(void)
 	on_surface();
 	failures();
 	errors();
+	external();
 	TEST_MAIN_END();
 }
