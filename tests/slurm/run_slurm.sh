@@ -23,7 +23,8 @@
 #  - crashpulsed --executor slurm: a sweep job's rows equal a local
 #    daemon's; kill -9 of the daemon mid-array, restart: it polls the same
 #    array (no second sbatch) and finishes; a surrogate study's result
-#    equals a local daemon's; DELETE scancels the array.
+#    equals a local daemon's, and a sequential one's (an array per
+#    iteration under the job's folder); DELETE scancels the array.
 # The packages come from the Makefile (DEB_TEST: slurm-wlm munge); the
 # test skips, saying so, only when they are not installed (and cannot
 # be, e.g. not root).  Every process it starts is stopped on exit.
@@ -259,6 +260,9 @@ acurl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
 sloc=$(post "$tmp/doe.json" optimizations)
 check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
 acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
+qloc=$(post docs/examples/sequential_kamal_eidv.json optimizations)
+check '[ "$(wait_end "$qloc" 90)" = done ]' "local daemon sequential study not done"
+acurl -s "$url$qloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/q_local.json"
 stop_daemon
 
 start "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
@@ -292,6 +296,13 @@ end=$(wait_end "$sloc" 90)
 acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
 check '[ "$end" = done ] && [ -s "$tmp/s_local.json" ] && cmp -s "$tmp/s_local.json" "$tmp/s_slurm.json" && [ "$(cat "$tmp/wd/${sloc##*/}/kind")" = design-points ]' \
 	"slurm daemon surrogate study ('$end') differs from the local daemon's"
+
+# a sequential study: one array per iteration under the job's folder
+qloc=$(post docs/examples/sequential_kamal_eidv.json optimizations)
+end=$(wait_end "$qloc" 120)
+acurl -s "$url$qloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/q_slurm.json"
+check '[ "$end" = done ] && [ -s "$tmp/q_local.json" ] && cmp -s "$tmp/q_local.json" "$tmp/q_slurm.json" && [ "$(cat "$tmp/wd/${qloc##*/}/iteration-2/kind")" = design-points ]' \
+	"slurm daemon sequential study ('$end') differs from the local daemon's ($(ls "$tmp/wd/${qloc##*/}" 2>&1 | tr '\n' ' '))"
 
 # DELETE of a running array job scancels it
 sed 's/"step":0.004/"step":0.0041/' "$tmp/long.json" >"$tmp/long2.json"
