@@ -1073,6 +1073,12 @@ static void test_reliability_speed(void)
 			"surrogate"), "design"), "points")) == 20,
 		      "canonical: the speed's distribution kept, not a variable, 20 points "
 		      "(twice the 10 terms of a quadratic in 3)");
+		json_t *c2 = job_kind_optimization.validate(canon, &e);
+		char *t1 = json_dumps(canon, JSON_SORT_KEYS), *t2 = c2 ? json_dumps(c2, JSON_SORT_KEYS) : NULL;
+		CHECK(t2 && !strcmp(t1, t2), "the canonical problem does not parse to itself: %s", t1);
+		free(t1);
+		free(t2);
+		json_decref(c2);
 	}
 	json_decref(canon);
 	ctx_init(&x, 1);
