@@ -138,7 +138,7 @@ static int only_keys(json_t *o, const char *field, const char *const *allow,
 static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 {
 	struct surr_spec *sp = &j->st.sp.sp;
-	int n = j->st.opt.n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
+	int n = j->st.sp.opt->n_var, lo = sp->surface == DOE_QUADRATIC ? 3 : 2;
 	int def = lo, arr = json_is_array(v);
 
 	if (v && sp->design == SURR_LATIN_HYPERCUBE)
@@ -170,11 +170,11 @@ static int parse_levels(json_t *v, struct surr_job *j, struct err *e)
 static int parse_points(json_t *d, struct surr_job *j, struct err *e)
 {
 	struct surr_spec *sp = &j->st.sp.sp;
-	int p = doe_terms(sp->surface, j->st.opt.n_var);
+	int p = doe_terms(sp->surface, j->st.sp.opt->n_var);
 	long pts;
 
 	if (sp->design == SURR_FULL_FACTORIAL) {
-		long size = doe_factorial_size(j->st.opt.n_var, sp->levels);
+		long size = doe_factorial_size(j->st.sp.opt->n_var, sp->levels);
 		if (size < 0)
 			return err_field(e, ERR_TOO_LARGE, F_LEVELS, "the full "
 					 "factorial has more than %d points",
@@ -249,10 +249,11 @@ static int parse_sequential(json_t *s, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "the sequential "
 				 "strategy verifies every iteration: 'surrogate.verify' "
 				 "must be true");
-	if (j->st.opt.n_obj != 1 || (j->st.opt.algo->flags & ALGO_FRONT))
+	if ((j->st.opt.n_obj != 1) != !!(j->st.opt.algo->flags & ALGO_FRONT))
 		return err_field(e, ERR_UNUSABLE, "objectives", "the sequential "
-				 "strategy takes one objective (and an algorithm for "
-				 "one: sqp, ga, hybrid)");
+				 "strategy takes one objective with an algorithm for "
+				 "one (sqp, ga, hybrid) or several with a front "
+				 "(nsga2)");
 	return 0;
 }
 
@@ -335,6 +336,10 @@ static int parse_surrogate(json_t *s, struct surr_job *j, struct err *e)
 	       parse_learn_opts(s, j, e) || parse_sequential(s, j, e);
 }
 
+/* The scenario part of a study without a model is parsed on this one
+ * (its variables are free, the solver runs every point). */
+#define STANDIN_MODEL SURR_STANDIN_MODEL
+
 /* ---- "evaluator" ---- */
 
 static int copy_str(json_t *v, const char *field, char *out, size_t n,
@@ -400,11 +405,10 @@ static int parse_response(const char *text, size_t len, double *raw, int nr,
 	return rc;
 }
 
-static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
+int evaluator_parse(json_t *v, struct ext_spec *x, struct err *e)
 {
 	static const char *const keys[] = {"command", "responses", "timeout_s",
 		"keyword_template", "parallel", "workdir", "keep_workdirs", NULL};
-	struct ext_spec *x = &j->ext;
 	json_t *t = json_object_get(v, "timeout_s");
 	json_t *keep = json_object_get(v, "keep_workdirs");
 	char dir[EXT_MAX_PATH];
@@ -448,11 +452,20 @@ static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
 		return err_field(e, ERR_BAD_INPUT, "evaluator.keep_workdirs", "'evaluator."
 				 "keep_workdirs' must be true or false");
 	x->keep_workdirs = keep && json_is_true(keep);
-	j->st.sp.ext = x;
 	return 0;
 }
 
-static json_t *evaluator_canonical(const struct ext_spec *x)
+static int parse_evaluator(json_t *v, struct surr_job *j, struct err *e)
+{
+	if (!v)
+		return 0;
+	if (evaluator_parse(v, &j->ext, e))
+		return -1;
+	j->st.sp.ext = &j->ext;
+	return 0;
+}
+
+json_t *evaluator_canonical(const struct ext_spec *x)
 {
 	json_t *o = json_object(), *c = json_array();
 
@@ -510,14 +523,77 @@ static int strip_probabilities(json_t *b, struct surr_job *j, struct err *e)
 	return 0;
 }
 
+/* A scattered field that is not a design variable (speed, mass, a
+ * parameter): its distribution resolved around the scenario's value
+ * into sp->noise, its 0.1 %..99.9 % range (a uniform's bounds) appended
+ * to j->aug's variables, which must lie in the field's range. */
+static int noise_field(const char *key, json_t *v, const char *f, struct surr_job *j,
+		       struct err *e)
+{
+	struct surr_problem *sp = &j->st.sp;
+	struct opt_problem *a = &j->aug;
+	int i = a->n_var, k = i - j->st.opt.n_var;
+	struct uq_dist *d = &sp->noise[k];
+	struct scenario t = j->st.opt.base;
+	struct err e2;
+	double x0;
+
+	if (j->st.opt.free_vars || strlen(key) >= sizeof(a->var[0]) ||
+	    scenario_get(&j->st.opt.base, key, &x0))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': a design variable, or a "
+				 "field of the model's scenario (speed_kmh, "
+				 "vehicle_mass_kg, a parameter)", f);
+	if (i >= OPTIM_MAX_VAR)
+		return err_field(e, ERR_UNUSABLE, f, "'%s': the design variables and "
+				 "the scattered fields are at most %d together", f,
+				 OPTIM_MAX_VAR);
+	if (robustness_parse_dist(v, f, d, e) || uq_dist_resolve(d, x0, f, e))
+		return -1;
+	snprintf(a->var[i], sizeof(a->var[i]), "%s", key);
+	a->lo[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 0 : 0.001);
+	a->hi[i] = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 1 : 0.999);
+	if (scenario_set(&t, key, a->lo[i], &e2) || scenario_set(&t, key, a->hi[i], &e2))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': its 0.1 %%..99.9 %% range "
+				 "[%g, %g] leaves the field's: %.150s", f, a->lo[i],
+				 a->hi[i], e2.msg);
+	sp->noise_nominal[k] = x0;
+	a->n_var++;
+	return 0;
+}
+
+/* A design variable's scatter: {"normal_rel": r} around the design. */
+static int design_scatter(int vi, json_t *v, const char *f, struct surr_problem *sp,
+			  struct err *e)
+{
+	json_t *r = json_object_get(v, "normal_rel");
+
+	if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
+				 "r} (a design variable's scatter is relative)", f);
+	if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
+		return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
+				 "must be in (0, 1), got %g", f, json_number_value(r));
+	sp->scatter_var[sp->n_scatter] = vi;
+	sp->scatter_rel[sp->n_scatter] = json_number_value(r);
+	sp->n_scatter++;
+	return 0;
+}
+
+static int by_key(const void *a, const void *b)
+{
+	return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
 /* "uncertainty" of an optimisation: the relative normal scatter of design
- * variables the reliability constraints hold under. */
+ * variables, and the distributions of other fields of the scenario, the
+ * reliability constraints hold under. */
 static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
 {
 	struct surr_problem *sp = &j->st.sp;
 	const struct opt_problem *o = &j->st.opt;
-	const char *key;
+	const char *keys[OPTIM_MAX_VAR + 1], *key;
 	json_t *v;
+	size_t nk = 0;
 
 	sp->rel_samples = 512;
 	sp->rel_verify = 200;
@@ -533,31 +609,29 @@ static int parse_reliability(json_t *u, struct surr_job *j, struct err *e)
 	if (!json_is_object(u) || json_object_size(u) < 1 ||
 	    json_object_size(u) > OPTIM_MAX_VAR)
 		return err_field(e, ERR_BAD_INPUT, "uncertainty", "'uncertainty' must be an "
-				 "object of 1 to %d variables", OPTIM_MAX_VAR);
+				 "object of 1 to %d fields", OPTIM_MAX_VAR);
 	if (o->n_obj != 1 || (o->algo->flags & ALGO_FRONT))
 		return err_field(e, ERR_UNUSABLE, "objectives", "reliability constraints "
 				 "take one objective (sqp, ga, hybrid)");
-	json_object_foreach(u, key, v) {
+	j->aug = *o;
+	json_object_foreach(u, key, v)
+		keys[nk++] = key;
+	/* sorted: the appended variables must not depend on the order written */
+	qsort(keys, nk, sizeof(keys[0]), by_key);
+	for (size_t q = 0; q < nk; q++) {
 		char f[96];
 		int vi = -1;
-		json_t *r = json_object_get(v, "normal_rel");
-		snprintf(f, sizeof(f), "uncertainty.%.60s", key);
+		v = json_object_get(u, keys[q]);
+		snprintf(f, sizeof(f), "uncertainty.%.60s", keys[q]);
 		for (int i = 0; i < o->n_var; i++)
-			if (!strcmp(o->var[i], key))
+			if (!strcmp(o->var[i], keys[q]))
 				vi = i;
-		if (vi < 0)
-			return err_field(e, ERR_UNUSABLE, f, "'%s': only design variables "
-					 "scatter in an optimisation (a relative normal "
-					 "around the design: {\"normal_rel\": r})", f);
-		if (!json_is_object(v) || json_object_size(v) != 1 || !json_is_number(r))
-			return err_field(e, ERR_BAD_INPUT, f, "'%s' must be {\"normal_rel\": "
-					 "r} (a design variable's scatter is relative)", f);
-		if (!(json_number_value(r) > 0 && json_number_value(r) < 1))
-			return err_field(e, ERR_UNUSABLE, f, "'%s': the relative deviation "
-					 "must be in (0, 1), got %g", f, json_number_value(r));
-		sp->scatter_var[sp->n_scatter] = vi;
-		sp->scatter_rel[sp->n_scatter] = json_number_value(r);
-		sp->n_scatter++;
+		if (vi >= 0 ? design_scatter(vi, v, f, sp, e) : noise_field(keys[q], v, f, j, e))
+			return -1;
+	}
+	if (j->aug.n_var > o->n_var) {
+		sp->n_design = o->n_var;
+		sp->opt = &j->aug;
 	}
 	if (!sp->sp.verify)
 		return err_field(e, ERR_UNUSABLE, "surrogate.verify", "reliability "
@@ -579,7 +653,49 @@ static void reliability_canonical(const struct opt_study *j, json_t *c)
 	for (int i = 0; i < sp->n_scatter; i++)
 		json_object_set_new(u, j->opt.var[sp->scatter_var[i]],
 				    json_pack("{sf}", "normal_rel", sp->scatter_rel[i]));
+	for (int i = sp->n_design; sp->n_design && i < sp->opt->n_var; i++) {
+		const struct uq_dist *d = &sp->noise[i - sp->n_design];
+		json_object_set_new(u, sp->opt->var[i], d->kind == UQ_NORMAL_REL ?
+				    json_pack("{sf}", "normal_rel", d->b) :
+				    json_pack("{s[ff]}", uq_dist_name(d->kind), d->a, d->b));
+	}
 	json_object_set_new(c, "uncertainty", u);
+}
+
+/* Load cases: each point runs every case (the built-in model); an
+ * objective or constraint read in one case or as the mean gets a
+ * surface of its own.  Not with an external solver (one crash a run),
+ * reliability constraints or "adaptive" (each case solved alone). */
+static int load_case_limits(json_t *body, const struct opt_problem *o, struct err *e)
+{
+	if (json_object_get(body, "evaluator"))
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' runs the "
+				 "built-in model: an external solver runs one crash per "
+				 "point");
+	if (json_object_get(body, "uncertainty"))
+		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' does not "
+				 "take reliability constraints ('uncertainty') yet");
+	if (o->adaptive)
+		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' solves each "
+				 "load case alone: the direct strategy only");
+	return 0;
+}
+
+/* With scattered fields beyond the design variables the design spans
+ * them too: its size again for the larger problem (a full factorial
+ * would need levels for them: refused). */
+static int noise_design(json_t *s, struct surr_job *j, struct err *e)
+{
+	if (!j->st.sp.n_design)
+		return 0;
+	if (j->st.sp.sp.design == SURR_FULL_FACTORIAL)
+		return err_field(e, ERR_UNUSABLE, "surrogate.design.type", "scattered "
+				 "fields that are not design variables take a d-optimal "
+				 "or latin-hypercube design (it spans them too)");
+	if (j->st.sp.opt->n_var > DOE_MAX_VAR)
+		return err_field(e, ERR_UNUSABLE, "uncertainty", "the design variables and "
+				 "the scattered fields are at most %d together", DOE_MAX_VAR);
+	return parse_design(json_object_get(s, "design"), j, e);
 }
 
 /* Parse body into j (allocated by the caller).  0, or -1 with e set; on
@@ -588,7 +704,7 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		     struct err *e)
 {
 	json_t *b, *st = json_object_get(body, "strategy");
-	int rc;
+	int rc, free_vars;
 
 	memset(j, 0, sizeof(*j));
 	j->st.surrogate = 1;
@@ -607,26 +723,42 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		json_decref(b);
 		return -1;
 	}
-	rc = optimization_parse(b, &j->st.opt, e);
+	/* an external solver's study needs no built-in model: a stand-in
+	 * carries the scenario part (the speed), the variables are free */
+	free_vars = !json_object_get(body, "model") && json_object_get(body, "evaluator");
+	if (free_vars)
+		json_object_set_new(b, "model", json_string(STANDIN_MODEL));
+	rc = free_vars ? optimization_parse_free(b, &j->st.opt, e)
+		       : optimization_parse(b, &j->st.opt, e);
 	json_decref(b);
 	if (rc)
 		return -1;
-	if (j->st.opt.n_case) {
-		/* its surfaces fit one metric per column (study/surrogate.c) */
+	if (j->st.opt.n_case && (rc = load_case_limits(body, &j->st.opt, e)) != 0) {
 		scenario_release(&j->st.opt.base);
-		return err_field(e, ERR_UNUSABLE, "load_cases", "'load_cases' is not "
-				 "available with the surrogate strategy yet (the direct "
-				 "algorithms take it)");
+		return -1;
 	}
 	j->st.sp.opt = &j->st.opt;
 	j->st.sp.doe_only = doe_only;
 	if (parse_surrogate(json_object_get(body, "surrogate"), j, e) ||
 	    parse_evaluator(json_object_get(body, "evaluator"), j, e) ||
-	    parse_reliability(json_object_get(body, "uncertainty"), j, e)) {
+	    parse_reliability(json_object_get(body, "uncertainty"), j, e) ||
+	    noise_design(json_object_get(body, "surrogate"), j, e)) {
 		scenario_release(&j->st.opt.base);
 		return -1;
 	}
 	return 0;
+}
+
+void drop_standin(const struct scenario *base, json_t *c)
+{
+	json_t *sc = scenario_canonical(base);
+	const char *key;
+	json_t *v;
+
+	json_object_foreach(sc, key, v)
+		if (strcmp(key, "speed_kmh"))
+			json_object_del(c, key);
+	json_decref(sc);
 }
 
 static json_t *job_canonical(const struct opt_study *j)
@@ -634,6 +766,10 @@ static json_t *job_canonical(const struct opt_study *j)
 	const struct surr_spec *sp = &j->sp.sp;
 	json_t *c = optimization_canonical(&j->opt), *d, *s, *l;
 
+	if (j->opt.free_vars) {
+		drop_standin(&j->opt.base, c);
+		json_object_set_new(c, "version", json_string(CRASHPULSE_VERSION));
+	}
 	d = json_pack("{sssisI}", "type", name_of(design_names, sp->design),
 		      "points", sp->points, "seed", (json_int_t)sp->seed);
 	if (sp->design == SURR_D_OPTIMAL)
@@ -675,6 +811,13 @@ static json_t *job_canonical(const struct opt_study *j)
 
 /* ---- the result ---- */
 
+/* The raw output of a point's validity: after every metric (the
+ * outputs that read a load case or the mean follow it). */
+static int valid_col(void)
+{
+	return surr_n_raw() - 1;
+}
+
 /* A number, or null where it is not finite (json_real refuses those) or
  * a metric the external solver did not give. */
 static json_t *num(double v)
@@ -690,18 +833,33 @@ static json_t *design_json(const struct opt_problem *s, const double *x)
 	return d;
 }
 
-/* The fitted metrics of raw, or null for a failed point. */
-static json_t *responses_json(const struct surr_result *r, const double *raw,
-			      int ok)
+/* The name of surface j: its metric (with load cases, the worst case),
+ * "metric@CASE" for one case, "metric@mean" for the mean. */
+static const char *fit_name(const struct opt_problem *s, const struct surr_result *r,
+			    int j, char *buf, size_t n)
+{
+	int ov = r->fit_over[j];
+
+	if (!ov)
+		return metric_names[r->fit_metric[j]];
+	snprintf(buf, n, "%s@%s", metric_names[r->fit_metric[j]],
+		 ov == OPT_OVER_MEAN ? "mean" : s->cases[ov - 1].name);
+	return buf;
+}
+
+/* The fitted responses of raw, or null for a failed point. */
+static json_t *responses_json(const struct opt_problem *s, const struct surr_result *r,
+			      const double *raw, int ok)
 {
 	json_t *o;
+	char buf[128];
 
 	if (!ok)
 		return json_null();
 	o = json_object();
 	for (int j = 0; j < r->n_fit; j++)
-		json_object_set_new(o, metric_names[r->fit_metric[j]],
-				    num(raw[r->fit_metric[j]]));
+		json_object_set_new(o, fit_name(s, r, j, buf, sizeof(buf)),
+				    num(raw[r->fit_col[j]]));
 	return o;
 }
 
@@ -904,19 +1062,24 @@ static json_t *doe_json(const struct opt_study *j, const struct surr_result *r,
 			const struct pred_at *at)
 {
 	json_t *d = json_array(), *y = json_array(), *fit = json_object();
+	char buf[128];
+	/* the design's variables: with scattered fields, those too */
+	const struct opt_problem *dv = j->sp.opt ? j->sp.opt : &j->opt;
 
 	for (int k = 0; k < r->N; k++) {
-		json_array_append_new(d, design_json(&j->opt, r->x + (size_t)k * r->n));
-		json_array_append_new(y, responses_json(r, r->raw + (size_t)k * r->nr,
+		json_array_append_new(d, design_json(dv, r->x + (size_t)k * r->n));
+		json_array_append_new(y, responses_json(&j->opt, r, r->raw + (size_t)k * r->nr,
 							r->ok[k]));
 	}
 	for (int i = 0; i < r->n_fit; i++)
-		json_object_set_new(fit, metric_names[r->fit_metric[i]],
+		json_object_set_new(fit, fit_name(&j->opt, r, i, buf, sizeof(buf)),
 				    j->sp.sp.learn == SURF_LINEAR ||
 				    j->sp.sp.learn == SURF_QUADRATIC ?
-				    fit_json(&j->opt, &r->fit[i]) :
-				    learned_fit_json(&j->opt, r, i));
-	for (int i = 0; at && i < r->n_fit; i++)
+				    fit_json(dv, &r->fit[i]) :
+				    learned_fit_json(dv, r, i));
+	/* a prediction through the optimum only where the surfaces span the
+	 * design variables alone (not with scattered fields) */
+	for (int i = 0; at && dv == &j->opt && i < r->n_fit; i++)
 		if (r->surf[i].kind == SURF_KRIGING || r->surf[i].kind == SURF_RBF)
 			json_object_set_new(json_object_get(fit, metric_names[r->fit_metric[i]]),
 					    "prediction", prediction_json(&j->opt, &r->surf[i], at));
@@ -938,7 +1101,7 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 		     optimization_point_scenario(&j->opt, pred->x, j->opt.base.speed_kmh);
 	if (sc)
 		json_object_set_new(o, "scenario", sc);
-	json_object_set_new(o, "predicted", responses_json(r, pred->raw, 1));
+	json_object_set_new(o, "predicted", responses_json(&j->opt, r, pred->raw, 1));
 	json_object_set_new(o, "predicted_feasible", json_boolean(pred->feasible));
 	if (ver) {
 		json_object_set_new(o, "metrics", metrics_json(ver->raw, ver->ok));
@@ -946,7 +1109,7 @@ static json_t *point_json(const struct opt_study *j, const struct surr_result *r
 								ver->feasible));
 		/* the raw outputs end with the run's validity */
 		json_object_set_new(o, "valid", json_boolean(ver->ok &&
-							     ver->raw[r->nr - 1] >= 0.5));
+							     ver->raw[valid_col()] >= 0.5));
 	}
 	return o;
 }
@@ -1015,7 +1178,8 @@ static void optimum_json(const struct opt_study *j, const struct surr_result *r,
 	if (r->best_doe >= 0) {
 		int k = r->best_doe;
 		json_object_set_new(o, "best_design_point", json_pack("{siso}",
-			"index", k, "design", design_json(&j->opt, r->x + (size_t)k * r->n)));
+			"index", k, "design", design_json(j->sp.opt ? j->sp.opt : &j->opt,
+							  r->x + (size_t)k * r->n)));
 		json_object_set_new(json_object_get(o, "best_design_point"), "metrics",
 				    metrics_json(r->raw + (size_t)k * r->nr, 1));
 	}
@@ -1027,9 +1191,9 @@ static long invalid_runs(const struct surr_result *r)
 	long n = 0;
 
 	for (int k = 0; k < r->N; k++)
-		n += r->ok[k] && r->raw[(size_t)k * r->nr + r->nr - 1] < 0.5;
+		n += r->ok[k] && r->raw[(size_t)k * r->nr + valid_col()] < 0.5;
 	for (int i = 0; i < r->n_ver; i++)
-		n += r->ver[i].ok && r->ver[i].raw[r->nr - 1] < 0.5;
+		n += r->ver[i].ok && r->ver[i].raw[valid_col()] < 0.5;
 	return n;
 }
 
@@ -1083,8 +1247,38 @@ static json_t *warnings_json(const struct surr_result *r)
 	return w;
 }
 
-/* The sequential strategy: every iteration (region, design, fit, its
- * verified optimum), the answer, why it stopped. */
+/* One iteration of the sequential strategy: its region, design, fit,
+ * verified optimum (or front, with the hypervolume of the front verified
+ * up to it), and how far it moved. */
+static json_t *iteration_json(const struct opt_study *j, const struct surr_result *r,
+			      int k)
+{
+	const struct surr_iter *it = &r->iter[k];
+	/* the fit's prediction through the iteration's optimum over its region
+	 * (the grids only for the best iteration) */
+	struct pred_at at = {it->lo, it->hi, it->res.r.has_best ? it->res.r.best.x : NULL,
+			     k == r->best_iter};
+	json_t *io = doe_json(j, &it->res, at.x ? &at : NULL);
+
+	json_object_set_new(io, "iteration", json_integer(k + 1));
+	json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
+	if (it->res.r.has_front) {
+		optimum_json(j, &it->res, io);
+		json_object_set_new(io, "front_hypervolume", num(-it->objective));
+	} else {
+		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
+							   it->res.n_ver ? &it->res.ver[0] : NULL));
+		reliability_json(j, &it->res, json_object_get(io, "best"));
+	}
+	json_object_set_new(io, "design_change", num(it->design_change));
+	json_object_set_new(io, "objective_change", num(it->objective_change));
+	json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
+	return io;
+}
+
+/* The sequential strategy: every iteration, the answer (the best
+ * verified design, or the verified front of every iteration filtered
+ * for dominance), why it stopped. */
 static json_t *sequential_json(const struct opt_study *j, const struct surr_result *r)
 {
 	json_t *o = json_object(), *its = json_array();
@@ -1096,25 +1290,23 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 							j->sp.sp.design)));
 	json_object_set_new(o, "surface", json_string(name_of(learn_names,
 							j->sp.sp.learn)));
-	for (int k = 0; k < r->n_iter; k++) {
-		const struct surr_iter *it = &r->iter[k];
-		struct pred_at at = {it->lo, it->hi, it->res.r.has_best ?
-				     it->res.r.best.x : NULL, k == r->best_iter};
-		json_t *io = doe_json(j, &it->res, at.x ? &at : NULL);
-		json_object_set_new(io, "iteration", json_integer(k + 1));
-		json_object_set_new(io, "region", region_json(&j->opt, it->lo, it->hi));
-		json_object_set_new(io, "best", point_json(j, &it->res, &it->res.r.best,
-							   it->res.n_ver ? &it->res.ver[0] : NULL));
-		reliability_json(j, &it->res, json_object_get(io, "best"));
-		json_object_set_new(io, "design_change", num(it->design_change));
-		json_object_set_new(io, "objective_change", num(it->objective_change));
-		json_object_set_new(io, "evaluations", json_integer(it->res.evaluations));
-		json_array_append_new(its, io);
-	}
+	for (int k = 0; k < r->n_iter; k++)
+		json_array_append_new(its, iteration_json(j, r, k));
 	json_object_set_new(o, "iterations", its);
-	json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
-	reliability_json(j, r, json_object_get(o, "best"));
-	json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	if (r->r.has_front) {
+		json_t *f = json_array();
+		for (int i = 0; i < r->r.n_front; i++) {
+			json_t *pt = point_json(j, r, &r->r.front[i], &r->ver[i]);
+			json_object_set_new(pt, "iteration", json_integer(r->front_iter[i] + 1));
+			json_array_append_new(f, pt);
+		}
+		json_object_set_new(o, "front", f);
+		json_object_set_new(o, "hypervolume", num(r->hv_verified));
+	} else {
+		json_object_set_new(o, "best", point_json(j, r, &r->r.best, &r->ver[0]));
+		reliability_json(j, r, json_object_get(o, "best"));
+		json_object_set_new(o, "best_iteration", json_integer(r->best_iter + 1));
+	}
 	json_object_set_new(o, "stop", json_string(r->stop));
 	if (r->n_warn)
 		json_object_set_new(o, "warnings", warnings_json(r));

@@ -50,7 +50,8 @@ long surr_cost(const struct surr_problem *p)
 	long ver = 0;
 
 	if (p->sequential && !p->doe_only)
-		return (long)p->iterations * (surr_points(p) + 1 +
+		return (long)p->iterations * (surr_points(p) +
+					      (s->algo->flags & ALGO_FRONT ? s->pop : 1) +
 					      (p->n_rel ? p->rel_verify : 0));
 	if (!p->doe_only && p->sp.verify)
 		ver = (s->algo->flags & ALGO_FRONT ? s->pop : 1) +
@@ -70,6 +71,40 @@ int surr_fit_metrics(const struct opt_problem *s, int *m)
 			seen |= m[k] == s->con_metric[j];
 		if (!seen)
 			m[n++] = s->con_metric[j];
+	}
+	return n;
+}
+
+int surr_raw_count(const struct opt_problem *s)
+{
+	int n = n_metrics() + 1;
+
+	for (int i = 0; s->n_case && i < s->n_obj; i++)
+		n += s->obj_over[i] != 0;
+	for (int j = 0; s->n_case && j < s->n_con; j++)
+		n += s->con_over[j] != 0;
+	return n;
+}
+
+int surr_fit_columns(const struct opt_problem *s, int *m, int *col, int *over)
+{
+	int n = 0, extra = n_metrics() + 1;
+
+	for (int i = 0; i < s->n_obj; i++) {
+		int ov = s->n_case ? s->obj_over[i] : 0;
+		m[n] = s->obj_metric[i];
+		over[n] = ov;
+		col[n++] = ov ? extra++ : s->obj_metric[i];
+	}
+	for (int j = 0; j < s->n_con; j++) {
+		int ov = s->n_case ? s->con_over[j] : 0, seen = 0;
+		for (int k = 0; k < n && !ov; k++)
+			seen |= !over[k] && m[k] == s->con_metric[j];
+		if (seen)
+			continue;
+		m[n] = s->con_metric[j];
+		over[n] = ov;
+		col[n++] = ov ? extra++ : s->con_metric[j];
 	}
 	return n;
 }
@@ -284,27 +319,7 @@ static int eval_design_remote(struct srun *r, struct err *e)
 
 void surr_metric_range(int metric, double *lo, double *hi)
 {
-	static const char *const nonneg[] = {
-		"hic15", "hic36", "peak_vehicle_decel_g", "peak_occupant_decel_g",
-		"max_deformation_m", "max_occupant_excursion_m",
-		"rebound_velocity_kmh", "delta_err_g", "max_vehicle_travel_m", NULL,
-	};
-	const char *name = metric_names[metric];
-
-	*lo = -INFINITY;
-	*hi = INFINITY;
-	for (int i = 0; nonneg[i]; i++)
-		if (!strcmp(nonneg[i], name))
-			*lo = 0;
-	if (!strcmp(name, "ais3_risk")) {
-		*lo = 0;
-		*hi = 1;
-	}
-	if (!strcmp(name, "addon_energy_ratio") ||
-	    !strcmp(name, "addon_energy_ratio_total")) {
-		*lo = 0;
-		*hi = 100;
-	}
+	metric_range(metric_names[metric], lo, hi);
 }
 
 static void add_warn(struct surr_result *res, const char *fmt, ...)
@@ -337,7 +352,8 @@ static int fit_surfaces(struct srun *r, struct err *e)
 	/* a problem built without `learn` means its polynomial */
 	if (kind != SURF_KRIGING && kind != SURF_RBF && kind != SURF_AUTO)
 		kind = r->p->sp.surface == DOE_LINEAR ? SURF_LINEAR : SURF_QUADRATIC;
-	res->n_fit = surr_fit_metrics(r->p->opt, res->fit_metric);
+	res->n_fit = surr_fit_columns(r->p->opt, res->fit_metric, res->fit_col,
+				      res->fit_over);
 	res->surf = xcalloc(SURR_MAX_FIT, sizeof(*res->surf));
 	for (int k = 0; k < res->N; k++) {
 		if (!res->ok[k]) {
@@ -359,7 +375,7 @@ static int fit_surfaces(struct srun *r, struct err *e)
 		int c = 0, mj = res->fit_metric[j];
 		for (int k = 0; k < res->N; k++)
 			if (res->ok[k])
-				y[c++] = res->raw[(size_t)k * res->nr + mj];
+				y[c++] = res->raw[(size_t)k * res->nr + res->fit_col[j]];
 		surr_metric_range(mj, &so.lo, &so.hi);
 		rc = surf_fit(kind, n, m, u, y, &so, &res->surf[j], e);
 		if (!rc && (res->surf[j].kind == SURF_LINEAR ||
@@ -428,15 +444,43 @@ static int cmp_dbl(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
-/* The point x with the scatter of draw z[n_scatter] applied. */
+/* The variables the optimiser moves: the design's (the scattered fields
+ * past them stay at their nominal values). */
+static int n_design(const struct surr_problem *p)
+{
+	return p->n_design ? p->n_design : p->opt->n_var;
+}
+
+/* The scattered fields of a point at their nominal values. */
+static void with_nominal(const struct surr_problem *p, double *x)
+{
+	for (int i = n_design(p); i < p->opt->n_var; i++)
+		x[i] = p->noise_nominal[i - n_design(p)];
+}
+
+/* The draws a reliability constraint is taken over: one standard normal
+ * per scattered design variable, then per scattered field. */
+static int n_draw(const struct surr_problem *p)
+{
+	return p->n_scatter + p->opt->n_var - n_design(p);
+}
+
+/* The design x (its first n_design values) with the scatter of draw
+ * z[n_draw] applied: each scattered design variable x (1 + r z), each
+ * scattered field its distribution's quantile at Phi(z). */
 static void scattered(const struct surr_problem *p, const double *x,
 		      const double *z, double *xs)
 {
-	memcpy(xs, x, sizeof(double) * p->opt->n_var);
+	int nd = n_design(p);
+
+	memcpy(xs, x, sizeof(double) * nd);
 	for (int i = 0; i < p->n_scatter; i++) {
 		int v = p->scatter_var[i];
 		xs[v] = x[v] * (1 + p->scatter_rel[i] * z[i]);
 	}
+	for (int i = nd; i < p->opt->n_var; i++)
+		xs[i] = uq_dist_quantile(&p->noise[i - nd],
+					 uq_norm_cdf(z[p->n_scatter + i - nd]));
 }
 
 /* Does the value y meet constraint j of o? */
@@ -461,7 +505,7 @@ static void rel_on_surfaces(const struct surf *sf, const double *x, double *out,
 
 	for (int m = 0; m < M; m++) {
 		double xs[OPTIM_MAX_VAR], u[OPTIM_MAX_VAR];
-		scattered(p, x, sf->z + (size_t)m * p->n_scatter, xs);
+		scattered(p, x, sf->z + (size_t)m * n_draw(p), xs);
 		doe_encode(n, 1, sf->lo, sf->hi, xs, u);
 		for (int k = 0; k < p->n_rel; k++) {
 			int j = p->rel_con[k], mj = p->opt->con_metric[j];
@@ -490,17 +534,19 @@ static int surf_eval(void *ud, void *tctx, const double *x, double *raw)
 {
 	const struct surf *s = ud;
 	const struct surr_result *res = s->res;
-	double u[OPTIM_MAX_VAR];
+	double u[OPTIM_MAX_VAR], xa[OPTIM_MAX_VAR];
 
 	(void)tctx;
-	doe_encode(res->n, 1, s->lo, s->hi, x, u);
+	memcpy(xa, x, sizeof(double) * n_design(s->p));
+	with_nominal(s->p, xa);
+	doe_encode(res->n, 1, s->lo, s->hi, xa, u);
 	/* the evaluator counts a non-finite output as a failed point: the
 	 * metrics without a surface read 0 (and are never reported) */
 	for (int k = 0; k < res->nr; k++)
 		raw[k] = 0;
 	raw[n_metrics()] = 1;   /* a prediction is valid; verify runs the model */
 	for (int j = 0; j < res->n_fit; j++)
-		raw[res->fit_metric[j]] = surf_predict(&res->surf[j], u, NULL);
+		raw[res->fit_col[j]] = surf_predict(&res->surf[j], u, NULL);
 	/* the reliability constraints read slots after the validity */
 	if (s->p->n_rel)
 		rel_on_surfaces(s, x, raw + res->nr, NULL);
@@ -550,8 +596,9 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	p.tctx_new = NULL;
 	p.tctx_free = NULL;
 	p.ud = &sf;
+	p.n_var = n_design(r->p);
 	if (r->p->n_rel) {
-		sf.z = normals(r->p->rel_samples, r->p->n_scatter, (uint64_t)r->p->sp.seed ^ 0x72656c);
+		sf.z = normals(r->p->rel_samples, n_draw(r->p), (uint64_t)r->p->sp.seed ^ 0x72656c);
 		p.n_raw = r->res->nr + r->p->n_rel;
 		for (int k = 0; k < r->p->n_rel; k++)
 			p.con_raw[r->p->rel_con[k]] = r->res->nr + k;
@@ -567,6 +614,10 @@ static int optimise_surfaces(struct srun *r, struct err *e)
 	rc = s->algo->run(&h, &r->res->r);
 	optim_eval_free(sh.ev);
 	r->res->has_opt = 1;
+	/* the points the model verifies: the scattered fields nominal */
+	with_nominal(r->p, r->res->r.best.x);
+	for (int i = 0; i < r->res->r.n_front; i++)
+		with_nominal(r->p, r->res->r.front[i].x);
 	if (!rc && r->p->n_rel && r->res->r.has_best) {
 		double q[OPTIM_MAX_CON];
 		rel_on_surfaces(&sf, r->res->r.best.x, q, r->res->rel_pred_p);
@@ -604,7 +655,7 @@ static void trust_warnings(struct srun *r)
 		int mj = res->fit_metric[j], n_out = 0, n_unc = 0;
 		double vmin = INFINITY, vmax = -INFINITY, lo, hi;
 		for (int i = 0; i < np; i++) {
-			double u[OPTIM_MAX_VAR], sd, y = pts[i].raw[mj];
+			double u[OPTIM_MAX_VAR], sd, y = pts[i].raw[res->fit_col[j]];
 			unsigned fl;
 			doe_encode(res->n, 1, s->lo, s->hi, pts[i].x, u);
 			surf_predict(&res->surf[j], u, &sd);
@@ -696,7 +747,8 @@ static void check_verified(struct srun *r)
 		int mj = res->fit_metric[j], n_off = 0;
 		double worst = 0;
 		for (int i = 0; i < np && i < res->n_ver; i++) {
-			double v = res->ver[i].raw[mj], p = pts[i].raw[mj], rel;
+			int cj = res->fit_col[j];
+			double v = res->ver[i].raw[cj], p = pts[i].raw[cj], rel;
 			if (!res->ver[i].ok || !isfinite(v) || v == EXT_MISSING)
 				continue;
 			rel = fabs(p - v) / fmax(fabs(v), 1e-300);
@@ -758,7 +810,7 @@ static int verify_reliability(struct srun *r, struct err *e)
 	const struct surr_problem *p = r->p;
 	struct surr_result *res = r->res;
 	int M = p->rel_verify, n = res->n, nr = res->nr;
-	double *z = normals(M, p->n_scatter, (uint64_t)p->sp.seed ^ 0x766572);
+	double *z = normals(M, n_draw(p), (uint64_t)p->sp.seed ^ 0x766572);
 	double *x = xmalloc(sizeof(double) * M * n), *raw = xmalloc(sizeof(double) * nr);
 	double *f = xmalloc(sizeof(double) * M * OPTIM_MAX_OBJ);
 	int hits[OPTIM_MAX_CON] = {0}, runs = 0;
@@ -766,7 +818,7 @@ static int verify_reliability(struct srun *r, struct err *e)
 	int outside = 0;
 
 	for (int m = 0; m < M; m++) {
-		scattered(p, res->r.best.x, z + (size_t)m * p->n_scatter, x + (size_t)m * n);
+		scattered(p, res->r.best.x, z + (size_t)m * n_draw(p), x + (size_t)m * n);
 		for (int i = 0; i < n; i++)
 			outside |= x[(size_t)m * n + i] < p->opt->lo[i] ||
 				   x[(size_t)m * n + i] > p->opt->hi[i];
@@ -849,7 +901,9 @@ static void alloc_result(const struct surr_problem *p, struct surr_result *res)
 	algo_result_init(&res->r);
 	res->n = s->n_var;
 	res->N = surr_points(p);
-	res->nr = n_metrics() + 1;       /* the metrics, then the run's validity */
+	/* the metrics, the run's validity, then (load cases) the outputs
+	 * that read one case or the mean (optimize.h) */
+	res->nr = surr_raw_count(s);
 	res->x = xmalloc(sizeof(double) * res->N * res->n);
 	res->u = xmalloc(sizeof(double) * res->N * res->n);
 	res->raw = xcalloc((size_t)res->N * res->nr, sizeof(double));
@@ -964,6 +1018,7 @@ void surr_result_release(struct surr_result *res)
 	free(res->why);
 	free(res->ver);
 	free(res->ver_keep);
+	free(res->front_iter);
 	for (int k = 0; res->iter && k < res->n_iter; k++)
 		surr_result_release(&res->iter[k].res);
 	free(res->iter);

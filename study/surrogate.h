@@ -21,6 +21,7 @@
 #include "optimize.h"
 #include "../optim/rsm.h"
 #include "../optim/surface.h"
+#include "../optim/uq.h"
 
 enum surr_design { SURR_D_OPTIMAL, SURR_LATIN_HYPERCUBE, SURR_FULL_FACTORIAL };
 
@@ -75,10 +76,23 @@ struct surr_problem {
 	int scatter_var[OPTIM_MAX_VAR];
 	double scatter_rel[OPTIM_MAX_VAR];
 	int rel_samples, rel_verify;
+	/* Scattered fields that are not design variables (speed, mass,
+	 * parameters): 0, or opt's variables past the first n_design are
+	 * such fields, over their 0.1 %..99.9 % range (a uniform's bounds):
+	 * the design and the surfaces span them, the optimiser moves the
+	 * first n_design only (the others at noise_nominal), and the
+	 * reliability draws take each from noise[i] (resolved). */
+	int n_design;
+	struct uq_dist noise[OPTIM_MAX_VAR];
+	double noise_nominal[OPTIM_MAX_VAR];
 	/* "strategy": "sequential" (SRSM, study/sequential.c): iterations
 	 * of the study above in a subregion that pans and zooms */
 	int sequential;
 	int iterations;                  /* at most */
+	int iteration;                   /* 0, or the sequential study's
+					  * iteration (1-based) this single
+					  * stage is: its design points on a
+					  * remote go to a folder of its own */
 	double initial_range;            /* the first region's width, a
 					  * fraction of the box, (0, 1] */
 };
@@ -105,6 +119,15 @@ long surr_cost(const struct surr_problem *p);
 /* The metrics fitted: each objective's, then each constraint's not
  * already among them, into m[SURR_MAX_FIT]; returns how many. */
 int surr_fit_metrics(const struct opt_problem *s, int *m);
+/* The same with load cases: per surface its metric m, the raw output it
+ * fits col and how it reads the cases over (0: the worst case, as a
+ * plain metric; OPT_OVER_MEAN; case + 1), an objective or constraint
+ * that reads one case or the mean with a surface of its own. */
+int surr_fit_columns(const struct opt_problem *s, int *m, int *col, int *over);
+/* The raw outputs of a point of s: every metric, the run's validity,
+ * then with load cases one per objective and constraint that reads one
+ * case or the mean (optimize.h). */
+int surr_raw_count(const struct opt_problem *s);
 
 struct surr_result {
 	int n, N, nr;                 /* variables, design points, raw outputs */
@@ -117,7 +140,11 @@ struct surr_result {
 				       * external solvers), else NULL */
 	double d_efficiency;
 	int n_fit;
-	int fit_metric[SURR_MAX_FIT];
+	int fit_metric[SURR_MAX_FIT];     /* the metric of each surface */
+	int fit_col[SURR_MAX_FIT];        /* the raw output it fits: the metric
+					   * (with load cases its worst case), or
+					   * one read in a case or the mean */
+	int fit_over[SURR_MAX_FIT];       /* 0, OPT_OVER_MEAN or case + 1 */
 	struct rsm_fit fit[SURR_MAX_FIT];   /* the polynomials (learn linear
 					     * or quadratic, or auto's pick) */
 	struct surface *surf;         /* n_fit, malloc'd: what predicts */
@@ -147,12 +174,16 @@ struct surr_result {
 	long evaluations;             /* real runs (design + verification) */
 	double wall_s;
 	int resumed_at;               /* design points a checkpoint held, -1 */
-	/* sequential: every iteration; best (r.best) and ver[0] are those of
-	 * iteration best_iter; x, u, raw hold no design (N 0) */
+	/* sequential: every iteration; one objective: best (r.best) and
+	 * ver[0] are those of iteration best_iter; several: r.front, ver
+	 * (n_ver, all kept) and hv_verified the verified front of every
+	 * iteration filtered for dominance; x, u, raw hold no design (N 0) */
 	int n_iter;
 	struct surr_iter *iter;       /* malloc'd */
-	int best_iter;
-	char stop[96];                /* why the iterations stopped */
+	int best_iter;                /* one objective; -1 for a front */
+	int *front_iter;              /* several objectives: the iteration
+				       * (0-based) of each front point */
+	char stop[112];               /* why the iterations stopped */
 };
 
 /* One iteration of a sequential study: its region and its single-stage
@@ -160,7 +191,10 @@ struct surr_result {
 struct surr_iter {
 	double lo[OPTIM_MAX_VAR], hi[OPTIM_MAX_VAR];
 	struct surr_result res;
-	double objective;             /* verified, minimised units (NAN failed) */
+	double objective;             /* verified, minimised units (NAN failed);
+				       * several objectives: minus the
+				       * hypervolume of the front verified
+				       * up to this iteration */
 	double violation;             /* verified constraint violation, 0 feasible */
 	double design_change, objective_change;   /* NAN at the first */
 };
@@ -172,14 +206,21 @@ struct surr_iter {
  * of all iterations (feasible where any verified run was).  Progress per
  * iteration (generation = iteration, 1-based); a checkpoint holds every
  * iteration's own, so a resumed study runs only what is missing (an
- * iteration done before reruns only its verification).  One objective;
- * no remote design points.  As surr_run otherwise. */
+ * iteration done before reruns only its verification).  Several
+ * objectives (a front algorithm): each iteration verifies its front; the
+ * region pans to the middle of the box its kept points span and zooms as
+ * above, never below that span; the stop compares that middle and the
+ * hypervolume of the front verified so far (reference: the problem's,
+ * else the first iteration's nadir plus 10 % of its span); the answer is
+ * every iteration's verified front filtered for dominance.  Design
+ * points go where p->remote sends them, each iteration's marked with
+ * its number (surr_problem.iteration).  As surr_run otherwise. */
 int surr_seq_run(const struct surr_problem *p, const struct study_ctx *c,
 		 struct surr_result *res, struct err *e);
 
-/* The physical range of a metric (a prediction outside is flagged):
- * [0, inf) for injury values, decelerations, lengths and speeds, [0, 1]
- * for a risk, [0, 100] for a percentage; unbounded otherwise. */
+/* The physical range of a metric (a prediction outside is flagged),
+ * from the range column of the metric table (models/metrics.c):
+ * metric_range(metric_names[metric]). */
 void surr_metric_range(int metric, double *lo, double *hi);
 
 /* Run p.  0 with res filled (surr_result_release), or -1 with e set:

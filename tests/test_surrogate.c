@@ -25,7 +25,14 @@
  *    reliability-based optimum (through tests/external/analytic.sh) and
  *    kamal_eidv with scattered stiffness factors; their errors;
  *  - the sequential strategy (SRSM): kamal_eidv at deformation <=
- *    0.215 m ends feasible, an analytic problem reaches its optimum;
+ *    0.215 m ends feasible, an analytic problem reaches its optimum, and
+ *    with two objectives (tests/external/analytic_front.sh) its verified
+ *    front lies on the known curve, non-dominated, with the closed-form
+ *    hypervolume;
+ *  - an external solver's study without a model: the same result as
+ *    with one, a canonical problem without it, free variable names;
+ *  - load cases: the worst case and the mean of the per-case responses,
+ *    two identical cases the same as none;
  *  - latin-hypercube and full-factorial designs; the fields' errors.
  */
 #include <limits.h>
@@ -615,13 +622,281 @@ static void test_sequential_analytic(void)
 	json_decref(b);
 }
 
+/* SRSM with two objectives on an analytic problem through the external
+ * solver (tests/external/analytic_front.sh): minimise lambda1 and mu1
+ * subject to lambda1 mu1 >= 1 over [0.2, 2] x [0.2, 5].  The Pareto
+ * front is mu1 = 1 / lambda1; with the reference point (2, 5) its
+ * hypervolume is the integral of 5 - 1/l over [0.2, 2] = 9 - ln 10 =
+ * 6.697415.  The quadratic surfaces are exact here (lambda1, mu1 and
+ * their product), so what is off the curve is NSGA-II's (60 generations
+ * on the surfaces: measured at most 5 % over, 61 of 82 within 1 %).  Known
+ * answers: every point of the verified front is feasible, none
+ * dominates another, all lie within 15 % of the curve (lambda1 mu1 <=
+ * 1.15) and at least half within 1 %, and the verified hypervolume (a
+ * staircase under the curve) lies within 3 % below the closed form. */
+static void test_sequential_front(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *front;
+	const double exact = 9 - log(10);
+
+	if (!realpath("tests/external/analytic_front.sh", path)) {
+		CHECK(0, "tests/external/analytic_front.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"sequential\", \"variables\": {\"lambda1\": [0.2, 2], "
+		 "\"mu1\": [0.2, 5]}, \"objectives\": [\"peak_vehicle_decel_g\", \"hic36\"],"
+		 "\"algorithm\": \"nsga2\", \"population\": 40, \"generations\": 60,"
+		 "\"reference_point\": [2, 5], \"require_valid\": false,"
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1}],"
+		 "\"evaluator\": {\"command\": [\"%s\", \"{design}\"], \"parallel\": 2},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"points\": 12,"
+		 "\"seed\": 1}, \"surface\": \"quadratic\", \"iterations\": 4}}", path);
+	b = json_loads(text, 0, &je);
+	CHECK(b != NULL, "front problem json: %s", je.text);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "sequential front: %s", e.msg);
+	if (res) {
+		size_t n;
+		int dominated = 0, off = 0, infeasible = 0, near = 0;
+		double hv = json_number_value(json_object_get(res, "hypervolume")), worst = 0;
+		front = json_object_get(res, "front");
+		n = json_array_size(front);
+		for (size_t i = 0; i < n; i++) {
+			json_t *pi = json_array_get(front, i);
+			double l = metric(pi, "peak_vehicle_decel_g"), m = metric(pi, "hic36");
+			infeasible += !json_is_true(json_object_get(pi, "feasible")) || l * m < 1 - 1e-6;
+			off += l * m > 1.15;
+			near += l * m <= 1.01;
+			worst = fmax(worst, l * m - 1);
+			for (size_t k = 0; k < n; k++) {
+				json_t *pk = json_array_get(front, k);
+				double l2 = metric(pk, "peak_vehicle_decel_g"), m2 = metric(pk, "hic36");
+				dominated += k != i && l2 <= l && m2 <= m && (l2 < l || m2 < m);
+			}
+		}
+		printf("sequential front: %zu points over %zu iterations (%s), lambda1 mu1 - 1 "
+		       "at most %.3f (%d within 0.01), hypervolume %.5f (closed form %.5f, %.2f %% below), %lld "
+		       "runs\n", n, json_array_size(json_object_get(res, "iterations")),
+		       json_string_value(json_object_get(res, "stop")), worst, near, hv, exact,
+		       100 * (exact - hv) / exact,
+		       (long long)json_integer_value(json_object_get(res, "evaluations")));
+		CHECK(n >= 10, "the verified front has %zu points", n);
+		CHECK(!infeasible && !off && !dominated, "front: %d infeasible, %d off the "
+		      "curve by more than 15 %%, %d dominated", infeasible, off, dominated);
+		CHECK(2 * near >= (int)n, "only %d of %zu front points within 1 %% of the "
+		      "curve", near, n);
+		CHECK(hv <= exact + 1e-9 && hv >= 0.97 * exact, "hypervolume %.6f against "
+		      "%.6f", hv, exact);
+		json_t *it0 = json_array_get(json_object_get(res, "iterations"), 0);
+		CHECK(json_is_array(json_object_get(it0, "front")) &&
+		      json_is_number(json_object_get(it0, "front_hypervolume")),
+		      "an iteration lists its front and the hypervolume so far");
+		CHECK(!json_object_get(res, "best"), "a front has no 'best'");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+}
+
+/* A study with an external solver needs no built-in model: the analytic
+ * SRSM problem without "model" gives exactly the result it gives with
+ * one (the solver is the same); its canonical problem has no model and
+ * parses again to itself; a free variable name (no model's) is taken,
+ * a name that is not one is a 422 naming it; without an evaluator the
+ * model is still required (400). */
+static void test_no_model(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	const char *fmt = "{%s\"speed_kmh\": 56, \"strategy\": \"sequential\", "
+		"\"variables\": {\"lambda1\": [0.2, 2], \"mu1\": [0.2, 5]}, \"objectives\": "
+		"[\"hic15\"], \"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+		"\"max_deformation_m\", \"min\": 1}], \"evaluator\": {\"command\": [\"%s\", "
+		"\"{design}\"]}, \"surrogate\": {\"design\": {\"type\": \"d-optimal\", "
+		"\"points\": 6, \"seed\": 1}, \"surface\": \"linear\", \"iterations\": 20}}";
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res[2] = {NULL, NULL};
+
+	if (!realpath("tests/external/analytic.sh", path)) {
+		CHECK(0, "tests/external/analytic.sh not found (run from the repository)");
+		return;
+	}
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	for (int k = 0; k < 2; k++) {
+		snprintf(text, sizeof(text), fmt, k ? "" : "\"model\": \"eidv\", ", path);
+		b = json_loads(text, 0, &je);
+		ctx_init(&x, 1);
+		res[k] = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res[k] != NULL, "analytic study %s a model: %s", k ? "without" : "with",
+		      e.msg);
+		json_decref(x.last);
+		json_decref(b);
+	}
+	if (res[0] && res[1]) {
+		json_object_del(res[0], "wall_s");
+		json_object_del(res[1], "wall_s");
+		char *a = json_dumps(res[0], JSON_SORT_KEYS), *c = json_dumps(res[1], JSON_SORT_KEYS);
+		CHECK(!strcmp(a, c), "without a model the study's result differs");
+		printf("no model: the analytic SRSM study gives the same result (best hic15 "
+		       "%.6f)\n", metric(json_object_get(res[1], "best"), "hic15"));
+		free(a);
+		free(c);
+	}
+	json_decref(res[0]);
+	json_decref(res[1]);
+	/* the canonical problem: no model, a free name, parsed again to itself */
+	snprintf(text, sizeof(text), "{\"speed_kmh\": 40, \"strategy\": \"surrogate\", "
+		 "\"variables\": {\"t_rail_mm\": [1.5, 3], \"yield_mpa\": [240, 420]}, "
+		 "\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\", \"evaluator\": "
+		 "{\"command\": [\"%s\", \"{design}\"]}}", path);
+	b = json_loads(text, 0, &je);
+	err_clear(&e);
+	json_t *c1 = job_kind_optimization.validate(b, &e);
+	CHECK(c1 != NULL, "a free-name study: %s", e.msg);
+	if (c1) {
+		json_t *c2 = job_kind_optimization.validate(c1, &e);
+		char *a = json_dumps(c1, JSON_SORT_KEYS), *d = c2 ? json_dumps(c2, JSON_SORT_KEYS) : NULL;
+		CHECK(!json_object_get(c1, "model") && !json_object_get(c1, "params") &&
+		      json_object_get(json_object_get(c1, "variables"), "t_rail_mm") &&
+		      json_number_value(json_object_get(c1, "speed_kmh")) == 40,
+		      "the canonical free-name study: %s", a);
+		CHECK(d && !strcmp(a, d), "the canonical study does not parse to itself: %s", a);
+		free(a);
+		free(d);
+		json_decref(c2);
+	}
+	json_decref(c1);
+	json_decref(b);
+	static const struct { const char *vars; int eval; int status; const char *field; } bad[] = {
+		{"{\"2x\": [0, 1]}", 1, ERR_UNUSABLE, "variables.2x"},
+		{"{\"a-b\": [0, 1]}", 1, ERR_UNUSABLE, "variables.a-b"},
+		{"{\"t\": [1, 1]}", 1, ERR_UNUSABLE, "variables.t"},
+		{"{\"t\": [0, 1]}", 0, ERR_BAD_INPUT, "model"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "{\"speed_kmh\": 40, \"strategy\": \"surrogate\", "
+			 "\"variables\": %s, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\"%s%s%s}",
+			 bad[i].vars, bad[i].eval ? ", \"evaluator\": {\"command\": [\"" : "",
+			 bad[i].eval ? path : "", bad[i].eval ? "\"]}" : "");
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		json_t *c = job_kind_optimization.validate(b, &e);
+		CHECK(!c && e.status == bad[i].status && !strcmp(e.field, bad[i].field),
+		      "no model, bad %zu: status %d field '%s' (want %d '%s'): %s", i, e.status,
+		      e.field, bad[i].status, bad[i].field, e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+}
+
+/* Load cases (docs/load_cases.md) in a surrogate study: each design
+ * point runs every case; an objective or constraint read in one case or
+ * as the mean has a surface of its own, a plain metric is the worst
+ * case.  Known answers: with cases A (56 km/h) and B (40 km/h) every
+ * design point's hic15 is the larger of hic15@A and hic15@B and
+ * hic15@mean their mean (1e-12); with two identical cases at 56 km/h
+ * the responses, the fit and the verified optimum are those of the
+ * study without load cases (1e-12); with an external solver, 422. */
+static void test_load_cases(void)
+{
+	static const char *cases = "\"objectives\": [\"hic15@A\"], \"algorithm\": \"sqp\","
+		"\"constraints\": [{\"metric\": \"hic15@B\", \"max\": 1000},"
+		"{\"metric\": \"hic15\", \"over\": \"mean\", \"max\": 1000},"
+		"{\"metric\": \"hic15\", \"max\": 1000}],"
+		"\"surrogate\": {\"design\": {\"points\": 20}}, \"load_cases\": [{\"name\": \"A\","
+		"\"speed_kmh\": 56}, {\"name\": \"B\", \"speed_kmh\": %d}]";
+	char extra[1024];
+	struct ctx x;
+	struct err e;
+	json_t *b, *res[3] = {NULL, NULL, NULL};
+
+	for (int k = 0; k < 2; k++) {
+		snprintf(extra, sizeof(extra), cases, k ? 56 : 40);
+		b = problem(extra);
+		ctx_init(&x, 2);
+		res[k] = run_kind(&job_kind_optimization, b, &x, &e);
+		CHECK(res[k] != NULL, "load cases %d: %s", k, e.msg);
+		json_decref(x.last);
+		json_decref(b);
+	}
+	b = problem("\"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		    "\"surrogate\": {\"design\": {\"points\": 20}}");
+	ctx_init(&x, 2);
+	res[2] = run_kind(&job_kind_optimization, b, &x, &e);
+	json_decref(x.last);
+	json_decref(b);
+	if (res[0]) {
+		json_t *y = json_object_get(res[0], "responses");
+		double worst = 0, A0 = 0, B0 = 0;
+		for (size_t i = 0; i < json_array_size(y); i++) {
+			json_t *r = json_array_get(y, i);
+			double a = json_number_value(json_object_get(r, "hic15@A"));
+			double c = json_number_value(json_object_get(r, "hic15@B"));
+			double w = json_number_value(json_object_get(r, "hic15"));
+			double m = json_number_value(json_object_get(r, "hic15@mean"));
+			worst = fmax(worst, fmax(fabs(w - fmax(a, c)), fabs(m - (a + c) / 2)));
+			if (i == 0) {
+				A0 = a;
+				B0 = c;
+			}
+		}
+		printf("load cases A 56, B 40 km/h: %zu points, first hic15@A %.3f, hic15@B %.3f; "
+		       "worst |hic15 - max|, |mean - average| %.2e; fit surfaces %zu\n",
+		       json_array_size(y), A0, B0, worst,
+		       json_object_size(json_object_get(res[0], "fit")));
+		CHECK(json_array_size(y) == 20 && worst <= 1e-12 && A0 > B0,
+		      "load-case responses: worst case and mean off by %g", worst);
+		CHECK(json_object_get(json_object_get(res[0], "fit"), "hic15@A") &&
+		      json_object_get(json_object_get(res[0], "fit"), "hic15@mean"),
+		      "a surface per objective read in a case or as the mean");
+		CHECK(json_is_true(json_object_get(json_object_get(res[0], "best"), "feasible")),
+		      "load cases: the verified optimum is infeasible");
+	}
+	if (res[1] && res[2]) {
+		json_t *y1 = json_object_get(res[1], "responses"), *y2 = json_object_get(res[2], "responses");
+		double worst = 0;
+		for (size_t i = 0; i < json_array_size(y2); i++)
+			worst = fmax(worst, fabs(json_number_value(json_object_get(json_array_get(y1, i),
+				"hic15@A")) - json_number_value(json_object_get(json_array_get(y2, i), "hic15"))));
+		double b1 = metric(json_object_get(res[1], "best"), "hic15");
+		double b2 = metric(json_object_get(res[2], "best"), "hic15");
+		printf("two identical cases: responses off the plain study's by %.2e, verified "
+		       "optimum %.6f vs %.6f\n", worst, b1, b2);
+		CHECK(json_array_size(y1) == json_array_size(y2) && worst <= 1e-12 &&
+		      fabs(b1 - b2) <= 1e-12 * b2, "identical cases differ from no cases");
+	}
+	for (int k = 0; k < 3; k++)
+		json_decref(res[k]);
+	snprintf(extra, sizeof(extra), cases, 40);
+	strcat(extra, ", \"evaluator\": {\"command\": [\"/bin/true\"]}");
+	b = problem(extra);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	err_clear(&e);
+	json_t *c = job_kind_optimization.validate(b, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(!c && e.status == ERR_UNUSABLE && !strcmp(e.field, "load_cases"),
+	      "load cases with an external solver: status %d field '%s'", e.status, e.field);
+	json_decref(c);
+	json_decref(b);
+}
+
 static void test_sequential_errors(void)
 {
 	static const struct {
 		const char *extra, *field;
 	} bad[] = {
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\", \"max_deformation_m\"],"
-		 "\"algorithm\": \"nsga2\"", "objectives"},
+		 "\"algorithm\": \"weighted\"", "objectives"},
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
 		 "{\"verify\": false}", "surrogate.verify"},
 		{"\"strategy\": \"sequential\", \"objectives\": [\"hic15\"], \"surrogate\":"
@@ -753,6 +1028,113 @@ static void test_reliability_analytic(void)
 	json_decref(b);
 }
 
+/* Reliability under a field that is not a design variable: minimise
+ * lambda1 + mu1 subject to P(lambda1 mu1 + (v - 56) / 56 >= 1) >= 0.95
+ * with the impact speed v ~ N(56, 5.6) km/h (tests/external/
+ * analytic_speed.sh).  The constraint is lambda1 mu1 + 0.1 Z >= 1, so
+ * the optimum is lambda1 = mu1 = sqrt(1 + 0.1 z_0.95) = sqrt(1.1644854)
+ * = 1.0791132, objective 2.1582263.  The design spans the speed too
+ * (its 0.1 %..99.9 % range), the optimiser moves the design variables
+ * only, the verification scatters the speed: the optimum within 1 %, the
+ * verified P's interval holds 0.95; the canonical problem keeps the
+ * distribution; a scattered field the scenario has not is a 422. */
+static void test_reliability_speed(void)
+{
+	char path[PATH_MAX], text[PATH_MAX + 1024];
+	json_error_t je;
+	struct ctx x;
+	struct err e;
+	json_t *b, *res, *best, *rel, *canon;
+	const double t = sqrt(1 + 0.1 * 1.6448536269514722);
+
+	if (!realpath("tests/external/analytic_speed.sh", path)) {
+		CHECK(0, "tests/external/analytic_speed.sh not found (run from the repository)");
+		return;
+	}
+	snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, "
+		 "\"strategy\": \"surrogate\", \"variables\": {\"lambda1\": [0.5, 2], "
+		 "\"mu1\": [0.5, 2]}, \"objectives\": [\"hic15\"], \"algorithm\": \"sqp\","
+		 "\"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 1,"
+		 "\"probability\": 0.95}], \"uncertainty\": {\"speed_kmh\": {\"normal\":"
+		 "[56, 5.6]}}, \"evaluator\": {\"command\": [\"%s\", \"{design}\"]},"
+		 "\"surrogate\": {\"design\": {\"type\": \"d-optimal\", \"seed\": 1},"
+		 "\"surface\": \"quadratic\"}}", path);
+	b = json_loads(text, 0, &je);
+	setenv("CRASHPULSE_ALLOW_EXTERNAL", "1", 1);
+	canon = job_kind_optimization.validate(b, &e);
+	CHECK(canon != NULL, "speed reliability problem: %s", e.msg);
+	if (canon) {
+		json_t *d = json_object_get(json_object_get(canon, "uncertainty"), "speed_kmh");
+		json_t *nv = json_object_get(d, "normal");
+		CHECK(json_number_value(json_array_get(nv, 0)) == 56 &&
+		      json_number_value(json_array_get(nv, 1)) == 5.6 &&
+		      !json_object_get(json_object_get(canon, "variables"), "speed_kmh") &&
+		      json_integer_value(json_object_get(json_object_get(json_object_get(canon,
+			"surrogate"), "design"), "points")) == 20,
+		      "canonical: the speed's distribution kept, not a variable, 20 points "
+		      "(twice the 10 terms of a quadratic in 3)");
+		json_t *c2 = job_kind_optimization.validate(canon, &e);
+		char *t1 = json_dumps(canon, JSON_SORT_KEYS), *t2 = c2 ? json_dumps(c2, JSON_SORT_KEYS) : NULL;
+		CHECK(t2 && !strcmp(t1, t2), "the canonical problem does not parse to itself: %s", t1);
+		free(t1);
+		free(t2);
+		json_decref(c2);
+	}
+	json_decref(canon);
+	ctx_init(&x, 1);
+	res = run_kind(&job_kind_optimization, b, &x, &e);
+	unsetenv("CRASHPULSE_ALLOW_EXTERNAL");
+	CHECK(res != NULL, "speed reliability: %s", e.msg);
+	if (res) {
+		best = json_object_get(res, "best");
+		rel = json_array_get(json_object_get(best, "reliability"), 0);
+		double l = json_number_value(json_object_get(json_object_get(best, "design"), "lambda1"));
+		double m = json_number_value(json_object_get(json_object_get(best, "design"), "mu1"));
+		double f = metric(best, "hic15"), p = json_number_value(json_object_get(rel, "p"));
+		double lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+		double hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+		double pp = json_number_value(json_object_get(rel, "p_predicted"));
+		json_t *d0 = json_array_get(json_object_get(res, "design"), 0);
+		printf("reliability under the speed's scatter: (%.5f, %.5f) objective %.5f, known "
+		       "(%.5f, %.5f) %.5f; P verified %.3f [%.3f, %.3f], on the surfaces %.3f; "
+		       "%lld runs\n", l, m, f, t, t, 2 * t, p, lo, hi, pp,
+		       (long long)json_integer_value(json_object_get(res, "evaluations")));
+		CHECK(fabs(l - t) <= 0.01 * t && fabs(m - t) <= 0.01 * t, "design (%g, %g)", l, m);
+		CHECK(fabs(f - 2 * t) <= 0.01 * 2 * t, "objective %g", f);
+		CHECK(lo <= 0.95 && 0.95 <= hi, "0.95 outside [%g, %g]", lo, hi);
+		CHECK(fabs(pp - 0.95) <= 0.02, "surfaces' P %g", pp);
+		CHECK(json_is_number(json_object_get(d0, "speed_kmh")) &&
+		      !json_object_get(json_object_get(best, "design"), "speed_kmh"),
+		      "the design of experiments spans the speed, the optimum is a design");
+		CHECK(json_integer_value(json_object_get(res, "evaluations")) == 20 + 1 + 200,
+		      "runs: design, optimum, 200 scattered");
+	}
+	json_decref(x.last);
+	json_decref(res);
+	json_decref(b);
+	/* a field the scenario has not; a full factorial cannot span the speed */
+	static const char *const bad[][2] = {
+		{"\"uncertainty\": {\"no_such\": {\"normal\": [1, 0.1]}}", "uncertainty.no_such"},
+		{"\"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 30]}}", "uncertainty.speed_kmh"},
+		{"\"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}}, \"surrogate\": "
+		 "{\"design\": {\"type\": \"full-factorial\", \"levels\": 3}}", "surrogate.design.type"},
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "{\"model\": \"eidv\", \"speed_kmh\": 56, \"strategy\": "
+			 "\"surrogate\", \"variables\": {\"lambda1\": [0.5, 2]}, \"objectives\": "
+			 "[\"hic15\"], \"algorithm\": \"sqp\", \"constraints\": [{\"metric\": "
+			 "\"max_deformation_m\", \"max\": 0.5, \"probability\": 0.9}], %s}", bad[i][0]);
+		b = json_loads(text, 0, &je);
+		err_clear(&e);
+		json_t *c = job_kind_optimization.validate(b, &e);
+		CHECK(!c && e.status == ERR_UNUSABLE && !strcmp(e.field, bad[i][1]),
+		      "scattered field error %zu: status %d field '%s' (want 422 '%s'): %s", i,
+		      e.status, e.field, bad[i][1], e.msg);
+		json_decref(c);
+		json_decref(b);
+	}
+}
+
 /* kamal_eidv over the narrow box with lambda1 and lambda2 scattered by
  * 5 %: P(deformation <= 0.222 m) >= 0.95 moves the optimum off the
  * deterministic one (the corner, 0.2209 m), verified by 200 runs; the
@@ -813,7 +1195,7 @@ static void test_reliability_errors(void)
 		{"\"objectives\": [\"hic15\"], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}",
 		 "uncertainty", 422},
 		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
-		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 1]}}",
+		 "\"probability\": 0.9}], \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 0]}}",
 		 "uncertainty.speed_kmh", 422},
 		{"\"objectives\": [\"hic15\"], \"constraints\": [{\"metric\": \"hic15\", \"max\": 50,"
 		 "\"probability\": 0.9}], \"uncertainty\": {\"mu1\": {\"normal\": [2, 0.1]}}",
@@ -843,6 +1225,7 @@ int main(void)
 {
 	test_kamal_eidv();
 	test_reliability_analytic();
+	test_reliability_speed();
 	test_reliability_kamal();
 	test_reliability_errors();
 	test_kriging_options();
@@ -850,6 +1233,9 @@ int main(void)
 	test_wide_box();
 	test_sequential_kamal();
 	test_sequential_analytic();
+	test_sequential_front();
+	test_no_model();
+	test_load_cases();
 	test_sequential_errors();
 	test_resume();
 	test_doe_kind();

@@ -15,13 +15,16 @@
 #    solver in the shared folder, one run failing) on a 3-task array give
 #    the local output (wall_s aside); task.sh passes the external gate on
 #    only when the submitter has it, and a task without it refuses;
+#  - a sequential study (SRSM): one array per iteration, each in its
+#    own folder, the local result;
 #  - optimize --checkpoint killed mid-array and run with --resume polls
 #    the same array and gives the same result;
 #  - a work folder without a kind file (older) is read as a sweep;
 #  - crashpulsed --executor slurm: a sweep job's rows equal a local
 #    daemon's; kill -9 of the daemon mid-array, restart: it polls the same
 #    array (no second sbatch) and finishes; a surrogate study's result
-#    equals a local daemon's; DELETE scancels the array.
+#    equals a local daemon's, and a sequential one's (an array per
+#    iteration under the job's folder); DELETE scancels the array.
 # The packages come from the Makefile (DEB_TEST: slurm-wlm munge); the
 # test skips, saying so, only when they are not installed (and cannot
 # be, e.g. not root).  Every process it starts is stopped on exit.
@@ -209,6 +212,18 @@ a8=$(sed -nE 's/^slurm: job array ([0-9]+),.*/\1/p' "$tmp/err8")
 check '[ $rc -eq 0 ] && [ -n "$a7" ] && [ "$a7" = "$a8" ] && [ "$(nowall "$tmp/ext_local.json")" = "$(nowall "$tmp/ext_resumed.json")" ]' \
 	"optimize --resume after kill -9: exit $rc, arrays '$a7' then '$a8'"
 
+# the sequential strategy (SRSM): each iteration's design on an array of
+# its own (work folder iteration-K), the result the local one's
+"$CP" optimize docs/examples/sequential_kamal_eidv.json --workers 2 --quiet \
+	>"$tmp/seq_local.json" 2>/dev/null
+"$CP" optimize docs/examples/sequential_kamal_eidv.json --quiet --executor slurm \
+	--work-dir "$tmp/w9" --shards 2 >"$tmp/seq_slurm.json" 2>"$tmp/err9"
+rc=$?
+check '[ $rc -eq 0 ] && [ -n "$(nowall "$tmp/seq_local.json")" ] && [ "$(nowall "$tmp/seq_local.json")" = "$(nowall "$tmp/seq_slurm.json")" ]' \
+	"sequential study on arrays differs from the local one (exit $rc): $(tail -n 2 "$tmp/err9")"
+check '[ "$(ls "$tmp/w9/iteration-1/out" | wc -l)" -eq 2 ] && [ "$(ls "$tmp/w9/iteration-2/out" | wc -l)" -eq 2 ] && [ "$(grep -c "job array" "$tmp/err9")" -ge 2 ]' \
+	"sequential study: not one 2-task array per iteration ($(ls "$tmp/w9" 2>&1 | tr '\n' ' '))"
+
 # the gate still holds for a task run without it
 rm -f "$tmp/shared/w5/out/0.jsonl"
 env -u CRASHPULSE_ALLOW_EXTERNAL "$CP" shard "$tmp/shared/w5" 0 2>"$tmp/err6"
@@ -245,6 +260,9 @@ acurl -s -o "$tmp/d_local.jsonl" "$url$loc/result.jsonl"
 sloc=$(post "$tmp/doe.json" optimizations)
 check '[ "$(wait_end "$sloc" 60)" = done ]' "local daemon surrogate study not done"
 acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_local.json"
+qloc=$(post docs/examples/sequential_kamal_eidv.json optimizations)
+check '[ "$(wait_end "$qloc" 90)" = done ]' "local daemon sequential study not done"
+acurl -s "$url$qloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/q_local.json"
 stop_daemon
 
 start "$tmp/slurm.db" "$tmp/dslurm.log" --executor slurm --work-dir "$tmp/wd" --shards 4
@@ -278,6 +296,13 @@ end=$(wait_end "$sloc" 90)
 acurl -s "$url$sloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/s_slurm.json"
 check '[ "$end" = done ] && [ -s "$tmp/s_local.json" ] && cmp -s "$tmp/s_local.json" "$tmp/s_slurm.json" && [ "$(cat "$tmp/wd/${sloc##*/}/kind")" = design-points ]' \
 	"slurm daemon surrogate study ('$end') differs from the local daemon's"
+
+# a sequential study: one array per iteration under the job's folder
+qloc=$(post docs/examples/sequential_kamal_eidv.json optimizations)
+end=$(wait_end "$qloc" 120)
+acurl -s "$url$qloc" | python3 -c 'import json,sys; d=json.load(sys.stdin)["result"]; d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' >"$tmp/q_slurm.json"
+check '[ "$end" = done ] && [ -s "$tmp/q_local.json" ] && cmp -s "$tmp/q_local.json" "$tmp/q_slurm.json" && [ "$(cat "$tmp/wd/${qloc##*/}/iteration-2/kind")" = design-points ]' \
+	"slurm daemon sequential study ('$end') differs from the local daemon's ($(ls "$tmp/wd/${qloc##*/}" 2>&1 | tr '\n' ' '))"
 
 # DELETE of a running array job scancels it
 sed 's/"step":0.004/"step":0.0041/' "$tmp/long.json" >"$tmp/long2.json"
