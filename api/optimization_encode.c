@@ -176,10 +176,47 @@ json_t *optimization_point_scenario(const struct opt_problem *s,
 	return scenario_canonical(&sc);
 }
 
+static json_t *metrics_json(const double *v)
+{
+	json_t *m = json_object();
+	/* a non-finite metric is left out (json_real refuses it) */
+	for (int k = 0; metric_names[k]; k++)
+		json_object_set_new(m, metric_names[k], json_real(v[k]));
+	return m;
+}
+
+/* A point's row in every load case (study/optimize.h's opt_speed.cases):
+ * [{name, metrics (null: the run failed), valid, scenario}], the scenario
+ * that case's `crashpulse run`. */
+static json_t *cases_json(const struct opt_problem *s, const double *x,
+			  const double *row)
+{
+	json_t *a = json_array();
+	int nm = 0;
+
+	while (metric_names[nm])
+		nm++;
+	for (int c = 0; c < s->n_case; c++) {
+		const double *v = row + c * (nm + 1);
+		json_t *o = json_object();
+		struct scenario sc;
+		struct err e;
+		json_object_set_new(o, "name", json_string(s->cases[c].name));
+		json_object_set_new(o, "metrics", v[nm] < 0 ? json_null() : metrics_json(v));
+		json_object_set_new(o, "valid", json_boolean(v[nm] >= 0.5));
+		if (opt_case_scenario(s, c, x, &sc, &e) == 0)
+			json_object_set_new(o, "scenario", scenario_canonical(&sc));
+		json_array_append_new(a, o);
+	}
+	return a;
+}
+
 /* {design, metrics (null for a failed point), feasible, valid} and, at a
- * known speed (not NAN), the point's canonical scenario. */
+ * known speed (not NAN), the point's canonical scenario; with load cases
+ * and a per-case row (cases, NULL: none), the point in every case. */
 static json_t *point_json(const struct opt_problem *s,
-			  const struct algo_point *pt, double speed)
+			  const struct algo_point *pt, double speed,
+			  const double *cases)
 {
 	json_t *o = json_object(), *m = json_null(), *sc;
 	int nm = 0;
@@ -190,10 +227,7 @@ static json_t *point_json(const struct opt_problem *s,
 	json_object_set_new(o, "design", design_json(s, pt->x));
 	if (pt->ok) {
 		json_decref(m);
-		m = json_object();
-		/* a non-finite metric is left out (json_real refuses it) */
-		for (int k = 0; metric_names[k]; k++)
-			json_object_set_new(m, metric_names[k], json_real(pt->raw[k]));
+		m = metrics_json(pt->raw);
 	}
 	json_object_set_new(o, "metrics", m);
 	json_object_set_new(o, "feasible", json_boolean(pt->feasible));
@@ -201,15 +235,20 @@ static json_t *point_json(const struct opt_problem *s,
 	json_object_set_new(o, "valid", json_boolean(pt->ok && pt->raw[nm] >= 0.5));
 	if (isfinite(speed) && (sc = optimization_point_scenario(s, pt->x, speed)))
 		json_object_set_new(o, "scenario", sc);
+	if (cases)
+		json_object_set_new(o, "cases", cases_json(s, pt->x, cases));
 	return o;
 }
 
+/* sp: the speed whose per-case rows the points have (NULL: none). */
 static json_t *points_json(const struct opt_problem *s,
-			   const struct algo_point *pts, int n, double speed)
+			   const struct algo_point *pts, int n, double speed,
+			   const struct opt_speed *sp)
 {
 	json_t *a = json_array();
 	for (int i = 0; i < n; i++)
-		json_array_append_new(a, point_json(s, &pts[i], speed));
+		json_array_append_new(a, point_json(s, &pts[i], speed,
+						    sp ? opt_point_cases(sp, &pts[i]) : NULL));
 	return a;
 }
 
@@ -234,13 +273,15 @@ static void phase_json(const struct algo_result *r, json_t *o)
 		json_object_set_new(o, "stop", json_string(r->stop));
 }
 
-static void front_json(const struct opt_problem *s, const struct algo_result *r, double speed,
+static void front_json(const struct opt_problem *s, const struct opt_speed *sp,
 		       json_t *o)
 {
+	const struct algo_result *r = &sp->r;
 	json_t *ref = json_object();
 	char n[80];
 
-	json_object_set_new(o, "front", points_json(s, r->front, r->n_front, speed));
+	json_object_set_new(o, "front", points_json(s, r->front, r->n_front,
+						    sp->speed_kmh, sp));
 	json_object_set_new(o, "hypervolume", json_real(r->hypervolume));
 	json_object_set_new(o, "hypervolume_method",
 			    json_string(r->hv_monte_carlo ? "monte-carlo" : "exact"));
@@ -261,14 +302,16 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 	if (r->has_polish) {
 		json_t *ga = json_object();
 		phase_json(r, ga);
-		json_object_set_new(ga, "best", point_json(s, &r->ga_best, sp->speed_kmh));
+		json_object_set_new(ga, "best", point_json(s, &r->ga_best, sp->speed_kmh,
+							   opt_point_cases(sp, &r->ga_best)));
 		json_object_set_new(o, "ga", ga);
 		json_object_set_new(o, "sqp", start_json(s, &r->polish));
 	} else {
 		phase_json(r, o);
 	}
 	if (r->has_best)
-		json_object_set_new(o, "best", point_json(s, &r->best, sp->speed_kmh));
+		json_object_set_new(o, "best", point_json(s, &r->best, sp->speed_kmh,
+							  opt_point_cases(sp, &r->best)));
 	if (r->n_starts) {
 		json_t *a = json_array();
 		for (int k = 0; k < r->n_starts; k++)
@@ -276,7 +319,7 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 		json_object_set_new(o, "starts", a);
 	}
 	if (r->has_front)
-		front_json(s, r, sp->speed_kmh, o);
+		front_json(s, sp, o);
 	json_object_set_new(o, "evaluations", json_integer(sp->evaluations));
 	json_object_set_new(o, "simulations", json_integer(sp->computed));
 	return o;
@@ -310,7 +353,7 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 		double fs = sm->r.best.raw[k], fo = op->r.best.raw[k];
 		json_t *e = json_object();
 		json_object_set_new(e, "speed_kmh", json_real(sm->speed_kmh));
-		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh));
+		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL));
 		json_object_set_new(e, "objective", json_real(fs));
 		json_object_set_new(e, "optimum", json_real(fo));
 		json_object_set_new(e, "loss", json_real(sg * (fs - fo)));
@@ -357,8 +400,11 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 			const struct opt_adapt *a = &res->adapt[c];
 			json_t *x = json_object();
 			json_object_set_new(x, "name", json_string(s->cases[c].name));
+			const double *row = opt_point_cases(&a->sp, &a->sp.r.best);
 			if (a->sp.r.has_best)
 				json_object_set_new(x, "design", design_json(s, a->sp.r.best.x));
+			if (a->sp.r.has_best && row)
+				json_object_set_new(x, "cases", cases_json(s, a->sp.r.best.x, row));
 			json_object_set_new(x, "own", json_real(a->own));
 			json_object_set_new(x, "passive", json_real(a->passive));
 			json_object_set_new(x, "gain", json_real(a->gain));
@@ -382,8 +428,8 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 	const struct opt_snapshot *sn = snapshot;
 
 	if (sn->front)
-		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN));
-	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN));
+		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN, NULL));
+	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN, NULL));
 }
 
 /* The rows of one speed: its front, or its best point. */

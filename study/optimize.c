@@ -12,6 +12,8 @@
  */
 #include <assert.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include "optimize.h"
@@ -124,6 +126,24 @@ static void bind_tctx_free(void *ud, void *tctx)
 	free(t);
 }
 
+/* Load case c of s at x into sc: a shallow copy of base (scenario_set
+ * only writes plain fields, and the model data is shared read-only, as
+ * sweep_point does) with the case's partner and speed, then the design.
+ * The one place a case's scenario is made, so a point's per-case metrics
+ * and `crashpulse run` of the case agree bit for bit. */
+static int case_scenario(const struct opt_problem *s, const struct scenario *base,
+			 int c, const double *x, struct scenario *sc, struct err *e)
+{
+	memcpy(sc, base, sizeof(*sc));
+	sc->load_case = s->cases[c].lc;
+	if (scenario_set(sc, "speed_kmh", s->cases[c].speed_kmh, e))
+		return -1;
+	for (int i = 0; i < s->n_var; i++)
+		if (scenario_set(sc, s->var[i], x[i], e))
+			return -1;
+	return 0;
+}
+
 /* Every load case of the problem at x: the worst case of each metric,
  * all valid, the single-case and mean outputs. */
 static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
@@ -138,14 +158,8 @@ static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
 	for (int k = 0; k < nm; k++)
 		raw[k] = -INFINITY;
 	for (int c = 0; c < s->n_case; c++) {
-		memcpy(&sc, &b->sc, sizeof(sc));
-		sc.load_case = s->cases[c].lc;
-		if (scenario_set(&sc, "speed_kmh", s->cases[c].speed_kmh, &e))
-			return -1;
-		for (int i = 0; i < s->n_var; i++)
-			if (scenario_set(&sc, s->var[i], x[i], &e))
-				return -1;
-		if (sim_run(&sc, t->solver, &t->sim, &e))
+		if (case_scenario(s, &b->sc, c, x, &sc, &e) ||
+		    sim_run(&sc, t->solver, &t->sim, &e))
 			return -1;
 		for (int k = 0; k < nm; k++) {
 			double v;
@@ -567,6 +581,120 @@ static int adaptive_solves(struct run *r, struct opt_result *res, struct err *e)
 	return rc;
 }
 
+/* ---- each result point in every load case ---- */
+
+int opt_case_scenario(const struct opt_problem *s, int c, const double *x,
+		      struct scenario *sc, struct err *e)
+{
+	return case_scenario(s, &s->base, c, x, sc, e);
+}
+
+int opt_case_stride(const struct opt_problem *s)
+{
+	return s->n_case * (n_metrics() + 1);
+}
+
+const double *opt_point_cases(const struct opt_speed *sp,
+			      const struct algo_point *pt)
+{
+	const struct algo_result *r = &sp->r;
+
+	if (!sp->cases || !sp->case_stride)
+		return NULL;
+	if (pt == &r->best)
+		return sp->cases;
+	if (pt == &r->ga_best)
+		return sp->cases + sp->case_stride;
+	if (r->front && pt >= r->front && pt < r->front + r->n_front)
+		return sp->cases + (size_t)(2 + (pt - r->front)) * sp->case_stride;
+	return NULL;
+}
+
+/* The runs the per-case rows need: point k of a speed's result, case c. */
+struct case_job {
+	const struct opt_problem *s;
+	struct opt_speed *sp;
+	const double **x;              /* x of row k (NULL: no such point) */
+	int n_rows;
+	_Atomic int next;              /* the next task, k * n_case + c */
+};
+
+/* One run into its slot: every metric then the validity (1 / 0), or
+ * NAN metrics and -1 when the run failed. */
+static void case_task(struct case_job *j, struct bind_thread *t, int task)
+{
+	int nm = n_metrics(), k = task / j->s->n_case, c = task % j->s->n_case;
+	double *out = j->sp->cases + (size_t)k * j->sp->case_stride + c * (nm + 1);
+	struct scenario sc;
+	struct err e;
+
+	if (case_scenario(j->s, &j->s->base, c, j->x[k], &sc, &e) ||
+	    sim_run(&sc, t->solver, &t->sim, &e)) {
+		for (int q = 0; q < nm; q++)
+			out[q] = NAN;
+		out[nm] = -1;
+		return;
+	}
+	for (int q = 0; q < nm; q++)
+		if (metric_get(&t->sim.mx, metric_names[q], &out[q]))
+			out[q] = NAN;
+	out[nm] = t->sim.val.valid ? 1 : 0;
+}
+
+static void *case_worker(void *ud)
+{
+	struct case_job *j = ud;
+	struct bind_thread *t = bind_tctx_new(NULL);
+	int n = j->n_rows * j->s->n_case, i;
+
+	while ((i = atomic_fetch_add(&j->next, 1)) < n)
+		if (j->x[i / j->s->n_case])
+			case_task(j, t, i);
+	bind_tctx_free(NULL, t);
+	return NULL;
+}
+
+/* Fill sp->cases: the best point, the GA phase's best and the front, each
+ * run in every case on up to `workers` threads (each run is independent
+ * and deterministic, so the rows do not depend on the thread count).
+ * These runs are not counted in the evaluations: the search had them,
+ * but kept only their worst case. */
+static void case_rows(const struct opt_problem *s, struct opt_speed *sp,
+		      int workers)
+{
+	struct algo_result *r = &sp->r;
+	struct case_job j = {.s = s, .sp = sp, .n_rows = 2 + r->n_front};
+	pthread_t th[16];
+	int nt = workers < 1 ? 1 : workers > 16 ? 16 : workers, started = 0;
+
+	sp->case_stride = opt_case_stride(s);
+	sp->cases = xcalloc((size_t)j.n_rows * sp->case_stride, sizeof(double));
+	j.x = xcalloc(j.n_rows, sizeof(*j.x));
+	j.x[0] = r->has_best ? r->best.x : NULL;
+	j.x[1] = r->has_polish ? r->ga_best.x : NULL;
+	for (int i = 0; r->has_front && i < r->n_front; i++)
+		j.x[2 + i] = r->front[i].x;
+	atomic_init(&j.next, 0);
+	for (int i = 1; i < nt; i++)
+		if (pthread_create(&th[started], NULL, case_worker, &j) == 0)
+			started++;
+	case_worker(&j);
+	for (int i = 0; i < started; i++)
+		pthread_join(th[i], NULL);
+	free(j.x);
+}
+
+static void case_rows_all(const struct opt_problem *s, struct opt_result *res,
+			  int workers)
+{
+	if (!s->n_case)
+		return;
+	for (int i = 0; i < res->n_speed; i++)
+		case_rows(s, &res->speeds[i], workers);
+	for (int c = 0; c < res->n_adapt; c++)
+		case_rows(s, &res->adapt[c].sp, workers);
+}
+
 int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e)
 {
@@ -623,6 +751,7 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		opt_result_release(res);
 		return -1;
 	}
+	case_rows_all(s, res, c->workers);
 	res->evaluations = r.req_before;
 	res->computed = r.comp_before;
 	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
@@ -662,14 +791,18 @@ void opt_algo_opts(const struct opt_problem *s, int k, struct algo_opts *o)
 
 void opt_result_release(struct opt_result *res)
 {
-	for (int i = 0; i < res->n_speed; i++)
+	for (int i = 0; i < res->n_speed; i++) {
 		algo_result_release(&res->speeds[i].r);
+		free(res->speeds[i].cases);
+	}
 	for (int i = 0; i < res->n_smooth; i++)
 		algo_result_release(&res->smooth[i].r);
 	free(res->speeds);
 	free(res->smooth);
-	for (int i = 0; i < res->n_adapt; i++)
+	for (int i = 0; i < res->n_adapt; i++) {
 		algo_result_release(&res->adapt[i].sp.r);
+		free(res->adapt[i].sp.cases);
+	}
 	free(res->adapt);
 	memset(res, 0, sizeof(*res));
 }

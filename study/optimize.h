@@ -84,6 +84,15 @@ struct opt_speed {
 	struct algo_result r;
 	long evaluations;                 /* points asked for */
 	long computed;                    /* points simulated (cache misses) */
+	/* With load cases, each result point in every case, as `crashpulse
+	 * run` of that case gives it: row 0 the best point, row 1 the GA
+	 * phase's best (a two-phase run), rows 2.. the front; a row holds,
+	 * per case, every metric of metric_names[] then the validity (1 / 0;
+	 * -1 and NAN metrics: the run failed).  case_stride doubles a row;
+	 * malloc'd, NULL without load cases.  Not checkpointed: opt_run
+	 * computes them at its end, after the search. */
+	int case_stride;
+	double *cases;
 };
 
 /* An adaptive problem's answer for one load case: the design tuned to
@@ -134,6 +143,18 @@ void opt_result_release(struct opt_result *res);
  * the cases (what a point's metrics report: the worst case), the
  * validity of all of them (1 / 0), then one output per objective, then
  * per constraint, that reads a single case or the mean. */
+
+/* Load case c of s with the design x into sc (a shallow copy of s->base:
+ * it shares the model data, never release it): the scenario of that case
+ * that a point's per-case row ran.  0 / -1 with e set. */
+int opt_case_scenario(const struct opt_problem *s, int c, const double *x,
+		      struct scenario *sc, struct err *e);
+/* Doubles per row of opt_speed.cases: n_case * (metrics + 1). */
+int opt_case_stride(const struct opt_problem *s);
+/* The per-case row of pt (&sp->r.best, &sp->r.ga_best or a point of
+ * sp->r.front), borrowed; NULL when sp has none. */
+const double *opt_point_cases(const struct opt_speed *sp,
+			      const struct algo_point *pt);
 
 /* Hooks for studies built on a problem (study/surrogate.c). */
 struct opt_binding;

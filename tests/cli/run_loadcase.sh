@@ -171,6 +171,52 @@ for c in ad['cases']:
 sys.exit(0 if ok else 1)
 PY" "adaptive: passive, own and gain per case = crashpulse run of each design"
 
+# every result point reports each load case's metrics (its "cases"), and
+# they equal crashpulse run of that case bit for bit: of the case's own
+# scenario and of a scenario written by hand (model, speed, design,
+# load_case); the point's metrics are the worst case of its rows.  Covers
+# a front (nsga2), a two-phase result (hybrid: ga.best and best) and the
+# adaptive cases' own optima.
+for alg in nsga2 hybrid adaptive; do
+	case $alg in
+	nsga2) P="{${O/\"ga\"/\"nsga2\"},$C,\"objectives\":[\"hic15@FW56\",\"max_deformation_m\"]}" ;;
+	hybrid) P="{${O/\"ga\"/\"hybrid\"},$C,\"objectives\":[\"hic15\"],\"max_iterations\":3}" ;;
+	adaptive) P="{$O,$C,\"objectives\":[\"hic15\"],\"adaptive\":true}" ;;
+	esac
+	printf '%s' "$P" >"$tmp/o.json"
+	timeout 300 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/pc.json" 2>"$tmp/err"
+	check "python3 - $tmp/pc.json $CP $alg <<'PY'
+import json, subprocess, sys
+r, cp, alg = json.load(open(sys.argv[1])), sys.argv[2], sys.argv[3]
+lc = {'FW56': None, 'VTV': {'type': 'vehicle', 'speed_kmh': 56,
+      'partner': {'model': 'bl', 'vehicle_mass_kg': 2400}}}
+def run(sc):
+    out = subprocess.run([cp, 'run', '-'], input=json.dumps(sc), capture_output=True, text=True)
+    return json.loads(out.stdout)
+pts = {'nsga2': lambda: r['front'], 'hybrid': lambda: [r['ga']['best'], r['best']],
+       'adaptive': lambda: [r['best']] + r['adaptive']['cases']}[alg]()
+n = 0
+for p in pts:
+    cs = p['cases']
+    if [c['name'] for c in cs] != ['FW56', 'VTV']:
+        sys.exit('case names %r' % [c['name'] for c in cs])
+    for c in cs:
+        hand = {'model': 'eidv', 'speed_kmh': 56, 'design': p['design']}
+        if lc[c['name']]:
+            hand['load_case'] = lc[c['name']]
+        a, b = run(c['scenario']), run(hand)
+        m = c['metrics']    # the scalar metrics (metric_names), each exactly
+        if a['id'] != b['id'] or len(m) < 15 or c['valid'] != a['valid'] \\
+           or any(a['metrics'][k] != v or b['metrics'][k] != v for k, v in m.items()):
+            sys.exit('%s: case %s differs from crashpulse run' % (alg, c['name']))
+        n += 1
+    if 'metrics' in p and any(p['metrics'][k] != max(c['metrics'][k] for c in cs)
+                              for k in ('hic15', 'max_deformation_m', 'peak_occupant_decel_g')):
+        sys.exit('%s: a point\'s metrics are not the worst of its cases' % alg)
+sys.exit(0 if n >= 4 else 1)
+PY" "per-case metrics of every $alg result point = crashpulse run of each case, bit for bit ($(tail -c 200 $tmp/err))"
+done
+
 # export --isomme carries the partner as test object 2: analyze reads its
 # delta-v back (CFC 180 integral) as the pulse's partner velocity gives it
 printf '%s' '{"model":"bl","speed_kmh":56,"pulse":true,"load_case":{"type":"vehicle","speed_kmh":56,"partner":{"model":"bl","vehicle_mass_kg":2400}}}' | "$CP" run - >"$tmp/x.json" 2>/dev/null
