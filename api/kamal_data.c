@@ -175,11 +175,31 @@ static void mounts(char *s, size_t n)
 	}
 }
 
+/* The member's lateral share (optional, default 1) into *share (NULL:
+ * checked, not kept). */
+static int parse_lateral(json_t *o, const char *base, double *share, struct err *e)
+{
+	json_t *x = json_object_get(o, KV->member_lateral_key);
+	char f[128];
+
+	if (!x)
+		return 0;
+	snprintf(f, sizeof(f), "%s.%s", base, KV->member_lateral_key);
+	if (!json_is_number(x) || !(json_number_value(x) >= 0) || json_number_value(x) > 1)
+		return err_field(e, ERR_BAD_INPUT, f, "'%s' must be a number in [0, 1] (the "
+				 "share of the member's force spread across the front's "
+				 "width)", f);
+	if (share)
+		*share = json_number_value(x) + 0.0;
+	return 0;
+}
+
 static int parse_member(json_t *o, const struct model *m, double *vals,
-			const struct kamal_member *mb, const char *base, struct err *e)
+			const struct kamal_member *mb, const char *base, double *share,
+			struct err *e)
 {
 	const struct kamal_field *mf = KV->member_fields;
-	const char *keys[2 * KAMAL_NMEMBER_FIELDS + 5], *sk[KAMAL_NMEMBER_FIELDS];
+	const char *keys[2 * KAMAL_NMEMBER_FIELDS + 6], *sk[KAMAL_NMEMBER_FIELDS];
 	const char *rear = rearward_key();
 	char f[128], list[64];
 	int nk = 0;
@@ -188,6 +208,7 @@ static int parse_member(json_t *o, const struct model *m, double *vals,
 		return err_field(e, ERR_BAD_INPUT, base, "'%s' is required", base);
 	keys[nk++] = KV->member_name_key;
 	keys[nk++] = KV->member_between_key;
+	keys[nk++] = KV->member_lateral_key;
 	for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++) {
 		keys[nk++] = mf[i].key;
 		if (mf[i].old_key)
@@ -196,7 +217,8 @@ static int parse_member(json_t *o, const struct model *m, double *vals,
 	keys[nk++] = mb->load.key;
 	keys[nk++] = rear;
 	keys[nk] = NULL;
-	if (only_keys(o, base, keys, e) || check_informative(o, mb, base, e))
+	if (only_keys(o, base, keys, e) || check_informative(o, mb, base, e) ||
+	    parse_lateral(o, base, share, e))
 		return -1;
 	for (int i = 0; i < KAMAL_NMEMBER_FIELDS; i++)
 		if (spelling(o, &mf[i], base, &sk[i], e))
@@ -255,8 +277,10 @@ static int parse_masses(json_t *ms, const struct model *m, double *vals,
 	return 0;
 }
 
-int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
-			struct err *e)
+/* kamal_vehicle_parse, and each member's lateral share into lateral
+ * (KAMAL_NMEM, default 1; NULL: checked, not kept). */
+static int parse_vehicle(json_t *v, const struct model *m, double *vals,
+			 double *lateral, struct err *e)
 {
 	const char *top[8], *ids[KAMAL_NMEM + 1];
 	char f[128];
@@ -291,11 +315,19 @@ int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 		char base[64];
 		snprintf(base, sizeof(base), "%s.%s.%s", vehicle_key, KV->members_key,
 			 KV->members[j].id);
+		if (lateral)
+			lateral[j] = KAMAL_LATERAL_DEFAULT;
 		if (parse_member(json_object_get(mem, KV->members[j].id), m, vals,
-				 &KV->members[j], base, e))
+				 &KV->members[j], base, lateral ? &lateral[j] : NULL, e))
 			return -1;
 	}
 	return 0;
+}
+
+int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
+			struct err *e)
+{
+	return parse_vehicle(v, m, vals, NULL, e);
 }
 
 static json_t *curve_json(const double *vals, const struct kamal_curve *cv)
@@ -337,6 +369,21 @@ json_t *kamal_vehicle_json(const struct model *m, const double *vals)
 	return v;
 }
 
+json_t *kamal_data_json(const struct model *m, const void *data)
+{
+	const double *vals = data, *lat = vals + m->n_params;
+	json_t *v = kamal_vehicle_json(m, vals);
+	json_t *mem = json_object_get(v, KV->members_key);
+
+	/* only when not the default, so the ids of the vehicles run before
+	 * stay */
+	for (int j = 0; j < KAMAL_NMEM; j++)
+		if (lat[j] != KAMAL_LATERAL_DEFAULT)
+			json_object_set_new(json_object_get(mem, KV->members[j].id),
+					    KV->member_lateral_key, json_real(lat[j]));
+	return v;
+}
+
 int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e)
 {
 	const struct model *m = sc->model;
@@ -346,12 +393,13 @@ int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e)
 	if (!kamal_is_vehicle_model(m))
 		return err_field(e, ERR_BAD_INPUT, vehicle_key, "'%s': model '%s' takes no "
 				 "vehicle data", vehicle_key, m ? m->id : "?");
-	if (m->data_size != sizeof(double) * (size_t)m->n_params)
+	if (m->data_size != sizeof(double) * (size_t)KAMAL_DATA_DOUBLES(m))
 		return err_field(e, ERR_INTERNAL, vehicle_key, "model '%s' declares %zu "
-				 "bytes of data, not its %d parameter values", m->id,
-				 m->data_size, m->n_params);
+				 "bytes of data, not its %d parameter values and %d "
+				 "lateral shares", m->id, m->data_size, m->n_params,
+				 KAMAL_NMEM);
 	vals = xcalloc(1, m->data_size);
-	if (kamal_vehicle_parse(v, m, vals, e)) {
+	if (parse_vehicle(v, m, vals, kamal_lateral(m, vals), e)) {
 		free(vals);
 		return -1;
 	}
@@ -365,7 +413,7 @@ int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e)
 	json_decref(sc->model_data_json);
 	sc->model_data = vals;
 	sc->model_data_free = free;
-	sc->model_data_json = kamal_vehicle_json(m, vals);
+	sc->model_data_json = kamal_data_json(m, vals);
 	if (sc->vehicle_mass_kg == model_own_mass(m))
 		sc->vehicle_mass_kg = kamal_vehicle_mass(vals);
 	return 0;
@@ -399,5 +447,6 @@ const struct model_data_hooks kamal_vehicle_hooks = {
 	.rows = kamal_vehicle_rows,
 	.fold = kamal_fold_scales,
 	.to_json = kamal_vehicle_json,
+	.data_json = kamal_data_json,
 	.metrics = kamal_metrics,
 };

@@ -14,6 +14,8 @@
  *                          "load_curve": {"deflection_m": [..],
  *                                         "force_n": [..]},
  *                          "rearward_curve": {..} (F7 and F8 only),
+ *                          "lateral_share": 1 (optional, in [0, 1]: the
+ *                                 share its offset engages, kamal_vehicle.h),
  *                          "name", "between" (optional, informative) },
  *                  ... F8 },
  *     "about", "calibration" (optional, free-form) }
@@ -35,7 +37,8 @@ int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 			struct err *e);
 
 /* The scenario hook: a "vehicle" field on a kamal model.  Fills
- * sc->model_data (a malloc'd double[n_params], m->data_size bytes, the
+ * sc->model_data (a malloc'd double[KAMAL_DATA_DOUBLES]: the values then
+ * the lateral shares, m->data_size bytes, the
  * model's mi->data), sc->model_data_free and sc->model_data_json (the
  * canonical vehicle, without "about"/"calibration").  When
  * sc->vehicle_mass_kg is still the model's own mass (the default), it
@@ -45,8 +48,14 @@ int kamal_vehicle_parse(json_t *v, const struct model *m, double *vals,
 int kamal_vehicle_from_json(json_t *v, struct scenario *sc, struct err *e);
 
 /* A vehicle file from parameter values vals[m->n_params] (full-size
- * values of the vehicle rows), new reference. */
+ * values of the vehicle rows), new reference; no lateral shares (the
+ * values do not hold them). */
 json_t *kamal_vehicle_json(const struct model *m, const double *vals);
+
+/* The canonical vehicle file of a kamal model's data (KAMAL_DATA_DOUBLES
+ * doubles: the values, then the lateral shares, each given only when not
+ * 1), new reference. */
+json_t *kamal_data_json(const struct model *m, const void *data);
 
 /* The default vehicle file compiled into the library (models/data/
  * kamal.json at build time), parsed; new reference, NULL on a broken

@@ -27,6 +27,9 @@ struct model_data_hooks {
 	 * reference); fold first folds helper rows (scale factors) in. */
 	void (*fold)(const struct model *m, double *vals);
 	json_t *(*to_json)(const struct model *m, const double *vals);
+	/* The canonical JSON of parsed data (m->data_size bytes, as
+	 * from_json leaves it in sc->model_data), new reference. */
+	json_t *(*data_json)(const struct model *m, const void *data);
 	/* Extra metrics of a run, added to its metrics object; may be NULL. */
 	void (*metrics)(const struct sim *r, json_t *mx);
 };

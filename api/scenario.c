@@ -57,7 +57,7 @@ const struct scenario_field_doc scenario_field_docs[] = {
 	{"load_case", "", "the collision partner (SPEC 12, docs/load_cases.md): "
 	 "{\"type\": \"rigid_barrier\" (default) | \"moving_barrier\" (mass_kg, "
 	 "speed_kmh, face) | \"deformable_barrier\" (face) | \"vehicle\" (partner "
-	 "{model, vehicle_mass_kg, design, params, structure}, speed_kmh), "
+	 "{model, vehicle_mass_kg, design, params, structure, vehicle}, speed_kmh), "
 	 "\"overlap\": (0, 1] (a 1-D reading, no yaw)}; a face is \"odb\", "
 	 "\"mpdb\" or {force_deflection_n, unloading_slope_n_per_m, mass_kg}"},
 	{NULL, NULL, NULL},
@@ -503,13 +503,53 @@ static int parse_face(json_t *v, struct collision_face *f, struct err *e)
 	return 0;
 }
 
+/* A partner's own model data (a kamal "vehicle" file), parsed by its
+ * format's hook on a scenario of the partner's model and kept by value;
+ * errors named "load_case.partner.vehicle...".  As for the subject, a
+ * partner mass left at the model's own becomes the vehicle's own. */
+static int parse_partner_data(json_t *x, struct scenario_partner *p, int mass_given,
+			      struct err *e)
+{
+	const struct model_data_hooks *h = model_data_hooks(p->model);
+	struct scenario *sc;
+	int rc;
+
+	if (!h || !h->from_json)
+		return err_field(e, ERR_BAD_INPUT, "load_case.partner.vehicle",
+				 "'load_case.partner.vehicle': model '%s' takes no "
+				 "vehicle data", p->model->id);
+	if (p->model->data_size > sizeof(p->data))
+		return err_field(e, ERR_INTERNAL, "load_case.partner.vehicle", "model '%s' "
+				 "carries %zu bytes of data, a partner holds %zu",
+				 p->model->id, p->model->data_size, sizeof(p->data));
+	sc = xmalloc(sizeof(*sc));
+	scenario_init(sc);
+	sc->model = p->model;
+	sc->vehicle_mass_kg = mass_given ? p->vehicle_mass_kg : model_own_mass(p->model);
+	rc = h->from_json(x, sc, e);
+	if (rc == 0) {
+		memcpy(p->data, sc->model_data, p->model->data_size);
+		p->has_data = 1;
+		p->vehicle_mass_kg = sc->vehicle_mass_kg;
+	} else {
+		char fld[sizeof(e->field)], msg[sizeof(e->msg)];
+		snprintf(fld, sizeof(fld), "load_case.partner.%.70s", e->field);
+		snprintf(msg, sizeof(msg), "'load_case.partner.%.190s", e->msg[0] == '\'' ?
+			 e->msg + 1 : e->msg);
+		err_field(e, e->status, fld, "%s", msg);
+	}
+	scenario_release(sc);
+	free(sc);
+	return rc;
+}
+
 /* The partner of a vehicle load case, any model with its own mass,
- * design, params and structure (a kamal partner's own vehicle file is
- * not taken: its default vehicle). */
+ * design, params, structure and model data (a kamal partner's own
+ * vehicle file). */
 static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 {
 	static const char *const keys[] = {"model", "vehicle_mass_kg", "design",
-					   "params", "structure", NULL};
+					   "params", "structure", "vehicle", NULL};
 	const char *key;
 	json_t *x;
 	char f[96];
@@ -517,12 +557,12 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 	if (!json_is_object(v))
 		return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' must "
 				 "be an object {model, vehicle_mass_kg, design, params, "
-				 "structure}");
+				 "structure, vehicle}");
 	json_object_foreach(v, key, x)
 		if (!in_list(keys, key)) {
 			snprintf(f, sizeof(f), "load_case.partner.%s", key);
 			return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a partner field (model, "
-					 "vehicle_mass_kg, design, params, structure)", f);
+					 "vehicle_mass_kg, design, params, structure, vehicle)", f);
 		}
 	x = json_object_get(v, "model");
 	if (!json_is_string(x) || !(p->model = model_find(json_string_value(x))))
@@ -548,6 +588,9 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 		return -1;
 	if ((x = json_object_get(v, "structure")) &&
 	    parse_structure(x, "load_case.partner.structure", &p->structure, e))
+		return -1;
+	if ((x = json_object_get(v, "vehicle")) &&
+	    parse_partner_data(x, p, json_object_get(v, "vehicle_mass_kg") != NULL, e))
 		return -1;
 	return 0;
 }
@@ -830,7 +873,8 @@ json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 		struct model_inst *mi = xmalloc(sizeof(*mi));
 		json_t *po = json_object(), *d = json_object(), *pp = json_object();
 		model_inst_prepare(mi, m, lc->spec.partner_speed_kmh, p->vehicle_mass_kg,
-				   p->params, p->params_set, p->design, NULL);
+				   p->params, p->params_set, p->design,
+				   p->has_data ? p->data : NULL);
 		json_object_set_new(po, "model", json_string(m->id));
 		json_object_set_new(po, "vehicle_mass_kg", json_real(p->vehicle_mass_kg));
 		for (int i = 0; i < m->n_design; i++)
@@ -842,6 +886,9 @@ json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 		if (p->structure.plastic)
 			json_object_set_new(po, "structure",
 					    structure_canonical(&p->structure, mi));
+		const struct model_data_hooks *h = model_data_hooks(m);
+		if (p->has_data && h && h->data_json)
+			json_object_set_new(po, "vehicle", h->data_json(m, p->data));
 		json_object_set_new(o, "partner", po);
 		free(mi);
 	}

@@ -58,9 +58,15 @@
  * to 1500 kg gives them exactly.
  *
  * A user's vehicle (mi->data non-NULL): a double array of the model's
- * n_params holding full-size values; the vehicle rows (masses, K,
- * members) come from it instead of the table, scaled by
- * B = (m / M_vehicle)^(1/3) with m the requested vehicle mass.
+ * n_params holding full-size values, then the members' lateral shares
+ * (kamal_vehicle.h); the vehicle rows (masses, K, members) come from it
+ * instead of the table, scaled by B = (m / M_vehicle)^(1/3) with m the
+ * requested vehicle mass.
+ *
+ * Offset (SPEC 12, overlap w < 1, a 1-D reading with no yaw): member j
+ * engages 1 - s_j (1 - w) of its curve forces and unloading slope, s_j
+ * its lateral share (1 for the table's vehicle); the add-on absorbers
+ * engage w.
  */
 #include <math.h>
 #include "model.h"
@@ -203,6 +209,7 @@ const struct kamal_vehicle_format kamal_vehicle_format = {
 			  {"scale", NULL, 2, 0}},
 	.member_name_key = "name",
 	.member_between_key = "between",
+	.member_lateral_key = "lateral_share",
 	.curve_deflection = {"deflection_m", NULL, 0, 1},
 	.curve_force = {"force_n", "force_N", 0, 1},
 	.members = {
@@ -562,25 +569,33 @@ static int law_setup(struct model_inst *mi, struct law *lw, const double *v,
 	return 0;
 }
 
-static int kamal_init_any(struct model_inst *mi, double *y,
-			  struct model_mode *md, int variant)
+/* A 1-D offset (SPEC 12, overlap w < 1): each member engages its share
+ * (kamal_engaged of its lateral share: the vehicle file's, 1 for the
+ * table's vehicle), its curve forces and unloading slope alike, so its
+ * law keeps its shape and its energy account. */
+static void kamal_offset(struct kamal *k, const struct model_inst *mi)
+{
+	double w = mi->overlap;
+	const double *share = mi->data ?
+		(const double *)mi->data + mi->m->n_params : NULL;
+
+	for (int l = 0; l < NLAW; l++) {
+		int j = l < NMEM ? l : (l == 8 ? 6 : 7);
+		double f = kamal_engaged(share ? share[j] : KAMAL_LATERAL_DEFAULT, w);
+		for (int i = 1; i <= k->law[l].n; i++)
+			k->law[l].f[i] *= f;
+		k->law[l].S *= f;
+	}
+}
+
+/* The vehicle rows -- the table's (already scaled) or the user's vehicle
+ * scaled to the requested mass -- into the masses, K and the laws. */
+static int kamal_setup_vehicle(struct model_inst *mi, struct kamal *k)
 {
 	static const char *const law_names[NLAW] = {
 		"F1", "F2", "F3", "F4", "F5", "F6", "F7", "F8", "F7r", "F8r"};
-	_Static_assert(sizeof(struct kamal) <= sizeof(mi->priv),
-		       "kamal must fit the model workspace");
-	struct kamal *k = (struct kamal *)(void *)mi->priv;
-	const double *p = mi->p, *dz = mi->d;
 	double veh[P_VEH_END];
 
-	/* SPEC 12: a kamal vehicle's members would declare their lateral
-	 * share in the vehicle file; until they do, no offset */
-	if (mi->overlap > 0 && mi->overlap < 1)
-		return model_why(mi, "'load_case.overlap' < 1 is not available for the "
-				 "kamal models (their members' lateral share is "
-				 "not declared)");
-
-	/* vehicle rows: the table (already scaled) or the user's vehicle */
 	if (mi->data) {
 		const double *u = mi->data;
 		double mu = u[P_M1] + u[P_M2] + u[P_M3];
@@ -592,9 +607,8 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 			veh[i] = u[i] * pow(B, mi->m->params[i].bexp);
 	} else {
 		for (int i = 0; i < P_VEH_END; i++)
-			veh[i] = p[i];
+			veh[i] = mi->p[i];
 	}
-	k->variant = variant;
 	k->m1 = veh[P_M1];
 	k->m2 = veh[P_M2];
 	k->m3 = veh[P_M3];
@@ -610,6 +624,15 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 			      law_names[l]))
 			return -1;
 	}
+	if (mi->overlap > 0 && mi->overlap < 1)
+		kamal_offset(k, mi);
+	return 0;
+}
+
+static int kamal_setup_occupant(struct model_inst *mi, struct kamal *k)
+{
+	const double *p = mi->p;
+
 	k->m_o = p[P_M_O];
 	k->k_o = p[P_K_O];
 	k->c_o = p[P_C_O];
@@ -622,24 +645,36 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 	k->cs3 = p[P_CS3];
 	if (!(k->m_o > 0))
 		return model_why(mi, "'params.m_o' must be positive");
+	return 0;
+}
+
+/* The add-on absorbers of kamal_iv / kamal_eidv.  An offset (overlap
+ * w < 1) engages w of their stiffness, damping and stops, as the chain
+ * models' members (w = 1: the values themselves, bit for bit). */
+static int kamal_setup_addons(struct model_inst *mi, struct kamal *k, int variant)
+{
+	const double *p = mi->p, *dz = mi->d;
+	double w = mi->overlap > 0 && mi->overlap < 1 ? mi->overlap : 1;
+	double keq = p[P_K_EQV] * w, dl = p[P_D_L] * w, dnl = p[P_D_NL] * w;
+	double kr1 = p[P_K_R1] * w, kr2 = p[P_K_R2] * w;
+
 	k->m_b = 0;
 	k->n_state = 8;
 	if (variant >= 1) {
 		double lam = dz[variant == 1 ? D_IV_LAMBDA1 : D_LAMBDA1];
 		double mu = dz[variant == 1 ? D_IV_MU1 : D_MU1];
 		k->in = (struct elem_voigt){
-			.k = lam * p[P_K_EQV], .cl = mu * p[P_D_L],
-			.cnl = mu * p[P_D_NL], .stop = 1, .s0 = p[P_S0_I],
-			.s1 = p[P_S1_I], .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]};
+			.k = lam * keq, .cl = mu * dl, .cnl = mu * dnl, .stop = 1,
+			.s0 = p[P_S0_I], .s1 = p[P_S1_I], .kr1 = kr1, .kr2 = kr2};
 		if (p[P_S1_I] <= p[P_S0_I])
 			return model_why(mi, "'params.s1_int' must exceed 's0_int'");
 		k->n_state = 9;
 	}
 	if (variant == 2) {
 		k->ext = (struct elem_voigt){
-			.k = dz[D_LAMBDA2] * p[P_K_EQV], .cl = dz[D_MU2] * p[P_D_L],
-			.cnl = dz[D_MU2] * p[P_D_NL], .stop = 1, .s0 = p[P_S0_E],
-			.s1 = p[P_S1_E], .kr1 = p[P_K_R1], .kr2 = p[P_K_R2]};
+			.k = dz[D_LAMBDA2] * keq, .cl = dz[D_MU2] * dl,
+			.cnl = dz[D_MU2] * dnl, .stop = 1, .s0 = p[P_S0_E],
+			.s1 = p[P_S1_E], .kr1 = kr1, .kr2 = kr2};
 		k->m_b = p[P_M_B];
 		if (p[P_S1_E] <= p[P_S0_E])
 			return model_why(mi, "'params.s1_ext' must exceed 's0_ext'");
@@ -647,6 +682,23 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 			return model_why(mi, "'params.m_b' must be positive");
 		k->n_state = 11;
 	}
+	return 0;
+}
+
+static int kamal_init_any(struct model_inst *mi, double *y,
+			  struct model_mode *md, int variant)
+{
+	_Static_assert(sizeof(struct kamal) <= sizeof(mi->priv),
+		       "kamal must fit the model workspace");
+	struct kamal *k = (struct kamal *)(void *)mi->priv;
+	double d[NLAW], dd[NLAW];
+
+	if (mi->overlap < 0 || mi->overlap > 1)
+		return model_why(mi, "'load_case.overlap' must be in (0, 1]");
+	k->variant = variant;
+	if (kamal_setup_vehicle(mi, k) || kamal_setup_occupant(mi, k) ||
+	    kamal_setup_addons(mi, k, variant))
+		return -1;
 
 	mi->mass[0] = k->m1;
 	mi->mass[1] = k->m_o;
@@ -659,7 +711,6 @@ static int kamal_init_any(struct model_inst *mi, double *y,
 	for (int i = 0; i < mi->m->n_masses; i++)
 		y[2 * i + 1] = mi->v0;
 
-	double d[NLAW], dd[NLAW];
 	kamal_defl(k, y, d, dd);
 	for (int l = 0; l < NLAW; l++) {
 		md->s[l] = LAW_FREE;
@@ -854,7 +905,7 @@ const struct model model_kamal = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
-	.data_size = sizeof(double) * P_BASE_N,
+	.data_size = sizeof(double) * (P_BASE_N + KAMAL_NMEM),
 	.init = kamal_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -885,7 +936,7 @@ const struct model model_kamal_iv = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
-	.data_size = sizeof(double) * P_IV_N,
+	.data_size = sizeof(double) * (P_IV_N + KAMAL_NMEM),
 	.init = kamal_iv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,
@@ -917,7 +968,7 @@ const struct model model_kamal_eidv = {
 	.vehicle_mass_params = kamal_mass_params,
 	.vehicle_masses = kamal_vehicle_masses,
 	.data_format = "kamal_vehicle",
-	.data_size = sizeof(double) * P_EIDV_N,
+	.data_size = sizeof(double) * (P_EIDV_N + KAMAL_NMEM),
 	.init = kamal_eidv_init,
 	.rhs = kamal_rhs,
 	.roots = kamal_roots,

@@ -10,8 +10,15 @@
  * file format's codec, driven by this table.
  *
  * Vehicle values are a double[n_params] of full-size values in the
- * model's parameter order (the model's mi->data); a kamal model declares
- * that size as its data_size.  Curves: 1 to KAMAL_NPT points after the
+ * model's parameter order.  A kamal model's data (its mi->data, the
+ * data_size it declares: KAMAL_DATA_DOUBLES doubles) is those values
+ * followed by each member's lateral share (KAMAL_NMEM doubles in [0, 1],
+ * member order; kamal_lateral): the share of the member's force spread
+ * across the front's width, which an offset impact engages in proportion
+ * to its overlap; the rest (1 - share) engages whatever the overlap (a
+ * member loaded through the masses, not by the barrier face).  With
+ * overlap w a member's curve forces and unloading slope are multiplied
+ * by 1 - share (1 - w).  Curves: 1 to KAMAL_NPT points after the
  * implied (0, 0), deflections increasing, measured after the clearance;
  * the force holds past the last point.
  */
@@ -59,6 +66,7 @@ struct kamal_vehicle_format {
 	const char *members_key;    /* the object of the members */
 	struct kamal_field member_fields[KAMAL_NMEMBER_FIELDS];
 	const char *member_name_key, *member_between_key; /* informative */
+	const char *member_lateral_key; /* the lateral share (optional, default 1) */
 	struct kamal_field curve_deflection, curve_force; /* rows: unused */
 	struct kamal_member members[KAMAL_NMEM];
 	const char *const *free_keys; /* free-form top-level keys, NULL-terminated */
@@ -66,6 +74,24 @@ struct kamal_vehicle_format {
 	 * (member_fields index) */
 	int scale_field;
 };
+
+/* Doubles of a kamal model's data: the vehicle values, then the lateral
+ * shares. */
+#define KAMAL_DATA_DOUBLES(m) ((m)->n_params + KAMAL_NMEM)
+#define KAMAL_LATERAL_DEFAULT 1.0
+
+/* The lateral shares in a kamal model's data (data: KAMAL_DATA_DOUBLES
+ * doubles). */
+static inline double *kamal_lateral(const struct model *m, double *data)
+{
+	return data + m->n_params;
+}
+
+/* The engaged share of a member with lateral share s at overlap w. */
+static inline double kamal_engaged(double s, double w)
+{
+	return 1 - s * (1 - w);
+}
 
 /* The table (models/kamal.c). */
 extern const struct kamal_vehicle_format kamal_vehicle_format;

@@ -66,8 +66,10 @@ static void *tctx_new(void *ud)
 
 	t->s = solver_new();
 	sim_init(&t->r);
-	if (p->has_data && p->base.model_data)
-		t->data = xmalloc(sizeof(double) * (size_t)p->base.model->n_params);
+	if (p->has_data && p->base.model_data) {
+		/* all of it (a kamal vehicle's lateral shares too) */
+		t->data = xmalloc(p->base.model->data_size);
+	}
 	return t;
 }
 
@@ -91,7 +93,7 @@ static int case_scenario(const struct cal_problem *p, struct cal_tctx *t,
 
 	*sc = p->base;
 	if (t->data) {
-		memcpy(t->data, p->base.model_data, sizeof(double) * (size_t)m->n_params);
+		memcpy(t->data, p->base.model_data, m->data_size);
 		sc->model_data = t->data;
 	}
 	if (scenario_set(sc, "speed_kmh", p->cs[c].speed_kmh, &e))

@@ -171,7 +171,7 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 		partner = &cx->pmi;
 		model_inst_prepare(partner, p->model, lc->spec.partner_speed_kmh,
 				   p->vehicle_mass_kg, p->params, p->params_set,
-				   p->design, NULL);
+				   p->design, p->has_data ? p->data : NULL);
 		prepare_extras(partner, &p->structure, lc->overlap);
 	}
 	if (collision_prepare(&cx->c, &lc->spec, &r->mi, partner, &cx->cmi, e))

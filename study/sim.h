@@ -30,9 +30,14 @@ struct scenario_structure {
 	double unload_k;               /* N/m, 0: STRUCTURE_UNLOAD_K_DEFAULT x B */
 };
 
+/* Room for a partner's model data (struct model.data_size bytes): a
+ * kamal vehicle's values and lateral shares. */
+#define SCENARIO_PARTNER_DATA_DOUBLES (MODEL_MAX_PARAMS + 16)
+
 /* The partner vehicle of a vehicle-to-vehicle load case: a scenario's
- * vehicle fields by value (no pointers, so a scenario stays copyable;
- * no model data: a partner kamal takes its own default vehicle). */
+ * vehicle fields by value (no pointers, so a scenario stays copyable),
+ * its model data too (a kamal partner's own "vehicle" file; has_data 0:
+ * the model's default vehicle). */
 struct scenario_partner {
 	const struct model *model;
 	double vehicle_mass_kg;
@@ -40,6 +45,8 @@ struct scenario_partner {
 	unsigned char params_set[MODEL_MAX_PARAMS];
 	double design[MODEL_MAX_DESIGN];
 	struct scenario_structure structure;
+	int has_data;
+	double data[SCENARIO_PARTNER_DATA_DOUBLES];
 };
 
 /* The collision partner (SPEC 12); type COLLISION_RIGID_BARRIER (0, the

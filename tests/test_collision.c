@@ -13,7 +13,10 @@
  * 2400 kg head-on: the lighter takes the larger delta-v, in the inverse
  * mass ratio; halving the contact plate moves no metric by 0.1 %; the
  * fronts never pass through each other over every model's design box;
- * overlap 0.5 equals the halved force laws; bad specs are refused naming
+ * overlap 0.5 equals the halved force laws; a kamal offset equals its
+ * members scaled by their engaged share 1 - s (1 - w) (lateral share s,
+ * bit for bit), overlap 1 with any shares the full-width run, and its
+ * momentum and energy hold as above; bad specs are refused naming
  * the field.
  *
  * Part 1, plastic unloading of the chain models' structure:
@@ -42,6 +45,7 @@
 #include "../models/solve.h"
 #include "../models/metrics.h"
 #include "../models/collision.h"
+#include "../models/kamal_vehicle.h"
 
 #define RESTITUTION_CLOSED_REL 5e-3
 #define BALANCE_MAX 1e-5
@@ -282,6 +286,8 @@ struct side_cfg {
 	double ku;
 	const double *params;
 	const unsigned char *set;
+	double overlap;                 /* 0: full width */
+	const double *data;             /* a kamal vehicle's data, NULL: the table's */
 };
 
 struct crun {
@@ -308,8 +314,10 @@ static void crun_free(struct crun *r)
 static void prep_side(struct model_inst *mi, const struct side_cfg *s)
 {
 	model_inst_prepare(mi, model_find(s->model), s->speed_kmh, s->mass_kg,
-			   s->params, s->set, s->design, NULL);
+			   s->params, s->set, s->design, s->data);
 	model_inst_set_structure(mi, s->plastic, s->ku);
+	if (s->overlap > 0 && s->overlap < 1)
+		mi->overlap = s->overlap;
 }
 
 static int crun_go(struct solver *sv, struct crun *r, const struct side_cfg *a,
@@ -409,12 +417,12 @@ static void test_momentum_energy(struct solver *sv)
 	collision_face_preset("mpdb", &mpdb.face);
 	collision_face_preset("odb", &odb.face);
 	for (int k = 0; all_models[k]; k++) {
-		struct side_cfg m = {all_models[k], 56, 0, NULL, 0, 0, NULL, NULL};
-		struct side_cfg bl = {"bl", 40, 2400, NULL, 0, 0, NULL, NULL};
+		struct side_cfg m = {all_models[k], 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
+		struct side_cfg bl = {"bl", 40, 2400, NULL, 0, 0, NULL, NULL, 0, NULL};
 		struct side_cfg ms = m;
 		ms.speed_kmh = 40;
 		ms.mass_kg = 2400;
-		struct side_cfg bl56 = {"bl", 56, 0, NULL, 0, 0, NULL, NULL};
+		struct side_cfg bl56 = {"bl", 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
 		const struct { const struct side_cfg *a, *b; const struct collision_spec *sp; const char *what; } cases[] = {
 			{&m, &bl, &vtv, "subject vs bl 2400 kg"},
 			{&bl56, &ms, &vtv, "partner (2400 kg) of bl"},
@@ -460,7 +468,7 @@ static void test_mirror_and_trolley(struct solver *sv)
 	trace_init(&tr);
 	for (int k = 0; all_models[k]; k++) {
 		for (int plastic = 0; plastic < 2; plastic++) {
-			struct side_cfg a = {all_models[k], 56, 0, NULL, plastic, 0, NULL, NULL};
+			struct side_cfg a = {all_models[k], 56, 0, NULL, plastic, 0, NULL, NULL, 0, NULL};
 			if (plastic && strncmp(all_models[k], "kamal", 5) == 0)
 				continue;
 			if (rigid_run(sv, &a, &tr, &wall, mi))
@@ -565,7 +573,7 @@ static void test_plastic_two_mass(struct solver *sv)
 	p[model_param_index(m, "m_o")] = 1;
 	set[model_param_index(m, "c_o")] = 1;
 	p[model_param_index(m, "c_o")] = 0;
-	struct side_cfg a = {"bl", 56, 0, NULL, 1, 1e11, p, set};
+	struct side_cfg a = {"bl", 56, 0, NULL, 1, 1e11, p, set, 0, NULL};
 	const double M = 2400, vp = 30 / 3.6;
 	struct collision_spec sp = {.type = COLLISION_MOVING_BARRIER,
 				    .trolley_mass_kg = M, .partner_speed_kmh = 30};
@@ -608,8 +616,8 @@ static void test_plastic_two_mass(struct solver *sv)
 static void test_mass_ratio(struct solver *sv)
 {
 	struct crun *r = crun_new();
-	struct side_cfg light = {"bl", 56, 1500, NULL, 1, 0, NULL, NULL};
-	struct side_cfg heavy = {"bl", 56, 2400, NULL, 1, 0, NULL, NULL};
+	struct side_cfg light = {"bl", 56, 1500, NULL, 1, 0, NULL, NULL, 0, NULL};
+	struct side_cfg heavy = {"bl", 56, 2400, NULL, 1, 0, NULL, NULL, 0, NULL};
 	struct collision_spec sp = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
 
 	if (crun_go(sv, r, &light, &heavy, &sp, SOLVE_DOPRI5, 0) == 0) {
@@ -652,8 +660,8 @@ static void test_plate_mass(struct solver *sv)
 		{"bl", NULL}, {"eidv", d_eidv}, {"kamal", NULL}};
 
 	for (int k = 0; k < 3; k++) {
-		struct side_cfg a = {subj[k].m, 56, 0, subj[k].d, 0, 0, NULL, NULL};
-		struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL};
+		struct side_cfg a = {subj[k].m, 56, 0, subj[k].d, 0, 0, NULL, NULL, 0, NULL};
+		struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL, 0, NULL};
 		struct collision_spec sp = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 56};
 		if (crun_go(sv, r, &a, &b, &sp, SOLVE_CVODE, 1e-9))
 			continue;
@@ -752,9 +760,9 @@ static void test_fronts_invariant(struct solver *sv)
 				d[q] = cn == ncorner ? 0.5 * (dp->min + dp->max)
 				       : (cn >> q) & 1 ? dp->max : dp->min;
 			}
-			struct side_cfg a = {all_models[k], 56, 0, nd ? d : NULL, 0, 0, NULL, NULL};
-			struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL};
-			struct side_cfg a2 = a, bl = {"bl", 56, 0, NULL, 0, 0, NULL, NULL};
+			struct side_cfg a = {all_models[k], 56, 0, nd ? d : NULL, 0, 0, NULL, NULL, 0, NULL};
+			struct side_cfg b = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL, 0, NULL};
+			struct side_cfg a2 = a, bl = {"bl", 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
 			a2.mass_kg = 2400;
 			const struct { const struct side_cfg *x, *y; const struct collision_spec *sp; } cs[] = {
 				{&a, &b, &vtv}, {&bl, &a2, &vtv}, {&a, NULL, &mpdb}};
@@ -812,18 +820,168 @@ static void test_overlap(struct solver *sv)
 		CHECK(d <= 1e-12, "eidv overlap 0.5 = halved force laws: off %.3g", d);
 		CHECK(ma.max_deformation_m > 0, "overlap run");
 	}
-	/* kamal has no lateral shares yet: refused */
-	struct err e;
-	struct solve_opts o;
-	solve_opts_default(&o);
-	model_inst_prepare(a, model_find("kamal"), 56, 0, NULL, NULL, NULL, NULL);
-	a->overlap = 0.4;
-	CHECK(solve_run(sv, a, &o, &ta, &e) != 0 && e.status == 400 &&
-	      strstr(e.msg, "overlap"), "kamal overlap < 1 refused: %s", e.msg);
 	free(a);
 	free(b);
 	trace_release(&ta);
 	trace_release(&tb);
+}
+
+/* ---- kamal offset: the members' lateral shares (kamal_vehicle.h) ---- */
+
+#define KAMAL_EXACT 1e-12       /* the same arithmetic: bit for bit */
+
+/* A kamal model's data: the table's vehicle, each member's lateral share
+ * (NULL: the default 1). */
+static double *kamal_data(const struct model *m, const double *share)
+{
+	double *d = calloc(KAMAL_DATA_DOUBLES(m), sizeof(double));
+	for (int i = 0; i < m->n_params; i++)
+		d[i] = m->params[i].def;
+	for (int j = 0; j < KAMAL_NMEM; j++)
+		kamal_lateral(m, d)[j] = share ? share[j] : KAMAL_LATERAL_DEFAULT;
+	return d;
+}
+
+/* kamal at overlap w with the lateral shares `share` (NULL: all 1) vs the
+ * full-width kamal whose members' force factors (_scale) and unloading
+ * slopes (_S) are each multiplied by 1 - share (1 - w): the same run. */
+static void kamal_offset_equiv(struct solver *sv, const char *id, double w,
+			       const double *share)
+{
+	const struct model *m = model_find(id);
+	static const char *const mem[KAMAL_NMEM] = {"F1", "F2", "F3", "F4", "F5",
+						      "F6", "F7", "F8"};
+	struct model_inst *a = malloc(sizeof(*a)), *b = malloc(sizeof(*b));
+	double *p = calloc(MODEL_MAX_PARAMS, sizeof(double)), *data = kamal_data(m, share);
+	unsigned char set[MODEL_MAX_PARAMS] = {0};
+	struct trace ta, tb;
+	struct metrics ma, mb;
+	char n[32];
+
+	trace_init(&ta);
+	trace_init(&tb);
+	model_inst_prepare(a, m, 56, 0, NULL, NULL, NULL, data);
+	a->overlap = w;
+	for (int j = 0; j < KAMAL_NMEM; j++) {
+		double f = kamal_engaged(share ? share[j] : 1, w);
+		snprintf(n, sizeof(n), "%s_scale", mem[j]);
+		int q = model_param_index(m, n);
+		set[q] = 1;
+		p[q] = f * m->params[q].def;
+		snprintf(n, sizeof(n), "%s_S", mem[j]);
+		q = model_param_index(m, n);
+		set[q] = 1;
+		p[q] = m->params[q].def * f;
+	}
+	/* the add-ons engage w, as the chain models' members do */
+	static const char *const addon[] = {"k_eqv", "d_L", "d_NL", "k_r1", "k_r2", NULL};
+	for (int i = 0; m->n_design && addon[i]; i++) {
+		int q = model_param_index(m, addon[i]);
+		set[q] = 1;
+		p[q] = m->params[q].def * w;
+	}
+	model_inst_prepare(b, m, 56, 0, p, set, NULL, NULL);
+	memset(&ma, 0, sizeof(ma));
+	memset(&mb, 0, sizeof(mb));
+	if (run_one(sv, a, SOLVE_DOPRI5, 0, &ta, &ma) == 0 &&
+	    run_one(sv, b, SOLVE_DOPRI5, 0, &tb, &mb) == 0) {
+		const char *which = "";
+		double d = metrics_diff(&ma, &mb, &which);
+		CHECK(d <= KAMAL_EXACT, "%s overlap %g (shares %s) = members scaled by "
+		      "their engaged share: off %.3g (%s)", id, w, share ? "mixed" : "1",
+		      d, which);
+		CHECK(ma.max_deformation_m > 0, "%s offset run", id);
+	}
+	free(a);
+	free(b);
+	free(p);
+	free(data);
+	trace_release(&ta);
+	trace_release(&tb);
+}
+
+static void test_kamal_offset(struct solver *sv)
+{
+	/* the barrier-face members spread across the width, the inner ones
+	 * loaded through the masses, the radiator half and half */
+	static const double share[KAMAL_NMEM] = {1, 1, 0, 1, 0, 0.5, 0, 0.25};
+	const struct model *m = model_find("kamal_eidv");
+	double *d1 = kamal_data(m, NULL), *dm = kamal_data(m, share);
+	struct crun *r = crun_new();
+	struct collision_spec vtv = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 50};
+	struct collision_spec mpdb = {.type = COLLISION_MOVING_BARRIER,
+				      .trolley_mass_kg = 1400, .partner_speed_kmh = 50};
+	struct metrics m0, m1, m2;
+
+	kamal_offset_equiv(sv, "kamal", 0.5, NULL);
+	kamal_offset_equiv(sv, "kamal", 0.4, share);
+	kamal_offset_equiv(sv, "kamal_iv", 0.4, share);
+	kamal_offset_equiv(sv, "kamal_eidv", 0.4, share);
+
+	/* overlap 1: any shares give the table's full-width run, bit for
+	 * bit (the engaged share is exactly 1 and the offset is not even
+	 * applied) */
+	collision_face_preset("mpdb", &mpdb.face);
+	struct side_cfg k0 = {"kamal_eidv", 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
+	struct side_cfg k1 = k0, k2 = k0;
+	k1.overlap = 1;
+	k1.data = d1;
+	k2.overlap = 1;
+	k2.data = dm;
+	if (crun_go(sv, r, &k0, NULL, &mpdb, SOLVE_DOPRI5, 0) == 0) {
+		side_metrics(r, 0, &m0);
+		if (crun_go(sv, r, &k1, NULL, &mpdb, SOLVE_DOPRI5, 0) == 0)
+			side_metrics(r, 0, &m1);
+		if (crun_go(sv, r, &k2, NULL, &mpdb, SOLVE_DOPRI5, 0) == 0)
+			side_metrics(r, 0, &m2);
+		CHECK(metrics_diff(&m0, &m1, NULL) == 0 && metrics_diff(&m0, &m2, NULL) == 0 &&
+		      m0.energy_balance_error == m2.energy_balance_error,
+		      "kamal_eidv overlap 1 with lateral shares = the full-width run");
+	}
+
+	/* momentum and both sides' energy with a kamal offset, as subject
+	 * (against a bl and the MPDB) and as partner, both integrators */
+	struct side_cfg ks = k0, kp = k0, bl = {"bl", 50, 2400, NULL, 0, 0, NULL, NULL, 0, NULL};
+	ks.overlap = 0.4;
+	ks.data = dm;
+	kp.model = "kamal";
+	kp.speed_kmh = 50;
+	kp.overlap = 0.5;
+	struct side_cfg bl56 = {"bl", 56, 0, NULL, 0, 0, NULL, NULL, 0.5, NULL};
+	const struct { const struct side_cfg *a, *b; const struct collision_spec *sp; const char *what; } cases[] = {
+		{&ks, &bl, &vtv, "kamal_eidv (overlap 0.4, shares) vs bl 2400 kg"},
+		{&ks, NULL, &mpdb, "kamal_eidv (overlap 0.4, shares) into the MPDB"},
+		{&bl56, &kp, &vtv, "bl vs a kamal partner (overlap 0.5)"},
+	};
+	double wp = 0, wb = 0, crush[2] = {0};
+	for (int c = 0; c < 3; c++)
+		for (int integ = 0; integ < SOLVE_N_INTEGRATORS; integ++) {
+			if (crun_go(sv, r, cases[c].a, cases[c].b, cases[c].sp, integ,
+				    integ == SOLVE_CVODE ? 1e-8 : 0))
+				continue;
+			double p = worst_momentum(r), bal = fabs(r->mx.energy_balance_error);
+			wp = fmax(wp, p);
+			wb = fmax(wb, bal);
+			CHECK(p <= MOMENTUM_REL, "%s (%s): momentum off %.3g", cases[c].what,
+			      r->tr.method, p);
+			CHECK(bal <= BALANCE_MAX, "%s (%s): balance %.3g", cases[c].what,
+			      r->tr.method, bal);
+			if (c == 1 && integ == SOLVE_DOPRI5) {
+				side_metrics(r, 0, &m1);
+				crush[1] = m1.max_deformation_m;
+			}
+		}
+	/* an offset engages less structure: the front crushes deeper than
+	 * at full width */
+	crush[0] = m0.max_deformation_m;
+	CHECK(crush[1] > crush[0], "kamal_eidv into the MPDB: offset crush %.4g m > "
+	      "full width %.4g m", crush[1], crush[0]);
+	printf("kamal offset: worst momentum drift %.2e, worst balance %.2e; MPDB "
+	       "crush %.3f m full width, %.3f m at overlap 0.4\n", wp, wb, crush[0],
+	       crush[1]);
+	crun_free(r);
+	free(d1);
+	free(dm);
 }
 
 static void test_bad_input(void)
@@ -882,6 +1040,7 @@ int main(void)
 	test_plate_mass(s);
 	test_fronts_invariant(s);
 	test_overlap(s);
+	test_kamal_offset(s);
 	test_bad_input();
 	solver_free(s);
 	TEST_MAIN_END();

@@ -141,7 +141,7 @@ static void test_default_file(struct solver *s)
 /* The one member table names the rows it claims: member j's fields are
  * the parameters ID_clearance_m, ID_S, ID_scale, its curves' point
  * counts ID_n (and IDr_n for a mount); every kamal model declares its
- * data as n_params doubles. */
+ * data as n_params doubles and then one lateral share per member. */
 static void test_table(void)
 {
 	static const char *const ids[] = {"kamal", "kamal_iv", "kamal_eidv"};
@@ -152,9 +152,10 @@ static void test_table(void)
 		const struct model *m = model_find(ids[k]);
 		char name[32];
 		int ok = 1;
-		CHECK(m->data_size == sizeof(double) * (size_t)m->n_params,
-		      "%s declares its data as %d doubles (%zu bytes)", ids[k],
-		      m->n_params, m->data_size);
+		CHECK(m->data_size == sizeof(double) * (size_t)(m->n_params + KAMAL_NMEM) &&
+		      KAMAL_DATA_DOUBLES(m) == m->n_params + KAMAL_NMEM,
+		      "%s declares its data as %d + %d doubles (%zu bytes)", ids[k],
+		      m->n_params, KAMAL_NMEM, m->data_size);
 		CHECK(kamal_vehicle_rows(m) == f->n_rows &&
 		      model_param_index(m, "m_o") == f->n_rows,
 		      "%s: the vehicle rows end where the occupant's begin", ids[k]);

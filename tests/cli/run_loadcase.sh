@@ -49,7 +49,7 @@ expect_bad "{$B,\"structure\":{\"unloading\":\"plasticky\"}}" "'structure.unload
 expect_bad "{$B,\"structure\":{\"unloading_slope_n_per_m\":1e7}}" "'structure.unloading_slope_n_per_m' needs"
 expect_bad "{$B,\"structure\":{\"unloading\":\"plastic\",\"unloading_slope_n_per_m\":-1}}" "'structure.unloading_slope_n_per_m'"
 expect_bad '{"model":"kamal","speed_kmh":56,"structure":{"unloading":"plastic"}}' "'structure'"
-expect_bad '{"model":"kamal","speed_kmh":56,"load_case":{"type":"deformable_barrier","face":"odb","overlap":0.4}}' "'load_case.overlap'"
+expect_bad '{"model":"kamal","speed_kmh":56,"load_case":{"type":"deformable_barrier","face":"odb","overlap":1.5}}' "'load_case.overlap'"
 
 # ids: the default and an explicit rigid_barrier / elastic structure are today's
 id() { printf '%s' "$1" | "$CP" run - 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])'; }
@@ -104,6 +104,57 @@ bad = [k for k, v in w.items() if isinstance(v, float) and k != 'energy_balance_
        and abs(t[k] - v) > 1e-4 * max(abs(v), 1e-6)]
 sys.exit(1 if bad else 0)
 PY" "twin head-on = the rigid wall's metrics"
+# kamal offset and a kamal partner's own vehicle file (docs/load_cases.md):
+# a member's lateral_share outside [0, 1] (or not a number) is a 400 naming
+# it, for the subject's vehicle and the partner's; a vehicle file on a
+# partner that takes none names load_case.partner.vehicle
+VEH=$(cat models/data/kamal.json)
+vehset() { python3 -c 'import json,sys; v=json.load(open("models/data/kamal.json")); exec(sys.argv[1]); print(json.dumps(v))' "$1"; }
+K='"model":"kamal","speed_kmh":56'
+MP='"load_case":{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb","overlap":0.5}'
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F2"]["lateral_share"]=1.5')}" "'vehicle.members.F2.lateral_share' must be a number in [0, 1]"
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F6"]["lateral_share"]=-0.1')}" "'vehicle.members.F6.lateral_share'"
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F1"]["lateral_share"]="half"')}" "'vehicle.members.F1.lateral_share'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"kamal\",\"vehicle\":$(vehset 'v["members"]["F4"]["lateral_share"]=2')}}}" "'load_case.partner.vehicle.members.F4.lateral_share' must be a number in [0, 1]"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"kamal\",\"vehicle\":$(vehset 'del v["masses_kg"]["body"]')}}}" "'load_case.partner.vehicle.masses_kg.body' is required"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"vehicle\":$VEH}}}" "'load_case.partner.vehicle': model 'bl' takes no vehicle data"
+# overlap 1 with lateral shares = today's kamal (no overlap, no shares),
+# bit for bit; overlap < 1 runs (it was refused) and its energy closes
+SH='v["members"]["F3"]["lateral_share"]=0; v["members"]["F6"]["lateral_share"]=0.5'
+for lc in '{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb"}' \
+	  '{"type":"vehicle","speed_kmh":50,"partner":{"model":"bl","vehicle_mass_kg":2400}}'; do
+	printf '%s' "{$K,\"load_case\":$lc}" | "$CP" run - >"$tmp/k0.json" 2>/dev/null
+	printf '%s' "{$K,\"load_case\":${lc%\}},\"overlap\":1},\"vehicle\":$(vehset "$SH")}" | "$CP" run - >"$tmp/k1.json" 2>/dev/null
+	printf '%s' "{$K,\"load_case\":${lc%\}},\"overlap\":0.5},\"vehicle\":$(vehset "$SH")}" | "$CP" run - >"$tmp/k5.json" 2>/dev/null
+	check "python3 - $tmp/k0.json $tmp/k1.json $tmp/k5.json <<'PY'
+import json, sys
+a, b, c = (json.load(open(f)) for f in sys.argv[1:4])
+ok = a['metrics'] == b['metrics'] and a['collision']['delta_v_kmh'] == b['collision']['delta_v_kmh']
+ok &= c['collision']['overlap'] == 0.5 and abs(c['metrics']['energy_balance_error']) <= 1e-5
+ok &= c['metrics']['max_deformation_m'] > a['metrics']['max_deformation_m']
+ok &= c['scenario']['vehicle']['members']['F6']['lateral_share'] == 0.5
+ok &= 'lateral_share' not in c['scenario']['vehicle']['members']['F1']
+sys.exit(0 if ok else 1)
+PY" "kamal: overlap 1 with lateral shares = today's run; overlap 0.5 runs, balance <= 1e-5, deeper crush (${lc:9:14})"
+done
+# a kamal partner with its own vehicle file: the default file gives the
+# partner without one, bit for bit; a changed file changes the partner;
+# its canonical scenario (the vehicle inside) re-runs to the same id
+PV='"load_case":{"type":"vehicle","speed_kmh":56,"partner":{"model":"kamal"'
+printf '%s' "{$B,$PV}}}" | "$CP" run - >"$tmp/p0.json" 2>/dev/null
+printf '%s' "{$B,$PV,\"vehicle\":$VEH}}}" | "$CP" run - >"$tmp/p1.json" 2>/dev/null
+printf '%s' "{$B,$PV,\"vehicle\":$(vehset 'v["members"]["F2"]["scale"]=0.5')}}}" | "$CP" run - >"$tmp/p2.json" 2>/dev/null
+python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["scenario"]))' "$tmp/p2.json" | "$CP" run - >"$tmp/p3.json" 2>/dev/null
+check "python3 - $tmp/p0.json $tmp/p1.json $tmp/p2.json $tmp/p3.json <<'PY'
+import json, sys
+a, b, c, d = (json.load(open(f)) for f in sys.argv[1:5])
+ok = a['partner']['metrics'] == b['partner']['metrics'] and a['metrics'] == b['metrics']
+ok &= c['partner']['metrics']['max_deformation_m'] > a['partner']['metrics']['max_deformation_m']
+ok &= c['scenario']['load_case']['partner']['vehicle']['members']['F2']['scale'] == 0.5
+ok &= d['id'] == c['id'] and d['metrics'] == c['metrics']
+sys.exit(0 if ok else 1)
+PY" "kamal partner with its own vehicle file: default file = no file; a softer F2 crushes deeper; canonical re-runs to the same id"
+
 # optimisation across load cases: bad input names the field
 expect_bad_opt() {
 	local json=$1 field=$2
