@@ -595,13 +595,14 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 	return 0;
 }
 
-static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
+/* The load case's keys and its type: the type's index, or -1 with e set
+ * (an unknown key, an unknown type, a field the type does not take). */
+static int load_case_type(json_t *v, struct err *e)
 {
 	static const char *const types[] = {"rigid_barrier", "moving_barrier",
 					    "deformable_barrier", "vehicle", NULL};
 	static const char *const keys[] = {"type", "mass_kg", "speed_kmh", "face",
 					   "partner", "overlap", NULL};
-	struct scenario_load_case *lc = &sc->load_case;
 	const char *key;
 	json_t *x;
 	char f[64];
@@ -625,45 +626,61 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 		return err_field(e, ERR_BAD_INPUT, "load_case.type", "'load_case.type' must be one "
 				 "of rigid_barrier, moving_barrier, deformable_barrier, "
 				 "vehicle");
-	lc->spec.type = t;
 	/* the fields each type takes */
-	const int takes_mass = t == COLLISION_MOVING_BARRIER;
-	const int takes_speed = t == COLLISION_MOVING_BARRIER || t == COLLISION_VEHICLE;
-	const int takes_face = t == COLLISION_MOVING_BARRIER || t == COLLISION_DEFORMABLE_BARRIER;
-	const int takes_partner = t == COLLISION_VEHICLE;
 	const struct { const char *k; int ok; } allowed[] = {
-		{"mass_kg", takes_mass}, {"speed_kmh", takes_speed},
-		{"face", takes_face}, {"partner", takes_partner},
+		{"mass_kg", t == COLLISION_MOVING_BARRIER},
+		{"speed_kmh", t == COLLISION_MOVING_BARRIER || t == COLLISION_VEHICLE},
+		{"face", t == COLLISION_MOVING_BARRIER || t == COLLISION_DEFORMABLE_BARRIER},
+		{"partner", t == COLLISION_VEHICLE},
 		{"overlap", t != COLLISION_RIGID_BARRIER}};
 	for (size_t i = 0; i < sizeof allowed / sizeof *allowed; i++)
 		if (json_object_get(v, allowed[i].k) && !allowed[i].ok) {
 			snprintf(f, sizeof(f), "load_case.%s", allowed[i].k);
 			return err_field(e, ERR_BAD_INPUT, f, "'%s' does not apply to a %s", f, tn);
 		}
-	if (takes_mass) {
-		if (!(x = json_object_get(v, "mass_kg")))
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "is required for a moving barrier");
-		if (!json_is_number(x))
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "must be a number");
-		double M = json_number_value(x);
-		if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "must be in (0, 1e8] kg, got %g", M);
-		lc->spec.trolley_mass_kg = M + 0.0;
-	}
-	if (takes_speed && (x = json_object_get(v, "speed_kmh")) &&
+	return t;
+}
+
+/* A moving barrier's mass (required). */
+static int parse_trolley_mass(json_t *v, struct scenario_load_case *lc, struct err *e)
+{
+	json_t *x = json_object_get(v, "mass_kg");
+
+	if (!x)
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "is required for a moving barrier");
+	if (!json_is_number(x))
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "must be a number");
+	double M = json_number_value(x);
+	if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "must be in (0, 1e8] kg, got %g", M);
+	lc->spec.trolley_mass_kg = M + 0.0;
+	return 0;
+}
+
+static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
+{
+	struct scenario_load_case *lc = &sc->load_case;
+	json_t *x;
+	int t = load_case_type(v, e);
+
+	if (t < 0)
+		return -1;
+	lc->spec.type = t;
+	if (t == COLLISION_MOVING_BARRIER && parse_trolley_mass(v, lc, e))
+		return -1;
+	if ((x = json_object_get(v, "speed_kmh")) &&
 	    get_number(x, "load_case.speed_kmh", 0, SCENARIO_MAX_SPEED_KMH,
 		       &lc->spec.partner_speed_kmh, e))
 		return -1;
-	if (takes_face && (x = json_object_get(v, "face")) &&
-	    parse_face(x, &lc->spec.face, e))
+	if ((x = json_object_get(v, "face")) && parse_face(x, &lc->spec.face, e))
 		return -1;
 	if (t == COLLISION_DEFORMABLE_BARRIER && !lc->spec.face.n)
 		return err_field(e, ERR_BAD_INPUT, "load_case.face", "'load_case.face' is required "
 				 "for a deformable barrier (\"odb\", \"mpdb\" or a curve)");
-	if (takes_partner) {
+	if (t == COLLISION_VEHICLE) {
 		if (!(x = json_object_get(v, "partner")))
 			return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' "
 					 "is required for a vehicle load case");

@@ -532,20 +532,15 @@ static int name_into(struct collision *c, int *slot, const char *pre,
 	return i;
 }
 
-int collision_prepare(struct collision *c, const struct collision_spec *spec,
-		      struct model_inst *subject, struct model_inst *partner,
-		      struct model_inst *mi, struct err *e)
+/* The spec's own checks (the sides are the models'): 0 / -1 with e set. */
+static int prepare_check(const struct collision_spec *spec,
+			 const struct model_inst *partner, struct err *e)
 {
-	memset(c, 0, sizeof(*c));
-	c->spec = *spec;
-	c->side[0] = subject;
-	c->n_sides = 1;
-	c->m_iface = c->m_body = c->e_face = c->r_face = c->e_pdef = -1;
+	int has_face = spec->face.n > 0;
+
 	if (spec->type == COLLISION_VEHICLE) {
 		if (!partner)
 			return err_set(e, ERR_BAD_INPUT, "'load_case.partner' is required");
-		c->side[1] = partner;
-		c->n_sides = 2;
 	} else if (spec->type == COLLISION_MOVING_BARRIER) {
 		if (!(spec->trolley_mass_kg > 0) ||
 		    spec->trolley_mass_kg > COLLISION_MAX_TROLLEY_KG)
@@ -561,7 +556,6 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	if (spec->type == COLLISION_DEFORMABLE_BARRIER && spec->partner_speed_kmh != 0)
 		return err_set(e, ERR_BAD_INPUT, "'load_case.speed_kmh' must be 0 for a "
 			       "fixed deformable barrier");
-	int has_face = spec->face.n > 0;
 	if (spec->type == COLLISION_DEFORMABLE_BARRIER && !has_face)
 		return err_set(e, ERR_BAD_INPUT, "'load_case.face' is required for a "
 			       "deformable barrier");
@@ -581,9 +575,23 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	     !isfinite(spec->interface_mass_kg)))
 		return err_set(e, ERR_BAD_INPUT, "'load_case.interface_mass_kg' must be in "
 			       "[0, 100] kg");
+	return 0;
+}
 
-	/* the layout */
-	int nmass = 0, nel = 0, nroot = 0, nflag = 0, slot = 0;
+/* The composite's sizes, filled in as its layout is laid out. */
+struct prep_sizes {
+	int nmass, nel, nroot, nflag, nstate;
+};
+
+/* Each side's masses, elements, roots and flags, then the interface (and
+ * the trolley body, the face) after them, then each side's extra states:
+ * the offsets into c and the totals into z. */
+static void prepare_layout(struct collision *c, struct prep_sizes *z)
+{
+	const struct collision_spec *spec = &c->spec;
+	int has_face = spec->face.n > 0;
+
+	memset(z, 0, sizeof(*z));
 	for (int k = 0; k < c->n_sides; k++) {
 		const struct model *m = c->side[k]->m;
 		c->nm[k] = m->n_masses;
@@ -591,62 +599,66 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 		c->ne[k] = m->n_elems;
 		c->nr[k] = m->n_roots;
 		c->nfl[k] = m->n_flags;
-		c->mass0[k] = nmass;
-		nmass += m->n_masses;
-		c->elem0[k] = nel;
-		nel += m->n_elems;
-		c->root0[k] = nroot;
-		nroot += m->n_roots;
-		nflag += m->n_flags;
+		c->mass0[k] = z->nmass;
+		z->nmass += m->n_masses;
+		c->elem0[k] = z->nel;
+		z->nel += m->n_elems;
+		c->root0[k] = z->nroot;
+		z->nroot += m->n_roots;
+		z->nflag += m->n_flags;
 	}
 	if (spec->type == COLLISION_VEHICLE) {
 		/* the partner's crush, carried as a stroke (no force, no
 		 * energy) so its deformation reaches the trace */
-		c->e_pdef = nel++;
-		c->m_iface = nmass++;
+		c->e_pdef = z->nel++;
+		c->m_iface = z->nmass++;
 		c->iface_kg = spec->interface_mass_kg > 0 ? spec->interface_mass_kg
 				: COLLISION_INTERFACE_KG;
 	} else if (spec->type == COLLISION_MOVING_BARRIER && !has_face) {
-		c->m_iface = nmass++;
+		c->m_iface = z->nmass++;
 		c->iface_kg = spec->trolley_mass_kg;
 	} else {
-		c->m_iface = nmass++;
+		c->m_iface = z->nmass++;
 		c->iface_kg = spec->face.mass_kg;
 		if (spec->type == COLLISION_MOVING_BARRIER) {
-			c->m_body = nmass++;
+			c->m_body = z->nmass++;
 			c->body_kg = spec->trolley_mass_kg - spec->face.mass_kg;
 		}
-		c->e_face = nel++;
-		c->r_face = nroot;
-		nroot += 2;
+		c->e_face = z->nel++;
+		c->r_face = z->nroot;
+		z->nroot += 2;
 	}
-	int nstate = 2 * nmass;
+	z->nstate = 2 * z->nmass;
 	for (int k = 0; k < c->n_sides; k++) {
-		c->x0[k] = nstate;
-		nstate += c->nx[k];
+		c->x0[k] = z->nstate;
+		z->nstate += c->nx[k];
 	}
-	if (nmass > MODEL_MAX_MASSES || nstate > MODEL_MAX_STATE ||
-	    nel > MODEL_MAX_ELEMS || nroot > MODEL_MAX_ROOTS ||
-	    nflag > 2 * MODEL_MAX_FLAGS || nflag > 32)
-		return err_set(e, ERR_BAD_INPUT, "'load_case': %s against %s is larger than "
-			       "a collision can hold (%d masses, %d states, %d "
-			       "elements, %d roots)", subject->m->id,
-			       partner ? partner->m->id : "this barrier", nmass,
-			       nstate, nel, nroot);
-	if (has_face) {
-		c->face_n = spec->face.n + 1;
-		c->face_d[0] = c->face_f[0] = 0;
-		for (int i = 0; i < spec->face.n; i++) {
-			c->face_d[i + 1] = spec->face.d_m[i];
-			c->face_f[i + 1] = spec->face.f_n[i];
-		}
-		for (int i = 0; i + 1 < c->face_n; i++)
-			c->face_sl[i] = (c->face_f[i + 1] - c->face_f[i]) /
-					(c->face_d[i + 1] - c->face_d[i]);
-		c->face_sl[c->face_n - 1] = c->face_sl[c->face_n - 2];
-	}
+}
 
-	/* names and the elements' table */
+/* The face's curve from (0, 0), with each segment's slope (the last
+ * continued past its end). */
+static void prepare_face(struct collision *c)
+{
+	const struct collision_face *f = &c->spec.face;
+
+	c->face_n = f->n + 1;
+	c->face_d[0] = c->face_f[0] = 0;
+	for (int i = 0; i < f->n; i++) {
+		c->face_d[i + 1] = f->d_m[i];
+		c->face_f[i + 1] = f->f_n[i];
+	}
+	for (int i = 0; i + 1 < c->face_n; i++)
+		c->face_sl[i] = (c->face_f[i + 1] - c->face_f[i]) /
+				(c->face_d[i + 1] - c->face_d[i]);
+	c->face_sl[c->face_n - 1] = c->face_sl[c->face_n - 2];
+}
+
+/* The names (the partner's prefixed "partner_"), the elements' table, and
+ * the subject's vehicle masses as the add-on ratio's base. */
+static void prepare_names(struct collision *c)
+{
+	int slot = 0, nv = 0, has_face = c->spec.face.n > 0;
+
 	for (int k = 0; k < c->n_sides; k++) {
 		const struct model *m = c->side[k]->m;
 		const char *pre = k ? "partner_" : "";
@@ -674,33 +686,36 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	if (c->e_face >= 0)
 		c->elems[c->e_face] = (struct model_elem){
 			"face", "deformable barrier face (plastic)", 0, 0, NULL, NULL};
-	c->mass_names[c->m_iface] = spec->type == COLLISION_VEHICLE
+	c->mass_names[c->m_iface] = c->spec.type == COLLISION_VEHICLE
 				    ? "contact_plate"
 				    : has_face ? "face_plate" : "trolley";
 	if (c->m_body >= 0)
 		c->mass_names[c->m_body] = "trolley";
-	/* the subject's vehicle masses stay the add-on ratio's base */
-	int nv = 0;
-	const struct model *sm = subject->m;
+	const struct model *sm = c->side[0]->m;
 	if (sm->vehicle_masses)
 		for (const int *k = sm->vehicle_masses; *k >= 0; k++)
 			c->vehicle_masses[nv++] = *k;
 	else
 		c->vehicle_masses[nv++] = 0;
 	c->vehicle_masses[nv] = -1;
+}
 
+/* The composite's model entry over the layout z. */
+static void prepare_model(struct collision *c, const struct prep_sizes *z)
+{
 	struct model *cm = &c->comp;
+
 	cm->id = "collision";
 	cm->title = "Two-body collision (SPEC 12)";
 	cm->doc = "subject and partner meeting at a contact interface";
 	cm->version = "collision-1";
-	cm->n_masses = nmass;
+	cm->n_masses = z->nmass;
 	cm->mass_names = c->mass_names;
-	cm->n_state = nstate;
-	cm->n_elems = nel;
+	cm->n_state = z->nstate;
+	cm->n_elems = z->nel;
 	cm->elems = c->elems;
-	cm->n_roots = nroot;
-	cm->n_flags = nflag;
+	cm->n_roots = z->nroot;
+	cm->n_flags = z->nflag;
 	cm->flag_names = c->flag_names;
 	cm->vehicle_masses = c->vehicle_masses;
 	cm->vehicle_mass_params = NULL;
@@ -721,9 +736,41 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	cm->on_root = coll_on_root;
 	cm->outputs = coll_outputs;
 	cm->record = NULL;
+}
+
+int collision_prepare(struct collision *c, const struct collision_spec *spec,
+		      struct model_inst *subject, struct model_inst *partner,
+		      struct model_inst *mi, struct err *e)
+{
+	struct prep_sizes z;
+
+	memset(c, 0, sizeof(*c));
+	c->spec = *spec;
+	c->side[0] = subject;
+	c->n_sides = 1;
+	c->m_iface = c->m_body = c->e_face = c->r_face = c->e_pdef = -1;
+	if (prepare_check(spec, partner, e))
+		return -1;
+	if (spec->type == COLLISION_VEHICLE) {
+		c->side[1] = partner;
+		c->n_sides = 2;
+	}
+	prepare_layout(c, &z);
+	if (z.nmass > MODEL_MAX_MASSES || z.nstate > MODEL_MAX_STATE ||
+	    z.nel > MODEL_MAX_ELEMS || z.nroot > MODEL_MAX_ROOTS ||
+	    z.nflag > 2 * MODEL_MAX_FLAGS || z.nflag > 32)
+		return err_set(e, ERR_BAD_INPUT, "'load_case': %s against %s is larger than "
+			       "a collision can hold (%d masses, %d states, %d "
+			       "elements, %d roots)", subject->m->id,
+			       partner ? partner->m->id : "this barrier", z.nmass,
+			       z.nstate, z.nel, z.nroot);
+	if (spec->face.n > 0)
+		prepare_face(c);
+	prepare_names(c);
+	prepare_model(c, &z);
 
 	memset(mi, 0, offsetof(struct model_inst, priv));
-	mi->m = cm;
+	mi->m = &c->comp;
 	mi->v0 = subject->v0;
 	mi->scale_b = 1;
 	mi->data = c;
