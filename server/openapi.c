@@ -203,7 +203,8 @@ static const char *const doc[] = {
 "     'mass_kg': {'type': 'number', 'exclusiveMinimum': 0, 'maximum': 1e8}, 'speed_kmh': {'type': 'number', 'minimum': 0, 'maximum': 120},"
 "     'face': {'$ref': '#/components/schemas/Face'}, 'overlap': {'type': 'number', 'exclusiveMinimum': 0, 'maximum': 1},"
 "     'partner': {'type': 'object', 'required': ['model'], 'additionalProperties': false, 'properties': {'model': {'$ref': '#/components/schemas/ModelId'},"
-"      'vehicle_mass_kg': {'type': 'number'}, 'design': {'type': 'object'}, 'params': {'type': 'object'}, 'structure': {'type': 'object'}}}}},"
+"      'vehicle_mass_kg': {'type': 'number'}, 'design': {'type': 'object'}, 'params': {'type': 'object'}, 'structure': {'type': 'object'},"
+"      'vehicle': {'type': 'object', 'description': 'The own vehicle file of a kamal partner (docs/kamal.md; members may declare lateral_share in [0, 1])'}}}}},"
 "   'Metrics': {'type': 'object', 'description': 'SPEC 4 metrics', 'properties': {}, 'additionalProperties': true},",
 "   'Result': {'type': 'object', 'required': ['id', 'scenario', 'metrics', 'version'], 'properties': {"
 "     'cached': {'type': 'boolean', 'description': 'Present on POST: true when served from the store'},"
