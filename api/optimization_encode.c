@@ -432,8 +432,30 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN, NULL));
 }
 
-/* The rows of one speed: its front, or its best point. */
-static void csv_points(struct csv *w, json_t *one, const char *const *vars, int nv)
+/* A point's metrics in every load case ("cases", as the first point's
+ * cases name them): each metric then valid, case by case; empty where a
+ * run failed. */
+static void csv_cases(struct csv *w, json_t *p, json_t *names)
+{
+	json_t *cs = json_object_get(p, "cases");
+
+	for (size_t c = 0; c < json_array_size(names); c++) {
+		json_t *m = json_object_get(json_array_get(cs, c), "metrics");
+		for (int k = 0; metric_names[k]; k++) {
+			json_t *v = json_is_object(m) ? json_object_get(m, metric_names[k]) : NULL;
+			if (v)
+				csv_num(w, json_number_value(v));
+			else
+				csv_empty(w);
+		}
+		csv_num(w, json_is_true(json_object_get(json_array_get(cs, c), "valid")));
+	}
+}
+
+/* The rows of one speed: its front, or its best point (names: the load
+ * cases' columns, an empty array without). */
+static void csv_points(struct csv *w, json_t *one, const char *const *vars, int nv,
+		       json_t *names)
 {
 	json_t *pts = json_object_get(one, "front");
 	double speed = json_number_value(json_object_get(one, "speed_kmh"));
@@ -457,6 +479,7 @@ static void csv_points(struct csv *w, json_t *one, const char *const *vars, int 
 		}
 		csv_num(w, json_is_true(json_object_get(p, "valid")));
 		csv_num(w, json_is_true(json_object_get(p, "feasible")));
+		csv_cases(w, p, names);
 		csv_end_row(w);
 	}
 	json_decref(pts);
@@ -474,12 +497,17 @@ char *optimization_result_csv(json_t *result)
 	one = speeds ? json_array_get(speeds, 0) : result;
 	/* the columns are the first point's design variables */
 	v = json_object_get(one, "front");
-	d = json_object_get(v ? json_array_get(v, 0) : json_object_get(one, "best"),
-			    "design");
+	json_t *first = v ? json_array_get(v, 0) : json_object_get(one, "best");
+	d = json_object_get(first, "design");
 	json_object_foreach(d, key, v) {
 		if (nv < OPTIM_MAX_VAR)
 			vars[nv++] = key;
 	}
+	/* with load cases, each case's metrics after the worst case's:
+	 * "hic15@FW56", ..., "valid@FW56" */
+	json_t *names = json_array(), *cs = json_object_get(first, "cases");
+	for (size_t c = 0; c < json_array_size(cs); c++)
+		json_array_append(names, json_object_get(json_array_get(cs, c), "name"));
 	csv_str(&w, "speed_kmh");
 	for (int k = 0; k < nv; k++)
 		csv_str(&w, vars[k]);
@@ -487,10 +515,21 @@ char *optimization_result_csv(json_t *result)
 		csv_str(&w, metric_names[k]);
 	csv_str(&w, "valid");
 	csv_str(&w, "feasible");
+	for (size_t c = 0; c < json_array_size(names); c++) {
+		const char *cn = json_string_value(json_array_get(names, c));
+		char col[128];
+		for (int k = 0; metric_names[k]; k++) {
+			snprintf(col, sizeof(col), "%s@%s", metric_names[k], cn ? cn : "");
+			csv_str(&w, col);
+		}
+		snprintf(col, sizeof(col), "valid@%s", cn ? cn : "");
+		csv_str(&w, col);
+	}
 	csv_end_row(&w);
 	if (!speeds)
-		csv_points(&w, result, vars, nv);
+		csv_points(&w, result, vars, nv, names);
 	for (size_t i = 0; speeds && i < json_array_size(speeds); i++)
-		csv_points(&w, json_array_get(speeds, i), vars, nv);
+		csv_points(&w, json_array_get(speeds, i), vars, nv, names);
+	json_decref(names);
 	return strbuf_detach(&sb, NULL);
 }

@@ -267,6 +267,24 @@ for p in pts:
 sys.exit(0 if n >= 4 else 1)
 PY" "per-case metrics of every $alg result point = crashpulse run of each case, bit for bit ($(tail -c 200 $tmp/err))"
 done
+# the CSV of a front carries each case's columns (METRIC@CASE, valid@CASE)
+# after the worst case's, the values the JSON's cases give
+printf '%s' "{${O/\"ga\"/\"nsga2\"},$C,\"objectives\":[\"hic15@FW56\",\"max_deformation_m\"]}" >"$tmp/o.json"
+timeout 300 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/pc.json" 2>/dev/null
+timeout 300 "$CP" optimize "$tmp/o.json" --quiet --csv >"$tmp/pc.csv" 2>/dev/null
+check "python3 - $tmp/pc.json $tmp/pc.csv <<'PY'
+import csv, json, sys
+front = json.load(open(sys.argv[1]))['front']
+rows = list(csv.DictReader(open(sys.argv[2])))
+ok = len(rows) == len(front) > 0
+for p, r in zip(front, rows):
+    for c in p['cases']:
+        ok &= r['valid@' + c['name']] == ('1' if c['valid'] else '0')
+        for k, v in c['metrics'].items():
+            ok &= float(r[k + '@' + c['name']]) == v
+    ok &= float(r['hic15']) == p['metrics']['hic15']
+sys.exit(0 if ok else 1)
+PY" "optimisation CSV: each load case's columns = the JSON's cases"
 
 # export --isomme carries the partner as test object 2: analyze reads its
 # delta-v back (CFC 180 integral) as the pulse's partner velocity gives it
