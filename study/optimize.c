@@ -617,6 +617,8 @@ struct case_job {
 	const double **x;              /* x of row k (NULL: no such point) */
 	int n_rows;
 	_Atomic int next;              /* the next task, k * n_case + c */
+	const struct study_ctx *ctx;   /* polled by the driving thread only */
+	_Atomic int stop;              /* 1: cancelled, every worker ends */
 };
 
 /* One run into its slot: every metric then the validity (1 / 0), or
@@ -641,31 +643,40 @@ static void case_task(struct case_job *j, struct bind_thread *t, int task)
 	out[nm] = t->sim.val.valid ? 1 : 0;
 }
 
-static void *case_worker(void *ud)
+static void case_loop(struct case_job *j, int driving)
 {
-	struct case_job *j = ud;
 	struct bind_thread *t = bind_tctx_new(NULL);
 	int n = j->n_rows * j->s->n_case, i;
 
-	while ((i = atomic_fetch_add(&j->next, 1)) < n)
+	while (!atomic_load(&j->stop) && (i = atomic_fetch_add(&j->next, 1)) < n) {
+		if (driving && study_cancelled(j->ctx)) {
+			atomic_store(&j->stop, 1);
+			break;
+		}
 		if (j->x[i / j->s->n_case])
 			case_task(j, t, i);
+	}
 	bind_tctx_free(NULL, t);
+}
+
+static void *case_worker(void *ud)
+{
+	case_loop(ud, 0);
 	return NULL;
 }
 
 /* Fill sp->cases: the best point, the GA phase's best and the front, each
- * run in every case on up to `workers` threads (each run is independent
+ * run in every case on up to c->workers threads (each run is independent
  * and deterministic, so the rows do not depend on the thread count).
  * These runs are not counted in the evaluations: the search had them,
- * but kept only their worst case. */
-static void case_rows(const struct opt_problem *s, struct opt_speed *sp,
-		      int workers)
+ * but kept only their worst case.  0, or -1 when c asked to stop. */
+static int case_rows(const struct opt_problem *s, struct opt_speed *sp,
+		     const struct study_ctx *c)
 {
 	struct algo_result *r = &sp->r;
-	struct case_job j = {.s = s, .sp = sp, .n_rows = 2 + r->n_front};
+	struct case_job j = {.s = s, .sp = sp, .n_rows = 2 + r->n_front, .ctx = c};
 	pthread_t th[16];
-	int nt = workers < 1 ? 1 : workers > 16 ? 16 : workers, started = 0;
+	int nt = c->workers < 1 ? 1 : c->workers > 16 ? 16 : c->workers, started = 0;
 
 	sp->case_stride = opt_case_stride(s);
 	sp->cases = xcalloc((size_t)j.n_rows * sp->case_stride, sizeof(double));
@@ -675,24 +686,27 @@ static void case_rows(const struct opt_problem *s, struct opt_speed *sp,
 	for (int i = 0; r->has_front && i < r->n_front; i++)
 		j.x[2 + i] = r->front[i].x;
 	atomic_init(&j.next, 0);
+	atomic_init(&j.stop, 0);
 	for (int i = 1; i < nt; i++)
 		if (pthread_create(&th[started], NULL, case_worker, &j) == 0)
 			started++;
-	case_worker(&j);
+	case_loop(&j, 1);
 	for (int i = 0; i < started; i++)
 		pthread_join(th[i], NULL);
 	free(j.x);
+	return atomic_load(&j.stop) ? -1 : 0;
 }
 
-static void case_rows_all(const struct opt_problem *s, struct opt_result *res,
-			  int workers)
+static int case_rows_all(const struct opt_problem *s, struct opt_result *res,
+			 const struct study_ctx *c, struct err *e)
 {
-	if (!s->n_case)
-		return;
-	for (int i = 0; i < res->n_speed; i++)
-		case_rows(s, &res->speeds[i], workers);
-	for (int c = 0; c < res->n_adapt; c++)
-		case_rows(s, &res->adapt[c].sp, workers);
+	for (int i = 0; s->n_case && i < res->n_speed; i++)
+		if (case_rows(s, &res->speeds[i], c))
+			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
+	for (int k = 0; s->n_case && k < res->n_adapt; k++)
+		if (case_rows(s, &res->adapt[k].sp, c))
+			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
+	return 0;
 }
 
 int opt_run(const struct opt_problem *s, const struct study_ctx *c,
@@ -751,7 +765,11 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		opt_result_release(res);
 		return -1;
 	}
-	case_rows_all(s, res, c->workers);
+	if (case_rows_all(s, res, c, e)) {
+		free(r.snap_pts);
+		opt_result_release(res);
+		return -1;
+	}
 	res->evaluations = r.req_before;
 	res->computed = r.comp_before;
 	res->wall_s = r.wall_before + clock_mono_s() - r.t0;
