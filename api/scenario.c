@@ -57,7 +57,7 @@ const struct scenario_field_doc scenario_field_docs[] = {
 	{"load_case", "", "the collision partner (SPEC 12, docs/load_cases.md): "
 	 "{\"type\": \"rigid_barrier\" (default) | \"moving_barrier\" (mass_kg, "
 	 "speed_kmh, face) | \"deformable_barrier\" (face) | \"vehicle\" (partner "
-	 "{model, vehicle_mass_kg, design, params, structure}, speed_kmh), "
+	 "{model, vehicle_mass_kg, design, params, structure, vehicle}, speed_kmh), "
 	 "\"overlap\": (0, 1] (a 1-D reading, no yaw)}; a face is \"odb\", "
 	 "\"mpdb\" or {force_deflection_n, unloading_slope_n_per_m, mass_kg}"},
 	{NULL, NULL, NULL},
@@ -503,13 +503,53 @@ static int parse_face(json_t *v, struct collision_face *f, struct err *e)
 	return 0;
 }
 
+/* A partner's own model data (a kamal "vehicle" file), parsed by its
+ * format's hook on a scenario of the partner's model and kept by value;
+ * errors named "load_case.partner.vehicle...".  As for the subject, a
+ * partner mass left at the model's own becomes the vehicle's own. */
+static int parse_partner_data(json_t *x, struct scenario_partner *p, int mass_given,
+			      struct err *e)
+{
+	const struct model_data_hooks *h = model_data_hooks(p->model);
+	struct scenario *sc;
+	int rc;
+
+	if (!h || !h->from_json)
+		return err_field(e, ERR_BAD_INPUT, "load_case.partner.vehicle",
+				 "'load_case.partner.vehicle': model '%s' takes no "
+				 "vehicle data", p->model->id);
+	if (p->model->data_size > sizeof(p->data))
+		return err_field(e, ERR_INTERNAL, "load_case.partner.vehicle", "model '%s' "
+				 "carries %zu bytes of data, a partner holds %zu",
+				 p->model->id, p->model->data_size, sizeof(p->data));
+	sc = xmalloc(sizeof(*sc));
+	scenario_init(sc);
+	sc->model = p->model;
+	sc->vehicle_mass_kg = mass_given ? p->vehicle_mass_kg : model_own_mass(p->model);
+	rc = h->from_json(x, sc, e);
+	if (rc == 0) {
+		memcpy(p->data, sc->model_data, p->model->data_size);
+		p->has_data = 1;
+		p->vehicle_mass_kg = sc->vehicle_mass_kg;
+	} else {
+		char fld[sizeof(e->field)], msg[sizeof(e->msg)];
+		snprintf(fld, sizeof(fld), "load_case.partner.%.70s", e->field);
+		snprintf(msg, sizeof(msg), "'load_case.partner.%.190s", e->msg[0] == '\'' ?
+			 e->msg + 1 : e->msg);
+		err_field(e, e->status, fld, "%s", msg);
+	}
+	scenario_release(sc);
+	free(sc);
+	return rc;
+}
+
 /* The partner of a vehicle load case, any model with its own mass,
- * design, params and structure (a kamal partner's own vehicle file is
- * not taken: its default vehicle). */
+ * design, params, structure and model data (a kamal partner's own
+ * vehicle file). */
 static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 {
 	static const char *const keys[] = {"model", "vehicle_mass_kg", "design",
-					   "params", "structure", NULL};
+					   "params", "structure", "vehicle", NULL};
 	const char *key;
 	json_t *x;
 	char f[96];
@@ -517,12 +557,12 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 	if (!json_is_object(v))
 		return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' must "
 				 "be an object {model, vehicle_mass_kg, design, params, "
-				 "structure}");
+				 "structure, vehicle}");
 	json_object_foreach(v, key, x)
 		if (!in_list(keys, key)) {
 			snprintf(f, sizeof(f), "load_case.partner.%s", key);
 			return err_field(e, ERR_BAD_INPUT, f, "'%s' is not a partner field (model, "
-					 "vehicle_mass_kg, design, params, structure)", f);
+					 "vehicle_mass_kg, design, params, structure, vehicle)", f);
 		}
 	x = json_object_get(v, "model");
 	if (!json_is_string(x) || !(p->model = model_find(json_string_value(x))))
@@ -549,16 +589,20 @@ static int parse_partner(json_t *v, struct scenario_partner *p, struct err *e)
 	if ((x = json_object_get(v, "structure")) &&
 	    parse_structure(x, "load_case.partner.structure", &p->structure, e))
 		return -1;
+	if ((x = json_object_get(v, "vehicle")) &&
+	    parse_partner_data(x, p, json_object_get(v, "vehicle_mass_kg") != NULL, e))
+		return -1;
 	return 0;
 }
 
-static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
+/* The load case's keys and its type: the type's index, or -1 with e set
+ * (an unknown key, an unknown type, a field the type does not take). */
+static int load_case_type(json_t *v, struct err *e)
 {
 	static const char *const types[] = {"rigid_barrier", "moving_barrier",
 					    "deformable_barrier", "vehicle", NULL};
 	static const char *const keys[] = {"type", "mass_kg", "speed_kmh", "face",
 					   "partner", "overlap", NULL};
-	struct scenario_load_case *lc = &sc->load_case;
 	const char *key;
 	json_t *x;
 	char f[64];
@@ -582,45 +626,61 @@ static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
 		return err_field(e, ERR_BAD_INPUT, "load_case.type", "'load_case.type' must be one "
 				 "of rigid_barrier, moving_barrier, deformable_barrier, "
 				 "vehicle");
-	lc->spec.type = t;
 	/* the fields each type takes */
-	const int takes_mass = t == COLLISION_MOVING_BARRIER;
-	const int takes_speed = t == COLLISION_MOVING_BARRIER || t == COLLISION_VEHICLE;
-	const int takes_face = t == COLLISION_MOVING_BARRIER || t == COLLISION_DEFORMABLE_BARRIER;
-	const int takes_partner = t == COLLISION_VEHICLE;
 	const struct { const char *k; int ok; } allowed[] = {
-		{"mass_kg", takes_mass}, {"speed_kmh", takes_speed},
-		{"face", takes_face}, {"partner", takes_partner},
+		{"mass_kg", t == COLLISION_MOVING_BARRIER},
+		{"speed_kmh", t == COLLISION_MOVING_BARRIER || t == COLLISION_VEHICLE},
+		{"face", t == COLLISION_MOVING_BARRIER || t == COLLISION_DEFORMABLE_BARRIER},
+		{"partner", t == COLLISION_VEHICLE},
 		{"overlap", t != COLLISION_RIGID_BARRIER}};
 	for (size_t i = 0; i < sizeof allowed / sizeof *allowed; i++)
 		if (json_object_get(v, allowed[i].k) && !allowed[i].ok) {
 			snprintf(f, sizeof(f), "load_case.%s", allowed[i].k);
 			return err_field(e, ERR_BAD_INPUT, f, "'%s' does not apply to a %s", f, tn);
 		}
-	if (takes_mass) {
-		if (!(x = json_object_get(v, "mass_kg")))
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "is required for a moving barrier");
-		if (!json_is_number(x))
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "must be a number");
-		double M = json_number_value(x);
-		if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
-			return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
-					 "must be in (0, 1e8] kg, got %g", M);
-		lc->spec.trolley_mass_kg = M + 0.0;
-	}
-	if (takes_speed && (x = json_object_get(v, "speed_kmh")) &&
+	return t;
+}
+
+/* A moving barrier's mass (required). */
+static int parse_trolley_mass(json_t *v, struct scenario_load_case *lc, struct err *e)
+{
+	json_t *x = json_object_get(v, "mass_kg");
+
+	if (!x)
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "is required for a moving barrier");
+	if (!json_is_number(x))
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "must be a number");
+	double M = json_number_value(x);
+	if (!(M > 0) || M > COLLISION_MAX_TROLLEY_KG)
+		return err_field(e, ERR_BAD_INPUT, "load_case.mass_kg", "'load_case.mass_kg' "
+				 "must be in (0, 1e8] kg, got %g", M);
+	lc->spec.trolley_mass_kg = M + 0.0;
+	return 0;
+}
+
+static int parse_load_case(json_t *v, struct scenario *sc, struct err *e)
+{
+	struct scenario_load_case *lc = &sc->load_case;
+	json_t *x;
+	int t = load_case_type(v, e);
+
+	if (t < 0)
+		return -1;
+	lc->spec.type = t;
+	if (t == COLLISION_MOVING_BARRIER && parse_trolley_mass(v, lc, e))
+		return -1;
+	if ((x = json_object_get(v, "speed_kmh")) &&
 	    get_number(x, "load_case.speed_kmh", 0, SCENARIO_MAX_SPEED_KMH,
 		       &lc->spec.partner_speed_kmh, e))
 		return -1;
-	if (takes_face && (x = json_object_get(v, "face")) &&
-	    parse_face(x, &lc->spec.face, e))
+	if ((x = json_object_get(v, "face")) && parse_face(x, &lc->spec.face, e))
 		return -1;
 	if (t == COLLISION_DEFORMABLE_BARRIER && !lc->spec.face.n)
 		return err_field(e, ERR_BAD_INPUT, "load_case.face", "'load_case.face' is required "
 				 "for a deformable barrier (\"odb\", \"mpdb\" or a curve)");
-	if (takes_partner) {
+	if (t == COLLISION_VEHICLE) {
 		if (!(x = json_object_get(v, "partner")))
 			return err_field(e, ERR_BAD_INPUT, "load_case.partner", "'load_case.partner' "
 					 "is required for a vehicle load case");
@@ -830,7 +890,8 @@ json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 		struct model_inst *mi = xmalloc(sizeof(*mi));
 		json_t *po = json_object(), *d = json_object(), *pp = json_object();
 		model_inst_prepare(mi, m, lc->spec.partner_speed_kmh, p->vehicle_mass_kg,
-				   p->params, p->params_set, p->design, NULL);
+				   p->params, p->params_set, p->design,
+				   p->has_data ? p->data : NULL);
 		json_object_set_new(po, "model", json_string(m->id));
 		json_object_set_new(po, "vehicle_mass_kg", json_real(p->vehicle_mass_kg));
 		for (int i = 0; i < m->n_design; i++)
@@ -842,6 +903,9 @@ json_t *scenario_load_case_canonical(const struct scenario_load_case *lc)
 		if (p->structure.plastic)
 			json_object_set_new(po, "structure",
 					    structure_canonical(&p->structure, mi));
+		const struct model_data_hooks *h = model_data_hooks(m);
+		if (p->has_data && h && h->data_json)
+			json_object_set_new(po, "vehicle", h->data_json(m, p->data));
 		json_object_set_new(o, "partner", po);
 		free(mi);
 	}

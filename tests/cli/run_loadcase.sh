@@ -49,7 +49,7 @@ expect_bad "{$B,\"structure\":{\"unloading\":\"plasticky\"}}" "'structure.unload
 expect_bad "{$B,\"structure\":{\"unloading_slope_n_per_m\":1e7}}" "'structure.unloading_slope_n_per_m' needs"
 expect_bad "{$B,\"structure\":{\"unloading\":\"plastic\",\"unloading_slope_n_per_m\":-1}}" "'structure.unloading_slope_n_per_m'"
 expect_bad '{"model":"kamal","speed_kmh":56,"structure":{"unloading":"plastic"}}' "'structure'"
-expect_bad '{"model":"kamal","speed_kmh":56,"load_case":{"type":"deformable_barrier","face":"odb","overlap":0.4}}' "'load_case.overlap'"
+expect_bad '{"model":"kamal","speed_kmh":56,"load_case":{"type":"deformable_barrier","face":"odb","overlap":1.5}}' "'load_case.overlap'"
 
 # ids: the default and an explicit rigid_barrier / elastic structure are today's
 id() { printf '%s' "$1" | "$CP" run - 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])'; }
@@ -104,6 +104,57 @@ bad = [k for k, v in w.items() if isinstance(v, float) and k != 'energy_balance_
        and abs(t[k] - v) > 1e-4 * max(abs(v), 1e-6)]
 sys.exit(1 if bad else 0)
 PY" "twin head-on = the rigid wall's metrics"
+# kamal offset and a kamal partner's own vehicle file (docs/load_cases.md):
+# a member's lateral_share outside [0, 1] (or not a number) is a 400 naming
+# it, for the subject's vehicle and the partner's; a vehicle file on a
+# partner that takes none names load_case.partner.vehicle
+VEH=$(cat models/data/kamal.json)
+vehset() { python3 -c 'import json,sys; v=json.load(open("models/data/kamal.json")); exec(sys.argv[1]); print(json.dumps(v))' "$1"; }
+K='"model":"kamal","speed_kmh":56'
+MP='"load_case":{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb","overlap":0.5}'
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F2"]["lateral_share"]=1.5')}" "'vehicle.members.F2.lateral_share' must be a number in [0, 1]"
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F6"]["lateral_share"]=-0.1')}" "'vehicle.members.F6.lateral_share'"
+expect_bad "{$K,$MP,\"vehicle\":$(vehset 'v["members"]["F1"]["lateral_share"]="half"')}" "'vehicle.members.F1.lateral_share'"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"kamal\",\"vehicle\":$(vehset 'v["members"]["F4"]["lateral_share"]=2')}}}" "'load_case.partner.vehicle.members.F4.lateral_share' must be a number in [0, 1]"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"kamal\",\"vehicle\":$(vehset 'del v["masses_kg"]["body"]')}}}" "'load_case.partner.vehicle.masses_kg.body' is required"
+expect_bad "{$B,\"load_case\":{\"type\":\"vehicle\",\"partner\":{\"model\":\"bl\",\"vehicle\":$VEH}}}" "'load_case.partner.vehicle': model 'bl' takes no vehicle data"
+# overlap 1 with lateral shares = today's kamal (no overlap, no shares),
+# bit for bit; overlap < 1 runs (it was refused) and its energy closes
+SH='v["members"]["F3"]["lateral_share"]=0; v["members"]["F6"]["lateral_share"]=0.5'
+for lc in '{"type":"moving_barrier","mass_kg":1400,"speed_kmh":50,"face":"mpdb"}' \
+	  '{"type":"vehicle","speed_kmh":50,"partner":{"model":"bl","vehicle_mass_kg":2400}}'; do
+	printf '%s' "{$K,\"load_case\":$lc}" | "$CP" run - >"$tmp/k0.json" 2>/dev/null
+	printf '%s' "{$K,\"load_case\":${lc%\}},\"overlap\":1},\"vehicle\":$(vehset "$SH")}" | "$CP" run - >"$tmp/k1.json" 2>/dev/null
+	printf '%s' "{$K,\"load_case\":${lc%\}},\"overlap\":0.5},\"vehicle\":$(vehset "$SH")}" | "$CP" run - >"$tmp/k5.json" 2>/dev/null
+	check "python3 - $tmp/k0.json $tmp/k1.json $tmp/k5.json <<'PY'
+import json, sys
+a, b, c = (json.load(open(f)) for f in sys.argv[1:4])
+ok = a['metrics'] == b['metrics'] and a['collision']['delta_v_kmh'] == b['collision']['delta_v_kmh']
+ok &= c['collision']['overlap'] == 0.5 and abs(c['metrics']['energy_balance_error']) <= 1e-5
+ok &= c['metrics']['max_deformation_m'] > a['metrics']['max_deformation_m']
+ok &= c['scenario']['vehicle']['members']['F6']['lateral_share'] == 0.5
+ok &= 'lateral_share' not in c['scenario']['vehicle']['members']['F1']
+sys.exit(0 if ok else 1)
+PY" "kamal: overlap 1 with lateral shares = today's run; overlap 0.5 runs, balance <= 1e-5, deeper crush (${lc:9:14})"
+done
+# a kamal partner with its own vehicle file: the default file gives the
+# partner without one, bit for bit; a changed file changes the partner;
+# its canonical scenario (the vehicle inside) re-runs to the same id
+PV='"load_case":{"type":"vehicle","speed_kmh":56,"partner":{"model":"kamal"'
+printf '%s' "{$B,$PV}}}" | "$CP" run - >"$tmp/p0.json" 2>/dev/null
+printf '%s' "{$B,$PV,\"vehicle\":$VEH}}}" | "$CP" run - >"$tmp/p1.json" 2>/dev/null
+printf '%s' "{$B,$PV,\"vehicle\":$(vehset 'v["members"]["F2"]["scale"]=0.5')}}}" | "$CP" run - >"$tmp/p2.json" 2>/dev/null
+python3 -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))["scenario"]))' "$tmp/p2.json" | "$CP" run - >"$tmp/p3.json" 2>/dev/null
+check "python3 - $tmp/p0.json $tmp/p1.json $tmp/p2.json $tmp/p3.json <<'PY'
+import json, sys
+a, b, c, d = (json.load(open(f)) for f in sys.argv[1:5])
+ok = a['partner']['metrics'] == b['partner']['metrics'] and a['metrics'] == b['metrics']
+ok &= c['partner']['metrics']['max_deformation_m'] > a['partner']['metrics']['max_deformation_m']
+ok &= c['scenario']['load_case']['partner']['vehicle']['members']['F2']['scale'] == 0.5
+ok &= d['id'] == c['id'] and d['metrics'] == c['metrics']
+sys.exit(0 if ok else 1)
+PY" "kamal partner with its own vehicle file: default file = no file; a softer F2 crushes deeper; canonical re-runs to the same id"
+
 # optimisation across load cases: bad input names the field
 expect_bad_opt() {
 	local json=$1 field=$2
@@ -170,6 +221,70 @@ for c in ad['cases']:
     ok &= abs(c['gain'] - (c['passive'] - c['own'])) <= 1e-12 * abs(c['passive'])
 sys.exit(0 if ok else 1)
 PY" "adaptive: passive, own and gain per case = crashpulse run of each design"
+
+# every result point reports each load case's metrics (its "cases"), and
+# they equal crashpulse run of that case bit for bit: of the case's own
+# scenario and of a scenario written by hand (model, speed, design,
+# load_case); the point's metrics are the worst case of its rows.  Covers
+# a front (nsga2), a two-phase result (hybrid: ga.best and best) and the
+# adaptive cases' own optima.
+for alg in nsga2 hybrid adaptive; do
+	case $alg in
+	nsga2) P="{${O/\"ga\"/\"nsga2\"},$C,\"objectives\":[\"hic15@FW56\",\"max_deformation_m\"]}" ;;
+	hybrid) P="{${O/\"ga\"/\"hybrid\"},$C,\"objectives\":[\"hic15\"],\"max_iterations\":3}" ;;
+	adaptive) P="{$O,$C,\"objectives\":[\"hic15\"],\"adaptive\":true}" ;;
+	esac
+	printf '%s' "$P" >"$tmp/o.json"
+	timeout 300 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/pc.json" 2>"$tmp/err"
+	check "python3 - $tmp/pc.json $CP $alg <<'PY'
+import json, subprocess, sys
+r, cp, alg = json.load(open(sys.argv[1])), sys.argv[2], sys.argv[3]
+lc = {'FW56': None, 'VTV': {'type': 'vehicle', 'speed_kmh': 56,
+      'partner': {'model': 'bl', 'vehicle_mass_kg': 2400}}}
+def run(sc):
+    out = subprocess.run([cp, 'run', '-'], input=json.dumps(sc), capture_output=True, text=True)
+    return json.loads(out.stdout)
+pts = {'nsga2': lambda: r['front'], 'hybrid': lambda: [r['ga']['best'], r['best']],
+       'adaptive': lambda: [r['best']] + r['adaptive']['cases']}[alg]()
+n = 0
+for p in pts:
+    cs = p['cases']
+    if [c['name'] for c in cs] != ['FW56', 'VTV']:
+        sys.exit('case names %r' % [c['name'] for c in cs])
+    for c in cs:
+        hand = {'model': 'eidv', 'speed_kmh': 56, 'design': p['design']}
+        if lc[c['name']]:
+            hand['load_case'] = lc[c['name']]
+        a, b = run(c['scenario']), run(hand)
+        m = c['metrics']    # the scalar metrics (metric_names), each exactly
+        if a['id'] != b['id'] or len(m) < 15 or c['valid'] != a['valid'] \\
+           or any(a['metrics'][k] != v or b['metrics'][k] != v for k, v in m.items()):
+            sys.exit('%s: case %s differs from crashpulse run' % (alg, c['name']))
+        n += 1
+    if 'metrics' in p and any(p['metrics'][k] != max(c['metrics'][k] for c in cs)
+                              for k in ('hic15', 'max_deformation_m', 'peak_occupant_decel_g')):
+        sys.exit('%s: a point\'s metrics are not the worst of its cases' % alg)
+sys.exit(0 if n >= 4 else 1)
+PY" "per-case metrics of every $alg result point = crashpulse run of each case, bit for bit ($(tail -c 200 $tmp/err))"
+done
+# the CSV of a front carries each case's columns (METRIC@CASE, valid@CASE)
+# after the worst case's, the values the JSON's cases give
+printf '%s' "{${O/\"ga\"/\"nsga2\"},$C,\"objectives\":[\"hic15@FW56\",\"max_deformation_m\"]}" >"$tmp/o.json"
+timeout 300 "$CP" optimize "$tmp/o.json" --quiet >"$tmp/pc.json" 2>/dev/null
+timeout 300 "$CP" optimize "$tmp/o.json" --quiet --csv >"$tmp/pc.csv" 2>/dev/null
+check "python3 - $tmp/pc.json $tmp/pc.csv <<'PY'
+import csv, json, sys
+front = json.load(open(sys.argv[1]))['front']
+rows = list(csv.DictReader(open(sys.argv[2])))
+ok = len(rows) == len(front) > 0
+for p, r in zip(front, rows):
+    for c in p['cases']:
+        ok &= r['valid@' + c['name']] == ('1' if c['valid'] else '0')
+        for k, v in c['metrics'].items():
+            ok &= float(r[k + '@' + c['name']]) == v
+    ok &= float(r['hic15']) == p['metrics']['hic15']
+sys.exit(0 if ok else 1)
+PY" "optimisation CSV: each load case's columns = the JSON's cases"
 
 # export --isomme carries the partner as test object 2: analyze reads its
 # delta-v back (CFC 180 integral) as the pulse's partner velocity gives it
