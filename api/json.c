@@ -48,7 +48,7 @@ json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
 	return j;
 }
 
-static void put_real(struct strbuf *b, double x)
+void json_put_real(struct strbuf *b, double x)
 {
 	char tmp[40];
 
@@ -63,7 +63,7 @@ static void put_real(struct strbuf *b, double x)
 	strbuf_addstr(b, tmp);
 }
 
-static void put_string(struct strbuf *b, const char *s)
+void json_put_string(struct strbuf *b, const char *s)
 {
 	static const char hex[] = "0123456789abcdef";
 
@@ -129,7 +129,7 @@ static void dump(struct strbuf *b, const json_t *j, size_t flags, int level)
 			if (k)
 				strbuf_add(b, ",", 1);
 			put_indent(b, flags, level + 1);
-			put_string(b, keys[k]);
+			json_put_string(b, keys[k]);
 			strbuf_addstr(b, sep);
 			dump(b, json_object_get(j, keys[k]), flags, level + 1);
 		}
@@ -151,14 +151,14 @@ static void dump(struct strbuf *b, const json_t *j, size_t flags, int level)
 		break;
 	}
 	case JSON_STRING:
-		put_string(b, json_string_value(j));
+		json_put_string(b, json_string_value(j));
 		break;
 	case JSON_INTEGER:
 		snprintf(tmp, sizeof(tmp), "%" JSON_INTEGER_FORMAT, json_integer_value(j));
 		strbuf_addstr(b, tmp);
 		break;
 	case JSON_REAL:
-		put_real(b, json_real_value(j));
+		json_put_real(b, json_real_value(j));
 		break;
 	case JSON_TRUE:
 		strbuf_addstr(b, "true");

@@ -8,6 +8,7 @@
 
 #include <jansson.h>
 #include "../common/err.h"
+#include "../common/strbuf.h"
 #include "../study/sim.h"
 
 /* Version of the result format and physics as a whole; the model's own
@@ -72,6 +73,23 @@ void scenario_id(const struct scenario *sc, char hex[65]);
 
 /* Metrics as JSON (SPEC 4 names), new reference. */
 json_t *metrics_encode(const struct model_inst *mi, const struct metrics *mx);
+/* "metrics" of a sweep or an optimisation (issue 24): v a non-empty
+ * list of names from the metric table (models/metrics.h), or NULL for
+ * the default (l empty: every metric).  0, or -1 with e set (400 naming
+ * field, or field[i] for an unknown or repeated name). */
+int metric_list_from_json(json_t *v, const char *field, struct metric_list *l,
+			  struct err *e);
+/* Its canonical form: the names in the table's order; new reference. */
+json_t *metric_list_canonical(const struct metric_list *l);
+/* metrics_encode for the metrics in l only (l empty: metrics_encode),
+ * new reference. */
+json_t *metrics_encode_list(const struct model_inst *mi, const struct metrics *mx,
+			    const struct metric_list *l);
+/* The text json_dump_exact gives for metrics_encode_list(mi, mx, l),
+ * written straight into b (no JSON tree): the streaming writer of
+ * sweep lines. */
+void metrics_write(struct strbuf *b, const struct model_inst *mi,
+		   const struct metrics *mx, const struct metric_list *l);
 /* A run's validity checks as [{"code", "message", "invalid"}], new
  * reference. */
 json_t *validity_encode(const struct validity *v);
@@ -93,5 +111,9 @@ char *json_dump_exact(const json_t *j, size_t flags);
 json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
 			   struct err *e);
 #define JSON_MAX_DEPTH 32
+/* One value as json_dump_exact writes it: a real (null when not finite,
+ * ".0" added to an integral value), a string with its escapes. */
+void json_put_real(struct strbuf *b, double x);
+void json_put_string(struct strbuf *b, const char *s);
 
 #endif

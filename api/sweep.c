@@ -13,7 +13,7 @@
 #include "../common/clock.h"
 #include "../study/sweep_job.h"
 
-static const char *const sweep_extra[] = {"grid", NULL};
+static const char *const sweep_extra[] = {"grid", "metrics", NULL};
 
 static int axis_values(json_t *v, const char *name, struct sweep_axis *ax,
 		       long max_points, struct err *e)
@@ -75,6 +75,10 @@ int sweep_from_json(json_t *spec, long max_points, struct sweep *sw,
 	memset(sw, 0, sizeof(*sw));
 	if (scenario_from_json(spec, sweep_extra, &sw->base, e))
 		return -1;
+	if (metric_list_from_json(json_object_get(spec, "metrics"), "metrics",
+				  &sw->metrics, e))
+		return -1;
+	sw->metrics_skip = metric_list_skip(&sw->metrics);
 	grid = json_object_get(spec, "grid");
 	if (!json_is_object(grid) || json_object_size(grid) == 0)
 		return err_field(e, ERR_BAD_INPUT, "grid", "'grid' must be an object mapping "
@@ -160,6 +164,8 @@ json_t *sweep_canonical(const struct sweep *sw)
 		json_array_append_new(order, json_string(sw->axes[a].name));
 	json_object_set_new(c, "grid", g);
 	json_object_set_new(c, "grid_order", order);
+	if (sw->metrics.n)
+		json_object_set_new(c, "metrics", metric_list_canonical(&sw->metrics));
 	return c;
 }
 
@@ -222,7 +228,7 @@ json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 	json_decref(des);
 	json_decref(par);
 	json_object_set_new(o, "scenario", s);
-	json_object_set_new(o, "metrics", metrics_encode(&r->mi, &r->mx));
+	json_object_set_new(o, "metrics", metrics_encode_list(&r->mi, &r->mx, &sw->metrics));
 	/* a grid reaches the corners of the design box, where runs can be
 	 * invalid (models/validity.h): each row says so (a sweep has no
 	 * constraints, so no "feasible") */
@@ -230,9 +236,149 @@ json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 	return o;
 }
 
+/* ---- the streaming writer of a line (issue 24) ----
+ * The bytes json_dump_exact gives for sweep_line's tree, written
+ * straight into a buffer: objects with their keys in strcmp order (a key
+ * set twice keeps one value: an axis named twice, as "alpha" and
+ * "design.alpha", reads the same field), numbers in the one format.
+ * tests/test_sweep_stream.c holds it to the tree over every model. */
+
+/* One key of a line's scenario object (or of its design / params). */
+struct line_key {
+	const char *key;
+	int kind;           /* 0 a number, 1 a string, 2 design, 3 params */
+	double v;
+	const char *s;
+};
+
+static int line_key_cmp(const void *a, const void *b)
+{
+	return strcmp(((const struct line_key *)a)->key, ((const struct line_key *)b)->key);
+}
+
+/* Sort keys[0..n) and drop repeats; returns how many are left. */
+static int line_keys_sort(struct line_key *k, int n)
+{
+	int m = 0;
+
+	qsort(k, (size_t)n, sizeof(*k), line_key_cmp);
+	for (int i = 0; i < n; i++)
+		if (!m || strcmp(k[m - 1].key, k[i].key))
+			k[m++] = k[i];
+	return m;
+}
+
+static void line_key_put(struct strbuf *b, const struct line_key *k)
+{
+	json_put_string(b, k->key);
+	strbuf_addch(b, ':');
+	if (k->kind == 1)
+		json_put_string(b, k->s);
+	else
+		json_put_real(b, k->v);
+}
+
+/* An object of number keys ("design" or "params"). */
+static void line_group_put(struct strbuf *b, struct line_key *k, int n)
+{
+	n = line_keys_sort(k, n);
+	strbuf_addch(b, '{');
+	for (int i = 0; i < n; i++) {
+		if (i)
+			strbuf_addch(b, ',');
+		line_key_put(b, &k[i]);
+	}
+	strbuf_addch(b, '}');
+}
+
+static void line_scenario_write(struct strbuf *b, const struct sweep *sw, long idx,
+				const struct scenario *sc)
+{
+	struct line_key top[SWEEP_MAX_AXES + 4], des[SWEEP_MAX_AXES], par[SWEEP_MAX_AXES];
+	int nt = 0, nd = 0, np = 0;
+
+	top[nt++] = (struct line_key){"model", 1, 0, sc->model->id};
+	top[nt++] = (struct line_key){"speed_kmh", 0, sc->speed_kmh, NULL};
+	for (int a = 0; a < sw->n_axes; a++) {
+		const char *bare, *g = axis_group(sc->model, sw->axes[a].name, &bare);
+		double v = 0;
+		if (strcmp(sw->axes[a].name, SWEEP_LOAD_CASES) == 0) {
+			long k = idx;
+			for (int c = sw->n_axes - 1; c > a; c--)
+				k /= sw->axes[c].n;
+			top[nt++] = (struct line_key){"load_case", 1, 0,
+				sw->cases[(int)sw->axes[a].v[k % sw->axes[a].n]].name};
+			continue;
+		}
+		scenario_get(sc, sw->axes[a].name, &v);
+		if (!g)
+			top[nt++] = (struct line_key){bare, 0, v, NULL};
+		else if (g[0] == 'd')
+			des[nd++] = (struct line_key){bare, 0, v, NULL};
+		else
+			par[np++] = (struct line_key){bare, 0, v, NULL};
+	}
+	if (nd)
+		top[nt++] = (struct line_key){"design", 2, 0, NULL};
+	if (np)
+		top[nt++] = (struct line_key){"params", 3, 0, NULL};
+	nt = line_keys_sort(top, nt);
+	strbuf_addch(b, '{');
+	for (int i = 0; i < nt; i++) {
+		if (i)
+			strbuf_addch(b, ',');
+		if (top[i].kind < 2) {
+			line_key_put(b, &top[i]);
+			continue;
+		}
+		json_put_string(b, top[i].key);
+		strbuf_addch(b, ':');
+		if (top[i].kind == 2)
+			line_group_put(b, des, nd);
+		else
+			line_group_put(b, par, np);
+	}
+	strbuf_addch(b, '}');
+}
+
+void sweep_line_write(struct strbuf *b, const struct sweep *sw, long idx,
+		      const struct scenario *sc, const struct sim *r,
+		      const struct err *e)
+{
+	char id[65];
+
+	if (!r) {
+		strbuf_addstr(b, "{\"error\":");
+		json_put_string(b, e->msg);
+		strbuf_addstr(b, ",\"field\":");
+		json_put_string(b, e->field);
+		strbuf_addf(b, ",\"index\":%" JSON_INTEGER_FORMAT "}", (json_int_t)idx);
+		return;
+	}
+	scenario_id(sc, id);
+	strbuf_addstr(b, "{\"id\":");
+	json_put_string(b, id);
+	strbuf_addf(b, ",\"index\":%" JSON_INTEGER_FORMAT ",\"metrics\":", (json_int_t)idx);
+	metrics_write(b, &r->mi, &r->mx, &sw->metrics);
+	strbuf_addstr(b, ",\"scenario\":");
+	line_scenario_write(b, sw, idx, sc);
+	strbuf_addstr(b, r->val.valid ? ",\"valid\":true}" : ",\"valid\":false}");
+}
+
 void *sweep_line_text(const struct sweep *sw, long idx,
 		      const struct scenario *sc, const struct sim *r,
 		      const struct err *e)
+{
+	struct strbuf b;
+
+	strbuf_init(&b, 1536);
+	sweep_line_write(&b, sw, idx, sc, r, e);
+	return strbuf_detach(&b, NULL);
+}
+
+char *sweep_line_text_tree(const struct sweep *sw, long idx,
+			   const struct scenario *sc, const struct sim *r,
+			   const struct err *e)
 {
 	json_t *line;
 	char *text;

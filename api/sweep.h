@@ -41,17 +41,30 @@ int sweep_from_any(json_t *spec, long max_points, struct sweep *sw, struct err *
 json_t *sweep_line_axis(json_t *scenario, const struct model *m, const char *name);
 /* One run's line: {"index", "id", "scenario": {model, speed_kmh, the swept
  * scenario fields, "design": {swept factors}, "params": {swept
- * parameters}}, "metrics", "valid"}.  New reference. */
+ * parameters}}, "metrics" (those of the sweep's "metrics" list when it
+ * has one), "valid"}.  New reference. */
 json_t *sweep_line(const struct sweep *sw, long idx, const struct scenario *sc,
 		   const struct sim *r);
 
 /* The encode step of a struct sweep_sink (study/sweep.h): point idx's
  * JSON Lines text (sweep_line, or {"index", "error", "field"} when the run
- * failed with e), compact, without newline; a malloc'd char *.
- * Thread-safe. */
+ * failed with e), compact, without newline; a malloc'd char *.  Written
+ * by the streaming writer (sweep_line_write).  Thread-safe. */
 void *sweep_line_text(const struct sweep *sw, long idx,
 		      const struct scenario *sc, const struct sim *r,
 		      const struct err *e);
+
+/* sweep_line_text's text appended to b: the streaming writer (no JSON
+ * tree), byte for byte what sweep_line_text_tree gives. */
+void sweep_line_write(struct strbuf *b, const struct sweep *sw, long idx,
+		      const struct scenario *sc, const struct sim *r,
+		      const struct err *e);
+/* The same text through jansson (sweep_line, or the failed run's object,
+ * dumped with json_dump_exact): the reference the writer is tested
+ * against; malloc'd. */
+char *sweep_line_text_tree(const struct sweep *sw, long idx,
+			   const struct scenario *sc, const struct sim *r,
+			   const struct err *e);
 
 /* A sweep job's result document: count rows, of them done ran and failed
  * failed, the swept fields and the links to the rows of job id.  New

@@ -209,54 +209,85 @@ static void peaks(const struct trace *tr, struct metrics *mx, double *vmin,
 	*ipk = id;
 }
 
-/* SPEC 13 on the run: the clips of both decelerations (ao: the
- * occupant's, g), OLC, ASI, THIV and PHD of the vehicle (mass 0). */
-static void severity(const struct trace *tr, const double *ao, struct metrics *mx)
+/* The vehicle's deceleration (g) at each sample into av[0..n). */
+static void vehicle_decel(const struct trace *tr, double *av)
 {
 	int n = tr->n, nm = tr->n_masses;
-	double *av = xmalloc(sizeof(double) * (size_t)(n ? n : 1)), t_s;
-	struct olc o;
-	struct en1317 en;
 
 	for (int i = 0; i < n; i++)
 		av[i] = -tr->a[i * nm] / G_ACCEL;
-	mx->vehicle_a3ms_g = clip_compute(tr->t, av, n, 1, CLIP_DURATION_S, &t_s);
-	mx->occupant_a3ms_g = clip_compute(tr->t, ao, n, 1, CLIP_DURATION_S, &t_s);
-	free(av);
-	olc_compute(tr->t, tr->v, tr->x, n, nm, &o);
-	mx->olc_g = o.value_g;
-	mx->olc_t1_s = o.t1_s;
-	mx->olc_t2_s = o.t2_s;
-	en1317_compute(tr->t, tr->a, tr->v, tr->x, n, nm, &en);
-	mx->asi = en.asi;
-	mx->thiv_kmh = en.thiv_kmh;
-	mx->thiv_t_s = en.thiv_t_s;
-	mx->phd_g = en.phd_g;
 }
 
-void metrics_compute(const struct model_inst *mi, const struct trace *tr,
-		     const struct target_pulse *tp, struct metrics *mx)
+/* SPEC 13 on the run, the parts asked for: the clips of both
+ * decelerations (ao: the occupant's, g), OLC, ASI, THIV and PHD of the
+ * vehicle (mass 0). */
+static void severity(const struct trace *tr, const double *ao, unsigned parts,
+		     struct metrics *mx)
+{
+	int n = tr->n, nm = tr->n_masses;
+	double t_s;
+	struct olc o;
+	struct en1317 en;
+
+	if (parts & METRICS_CLIP) {
+		double *av = xmalloc(sizeof(double) * (size_t)(n ? n : 1));
+		vehicle_decel(tr, av);
+		mx->vehicle_a3ms_g = clip_compute(tr->t, av, n, 1, CLIP_DURATION_S, &t_s);
+		mx->occupant_a3ms_g = clip_compute(tr->t, ao, n, 1, CLIP_DURATION_S, &t_s);
+		free(av);
+	}
+	if (parts & METRICS_OLC) {
+		olc_compute(tr->t, tr->v, tr->x, n, nm, &o);
+		mx->olc_g = o.value_g;
+		mx->olc_t1_s = o.t1_s;
+		mx->olc_t2_s = o.t2_s;
+	}
+	if (parts & METRICS_EN1317) {
+		en1317_compute(tr->t, tr->a, tr->v, tr->x, n, nm, &en);
+		mx->asi = en.asi;
+		mx->thiv_kmh = en.thiv_kmh;
+		mx->thiv_t_s = en.thiv_t_s;
+		mx->phd_g = en.phd_g;
+	}
+}
+
+void metrics_compute_parts(const struct model_inst *mi, const struct trace *tr,
+			   const struct target_pulse *tp, unsigned parts,
+			   struct metrics *mx)
 {
 	int n = tr->n, nm = tr->n_masses, ipk = 0;
-	double abuf[4096], *ao = n <= 4096 ? abuf : xmalloc(sizeof(double) * (size_t)n);
+	double abuf[4096], *ao = abuf;
 
 	memset(mx, 0, sizeof(*mx));
-	for (int i = 0; i < n; i++)
-		ao[i] = -tr->a[i * nm + 1] / G_ACCEL;
-	hic_compute_pair(tr->t, ao, n, &mx->hic15, &mx->hic36);
-	mx->ais3_risk = ais3_risk(mx->hic15.value);
+	if (parts & (METRICS_HIC | METRICS_CLIP)) {
+		/* the occupant's deceleration, g: HIC's and the clip's input */
+		if (n > 4096)
+			ao = xmalloc(sizeof(double) * (size_t)n);
+		for (int i = 0; i < n; i++)
+			ao[i] = -tr->a[i * nm + 1] / G_ACCEL;
+	}
+	if (parts & METRICS_HIC) {
+		hic_compute_pair(tr->t, ao, n, &mx->hic15, &mx->hic36);
+		mx->ais3_risk = ais3_risk(mx->hic15.value);
+	}
 
 	double vmin;
 	peaks(tr, mx, &vmin, &ipk);
 	mx->rebound_velocity_kmh = vmin > 0 ? vmin * 3.6 : 0;
 
-	severity(tr, ao, mx);
+	severity(tr, ao, parts, mx);
 	energy_account(mi, tr, ipk, mx);
 	mx->stops_reached = tr->flags_any;
-	if (tp)
+	if (tp && (parts & METRICS_DELTA_ERR))
 		mx->delta_err_g = delta_err(tr, tp);
 	if (ao != abuf)
 		free(ao);
+}
+
+void metrics_compute(const struct model_inst *mi, const struct trace *tr,
+		     const struct target_pulse *tp, struct metrics *mx)
+{
+	metrics_compute_parts(mi, tr, tp, METRICS_ALL, mx);
 }
 
 /*
@@ -399,6 +430,61 @@ int metric_get(const struct metrics *mx, const char *name, double *out)
 		}
 	}
 	return -1;
+}
+
+const struct metric_def *metric_find(const char *name)
+{
+	for (const struct metric_def *d = metric_table; d->name; d++)
+		if (strcmp(d->name, name) == 0)
+			return d;
+	return NULL;
+}
+
+/* Which part a field belongs to, by where it lies in struct metrics. */
+#define IN_FIELD(off, f) ((size_t)((off) - offsetof(struct metrics, f)) < \
+			  sizeof(((struct metrics *)0)->f))
+
+unsigned metric_part(const struct metric_def *d)
+{
+	size_t o = d->offset;
+
+	if (IN_FIELD(o, hic15) || IN_FIELD(o, hic36) || IN_FIELD(o, ais3_risk))
+		return METRICS_HIC;
+	if (IN_FIELD(o, occupant_a3ms_g) || IN_FIELD(o, vehicle_a3ms_g))
+		return METRICS_CLIP;
+	if (IN_FIELD(o, olc_g) || IN_FIELD(o, olc_t1_s) || IN_FIELD(o, olc_t2_s))
+		return METRICS_OLC;
+	if (IN_FIELD(o, asi) || IN_FIELD(o, thiv_kmh) || IN_FIELD(o, thiv_t_s) ||
+	    IN_FIELD(o, phd_g))
+		return METRICS_EN1317;
+	if (IN_FIELD(o, delta_err_g))
+		return METRICS_DELTA_ERR;
+	return 0;
+}
+
+int metric_list_add(struct metric_list *l, int i)
+{
+	int k = 0;
+
+	while (k < l->n && l->idx[k] < i)
+		k++;
+	if ((k < l->n && l->idx[k] == i) || l->n == METRIC_LIST_MAX)
+		return -1;
+	memmove(l->idx + k + 1, l->idx + k, sizeof(l->idx[0]) * (size_t)(l->n - k));
+	l->idx[k] = (short)i;
+	l->n++;
+	return 0;
+}
+
+unsigned metric_list_skip(const struct metric_list *l)
+{
+	unsigned need = 0;
+
+	if (l->n == 0)
+		return 0;
+	for (int k = 0; k < l->n; k++)
+		need |= metric_part(&metric_table[l->idx[k]]);
+	return METRICS_ALL & ~need;
 }
 
 int metric_smooth(const char *name)

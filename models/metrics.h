@@ -119,6 +119,27 @@ struct metrics {
 void metrics_compute(const struct model_inst *mi, const struct trace *tr,
 		     const struct target_pulse *tp, struct metrics *mx);
 
+/* The parts of metrics_compute a caller may leave out (issue 24: a run
+ * computes only what its requested metrics need).  The peaks and the
+ * energy account are always computed (they are one cheap pass, and the
+ * validity checks read the balance); every other part is a pass of its
+ * own over the samples.  A part left out leaves its fields 0. */
+enum metrics_part {
+	METRICS_HIC = 1u << 0,        /* hic15, hic36 (and windows), ais3_risk */
+	METRICS_CLIP = 1u << 1,       /* occupant_a3ms_g, vehicle_a3ms_g */
+	METRICS_OLC = 1u << 2,        /* olc_g and its times */
+	METRICS_EN1317 = 1u << 3,     /* asi, thiv_kmh, thiv_t_s, phd_g */
+	METRICS_DELTA_ERR = 1u << 4,  /* delta_err_g */
+	METRICS_ALL = (1u << 5) - 1
+};
+
+/* As metrics_compute for the parts in parts only (METRICS_ALL: the
+ * same).  A field of a part computed has the same bits as
+ * metrics_compute gives it (tests/test_metric_parts.c, every model). */
+void metrics_compute_parts(const struct model_inst *mi, const struct trace *tr,
+			   const struct target_pulse *tp, unsigned parts,
+			   struct metrics *mx);
+
 /* One scalar metric of a result, from the one table in metrics.c: its
  * name (SPEC 4: the result's JSON key, a CSV column, an objective), its
  * unit ("1": a plain number or ratio), a short label and a one-line doc
@@ -147,6 +168,28 @@ double metric_value(const struct metrics *mx, const struct metric_def *d);
 extern const char *const metric_names[];
 /* Look up a named scalar metric; 0 ok, -1 unknown name. */
 int metric_get(const struct metrics *mx, const char *name, double *out);
+
+/* The metric of metric_table named name (a named metric or a time
+ * beside one), or NULL. */
+const struct metric_def *metric_find(const char *name);
+/* The part (enum metrics_part) metric d needs computed; 0 for one of
+ * the peaks or the energy account (always computed). */
+unsigned metric_part(const struct metric_def *d);
+
+/* A list of metrics asked for (a sweep's or an optimisation's
+ * "metrics"): indices into metric_table, in the table's order, each
+ * once; n 0 means every metric (the default). */
+enum { METRIC_LIST_MAX = 64 };
+struct metric_list {
+	int n;
+	short idx[METRIC_LIST_MAX];
+};
+/* Add metric_table entry i (kept in table order, once).  0, or -1 when
+ * it is already in l. */
+int metric_list_add(struct metric_list *l, int i);
+/* The metric parts (enum metrics_part) none of l's metrics needs: what
+ * a run for l may leave out (0 for the empty list: every part). */
+unsigned metric_list_skip(const struct metric_list *l);
 
 /* The smooth column of metric name (0 for an unknown name). */
 int metric_smooth(const char *name);

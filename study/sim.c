@@ -135,6 +135,7 @@ void sim_init(struct sim *r)
 	trace_init(&r->tr);
 	memset(&r->mx, 0, sizeof(r->mx));
 	r->coll = NULL;
+	r->metrics_skip = 0;
 }
 
 void sim_release(struct sim *r)
@@ -181,17 +182,18 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 			snprintf(e->field, sizeof(e->field), "load_case");
 		return -1;
 	}
-	memset(&cmx, 0, sizeof(cmx));
-	metrics_compute(&cx->cmi, &cx->ctr, &sc->target, &cmx);
+	unsigned parts = METRICS_ALL & ~r->metrics_skip;
+	/* of the composite's metrics only its energy balance is read */
+	metrics_compute_parts(&cx->cmi, &cx->ctr, &sc->target, 0, &cmx);
 	collision_side_trace(&cx->c, &cx->ctr, 0, &r->tr);
-	metrics_compute(&r->mi, &r->tr, &sc->target, &r->mx);
+	metrics_compute_parts(&r->mi, &r->tr, &sc->target, parts, &r->mx);
 	r->mx.energy_balance_error = cmx.energy_balance_error;
 	memset(&cx->pmx, 0, sizeof(cx->pmx));
 	if (partner) {
 		struct target_pulse tp;
 		target_pulse_default(lc->spec.partner_speed_kmh, &tp);
 		collision_side_trace(&cx->c, &cx->ctr, 1, &cx->ptr);
-		metrics_compute(partner, &cx->ptr, &tp, &cx->pmx);
+		metrics_compute_parts(partner, &cx->ptr, &tp, parts, &cx->pmx);
 		cx->pmx.energy_balance_error = cmx.energy_balance_error;
 	}
 	collision_summarize(&cx->c, &cx->ctr, &cx->sum);
@@ -260,7 +262,8 @@ int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
 			snprintf(e->field, sizeof(e->field), "params");
 		return -1;
 	}
-	metrics_compute(&r->mi, &r->tr, &sc->target, &r->mx);
+	metrics_compute_parts(&r->mi, &r->tr, &sc->target,
+			      METRICS_ALL & ~r->metrics_skip, &r->mx);
 	validity_check(&r->mi, &r->tr, &r->mx, &r->val);
 	return 0;
 }

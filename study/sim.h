@@ -123,6 +123,10 @@ struct sim {
 	struct metrics mx;
 	struct validity val;           /* can the run be trusted, and why not */
 	struct sim_collision *coll;    /* NULL: the rigid wall */
+	/* The metric parts (models/metrics.h, enum metrics_part) the
+	 * caller does not need: sim_run leaves them out (their fields 0).
+	 * 0 (sim_init): every metric. */
+	unsigned metrics_skip;
 };
 void sim_init(struct sim *r);
 void sim_release(struct sim *r);

@@ -89,6 +89,7 @@ static void *pool_worker(void *arg)
 	long idx;
 
 	sim_init(&r);
+	r.metrics_skip = p->sw->metrics_skip;
 	pthread_mutex_lock(&p->mu);
 	while ((idx = pool_take(p)) >= 0) {
 		pthread_mutex_unlock(&p->mu);

@@ -37,6 +37,12 @@ struct sweep {
 	int n_axes;
 	struct sweep_axis axes[SWEEP_MAX_AXES];
 	long total;         /* product of the axes' n */
+	/* "metrics" (issue 24): the metrics a point's line carries; empty
+	 * (the default): every metric and the energy account.
+	 * metrics_skip: the metric parts (enum metrics_part) none of them
+	 * needs, which the runs leave out (struct sim's metrics_skip). */
+	struct metric_list metrics;
+	unsigned metrics_skip;
 };
 
 /* Free the axes' values (not the base scenario: its model data is
