@@ -1,0 +1,159 @@
+/*
+ * Only the work that is asked (issue 24): a run that leaves metric parts
+ * out (struct sim's metrics_skip, models/metrics.h's enum metrics_part)
+ * carries every metric it computes with the same bits as a full run, for
+ * every model of the registry and for a load case against a partner
+ * (moving barrier, vehicle); a part left out leaves its fields 0.  And the
+ * "metrics" list: a sweep's canonical form, what it skips, its 400s.
+ * Tolerance: none -- the comparisons are of the bits (memcmp).
+ */
+#include <string.h>
+#include "test.h"
+#include "../api/sweep.h"
+
+static int same_bits(double a, double b)
+{
+	return memcmp(&a, &b, sizeof a) == 0;
+}
+
+/* The metrics of a run with parts skip left out against a full run's;
+ * 1 when they differ (each difference reported). */
+static int metrics_differ(const struct metrics *part, const struct metrics *full,
+			  int n_elems, unsigned skip, const char *what)
+{
+	int bad = 0;
+
+	for (const struct metric_def *d = metric_table; d->name; d++) {
+		double a = metric_value(part, d), b = metric_value(full, d);
+		if (metric_part(d) & skip ? a != 0 : !same_bits(a, b)) {
+			CHECK(0, "%s skip %u: %s %.17g, full run %.17g", what, skip,
+			      d->name, a, b);
+			bad = 1;
+		}
+	}
+	for (int k = 0; k < n_elems; k++)
+		bad |= !same_bits(part->elem[k].stored_j, full->elem[k].stored_j) ||
+		       !same_bits(part->elem[k].dissipated_j, full->elem[k].dissipated_j);
+	return bad | (part->stops_reached != full->stops_reached);
+}
+
+/* sc with parts skip left out against the full run: every metric of a
+ * part computed bit for bit, the validity the same. */
+static void compare_parts(const struct scenario *sc, const char *what)
+{
+	struct solver *s = solver_new();
+	struct sim full, part;
+	struct err e;
+
+	sim_init(&full);
+	sim_init(&part);
+	err_clear(&e);
+	int rc = sim_run(sc, s, &full, &e);
+	CHECK(rc == 0, "%s: full run: %s", what, e.msg);
+	for (unsigned skip = 0; rc == 0 && skip <= METRICS_ALL; skip++) {
+		part.metrics_skip = skip;
+		if (sim_run(sc, s, &part, &e)) {
+			CHECK(0, "%s skip %u: %s", what, skip, e.msg);
+			continue;
+		}
+		int bad = metrics_differ(&part.mx, &full.mx, sc->model->n_elems, skip, what);
+		if (sc->load_case.spec.type == COLLISION_VEHICLE && full.coll && part.coll)
+			bad |= metrics_differ(&part.coll->pmx, &full.coll->pmx,
+					      full.coll->pmi.m->n_elems, skip, what);
+		bad |= part.val.valid != full.val.valid || part.val.n != full.val.n;
+		CHECK(!bad, "%s skip %u: energy account, stops and validity as a full run",
+		      what, skip);
+	}
+	sim_release(&full);
+	sim_release(&part);
+	solver_free(s);
+}
+
+static void every_model(void)
+{
+	for (int i = 0; model_table[i]; i++) {
+		struct scenario sc;
+		scenario_init(&sc);
+		sc.model = model_table[i];
+		scenario_set(&sc, "speed_kmh", 50, NULL);
+		compare_parts(&sc, sc.model->id);
+		scenario_release(&sc);
+	}
+}
+
+/* A scenario from JSON (the load cases' fields are parsed there). */
+static void load_case(const char *text, const char *what)
+{
+	struct scenario sc;
+	struct err e;
+	json_t *j = json_loads(text, 0, NULL);
+
+	err_clear(&e);
+	int rc = scenario_from_json(j, NULL, &sc, &e);
+	CHECK(rc == 0, "%s parses: %s", what, e.msg);
+	if (rc == 0)
+		compare_parts(&sc, what);
+	scenario_release(&sc);
+	json_decref(j);
+}
+
+static void metric_list(void)
+{
+	struct sweep sw;
+	struct err e;
+	json_t *j = json_loads("{\"model\": \"bl\", \"speed_kmh\": 50, \"grid\": "
+			       "{\"speed_kmh\": [40, 50]}, \"metrics\": [\"olc_g\", \"hic15\"]}",
+			       0, NULL);
+
+	err_clear(&e);
+	CHECK(sweep_from_json(j, 100, &sw, &e) == 0, "metrics list parses: %s", e.msg);
+	CHECK(sw.metrics.n == 2 && !strcmp(metric_table[sw.metrics.idx[0]].name, "hic15"),
+	      "kept in the table's order");
+	CHECK(sw.metrics_skip == (METRICS_ALL & ~(METRICS_HIC | METRICS_OLC)),
+	      "hic15 and olc_g need HIC and OLC only (skip %u)", sw.metrics_skip);
+	json_t *c = sweep_canonical(&sw);
+	char *t = json_dump_exact(json_object_get(c, "metrics"), JSON_ENCODE_ANY);
+	CHECK(!strcmp(t, "[\"hic15\",\"olc_g\"]"), "canonical list: %s", t);
+	free(t);
+	json_decref(c);
+	sweep_release(&sw);
+
+	static const char *const bad[][2] = {
+		{"[\"hic15\", \"hic_99\"]", "metrics[1]"},
+		{"[\"hic15\", \"hic15\"]", "metrics[1]"},
+		{"[]", "metrics"},
+		{"\"hic15\"", "metrics"},
+		{"[3]", "metrics[0]"},
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		json_object_set_new(j, "metrics", json_loads(bad[i][0], JSON_DECODE_ANY, NULL));
+		err_clear(&e);
+		int rc = sweep_from_json(j, 100, &sw, &e);
+		CHECK(rc < 0 && e.status == ERR_BAD_INPUT && !strcmp(e.field, bad[i][1]),
+		      "metrics %s: 400 naming %s (got %d, field '%s': %s)", bad[i][0],
+		      bad[i][1], e.status, e.field, e.msg);
+		sweep_release(&sw);
+	}
+	/* the default: no list, nothing skipped, no key in the canonical form */
+	json_object_del(j, "metrics");
+	sweep_from_json(j, 100, &sw, &e);
+	c = sweep_canonical(&sw);
+	CHECK(sw.metrics.n == 0 && sw.metrics_skip == 0 && !json_object_get(c, "metrics"),
+	      "default: every metric, canonical form unchanged");
+	json_decref(c);
+	sweep_release(&sw);
+	json_decref(j);
+}
+
+int main(void)
+{
+	every_model();
+	load_case("{\"model\": \"eidv\", \"speed_kmh\": 50, \"load_case\": {\"type\": "
+		  "\"moving_barrier\", \"mass_kg\": 1400, \"speed_kmh\": 50, \"face\": \"mpdb\", "
+		  "\"overlap\": 0.5}}", "eidv against an MPDB trolley");
+	load_case("{\"model\": \"bl\", \"speed_kmh\": 56, \"load_case\": {\"type\": "
+		  "\"vehicle\", \"speed_kmh\": 56, \"partner\": {\"model\": \"bl\", "
+		  "\"vehicle_mass_kg\": 2400}}}", "bl head-on against a 2400 kg bl");
+	metric_list();
+	TEST_MAIN_END();
+}
