@@ -19,7 +19,7 @@ static const struct command {
 	{"calibrate", cmd_calibrate, "calibrate PROBLEM [-o OUT.json] [--pretty]   fit model parameters to published responses"},
 	{"robustness", cmd_robustness, "robustness PROBLEM [-o OUT.json] [--pretty]   scattered inputs: statistics, P(exceedance), Sobol indices"},
 	{"sensitivity", cmd_sensitivity, "sensitivity STUDY [-o OUT.json] [--pretty]   each design factor +-15 % in 5 % steps"},
-	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]] [--executor local|slurm --work-dir DIR ...]   optimisation (sqp, ga, hybrid, weighted, nsga2; slurm: a surrogate study's design points)"},
+	{"optimize", cmd_optimize, "optimize PROBLEM [--csv] [--workers N] [--pretty] [--checkpoint FILE [--resume]] [--executor local|slurm --work-dir DIR ...]   optimisation (sqp, ga, hybrid, weighted, de, nsga2; slurm: a surrogate study's design points)"},
 	{"doe", cmd_doe, "doe PROBLEM [--workers N] [--pretty] [--quiet] [--executor local|slurm --work-dir DIR [--shards N] ...]   design of experiments and response surfaces of a surrogate problem"},
 	{"export", cmd_export, "export RESULT (--lsdyna FILE | --isomme DIR)   the add-on absorbers as LS-DYNA keyword cards, or the run as an ISO-MME test"},
 	{"report", cmd_report, "report RESULT > REPORT.html   a printable HTML report of a result (file or - for stdin)"},

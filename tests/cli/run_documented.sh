@@ -67,4 +67,10 @@ for c in '0 ok' '1 failure' '2 bad input' '3 an optimisation' '130 interrupted';
 	tr '\n' ' ' <"$tmp/help.txt" | grep -q "$c" || miss="$miss '$c'"
 done
 [ -z "$miss" ] && ok "--help lists exit statuses 0/1/2/3/130" || bad "--help misses exit statuses:$miss"
+# and every row of the algorithm table (optim/algo.c) in optimize's line
+miss=""
+for a in $(sed -nE 's/^\t\{"([a-z0-9]+)", [0-9].*/\1/p' optim/algo.c); do
+	grep -E '^ *crashpulse optimize' "$tmp/help.txt" | grep -qE "[(, ]$a[,;)]" || miss="$miss $a"
+done
+[ -z "$miss" ] && ok "--help names every algorithm" || bad "--help's optimize line misses:$miss"
 finish
