@@ -23,8 +23,31 @@ static const char *const opt_keys[] = {
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
 	"speeds_kmh", "reference_point", "require_valid", "version",
-	"load_cases", "adaptive", "local_method", "schedule_smoothing", NULL,
+	"load_cases", "adaptive", "local_method", "schedule_smoothing", "metrics", NULL,
 };
+
+/* "metrics": named metrics (a point's raw outputs) only, 400 naming
+ * the entry otherwise. */
+static int parse_metric_list(json_t *v, struct opt_problem *s, struct err *e)
+{
+	if (metric_list_from_json(v, "metrics", &s->metrics, e))
+		return -1;
+	for (int k = 0; k < s->metrics.n; k++) {
+		const struct metric_def *d = &metric_table[s->metrics.idx[k]];
+		if (d->named)
+			continue;
+		for (size_t i = 0; i < json_array_size(v); i++) {
+			if (strcmp(json_string_value(json_array_get(v, i)), d->name))
+				continue;
+			char f[32];
+			snprintf(f, sizeof f, "metrics[%zu]", i);
+			return err_field(e, ERR_BAD_INPUT, f, "'%s': '%s' is a time reported "
+					 "beside a metric; an optimisation's points report "
+					 "named metrics only", f, d->name);
+		}
+	}
+	return 0;
+}
 
 static int metric_index(const char *name)
 {
@@ -634,6 +657,8 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 	if (s->adaptive && s->n_obj != 1)
 		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' takes one "
 				 "objective (got %d)", s->n_obj);
+	if (parse_metric_list(json_object_get(b, "metrics"), s, e))
+		return -1;
 	v = json_object_get(b, "require_valid");
 	if (v && !json_is_boolean(v))
 		return err_field(e, ERR_BAD_INPUT, "require_valid", "'require_valid' "

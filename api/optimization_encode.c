@@ -148,6 +148,8 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());
+	if (s->metrics.n)
+		json_object_set_new(c, "metrics", metric_list_canonical(&s->metrics));
 	return c;
 }
 
@@ -191,9 +193,11 @@ static json_t *point_json(const struct opt_problem *s,
 	if (pt->ok) {
 		json_decref(m);
 		m = json_object();
-		/* a non-finite metric is left out (json_real refuses it) */
+		/* a non-finite metric is left out (json_real refuses it);
+		 * with a "metrics" list, only what the problem reports */
 		for (int k = 0; metric_names[k]; k++)
-			json_object_set_new(m, metric_names[k], json_real(pt->raw[k]));
+			if (opt_metric_written(s, k))
+				json_object_set_new(m, metric_names[k], json_real(pt->raw[k]));
 	}
 	json_object_set_new(o, "metrics", m);
 	json_object_set_new(o, "feasible", json_boolean(pt->feasible));

@@ -37,6 +37,35 @@ void opt_problem_init(struct opt_problem *p)
 	p->require_valid = 1;
 }
 
+int opt_metric_written(const struct opt_problem *p, int k)
+{
+	if (p->metrics.n == 0)
+		return 1;
+	for (int i = 0; i < p->n_obj; i++)
+		if (p->obj_metric[i] == k)
+			return 1;
+	for (int j = 0; j < p->n_con; j++)
+		if (p->con_metric[j] == k)
+			return 1;
+	int t = (int)(metric_find(metric_names[k]) - metric_table);
+	for (int i = 0; i < p->metrics.n; i++)
+		if (p->metrics.idx[i] == t)
+			return 1;
+	return 0;
+}
+
+unsigned opt_metrics_skip(const struct opt_problem *p)
+{
+	unsigned need = 0;
+
+	if (p->metrics.n == 0)
+		return 0;
+	for (int k = 0; metric_names[k]; k++)
+		if (opt_metric_written(p, k))
+			need |= metric_part(metric_find(metric_names[k]));
+	return METRICS_ALL & ~need;
+}
+
 int opt_sign(const struct opt_problem *p, int i)
 {
 	return (p->obj_max[i] ? -1 : 1) * (p->anti ? -1 : 1);
@@ -108,10 +137,12 @@ struct bind_thread {
 
 static void *bind_tctx_new(void *ud)
 {
+	const struct bind *b = ud;
 	struct bind_thread *t = xmalloc(sizeof(*t));
-	(void)ud;
 	t->solver = solver_new();
 	sim_init(&t->sim);
+	/* only the metric parts the points report (issue 24) */
+	t->sim.metrics_skip = b ? opt_metrics_skip(b->s) : 0;
 	return t;
 }
 
@@ -512,12 +543,13 @@ static int objective_at(const struct opt_problem *q, const double *x,
 	struct bind b;
 	struct optim_problem p;
 	double raw[OPTIM_MAX_RAW];
-	struct bind_thread *t = bind_tctx_new(NULL);
+	struct bind_thread *t;
 	int rc;
 
 	b.s = q;
 	memcpy(&b.sc, &q->base, sizeof(b.sc));
 	bind_problem(q, &b, &p);
+	t = bind_tctx_new(&b);
 	rc = bind_eval(&b, t, x, raw);
 	bind_tctx_free(NULL, t);
 	*out = raw[p.obj_raw[0]];

@@ -63,6 +63,11 @@ struct opt_problem {
 	int require_valid;                /* 1 (default): a run that is not
 					   * valid (models/validity.h) violates
 					   * an implicit constraint */
+	/* "metrics" (issue 24): the metrics each point reports besides its
+	 * objectives and constraints (named metrics only); empty (the
+	 * default): every metric.  The runs compute only the metric parts
+	 * these need (opt_metrics_skip). */
+	struct metric_list metrics;
 	int hv_exact_max;                 /* exact hypervolume up to this many
 					   * objectives, Monte Carlo beyond; 0:
 					   * always exact (set from api/budget.h,
@@ -72,6 +77,13 @@ struct opt_problem {
 /* Zeroes p, sets the scenario's defaults (scenario_init) and
  * require_valid 1. */
 void opt_problem_init(struct opt_problem *p);
+/* Whether a point of p reports named metric k (an index into
+ * metric_names): always without a "metrics" list, else when k is listed,
+ * an objective or a constraint. */
+int opt_metric_written(const struct opt_problem *p, int k);
+/* The metric parts (models/metrics.h) none of the metrics a point of p
+ * reports needs: what its runs leave out (0 without a "metrics" list). */
+unsigned opt_metrics_skip(const struct opt_problem *p);
 /* Planned evaluations of the whole problem (every speed). */
 long opt_problem_cost(const struct opt_problem *p);
 /* The sign the optimiser minimises objective i with: -1 for a maximised
