@@ -104,12 +104,63 @@ static int numfmt_round(const char *d17, int p, char *r, int *x)
 	return 1;
 }
 
+/* Exact powers of ten (every one up to 1e22 is a double). */
+static const double p10[] = {
+	1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12,
+	1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+};
+
+/* The fast path for a value with at most 15 significant digits, no
+ * printf: if some 15-digit decimal N 10^-s reads back to v, it is
+ * %.15g's (15-digit decimals are more than two half-ulps apart, so at
+ * most one lies within v's rounding interval, and the correctly rounded
+ * one is the nearest).  It reads back when N / 10^s (or N 10^-s) is v:
+ * N < 2^53 and 10^s are exact, so that one IEEE operation is the
+ * correctly rounded value strtod gives for the text (Clinger's fast
+ * path).  Returns the length, or 0 when the value needs more digits or
+ * lies outside 1e-5 .. 1e15 (then the printf path decides). */
+static int numfmt_short(char *out, int neg, double a)
+{
+	int x = (int)floor(log10(a));
+
+	if (x < -5 || x > 15)
+		return 0;
+	if (a < p10[x < 0 ? 0 : x] / (x < 0 ? p10[-x] : 1))
+		x--;            /* log10 rounded up across a power of ten */
+	else if (x + 1 <= 22 && x + 1 >= 0 && a >= p10[x + 1])
+		x++;
+	int s = 14 - x;
+	if (s < -22 || s > 22)
+		return 0;
+	double scaled = s >= 0 ? a * p10[s] : a / p10[-s];
+	double n0 = nearbyint(scaled);
+	for (int d = 0; d < 3; d++) {
+		double nn = n0 + (d == 0 ? 0 : d == 1 ? -1 : 1);
+		if (!(nn >= 1e14 && nn < 1e15))
+			continue;
+		double back = s >= 0 ? nn / p10[s] : nn * p10[-s];
+		if (back != a)
+			continue;
+		char dg[16];
+		long long q = (long long)nn;
+		for (int i = 14; i >= 0; i--) {
+			dg[i] = (char)('0' + q % 10);
+			q /= 10;
+		}
+		return numfmt_layout(out, neg, dg, 15, x);
+	}
+	return 0;
+}
+
 int fmt_double_exact(char *out, size_t n, double v)
 {
 	char e[40], d17[17], r[17];
 
 	if (!isfinite(v) || v == 0 || n < 32)
 		return numfmt_loop(out, n, v);
+	int len = numfmt_short(out, v < 0, fabs(v));
+	if (len > 0)
+		return len;
 	/* d.dddddddddddddddde[+-]XX: 17 significant digits */
 	snprintf(e, sizeof e, "%.16e", v);
 	int neg = e[0] == '-';

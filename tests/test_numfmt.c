@@ -4,8 +4,9 @@
  * loop (the shortest of %.15g, %.16g, %.17g that reads back): half a million
  * random bit patterns (seeded), as many results of decimal arithmetic (where
  * 15 and 16 digits win and double rounding hides), rounding carries
- * (9.99...), both exponent-form boundaries, subnormals and the
- * non-finite values.
+ * (9.99...), both exponent-form boundaries, subnormals, the
+ * non-finite values, and short decimals (1 to 15 digits, the path that
+ * needs no printf) with their neighbours.
  */
 #include <stdint.h>
 #include <string.h>
@@ -72,6 +73,25 @@ int main(void)
 		s ^= s << 17;
 		double v = (double)(s % 1000000007u) / 1000.0 * pow(10, (int)(s >> 58) - 32);
 		same(v);
+	}
+	/* the short path (at most 15 digits, 1e-6 .. 1e16: numfmt_short):
+	 * decimals of 1 to 15 random digits read with strtod, as a
+	 * canonical scenario's parameters are, and their neighbours, which
+	 * need 16 or 17 digits and so must leave the short path */
+	for (int i = 0; i < 300000; i++, tried += 3) {
+		char txt[48];
+		s ^= s << 13;
+		s ^= s >> 7;
+		s ^= s << 17;
+		int digits = 1 + (int)(s % 15), ex = (int)((s >> 8) % 24) - 7;
+		long long m = (long long)((s >> 16) % 1000000000000000ull);
+		while (m >= 1 && m >= (long long)pow(10, digits))
+			m /= 10;
+		snprintf(txt, sizeof txt, "%s%llde%d", s >> 63 ? "-" : "", m + 1, ex - digits);
+		double v = strtod(txt, NULL);
+		same(v);
+		same(nextafter(v, INFINITY));
+		same(nextafter(v, -INFINITY));
 	}
 	same(0.0);
 	same(-0.0);
