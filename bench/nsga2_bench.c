@@ -8,7 +8,9 @@
  * DEAP's.  A benchmark: it never fails the suite.
  *
  * Usage: nsga2_bench [--speed 50] [--pop 100] [--gen 100] [--threads 1,2]
- *                    [--seed 1]
+ *                    [--seed 1] [--metrics NAME,...]
+ * --metrics: the problem's "metrics" list (issue 24: the runs compute only
+ * what the objectives, constraints and these need; the same front).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,7 +22,7 @@ int main(int argc, char **argv)
 {
 	double speed = 50;
 	int pop = 100, gen = 100, seed = 1;
-	const char *threads = "1,2";
+	const char *threads = "1,2", *metrics = NULL;
 	char body[1024];
 
 	for (int i = 1; i + 1 < argc; i += 2) {
@@ -34,6 +36,8 @@ int main(int argc, char **argv)
 			seed = atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--threads"))
 			threads = argv[i + 1];
+		else if (!strcmp(argv[i], "--metrics"))
+			metrics = argv[i + 1];
 	}
 	snprintf(body, sizeof(body),
 		 "{\"model\": \"eidv\", \"speed_kmh\": %g, \"algorithm\": \"nsga2\", "
@@ -47,6 +51,14 @@ int main(int argc, char **argv)
 		 seed);
 	json_t *b = json_loads(body, 0, NULL);
 	struct err e;
+	if (metrics) {
+		json_t *l = json_array();
+		char buf[512];
+		snprintf(buf, sizeof buf, "%s", metrics);
+		for (char *sv, *tok = strtok_r(buf, ",", &sv); tok; tok = strtok_r(NULL, ",", &sv))
+			json_array_append_new(l, json_string(tok));
+		json_object_set_new(b, "metrics", l);
+	}
 	json_t *canon = job_kind_optimization.validate(b, &e);
 	if (!canon) {
 		fprintf(stderr, "nsga2_bench: %s\n", e.msg);

@@ -6,7 +6,10 @@
 # of the same problem (bench/optim_deap.py, checked against ours to ~1e-6)
 # with the same budget on 2 processes, in the same run.  Prints wall times,
 # the time ratio and both fronts' hypervolume against the same reference
-# point (350, 0.55).  Targets: < 2 s on 2 cores, hypervolume >= DEAP's.
+# point (350, 0.55).  Targets: < 1.5 s on 2 cores (issue 24), hypervolume
+# >= DEAP's.  Also the same problem with "metrics": ["hic15"] (issue 24:
+# its runs compute only HIC and the always-computed peaks; the same
+# front) on 2 threads.
 # Never fails.
 #   OPTIM_BENCH_POP (100)  OPTIM_BENCH_GEN (100)  OPTIM_BENCH_SPEED (50)
 #   OPTIM_BENCH_DEAP (1; 0 skips the peer, which takes minutes)
@@ -31,6 +34,8 @@ fi
 "$BUILD/bench/nsga2_bench" --speed "$SPEED" --pop "$POP" --gen "$GEN" \
 	--threads 1,2 >"$tmp/ours.jsonl" 2>"$tmp/ours.err" ||
 	echo "optim: nsga2_bench failed: $(tail -n 3 "$tmp/ours.err")"
+"$BUILD/bench/nsga2_bench" --speed "$SPEED" --pop "$POP" --gen "$GEN" \
+	--threads 2 --metrics hic15 >"$tmp/ours_m.jsonl" 2>>"$tmp/ours.err" || :
 deap_ok=0
 if [ -n "${OPTIM_BENCH_DEAP_JSON:-}" ] && [ -s "$OPTIM_BENCH_DEAP_JSON" ]; then
 	cp "$OPTIM_BENCH_DEAP_JSON" "$tmp/deap.json" && deap_ok=1
@@ -44,9 +49,13 @@ else
 fi
 [ $deap_ok = 1 ] || : >"$tmp/deap.json"
 [ $deap_ok = 1 ] && [ -n "${OPTIM_BENCH_DEAP_SAVE:-}" ] && cp "$tmp/deap.json" "$OPTIM_BENCH_DEAP_SAVE"
-$PY - "$tmp/ours.jsonl" "$tmp/deap.json" <<'PY' || echo "optim: could not summarise"
+$PY - "$tmp/ours.jsonl" "$tmp/deap.json" "$tmp/ours_m.jsonl" <<'PY' || echo "optim: could not summarise"
 import json, sys
 ours = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+try:
+    lim = [json.loads(l) for l in open(sys.argv[3]) if l.strip()]
+except Exception:
+    lim = []
 try:
     deap = json.load(open(sys.argv[2]))
 except Exception:
@@ -61,8 +70,14 @@ for t in sorted(by):
 if 1 in by and 2 in by:
     print("speed-up 1 -> 2 threads: %.2fx" % (by[1]["wall_s"] / by[2]["wall_s"]))
 if 2 in by:
-    print("target < 2 s on 2 cores: %s (%.2f s)" % (
-        "met" if by[2]["wall_s"] < 2 else "NOT met", by[2]["wall_s"]))
+    print("target < 1.5 s on 2 cores: %s (%.2f s)" % (
+        "met" if by[2]["wall_s"] < 1.5 else "NOT met", by[2]["wall_s"]))
+for r in lim:
+    same = 2 in by and r["front"] == by[2]["front"]
+    print("crashpulse nsga2  2 threads, \"metrics\": [\"hic15\"]  %7.2f s  %6d evaluations  "
+          "hypervolume %.4f  front %s  (target < 1.5 s: %s)" % (
+              r["wall_s"], r["evaluations"], r["hypervolume"],
+              "the same" if same else "DIFFERS", "met" if r["wall_s"] < 1.5 else "NOT met"))
 if deap:
     print("%s  %d processes  %7.2f s  %6d evaluations  %3d front points  "
           "hypervolume %.4f" % (deap["peer"], deap["workers"], deap["wall_s"],

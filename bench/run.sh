@@ -7,6 +7,7 @@ B=${BUILD:-build}
 SECS=${BENCH_SECONDS:-5}
 CORES=$(nproc)
 echo "== crashpulse benchmarks ($(date -u +%FT%TZ), $CORES cores, $(uname -m)) =="
+echo "machine load at the start: $(uptime | sed 's/.*load average/load average/')"
 echo
 echo "-- simulations/s (full run: default integrator, 10 kHz sampling, every metric) --"
 res=$(mktemp)
@@ -40,6 +41,23 @@ else
 	echo "peer unavailable: $floor"
 fi
 echo
+echo "-- bl through \`crashpulse sweep --workers 1\` (JSON Lines written to a file), against the numba floor above --"
+# issue 24: the whole path -- grid, run, metrics, validity, the streamed
+# line -- per run; the default (every metric) and a "metrics" list that
+# needs no HIC and no pulse criterion (the runs leave them out)
+spec=$(mktemp) out=$(mktemp)
+for lim in "" ', "metrics": ["max_deformation_m", "peak_vehicle_decel_g"]'; do
+	printf '{"model":"bl","speed_kmh":56,"grid":{"speed_kmh":{"from":30,"to":70,"step":0.002}}%s}\n' "$lim" >"$spec"
+	n=20001
+	t=$( { TIMEFORMAT='%R %U %S'; time "$B"/crashpulse sweep "$spec" --workers 1 -o "$out" >/dev/null 2>&1; } 2>&1 )
+	awk -v t="$t" -v n="$n" -v f="${fl:-0}" -v fc="${flc:-0}" -v l="${lim:+metrics list}" 'BEGIN{
+		split(t, a, " "); w = a[1] * 1e6 / n; c = (a[2] + a[3]) * 1e6 / n;
+		printf "bl sweep --workers 1 (%s): %d runs, %.1f us per run wall, %.1f CPU", l ? l : "every metric", n, w, c
+		if (f > 0) printf "; / numba floor = %.2f wall, %.2f CPU (target <= 2)", w / f, c / fc
+		printf "\n" }'
+done
+rm -f "$spec" "$out"
+echo
 echo "-- peer: the same bl model in SciPy solve_ivp (rtol 1e-6, 10 kHz t_eval, same HIC) --"
 if peer=$(/usr/bin/python3 bench/peer_scipy_bl.py "$SECS" 2>&1); then
 	echo "$peer"
@@ -59,6 +77,7 @@ start=$(date +%s.%N)
 "$B"/crashpulse sweep "$spec" --workers "$CORES" >/dev/null 2>&1
 end=$(date +%s.%N)
 awk -v s="$start" -v e="$end" 'BEGIN{printf "damping study: 117649 runs in %.1f s (%.0f runs/s; target < 12 s)\n", e-s, 117649/(e-s)}'
+echo "machine load after the damping study: $(uptime | sed 's/.*load average/load average/')"
 rm -f "$spec" "$res"
 for extra in bench/http.sh bench/optim.sh bench/optim_quality.sh bench/kamal.sh bench/slurm.sh bench/surface.sh; do
 	if [ -x "$extra" ]; then echo; BUILD="$B" "$extra" || echo "($extra did not complete)"; fi
