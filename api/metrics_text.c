@@ -6,7 +6,6 @@
  * metrics_encode_list builds, without the tree: keys in strcmp order,
  * numbers in the one format (json_put_real).
  */
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,12 +64,9 @@ json_t *metrics_encode_list(const struct model_inst *mi, const struct metrics *m
 
 /* ---- the streaming writer ---- */
 
-/* The keys of metrics_encode's object in strcmp order: the metric
- * table's names and the two objects after them (index -1 energy_j, -2
- * stops_reached).  Built once. */
+/* The keys of metrics_encode's object: the metric table's names and the
+ * two objects after them (index -1 energy_j, -2 stops_reached). */
 enum { KEY_ENERGY = -1, KEY_STOPS = -2, MAX_KEYS = METRIC_LIST_MAX + 2 };
-static int key_order[MAX_KEYS], n_keys;
-static pthread_once_t key_once = PTHREAD_ONCE_INIT;
 
 static const char *key_name(int k)
 {
@@ -78,18 +74,34 @@ static const char *key_name(int k)
 		: metric_table[k].name;
 }
 
-static int key_cmp(const void *a, const void *b)
+/* The keys a line writes (l's metrics, or every key for the empty
+ * list) in strcmp order into ord, by insertion (a few dozen keys: less
+ * than a percent of a line, and no state shared between threads).
+ * Returns how many. */
+static int key_order(const struct metric_list *l, int *ord)
 {
-	return strcmp(key_name(*(const int *)a), key_name(*(const int *)b));
-}
+	int n = 0, cand[MAX_KEYS], nc = 0;
 
-static void key_build(void)
-{
-	for (int i = 0; metric_table[i].name && n_keys < METRIC_LIST_MAX; i++)
-		key_order[n_keys++] = i;
-	key_order[n_keys++] = KEY_ENERGY;
-	key_order[n_keys++] = KEY_STOPS;
-	qsort(key_order, (size_t)n_keys, sizeof(int), key_cmp);
+	if (l->n) {
+		for (int k = 0; k < l->n; k++)
+			cand[nc++] = l->idx[k];
+	} else {
+		for (int i = 0; metric_table[i].name && nc < METRIC_LIST_MAX; i++)
+			cand[nc++] = i;
+		cand[nc++] = KEY_ENERGY;
+		cand[nc++] = KEY_STOPS;
+	}
+	for (int c = 0; c < nc; c++) {
+		const char *name = key_name(cand[c]);
+		int k = n;
+		while (k > 0 && strcmp(key_name(ord[k - 1]), name) > 0) {
+			ord[k] = ord[k - 1];
+			k--;
+		}
+		ord[k] = cand[c];
+		n++;
+	}
+	return n;
 }
 
 static void put_key(struct strbuf *b, const char *key)
@@ -175,20 +187,13 @@ static void write_stops(struct strbuf *b, const struct model_inst *mi,
 void metrics_write(struct strbuf *b, const struct model_inst *mi,
 		   const struct metrics *mx, const struct metric_list *l)
 {
-	unsigned char in[METRIC_LIST_MAX] = {0};
-	int first = 1;
+	int ord[MAX_KEYS], n = key_order(l, ord);
 
-	pthread_once(&key_once, key_build);
-	for (int k = 0; k < l->n; k++)
-		in[l->idx[k]] = 1;
 	strbuf_addch(b, '{');
-	for (int j = 0; j < n_keys; j++) {
-		int k = key_order[j];
-		if (l->n && (k < 0 || !in[k]))
-			continue;
-		if (!first)
+	for (int j = 0; j < n; j++) {
+		int k = ord[j];
+		if (j)
 			strbuf_addch(b, ',');
-		first = 0;
 		put_key(b, key_name(k));
 		if (k == KEY_ENERGY)
 			write_energy(b, mi, mx);
