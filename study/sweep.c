@@ -57,17 +57,17 @@ struct pool {
 	pthread_cond_t done_cv, room_cv;
 };
 
-static void *run_point(const struct pool *p, long idx, struct solver *s,
-		       struct sim *r)
+static void *run_point(const struct sweep *sw, const struct sweep_sink *sink,
+		       long idx, struct solver *s, struct sim *r)
 {
 	struct scenario sc;
 	struct err e;
 
 	err_clear(&e);
-	sweep_point(p->sw, idx, &sc);
+	sweep_point(sw, idx, &sc);
 	if (sim_run(&sc, s, r, &e))
-		return p->sink->encode(p->sw, idx, &sc, NULL, &e);
-	return p->sink->encode(p->sw, idx, &sc, r, &e);
+		return sink->encode(sw, idx, &sc, NULL, &e);
+	return sink->encode(sw, idx, &sc, r, &e);
 }
 
 /* The next index to run, or -1 when there is none (called locked). */
@@ -93,7 +93,7 @@ static void *pool_worker(void *arg)
 	pthread_mutex_lock(&p->mu);
 	while ((idx = pool_take(p)) >= 0) {
 		pthread_mutex_unlock(&p->mu);
-		void *item = run_point(p, idx, s, &r);
+		void *item = run_point(p->sw, p->sink, idx, s, &r);
 		pthread_mutex_lock(&p->mu);
 		p->slot[idx % SWEEP_WINDOW] = item;
 		pthread_cond_broadcast(&p->done_cv);
@@ -179,6 +179,36 @@ static long pool_emit(struct pool *p, const struct study_ctx *ctx, long start)
 	return count;
 }
 
+/* One worker: the points run on the calling thread, each emitted as it
+ * is done -- the same items in the same order as the pool gives, without
+ * a thread to hand each point over (two context switches a point,
+ * measured as several per cent of a --workers 1 sweep).  Cancellation is
+ * polled before each point, as often as the pool polls it.  Returns the
+ * count emitted. */
+static long run_inline(const struct sweep *sw, const struct sweep_sink *sink,
+		       const struct study_ctx *ctx, long start, long end)
+{
+	struct solver *s = solver_new();
+	struct sim r;
+	double t0 = clock_mono_s();
+	long count = 0;
+
+	sim_init(&r);
+	r.metrics_skip = sw->metrics_skip;
+	for (long idx = start; idx < end && !study_cancelled(ctx); idx++) {
+		void *item = run_point(sw, sink, idx, s, &r);
+		int halt = sink->emit(sink->ud, idx, item);
+		free(item);
+		count++;
+		report(ctx, start, idx + 1, end, t0);
+		if (halt)
+			break;
+	}
+	sim_release(&r);
+	solver_free(s);
+	return count;
+}
+
 void sweep_shard_range(long total, int k, int n, long *start, long *end)
 {
 	assert(n >= 1 && k >= 0 && k < n);
@@ -197,11 +227,19 @@ int sweep_run_range(const struct sweep *sw, long start, long end,
 		    const struct sweep_sink *sink, const struct study_ctx *ctx,
 		    long *emitted, struct err *e)
 {
-	struct pool *p = xcalloc(1, sizeof(*p));
 	pthread_t th[SWEEP_MAX_WORKERS];
 	int nth = ctx->workers < 1 ? 1 : ctx->workers > SWEEP_MAX_WORKERS
 		  ? SWEEP_MAX_WORKERS : ctx->workers;
 
+	assert(start >= 0 && start <= end && end <= sw->total);
+	if (nth == 1) {
+		*emitted = run_inline(sw, sink, ctx, start, end);
+		if (start + *emitted < end)
+			return err_set(e, ERR_CANCELLED, "sweep cancelled after %ld of %ld runs",
+				       start + *emitted, end);
+		return 0;
+	}
+	struct pool *p = xcalloc(1, sizeof(*p));
 	p->sw = sw;
 	p->sink = sink;
 	p->next = p->emitted = start;

@@ -147,6 +147,18 @@ static void test_stops(const struct sweep *sw)
 		prefix = prefix && s.idx[i] == i;
 	CHECK(prefix && s.n == n, "a cancelled run emits a prefix of the grid");
 	seen_release(&s);
+	/* one worker runs the points on the calling thread: the same stops */
+	seen_init(&s);
+	s.stop_at = 1;
+	CHECK(run(sw, 0, 1, &s, &n, &e) == -1 && e.status == ERR_CANCELLED && n == 2,
+	      "1 worker: emit stops after index 1: status %d, %ld emitted", e.status, n);
+	seen_release(&s);
+	seen_init(&s);
+	s.cancel_after = 3;
+	CHECK(run(sw, 0, 1, &s, &n, &e) == -1 && e.status == ERR_CANCELLED && n == 3 &&
+	      s.idx[2] == 2, "1 worker: cancelled after 3 points: status %d, %ld emitted",
+	      e.status, n);
+	seen_release(&s);
 }
 
 int main(void)
