@@ -908,12 +908,30 @@ json_t *scenario_canonical(const struct scenario *sc)
 	return o;
 }
 
+char *scenario_canonical_text(const struct scenario *sc)
+{
+	json_t *c = scenario_canonical(sc);
+	char *text = json_dump_exact(c, 0);
+
+	json_decref(c);
+	return text;
+}
+
 void scenario_id(const struct scenario *sc, char hex[65])
 {
 	struct sha256_ctx ctx;
 	uint8_t digest[SHA256_DIGEST_SIZE];
-	json_t *c = scenario_canonical(sc);
-	char *text = json_dump_exact(c, 0);
+	struct strbuf sb;
+	char *text;
+
+	/* the text without a tree when the scenario is a plain one */
+	strbuf_init(&sb, 1024);
+	if (scenario_canonical_write(&sb, sc) == 0) {
+		text = strbuf_detach(&sb, NULL);
+	} else {
+		strbuf_release(&sb);
+		text = scenario_canonical_text(sc);
+	}
 
 	sha256_init(&ctx);
 	sha256_update(&ctx, strlen(CRASHPULSE_VERSION), (const uint8_t *)CRASHPULSE_VERSION);
@@ -928,8 +946,11 @@ void scenario_id(const struct scenario *sc, char hex[65])
 	}
 	sha256_update(&ctx, strlen(text), (const uint8_t *)text);
 	sha256_digest(&ctx, SHA256_DIGEST_SIZE, digest);
-	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
-		snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+	static const char xd[] = "0123456789abcdef";
+	for (int i = 0; i < SHA256_DIGEST_SIZE; i++) {
+		hex[2 * i] = xd[digest[i] >> 4];
+		hex[2 * i + 1] = xd[digest[i] & 15];
+	}
+	hex[64] = 0;
 	free(text);
-	json_decref(c);
 }

@@ -68,6 +68,14 @@ const struct test_source *scenario_test_source(void);
 /* The canonical scenario: every field with defaults filled (all
  * parameters and design factors), new reference. */
 json_t *scenario_canonical(const struct scenario *sc);
+/* The text json_dump_exact gives for scenario_canonical(sc), written
+ * straight into b without the tree (api/scenario_text.c): 0, or -1 with
+ * nothing written for a scenario with model data, a plastic structure or
+ * a load case (their canonical parts are the tree's). */
+int scenario_canonical_write(struct strbuf *b, const struct scenario *sc);
+/* The same text by the tree (scenario_canonical, json_dump_exact):
+ * what scenario_id hashes when the writer declines; malloc'd. */
+char *scenario_canonical_text(const struct scenario *sc);
 /* Hex SHA-256 of version, model version and the canonical text. */
 void scenario_id(const struct scenario *sc, char hex[65]);
 

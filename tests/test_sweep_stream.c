@@ -5,7 +5,10 @@
  * (sweep_line dumped with json_dump_exact, the path every line took
  * before): checked here over a sweep of every model of the registry
  * (speed, vehicle mass, a design factor, a parameter), over load cases,
- * with a "metrics" list, and for a failed run's line.
+ * with a "metrics" list, and for a failed run's line.  And the canonical
+ * text a line's id hashes (api/scenario_text.c, no tree) against
+ * scenario_canonical's tree, over every model and the scenario fields
+ * that change it; the writer declines what it leaves to the tree.
  */
 #include <string.h>
 #include "test.h"
@@ -112,8 +115,65 @@ static void failed_line(void)
 	json_decref(spec);
 }
 
+/* The writer's canonical text against the tree's for the scenario
+ * text (a JSON scenario); want_tree: the writer must decline. */
+static void canonical(const char *text, int want_tree, const char *what)
+{
+	struct scenario sc;
+	struct err e;
+	struct strbuf b = STRBUF_INIT;
+	json_t *j = json_loads(text, 0, NULL);
+
+	err_clear(&e);
+	if (scenario_from_json(j, NULL, &sc, &e)) {
+		CHECK(0, "%s parses: %s", what, e.msg);
+		json_decref(j);
+		return;
+	}
+	char *tree = scenario_canonical_text(&sc);
+	int rc = scenario_canonical_write(&b, &sc);
+	if (want_tree)
+		CHECK(rc < 0 && b.len == 0, "%s: left to the tree", what);
+	else
+		CHECK(rc == 0 && !strcmp(b.buf, tree), "%s:\n  writer %s\n  tree   %s", what,
+		      b.buf, tree);
+	free(tree);
+	strbuf_release(&b);
+	scenario_release(&sc);
+	json_decref(j);
+}
+
+static void canonical_every_model(void)
+{
+	static const char *const extra[] = {
+		"", ", \"scale_with_mass\": false, \"vehicle_mass_kg\": 1800",
+		", \"solver\": {\"integrator\": \"cvode\"}, \"pulse\": true",
+		", \"end_time_s\": 0.15, \"sample_rate_hz\": 20000, \"vehicle_mass_kg\": 950.5",
+		", \"target\": {\"name\": \"a \\\"mine\\\"\", \"points\": [[0, 0], [0.01, 30.25], "
+		"[0.05, 0]], \"phases_s\": [0, 0.02, 0.05]}",
+	};
+	for (int i = 0; model_table[i]; i++) {
+		const struct model *m = model_table[i];
+		for (size_t k = 0; k < sizeof extra / sizeof extra[0]; k++) {
+			char text[1024], what[96];
+			const struct model_param *p = &m->params[0];
+			snprintf(text, sizeof text, "{\"model\": \"%s\", \"speed_kmh\": 47.3, "
+				 "\"params\": {\"%s\": %.17g}%s}", m->id, p->name,
+				 p->min + 0.37 * (p->max - p->min), extra[k]);
+			snprintf(what, sizeof what, "%s, variant %zu", m->id, k);
+			canonical(text, 0, what);
+		}
+	}
+	canonical("{\"model\": \"eidv\", \"speed_kmh\": 50, \"load_case\": {\"type\": "
+		  "\"moving_barrier\", \"mass_kg\": 1400, \"face\": \"mpdb\"}}", 1,
+		  "a load case");
+	canonical("{\"model\": \"bl\", \"speed_kmh\": 50, \"structure\": "
+		  "{\"unloading\": \"plastic\"}}", 1, "a plastic structure");
+}
+
 int main(void)
 {
+	canonical_every_model();
 	every_model();
 	load_cases();
 	failed_line();
