@@ -79,7 +79,9 @@ end=$(date +%s.%N)
 awk -v s="$start" -v e="$end" 'BEGIN{printf "damping study: 117649 runs in %.1f s (%.0f runs/s; target < 12 s)\n", e-s, 117649/(e-s)}'
 echo "machine load after the damping study: $(uptime | sed 's/.*load average/load average/')"
 rm -f "$spec" "$res"
-for extra in bench/http.sh bench/optim.sh bench/optim_quality.sh bench/kamal.sh bench/slurm.sh bench/surface.sh; do
+# BENCH_EXTRAS: the further benchmarks to run (default all of them; e.g.
+# BENCH_EXTRAS=bench/optim.sh for the issue-24 figures alone)
+for extra in ${BENCH_EXTRAS-bench/http.sh bench/optim.sh bench/optim_quality.sh bench/kamal.sh bench/slurm.sh bench/surface.sh}; do
 	if [ -x "$extra" ]; then echo; BUILD="$B" "$extra" || echo "($extra did not complete)"; fi
 done
 exit 0
