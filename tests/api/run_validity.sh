@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Validity (require_valid, the valid column) through the daemon over real HTTP on loopback
+# Validity (require_valid, the valid column) and a sweep job's "metrics" through the daemon over real HTTP on loopback
 # (tests/api/test_validity.py).
 set -u
 cd "$(dirname "$0")"

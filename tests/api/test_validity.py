@@ -5,6 +5,7 @@ a sweep's CSV.
 The real daemon on a free loopback port with a temporary database
 (daemon.py).  Ends with "N passed, N failed"."""
 
+import json
 import sys
 
 import daemon
@@ -40,5 +41,27 @@ def test_sweep_csv(d):
           "a sweep's CSV has a valid column: 30 ms unfinished, 200 ms valid (%s)" % vals)
 
 
+def test_sweep_metrics(d):
+    # issue 24: "metrics" limits a sweep job's rows (JSON Lines and CSV) to
+    # the listed metrics; an unknown name is a 400 naming it
+    body = {"model": "bl", "speed_kmh": 50, "grid": {"speed_kmh": [40, 56]},
+            "metrics": ["max_deformation_m", "hic15"]}
+    st, j = run_job(d, "/api/v1/sweeps", body)
+    st1, h, data = d.req("GET", "/api/v1/jobs/%s/result.jsonl" % j["id"])
+    rows = [json.loads(l) for l in data.decode().splitlines()]
+    check(st1 == 200 and len(rows) == 2 and all(
+        sorted(r["metrics"]) == ["hic15", "max_deformation_m"] and "valid" in r for r in rows),
+        "a sweep job's rows carry the listed metrics only (%s)" % [sorted(r["metrics"]) for r in rows])
+    check(j["problem"].get("metrics") == ["hic15", "max_deformation_m"],
+          "the canonical problem lists them in the table's order (%s)" % j["problem"].get("metrics"))
+    st2, h, data = d.req("GET", "/api/v1/jobs/%s/result.csv" % j["id"])
+    head = data.decode().splitlines()[0].split(",")
+    check(st2 == 200 and "metrics.hic15" in head and "metrics.olc_g" not in head,
+          "and so do its CSV columns (%s)" % head)
+    st, h, e = post(d, "/api/v1/sweeps", dict(body, metrics=["hic15", "hic99"]))
+    check(is_problem(st, h, e, 400, "metrics[1]"), "an unknown metric: 400 naming metrics[1] (%s)" % st)
+
+
 if __name__ == "__main__":
-    sys.exit(daemon.run("validity", (test_require_valid, test_sweep_csv), "--quiet"))
+    sys.exit(daemon.run("validity", (test_require_valid, test_sweep_csv, test_sweep_metrics),
+                        "--quiet"))
