@@ -231,7 +231,8 @@ static const char *const doc[] = {
 "     'label': {'type': 'string'}, 'doc': {'type': 'string'},"
 "     'objective': {'type': 'boolean', 'description': 'An optimisation may minimise, maximise or constrain it'}}},",
 "   'JobProblem': {'type': 'object', 'description': 'A scenario plus the fields of the job kind (SPEC 6). Optimisations, surrogate studies and calibrations take require_valid (boolean, default true): a run that is not valid is then an infeasible design or a rejected calibration point', 'additionalProperties': true,"
-"    'properties': {'require_valid': {'type': 'boolean', 'default': true}}},"
+"    'properties': {'require_valid': {'type': 'boolean', 'default': true},"
+"     'metrics': {'type': 'array', 'items': {'type': 'string'}, 'minItems': 1, 'description': 'Sweeps and optimisations: the metrics each row or point reports (names of the metric table, each once; an optimisation adds its objectives and constraints); the runs compute only what these need. Default: every metric'}}},"
 "   'JobStatus': {'type': 'string', 'enum': ['queued', 'running', 'done', 'failed', 'cancelled']},"
 "   'JobProgress': {'type': ['object', 'null'], 'properties': {'done': {'type': 'integer'}, 'planned': {'type': 'integer'},"
 "     'generation': {'type': 'integer'}, 'elapsed_s': {'type': 'number'}, 'eta_s': {'type': ['number', 'null']}, 'snapshot': {}}},"
