@@ -180,8 +180,10 @@ json_t *optimization_point_scenario(const struct opt_problem *s,
 
 /* {design, metrics (null for a failed point), feasible, valid} and, at a
  * known speed (not NAN), the point's canonical scenario. */
-static json_t *point_json(const struct opt_problem *s,
-			  const struct algo_point *pt, double speed)
+/* point_json of a progress snapshot (searching 1: only the metrics the
+ * search computes, opt_metric_searched) or of a result (0). */
+static json_t *point_json_as(const struct opt_problem *s, const struct algo_point *pt,
+			     double speed, int searching)
 {
 	json_t *o = json_object(), *m = json_null(), *sc;
 	int nm = 0;
@@ -196,7 +198,7 @@ static json_t *point_json(const struct opt_problem *s,
 		/* a non-finite metric is left out (json_real refuses it);
 		 * with a "metrics" list, only what the problem reports */
 		for (int k = 0; metric_names[k]; k++)
-			if (opt_metric_written(s, k))
+			if (searching ? opt_metric_searched(s, k) : opt_metric_written(s, k))
 				json_object_set_new(m, metric_names[k], json_real(pt->raw[k]));
 	}
 	json_object_set_new(o, "metrics", m);
@@ -208,13 +210,25 @@ static json_t *point_json(const struct opt_problem *s,
 	return o;
 }
 
-static json_t *points_json(const struct opt_problem *s,
-			   const struct algo_point *pts, int n, double speed)
+static json_t *point_json(const struct opt_problem *s,
+			  const struct algo_point *pt, double speed)
+{
+	return point_json_as(s, pt, speed, 0);
+}
+
+static json_t *points_json_as(const struct opt_problem *s, const struct algo_point *pts,
+			      int n, double speed, int searching)
 {
 	json_t *a = json_array();
 	for (int i = 0; i < n; i++)
-		json_array_append_new(a, point_json(s, &pts[i], speed));
+		json_array_append_new(a, point_json_as(s, &pts[i], speed, searching));
 	return a;
+}
+
+static json_t *points_json(const struct opt_problem *s,
+			   const struct algo_point *pts, int n, double speed)
+{
+	return points_json_as(s, pts, n, speed, 0);
 }
 
 static json_t *start_json(const struct opt_problem *s, const struct algo_start *st)
@@ -385,9 +399,10 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 {
 	const struct opt_snapshot *sn = snapshot;
 
+	/* during the search: the metrics it computes (issue 24) */
 	if (sn->front)
-		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN));
-	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN));
+		return json_pack("{so}", "front", points_json_as(s, sn->pts, sn->n, NAN, 1));
+	return json_pack("{so}", "best", point_json_as(s, &sn->pts[0], NAN, 1));
 }
 
 /* The rows of one speed: its front, or its best point. */

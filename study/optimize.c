@@ -66,6 +66,23 @@ unsigned opt_metrics_skip(const struct opt_problem *p)
 	return METRICS_ALL & ~need;
 }
 
+unsigned opt_search_skip(const struct opt_problem *p)
+{
+	unsigned need = 0;
+
+	for (int i = 0; i < p->n_obj; i++)
+		need |= metric_part(metric_find(metric_names[p->obj_metric[i]]));
+	for (int j = 0; j < p->n_con; j++)
+		need |= metric_part(metric_find(metric_names[p->con_metric[j]]));
+	return METRICS_ALL & ~need;
+}
+
+int opt_metric_searched(const struct opt_problem *p, int k)
+{
+	return opt_metric_written(p, k) &&
+	       !(metric_part(metric_find(metric_names[k])) & opt_search_skip(p));
+}
+
 int opt_sign(const struct opt_problem *p, int i)
 {
 	return (p->obj_max[i] ? -1 : 1) * (p->anti ? -1 : 1);
@@ -124,6 +141,8 @@ struct bind {
 	int n_extra;
 	int extra_metric[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
 	int extra_over[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
+	/* the metric parts the runs leave out (struct sim's metrics_skip) */
+	unsigned skip;
 	/* a smooth-schedule stage: the previous speed's design and the
 	 * penalty weight (objective units per squared range fraction) */
 	int smooth;
@@ -141,8 +160,8 @@ static void *bind_tctx_new(void *ud)
 	struct bind_thread *t = xmalloc(sizeof(*t));
 	t->solver = solver_new();
 	sim_init(&t->sim);
-	/* only the metric parts the points report (issue 24) */
-	t->sim.metrics_skip = b ? opt_metrics_skip(b->s) : 0;
+	/* only the metric parts asked for (issue 24) */
+	t->sim.metrics_skip = b ? b->skip : 0;
 	return t;
 }
 
@@ -241,6 +260,7 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 			 struct optim_problem *p)
 {
 	memset(p, 0, sizeof(*p));
+	b->skip = opt_metrics_skip(s);
 	p->n_var = s->n_var;
 	for (int i = 0; i < s->n_var; i++) {
 		p->lo[i] = s->lo[i];
@@ -430,6 +450,40 @@ static int host_report_due(void *ud, int gen)
 	return r->ctx->progress && clock_mono_s() - r->last_progress >= 1.0;
 }
 
+/* Run pt again with every metric the problem reports (the search left
+ * some out): the same bits as a full search's run (the parts are
+ * independent: tests/test_metric_parts.c).  A point that failed stays. */
+static void complete_point(const struct bind *b, const struct optim_problem *p,
+			   struct bind_thread *t, struct algo_point *pt)
+{
+	double raw[OPTIM_MAX_RAW];
+
+	if (!pt->ok || bind_eval((void *)b, t, pt->x, raw))
+		return;
+	memcpy(pt->raw, raw, sizeof(double) * (size_t)p->n_raw);
+}
+
+/* The points a result reports, completed (complete_point) when the
+ * search left metric parts out that the problem reports. */
+static void complete_points(struct bind *b, const struct optim_problem *p,
+			    struct algo_result *res)
+{
+	unsigned search = b->skip;
+
+	b->skip = opt_metrics_skip(b->s);
+	if (search != b->skip) {
+		struct bind_thread *t = bind_tctx_new(b);
+		if (res->has_best)
+			complete_point(b, p, t, &res->best);
+		if (res->has_polish)
+			complete_point(b, p, t, &res->ga_best);
+		for (int i = 0; res->has_front && i < res->n_front; i++)
+			complete_point(b, p, t, &res->front[i]);
+		bind_tctx_free(NULL, t);
+	}
+	b->skip = search;
+}
+
 static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 		       struct err *e)
 {
@@ -458,6 +512,8 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	if (s->n_speed && scenario_set(&b.sc, "speed_kmh", speed, e))
 		return -1;
 	bind_problem(s, &b, &p);
+	/* the search computes what its objectives and constraints need */
+	b.skip = opt_search_skip(s);
 	algo_opts_of(s, r->speed_index, &o);
 	if (b.smooth) {
 		/* continuation: the previous speed's design is a start */
@@ -479,6 +535,8 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	r->comp_before += out->computed;
 	optim_eval_free(r->ev);
 	r->ev = NULL;
+	if (rc == 0)
+		complete_points(&b, &p, &out->r);
 	if (rc) {
 		algo_result_release(&out->r);
 		if (r->cancelled)

@@ -84,6 +84,16 @@ int opt_metric_written(const struct opt_problem *p, int k);
 /* The metric parts (models/metrics.h) none of the metrics a point of p
  * reports needs: what its runs leave out (0 without a "metrics" list). */
 unsigned opt_metrics_skip(const struct opt_problem *p);
+/* The metric parts the search's runs leave out (issue 24): every part
+ * the objectives and the constraints do not need.  The points a result
+ * reports (best, front, the GA's best) are run again after the search
+ * with opt_metrics_skip, so they carry their metrics bit for bit as a
+ * full search would; a progress snapshot carries what the search knows
+ * (opt_metric_searched). */
+unsigned opt_search_skip(const struct opt_problem *p);
+/* Whether a progress snapshot's point knows named metric k: reported
+ * (opt_metric_written) and of a part the search computes. */
+int opt_metric_searched(const struct opt_problem *p, int k);
 /* Planned evaluations of the whole problem (every speed). */
 long opt_problem_cost(const struct opt_problem *p);
 /* The sign the optimiser minimises objective i with: -1 for a maximised
