@@ -148,6 +148,8 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());
+	if (s->metrics.n)
+		json_object_set_new(c, "metrics", metric_list_canonical(&s->metrics));
 	return c;
 }
 
@@ -176,12 +178,16 @@ json_t *optimization_point_scenario(const struct opt_problem *s,
 	return scenario_canonical(&sc);
 }
 
-static json_t *metrics_json(const double *v)
+/* The metrics of raw outputs v: every metric, or with a "metrics" list
+ * only what the problem reports (written; searching 1: what the search
+ * computes, opt_metric_searched).  A non-finite metric is left out
+ * (json_real refuses it). */
+static json_t *metrics_json(const struct opt_problem *s, const double *v, int searching)
 {
 	json_t *m = json_object();
-	/* a non-finite metric is left out (json_real refuses it) */
 	for (int k = 0; metric_names[k]; k++)
-		json_object_set_new(m, metric_names[k], json_real(v[k]));
+		if (searching ? opt_metric_searched(s, k) : opt_metric_written(s, k))
+			json_object_set_new(m, metric_names[k], json_real(v[k]));
 	return m;
 }
 
@@ -202,7 +208,7 @@ static json_t *cases_json(const struct opt_problem *s, const double *x,
 		struct scenario sc;
 		struct err e;
 		json_object_set_new(o, "name", json_string(s->cases[c].name));
-		json_object_set_new(o, "metrics", v[nm] < 0 ? json_null() : metrics_json(v));
+		json_object_set_new(o, "metrics", v[nm] < 0 ? json_null() : metrics_json(s, v, 0));
 		json_object_set_new(o, "valid", json_boolean(v[nm] >= 0.5));
 		if (opt_case_scenario(s, c, x, &sc, &e) == 0)
 			json_object_set_new(o, "scenario", scenario_canonical(&sc));
@@ -213,10 +219,11 @@ static json_t *cases_json(const struct opt_problem *s, const double *x,
 
 /* {design, metrics (null for a failed point), feasible, valid} and, at a
  * known speed (not NAN), the point's canonical scenario; with load cases
- * and a per-case row (cases, NULL: none), the point in every case. */
-static json_t *point_json(const struct opt_problem *s,
-			  const struct algo_point *pt, double speed,
-			  const double *cases)
+ * and a per-case row (cases, NULL: none), the point in every case.  Of a
+ * progress snapshot (searching 1: only the metrics the search computes)
+ * or of a result (0). */
+static json_t *point_json_as(const struct opt_problem *s, const struct algo_point *pt,
+			     double speed, int searching, const double *cases)
 {
 	json_t *o = json_object(), *m = json_null(), *sc;
 	int nm = 0;
@@ -227,7 +234,7 @@ static json_t *point_json(const struct opt_problem *s,
 	json_object_set_new(o, "design", design_json(s, pt->x));
 	if (pt->ok) {
 		json_decref(m);
-		m = metrics_json(pt->raw);
+		m = metrics_json(s, pt->raw, searching);
 	}
 	json_object_set_new(o, "metrics", m);
 	json_object_set_new(o, "feasible", json_boolean(pt->feasible));
@@ -240,16 +247,27 @@ static json_t *point_json(const struct opt_problem *s,
 	return o;
 }
 
+static json_t *point_json(const struct opt_problem *s, const struct algo_point *pt,
+			  double speed, const double *cases)
+{
+	return point_json_as(s, pt, speed, 0, cases);
+}
+
 /* sp: the speed whose per-case rows the points have (NULL: none). */
-static json_t *points_json(const struct opt_problem *s,
-			   const struct algo_point *pts, int n, double speed,
-			   const struct opt_speed *sp)
+static json_t *points_json_as(const struct opt_problem *s, const struct algo_point *pts,
+			      int n, double speed, int searching, const struct opt_speed *sp)
 {
 	json_t *a = json_array();
 	for (int i = 0; i < n; i++)
-		json_array_append_new(a, point_json(s, &pts[i], speed,
-						    sp ? opt_point_cases(sp, &pts[i]) : NULL));
+		json_array_append_new(a, point_json_as(s, &pts[i], speed, searching,
+						       sp ? opt_point_cases(sp, &pts[i]) : NULL));
 	return a;
+}
+
+static json_t *points_json(const struct opt_problem *s, const struct algo_point *pts,
+			   int n, double speed, const struct opt_speed *sp)
+{
+	return points_json_as(s, pts, n, speed, 0, sp);
 }
 
 static json_t *start_json(const struct opt_problem *s, const struct algo_start *st)
@@ -427,9 +445,10 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 {
 	const struct opt_snapshot *sn = snapshot;
 
+	/* during the search: the metrics it computes (issue 24) */
 	if (sn->front)
-		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN, NULL));
-	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN, NULL));
+		return json_pack("{so}", "front", points_json_as(s, sn->pts, sn->n, NAN, 1, NULL));
+	return json_pack("{so}", "best", point_json_as(s, &sn->pts[0], NAN, 1, NULL));
 }
 
 /* A point's metrics in every load case ("cases", as the first point's

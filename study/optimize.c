@@ -39,6 +39,52 @@ void opt_problem_init(struct opt_problem *p)
 	p->require_valid = 1;
 }
 
+int opt_metric_written(const struct opt_problem *p, int k)
+{
+	if (p->metrics.n == 0)
+		return 1;
+	for (int i = 0; i < p->n_obj; i++)
+		if (p->obj_metric[i] == k)
+			return 1;
+	for (int j = 0; j < p->n_con; j++)
+		if (p->con_metric[j] == k)
+			return 1;
+	int t = (int)(metric_find(metric_names[k]) - metric_table);
+	for (int i = 0; i < p->metrics.n; i++)
+		if (p->metrics.idx[i] == t)
+			return 1;
+	return 0;
+}
+
+unsigned opt_metrics_skip(const struct opt_problem *p)
+{
+	unsigned need = 0;
+
+	if (p->metrics.n == 0)
+		return 0;
+	for (int k = 0; metric_names[k]; k++)
+		if (opt_metric_written(p, k))
+			need |= metric_part(metric_find(metric_names[k]));
+	return METRICS_ALL & ~need;
+}
+
+unsigned opt_search_skip(const struct opt_problem *p)
+{
+	unsigned need = 0;
+
+	for (int i = 0; i < p->n_obj; i++)
+		need |= metric_part(metric_find(metric_names[p->obj_metric[i]]));
+	for (int j = 0; j < p->n_con; j++)
+		need |= metric_part(metric_find(metric_names[p->con_metric[j]]));
+	return METRICS_ALL & ~need;
+}
+
+int opt_metric_searched(const struct opt_problem *p, int k)
+{
+	return opt_metric_written(p, k) &&
+	       !(metric_part(metric_find(metric_names[k])) & opt_search_skip(p));
+}
+
 int opt_sign(const struct opt_problem *p, int i)
 {
 	return (p->obj_max[i] ? -1 : 1) * (p->anti ? -1 : 1);
@@ -97,6 +143,8 @@ struct bind {
 	int n_extra;
 	int extra_metric[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
 	int extra_over[OPTIM_MAX_OBJ + OPTIM_MAX_CON];
+	/* the metric parts the runs leave out (struct sim's metrics_skip) */
+	unsigned skip;
 	/* a smooth-schedule stage: the previous speed's design and the
 	 * penalty weight (objective units per squared range fraction) */
 	int smooth;
@@ -110,10 +158,12 @@ struct bind_thread {
 
 static void *bind_tctx_new(void *ud)
 {
+	const struct bind *b = ud;
 	struct bind_thread *t = xmalloc(sizeof(*t));
-	(void)ud;
 	t->solver = solver_new();
 	sim_init(&t->sim);
+	/* only the metric parts asked for (issue 24) */
+	t->sim.metrics_skip = b ? b->skip : 0;
 	return t;
 }
 
@@ -224,6 +274,7 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 			 struct optim_problem *p)
 {
 	memset(p, 0, sizeof(*p));
+	b->skip = opt_metrics_skip(s);
 	p->n_var = s->n_var;
 	for (int i = 0; i < s->n_var; i++) {
 		p->lo[i] = s->lo[i];
@@ -413,6 +464,40 @@ static int host_report_due(void *ud, int gen)
 	return r->ctx->progress && clock_mono_s() - r->last_progress >= 1.0;
 }
 
+/* Run pt again with every metric the problem reports (the search left
+ * some out): the same bits as a full search's run (the parts are
+ * independent: tests/test_metric_parts.c).  A point that failed stays. */
+static void complete_point(const struct bind *b, const struct optim_problem *p,
+			   struct bind_thread *t, struct algo_point *pt)
+{
+	double raw[OPTIM_MAX_RAW];
+
+	if (!pt->ok || bind_eval((void *)b, t, pt->x, raw))
+		return;
+	memcpy(pt->raw, raw, sizeof(double) * (size_t)p->n_raw);
+}
+
+/* The points a result reports, completed (complete_point) when the
+ * search left metric parts out that the problem reports. */
+static void complete_points(struct bind *b, const struct optim_problem *p,
+			    struct algo_result *res)
+{
+	unsigned search = b->skip;
+
+	b->skip = opt_metrics_skip(b->s);
+	if (search != b->skip) {
+		struct bind_thread *t = bind_tctx_new(b);
+		if (res->has_best)
+			complete_point(b, p, t, &res->best);
+		if (res->has_polish)
+			complete_point(b, p, t, &res->ga_best);
+		for (int i = 0; res->has_front && i < res->n_front; i++)
+			complete_point(b, p, t, &res->front[i]);
+		bind_tctx_free(NULL, t);
+	}
+	b->skip = search;
+}
+
 static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 		       struct err *e)
 {
@@ -441,6 +526,8 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	if (s->n_speed && scenario_set(&b.sc, "speed_kmh", speed, e))
 		return -1;
 	bind_problem(s, &b, &p);
+	/* the search computes what its objectives and constraints need */
+	b.skip = opt_search_skip(s);
 	algo_opts_of(s, r->speed_index, &o);
 	if (b.smooth) {
 		/* continuation: the previous speed's design is a start */
@@ -462,6 +549,8 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	r->comp_before += out->computed;
 	optim_eval_free(r->ev);
 	r->ev = NULL;
+	if (rc == 0)
+		complete_points(&b, &p, &out->r);
 	if (rc) {
 		algo_result_release(&out->r);
 		if (r->cancelled)
@@ -526,12 +615,13 @@ static int objective_at(const struct opt_problem *q, const double *x,
 	struct bind b;
 	struct optim_problem p;
 	double raw[OPTIM_MAX_RAW];
-	struct bind_thread *t = bind_tctx_new(NULL);
+	struct bind_thread *t;
 	int rc;
 
 	b.s = q;
 	memcpy(&b.sc, &q->base, sizeof(b.sc));
 	bind_problem(q, &b, &p);
+	t = bind_tctx_new(&b);
 	rc = bind_eval(&b, t, x, raw);
 	bind_tctx_free(NULL, t);
 	*out = raw[p.obj_raw[0]];

@@ -67,6 +67,11 @@ struct opt_problem {
 					   * solver's study): the variables are
 					   * the solver's own names, base only
 					   * carries speed_kmh */
+	/* "metrics" (issue 24): the metrics each point reports besides its
+	 * objectives and constraints (named metrics only); empty (the
+	 * default): every metric.  The runs compute only the metric parts
+	 * these need (opt_metrics_skip). */
+	struct metric_list metrics;
 	int hv_exact_max;                 /* exact hypervolume up to this many
 					   * objectives, Monte Carlo beyond; 0:
 					   * always exact (set from api/budget.h,
@@ -76,6 +81,23 @@ struct opt_problem {
 /* Zeroes p, sets the scenario's defaults (scenario_init) and
  * require_valid 1. */
 void opt_problem_init(struct opt_problem *p);
+/* Whether a point of p reports named metric k (an index into
+ * metric_names): always without a "metrics" list, else when k is listed,
+ * an objective or a constraint. */
+int opt_metric_written(const struct opt_problem *p, int k);
+/* The metric parts (models/metrics.h) none of the metrics a point of p
+ * reports needs: what its runs leave out (0 without a "metrics" list). */
+unsigned opt_metrics_skip(const struct opt_problem *p);
+/* The metric parts the search's runs leave out (issue 24): every part
+ * the objectives and the constraints do not need.  The points a result
+ * reports (best, front, the GA's best) are run again after the search
+ * with opt_metrics_skip, so they carry their metrics bit for bit as a
+ * full search would; a progress snapshot carries what the search knows
+ * (opt_metric_searched). */
+unsigned opt_search_skip(const struct opt_problem *p);
+/* Whether a progress snapshot's point knows named metric k: reported
+ * (opt_metric_written) and of a part the search computes. */
+int opt_metric_searched(const struct opt_problem *p, int k);
 /* Planned evaluations of the whole problem (every speed). */
 long opt_problem_cost(const struct opt_problem *p);
 /* The sign the optimiser minimises objective i with: -1 for a maximised
