@@ -1,7 +1,11 @@
 // jobs.js - submit a job (optimisation, sweep) and follow its resource
 // with a progress bar until it is done, failed or cancelled.
 import { api, ApiError } from './api.js';
-import { h, fmt } from './ui.js';
+import { h, fmtUnit } from './ui.js';
+
+// A job's duration for reading in s, by the unit rules of a plain number
+// (ui.js fmtUnit '1': 3 significant digits, the integer part whole).
+const secs = v => fmtUnit(v, '1');
 
 export function progressBar(label) {
 	const bar = h('div', { class: 'bar' });
@@ -65,7 +69,7 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		if (st === 'done') {
 			// the evaluations the result counts (real runs), else the ones done
 			const n = job.result && Number.isFinite(job.result.evaluations) ? job.result.evaluations : p.done;
-			bar.set(100, 'done', `done · ${n || ''} evaluations${p.elapsed != null ? ` · ${fmt(p.elapsed, 3)} s` : ''}`.replace(' ·  evaluations', ''));
+			bar.set(100, 'done', `done · ${n || ''} evaluations${p.elapsed != null ? ` · ${secs(p.elapsed)} s` : ''}`.replace(' ·  evaluations', ''));
 			return job.result;
 		}
 		if (st === 'failed' || st === 'cancelled') {
@@ -81,7 +85,7 @@ export async function follow(id, bar, { onProgress, signal = {}, interval = 400 
 		if (st === 'running' && p.n_stages > 1) msg = `${stageName(job, p)} · ${msg}`;
 		// a sequential study's generation is its iteration, said above
 		if (p.generation && !(job.problem && job.problem.strategy === 'sequential')) msg += ` · generation ${p.generation}`;
-		if (p.eta != null && p.eta >= 0) msg += ` · ETA ${fmt(p.eta, 2)} s`;
+		if (p.eta != null && p.eta >= 0) msg += ` · ETA ${secs(p.eta)} s`;
 		bar.set(pct, st, msg);
 		onProgress && onProgress(p, job);
 		await sleep(interval);

@@ -2,7 +2,7 @@
 // the picker the Run, Optimise and Speeds forms share (rigid wall, moving
 // barrier, deformable barrier, a partner vehicle; the overlap), and the
 // collision figures and the partner's metrics of a result.
-import { h, fmt, shortNum } from './ui.js';
+import { h, fmtUnit, unitShown, shortNum } from './ui.js';
 import * as R from './result.js';
 
 export const TYPES = [
@@ -30,7 +30,7 @@ function numField(field, label, unit, val, hint, id) {
 // field's doc names no range.
 function rangeHint(name, doc) {
 	const r = R.scenarioRange(name);
-	const span = r ? `${fmt(r.min)} – ${fmt(r.max)}${r.unit ? ' ' + r.unit : ''}` : '';
+	const span = r ? `${fmtUnit(r.min, r.unit)} – ${fmtUnit(r.max, r.unit)}${r.unit ? ' ' + r.unit : ''}` : '';
 	return [span, doc].filter(Boolean).join(' · ');
 }
 
@@ -64,7 +64,7 @@ export function loadCasePicker(models, lc, { prefix = 'load_case', id = 'lc', sp
 	function faceSel(required) {
 		const name = R.faceName(cur.face);
 		const opts = [required ? null : h('option', { value: '' }, 'none (rigid front)'),
-			...R.faces().map(p => h('option', { value: p.name, selected: p.name === name, title: p.doc }, `${p.name} (${fmt(p.mass_kg)} kg face)`)),
+			...R.faces().map(p => h('option', { value: p.name, selected: p.name === name, title: p.doc }, `${p.name} (${fmtUnit(p.mass_kg, 'kg')} kg face)`)),
 			custom ? h('option', { value: 'custom', selected: name === 'custom' }, 'custom curve (as loaded)') : null];
 		const doc = R.faces().find(p => p.name === name);
 		const hint = h('div', { class: 'range-hint lc-face-doc' }, doc ? doc.doc : '');
@@ -84,7 +84,7 @@ export function loadCasePicker(models, lc, { prefix = 'load_case', id = 'lc', sp
 			build();
 		});
 		const design = pm.design.map(d => numField(f(`partner.design.${d.name}`), d.label || d.name, d.unit && d.unit !== '1' ? d.unit : '',
-			(p.design || {})[d.name] ?? d.default, `${fmt(d.min)} – ${fmt(d.max)}`));
+			(p.design || {})[d.name] ?? d.default, `${fmtUnit(d.min, d.unit)} – ${fmtUnit(d.max, d.unit)}`));
 		return [h('div', { class: 'field' }, h('label', {}, 'Partner model'), sel, h('div', { class: 'range-hint' }, pm.title || '')),
 			numField(f('partner.vehicle_mass_kg'), 'Partner mass', 'kg', p.vehicle_mass_kg ?? pm.vehicle_mass_kg, rangeHint('vehicle_mass_kg', 'the model is scaled to it'), `${id}-partner-mass`),
 			numField(f('speed_kmh'), 'Partner speed', 'km/h', cur.speed_kmh ?? 0, rangeHint('speed_kmh', 'toward the vehicle'), `${id}-speed`),
@@ -156,7 +156,7 @@ export function fromCanonical(lc, models) {
 	return out;
 }
 
-const pct = v => `${fmt(v * 100, 3)} %`;
+const pct = v => `${fmtUnit(v * 100, '%')} %`;
 
 // The collision block of a result (null for the rigid wall): closing
 // speed, each vehicle's Δv, final velocity, energy absorbed and EES, the
@@ -167,19 +167,20 @@ export function collisionTable(res) {
 	const lc = (res.scenario && res.scenario.load_case) || {};
 	const partner = res.partner && res.partner.model ? `partner (${res.partner.model})` :
 		lc.face ? 'partner (with its face)' : 'partner';
-	const pair = (key, label, unit, k = 1) => h('tr', { dataset: { key } }, h('td', {}, label, unit && h('span', { class: 'unit' }, ` ${unit}`)),
-		['vehicle', 'partner'].map(s => h('td', { class: 'num', dataset: { side: s, value: String(c[key][s]) } }, fmt(c[key][s] * k))));
+	// the numbers by unit (ui.js fmtUnit: J reads in kJ), exact in data-value
+	const pair = (key, label, unit, note = '') => h('tr', { dataset: { key } }, h('td', {}, label, h('span', { class: 'unit' }, ` ${unitShown(unit)}${note}`)),
+		['vehicle', 'partner'].map(s => h('td', { class: 'num', dataset: { side: s, value: String(c[key][s]) } }, fmtUnit(c[key][s], unit))));
 	const one = (key, label, unit, text) => h('tr', { dataset: { key } }, h('td', {}, label, unit && h('span', { class: 'unit' }, ` ${unit}`)),
 		h('td', { class: 'num', colspan: '2', dataset: { value: String(c[key]) } }, text));
 	return h('div', { class: 'table-wrap' }, h('table', { class: 'compare collision', id: 'run-collision-table' },
 		h('thead', {}, h('tr', {}, h('th', {}, ''), h('th', {}, 'vehicle'), h('th', {}, partner))),
 		h('tbody', {},
-			one('closing_speed_kmh', 'Closing speed', 'km/h', fmt(c.closing_speed_kmh)),
+			one('closing_speed_kmh', 'Closing speed', 'km/h', fmtUnit(c.closing_speed_kmh, 'km/h')),
 			pair('delta_v_kmh', 'Δv', 'km/h'),
-			pair('final_velocity_kmh', 'Final velocity', 'km/h, along the vehicle\'s travel'),
-			pair('energy_absorbed_j', 'Energy absorbed', 'kJ', 1e-3),
+			pair('final_velocity_kmh', 'Final velocity', 'km/h', ', along the vehicle\'s travel'),
+			pair('energy_absorbed_j', 'Energy absorbed', 'J'),
 			pair('ees_kmh', 'Energy equivalent speed (EES)', 'km/h'),
-			one('restitution', 'Restitution', '', fmt(c.restitution, 3)),
+			one('restitution', 'Restitution', '', fmtUnit(c.restitution, '1')),
 			one('overlap', 'Overlap', '', `${pct(c.overlap)} · ${OVERLAP_NOTE}`))));
 }
 
@@ -192,7 +193,7 @@ export function partnerMetricsTable(res) {
 	return h('div', { class: 'table-wrap' }, h('table', { class: 'compare', id: 'run-partner-metrics' },
 		h('thead', {}, h('tr', {}, h('th', {}, 'metric'), h('th', {}, 'vehicle'), h('th', {}, `partner (${res.partner.model})`))),
 		h('tbody', {}, names.map(n => h('tr', { dataset: { metric: n } },
-			h('td', {}, R.metricTitle(n), R.metricUnit(n) && h('span', { class: 'unit' }, ` ${R.metricUnit(n)}`)),
-			h('td', { class: 'num' }, fmt(R.metric(res, n), 4)),
-			h('td', { class: 'num', dataset: { value: String(pm[n]) } }, fmt(typeof pm[n] === 'number' ? pm[n] : null, 4)))))));
+			h('td', {}, R.metricTitle(n), R.metricUnitShown(n) && h('span', { class: 'unit' }, ` ${R.metricUnitShown(n)}`)),
+			h('td', { class: 'num', title: String(R.metric(res, n)) }, R.fmtMetric(n, R.metric(res, n))),
+			h('td', { class: 'num', dataset: { value: String(pm[n]) } }, R.fmtMetric(n, typeof pm[n] === 'number' ? pm[n] : null)))))));
 }

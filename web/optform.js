@@ -1,7 +1,7 @@
 // optform.js - the parts of an optimisation problem form shared by the
 // Optimise and Speeds views: model, variables with bounds, objectives,
 // constraints, algorithm settings; and reading the result's points.
-import { h, fmt, shortNum } from './ui.js';
+import { h, fmtUnit, shortNum } from './ui.js';
 import * as R from './result.js';
 import { loadCasePicker, fromCanonical } from './loadcase.js';
 
@@ -152,7 +152,7 @@ function readConstraints(q, overOf) {
 			const mm = v;
 			v = mm / 1000;
 			el.value = String(v);
-			row.append(h('div', { class: 'range-hint unit-note', role: 'status' }, `${fmt(mm)} read as mm: ${fmt(v)} m (the limit is in m)`));
+			row.append(h('div', { class: 'range-hint unit-note', role: 'status' }, `${fmtUnit(mm, 'mm')} read as mm: ${fmtUnit(v, 'm')} m (the limit is in m)`));
 		}
 		el.dataset.alias = `constraints.${cons.length}`;
 		const o = writeOver(m, overOf(`constraints.${m}.over`));
@@ -264,8 +264,10 @@ export function objValue(pt, obj) {
 	return typeof v === 'object' && v ? v.value : v;
 }
 
+// A design for reading: its factors by unit (every model's design
+// factors are plain numbers, unit "1": 3 significant digits).
 export function designText(d) {
-	return Object.entries(d || {}).map(([k, v]) => `${k} = ${fmt(v, 4)}`).join('\n');
+	return Object.entries(d || {}).map(([k, v]) => `${k} = ${fmtUnit(v, '1')}`).join('\n');
 }
 
 // The optimum-per-speed entries of a result with speeds_kmh

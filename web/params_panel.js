@@ -6,7 +6,7 @@
 // /api/v1/models: kamal's "restraint stiffness" is the restraint's), and
 // the others.  Every input keeps data-field="params.NAME", so reading the
 // form and placing the API's errors work as for a flat list.
-import { h, fmt, shortNum } from './ui.js';
+import { h, fmtUnit, shortNum } from './ui.js';
 import { svg as s } from './svg.js';
 
 // A 0/1 parameter whose doc says what 1 means is a switch.
@@ -24,7 +24,7 @@ export function paramInput(p, value) {
 	return h('div', { class: 'field param', dataset: { param: p.name } },
 		h('label', { title: p.doc }, h('span', { class: 'fname' }, p.name), unit && h('span', { class: 'unit' }, unit)),
 		h('input', { type: 'number', step: 'any', class: 'num', dataset: { field: `params.${p.name}`, default: String(p.default) }, value: String(shortNum(value)) }),
-		h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)} · ${p.doc || ''}`));
+		h('div', { class: 'range-hint' }, `${fmtUnit(p.min, p.unit)} – ${fmtUnit(p.max, p.unit)} · ${p.doc || ''}`));
 }
 
 // The elements and masses of a model that are not members, as the API
@@ -113,7 +113,7 @@ function memberGroup(g, v) {
 		const shown = curve.map(([d, f]) => [c0 + d, f * scale]);
 		drawCurve(plot, shown, num('S'));
 		const peak = Math.max(...shown.map(p => p[1]));
-		summary.textContent = `· ${curve.length - 1} point${curve.length === 2 ? '' : 's'} · peak ${fmt(peak / 1000, 3)} kN`;
+		summary.textContent = `· ${curve.length - 1} point${curve.length === 2 ? '' : 's'} · peak ${fmtUnit(peak / 1000, 'kN')} kN`;
 	};
 	el.addEventListener('input', redraw);
 	redraw();
@@ -131,8 +131,8 @@ function drawCurve(box, pts, S) {
 	const px = x => m.l + x * 1000 / x1 * (W - m.l - m.r), py = y => H - m.b - y / 1000 / y1 * (H - m.t - m.b);
 	const svg = s('svg', { viewBox: `0 0 ${W} ${H}`, class: 'fd', role: 'img', 'aria-label': 'force over deflection' });
 	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, class: 'sc-frame' }, svg);
-	s('text', { x: (m.l + W - m.r) / 2, y: H - 4, 'text-anchor': 'middle', class: 'sc-tick' }, svg).textContent = `deflection (mm), to ${fmt(x1, 3)}`;
-	s('text', { x: 10, y: (m.t + H - m.b) / 2, 'text-anchor': 'middle', class: 'sc-tick', transform: `rotate(-90 10 ${(m.t + H - m.b) / 2})` }, svg).textContent = `force (kN), to ${fmt(y1, 3)}`;
+	s('text', { x: (m.l + W - m.r) / 2, y: H - 4, 'text-anchor': 'middle', class: 'sc-tick' }, svg).textContent = `deflection (mm), to ${fmtUnit(x1, 'mm')}`;
+	s('text', { x: 10, y: (m.t + H - m.b) / 2, 'text-anchor': 'middle', class: 'sc-tick', transform: `rotate(-90 10 ${(m.t + H - m.b) / 2})` }, svg).textContent = `force (kN), to ${fmtUnit(y1, 'kN')}`;
 	const ok = pts.every(p => Number.isFinite(p[0]) && Number.isFinite(p[1]));
 	if (ok) {
 		s('polyline', { points: pts.map(p => `${px(p[0]).toFixed(1)},${py(p[1]).toFixed(1)}`).join(' '), class: 'fd-load' }, svg);

@@ -2,6 +2,7 @@
 // the occupant curve) and line plots over a numeric x such as speed.
 import uPlot from './vendor/uPlot.esm.js';
 import { INK } from './palette.js';
+import { fmtUnit } from './ui.js';
 
 const charts = new WeakMap();
 
@@ -160,13 +161,14 @@ export function destroy(el) {
 // runs: [{t_s: [...], curves: [{label, values, color, dash, width, hic: {t1_s, t2_s, label},
 //         corridor: {inner, outer, color}}]}] (corridor: half-widths in y's unit)
 // Every run is put on the first run's time grid (interpolated only when
-// the grids differ).  x is shown in ms.
-export function timeChart(el, { yLabel, runs, height = 300 }) {
+// the grids differ).  x is shown in ms.  unit (or a curve's own unit):
+// the legend's values by unit (ui.js fmtUnit), else 4 significant digits.
+export function timeChart(el, { yLabel, runs, height = 300, unit }) {
 	if (!runs.length) { destroy(el); el.dataset.points = '0'; return null; }
 	const base = runs[0].t_s;
 	const x = base.map(t => t * 1000);
 	const data = [x];
-	const series = [{ label: 'time (ms)', value: (u, v) => v == null ? '–' : v.toFixed(2) + ' ms' }];
+	const series = [{ label: 'time (ms)', value: (u, v) => v == null ? '–' : fmtUnit(v, 'ms') + ' ms' }];
 	for (const r of runs) {
 		const grid = same(r.t_s, base);
 		for (const c of r.curves) {
@@ -177,7 +179,7 @@ export function timeChart(el, { yLabel, runs, height = 300 }) {
 				width: c.width || 1.75,
 				dash: c.dash,
 				points: { show: false },
-				value: (u, v) => v == null ? '–' : v.toPrecision(4),
+				value: legendValue(c.unit || unit),
 			};
 			if (c.hic && c.hic.t2_s > c.hic.t1_s)
 				s._hic = { t1: c.hic.t1_s * 1000, t2: c.hic.t2_s * 1000, color: c.color, label: c.hic.label };
@@ -208,6 +210,11 @@ export function timeChart(el, { yLabel, runs, height = 300 }) {
 	return u;
 }
 
+// A legend's value: by unit where the series has one (ui.js fmtUnit).
+function legendValue(unit) {
+	return (u, v) => v == null ? '–' : unit ? fmtUnit(v, unit) : v.toPrecision(4);
+}
+
 // Line plot of several series over one increasing x (e.g. speed):
 // series: [{label, values, color, scale: 'y' | 'y2', unit}].
 export function linePlot(el, { xLabel, yLabel, y2Label, x, series, height = 300 }) {
@@ -224,7 +231,7 @@ export function linePlot(el, { xLabel, yLabel, y2Label, x, series, height = 300 
 		series: [{ label: xLabel }, ...series.map(s => ({
 			label: s.label, stroke: s.color, width: 2, scale: s.scale || 'y', dash: s.dash,
 			points: { show: true, size: 7, fill: s.color },
-			value: (u, v) => v == null ? '–' : v.toPrecision(4),
+			value: legendValue(s.unit),
 		}))],
 		hooks: { draw: [u => { el.dataset.points = String(u.data[0].length); }] },
 	};

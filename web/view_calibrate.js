@@ -12,7 +12,7 @@
 // "iso18571").  #/calibrate?test=ID comes
 // from the Tests view; #/calibrate?job=ID reopens a finished calibration.
 import { api } from './api.js';
-import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmtUnit, unitShown, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { timeChart, destroy } from './plots.js';
@@ -30,7 +30,7 @@ function ratingCards(q) {
 	if (!q) return h('p', { class: 'mnotes' }, 'no rating: the run and the test share no time');
 	return h('div', { class: 'mcards' },
 		ISO_SCORES.map(([k, t, w]) => h('div', { class: `mcard${k === 'overall' ? ' big' : ''}`, dataset: { score: k, value: String(q[k]) } },
-			h('div', { class: 'mtitle' }, t), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, fmtFixed(q[k], 4))),
+			h('div', { class: 'mtitle' }, t), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, fmtUnit(q[k], '1'))),
 			w && h('div', { class: 'msub' }, `weight ${w}`))),
 		h('div', { class: 'mcard', dataset: { score: 'grade', value: q.grade } }, h('div', { class: 'mtitle' }, 'Grade'),
 			h('div', { class: 'mvalue' }, h('span', { class: `badge ${q.grade === 'poor' ? 'bad' : 'ok'}` }, q.grade))));
@@ -97,7 +97,7 @@ export function mount(root) {
 		const sel = h('select', { dataset: { field: 'model' }, id: 'cal-model' }, models.map(m => h('option', { value: m.id, selected: m.id === model.id }, m.id)));
 		sel.addEventListener('change', () => { model = models.find(m => m.id === sel.value); build({ ...read(), variables: {} }); });
 		const tsel = h('select', { dataset: { field: 'cases.0.targets.0.test' }, id: 'cal-test' },
-			tests.length ? tests.map(t => h('option', { value: t.id, selected: t.id === v.test }, `${t.name} (${fmt(t.vehicle && t.vehicle.speed_kmh)} km/h)`))
+			tests.length ? tests.map(t => h('option', { value: t.id, selected: t.id === v.test }, `${t.name} (${fmtUnit(t.vehicle && t.vehicle.speed_kmh, 'km/h')} km/h)`))
 				: h('option', { value: '' }, 'no stored test: upload one in Tests'));
 		const sr = R.scenarioRange('speed_kmh') || { min: 0, max: 120 };
 		const sp = h('input', { type: 'number', step: 'any', class: 'num', id: 'cal-speed', dataset: { field: 'speed_kmh' }, value: String(v.speed_kmh ?? '') , placeholder: 'the test\'s' });
@@ -112,7 +112,7 @@ export function mount(root) {
 			h('div', { class: 'field' }, h('label', {}, 'Model'), sel, h('div', { class: 'range-hint' }, model.title || '')),
 			h('div', { class: 'field' }, h('label', {}, 'Measured test', h('span', { class: 'unit' }, 'its vehicle pulse')), tsel),
 			h('div', { class: 'grid3' },
-				h('div', { class: 'field' }, h('label', {}, 'Speed', h('span', { class: 'unit' }, 'km/h')), sp, h('div', { class: 'range-hint' }, `${fmt(sr.min)} – ${fmt(sr.max)}`)),
+				h('div', { class: 'field' }, h('label', {}, 'Speed', h('span', { class: 'unit' }, 'km/h')), sp, h('div', { class: 'range-hint' }, `${fmtUnit(sr.min, 'km/h')} – ${fmtUnit(sr.max, 'km/h')}`)),
 				h('div', { class: 'field' }, h('label', {}, 'Filter'), cfc),
 				h('div', { class: 'field' }, h('label', {}, 'Fit', h('span', { class: 'unit' }, 'minimise / maximise')), obj),
 				h('div', { class: 'field' }, h('label', {}, 'Max. evaluations'), h('input', { type: 'number', class: 'num', id: 'cal-maxev', dataset: { field: 'max_evaluations' }, value: String(v.max_evaluations ?? 200) }))),
@@ -146,17 +146,21 @@ export function mount(root) {
 		if (!result || !result.variables) return;
 		const m = models.find(x => x.id === (problem.model || result.model)) || model;
 		const vars = problem.variables || {};
+		// by the parameter's unit (ui.js fmtUnit), the exact fit in data-value
+		const unitOf = n => ([...m.params, ...m.design].find(p => p.name === n) || {}).unit || '1';
+		const obU = problem.objective === 'iso18571' ? '1' : 'g';
 		table.replaceChildren(h('table', { class: 'list' },
 			h('thead', {}, h('tr', {}, ['parameter', 'start', 'fitted', 'min', 'max', ''].map(c => h('th', {}, c)))),
 			h('tbody', {}, Object.entries(result.variables).map(([n, v]) => {
 				const b = vars[n] || {}, hit = atBound(v, b.min, b.max);
-				return h('tr', { dataset: { param: n, bound: hit }, class: hit ? 'untrusted' : '' }, h('td', {}, n),
-					h('td', { class: 'num' }, fmt((result.start || {})[n])), h('td', { class: 'num fitted' }, fmt(v)),
-					h('td', { class: 'num' }, fmt(b.min)), h('td', { class: 'num' }, fmt(b.max)),
+				const u = unitOf(n), f = x => fmtUnit(typeof x === 'number' ? x : null, u);
+				return h('tr', { dataset: { param: n, bound: hit }, class: hit ? 'untrusted' : '' }, h('td', {}, n, unitShown(u) && h('span', { class: 'unit' }, ` ${unitShown(u)}`)),
+					h('td', { class: 'num' }, f((result.start || {})[n])), h('td', { class: 'num fitted', dataset: { value: String(v) } }, f(v)),
+					h('td', { class: 'num' }, f(b.min)), h('td', { class: 'num' }, f(b.max)),
 					h('td', {}, hit ? h('span', { class: 'badge bad' }, `at its ${hit}`) : ''));
 			}))));
 		summary.replaceChildren(h('dl', { class: 'kv' },
-			h('dt', {}, 'objective'), h('dd', { dataset: { key: 'objective' } }, `${fmt(result.objective_start)} → ${fmt(result.objective)}`),
+			h('dt', {}, 'objective'), h('dd', { dataset: { key: 'objective' } }, `${fmtUnit(result.objective_start, obU)} → ${fmtUnit(result.objective, obU)}${obU === 'g' ? ' g' : ''}`),
 			h('dt', {}, 'evaluations'), h('dd', { dataset: { key: 'evaluations' } }, String(result.evaluations)),
 			h('dt', {}, 'algorithm'), h('dd', {}, result.algorithm || ''),
 			h('dt', {}, 'valid'), h('dd', {}, result.valid === false ? 'no' : 'yes')));
@@ -179,7 +183,7 @@ export function mount(root) {
 		const p = R.pulse(run), tc = targetCurve(tg);
 		const cmax = tc.decel_g.reduce((a, y) => Math.max(a, Math.abs(y)), 0);
 		const corridor = { inner: ISO_INNER * cmax, outer: ISO_OUTER * cmax, color: ROLE.corridor };
-		timeChart(chart, { yLabel: 'deceleration (g)', height: 280, runs: [
+		timeChart(chart, { yLabel: 'deceleration (g)', unit: 'g', height: 280, runs: [
 			{ t_s: p.t_s, curves: [{ label: 'run at the fitted parameters', values: p.vehicle_decel_g, color: ROLE.vehicle }] },
 			{ t_s: tc.t_s, curves: [{ label: `test, CFC ${tg.cfc ?? 60}`, values: tc.decel_g, color: ROLE.measured, dash: [4, 3], corridor }] }] });
 		chart.dataset.corridor = JSON.stringify([corridor.inner, corridor.outer]);
@@ -187,7 +191,7 @@ export function mount(root) {
 		const finite = r.filter(x => x != null);
 		const rms = finite.length ? Math.sqrt(finite.reduce((a, x) => a + x * x, 0) / finite.length) : null;
 		resid.dataset.rms = String(rms);
-		timeChart(resid, { yLabel: 'run − test (g)', height: 200, runs: [{ t_s: p.t_s, curves: [{ label: `residual (RMS ${fmt(rms, 3)} g)`, values: r, color: ROLE.occupant }] }] });
+		timeChart(resid, { yLabel: 'run − test (g)', unit: 'g', height: 200, runs: [{ t_s: p.t_s, curves: [{ label: `residual (RMS ${fmtUnit(rms, 'g')} g)`, values: r, color: ROLE.occupant }] }] });
 	}
 
 	form.addEventListener('submit', async ev => {

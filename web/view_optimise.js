@@ -2,7 +2,7 @@
 // Pareto front (and the anti-Pareto front beside it), hover for the
 // design, click to plot that design's pulse.
 import { api } from './api.js';
-import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmt, fmtUnit, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { scatter, extent } from './scatter.js';
 import { timeChart, destroy } from './plots.js';
@@ -97,15 +97,24 @@ export function mount(root) {
 		if (!waiting(plotA, fronts.anti, barA)) scatter(plotA, sets.anti, common);
 	}
 
+	// an objective's axis label (the fronts plot the API's values, in
+	// its unit), its label for a value by unit (a fraction in %), and
+	// that value (result.js fmtMetric)
 	function label(obj) {
 		return R.metricLabel(obj.replace(/^-/, '')) + (obj.startsWith('-') ? ' (maximised)' : '');
+	}
+	function shownLabel(obj) {
+		return R.metricShownLabel(obj.replace(/^-/, '')) + (obj.startsWith('-') ? ' (maximised)' : '');
+	}
+	function num(obj, v) {
+		return R.fmtMetric(readOver(obj).metric.replace(/^-/, ''), v);
 	}
 
 	function hover(p, evt) {
 		if (!p) { tip.hidden = true; return; }
 		const fr = fronts.pareto || fronts.anti, { x, y } = axisNames(fr.problem);
 		const flags = [p.pt.feasible === false && 'INFEASIBLE: breaks a constraint', p.pt.valid === false && 'INVALID: the simulation\'s checks failed'].filter(Boolean);
-		tip.textContent = `${flags.length ? flags.join('\n') + '\n' : ''}${label(y)} ${fmt(p.y)}\n${label(x)} ${fmt(p.x)}\n${designText(p.pt.design)}`;
+		tip.textContent = `${flags.length ? flags.join('\n') + '\n' : ''}${shownLabel(y)} ${num(y, p.y)}\n${shownLabel(x)} ${num(x, p.x)}\n${designText(p.pt.design)}`;
 		tip.hidden = false;
 		// beside the pointer, flipped to its other side where it would
 		// leave the card
@@ -120,72 +129,84 @@ export function mount(root) {
 
 	async function pick(p, set) {
 		const fr = set.label === 'pareto' ? fronts.pareto : fronts.anti;
-		if ((fr.problem.load_cases || []).length) return pickCases(fr.problem, p.pt.design, set.label);
+		if ((fr.problem.load_cases || []).length) return pickCases(fr, p.pt, set.label);
 		// the job's own scenario (mass, parameters), never the form's
 		const sc = { ...pointScenario(fr.problem, p.pt), pulse: true };
 		pulseHead.textContent = 'simulating…';
 		try {
 			const res = await api.simulate(sc);
 			const pl = R.pulse(res), hc = R.hic(res);
-			pulseHead.replaceChildren(`${set.label} point: HIC15 ${fmt(hc.value)}, deformation ${fmt(R.metric(res, 'max_deformation_m'))} m, ${fmt(res.scenario.vehicle_mass_kg)} kg · ${designText(sc.design).replace(/\n/g, ', ')} · `,
+			pulseHead.replaceChildren(`${set.label} point: HIC15 ${R.fmtMetric('hic15', hc.value)}, deformation ${R.fmtMetric('max_deformation_m', R.metric(res, 'max_deformation_m'))} m, ${fmtUnit(res.scenario.vehicle_mass_kg, 'kg')} kg · ${designText(sc.design).replace(/\n/g, ', ')} · `,
 				res.valid === false ? h('span', { class: 'badge bad' }, 'invalid') : '', ' ',
 				h('a', { href: `#/run?id=${res.id}` }, 'open in Run'));
 			pulseHead.dataset.hic = String(hc.value);
-			timeChart(pulseBox, { yLabel: 'deceleration (g)', height: 260, runs: [{ t_s: pl.t_s, curves: [
+			timeChart(pulseBox, { yLabel: 'deceleration (g)', unit: 'g', height: 260, runs: [{ t_s: pl.t_s, curves: [
 				{ label: 'vehicle', values: pl.vehicle_decel_g, color: ROLE.vehicle },
-				{ label: 'occupant', values: pl.occupant_decel_g, color: ROLE.occupant, dash: [6, 3], hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } }] }] });
+				{ label: 'occupant', values: pl.occupant_decel_g, color: ROLE.occupant, dash: [6, 3], hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${R.fmtMetric('hic15', hc.value)}` } }] }] });
 		} catch (e) {
 			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
 		}
 	}
 
-	// The chosen design in every load case of the problem: each case's
-	// pulses on one time axis and its metrics (the API reports a point's
-	// worst case; these are crashpulse run of the design in each case).
-	async function pickCases(problem, design, what) {
-		pulseHead.textContent = 'simulating every load case…';
+	// The chosen point in every load case of the problem: the table reads
+	// the API's figures (the point's "cases", each equal to crashpulse run
+	// of its scenario); only the pulses, which a result does not keep, are
+	// simulated, each case from its own scenario.
+	async function pickCases(fr, pt, what) {
+		const problem = fr.problem, cs = problem.load_cases;
+		showCases(problem, fronts.pareto && fronts.pareto.result, { design: pt.design, cases: pt.cases || [], what });
+		pulseHead.textContent = 'simulating every load case for its pulses…';
 		try {
-			const cs = problem.load_cases;
-			const res = await Promise.all(cs.map(c => api.simulate({ ...caseScenario(problem, design, c), pulse: true })));
-			pulseHead.replaceChildren(`${what} point in ${cs.length} load cases · ${designText(design).replace(/\n/g, ', ')}`);
+			const byName = Object.fromEntries((pt.cases || []).map(c => [c.name, c]));
+			const res = await Promise.all(cs.map(c => api.simulate({ ...((byName[c.name] || {}).scenario || caseScenario(problem, pt.design, c)), pulse: true })));
+			pulseHead.replaceChildren(`${what} point in ${cs.length} load cases · ${designText(pt.design).replace(/\n/g, ', ')}`);
 			pulseHead.dataset.cases = String(cs.length);
-			timeChart(pulseBox, { yLabel: 'deceleration (g)', height: 260, runs: res.map((r, i) => {
+			timeChart(pulseBox, { yLabel: 'deceleration (g)', unit: 'g', height: 260, runs: res.map((r, i) => {
 				const pl = R.pulse(r), c = SERIES[i % SERIES.length];
 				return { t_s: pl.t_s, curves: [{ label: `${cs[i].name} vehicle`, values: pl.vehicle_decel_g, color: c },
 					{ label: `${cs[i].name} occupant`, values: pl.occupant_decel_g, color: c, dash: [6, 3] }] };
 			}) });
-			showCases(problem, fronts.pareto && fronts.pareto.result, { design, res });
 		} catch (e) {
-			pulseHead.textContent = `cannot simulate this point: ${e.message}`;
+			pulseHead.textContent = `cannot simulate the pulses of this point (the table is the API's): ${e.message}`;
 		}
 	}
 
-	// The load-case card: the cases of the problem, the chosen design's
-	// metrics in each (after a click), and an adaptive result's own
+	// The load-case card: the cases of the problem, a point's metrics and
+	// validity in each as the API reports them (the clicked point, else a
+	// single-objective result's best), and an adaptive result's own
 	// optimum per case with the gain of adapting.
 	function showCases(problem, result, chosen) {
 		const cs = (problem && problem.load_cases) || [];
 		casesCard.hidden = !cs.length;
 		if (!cs.length) { casesEl.replaceChildren(); return; }
+		if (!chosen && result && result.best) chosen = { design: result.best.design, cases: result.best.cases || [], what: 'best' };
 		const obj = readOver((problem.objectives || ['hic15'])[0]).metric.replace(/^-/, '');
 		const ms = [...new Set([obj, 'hic15', 'max_deformation_m', 'peak_occupant_decel_g'])];
 		const ad = result && result.adaptive;
 		const byName = Object.fromEntries(((ad && ad.cases) || []).map(c => [c.name, c]));
+		const mine = Object.fromEntries(((chosen && chosen.cases) || []).map(c => [c.name, c]));
 		const head = [h('th', {}, 'case'), h('th', {}, 'speed and partner'),
-			chosen ? ms.map(m => h('th', { dataset: { metric: m } }, `${R.metricLabel(m)}, chosen design`)) : '',
+			chosen ? [...ms.map(m => h('th', { dataset: { metric: m } }, `${R.metricShownLabel(m)}, ${chosen.what} design`)), h('th', {}, 'valid')] : '',
 			ad ? [h('th', {}, `${ad.objective}: passive design`), h('th', {}, 'own optimum'), h('th', {}, 'gain of adapting'), h('th', {}, 'own design')] : '', h('th', {}, '')];
-		const rows = cs.map((c, i) => {
-			const a = byName[c.name], r = chosen && chosen.res[i];
-			const sc = caseScenario(problem, chosen ? chosen.design : (ad ? ad.passive_design : (result && result.best ? result.best.design : {})), c);
-			return h('tr', { dataset: { case: c.name } }, h('td', {}, c.name), h('td', {}, `${fmt(c.speed_kmh)} km/h ${R.loadCaseLabel(c.load_case) || 'into the rigid wall'}`),
-				chosen ? ms.map(m => h('td', { class: 'num', dataset: { metric: m, value: String(R.metric(r, m)) } }, fmt(R.metric(r, m)))) : '',
-				ad ? [h('td', { class: 'num', dataset: { key: 'passive' } }, fmt(a && a.passive)), h('td', { class: 'num', dataset: { key: 'own' } }, fmt(a && a.own)),
-					h('td', { class: 'num', dataset: { key: 'gain', value: String(a && a.gain) } }, fmt(a && a.gain)), h('td', { class: 'design' }, a ? designText(a.design).replace(/\n/g, ', ') : '–')] : '',
-				h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
-		});
-		casesEl.replaceChildren(h('div', { class: 'table-wrap' }, h('table', { class: 'list', id: 'opt-cases-table' }, h('thead', {}, h('tr', {}, head)), h('tbody', {}, rows))),
+		const rows = cs.map(c => caseRow(problem, c, ms, chosen && (mine[c.name] || {}), ad && byName[c.name], chosen, ad));
+		casesEl.replaceChildren(h('div', { class: 'table-wrap' }, h('table', { class: 'list', id: 'opt-cases-table', dataset: { point: chosen ? chosen.what : '' } }, h('thead', {}, h('tr', {}, head)), h('tbody', {}, rows))),
 			h('div', { class: 'mnotes' }, `Objectives: ${(problem.objectives || []).map(objectiveName).join(', ')}.`,
 				ad ? ` Passive design: ${designText(ad.passive_design).replace(/\n/g, ', ')}; a negative gain means the search found no better design for that case alone.` : ''));
+	}
+
+	// One case's row: the point's figures in it (pc: the API's entry of
+	// that case, {} when it lacks one), the adaptive figures (a), a link
+	// to plot it.  Numbers by unit, the exact ones in data-value.
+	function caseRow(problem, c, ms, pc, a, chosen, ad) {
+		const obU = m => R.fmtMetric(readOver(ad.objective).metric.replace(/^-/, ''), m);
+		const sc = (pc && pc.scenario) || caseScenario(problem, chosen ? chosen.design : (ad ? ad.passive_design : {}), c);
+		const val = (pc && pc.metrics) || {};
+		return h('tr', { dataset: { case: c.name } }, h('td', {}, c.name), h('td', {}, `${fmtUnit(c.speed_kmh, 'km/h')} km/h ${R.loadCaseLabel(c.load_case) || 'into the rigid wall'}`),
+			pc ? [...ms.map(m => h('td', { class: 'num', dataset: { metric: m, value: String(typeof val[m] === 'number' ? val[m] : null) } }, R.fmtMetric(m, typeof val[m] === 'number' ? val[m] : null))),
+				h('td', { dataset: { key: 'valid', value: String(pc.valid) } }, pc.valid === false ? h('span', { class: 'badge bad' }, 'invalid') : pc.valid === true ? 'yes' : '–')] : '',
+			ad ? [h('td', { class: 'num', dataset: { key: 'passive', value: String(a && a.passive) } }, obU(a && a.passive)), h('td', { class: 'num', dataset: { key: 'own', value: String(a && a.own) } }, obU(a && a.own)),
+				h('td', { class: 'num', dataset: { key: 'gain', value: String(a && a.gain) } }, obU(a && a.gain)), h('td', { class: 'design' }, a ? designText(a.design).replace(/\n/g, ', ') : '–')] : '',
+			h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
 	}
 
 	function showStats() {
@@ -198,10 +219,10 @@ export function mount(root) {
 				parts.push(h('div', { class: 'banner bad', role: 'alert', id: `opt-banner-${k}` },
 					`${k === 'pareto' ? 'Pareto' : 'anti-Pareto'}: no feasible, valid design was found — every design tried breaks a constraint or fails the simulation's checks.`));
 			// reference_point is an object keyed by objective name ('hic15', '-x' when maximised; api/optimization_encode.c)
-			const ref = r.reference_point && typeof r.reference_point === 'object' ? ` (reference point ${Object.entries(r.reference_point).map(([o, v]) => `${o} = ${fmt(v)}`).join(', ')})` : '';
+			const ref = r.reference_point && typeof r.reference_point === 'object' ? ` (reference point ${Object.entries(r.reference_point).map(([o, v]) => `${o} = ${num(o, v)}`).join(', ')})` : '';
 			parts.push(h('div', {}, h('b', {}, k === 'pareto' ? 'Pareto: ' : 'anti-Pareto: '),
 				`${(r.front || []).length} point${(r.front || []).length === 1 ? '' : 's'}`, r.hypervolume != null ? h('span', { class: 'hv' }, ` · hypervolume ${fmt(r.hypervolume)}${ref}`) : '',
-				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmt(r.wall_s, 3)} s` : '',
+				r.evaluations != null ? ` · ${r.evaluations} evaluations` : '', r.wall_s != null ? ` · ${fmtUnit(r.wall_s, '1')} s` : '',
 				fr.id ? [' · ', h('a', { href: `/api/v1/jobs/${fr.id}/result.csv` }, 'CSV'), ' ', h('a', { href: `/api/v1/jobs/${fr.id}`, target: '_blank' }, 'JSON')] : ''));
 		}
 		stats.replaceChildren(...parts);

@@ -1,7 +1,7 @@
 // view_run.js - the Run view: one scenario from a form, its pulse and
 // metrics, and several runs overlaid for comparison.
 import { api } from './api.js';
-import { h, fmt, fmtFixed, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmtUnit, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { SERIES, ROLE, ELEMENT, ELEMENT_MORE } from './palette.js';
 import { niceStep } from './ticks.js';
 import { timeChart, destroy } from './plots.js';
@@ -62,7 +62,7 @@ function slider(field, p, value, onRelease) {
 	return h('div', { class: 'field slider' },
 		h('label', { title: p.doc || '' }, h('span', { class: p.label ? 'flabel' : 'fname' }, p.label || p.name), unit && h('span', { class: 'unit' }, unit)),
 		h('div', { class: 'slider-row' }, rng, num),
-		h('div', { class: 'range-hint' }, `${fmt(p.min)} – ${fmt(p.max)}${unit ? ' ' + unit : ''}${p.doc ? ' · ' + p.doc : ''}`));
+		h('div', { class: 'range-hint' }, `${fmtUnit(p.min, p.unit)} – ${fmtUnit(p.max, p.unit)}${unit ? ' ' + unit : ''}${p.doc ? ' · ' + p.doc : ''}`));
 }
 
 export function mount(root) {
@@ -233,7 +233,7 @@ export function mount(root) {
 			else runs[runs.length - 1] = entry;
 			if (runs.length > MAX_RUNS) runs.shift();
 			const ms = performance.now() - t0;
-			status.textContent = `${res.cached ? 'cached' : 'simulated'} · ${fmt(res.solver?.wall_s * 1000, 3)} ms solver · ${ms.toFixed(0)} ms round trip`;
+			status.textContent = `${res.cached ? 'cached' : 'simulated'} · ${fmtUnit(res.solver?.wall_s, 's')} ms solver · ${ms.toFixed(0)} ms round trip`;
 			status.className = 'status ok';
 			syncHash();
 			render();
@@ -276,7 +276,7 @@ export function mount(root) {
 		velocityCard.hidden = !coll.length;
 		if (!coll.length) { destroy(velocity); velocity.replaceChildren(); return; }
 		const n = runs.length, single = n === 1;
-		timeChart(velocity, { yLabel: 'velocity (km/h)', height: 260, runs: coll.map(({ r, i }) => {
+		timeChart(velocity, { yLabel: 'velocity (km/h)', unit: 'km/h', height: 260, runs: coll.map(({ r, i }) => {
 			const p = R.pulse(r.res), c = colours(i, n), tag = single ? '' : `${labels[i]} · `;
 			const curves = [{ label: `${tag}vehicle`, values: p.vehicle_velocity_kmh, color: c.vehicle },
 				{ label: `${tag}occupant`, values: p.occupant_velocity_kmh, color: c.occupant, dash: [6, 3] }];
@@ -314,21 +314,21 @@ export function mount(root) {
 		const single = n === 1;
 		const measured = compare ? [{ t_s: compare.t_s, curves: [{ label: compare.name, values: compare.decel_g, color: ROLE.measured, width: 1.5, dash: [2, 2] }] }] : [];
 		timeChart(decel, {
-			yLabel: 'deceleration (g)',
+			yLabel: 'deceleration (g)', unit: 'g',
 			runs: [...runs.map((r, i) => {
 				const p = R.pulse(r.res), c = colours(i, n), hc = R.hic(r.res);
 				const tag = single ? '' : `${labels[i]} · `;
 				return { t_s: p.t_s, curves: [
 					{ label: `${tag}vehicle`, values: p.vehicle_decel_g, color: c.vehicle },
 					{ label: `${tag}occupant`, values: p.occupant_decel_g, color: c.occupant, dash: [6, 3],
-						hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${fmt(hc.value)}` } },
+						hic: { t1_s: hc.t1_s, t2_s: hc.t2_s, label: `HIC15 ${R.fmtMetric('hic15', hc.value)}` } },
 					// the partner's body or trolley, along its own travel
 					...(r.res.collision && p.partner_decel_g ? [{ label: `${tag}${partnerName(r.res)}`, values: p.partner_decel_g, color: c.partner, dash: [2, 3] }] : []),
 				] };
 			}), ...measured],
 		});
 		timeChart(deform, {
-			yLabel: 'deformation (m)', height: 240,
+			yLabel: 'deformation (m)', unit: 'm', height: 240,
 			runs: runs.map((r, i) => {
 				const p = R.pulse(r.res);
 				return { t_s: p.t_s, curves: [{ label: single ? 'deformation' : labels[i], values: p.deformation_m, color: colours(i, n).deform }] };
@@ -347,27 +347,29 @@ export function mount(root) {
 		metricsOf.textContent = runs.length > 1 ? `cards: ${labels[labels.length - 1]}; table: every run` : labels[0];
 		renderWarnings(last);
 		const hc = R.hic(last);
-		// titles and units from the daemon's metric list (result.js)
-		const card = (name, value, sub, extra, unit = R.metricUnit(name)) => h('div', { class: `mcard ${extra || ''}`, dataset: { metric: name, value: String(R.metric(last, name)) } },
-			h('div', { class: 'mtitle' }, R.metricTitle(name)), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, value), unit && h('span', { class: 'unit' }, unit)), sub && h('div', { class: 'msub' }, sub));
-		const at = time => `at ${fmtFixed(R.metric(last, time) * 1000, 1)} ms`;
+		// titles and units from the daemon's metric list (result.js); the
+		// numbers by unit (fmtMetric), the exact value in data-value
+		const card = (name, sub, extra) => { const unit = R.metricUnitShown(name); return h('div', { class: `mcard ${extra || ''}`, dataset: { metric: name, value: String(R.metric(last, name)) } },
+			h('div', { class: 'mtitle' }, R.metricTitle(name)), h('div', { class: 'mvalue' }, h('span', { class: 'v' }, R.fmtMetric(name, R.metric(last, name))), unit && h('span', { class: 'unit' }, unit)), sub && h('div', { class: 'msub' }, sub)); };
+		const ms = t => fmtUnit(t, 's');
+		const at = time => `at ${ms(R.metric(last, time))} ms`;
 		const risk = R.metric(last, 'ais3_risk');
 		const cards = h('div', { class: 'mcards' },
-			card('hic15', fmt(hc.value), `window ${fmtFixed(hc.t1_s * 1000, 1)}–${fmtFixed(hc.t2_s * 1000, 1)} ms`, 'big'),
+			card('hic15', `window ${ms(hc.t1_s)}–${ms(hc.t2_s)} ms`, 'big'),
 			// a probability, shown in per cent
-			card('ais3_risk', fmtFixed(risk * 100, 1), 'NHTSA lognormal from HIC15', `big ${risk > 0.2 ? 'warn' : ''}`, '%'),
-			card('peak_occupant_decel_g', fmt(R.metric(last, 'peak_occupant_decel_g')), at('peak_occupant_decel_t_s')),
-			card('peak_vehicle_decel_g', fmt(R.metric(last, 'peak_vehicle_decel_g')), at('peak_vehicle_decel_t_s')),
-			card('max_deformation_m', fmt(R.metric(last, 'max_deformation_m')), at('max_deformation_t_s')),
-			card('max_occupant_excursion_m', fmt(R.metric(last, 'max_occupant_excursion_m'))),
-			card('hic36', fmt(R.metric(last, 'hic36')), R.metric(last, 'hic36_t1_s') != null ? `window ${fmtFixed(R.metric(last, 'hic36_t1_s') * 1000, 1)}–${fmtFixed(R.metric(last, 'hic36_t2_s') * 1000, 1)} ms` : ''),
-			card('rebound_velocity_kmh', fmt(R.metric(last, 'rebound_velocity_kmh'))),
-			card('max_vehicle_travel_m', fmt(R.metric(last, 'max_vehicle_travel_m'))),
-			card('addon_energy_ratio', fmt(R.metric(last, 'addon_energy_ratio'), 3), `whole run ${fmt(R.metric(last, 'addon_energy_ratio_total'), 3)} ${R.metricUnit('addon_energy_ratio_total')}`),
-			card('delta_err_g', fmt(R.metric(last, 'delta_err_g'), 3)));
+			card('ais3_risk', 'NHTSA lognormal from HIC15', `big ${risk > 0.2 ? 'warn' : ''}`),
+			card('peak_occupant_decel_g', at('peak_occupant_decel_t_s')),
+			card('peak_vehicle_decel_g', at('peak_vehicle_decel_t_s')),
+			card('max_deformation_m', at('max_deformation_t_s')),
+			card('max_occupant_excursion_m'),
+			card('hic36', R.metric(last, 'hic36_t1_s') != null ? `window ${ms(R.metric(last, 'hic36_t1_s'))}–${ms(R.metric(last, 'hic36_t2_s'))} ms` : ''),
+			card('rebound_velocity_kmh'),
+			card('max_vehicle_travel_m'),
+			card('addon_energy_ratio', `whole run ${R.fmtMetric('addon_energy_ratio_total', R.metric(last, 'addon_energy_ratio_total'))} ${R.metricUnitShown('addon_energy_ratio_total')}`),
+			card('delta_err_g'));
 		const st = R.stops(last);
 		const notes = h('div', { class: 'mnotes' }, st.length ? `End stops reached: ${st.join(', ')}.` : 'No end stop reached.',
-			` Energy balance error ${fmt(R.metric(last, 'energy_balance_error') * 100, 2)} %.`);
+			` Energy balance error ${R.fmtMetric('energy_balance_error', R.metric(last, 'energy_balance_error'))} %.`);
 		let table = null;
 		if (runs.length > 1) {
 			table = h('table', { class: 'compare' },
@@ -375,8 +377,8 @@ export function mount(root) {
 				h('tbody', {}, h('tr', { class: 'valid-row' }, h('td', {}, 'valid'), runs.map(r => h('td', { class: r.res.valid === false ? 'num invalid' : 'num' },
 					r.res.valid === false ? `no (${(r.res.warnings || []).filter(w => w.invalid).map(w => w.code).join(', ')})` : 'yes'))),
 				R.namedMetrics().map(name => h('tr', {},
-					h('td', {}, R.metricTitle(name), R.metricUnit(name) && h('span', { class: 'unit' }, ` ${R.metricUnit(name)}`)),
-					runs.map(r => { const v = R.metric(r.res, name); return h('td', { class: 'num' }, v == null ? '–' : fmt(v, 4)); })))));
+					h('td', {}, R.metricTitle(name), R.metricUnitShown(name) && h('span', { class: 'unit' }, ` ${R.metricUnitShown(name)}`)),
+					runs.map(r => { const v = R.metric(r.res, name); return h('td', { class: 'num', dataset: { value: String(v) } }, R.fmtMetric(name, v)); })))));
 		}
 		metricsEl.replaceChildren(cards, notes, table || '');
 	}
@@ -386,7 +388,7 @@ export function mount(root) {
 		const more = R.otherDecels(p);
 		massesCard.hidden = !more.length;
 		if (!more.length) { destroy(masses); masses.replaceChildren(); return; }
-		timeChart(masses, { yLabel: 'deceleration (g)', height: 220, runs: [{ t_s: p.t_s, curves: more.map((o, k) => ({
+		timeChart(masses, { yLabel: 'deceleration (g)', unit: 'g', height: 220, runs: [{ t_s: p.t_s, curves: more.map((o, k) => ({
 			label: o.name.replace(/_decel_g$/, '').replace(/_/g, ' '), values: o.values, color: ELEMENT_MORE[k % ELEMENT_MORE.length] })) }] });
 	}
 
@@ -417,7 +419,7 @@ export function mount(root) {
 			segs.push({ label: 'kinetic at end', v: e.kinetic_end, c: ROLE.kinetic, cls: 'kin' });
 			const bar = h('div', { class: 'ebar' }, segs.filter(s => s.v > 0).map(s => {
 				const pct = 100 * s.v / e.initial;
-				return h('div', { class: `eseg ${s.cls}`, style: { width: `${pct}%`, background: s.c }, title: `${s.label}: ${fmt(s.v / 1000, 4)} kJ (${pct.toFixed(1)} %)` },
+				return h('div', { class: `eseg ${s.cls}`, style: { width: `${pct}%`, background: s.c }, title: `${s.label}: ${fmtUnit(s.v, 'J')} kJ (${pct.toFixed(1)} %)` },
 					pct > 7 ? `${pct.toFixed(0)}%` : '');
 			}));
 			const legend = h('div', { class: 'elegend' }, e.elements.map(el => h('span', { title: docs[el.name] || '' },
@@ -427,7 +429,7 @@ export function mount(root) {
 				h('span', {}, h('span', { class: 'swatch stored' }), 'hatched: stored elastically'));
 			return h('div', { class: 'erow' },
 				h('div', { class: 'elabel' }, runs.length > 1 && h('span', { class: 'swatch', style: { background: colours(i, runs.length).vehicle } }),
-					`${labels[i]} · ${fmt(e.initial / 1000, 4)} kJ initial`),
+					`${labels[i]} · ${fmtUnit(e.initial, 'J')} kJ initial`),
 				bar, legend, sidesBar(r.res));
 		}));
 	}
@@ -440,13 +442,13 @@ export function mount(root) {
 		if (!(sum > 0)) return '';
 		const sides = [['vehicle', ROLE.vehicle, ea.vehicle], ['partner', ROLE.partner, ea.partner]];
 		return h('div', { class: 'eside', dataset: { vehicle: String(ea.vehicle), partner: String(ea.partner) } },
-			h('div', { class: 'elabel' }, `absorbed per side · ${fmt(sum / 1000, 4)} kJ`),
+			h('div', { class: 'elabel' }, `absorbed per side · ${fmtUnit(sum, 'J')} kJ`),
 			h('div', { class: 'ebar' }, sides.filter(x => x[2] > 0).map(([n, c, v]) => {
 				const pct = 100 * v / sum;
-				return h('div', { class: 'eseg', style: { width: `${pct}%`, background: c }, title: `${n}: ${fmt(v / 1000, 4)} kJ (${pct.toFixed(1)} %)` }, pct > 7 ? `${pct.toFixed(0)}%` : '');
+				return h('div', { class: 'eseg', style: { width: `${pct}%`, background: c }, title: `${n}: ${fmtUnit(v, 'J')} kJ (${pct.toFixed(1)} %)` }, pct > 7 ? `${pct.toFixed(0)}%` : '');
 			})),
 			h('div', { class: 'elegend' }, sides.map(([n, c, v]) => h('span', {}, h('span', { class: 'swatch', style: { background: c } }),
-				`${n === 'partner' ? partnerName(res) : 'vehicle'} ${fmt(v / 1000, 4)} kJ`))));
+				`${n === 'partner' ? partnerName(res) : 'vehicle'} ${fmtUnit(v, 'J')} kJ`))));
 	}
 
 	// The stored tests in the compare select (those with a vehicle channel).
@@ -454,7 +456,7 @@ export function mount(root) {
 		let items = [];
 		try { items = (await api.tests()).items.filter(t => t.vehicle); } catch { items = []; }
 		compareSel.replaceChildren(h('option', { value: '' }, '– none –'), ...items.map(t =>
-			h('option', { value: t.id, selected: t.id === chosen, dataset: { channel: t.vehicle.channel } }, `${t.name} · ${fmt(t.vehicle.speed_kmh)} km/h`)));
+			h('option', { value: t.id, selected: t.id === chosen, dataset: { channel: t.vehicle.channel } }, `${t.name} · ${fmtUnit(t.vehicle.speed_kmh, 'km/h')} km/h`)));
 		return items;
 	}
 

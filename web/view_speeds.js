@@ -2,12 +2,14 @@
 // with speeds_kmh): a table and line plots of the design factors and of
 // the resulting HIC15 and deformation over speed.
 import { api } from './api.js';
-import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmtUnit, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { SERIES, ROLE } from './palette.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import { linePlot, destroy } from './plots.js';
 import { problemFields, perSpeed, pointScenario, untrusted, runHref } from './optform.js';
-import { metricLabel, loadCaseLabel } from './result.js';
+import { fmtMetric, metricShownLabel, loadCaseLabel } from './result.js';
+
+const METRICS = ['hic15', 'max_deformation_m', 'peak_occupant_decel_g'];
 
 export function mount(root) {
 	let models = [], model = null, read = null, busy = false, csvUrl = null;
@@ -46,16 +48,20 @@ export function mount(root) {
 			return;
 		}
 		const names = [...new Set(rows.flatMap(r => Object.keys(r.design)))];
+		// the numbers by unit (ui.js fmtUnit), the exact ones in data-value
+		const mdl = models.find(m => m.id === problem.model) || model;
+		const unitOf = n => ((mdl && mdl.design.find(d => d.name === n)) || {}).unit || '1';
 		table.replaceChildren(h('table', { class: 'list' },
-			h('thead', {}, h('tr', {}, h('th', {}, 'impact speed (km/h)'), names.map(n => h('th', { class: 'name' }, n)), ['hic15', 'max_deformation_m', 'peak_occupant_decel_g'].map(m => h('th', { dataset: { metric: m } }, metricLabel(m))), h('th', {}, ''))),
+			h('thead', {}, h('tr', {}, h('th', {}, 'impact speed (km/h)'), names.map(n => h('th', { class: 'name' }, n)), METRICS.map(m => h('th', { dataset: { metric: m } }, metricShownLabel(m))), h('th', {}, ''))),
 			h('tbody', {}, rows.map(r => {
 				// the Run view at this optimum with the job's own scenario
 				const sc = pointScenario(problem, r.best, r.speed_kmh);
 				const bad = untrusted(r.best);
 				return h('tr', { class: bad ? 'untrusted' : '', title: bad ? 'no feasible, valid design at this speed' : null },
-					h('td', { class: 'num' }, fmt(r.speed_kmh), bad && h('span', { class: 'badge bad' }, 'infeasible')), names.map(n => h('td', { class: 'num' }, fmt(r.design[n], 4))),
-					h('td', { class: 'num' }, fmt(r.metrics.hic15)), h('td', { class: 'num' }, fmt(r.metrics.max_deformation_m, 3)),
-					h('td', { class: 'num' }, fmt(r.metrics.peak_occupant_decel_g, 3)), h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
+					h('td', { class: 'num', dataset: { key: 'speed_kmh', value: String(r.speed_kmh) } }, fmtUnit(r.speed_kmh, 'km/h'), bad && h('span', { class: 'badge bad' }, 'infeasible')),
+					names.map(n => h('td', { class: 'num', dataset: { design: n, value: String(r.design[n]) } }, fmtUnit(r.design[n], unitOf(n)))),
+					METRICS.map(m => h('td', { class: 'num', dataset: { metric: m, value: String(r.metrics[m]) } }, fmtMetric(m, r.metrics[m]))),
+					h('td', {}, h('a', { href: runHref(sc) }, 'plot')));
 			}))));
 		// the table as shown, as CSV (the daemon's result.csv, linked
 		// beside it, has every metric and the valid / feasible columns)
@@ -73,10 +79,10 @@ export function mount(root) {
 		if (lc) table.prepend(h('div', { class: 'mnotes', id: 'speeds-partner' }, `Every speed ${lc} (the partner's own speed fixed)${problem.load_case.overlap != null && problem.load_case.overlap !== 1 ? '; overlap: 1-D engagement, no yaw' : ''}.`));
 		const x = rows.map(r => r.speed_kmh);
 		linePlot(plotD, { xLabel: 'impact speed (km/h)', yLabel: 'design factor (–)', x,
-			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: SERIES[i % SERIES.length] })) });
+			series: names.map((n, i) => ({ label: n, values: rows.map(r => r.design[n] ?? null), color: SERIES[i % SERIES.length], unit: unitOf(n) })) });
 		linePlot(plotM, { xLabel: 'impact speed (km/h)', yLabel: 'HIC15', y2Label: 'deformation (m)', x,
-			series: [{ label: 'HIC15', values: rows.map(r => r.metrics.hic15 ?? null), color: ROLE.occupant },
-				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: ROLE.deformation, scale: 'y2', dash: [6, 3] }] });
+			series: [{ label: 'HIC15', values: rows.map(r => r.metrics.hic15 ?? null), color: ROLE.occupant, unit: '1' },
+				{ label: 'deformation (m)', values: rows.map(r => r.metrics.max_deformation_m ?? null), color: ROLE.deformation, scale: 'y2', dash: [6, 3], unit: 'm' }] });
 	}
 
 	let jobId = null;

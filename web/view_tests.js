@@ -3,7 +3,7 @@
 // (header, channels, vehicle and head figures, a channel raw and filtered
 // on one chart).  State in the hash: #/tests?id=...&channel=...&cfc=...
 import { api } from './api.js';
-import { h, fmt, fmtFixed, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmt, fmtUnit, unitShown, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { timeChart, destroy } from './plots.js';
 import { ROLE } from './palette.js';
 
@@ -31,13 +31,13 @@ const VEHICLE_FIGURES = [
 	['a3ms_t_s', '3 ms clip reached', 's'],
 ];
 const HEAD_FIGURES = [
-	['hic15', 'HIC15 (CFC 1000)', ''],
-	['hic36', 'HIC36 (CFC 1000)', ''],
+	['hic15', 'HIC15 (CFC 1000)', '1'],
+	['hic36', 'HIC36 (CFC 1000)', '1'],
 	['peak_resultant_g', 'Peak resultant', 'g'],
 	['peak_resultant_t_s', 'Time of peak resultant', 's'],
 	['a3ms_g', '3 ms clip (CFC 1000)', 'g'],
 	['a3ms_t_s', '3 ms clip reached', 's'],
-	['ais3_risk', 'AIS3+ risk from HIC15', ''],
+	['ais3_risk', 'AIS3+ risk from HIC15', '%'],
 ];
 
 function typeOf(file) {
@@ -79,9 +79,9 @@ function testList(items, current) {
 			h('td', {}, h('a', { href: `#/tests?id=${t.id}` }, t.name)),
 			h('td', {}, t.format),
 			h('td', { class: 'num' }, String((t.channels || []).length)),
-			h('td', { class: 'num' }, fmt(t.vehicle?.speed_kmh)),
-			h('td', { class: 'num' }, fmt(t.vehicle?.peak_decel_g)),
-			h('td', { class: 'num' }, fmt(t.head?.hic15)),
+			h('td', { class: 'num' }, fmtUnit(t.vehicle?.speed_kmh, 'km/h')),
+			h('td', { class: 'num' }, fmtUnit(t.vehicle?.peak_decel_g, 'g')),
+			h('td', { class: 'num' }, fmtUnit(t.head?.hic15, '1')),
 			h('td', {}, String(t.created_at || '').replace('T', ' ').slice(0, 19))))));
 }
 
@@ -93,10 +93,11 @@ function figures(doc, list, title, id) {
 		h('div', { class: 'mcards' }, list.filter(([k]) => doc[k] != null).map(([k, t, unit]) =>
 			h('div', { class: 'mcard', dataset: { figure: k, value: String(doc[k]) } },
 				h('div', { class: 'mtitle' }, t),
-				h('div', { class: 'mvalue' }, h('span', { class: 'v' }, k === 'ais3_risk' ? fmtFixed(doc[k] * 100, 2) : fmt(doc[k])),
-					h('span', { class: 'unit' }, k === 'ais3_risk' ? '%' : unit)),
+				// by unit (ui.js fmtUnit): a time in ms, the risk (a fraction) in %
+				h('div', { class: 'mvalue' }, h('span', { class: 'v' }, unit === '%' ? fmtUnit(doc[k] * 100, '%') : fmtUnit(doc[k], unit)),
+					h('span', { class: 'unit' }, unitShown(unit))),
 				doc[`${k}_t1_s`] != null && h('div', { class: 'msub' },
-					`window ${fmtFixed(doc[`${k}_t1_s`] * 1000, 1)}–${fmtFixed(doc[`${k}_t2_s`] * 1000, 1)} ms`)))));
+					`window ${fmtUnit(doc[`${k}_t1_s`], 's')}–${fmtUnit(doc[`${k}_t2_s`], 's')} ms`)))));
 }
 
 function header(test) {
@@ -112,7 +113,7 @@ function channelTable(test, chosen, onPick) {
 		h('tbody', {}, test.channels.map(c => h('tr', { class: c.code === chosen ? 'active' : '', dataset: { code: c.code } },
 			h('td', {}, h('a', { href: '#', onclick: e => { e.preventDefault(); onPick(c.code); } }, h('code', {}, c.code))),
 			h('td', {}, c.name || ''), h('td', {}, c.unit),
-			h('td', { class: 'num' }, fmt(c.dt_s * 1000)), h('td', { class: 'num' }, fmt(c.t0_s * 1000)),
+			h('td', { class: 'num', dataset: { value: String(c.dt_s) } }, fmt(c.dt_s * 1000)), h('td', { class: 'num', dataset: { value: String(c.t0_s) } }, fmtUnit(c.t0_s, 's')),
 			h('td', { class: 'num' }, String(c.samples))))));
 }
 
@@ -213,7 +214,7 @@ export function mount(root) {
 			const [raw, filt] = await Promise.all([api.testChannel(id, code, 0), api.testChannel(id, code, cfc)]);
 			if (my !== seq) return;
 			timeChart(chart, {
-				yLabel: `${ch.name || code} (${ch.unit})`,
+				yLabel: `${ch.name || code} (${ch.unit})`, unit: ch.unit,
 				runs: [{ t_s: raw.t_s, curves: [
 					{ label: 'raw', values: raw.values, color: ROLE.raw, width: 1 },
 					{ label: `CFC ${cfc}`, values: filt.values, color: ROLE.filtered, width: 2 },

@@ -151,7 +151,7 @@ try {
 		assert(drawn.labels[0] === 'time (ms)' && drawn.labels[1] === 'deceleration (g)', `axis labels ${drawn.labels}`);
 		assert(drawn.canvas > 300, 'canvas not sized');
 		const shown = await hicText();
-		assert(shown === fmt(apiBl.metrics.hic15), `HIC shown ${shown}, API ${apiBl.metrics.hic15}`);
+		assert(shown === fmtUnit(apiBl.metrics.hic15, '1'), `HIC shown ${shown}, API ${apiBl.metrics.hic15}`);
 		const exact = +(await page.getAttribute('[data-metric="hic15"]', 'data-value'));
 		assert(exact === apiBl.metrics.hic15, `HIC data-value ${exact} != API ${apiBl.metrics.hic15}`);
 		const win = await page.textContent('[data-metric="hic15"] .msub');
@@ -200,7 +200,7 @@ try {
 		const eidv = (await api('POST', '/api/v1/simulations', { model: 'eidv', speed_kmh: 56 })).body;
 		const cols = await page.$$eval('table.compare thead th', t => t.length);
 		assert(cols === 3, `comparison table has ${cols - 1} run columns`);
-		assert(await hicText() === fmt(eidv.metrics.hic15), `HIC shown ${await hicText()}, eidv API ${eidv.metrics.hic15}`);
+		assert(await hicText() === fmtUnit(eidv.metrics.hic15, '1'), `HIC shown ${await hicText()}, eidv API ${eidv.metrics.hic15}`);
 		assert(eidv.metrics.hic15 < apiBl.metrics.hic15, 'eidv should lower HIC15 against bl at 56 km/h');
 		const bars = await page.$$eval('.ebar', b => b.length);
 		assert(bars === 2, `${bars} energy bars`);
@@ -280,7 +280,7 @@ try {
 		await page.waitForSelector('.chip');
 		assert(await page.getAttribute('nav a.active', 'data-view') === 'run', 'plot link did not open Run');
 		const stored = (await api('GET', `/api/v1/simulations/${id}`)).body;
-		assert(await hicText() === fmt(stored.metrics.hic15), 'plotted run is not the stored one');
+		assert(await hicText() === fmtUnit(stored.metrics.hic15, '1'), 'plotted run is not the stored one');
 		// tick two rows, compare them in Run
 		await go('/#/results?model=bl');
 		await page.waitForSelector('#results-table tbody tr');
@@ -568,7 +568,7 @@ try {
 		const first = job.result.speeds[0].best;
 		const cell = await page.textContent('#speeds-table tbody tr:first-child td:nth-child(2)');
 		const name = Object.keys(first.design)[0];
-		assert(cell === fmt(first.design[name], 4), `first row ${name} ${cell}, API ${first.design[name]}`);
+		assert(cell === fmtUnit(first.design[name], '1'), `first row ${name} ${cell}, API ${first.design[name]}`);
 		await shot('speeds');
 		const url = page.url();
 		await page.goto('about:blank');
@@ -640,7 +640,7 @@ try {
 		await page.click('#front-pareto circle >> nth=-1');
 		await page.waitForFunction(() => document.querySelector('#opt-pulse-head').dataset.hic);
 		const pulseHic = +(await page.getAttribute('#opt-pulse-head', 'data-hic'));
-		assert(fmt(pulseHic) === tipHic, `pulse HIC15 ${pulseHic}, tooltip ${tipHic}`);
+		assert(fmtUnit(pulseHic, '1') === tipHic, `pulse HIC15 ${pulseHic}, tooltip ${tipHic}`);
 		assert(/1200 kg/.test(await page.textContent('#opt-pulse-head')), `pulse not at 1200 kg: ${await page.textContent('#opt-pulse-head')}`);
 		assert(/reference point/.test(await page.textContent('#opt-stats')), 'hypervolume without its reference point');
 	});
@@ -737,7 +737,9 @@ try {
 			assert(shown.length >= want.length, `${box}: ${shown.length} figures shown, API has ${want.length}`);
 			for (const [k, v] of want) {
 				const s = shown.find(x => x.k === k);
-				assert(s && s.v === v && s.text === fmt(v), `${box} ${k}: shown ${s && s.text} (${s && s.v}), API ${v}`);
+				// by unit: the unit shown says which ('' a plain number, ms a time in s)
+				const unit = s && ({ '': '1', ms: 's' }[s.unit] ?? s.unit);
+				assert(s && s.v === v && s.text === fmtUnit(v, unit), `${box} ${k}: shown ${s && s.text} (${s && s.v}), API ${v}`);
 			}
 		}
 		const units = Object.fromEntries(await page.$$eval('#tests-vehicle [data-figure]', els => els.map(e => [e.dataset.figure, e.querySelector('.unit').textContent])));
@@ -1043,8 +1045,10 @@ try {
 		const ref = (await api('GET', `/api/v1/jobs/${jid}`)).body.result.reference_point;
 		assert(ref && typeof ref === 'object' && !Array.isArray(ref), `API reference_point ${JSON.stringify(ref)}`);
 		const text = await page.textContent('#opt-stats .hv');
+		const cat = (await api('GET', '/api/v1/models')).body.metrics;
+		const unitOf = k => (cat.find(m => m.name === k.replace(/^-/, '').replace(/@.*/, '')) || {}).unit;
 		for (const [k, v] of Object.entries(ref))
-			assert(text.includes(`${k} = ${fmt(v)}`), `stats '${text}' miss ${k} = ${fmt(v)}`);
+			assert(text.includes(`${k} = ${fmtUnit(v, unitOf(k))}`), `stats '${text}' miss ${k} = ${fmtUnit(v, unitOf(k))}`);
 		assert(!/= –/.test(text), `stats say '${text}'`);
 	});
 
@@ -1052,11 +1056,11 @@ try {
 		await go('/#/run?model=bl&speed_kmh=56');
 		await page.waitForSelector('[data-metric="hic15"] .v');
 		const res = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 56 })).body;
-		for (const m of ['hic36', 'rebound_velocity_kmh', 'max_vehicle_travel_m']) {
+		for (const [m, unit] of [['hic36', '1'], ['rebound_velocity_kmh', 'km/h'], ['max_vehicle_travel_m', 'm']]) {
 			const el = await page.$(`.mcard[data-metric="${m}"] .v`);
 			assert(el, `no card for ${m}`);
 			const v = await el.textContent();
-			assert(v === fmt(res.metrics[m]), `${m} card ${v}, API ${res.metrics[m]}`);
+			assert(v === fmtUnit(res.metrics[m], unit), `${m} card ${v}, API ${res.metrics[m]}`);
 		}
 		assert(/km\/h/.test(await page.textContent('.mcard[data-metric="rebound_velocity_kmh"]')), 'rebound velocity without its unit');
 	});
@@ -1073,12 +1077,12 @@ try {
 		const range = n => /(-?[\d.]+) to (-?[\d.]+)/.exec(fields.find(f => f.name === n).doc).slice(1, 3).map(Number);
 		await go('/#/run?model=bl&speed_kmh=56');
 		await page.waitForSelector('[data-metric="hic15"] .v');
-		for (const n of ['speed_kmh', 'vehicle_mass_kg']) {
+		for (const [n, unit] of [['speed_kmh', 'km/h'], ['vehicle_mass_kg', 'kg']]) {
 			const [lo, hi] = range(n);
 			const r = await page.$eval(`.slider:has([data-field="${n}"]) input[type=range]`, e => [+e.min, +e.max]);
 			assert(r[0] === lo && r[1] === hi, `${n} slider ${r}, API ${lo} to ${hi}`);
 			const hint = await page.$eval(`.slider:has([data-field="${n}"]) .range-hint`, e => e.textContent);
-			assert(hint.startsWith(`${fmt(lo)} – ${fmt(hi)}`), `${n} hint '${hint}'`);
+			assert(hint.startsWith(`${fmtUnit(lo, unit)} – ${fmtUnit(hi, unit)}`), `${n} hint '${hint}'`);
 		}
 	});
 
@@ -1251,7 +1255,7 @@ try {
 		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body;
 		const k = job.result.variables.k_L;
 		near(k, 130000, 0.005, 'fitted k_L');
-		assert(await page.textContent('#cal-params tr[data-param="k_L"] .fitted') === fmt(k), 'fitted cell not the API\'s');
+		assert(await page.textContent('#cal-params tr[data-param="k_L"] .fitted') === fmtUnit(k, 'N/m'), 'fitted cell not the API\'s');
 		assert(await page.getAttribute('#cal-params tr[data-param="k_L"]', 'data-bound') === '', 'k_L marked at a bound');
 		await page.waitForFunction(() => document.querySelector('#cal-fit')?._uplot && document.querySelector('#cal-resid').dataset.rms);
 		const n = await page.evaluate(() => document.querySelector('#cal-fit')._uplot.series.length - 1);
@@ -1880,6 +1884,116 @@ try {
 		const ps = await page.$$eval('#rob-prob g.rob-prob-row', g => g.map(x => Number(x.dataset.p)));
 		assert(JSON.stringify(ps) === JSON.stringify(sj.result.probabilities.map(p => p.p)), `P shown ${ps}`);
 		assert(!(await page.$('.rob-hist')) && !(await page.$('#rob-download')), 'histograms or a download without samples');
+	});
+
+	// ---- room units ----
+	// Issue 25's numbers by unit (web/ui.js fmtUnit, the copy above) in the
+	// Run cards, the Speeds table and the Optimise load-case table, each
+	// exact in data-value; issue 21's per-case table from the API's "cases"
+	// of a point (docs/optim.md), not from runs simulated by the browser.
+	const unitCat = (await api('GET', '/api/v1/models')).body.metrics;
+	const byMetric = (name, v) => {
+		if (v == null) return '–';
+		const m = unitCat.find(x => x.name === name);
+		if (m && m.unit === '1' && /_(risk|error)$/.test(name)) return fmtUnit(v * 100, '%');
+		return m ? fmtUnit(v, m.unit) : fmt(v);
+	};
+
+	await test('units: the Run cards print by unit (HIC whole, m to the mm, km/h to 0.1, J in kJ), exact in data-value', async () => {
+		await go('/#/run?model=bl&speed_kmh=56');
+		await page.waitForSelector('.mcard[data-metric="hic15"] .v');
+		const res = (await api('POST', '/api/v1/simulations', { model: 'bl', speed_kmh: 56 })).body;
+		const cards = await page.$$eval('.mcard[data-metric]', els => els.map(e => ({ m: e.dataset.metric, v: e.dataset.value,
+			text: e.querySelector('.v').textContent, unit: (e.querySelector('.unit') || {}).textContent || '' })));
+		assert(cards.length >= 10, `${cards.length} cards`);
+		for (const c of cards) {
+			const want = res.metrics[c.m];
+			assert(c.v === String(want), `${c.m} data-value ${c.v}, API ${want}`);
+			assert(c.text === byMetric(c.m, want), `${c.m} card '${c.text}', by unit '${byMetric(c.m, want)}' (API ${want})`);
+		}
+		const card = m => cards.find(c => c.m === m);
+		const hic = res.metrics.hic15, def = res.metrics.max_deformation_m, reb = res.metrics.rebound_velocity_kmh;
+		// the rules written out (docs/web.md "Numbers by unit") on bl at 56 km/h
+		assert(hic > 100 && card('hic15').text === String(Math.round(hic)), `HIC15 '${card('hic15').text}' for ${hic}: its integer part, whole`);
+		assert(card('max_deformation_m').text === String(+def.toFixed(3)) && card('max_deformation_m').unit === 'm', `deformation '${card('max_deformation_m').text}' for ${def}: to the mm`);
+		assert(card('rebound_velocity_kmh').text === String(+reb.toFixed(1)), `rebound '${card('rebound_velocity_kmh').text}' for ${reb}: to 0.1 km/h`);
+		assert(card('ais3_risk').unit === '%' && card('ais3_risk').text === fmtUnit(res.metrics.ais3_risk * 100, '%'), `AIS3+ '${card('ais3_risk').text}' ${card('ais3_risk').unit}`);
+		const win = await page.textContent('.mcard[data-metric="hic15"] .msub');
+		assert(win.includes(`${fmtUnit(res.metrics.hic15_t1_s, 's')}–${fmtUnit(res.metrics.hic15_t2_s, 's')} ms`), `HIC window '${win}'`);
+		const e0 = res.metrics.energy_j.initial;
+		const energy = await page.textContent('#run-energy');
+		assert(energy.includes(`${fmtUnit(e0, 'J')} kJ initial`) && fmtUnit(e0, 'J') === String(Math.round(e0 / 1000)), `energy '${energy.slice(0, 80)}' for ${e0} J: 3 digits in kJ`);
+	});
+
+	await test('units: the Speeds table prints by unit, each cell exact in data-value as the API says', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', { model: 'eidv', speeds_kmh: [40, 56.25], speed_kmh: 40, variables: { mu2: [0.1, 0.9] },
+			objectives: ['hic15'], algorithm: 'ga', population: 6, generations: 1, seed: 5 });
+		assert(job.status === 'done', `job ${job.status}`);
+		await go(`/#/speeds?job=${job.id}`);
+		await page.waitForSelector('#speeds-table tbody tr td[data-metric]');
+		const rows = await page.$$eval('#speeds-table tbody tr', trs => trs.map(tr => [...tr.querySelectorAll('td[data-value]')].map(td => ({
+			key: td.dataset.metric || td.dataset.design || td.dataset.key, metric: td.dataset.metric, v: td.dataset.value, text: td.firstChild.textContent }))));
+		const speeds = job.result.speeds;
+		assert(rows.length === speeds.length, `${rows.length} rows, API ${speeds.length} speeds`);
+		rows.forEach((cells, i) => {
+			const s = speeds[i], best = s.best;
+			const sp = cells.find(c => c.key === 'speed_kmh');
+			assert(sp && sp.v === String(s.speed_kmh) && sp.text === fmtUnit(s.speed_kmh, 'km/h'), `speed cell '${sp && sp.text}' for ${s.speed_kmh}`);
+			const mu2 = cells.find(c => c.key === 'mu2');
+			assert(mu2 && mu2.v === String(best.design.mu2) && mu2.text === fmtUnit(best.design.mu2, '1'), `mu2 cell '${mu2 && mu2.text}' for ${best.design.mu2}`);
+			for (const m of ['hic15', 'max_deformation_m', 'peak_occupant_decel_g']) {
+				const c = cells.find(x => x.metric === m);
+				assert(c && c.v === String(best.metrics[m]) && c.text === byMetric(m, best.metrics[m]), `${s.speed_kmh} km/h ${m}: '${c && c.text}' (${c && c.v}), API ${best.metrics[m]}`);
+			}
+			const d = cells.find(x => x.metric === 'max_deformation_m');
+			assert(/^\d+(\.\d{1,3})?$/.test(d.text), `deformation '${d.text}' not to the mm`);
+		});
+	});
+
+	await test('units + issue 21: the Optimise load-case table is the API\'s "cases" (no run in the browser), by unit', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', { model: 'eidv', speed_kmh: 56, variables: { mu2: [0.1, 5] }, objectives: [{ metric: 'hic15', over: 'max' }],
+			load_cases: [{ name: 'FW56', speed_kmh: 56 }, { name: 'VTV', speed_kmh: 56, load_case: { type: 'vehicle', speed_kmh: 40, partner: { model: 'bl', vehicle_mass_kg: 2000 } } }],
+			algorithm: 'ga', population: 6, generations: 1, seed: 2 }, 180000);
+		assert(job.status === 'done', `job ${job.status}`);
+		const best = job.result.best;
+		assert(best && Array.isArray(best.cases) && best.cases.length === 2, `API best.cases ${JSON.stringify(best && best.cases).slice(0, 120)}`);
+		// every run the page asks for is refused: the table must not need one
+		const sims = [];
+		await page.route('**/api/v1/simulations', r => {
+			if (r.request().method() !== 'POST') return r.continue();
+			sims.push(r.request().url());
+			return r.fulfill({ status: 409, contentType: 'application/problem+json', body: JSON.stringify({ status: 409, title: 'refused by the test', detail: 'no runs here' }) });
+		});
+		try {
+			await go(`/#/optimise?job=${job.id}`);
+			await page.waitForSelector('#opt-progress[data-status="done"]');
+			await page.waitForSelector('#opt-cases-table td[data-metric="hic15"]');
+			const read = () => page.$$eval('#opt-cases-table tbody tr', trs => trs.map(tr => ({ name: tr.dataset.case,
+				valid: (tr.querySelector('td[data-key="valid"]') || {}).dataset?.value,
+				cells: [...tr.querySelectorAll('td[data-metric]')].map(td => ({ m: td.dataset.metric, v: td.dataset.value, text: td.textContent })) })));
+			const check = (rows, what) => {
+				assert(rows.length === best.cases.length, `${what}: ${rows.length} rows, API ${best.cases.length} cases`);
+				rows.forEach((r, i) => {
+					const c = best.cases[i];
+					assert(r.name === c.name && r.valid === String(c.valid), `${what} row ${i}: ${r.name} valid ${r.valid}, API ${c.name} ${c.valid}`);
+					assert(r.cells.length >= 3, `${what} ${c.name}: ${r.cells.length} metric cells`);
+					for (const x of r.cells)
+						assert(x.v === String(c.metrics[x.m]) && x.text === byMetric(x.m, c.metrics[x.m]), `${what} ${c.name} ${x.m}: '${x.text}' (${x.v}), API ${c.metrics[x.m]}`);
+				});
+			};
+			check(await read(), 'on load');
+			// a click keeps the API's figures, though the pulses cannot be run
+			await page.click('#front-pareto circle');
+			await page.waitForFunction(() => /cannot simulate the pulses/.test(document.querySelector('#opt-pulse-head').textContent));
+			check(await read(), 'after a click');
+			assert(sims.length === 2, `${sims.length} runs asked for (the pulses of 2 cases)`);
+			const worst = Math.max(...best.cases.map(c => c.metrics.hic15));
+			assert(worst === best.metrics.hic15, `worst case ${worst}, the API's point ${best.metrics.hic15}`);
+		} finally {
+			await page.unroute('**/api/v1/simulations');
+		}
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {

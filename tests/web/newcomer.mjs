@@ -55,6 +55,19 @@ function fmt(v, digits = 4) {
 	return Number(v.toPrecision(digits)).toString();
 }
 
+// The page's numbers by unit (web/ui.js fmtUnit), for the units read here.
+const BY_UNIT = { '1': { sig: 3 }, 'g': { sig: 3 }, 'km/h': { dec: 1 }, 'N/m': { sig: 4 } };
+function fmtUnit(v, unit) {
+	const r = BY_UNIT[unit];
+	if (v === 0) return '0';
+	const a = Math.abs(v);
+	if (r.sig) {
+		if (a >= 1e6 || a < 1e-3) return v.toExponential(r.sig - 1).replace(/\.?0+e/, 'e');
+		return String(Number(v.toFixed(Math.max(0, r.sig - 1 - Math.floor(Math.log10(a))))));
+	}
+	return String(Number(v.toFixed(r.dec)));
+}
+
 function freePort() {
 	return new Promise((res, rej) => {
 		const s = net.createServer();
@@ -146,7 +159,7 @@ try {
 		const exact = +(await page.getAttribute('[data-metric="hic15"]', 'data-value'));
 		assert(exact === run.metrics.hic15, `HIC15 data-value ${exact}, API ${run.metrics.hic15}`);
 		const shown = await page.textContent('[data-metric="hic15"] .v');
-		assert(shown === fmt(run.metrics.hic15), `HIC15 shown ${shown}, API ${run.metrics.hic15}`);
+		assert(shown === fmtUnit(run.metrics.hic15, '1'), `HIC15 shown ${shown}, API ${run.metrics.hic15}`);
 		await page.screenshot({ path: path.join(shots, 'newcomer-run.png'), fullPage: true });
 	});
 
@@ -190,9 +203,9 @@ try {
 		assert(test && test.format === 'isomme' && test.vehicle, `API test ${JSON.stringify(test).slice(0, 160)}`);
 		assert(test.vehicle.speed_kmh === 50, `test speed ${test.vehicle.speed_kmh} (exported at 50)`);
 		const shown = await page.$$eval('#tests-vehicle [data-figure]', els => els.map(e => ({ k: e.dataset.figure, v: +e.dataset.value, text: e.querySelector('.v').textContent })));
-		for (const k of ['peak_decel_g', 'delta_v_kmh']) {
+		for (const [k, unit] of [['peak_decel_g', 'g'], ['delta_v_kmh', 'km/h']]) {
 			const s = shown.find(x => x.k === k);
-			assert(s && s.v === test.vehicle[k] && s.text === fmt(test.vehicle[k]), `${k}: shown ${s && s.text} (${s && s.v}), API ${test.vehicle[k]}`);
+			assert(s && s.v === test.vehicle[k] && s.text === fmtUnit(test.vehicle[k], unit), `${k}: shown ${s && s.text} (${s && s.v}), API ${test.vehicle[k]}`);
 		}
 		assert(await page.$(`#tests-list tr[data-id="${id}"]`), 'the test is not in the list');
 	});
@@ -218,7 +231,7 @@ try {
 		const k = job.result.variables.k_L;
 		near(k, 130000, 0.005, 'fitted k_L');
 		const cell = await page.textContent('#cal-params tr[data-param="k_L"] .fitted');
-		assert(cell === fmt(k), `fitted cell ${cell}, API ${k}`);
+		assert(cell === fmtUnit(k, 'N/m'), `fitted cell ${cell}, API ${k}`);
 		await page.waitForFunction(() => document.querySelector('#cal-fit')?._uplot && document.querySelector('#cal-resid').dataset.rms);
 		await page.screenshot({ path: path.join(shots, 'newcomer-calibrate.png'), fullPage: true });
 	});
