@@ -155,7 +155,7 @@ try {
 		const exact = +(await page.getAttribute('[data-metric="hic15"]', 'data-value'));
 		assert(exact === apiBl.metrics.hic15, `HIC data-value ${exact} != API ${apiBl.metrics.hic15}`);
 		const win = await page.textContent('[data-metric="hic15"] .msub');
-		assert(win.includes((apiBl.metrics.hic15_t1_s * 1000).toFixed(1)) && win.includes((apiBl.metrics.hic15_t2_s * 1000).toFixed(1)), `HIC window text '${win}'`);
+		assert(win.includes(`${fmtUnit(apiBl.metrics.hic15_t1_s, 's')}–${fmtUnit(apiBl.metrics.hic15_t2_s, 's')} ms`), `HIC window text '${win}'`);
 		const hash = await page.evaluate(() => location.hash);
 		assert(/model=bl/.test(hash) && /speed_kmh=56/.test(hash), `URL does not hold the scenario: ${hash}`);
 	});
@@ -1961,7 +1961,8 @@ try {
 		assert(best && Array.isArray(best.cases) && best.cases.length === 2, `API best.cases ${JSON.stringify(best && best.cases).slice(0, 120)}`);
 		// every run the page asks for is refused: the table must not need one
 		const sims = [];
-		await page.route('**/api/v1/simulations', r => {
+		const isSim = u => new URL(u).pathname === '/api/v1/simulations';
+		await page.route(isSim, r => {
 			if (r.request().method() !== 'POST') return r.continue();
 			sims.push(r.request().url());
 			return r.fulfill({ status: 409, contentType: 'application/problem+json', body: JSON.stringify({ status: 409, title: 'refused by the test', detail: 'no runs here' }) });
@@ -1986,13 +1987,15 @@ try {
 			check(await read(), 'on load');
 			// a click keeps the API's figures, though the pulses cannot be run
 			await page.click('#front-pareto circle');
-			await page.waitForFunction(() => /cannot simulate the pulses/.test(document.querySelector('#opt-pulse-head').textContent));
+			await page.waitForFunction(() => /cannot simulate the pulses/.test(document.querySelector('#opt-pulse-head').textContent)).catch(async e => {
+				throw new Error(`pulse head '${await page.textContent('#opt-pulse-head')}' (${e.message.split('\n')[0]})`);
+			});
 			check(await read(), 'after a click');
 			assert(sims.length === 2, `${sims.length} runs asked for (the pulses of 2 cases)`);
 			const worst = Math.max(...best.cases.map(c => c.metrics.hic15));
 			assert(worst === best.metrics.hic15, `worst case ${worst}, the API's point ${best.metrics.hic15}`);
 		} finally {
-			await page.unroute('**/api/v1/simulations');
+			await page.unroute(isSim);
 		}
 	});
 
