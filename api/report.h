@@ -20,4 +20,21 @@ char *report_page(const struct scenario *sc, const struct sim *r, size_t *len);
 char *report_page_corr(const struct scenario *sc, const struct sim *r,
 		       const struct report_correlation *corr, size_t *len);
 
+/* A test to rate the run against (SPEC 13), as `crashpulse correlate
+ * TEST RESULT` rates it (signal/rate.h): all borrowed. */
+struct sig_test;
+struct report_rating {
+	const char *test;        /* the test as the page names it */
+	struct sig_test *ref;    /* the reference test, read (a signal's
+				  * values may be rescaled) */
+	int ref_signal;          /* 1: ref is a two-column signal */
+	const char *sel;         /* the reference channel; NULL: found */
+	const char *field;       /* what errors call sel ("--channel") */
+	int cfc;                 /* both filtered with it; 0: none */
+};
+/* The page of sc's run r with its rating against rt->ref; NULL with e
+ * when the run cannot be rated (no such channel, no common time). */
+char *report_page_rated(const struct scenario *sc, const struct sim *r,
+			const struct report_rating *rt, size_t *len, struct err *e);
+
 #endif

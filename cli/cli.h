@@ -11,7 +11,7 @@
 #include <stdio.h>
 #include <jansson.h>
 #include "../common/err.h"
-#include "../signal/iso18571.h"
+#include "../signal/rate.h"
 
 /* 3: the run worked but found no feasible design (crashpulse optimize) */
 enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_BAD_INPUT = 2, EXIT_INFEASIBLE = 3,
@@ -81,14 +81,6 @@ int cli_fail(const struct err *e);
 /* cli/correlate.c: ISO/TS 18571 of one side's channel against a
  * reference's (SPEC 13), shared by `correlate` and `report --test`. */
 struct sig_test;
-struct cli_rating {
-	struct iso18571 r;
-	char ref_code[32], eval_code[32], unit[32];
-	double t0_s;        /* the common grid: n samples ISO18571_DT_S apart */
-	int n;
-	double *grid;       /* malloc'd: the reference's n samples, then the
-			     * evaluated's, in SI (unit), filtered */
-};
 /* A side: a test, a result .json or a two-column signal CSV (*signal 1). */
 int cli_load_side(const char *path, struct sig_test *t, int *signal, struct err *e);
 /* A result document's side (run again for its pulse when it has none). */
@@ -96,7 +88,7 @@ int cli_result_side(json_t *doc, struct sig_test *t, struct err *e);
 /* Rate t[1] against the reference t[0] (t: two sides) (--channel sel, --cfc cfc: 0 none)
  * into out (free out->grid).  0, or -1 with e. */
 int cli_rate_sides(struct sig_test *t, const int signal[2], const char *sel, int cfc,
-		   struct cli_rating *out, struct err *e);
+		   struct sig_rating *out, struct err *e);
 /* --cfc's value: 0, or -1 after saying why on stderr. */
 int cli_parse_cfc(const char *arg, int *cfc);
 /* Print a JSON value to stdout (exact numbers, pretty with indent 2 when

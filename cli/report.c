@@ -9,16 +9,13 @@
  * rating against the test (SPEC 13), channels chosen and filtered as
  * `crashpulse correlate TEST RESULT` chooses them (cli/correlate.c).
  */
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
 #include "../api/report.h"
 #include "../api/scenario.h"
-#include "../api/test_json.h"
 #include "../signal/select.h"
-#include "../signal/units.h"
 
 static const char usage[] = "usage: crashpulse report RESULT [--test TEST [--channel SEL] "
 	"[--cfc N]] > report.html  (RESULT: a result JSON file, or - for stdin)\n";
@@ -61,49 +58,26 @@ static int parse_args(int argc, char **argv, struct report_args *a)
 	return 0;
 }
 
-/* The run's rating against test a->test: the evaluated side is the run
- * sc, r made here, as a result.  0, or -1 with e. */
-static int rate_run(const struct report_args *a, const struct scenario *sc, const struct sim *r,
-		    struct cli_rating *cr, struct err *e)
+/* The page of sc's run r, rated against a->test when given.  NULL with
+ * e. */
+static char *page(const struct report_args *a, const struct scenario *sc, const struct sim *r,
+		  size_t *len, struct err *e)
 {
-	struct sig_test t[2];
-	int signal[2] = {0, 0}, rc = -1;
-	struct scenario s = *sc;
-	json_t *doc;
+	struct sig_test t;
+	int signal = 0;
+	char *html = NULL;
 
-	sig_test_init(&t[0]);
-	sig_test_init(&t[1]);
-	s.pulse = 1;   /* the result with its pulse: no second run */
-	doc = result_encode(&s, r);
-	if ((a->sel && select_check(a->sel, "--channel", e)) ||
-	    cli_load_side(a->test, &t[0], &signal[0], e) || cli_result_side(doc, &t[1], e))
-		goto out;
-	rc = cli_rate_sides(t, signal, a->sel, a->cfc, cr, e);
-out:
-	json_decref(doc);
-	sig_test_release(&t[0]);
-	sig_test_release(&t[1]);
-	return rc;
-}
-
-/* How the rating's signals are drawn: an acceleration in g, and a
- * reference whose largest excursion is negative (a vehicle's X
- * acceleration) with its sign reversed, as a deceleration. */
-static void plot_units(const struct cli_rating *cr, struct report_correlation *c,
-		       char *ylabel, size_t size)
-{
-	int g = !strcmp(cr->unit, "m/s^2");
-	double cmax = 0, peak = 0;
-
-	for (int i = 0; i < cr->n; i++)
-		if (fabs(cr->grid[i]) > cmax)
-			cmax = fabs(cr->grid[i]), peak = cr->grid[i];
-	c->to_plot = (peak < 0 ? -1 : 1) / (g ? UNITS_G : 1);
-	if (g)
-		snprintf(ylabel, size, "%s (g)", peak < 0 ? "deceleration" : "acceleration");
-	else
-		snprintf(ylabel, size, "%s", cr->unit);
-	c->ylabel = ylabel;
+	if (!a->test)
+		return report_page(sc, r, len);
+	sig_test_init(&t);
+	if ((!a->sel || !select_check(a->sel, "--channel", e)) &&
+	    !cli_load_side(a->test, &t, &signal, e)) {
+		struct report_rating rt = {.test = a->test, .ref = &t, .ref_signal = signal,
+					   .sel = a->sel, .field = "--channel", .cfc = a->cfc};
+		html = report_page_rated(sc, r, &rt, len, e);
+	}
+	sig_test_release(&t);
+	return html;
 }
 
 /* The result's scenario into sc, run into r.  0, or -1 with e. */
@@ -152,34 +126,19 @@ int cmd_report(int argc, char **argv)
 	struct scenario sc;
 	struct solver *s = NULL;
 	struct sim r;
-	struct cli_rating cr = {0};
-	char *html = NULL, ylabel[64];
+	char *html = NULL;
 	size_t len;
-	int rc, ok = 0;
+	int rc;
 
 	if ((rc = parse_args(argc, argv, &a)))
 		return rc;
 	err_clear(&e);
 	scenario_init(&sc);
 	sim_init(&r);
-	if (run_result(a.result, &sc, &s, &r, &e) || (a.test && rate_run(&a, &sc, &r, &cr, &e)))
-		goto out;
-	struct report_correlation corr = {
-		.test = a.test, .ref_channel = cr.ref_code, .eval_channel = cr.eval_code,
-		.cfc = a.cfc, .corridor = cr.r.corridor, .phase = cr.r.phase,
-		.magnitude = cr.r.magnitude, .slope = cr.r.slope, .overall = cr.r.overall,
-		.shift_s = cr.r.shift_s, .grade = cr.r.grade, .t0_s = cr.t0_s,
-		.dt_s = ISO18571_DT_S, .n = cr.n, .ref = cr.grid,
-		.eval = cr.grid ? cr.grid + cr.n : NULL};
-	if (a.test)
-		plot_units(&cr, &corr, ylabel, sizeof ylabel);
-	html = report_page_corr(&sc, &r, a.test ? &corr : NULL, &len);
-	fwrite(html, 1, len, stdout);
-	ok = 1;
-out:
-	rc = !ok ? cli_fail(&e) : fflush(stdout) ? EXIT_FAIL : EXIT_OK;
+	if (run_result(a.result, &sc, &s, &r, &e) == 0 && (html = page(&a, &sc, &r, &len, &e)))
+		fwrite(html, 1, len, stdout);
+	rc = !html ? cli_fail(&e) : fflush(stdout) ? EXIT_FAIL : EXIT_OK;
 	free(html);
-	free(cr.grid);
 	sim_release(&r);
 	solver_free(s);
 	scenario_release(&sc);
