@@ -16,6 +16,9 @@
 #include "../api/scenario.h"
 #include "daemon.h"
 #include "../db/db.h"
+#include "../signal/j211.h"
+#include "../signal/select.h"
+#include <nettle/sha2.h>
 
 /* Splice "cached" in front of the stored object's members. */
 static char *with_cached(const char *text, size_t len, int cached, size_t *out_len)
@@ -117,7 +120,8 @@ static void pending_finish(void *p, struct api_resp *rs)
  * outcome is in *out, -1 with rs filled. */
 static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, int what, const char *source,
-		       const char *id, pool_answer *answer, struct simpool_out *out)
+		       const struct simpool_rating *rt, const char *id,
+		       pool_answer *answer, struct simpool_out *out)
 {
 	struct err e;
 	err_clear(&e);
@@ -125,8 +129,10 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		struct pending *pp = xcalloc(1, sizeof *pp);
 		snprintf(pp->id, sizeof pp->id, "%s", id);
 		pp->answer = answer;
-		pp->t = simpool_submit(api_daemon.pool, sc, what, source, id, rq->wake,
-				       rq->wake_ud, &e);
+		pp->t = rt ? simpool_submit_rated(api_daemon.pool, sc, rt, id, rq->wake,
+						  rq->wake_ud, &e)
+			   : simpool_submit(api_daemon.pool, sc, what, source, id, rq->wake,
+					    rq->wake_ud, &e);
 		if (!pp->t) {
 			free(pp);
 			pool_problem(rs, &e);
@@ -136,7 +142,8 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		rs->finish = pending_finish;
 		return 0;
 	}
-	if (simpool_run(api_daemon.pool, sc, what, source, out) < 0) {
+	if ((rt ? simpool_run_rated(api_daemon.pool, sc, rt, out)
+		: simpool_run(api_daemon.pool, sc, what, source, out)) < 0) {
 		pool_problem(rs, &out->e);
 		return -1;
 	}
@@ -181,7 +188,7 @@ static void sims_answer(const struct api_req *rq, struct api_resp *rs,
 		set_result_headers(rs, id);
 	} else {
 		pool_answer *answer = see_other ? see_other_answer : post_answer;
-		if (run_on_pool(rq, rs, sc, SIMPOOL_RESULT, source, id, answer, &out) == 0 &&
+		if (run_on_pool(rq, rs, sc, SIMPOOL_RESULT, source, NULL, id, answer, &out) == 0 &&
 		    !rs->pending)
 			answer(rs, id, &out);
 	}
@@ -324,9 +331,12 @@ struct pulse_route {
 /* pulse.csv and report.html: the id, a conditional GET, the stored
  * result, then its stored pulse (pulse.csv) or the stored canonical
  * scenario run again on the pool (the pulse is not stored with the
- * result: it is 100x larger; the report is drawn from the run itself). */
+ * result: it is 100x larger; the report is drawn from the run itself).
+ * A report rated against a test (rt) has an etag and a single flight of
+ * its own: key, the id of the rating (rated_key); else key is the id. */
 static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
-			    const struct pulse_route *how)
+			    const struct pulse_route *how, const struct simpool_rating *rt,
+			    const char *key)
 {
 	const char *id = rq->params[0];
 	struct db_sim row;
@@ -344,7 +354,7 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 		api_problem(rs, ERR_NOT_FOUND, "id", "no simulation '%s' (ids are 64 hex digits)", id);
 		goto out;
 	}
-	snprintf(rs->etag, sizeof rs->etag, "\"%s.%s\"", id, how->ext);
+	snprintf(rs->etag, sizeof rs->etag, "\"%s.%s\"", key, how->ext);
 	if (api_etag_match(rq, rs->etag)) {
 		rs->status = HTTP_NOT_MODIFIED;
 		rs->cache = 1;
@@ -377,9 +387,9 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 		goto out;
 	}
 	rs->etag[0] = 0;        /* the answer sets it once it has a page */
-	if (run_on_pool(rq, rs, &sc, how->what, NULL, id, how->pulsed, &out) == 0 &&
+	if (run_on_pool(rq, rs, &sc, how->what, NULL, rt, key, how->pulsed, &out) == 0 &&
 	    !rs->pending)
-		how->pulsed(rs, id, &out);
+		how->pulsed(rs, key, &out);
 out:
 	free(out.text);
 	json_decref(j);
@@ -400,14 +410,84 @@ void sims_pulse(const struct api_req *rq, struct api_resp *rs)
 	static const struct pulse_route how = {"csv", pulse_stored, SIMPOOL_PULSE,
 					       pulse_answer};
 
-	sims_over_pulse(rq, rs, &how);
+	sims_over_pulse(rq, rs, &how, NULL, rq->params[0]);
+}
+
+/* The id of simulation id's report rated as rt says: the SHA-256 of both
+ * ids, the channel and the CFC, so that the rated page is cached (etag,
+ * single flight) apart from the plain one and from other ratings. */
+static void rated_key(const char *id, const struct simpool_rating *rt, char hex[65])
+{
+	char text[256];
+	struct sha256_ctx h;
+	unsigned char dg[SHA256_DIGEST_SIZE];
+	int n = snprintf(text, sizeof text, "crashpulse-rated-report\n%s\n%s\n%s\n%d", id,
+			 rt->test, rt->channel ? rt->channel : "", rt->cfc);
+
+	sha256_init(&h);
+	sha256_update(&h, (size_t)n, (const unsigned char *)text);
+	sha256_digest(&h, sizeof dg, dg);
+	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+		snprintf(hex + 2 * i, 3, "%02x", dg[i]);
+}
+
+/* ?test=ID[&channel=SEL][&cfc=N] into rt (rt->test NULL: a plain
+ * report): a stored test's id (404 naming "test" when none is stored),
+ * a valid selector, a J211 class.  0, or -1 with rs filled. */
+static int report_query(const struct api_req *rq, struct api_resp *rs,
+			struct simpool_rating *rt)
+{
+	static const char *const allowed[] = {"test", "channel", "cfc", NULL};
+	struct db_test row;
+	struct err e;
+	struct db *d;
+	long cfc;
+	int found;
+
+	err_clear(&e);
+	rt->test = api_query(rq, "test");
+	rt->channel = api_query(rq, "channel");
+	if (api_query_only(rq, rs, allowed) < 0 ||
+	    api_query_long(rq, rs, "cfc", 0, 0, 1000, &cfc) < 0)
+		return -1;
+	if (cfc && !j211_valid_cfc((int)cfc))
+		return api_problem(rs, ERR_BAD_INPUT, "cfc", "'cfc' must be 60, 180, 600 or 1000 "
+				   "(0: unfiltered)"), -1;
+	rt->cfc = (int)cfc;
+	if (!rt->test && (rt->channel || api_query(rq, "cfc")))
+		return api_problem(rs, ERR_BAD_INPUT, "test", "'channel' and 'cfc' choose the "
+				   "test's channel: give 'test', a stored test's id"), -1;
+	if (rt->channel && select_check(rt->channel, "channel", &e)) {
+		snprintf(e.field, sizeof e.field, "channel");
+		return api_problem_err(rs, &e), -1;
+	}
+	if (!rt->test)
+		return 0;
+	if (!api_is_id(rt->test))
+		return api_problem(rs, ERR_NOT_FOUND, "test", "no test '%.80s' ('test' is a stored "
+				   "test's id: 64 hex digits)", rt->test), -1;
+	if (!(d = db_thread(&e)) || (found = db_test_get(d, rt->test, 0, &row, &e)) < 0)
+		return api_problem_err(rs, &e), -1;
+	if (!found)
+		return api_problem(rs, ERR_NOT_FOUND, "test", "no test '%s'", rt->test), -1;
+	db_test_release(&row);
+	return 0;
 }
 
 void sims_report(const struct api_req *rq, struct api_resp *rs)
 {
 	static const struct pulse_route how = {"html", NULL, SIMPOOL_REPORT, report_answer};
+	struct simpool_rating rt;
+	char key[65];
 
-	sims_over_pulse(rq, rs, &how);
+	if (report_query(rq, rs, &rt) < 0)
+		return;
+	if (!rt.test) {
+		sims_over_pulse(rq, rs, &how, NULL, rq->params[0]);
+		return;
+	}
+	rated_key(rq->params[0], &rt, key);
+	sims_over_pulse(rq, rs, &how, &rt, key);
 }
 
 

@@ -114,8 +114,10 @@ int sig_rate_tests(struct sig_test t[2], const int signal[2], const char *sel,
 	memset(out, 0, sizeof(*out));
 	if ((idx[0] = pick_reference(&t[0], signal[0] ? NULL : sel, field, e)) < 0 ||
 	    (idx[1] = pick_evaluated(&t[1], &t[0].ch[idx[0]],
-				      signal[0] && !signal[1] ? sel : NULL, field, e)) < 0)
+				      signal[0] && !signal[1] ? sel : NULL, field, e)) < 0) {
+		snprintf(e->field, sizeof e->field, "%s", field);
 		return -1;
+	}
 	struct sig_channel *c[2] = {&t[0].ch[idx[0]], &t[1].ch[idx[1]]};
 	if (same_unit(c, signal, e))
 		return -1;

@@ -32,7 +32,7 @@ struct sig_rating {
  * the channel chosen by sel (NULL: found as above; errors name it field,
  * e.g. "--channel"), filtered by class cfc (0: none), into out (free
  * out->grid).  A signal's values may be rescaled in place.  0, or -1 with
- * e. */
+ * e (e->field is field when no channel could be chosen). */
 int sig_rate_tests(struct sig_test t[2], const int signal[2], const char *sel,
 		   const char *field, int cfc, struct sig_rating *out, struct err *e);
 

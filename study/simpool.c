@@ -33,6 +33,8 @@ struct simpool_task {
 	struct simpool_task *followers;    /* of a leader */
 	struct simpool_task *next_follower;
 	struct simpool_task *next_inflight; /* leaders queued or running */
+	const struct simpool_rating *rating; /* a rated report; NULL: none */
+	struct simpool_rating own_rating;   /* simpool_submit_rated's copy */
 };
 #define task simpool_task
 
@@ -48,10 +50,10 @@ struct simpool {
 	const struct study_store *store;
 };
 
-static struct task *inflight_find(struct simpool *p, const char *id, int what)
+static struct task *inflight_find(struct simpool *p, const char *id, int what, int rated)
 {
 	for (struct task *t = p->inflight; t; t = t->next_inflight)
-		if (t->what == what && !strcmp(t->id, id))
+		if (t->what == what && !t->rating == !rated && !strcmp(t->id, id))
 			return t;
 	return NULL;
 }
@@ -164,6 +166,8 @@ static void run_task(struct simpool *p, struct solver *s, struct task *t)
 	if (sim_run(t->sc, s, &r, &out->e) == 0) {
 		if (t->what == SIMPOOL_RESULT) {
 			run_result(p, t->sc, t->source, &r, out);
+		} else if (t->what == SIMPOOL_REPORT && t->rating) {
+			out->text = p->codec->report_rated(t->sc, &r, t->rating, &out->len, &out->e);
 		} else if (t->what == SIMPOOL_REPORT) {
 			out->text = p->codec->report(t->sc, &r, &out->len);
 			if (!out->text)
@@ -308,10 +312,11 @@ static int outcome(int done, struct simpool_out *out)
 	return 0;
 }
 
-int simpool_run(struct simpool *p, const struct scenario *sc, int what,
-		const char *source, struct simpool_out *out)
+static int run_one(struct simpool *p, const struct scenario *sc, int what,
+		   const char *source, const struct simpool_rating *rt,
+		   struct simpool_out *out)
 {
-	struct task t = { .sc = sc, .what = what, .source = source, .out = out };
+	struct task t = { .sc = sc, .what = what, .source = source, .out = out, .rating = rt };
 
 	memset(out, 0, sizeof *out);
 	err_clear(&out->e);
@@ -334,10 +339,22 @@ int simpool_run(struct simpool *p, const struct scenario *sc, int what,
 	return outcome(t.done, out);
 }
 
+int simpool_run(struct simpool *p, const struct scenario *sc, int what,
+		const char *source, struct simpool_out *out)
+{
+	return run_one(p, sc, what, source, NULL, out);
+}
+
+int simpool_run_rated(struct simpool *p, const struct scenario *sc,
+		      const struct simpool_rating *rt, struct simpool_out *out)
+{
+	return run_one(p, sc, SIMPOOL_REPORT, NULL, rt, out);
+}
+
 /* Follow an identical task in flight; 1 if t now follows one. */
 static int follow(struct simpool *p, struct task *t)
 {
-	struct task *lead = t->id[0] ? inflight_find(p, t->id, t->what) : NULL;
+	struct task *lead = t->id[0] ? inflight_find(p, t->id, t->what, t->rating != NULL) : NULL;
 
 	if (!lead)
 		return 0;
@@ -347,10 +364,27 @@ static int follow(struct simpool *p, struct task *t)
 	return 1;
 }
 
-struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc,
-				    int what, const char *source, const char *id,
-				    void (*done)(void *ud), void *ud,
-				    struct err *e)
+/* The task's own copy of rt (NULL: none). */
+static void rating_copy(struct task *t, const struct simpool_rating *rt)
+{
+	if (!rt)
+		return;
+	t->own_rating.test = xstrdup(rt->test);
+	t->own_rating.channel = rt->channel ? xstrdup(rt->channel) : NULL;
+	t->own_rating.cfc = rt->cfc;
+	t->rating = &t->own_rating;
+}
+
+static void rating_free(struct task *t)
+{
+	free((char *)t->own_rating.test);
+	free((char *)t->own_rating.channel);
+}
+
+static struct simpool_task *submit(struct simpool *p, const struct scenario *sc,
+				   int what, const char *source,
+				   const struct simpool_rating *rt, const char *id,
+				   void (*done)(void *ud), void *ud, struct err *e)
 {
 	if (!p) {
 		refused(p, e);
@@ -361,6 +395,7 @@ struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc
 	/* before follow(): a pulse must not follow a result of the same id */
 	t->what = what;
 	t->source = source;
+	rating_copy(t, rt);
 	t->codec = p->codec;
 	t->out = &t->own_out;
 	t->cb = done;
@@ -376,6 +411,7 @@ struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc
 	pthread_mutex_unlock(&p->lock);
 	if (p->codec->copy(&t->own, sc, e) < 0) {
 		p->codec->release(&t->own);
+		rating_free(t);
 		free(t);
 		return NULL;
 	}
@@ -384,6 +420,7 @@ struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc
 	if (refused(p, e)) {
 		pthread_mutex_unlock(&p->lock);
 		p->codec->release(&t->own);
+		rating_free(t);
 		free(t);
 		return NULL;
 	}
@@ -402,6 +439,21 @@ struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc
 	return t;
 }
 
+struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc,
+				    int what, const char *source, const char *id,
+				    void (*done)(void *ud), void *ud,
+				    struct err *e)
+{
+	return submit(p, sc, what, source, NULL, id, done, ud, e);
+}
+
+struct simpool_task *simpool_submit_rated(struct simpool *p, const struct scenario *sc,
+					  const struct simpool_rating *rt, const char *id,
+					  void (*done)(void *ud), void *ud, struct err *e)
+{
+	return submit(p, sc, SIMPOOL_REPORT, NULL, rt, id, done, ud, e);
+}
+
 int simpool_task_result(struct simpool_task *t, struct simpool_out *out)
 {
 	*out = t->own_out;
@@ -416,6 +468,7 @@ void simpool_task_free(struct simpool_task *t)
 	free(t->own_out.text);
 	if (t->own_set)
 		t->codec->release(&t->own);
+	rating_free(t);
 	free(t);
 }
 

@@ -39,6 +39,14 @@ struct simpool_encoded {
 	char *metrics;   /* malloc'd: store_sim.metrics */
 };
 
+/* A report rated against a stored test (SIMPOOL_REPORT through
+ * simpool_run_rated / simpool_submit_rated, SPEC 13). */
+struct simpool_rating {
+	const char *test;     /* a stored test's id */
+	const char *channel;  /* the test's channel selector; NULL: found */
+	int cfc;              /* both filtered with it; 0: none */
+};
+
 /* What the pool cannot do without knowing JSON (api/simpool_codec.h). */
 struct simpool_codec {
 	/* sc's run r encoded into out; 0, or -1 with e set. */
@@ -49,6 +57,9 @@ struct simpool_codec {
 	/* sc's run r as the report page (report/), malloc'd with its length
 	 * in *len, or NULL. */
 	char *(*report)(const struct scenario *sc, const struct sim *r, size_t *len);
+	/* The same rated against rt's test; NULL with e. */
+	char *(*report_rated)(const struct scenario *sc, const struct sim *r,
+			      const struct simpool_rating *rt, size_t *len, struct err *e);
 	/* A deep copy of a scenario (its model data with it) and its
 	 * release. */
 	int (*copy)(struct scenario *dst, const struct scenario *src,
@@ -90,6 +101,15 @@ struct simpool_task *simpool_submit(struct simpool *p, const struct scenario *sc
 				    int what, const char *source, const char *id,
 				    void (*done)(void *ud), void *ud,
 				    struct err *e);
+/* simpool_run / simpool_submit of SIMPOOL_REPORT rated against rt (run:
+ * borrowed until return; submit: copied).  A submitted one follows only
+ * a rated one of the same id: give it an id of the rating's own (the
+ * simulation's with the test, channel and CFC). */
+int simpool_run_rated(struct simpool *p, const struct scenario *sc,
+		      const struct simpool_rating *rt, struct simpool_out *out);
+struct simpool_task *simpool_submit_rated(struct simpool *p, const struct scenario *sc,
+					  const struct simpool_rating *rt, const char *id,
+					  void (*done)(void *ud), void *ud, struct err *e);
 /* After done(): move the outcome into out (the caller then owns
  * out->text).  0 ok, -1 with out->e set. */
 int simpool_task_result(struct simpool_task *t, struct simpool_out *out);
