@@ -176,6 +176,7 @@ export function mount(root) {
 		let run;
 		try { run = await api.simulate(sc); } catch (e) { chart.textContent = `cannot simulate the fitted model: ${e.message}`; return; }
 		if (signal.stop) return;
+		iso.append(h('p', {}, h('a', { id: 'cal-report', target: '_blank', href: `/api/v1/simulations/${run.id}/report.html` + (tg.test ? `?test=${encodeURIComponent(tg.test)}&cfc=${tg.cfc ?? 60}` + (tg.channel ? `&channel=${encodeURIComponent(tg.channel)}` : '') : '') }, tg.test ? 'report with the test\'s rating' : 'report')));
 		const p = R.pulse(run), tc = targetCurve(tg);
 		const cmax = tc.decel_g.reduce((a, y) => Math.max(a, Math.abs(y)), 0);
 		const corridor = { inner: ISO_INNER * cmax, outer: ISO_OUTER * cmax, color: ROLE.corridor };

@@ -1882,6 +1882,28 @@ try {
 		assert(!(await page.$('.rob-hist')) && !(await page.$('#rob-download')), 'histograms or a download without samples');
 	});
 
+	// ---- room report ----
+	// SPEC 13: a finished calibration to a stored test links the report of
+	// its fitted run rated against that test (report.html?test=ID&cfc=N):
+	// the page it opens carries the ISO/TS 18571 section, the plain page
+	// does not
+	await test('calibrate: the fitted run\'s report link carries the test and opens its rating', async () => {
+		if (!calTest) throw new Skip('no test uploaded');
+		const jobs = (await api('GET', '/api/v1/jobs?status=done&limit=100')).body.items;
+		const job = jobs.find(j => j.kind === 'calibration');
+		if (!job) throw new Skip('no finished calibration');
+		await go(`/#/calibrate?job=${job.id}`);
+		await page.waitForSelector('#cal-report', { timeout: 60000 });
+		const href = await page.getAttribute('#cal-report', 'href');
+		const q = new URLSearchParams(href.split('?')[1] || '');
+		assert(/^\/api\/v1\/simulations\/[0-9a-f]{64}\/report\.html\?/.test(href) && q.get('test') === calTest.id && q.get('cfc'), `link ${href}`);
+		assert(/rating/.test(await page.textContent('#cal-report')), 'the link does not say it rates');
+		const rated = await (await fetch(new URL(href, base))).text();
+		const plain = await (await fetch(new URL(href.split('?')[0], base))).text();
+		assert(rated.includes('id="correlation"') && rated.includes(`test ${calTest.id}`), 'the linked page has no rating');
+		assert(!plain.includes('id="correlation"'), 'the plain page has a rating');
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
