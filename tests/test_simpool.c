@@ -143,6 +143,19 @@ int main(void)
 	      f.puts == 3, "a pulse runs and is not stored");
 	free(po.text);
 
+	/* a report is drawn, not stored; a rated one goes to the codec's
+	 * report_rated, which reads its test through the installed source:
+	 * none here, so its error names "test" (400), nothing stored */
+	CHECK(simpool_run(p, &d, SIMPOOL_REPORT, NULL, &po) == 0 && po.text &&
+	      strstr(po.text, "<html") && !strstr(po.text, "id=\"correlation\"") && f.puts == 3,
+	      "a report runs, has no rating and is not stored");
+	free(po.text);
+	struct simpool_rating rt = {.test = ia, .channel = NULL, .cfc = 0};
+	CHECK(simpool_run_rated(p, &d, &rt, &po) < 0 && !po.text &&
+	      po.e.status == ERR_BAD_INPUT && !strcmp(po.e.field, "test") && f.puts == 3,
+	      "a rated report without a test source: 400 naming test (%d '%s': %s)",
+	      po.e.status, po.e.field, po.e.msg);
+
 	simpool_stop(p);
 	err_clear(&e);
 	CHECK(!simpool_submit(p, &a, SIMPOOL_RESULT, "api", ia, on_done, NULL, &e) &&
