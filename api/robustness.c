@@ -28,10 +28,11 @@
  * "evaluations", "failed", "invalid_runs", "wall_s"}; on a surface also
  * "surface", "surface_points", "surface_fit": {m: {"surface", "r2_pred"}},
  * "samples_on_surface", and "warnings" where it is not to be believed;
- * with "sample_metrics" [NAME, ...] (at most 8, the model's samples only,
- * at most 20000 of them) "sample_values": {"rows", "inputs": {field:
- * [...]}, "metrics": {m: [...]}}, each sample's inputs and those metrics
- * (the statistics' rows: A and B of a Saltelli design).
+ * with "sample_metrics" [NAME, ...] (at most 8, at most 20000 samples)
+ * "sample_values": {"rows", "inputs": {field: [...]}, "metrics": {m:
+ * [...]}}, each sample's inputs and those metrics (the statistics' rows:
+ * A and B of a Saltelli design; on a surface its predictions there, and
+ * "on_surface": true).
  *   "evaluator": every run by an external solver (as a surrogate study's,
  *       api/surrogate.c; the inputs in its design file); without "model"
  *       the inputs are the solver's own names (no normal_rel) and the
@@ -192,7 +193,7 @@ static int parse_limits(json_t *l, struct rob_problem *p, struct err *e)
 
 /* "sample_metrics": [NAME, ...], at most ROB_MAX_KEEP, no repeats: the
  * metrics whose value at each sample the result lists (with the inputs'
- * values), for the model's samples only and at most ROB_MAX_KEPT_ROWS of
+ * values; on a surface its predictions), at most ROB_MAX_KEPT_ROWS of
  * them (the statistics' rows). */
 static int parse_keep(json_t *l, struct rob_problem *p, struct err *e)
 {
@@ -203,9 +204,6 @@ static int parse_keep(json_t *l, struct rob_problem *p, struct err *e)
 	if (!json_is_array(l) || !json_array_size(l) || json_array_size(l) > ROB_MAX_KEEP)
 		return err_field(e, ERR_BAD_INPUT, "sample_metrics", "'sample_metrics' "
 				 "must be an array of 1 to %d metric names", ROB_MAX_KEEP);
-	if (p->on_surface)
-		return err_field(e, ERR_UNUSABLE, "sample_metrics", "'sample_metrics' "
-				 "applies only to samples of the model, not with 'surface'");
 	if (rows > ROB_MAX_KEPT_ROWS)
 		return err_field(e, ERR_UNUSABLE, "sample_metrics", "'sample_metrics' "
 				 "lists at most %d samples; this problem has %ld (reduce "
@@ -429,25 +427,31 @@ static json_t *pair(const double *v)
 
 /* "sample_values": {"rows", "inputs": {field: [...]}, "metrics": {m: [...]}},
  * the statistics' rows (A and B of a Saltelli design), null where a run
- * failed. */
+ * failed; on a surface the samples it was asked at and its predictions
+ * (with "on_surface": true). */
 static json_t *samples_json(const struct rob_problem *p, const struct rob_result *r)
 {
-	int rows = p->method == UQ_SOBOL ? 2 * p->samples : r->n_rows;
-	json_t *in = json_object(), *ms = json_object();
+	int surf = p->on_surface;
+	int rows = p->method == UQ_SOBOL ? 2 * p->samples : surf ? r->n_samples : r->n_rows;
+	const double *x = surf ? r->surf_x : r->x, *raw = surf ? r->surf_y : r->raw;
+	json_t *in = json_object(), *ms = json_object(), *o;
 
 	for (int i = 0; i < p->n_in; i++) {
 		json_t *a = json_array();
 		for (int k = 0; k < rows; k++)
-			json_array_append_new(a, num(r->x[(size_t)k * p->n_in + i]));
+			json_array_append_new(a, num(x[(size_t)k * p->n_in + i]));
 		json_object_set_new(in, p->in[i].field, a);
 	}
 	for (int j = 0; j < p->n_keep; j++) {
 		json_t *a = json_array();
 		for (int k = 0; k < rows; k++)
-			json_array_append_new(a, num(r->raw[(size_t)k * r->n_metrics + p->keep[j]]));
+			json_array_append_new(a, num(raw[(size_t)k * r->n_metrics + p->keep[j]]));
 		json_object_set_new(ms, metric_names[p->keep[j]], a);
 	}
-	return json_pack("{sisoso}", "rows", rows, "inputs", in, "metrics", ms);
+	o = json_pack("{sisoso}", "rows", rows, "inputs", in, "metrics", ms);
+	if (surf)
+		json_object_set_new(o, "on_surface", json_true());
+	return o;
 }
 
 static json_t *rob_encode(const void *problem, void *result, struct err *e)
@@ -509,7 +513,7 @@ static json_t *rob_encode(const void *problem, void *result, struct err *e)
 			json_array_append_new(w, json_string(r->warn[k]));
 		json_object_set_new(out, "warnings", w);
 	}
-	if (p->n_keep && r->x)
+	if (p->n_keep && (p->on_surface ? r->surf_x != NULL : r->x != NULL))
 		json_object_set_new(out, "sample_values", samples_json(p, r));
 	json_object_set_new(out, "evaluations", json_integer(r->evaluations));
 	json_object_set_new(out, "failed", json_integer(r->n_failed));

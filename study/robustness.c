@@ -446,10 +446,16 @@ static void summarise_surface(const struct rob_run *r, const double *lo,
 	summarise(p, res, pr, (int)ns);
 	free(u);
 	free(y);
-	free(xs);
 	free(us);
-	free(pr);
 	free(far);
+	/* the samples on the surface, for sample_metrics (api/robustness.c) */
+	if (p->n_keep) {
+		res->surf_x = xs;
+		res->surf_y = pr;
+	} else {
+		free(xs);
+		free(pr);
+	}
 }
 
 void *rob_study_run(const void *problem, const struct study_ctx *c,
@@ -543,6 +549,8 @@ void rob_result_free(struct rob_result *r)
 	free(r->sobol);
 	free(r->fit_kind);
 	free(r->fit_r2_pred);
+	free(r->surf_x);
+	free(r->surf_y);
 	for (int k = 0; k < r->n_warn; k++)
 		free(r->warn[k]);
 	free(r->warn);

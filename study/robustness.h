@@ -69,7 +69,8 @@ struct rob_problem {
 	int surface_points;
 	/* "sample_metrics": the metrics (indices into metric_names[]) whose
 	 * value at each sample the result lists beside the inputs' (the
-	 * encoder's, api/robustness.c; the study ignores it) */
+	 * encoder's, api/robustness.c; on a surface the study keeps the
+	 * samples and their predictions for it: surf_x, surf_y) */
 	int n_keep;
 	int keep[ROB_MAX_KEEP];
 	/* "evaluator": every run by the external solver (its design file
@@ -109,6 +110,11 @@ struct rob_result {
 	int *fit_kind;
 	double *fit_r2_pred;
 	int n_samples;
+	/* on a surface with sample_metrics (n_keep > 0): the samples' inputs
+	 * (n_samples * n_in) and every metric's surface prediction at them
+	 * (n_samples * n_metrics, NAN where a surface could not be fitted);
+	 * NULL otherwise */
+	double *surf_x, *surf_y;
 	int n_warn;
 	char **warn;
 	double wall_s;

@@ -28,13 +28,14 @@ export function bins(values) {
 }
 
 // el: container; values: the samples; o {label, stats ({mean, std,
-// quantiles}), limits ([{max}])}.  Sets el.dataset.n, .bins, .counts.
+// quantiles}), limits ([{max}]), surface (the surface predicting them,
+// '' for the model's runs)}.  Sets el.dataset.n, .bins, .counts.
 export function robHistogram(el, values, o) {
 	el.replaceChildren();
 	const W = 440, H = 230, m = { l: 46, r: 12, t: 24, b: 40 };
 	const b = bins(values);
 	const svg = s('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}`, class: 'rob-hist-svg', role: 'img', 'aria-label': `histogram of ${o.label}`, 'font-family': 'system-ui, sans-serif' }, el);
-	text(svg, m.l, 14, `${o.label}: ${b.n} samples`, { 'font-weight': 600, fill: INK.text, 'font-size': 12 });
+	text(svg, m.l, 14, `${o.label}: ${b.n} samples${o.surface ? ` on the ${o.surface} surface` : ''}`, { 'font-weight': 600, fill: INK.text, 'font-size': 12 });
 	if (!b.n) return svg;
 	const lims = (o.limits || []).map(l => l.max).filter(Number.isFinite);
 	const x0 = Math.min(b.edges[0], ...lims), x1 = Math.max(b.edges[b.edges.length - 1], ...lims);

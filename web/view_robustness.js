@@ -75,7 +75,7 @@ function samplingFields(v, method) {
 			['Seed', '', numInput({ id: 'rob-seed', dataset: { field: 'seed' } }, v.seed ?? 1)]]),
 		h('div', { class: 'range-hint' }, 'sobol runs samples × (inputs + 2) and gives the Sobol\' indices'),
 		h('div', { class: 'grid3' }, h('div', { class: 'field', style: { gridColumn: 'span 2' } }, h('label', {}, 'Sample'), surf), ptsBox),
-		h('div', { class: 'range-hint' }, 'on a surface the samples cost no runs, but the result keeps none (no histograms)'));
+		h('div', { class: 'range-hint' }, 'on a surface the samples cost no runs; the histograms and the download are then the surface\'s predictions'));
 }
 
 // The form of problem v (a canonical problem or the example).
@@ -121,9 +121,9 @@ function readForm(form, model) {
 		const n = num(form.querySelector('#rob-surface-points'));
 		if (n !== '') p.surface_points = n;
 	}
-	// the samples' values are kept for the model's samples only
+	// the samples' values (on a surface: its predictions at them)
 	const keep = [...form.querySelectorAll('#rob-metrics input[data-metric]')].filter(c => c.checked).map(c => c.dataset.metric);
-	if (keep.length && !surface) p.sample_metrics = keep;
+	if (keep.length) p.sample_metrics = keep;
 	const limits = [...form.querySelectorAll('#rob-limits tr')].map(tr => ({ metric: tr.querySelector('.rob-limit-metric').value, max: num(tr.querySelector('.rob-limit-max')) }));
 	if (limits.length) p.limits = limits;
 	return p;
@@ -156,7 +156,8 @@ export function samplesCsv(s) {
 function downloadLink(r, jid) {
 	if (!r.sample_values) return h('p', { class: 'sub', id: 'rob-download-none' }, 'no samples in this result (tick the metrics to keep them)');
 	const url = URL.createObjectURL(new Blob([samplesCsv(r.sample_values)], { type: 'text/csv' }));
-	return h('p', {}, h('a', { id: 'rob-download', href: url, download: `robustness-${(jid || 'samples').slice(0, 12)}.csv` }, `download the ${r.sample_values.rows} samples (CSV)`),
+	const what = r.sample_values.on_surface ? `${r.sample_values.rows} samples on the ${r.surface} surface` : `${r.sample_values.rows} samples`;
+	return h('p', {}, h('a', { id: 'rob-download', href: url, download: `robustness-${(jid || 'samples').slice(0, 12)}.csv` }, `download the ${what} (CSV)`),
 		jid ? h('span', { class: 'sub' }, ' · ', h('a', { href: `/api/v1/jobs/${encodeURIComponent(jid)}`, target: '_blank' }, 'the result as JSON')) : '');
 }
 
@@ -174,7 +175,8 @@ function showResult(out, r, problem, jid) {
 		h('details', {}, h('summary', {}, 'every metric'), h('div', { class: 'table-wrap' }, statsTable(r, named, 'rob-stats-all'))));
 	out.hist.replaceChildren(...(kept.length ? kept.map(m => {
 		const box = h('div', { class: 'rob-hist', dataset: { metric: m } });
-		robHistogram(box, r.sample_values.metrics[m], { label: R.metricLabel(m), stats: r.metrics[m], limits: (r.probabilities || []).filter(p => p.metric === m) });
+		robHistogram(box, r.sample_values.metrics[m], { label: R.metricLabel(m), stats: r.metrics[m], limits: (r.probabilities || []).filter(p => p.metric === m),
+			surface: r.sample_values.on_surface ? r.surface : '' });
 		return box;
 	}) : [h('p', { class: 'sub' }, 'no samples in this result: tick the metrics to keep in the form')]));
 	out.prob.replaceChildren(...(r.probabilities && r.probabilities.length ? [probBars(r.probabilities, R.metricLabel)] : [h('p', { class: 'sub' }, 'no limits in the problem')]));

@@ -107,9 +107,25 @@ sys.exit(not ok)"' "robustness sample_metrics: samples whose mean and exceedance
 echo '{"model": "eidv", "speed_kmh": 56, "uncertainty": {"speed_kmh": {"normal": [56, 1]}}, "sample_metrics": ["hic15", "nope"]}' |
 	timeout 20 "$B" robustness - >/dev/null 2>"$tmp/err"
 check '[ $? = 2 ] && grep -q "sample_metrics\[1\]" "$tmp/err"' "sample_metrics: an unknown metric exits 2 naming sample_metrics[1]"
-echo '{"model": "eidv", "speed_kmh": 56, "uncertainty": {"speed_kmh": {"normal": [56, 1]}}, "surface": "quadratic", "sample_metrics": ["hic15"]}' |
-	timeout 20 "$B" robustness - >/dev/null 2>"$tmp/err"
-check '[ $? = 2 ] && grep -q "sample_metrics" "$tmp/err"' "sample_metrics with a surface exits 2 naming it"
+# on a surface: the samples it was asked at and its predictions there
+# (20 runs for 128 samples); their mean and exceedance are the result's
+cat >"$tmp/rss.json" <<'J'
+{"model": "eidv", "speed_kmh": 56, "scale_with_mass": false, "uncertainty": {"speed_kmh": {"normal": [56, 1.5]},
+ "vehicle_mass_kg": {"uniform": [1350, 1650]}}, "samples": 64, "method": "sobol", "seed": 1,
+ "surface": "kriging", "surface_points": 20, "sample_metrics": ["hic15", "max_deformation_m"],
+ "limits": [{"metric": "hic15", "max": 30}]}
+J
+timeout 60 "$B" robustness "$tmp/rss.json" --workers 2 >"$tmp/rss.out" 2>/dev/null
+check '$PY -c "
+import json, sys
+r = json.load(open(\"$tmp/rss.out\")); s = r[\"sample_values\"]; y = s[\"metrics\"][\"hic15\"]
+d = s[\"metrics\"][\"max_deformation_m\"]; ms = s[\"inputs\"][\"vehicle_mass_kg\"]
+ok = (s.get(\"on_surface\") is True and s[\"rows\"] == 128 == len(y) == len(d) and r[\"evaluations\"] == 20
+      and abs(sum(y) / len(y) - r[\"metrics\"][\"hic15\"][\"mean\"]) < 1e-9 * abs(r[\"metrics\"][\"hic15\"][\"mean\"])
+      and abs(sum(d) / len(d) - r[\"metrics\"][\"max_deformation_m\"][\"mean\"]) < 1e-9
+      and abs(sum(v > 30 for v in y) / len(y) - r[\"probabilities\"][0][\"p\"]) < 1e-12
+      and 1350 <= min(ms) and max(ms) <= 1650)
+sys.exit(not ok)"' "robustness sample_metrics on a surface: its predictions at the samples, mean and exceedance the result's"
 echo '{"model": "eidv", "speed_kmh": 56, "uncertainty": {"speed_kmh": {"normal": [56, 1]}}, "samples": 30000, "sample_metrics": ["hic15"]}' |
 	timeout 20 "$B" robustness - >/dev/null 2>"$tmp/err"
 check '[ $? = 2 ] && grep -q "at most 20000" "$tmp/err"' "sample_metrics over 20000 samples exits 2 saying the limit"
