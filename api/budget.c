@@ -47,6 +47,10 @@ const struct budget budget_table[BUDGET_COUNT] = {
 	/* a CLI sweep may go up to the row's hi (SWEEP_MAX_POINTS) */
 	[BUDGET_SWEEP_POINTS] = {"sweep-points", 200000, 1, SWEEP_MAX_POINTS,
 		"grid points of one sweep job"},
+	/* a kriging prediction with its deviation costs O(N^2) for N design
+	 * points: 20000 at N = 300 is about a second of one core */
+	[BUDGET_PREDICT_POINTS] = {"predict-points", 20000, 1, 1000000,
+		"points of one surface prediction request (POST /api/v1/jobs/{id}/predict)"},
 };
 
 /* 0: not set by a flag. */

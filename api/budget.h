@@ -30,6 +30,7 @@ enum budget_id {
 	BUDGET_EVALUATIONS,       /* evaluations one optimisation problem plans */
 	BUDGET_JOB_EVALUATIONS,   /* simulations one job of any kind plans */
 	BUDGET_SWEEP_POINTS,      /* grid points of one sweep job */
+	BUDGET_PREDICT_POINTS,    /* points of one surface prediction request */
 	BUDGET_COUNT
 };
 

@@ -172,7 +172,8 @@ void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, const char *source);
 api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
 	jobs_post_sensitivity, jobs_post_robustness, jobs_list, jobs_get, jobs_delete,
-	jobs_result_csv, jobs_result_jsonl, jobs_point;
+	jobs_result_csv, jobs_result_jsonl, jobs_point,
+	jobs_predict;
 api_handler ops_healthz, ops_metrics, ops_openapi;
 api_handler tests_post, tests_list, tests_get, tests_channel_csv;
 /* The checks of POST /api/v1/tests that need only the head (the content

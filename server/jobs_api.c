@@ -24,6 +24,7 @@
 #include "api.h"
 #include "daemon.h"
 #include "../api/optimization.h"
+#include "../api/surrogate_predict.h"
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../common/csv.h"
@@ -334,6 +335,39 @@ out:
 	scenario_release(&sc);
 	json_decref(scj);
 	json_decref(res);
+	db_job_release(&j);
+}
+
+/* A finished surrogate study's kriging or RBF surface at the points of
+ * the body (api/surrogate_predict.h): computed in the request, bounded
+ * by the predict-points budget. */
+void jobs_predict(const struct api_req *rq, struct api_resp *rs)
+{
+	struct db_job j;
+	struct err e;
+	json_t *res = NULL, *body = NULL, *o;
+
+	err_clear(&e);
+	if (api_require_json(rq, rs) < 0 || api_query_only(rq, rs, NULL) < 0)
+		return;
+	if (!load(rq, rs, &j, 1))
+		return;
+	if (strcmp(j.status, "done") != 0 || !j.result) {
+		api_problem(rs, ERR_CONFLICT, "status", "job '%s' is %s, not done", j.id, j.status);
+		goto out;
+	}
+	if (!(body = api_body_object(rq, rs)))
+		goto out;
+	res = json_loads(j.result, JSON_DECODE_ANY, NULL);
+	if (!(o = surrogate_predict(res, body, &e))) {
+		api_problem_err(rs, &e);
+		goto out;
+	}
+	api_json(rs, HTTP_OK, o);
+	rs->cache_control = "no-store";
+out:
+	json_decref(res);
+	json_decref(body);
 	db_job_release(&j);
 }
 

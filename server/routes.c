@@ -27,6 +27,7 @@ const struct api_route api_routes[] = {
 	{"GET",    "/api/v1/jobs/{id}/result.csv",         jobs_result_csv},
 	{"GET",    "/api/v1/jobs/{id}/result.jsonl",       jobs_result_jsonl},
 	{"GET",    "/api/v1/jobs/{id}/points/{k}",         jobs_point},
+	{"POST",   "/api/v1/jobs/{id}/predict",            jobs_predict},
 	{"GET",    "/healthz",                             ops_healthz},
 	{"GET",    "/metrics",                             ops_metrics},
 	{"GET",    "/openapi.json",                        ops_openapi},
