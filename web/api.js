@@ -111,6 +111,13 @@ export const api = {
 	async job(id) {
 		return (await request('GET', `/api/v1/jobs/${encodeURIComponent(id)}`)).body;
 	},
+	// POST /api/v1/jobs/{id}/predict (api/surrogate_predict.c): a finished
+	// study's kriging or RBF surface at points; body {metric, points:
+	// [{VAR: value}], iteration?}, answer {metric, surface, iteration?,
+	// points, mean: [...], sd?: [...]}.
+	async predict(id, body) {
+		return (await request('POST', `/api/v1/jobs/${encodeURIComponent(id)}/predict`, body)).body;
+	},
 	async cancel(id) {
 		return (await request('DELETE', `/api/v1/jobs/${encodeURIComponent(id)}`)).body;
 	},

@@ -29,11 +29,11 @@ export function bins(values) {
 
 // el: container; values: the samples; o {label, stats ({mean, std,
 // quantiles}), limits ([{max}]), surface (the surface predicting them,
-// '' for the model's runs)}.  Sets el.dataset.n, .bins, .counts.
+// '' for the model's runs), fmt (a value for reading: by its unit)}.  Sets el.dataset.n, .bins, .counts.
 export function robHistogram(el, values, o) {
 	el.replaceChildren();
 	const W = 440, H = 230, m = { l: 46, r: 12, t: 24, b: 40 };
-	const b = bins(values);
+	const b = bins(values), f = o.fmt || fmt;
 	const svg = s('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}`, class: 'rob-hist-svg', role: 'img', 'aria-label': `histogram of ${o.label}`, 'font-family': 'system-ui, sans-serif' }, el);
 	text(svg, m.l, 14, `${o.label}: ${b.n} samples${o.surface ? ` on the ${o.surface} surface` : ''}`, { 'font-weight': 600, fill: INK.text, 'font-size': 12 });
 	if (!b.n) return svg;
@@ -47,7 +47,7 @@ export function robHistogram(el, values, o) {
 	}
 	b.counts.forEach((c, i) => s('rect', { x: px(b.edges[i]) + 0.5, y: py(c), width: Math.max(0.5, px(b.edges[i + 1]) - px(b.edges[i]) - 1), height: H - m.b - py(c),
 		fill: ROLE.vehicle, 'fill-opacity': 0.75, class: 'rob-bar', 'data-count': c }, svg));
-	for (const v of ticks(x0, x1, 5)) text(svg, px(v), H - m.b + 15, fmt(v), { 'text-anchor': 'middle' });
+	for (const v of ticks(x0, x1, 5)) text(svg, px(v), H - m.b + 15, f(v), { 'text-anchor': 'middle' });
 	text(svg, (m.l + W - m.r) / 2, H - 6, o.label, { 'text-anchor': 'middle', fill: INK.text, 'font-weight': 600 });
 	const mark = (v, color, dash, cls, title) => {
 		if (!Number.isFinite(v)) return;
@@ -55,24 +55,26 @@ export function robHistogram(el, values, o) {
 		s('title', {}, l).textContent = title;
 	};
 	const st = o.stats || {}, q = st.quantiles || {};
-	mark(st.mean, INK.text, '', 'rob-mean', `mean ${fmt(st.mean)}`);
-	mark(q.p05, INK.axis, '2 2', 'rob-q', `5 % ${fmt(q.p05)}`);
-	mark(q.p95, INK.axis, '2 2', 'rob-q', `95 % ${fmt(q.p95)}`);
-	for (const l of o.limits || []) mark(l.max, ROLE.occupant, '6 3', 'rob-limit', `limit ${fmt(l.max)}: P = ${fmt(l.p, 3)}`);
+	mark(st.mean, INK.text, '', 'rob-mean', `mean ${f(st.mean)}`);
+	mark(q.p05, INK.axis, '2 2', 'rob-q', `5 % ${f(q.p05)}`);
+	mark(q.p95, INK.axis, '2 2', 'rob-q', `95 % ${f(q.p95)}`);
+	for (const l of o.limits || []) mark(l.max, ROLE.occupant, '6 3', 'rob-limit', `limit ${f(l.max)}: P = ${fmt(l.p, 3)}`);
 	Object.assign(el.dataset, { n: String(b.n), bins: String(b.counts.length), counts: b.counts.join(',') });
 	return svg;
 }
 
 // The probabilities [{metric, max, p, ci95, runs}] as rows: the number,
-// its interval, and a bar on a shared axis from 0.
-export function probBars(probs, labelOf) {
+// its interval, and a bar on a shared axis from 0.  fmtOf(metric, v): a
+// limit for reading (by the metric's unit); probabilities are plain
+// numbers (3 digits).
+export function probBars(probs, labelOf, fmtOf = (m, v) => fmt(v)) {
 	const W = 640, rowH = 34, L = 230, Rm = 170, T = 8, H = T + probs.length * rowH + 26;
 	const hi = Math.min(1, Math.max(0.05, ...probs.flatMap(p => (p.ci95 || []).concat(p.p)).filter(Number.isFinite)) * 1.15);
 	const x = v => L + v / hi * (W - L - Rm);
 	const svg = s('svg', { viewBox: `0 0 ${W} ${H}`, width: W, height: H, class: 'rob-prob-svg', role: 'img', 'aria-label': 'exceedance probabilities', 'font-family': 'system-ui, sans-serif' });
 	probs.forEach((p, i) => {
 		const y = T + i * rowH, g = s('g', { class: 'rob-prob-row', 'data-metric': p.metric, 'data-max': p.max, 'data-p': p.p }, svg);
-		text(g, L - 8, y + 20, `P(${labelOf(p.metric)} > ${fmt(p.max)})`, { 'text-anchor': 'end', fill: INK.text, 'font-size': 12 });
+		text(g, L - 8, y + 20, `P(${labelOf(p.metric)} > ${fmtOf(p.metric, p.max)})`, { 'text-anchor': 'end', fill: INK.text, 'font-size': 12 });
 		s('rect', { x: L, y: y + 8, width: Math.max(1, x(p.p) - L), height: rowH - 16, fill: ROLE.occupant, 'fill-opacity': 0.7, class: 'rob-p' }, g);
 		const [a, b] = p.ci95 || [];
 		if (Number.isFinite(a) && Number.isFinite(b)) {

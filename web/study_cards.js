@@ -6,12 +6,22 @@
 // band (kriging).  The shapes are api/surrogate.c's: a sequential result
 // has "iterations" [{iteration, region, design, responses, fit, best,
 // design_change, objective_change, evaluations}], "best_iteration",
-// "stop"; a kriging or RBF fit a "prediction" (surface.js).
-import { h, fmt } from './ui.js';
+// "stop"; a kriging or RBF fit a "prediction" (surface.js).  Figures
+// read by unit (ui.js fmtUnit, result.js fmtMetric): a metric by its
+// table's unit, a design factor by its own, errors and changes in %.
+import { h, fmt, fmtUnit } from './ui.js';
 import { scatter } from './scatter.js';
 import { cutPlot, surfaceOf } from './surface.js';
 import { SERIES, ROLE, INK } from './palette.js';
-import { metricLabel } from './result.js';
+import { metricLabel, fmtMetric, metricUnitShown } from './result.js';
+
+// A fitted response's value by its metric's unit ("hic15@frontal": hic15's;
+// a fraction in %, said).
+const fm = (m, v) => {
+	const base = m.split('@')[0], t = fmtMetric(base, v);
+	return v != null && Number.isFinite(v) && metricUnitShown(base) === '%' ? `${t} %` : t;
+};
+const fpct = v => (v == null ? '—' : `${fmtUnit(v, '%')} %`);
 
 // The stage the surfaces belong to: a sequential study's best iteration
 // (its design, fit and region), else the study itself.
@@ -67,8 +77,8 @@ function compareTable(pts) {
 		for (const [m, pred] of Object.entries(v.p.predicted || {})) {
 			const ver = v.p.metrics ? v.p.metrics[m] : null, err = pct(pred, ver);
 			rows.push(h('tr', { dataset: { metric: m, point: String(i) } }, h('td', {}, pts.length > 1 ? `${v.label} ${m}` : m),
-				h('td', { class: 'num pred' }, fmt(pred)), h('td', { class: 'num ver' }, ver == null ? '—' : fmt(ver)),
-				h('td', { class: 'num' }, err == null ? '—' : `${fmt(err, 2)} %`)));
+				h('td', { class: 'num pred' }, fm(m, pred)), h('td', { class: 'num ver' }, ver == null ? '—' : fm(m, ver)),
+				h('td', { class: 'num err' }, fpct(err))));
 		}
 	});
 	return table(['metric', 'predicted', 'verified', 'surface error'], rows, 'studies-compare');
@@ -90,7 +100,7 @@ function pvvLegend(sets, m) {
 		h('span', { class: 'swatch', style: { background: set.color } }),
 		set.points.length === 1 ? (() => {
 			const q = set.points[0], e = pct(q.y, q.x);
-			return `${set.label}${q.v.best ? ' (the answer)' : ''}: predicted ${fmt(q.y)}${q.yErr != null ? ` ± ${fmt(q.yErr, 2)} (2 sd)` : ''}, verified ${fmt(q.x)}${e == null ? '' : ` (${fmt(e, 2)} %)`}${q.hollow ? ', infeasible' : ''}`;
+			return `${set.label}${q.v.best ? ' (the answer)' : ''}: predicted ${fm(m, q.y)}${q.yErr != null ? ` ± ${fm(m, q.yErr)} (2 sd)` : ''}, verified ${fm(m, q.x)}${e == null ? '' : ` (${fpct(e)})`}${q.hollow ? ', infeasible' : ''}`;
 		})() : `${set.label}: ${set.points.length} points`));
 }
 
@@ -134,22 +144,23 @@ export function pvvCard(box, r) {
 	draw();
 }
 
-const regionText = (reg, vars) => vars.map(v => `${v} ${fmt(reg[v][0], 4)}–${fmt(reg[v][1], 4)}`).join(', ');
+const regionText = (reg, vars, fv) => vars.map(v => `${v} ${fv(v, reg[v][0])}–${fv(v, reg[v][1])}`).join(', ');
 
 // A sequential study's iterations: the region each designed in, how far
 // its verified optimum moved, its objective predicted and verified.
-export function iterationsCard(box, r, objective) {
+// fmtVar(v, x): a design factor's value by its unit.
+export function iterationsCard(box, r, objective, fmtVar = (v, x) => fmt(x, 4)) {
 	if (r.strategy !== 'sequential') { box.hidden = true; return; }
 	box.hidden = false;
 	const vars = Object.keys((r.iterations[0] || {}).region || {});
 	const rows = r.iterations.map(it => {
 		const b = it.best || {};
 		return h('tr', { class: it.iteration === r.best_iteration ? 'best' : '', dataset: { iteration: String(it.iteration) } },
-			h('td', { class: 'num' }, String(it.iteration)), h('td', { class: 'design region' }, regionText(it.region, vars)),
-			h('td', { class: 'num pred' }, fmt((b.predicted || {})[objective])), h('td', { class: 'num ver' }, fmt((b.metrics || {})[objective])),
+			h('td', { class: 'num' }, String(it.iteration)), h('td', { class: 'design region' }, regionText(it.region, vars, fmtVar)),
+			h('td', { class: 'num pred' }, fm(objective, (b.predicted || {})[objective])), h('td', { class: 'num ver' }, fm(objective, (b.metrics || {})[objective])),
 			h('td', {}, b.feasible ? 'yes' : 'no'),
-			h('td', { class: 'num' }, it.design_change == null ? '—' : `${fmt(100 * it.design_change, 3)} %`),
-			h('td', { class: 'num' }, it.objective_change == null ? '—' : `${fmt(100 * it.objective_change, 3)} %`),
+			h('td', { class: 'num moved' }, fpct(it.design_change == null ? null : 100 * it.design_change)),
+			h('td', { class: 'num changed' }, fpct(it.objective_change == null ? null : 100 * it.objective_change)),
 			h('td', { class: 'num' }, String(it.evaluations)));
 	});
 	box.replaceChildren(h('h3', {}, 'Iterations', h('span', { class: 'sub' }, `the region each designed in; stopped: ${r.stop || '—'}`)),
@@ -181,7 +192,7 @@ export function cutCard(box, ctx, stage, verified) {
 		let c;
 		try { c = cutOf(ctx, stage, m, v); } catch (e) { plot.replaceChildren(h('div', { class: 'banner bad' }, e.message)); return; }
 		const ver = verified && verified.metrics ? verified.metrics[m] : null;
-		const rest = ctx.vars.filter(k => k !== v).map(k => `${k} ${fmt((fit.prediction ? fit.prediction.at : ctx.optimum || {})[k], 4)}`).join(', ');
+		const rest = ctx.vars.filter(k => k !== v).map(k => `${k} ${ctx.fmtVar(k, (fit.prediction ? fit.prediction.at : ctx.optimum || {})[k])}`).join(', ');
 		cutPlot(plot, { ...c, verified: ver, xLabel: ctx.label(v), valueLabel: metricLabel(m),
 			title: `${metricLabel(m)} along ${v}${rest ? ` at ${rest}` : ''}` });
 		note.textContent = c.sd ? `the ${fit.surface || 'kriging'} prediction with its ±2 sd band; the cross its optimum, the dot the verified run`

@@ -225,12 +225,13 @@ function grid(f, vx, vy, bx, by, fixed, N) {
 
 function contourAxes(svg, o, m, W, H, px, py) {
 	const g = s('g', { class: 'ct-axes' }, svg);
-	for (const v of ticks(o.bounds[o.x][0], o.bounds[o.x][1], 5)) {
+	const fr = o.frame || o.bounds;
+	for (const v of ticks(fr[o.x][0], fr[o.x][1], 5)) {
 		// clear of the design points spread around the frame's edges
 		s('line', { x1: px(v), x2: px(v), y1: H - m.b + 6, y2: H - m.b + 10, stroke: INK.axis }, g);
 		text(g, px(v), H - m.b + 22, label(v), { 'text-anchor': 'middle' });
 	}
-	for (const v of ticks(o.bounds[o.y][0], o.bounds[o.y][1], 5)) {
+	for (const v of ticks(fr[o.y][0], fr[o.y][1], 5)) {
 		s('line', { x1: m.l - 12, x2: m.l - 8, y1: py(v), y2: py(v), stroke: INK.axis }, g);
 		text(g, m.l - 14, py(v) + 4, label(v), { 'text-anchor': 'end' });
 	}
@@ -256,28 +257,50 @@ function contourLines(svg, z, N, lo, hi, px, py, toX, toY) {
 	return levels.length;
 }
 
+// Rectangles of regions [{box: {var: [lo, hi]}, label, best}] over the
+// frame (a sequential study's iterations): outlined, each labelled at its
+// corner, the best one heavier.  Each rect carries data-x0 .. data-y1.
+function regionRects(svg, o, px, py) {
+	const g = s('g', { class: 'ct-regions' }, svg);
+	for (const r of o.regions || []) {
+		const [x0, x1] = r.box[o.x], [y0, y1] = r.box[o.y];
+		const rect = s('rect', { x: px(x0).toFixed(1), y: py(y1).toFixed(1), width: (px(x1) - px(x0)).toFixed(1), height: (py(y0) - py(y1)).toFixed(1),
+			fill: 'none', stroke: r.best ? ROLE.optimum : INK.text, 'stroke-width': r.best ? 2.4 : 1.1, 'stroke-dasharray': r.best ? '' : '4 3',
+			class: `ct-region${r.best ? ' best' : ''}`, 'data-label': r.label, 'data-x0': x0, 'data-x1': x1, 'data-y0': y0, 'data-y1': y1 }, g);
+		s('title', {}, rect).textContent = `${r.title || r.label}${r.best ? ' (the answer)' : ''}`;
+		text(g, px(x0) + 3, py(y1) + 11, r.label, { fill: r.best ? ROLE.optimum : INK.text, 'font-size': 10, 'font-weight': r.best ? 700 : 400, class: 'ct-region-label' });
+	}
+	return g;
+}
+
 // el: container.  opts: {f (design -> value), x, y (the two factors),
-// bounds, fixed (a full design: the other factors' values), label(v),
-// points: [{x: design, failed}], optimum: design or null, valueLabel,
-// title, N (cells per side, 60)}.  Sets el.dataset.min, .max, .levels.
+// bounds (the surface's box), fixed (a full design: the other factors'
+// values), label(v), points: [{x: design, failed}], optimum: design or
+// null, valueLabel, title, N (cells per side, 60), frame (the plotted
+// box when larger than bounds: the surface is drawn inside it), regions
+// (rectangles over the frame, regionRects)}.  Sets el.dataset.min, .max,
+// .levels.
 export function contour(el, opts) {
 	el.replaceChildren();
 	const W = Math.max(360, Math.min(760, el.clientWidth || 560)), H = Math.round(W * 0.72);
 	const m = { l: 70, r: 92, t: 38, b: 52 }, N = opts.N || 60;
 	const svg = s('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}`, class: 'contour', role: 'img', 'font-family': 'system-ui, sans-serif' }, el);
 	const bx = opts.bounds[opts.x], by = opts.bounds[opts.y];
+	const fx = opts.frame ? opts.frame[opts.x] : bx, fy = opts.frame ? opts.frame[opts.y] : by;
 	const { z, lo, hi } = grid(opts.f, opts.x, opts.y, bx, by, opts.fixed, N);
-	const px = v => m.l + (v - bx[0]) / (bx[1] - bx[0]) * (W - m.l - m.r);
-	const py = v => H - m.b - (v - by[0]) / (by[1] - by[0]) * (H - m.t - m.b);
+	const px = v => m.l + (v - fx[0]) / (fx[1] - fx[0]) * (W - m.l - m.r);
+	const py = v => H - m.b - (v - fy[0]) / (fy[1] - fy[0]) * (H - m.t - m.b);
 	const toX = i => bx[0] + (bx[1] - bx[0]) * i / N, toY = j => by[0] + (by[1] - by[0]) * j / N;
-	const cw = (W - m.l - m.r) / N, ch = (H - m.t - m.b) / N, span = hi - lo;
+	const cw = (px(bx[1]) - px(bx[0])) / N, ch = (py(by[0]) - py(by[1])) / N, span = hi - lo;
+	const x0 = opts.frame ? px(bx[0]) : m.l, y0 = opts.frame ? py(by[0]) : H - m.b;
 	const heat = s('g', { class: 'ct-heat', 'shape-rendering': 'crispEdges' }, svg);
 	for (let j = 0; j < N; j++) for (let i = 0; i < N; i++) {
 		const v = (z[j][i] + z[j][i + 1] + z[j + 1][i] + z[j + 1][i + 1]) / 4;
-		s('rect', { x: (m.l + i * cw).toFixed(2), y: (H - m.b - (j + 1) * ch).toFixed(2), width: (cw + 0.6).toFixed(2),
+		s('rect', { x: (x0 + i * cw).toFixed(2), y: (y0 - (j + 1) * ch).toFixed(2), width: (cw + 0.6).toFixed(2),
 			height: (ch + 0.6).toFixed(2), fill: ramp(span > 0 ? (v - lo) / span : 0.5) }, heat);
 	}
 	const nl = contourLines(svg, z, N, lo, hi, px, py, toX, toY);
+	if (opts.regions) regionRects(svg, opts, px, py);
 	s('rect', { x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b, fill: 'none', stroke: INK.axis }, svg);
 	contourAxes(svg, opts, m, W, H, px, py);
 	const pts = s('g', { class: 'ct-points' }, svg);

@@ -6,9 +6,11 @@
 // the samples ("sample_metrics": the metrics whose value at each sample
 // the result lists), P(metric > limit) with its 95 % interval, the Sobol'
 // first- and total-order indices with their bootstrap intervals, and the
-// samples as CSV.  #/robustness?job=ID reopens a finished study.
+// samples as CSV (every digit).  Figures read by unit (ui.js fmtUnit,
+// result.js fmtMetric; a fraction in %).  #/robustness?job=ID reopens a
+// finished study.
 import { api } from './api.js';
-import { h, fmt, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmtUnit, shortNum, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
 import * as R from './result.js';
 import { robHistogram, probBars, sobolBars } from './rob_plots.js';
@@ -131,16 +133,23 @@ function readForm(form, model) {
 
 function summary(r) {
 	const items = [['method', `${r.method}, ${r.samples} samples`], ['evaluations', `${r.evaluations} runs`], ['failed', String(r.failed)],
-		['invalid runs', String(r.invalid_runs)], ['wall', `${fmt(r.wall_s, 3)} s`]];
+		['invalid runs', String(r.invalid_runs)], ['wall', `${fmtUnit(r.wall_s, 's')} ms`]];
 	if (r.surface) items.splice(1, 0, ['surface', `${r.surface} over ${r.surface_points} runs`]);
 	return h('dl', { class: 'kv', id: 'rob-summary' }, items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', { dataset: { key: k } }, v)]));
+}
+
+// A metric's value in its table's own unit (the plots' axes are in it;
+// a fraction stays a fraction): ui.js fmtUnit.
+function fmtRaw(m, v) {
+	const info = R.metricInfo(m);
+	return fmtUnit(v, info ? info.unit : '');
 }
 
 function statsTable(r, names, id) {
 	const rows = names.filter(m => r.metrics[m]).map(m => {
 		const s = r.metrics[m], q = s.quantiles || {};
-		return h('tr', { dataset: { metric: m } }, h('td', {}, R.metricLabel(m)),
-			[s.mean, s.std, q.p05, q.p50, q.p95].map((v, k) => h('td', { class: `num ${['mean', 'std', 'p05', 'p50', 'p95'][k]}` }, fmt(v))));
+		return h('tr', { dataset: { metric: m } }, h('td', {}, R.metricShownLabel(m)),
+			[s.mean, s.std, q.p05, q.p50, q.p95].map((v, k) => h('td', { class: `num ${['mean', 'std', 'p05', 'p50', 'p95'][k]}` }, R.fmtMetric(m, v))));
 	});
 	return h('table', { class: 'list', id }, h('thead', {}, h('tr', {}, ['metric', 'mean', 'sd', '5 %', 'median', '95 %'].map(c => h('th', {}, c)))), h('tbody', {}, rows));
 }
@@ -176,10 +185,11 @@ function showResult(out, r, problem, jid) {
 	out.hist.replaceChildren(...(kept.length ? kept.map(m => {
 		const box = h('div', { class: 'rob-hist', dataset: { metric: m } });
 		robHistogram(box, r.sample_values.metrics[m], { label: R.metricLabel(m), stats: r.metrics[m], limits: (r.probabilities || []).filter(p => p.metric === m),
+			fmt: v => fmtRaw(m, v),
 			surface: r.sample_values.on_surface ? r.surface : '' });
 		return box;
 	}) : [h('p', { class: 'sub' }, 'no samples in this result: tick the metrics to keep in the form')]));
-	out.prob.replaceChildren(...(r.probabilities && r.probabilities.length ? [probBars(r.probabilities, R.metricLabel)] : [h('p', { class: 'sub' }, 'no limits in the problem')]));
+	out.prob.replaceChildren(...(r.probabilities && r.probabilities.length ? [probBars(r.probabilities, R.metricLabel, fmtRaw)] : [h('p', { class: 'sub' }, 'no limits in the problem')]));
 	showSobol(out, r);
 	out.dl.replaceChildren(downloadLink(r, jid));
 }

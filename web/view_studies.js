@@ -4,14 +4,17 @@
 // verified per verified point (per iteration), the iterations and their
 // regions, the fit statistics per response, a cut through the optimum
 // with the surface's ±2 sd band, the contour of a fitted surface over two
-// factors (a polynomial evaluated here, the others at the optimum with a
-// slider each; kriging and RBF from the daemon's grid at the optimum),
-// the design as a scatter matrix and as a table.  The job id goes into the
-// hash, so a URL reopens a finished study.
+// factors with a slider for each other factor (a polynomial evaluated
+// here; kriging and RBF from the result's grid at the optimum, elsewhere
+// from the daemon's predictions, POST /api/v1/jobs/{id}/predict), a
+// sequential study's iteration regions drawn on it, the design as a
+// scatter matrix and as a table.  Figures read by unit (ui.js fmtUnit,
+// result.js fmtMetric).  The job id goes into the hash, so a URL reopens
+// a finished study.
 import { api } from './api.js';
-import { h, fmt, parseHash, setHash, clearErrors, showError } from './ui.js';
+import { h, fmt, fmtUnit, debounce, parseHash, setHash, clearErrors, showError } from './ui.js';
 import { runJob, follow, progressBar } from './jobs.js';
-import { metricLabel } from './result.js';
+import { metricLabel, fmtMetric } from './result.js';
 import { surfaceOf, gridSurface, scatterMatrix, contour } from './surface.js';
 import { problemFields } from './optform.js';
 import { stageOf, warningsCard, pvvCard, iterationsCard, cutCard } from './study_cards.js';
@@ -35,47 +38,60 @@ function summary(r) {
 	const items = seq ? [['strategy', `sequential, ${r.iterations.length} iterations`], ['answer', `iteration ${r.best_iteration}`],
 		['design', `${r.design_type}, ${st.design.length} points an iteration`], ['surface', r.surface],
 		['D-efficiency', fmt(st.d_efficiency, 3)], ['algorithm', r.algorithm], ['evaluations', `${r.evaluations} real runs`],
-		['stop', r.stop || '—'], ['wall', `${fmt(r.wall_s, 3)} s`]]
+		['stop', r.stop || '—'], ['wall', `${fmtUnit(r.wall_s, 's')} ms`]]
 		: [['design', `${r.design_type}, ${r.design.length} points`], ['surface', r.surface],
 			['D-efficiency', fmt(r.d_efficiency, 3)], ['algorithm', r.algorithm],
 			['evaluations', `${r.evaluations} real runs`], ['failed points', String(r.failed.length)],
-			['wall', `${fmt(r.wall_s, 3)} s`]];
+			['wall', `${fmtUnit(r.wall_s, 's')} ms`]];
 	return h('dl', { class: 'kv', id: 'studies-summary' }, items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', { dataset: { key: k } }, v)]));
 }
 
+// A fitted response's metric: "hic15@frontal" is hic15's.
+const metricOf = m => m.split('@')[0];
+
+// The statistics are plain numbers (4 digits), the RMSE in the metric's
+// unit.
 function fitTable(r) {
 	const rows = Object.entries(r.fit).map(([m, f]) => h('tr', { dataset: { metric: m } }, h('td', {}, m),
-		['r2', 'r2_adj', 'r2_pred', 'rmse', 'press'].map(k => h('td', { class: 'num' }, f[k] == null ? '—' : fmt(f[k], 4)))));
+		['r2', 'r2_adj', 'r2_pred', 'rmse', 'press'].map(k => h('td', { class: `num ${k}` }, f[k] == null ? '—' : k === 'rmse' ? fmtMetric(metricOf(m), f[k]) : fmt(f[k], 4)))));
 	return table(['response', 'R²', 'adjusted R²', 'predicted R²', 'RMSE', 'PRESS'], rows, 'studies-fit');
 }
 
-function designTable(r) {
+// fmtVar(v, x): a design factor's value by its unit (context below).
+function designTable(r, fmtVar = (v, x) => fmt(x, 4)) {
 	const vars = Object.keys(r.design[0] || {});
 	const mets = Object.keys(r.fit);
 	const bad = new Map((r.failed || []).map(f => [f.index, f.reason]));
 	const rows = r.design.map((x, i) => h('tr', { class: bad.has(i) ? 'failed' : '', title: bad.get(i) || '' },
-		h('td', { class: 'num' }, String(i)), vars.map(v => h('td', { class: 'num' }, fmt(x[v], 4))),
-		mets.map(m => h('td', { class: 'num' }, r.responses[i] ? fmt(r.responses[i][m]) : 'failed'))));
+		h('td', { class: 'num' }, String(i)), vars.map(v => h('td', { class: 'num', dataset: { var: v } }, fmtVar(v, x[v]))),
+		mets.map(m => h('td', { class: 'num', dataset: { metric: m } }, r.responses[i] ? fmtMetric(metricOf(m), r.responses[i][m]) : 'failed'))));
 	return table(['#', ...vars, ...mets], rows, 'studies-design');
 }
 
 // The study's context for the plots: the variables in the problem's order
 // (the surface's terms name them: surface.js), their bounds, axis labels in their
-// units, the design points and the optimum.
-async function context(r, problem) {
-	const st = stageOf(r);
+// units, each factor's value by its unit (fmtVar), the design points and
+// the optimum; for the daemon's predictions the job id and (sequential)
+// the iteration; a sequential study's regions (and the box they span).
+async function context(r, problem, jid) {
+	const st = stageOf(r), seq = st !== r;
 	const vars = Object.keys(problem.variables || {});
 	// a sequential study's surfaces live in its best iteration's region
 	const bounds = st.region || problem.variables || {};
 	const models = await api.models().catch(() => []);
 	const model = models.find(m => m.id === problem.model);
-	const unit = v => {
+	const unitOf = v => {
 		const f = model && model.design.find(d => d.name === v);
-		return f && f.unit ? (f.unit === '1' ? '–' : f.unit) : '';
+		return f && f.unit ? f.unit : '';
 	};
+	const unit = v => (unitOf(v) === '1' ? '–' : unitOf(v));
 	const pts = st.front || (st.best ? [st.best] : []);
 	const optimum = pts.length ? pts[0].design : st.best_design_point ? st.best_design_point.design : null;
-	return { r: st, vars, bounds, optimum, label: v => (unit(v) ? `${v} (${unit(v)})` : v) };
+	const regions = seq ? r.iterations.filter(it => it.region).map(it => ({ box: it.region, label: String(it.iteration),
+		title: `iteration ${it.iteration}'s region`, best: it.iteration === r.best_iteration })) : null;
+	const span = regions && Object.fromEntries(vars.map(v => [v, [Math.min(...regions.map(q => q.box[v][0])), Math.max(...regions.map(q => q.box[v][1]))]]));
+	return { r: st, vars, bounds, optimum, label: v => (unit(v) ? `${v} (${unit(v)})` : v), unitOf,
+		fmtVar: (v, x) => (unitOf(v) ? fmtUnit(x, unitOf(v)) : fmt(x, 4)), jid, iteration: seq ? st.iteration : null, regions, span };
 }
 
 function select(id, names, value, labelOf) {
@@ -95,7 +111,7 @@ function matrixCard(ctx, box) {
 		points: r.design.map((x, i) => {
 			const y = r.responses[i] ? r.responses[i][by.value] : null;
 			return { x, value: Number.isFinite(y) ? y : null,
-				title: `#${i} ${vars.map(v => `${v} ${fmt(x[v], 4)}`).join(', ')} · ${by.value} ${y == null ? 'failed' : fmt(y)}` };
+				title: `#${i} ${vars.map(v => `${v} ${ctx.fmtVar(v, x[v])}`).join(', ')} · ${by.value} ${y == null ? 'failed' : fmtMetric(metricOf(by.value), y)}` };
 		}),
 	});
 	by.addEventListener('change', draw);
@@ -104,36 +120,68 @@ function matrixCard(ctx, box) {
 	draw();
 }
 
-// A slider for each factor not on the axes, starting at the optimum.
-function sliders(ctx, fixed, axes, onInput) {
+// A slider for each factor not on the axes over the surface's box,
+// starting at the optimum.
+function sliders(ctx, fixed, axes, onInput, box = ctx.bounds) {
 	return ctx.vars.filter(v => !axes.includes(v)).map(v => {
-		const [lo, hi] = ctx.bounds[v];
-		const out = h('span', { class: 'num', dataset: { var: v } }, fmt(fixed[v], 4));
+		const [lo, hi] = box[v];
+		const out = h('span', { class: 'num', dataset: { var: v } }, ctx.fmtVar(v, fixed[v]));
 		const sl = h('input', { type: 'range', min: String(lo), max: String(hi), step: 'any', dataset: { var: v }, class: 'studies-slider' });
 		sl.value = String(fixed[v]);
-		sl.addEventListener('input', () => { fixed[v] = Number(sl.value); out.textContent = fmt(fixed[v], 4); onInput(); });
+		sl.addEventListener('input', () => { fixed[v] = Number(sl.value); out.textContent = ctx.fmtVar(v, fixed[v]); onInput(); });
 		return h('div', { class: 'field' }, h('label', {}, ctx.label(v), out), sl);
 	});
 }
 
-// The surface of the contour: a polynomial evaluated here (sliders move
-// the other factors), or a kriging / RBF surface from the daemon's grid at
-// the optimum (layer 'mean' or 'sd').  {f, N, learned} or throws.
-function contourSurface(ctx, fit, x, y, layer) {
-	if (!fit.prediction) return { f: surfaceOf(fit, ctx.vars, ctx.bounds), N: 60, learned: false };
-	const g = gridSurface(fit, x, y, layer);
-	if (!g) throw new Error(`the study's result has no ${fit.surface} grid over ${x} and ${y} (grids cover the first six factors)`);
-	return { ...g, learned: true };
+const PRED_N = 21;       // the result's grids' nodes per side (api/surrogate.c)
+
+// The daemon's predictions over the region's PRED_N x PRED_N grid of x
+// and y, the other factors at fixed (POST /api/v1/jobs/{id}/predict):
+// a grid as the result's, {x, y, n, mean, sd}, mean[j n + i].
+async function predictedGrid(ctx, met, fit, x, y, fixed) {
+	const reg = fit.prediction.region, n = PRED_N, pts = [];
+	for (let j = 0; j < n; j++) for (let i = 0; i < n; i++)
+		pts.push({ ...fixed, [x]: reg[x][0] + (reg[x][1] - reg[x][0]) * i / (n - 1), [y]: reg[y][0] + (reg[y][1] - reg[y][0]) * j / (n - 1) });
+	const a = await api.predict(ctx.jid, { metric: met, points: pts, ...(ctx.iteration ? { iteration: ctx.iteration } : {}) });
+	return { x, y, n, mean: a.mean, sd: a.sd };
+}
+
+// The surface of the contour: a polynomial evaluated here, or a kriging /
+// RBF surface (layer 'mean' or 'sd') from the result's grid when the
+// other factors are at the optimum, else from the daemon's predictions
+// there (cache {key, grid}: the last request, so a layer switch asks
+// nothing).  {f, N, source: 'polynomial' | 'result' | 'predict'} or throws.
+async function contourSurface(ctx, met, fit, x, y, layer, fixed, cache) {
+	if (!fit.prediction) return { f: surfaceOf(fit, ctx.vars, ctx.bounds), N: 60, source: 'polynomial' };
+	const at = fit.prediction.at, rest = ctx.vars.filter(v => v !== x && v !== y);
+	const stored = rest.every(v => fixed[v] === at[v]) ? gridSurface(fit, x, y, layer) : null;
+	if (stored) return { ...stored, source: 'result' };
+	if (!ctx.jid) throw new Error(`the ${fit.surface} surface away from the optimum needs the study's job`);
+	const key = JSON.stringify([met, x, y, rest.map(v => fixed[v])]);
+	if (cache.key !== key) Object.assign(cache, { key, grid: predictedGrid(ctx, met, fit, x, y, fixed) });
+	let grid;
+	try { grid = await cache.grid; } catch (e) { if (cache.key === key) cache.key = null; throw e; }
+	const g = gridSurface({ prediction: { region: fit.prediction.region, grids: [grid] } }, x, y, layer);
+	if (!g) throw new Error(`the daemon gave no ${layer} of the ${fit.surface} surface`);
+	return { ...g, source: 'predict' };
 }
 
 function surfaceHead(fit, f, optimum, r, met) {
 	const learned = !!fit.prediction;
 	const v = learned ? fit.prediction.at_mean : optimum ? f(optimum) : null;
 	const pred = r.best && r.best.predicted ? r.best.predicted[met] : null;
-	return { v, text: v == null ? '' : `surface at the optimum: ${fmt(v, 6)}${pred != null ? ` (the study's prediction: ${fmt(pred, 6)})` : ''}` };
+	const fm = x => fmtMetric(metricOf(met), x);
+	return { v, text: v == null ? '' : `surface at the optimum: ${fm(v)}${pred != null ? ` (the study's prediction: ${fm(pred)})` : ''}` };
 }
 
-// The contour of one metric's surface over two factors.
+// The contour's frame: a sequential study's regions with every
+// iteration's box spanned (regions ticked), else the surface's box.
+function frameOf(ctx, showRegions) {
+	return ctx.regions && showRegions ? { frame: ctx.span, regions: ctx.regions } : {};
+}
+
+// The contour of one metric's surface over two factors, a slider for each
+// other factor (a learning surface asks the daemon where they moved).
 function surfaceCard(ctx, box) {
 	const { r, vars, bounds, optimum } = ctx;
 	const mets = Object.keys(r.fit);
@@ -141,26 +189,34 @@ function surfaceCard(ctx, box) {
 	const ax = select('studies-surface-x', vars, vars[0]), ay = select('studies-surface-y', vars, vars[1] || vars[0]);
 	const layer = select('studies-surface-layer', ['mean', 'sd'], 'mean', l => (l === 'mean' ? 'prediction' : 'its standard deviation'));
 	const layerBox = h('label', { hidden: true }, ' show ', layer);
+	const regions = h('input', { type: 'checkbox', id: 'studies-surface-regions', checked: true });
+	const regionsBox = h('label', { class: 'inline', hidden: !ctx.regions }, ' ', regions, ' every iteration\'s region');
 	const plot = h('div', { id: 'studies-surface' }), slBox = h('div', { id: 'studies-sliders' });
 	const atOpt = h('p', { id: 'studies-surface-opt', class: 'sub' });
 	const centre = Object.fromEntries(vars.map(v => [v, (bounds[v][0] + bounds[v][1]) / 2]));
-	let fixed = { ...centre, ...(optimum || {}) }, frame = 0;
-	const draw = () => {
+	const cache = { key: null, grid: null };
+	let fixed = { ...centre, ...(optimum || {}) }, frame = 0, drawn = 0;
+	const draw = async () => {
 		frame = 0;
+		const me = ++drawn;
 		if (ax.value === ay.value) { plot.replaceChildren(h('p', { class: 'sub' }, 'pick two different factors')); return; }
 		let sf;
-		try { sf = contourSurface(ctx, r.fit[met.value], ax.value, ay.value, layer.value); } catch (e) {
-			plot.replaceChildren(h('div', { class: 'banner bad' }, e.message));
+		plot.dataset.pending = '1';
+		try { sf = await contourSurface(ctx, met.value, r.fit[met.value], ax.value, ay.value, layer.value, fixed, cache); } catch (e) {
+			if (me === drawn) { plot.replaceChildren(h('div', { class: 'banner bad' }, e.message)); delete plot.dataset.pending; }
 			return;
 		}
-		const rest = vars.filter(v => v !== ax.value && v !== ay.value).map(v => `${v} ${fmt(fixed[v], 4)}`).join(', ');
+		if (me !== drawn) return;       // a later draw is on its way
+		const rest = vars.filter(v => v !== ax.value && v !== ay.value).map(v => `${v} ${ctx.fmtVar(v, fixed[v])}`).join(', ');
 		const what = layer.value === 'sd' ? `sd of ${metricLabel(met.value)}` : metricLabel(met.value);
 		contour(plot, { f: sf.f, N: sf.N, x: ax.value, y: ay.value, bounds, fixed, label: ctx.label, optimum, valueLabel: what,
-			title: `${what} on the surface${rest ? ` at ${rest}` : ''}`,
+			title: `${what} on the surface${rest ? ` at ${rest}` : ''}`, ...frameOf(ctx, regions.checked),
 			points: r.design.map((x, i) => ({ x, failed: !r.responses[i] })) });
-		plot.dataset.layer = layer.value;
+		Object.assign(plot.dataset, { layer: layer.value, source: sf.source });
+		delete plot.dataset.pending;
 	};
-	const redraw = () => { if (!frame) frame = requestAnimationFrame(draw); };
+	const onFrame = () => { if (!frame) frame = requestAnimationFrame(draw); };
+	const onAsk = debounce(draw, 150);
 	const rebuild = () => {
 		const fit = r.fit[met.value];
 		let f = null;
@@ -173,8 +229,8 @@ function surfaceCard(ctx, box) {
 			return;
 		}
 		fixed = { ...centre, ...(optimum || {}), ...(fit.prediction ? fit.prediction.at : {}) };
-		slBox.replaceChildren(...(fit.prediction ? [h('p', { class: 'sub' }, `a ${fit.surface} surface: drawn from the daemon's grid with the other factors at the optimum (no sliders)`)]
-			: sliders(ctx, fixed, [ax.value, ay.value], redraw)));
+		const learned = fit.prediction ? [h('p', { class: 'sub', id: 'studies-sliders-note' }, `a ${fit.surface} surface: at the optimum the study's own grid; moved, the daemon's predictions there`)] : [];
+		slBox.replaceChildren(...learned, ...sliders(ctx, fixed, [ax.value, ay.value], fit.prediction ? onAsk : onFrame, fit.prediction ? fit.prediction.region : bounds));
 		const head = surfaceHead(fit, f, optimum, r, met.value);
 		atOpt.dataset.value = head.v == null ? '' : String(head.v);
 		atOpt.textContent = head.text;
@@ -182,8 +238,9 @@ function surfaceCard(ctx, box) {
 	};
 	for (const el of [met, ax, ay]) el.addEventListener('change', rebuild);
 	layer.addEventListener('change', draw);
+	regions.addEventListener('change', draw);
 	const reset = h('button', { type: 'button', id: 'studies-surface-reset', onclick: rebuild }, 'others at the optimum');
-	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', met), h('label', {}, ' across ', ax), h('label', {}, ' up ', ay), layerBox),
+	box.replaceChildren(h('div', { class: 'filter-row' }, h('label', {}, 'metric ', met), h('label', {}, ' across ', ax), h('label', {}, ' up ', ay), layerBox, regionsBox),
 		plot, atOpt, slBox, vars.length > 2 ? reset : '');
 	if (vars.length < 2) { plot.replaceChildren(h('p', { class: 'sub' }, 'one factor only: no contour')); return; }
 	rebuild();
@@ -236,7 +293,7 @@ function resultsColumn(bar) {
 		out.iters,
 		h('div', { class: 'card' }, h('h3', {}, 'Fit of the response surfaces', h('span', { class: 'sub', id: 'studies-fit-of' })), out.fit),
 		h('div', { class: 'card' }, h('h3', {}, 'Through the optimum', h('span', { class: 'sub' }, 'one factor moved, the surface\'s uncertainty band')), out.cut),
-		h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum')), out.surface),
+		h('div', { class: 'card' }, h('h3', {}, 'Response surface', h('span', { class: 'sub' }, 'two factors, the others at the optimum or where the sliders put them')), out.surface),
 		h('div', { class: 'card' }, h('h3', {}, 'Design: scatter matrix'), out.matrix),
 		h('div', { class: 'card' }, h('h3', {}, 'Design of experiments', h('span', { class: 'sub' }, 'failed points marked')), out.design));
 	return { col, out };
@@ -252,11 +309,11 @@ async function showStudy(out, r, jid, signal) {
 	out.fit.replaceChildren(fitTable(st));
 	out.fit.parentNode.querySelector('#studies-fit-of').textContent = st !== r ? `iteration ${st.iteration}'s (the answer's), over its region` : '';
 	pvvCard(out.cmp, r);
-	out.design.replaceChildren(designTable(st));
 	const job = jid ? await api.job(jid).catch(() => null) : null;
-	if (!job || !job.problem || signal.stop) return;
-	iterationsCard(out.iters, r, (job.problem.objectives || [])[0]);
-	const ctx = await context(r, job.problem);
+	if (!job || !job.problem || signal.stop) { out.design.replaceChildren(designTable(st)); return; }
+	const ctx = await context(r, job.problem, jid);
+	out.design.replaceChildren(designTable(st, ctx.fmtVar));
+	iterationsCard(out.iters, r, (job.problem.objectives || [])[0], ctx.fmtVar);
 	cutCard(out.cut, ctx, st, st.front ? st.front[0] : st.best);
 	surfaceCard(ctx, out.surface);
 	matrixCard(ctx, out.matrix);

@@ -697,8 +697,8 @@ try {
 		assert(r2 === fmt(res.fit.hic15.r2), `R2 shown ${r2}, API ${fmt(res.fit.hic15.r2)}`);
 		const pred = await page.textContent('#studies-compare tr[data-metric="hic15"] .pred');
 		const ver = await page.textContent('#studies-compare tr[data-metric="hic15"] .ver');
-		assert(pred === fmt(res.best.predicted.hic15) && ver === fmt(res.best.metrics.hic15),
-			`predicted ${pred} / verified ${ver} vs API ${fmt(res.best.predicted.hic15)} / ${fmt(res.best.metrics.hic15)}`);
+		assert(pred === fmtUnit(res.best.predicted.hic15, '1') && ver === fmtUnit(res.best.metrics.hic15, '1'),
+			`predicted ${pred} / verified ${ver} vs API ${fmtUnit(res.best.predicted.hic15, '1')} / ${fmtUnit(res.best.metrics.hic15, '1')}`);
 		const deff = await page.textContent('#studies-summary dd[data-key="D-efficiency"]');
 		assert(deff === fmt(res.d_efficiency, 3), `D-efficiency ${deff}`);
 		await shot('studies');
@@ -1716,7 +1716,7 @@ try {
 		for (const it of its) {
 			const row = rows.find(q => q.it === it.iteration);
 			for (const [v, [lo, hi]] of Object.entries(it.region))
-				assert(row.region.includes(`${v} ${fmt(lo, 4)}–${fmt(hi, 4)}`), `iteration ${it.iteration}: region '${row.region}' lacks ${v} ${fmt(lo, 4)}–${fmt(hi, 4)}`);
+				assert(row.region.includes(`${v} ${fmtUnit(lo, '1')}–${fmtUnit(hi, '1')}`), `iteration ${it.iteration}: region '${row.region}' lacks ${v} ${fmtUnit(lo, '1')}–${fmtUnit(hi, '1')}`);
 			assert(row.best === (it.iteration === r.best_iteration), `iteration ${it.iteration} best ${row.best}`);
 		}
 		// the cut through the optimum: the band is ±2 sd of the daemon's cut
@@ -1728,13 +1728,13 @@ try {
 			near(Number(d.bandMax), 2 * Math.max(...cut.sd), 1e-12, `cut ${v}: the widest band`);
 		}
 		assert(await page.$('#studies-cut path.cut-band'), 'no band drawn');
-		// the kriging contour: the daemon's grid over the first two factors, no sliders
+		// the kriging contour: the daemon's grid over the first two factors (the others at the optimum)
 		const vars = Object.keys(job.problem.variables);
 		const g = best.fit.hic15.prediction.grids.find(q => q.x === vars[0] && q.y === vars[1]);
 		let dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
 		near(Number(dm.min), Math.min(...g.mean), 1e-12, 'contour min');
 		near(Number(dm.max), Math.max(...g.mean), 1e-12, 'contour max');
-		assert(!(await page.$('#studies-sliders input[type=range]')), 'sliders on a kriging surface drawn from a fixed grid');
+		assert(dm.source === 'result', `contour from ${dm.source}`);
 		await page.selectOption('#studies-surface-layer', 'sd');
 		dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
 		assert(dm.layer === 'sd', `layer ${dm.layer}`);
@@ -1846,7 +1846,7 @@ try {
 		const col = lines.slice(1).map(l => Number(l.split(',')[3]));
 		near(col.reduce((a, b) => a + b, 0) / col.length, r.metrics.hic15.mean, 1e-9, 'CSV mean of hic15');
 		const stat = await page.textContent('#rob-stats tr[data-metric="hic15"] .mean');
-		assert(stat === fmt(r.metrics.hic15.mean), `mean shown ${stat}`);
+		assert(stat === fmtUnit(r.metrics.hic15.mean, '1'), `mean shown ${stat}`);
 		await shot('robustness');
 		await lwNoOverflow('#rob-sobol svg', [800, 1400]);
 	});
@@ -1866,7 +1866,7 @@ try {
 		await page.click('#rob-start');
 		const msg = await page.waitForSelector('.rob-input[data-field="uncertainty.speed_kmh"] .field-error');
 		assert(/uncertainty\.speed_kmh/.test(await msg.textContent()), `message '${await msg.textContent()}'`);
-		// the same on a kriging surface: no runs per sample, so no samples kept (no histograms)
+		// the same on a kriging surface: no runs per sample; the samples kept are the surface's predictions
 		await page.fill('#rob-inputs .rob-input[data-field="uncertainty.speed_kmh"] .rob-b', '1.5');
 		await page.selectOption('#rob-surface', 'kriging');
 		await page.fill('#rob-surface-points', '20');
@@ -1875,11 +1875,157 @@ try {
 		await page.waitForSelector('#rob-progress[data-status="done"]', { timeout: 60000 });
 		await page.waitForSelector('#rob-summary dd[data-key="surface"]');
 		const sj = (await api('GET', `/api/v1/jobs/${new URLSearchParams(page.url().split('?')[1]).get('job')}`)).body;
-		assert(sj.problem.surface === 'kriging' && sj.problem.surface_points === 20 && !sj.problem.sample_metrics, `problem ${JSON.stringify(sj.problem).slice(0, 160)}`);
+		assert(sj.problem.surface === 'kriging' && sj.problem.surface_points === 20 && sj.problem.sample_metrics, `problem ${JSON.stringify(sj.problem).slice(0, 160)}`);
 		assert(sj.result.evaluations === 20, `${sj.result.evaluations} runs on the surface`);
 		const ps = await page.$$eval('#rob-prob g.rob-prob-row', g => g.map(x => Number(x.dataset.p)));
 		assert(JSON.stringify(ps) === JSON.stringify(sj.result.probabilities.map(p => p.p)), `P shown ${ps}`);
-		assert(!(await page.$('.rob-hist')) && !(await page.$('#rob-download')), 'histograms or a download without samples');
+		assert((await page.$('.rob-hist')) && (await page.$('#rob-download')), 'no histograms or download of the samples on the surface');
+	});
+
+	// ---- room studyweb ----
+	// Issue 23/25 in the Studies and Robustness views: a kriging or RBF
+	// contour moves with a slider per other factor (the daemon's
+	// predictions, POST /api/v1/jobs/{id}/predict); a sequential study's
+	// iteration regions on the contour, the answer's marked; figures by
+	// unit; histograms and the download of a robustness study on a surface.
+	const swKrig = { model: 'kamal_eidv', vehicle_mass_kg: 1500, speed_kmh: 56,
+		variables: { lambda2: [0.09, 0.11], mu2: [2.75, 4.12], lambda1: [0.27, 0.33], mu1: [1.8, 2.2] },
+		strategy: 'surrogate', objectives: ['hic15'], algorithm: 'sqp', constraints: [{ metric: 'max_deformation_m', max: 0.25 }],
+		surrogate: { design: { type: 'd-optimal', points: 30, seed: 1 }, surface: 'kriging', verify: true } };
+	let swKrigJob = null;
+	// the grid the view asks for: PRED_N x PRED_N over the region of x and y, the others at fixed
+	const swGrid = (reg, x, y, fixed, n = 21) => {
+		const pts = [];
+		for (let j = 0; j < n; j++) for (let i = 0; i < n; i++)
+			pts.push({ ...fixed, [x]: reg[x][0] + (reg[x][1] - reg[x][0]) * i / (n - 1), [y]: reg[y][0] + (reg[y][1] - reg[y][0]) * j / (n - 1) });
+		return pts;
+	};
+	const swSlide = (v, value) => page.$eval(`#studies-sliders input[data-var="${v}"]`, (el, x) => { el.value = String(x); el.dispatchEvent(new Event('input', { bubbles: true })); }, value);
+
+	await test('studies: a kriging contour moves with its sliders: the daemon\'s predictions at the sliders\' values', async () => {
+		if (!optAvailable) throw new Skip('job kind \'optimization\' not available');
+		const job = await jobDone('optimizations', swKrig);
+		assert(job.status === 'done', `job ${job.status}: ${JSON.stringify(job.error)}`);
+		swKrigJob = job;
+		const r = job.result, pr = r.fit.hic15.prediction, vars = Object.keys(swKrig.variables);
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${job.id}`);
+		await page.waitForSelector('#studies-surface[data-source="result"] svg.contour');
+		const sl = await page.$$eval('#studies-sliders input[type=range]', s => s.map(e => e.dataset.var));
+		assert(sl.join() === vars.slice(2).join(), `sliders for ${sl} on the kriging surface`);
+		// a slider moved: the contour is the daemon's prediction over the grid at the sliders' values
+		const before = await page.getAttribute('#studies-surface', 'data-min');
+		const [lo, hi] = pr.region[vars[3]], target = lo + 0.3 * (hi - lo);
+		await swSlide(vars[3], target);
+		await page.waitForFunction(() => { const d = document.querySelector('#studies-surface').dataset; return d.source === 'predict' && !d.pending; });
+		const fixed = { ...pr.at };
+		for (const v of vars.slice(2)) fixed[v] = Number(await page.inputValue(`#studies-sliders input[data-var="${v}"]`));
+		near(fixed[vars[3]], target, 1e-9, 'the slider\'s value');
+		const a = (await api('POST', `/api/v1/jobs/${job.id}/predict`, { metric: 'hic15', points: swGrid(pr.region, vars[0], vars[1], fixed) })).body;
+		let dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
+		near(Number(dm.min), Math.min(...a.mean), 1e-12, 'contour min at the slider');
+		near(Number(dm.max), Math.max(...a.mean), 1e-12, 'contour max at the slider');
+		assert(dm.min !== before, 'the contour did not move with the slider');
+		const title = await page.textContent('#studies-surface .ct-title');
+		assert(title.includes(`${vars[3]} ${fmtUnit(fixed[vars[3]], '1')}`), `title '${title}'`);
+		// its deviation there, the same request's
+		await page.selectOption('#studies-surface-layer', 'sd');
+		await page.waitForFunction(() => { const d = document.querySelector('#studies-surface').dataset; return d.layer === 'sd' && !d.pending; });
+		dm = await page.$eval('#studies-surface', el => ({ ...el.dataset }));
+		near(Number(dm.max), Math.max(...a.sd), 1e-12, 'sd contour max at the slider');
+		await page.selectOption('#studies-surface-layer', 'mean');
+		// back at the optimum: the result's own grid
+		await page.click('#studies-surface-reset');
+		await page.waitForSelector('#studies-surface[data-source="result"]');
+		const g = pr.grids.find(q => q.x === vars[0] && q.y === vars[1]);
+		near(Number(await page.getAttribute('#studies-surface', 'data-min')), Math.min(...g.mean), 1e-12, 'contour min at the optimum');
+		// a pair beyond the result's grids' reach asks the daemon too (here: a pair the result has, after a slider)
+		await page.selectOption('#studies-surface-y', vars[3]);
+		await swSlide(vars[1], pr.region[vars[1]][0]);
+		await page.waitForFunction(() => { const d = document.querySelector('#studies-surface').dataset; return d.source === 'predict' && !d.pending; });
+		await shot('studies-kriging-sliders');
+	});
+
+	await test('studies: a sequential study\'s iteration regions on the contour, the answer\'s marked', async () => {
+		if (!lwSeqJob) throw new Skip('no sequential study');
+		const r = lwSeqJob.result, its = r.iterations, vars = Object.keys(lwSeq.variables);
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${lwSeqJob.id}`);
+		await page.waitForSelector('#studies-surface svg.contour');
+		const rects = await page.$$eval('#studies-surface rect.ct-region', rs => rs.map(e => ({ label: e.dataset.label, best: e.classList.contains('best'),
+			box: [e.dataset.x0, e.dataset.x1, e.dataset.y0, e.dataset.y1].map(Number) })));
+		assert(rects.length === its.length, `${rects.length} regions drawn, ${its.length} iterations`);
+		for (const it of its) {
+			const q = rects.find(e => e.label === String(it.iteration));
+			assert(q, `no region of iteration ${it.iteration}`);
+			assert(JSON.stringify(q.box) === JSON.stringify([...it.region[vars[0]], ...it.region[vars[1]]]), `iteration ${it.iteration}: ${q.box} vs ${JSON.stringify(it.region)}`);
+			assert(q.best === (it.iteration === r.best_iteration), `iteration ${it.iteration}: best ${q.best}`);
+		}
+		assert(rects.filter(q => q.best).length === 1, 'not one answer marked');
+		// the frame spans every region: its x ticks reach the first iteration's bounds
+		const first = its[0].region[vars[0]];
+		const span = [Math.min(...its.map(it => it.region[vars[0]][0])), Math.max(...its.map(it => it.region[vars[0]][1]))];
+		assert(span[0] === first[0] && span[1] === first[1], 'the first region is not the widest (a test premise)');
+		await page.uncheck('#studies-surface-regions');
+		await page.waitForFunction(() => !document.querySelector('#studies-surface rect.ct-region'));
+		await page.check('#studies-surface-regions');
+		await page.waitForSelector('#studies-surface rect.ct-region.best');
+		await shot('studies-regions');
+	});
+
+	await test('studies and robustness: figures by unit (ui.js fmtUnit)', async () => {
+		if (!swKrigJob) throw new Skip('no kriging study');
+		const r = swKrigJob.result;
+		await page.goto('about:blank');
+		await go(`/#/studies?job=${swKrigJob.id}`);
+		await page.waitForSelector('#studies-design tbody tr td[data-var]');
+		const cells = await page.$$eval('#studies-design tbody tr:first-child td', t => t.map(e => ({ v: e.dataset.var, m: e.dataset.metric, t: e.textContent })));
+		for (const c of cells.filter(q => q.v)) assert(c.t === fmtUnit(r.design[0][c.v], '1'), `design ${c.v}: '${c.t}' vs ${fmtUnit(r.design[0][c.v], '1')}`);
+		const d = cells.find(q => q.m === 'max_deformation_m');
+		assert(d && d.t === fmtUnit(r.responses[0].max_deformation_m, 'm'), `deformation '${d && d.t}' vs ${fmtUnit(r.responses[0].max_deformation_m, 'm')}`);
+		const ver = await page.textContent('#studies-compare tr[data-metric="max_deformation_m"] .ver');
+		assert(ver === fmtUnit(r.best.metrics.max_deformation_m, 'm'), `verified deformation '${ver}'`);
+		const rmse = await page.textContent('#studies-fit tr[data-metric="max_deformation_m"] .rmse');
+		assert(rmse === fmtUnit(r.fit.max_deformation_m.rmse, 'm'), `rmse '${rmse}'`);
+		const wall = await page.textContent('#studies-summary dd[data-key="wall"]');
+		assert(wall === `${fmtUnit(r.wall_s, 's')} ms`, `wall '${wall}'`);
+		if (!lwRob) throw new Skip('no robustness study');
+		await page.goto('about:blank');
+		await go(`/#/robustness?job=${lwRob.id}`);
+		await page.waitForSelector('#rob-stats tr[data-metric="max_deformation_m"]');
+		const m = lwRob.result.metrics.max_deformation_m;
+		const row = await page.$$eval('#rob-stats tr[data-metric="max_deformation_m"] td.num', t => t.map(e => e.textContent));
+		assert(JSON.stringify(row) === JSON.stringify([m.mean, m.std, m.quantiles.p05, m.quantiles.p50, m.quantiles.p95].map(v => fmtUnit(v, 'm'))), `stats ${row}`);
+		const ais = await page.$$eval('#rob-stats-all tr[data-metric="ais3_risk"] td', t => t.map(e => e.textContent));
+		const a = lwRob.result.metrics.ais3_risk;
+		assert(ais.length && ais[0].includes('%') && ais[1] === fmtUnit(a.mean * 100, '%'), `ais3_risk row ${ais}`);
+	});
+
+	await test('robustness on a surface: histograms and the download are the surface\'s predictions at the samples', async () => {
+		await page.goto('about:blank');
+		await go('/#/robustness');
+		await page.waitForSelector('#rob-start');
+		await page.fill('#rob-samples', '64');
+		await page.selectOption('#rob-surface', 'kriging');
+		await page.fill('#rob-surface-points', '20');
+		await page.click('#rob-start');
+		await page.waitForSelector('#rob-progress[data-status="done"]', { timeout: 60000 });
+		await page.waitForSelector('.rob-hist[data-metric="hic15"] svg');
+		const jid = new URLSearchParams(page.url().split('?')[1]).get('job');
+		const job = (await api('GET', `/api/v1/jobs/${jid}`)).body, r = job.result, sv = r.sample_values;
+		assert(job.problem.surface === 'kriging' && sv && sv.on_surface === true && sv.rows === 128, `sample_values ${sv && sv.rows} on_surface ${sv && sv.on_surface}`);
+		assert(r.evaluations === 20, `${r.evaluations} runs`);
+		for (const m of Object.keys(sv.metrics)) {
+			const dd = await page.$eval(`.rob-hist[data-metric="${m}"]`, el => ({ ...el.dataset, title: el.querySelector('text').textContent }));
+			const n = sv.metrics[m].filter(Number.isFinite).length, sum = dd.counts.split(',').map(Number).reduce((x, y) => x + y, 0);
+			assert(Number(dd.n) === n && sum === n, `${m}: histogram n ${dd.n}, counts ${sum}, samples ${n}`);
+			assert(dd.title.includes('on the kriging surface'), `${m}: title '${dd.title}'`);
+			near(sv.metrics[m].reduce((x, y) => x + y, 0) / sv.rows, r.metrics[m].mean, 1e-9, `${m}: the samples' mean is the result's`);
+		}
+		const csv = await page.evaluate(async () => (await fetch(document.querySelector('#rob-download').href)).text());
+		const lines = csv.trim().split('\n');
+		assert(lines.length === sv.rows + 1, `${lines.length - 1} CSV rows`);
+		assert(/kriging surface/.test(await page.textContent('#rob-download')), 'the link does not say the surface');
 	});
 
 	await test('no "SPEC n" references anywhere in the views', async () => {
