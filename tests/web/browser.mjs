@@ -1907,7 +1907,7 @@ try {
 		const job = await jobDone('optimizations', swKrig);
 		assert(job.status === 'done', `job ${job.status}: ${JSON.stringify(job.error)}`);
 		swKrigJob = job;
-		const r = job.result, pr = r.fit.hic15.prediction, vars = Object.keys(swKrig.variables);
+		const r = job.result, pr = r.fit.hic15.prediction, vars = Object.keys(job.problem.variables);
 		await page.goto('about:blank');
 		await go(`/#/studies?job=${job.id}`);
 		await page.waitForSelector('#studies-surface[data-source="result"] svg.contour');
@@ -1939,16 +1939,18 @@ try {
 		await page.waitForSelector('#studies-surface[data-source="result"]');
 		const g = pr.grids.find(q => q.x === vars[0] && q.y === vars[1]);
 		near(Number(await page.getAttribute('#studies-surface', 'data-min')), Math.min(...g.mean), 1e-12, 'contour min at the optimum');
-		// a pair beyond the result's grids' reach asks the daemon too (here: a pair the result has, after a slider)
+		// other axes: the sliders follow, and one moved asks the daemon (to the end farther from the optimum)
 		await page.selectOption('#studies-surface-y', vars[3]);
-		await swSlide(vars[1], pr.region[vars[1]][0]);
+		await page.waitForSelector('#studies-surface[data-source="result"]');
+		const [l1, h1] = pr.region[vars[1]];
+		await swSlide(vars[1], Math.abs(pr.at[vars[1]] - l1) > Math.abs(pr.at[vars[1]] - h1) ? l1 : h1);
 		await page.waitForFunction(() => { const d = document.querySelector('#studies-surface').dataset; return d.source === 'predict' && !d.pending; });
 		await shot('studies-kriging-sliders');
 	});
 
 	await test('studies: a sequential study\'s iteration regions on the contour, the answer\'s marked', async () => {
 		if (!lwSeqJob) throw new Skip('no sequential study');
-		const r = lwSeqJob.result, its = r.iterations, vars = Object.keys(lwSeq.variables);
+		const r = lwSeqJob.result, its = r.iterations, vars = Object.keys(lwSeqJob.problem.variables);
 		await page.goto('about:blank');
 		await go(`/#/studies?job=${lwSeqJob.id}`);
 		await page.waitForSelector('#studies-surface svg.contour');
