@@ -48,7 +48,7 @@ const struct budget budget_table[BUDGET_COUNT] = {
 	[BUDGET_SWEEP_POINTS] = {"sweep-points", 200000, 1, SWEEP_MAX_POINTS,
 		"grid points of one sweep job"},
 	/* a kriging prediction with its deviation costs O(N^2) for N design
-	 * points: 20000 at N = 300 is about a second of one core */
+	 * points: 20000 at N = 300 take 0.7 s of one core (bench/surfaces.c) */
 	[BUDGET_PREDICT_POINTS] = {"predict-points", 20000, 1, 1000000,
 		"points of one surface prediction request (POST /api/v1/jobs/{id}/predict)"},
 };
