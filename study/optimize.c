@@ -80,11 +80,27 @@ static int n_stages(const struct opt_problem *p)
 	return p->smoothing > 0 && n > 1 ? 2 * n - 1 : n;
 }
 
+long opt_runs_per_point(const struct opt_problem *s)
+{
+	long c = s->n_case > 0 ? s->n_case : 1;
+
+	return s->n_rel ? c * (1 + s->rel_samples) : c;
+}
+
+/* The result points a reliability problem verifies at most: the best,
+ * the GA phase's best, a front of up to the population. */
+static long verify_rows(const struct opt_problem *s)
+{
+	return 2 + ((s->algo->flags & ALGO_FRONT) ? s->pop : 0);
+}
+
 long opt_problem_cost(const struct opt_problem *p)
 {
-	return speed_cost(p) * n_stages(p) *
-	       (p->n_case > 0 ? p->n_case : 1) *
-	       (p->adaptive ? 1 + p->n_case : 1);
+	long c = p->n_case > 0 ? p->n_case : 1;
+
+	return speed_cost(p) * n_stages(p) * opt_runs_per_point(p) *
+	       (p->adaptive ? 1 + p->n_case : 1) +
+	       (p->n_rel ? verify_rows(p) * p->rel_verify * c * n_stages(p) : 0);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -101,6 +117,13 @@ struct bind {
 	 * penalty weight (objective units per squared range fraction) */
 	int smooth;
 	double prev[OPTIM_MAX_VAR], weight;
+	int smooth_raw;        /* the penalised objective's raw output */
+	/* reliability constraints: their outputs from rel_base (each
+	 * constraint's quantile, then its fraction met), the output each
+	 * reads in a draw, the common draws (rel_samples * n_unc normals) */
+	int rel_base;
+	int rel_src[OPTIM_MAX_CON];
+	const double *z;
 };
 
 struct bind_thread {
@@ -147,7 +170,7 @@ static int case_scenario(const struct opt_problem *s, const struct scenario *bas
 /* Every load case of the problem at x: the worst case of each metric,
  * all valid, the single-case and mean outputs. */
 static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
-			   const double *x, double *raw)
+			   const struct scenario *base, const double *x, double *raw)
 {
 	const struct opt_problem *s = b->s;
 	int nm = n_metrics(), valid = 1;
@@ -158,7 +181,7 @@ static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
 	for (int k = 0; k < nm; k++)
 		raw[k] = -INFINITY;
 	for (int c = 0; c < s->n_case; c++) {
-		if (case_scenario(s, &b->sc, c, x, &sc, &e) ||
+		if (case_scenario(s, base, c, x, &sc, &e) ||
 		    sim_run(&sc, t->solver, &t->sim, &e))
 			return -1;
 		for (int k = 0; k < nm; k++) {
@@ -184,38 +207,128 @@ static int bind_eval_cases(const struct bind *b, struct bind_thread *t,
 	return 0;
 }
 
-static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
+/* The raw outputs of x on base: every metric, the validity, the
+ * outputs that read one load case or the mean. */
+static int eval_on(const struct bind *b, struct bind_thread *t,
+		   const struct scenario *base, const double *x, double *raw)
 {
-	const struct bind *b = ud;
-	struct bind_thread *t = tctx;
 	struct scenario sc;
 	struct err e;
+	int k;
 
 	if (b->s->n_case)
-		return bind_eval_cases(b, t, x, raw);
-
+		return bind_eval_cases(b, t, base, x, raw);
 	/* a shallow copy: scenario_set only writes plain fields, and the
 	 * model data is shared read-only (as sweep_point does) */
-	memcpy(&sc, &b->sc, sizeof(sc));
+	memcpy(&sc, base, sizeof(sc));
 	for (int i = 0; i < b->s->n_var; i++)
 		if (scenario_set(&sc, b->s->var[i], x[i], &e))
 			return -1;
 	if (sim_run(&sc, t->solver, &t->sim, &e))
 		return -1;
-	int k;
 	for (k = 0; metric_names[k]; k++)
 		if (metric_get(&t->sim.mx, metric_names[k], &raw[k]))
 			return -1;
 	raw[k] = t->sim.val.valid ? 1 : 0;
+	return 0;
+}
+
+/* Draw z[n_unc] applied to the design x and the scenario base, into xs
+ * and sc: a scattered design variable x (1 + b z), any other field its
+ * distribution's quantile at Phi(z).  -1 when a field does not set. */
+static int scatter_draw(const struct opt_problem *s, const struct scenario *base,
+			const double *x, const double *z, double *xs,
+			struct scenario *sc)
+{
+	struct err e;
+
+	memcpy(xs, x, sizeof(double) * s->n_var);
+	memcpy(sc, base, sizeof(*sc));
+	for (int i = 0; i < s->n_unc; i++) {
+		int v = s->unc_var[i];
+		if (v >= 0)
+			xs[v] = x[v] * (1 + s->unc[i].b * z[i]);
+		else if (scenario_set(sc, s->unc_field[i],
+				      uq_dist_quantile(&s->unc[i], uq_norm_cdf(z[i])), &e))
+			return -1;
+	}
+	return 0;
+}
+
+/* Does y meet constraint j of s? */
+static int con_holds(const struct opt_problem *s, int j, double y)
+{
+	return isfinite(y) && (isnan(s->con_max[j]) || y <= s->con_max[j]) &&
+	       (isnan(s->con_min[j]) || y >= s->con_min[j]);
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* The q quantile of y[n] (sorted in place; Hyndman and Fan type 7). */
+static double quantile_of(double *y, int n, double q)
+{
+	double h = (n - 1) * q;
+	int lo = (int)floor(h);
+
+	qsort(y, n, sizeof(double), cmp_dbl);
+	return lo >= n - 1 ? y[n - 1] : y[lo] + (h - lo) * (y[lo + 1] - y[lo]);
+}
+
+/* The reliability outputs of x over the common draws: per constraint
+ * the metric's rel_prob quantile (1 - rel_prob against a min; a failed
+ * draw counts on the failing side), then the fraction of draws met. */
+static void rel_eval(const struct bind *b, struct bind_thread *t, const double *x,
+		     double *raw)
+{
+	const struct opt_problem *s = b->s;
+	int N = s->rel_samples;
+	double *y = xmalloc(sizeof(double) * N * s->n_rel);
+
+	for (int m = 0; m < N; m++) {
+		double dr[OPTIM_MAX_RAW], xs[OPTIM_MAX_VAR];
+		struct scenario sc;
+		int ok = scatter_draw(s, &b->sc, x, b->z + (size_t)m * s->n_unc, xs, &sc) == 0 &&
+			 eval_on(b, t, &sc, xs, dr) == 0;
+		for (int k = 0; k < s->n_rel; k++)
+			y[(size_t)k * N + m] = ok ? dr[b->rel_src[k]] : NAN;
+	}
+	for (int k = 0; k < s->n_rel; k++) {
+		int j = s->rel_con[k], hits = 0, upper = !isnan(s->con_max[j]);
+		double *yk = y + (size_t)k * N;
+		for (int m = 0; m < N; m++) {
+			hits += con_holds(s, j, yk[m]);
+			if (!isfinite(yk[m]))
+				yk[m] = upper ? OPTIM_FAILED : -OPTIM_FAILED;
+		}
+		raw[b->rel_base + s->n_rel + k] = (double)hits / N;
+		raw[b->rel_base + k] = quantile_of(yk, N, upper ? s->rel_prob[k]
+								: 1 - s->rel_prob[k]);
+	}
+	free(y);
+}
+
+static int bind_eval(void *ud, void *tctx, const double *x, double *raw)
+{
+	const struct bind *b = ud;
+	struct bind_thread *t = tctx;
+
+	if (eval_on(b, t, &b->sc, x, raw))
+		return -1;
+	if (b->s->n_rel)
+		rel_eval(b, t, x, raw);
 	if (b->smooth) {
-		/* the penalised objective (minimised), one slot after validity */
+		/* the penalised objective (minimised), the last raw output */
 		double pen = 0;
 		for (int i = 0; i < b->s->n_var; i++) {
 			double u = (x[i] - b->prev[i]) / (b->s->hi[i] - b->s->lo[i]);
 			pen += u * u;
 		}
-		raw[k + 1 + b->n_extra] = opt_sign(b->s, 0) * raw[b->s->obj_metric[0]] +
-					  b->weight * pen;
+		raw[b->smooth_raw] = opt_sign(b->s, 0) * raw[b->s->obj_metric[0]] +
+				     b->weight * pen;
 	}
 	return 0;
 }
@@ -258,9 +371,17 @@ static void bind_problem(const struct opt_problem *s, struct bind *b,
 		p->con_hi[j] = s->con_max[j];
 	}
 	p->n_raw += b->n_extra;
+	/* a reliability constraint reads its quantile over the draws */
+	b->rel_base = p->n_raw;
+	for (int k = 0; k < s->n_rel; k++) {
+		b->rel_src[k] = p->con_raw[s->rel_con[k]];
+		p->con_raw[s->rel_con[k]] = b->rel_base + k;
+	}
+	p->n_raw += 2 * s->n_rel;
 	if (b->smooth) {
 		/* a smooth-schedule stage minimises the penalised objective,
 		 * the last raw output */
+		b->smooth_raw = p->n_raw;
 		p->obj_raw[0] = p->n_raw++;
 		p->obj_sign[0] = 1;
 	}
@@ -413,6 +534,32 @@ static int host_report_due(void *ud, int gen)
 	return r->ctx->progress && clock_mono_s() - r->last_progress >= 1.0;
 }
 
+/* n * d standard normals from the sample (m, seed) of the unit cube. */
+static double *rel_normals(enum uq_method m, int n, int d, uint64_t seed)
+{
+	double *z = xmalloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * (d > 0 ? d : 1));
+
+	uq_sample(m, d, n, seed, z);
+	for (long i = 0; i < (long)n * d; i++)
+		z[i] = uq_norm_inv(z[i]);
+	return z;
+}
+
+/* The draws every candidate of s is scattered by (common random
+ * numbers: the optimiser sees a deterministic, piecewise smooth
+ * function of the design), and the independent ones that verify. */
+static double *rel_common_draws(const struct opt_problem *s)
+{
+	return rel_normals(s->rel_method, s->rel_samples, s->n_unc,
+			   (uint64_t)s->seed ^ 0x72656cu);
+}
+
+static double *rel_verify_draws(const struct opt_problem *s)
+{
+	return rel_normals(UQ_MONTE_CARLO, s->rel_verify, s->n_unc,
+			   (uint64_t)s->seed ^ 0x766572u);
+}
+
 static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 		       struct err *e)
 {
@@ -441,6 +588,8 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	if (s->n_speed && scenario_set(&b.sc, "speed_kmh", speed, e))
 		return -1;
 	bind_problem(s, &b, &p);
+	double *z = s->n_rel ? rel_common_draws(s) : NULL;
+	b.z = z;
 	algo_opts_of(s, r->speed_index, &o);
 	if (b.smooth) {
 		/* continuation: the previous speed's design is a start */
@@ -462,6 +611,7 @@ static int solve_speed(struct run *r, double speed, struct opt_speed *out,
 	r->comp_before += out->computed;
 	optim_eval_free(r->ev);
 	r->ev = NULL;
+	free(z);
 	if (rc) {
 		algo_result_release(&out->r);
 		if (r->cancelled)
@@ -529,6 +679,7 @@ static int objective_at(const struct opt_problem *q, const double *x,
 	struct bind_thread *t = bind_tctx_new(NULL);
 	int rc;
 
+	memset(&b, 0, sizeof(b));
 	b.s = q;
 	memcpy(&b.sc, &q->base, sizeof(b.sc));
 	bind_problem(q, &b, &p);
@@ -709,6 +860,168 @@ static int case_rows_all(const struct opt_problem *s, struct opt_result *res,
 	return 0;
 }
 
+/* ---- each result point's reliability, verified ---- */
+
+/* The rows of case_rows, each run at rel_verify independent draws. */
+struct rel_job {
+	const struct opt_problem *s;
+	struct bind b;                 /* the problem bound at the speed */
+	const double **x;              /* x of row k (NULL: no such point) */
+	int n_rows;
+	const double *z;               /* rel_verify * n_unc normals */
+	signed char *hold;             /* (row * M + m) * n_rel + k: 1 met,
+					* 0 not, -1 the run failed */
+	_Atomic int next;
+	const struct study_ctx *ctx;
+	_Atomic int stop;
+};
+
+static void rel_task(struct rel_job *j, struct bind_thread *t, int task)
+{
+	const struct opt_problem *s = j->s;
+	int M = s->rel_verify, k = task / M, m = task % M;
+	signed char *h = j->hold + (size_t)task * s->n_rel;
+	double dr[OPTIM_MAX_RAW], xs[OPTIM_MAX_VAR];
+	struct scenario sc;
+	int ok = scatter_draw(s, &j->b.sc, j->x[k], j->z + (size_t)m * s->n_unc,
+			      xs, &sc) == 0 && eval_on(&j->b, t, &sc, xs, dr) == 0;
+
+	for (int q = 0; q < s->n_rel; q++)
+		h[q] = ok ? (signed char)con_holds(s, s->rel_con[q], dr[j->b.rel_src[q]]) : -1;
+}
+
+static void rel_loop(struct rel_job *j, int driving)
+{
+	struct bind_thread *t = bind_tctx_new(NULL);
+	int M = j->s->rel_verify, n = j->n_rows * M, i;
+
+	while (!atomic_load(&j->stop) && (i = atomic_fetch_add(&j->next, 1)) < n) {
+		if (driving && study_cancelled(j->ctx)) {
+			atomic_store(&j->stop, 1);
+			break;
+		}
+		if (j->x[i / M])
+			rel_task(j, t, i);
+	}
+	bind_tctx_free(NULL, t);
+}
+
+static void *rel_worker(void *ud)
+{
+	rel_loop(ud, 0);
+	return NULL;
+}
+
+/* Per row and constraint: P (a failed run counts as not met), its
+ * Wilson 95 % interval, the runs, the failed runs. */
+static void rel_fill(const struct rel_job *j, struct opt_speed *sp)
+{
+	const struct opt_problem *s = j->s;
+	int M = s->rel_verify;
+
+	for (int k = 0; k < j->n_rows; k++)
+		for (int q = 0; q < s->n_rel; q++) {
+			double *o = sp->rel + (size_t)k * sp->rel_stride + q * OPT_REL_STRIDE;
+			int hits = 0, failed = 0;
+			for (int m = 0; j->x[k] && m < M; m++) {
+				signed char h = j->hold[((size_t)k * M + m) * s->n_rel + q];
+				hits += h == 1;
+				failed += h < 0;
+			}
+			o[0] = j->x[k] ? (double)hits / M : NAN;
+			o[1] = o[2] = NAN;
+			if (j->x[k])
+				uq_wilson(hits, M, 1.959963984540054, &o[1], &o[2]);
+			o[3] = j->x[k] ? M : 0;
+			o[4] = failed;
+		}
+}
+
+/* Fill sp->rel: the best point, the GA phase's best and the front, each
+ * run at rel_verify draws independent of the search's, on up to
+ * c->workers threads.  0, or -1 when c asked to stop. */
+static int rel_rows(const struct opt_problem *s, struct opt_speed *sp,
+		    const struct study_ctx *c)
+{
+	struct algo_result *r = &sp->r;
+	struct rel_job *j = xcalloc(1, sizeof(*j));
+	struct optim_problem p;
+	struct err e;
+	pthread_t th[16];
+	int nt = c->workers < 1 ? 1 : c->workers > 16 ? 16 : c->workers, started = 0, rc;
+
+	j->s = s;
+	j->n_rows = 2 + r->n_front;
+	j->ctx = c;
+	memcpy(&j->b.sc, &s->base, sizeof(j->b.sc));
+	j->b.s = s;
+	if (s->n_speed && scenario_set(&j->b.sc, "speed_kmh", sp->speed_kmh, &e)) {
+		free(j);
+		return 0;
+	}
+	bind_problem(s, &j->b, &p);
+	sp->rel_stride = s->n_rel * OPT_REL_STRIDE;
+	sp->rel = xcalloc((size_t)j->n_rows * sp->rel_stride, sizeof(double));
+	j->x = xcalloc(j->n_rows, sizeof(*j->x));
+	j->x[0] = r->has_best ? r->best.x : NULL;
+	j->x[1] = r->has_polish ? r->ga_best.x : NULL;
+	for (int i = 0; r->has_front && i < r->n_front; i++)
+		j->x[2 + i] = r->front[i].x;
+	double *z = rel_verify_draws(s);
+	j->z = z;
+	j->hold = xcalloc((size_t)j->n_rows * s->rel_verify * s->n_rel, 1);
+	atomic_init(&j->next, 0);
+	atomic_init(&j->stop, 0);
+	for (int i = 1; i < nt; i++)
+		if (pthread_create(&th[started], NULL, rel_worker, j) == 0)
+			started++;
+	rel_loop(j, 1);
+	for (int i = 0; i < started; i++)
+		pthread_join(th[i], NULL);
+	rel_fill(j, sp);
+	rc = atomic_load(&j->stop) ? -1 : 0;
+	free(z);
+	free(j->hold);
+	free(j->x);
+	free(j);
+	return rc;
+}
+
+static int rel_rows_all(const struct opt_problem *s, struct opt_result *res,
+			const struct study_ctx *c, struct err *e)
+{
+	for (int i = 0; s->n_rel && i < res->n_speed; i++)
+		if (rel_rows(s, &res->speeds[i], c))
+			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
+	return 0;
+}
+
+const double *opt_point_rel(const struct opt_speed *sp, const struct algo_point *pt)
+{
+	const struct algo_result *r = &sp->r;
+
+	if (!sp->rel || !sp->rel_stride)
+		return NULL;
+	if (pt == &r->best)
+		return sp->rel;
+	if (pt == &r->ga_best)
+		return sp->rel + sp->rel_stride;
+	if (r->front && pt >= r->front && pt < r->front + r->n_front)
+		return sp->rel + (size_t)(2 + (pt - r->front)) * sp->rel_stride;
+	return NULL;
+}
+
+int opt_rel_raw(const struct opt_problem *s, int k)
+{
+	int n = n_metrics() + 1;
+
+	for (int i = 0; s->n_case && i < s->n_obj; i++)
+		n += s->obj_over[i] != 0;
+	for (int j = 0; s->n_case && j < s->n_con; j++)
+		n += s->con_over[j] != 0;
+	return n + s->n_rel + k;
+}
+
 int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 	    struct opt_result *res, struct err *e)
 {
@@ -765,7 +1078,7 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		opt_result_release(res);
 		return -1;
 	}
-	if (case_rows_all(s, res, c, e)) {
+	if (case_rows_all(s, res, c, e) || rel_rows_all(s, res, c, e)) {
 		free(r.snap_pts);
 		opt_result_release(res);
 		return -1;
@@ -812,6 +1125,7 @@ void opt_result_release(struct opt_result *res)
 	for (int i = 0; i < res->n_speed; i++) {
 		algo_result_release(&res->speeds[i].r);
 		free(res->speeds[i].cases);
+		free(res->speeds[i].rel);
 	}
 	for (int i = 0; i < res->n_smooth; i++)
 		algo_result_release(&res->smooth[i].r);

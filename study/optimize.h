@@ -17,6 +17,7 @@
 #include "sim.h"
 #include "study.h"
 #include "../optim/algo.h"
+#include "../optim/uq.h"
 
 enum { OPT_MAX_SPEEDS = 64, OPT_MAX_POP = 100000, OPT_MAX_CASES = 8 };
 
@@ -71,12 +72,33 @@ struct opt_problem {
 					   * objectives, Monte Carlo beyond; 0:
 					   * always exact (set from api/budget.h,
 					   * not part of the canonical problem) */
+	/* Reliability constraints (SPEC 14) in the direct strategy:
+	 * constraint rel_con[k] must hold with probability rel_prob[k] under
+	 * the scatter of the fields unc_field[] (sorted): a design variable
+	 * (unc_var[i] its index) as x (1 + b z) (unc[i] a normal_rel, a
+	 * unset), any other field of the scenario by its distribution unc[i]
+	 * (resolved around the scenario's value).  Each candidate runs once
+	 * as designed (its metrics, objectives and other constraints) and at
+	 * rel_samples draws common to every candidate (rel_method, seeded by
+	 * seed); the constraint reads the metric's rel_prob quantile over
+	 * them (1 - rel_prob against a min).  Each result point is verified
+	 * by rel_verify independent Monte Carlo runs (opt_speed.rel). */
+	int n_rel;
+	int rel_con[OPTIM_MAX_CON];
+	double rel_prob[OPTIM_MAX_CON];
+	int n_unc;
+	char unc_field[OPTIM_MAX_VAR][64];
+	int unc_var[OPTIM_MAX_VAR];       /* design variable index, -1: a field */
+	struct uq_dist unc[OPTIM_MAX_VAR];
+	int rel_samples, rel_verify;
+	enum uq_method rel_method;        /* monte-carlo or latin-hypercube */
 };
 
 /* Zeroes p, sets the scenario's defaults (scenario_init) and
  * require_valid 1. */
 void opt_problem_init(struct opt_problem *p);
-/* Planned evaluations of the whole problem (every speed). */
+/* Planned model runs of the whole problem: every speed and load case,
+ * a reliability problem's draws and verification runs too. */
 long opt_problem_cost(const struct opt_problem *p);
 /* The sign the optimiser minimises objective i with: -1 for a maximised
  * metric, and again for an anti-Pareto front. */
@@ -97,7 +119,16 @@ struct opt_speed {
 	 * computes them at its end, after the search. */
 	int case_stride;
 	double *cases;
+	/* With reliability constraints, each result point's verification
+	 * (rows as for cases): per constraint P, its Wilson 95 % interval
+	 * (lo, hi), the runs and the runs that failed (counted as not met),
+	 * over rel_verify scattered runs (OPT_REL_STRIDE doubles each);
+	 * malloc'd, NULL without them.  Not checkpointed (as cases). */
+	int rel_stride;
+	double *rel;
 };
+
+enum { OPT_REL_STRIDE = 5 };
 
 /* An adaptive problem's answer for one load case: the design tuned to
  * that case alone (its own solve, the objective read in that case), and
@@ -159,6 +190,18 @@ int opt_case_stride(const struct opt_problem *s);
  * sp->r.front), borrowed; NULL when sp has none. */
 const double *opt_point_cases(const struct opt_speed *sp,
 			      const struct algo_point *pt);
+
+/* The verification row of pt (as opt_point_cases), borrowed; NULL when
+ * sp has none. */
+const double *opt_point_rel(const struct opt_speed *sp,
+			    const struct algo_point *pt);
+/* The raw output of a point that holds reliability constraint k's
+ * fraction of the common draws that met it (its quantile is the slot
+ * before the n_rel of these). */
+int opt_rel_raw(const struct opt_problem *s, int k);
+/* Model runs of one candidate: 1 + rel_samples with reliability
+ * constraints (times the load cases), else the load cases (or 1). */
+long opt_runs_per_point(const struct opt_problem *s);
 
 /* Hooks for studies built on a problem (study/surrogate.c). */
 struct opt_binding;
