@@ -14,6 +14,7 @@
 #include <string.h>
 #include "budget.h"
 #include "optimization.h"
+#include "optimization_rel.h"
 #include "scenario.h"
 #include "../study/optimize.h"
 #include "../optim/sqp.h"
@@ -23,7 +24,8 @@ static const char *const opt_keys[] = {
 	"population", "generations", "seed", "starts", "max_iterations",
 	"stall_generations", "tolerance", "crossover_fraction", "weights",
 	"speeds_kmh", "reference_point", "require_valid", "version",
-	"load_cases", "adaptive", "local_method", "schedule_smoothing", NULL,
+	"load_cases", "adaptive", "local_method", "schedule_smoothing",
+	"uncertainty", "reliability", NULL,
 };
 
 static int metric_index(const char *name)
@@ -382,9 +384,9 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 				 "\"max\": value} (or \"min\")", f);
 	json_object_foreach(o, key, v) {
 		if (strcmp(key, "metric") && strcmp(key, "min") && strcmp(key, "max") &&
-		    (strcmp(key, "over") || !s->n_case))
+		    strcmp(key, "probability") && (strcmp(key, "over") || !s->n_case))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a field "
-					 "(metric, min, max%s)", f, key,
+					 "(metric, min, max, probability%s)", f, key,
 					 s->n_case ? ", over" : "");
 		if (strcmp(key, "metric") && strcmp(key, "over") && !json_is_number(v))
 			return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' must be a number",
@@ -416,12 +418,13 @@ static int parse_constraint(json_t *o, int k, struct opt_problem *s,
 	if (s->con_min[k] > s->con_max[k])
 		return err_field(e, ERR_UNUSABLE, f, "'%s': min %g above max %g", f,
 				 s->con_min[k], s->con_max[k]);
-	return 0;
+	return optimization_rel_constraint(o, k, f, s, e);
 }
 
 static int parse_constraints(json_t *c, struct opt_problem *s, struct err *e)
 {
 	s->n_con = 0;
+	s->n_rel = 0;
 	if (!c)
 		return 0;
 	/* one constraint slot is the implicit "the run is valid" */
@@ -677,11 +680,17 @@ static int parse_rest(json_t *b, struct opt_problem *s, struct err *e)
 				 ">= 0");
 	if (v)
 		s->seed = json_integer_value(v);
-	if (opt_problem_cost(s) > max_evaluations())
-		return err_field(e, ERR_TOO_LARGE, s->algo->flags & ALGO_STARTS ?
+	if (optimization_rel_parse(b, s, e))
+		return -1;
+	if (opt_problem_cost(s) > max_evaluations()) {
+		const char *f = optimization_rel_blame(s, max_evaluations());
+		return err_field(e, ERR_TOO_LARGE, f ? f : s->algo->flags & ALGO_STARTS ?
 				 "starts" : "generations", "the problem plans %ld "
-				 "evaluations, more than the limit of %ld",
-				 opt_problem_cost(s), max_evaluations());
+				 "evaluations%s, more than the limit of %ld",
+				 opt_problem_cost(s), f ? " (model runs: each candidate "
+				 "at every reliability sample, each result point verified)"
+				 : "", max_evaluations());
+	}
 	return 0;
 }
 

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <string.h>
 #include "optimization.h"
+#include "optimization_rel.h"
 #include "scenario.h"
 #include "../common/csv.h"
 #include "../optim/sqp.h"
@@ -148,6 +149,7 @@ json_t *optimization_canonical(const struct opt_problem *s)
 	/* only when off, so the ids of the problems solved before stay */
 	if (!s->require_valid)
 		json_object_set_new(c, "require_valid", json_false());
+	optimization_rel_canonical(s, c);
 	return c;
 }
 
@@ -216,7 +218,7 @@ static json_t *cases_json(const struct opt_problem *s, const double *x,
  * and a per-case row (cases, NULL: none), the point in every case. */
 static json_t *point_json(const struct opt_problem *s,
 			  const struct algo_point *pt, double speed,
-			  const double *cases)
+			  const double *cases, const double *rel)
 {
 	json_t *o = json_object(), *m = json_null(), *sc;
 	int nm = 0;
@@ -237,6 +239,9 @@ static json_t *point_json(const struct opt_problem *s,
 		json_object_set_new(o, "scenario", sc);
 	if (cases)
 		json_object_set_new(o, "cases", cases_json(s, pt->x, cases));
+	/* reliability constraints: over the common draws, and verified */
+	if (s->n_rel)
+		json_object_set_new(o, "reliability", optimization_rel_json(s, pt, rel));
 	return o;
 }
 
@@ -248,7 +253,8 @@ static json_t *points_json(const struct opt_problem *s,
 	json_t *a = json_array();
 	for (int i = 0; i < n; i++)
 		json_array_append_new(a, point_json(s, &pts[i], speed,
-						    sp ? opt_point_cases(sp, &pts[i]) : NULL));
+						    sp ? opt_point_cases(sp, &pts[i]) : NULL,
+						    sp ? opt_point_rel(sp, &pts[i]) : NULL));
 	return a;
 }
 
@@ -303,7 +309,8 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 		json_t *ga = json_object();
 		phase_json(r, ga);
 		json_object_set_new(ga, "best", point_json(s, &r->ga_best, sp->speed_kmh,
-							   opt_point_cases(sp, &r->ga_best)));
+							   opt_point_cases(sp, &r->ga_best),
+							   opt_point_rel(sp, &r->ga_best)));
 		json_object_set_new(o, "ga", ga);
 		json_object_set_new(o, "sqp", start_json(s, &r->polish));
 	} else {
@@ -311,7 +318,8 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 	}
 	if (r->has_best)
 		json_object_set_new(o, "best", point_json(s, &r->best, sp->speed_kmh,
-							  opt_point_cases(sp, &r->best)));
+							  opt_point_cases(sp, &r->best),
+							  opt_point_rel(sp, &r->best)));
 	if (r->n_starts) {
 		json_t *a = json_array();
 		for (int k = 0; k < r->n_starts; k++)
@@ -353,7 +361,7 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 		double fs = sm->r.best.raw[k], fo = op->r.best.raw[k];
 		json_t *e = json_object();
 		json_object_set_new(e, "speed_kmh", json_real(sm->speed_kmh));
-		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL));
+		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL, NULL));
 		json_object_set_new(e, "objective", json_real(fs));
 		json_object_set_new(e, "optimum", json_real(fo));
 		json_object_set_new(e, "loss", json_real(sg * (fs - fo)));
@@ -429,7 +437,7 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 
 	if (sn->front)
 		return json_pack("{so}", "front", points_json(s, sn->pts, sn->n, NAN, NULL));
-	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN, NULL));
+	return json_pack("{so}", "best", point_json(s, &sn->pts[0], NAN, NULL, NULL));
 }
 
 /* A point's metrics in every load case ("cases", as the first point's
