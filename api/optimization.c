@@ -275,7 +275,8 @@ static int metric_over(json_t *v, const char *f, const struct opt_problem *s,
 		json_t *x, *o = json_object_get(v, "over");
 		json_object_foreach(v, key, x)
 			if (strcmp(key, "metric") && strcmp(key, "over") &&
-			    strcmp(key, "min") && strcmp(key, "max"))
+			    strcmp(key, "min") && strcmp(key, "max") &&
+			    strcmp(key, "probability"))
 				return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a "
 						 "field (metric, over)", f, key);
 		const char *ov = json_string_value(o);

@@ -1,0 +1,279 @@
+/*
+ * test_optim_reliability.c - reliability constraints in the direct
+ * strategy (SPEC 14, docs/optim.md), against known answers.
+ *
+ * The problem: the baseline model bl with a linear structure (k_NL 0) at
+ * 56 km/h, minimise the peak vehicle deceleration (rising with k_L)
+ * subject to P(max_deformation_m <= 0.6) >= 0.95.  The deformation falls
+ * with k_L, so the deterministic optimum k* sits on the constraint, and
+ * with k_L scattered 5 % (k_L (1 + 0.05 Z)) the event is
+ * k_L (1 + 0.05 Z) >= k*: P = Phi((1 - k* / k_L) / 0.05) whatever the
+ * model, the reliable optimum k* / (1 - 0.05 z_0.95) = 1.08961 k*.
+ *  - design-variable scatter: the ratio within 1 % (the common draws'
+ *    5 % quantile of Z is z_0.05 to about 1 % of 0.05 z); the verified P
+ *    at the answer and Phi there within the verification's interval
+ *  - the speed scattered, N(56, 2) km/h: the deformation rises with the
+ *    speed, so the reliable optimum is the deterministic one at
+ *    56 + 2 z_0.95 = 59.290 km/h (within 1 %)
+ *  - nsga2 (min deceleration, min deformation): every front point at
+ *    k_L >= 0.99 x the reliable bound, one within 3 % of it (the
+ *    deterministic front reaches down to k*), every point verified
+ *  - load cases A 56 and B 40 km/h: the constraint and objective read in
+ *    case B give the problem without cases at 40 km/h (to 1e-9), and on
+ *    the worst case the problem at 56 km/h
+ *  - bad input: a 422 (or 400, 413) naming the field
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "test.h"
+#include "test_optim_job.h"
+
+#define Z95 1.6448536269514722
+
+static const char *base_fmt =
+	"{\"model\": \"bl\", \"speed_kmh\": %g, \"params\": {\"k_NL\": 0},"
+	" \"algorithm\": \"sqp\", \"starts\": 2,"
+	" \"variables\": {\"params.k_L\": [200000, 2000000]},"
+	" \"objectives\": [\"peak_vehicle_decel_g\"],"
+	" \"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.6%s}]%s}";
+
+static double phi(double x)
+{
+	return 0.5 * erfc(-x / sqrt(2));
+}
+
+/* The best k_L of a problem at speed v with constraint extra and fields
+ * extra2; the result (new reference) in *out if not NULL. */
+static double best_k(double v, const char *con, const char *rest, json_t **out)
+{
+	char text[2048];
+	struct err e;
+	json_t *r, *b;
+	double k = NAN;
+
+	snprintf(text, sizeof(text), base_fmt, v, con, rest);
+	r = solve(text, &e);
+	CHECK(r != NULL, "solve %s: %s", text, e.msg);
+	b = json_object_get(r, "best");
+	if (b)
+		k = json_number_value(json_object_get(json_object_get(b, "design"), "k_L"));
+	if (out)
+		*out = r;
+	else
+		json_decref(r);
+	return k;
+}
+
+static json_t *rel0(json_t *r)
+{
+	return json_array_get(json_object_get(json_object_get(r, "best"), "reliability"), 0);
+}
+
+static void test_design_scatter(double k_det)
+{
+	json_t *r = NULL, *rel;
+	double k = best_k(56, ", \"probability\": 0.95",
+			  ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}", &r);
+	double want = k_det / (1 - 0.05 * Z95), truth, p, lo, hi;
+
+	rel = rel0(r);
+	CHECK(rel != NULL, "best.reliability missing");
+	truth = phi((1 - k_det / k) / 0.05);
+	p = json_number_value(json_object_get(rel, "p"));
+	lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+	hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+	printf("design scatter: k %.1f, known %.1f (%.3f %%); P %.3f [%.3f, %.3f] over %lld "
+	       "runs, Phi there %.4f, over the samples %.3f\n", k, want,
+	       100 * (k / want - 1), p, lo, hi,
+	       (long long)json_integer_value(json_object_get(rel, "runs")), truth,
+	       json_number_value(json_object_get(rel, "p_samples")));
+	CHECK(fabs(k / want - 1) < 0.01, "reliable k_L %g, known %g (1 %%)", k, want);
+	CHECK(fabs(truth - 0.95) < 0.01, "P at the answer by Phi %g, asked 0.95", truth);
+	CHECK(lo <= truth && truth <= hi, "Phi %g outside the verified [%g, %g]", truth, lo, hi);
+	CHECK(json_integer_value(json_object_get(rel, "runs")) == 200, "200 verification runs");
+	CHECK(fabs(json_number_value(json_object_get(rel, "quantile")) - 0.6) < 1e-4,
+	      "the 95 %% quantile of the deformation on the bound");
+	CHECK(json_number_value(json_object_get(rel, "p_samples")) >= 0.94,
+	      "P over the common samples");
+	json_decref(r);
+}
+
+static void test_speed_scatter(void)
+{
+	double v95 = 56 + 2 * Z95;
+	double k_det = best_k(v95, "", "", NULL);
+	double k = best_k(56, ", \"probability\": 0.95",
+			  ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}}", NULL);
+
+	printf("speed scatter: k %.1f, deterministic at %.3f km/h %.1f (%.3f %%)\n", k, v95,
+	       k_det, 100 * (k / k_det - 1));
+	CHECK(fabs(k / k_det - 1) < 0.01, "k_L %g under the speed's scatter, known %g", k,
+	      k_det);
+}
+
+/* The front's smallest k_L and whether every point is verified. */
+static double front_min_k(json_t *r, int *verified, int *n)
+{
+	json_t *f = json_object_get(r, "front");
+	double m = INFINITY;
+
+	*verified = 1;
+	*n = (int)json_array_size(f);
+	for (size_t i = 0; i < json_array_size(f); i++) {
+		json_t *pt = json_array_get(f, i);
+		json_t *rel = json_array_get(json_object_get(pt, "reliability"), 0);
+		m = fmin(m, json_number_value(json_object_get(json_object_get(pt, "design"), "k_L")));
+		*verified &= rel && json_integer_value(json_object_get(rel, "runs")) == 100;
+	}
+	return m;
+}
+
+static void test_front(double k_det)
+{
+	static const char *fmt =
+		"{\"model\": \"bl\", \"speed_kmh\": 56, \"params\": {\"k_NL\": 0},"
+		" \"algorithm\": \"nsga2\", \"population\": 20, \"generations\": 15,"
+		" \"variables\": {\"params.k_L\": [200000, 2000000]},"
+		" \"objectives\": [\"peak_vehicle_decel_g\", \"max_deformation_m\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.6%s}]%s}";
+	char text[2048];
+	struct err e;
+	json_t *r;
+	double want = k_det / (1 - 0.05 * Z95), m_rel, m_det;
+	int ver, n, ver_d, n_d;
+
+	snprintf(text, sizeof(text), fmt, ", \"probability\": 0.95",
+		 ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"reliability\": {\"samples\": 50, \"verify\": 100}");
+	r = solve(text, &e);
+	CHECK(r != NULL, "nsga2 reliability: %s", e.msg);
+	m_rel = front_min_k(r, &ver, &n);
+	json_decref(r);
+	snprintf(text, sizeof(text), fmt, "", "");
+	r = solve(text, &e);
+	CHECK(r != NULL, "nsga2: %s", e.msg);
+	m_det = front_min_k(r, &ver_d, &n_d);
+	json_decref(r);
+	printf("nsga2: %d front points from k_L %.1f (reliable bound %.1f, %.2f %%), "
+	       "deterministic front from %.1f (k* %.1f)\n", n, m_rel, want,
+	       100 * (m_rel / want - 1), m_det, k_det);
+	CHECK(n >= 2 && ver, "every front point verified (%d points)", n);
+	CHECK(m_rel >= 0.99 * want && m_rel <= 1.03 * want, "front from %g, bound %g",
+	      m_rel, want);
+	CHECK(m_det < 0.97 * want, "the deterministic front reaches below the bound (%g)",
+	      m_det);
+}
+
+static void test_load_cases(void)
+{
+	static const char *fmt =
+		"{\"model\": \"bl\", \"speed_kmh\": 56, \"params\": {\"k_NL\": 0},"
+		" \"algorithm\": \"sqp\", \"starts\": 2,"
+		" \"variables\": {\"params.k_L\": [200000, 2000000]},"
+		" \"objectives\": [\"peak_vehicle_decel_g%s\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m%s\", \"max\": 0.6,"
+		" \"probability\": 0.95}], \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		" \"reliability\": {\"samples\": 50, \"verify\": 50},"
+		" \"load_cases\": [{\"name\": \"A\", \"speed_kmh\": 56},"
+		" {\"name\": \"B\", \"speed_kmh\": 40}]}";
+	const char *rest = ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+			   " \"reliability\": {\"samples\": 50, \"verify\": 50}";
+	char text[2048];
+	struct err e;
+	json_t *r;
+	double kb, kw, k40 = best_k(40, ", \"probability\": 0.95", rest, NULL);
+	double k56 = best_k(56, ", \"probability\": 0.95", rest, NULL);
+
+	snprintf(text, sizeof(text), fmt, "@B", "@B");
+	r = solve(text, &e);
+	CHECK(r != NULL, "load cases @B: %s", e.msg);
+	kb = json_number_value(json_object_get(json_object_get(json_object_get(r, "best"),
+							       "design"), "k_L"));
+	CHECK(rel0(r) && json_integer_value(json_object_get(rel0(r), "runs")) == 50,
+	      "load cases: the best point verified");
+	json_decref(r);
+	snprintf(text, sizeof(text), fmt, "", "");
+	r = solve(text, &e);
+	CHECK(r != NULL, "load cases, worst case: %s", e.msg);
+	kw = json_number_value(json_object_get(json_object_get(json_object_get(r, "best"),
+							       "design"), "k_L"));
+	json_decref(r);
+	printf("load cases: in case B k_L %.3f (alone at 40 km/h %.3f), worst case %.3f "
+	       "(alone at 56 km/h %.3f)\n", kb, k40, kw, k56);
+	CHECK(fabs(kb / k40 - 1) < 1e-9, "case B %g, at 40 km/h alone %g", kb, k40);
+	CHECK(fabs(kw / k56 - 1) < 1e-9, "worst case %g, at 56 km/h alone %g", kw, k56);
+}
+
+static void test_canonical(void)
+{
+	char text[2048];
+	struct err e;
+	json_t *b, *c, *c2;
+
+	snprintf(text, sizeof(text), base_fmt, 56.0, ", \"probability\": 0.9",
+		 ", \"uncertainty\": {\"vehicle_mass_kg\": {\"uniform\": [1400, 1600]},"
+		 " \"k_L\": {\"normal_rel\": 0.05}}, \"reliability\": {\"samples\": 64,"
+		 " \"method\": \"monte-carlo\"}");
+	b = json_loads(text, 0, NULL);
+	c = job_kind_optimization.validate(b, &e);
+	CHECK(c != NULL, "canonical: %s", e.msg);
+	c2 = c ? job_kind_optimization.validate(c, &e) : NULL;
+	CHECK(c2 && json_equal(c, c2), "the canonical problem parses to itself");
+	CHECK(c && json_integer_value(json_object_get(json_object_get(c, "reliability"),
+						      "verify")) == 200, "verify defaults to 200");
+	json_decref(c2);
+	json_decref(c);
+	json_decref(b);
+}
+
+static void test_errors(void)
+{
+	static const struct { const char *con, *rest, *field; int status; } bad[] = {
+		{", \"probability\": 1.5", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}",
+		 "constraints[0].probability", 422},
+		{", \"probability\": 0", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}",
+		 "constraints[0].probability", 422},
+		{", \"probability\": 0.9", "", "uncertainty", 422},
+		{"", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}", "uncertainty", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal\": [1e6, 1e4]}}",
+		 "uncertainty.k_L", 400},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 0]}}",
+		 "uncertainty.speed_kmh", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"bogus\": {\"normal\": [1, 0.1]}}",
+		 "uncertainty.bogus", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"reliability\": {\"samples\": 1}", "reliability.samples", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"reliability\": {\"samples\": 100000}", "reliability.samples", 413},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"reliability\": {\"draws\": 10}", "reliability", 400},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"reliability\": {\"method\": \"sobol\"}", "reliability.method", 400},
+		{", \"min\": 0.1, \"probability\": 0.9",
+		 ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}",
+		 "constraints[0].probability", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"speeds_kmh\": [40, 56]", "speeds_kmh", 422},
+	};
+	char text[2048];
+
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), base_fmt, 56.0, bad[i].con, bad[i].rest);
+		check_bad(text, bad[i].status, bad[i].field);
+	}
+}
+
+int main(void)
+{
+	double k_det = best_k(56, "", "", NULL);
+
+	printf("deterministic: k* %.1f\n", k_det);
+	test_errors();
+	test_canonical();
+	test_design_scatter(k_det);
+	test_speed_scatter();
+	test_load_cases();
+	test_front(k_det);
+	TEST_MAIN_END();
+}
