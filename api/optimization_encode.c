@@ -425,6 +425,10 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 	json_object_set_new(o, "algorithm", json_string(res->algo->name));
 	json_object_set_new(o, "evaluations", json_integer(res->evaluations));
 	json_object_set_new(o, "simulations", json_integer(res->computed));
+	/* only with reliability constraints: the others' results stay */
+	if (s->n_rel)
+		json_object_set_new(o, "model_runs",
+				    json_integer(optimization_rel_runs(s, res)));
 	json_object_set_new(o, "wall_s", json_real(res->wall_s));
 	return o;
 }

@@ -262,16 +262,33 @@ static json_t *num(double v)
 	return isfinite(v) ? json_real(v) : json_null();
 }
 
+long optimization_rel_runs(const struct opt_problem *s, const struct opt_result *res)
+{
+	long n = res->computed * opt_runs_per_point(s), c = s->n_case > 0 ? s->n_case : 1;
+
+	for (int i = 0; i < res->n_speed; i++) {
+		const struct opt_speed *sp = &res->speeds[i];
+		for (int k = 0; sp->rel && k < 2 + sp->r.n_front; k++)
+			n += (long)sp->rel[(size_t)k * sp->rel_stride + 3] * c;
+	}
+	return n;
+}
+
 json_t *optimization_rel_json(const struct opt_problem *s,
 			      const struct algo_point *pt, const double *row)
 {
 	json_t *a = json_array();
 
 	for (int k = 0; k < s->n_rel; k++) {
-		int j = s->rel_con[k];
-		json_t *o = json_pack("{sisssf}", "constraint", j, "metric",
-				      metric_names[s->con_metric[j]], "probability",
-				      s->rel_prob[k]);
+		int j = s->rel_con[k], cv = s->n_case ? s->con_over[j] : 0;
+		char n[96];
+		snprintf(n, sizeof(n), "%s%s%s", metric_names[s->con_metric[j]],
+			 cv > 0 ? "@" : "", cv > 0 ? s->cases[cv - 1].name : "");
+		json_t *o = json_pack("{sisssf}", "constraint", j, "metric", n,
+				      "probability", s->rel_prob[k]);
+		if (s->n_case && cv <= 0)
+			json_object_set_new(o, "over", json_string(cv == OPT_OVER_MEAN ?
+								  "mean" : "max"));
 		if (!isnan(s->con_max[j]))
 			json_object_set_new(o, "max", json_real(s->con_max[j]));
 		else

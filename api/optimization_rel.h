@@ -23,6 +23,9 @@ int optimization_rel_parse(json_t *b, struct opt_problem *s, struct err *e);
 const char *optimization_rel_blame(const struct opt_problem *s, long limit);
 /* The canonical fields (only with reliability constraints). */
 void optimization_rel_canonical(const struct opt_problem *s, json_t *c);
+/* Model runs of a result: each candidate computed, at every draw and
+ * load case, and the verification runs. */
+long optimization_rel_runs(const struct opt_problem *s, const struct opt_result *res);
 /* A point's "reliability" array from its raw outputs and verification
  * row (opt_point_rel; NULL: none), new reference. */
 json_t *optimization_rel_json(const struct opt_problem *s,

@@ -92,6 +92,9 @@ static void test_design_scatter(double k_det)
 	CHECK(fabs(truth - 0.95) < 0.01, "P at the answer by Phi %g, asked 0.95", truth);
 	CHECK(lo <= truth && truth <= hi, "Phi %g outside the verified [%g, %g]", truth, lo, hi);
 	CHECK(json_integer_value(json_object_get(rel, "runs")) == 200, "200 verification runs");
+	CHECK(json_integer_value(json_object_get(r, "model_runs")) ==
+	      json_integer_value(json_object_get(r, "simulations")) * 101 + 200,
+	      "model_runs: each candidate once and at 100 draws, then 200 verifying");
 	CHECK(fabs(json_number_value(json_object_get(rel, "quantile")) - 0.6) < 1e-4,
 	      "the 95 %% quantile of the deformation on the bound");
 	CHECK(json_number_value(json_object_get(rel, "p_samples")) >= 0.94,
