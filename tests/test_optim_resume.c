@@ -9,6 +9,7 @@
  *    or cancelled again and resumed again -- ends with the same bytes as
  *    an uninterrupted run (wall_s aside), and so does a run handed a
  *    corrupt or foreign checkpoint (it starts afresh);
+ *  - and so does a problem with reliability constraints (sqp, nsga2);
  *  - progress carries the snapshot: {"best": {design, metrics, feasible}}
  *    for one objective, {"front": [{design, metrics}, ...]} for a front.
  */
@@ -243,6 +244,20 @@ int main(void)
 		     "\"max_deformation_m\"], \"front\": \"anti-pareto\", "
 		     "\"population\": 8, \"generations\": 3, \"speeds_kmh\": [40, 60]}",
 		     5, 0);
+	/* reliability constraints: the candidates' draws are common, the
+	 * verification runs at the end */
+	check_resume("sqp reliability", "{" IV ", \"algorithm\": \"sqp\", \"objectives\": "
+		     "[\"hic15\"], \"starts\": 2, \"max_iterations\": 6, \"constraints\": "
+		     "[{\"metric\": \"max_deformation_m\", \"max\": 0.6, \"probability\": "
+		     "0.9}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}, "
+		     "\"speed_kmh\": {\"normal\": [50, 1.5]}}, \"reliability\": "
+		     "{\"samples\": 8, \"verify\": 10}}", 2, 0);
+	check_resume("nsga2 reliability", "{" IV ", \"objectives\": [\"hic15\", "
+		     "\"max_deformation_m\"], \"population\": 8, \"generations\": 4, "
+		     "\"constraints\": [{\"metric\": \"hic15\", \"max\": 400, "
+		     "\"probability\": 0.8}], \"uncertainty\": {\"lambda1\": "
+		     "{\"normal_rel\": 0.05}}, \"reliability\": {\"samples\": 6, "
+		     "\"method\": \"monte-carlo\", \"verify\": 10}}", 3, 2);
 	CHECK(snapshots_seen > 0, "progress snapshots seen (%d)", snapshots_seen);
 	TEST_MAIN_END();
 }
