@@ -713,6 +713,11 @@ static int job_parse(json_t *body, struct surr_job *j, int doe_only,
 		return err_field(e, ERR_BAD_INPUT, "strategy", "'strategy' must be "
 				 "\"surrogate\" or \"sequential\" (or left out)");
 	j->st.sp.sequential = !doe_only && !strcmp(json_string_value(st), "sequential");
+	if (json_object_get(body, "reliability"))
+		return err_field(e, ERR_UNUSABLE, "reliability", "'reliability' (samples, "
+				 "method, verify) is the direct strategy's: the surrogate "
+				 "strategies draw 512 samples on the surfaces and verify "
+				 "with 200 runs");
 	/* deep: the constraints' "probability" is taken out of the copy */
 	b = json_deep_copy(body);
 	json_object_del(b, "strategy");

@@ -21,7 +21,8 @@
  *  - load cases A 56 and B 40 km/h: the constraint and objective read in
  *    case B give the problem without cases at 40 km/h (to 1e-9), and on
  *    the worst case the problem at 56 km/h
- *  - bad input: a 422 (or 400, 413) naming the field
+ *  - bad input: a 422 (or 400, 413) naming the field; "reliability" is
+ *    the direct strategy's (422 in a surrogate study)
  */
 #include <math.h>
 #include <stdio.h>
@@ -258,6 +259,10 @@ static void test_errors(void)
 		 "constraints[0].probability", 422},
 		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
 		 " \"speeds_kmh\": [40, 56]", "speeds_kmh", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		 " \"strategy\": \"surrogate\", \"reliability\": {\"samples\": 10}",
+		 "reliability", 422},
+		{"", ", \"reliability\": {\"samples\": 10}", "reliability", 422},
 	};
 	char text[2048];
 
