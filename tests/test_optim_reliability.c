@@ -9,12 +9,17 @@
  * with k_L scattered 5 % (k_L (1 + 0.05 Z)) the event is
  * k_L (1 + 0.05 Z) >= k*: P = Phi((1 - k* / k_L) / 0.05) whatever the
  * model, the reliable optimum k* / (1 - 0.05 z_0.95) = 1.08961 k*.
+ * One scattered input and a Latin hypercube: each of the N draws in its
+ * own 1/N of probability, so the common draws' quantile is P's to about
+ * 1/N (100 draws: P within 0.01; 200: well within).
  *  - design-variable scatter: the ratio within 1 % (the common draws'
  *    5 % quantile of Z is z_0.05 to about 1 % of 0.05 z); the verified P
  *    at the answer and Phi there within the verification's interval
- *  - the speed scattered, N(56, 2) km/h: the deformation rises with the
- *    speed, so the reliable optimum is the deterministic one at
- *    56 + 2 z_0.95 = 59.290 km/h (within 1 %)
+ *  - the speed scattered, N(56, 2) km/h, without the restraint's slack:
+ *    the deformation is c(k_L) v, linear in the normal speed, so the
+ *    reliable optimum is the deterministic one at 56 + 2 z_0.95 =
+ *    59.290 km/h (within 1 %), and P there Phi((0.6 / c - 56) / 2)
+ *    (within 0.01 of 0.95, inside the verified interval)
  *  - nsga2 (min deceleration, min deformation): every front point at
  *    k_L >= 0.99 x the reliable bound, one within 3 % of it (the
  *    deterministic front reaches down to k*), every point verified
@@ -103,17 +108,51 @@ static void test_design_scatter(double k_det)
 	json_decref(r);
 }
 
+/* Without the restraint's slack the model is linear in its initial
+ * state, so the deformation is c(k_L) v: a linear response of the normal
+ * speed, P(c v <= 0.6) = Phi((0.6 / c - 56) / 2) with c the nominal
+ * deformation / 56 at the answer. */
 static void test_speed_scatter(void)
 {
-	double v95 = 56 + 2 * Z95;
-	double k_det = best_k(v95, "", "", NULL);
-	double k = best_k(56, ", \"probability\": 0.95",
-			  ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}}", NULL);
+	static const char *fmt =
+		"{\"model\": \"bl\", \"speed_kmh\": %g, \"params\": {\"k_NL\": 0, \"delta_oc\": 0},"
+		" \"algorithm\": \"sqp\", \"starts\": 2,"
+		" \"variables\": {\"params.k_L\": [200000, 2000000]},"
+		" \"objectives\": [\"peak_vehicle_decel_g\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.6%s}]%s}";
+	double v95 = 56 + 2 * Z95, k_det, k, d, truth, p, lo, hi;
+	char text[2048];
+	struct err e;
+	json_t *r, *rel;
 
-	printf("speed scatter: k %.1f, deterministic at %.3f km/h %.1f (%.3f %%)\n", k, v95,
-	       k_det, 100 * (k / k_det - 1));
+	snprintf(text, sizeof(text), fmt, v95, "", "");
+	r = solve(text, &e);
+	CHECK(r != NULL, "deterministic at %g km/h: %s", v95, e.msg);
+	k_det = json_number_value(json_object_get(json_object_get(json_object_get(r, "best"),
+								  "design"), "k_L"));
+	json_decref(r);
+	snprintf(text, sizeof(text), fmt, 56.0, ", \"probability\": 0.95",
+		 ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}},"
+		 " \"reliability\": {\"samples\": 200}");
+	r = solve(text, &e);
+	CHECK(r != NULL, "speed scatter: %s", e.msg);
+	k = json_number_value(json_object_get(json_object_get(json_object_get(r, "best"),
+							      "design"), "k_L"));
+	d = json_number_value(json_object_get(json_object_get(json_object_get(r, "best"),
+							      "metrics"), "max_deformation_m"));
+	rel = rel0(r);
+	truth = phi((0.6 * 56 / d - 56) / 2);
+	p = json_number_value(json_object_get(rel, "p"));
+	lo = json_number_value(json_array_get(json_object_get(rel, "ci95"), 0));
+	hi = json_number_value(json_array_get(json_object_get(rel, "ci95"), 1));
+	printf("speed scatter: k %.1f, deterministic at %.3f km/h %.1f (%.3f %%); nominal "
+	       "deformation %.5f m, Phi %.4f, verified P %.3f [%.3f, %.3f]\n", k, v95, k_det,
+	       100 * (k / k_det - 1), d, truth, p, lo, hi);
 	CHECK(fabs(k / k_det - 1) < 0.01, "k_L %g under the speed's scatter, known %g", k,
 	      k_det);
+	CHECK(fabs(truth - 0.95) < 0.01, "Phi at the answer %g, asked 0.95", truth);
+	CHECK(lo <= truth && truth <= hi, "Phi %g outside the verified [%g, %g]", truth, lo, hi);
+	json_decref(r);
 }
 
 /* The front's smallest k_L and whether every point is verified. */
