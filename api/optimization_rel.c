@@ -90,9 +90,9 @@ static int parse_scatter(const char *key, json_t *v, int i, struct opt_problem *
 		return err_field(e, ERR_UNUSABLE, f, "'%s': a design variable, or a "
 				 "field of the model's scenario (speed_kmh, "
 				 "vehicle_mass_kg, params.NAME)", f);
-	if (s->n_case && strcmp(key, "speed_kmh") == 0)
-		return err_field(e, ERR_UNUSABLE, f, "'%s': each load case has its own "
-				 "speed", f);
+	if ((s->n_case || s->n_speed) && strcmp(key, "speed_kmh") == 0)
+		return err_field(e, ERR_UNUSABLE, f, "'%s': each %s has its own speed", f,
+				 s->n_case ? "load case" : "speed of 'speeds_kmh'");
 	if (uq_dist_resolve(d, x0, f, e))
 		return -1;
 	lo = uq_dist_quantile(d, d->kind == UQ_UNIFORM ? 0 : 0.001);
@@ -177,10 +177,9 @@ static int rel_limits(json_t *b, const struct opt_problem *s, struct err *e)
 {
 	int nm = 0, extra = 0;
 
-	if (s->n_speed)
-		return err_field(e, ERR_UNUSABLE, "speeds_kmh", "'speeds_kmh' does not take "
-				 "reliability constraints yet (one speed; scatter the "
-				 "speed with 'uncertainty.speed_kmh')");
+	if (s->smoothing > 0)
+		return err_field(e, ERR_UNUSABLE, "schedule_smoothing", "'schedule_smoothing' "
+				 "does not take reliability constraints yet");
 	if (s->adaptive)
 		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' does not take "
 				 "reliability constraints yet");

@@ -478,12 +478,20 @@ static void poll_cancel(struct run *r)
 	}
 }
 
+/* The raw outputs a solved speed keeps in a checkpoint: the metrics and
+ * the validity; with reliability constraints all up to theirs (a result
+ * point reports them). */
+static int saved_raw(const struct opt_problem *s)
+{
+	return s->n_rel ? opt_rel_raw(s, s->n_rel) : n_metrics() + 1;
+}
+
 static void host_save(void *ud, const struct strbuf *state)
 {
 	struct run *r = ud;
 	const struct opt_result *res = r->res;
 	struct strbuf sb = STRBUF_INIT;
-	int nv = r->s->n_var, nr = n_metrics() + 1;  /* the metrics, validity */
+	int nv = r->s->n_var, nr = saved_raw(r->s);
 
 	if (!r->ctx->checkpoint || r->no_checkpoint) {
 		poll_cancel(r);
@@ -628,7 +636,7 @@ static int load_resume(struct run *r, int n_speed)
 {
 	struct blob_reader br;
 	struct opt_result *res = r->res;
-	int nv = r->s->n_var, nr = n_metrics() + 1, k;
+	int nv = r->s->n_var, nr = saved_raw(r->s), k;
 
 	if (!r->ctx->resume)
 		return 0;
@@ -1062,7 +1070,7 @@ int opt_run(const struct opt_problem *s, const struct study_ctx *c,
 		{
 			struct strbuf sb = STRBUF_INIT;
 			struct blob_reader br;
-			int nv = s->n_var, nr = n_metrics() + 1;
+			int nv = s->n_var, nr = saved_raw(s);
 			algo_result_put(&sb, &res->speeds[0].r, nv, nr);
 			blob_reader_init(&br, sb.buf, sb.len);
 			algo_result_get(&br, &res->smooth[0].r, nv, nr);

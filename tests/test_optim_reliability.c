@@ -26,6 +26,7 @@
  *  - load cases A 56 and B 40 km/h: the constraint and objective read in
  *    case B give the problem without cases at 40 km/h (to 1e-9), and on
  *    the worst case the problem at 56 km/h
+ *  - speeds_kmh: each speed's answer the problem's alone at that speed
  *  - bad input: a 422 (or 400, 413) naming the field; "reliability" is
  *    the direct strategy's (422 in a surrogate study)
  */
@@ -248,6 +249,38 @@ static void test_load_cases(void)
 	CHECK(fabs(kw / k56 - 1) < 1e-9, "worst case %g, at 56 km/h alone %g", kw, k56);
 }
 
+/* speeds_kmh: each speed solved as the problem at that speed alone (the
+ * same draws; the starts differ by speed, so to 1e-3), each verified. */
+static void test_speeds(void)
+{
+	static const char *rest = ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+				  " \"reliability\": {\"samples\": 50, \"verify\": 50}";
+	char text[2048], r2[512];
+	struct err e;
+	json_t *r, *sp;
+	double k40 = best_k(40, ", \"probability\": 0.95", rest, NULL);
+	double k56 = best_k(56, ", \"probability\": 0.95", rest, NULL);
+
+	snprintf(r2, sizeof(r2), "%s, \"speeds_kmh\": [40, 56]", rest);
+	snprintf(text, sizeof(text), base_fmt, 56.0, ", \"probability\": 0.95", r2);
+	r = solve(text, &e);
+	CHECK(r != NULL, "speeds: %s", e.msg);
+	sp = json_object_get(r, "speeds");
+	CHECK(json_array_size(sp) == 2, "two speeds");
+	for (size_t i = 0; i < json_array_size(sp) && i < 2; i++) {
+		json_t *b = json_object_get(json_array_get(sp, i), "best");
+		json_t *rel = json_array_get(json_object_get(b, "reliability"), 0);
+		double k = json_number_value(json_object_get(json_object_get(b, "design"), "k_L"));
+		double want = i ? k56 : k40;
+		printf("speeds: %s km/h k_L %.1f, alone %.1f; P %.3f over %lld runs\n",
+		       i ? "56" : "40", k, want, json_number_value(json_object_get(rel, "p")),
+		       (long long)json_integer_value(json_object_get(rel, "runs")));
+		CHECK(fabs(k / want - 1) < 1e-3, "speed %zu: k_L %g, alone %g", i, k, want);
+		CHECK(json_integer_value(json_object_get(rel, "runs")) == 50, "speed %zu verified", i);
+	}
+	json_decref(r);
+}
+
 static void test_canonical(void)
 {
 	char text[2048];
@@ -296,8 +329,10 @@ static void test_errors(void)
 		{", \"min\": 0.1, \"probability\": 0.9",
 		 ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}",
 		 "constraints[0].probability", 422},
+		{", \"probability\": 0.9", ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}},"
+		 " \"speeds_kmh\": [40, 56]", "uncertainty.speed_kmh", 422},
 		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
-		 " \"speeds_kmh\": [40, 56]", "speeds_kmh", 422},
+		 " \"speeds_kmh\": [40, 56], \"schedule_smoothing\": 0.5", "schedule_smoothing", 422},
 		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
 		 " \"strategy\": \"surrogate\", \"reliability\": {\"samples\": 10}",
 		 "reliability", 422},
@@ -321,6 +356,7 @@ int main(void)
 	test_design_scatter(k_det);
 	test_speed_scatter();
 	test_load_cases();
+	test_speeds();
 	test_front(k_det);
 	TEST_MAIN_END();
 }

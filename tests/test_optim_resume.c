@@ -258,6 +258,12 @@ int main(void)
 		     "\"probability\": 0.8}], \"uncertainty\": {\"lambda1\": "
 		     "{\"normal_rel\": 0.05}}, \"reliability\": {\"samples\": 6, "
 		     "\"method\": \"monte-carlo\", \"verify\": 10}}", 3, 2);
+	check_resume("sqp speeds reliability", "{" IV ", \"algorithm\": \"sqp\", \"objectives\": "
+		     "[\"hic15\"], \"starts\": 2, \"max_iterations\": 5, \"constraints\": "
+		     "[{\"metric\": \"max_deformation_m\", \"max\": 0.6, \"probability\": "
+		     "0.9}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}, "
+		     "\"reliability\": {\"samples\": 6, \"verify\": 10}, "
+		     "\"speeds_kmh\": [40, 50]}", 2, 1);
 	CHECK(snapshots_seen > 0, "progress snapshots seen (%d)", snapshots_seen);
 	TEST_MAIN_END();
 }
