@@ -464,10 +464,29 @@ static void csv_cases(struct csv *w, json_t *p, json_t *names)
 	}
 }
 
+/* Reliability constraint k's verified P and interval (empty where the
+ * point has none). */
+static void csv_rel(struct csv *w, json_t *p, size_t n_rel)
+{
+	json_t *a = json_object_get(p, "reliability");
+
+	for (size_t k = 0; k < n_rel; k++) {
+		json_t *o = json_array_get(a, k), *ci = json_object_get(o, "ci95");
+		json_t *v[3] = {json_object_get(o, "p"), json_array_get(ci, 0),
+				json_array_get(ci, 1)};
+		for (int q = 0; q < 3; q++)
+			if (json_is_number(v[q]))
+				csv_num(w, json_number_value(v[q]));
+			else
+				csv_empty(w);
+	}
+}
+
 /* The rows of one speed: its front, or its best point (names: the load
- * cases' columns, an empty array without). */
+ * cases' columns, an empty array without; n_rel: the reliability
+ * constraints'). */
 static void csv_points(struct csv *w, json_t *one, const char *const *vars, int nv,
-		       json_t *names)
+		       json_t *names, size_t n_rel)
 {
 	json_t *pts = json_object_get(one, "front");
 	double speed = json_number_value(json_object_get(one, "speed_kmh"));
@@ -492,6 +511,7 @@ static void csv_points(struct csv *w, json_t *one, const char *const *vars, int 
 		csv_num(w, json_is_true(json_object_get(p, "valid")));
 		csv_num(w, json_is_true(json_object_get(p, "feasible")));
 		csv_cases(w, p, names);
+		csv_rel(w, p, n_rel);
 		csv_end_row(w);
 	}
 	json_decref(pts);
@@ -537,11 +557,23 @@ char *optimization_result_csv(json_t *result)
 		snprintf(col, sizeof(col), "valid@%s", cn ? cn : "");
 		csv_str(&w, col);
 	}
+	/* reliability constraints: "p@constraints[j]", its interval's ends */
+	size_t n_rel = json_array_size(json_object_get(first, "reliability"));
+	for (size_t k = 0; k < n_rel; k++) {
+		static const char *const pre[3] = {"p", "p_lo", "p_hi"};
+		json_int_t j = json_integer_value(json_object_get(json_array_get(
+				json_object_get(first, "reliability"), k), "constraint"));
+		char col[64];
+		for (int q = 0; q < 3; q++) {
+			snprintf(col, sizeof(col), "%s@constraints[%lld]", pre[q], (long long)j);
+			csv_str(&w, col);
+		}
+	}
 	csv_end_row(&w);
 	if (!speeds)
-		csv_points(&w, result, vars, nv, names);
+		csv_points(&w, result, vars, nv, names, n_rel);
 	for (size_t i = 0; speeds && i < json_array_size(speeds); i++)
-		csv_points(&w, json_array_get(speeds, i), vars, nv, names);
+		csv_points(&w, json_array_get(speeds, i), vars, nv, names, n_rel);
 	json_decref(names);
 	return strbuf_detach(&sb, NULL);
 }

@@ -32,6 +32,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "test.h"
 #include "test_optim_job.h"
@@ -106,6 +107,19 @@ static void test_design_scatter(double k_det)
 	      "the 95 %% quantile of the deformation on the bound");
 	CHECK(json_number_value(json_object_get(rel, "p_samples")) >= 0.94,
 	      "P over the common samples");
+	{
+		/* the row ends with P, lo, hi */
+		char *csv = optimization_result_csv(r), *row = csv ? strchr(csv, '\n') : NULL;
+		int commas = 0;
+		char *c = row ? row + strlen(row) - 1 : NULL;
+		while (c && c > row && commas < 3)
+			commas += *--c == ',';
+		CHECK(csv && strstr(csv, ",p@constraints[0],p_lo@constraints[0],"
+				     "p_hi@constraints[0]\n"), "the CSV's reliability columns");
+		CHECK(c && commas == 3 && strtod(c + 1, NULL) == p, "the CSV carries P (%s)",
+		      c ? c : "");
+		free(csv);
+	}
 	json_decref(r);
 }
 
