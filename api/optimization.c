@@ -278,7 +278,7 @@ static int metric_over(json_t *v, const char *f, const struct opt_problem *s,
 			    strcmp(key, "min") && strcmp(key, "max") &&
 			    strcmp(key, "probability"))
 				return err_field(e, ERR_BAD_INPUT, f, "'%s.%s' is not a "
-						 "field (metric, over)", f, key);
+						 "field (metric, over, min, max, probability)", f, key);
 		const char *ov = json_string_value(o);
 		if (o && (!ov || (strcmp(ov, "max") && strcmp(ov, "mean"))))
 			return err_field(e, ERR_UNUSABLE, f, "'%s.over' must be \"max\" "
