@@ -380,6 +380,19 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 	return o;
 }
 
+/* An adapted design's reliability, read as its own solve (the objective
+ * in case c) laid its outputs out. */
+static void adapt_reliability(const struct opt_problem *s, int c,
+			      const struct opt_adapt *a, json_t *x)
+{
+	struct opt_problem *q = xmalloc(sizeof(*q));
+
+	opt_adapt_problem(s, c, q);
+	json_object_set_new(x, "reliability", optimization_rel_json(q, &a->sp.r.best,
+				    opt_point_rel(&a->sp, &a->sp.r.best)));
+	free(q);
+}
+
 json_t *optimization_result_json(const struct opt_problem *s, const struct opt_result *res)
 {
 	json_t *o;
@@ -413,6 +426,8 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 				json_object_set_new(x, "design", design_json(s, a->sp.r.best.x));
 			if (a->sp.r.has_best && row)
 				json_object_set_new(x, "cases", cases_json(s, a->sp.r.best.x, row));
+			if (a->sp.r.has_best && s->n_rel)
+				adapt_reliability(s, c, a, x);
 			json_object_set_new(x, "own", json_real(a->own));
 			json_object_set_new(x, "passive", json_real(a->passive));
 			json_object_set_new(x, "gain", json_real(a->gain));

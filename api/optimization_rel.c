@@ -180,9 +180,6 @@ static int rel_limits(json_t *b, const struct opt_problem *s, struct err *e)
 	if (s->smoothing > 0)
 		return err_field(e, ERR_UNUSABLE, "schedule_smoothing", "'schedule_smoothing' "
 				 "does not take reliability constraints yet");
-	if (s->adaptive)
-		return err_field(e, ERR_UNUSABLE, "adaptive", "'adaptive' does not take "
-				 "reliability constraints yet");
 	(void)b;
 	while (metric_names[nm])
 		nm++;
@@ -265,8 +262,9 @@ long optimization_rel_runs(const struct opt_problem *s, const struct opt_result 
 {
 	long n = res->computed * opt_runs_per_point(s), c = s->n_case > 0 ? s->n_case : 1;
 
-	for (int i = 0; i < res->n_speed; i++) {
-		const struct opt_speed *sp = &res->speeds[i];
+	for (int i = 0; i < res->n_speed + res->n_adapt; i++) {
+		const struct opt_speed *sp = i < res->n_speed ? &res->speeds[i]
+					     : &res->adapt[i - res->n_speed].sp;
 		for (int k = 0; sp->rel && k < 2 + sp->r.n_front; k++)
 			n += (long)sp->rel[(size_t)k * sp->rel_stride + 3] * c;
 	}

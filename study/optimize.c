@@ -98,9 +98,10 @@ long opt_problem_cost(const struct opt_problem *p)
 {
 	long c = p->n_case > 0 ? p->n_case : 1;
 
-	return speed_cost(p) * n_stages(p) * opt_runs_per_point(p) *
-	       (p->adaptive ? 1 + p->n_case : 1) +
-	       (p->n_rel ? verify_rows(p) * p->rel_verify * c * n_stages(p) : 0);
+	long solves = p->adaptive ? 1 + p->n_case : 1;
+
+	return speed_cost(p) * n_stages(p) * opt_runs_per_point(p) * solves +
+	       (p->n_rel ? verify_rows(p) * p->rel_verify * c * n_stages(p) * solves : 0);
 }
 
 /* ---- binding a scenario to an optim problem ---- */
@@ -691,10 +692,19 @@ static int objective_at(const struct opt_problem *q, const double *x,
 	b.s = q;
 	memcpy(&b.sc, &q->base, sizeof(b.sc));
 	bind_problem(q, &b, &p);
-	rc = bind_eval(&b, t, x, raw);
+	/* the objective only: no reliability draws */
+	rc = eval_on(&b, t, &b.sc, x, raw);
 	bind_tctx_free(NULL, t);
 	*out = raw[p.obj_raw[0]];
 	return rc;
+}
+
+void opt_adapt_problem(const struct opt_problem *s, int c, struct opt_problem *q)
+{
+	*q = *s;
+	q->adaptive = 0;
+	for (int i = 0; i < q->n_obj; i++)
+		q->obj_over[i] = c + 1;
 }
 
 /* "adaptive": each load case solved alone (the objective read in that
@@ -717,10 +727,7 @@ static int adaptive_solves(struct run *r, struct opt_result *res, struct err *e)
 	r->no_checkpoint = 1;
 	for (int c = 0; c < s->n_case && !rc; c++) {
 		struct opt_adapt *a = &res->adapt[c];
-		*q = *s;
-		q->adaptive = 0;
-		for (int i = 0; i < q->n_obj; i++)
-			q->obj_over[i] = c + 1;
+		opt_adapt_problem(s, c, q);
 		r->s = q;
 		r->speed_index = 1 + c;
 		r->planned = r->req_before + speed_cost(s) * (s->n_case - c);
@@ -998,10 +1005,22 @@ static int rel_rows(const struct opt_problem *s, struct opt_speed *sp,
 static int rel_rows_all(const struct opt_problem *s, struct opt_result *res,
 			const struct study_ctx *c, struct err *e)
 {
+	struct opt_problem *q;
+	int rc = 0;
+
 	for (int i = 0; s->n_rel && i < res->n_speed; i++)
 		if (rel_rows(s, &res->speeds[i], c))
 			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
-	return 0;
+	if (!s->n_rel || !res->n_adapt)
+		return 0;
+	/* each case's own design, as its own solve read it */
+	q = xmalloc(sizeof(*q));
+	for (int k = 0; k < res->n_adapt && !rc; k++) {
+		opt_adapt_problem(s, k, q);
+		rc = rel_rows(q, &res->adapt[k].sp, c);
+	}
+	free(q);
+	return rc ? err_set(e, ERR_CANCELLED, "optimisation cancelled") : 0;
 }
 
 const double *opt_point_rel(const struct opt_speed *sp, const struct algo_point *pt)
@@ -1142,6 +1161,7 @@ void opt_result_release(struct opt_result *res)
 	for (int i = 0; i < res->n_adapt; i++) {
 		algo_result_release(&res->adapt[i].sp.r);
 		free(res->adapt[i].sp.cases);
+		free(res->adapt[i].sp.rel);
 	}
 	free(res->adapt);
 	memset(res, 0, sizeof(*res));

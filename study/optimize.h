@@ -191,6 +191,9 @@ int opt_case_stride(const struct opt_problem *s);
 const double *opt_point_cases(const struct opt_speed *sp,
 			      const struct algo_point *pt);
 
+/* The problem an adaptive run solves for load case c alone: s with
+ * every objective read in that case (not adaptive). */
+void opt_adapt_problem(const struct opt_problem *s, int c, struct opt_problem *q);
 /* The verification row of pt (as opt_point_cases), borrowed; NULL when
  * sp has none. */
 const double *opt_point_rel(const struct opt_speed *sp,

@@ -26,7 +26,8 @@
  *  - load cases A 56 and B 40 km/h: the constraint and objective read in
  *    case B give the problem without cases at 40 km/h (to 1e-9), and on
  *    the worst case the problem at 56 km/h
- *  - speeds_kmh: each speed's answer the problem's alone at that speed
+ *  - speeds_kmh: each speed's answer the problem's alone at that speed;
+ *    adaptive: each case's own design verified too
  *  - bad input: a 422 (or 400, 413) naming the field; "reliability" is
  *    the direct strategy's (422 in a surrogate study)
  */
@@ -263,6 +264,43 @@ static void test_load_cases(void)
 	CHECK(fabs(kw / k56 - 1) < 1e-9, "worst case %g, at 56 km/h alone %g", kw, k56);
 }
 
+/* adaptive: with the constraint on the worst case (case A binding) the
+ * passive design and each case's own are the reliable design at 56 km/h
+ * (each case's objective, the deceleration, rises with k_L), each
+ * verified. */
+static void test_adaptive(double k56)
+{
+	static const char *text =
+		"{\"model\": \"bl\", \"speed_kmh\": 56, \"params\": {\"k_NL\": 0},"
+		" \"algorithm\": \"sqp\", \"starts\": 2, \"adaptive\": true,"
+		" \"variables\": {\"params.k_L\": [200000, 2000000]},"
+		" \"objectives\": [\"peak_vehicle_decel_g\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.6,"
+		" \"probability\": 0.95}], \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		" \"reliability\": {\"samples\": 50, \"verify\": 50},"
+		" \"load_cases\": [{\"name\": \"A\", \"speed_kmh\": 56},"
+		" {\"name\": \"B\", \"speed_kmh\": 40}]}";
+	struct err e;
+	json_t *r = solve(text, &e), *cs;
+
+	CHECK(r != NULL, "adaptive: %s", e.msg);
+	cs = json_object_get(json_object_get(r, "adaptive"), "cases");
+	CHECK(json_array_size(cs) == 2, "adaptive: two cases");
+	for (size_t c = 0; c < json_array_size(cs); c++) {
+		json_t *x = json_array_get(cs, c);
+		json_t *rel = json_array_get(json_object_get(x, "reliability"), 0);
+		double k = json_number_value(json_object_get(json_object_get(x, "design"), "k_L"));
+		printf("adaptive: case %s own k_L %.1f (the reliable design at 56 km/h %.1f), "
+		       "P %.3f over %lld runs\n", c ? "B" : "A", k, k56,
+		       json_number_value(json_object_get(rel, "p")),
+		       (long long)json_integer_value(json_object_get(rel, "runs")));
+		CHECK(fabs(k / k56 - 1) < 1e-3, "adaptive case %zu: k_L %g, want %g", c, k, k56);
+		CHECK(json_integer_value(json_object_get(rel, "runs")) == 50,
+		      "adaptive case %zu verified", c);
+	}
+	json_decref(r);
+}
+
 /* speeds_kmh: each speed solved as the problem at that speed alone (the
  * same draws; the starts differ by speed, so to 1e-3), each verified. */
 static void test_speeds(void)
@@ -275,6 +313,7 @@ static void test_speeds(void)
 	double k40 = best_k(40, ", \"probability\": 0.95", rest, NULL);
 	double k56 = best_k(56, ", \"probability\": 0.95", rest, NULL);
 
+	test_adaptive(k56);
 	snprintf(r2, sizeof(r2), "%s, \"speeds_kmh\": [40, 56]", rest);
 	snprintf(text, sizeof(text), base_fmt, 56.0, ", \"probability\": 0.95", r2);
 	r = solve(text, &e);
