@@ -361,7 +361,8 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 		double fs = sm->r.best.raw[k], fo = op->r.best.raw[k];
 		json_t *e = json_object();
 		json_object_set_new(e, "speed_kmh", json_real(sm->speed_kmh));
-		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL, NULL));
+		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL,
+							  opt_point_rel(sm, &sm->r.best)));
 		json_object_set_new(e, "objective", json_real(fs));
 		json_object_set_new(e, "optimum", json_real(fo));
 		json_object_set_new(e, "loss", json_real(sg * (fs - fo)));

@@ -172,15 +172,11 @@ static int parse_settings(json_t *r, struct opt_problem *s, struct err *e)
 	return 0;
 }
 
-/* What reliability constraints do not combine with yet. */
-static int rel_limits(json_t *b, const struct opt_problem *s, struct err *e)
+/* The raw outputs the reliability constraints add must fit. */
+static int rel_limits(const struct opt_problem *s, struct err *e)
 {
 	int nm = 0, extra = 0;
 
-	if (s->smoothing > 0)
-		return err_field(e, ERR_UNUSABLE, "schedule_smoothing", "'schedule_smoothing' "
-				 "does not take reliability constraints yet");
-	(void)b;
 	while (metric_names[nm])
 		nm++;
 	for (int i = 0; s->n_case && i < s->n_obj; i++)
@@ -211,7 +207,7 @@ int optimization_rel_parse(json_t *b, struct opt_problem *s, struct err *e)
 		return err_field(e, ERR_UNUSABLE, "uncertainty", "'uncertainty' of an "
 				 "optimisation applies to constraints with a 'probability' "
 				 "(a robustness study: POST /api/v1/robustness)");
-	return rel_limits(b, s, e) || parse_uncertainty(u, s, e) ||
+	return rel_limits(s, e) || parse_uncertainty(u, s, e) ||
 	       parse_settings(r, s, e) ? -1 : 0;
 }
 
@@ -262,9 +258,14 @@ long optimization_rel_runs(const struct opt_problem *s, const struct opt_result 
 {
 	long n = res->computed * opt_runs_per_point(s), c = s->n_case > 0 ? s->n_case : 1;
 
-	for (int i = 0; i < res->n_speed + res->n_adapt; i++) {
-		const struct opt_speed *sp = i < res->n_speed ? &res->speeds[i]
-					     : &res->adapt[i - res->n_speed].sp;
+	/* smooth[0] is speeds[0]'s optimum: its runs are that one's */
+	for (int i = 0; i < res->n_speed + res->n_adapt + res->n_smooth; i++) {
+		const struct opt_speed *sp = i < res->n_speed ? &res->speeds[i] :
+			i < res->n_speed + res->n_adapt ? &res->adapt[i - res->n_speed].sp :
+			i > res->n_speed + res->n_adapt ?
+			&res->smooth[i - res->n_speed - res->n_adapt] : NULL;
+		if (!sp)
+			continue;
 		for (int k = 0; sp->rel && k < 2 + sp->r.n_front; k++)
 			n += (long)sp->rel[(size_t)k * sp->rel_stride + 3] * c;
 	}

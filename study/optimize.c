@@ -1011,6 +1011,16 @@ static int rel_rows_all(const struct opt_problem *s, struct opt_result *res,
 	for (int i = 0; s->n_rel && i < res->n_speed; i++)
 		if (rel_rows(s, &res->speeds[i], c))
 			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
+	for (int i = 1; s->n_rel && i < res->n_smooth; i++)
+		if (rel_rows(s, &res->smooth[i], c))
+			return err_set(e, ERR_CANCELLED, "optimisation cancelled");
+	if (s->n_rel && res->n_smooth && res->speeds[0].rel) {
+		/* speed 0's smooth design is its optimum: the same runs */
+		size_t n = (size_t)(2 + res->speeds[0].r.n_front) * res->speeds[0].rel_stride;
+		res->smooth[0].rel_stride = res->speeds[0].rel_stride;
+		res->smooth[0].rel = xmalloc(n * sizeof(double));
+		memcpy(res->smooth[0].rel, res->speeds[0].rel, n * sizeof(double));
+	}
 	if (!s->n_rel || !res->n_adapt)
 		return 0;
 	/* each case's own design, as its own solve read it */
@@ -1154,8 +1164,10 @@ void opt_result_release(struct opt_result *res)
 		free(res->speeds[i].cases);
 		free(res->speeds[i].rel);
 	}
-	for (int i = 0; i < res->n_smooth; i++)
+	for (int i = 0; i < res->n_smooth; i++) {
 		algo_result_release(&res->smooth[i].r);
+		free(res->smooth[i].rel);
+	}
 	free(res->speeds);
 	free(res->smooth);
 	for (int i = 0; i < res->n_adapt; i++) {

@@ -27,7 +27,8 @@
  *    case B give the problem without cases at 40 km/h (to 1e-9), and on
  *    the worst case the problem at 56 km/h
  *  - speeds_kmh: each speed's answer the problem's alone at that speed;
- *    adaptive: each case's own design verified too
+ *    adaptive: each case's own design verified too, and each design of
+ *    a smooth schedule
  *  - bad input: a 422 (or 400, 413) naming the field; "reliability" is
  *    the direct strategy's (422 in a surrogate study)
  */
@@ -332,6 +333,28 @@ static void test_speeds(void)
 		CHECK(json_integer_value(json_object_get(rel, "runs")) == 50, "speed %zu verified", i);
 	}
 	json_decref(r);
+	/* a smooth schedule with a vanishing weight: each smooth design is
+	 * the speed's optimum (to 1e-3), verified */
+	snprintf(r2, sizeof(r2), "%s, \"speeds_kmh\": [40, 56], \"schedule_smoothing\": 1e-9",
+		 rest);
+	snprintf(text, sizeof(text), base_fmt, 56.0, ", \"probability\": 0.95", r2);
+	r = solve(text, &e);
+	CHECK(r != NULL, "smooth schedule: %s", e.msg);
+	sp = json_object_get(json_object_get(r, "smooth_schedule"), "speeds");
+	CHECK(json_array_size(sp) == 2, "smooth schedule: two speeds");
+	for (size_t i = 0; i < json_array_size(sp) && i < 2; i++) {
+		json_t *b = json_object_get(json_array_get(sp, i), "best");
+		json_t *rel = json_array_get(json_object_get(b, "reliability"), 0);
+		double k = json_number_value(json_object_get(json_object_get(b, "design"), "k_L"));
+		double want = i ? k56 : k40;
+		printf("smooth schedule: %s km/h k_L %.1f, alone %.1f; P %.3f over %lld runs\n",
+		       i ? "56" : "40", k, want, json_number_value(json_object_get(rel, "p")),
+		       (long long)json_integer_value(json_object_get(rel, "runs")));
+		CHECK(fabs(k / want - 1) < 1e-3, "smooth %zu: k_L %g, alone %g", i, k, want);
+		CHECK(json_integer_value(json_object_get(rel, "runs")) == 50, "smooth %zu verified",
+		      i);
+	}
+	json_decref(r);
 }
 
 static void test_canonical(void)
@@ -384,8 +407,6 @@ static void test_errors(void)
 		 "constraints[0].probability", 422},
 		{", \"probability\": 0.9", ", \"uncertainty\": {\"speed_kmh\": {\"normal\": [56, 2]}},"
 		 " \"speeds_kmh\": [40, 56]", "uncertainty.speed_kmh", 422},
-		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
-		 " \"speeds_kmh\": [40, 56], \"schedule_smoothing\": 0.5", "schedule_smoothing", 422},
 		{", \"probability\": 0.9", ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
 		 " \"strategy\": \"surrogate\", \"reliability\": {\"samples\": 10}",
 		 "reliability", 422},

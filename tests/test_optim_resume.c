@@ -9,7 +9,8 @@
  *    or cancelled again and resumed again -- ends with the same bytes as
  *    an uninterrupted run (wall_s aside), and so does a run handed a
  *    corrupt or foreign checkpoint (it starts afresh);
- *  - and so does a problem with reliability constraints (sqp, nsga2);
+ *  - and so does a problem with reliability constraints (sqp, nsga2, over
+ *    speeds, with a smooth schedule);
  *  - progress carries the snapshot: {"best": {design, metrics, feasible}}
  *    for one objective, {"front": [{design, metrics}, ...]} for a front.
  */
@@ -264,6 +265,12 @@ int main(void)
 		     "0.9}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}, "
 		     "\"reliability\": {\"samples\": 6, \"verify\": 10}, "
 		     "\"speeds_kmh\": [40, 50]}", 2, 1);
+	check_resume("sqp smooth reliability", "{" IV ", \"algorithm\": \"sqp\", \"objectives\": "
+		     "[\"hic15\"], \"starts\": 2, \"max_iterations\": 5, \"constraints\": "
+		     "[{\"metric\": \"max_deformation_m\", \"max\": 0.6, \"probability\": "
+		     "0.9}], \"uncertainty\": {\"mu1\": {\"normal_rel\": 0.05}}, "
+		     "\"reliability\": {\"samples\": 6, \"verify\": 10}, "
+		     "\"speeds_kmh\": [40, 50], \"schedule_smoothing\": 0.5}", 3, 1);
 	CHECK(snapshots_seen > 0, "progress snapshots seen (%d)", snapshots_seen);
 	TEST_MAIN_END();
 }
