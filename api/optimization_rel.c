@@ -183,10 +183,13 @@ static int rel_limits(const struct opt_problem *s, struct err *e)
 		extra += s->obj_over[i] != 0;
 	for (int j = 0; s->n_case && j < s->n_con; j++)
 		extra += s->con_over[j] != 0;
+	/* a smooth stage's penalised objective; an adaptive solve reads
+	 * every objective in one case */
+	extra += (s->smoothing > 0) + (s->adaptive ? s->n_obj : 0);
 	if (nm + 1 + extra + 2 * s->n_rel > OPTIM_MAX_RAW)
 		return err_field(e, ERR_UNUSABLE, "constraints", "'constraints': too many "
 				 "constraints with a probability (at most %d with these "
-				 "load-case outputs)", (OPTIM_MAX_RAW - nm - 1 - extra) / 2);
+				 "other outputs)", (OPTIM_MAX_RAW - nm - 1 - extra) / 2);
 	return 0;
 }
 
