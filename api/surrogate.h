@@ -50,7 +50,7 @@ void drop_standin(const struct scenario *base, json_t *c);
 
 /* One distribution {"normal": [mean, sd]}, {"uniform": [lo, hi]},
  * {"lognormal": [mean, sd]} or {"normal_rel": r} at field f into d
- * (checked, not resolved).  0, or -1 with e set (api/robustness.c). */
+ * (checked, not resolved).  0, or -1 with e set (api/dist_json.c). */
 int robustness_parse_dist(json_t *v, const char *f, struct uq_dist *d, struct err *e);
 
 /* 1 when body asks for the surrogate strategy ("strategy" present: a
