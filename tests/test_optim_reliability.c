@@ -15,6 +15,8 @@
  *  - design-variable scatter: the ratio within 1 % (the common draws'
  *    5 % quantile of Z is z_0.05 to about 1 % of 0.05 z); the verified P
  *    at the answer and Phi there within the verification's interval
+ *  - a "min" bound (P(deformation >= 0.4) >= 0.95, the deformation
+ *    minimised): k*_min / (1 + 0.05 z_0.95) within 1 %
  *  - the speed scattered, N(56, 2) km/h, without the restraint's slack:
  *    the deformation is c(k_L) v, linear in the normal speed, so the
  *    reliable optimum is the deterministic one at 56 + 2 z_0.95 =
@@ -123,6 +125,40 @@ static void test_design_scatter(double k_det)
 		free(csv);
 	}
 	json_decref(r);
+}
+
+/* A "min" bound: minimise the deformation subject to P(deformation >=
+ * 0.4) >= 0.95: k_L (1 + 0.05 Z) <= k*_min, the reliable optimum
+ * k*_min / (1 + 0.05 z_0.95) (the draws' 5 % quantile read). */
+static void test_min_bound(void)
+{
+	static const char *fmt =
+		"{\"model\": \"bl\", \"speed_kmh\": 56, \"params\": {\"k_NL\": 0},"
+		" \"algorithm\": \"sqp\", \"starts\": 2,"
+		" \"variables\": {\"params.k_L\": [200000, 4000000]},"
+		" \"objectives\": [\"max_deformation_m\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m\", \"min\": 0.4%s}]%s}";
+	char text[2048];
+	struct err e;
+	json_t *r;
+	double k[2];
+
+	for (int i = 0; i < 2; i++) {
+		snprintf(text, sizeof(text), fmt, i ? ", \"probability\": 0.95" : "",
+			 i ? ", \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}}" : "");
+		r = solve(text, &e);
+		CHECK(r != NULL, "min bound %d: %s", i, e.msg);
+		k[i] = json_number_value(json_object_get(json_object_get(json_object_get(r,
+				"best"), "design"), "k_L"));
+		if (i)
+			CHECK(json_number_value(json_object_get(rel0(r), "min")) == 0.4,
+			      "the reliability entry names its min");
+		json_decref(r);
+	}
+	printf("min bound: k %.1f, known %.1f (%.3f %%)\n", k[1], k[0] / (1 + 0.05 * Z95),
+	       100 * (k[1] * (1 + 0.05 * Z95) / k[0] - 1));
+	CHECK(fabs(k[1] * (1 + 0.05 * Z95) / k[0] - 1) < 0.01, "min bound: k_L %g, known %g",
+	      k[1], k[0] / (1 + 0.05 * Z95));
 }
 
 /* Without the restraint's slack the model is linear in its initial
@@ -429,6 +465,7 @@ int main(void)
 	test_canonical();
 	test_design_scatter(k_det);
 	test_speed_scatter();
+	test_min_bound();
 	test_load_cases();
 	test_speeds();
 	test_front(k_det);
