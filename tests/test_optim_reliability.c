@@ -15,6 +15,7 @@
  *  - design-variable scatter: the ratio within 1 % (the common draws'
  *    5 % quantile of Z is z_0.05 to about 1 % of 0.05 z); the verified P
  *    at the answer and Phi there within the verification's interval
+ *  - hybrid: both phases' best verified, the answer within 2 % (20 draws)
  *  - a "min" bound (P(deformation >= 0.4) >= 0.95, the deformation
  *    minimised): k*_min / (1 + 0.05 z_0.95) within 1 %
  *  - the speed scattered, N(56, 2) km/h, without the restraint's slack:
@@ -124,6 +125,35 @@ static void test_design_scatter(double k_det)
 		      c ? c : "");
 		free(csv);
 	}
+	json_decref(r);
+}
+
+/* hybrid: the GA phase's best and the polished best both verified; the
+ * answer the reliable bound (20 draws: within 2 %). */
+static void test_hybrid(double k_det)
+{
+	static const char *fmt =
+		"{\"model\": \"bl\", \"speed_kmh\": 56, \"params\": {\"k_NL\": 0},"
+		" \"algorithm\": \"hybrid\", \"population\": 8, \"generations\": 3,"
+		" \"max_iterations\": 20, \"variables\": {\"params.k_L\": [200000, 2000000]},"
+		" \"objectives\": [\"peak_vehicle_decel_g\"],"
+		" \"constraints\": [{\"metric\": \"max_deformation_m\", \"max\": 0.6,"
+		" \"probability\": 0.95}], \"uncertainty\": {\"k_L\": {\"normal_rel\": 0.05}},"
+		" \"reliability\": {\"samples\": 20, \"verify\": 20}}";
+	struct err e;
+	json_t *r = solve(fmt, &e), *ga, *b;
+	double k, want = k_det / (1 - 0.05 * Z95);
+
+	CHECK(r != NULL, "hybrid: %s", e.msg);
+	ga = json_object_get(json_object_get(r, "ga"), "best");
+	b = json_object_get(r, "best");
+	k = json_number_value(json_object_get(json_object_get(b, "design"), "k_L"));
+	printf("hybrid: k %.1f, known %.1f (%.3f %%)\n", k, want, 100 * (k / want - 1));
+	CHECK(json_integer_value(json_object_get(json_array_get(json_object_get(ga,
+	      "reliability"), 0), "runs")) == 20, "hybrid: the GA phase's best verified");
+	CHECK(json_integer_value(json_object_get(rel0(r), "runs")) == 20,
+	      "hybrid: the best verified");
+	CHECK(fabs(k / want - 1) < 0.02, "hybrid: k_L %g, known %g", k, want);
 	json_decref(r);
 }
 
@@ -466,6 +496,7 @@ int main(void)
 	test_design_scatter(k_det);
 	test_speed_scatter();
 	test_min_bound();
+	test_hybrid(k_det);
 	test_load_cases();
 	test_speeds();
 	test_front(k_det);
