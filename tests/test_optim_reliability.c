@@ -443,6 +443,19 @@ static void test_canonical(void)
 	json_decref(c2);
 	json_decref(c);
 	json_decref(b);
+	/* with load cases: the constraint's "over" beside its probability */
+	snprintf(text, sizeof(text), base_fmt, 56.0, ", \"probability\": 0.9",
+		 ", \"uncertainty\": {\"params.k_L\": {\"normal_rel\": 0.05}},"
+		 " \"load_cases\": [{\"name\": \"A\", \"speed_kmh\": 56},"
+		 " {\"name\": \"B\", \"speed_kmh\": 40}]");
+	b = json_loads(text, 0, NULL);
+	c = job_kind_optimization.validate(b, &e);
+	CHECK(c != NULL, "canonical with load cases: %s", e.msg);
+	c2 = c ? job_kind_optimization.validate(c, &e) : NULL;
+	CHECK(c2 && json_equal(c, c2), "the canonical problem with load cases parses to itself");
+	json_decref(c2);
+	json_decref(c);
+	json_decref(b);
 }
 
 static void test_errors(void)
