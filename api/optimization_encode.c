@@ -8,6 +8,7 @@
 #include <math.h>
 #include <string.h>
 #include "optimization.h"
+#include "optimization_rel.h"
 #include "scenario.h"
 #include "../common/csv.h"
 #include "../optim/sqp.h"
@@ -150,6 +151,7 @@ json_t *optimization_canonical(const struct opt_problem *s)
 		json_object_set_new(c, "require_valid", json_false());
 	if (s->metrics.n)
 		json_object_set_new(c, "metrics", metric_list_canonical(&s->metrics));
+	optimization_rel_canonical(s, c);
 	return c;
 }
 
@@ -219,11 +221,13 @@ static json_t *cases_json(const struct opt_problem *s, const double *x,
 
 /* {design, metrics (null for a failed point), feasible, valid} and, at a
  * known speed (not NAN), the point's canonical scenario; with load cases
- * and a per-case row (cases, NULL: none), the point in every case.  Of a
- * progress snapshot (searching 1: only the metrics the search computes)
- * or of a result (0). */
+ * and a per-case row (cases, NULL: none), the point in every case; with
+ * reliability constraints, its row of their outputs (rel).  Of a progress
+ * snapshot (searching 1: only the metrics the search computes) or of a
+ * result (0). */
 static json_t *point_json_as(const struct opt_problem *s, const struct algo_point *pt,
-			     double speed, int searching, const double *cases)
+			     double speed, int searching, const double *cases,
+			     const double *rel)
 {
 	json_t *o = json_object(), *m = json_null(), *sc;
 	int nm = 0;
@@ -244,13 +248,16 @@ static json_t *point_json_as(const struct opt_problem *s, const struct algo_poin
 		json_object_set_new(o, "scenario", sc);
 	if (cases)
 		json_object_set_new(o, "cases", cases_json(s, pt->x, cases));
+	/* reliability constraints: over the common draws, and verified */
+	if (s->n_rel)
+		json_object_set_new(o, "reliability", optimization_rel_json(s, pt, rel));
 	return o;
 }
 
 static json_t *point_json(const struct opt_problem *s, const struct algo_point *pt,
-			  double speed, const double *cases)
+			  double speed, const double *cases, const double *rel)
 {
-	return point_json_as(s, pt, speed, 0, cases);
+	return point_json_as(s, pt, speed, 0, cases, rel);
 }
 
 /* sp: the speed whose per-case rows the points have (NULL: none). */
@@ -260,7 +267,8 @@ static json_t *points_json_as(const struct opt_problem *s, const struct algo_poi
 	json_t *a = json_array();
 	for (int i = 0; i < n; i++)
 		json_array_append_new(a, point_json_as(s, &pts[i], speed, searching,
-						       sp ? opt_point_cases(sp, &pts[i]) : NULL));
+						       sp ? opt_point_cases(sp, &pts[i]) : NULL,
+						       sp ? opt_point_rel(sp, &pts[i]) : NULL));
 	return a;
 }
 
@@ -321,7 +329,8 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 		json_t *ga = json_object();
 		phase_json(r, ga);
 		json_object_set_new(ga, "best", point_json(s, &r->ga_best, sp->speed_kmh,
-							   opt_point_cases(sp, &r->ga_best)));
+							   opt_point_cases(sp, &r->ga_best),
+							   opt_point_rel(sp, &r->ga_best)));
 		json_object_set_new(o, "ga", ga);
 		json_object_set_new(o, "sqp", start_json(s, &r->polish));
 	} else {
@@ -329,7 +338,8 @@ static json_t *speed_json(const struct opt_problem *s, const struct opt_speed *s
 	}
 	if (r->has_best)
 		json_object_set_new(o, "best", point_json(s, &r->best, sp->speed_kmh,
-							  opt_point_cases(sp, &r->best)));
+							  opt_point_cases(sp, &r->best),
+							  opt_point_rel(sp, &r->best)));
 	if (r->n_starts) {
 		json_t *a = json_array();
 		for (int k = 0; k < r->n_starts; k++)
@@ -371,7 +381,8 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 		double fs = sm->r.best.raw[k], fo = op->r.best.raw[k];
 		json_t *e = json_object();
 		json_object_set_new(e, "speed_kmh", json_real(sm->speed_kmh));
-		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL));
+		json_object_set_new(e, "best", point_json(s, &sm->r.best, sm->speed_kmh, NULL,
+							  opt_point_rel(sm, &sm->r.best)));
 		json_object_set_new(e, "objective", json_real(fs));
 		json_object_set_new(e, "optimum", json_real(fo));
 		json_object_set_new(e, "loss", json_real(sg * (fs - fo)));
@@ -388,6 +399,19 @@ static json_t *smooth_json(const struct opt_problem *s, const struct opt_result 
 	json_object_set_new(o, "optimum_max_change_fraction",
 			    json_real(max_change(s, res->speeds, res->n_speed)));
 	return o;
+}
+
+/* An adapted design's reliability, read as its own solve (the objective
+ * in case c) laid its outputs out. */
+static void adapt_reliability(const struct opt_problem *s, int c,
+			      const struct opt_adapt *a, json_t *x)
+{
+	struct opt_problem *q = xmalloc(sizeof(*q));
+
+	opt_adapt_problem(s, c, q);
+	json_object_set_new(x, "reliability", optimization_rel_json(q, &a->sp.r.best,
+				    opt_point_rel(&a->sp, &a->sp.r.best)));
+	free(q);
 }
 
 json_t *optimization_result_json(const struct opt_problem *s, const struct opt_result *res)
@@ -423,6 +447,8 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 				json_object_set_new(x, "design", design_json(s, a->sp.r.best.x));
 			if (a->sp.r.has_best && row)
 				json_object_set_new(x, "cases", cases_json(s, a->sp.r.best.x, row));
+			if (a->sp.r.has_best && s->n_rel)
+				adapt_reliability(s, c, a, x);
 			json_object_set_new(x, "own", json_real(a->own));
 			json_object_set_new(x, "passive", json_real(a->passive));
 			json_object_set_new(x, "gain", json_real(a->gain));
@@ -435,6 +461,10 @@ json_t *optimization_result_json(const struct opt_problem *s, const struct opt_r
 	json_object_set_new(o, "algorithm", json_string(res->algo->name));
 	json_object_set_new(o, "evaluations", json_integer(res->evaluations));
 	json_object_set_new(o, "simulations", json_integer(res->computed));
+	/* only with reliability constraints: the others' results stay */
+	if (s->n_rel)
+		json_object_set_new(o, "model_runs",
+				    json_integer(optimization_rel_runs(s, res)));
 	json_object_set_new(o, "wall_s", json_real(res->wall_s));
 	return o;
 }
@@ -448,7 +478,7 @@ json_t *optimization_snapshot_json(const struct opt_problem *s,
 	/* during the search: the metrics it computes (issue 24) */
 	if (sn->front)
 		return json_pack("{so}", "front", points_json_as(s, sn->pts, sn->n, NAN, 1, NULL));
-	return json_pack("{so}", "best", point_json_as(s, &sn->pts[0], NAN, 1, NULL));
+	return json_pack("{so}", "best", point_json_as(s, &sn->pts[0], NAN, 1, NULL, NULL));
 }
 
 /* A point's metrics in every load case ("cases", as the first point's
@@ -471,10 +501,29 @@ static void csv_cases(struct csv *w, json_t *p, json_t *names)
 	}
 }
 
+/* Reliability constraint k's verified P and interval (empty where the
+ * point has none). */
+static void csv_rel(struct csv *w, json_t *p, size_t n_rel)
+{
+	json_t *a = json_object_get(p, "reliability");
+
+	for (size_t k = 0; k < n_rel; k++) {
+		json_t *o = json_array_get(a, k), *ci = json_object_get(o, "ci95");
+		json_t *v[3] = {json_object_get(o, "p"), json_array_get(ci, 0),
+				json_array_get(ci, 1)};
+		for (int q = 0; q < 3; q++)
+			if (json_is_number(v[q]))
+				csv_num(w, json_number_value(v[q]));
+			else
+				csv_empty(w);
+	}
+}
+
 /* The rows of one speed: its front, or its best point (names: the load
- * cases' columns, an empty array without). */
+ * cases' columns, an empty array without; n_rel: the reliability
+ * constraints'). */
 static void csv_points(struct csv *w, json_t *one, const char *const *vars, int nv,
-		       json_t *names)
+		       json_t *names, size_t n_rel)
 {
 	json_t *pts = json_object_get(one, "front");
 	double speed = json_number_value(json_object_get(one, "speed_kmh"));
@@ -499,6 +548,7 @@ static void csv_points(struct csv *w, json_t *one, const char *const *vars, int 
 		csv_num(w, json_is_true(json_object_get(p, "valid")));
 		csv_num(w, json_is_true(json_object_get(p, "feasible")));
 		csv_cases(w, p, names);
+		csv_rel(w, p, n_rel);
 		csv_end_row(w);
 	}
 	json_decref(pts);
@@ -544,11 +594,23 @@ char *optimization_result_csv(json_t *result)
 		snprintf(col, sizeof(col), "valid@%s", cn ? cn : "");
 		csv_str(&w, col);
 	}
+	/* reliability constraints: "p@constraints[j]", its interval's ends */
+	size_t n_rel = json_array_size(json_object_get(first, "reliability"));
+	for (size_t k = 0; k < n_rel; k++) {
+		static const char *const pre[3] = {"p", "p_lo", "p_hi"};
+		json_int_t j = json_integer_value(json_object_get(json_array_get(
+				json_object_get(first, "reliability"), k), "constraint"));
+		char col[64];
+		for (int q = 0; q < 3; q++) {
+			snprintf(col, sizeof(col), "%s@constraints[%lld]", pre[q], (long long)j);
+			csv_str(&w, col);
+		}
+	}
 	csv_end_row(&w);
 	if (!speeds)
-		csv_points(&w, result, vars, nv, names);
+		csv_points(&w, result, vars, nv, names, n_rel);
 	for (size_t i = 0; speeds && i < json_array_size(speeds); i++)
-		csv_points(&w, json_array_get(speeds, i), vars, nv, names);
+		csv_points(&w, json_array_get(speeds, i), vars, nv, names, n_rel);
 	json_decref(names);
 	return strbuf_detach(&sb, NULL);
 }
