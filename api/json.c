@@ -178,3 +178,22 @@ char *json_dump_exact(const json_t *j, size_t flags)
 	dump(&b, j, flags, 0);
 	return strbuf_detach(&b, NULL);
 }
+
+int json_key_order(const char *const *names, int n, int *ord)
+{
+	int m = 0;
+
+	for (int i = 0; i < n; i++) {
+		int k = m;
+		while (k > 0 && strcmp(names[ord[k - 1]], names[i]) > 0)
+			k--;
+		if (k > 0 && strcmp(names[ord[k - 1]], names[i]) == 0) {
+			ord[k - 1] = i;
+			continue;
+		}
+		memmove(ord + k + 1, ord + k, sizeof(int) * (size_t)(m - k));
+		ord[k] = i;
+		m++;
+	}
+	return m;
+}

@@ -110,28 +110,6 @@ static void put_key(struct strbuf *b, const char *key)
 	strbuf_addch(b, ':');
 }
 
-/* Names names[0..n) in strcmp order into ord (n <= MODEL_MAX_ELEMS); a
- * name given twice keeps its last index, as a JSON object set twice
- * does.  Returns how many are left. */
-static int name_order(const char *const *names, int n, int *ord)
-{
-	int m = 0;
-
-	for (int i = 0; i < n; i++) {
-		int k = m;
-		while (k > 0 && strcmp(names[ord[k - 1]], names[i]) > 0)
-			k--;
-		if (k > 0 && strcmp(names[ord[k - 1]], names[i]) == 0) {
-			ord[k - 1] = i;
-			continue;
-		}
-		memmove(ord + k + 1, ord + k, sizeof(int) * (size_t)(m - k));
-		ord[k] = i;
-		m++;
-	}
-	return m;
-}
-
 static void write_energy(struct strbuf *b, const struct model_inst *mi,
 			 const struct metrics *mx)
 {
@@ -142,7 +120,7 @@ static void write_energy(struct strbuf *b, const struct model_inst *mi,
 
 	for (int k = 0; k < ne; k++)
 		names[k] = m->elems[k].name;
-	ne = name_order(names, ne, ord);
+	ne = json_key_order(names, ne, ord);
 	strbuf_addstr(b, "{\"balance_error\":");
 	json_put_real(b, mx->energy_balance_error);
 	strbuf_addstr(b, ",\"elements\":{");
@@ -173,7 +151,7 @@ static void write_stops(struct strbuf *b, const struct model_inst *mi,
 	int ord[MODEL_MAX_FLAGS], nf = m->n_flags < MODEL_MAX_FLAGS ? m->n_flags
 		: MODEL_MAX_FLAGS;
 
-	nf = name_order(m->flag_names, nf, ord);
+	nf = json_key_order(m->flag_names, nf, ord);
 	strbuf_addch(b, '{');
 	for (int j = 0; j < nf; j++) {
 		if (j)

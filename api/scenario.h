@@ -123,5 +123,9 @@ json_t *json_parse_bounded(const char *text, size_t len, int max_depth,
  * ".0" added to an integral value), a string with its escapes. */
 void json_put_real(struct strbuf *b, double x);
 void json_put_string(struct strbuf *b, const char *s);
+/* The order json_dump_exact writes an object's keys names[0..n) in:
+ * strcmp order into ord; a name given twice keeps its last index, as a
+ * JSON object set twice does.  Returns how many are left. */
+int json_key_order(const char *const *names, int n, int *ord);
 
 #endif

@@ -11,34 +11,16 @@
 #include <string.h>
 #include "scenario.h"
 
-/* names[0..n) in strcmp order into ord; a name given twice keeps its
- * last index, as a JSON object set twice does.  Returns how many. */
-static int sorted_names(const struct model_param *t, int n, int *ord)
-{
-	int m = 0;
-
-	for (int i = 0; i < n; i++) {
-		int k = m;
-		while (k > 0 && strcmp(t[ord[k - 1]].name, t[i].name) > 0)
-			k--;
-		if (k > 0 && strcmp(t[ord[k - 1]].name, t[i].name) == 0) {
-			ord[k - 1] = i;
-			continue;
-		}
-		memmove(ord + k + 1, ord + k, sizeof(int) * (size_t)(m - k));
-		ord[k] = i;
-		m++;
-	}
-	return m;
-}
-
 /* {"name": value, ...} of a parameter table's values v, sorted. */
 static void put_table(struct strbuf *b, const struct model_param *t, int n,
 		      const double *v)
 {
 	int ord[MODEL_MAX_PARAMS];
+	const char *names[MODEL_MAX_PARAMS];
 
-	n = sorted_names(t, n, ord);
+	for (int j = 0; j < n; j++)
+		names[j] = t[j].name;
+	n = json_key_order(names, n, ord);
 	strbuf_addch(b, '{');
 	for (int j = 0; j < n; j++) {
 		if (j)
