@@ -27,6 +27,7 @@
 #include "../api/job.h"
 #include "../api/scenario.h"
 #include "../common/csv.h"
+#include "../api/sweep_csv.h"
 #include "../db/db.h"
 
 void (*api_jobs_notify)(void);
@@ -435,78 +436,6 @@ static int export_range(const struct api_req *rq, struct api_resp *rs, long n,
 	return 0;
 }
 
-/* Flatten leaves to dotted column names ("metrics.hic15"). */
-static void flatten(json_t *v, const char *prefix, json_t *out)
-{
-	const char *k;
-	json_t *m;
-	if (json_is_object(v)) {
-		json_object_foreach(v, k, m) {
-			char name[256];
-			snprintf(name, sizeof name, "%s%s%s", prefix, *prefix ? "." : "", k);
-			flatten(m, name, out);
-		}
-	} else if (!json_is_array(v)) {
-		json_object_set(out, *prefix ? prefix : "value", v);
-	}
-}
-
-/* A cell: strings always quoted (a reader must not take an id for a
- * number), numbers and booleans as the JSON has them, null empty. */
-static void csv_cell(struct csv *w, json_t *v)
-{
-	if (!v || json_is_null(v)) {
-		csv_empty(w);
-		return;
-	}
-	if (json_is_string(v)) {
-		csv_quoted(w, json_string_value(v));
-		return;
-	}
-	char *t = json_dump_exact(v, JSON_ENCODE_ANY);
-	csv_raw(w, t);
-	free(t);
-}
-
-/* Add the leaves of row v not yet in seen to cols, in order. */
-static void add_columns(json_t *v, json_t *cols, json_t *seen)
-{
-	json_t *flat = json_object(), *x;
-	const char *k;
-	flatten(v, "", flat);
-	json_object_foreach(flat, k, x)
-		if (!json_object_get(seen, k)) {
-			json_object_set_new(seen, k, json_true());
-			json_array_append_new(cols, json_string(k));
-		}
-	json_decref(flat);
-}
-
-/* One CSV row of row v under cols. */
-static void csv_row(struct strbuf *sb, json_t *cols, json_t *v)
-{
-	struct csv w;
-	json_t *flat = json_object(), *x;
-	size_t c;
-	csv_init(&w, sb);
-	flatten(v, "", flat);
-	json_array_foreach(cols, c, x)
-		csv_cell(&w, json_object_get(flat, json_string_value(x)));
-	csv_end_row(&w);
-	json_decref(flat);
-}
-
-static void csv_header(struct strbuf *sb, json_t *cols)
-{
-	struct csv w;
-	json_t *x;
-	size_t c;
-	csv_init(&w, sb);
-	json_array_foreach(cols, c, x)
-		csv_str(&w, json_string_value(x));
-	csv_end_row(&w);
-}
-
 /* The rows as CSV under a header of their columns (the union of their
  * leaves, first seen first); malloc'd. */
 static char *rows_csv(json_t *rows, size_t from, size_t to, size_t *len)
@@ -516,11 +445,11 @@ static char *rows_csv(json_t *rows, size_t from, size_t to, size_t *len)
 	size_t i;
 
 	json_array_foreach(rows, i, v)
-		add_columns(v, cols, seen);
+		csv_columns_add(v, cols, seen);
 	json_decref(seen);
-	csv_header(&sb, cols);
+	csv_header_row(&sb, cols);
 	for (i = from; i < to; i++)
-		csv_row(&sb, cols, json_array_get(rows, i));
+		csv_row_tree(&sb, cols, json_array_get(rows, i));
 	json_decref(cols);
 	return strbuf_detach(&sb, len);
 }
@@ -551,9 +480,8 @@ static int stream_line(void *ud, long idx, const char *line, size_t len)
 		strbuf_addch(&s->page, '\n');
 		return 0;
 	}
-	json_t *v = json_loadb(line, len, 0, NULL);
-	csv_row(&s->page, s->cols, v);
-	json_decref(v);
+	/* the streaming row: no tree per line (api/sweep_csv.h) */
+	csv_row_line(&s->page, s->cols, line, len);
 	return 0;
 }
 
@@ -620,7 +548,7 @@ static int first_columns(void *ud, long idx, const char *line, size_t len)
 	struct columns_acc *acc = ud;
 	json_t *v = json_loadb(line, len, 0, NULL);
 	(void)idx;
-	add_columns(v, acc->cols, acc->seen);
+	csv_columns_add(v, acc->cols, acc->seen);
 	acc->found = json_object_get(v, "metrics") != NULL;
 	json_decref(v);
 	return acc->found;
@@ -709,7 +637,7 @@ void jobs_result_csv(const struct api_req *rq, struct api_resp *rs)
 			api_problem_err(rs, &e);
 			goto out;
 		}
-		csv_header(&s->page, s->cols);
+		csv_header_row(&s->page, s->cols);
 		api_stream(rs, HTTP_OK, "text/csv; charset=utf-8", stream_read, stream_free, s);
 		goto out;
 	}
