@@ -287,17 +287,26 @@ static void dp_dense(struct dopri *d, double h)
 			d->r[k][d->N] = 0;
 }
 
-static void dp_interp(const struct dopri *d, double t, double *y)
+/* The continuous extension at t, components from (even) up to to (the
+ * pair holding to - 1 included): each component the same bits whatever
+ * the range (a lean trace interpolates its energies apart). */
+static void dp_interp_range(const struct dopri *d, double t, double *y,
+			    int from, int to)
 {
 	double th = (t - d->t) / d->h, th1 = 1 - th;
 	dp_v2 a = {th, th}, b = {th1, th1};
 
-	for (int i = 0; i < d->N; i += 2) {
+	for (int i = from; i < to; i += 2) {
 		dp_v2 v = dp_load2(&d->r[0][i]) + a * (dp_load2(&d->r[1][i]) +
 			  b * (dp_load2(&d->r[2][i]) + a * (dp_load2(&d->r[3][i]) +
 			  b * dp_load2(&d->r[4][i]))));
 		memcpy(&y[i], &v, sizeof(v));
 	}
+}
+
+static void dp_interp(const struct dopri *d, double t, double *y)
+{
+	dp_interp_range(d, t, y, 0, d->N);
 }
 
 /* Does g cross zero from glo to ghi?  Zero at the left end: inactive. */
@@ -393,8 +402,17 @@ static void dp_emit(struct dopri *d, struct trace *tr, int *i,
 		double ti = *i / rate;
 		if (ti > tend)
 			break;
-		dp_interp(d, ti, d->yt);
-		trace_record(tr, d->mi, &d->md, *i, ti, d->yt);
+		if (!tr->lean) {
+			dp_interp(d, ti, d->yt);
+			trace_record(tr, d->mi, &d->md, *i, ti, d->yt);
+			continue;
+		}
+		/* the states, then the energies where the trace keeps them */
+		dp_interp_range(d, ti, d->yt, 0, d->n);
+		if (trace_record_lean(tr, d->mi, &d->md, *i, ti, d->yt)) {
+			dp_interp_range(d, ti, d->yt, d->n & ~1, d->N);
+			trace_energies(tr, d->mi, *i, d->yt);
+		}
 	}
 }
 

@@ -75,6 +75,16 @@ struct trace {
 	const char *method;           /* "dopri5", "cvode-adams" or "cvode-bdf" */
 	int fallback;                 /* 1: the integrator asked for gave up
 				       * (stiff, stalled) and another ran */
+	/* 1: the run's reader needs only what metrics_compute_parts and
+	 * validity_check read (issue 24: a sweep's run, no pulse): the
+	 * element energies (diss, visc) are kept only at sample 0, the last
+	 * sample and each sample whose deformation is a new maximum (so at
+	 * the peak's, where the add-on ratio reads them), and DP5
+	 * interpolates them only there.  The caller sets it before
+	 * solve_run (trace_init: 0, every sample); what the trace keeps has
+	 * the bits of a full run (tests/test_metric_parts.c). */
+	int lean;
+	double lean_dmax;             /* the deformation's maximum so far */
 };
 
 void trace_init(struct trace *tr);
@@ -91,6 +101,14 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 /* Store sample i at t from y = [state | energies] in mode md. */
 void trace_record(struct trace *tr, const struct model_inst *mi,
 		  const struct model_mode *md, int i, double t, const double *y);
+/* A lean trace's sample (tr->lean): all of trace_record but the
+ * energies; 1 when sample i needs them (then trace_energies with y's
+ * energies filled), else 0. */
+int trace_record_lean(struct trace *tr, const struct model_inst *mi,
+		      const struct model_mode *md, int i, double t, const double *y);
+/* Sample i's element energies from y = [state | energies]. */
+void trace_energies(struct trace *tr, const struct model_inst *mi, int i,
+		    const double *y);
 
 struct solver;
 struct solver *solver_new(void);

@@ -82,36 +82,44 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 	tr->rtol = o->rtol;
 	tr->atol = o->atol;
 	tr->ke0 = 0;
+	tr->lean_dmax = -INFINITY;
 	for (int k = 0; k < m->n_masses; k++)
 		tr->ke0 += 0.5 * mi->mass[k] * y[2 * k + 1] * y[2 * k + 1];
 	return 0;
 }
 
-/* The states of sample i: positions, velocities, the element energies
- * (which ride in y past the model's state). */
-static void trace_states(struct trace *tr, int nm, int ne, int i, double t,
-			 const double *y, const double *q)
+/* The states of sample i: positions, velocities. */
+static void trace_states(struct trace *tr, int nm, int i, double t,
+			 const double *y)
 {
 	tr->t[i] = t;
 	for (int k = 0; k < nm; k++) {
 		tr->x[i * nm + k] = y[2 * k];
 		tr->v[i * nm + k] = y[2 * k + 1];
 	}
+}
+
+void trace_energies(struct trace *tr, const struct model_inst *mi, int i,
+		    const double *y)
+{
+	int ne = mi->m->n_elems;
+	const double *q = y + mi->m->n_state;
+
 	for (int k = 0; k < ne; k++) {
 		tr->diss[i * ne + k] = q[k];
 		tr->visc[i * ne + k] = q[ne + k];
 	}
 }
 
-void trace_record(struct trace *tr, const struct model_inst *mi,
-		  const struct model_mode *md, int i, double t, const double *y)
+/* Sample i's outputs (accelerations, crush, element forces, flags). */
+static void trace_outputs(struct trace *tr, const struct model_inst *mi,
+			  const struct model_mode *md, int i, double t,
+			  const double *y)
 {
 	const struct model *m = mi->m;
 	struct model_out o;
 	int nm = m->n_masses, ne = m->n_elems;
-	const double *q = y + m->n_state;
 
-	trace_states(tr, nm, ne, i, t, y, q);
 	if (m->record) {
 		/* straight into the row: no model_out, no powers */
 		struct model_row row = {tr->a + i * nm, tr->deformation + i,
@@ -134,4 +142,30 @@ void trace_record(struct trace *tr, const struct model_inst *mi,
 	}
 	tr->flags[i] = o.flags;
 	tr->flags_any |= o.flags;
+}
+
+int trace_record_lean(struct trace *tr, const struct model_inst *mi,
+		      const struct model_mode *md, int i, double t, const double *y)
+{
+	trace_states(tr, mi->m->n_masses, i, t, y);
+	trace_outputs(tr, mi, md, i, t, y);
+	/* metrics.c's peaks: the first sample of the largest crush wins
+	 * (a scan with > from -INFINITY) */
+	double d = tr->deformation[i];
+	int need = i == 0 || i == tr->n - 1 || d > tr->lean_dmax;
+	tr->lean_dmax = d > tr->lean_dmax ? d : tr->lean_dmax;
+	return need;
+}
+
+void trace_record(struct trace *tr, const struct model_inst *mi,
+		  const struct model_mode *md, int i, double t, const double *y)
+{
+	if (tr->lean) {
+		if (trace_record_lean(tr, mi, md, i, t, y))
+			trace_energies(tr, mi, i, y);
+		return;
+	}
+	trace_states(tr, mi->m->n_masses, i, t, y);
+	trace_energies(tr, mi, i, y);
+	trace_outputs(tr, mi, md, i, t, y);
 }

@@ -136,6 +136,7 @@ void sim_init(struct sim *r)
 	memset(&r->mx, 0, sizeof(r->mx));
 	r->coll = NULL;
 	r->metrics_skip = 0;
+	r->lean = 0;
 }
 
 void sim_release(struct sim *r)
@@ -175,6 +176,7 @@ static int sim_run_collision(const struct scenario *sc, struct solver *s,
 				   p->design, p->has_data ? p->data : NULL);
 		prepare_extras(partner, &p->structure, lc->overlap);
 	}
+	r->tr.lean = 0;  /* the side traces are cut from the full composite */
 	if (collision_prepare(&cx->c, &lc->spec, &r->mi, partner, &cx->cmi, e))
 		return -1;
 	if (solve_run(s, &cx->cmi, o, &cx->ctr, e)) {
@@ -257,6 +259,7 @@ int sim_run(const struct scenario *sc, struct solver *s, struct sim *r,
 		free(r->coll);
 		r->coll = NULL;
 	}
+	r->tr.lean = r->lean;
 	if (solve_run(s, &r->mi, &o, &r->tr, e)) {
 		if (e->status == ERR_BAD_INPUT && !e->field[0])
 			snprintf(e->field, sizeof(e->field), "params");

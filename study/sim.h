@@ -134,6 +134,11 @@ struct sim {
 	 * caller does not need: sim_run leaves them out (their fields 0).
 	 * 0 (sim_init): every metric. */
 	unsigned metrics_skip;
+	/* 1: the caller reads r->mx and r->val only, never r->tr (a
+	 * sweep's run): a run into the wall keeps a lean trace (struct
+	 * trace's lean: the element energies at the samples the metrics
+	 * read).  0 (sim_init): the full trace. */
+	int lean;
 };
 void sim_init(struct sim *r);
 void sim_release(struct sim *r);

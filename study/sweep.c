@@ -90,6 +90,7 @@ static void *pool_worker(void *arg)
 
 	sim_init(&r);
 	r.metrics_skip = p->sw->metrics_skip;
+	r.lean = 1;     /* a sweep's line reads the metrics and validity only */
 	pthread_mutex_lock(&p->mu);
 	while ((idx = pool_take(p)) >= 0) {
 		pthread_mutex_unlock(&p->mu);
@@ -195,6 +196,7 @@ static long run_inline(const struct sweep *sw, const struct sweep_sink *sink,
 
 	sim_init(&r);
 	r.metrics_skip = sw->metrics_skip;
+	r.lean = 1;
 	for (long idx = start; idx < end && !study_cancelled(ctx); idx++) {
 		void *item = run_point(sw, sink, idx, s, &r);
 		int halt = sink->emit(sink->ud, idx, item);

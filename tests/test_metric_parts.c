@@ -5,8 +5,14 @@
  * every model of the registry and for a load case against a partner
  * (moving barrier, vehicle); a part left out leaves its fields 0.  And the
  * "metrics" list: a sweep's canonical form, what it skips, its 400s.
+ * A lean trace (struct sim's lean, a sweep's runs: the element energies
+ * only at the samples the metrics read, DP5 interpolating them only
+ * there) gives the same metrics and the same validity, message for
+ * message, over every model, both integrators and several speeds, and
+ * every column it keeps has a full run's bits.
  * Tolerance: none -- the comparisons are of the bits (memcmp).
  */
+#include <math.h>
 #include <string.h>
 #include "test.h"
 #include "../api/sweep.h"
@@ -52,6 +58,7 @@ static void compare_parts(const struct scenario *sc, const char *what)
 	CHECK(rc == 0, "%s: full run: %s", what, e.msg);
 	for (unsigned skip = 0; rc == 0 && skip <= METRICS_ALL; skip++) {
 		part.metrics_skip = skip;
+		part.lean = (int)(skip & 1) && sc->load_case.spec.type == COLLISION_RIGID_BARRIER;
 		if (sim_run(sc, s, &part, &e)) {
 			CHECK(0, "%s skip %u: %s", what, skip, e.msg);
 			continue;
@@ -67,6 +74,93 @@ static void compare_parts(const struct scenario *sc, const char *what)
 	sim_release(&full);
 	sim_release(&part);
 	solver_free(s);
+}
+
+static int same_array(const double *a, const double *b, size_t n)
+{
+	return memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+/* The columns a lean trace keeps against a full run's: every sample's
+ * states and outputs, the energies at sample 0, the peak crush's and the
+ * last; the others untouched (poisoned before the run). */
+static int lean_trace_differs(const struct trace *l, const struct trace *f, int ipk)
+{
+	size_t n = (size_t)f->n, nm = (size_t)f->n_masses, ne = (size_t)f->n_elems;
+	int bad = l->n != f->n || !same_array(l->t, f->t, n) ||
+		  !same_array(l->x, f->x, n * nm) || !same_array(l->v, f->v, n * nm) ||
+		  !same_array(l->a, f->a, n * nm) ||
+		  !same_array(l->deformation, f->deformation, n) ||
+		  !same_array(l->excursion, f->excursion, n) ||
+		  !same_array(l->force, f->force, n * ne) ||
+		  !same_array(l->stroke, f->stroke, n * ne) ||
+		  !same_array(l->stored, f->stored, n * ne) ||
+		  memcmp(l->flags, f->flags, n * sizeof(unsigned)) || l->flags_any != f->flags_any;
+	int kept[3] = {0, ipk, f->n - 1}, skipped = 0;
+	for (int k = 0; k < 3; k++)
+		bad |= !same_array(l->diss + kept[k] * ne, f->diss + kept[k] * ne, ne) ||
+		       !same_array(l->visc + kept[k] * ne, f->visc + kept[k] * ne, ne);
+	for (size_t i = 0; i < n * ne; i++)
+		skipped += isnan(l->diss[i]);
+	/* a pulse that crushes at every sample keeps every sample */
+	return bad || (skipped == 0 && ipk < f->n / 2);
+}
+
+/* sc run lean against the full run: metrics (every part), validity item
+ * for item, the kept columns. */
+static void compare_lean(const struct scenario *sc, const char *what)
+{
+	struct solver *s = solver_new();
+	struct sim full, lean;
+	struct err e;
+
+	sim_init(&full);
+	sim_init(&lean);
+	err_clear(&e);
+	int rc = sim_run(sc, s, &full, &e) | sim_run(sc, s, &lean, &e);
+	CHECK(rc == 0, "%s: runs: %s", what, e.msg);
+	if (rc == 0) {
+		size_t ne = (size_t)lean.tr.n * (size_t)lean.tr.n_elems;
+		for (size_t i = 0; i < ne; i++)
+			lean.tr.diss[i] = lean.tr.visc[i] = NAN;
+		lean.lean = 1;
+		rc = sim_run(sc, s, &lean, &e);
+	}
+	if (rc == 0) {
+		int ipk = 0;
+		for (int i = 0; i < full.tr.n; i++)
+			ipk = full.tr.deformation[i] > full.tr.deformation[ipk] ? i : ipk;
+		int bad = metrics_differ(&lean.mx, &full.mx, sc->model->n_elems, 0, what);
+		bad |= lean.val.valid != full.val.valid || lean.val.n != full.val.n;
+		for (int k = 0; !bad && k < full.val.n; k++)
+			bad |= strcmp(lean.val.items[k].message, full.val.items[k].message) != 0;
+		CHECK(!bad, "%s lean: every metric and the validity as a full run", what);
+		CHECK(!lean_trace_differs(&lean.tr, &full.tr, ipk),
+		      "%s lean: the kept columns a full run's bits, energies kept at 3 samples "
+		      "of %d at least", what, full.tr.n);
+	}
+	sim_release(&full);
+	sim_release(&lean);
+	solver_free(s);
+}
+
+static void every_model_lean(void)
+{
+	static const double speeds[] = {30, 56, 80};
+	for (int i = 0; model_table[i]; i++)
+		for (int g = 0; g < SOLVE_N_INTEGRATORS; g++)
+			for (int v = 0; v < 3; v++) {
+				struct scenario sc;
+				char what[96];
+				scenario_init(&sc);
+				sc.model = model_table[i];
+				sc.integrator = g;
+				scenario_set(&sc, "speed_kmh", speeds[v], NULL);
+				snprintf(what, sizeof what, "%s %s %g km/h", sc.model->id,
+					 solve_integrator_names[g], speeds[v]);
+				compare_lean(&sc, what);
+				scenario_release(&sc);
+			}
 }
 
 static void every_model(void)
@@ -148,6 +242,7 @@ static void metric_list(void)
 int main(void)
 {
 	every_model();
+	every_model_lean();
 	load_case("{\"model\": \"eidv\", \"speed_kmh\": 50, \"load_case\": {\"type\": "
 		  "\"moving_barrier\", \"mass_kg\": 1400, \"speed_kmh\": 50, \"face\": \"mpdb\", "
 		  "\"overlap\": 0.5}}", "eidv against an MPDB trolley");
