@@ -394,10 +394,19 @@ static double dp_locate(struct dopri *d, double t1)
 	return thi;
 }
 
+/* A lean trace's energies of sample i at ti from the dense output. */
+static void dp_energies_at(struct dopri *d, struct trace *tr, int i, double ti)
+{
+	dp_interp_range(d, ti, d->yt, d->n & ~1, d->N);
+	trace_energies(tr, d->mi, i, d->yt);
+}
+
 /* Samples i with i / rate <= tend from the dense output. */
 static void dp_emit(struct dopri *d, struct trace *tr, int *i,
 		    double rate, double tend)
 {
+	int cand = -1;
+
 	for (; *i < tr->n; (*i)++) {
 		double ti = *i / rate;
 		if (ti > tend)
@@ -407,13 +416,18 @@ static void dp_emit(struct dopri *d, struct trace *tr, int *i,
 			trace_record(tr, d->mi, &d->md, *i, ti, d->yt);
 			continue;
 		}
-		/* the states, then the energies where the trace keeps them */
+		/* the states; the energies where the trace keeps them: the
+		 * first and last samples, and of this step's new crush
+		 * maxima the last (an earlier one cannot be the peak) */
 		dp_interp_range(d, ti, d->yt, 0, d->n);
-		if (trace_record_lean(tr, d->mi, &d->md, *i, ti, d->yt)) {
-			dp_interp_range(d, ti, d->yt, d->n & ~1, d->N);
-			trace_energies(tr, d->mi, *i, d->yt);
-		}
+		int need = trace_record_lean(tr, d->mi, &d->md, *i, ti, d->yt);
+		if (need == 2)
+			dp_energies_at(d, tr, *i, ti);
+		else if (need)
+			cand = *i;
 	}
+	if (cand >= 0)
+		dp_energies_at(d, tr, cand, cand / rate);
 }
 
 /* The slope k[0] at a (re)start (d->t, d->y). */

@@ -102,8 +102,11 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 void trace_record(struct trace *tr, const struct model_inst *mi,
 		  const struct model_mode *md, int i, double t, const double *y);
 /* A lean trace's sample (tr->lean): all of trace_record but the
- * energies; 1 when sample i needs them (then trace_energies with y's
- * energies filled), else 0. */
+ * energies.  2: sample i needs them (the first or the last sample); 1:
+ * it may (a new crush maximum: only the last such sample before a later
+ * one does); 0: not.  The caller then calls trace_energies with y's
+ * energies filled, for a 1 at the latest before the next crush maximum
+ * (DP5: once per step, from the step's continuous extension). */
 int trace_record_lean(struct trace *tr, const struct model_inst *mi,
 		      const struct model_mode *md, int i, double t, const double *y);
 /* Sample i's element energies from y = [state | energies]. */

@@ -89,7 +89,7 @@ int trace_begin(struct trace *tr, struct model_inst *mi,
 }
 
 /* The states of sample i: positions, velocities. */
-static void trace_states(struct trace *tr, int nm, int i, double t,
+static inline void trace_states(struct trace *tr, int nm, int i, double t,
 			 const double *y)
 {
 	tr->t[i] = t;
@@ -112,7 +112,7 @@ void trace_energies(struct trace *tr, const struct model_inst *mi, int i,
 }
 
 /* Sample i's outputs (accelerations, crush, element forces, flags). */
-static void trace_outputs(struct trace *tr, const struct model_inst *mi,
+static inline void trace_outputs(struct trace *tr, const struct model_inst *mi,
 			  const struct model_mode *md, int i, double t,
 			  const double *y)
 {
@@ -152,7 +152,7 @@ int trace_record_lean(struct trace *tr, const struct model_inst *mi,
 	/* metrics.c's peaks: the first sample of the largest crush wins
 	 * (a scan with > from -INFINITY) */
 	double d = tr->deformation[i];
-	int need = i == 0 || i == tr->n - 1 || d > tr->lean_dmax;
+	int need = (i == 0 || i == tr->n - 1) ? 2 : d > tr->lean_dmax;
 	tr->lean_dmax = d > tr->lean_dmax ? d : tr->lean_dmax;
 	return need;
 }

@@ -164,6 +164,8 @@ static void *bind_tctx_new(void *ud)
 	sim_init(&t->sim);
 	/* only the metric parts asked for (issue 24) */
 	t->sim.metrics_skip = b ? b->skip : 0;
+	/* the search reads the metrics and validity only: a lean trace */
+	t->sim.lean = b != NULL;
 	return t;
 }
 
