@@ -10,6 +10,7 @@
  * must read as jansson does or leave to the tree (escapes, non-ASCII
  * text, arrays, nulls, integers and reals, duplicate keys, malformed).
  */
+#include <math.h>
 #include <string.h>
 #include "test.h"
 #include "../api/sweep.h"
@@ -161,8 +162,60 @@ static void crafted(void)
 	json_decref(cols);
 }
 
+/* Reals of every shape (random digit strings with a point and an
+ * exponent, doubles printed to 15 and 17 digits, the fast path's
+ * limits: 15 and 16 digits, exponents -22, 22, 23) read as jansson
+ * reads them. */
+static void reals(void)
+{
+	json_t *cols = json_pack("[s]", "a");
+	unsigned long long z = 88172645463325252ull;
+	char num[64], line[96];
+	static const char *const edge[] = {
+		"123456789012345", "1234567890123456", "0.123456789012345",
+		"1.23456789012345e22", "1.23456789012345e23", "1e-22", "1e-23", "9e22",
+		"0.000000000000000000000001", "100000000000000000000000.0", "-0.0",
+		"4.9e-324", "2.2250738585072014e-308", "0.1e1", "1E-0", "1e0000",
+		"1e00001", "123.456e-3", "0.30000000000000004", "9007199254740993.0",
+	};
+	for (size_t i = 0; i < sizeof edge / sizeof *edge; i++) {
+		snprintf(line, sizeof line, "{\"a\":%s}", edge[i]);
+		compare_line(cols, line, "real");
+	}
+	for (int i = 0; i < 30000; i++) {
+		z ^= z << 13, z ^= z >> 7, z ^= z << 17;
+		int kind = (int)(z % 3), nd = 1 + (int)((z >> 8) % 18);
+		int pt = (int)((z >> 16) % (unsigned)(nd + 1)), ex = (int)((z >> 24) % 61) - 30;
+		double x;
+		memcpy(&x, &z, sizeof x);
+		if (kind == 0 || !isfinite(x)) {
+			int k = 0;
+			unsigned long long d = z;
+			if (d & 1)
+				num[k++] = '-';
+			for (int j = 0; j < nd; j++, d /= 10) {
+				if (j == pt && j)
+					num[k++] = '.';
+				num[k++] = (char)('0' + (j == 0 && nd > 1 && pt != 1 ? 1 + d % 9 : d % 10));
+			}
+			if (pt == 0 && nd > 1)
+				num[k++] = '.', num[k++] = '5';
+			k += snprintf(num + k, sizeof num - (size_t)k, "e%d", ex);
+			num[k] = 0;
+		} else {
+			snprintf(num, sizeof num, kind == 1 ? "%.15g" : "%.17g", x);
+			if (!strpbrk(num, ".e"))
+				strcat(num, ".0");
+		}
+		snprintf(line, sizeof line, "{\"a\":%s}", num);
+		compare_line(cols, line, "random real");
+	}
+	json_decref(cols);
+}
+
 int main(void)
 {
+	reals();
 	every_model();
 	load_cases();
 	crafted();
