@@ -55,7 +55,7 @@ static void csv_cell(struct csv *w, json_t *v)
 	free(t);
 }
 
-void csv_columns_add(json_t *v, json_t *cols, json_t *seen)
+void sweep_csv_columns_add(json_t *v, json_t *cols, json_t *seen)
 {
 	json_t *flat = json_object(), *x;
 	const char *k;
@@ -68,7 +68,7 @@ void csv_columns_add(json_t *v, json_t *cols, json_t *seen)
 	json_decref(flat);
 }
 
-void csv_row_tree(struct strbuf *sb, json_t *cols, json_t *v)
+void sweep_csv_row_tree(struct strbuf *sb, json_t *cols, json_t *v)
 {
 	struct csv w;
 	json_t *flat = json_object(), *x;
@@ -81,7 +81,7 @@ void csv_row_tree(struct strbuf *sb, json_t *cols, json_t *v)
 	json_decref(flat);
 }
 
-void csv_header_row(struct strbuf *sb, json_t *cols)
+void sweep_csv_header(struct strbuf *sb, json_t *cols)
 {
 	struct csv w;
 	json_t *x;
@@ -410,7 +410,7 @@ static const struct leaf *leaf_find(const struct scan *s, const char *name)
 	return NULL;
 }
 
-void csv_row_line(struct strbuf *sb, json_t *cols, const char *line, size_t len)
+void sweep_csv_row_line(struct strbuf *sb, json_t *cols, const char *line, size_t len)
 {
 	struct scan *s = xmalloc(sizeof *s);
 	struct csv w;
@@ -431,7 +431,7 @@ void csv_row_line(struct strbuf *sb, json_t *cols, const char *line, size_t len)
 	skip_ws(s);
 	if (s->bad || s->p != s->end) {
 		json_t *v = json_loadb(line, len, 0, NULL);
-		csv_row_tree(sb, cols, v);
+		sweep_csv_row_tree(sb, cols, v);
 		json_decref(v);
 		free(s);
 		return;

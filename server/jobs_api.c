@@ -445,11 +445,11 @@ static char *rows_csv(json_t *rows, size_t from, size_t to, size_t *len)
 	size_t i;
 
 	json_array_foreach(rows, i, v)
-		csv_columns_add(v, cols, seen);
+		sweep_csv_columns_add(v, cols, seen);
 	json_decref(seen);
-	csv_header_row(&sb, cols);
+	sweep_csv_header(&sb, cols);
 	for (i = from; i < to; i++)
-		csv_row_tree(&sb, cols, json_array_get(rows, i));
+		sweep_csv_row_tree(&sb, cols, json_array_get(rows, i));
 	json_decref(cols);
 	return strbuf_detach(&sb, len);
 }
@@ -481,7 +481,7 @@ static int stream_line(void *ud, long idx, const char *line, size_t len)
 		return 0;
 	}
 	/* the streaming row: no tree per line (api/sweep_csv.h) */
-	csv_row_line(&s->page, s->cols, line, len);
+	sweep_csv_row_line(&s->page, s->cols, line, len);
 	return 0;
 }
 
@@ -548,7 +548,7 @@ static int first_columns(void *ud, long idx, const char *line, size_t len)
 	struct columns_acc *acc = ud;
 	json_t *v = json_loadb(line, len, 0, NULL);
 	(void)idx;
-	csv_columns_add(v, acc->cols, acc->seen);
+	sweep_csv_columns_add(v, acc->cols, acc->seen);
 	acc->found = json_object_get(v, "metrics") != NULL;
 	json_decref(v);
 	return acc->found;
@@ -637,7 +637,7 @@ void jobs_result_csv(const struct api_req *rq, struct api_resp *rs)
 			api_problem_err(rs, &e);
 			goto out;
 		}
-		csv_header_row(&s->page, s->cols);
+		sweep_csv_header(&s->page, s->cols);
 		api_stream(rs, HTTP_OK, "text/csv; charset=utf-8", stream_read, stream_free, s);
 		goto out;
 	}

@@ -1,7 +1,7 @@
 /*
  * A sweep's CSV export through the streaming row (issue 24:
- * api/sweep_csv.c's csv_row_line, no jansson tree per line): byte for
- * byte the tree's row (csv_row_tree over the line parsed, the path every
+ * api/sweep_csv.c's sweep_csv_row_line, no jansson tree per line): byte for
+ * byte the tree's row (sweep_csv_row_tree over the line parsed, the path every
  * row of GET /api/v1/jobs/ID/result.csv took before), under the columns
  * the daemon takes (those of the first run's line and the error
  * columns).  Over a sweep of every model of the registry (speed, vehicle
@@ -24,8 +24,8 @@ static void compare_line(json_t *cols, const char *line, const char *what)
 	struct strbuf a = STRBUF_INIT, b = STRBUF_INIT;
 	json_t *v = json_loadb(line, strlen(line), 0, NULL);
 
-	csv_row_line(&a, cols, line, strlen(line));
-	csv_row_tree(&b, cols, v);
+	sweep_csv_row_line(&a, cols, line, strlen(line));
+	sweep_csv_row_tree(&b, cols, v);
 	json_decref(v);
 	n_rows++;
 	if (a.len == b.len && !memcmp(a.buf, b.buf, a.len))
@@ -64,7 +64,7 @@ static void compare_sweep(json_t *spec, const char *what)
 		lines[i] = sweep_line_text(&sw, i, &sc, ok ? &r : NULL, &e);
 		json_t *v = json_loads(lines[i], 0, NULL);
 		if (!json_array_size(cols) && json_object_get(v, "metrics"))
-			csv_columns_add(v, cols, seen);
+			sweep_csv_columns_add(v, cols, seen);
 		json_decref(v);
 	}
 	err_field(&e, ERR_BAD_INPUT, "params.k_L", "a \"quoted\", \\ tab\t and \x01 in it");
