@@ -287,17 +287,26 @@ static void dp_dense(struct dopri *d, double h)
 			d->r[k][d->N] = 0;
 }
 
-static void dp_interp(const struct dopri *d, double t, double *y)
+/* The continuous extension at t, components from (even) up to to (the
+ * pair holding to - 1 included): each component the same bits whatever
+ * the range (a lean trace interpolates its energies apart). */
+static void dp_interp_range(const struct dopri *d, double t, double *y,
+			    int from, int to)
 {
 	double th = (t - d->t) / d->h, th1 = 1 - th;
 	dp_v2 a = {th, th}, b = {th1, th1};
 
-	for (int i = 0; i < d->N; i += 2) {
+	for (int i = from; i < to; i += 2) {
 		dp_v2 v = dp_load2(&d->r[0][i]) + a * (dp_load2(&d->r[1][i]) +
 			  b * (dp_load2(&d->r[2][i]) + a * (dp_load2(&d->r[3][i]) +
 			  b * dp_load2(&d->r[4][i]))));
 		memcpy(&y[i], &v, sizeof(v));
 	}
+}
+
+static void dp_interp(const struct dopri *d, double t, double *y)
+{
+	dp_interp_range(d, t, y, 0, d->N);
 }
 
 /* Does g cross zero from glo to ghi?  Zero at the left end: inactive. */
@@ -385,17 +394,40 @@ static double dp_locate(struct dopri *d, double t1)
 	return thi;
 }
 
+/* A lean trace's energies of sample i at ti from the dense output. */
+static void dp_energies_at(struct dopri *d, struct trace *tr, int i, double ti)
+{
+	dp_interp_range(d, ti, d->yt, d->n & ~1, d->N);
+	trace_energies(tr, d->mi, i, d->yt);
+}
+
 /* Samples i with i / rate <= tend from the dense output. */
 static void dp_emit(struct dopri *d, struct trace *tr, int *i,
 		    double rate, double tend)
 {
+	int cand = -1;
+
 	for (; *i < tr->n; (*i)++) {
 		double ti = *i / rate;
 		if (ti > tend)
 			break;
-		dp_interp(d, ti, d->yt);
-		trace_record(tr, d->mi, &d->md, *i, ti, d->yt);
+		if (!tr->lean) {
+			dp_interp(d, ti, d->yt);
+			trace_record(tr, d->mi, &d->md, *i, ti, d->yt);
+			continue;
+		}
+		/* the states; the energies where the trace keeps them: the
+		 * first and last samples, and of this step's new crush
+		 * maxima the last (an earlier one cannot be the peak) */
+		dp_interp_range(d, ti, d->yt, 0, d->n);
+		int need = trace_record_lean(tr, d->mi, &d->md, *i, ti, d->yt);
+		if (need == 2)
+			dp_energies_at(d, tr, *i, ti);
+		else if (need)
+			cand = *i;
 	}
+	if (cand >= 0)
+		dp_energies_at(d, tr, cand, cand / rate);
 }
 
 /* The slope k[0] at a (re)start (d->t, d->y). */
