@@ -655,9 +655,34 @@ static json_t *snapshot_json(const void *problem, const void *snapshot)
 			 "evaluations", (json_int_t)s->evaluations);
 }
 
+/* The canonical scenario case c ran at the fitted x (what `crashpulse
+ * run` takes to run it again), with the model's data as that run had it
+ * (a kamal vehicle with its fitted rows, scale factors as they are);
+ * NULL if the model rejects it. */
+static json_t *fitted_scenario_json(const struct cal_problem *p, int c, const double *x)
+{
+	const struct model *m = p->base.model;
+	const struct model_data_hooks *h = model_data_hooks(m);
+	int own = p->has_data && p->base.model_data && h && h->data_json;
+	double *data = own ? xmalloc(m->data_size) : NULL;
+	struct scenario sc;
+	json_t *o = NULL;
+
+	if (cal_case_scenario(p, c, x, &sc, data) == 0) {
+		if (own)
+			sc.model_data_json = h->data_json(m, data);
+		o = scenario_canonical(&sc);
+		if (own)
+			json_decref(sc.model_data_json);
+	}
+	free(data);
+	return o;
+}
+
 /* Every residual of case c: the target, what the model gives, the
- * residual, and when known the relative error and the tolerance check. */
-static json_t *case_json(const struct cal_problem *p, int c,
+ * residual, and when known the relative error and the tolerance check;
+ * the case's fitted run (its scenario, metrics, validity). */
+static json_t *case_json(const struct cal_problem *p, int c, const double *x,
 			 const struct cal_case_result *cr)
 {
 	const struct cal_case *cs = &p->cs[c];
@@ -684,9 +709,13 @@ static json_t *case_json(const struct cal_problem *p, int c,
 			json_object_set_new(o, "within", json_boolean(r->within));
 		json_array_append_new(rows, o);
 	}
-	return json_pack("{s:f, s:o, s:o, s:b}", "speed_kmh", cs->speed_kmh,
-			 "residuals", rows, "metrics", metrics_encode(&cr->mi, &cr->mx),
-			 "valid", cr->valid);
+	json_t *o = json_pack("{s:f, s:o, s:o, s:b}", "speed_kmh", cs->speed_kmh,
+			      "residuals", rows, "metrics", metrics_encode(&cr->mi, &cr->mx),
+			      "valid", cr->valid);
+	json_t *sc = fitted_scenario_json(p, c, x);
+	if (sc)
+		json_object_set_new(o, "scenario", sc);
+	return o;
 }
 
 /* The fitted data document (e.g. the kamal vehicle: scales folded into
@@ -712,7 +741,7 @@ static json_t *result_json(const struct cal_problem *p, struct cal_result *r)
 		json_object_set_new(x0, p->var[i], json_real(p->x0[i]));
 	}
 	for (int c = 0; c < p->n_cases; c++)
-		json_array_append_new(cases, case_json(p, c, &r->cases[c]));
+		json_array_append_new(cases, case_json(p, c, r->x, &r->cases[c]));
 	json_object_set_new(out, "model", json_string(p->base.model->id));
 	json_object_set_new(out, "variables", vars);
 	json_object_set_new(out, "start", x0);

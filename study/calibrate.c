@@ -112,6 +112,14 @@ static int case_scenario(const struct cal_problem *p, struct cal_tctx *t,
 	return 0;
 }
 
+int cal_case_scenario(const struct cal_problem *p, int c, const double *x,
+		      struct scenario *sc, double *data)
+{
+	struct cal_tctx t = {.data = p->has_data && p->base.model_data ? data : NULL};
+
+	return case_scenario(p, &t, c, x, sc);
+}
+
 /* Body deceleration at t (g) from the samples dg[] of the trace's time
  * axis, linear between samples. */
 static double decel_at(const struct trace *tr, const double *dg, double t)

@@ -72,6 +72,16 @@ struct cal_problem {
 /* Free the target pulses (not the base scenario, which api/ owns). */
 void cal_problem_release(struct cal_problem *p);
 
+/* The scenario case c runs at variables x (a shallow copy of p->base:
+ * never released): the case's speed and fixed fields, the variables.
+ * When the model carries data (p->has_data and a base model_data), data
+ * (p->base.model->data_size bytes) receives the run's copy of it -- the
+ * base's with the variables naming its rows written -- and sc->model_data
+ * points at it; else data is not touched (may be NULL).  0, or -1 when
+ * the model rejects a value. */
+int cal_case_scenario(const struct cal_problem *p, int c, const double *x,
+		      struct scenario *sc, double *data);
+
 /* The snapshot of a calibration's progress reports. */
 struct cal_snapshot {
 	double objective;                /* best so far */
