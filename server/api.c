@@ -277,3 +277,25 @@ json_t *api_time_json(double t, int digits)
 		 (int)((t - floor(t)) * pow(10, digits)));
 	return json_string(buf);
 }
+
+int api_url_escape(const char *s, char *out, size_t size)
+{
+	static const char hex[] = "0123456789ABCDEF";
+	size_t n = 0;
+
+	for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+		int keep = (*p >= 'A' && *p <= 'Z') || (*p >= 'a' && *p <= 'z') ||
+			   (*p >= '0' && *p <= '9') || strchr("-._~", *p);
+		if (n + (keep ? 1 : 3) >= size)
+			return -1;
+		if (keep) {
+			out[n++] = (char)*p;
+		} else {
+			out[n++] = '%';
+			out[n++] = hex[*p >> 4];
+			out[n++] = hex[*p & 15];
+		}
+	}
+	out[n] = 0;
+	return 0;
+}

@@ -49,7 +49,7 @@ struct api_resp {
 	const char *csp;           /* static string: this answer's own
 				    * Content-Security-Policy, NULL: the
 				    * web app's */
-	char location[160];
+	char location[512];        /* a rated report's address fits */
 	char etag[96];             /* with its quotes */
 	char allow[64];            /* for 405 */
 	int retry_after;           /* seconds, 0: none */
@@ -159,6 +159,9 @@ int api_etag_match(const struct api_req *rq, const char *etag);
 json_t *api_time_json(double t, int digits);
 /* 64 lowercase hex digits. */
 int api_is_id(const char *s);
+/* s with every byte but the unreserved ones (RFC 3986) as %XX, for a
+ * query value, into out[size]; 0, or -1 when it does not fit. */
+int api_url_escape(const char *s, char *out, size_t size);
 
 /* Handlers. */
 api_handler models_list, sims_post, sims_list, sims_get, sims_pulse,
@@ -170,6 +173,19 @@ api_handler models_list, sims_post, sims_list, sims_get, sims_pulse,
 struct scenario;
 void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, const char *source);
+/* The same, answered as 303 See Other to its report rated against a
+ * stored test, /api/v1/simulations/{id}/report.html?test=...&cfc=N
+ * [&channel=SEL] (rt from sims_report_query). */
+struct simpool_rating;
+void sims_see_rated(const struct api_req *rq, struct api_resp *rs,
+		    const struct scenario *sc, const char *source,
+		    const struct simpool_rating *rt);
+/* report.html's query ?test=ID[&channel=SEL][&cfc=N] into rt (rt->test
+ * NULL: none given; cfc default 0, unfiltered): a stored test's id (404
+ * naming "test" when none is stored), a valid selector, a J211 class (400
+ * naming the field); any other parameter 400.  0, or -1 with rs filled. */
+int sims_report_query(const struct api_req *rq, struct api_resp *rs,
+		      struct simpool_rating *rt);
 api_handler jobs_post_optimization, jobs_post_sweep, jobs_post_calibration,
 	jobs_post_sensitivity, jobs_post_robustness, jobs_list, jobs_get, jobs_delete,
 	jobs_result_csv, jobs_result_jsonl, jobs_point,

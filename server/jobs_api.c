@@ -29,6 +29,7 @@
 #include "../api/scenario.h"
 #include "../common/csv.h"
 #include "../db/db.h"
+#include "../study/simpool.h"
 
 void (*api_jobs_notify)(void);
 
@@ -63,12 +64,27 @@ static int walk_one(json_t *r, long *k, point_fn *fn, void *ud)
 	return 0;
 }
 
-static void walk_points(json_t *res, point_fn *fn, void *ud)
+/* A calibration's points: its cases' fitted runs, k the case's index. */
+static void walk_cases(json_t *res, point_fn *fn, void *ud)
+{
+	json_t *c;
+	size_t i;
+
+	json_array_foreach(json_object_get(res, "cases"), i, c)
+		if (json_object_get(c, "scenario") && fn(ud, (long)i, c))
+			return;
+}
+
+static void walk_points(const char *kind, json_t *res, point_fn *fn, void *ud)
 {
 	json_t *speeds = json_object_get(res, "speeds"), *r;
 	long k = 0;
 	size_t i;
 
+	if (!strcmp(kind, "calibration")) {
+		walk_cases(res, fn, ud);
+		return;
+	}
 	if (!json_is_array(speeds)) {
 		walk_one(res, &k, fn, ud);
 		return;
@@ -85,6 +101,36 @@ static int set_href(void *ud, long k, json_t *pt)
 	snprintf(href, sizeof href, "/api/v1/jobs/%s/points/%ld", (const char *)ud, k);
 	json_object_set_new(pt, "href", json_string(href));
 	return 0;
+}
+
+/* A calibration's targets read off a stored test (the canonical
+ * problem's cases[c].targets[t].test) name, beside their residual, the
+ * route of the case's fitted run rated against that test: its channel,
+ * and its CFC ("cfc", default 60 as the fit took it). */
+static void set_rated_hrefs(const char *job, json_t *problem, json_t *res)
+{
+	json_t *c, *tg;
+	size_t i, t;
+
+	json_array_foreach(json_object_get(res, "cases"), i, c) {
+		json_t *pc = json_array_get(json_object_get(problem, "cases"), i);
+		if (!json_object_get(c, "scenario"))
+			continue;
+		json_array_foreach(json_object_get(c, "residuals"), t, tg) {
+			json_t *pt = json_array_get(json_object_get(pc, "targets"), t);
+			const char *test = json_string_value(json_object_get(pt, "test"));
+			json_t *cfc = json_object_get(pt, "cfc");
+			const char *ch = json_string_value(json_object_get(pt, "channel"));
+			char href[512], esc[256];
+			if (!test || !api_is_id(test) || (ch && api_url_escape(ch, esc, sizeof esc)))
+				continue;
+			snprintf(href, sizeof href, "/api/v1/jobs/%s/points/%zu?test=%s&cfc=%d%s%s",
+				 job, i, test, json_is_number(cfc) ?
+				 (int)json_number_value(cfc) : 60, ch ? "&channel=" : "",
+				 ch ? esc : "");
+			json_object_set_new(tg, "href", json_string(href));
+		}
+	}
 }
 
 struct point_find {
@@ -119,7 +165,9 @@ static json_t *job_json(const struct db_job *j, int heavy)
 	if (heavy) {
 		json_object_set_new(o, "problem", parse_or_null(j->problem));
 		json_t *res = parse_or_null(j->result);
-		walk_points(res, set_href, (void *)j->id);
+		walk_points(j->kind, res, set_href, (void *)j->id);
+		if (!strcmp(j->kind, "calibration"))
+			set_rated_hrefs(j->id, json_object_get(o, "problem"), res);
 		json_object_set_new(o, "result", res);
 	}
 	return o;
@@ -297,17 +345,20 @@ void jobs_get(const struct api_req *rq, struct api_resp *rs)
 
 /* Point k of a finished job's result: its canonical scenario, run with
  * the pulse (so the simulation one request reaches holds it), stored
- * with source "optimizer", answered 303 to /api/v1/simulations/{id}. */
+ * with source "optimizer", answered 303 to /api/v1/simulations/{id} --
+ * or, with report.html's ?test=ID[&channel=SEL][&cfc=N], to its report
+ * rated against that stored test. */
 void jobs_point(const struct api_req *rq, struct api_resp *rs)
 {
 	struct db_job j;
 	struct point_find f = {.want = -1, .pt = NULL};
+	struct simpool_rating rt;
 	struct scenario sc;
 	struct err e;
 	json_t *res = NULL, *scj = NULL;
 	char *end;
 
-	if (!load(rq, rs, &j, 1))
+	if (sims_report_query(rq, rs, &rt) < 0 || !load(rq, rs, &j, 1))
 		return;
 	scenario_init(&sc);
 	f.want = strtol(rq->params[1], &end, 10);
@@ -317,7 +368,7 @@ void jobs_point(const struct api_req *rq, struct api_resp *rs)
 	}
 	res = json_loads(j.result, JSON_DECODE_ANY, NULL);
 	if (*rq->params[1] && !*end && f.want >= 0)
-		walk_points(res, find_point, &f);
+		walk_points(j.kind, res, find_point, &f);
 	if (!f.pt) {
 		api_problem(rs, ERR_NOT_FOUND, "k", "job '%.12s' has no result point '%.20s' "
 			    "(the points' \"href\" name them)", j.id, rq->params[1]);
@@ -330,7 +381,10 @@ void jobs_point(const struct api_req *rq, struct api_resp *rs)
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	sims_see_scenario(rq, rs, &sc, "optimizer");
+	if (rt.test)
+		sims_see_rated(rq, rs, &sc, "optimizer", &rt);
+	else
+		sims_see_scenario(rq, rs, &sc, "optimizer");
 out:
 	scenario_release(&sc);
 	json_decref(scj);

@@ -59,9 +59,12 @@ static void pool_problem(struct api_resp *rs, const struct err *e)
 }
 
 /* The answer to a POST that simulated. */
-static void post_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
+static void post_answer(struct api_resp *rs, const char *id, const char *then,
+			struct simpool_out *out)
 {
 	size_t n;
+
+	(void)then;
 	if (out->e.status) {
 		pool_problem(rs, &out->e);
 		return;
@@ -77,17 +80,18 @@ static void post_answer(struct api_resp *rs, const char *id, struct simpool_out 
 }
 
 /* The answer to a request that wants the stored result's address: 303
- * See Other to it (a client following it GETs the result). */
-static void see_other_answer(struct api_resp *rs, const char *id,
+ * See Other to it (a client following it GETs the result), or with then
+ * (not "") to that route of it ("/report.html?test=..."). */
+static void see_other_answer(struct api_resp *rs, const char *id, const char *then,
 			     struct simpool_out *out)
 {
-	char href[120];
+	char href[sizeof rs->location];
 
 	if (out->e.status) {
 		pool_problem(rs, &out->e);
 		return;
 	}
-	snprintf(href, sizeof href, "/api/v1/simulations/%s", id);
+	snprintf(href, sizeof href, "/api/v1/simulations/%s%s", id, then ? then : "");
 	api_json(rs, HTTP_SEE_OTHER, json_pack("{s:s, s:s}", "id", id, "href", href));
 	snprintf(rs->location, sizeof rs->location, "%s", href);
 	rs->cache_control = "no-cache";
@@ -95,12 +99,14 @@ static void see_other_answer(struct api_resp *rs, const char *id,
 }
 
 /* How a request answers once the pool has run its scenario. */
-typedef void pool_answer(struct api_resp *rs, const char *id, struct simpool_out *out);
+typedef void pool_answer(struct api_resp *rs, const char *id, const char *then,
+			 struct simpool_out *out);
 
 struct pending {
 	struct simpool_task *t;
 	char id[65];
 	pool_answer *answer;
+	char then[sizeof ((struct api_resp *)0)->location]; /* see_other_answer's */
 };
 
 /* A parked request's answer, on its network thread (api_resp.finish). */
@@ -109,7 +115,7 @@ static void pending_finish(void *p, struct api_resp *rs)
 	struct pending *pp = p;
 	struct simpool_out out;
 	simpool_task_result(pp->t, &out);
-	pp->answer(rs, pp->id, &out);
+	pp->answer(rs, pp->id, pp->then, &out);
 	free(out.text);
 	simpool_task_free(pp->t);
 	free(pp);
@@ -120,7 +126,7 @@ static void pending_finish(void *p, struct api_resp *rs)
  * outcome is in *out, -1 with rs filled. */
 static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, int what, const char *source,
-		       const struct simpool_rating *rt, const char *id,
+		       const struct simpool_rating *rt, const char *id, const char *then,
 		       pool_answer *answer, struct simpool_out *out)
 {
 	struct err e;
@@ -128,6 +134,7 @@ static int run_on_pool(const struct api_req *rq, struct api_resp *rs,
 	if (rq->wake) {
 		struct pending *pp = xcalloc(1, sizeof *pp);
 		snprintf(pp->id, sizeof pp->id, "%s", id);
+		snprintf(pp->then, sizeof pp->then, "%s", then ? then : "");
 		pp->answer = answer;
 		pp->t = rt ? simpool_submit_rated(api_daemon.pool, sc, rt, id, rq->wake,
 						  rq->wake_ud, &e)
@@ -157,9 +164,10 @@ static const char *const sim_sources[] = {"api", "web", "cli", "optimizer", NULL
 
 /* The stored result of sc, or sc run on the pool and stored with source
  * (a static string): answered as POST does (200 with the result), or
- * with see_other as a 303 to it. */
+ * with see_other as a 303 to it (to its route then, when not NULL). */
 static void sims_answer(const struct api_req *rq, struct api_resp *rs,
-			const struct scenario *sc, const char *source, int see_other)
+			const struct scenario *sc, const char *source, int see_other,
+			const char *then)
 {
 	struct err e;
 	struct db_sim row;
@@ -179,7 +187,7 @@ static void sims_answer(const struct api_req *rq, struct api_resp *rs,
 	if (found && see_other) {
 		db_sim_release(&row);
 		out.shared = 1;
-		see_other_answer(rs, id, &out);
+		see_other_answer(rs, id, then, &out);
 	} else if (found) {
 		char *s = with_cached(row.result, row.result_len, 1, &n);
 		db_sim_release(&row);
@@ -188,9 +196,9 @@ static void sims_answer(const struct api_req *rq, struct api_resp *rs,
 		set_result_headers(rs, id);
 	} else {
 		pool_answer *answer = see_other ? see_other_answer : post_answer;
-		if (run_on_pool(rq, rs, sc, SIMPOOL_RESULT, source, NULL, id, answer, &out) == 0 &&
-		    !rs->pending)
-			answer(rs, id, &out);
+		if (run_on_pool(rq, rs, sc, SIMPOOL_RESULT, source, NULL, id, then, answer,
+				&out) == 0 && !rs->pending)
+			answer(rs, id, then, &out);
 	}
 	free(out.text);
 }
@@ -198,7 +206,25 @@ static void sims_answer(const struct api_req *rq, struct api_resp *rs,
 void sims_see_scenario(const struct api_req *rq, struct api_resp *rs,
 		       const struct scenario *sc, const char *source)
 {
-	sims_answer(rq, rs, sc, source, 1);
+	sims_answer(rq, rs, sc, source, 1, NULL);
+}
+
+void sims_see_rated(const struct api_req *rq, struct api_resp *rs,
+		    const struct scenario *sc, const char *source,
+		    const struct simpool_rating *rt)
+{
+	char then[sizeof rs->location], ch[sizeof rs->location / 2];
+	int n = snprintf(then, sizeof then, "/report.html?test=%s&cfc=%d", rt->test, rt->cfc);
+
+	if (rt->channel && (api_url_escape(rt->channel, ch, sizeof ch) ||
+			    n + 9 + strlen(ch) + 84 >= sizeof then)) {
+		api_problem(rs, ERR_BAD_INPUT, "channel", "'channel' must be a selector of at "
+			    "most %zu characters", sizeof ch / 3 - 1);
+		return;
+	}
+	if (rt->channel)
+		snprintf(then + n, sizeof then - (size_t)n, "&channel=%s", ch);
+	sims_answer(rq, rs, sc, source, 1, then);
 }
 
 void sims_post(const struct api_req *rq, struct api_resp *rs)
@@ -230,7 +256,7 @@ void sims_post(const struct api_req *rq, struct api_resp *rs)
 		api_problem_err(rs, &e);
 		goto out;
 	}
-	sims_answer(rq, rs, &sc, source, 0);
+	sims_answer(rq, rs, &sc, source, 0, NULL);
 out:
 	json_decref(body);
 	scenario_release(&sc);
@@ -275,10 +301,12 @@ void sims_get(const struct api_req *rq, struct api_resp *rs)
 	rs->cache = 1;
 }
 
-static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
+static void pulse_answer(struct api_resp *rs, const char *id, const char *then,
+			 struct simpool_out *out)
 {
 	struct err e;
 	struct db *d;
+	(void)then;
 	err_clear(&e);
 	rs->etag[0] = 0;
 	if (out->e.status) {
@@ -301,8 +329,10 @@ static void pulse_answer(struct api_resp *rs, const char *id, struct simpool_out
 }
 
 /* The report page the pool drew from its run of the stored scenario. */
-static void report_answer(struct api_resp *rs, const char *id, struct simpool_out *out)
+static void report_answer(struct api_resp *rs, const char *id, const char *then,
+			  struct simpool_out *out)
 {
+	(void)then;
 	rs->etag[0] = 0;
 	rs->cache = 0;
 	if (out->e.status) {
@@ -387,9 +417,9 @@ static void sims_over_pulse(const struct api_req *rq, struct api_resp *rs,
 		goto out;
 	}
 	rs->etag[0] = 0;        /* the answer sets it once it has a page */
-	if (run_on_pool(rq, rs, &sc, how->what, NULL, rt, key, how->pulsed, &out) == 0 &&
+	if (run_on_pool(rq, rs, &sc, how->what, NULL, rt, key, NULL, how->pulsed, &out) == 0 &&
 	    !rs->pending)
-		how->pulsed(rs, key, &out);
+		how->pulsed(rs, key, NULL, &out);
 out:
 	free(out.text);
 	json_decref(j);
@@ -431,11 +461,10 @@ static void rated_key(const char *id, const struct simpool_rating *rt, char hex[
 		snprintf(hex + 2 * i, 3, "%02x", dg[i]);
 }
 
-/* ?test=ID[&channel=SEL][&cfc=N] into rt (rt->test NULL: a plain
- * report): a stored test's id (404 naming "test" when none is stored),
- * a valid selector, a J211 class.  0, or -1 with rs filled. */
-static int report_query(const struct api_req *rq, struct api_resp *rs,
-			struct simpool_rating *rt)
+/* ?test=ID[&channel=SEL][&cfc=N] into rt (api.h; rt->test NULL: a
+ * plain report). */
+int sims_report_query(const struct api_req *rq, struct api_resp *rs,
+		      struct simpool_rating *rt)
 {
 	static const char *const allowed[] = {"test", "channel", "cfc", NULL};
 	struct db_test row;
@@ -480,7 +509,7 @@ void sims_report(const struct api_req *rq, struct api_resp *rs)
 	struct simpool_rating rt;
 	char key[65];
 
-	if (report_query(rq, rs, &rt) < 0)
+	if (sims_report_query(rq, rs, &rt) < 0)
 		return;
 	if (!rt.test) {
 		sims_over_pulse(rq, rs, &how, NULL, rq->params[0]);

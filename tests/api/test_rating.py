@@ -169,12 +169,67 @@ def test_bad(d, tmp, tid, sid, truth_id):
     check(is_problem(st, h, j, 404, "id"), "a rated page of an unknown run -> 404 id")
 
 
+def test_calibration(d, tmp, tid, sid, truth_id):
+    """A calibration to the stored test (bl from k_L 90000 to the k_L
+    130000 run it was exported from): each case names its fitted run's
+    route, each target read off the test the route of that run's report
+    rated against the test; following it (303) gives a page whose scores
+    are `crashpulse correlate` of the test and `crashpulse run` of the
+    case's "scenario"."""
+    ch = "10VEHC000000ACX?"
+    prob = {"model": "bl", "speed_kmh": 50, "end_time_s": 0.2,
+            "variables": {"k_L": {"min": 50000, "max": 200000, "start": 90000}},
+            "cases": [{"speed_kmh": 50, "targets": [
+                {"quantity": "pulse", "test": tid},
+                {"quantity": "pulse", "test": tid, "channel": ch, "cfc": 180, "weight": 0.5}]}],
+            "max_evaluations": 60}
+    st, j = daemon.run_job(d, "/api/v1/calibrations", prob)
+    check(j and j.get("status") == "done", "the calibration runs (%s %s)" % (st, j and j.get("status")))
+    case = j["result"]["cases"][0]
+    base = "/api/v1/jobs/%s/points/0" % j["id"]
+    check(case.get("href") == base and "scenario" in case,
+          "the case names its fitted run (%s)" % case.get("href"))
+    want = ["%s?test=%s&cfc=60" % (base, tid), "%s?test=%s&cfc=180&channel=10VEHC000000ACX%%3F" % (base, tid)]
+    got = [r.get("href") for r in case["residuals"]]
+    check(got == want, "each target on the test names the rated report's route (%s)" % got)
+    open(os.path.join(tmp, "fit.json"), "wb").write(cli("run", "-", stdin=json.dumps(case["scenario"]).encode()))
+    for href, args in zip(want, (["--cfc", "60"], ["--channel", ch, "--cfc", "180"])):
+        st, h, body = d.req("GET", href)
+        loc = h.get("location", "")
+        m = re.match(r"/api/v1/simulations/([0-9a-f]{64})(/report\.html\?test=.*)$", loc)
+        check(st == 303 and m and m.group(2) == href[len(base):].replace(
+            "?test=", "/report.html?test=", 1),
+              "%s: 303 to the rated report (%s %s)" % (href, st, loc))
+        if not m:
+            continue
+        st, h, page = get(d, m.group(1), m.group(2)[len("/report.html"):])
+        c = json.loads(cli("correlate", os.path.join(tmp, "T"), os.path.join(tmp, "fit.json"), *args))
+        s = scores(page)
+        check(st == 200 and s is not None and all(s[k] == c[k] for k in SCORES) and
+              s["grade"] == c["grade"],
+              "%s: the page's scores are correlate's of the case's scenario: %s vs %s" % (href, s, c))
+        r = case["residuals"][want.index(href)]["iso18571"]
+        print("calib-report: %s overall %.9f (the fit's own rating %.9f)" %
+              (args, s and s["overall"] or float("nan"), r["overall"]))
+    for q, status, field, what in (
+            ("?test=" + "0" * 64, 404, "test", "an unknown test"),
+            ("?test=%s&cfc=61" % tid, 400, "cfc", "a CFC J211 has not"),
+            ("?test=%s&channel=10VEHC" % tid, 400, "channel", "a short selector"),
+            ("?cfc=60", 400, "test", "a CFC without a test"),
+            ("?tset=%s" % tid, 400, "tset", "an unknown parameter")):
+        st, h, e = d.json("GET", base + q)
+        check(is_problem(st, h, e, status, field),
+              "points/0%s: %s -> %d naming %s (%s %s)" % (q, what, status, field, st, e))
+    st, h, e = d.json("GET", "/api/v1/jobs/%s/points/1?test=%s" % (j["id"], tid))
+    check(is_problem(st, h, e, 404, "k"), "a case the calibration has not -> 404 k (%s)" % st)
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="crashpulse-rating-") as tmp:
         d = Daemon(os.path.join(tmp, "r.db"), "--quiet", test_jobs=False)
         try:
             ids = setup(d, tmp)
-            for t in (test_equals_cli, test_cache, test_bad):
+            for t in (test_equals_cli, test_cache, test_bad, test_calibration):
                 try:
                     t(d, tmp, *ids)
                 except Exception as e:
