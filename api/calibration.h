@@ -26,9 +26,11 @@
  *       after crs2, 1 + restarts BOBYQA runs of "polish_evaluations" each
  *       (default 0; after a local method one last BOBYQA run).
  * Result: the fitted variables, the objective (sum of squared residuals),
- * every residual of every case, evaluations, wall time, and for the kamal
- * models the fitted vehicle file ("vehicle", member scale factors folded
- * into the curves).
+ * every residual of every case, each case's fitted run ("metrics",
+ * "valid", and "scenario": the canonical scenario `crashpulse run` takes
+ * to run it again, a kamal vehicle with the fitted rows), evaluations,
+ * wall time, and for the kamal models the fitted vehicle file
+ * ("vehicle", member scale factors folded into the curves).
  */
 #ifndef CRASHPULSE_CALIBRATION_H
 #define CRASHPULSE_CALIBRATION_H

@@ -12,7 +12,11 @@
  * result), its "best", then its "front" in order -- and GET
  * /api/v1/jobs/{id}/points/{k} re-simulates point k (with its pulse)
  * through the simulation pool and answers 303 See Other to the stored
- * simulation.  A served job names each such point's route in its "href".
+ * simulation (with ?test=ID[&channel][&cfc]: to its report rated against
+ * that stored test).  A calibration's points are its cases' fitted runs,
+ * k the case's index.  A served job names each such point's route in its
+ * "href", and a calibration target read off a stored test the rated
+ * route beside its residual.
  */
 #include <limits.h>
 #include <math.h>
