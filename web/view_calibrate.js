@@ -171,7 +171,7 @@ export function mount(root) {
 		const rated = (((result.cases || [])[0] || {}).residuals || [])[ti] || {};
 		iso.replaceChildren(ratingCards(rated.iso18571));
 		iso.dataset.objective = rated.objective || 'rms';
-		const sc = { model: m.id, speed_kmh: c.speed_kmh ?? problem.speed_kmh, pulse: true, params: {}, design: {} };
+		const sc = ((result.cases || [])[0] || {}).scenario ? { ...result.cases[0].scenario, pulse: true } : { model: m.id, speed_kmh: c.speed_kmh ?? problem.speed_kmh, pulse: true, params: {}, design: {} };
 		if (problem.vehicle_mass_kg != null) sc.vehicle_mass_kg = problem.vehicle_mass_kg;
 		for (const [n, v] of Object.entries(result.variables)) {
 			if (m.design.some(f => f.name === n)) sc.design[n] = v; else sc.params[n] = v;

@@ -2169,6 +2169,38 @@ try {
 		assert(!plain.includes('id="correlation"'), 'the plain page has a rating');
 	});
 
+	// ---- room calrep ----
+	// SPEC 13: a calibration case carries its fitted run's scenario; the
+	// Calibrate view simulates that scenario (not one rebuilt from the
+	// variables, which loses end_time_s and the case's "set" fields), so
+	// its report link is the fitted run's own, the run /points/0 stores
+	await test('calibrate: the report link is the fitted run of the case\'s scenario (end_time_s, set kept)', async () => {
+		if (!calTest) throw new Skip('no test uploaded');
+		const prob = { model: 'bl', speed_kmh: 50, end_time_s: 0.25,
+			variables: { k_L: { min: 50000, max: 200000, start: 100000 } },
+			cases: [{ speed_kmh: 50, set: { c_o: 3000 }, targets: [{ quantity: 'pulse', test: calTest.id }] }], max_evaluations: 40 };
+		const sub = await api('POST', '/api/v1/calibrations', prob);
+		assert(sub.status === 200 || sub.status === 202, `POST ${sub.status}`);
+		let job;
+		for (let i = 0; i < 600; i++) {
+			job = (await api('GET', `/api/v1/jobs/${sub.body.id}`)).body;
+			if (job.status !== 'queued' && job.status !== 'running') break;
+			await page.waitForTimeout(100);
+		}
+		assert(job.status === 'done', `job ${job.status}`);
+		const cs = job.result.cases[0];
+		assert(cs.scenario && cs.scenario.end_time_s === 0.25 && cs.scenario.params.c_o === 3000, 'no fitted scenario');
+		const own = await fetch(new URL(cs.href, base), { redirect: 'manual' });
+		const sid = (own.headers.get('location') || '').split('/').pop();
+		assert(own.status === 303 && /^[0-9a-f]{64}$/.test(sid), `points/0: ${own.status} ${own.headers.get('location')}`);
+		await go(`/#/calibrate?job=${job.id}`);
+		await page.waitForSelector('#cal-report', { timeout: 60000 });
+		const href = await page.getAttribute('#cal-report', 'href');
+		assert(href.startsWith(`/api/v1/simulations/${sid}/report.html?`), `link ${href}, the fitted run is ${sid}`);
+		const rated = await fetch(new URL(cs.residuals[0].href, base), { redirect: 'manual' });
+		assert(rated.status === 303 && rated.headers.get('location') === href, `the target's href goes to ${rated.headers.get('location')}, the view's link is ${href}`);
+	});
+
 	await test('no "SPEC n" references anywhere in the views', async () => {
 		for (const v of ['run?model=eidv&speed_kmh=56', 'results', 'optimise', 'speeds', 'tests']) {
 			await go(`/#/${v}`);
