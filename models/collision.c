@@ -17,6 +17,26 @@
 #include <string.h>
 #include "collision.h"
 
+/* The massless interface's solve: the balance F_subject = F_partner
+ * holds to IFACE_BALANCE_REL of the forces (+ IFACE_BALANCE_ABS_N);
+ * the secant's first probe IFACE_PROBE_REL of the velocity (m/s, + 1);
+ * the slope deciding the mode over IFACE_SLOPE_STEP (m/s, relative,
+ * + 1); the interface's acceleration over IFACE_RATE_STEP_S. */
+#define IFACE_BALANCE_REL 1e-14
+#define IFACE_BALANCE_ABS_N 1e-9
+#define IFACE_PROBE_REL 1e-7
+#define IFACE_SLOPE_STEP 1e-4
+#define IFACE_RATE_STEP_S 1e-8
+#define IFACE_MAX_ITER 60
+#define IFACE_DZ_CAP 0.1 /* m/s */
+/* a switch that lowers the balance's slope by more than this share: a
+ * damped member left contact */
+#define IFACE_SLOPE_DROP 1e-6
+/* the interface is massless while the fronts' damping (the balance's
+ * slope) is above this, N s/m: below, the plate is not stiff */
+#define IFACE_DAMPING_MIN 2e4
+#define IFACE_DAMPING_LEAVE 1e4 /* the plate again below this (a root) */
+
 /* ---- face presets (docs/load_cases.md gives the sources) ---- */
 
 const char *const collision_face_presets[] = {"odb", "mpdb", NULL};
@@ -147,6 +167,7 @@ struct coll_eval {
 	double xb, vb;          /* trolley body (or the wall: 0, 0) */
 	struct face_eval face;
 	double a_iface, a_body;
+	double gz;              /* massless interface: the balance's slope */
 };
 
 static const struct collision *coll_of(const struct model_inst *mi)
@@ -186,18 +207,19 @@ static void iface_state(const struct collision *c, const double *Y, double *z,
 	}
 }
 
-/* Every side's rhs (with powers when pd != NULL), the face and the
- * interface accelerations. */
-static int coll_eval(const struct collision *c, const struct model_mode *md,
-		     double t, const double *Y, struct coll_eval *ev,
-		     double *pd, double *pv)
+/* Every side's rhs (with powers when pd != NULL) with the interface at
+ * (z, zd): the local states and each side's force on the interface. */
+static int coll_sides(const struct collision *c, const struct model_mode *md,
+		      double t, const double *Y, double z, double zd,
+		      struct coll_eval *ev, double *pd, double *pv)
 {
-	iface_state(c, Y, &ev->z, &ev->zd, &ev->xb, &ev->vb);
+	ev->z = z;
+	ev->zd = zd;
 	for (int k = 0; k < c->n_sides; k++) {
 		const struct model_inst *si = c->side[k];
 		const struct model *m = si->m;
 		int rc;
-		side_local(c, k, Y, md, ev->z, ev->zd, ev->ys[k], &ev->md[k]);
+		side_local(c, k, Y, md, z, zd, ev->ys[k], &ev->md[k]);
 		if (pd && m->rhs_power) {
 			rc = m->rhs_power(si, &ev->md[k], t, ev->ys[k], ev->yd[k],
 					  pd + c->elem0[k], pv + c->elem0[k]);
@@ -217,6 +239,159 @@ static int coll_eval(const struct collision *c, const struct model_mode *md,
 			F -= si->mass[i] * ev->yd[k][2 * i + 1];
 		ev->F[k] = F;
 	}
+	return 0;
+}
+
+/* ---- the massless interface (vehicle partner, collision.h) ---- */
+
+/* The balance residual F_subject - F_partner at interface velocity zd,
+ * the sides evaluated into ev; nonincreasing in zd (each front's force
+ * is monotone in its closing rate). */
+static int balance_at(const struct collision *c, const struct model_mode *md,
+		      double t, const double *Y, double z, double zd,
+		      struct coll_eval *ev, double *g)
+{
+	int rc = coll_sides(c, md, t, Y, z, zd, ev, NULL, NULL);
+	*g = ev->F[0] - ev->F[1];
+	return rc;
+}
+
+static int balance_done(const struct coll_eval *ev, double g)
+{
+	return fabs(g) <= IFACE_BALANCE_REL * (fabs(ev->F[0]) + fabs(ev->F[1])) +
+			  IFACE_BALANCE_ABS_N;
+}
+
+/* The interface velocity at which both fronts' forces balance, from the
+ * guess v0 (the state's, which follows it): secant steps kept inside
+ * the bracket [lo, hi] (g(lo) > 0 > g(hi)), bisection where a step
+ * leaves it, the bracket widened by doubling until it holds the root.
+ * ev holds the sides at the answer, *gz the slope dg/dzd (< 0). */
+static int iface_solve(const struct collision *c, const struct model_mode *md,
+		       double t, const double *Y, double z, double v0,
+		       struct coll_eval *ev, double *gz)
+{
+	double x0 = v0, g0, x1, g1, lo = -INFINITY, hi = INFINITY;
+	double step = IFACE_PROBE_REL * (1 + fabs(v0));
+	int rc = balance_at(c, md, t, Y, z, x0, ev, &g0);
+
+	*gz = 0;
+	if (rc || g0 == 0)
+		return rc;
+	x1 = x0 + (g0 > 0 ? step : -step);
+	for (int it = 0; it < IFACE_MAX_ITER; it++) {
+		if ((rc = balance_at(c, md, t, Y, z, x1, ev, &g1)))
+			return rc;
+		if (g1 != g0)
+			*gz = (g1 - g0) / (x1 - x0);
+		if (g1 == 0 || balance_done(ev, g1))
+			return 0;
+		if (g1 > 0)
+			lo = x1;
+		else
+			hi = x1;
+		double xn = g1 != g0 ? x1 - g1 * (x1 - x0) / (g1 - g0) : NAN;
+		if (isfinite(lo) && isfinite(hi)) {
+			if (!(xn > lo && xn < hi))
+				xn = 0.5 * (lo + hi);
+			if (hi - lo <= 1e-15 * (1 + fabs(xn)))
+				return 0;
+		} else if (!isfinite(xn) || (g1 > 0 ? xn <= x1 : xn >= x1)) {
+			xn = x1 + 2 * (x1 - x0); /* widen toward the root */
+		}
+		x0 = x1;
+		g0 = g1;
+		x1 = xn;
+	}
+	return 0;
+}
+
+/* The slope dg/dzd of the balance at the state (interface velocity zd)
+ * under the modes md, over a finite step: what decides whether the
+ * interface is massless (the fronts damped) until the next switch. */
+static double balance_slope(const struct collision *c,
+			    const struct model_mode *md, double t,
+			    const double *Y, double z, double zd)
+{
+	struct coll_eval ev;
+	double ga, gb, dz = IFACE_SLOPE_STEP * (1 + fabs(zd));
+
+	if (balance_at(c, md, t, Y, z, zd, &ev, &ga) ||
+	    balance_at(c, md, t, Y, z, zd + dz, &ev, &gb))
+		return 0;
+	return (gb - ga) / dz;
+}
+
+/* The interface's acceleration on the balance (implicit function):
+ * zd' = -(dg/dY . Y') / (dg/dzd), the first term over a finite step
+ * along the flow Yd at the interface velocity held. */
+static double iface_rate(const struct collision *c, const struct model_mode *md,
+			 double t, const double *Y, const double *Yd, double zd,
+			 double g, double gz)
+{
+	double Yp[MODEL_MAX_STATE], gp, h = IFACE_RATE_STEP_S;
+	struct coll_eval ev;
+	int n = c->comp.n_state;
+
+	for (int i = 0; i < n; i++)
+		Yp[i] = Y[i] + h * Yd[i];
+	if (balance_at(c, md, t + h, Yp, Yp[2 * c->m_iface], zd, &ev, &gp) || gz >= 0)
+		return 0;
+	return -(gp - g) / (h * gz);
+}
+
+static int coll_deriv(const struct collision *c, const struct coll_eval *ev,
+		      const double *Y, double *Yd, int n_state);
+
+/* The plate on its slow manifold (a vehicle partner, collision.h): its
+ * velocity zd* where the fronts' forces balance, its acceleration a
+ * along it (iface_rate), then the velocity at which the forces' excess
+ * is the plate's inertia, F_subject - F_partner = m a (one Newton step
+ * from zd*, dg/dzd = gz): the plate's fast mode (rate gz / m) is gone,
+ * its momentum and energy stay in the accounts.  The sides are
+ * evaluated into ev at that velocity (with powers when pd != NULL). */
+static int iface_slow(const struct collision *c, const struct model_mode *md,
+		      double t, const double *Y, struct coll_eval *ev,
+		      double *pd, double *pv)
+{
+	double Yd[MODEL_MAX_STATE], z = ev->z;
+	int rc = iface_solve(c, md, t, Y, z, ev->zd, ev, &ev->gz);
+
+	if (rc)
+		return rc;
+	ev->a_iface = ev->a_body = 0;
+	if ((rc = coll_deriv(c, ev, Y, Yd, c->comp.n_state)))
+		return rc;
+	double zs = ev->zd, g = ev->F[0] - ev->F[1];
+	if (!(ev->gz < 0))
+		ev->gz = balance_slope(c, md, t, Y, z, zs);
+	double a = iface_rate(c, md, t, Y, Yd, zs, g, ev->gz);
+	double dz = ev->gz < 0 ? c->iface_kg * a / ev->gz : 0;
+	/* BDF's iterates lie off the stiff parts' manifolds, where the rate
+	 * (and so dz) is wild: a smooth cap keeps the correction to its
+	 * physical size (mm/s) there and leaves it unchanged on the way */
+	dz /= 1 + fabs(dz) / IFACE_DZ_CAP;
+	return coll_sides(c, md, t, Y, z, zs + dz, ev, pd, pv);
+}
+
+/* Every side's rhs (with powers when pd != NULL), the face and the
+ * interface accelerations; a massless interface's velocity solved from
+ * the balance first. */
+static int coll_eval(const struct collision *c, const struct model_mode *md,
+		     double t, const double *Y, struct coll_eval *ev,
+		     double *pd, double *pv)
+{
+	int rc;
+
+	iface_state(c, Y, &ev->z, &ev->zd, &ev->xb, &ev->vb);
+	ev->gz = -1;
+	if (md->s[COLLISION_MODE_IFACE]) {
+		rc = iface_slow(c, md, t, Y, ev, pd, pv);
+	} else {
+		rc = coll_sides(c, md, t, Y, ev->z, ev->zd, ev, pd, pv);
+	}
+	if (rc)
+		return rc;
 	double f_other = c->n_sides > 1 ? ev->F[1] : 0;
 	memset(&ev->face, 0, sizeof(ev->face));
 	if (c->e_face >= 0) {
@@ -234,6 +409,20 @@ static int coll_eval(const struct collision *c, const struct model_mode *md,
 	return 0;
 }
 
+/* The interface's state at Y: a massless interface's velocity solved
+ * from the balance (the state's v the guess). */
+static void iface_now(const struct collision *c, const struct model_mode *md,
+		      double t, const double *Y, double *z, double *zd,
+		      double *xb, double *vb)
+{
+	iface_state(c, Y, z, zd, xb, vb);
+	if (md->s[COLLISION_MODE_IFACE]) {
+		struct coll_eval ev;
+		if (coll_eval(c, md, t, Y, &ev, NULL, NULL) == 0)
+			*zd = ev.zd;
+	}
+}
+
 static int coll_deriv(const struct collision *c, const struct coll_eval *ev,
 		      const double *Y, double *Yd, int n_state)
 {
@@ -248,7 +437,7 @@ static int coll_deriv(const struct collision *c, const struct coll_eval *ev,
 			Yd[c->x0[k] + j] = ev->yd[k][2 * nm + j];
 	}
 	if (c->m_iface >= 0) {
-		Yd[2 * c->m_iface] = Y[2 * c->m_iface + 1];
+		Yd[2 * c->m_iface] = ev->zd;
 		Yd[2 * c->m_iface + 1] = ev->a_iface;
 	}
 	if (c->m_body >= 0) {
@@ -303,20 +492,116 @@ static void face_roots(const struct collision *c, const struct model_mode *md,
 	}
 }
 
-static void coll_roots(const struct model_inst *mi, const struct model_mode *md,
-		       double t, const double *y, double *g)
+static void roots_at(const struct collision *c, const struct model_mode *md,
+		     double t, const double *y, double *g)
 {
-	const struct collision *c = coll_of(mi);
 	double z, zd, xb, vb, ys[MODEL_MAX_STATE];
 	struct model_mode lm;
 
-	iface_state(c, y, &z, &zd, &xb, &vb);
+	iface_now(c, md, t, y, &z, &zd, &xb, &vb);
 	for (int k = 0; k < c->n_sides; k++) {
 		side_local(c, k, y, md, z, zd, ys, &lm);
 		c->side[k]->m->roots(c->side[k], &lm, t, ys, g + c->root0[k]);
 	}
 	if (c->r_face >= 0)
 		face_roots(c, md, z - xb, zd - vb, g + c->r_face);
+	/* a massless interface while the fronts' damping holds: it falls
+	 * through 0 where the balance degenerates (a damper whose rate
+	 * passes 0), and the plate takes over */
+	if (c->r_iface >= 0)
+		g[c->r_iface] = md->s[COLLISION_MODE_IFACE]
+				? -balance_slope(c, md, t, y, z, zd) - IFACE_DAMPING_LEAVE
+				: 1;
+}
+
+static void coll_roots(const struct model_inst *mi, const struct model_mode *md,
+		       double t, const double *y, double *g)
+{
+	roots_at(coll_of(mi), md, t, y, g);
+}
+
+/* After a switch (and at the start): the interface is massless while the
+ * balance has a slope (a damped front in contact), at the balance's
+ * velocity; otherwise the plate moves on from the velocity zd it had. */
+/* Onto the slow manifold at a switch: the plate's velocity jumps to the
+ * balance's; the momentum it takes, J = m (zd_new - zd), comes from the
+ * masses whose forces move with the interface's velocity (what the fast
+ * transient would do), each in proportion to that dependence. */
+static void iface_jump(const struct collision *c, const struct model_mode *md,
+		       double t, double *y)
+{
+	struct coll_eval ea, eb;
+	int iv = 2 * c->m_iface + 1;
+
+	if (coll_eval(c, md, t, y, &ea, NULL, NULL))
+		return;
+	double zn = ea.zd, J = c->iface_kg * (zn - y[iv]);
+	double dz = IFACE_SLOPE_STEP * (1 + fabs(zn)), S[2][MODEL_MAX_MASSES], St = 0;
+	if (coll_sides(c, md, t, y, ea.z, zn, &ea, NULL, NULL) ||
+	    coll_sides(c, md, t, y, ea.z, zn + dz, &eb, NULL, NULL))
+		return;
+	for (int k = 0; k < c->n_sides; k++)
+		for (int i = 0; i < c->nm[k]; i++) {
+			double sg = k == 0 ? 1 : -1, m = c->side[k]->mass[i];
+			S[k][i] = sg * m * (eb.yd[k][2 * i + 1] - ea.yd[k][2 * i + 1]);
+			St += S[k][i];
+		}
+	y[iv] = zn;
+	if (!(fabs(St) > 0))
+		return;
+	for (int k = 0; k < c->n_sides; k++)
+		for (int i = 0; i < c->nm[k]; i++)
+			y[2 * (c->mass0[k] + i) + 1] -= J * S[k][i] / St /
+							c->side[k]->mass[i];
+}
+
+/* The interface made massless at a switch only where that contradicts
+ * no switch: a switching function that changes sign between the plate
+ * (at its velocity) and the slow manifold means a front whose balance
+ * needs it to pull (a damper meeting a front that already carries the
+ * load) - a complementarity the plate's inertia settles, so the plate
+ * stays until the next switch.  md's interface mode is 0 on entry. */
+static void iface_try(const struct collision *c, struct model_mode *md,
+		      double t, double *y)
+{
+	double ga[MODEL_MAX_ROOTS], gb[MODEL_MAX_ROOTS], yt[MODEL_MAX_STATE];
+	int n = c->comp.n_state, nr = c->comp.n_roots;
+
+	roots_at(c, md, t, y, ga);
+	memcpy(yt, y, sizeof(double) * (size_t)n);
+	md->s[COLLISION_MODE_IFACE] = 1;
+	iface_jump(c, md, t, yt);
+	roots_at(c, md, t, yt, gb);
+	/* at the start the plate already has the balance's velocity and the
+	 * fronts' switching functions are 0 to rounding */
+	for (int i = 0; i < nr && t > 0; i++)
+		if ((ga[i] > 0 && gb[i] < 0) || (ga[i] < 0 && gb[i] > 0) ||
+		    !isfinite(gb[i])) {
+			md->s[COLLISION_MODE_IFACE] = 0;
+			return;
+		}
+	memcpy(y, yt, sizeof(double) * (size_t)n);
+}
+
+static void iface_switch(const struct collision *c, const struct model_mode *old,
+			 struct model_mode *md, double t, double *y, double zd)
+{
+	if (!c->massless || md->s[COLLISION_MODE_IFACE + 1])
+		return;
+	double z = y[2 * c->m_iface];
+	double b = -balance_slope(c, md, t, y, z, zd);
+	/* a damped member left contact: which others let go with it (they
+	 * reach 0 together through the balance) is a complementarity the
+	 * plate's inertia settles - the plate from here on */
+	if (old && md->s[COLLISION_MODE_IFACE] &&
+	    b < -balance_slope(c, old, t, y, z, zd) * (1 - IFACE_SLOPE_DROP)) {
+		md->s[COLLISION_MODE_IFACE] = 0;
+		md->s[COLLISION_MODE_IFACE + 1] = 1;
+		return;
+	}
+	md->s[COLLISION_MODE_IFACE] = 0;
+	if (b > IFACE_DAMPING_MIN)
+		iface_try(c, md, t, y);
 }
 
 static void coll_on_root(const struct model_inst *mi, struct model_mode *md,
@@ -326,7 +611,8 @@ static void coll_on_root(const struct model_inst *mi, struct model_mode *md,
 	double z, zd, xb, vb, ys[MODEL_MAX_STATE];
 	struct model_mode lm;
 
-	iface_state(c, y, &z, &zd, &xb, &vb);
+	struct model_mode old = *md;
+	iface_now(c, md, t, y, &z, &zd, &xb, &vb);
 	for (int k = 0; k < c->n_sides; k++) {
 		int any = 0;
 		for (int i = 0; i < c->nr[k]; i++)
@@ -342,6 +628,7 @@ static void coll_on_root(const struct model_inst *mi, struct model_mode *md,
 		for (int j = 0; j < c->nx[k]; j++)
 			y[c->x0[k] + j] = ys[2 * c->nm[k] + j];
 	}
+	iface_switch(c, &old, md, t, y, zd);
 	if (c->r_face >= 0) {
 		const int *f = found + c->r_face;
 		int *mode = &md->s[COLLISION_MODE_FACE];
@@ -371,7 +658,7 @@ static void coll_outputs(const struct model_inst *mi,
 	struct coll_eval ev;
 
 	memset(o, 0, sizeof(*o));
-	iface_state(c, y, &ev.z, &ev.zd, &ev.xb, &ev.vb);
+	iface_now(c, md, t, y, &ev.z, &ev.zd, &ev.xb, &ev.vb);
 	for (int k = 0; k < c->n_sides; k++) {
 		const struct model_inst *si = c->side[k];
 		struct model_out so;
@@ -478,7 +765,7 @@ static double plate_velocity(const struct collision *c, const double *Y,
 
 static int coll_init(struct model_inst *mi, double *y, struct model_mode *md)
 {
-	const struct collision *c = coll_of(mi);
+	struct collision *c = (struct collision *)mi->data;
 
 	memset(md, 0, sizeof(*md));
 	for (int k = 0; k < c->n_sides; k++) {
@@ -513,6 +800,14 @@ static int coll_init(struct model_inst *mi, double *y, struct model_mode *md)
 					? plate_velocity(c, y, md)
 					: c->spec.type == COLLISION_MOVING_BARRIER ? vp : 0;
 	}
+	/* a vehicle partner: the interface massless (its velocity the
+	 * balance's) from the start if a front is damped there and no plate
+	 * mass was asked for; then it weighs nothing in the accounts */
+	c->massless = c->spec.type == COLLISION_VEHICLE &&
+		      !(c->spec.interface_mass_kg > 0) && c->n_init++ == 0;
+	md->s[COLLISION_MODE_IFACE] = 0;
+	if (c->massless)
+		iface_switch(c, NULL, md, 0, y, y[2 * c->m_iface + 1]);
 	if (c->m_body >= 0) {
 		mi->mass[c->m_body] = c->body_kg;
 		y[2 * c->m_body] = 0;
@@ -612,6 +907,7 @@ static void prepare_layout(struct collision *c, struct prep_sizes *z)
 		 * energy) so its deformation reaches the trace */
 		c->e_pdef = z->nel++;
 		c->m_iface = z->nmass++;
+		c->r_iface = z->nroot++;
 		c->iface_kg = spec->interface_mass_kg > 0 ? spec->interface_mass_kg
 				: COLLISION_INTERFACE_KG;
 	} else if (spec->type == COLLISION_MOVING_BARRIER && !has_face) {
@@ -749,6 +1045,7 @@ int collision_prepare(struct collision *c, const struct collision_spec *spec,
 	c->side[0] = subject;
 	c->n_sides = 1;
 	c->m_iface = c->m_body = c->e_face = c->r_face = c->e_pdef = -1;
+	c->r_iface = -1;
 	if (prepare_check(spec, partner, e))
 		return -1;
 	if (spec->type == COLLISION_VEHICLE) {

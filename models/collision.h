@@ -78,7 +78,7 @@ enum collision_type {
 };
 
 enum { FACE_MAX_POINTS = 32, COLLISION_MODE_SIDE = 32,
-       COLLISION_MODE_FACE = 64 };
+       COLLISION_MODE_FACE = 64, COLLISION_MODE_IFACE = 66 };
 
 struct collision_face {
 	int n;                         /* points; 0: no face (rigid front) */
@@ -119,8 +119,11 @@ struct collision {
 	int mass0[2], x0[2], elem0[2], root0[2];
 	int m_iface, m_body;           /* composite masses, -1: none */
 	int e_face, r_face;            /* face elem / first root, -1: none */
+	int r_iface;                   /* the massless interface's root, -1: none */
 	int e_pdef;                    /* the partner's crush record, -1: none */
 	double iface_kg, body_kg;
+	int massless;                  /* the plate on its slow manifold (init) */
+	int n_init;                    /* inits since collision_prepare */
 	int face_n;                    /* points with the origin */
 	double face_d[FACE_MAX_POINTS + 1], face_f[FACE_MAX_POINTS + 1];
 	double face_sl[FACE_MAX_POINTS + 1];

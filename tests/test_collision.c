@@ -272,6 +272,8 @@ static void test_elastic_default(struct solver *s)
 				 * a plastic stop, 1.5 g) may reach
 				 * 2 TROLLEY_REL if it falls so */
 #define PLATE_REL 1e-3          /* halving the contact plate */
+#define SLOW_REL 1e-3           /* the plate on its slow manifold vs the
+				 * plate integrated (SPEC 12's 0.1 %) */
 #define FRONT_TOL_M 1e-6        /* fronts never pass through each other */
 
 static const char *const all_models[] = {"bl", "id", "iv", "ed", "eidv",
@@ -687,6 +689,96 @@ static void test_plate_mass(struct solver *sv)
 	crun_free(r);
 }
 
+/* The default vehicle-partner interface (the 0.1 kg plate on its slow
+ * manifold, collision.h) against the plate integrated in full
+ * (interface_mass_kg set: CVODE at rtol 1e-9): every metric of both
+ * sides and the collision figures within SLOW_REL, on every model as
+ * subject against a 2400 kg bl, as the 2400 kg partner of a bl, and
+ * head-on against itself at 56 vs 50 km/h, wherever the run used it (a
+ * run DP5 hands to CVODE BDF is the plate's, unchanged).  And it is what
+ * makes the damped fronts cheap: eidv against the 2400 kg bl stays with
+ * DP5 (the full plate is handed to CVODE BDF). */
+static void test_slow_interface(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct metrics a0, a1, b0, b1;
+	struct collision_summary sa, sb;
+	double worst = 0;
+	const char *which = "";
+	int pairs = 0, dp5 = 0;
+
+	for (int k = 0; all_models[k]; k++) {
+		struct side_cfg m = {all_models[k], 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
+		struct side_cfg m50 = m, m2400 = m;
+		struct side_cfg bl = {"bl", 56, 2400, NULL, 0, 0, NULL, NULL, 0, NULL};
+		struct side_cfg bl56 = {"bl", 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
+		m50.speed_kmh = 50;
+		m2400.mass_kg = 2400;
+		const struct { const struct side_cfg *a, *b; double vp; const char *what; } cs[] = {
+			{&m, &bl, 56, "vs bl 2400 kg"},
+			{&bl56, &m2400, 56, "as the 2400 kg partner of bl"},
+			{&m, &m50, 50, "vs itself at 50 km/h"},
+		};
+		for (int c = 0; c < 3; c++) {
+			struct collision_spec sp = {.type = COLLISION_VEHICLE,
+						    .partner_speed_kmh = cs[c].vp};
+			if (crun_go(sv, r, cs[c].a, cs[c].b, &sp, SOLVE_DOPRI5, 0))
+				continue;
+			/* a run DP5 found stiff is the plate's from the start
+			 * (collision.h): nothing new to compare */
+			int slow = r->c.massless;
+			const char *method = r->tr.method;
+			if (!slow) {
+				CHECK(strcmp(method, "dopri5") != 0 ||
+				      strcmp(all_models[k], "eidv") != 0 || c != 0,
+				      "eidv vs bl 2400 off the slow manifold");
+				continue;
+			}
+			side_metrics(r, 0, &a0);
+			side_metrics(r, 1, &a1);
+			collision_summarize(&r->c, &r->tr, &sa);
+			sp.interface_mass_kg = COLLISION_INTERFACE_KG;
+			if (crun_go(sv, r, cs[c].a, cs[c].b, &sp, SOLVE_CVODE, 1e-9))
+				continue;
+			CHECK(!r->c.massless, "an interface mass asked for: the plate");
+			side_metrics(r, 0, &b0);
+			side_metrics(r, 1, &b1);
+			collision_summarize(&r->c, &r->tr, &sb);
+			const char *w0 = "", *w1 = "";
+			double d0 = metrics_diff(&a0, &b0, &w0), d1 = metrics_diff(&a1, &b1, &w1);
+			double ds = 0;
+			for (int q = 0; q < 2; q++) {
+				ds = fmax(ds, fabs(sa.delta_v_kmh[q] - sb.delta_v_kmh[q]) /
+					      sb.delta_v_kmh[q]);
+				ds = fmax(ds, fabs(sa.energy_absorbed_j[q] - sb.energy_absorbed_j[q]) /
+					      sb.energy_absorbed_j[q]);
+			}
+			ds = fmax(ds, fabs(sa.restitution - sb.restitution) /
+				      fmax(fabs(sb.restitution), 1e-2));
+			CHECK(d0 <= SLOW_REL && d1 <= SLOW_REL && ds <= SLOW_REL,
+			      "%s %s: slow-manifold interface vs the plate: %s off %.3g, "
+			      "partner %s %.3g, collision figures %.3g", all_models[k],
+			      cs[c].what, w0, d0, w1, d1, ds);
+			double d = fmax(fmax(d0, d1), ds);
+			if (d > worst) {
+				worst = d;
+				which = d == d0 ? w0 : d == d1 ? w1 : "collision figures";
+			}
+			pairs += slow;
+			dp5 += slow && strcmp(method, "dopri5") == 0;
+			if (strcmp(all_models[k], "eidv") == 0 && c == 0) {
+				CHECK(slow, "eidv vs bl 2400: the interface on its slow manifold");
+				CHECK(strcmp(method, "dopri5") == 0,
+				      "eidv vs bl 2400: DP5 throughout (%s)", method);
+			}
+		}
+	}
+	CHECK(pairs > 0, "some pair ran on the slow manifold");
+	printf("slow-manifold interface vs the full plate: %d pairs on it (%d with "
+	       "DP5 throughout), worst %.2e (%s)\n", pairs, dp5, worst, which);
+	crun_free(r);
+}
+
 /* The mass of side k behind its barrier element i: the one whose local
  * position follows the element's stroke while it carries load
  * (tests/test_barrier.c's reading); -1 if none. */
@@ -1038,6 +1130,7 @@ int main(void)
 	test_plastic_two_mass(s);
 	test_mass_ratio(s);
 	test_plate_mass(s);
+	test_slow_interface(s);
 	test_fronts_invariant(s);
 	test_overlap(s);
 	test_kamal_offset(s);
