@@ -12,6 +12,7 @@
  *   trolley body behind a face: m_T x_T'' = F_face
  *   face compression  d = z - x_T (x_T = 0 for the fixed wall)
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -22,13 +23,12 @@
  * the secant's first probe IFACE_PROBE_REL of the velocity (m/s, + 1);
  * the slope deciding the mode over IFACE_SLOPE_STEP (m/s, relative,
  * + 1); the interface's acceleration over IFACE_RATE_STEP_S. */
-#define IFACE_BALANCE_REL 1e-14
-#define IFACE_BALANCE_ABS_N 1e-9
+#define IFACE_BALANCE_REL 1e-13
+#define IFACE_BALANCE_ABS_N 1e-8
 #define IFACE_PROBE_REL 1e-7
 #define IFACE_SLOPE_STEP 1e-4
 #define IFACE_RATE_STEP_S 1e-8
 #define IFACE_MAX_ITER 60
-#define IFACE_DZ_CAP 0.1 /* m/s */
 /* a switch that lowers the balance's slope by more than this share: a
  * damped member left contact */
 #define IFACE_SLOPE_DROP 1e-6
@@ -284,7 +284,8 @@ static int iface_solve(const struct collision *c, const struct model_mode *md,
 			return rc;
 		if (g1 != g0)
 			*gz = (g1 - g0) / (x1 - x0);
-		if (g1 == 0 || balance_done(ev, g1))
+		if (g1 == 0 || balance_done(ev, g1) ||
+		    fabs(x1 - x0) <= 4 * DBL_EPSILON * (1 + fabs(x1)))
 			return 0;
 		if (g1 > 0)
 			lo = x1;
@@ -367,10 +368,6 @@ static int iface_slow(const struct collision *c, const struct model_mode *md,
 		ev->gz = balance_slope(c, md, t, Y, z, zs);
 	double a = iface_rate(c, md, t, Y, Yd, zs, g, ev->gz);
 	double dz = ev->gz < 0 ? c->iface_kg * a / ev->gz : 0;
-	/* BDF's iterates lie off the stiff parts' manifolds, where the rate
-	 * (and so dz) is wild: a smooth cap keeps the correction to its
-	 * physical size (mm/s) there and leaves it unchanged on the way */
-	dz /= 1 + fabs(dz) / IFACE_DZ_CAP;
 	return coll_sides(c, md, t, Y, z, zs + dz, ev, pd, pv);
 }
 
@@ -590,10 +587,11 @@ static void iface_switch(const struct collision *c, const struct model_mode *old
 		return;
 	double z = y[2 * c->m_iface];
 	double b = -balance_slope(c, md, t, y, z, zd);
-	/* a damped member left contact: which others let go with it (they
-	 * reach 0 together through the balance) is a complementarity the
-	 * plate's inertia settles - the plate from here on */
-	if (old && md->s[COLLISION_MODE_IFACE] &&
+	/* a damped member left contact while another stays: which others
+	 * let go with it (they reach 0 together through the balance) is a
+	 * complementarity the plate's inertia settles - the plate from here
+	 * on */
+	if (old && md->s[COLLISION_MODE_IFACE] && b > 0 &&
 	    b < -balance_slope(c, old, t, y, z, zd) * (1 - IFACE_SLOPE_DROP)) {
 		md->s[COLLISION_MODE_IFACE] = 0;
 		md->s[COLLISION_MODE_IFACE + 1] = 1;
