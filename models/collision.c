@@ -27,7 +27,7 @@
 #define IFACE_BALANCE_ABS_N 1e-8
 #define IFACE_PROBE_REL 1e-7
 #define IFACE_SLOPE_STEP 1e-4
-#define IFACE_RATE_STEP_S 1e-8
+#define IFACE_RATE_STEP_S 1e-6
 #define IFACE_MAX_ITER 60
 /* a switch that lowers the balance's slope by more than this share: a
  * damped member left contact */
