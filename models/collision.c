@@ -761,6 +761,22 @@ static double plate_velocity(const struct collision *c, const double *Y,
 	return (ks * vs + kp * vp) / (ks + kp);
 }
 
+/* Both sides declare their front members (model_elem.barrier): the
+ * slow manifold is for fronts whose contact is theirs (a kamal vehicle's
+ * members declare none - its many switches cost the balance's probes
+ * more than the plate, measured - and keeps the plate). */
+static int fronts_declared(const struct collision *c)
+{
+	for (int k = 0; k < c->n_sides; k++) {
+		int nb = 0;
+		for (int e = 0; e < c->side[k]->m->n_elems; e++)
+			nb += c->side[k]->m->elems[e].barrier;
+		if (!nb)
+			return 0;
+	}
+	return 1;
+}
+
 static int coll_init(struct model_inst *mi, double *y, struct model_mode *md)
 {
 	struct collision *c = (struct collision *)mi->data;
@@ -802,7 +818,8 @@ static int coll_init(struct model_inst *mi, double *y, struct model_mode *md)
 	 * balance's) from the start if a front is damped there and no plate
 	 * mass was asked for; then it weighs nothing in the accounts */
 	c->massless = c->spec.type == COLLISION_VEHICLE &&
-		      !(c->spec.interface_mass_kg > 0) && c->n_init++ == 0;
+		      !(c->spec.interface_mass_kg > 0) && fronts_declared(c) &&
+		      c->n_init++ == 0;
 	md->s[COLLISION_MODE_IFACE] = 0;
 	if (c->massless)
 		iface_switch(c, NULL, md, 0, y, y[2 * c->m_iface + 1]);
