@@ -523,9 +523,10 @@ static void coll_roots(const struct model_inst *mi, const struct model_mode *md,
 /* Onto the slow manifold at a switch: the plate's velocity jumps to the
  * balance's; the momentum it takes, J = m (zd_new - zd), comes from the
  * masses whose forces move with the interface's velocity (what the fast
- * transient would do), each in proportion to that dependence. */
+ * transient would do), each in proportion to that dependence (share;
+ * at the start the plate simply starts there: an initial condition). */
 static void iface_jump(const struct collision *c, const struct model_mode *md,
-		       double t, double *y)
+		       double t, double *y, int share)
 {
 	struct coll_eval ea, eb;
 	int iv = 2 * c->m_iface + 1;
@@ -544,7 +545,7 @@ static void iface_jump(const struct collision *c, const struct model_mode *md,
 			St += S[k][i];
 		}
 	y[iv] = zn;
-	if (!(fabs(St) > 0))
+	if (!share || !(fabs(St) > 0))
 		return;
 	for (int k = 0; k < c->n_sides; k++)
 		for (int i = 0; i < c->nm[k]; i++)
@@ -559,7 +560,7 @@ static void iface_jump(const struct collision *c, const struct model_mode *md,
  * load) - a complementarity the plate's inertia settles, so the plate
  * stays until the next switch.  md's interface mode is 0 on entry. */
 static void iface_try(const struct collision *c, struct model_mode *md,
-		      double t, double *y)
+		      double t, double *y, int start)
 {
 	double ga[MODEL_MAX_ROOTS], gb[MODEL_MAX_ROOTS], yt[MODEL_MAX_STATE];
 	int n = c->comp.n_state, nr = c->comp.n_roots;
@@ -567,11 +568,11 @@ static void iface_try(const struct collision *c, struct model_mode *md,
 	roots_at(c, md, t, y, ga);
 	memcpy(yt, y, sizeof(double) * (size_t)n);
 	md->s[COLLISION_MODE_IFACE] = 1;
-	iface_jump(c, md, t, yt);
+	iface_jump(c, md, t, yt, !start);
 	roots_at(c, md, t, yt, gb);
 	/* at the start the plate already has the balance's velocity and the
 	 * fronts' switching functions are 0 to rounding */
-	for (int i = 0; i < nr && t > 0; i++)
+	for (int i = 0; i < nr && !start; i++)
 		if ((ga[i] > 0 && gb[i] < 0) || (ga[i] < 0 && gb[i] > 0) ||
 		    !isfinite(gb[i])) {
 			md->s[COLLISION_MODE_IFACE] = 0;
@@ -599,7 +600,7 @@ static void iface_switch(const struct collision *c, const struct model_mode *old
 	}
 	md->s[COLLISION_MODE_IFACE] = 0;
 	if (b > IFACE_DAMPING_MIN)
-		iface_try(c, md, t, y);
+		iface_try(c, md, t, y, old == NULL);
 }
 
 static void coll_on_root(const struct model_inst *mi, struct model_mode *md,

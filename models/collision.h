@@ -25,7 +25,18 @@
  *     the fixed wall;
  *   - a partner vehicle: a small contact plate (interface_mass_kg,
  *     default COLLISION_INTERFACE_KG; tests/test_collision.c shows that
- *     halving it moves no metric by more than 0.1 %).
+ *     halving it moves no metric by more than 0.1 %).  By default (no
+ *     interface_mass_kg given, both fronts declaring their members) the
+ *     plate rides its slow manifold while a damped front is in contact:
+ *     its velocity solved from the force balance at every right-hand
+ *     side plus its inertia as one Newton step (mode s[66]), its fast
+ *     mode gone so DP5 keeps the run; the plate is integrated where the
+ *     balance degenerates (a root where its damping falls below 1e4
+ *     N s/m), at a switch the manifold would contradict, for good once
+ *     a damped member lets go while another stays (s[67]), and in a
+ *     run restarted under CVODE BDF (the second init).  Within 0.1 % of
+ *     the integrated plate on every metric (tests/test_collision.c,
+ *     docs/load_cases.md).
  * Contact is one-sided on both sides of the interface because each
  * side's front members are its own barrier members (elem_barrier_eval):
  * they separate freely and may touch again, each switch a root.
@@ -38,10 +49,12 @@
  *           the partner's
  *   elems   subject's, then partner's (named "partner_...") and
  *           "partner_deformation" (its crush as a stroke, no force), or "face"
- *   roots   subject's, partner's, then the face's two
+ *   roots   subject's, partner's, then the face's two (a vehicle
+ *           partner: the slow-manifold interface's one)
  *   mode    subject s[0..32) h[0..32), partner s[32..64) h[32..64),
  *           the face s[64] (ELEM_PL_* mode), s[65] (its loading segment),
- *           h[64] (its largest crush)
+ *           h[64] (its largest crush); s[66] the interface on its slow
+ *           manifold, s[67] the plate for good
  *
  * The face: a loading curve of points (d_m, F_n) with d strictly
  * increasing, F >= 0, taken from (0, 0) to the first point and extended

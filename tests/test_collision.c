@@ -12,6 +12,10 @@
  * the closed-form common velocity with 1/2 mu v_rel^2 absorbed; 1500 vs
  * 2400 kg head-on: the lighter takes the larger delta-v, in the inverse
  * mass ratio; halving the contact plate moves no metric by 0.1 %; the
+ * default interface (the plate on its slow manifold) equals the plate
+ * integrated within 0.1 % on every metric of both sides and the
+ * collision figures, on every model vs a 2400 kg bl, as its partner and
+ * against itself at 56/50 km/h, and keeps eidv vs bl with DP5; the
  * fronts never pass through each other over every model's design box;
  * overlap 0.5 equals the halved force laws; a kamal offset equals its
  * members scaled by their engaged share 1 - s (1 - w) (lateral share s,
