@@ -693,6 +693,21 @@ static void test_plate_mass(struct solver *sv)
 	crun_free(r);
 }
 
+/* Worst relative difference of the collision figures: each side's
+ * delta-v and absorbed energy, the restitution (against 0.01 at least). */
+static double summary_diff(const struct collision_summary *a,
+			   const struct collision_summary *b)
+{
+	double d = fabs(a->restitution - b->restitution) /
+		   fmax(fabs(b->restitution), 1e-2);
+	for (int q = 0; q < 2; q++) {
+		d = fmax(d, fabs(a->delta_v_kmh[q] - b->delta_v_kmh[q]) / b->delta_v_kmh[q]);
+		d = fmax(d, fabs(a->energy_absorbed_j[q] - b->energy_absorbed_j[q]) /
+			    b->energy_absorbed_j[q]);
+	}
+	return d;
+}
+
 /* The default vehicle-partner interface (the 0.1 kg plate on its slow
  * manifold, collision.h) against the plate integrated in full
  * (interface_mass_kg set: CVODE at rtol 1e-9): every metric of both
@@ -750,15 +765,7 @@ static void test_slow_interface(struct solver *sv)
 			collision_summarize(&r->c, &r->tr, &sb);
 			const char *w0 = "", *w1 = "";
 			double d0 = metrics_diff(&a0, &b0, &w0), d1 = metrics_diff(&a1, &b1, &w1);
-			double ds = 0;
-			for (int q = 0; q < 2; q++) {
-				ds = fmax(ds, fabs(sa.delta_v_kmh[q] - sb.delta_v_kmh[q]) /
-					      sb.delta_v_kmh[q]);
-				ds = fmax(ds, fabs(sa.energy_absorbed_j[q] - sb.energy_absorbed_j[q]) /
-					      sb.energy_absorbed_j[q]);
-			}
-			ds = fmax(ds, fabs(sa.restitution - sb.restitution) /
-				      fmax(fabs(sb.restitution), 1e-2));
+			double ds = summary_diff(&sa, &sb);
 			CHECK(d0 <= SLOW_REL && d1 <= SLOW_REL && ds <= SLOW_REL,
 			      "%s %s: slow-manifold interface vs the plate: %s off %.3g, "
 			      "partner %s %.3g, collision figures %.3g", all_models[k],
