@@ -37,7 +37,12 @@ def test_progress(d):
     per = [s["evaluations"] for s in j["result"]["speeds"]]
     plan = 60 * 301                          # population x (generations + 1)
     want = lambda k: sum(per[:k]) + (4 - k) * plan
-    bad = [x for x in seen if x[3] != 4 or x[2] != want(x[0]) or x[1] > x[2]]
+    # once the last speed is solved and before the job ends (the reported
+    # points are completed, stored), the count is final: done == planned ==
+    # every speed's evaluations
+    final = lambda x: x[0] == 3 and x[1] == x[2] == sum(per)
+    bad = [x for x in seen
+           if x[3] != 4 or (x[2] != want(x[0]) and not final(x)) or x[1] > x[2]]
     check(seen and not bad and max(x[0] for x in seen) >= 1,
           "running: stage = speed index, planned = speeds solved + plan of the rest "
           "(%d samples, stages %s, wrong %s)" % (len(seen), sorted({x[0] for x in seen}), bad[:2]))
