@@ -385,8 +385,15 @@ static void law_enter_load(const struct law *lw, int *mode, int *seg, double d)
 	*seg = law_segment(lw, d);
 }
 
+/* A switch of one law at deflection d, rate dd.  A switching function
+ * that starts at 0 (d - d_max on entering ELASTIC, d - d_p on entering
+ * FREE) takes its first sign after the restart from rounding when the
+ * member's rate is ~0 there, so a reload or a new contact needs the
+ * rate to agree (dd > 0): otherwise one of two twins falling at the
+ * same instant could go back onto the envelope while unloading and stay
+ * there (its unload root dd already past 0), the other not. */
 static void law_on_root(const struct law *lw, int *mode, int *seg, double *h,
-			double d, const int *found)
+			double d, double dd, const int *found)
 {
 	switch (*mode) {
 	case LAW_LOAD:
@@ -401,14 +408,20 @@ static void law_on_root(const struct law *lw, int *mode, int *seg, double *h,
 		}
 		break;
 	case LAW_ELASTIC:
-		if (found[0] > 0)
+		if (found[0] > 0 && dd > 0)
 			law_enter_load(lw, mode, seg, h[0]);
 		else if (found[1] < 0)
 			*mode = LAW_FREE;
 		break;
 	default:
-		if (found[0] > 0) {
-			if (h[2] >= h[0])
+		/* back in contact at the set: onto the unloading line, or
+		 * straight onto the envelope when the root was located at or
+		 * past the max-crush point already (a member whose set is
+		 * below the root's rounding - it unloaded at a deflection of
+		 * ~0 - would otherwise stay on the line S: its reload root
+		 * d - d_max is never crossed) */
+		if (found[0] > 0 && dd > 0) {
+			if (h[2] >= h[0] || d >= h[0])
 				law_enter_load(lw, mode, seg, d);
 			else
 				*mode = LAW_ELASTIC;
@@ -808,7 +821,7 @@ static void kamal_on_root(const struct model_inst *mi, struct model_mode *md,
 	for (int l = 0; l < NLAW; l++)
 		if (found[2 * l] || found[2 * l + 1])
 			law_on_root(&k->law[l], &md->s[l], &md->s[NLAW + l],
-				    &md->h[3 * l], d[l], &found[2 * l]);
+				    &md->h[3 * l], d[l], dd[l], &found[2 * l]);
 	if (found[n] > 0)
 		md->s[S_REST] = 1;
 	else if (found[n] < 0)
