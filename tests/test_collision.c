@@ -790,6 +790,107 @@ static void test_slow_interface(struct solver *sv)
 	crun_free(r);
 }
 
+/* ---- identical vehicles head-on at unequal speeds (issue 21) ---- */
+
+#define TWIN_REL 1e-4           /* each side the other's mirror image */
+#define TWIN_DEFORM_M 1e-4      /* the two crushes */
+
+/* Side k's metrics seen from the frame moving at the mean of the two
+ * impact speeds (every velocity shifted by that frame's, the positions
+ * by its travel): by Galilean invariance two identical vehicles at
+ * v_s and v_p head-on are both one at (v_s + v_p) / 2 into its twin, so
+ * the metrics that read absolute velocities (the target pulse, the
+ * rebound) compare too. */
+static void twin_metrics(struct crun *r, int k, double vm_kmh,
+			 struct metrics *mx)
+{
+	struct trace st;
+	struct target_pulse tp;
+	struct model_inst *mi = malloc(sizeof(*mi));
+	double dv = (r->side[k].v0 * 3.6 - vm_kmh) / 3.6;
+
+	trace_init(&st);
+	collision_side_trace(&r->c, &r->tr, k, &st);
+	for (int i = 0; i < st.n; i++)
+		for (int j = 0; j < st.n_masses; j++) {
+			st.v[i * st.n_masses + j] -= dv;
+			st.x[i * st.n_masses + j] -= dv * st.t[i];
+		}
+	st.ke0 = 0;
+	for (int j = 0; j < st.n_masses; j++)
+		st.ke0 += 0.5 * r->side[k].mass[j] * st.v[j] * st.v[j];
+	*mi = r->side[k];
+	mi->v0 = vm_kmh / 3.6;
+	target_pulse_default(vm_kmh, &tp);
+	memset(mx, 0, sizeof(*mx));
+	metrics_compute(mi, &st, &tp, mx);
+	trace_release(&st);
+	free(mi);
+}
+
+/* Two identical vehicles of every model head-on at 56 and 50 km/h, with
+ * DP5 (where it hands the run to CVODE BDF, too) and CVODE at their
+ * defaults and CVODE at rtol 1e-9: each side's metrics the other's
+ * within TWIN_REL, the crushes within TWIN_DEFORM_M m; and DP5 agreeing
+ * with CVODE at rtol 1e-9 within XVAL_REL (the suite's cross-validation,
+ * test_plastic_all_chain).  A kamal twin on BDF once unloaded two
+ * zero-clearance members of one side only (their rates ~1e-11 m/s,
+ * below the tolerances, crossed 0 by the integration's noise) and
+ * reloaded them onto the unloading line: 44 g against its twin's 28 g;
+ * kamal_iv's twins on CVODE unloaded F2 together and one went back onto
+ * the envelope (kamal.c, law_on_root): PHD 14 % apart. */
+static void test_twin_unequal(struct solver *sv)
+{
+	struct crun *r = crun_new();
+	struct collision_spec sp = {.type = COLLISION_VEHICLE, .partner_speed_kmh = 50};
+	const struct { int integ; double rtol; } runs[] = {
+		{SOLVE_DOPRI5, 0}, {SOLVE_CVODE, 0}, {SOLVE_CVODE, 1e-9}};
+	struct metrics m[3][2];
+	double wm = 0, wd = 0, wx = 0;
+	const char *which = "";
+
+	for (int k = 0; all_models[k]; k++) {
+		struct side_cfg a = {all_models[k], 56, 0, NULL, 0, 0, NULL, NULL, 0, NULL};
+		struct side_cfg b = a;
+		b.speed_kmh = 50;
+		int ok = 1;
+		for (int j = 0; j < 3 && ok; j++) {
+			if (crun_go(sv, r, &a, &b, &sp, runs[j].integ, runs[j].rtol)) {
+				ok = 0;
+				break;
+			}
+			const char *w = "";
+			twin_metrics(r, 0, 53, &m[j][0]);
+			twin_metrics(r, 1, 53, &m[j][1]);
+			double d = metrics_diff(&m[j][0], &m[j][1], &w);
+			double dd = fabs(m[j][0].max_deformation_m - m[j][1].max_deformation_m);
+			if (d > wm) {
+				wm = d;
+				which = w;
+			}
+			wd = fmax(wd, dd);
+			CHECK(d <= TWIN_REL && dd <= TWIN_DEFORM_M,
+			      "%s twins at 56/50 km/h (%s, rtol %g): %s off %.3g between "
+			      "the sides, crushes %.6g / %.6g m", all_models[k],
+			      r->tr.method, runs[j].rtol, w, d,
+			      m[j][0].max_deformation_m, m[j][1].max_deformation_m);
+		}
+		if (!ok)
+			continue;
+		for (int q = 0; q < 2; q++) {
+			const char *w = "";
+			double d = metrics_diff(&m[0][q], &m[2][q], &w);
+			wx = fmax(wx, d);
+			CHECK(d <= XVAL_REL, "%s twins at 56/50 km/h, %s: DP5 vs CVODE "
+			      "(rtol 1e-9) %s off %.3g", all_models[k],
+			      q ? "partner" : "subject", w, d);
+		}
+	}
+	printf("identical vehicles head-on at 56/50 km/h: worst side-to-side metric "
+	       "%.2e (%s), crushes %.2e m; worst DP5-CVODE %.2e\n", wm, which, wd, wx);
+	crun_free(r);
+}
+
 /* The mass of side k behind its barrier element i: the one whose local
  * position follows the element's stroke while it carries load
  * (tests/test_barrier.c's reading); -1 if none. */
@@ -1142,6 +1243,7 @@ int main(void)
 	test_mass_ratio(s);
 	test_plate_mass(s);
 	test_slow_interface(s);
+	test_twin_unequal(s);
 	test_fronts_invariant(s);
 	test_overlap(s);
 	test_kamal_offset(s);
