@@ -138,17 +138,6 @@ static int arena_put(struct scan *s, char c)
 	return 0;
 }
 
-static int hexval(char c)
-{
-	if (c >= '0' && c <= '9')
-		return c - '0';
-	if (c >= 'a' && c <= 'f')
-		return c - 'a' + 10;
-	if (c >= 'A' && c <= 'F')
-		return c - 'A' + 10;
-	return -1;
-}
-
 /* One escape after the backslash (ASCII only, no NUL); -1 to give up. */
 static int unescape(struct scan *s)
 {

@@ -110,3 +110,14 @@ void strbuf_add_double(struct strbuf *sb, double v)
 	int n = fmt_double_exact(tmp, sizeof tmp, v);
 	strbuf_add(sb, tmp, (size_t)n);
 }
+
+int hexval(char c)
+{
+	if (c >= '0' && c <= '9')
+		return c - '0';
+	if (c >= 'a' && c <= 'f')
+		return c - 'a' + 10;
+	if (c >= 'A' && c <= 'F')
+		return c - 'A' + 10;
+	return -1;
+}

@@ -55,4 +55,8 @@ int fmt_double_exact_reference(char *out, size_t n, double v);
 /* Append fmt_double_exact(v). */
 void strbuf_add_double(struct strbuf *sb, double v);
 
+/* The value of hex digit c (either case), or -1: the one decoder of %XX
+ * in a request's path and of \uXXXX in a stored line. */
+int hexval(char c);
+
 #endif

@@ -878,17 +878,6 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	*con_cls = NULL;
 }
 
-static int hexval(char c)
-{
-	if (c >= '0' && c <= '9')
-		return c - '0';
-	if (c >= 'a' && c <= 'f')
-		return c - 'a' + 10;
-	if (c >= 'A' && c <= 'F')
-		return c - 'A' + 10;
-	return -1;
-}
-
 /* Percent-decoding as libmicrohttpd's own, except that %00 stays as it is:
  * a NUL would silently cut the path ("/index.html%00.png"). */
 static size_t unescape(void *cls, struct MHD_Connection *c, char *s)
