@@ -151,6 +151,9 @@ void algo_names(char *out, size_t n, const char *sep, unsigned flags, int n_obj)
  * (relative to the reference's size above 1): less violation while the
  * reference is infeasible, else a feasible point with a lower f. */
 int algo_improves(double f, double cv, double ref_f, double ref_cv, double tol);
+/* The index of the best of n points (f[i], cv[i]) by optim_better, the
+ * first of equals: a population's best (ga, de). */
+int algo_best_index(const double *f, const double *cv, int n);
 
 /* The stall state of a population optimiser (ga, de) in a checkpoint:
  * generation, stall count and the reference point (f, cv), in that order

@@ -44,11 +44,7 @@ struct de {
 
 static int de_best(const struct de *s)
 {
-	int b = 0;
-	for (int i = 1; i < s->n; i++)
-		if (optim_better(s->f[i], s->cv[i], s->f[b], s->cv[b]) < 0)
-			b = i;
-	return b;
+	return algo_best_index(s->f, s->cv, s->n);
 }
 
 /* The stall count against the best when it was last reset (as ga.c). */

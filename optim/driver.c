@@ -374,3 +374,12 @@ void algo_get_stall(struct blob_reader *br, int *gen, int *stall, double *ref_f,
 	*ref_f = blob_get_f64(br);
 	*ref_cv = blob_get_f64(br);
 }
+
+int algo_best_index(const double *f, const double *cv, int n)
+{
+	int b = 0;
+	for (int i = 1; i < n; i++)
+		if (optim_better(f[i], cv[i], f[b], cv[b]) < 0)
+			b = i;
+	return b;
+}

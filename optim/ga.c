@@ -60,11 +60,7 @@ void ga_release(struct ga *s)
 
 int ga_best(const struct ga *s)
 {
-	int b = 0;
-	for (int i = 1; i < s->n; i++)
-		if (optim_better(s->f[i], s->cv[i], s->f[b], s->cv[b]) < 0)
-			b = i;
-	return b;
+	return algo_best_index(s->f, s->cv, s->n);
 }
 
 static void offer_all(struct ga *s)
