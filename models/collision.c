@@ -1114,24 +1114,10 @@ void collision_side_trace(const struct collision *c, const struct trace *tr,
 	int snm = c->nm[side], sne = c->ne[side];
 	int m0 = c->mass0[side], e0 = c->elem0[side];
 	double sg = side == 0 ? 1 : -1;
-	size_t N = (size_t)n;
 
 	trace_release(out);
-	out->cap = out->n = n;
-	out->t = xmalloc(N * sizeof(double));
-	out->x = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
-	out->v = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
-	out->a = xmalloc(N * MODEL_MAX_MASSES * sizeof(double));
-	out->deformation = xmalloc(N * sizeof(double));
-	out->excursion = xmalloc(N * sizeof(double));
-	out->force = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
-	out->stroke = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
-	out->stored = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
-	out->diss = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
-	out->visc = xmalloc(N * MODEL_MAX_ELEMS * sizeof(double));
-	out->flags = xmalloc(N * sizeof(unsigned));
-	out->n_masses = snm;
-	out->n_elems = sne;
+	trace_reserve(out, n, snm, sne);
+	out->n = n;
 	out->flags_any = 0;
 	unsigned fmask = c->nfl[side] >= 32 ? ~0u : (1u << c->nfl[side]) - 1;
 	int fsh = side ? c->nfl[0] : 0;

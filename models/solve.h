@@ -89,6 +89,9 @@ struct trace {
 
 void trace_init(struct trace *tr);
 void trace_release(struct trace *tr);
+/* Room for n samples of nm masses and ne elements (the arrays kept when
+ * they are large enough already); sets n_masses and n_elems. */
+void trace_reserve(struct trace *tr, int n, int nm, int ne);
 
 /* For the integrators (models/trace.c).  trace_begin checks o's end time
  * and sample rate, zeroes y (n_state + 2 n_elems: the state, then the

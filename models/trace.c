@@ -32,7 +32,7 @@ void trace_release(struct trace *tr)
 	trace_init(tr);
 }
 
-static void trace_reserve(struct trace *tr, int n, int nm, int ne)
+void trace_reserve(struct trace *tr, int n, int nm, int ne)
 {
 	size_t N = (size_t)n;
 
