@@ -1202,6 +1202,19 @@ static long invalid_runs(const struct surr_result *r)
 	return n;
 }
 
+/* The fields a study's result opens with: its strategy, algorithm, speed,
+ * design type and surface. */
+static void study_head_json(const struct opt_study *j, const char *strategy, json_t *o)
+{
+	json_object_set_new(o, "strategy", json_string(strategy));
+	json_object_set_new(o, "algorithm", json_string(j->opt.algo->name));
+	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
+	json_object_set_new(o, "design_type", json_string(name_of(design_names,
+							j->sp.sp.design)));
+	json_object_set_new(o, "surface", json_string(name_of(learn_names,
+							j->sp.sp.learn)));
+}
+
 static json_t *result_json(const struct opt_study *j, const struct surr_result *r)
 {
 	const struct algo_result *a = &r->r;
@@ -1214,13 +1227,7 @@ static json_t *result_json(const struct opt_study *j, const struct surr_result *
 			json_array_append_new(failed, json_pack("{siso}", "index", k,
 				"reason", json_string(r->why[k] ? r->why[k] :
 						      "the simulation failed")));
-	json_object_set_new(o, "strategy", json_string("surrogate"));
-	json_object_set_new(o, "algorithm", json_string(j->opt.algo->name));
-	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
-	json_object_set_new(o, "design_type", json_string(name_of(design_names,
-							j->sp.sp.design)));
-	json_object_set_new(o, "surface", json_string(name_of(learn_names,
-							j->sp.sp.learn)));
+	study_head_json(j, "surrogate", o);
 	json_object_set_new(o, "failed", failed);
 	optimum_json(j, r, o);
 	if (r->n_warn) {
@@ -1288,13 +1295,7 @@ static json_t *sequential_json(const struct opt_study *j, const struct surr_resu
 {
 	json_t *o = json_object(), *its = json_array();
 
-	json_object_set_new(o, "strategy", json_string("sequential"));
-	json_object_set_new(o, "algorithm", json_string(j->opt.algo->name));
-	json_object_set_new(o, "speed_kmh", json_real(j->opt.base.speed_kmh));
-	json_object_set_new(o, "design_type", json_string(name_of(design_names,
-							j->sp.sp.design)));
-	json_object_set_new(o, "surface", json_string(name_of(learn_names,
-							j->sp.sp.learn)));
+	study_head_json(j, "sequential", o);
 	for (int k = 0; k < r->n_iter; k++)
 		json_array_append_new(its, iteration_json(j, r, k));
 	json_object_set_new(o, "iterations", its);
