@@ -443,14 +443,10 @@ int metric_get(const struct metrics *mx, const char *name, double *out)
 
 void metric_range(const char *name, double *lo, double *hi)
 {
-	*lo = -INFINITY;
-	*hi = INFINITY;
-	for (const struct metric_def *d = metric_table; d->name; d++)
-		if (strcmp(d->name, name) == 0) {
-			*lo = d->range_lo;
-			*hi = d->range_hi;
-			return;
-		}
+	const struct metric_def *d = metric_find(name);
+
+	*lo = d ? d->range_lo : -INFINITY;
+	*hi = d ? d->range_hi : INFINITY;
 }
 
 const struct metric_def *metric_find(const char *name)
